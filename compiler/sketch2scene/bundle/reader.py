@@ -1,0 +1,41 @@
+"""Bundle reader: files -> model. Validates first, so it never decodes an unchecked file."""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import S2SError
+from . import codecs
+from .manifest import layers_from_json, model_from_documents
+from .model import Bundle, Terrain
+
+
+def read_bundle(root: Path) -> Bundle:
+    """Load a bundle folder into the model; raises S2SError listing every problem."""
+    from ..validate import check_bundle
+
+    ctx = check_bundle(Path(root))
+    errors = [p for p in ctx.problems if p.is_error]
+    if errors:
+        raise S2SError(errors)
+    m, files = ctx.manifest, ctx.read
+    t = m["terrain"]
+    r = t["heightmap"]["resolution"]
+    heights = codecs.decode_r16(files(t["heightmap"]["path"]), r)
+    n_layers = len(t["layers"])
+    splat = np.concatenate([codecs.decode_splatmap(files(s["path"])) for s in t["splatmaps"]], axis=2)[:, :, :n_layers]
+    terrain = Terrain(
+        position_m=tuple(float(v) for v in t["position"]),
+        size_m=tuple(float(v) for v in t["size"]),
+        heights=heights,
+        splat=np.ascontiguousarray(splat),
+        layers=layers_from_json(t["layers"]),
+    )
+    densities = {d["name"]: codecs.decode_gray8(files(d["density"]["path"])) for d in m["details"]}
+    generated = {t["heightmap"]["path"], m["placements"], m["report"], *(s["path"] for s in t["splatmaps"]),
+                 *(d["density"]["path"] for d in m["details"])}
+    blobs = {rel: files(rel) for rel in sorted(m["files"]) if rel not in generated}
+    report = json.loads(files(m["report"]))
+    return model_from_documents(m, ctx.placements, terrain, densities, blobs, report)

@@ -1,0 +1,133 @@
+"""Stable error codes and the problem record shared by every stage.
+
+The codes are the contract with the C# importer and with users' CI logs: a code is
+never reused for another meaning. `schemas/error-codes.json` is generated from
+`CODES` (``sketch2scene codes --write``) and a test keeps the two identical.
+"""
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from typing import Any
+
+# code -> (name, summary). Bundle problems are E0xx, scene-input problems E1xx,
+# usage and internal problems E9xx. Warnings are W-codes.
+CODES: dict[str, tuple[str, str]] = {
+    # --- bundle: manifest and files
+    "S2S-E001": ("ManifestMissing", "manifest.json is missing or unreadable"),
+    "S2S-E002": ("ManifestNotJson", "manifest.json is not UTF-8 JSON, or has duplicate keys"),
+    "S2S-E003": ("SchemaViolation", "a JSON document does not match its JSON Schema"),
+    "S2S-E004": ("UnsupportedFormat", "the format string names an unsupported version"),
+    "S2S-E010": ("UnsafePath", "a path is absolute, has '..', a drive letter or a backslash"),
+    "S2S-E011": ("SymlinkEscape", "a path goes through a symbolic link"),
+    "S2S-E012": ("FileMissing", "a referenced file does not exist"),
+    "S2S-E013": ("FileNotListed", "a file is referenced but not listed in manifest.files"),
+    "S2S-E014": ("HashMismatch", "a file's sha256 differs from manifest.files"),
+    "S2S-E015": ("SizeMismatch", "a file's byte count differs from manifest.files"),
+    "S2S-E016": ("FileUnlisted", "a file in the bundle folder is not listed in manifest.files"),
+    # --- bundle: terrain
+    "S2S-E020": ("HeightmapResolution", "heightmap resolution is not 2^n+1 in 33..4097"),
+    "S2S-E021": ("HeightmapByteCount", "heightmap RAW size is not resolution^2 * 2 bytes"),
+    "S2S-E022": ("TerrainSize", "terrain size is not positive and finite"),
+    "S2S-E030": ("SplatUnreadable", "a splatmap is not a readable PNG"),
+    "S2S-E031": ("SplatResolution", "a splatmap is not alphamap_resolution squared, or that is not a power of two in 16..4096"),
+    "S2S-E032": ("SplatMode", "a splatmap is not 8-bit RGBA"),
+    "S2S-E033": ("SplatSum", "splat weights do not sum to 255 at a texel"),
+    "S2S-E034": ("SplatCount", "the number of splatmaps is not ceil(layers / 4)"),
+    "S2S-E035": ("SplatUnusedChannel", "a channel with no layer carries weight"),
+    # --- bundle: objects
+    "S2S-E040": ("PlacementOutside", "a placement lies outside the terrain"),
+    "S2S-E041": ("UnresolvedReference", "an id refers to no asset, prototype or layer"),
+    "S2S-E042": ("AssetNotGlb", "an asset is not a parseable glTF 2.0 binary"),
+    "S2S-E043": ("AssetNoScene", "a glTF asset has no default scene"),
+    "S2S-E044": ("DuplicateId", "an id is used twice"),
+    "S2S-E045": ("BadRotation", "a rotation quaternion is not unit length"),
+    "S2S-E046": ("BadScale", "a scale is not positive"),
+    "S2S-E050": ("DeclaredSizeTooLarge", "a declared size exceeds the limits; nothing was allocated"),
+    "S2S-E051": ("NonFinite", "a number is NaN or infinite"),
+    "S2S-E060": ("DetailDensity", "a detail density map has the wrong size, mode or values"),
+    "S2S-E061": ("WaterOutline", "a water outline is degenerate or outside the terrain"),
+    # --- scene folder (compiler input)
+    "S2S-E101": ("SceneMissing", "scene.json is missing or unreadable"),
+    "S2S-E102": ("SceneNotJson", "scene.json is not UTF-8 JSON, or has duplicate keys"),
+    "S2S-E103": ("SceneField", "a scene.json field is missing or has a wrong value"),
+    "S2S-E104": ("SceneFileMissing", "a file named by scene.json does not exist"),
+    "S2S-E105": ("SceneFileUnreadable", "a file named by scene.json cannot be decoded"),
+    "S2S-E106": ("SceneSizeMismatch", "an image's size differs from the basemap's"),
+    "S2S-E107": ("DepthInvalid", "depth has no valid terrain pixel, or a negative scale"),
+    "S2S-E108": ("UnknownClass", "a terrain label class is unknown, or a label is out of range"),
+    "S2S-E109": ("ScenePathUnsafe", "a path in scene.json leaves the scene folder"),
+    "S2S-E110": ("SceneTooLarge", "an input image exceeds the size limits"),
+    "S2S-E111": ("CalibrationFailed", "affine depth could not be calibrated"),
+    "S2S-E112": ("TextureCatalog", "the texture catalog is missing, malformed or lacks a category"),
+    # --- usage / internal
+    "S2S-E901": ("Usage", "command-line usage error"),
+    "S2S-E902": ("OutputExists", "the output path exists and is not a bundle"),
+    "S2S-E903": ("WriteFailed", "the bundle could not be written"),
+    # --- warnings
+    "S2S-W001": ("ExtraFile", "a file in the bundle folder is not listed (warning with --lenient)"),
+    "S2S-W101": ("AffineCalibrated", "affine depth was calibrated from the geometry"),
+    "S2S-W102": ("LargeHoles", "a large share of the terrain was not visible and was filled"),
+}
+
+
+@dataclass(frozen=True)
+class Problem:
+    """One problem with its location: a file relative to the bundle or scene root,
+    a JSON pointer or a pixel, and the actual vs expected values."""
+
+    code: str
+    message: str
+    file: str | None = None
+    pointer: str | None = None
+    actual: Any = None
+    expected: Any = None
+
+    def __post_init__(self) -> None:
+        if self.code not in CODES:
+            raise ValueError(f"unregistered error code {self.code}")
+
+    @property
+    def is_error(self) -> bool:
+        return "-E" in self.code
+
+    def as_dict(self) -> dict[str, Any]:
+        d = {"code": self.code, "name": CODES[self.code][0], "message": self.message}
+        for key in ("file", "pointer", "actual", "expected"):
+            value = getattr(self, key)
+            if value is not None:
+                d[key] = value if isinstance(value, (int, float, str, bool, list)) else str(value)
+        return d
+
+    def format(self) -> str:
+        where = self.file or ""
+        if self.pointer:
+            where += f"#{self.pointer}" if where else self.pointer
+        text = f"{self.code} {CODES[self.code][0]}: {self.message}"
+        if where:
+            text = f"{where}: {text}"
+        if self.actual is not None or self.expected is not None:
+            text += f" (actual {self.actual!r}, expected {self.expected!r})"
+        return text
+
+
+class S2SError(Exception):
+    """Raised with one or more problems; the CLI prints them and exits 1."""
+
+    def __init__(self, problems: Problem | list[Problem]):
+        self.problems = [problems] if isinstance(problems, Problem) else list(problems)
+        super().__init__("; ".join(p.format() for p in self.problems))
+
+
+def fail(code: str, message: str, **where: Any) -> S2SError:
+    """Build an S2SError for a single problem (``raise fail(...)``)."""
+    return S2SError(Problem(code, message, **where))
+
+
+def codes_document() -> str:
+    """The text of schemas/error-codes.json (sorted, stable)."""
+    doc = {
+        "$comment": "Generated from compiler/sketch2scene/errors.py by `sketch2scene codes --write`. Do not edit.",
+        "codes": [{"code": c, "name": n, "summary": s} for c, (n, s) in sorted(CODES.items())],
+    }
+    return json.dumps(doc, indent=2, sort_keys=True) + "\n"

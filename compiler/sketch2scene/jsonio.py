@@ -1,0 +1,98 @@
+"""Strict JSON reading shared by the bundle and scene loaders, and schema lookup."""
+from __future__ import annotations
+
+import json
+from functools import lru_cache
+from pathlib import Path
+from typing import Any, Callable
+
+from .errors import Problem, S2SError
+
+MAX_JSON_BYTES = 256 * 1024 * 1024
+MAX_JSON_DEPTH = 64
+
+
+def _no_duplicates(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for key, value in pairs:
+        if key in out:
+            raise ValueError(f"duplicate key {key!r}")
+        out[key] = value
+    return out
+
+
+def _reject_constant(name: str) -> Any:
+    raise ValueError(f"non-finite number {name} is not JSON")
+
+
+def _depth(data: bytes) -> int:
+    """Maximum bracket nesting, counted outside strings, before json recursion can blow up."""
+    depth = best = 0
+    in_str = escape = False
+    for b in data:
+        if in_str:
+            if escape:
+                escape = False
+            elif b == 0x5C:
+                escape = True
+            elif b == 0x22:
+                in_str = False
+        elif b == 0x22:
+            in_str = True
+        elif b in (0x5B, 0x7B):
+            depth += 1
+            best = max(best, depth)
+        elif b in (0x5D, 0x7D):
+            depth -= 1
+    return best
+
+
+def parse_json(data: bytes, *, file: str, code: str) -> Any:
+    """UTF-8 JSON with no duplicate keys, no NaN/Infinity, bounded size and nesting."""
+    if len(data) > MAX_JSON_BYTES:
+        raise S2SError(Problem(code, "JSON document too large", file=file, actual=len(data), expected=f"<= {MAX_JSON_BYTES}"))
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise S2SError(Problem(code, f"not UTF-8 at byte {exc.start}", file=file)) from None
+    if _depth(data) > MAX_JSON_DEPTH:
+        raise S2SError(Problem(code, "JSON nested too deeply", file=file, expected=f"<= {MAX_JSON_DEPTH} levels"))
+    try:
+        return json.loads(text, object_pairs_hook=_no_duplicates, parse_constant=_reject_constant)
+    except json.JSONDecodeError as exc:
+        raise S2SError(Problem(code, f"invalid JSON: {exc.msg} at line {exc.lineno} column {exc.colno}", file=file)) from None
+    except ValueError as exc:
+        raise S2SError(Problem(code, str(exc), file=file)) from None
+
+
+def schemas_dir() -> Path:
+    """schemas/ of the repository (editable install) or the copy packed into the wheel."""
+    here = Path(__file__).resolve().parent
+    for candidate in (here / "schemas", here.parents[1] / "schemas"):
+        if (candidate / "bundle.schema.json").is_file():
+            return candidate
+    raise FileNotFoundError("schemas/ not found beside the sketch2scene package")
+
+
+@lru_cache(maxsize=None)
+def validator_for(schema_name: str):
+    import jsonschema
+
+    schema = json.loads((schemas_dir() / schema_name).read_text("utf-8"))
+    jsonschema.Draft202012Validator.check_schema(schema)
+    return jsonschema.Draft202012Validator(schema, format_checker=jsonschema.FormatChecker())
+
+
+def schema_problems(doc: Any, schema_name: str, *, file: str, code: str = "S2S-E003",
+                    code_for: Callable[[Any], str | None] | None = None) -> list[Problem]:
+    """Every schema violation of `doc`, each with its JSON pointer, in a stable order.
+
+    `code_for(error)` may give a more specific code than `code` for a jsonschema error.
+    """
+    problems = []
+    errors = sorted(validator_for(schema_name).iter_errors(doc), key=lambda e: (list(map(str, e.absolute_path)), e.message))
+    for err in errors[:200]:
+        pointer = "/" + "/".join(str(p).replace("~", "~0").replace("/", "~1") for p in err.absolute_path)
+        message = err.message if len(err.message) < 300 else err.message[:300] + "..."
+        problems.append(Problem((code_for and code_for(err)) or code, message, file=file, pointer=pointer, expected=f"schema rule {err.validator}"))
+    return problems

@@ -1,0 +1,56 @@
+"""A compact, deterministic summary of a bundle model: counts, ranges and checksums.
+
+`sketch2scene info` prints it; the C# tool computes the same fields so the two
+readers can be compared on the same bundles.
+"""
+from __future__ import annotations
+
+import hashlib
+from typing import Any
+
+import numpy as np
+
+from .bundle.model import Bundle
+
+
+def bundle_summary(bundle: Bundle) -> dict[str, Any]:
+    t = bundle.terrain
+    h = t.heights_m()
+    return {
+        "heightmap_resolution": t.heightmap_resolution,
+        "alphamap_resolution": t.alphamap_resolution,
+        "terrain_position": list(t.position_m),
+        "terrain_size": list(t.size_m),
+        "height_min_m": round(float(h.min()), 4),
+        "height_max_m": round(float(h.max()), 4),
+        "heights_sha256": hashlib.sha256(np.ascontiguousarray(t.heights, "<u2").tobytes()).hexdigest(),
+        "splat_sha256": hashlib.sha256(np.ascontiguousarray(t.splat).tobytes()).hexdigest(),
+        "layers": [f"{layer.name} ({layer.category})" for layer in t.layers],
+        "layer_coverage": [round(float(c), 4) for c in t.splat.reshape(-1, len(t.layers)).mean(axis=0) / 255.0],
+        "details": {d.name: int(d.density.astype(np.int64).sum()) for d in bundle.details},
+        "tree_prototypes": len(bundle.tree_prototypes),
+        "trees": len(bundle.trees),
+        "prefabs": len(bundle.prefabs),
+        "water_bodies": len(bundle.water),
+        "assets": len(bundle.assets),
+        "first_prefab": list(bundle.prefabs[0].position_m) if bundle.prefabs else None,
+        "last_prefab": list(bundle.prefabs[-1].position_m) if bundle.prefabs else None,
+        "first_tree": list(bundle.trees[0].position_m) if bundle.trees else None,
+        "last_tree": list(bundle.trees[-1].position_m) if bundle.trees else None,
+        "generator": f"{bundle.generator_name} {bundle.generator_version}",
+    }
+
+
+def format_summary(s: dict[str, Any]) -> str:
+    x0, y0, z0 = s["terrain_position"]
+    sx, sy, sz = s["terrain_size"]
+    lines = [
+        f"Bundle by {s['generator']}",
+        f"  terrain   {sx:g} x {sz:g} m at ({x0:g}, {y0:g}, {z0:g}), heights {s['height_min_m']:g}..{s['height_max_m']:g} m (range {sy:g} m)",
+        f"  heightmap {s['heightmap_resolution']}^2 RAW16, alphamap {s['alphamap_resolution']}^2",
+        "  layers    " + ", ".join(f"{n} {c:.0%}" for n, c in zip(s["layers"], s["layer_coverage"])),
+        f"  water     {s['water_bodies']} bodies",
+        f"  objects   {s['prefabs']} prefabs, {s['trees']} trees of {s['tree_prototypes']} prototypes, {s['assets']} assets",
+        "  details   " + (", ".join(f"{k}: {v} instances" for k, v in s["details"].items()) or "none"),
+    ]
+    return "\n".join(lines)

@@ -1,0 +1,133 @@
+"""Texture libraries: the built-in procedural one and users' catalogs on disk.
+
+A catalog JSON (`--textures CATALOG.json`):
+    {"format": "sketch2scene.textures/1",
+     "tiles": [{"id": "grass_a", "category": "grass", "albedo": "grass_a.png",
+                "normal": "grass_a_n.png", "tile_size_m": 6.0, "smoothness": 0.1}]}
+Paths are relative to the catalog file and must stay inside its folder.
+"""
+from __future__ import annotations
+
+import io
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+from PIL import Image
+
+from .. import jsonio
+from ..bundle.codecs import png_bytes
+from ..errors import Problem, S2SError, fail
+from .procedural import DEFAULT_STYLES, generate_tile
+
+
+@dataclass(frozen=True)
+class TextureTile:
+    id: str
+    category: str
+    tile_size_m: float
+    smoothness: float
+    mean_color_srgb: tuple[float, float, float]
+    load: Callable[[], tuple[bytes, bytes | None]]  # -> (albedo PNG, normal PNG or None)
+
+
+@lru_cache(maxsize=None)
+def _default_png(index: int) -> tuple[bytes, bytes]:
+    albedo, normal = generate_tile(DEFAULT_STYLES[index])
+    return png_bytes(albedo, "RGB"), png_bytes(normal, "RGB")
+
+
+@lru_cache(maxsize=None)
+def _default_mean(index: int) -> tuple[float, float, float]:
+    albedo, _ = generate_tile(DEFAULT_STYLES[index], size_px=128)
+    return tuple(float(v) for v in albedo.reshape(-1, 3).mean(axis=0) / 255.0)
+
+
+def default_library() -> list[TextureTile]:
+    return [
+        TextureTile(
+            id=f"{s.category}_{s.variant}",
+            category=s.category,
+            tile_size_m=s.tile_size_m,
+            smoothness=s.smoothness,
+            mean_color_srgb=_default_mean(i),
+            load=lambda i=i: _default_png(i),
+        )
+        for i, s in enumerate(DEFAULT_STYLES)
+    ]
+
+
+def load_catalog(path: Path) -> list[TextureTile]:
+    """Read a user catalog; every problem raises S2S-E112 naming the file and field."""
+    path = Path(path)
+    name = str(path)
+    try:
+        data = path.read_bytes()
+    except OSError as exc:
+        raise fail("S2S-E112", f"cannot read texture catalog: {exc.strerror or exc}", file=name) from None
+    doc = jsonio.parse_json(data, file=name, code="S2S-E112")
+    if not isinstance(doc, dict) or doc.get("format") != "sketch2scene.textures/1" or not isinstance(doc.get("tiles"), list):
+        raise fail("S2S-E112", "catalog must be an object with format sketch2scene.textures/1 and a tiles list", file=name, pointer="/format")
+    tiles = []
+    root = path.parent.resolve()
+    for k, t in enumerate(doc["tiles"]):
+        ptr = f"/tiles/{k}"
+        if not isinstance(t, dict):
+            raise fail("S2S-E112", "tile is not an object", file=name, pointer=ptr)
+        for key, kind in (("id", str), ("category", str), ("albedo", str), ("tile_size_m", (int, float))):
+            if not isinstance(t.get(key), kind) or isinstance(t.get(key), bool):
+                raise fail("S2S-E112", f"tile field {key} is missing or of the wrong type", file=name, pointer=f"{ptr}/{key}", actual=t.get(key))
+        if not t["tile_size_m"] > 0:
+            raise fail("S2S-E112", "tile_size_m must be positive", file=name, pointer=f"{ptr}/tile_size_m", actual=t["tile_size_m"])
+
+        def resolve(rel: str, field: str) -> Path:
+            p = (root / rel).resolve()
+            if not p.is_relative_to(root):
+                raise fail("S2S-E112", "texture path leaves the catalog folder", file=name, pointer=f"{ptr}/{field}", actual=rel)
+            if not p.is_file():
+                raise fail("S2S-E112", "texture file does not exist", file=name, pointer=f"{ptr}/{field}", actual=rel)
+            return p
+
+        albedo = resolve(t["albedo"], "albedo")
+        normal = resolve(t["normal"], "normal") if isinstance(t.get("normal"), str) else None
+        try:
+            with Image.open(albedo) as im:
+                rgb = np.asarray(im.convert("RGB").resize((64, 64)), dtype=np.float64)
+        except Exception as exc:
+            raise fail("S2S-E112", f"albedo is not a readable image: {exc}", file=str(albedo)) from None
+        mean = tuple(float(v) for v in rgb.reshape(-1, 3).mean(axis=0) / 255.0)
+        tiles.append(TextureTile(t["id"], t["category"], float(t["tile_size_m"]), float(t.get("smoothness", 0.1)), mean,
+                                 load=lambda a=albedo, n=normal: (_as_png(a), _as_png(n) if n else None)))
+    return tiles
+
+
+def _as_png(path: Path) -> bytes:
+    """The file as PNG bytes (re-encoded deterministically when it is not a PNG)."""
+    data = path.read_bytes()
+    if data[:8] == b"\x89PNG\r\n\x1a\n":
+        return data
+    with Image.open(io.BytesIO(data)) as im:
+        return png_bytes(np.asarray(im.convert("RGB")), "RGB")
+
+
+def srgb_to_lab(rgb: np.ndarray) -> np.ndarray:
+    from skimage.color import rgb2lab
+
+    return rgb2lab(np.asarray(rgb, dtype=np.float64).reshape(-1, 1, 3)).reshape(-1, 3)
+
+
+def pick_tile(tiles: list[TextureTile], category: str, target_srgb: tuple[float, float, float] | None) -> TextureTile:
+    """The tile of `category` whose mean color is nearest (CIELAB) to the target color.
+
+    Without a target (no pixels of that class), the category's first tile."""
+    candidates = [t for t in tiles if t.category == category]
+    if not candidates:
+        raise S2SError(Problem("S2S-E112", f"the texture library has no tile of category {category!r}",
+                               expected=sorted({t.category for t in tiles})))
+    if target_srgb is None:
+        return candidates[0]
+    lab = srgb_to_lab(np.array([c.mean_color_srgb for c in candidates]))
+    target = srgb_to_lab(np.array([target_srgb]))[0]
+    return candidates[int(np.argmin(np.linalg.norm(lab - target, axis=1)))]

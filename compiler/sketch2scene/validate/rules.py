@@ -1,0 +1,482 @@
+"""Bundle validation rules, in the manner of OpenUSD's checkers: each rule is a small
+object that inspects a shared context and collects every problem it finds, with its
+location, instead of stopping at the first.
+
+Order matters only through `BundleContext`: rules that need decoded data ask the
+context, which checks paths, sizes and hashes before reading and never allocates
+more than the declared (and limit-checked) sizes.
+"""
+from __future__ import annotations
+
+import hashlib
+import math
+import os
+import re
+import struct
+from pathlib import Path, PurePosixPath
+from typing import Any, Iterable
+
+import numpy as np
+
+from .. import jsonio
+from ..bundle import codecs
+from ..bundle.manifest import MANIFEST_PATH
+from ..bundle.model import BUNDLE_FORMAT
+from ..errors import Problem, S2SError
+
+# Limits checked before anything large is read or allocated.
+MAX_FILE_BYTES = 16 * 1024**3
+MAX_GLB_BYTES = 2 * 1024**3
+PLACEMENT_TOLERANCE_M = 0.5  # a placement may sit this far past the terrain edge
+
+_DRIVE = re.compile(r"^[A-Za-z]:")
+
+
+def unsafe_path_reason(rel: str) -> str | None:
+    """Why `rel` is not a safe bundle-relative path, or None if it is."""
+    if not isinstance(rel, str) or not rel:
+        return "empty path"
+    if "\\" in rel:
+        return "backslash in path"
+    if rel.startswith("/"):
+        return "absolute path"
+    if _DRIVE.match(rel):
+        return "drive letter"
+    if "\x00" in rel:
+        return "NUL byte in path"
+    parts = PurePosixPath(rel).parts
+    if any(p == ".." for p in parts):
+        return "'..' component"
+    if any(p in ("", ".") for p in rel.split("/")):
+        return "empty or '.' component"
+    return None
+
+
+class BundleContext:
+    """Shared state of one validation: the parsed documents and cached file bytes."""
+
+    def __init__(self, root: Path):
+        self.root = Path(root)
+        self.manifest: dict[str, Any] | None = None
+        self.placements: dict[str, Any] | None = None
+        self._bytes: dict[str, bytes] = {}
+        self.bad_files: set[str] = set()  # files that failed a path, size or hash check
+        self.problems: list[Problem] = []
+
+    def add(self, problem: Problem) -> None:
+        self.problems.append(problem)
+
+    @property
+    def files(self) -> dict[str, dict[str, Any]]:
+        return (self.manifest or {}).get("files", {})
+
+    def check_path(self, rel: str, pointer: str) -> bool:
+        """Path safety, symlinks, existence and listing; adds problems, returns ok."""
+        reason = unsafe_path_reason(rel)
+        if reason:
+            self.add(Problem("S2S-E010", f"unsafe path ({reason})", file=MANIFEST_PATH, pointer=pointer, actual=rel))
+            return False
+        current = self.root
+        for part in PurePosixPath(rel).parts:
+            current = current / part
+            if current.is_symlink():
+                target = os.readlink(current)
+                self.add(Problem("S2S-E011", "path goes through a symbolic link", file=rel, pointer=pointer, actual=target))
+                return False
+        if not current.is_file():
+            self.add(Problem("S2S-E012", "file does not exist", file=rel, pointer=pointer))
+            return False
+        if rel not in self.files and rel != MANIFEST_PATH:
+            self.add(Problem("S2S-E013", "file is not listed in manifest.files", file=rel, pointer=pointer))
+            return False
+        return True
+
+    def read(self, rel: str) -> bytes | None:
+        """Bytes of a listed file whose path, size and hash checked out; else None."""
+        if rel in self.bad_files or rel not in self.files:
+            return None
+        return self._bytes.get(rel)
+
+    def store(self, rel: str, data: bytes) -> None:
+        self._bytes[rel] = data
+
+
+class Rule:
+    name = "rule"
+
+    def check(self, ctx: BundleContext) -> None:
+        raise NotImplementedError
+
+
+class ManifestRule(Rule):
+    """manifest.json parses as strict JSON, names format 1 and matches the schema."""
+
+    name = "manifest"
+
+    def check(self, ctx: BundleContext) -> None:
+        path = ctx.root / MANIFEST_PATH
+        if path.is_symlink():
+            ctx.add(Problem("S2S-E011", "manifest.json is a symbolic link", file=MANIFEST_PATH))
+            return
+        try:
+            size = path.stat().st_size
+            if size > jsonio.MAX_JSON_BYTES:
+                ctx.add(Problem("S2S-E050", "manifest.json too large", file=MANIFEST_PATH, actual=size, expected=f"<= {jsonio.MAX_JSON_BYTES}"))
+                return
+            data = path.read_bytes()
+        except OSError as exc:
+            ctx.add(Problem("S2S-E001", f"cannot read manifest.json: {exc.strerror or exc}", file=MANIFEST_PATH))
+            return
+        try:
+            doc = jsonio.parse_json(data, file=MANIFEST_PATH, code="S2S-E002")
+        except S2SError as exc:
+            ctx.problems.extend(exc.problems)
+            return
+        if not isinstance(doc, dict):
+            ctx.add(Problem("S2S-E003", "manifest is not a JSON object", file=MANIFEST_PATH, pointer="/"))
+            return
+        fmt = doc.get("format")
+        if isinstance(fmt, str) and fmt.startswith("sketch2scene.bundle/") and fmt != BUNDLE_FORMAT:
+            ctx.add(Problem("S2S-E004", "unsupported bundle format version", file=MANIFEST_PATH, pointer="/format",
+                            actual=fmt, expected=BUNDLE_FORMAT))
+            return
+        # Unsafe paths get their own code, not a generic schema violation.
+        problems = jsonio.schema_problems(doc, "bundle.schema.json", file=MANIFEST_PATH, code_for=_path_code)
+        for p in problems:
+            ctx.add(p)
+        if not problems:
+            ctx.manifest = doc
+
+
+def _path_code(err) -> str | None:
+    if err.validator in ("pattern", "propertyNames") or "relpath" in str(err.schema_path):
+        instance = err.instance
+        if isinstance(instance, str) and unsafe_path_reason(instance):
+            return "S2S-E010"
+    return None
+
+
+def referenced_paths(manifest: dict[str, Any]) -> Iterable[tuple[str, str]]:
+    """(path, JSON pointer) of every file the manifest refers to."""
+    t = manifest["terrain"]
+    yield t["heightmap"]["path"], "/terrain/heightmap/path"
+    for k, s in enumerate(t["splatmaps"]):
+        yield s["path"], f"/terrain/splatmaps/{k}/path"
+    for k, layer in enumerate(t["layers"]):
+        yield layer["albedo"], f"/terrain/layers/{k}/albedo"
+        if "normal" in layer:
+            yield layer["normal"], f"/terrain/layers/{k}/normal"
+    for k, d in enumerate(manifest["details"]):
+        yield d["density"]["path"], f"/details/{k}/density/path"
+        if "texture" in d:
+            yield d["texture"], f"/details/{k}/texture"
+    for k, a in enumerate(manifest["assets"]):
+        yield a["path"], f"/assets/{k}/path"
+    yield manifest["placements"], "/placements"
+    yield manifest["report"], "/report"
+
+
+class FilesRule(Rule):
+    """Every path is safe and listed; every listed file exists with its byte count and
+    sha256; no unlisted file lies in the bundle folder."""
+
+    name = "files"
+
+    def check(self, ctx: BundleContext) -> None:
+        m = ctx.manifest
+        for rel in ctx.files:
+            if not ctx.check_path(rel, f"/files/{_escape(rel)}"):
+                ctx.bad_files.add(rel)
+        for rel, pointer in referenced_paths(m):
+            if rel in ctx.bad_files:
+                continue
+            if not ctx.check_path(rel, pointer):
+                ctx.bad_files.add(rel)
+        for rel, entry in sorted(ctx.files.items()):
+            if rel in ctx.bad_files:
+                continue
+            path = ctx.root / rel
+            size = path.stat().st_size
+            if size != entry["bytes"]:
+                ctx.add(Problem("S2S-E015", "byte count differs from manifest.files", file=rel,
+                                pointer=f"/files/{_escape(rel)}/bytes", actual=size, expected=entry["bytes"]))
+                ctx.bad_files.add(rel)
+                continue
+            if size > MAX_FILE_BYTES:
+                ctx.add(Problem("S2S-E050", "file too large", file=rel, actual=size, expected=f"<= {MAX_FILE_BYTES}"))
+                ctx.bad_files.add(rel)
+                continue
+            data = path.read_bytes()
+            digest = hashlib.sha256(data).hexdigest()
+            if digest != entry["sha256"]:
+                ctx.add(Problem("S2S-E014", "sha256 differs from manifest.files", file=rel,
+                                pointer=f"/files/{_escape(rel)}/sha256", actual=digest, expected=entry["sha256"]))
+                ctx.bad_files.add(rel)
+                continue
+            ctx.store(rel, data)
+        listed = set(ctx.files) | {MANIFEST_PATH}
+        for dirpath, dirnames, filenames in os.walk(ctx.root):
+            dirnames.sort()
+            for name in sorted(filenames):
+                rel = Path(dirpath, name).relative_to(ctx.root).as_posix()
+                if rel not in listed:
+                    ctx.add(Problem("S2S-E016", "file in the bundle folder is not listed in manifest.files", file=rel))
+
+
+def _escape(rel: str) -> str:
+    return rel.replace("~", "~0").replace("/", "~1")
+
+
+def _is_pow2(n: int) -> bool:
+    return n > 0 and n & (n - 1) == 0
+
+
+class TerrainRule(Rule):
+    """Heightmap resolution and RAW size, splat count, sizes, channels and per-texel sums."""
+
+    name = "terrain"
+
+    def check(self, ctx: BundleContext) -> None:
+        t = ctx.manifest["terrain"]
+        r = t["heightmap"]["resolution"]
+        hm = t["heightmap"]["path"]
+        if not _is_pow2(r - 1):
+            ctx.add(Problem("S2S-E020", "heightmap resolution is not 2^n+1", file=MANIFEST_PATH,
+                            pointer="/terrain/heightmap/resolution", actual=r, expected="2^n+1 in 33..4097"))
+        entry = ctx.files.get(hm)
+        if entry is not None and entry["bytes"] != r * r * 2:
+            ctx.add(Problem("S2S-E021", "heightmap RAW size is not resolution^2 * 2", file=hm,
+                            actual=entry["bytes"], expected=r * r * 2))
+            ctx.bad_files.add(hm)
+        a = t["alphamap_resolution"]
+        if not _is_pow2(a):
+            ctx.add(Problem("S2S-E031", "alphamap resolution is not a power of two", file=MANIFEST_PATH,
+                            pointer="/terrain/alphamap_resolution", actual=a, expected="power of two in 16..4096"))
+            return
+        n_layers = len(t["layers"])
+        expected_maps = (n_layers + 3) // 4
+        if len(t["splatmaps"]) != expected_maps:
+            ctx.add(Problem("S2S-E034", "number of splatmaps is not ceil(layers / 4)", file=MANIFEST_PATH,
+                            pointer="/terrain/splatmaps", actual=len(t["splatmaps"]), expected=expected_maps))
+            return
+        total = None
+        for k, s in enumerate(t["splatmaps"]):
+            data = ctx.read(s["path"])
+            if data is None:
+                return
+            try:
+                image = codecs.open_png(data)
+            except Exception as exc:  # Pillow raises many kinds on corrupt data
+                ctx.add(Problem("S2S-E030", f"not a readable PNG: {exc}", file=s["path"]))
+                return
+            if image.size != (a, a):
+                ctx.add(Problem("S2S-E031", "splatmap size differs from alphamap_resolution", file=s["path"],
+                                actual=list(image.size), expected=[a, a]))
+                return
+            if image.mode != "RGBA":
+                ctx.add(Problem("S2S-E032", "splatmap is not 8-bit RGBA", file=s["path"], actual=image.mode, expected="RGBA"))
+                return
+            try:
+                rgba = np.asarray(image, dtype=np.uint8)
+            except Exception as exc:
+                ctx.add(Problem("S2S-E030", f"PNG pixel data is corrupt: {exc}", file=s["path"]))
+                return
+            used = min(4, n_layers - 4 * k)
+            if used < 4 and rgba[:, :, used:].any():
+                ys, xs = np.nonzero(rgba[:, :, used:].any(axis=2))
+                ctx.add(Problem("S2S-E035", "a channel with no layer carries weight", file=s["path"],
+                                pointer=f"pixel ({int(xs[0])}, {int(ys[0])})", actual=int(rgba[ys[0], xs[0], used:].max()), expected=0))
+            part = rgba[:, :, :used].sum(axis=2, dtype=np.int32)
+            total = part if total is None else total + part
+        if total is not None:
+            bad = total != 255
+            if bad.any():
+                ys, xs = np.nonzero(bad)
+                ctx.add(Problem("S2S-E033", f"splat weights do not sum to 255 at {int(bad.sum())} texels; first at the pixel given (PNG rows, top = north)",
+                                file=t["splatmaps"][0]["path"], pointer=f"pixel ({int(xs[0])}, {int(ys[0])})",
+                                actual=int(total[ys[0], xs[0]]), expected=255))
+
+
+class DetailsRule(Rule):
+    """Detail density maps: size = resolution, 8-bit gray, values <= max_per_cell."""
+
+    name = "details"
+
+    def check(self, ctx: BundleContext) -> None:
+        asset_ids = {a["id"] for a in ctx.manifest["assets"]}
+        names = set()
+        for k, d in enumerate(ctx.manifest["details"]):
+            if d["name"] in names:
+                ctx.add(Problem("S2S-E044", "detail name used twice", file=MANIFEST_PATH, pointer=f"/details/{k}/name", actual=d["name"]))
+            names.add(d["name"])
+            if "asset" in d and d["asset"] not in asset_ids:
+                ctx.add(Problem("S2S-E041", "detail asset id refers to no asset", file=MANIFEST_PATH, pointer=f"/details/{k}/asset", actual=d["asset"]))
+            dens = d["density"]
+            data = ctx.read(dens["path"])
+            if data is None:
+                continue
+            try:
+                image = codecs.open_png(data)
+                if image.size != (dens["resolution"],) * 2 or image.mode != "L":
+                    ctx.add(Problem("S2S-E060", "density map size or mode is wrong", file=dens["path"],
+                                    actual=[*image.size, image.mode], expected=[dens["resolution"], dens["resolution"], "L"]))
+                    continue
+                values = np.asarray(image, dtype=np.uint8)
+            except Exception as exc:
+                ctx.add(Problem("S2S-E060", f"density map is not a readable PNG: {exc}", file=dens["path"]))
+                continue
+            if int(values.max(initial=0)) > dens["max_per_cell"]:
+                ys, xs = np.nonzero(values > dens["max_per_cell"])
+                ctx.add(Problem("S2S-E060", "density exceeds max_per_cell", file=dens["path"], pointer=f"pixel ({int(xs[0])}, {int(ys[0])})",
+                                actual=int(values[ys[0], xs[0]]), expected=f"<= {dens['max_per_cell']}"))
+
+
+def _inside(ctx: BundleContext, x: float, z: float, tol: float = PLACEMENT_TOLERANCE_M) -> bool:
+    t = ctx.manifest["terrain"]
+    (x0, _, z0), (sx, _, sz) = t["position"], t["size"]
+    return x0 - tol <= x <= x0 + sx + tol and z0 - tol <= z <= z0 + sz + tol
+
+
+class WaterRule(Rule):
+    name = "water"
+
+    def check(self, ctx: BundleContext) -> None:
+        ids = set()
+        for k, w in enumerate(ctx.manifest["water"]):
+            if w["id"] in ids:
+                ctx.add(Problem("S2S-E044", "water id used twice", file=MANIFEST_PATH, pointer=f"/water/{k}/id", actual=w["id"]))
+            ids.add(w["id"])
+            pts = np.asarray(w["outline"], dtype=np.float64)
+            if not np.isfinite(pts).all() or not math.isfinite(w["level"]):
+                ctx.add(Problem("S2S-E051", "water outline or level is not finite", file=MANIFEST_PATH, pointer=f"/water/{k}"))
+                continue
+            area = 0.5 * abs(float(np.dot(pts[:, 0], np.roll(pts[:, 1], -1)) - np.dot(pts[:, 1], np.roll(pts[:, 0], -1))))
+            if area <= 0:
+                ctx.add(Problem("S2S-E061", "water outline has zero area", file=MANIFEST_PATH, pointer=f"/water/{k}/outline"))
+            for i, (x, z) in enumerate(pts):
+                if not _inside(ctx, x, z):
+                    ctx.add(Problem("S2S-E061", "water outline point outside the terrain", file=MANIFEST_PATH,
+                                    pointer=f"/water/{k}/outline/{i}", actual=[float(x), float(z)]))
+                    break
+
+
+class AssetsRule(Rule):
+    """Every asset is a parseable glTF 2.0 binary with a default scene; ids unique;
+    tree prototypes refer to assets."""
+
+    name = "assets"
+
+    def check(self, ctx: BundleContext) -> None:
+        ids: set[str] = set()
+        for k, a in enumerate(ctx.manifest["assets"]):
+            if a["id"] in ids:
+                ctx.add(Problem("S2S-E044", "asset id used twice", file=MANIFEST_PATH, pointer=f"/assets/{k}/id", actual=a["id"]))
+            ids.add(a["id"])
+            data = ctx.read(a["path"])
+            if data is None:
+                continue
+            problem = glb_problem(data, a["path"])
+            if problem:
+                ctx.add(problem)
+        protos = set()
+        for k, p in enumerate(ctx.manifest["trees"]["prototypes"]):
+            if p["id"] in protos:
+                ctx.add(Problem("S2S-E044", "tree prototype id used twice", file=MANIFEST_PATH, pointer=f"/trees/prototypes/{k}/id", actual=p["id"]))
+            protos.add(p["id"])
+            if p["asset"] not in ids:
+                ctx.add(Problem("S2S-E041", "tree prototype asset refers to no asset", file=MANIFEST_PATH,
+                                pointer=f"/trees/prototypes/{k}/asset", actual=p["asset"]))
+
+
+def glb_problem(data: bytes, rel: str) -> Problem | None:
+    """Parse a .glb header, JSON chunk and default scene; None when it is sound."""
+    if len(data) > MAX_GLB_BYTES:
+        return Problem("S2S-E050", "asset too large", file=rel, actual=len(data), expected=f"<= {MAX_GLB_BYTES}")
+    if len(data) < 20:
+        return Problem("S2S-E042", "too short for a glTF binary", file=rel, actual=len(data))
+    magic, version, length = struct.unpack_from("<4sII", data, 0)
+    if magic != b"glTF" or version != 2:
+        return Problem("S2S-E042", "not a glTF 2.0 binary (bad magic or version)", file=rel, actual=[repr(magic), version])
+    if length != len(data):
+        return Problem("S2S-E042", "glTF header length differs from the file size", file=rel, actual=length, expected=len(data))
+    chunk_len, chunk_type = struct.unpack_from("<II", data, 12)
+    if chunk_type != 0x4E4F534A or 20 + chunk_len > len(data):
+        return Problem("S2S-E042", "first chunk is not a complete JSON chunk", file=rel)
+    try:
+        import pygltflib
+
+        gltf = pygltflib.GLTF2.load_from_bytes(data)
+    except Exception as exc:
+        return Problem("S2S-E042", f"glTF does not parse: {exc}", file=rel)
+    if gltf.scene is None or not (0 <= gltf.scene < len(gltf.scenes or [])):
+        return Problem("S2S-E043", "glTF has no default scene (glTFast would instantiate nothing)", file=rel, actual=gltf.scene)
+    return None
+
+
+class PlacementsRule(Rule):
+    """placements.json: schema, finite numbers, inside the terrain, references resolve,
+    unit quaternions, positive scales, unique ids."""
+
+    name = "placements"
+
+    def check(self, ctx: BundleContext) -> None:
+        rel = ctx.manifest["placements"]
+        data = ctx.read(rel)
+        if data is None:
+            return
+        try:
+            doc = jsonio.parse_json(data, file=rel, code="S2S-E002")
+        except S2SError as exc:
+            ctx.problems.extend(exc.problems)
+            return
+        problems = jsonio.schema_problems(doc, "placements.schema.json", file=rel)
+        if problems:
+            ctx.problems.extend(problems)
+            return
+        ctx.placements = doc
+        assets = {a["id"] for a in ctx.manifest["assets"]}
+        protos = {p["id"] for p in ctx.manifest["trees"]["prototypes"]}
+        ids: set[str] = set()
+        for k, p in enumerate(doc["prefabs"]):
+            ptr = f"/prefabs/{k}"
+            if p["id"] in ids:
+                ctx.add(Problem("S2S-E044", "prefab id used twice", file=rel, pointer=ptr + "/id", actual=p["id"]))
+            ids.add(p["id"])
+            if p["asset"] not in assets:
+                ctx.add(Problem("S2S-E041", "prefab asset refers to no asset", file=rel, pointer=ptr + "/asset", actual=p["asset"]))
+            self._pose(ctx, rel, ptr, p["position"], p["rotation"], p["scale"])
+        for k, t in enumerate(doc["trees"]):
+            ptr = f"/trees/{k}"
+            if t["prototype"] not in protos:
+                ctx.add(Problem("S2S-E041", "tree prototype refers to no prototype", file=rel, pointer=ptr + "/prototype", actual=t["prototype"]))
+            scale = [t["width_scale"], t["height_scale"], t["width_scale"]]
+            self._pose(ctx, rel, ptr, t["position"], None, scale, rotation_rad=t["rotation_rad"])
+
+    @staticmethod
+    def _pose(ctx, rel, ptr, position, rotation, scale, rotation_rad=0.0) -> None:
+        values = [*position, *(rotation or []), *scale, rotation_rad]
+        if not all(math.isfinite(v) for v in values):
+            ctx.add(Problem("S2S-E051", "placement has a non-finite number", file=rel, pointer=ptr))
+            return
+        if not _inside(ctx, position[0], position[2]):
+            ctx.add(Problem("S2S-E040", "placement outside the terrain", file=rel, pointer=ptr + "/position", actual=position))
+        if rotation is not None and abs(math.sqrt(sum(q * q for q in rotation)) - 1.0) > 1e-3:
+            ctx.add(Problem("S2S-E045", "rotation is not a unit quaternion", file=rel, pointer=ptr + "/rotation", actual=rotation))
+        if min(scale) <= 0:
+            ctx.add(Problem("S2S-E046", "scale is not positive", file=rel, pointer=ptr + "/scale", actual=scale))
+
+
+class ReportRule(Rule):
+    name = "report"
+
+    def check(self, ctx: BundleContext) -> None:
+        rel = ctx.manifest["report"]
+        data = ctx.read(rel)
+        if data is not None:
+            try:
+                jsonio.parse_json(data, file=rel, code="S2S-E002")
+            except S2SError as exc:
+                ctx.problems.extend(exc.problems)
+
+
+DOCUMENT_RULES: list[Rule] = [FilesRule(), TerrainRule(), DetailsRule(), WaterRule(), AssetsRule(), PlacementsRule(), ReportRule()]
