@@ -22,7 +22,8 @@ class _Parser(argparse.ArgumentParser):
         raise SystemExit(2)
 
 
-def _print_problems(problems: list[Problem], as_json: bool, out=sys.stdout) -> None:
+def _print_problems(problems: list[Problem], as_json: bool, out=None) -> None:
+    out = out or sys.stdout
     if as_json:
         errors = [p for p in problems if p.is_error]
         json.dump({"valid": not errors, "problems": [p.as_dict() for p in problems]}, out, indent=2, sort_keys=True)

@@ -21,8 +21,12 @@ def _no_duplicates(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
     return out
 
 
+class _NonFinite(ValueError):
+    pass
+
+
 def _reject_constant(name: str) -> Any:
-    raise ValueError(f"non-finite number {name} is not JSON")
+    raise _NonFinite(f"non-finite number {name} is not JSON")
 
 
 def _depth(data: bytes) -> int:
@@ -61,6 +65,8 @@ def parse_json(data: bytes, *, file: str, code: str) -> Any:
         return json.loads(text, object_pairs_hook=_no_duplicates, parse_constant=_reject_constant)
     except json.JSONDecodeError as exc:
         raise S2SError(Problem(code, f"invalid JSON: {exc.msg} at line {exc.lineno} column {exc.colno}", file=file)) from None
+    except _NonFinite as exc:
+        raise S2SError(Problem("S2S-E051", str(exc), file=file)) from None
     except ValueError as exc:
         raise S2SError(Problem(code, str(exc), file=file)) from None
 

@@ -141,14 +141,20 @@ class ManifestRule(Rule):
                             actual=fmt, expected=BUNDLE_FORMAT))
             return
         # Unsafe paths get their own code, not a generic schema violation.
-        problems = jsonio.schema_problems(doc, "bundle.schema.json", file=MANIFEST_PATH, code_for=_path_code)
+        problems = jsonio.schema_problems(doc, "bundle.schema.json", file=MANIFEST_PATH, code_for=_schema_code)
         for p in problems:
             ctx.add(p)
         if not problems:
             ctx.manifest = doc
 
 
-def _path_code(err) -> str | None:
+def _schema_code(err) -> str | None:
+    """A specific code for schema errors that have one: unsafe paths, limits, sizes."""
+    path = list(err.absolute_path)
+    if err.validator in ("maximum", "maxItems", "maxProperties", "maxLength"):
+        return "S2S-E050"
+    if path[:2] == ["terrain", "size"]:
+        return "S2S-E022"
     if err.validator in ("pattern", "propertyNames") or "relpath" in str(err.schema_path):
         instance = err.instance
         if isinstance(instance, str) and unsafe_path_reason(instance):

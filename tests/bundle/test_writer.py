@@ -1,0 +1,81 @@
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from sketch2scene.bundle.reader import read_bundle
+from sketch2scene.bundle.writer import serialize, write_bundle, write_files
+from sketch2scene.errors import S2SError
+from sketch2scene.examples import example_bundle
+
+
+@pytest.mark.parametrize("kwargs", [dict(), dict(resolution=33, n_layers=1), dict(resolution=129, n_layers=9),
+                                    dict(n_prefabs=0, n_trees=0, with_details=False, with_water=False)])
+def test_round_trip_model_files_model(tmp_path, kwargs):
+    model = example_bundle(seed=7, **kwargs)
+    files = write_bundle(model, tmp_path / "b")
+    back = read_bundle(tmp_path / "b")
+    assert np.array_equal(back.terrain.heights, model.terrain.heights)
+    assert np.array_equal(back.terrain.splat, model.terrain.splat)
+    assert [d.name for d in back.details] == [d.name for d in model.details]
+    for a, b in zip(back.details, model.details):
+        assert np.array_equal(a.density, b.density)
+    assert len(back.trees) == len(model.trees) and len(back.prefabs) == len(model.prefabs)
+    for a, b in zip(back.prefabs, model.prefabs):
+        assert np.allclose(a.position_m, b.position_m, atol=1e-6)
+        assert np.allclose(a.rotation_xyzw, b.rotation_xyzw, atol=1e-6)
+    assert back.blobs.keys() == model.blobs.keys()
+    # files -> model -> files is byte-identical.
+    assert serialize(back) == files
+
+
+def test_two_builds_are_byte_identical(tmp_path):
+    write_bundle(example_bundle(seed=11), tmp_path / "a")
+    write_bundle(example_bundle(seed=11), tmp_path / "b")
+    listing = lambda root: {p.relative_to(root).as_posix(): p.read_bytes() for p in sorted(root.rglob("*")) if p.is_file()}
+    assert listing(tmp_path / "a") == listing(tmp_path / "b")
+
+
+def test_failure_halfway_keeps_old_bundle_and_leaves_no_temp(tmp_path):
+    target = tmp_path / "b"
+    write_bundle(example_bundle(seed=1), target)
+    before = (target / "manifest.json").read_bytes()
+    files = serialize(example_bundle(seed=2))
+    with pytest.raises(RuntimeError):
+        write_files(files, target, _fail_after=len(files) // 2)
+    assert (target / "manifest.json").read_bytes() == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["b"]
+    read_bundle(target)  # still a valid bundle
+
+
+def test_failure_on_first_build_leaves_nothing(tmp_path):
+    with pytest.raises(RuntimeError):
+        write_files(serialize(example_bundle()), tmp_path / "b", _fail_after=3)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_replaces_existing_bundle(tmp_path):
+    target = tmp_path / "b"
+    write_bundle(example_bundle(seed=1), target)
+    write_bundle(example_bundle(seed=2, n_trees=3), target)
+    assert len(read_bundle(target).trees) == 3
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["b"]
+
+
+def test_refuses_to_replace_a_folder_that_is_not_a_bundle(tmp_path):
+    target = tmp_path / "precious"
+    target.mkdir()
+    (target / "thesis.tex").write_text("do not lose me")
+    with pytest.raises(S2SError) as err:
+        write_bundle(example_bundle(), target)
+    assert err.value.problems[0].code == "S2S-E902"
+    assert (target / "thesis.tex").read_text() == "do not lose me"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["precious"]
+
+
+def test_manifest_lists_every_other_file(bundle_dir):
+    manifest = json.loads((bundle_dir / "manifest.json").read_text())
+    on_disk = {p.relative_to(bundle_dir).as_posix() for p in bundle_dir.rglob("*") if p.is_file()}
+    assert set(manifest["files"]) == on_disk - {"manifest.json"}

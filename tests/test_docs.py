@@ -1,0 +1,26 @@
+"""docs/bundle-format.md must keep up with the schemas and the error codes."""
+import json
+import re
+from pathlib import Path
+
+from sketch2scene.errors import CODES
+from sketch2scene.jsonio import schemas_dir
+
+DOC = (Path(__file__).parents[1] / "docs" / "bundle-format.md").read_text("utf-8")
+
+
+def test_every_bundle_code_is_documented():
+    for code, (name, _) in CODES.items():
+        if code.startswith("S2S-E0"):
+            assert re.search(rf"\| {code} \| {name} \|", DOC), code
+
+
+def test_every_manifest_field_is_documented():
+    schema = json.loads((schemas_dir() / "bundle.schema.json").read_text())
+    for key in schema["properties"]:
+        assert f"`{key}" in DOC, key
+    for key in schema["properties"]["terrain"]["properties"]:
+        assert f"`terrain.{key}`" in DOC, key
+    placements = json.loads((schemas_dir() / "placements.schema.json").read_text())
+    for key in placements["properties"]["prefabs"]["items"]["properties"]:
+        assert f'"{key}"' in DOC, key

@@ -1,0 +1,160 @@
+"""One deliberately broken bundle per validator error code (data-driven), plus path
+traversal and symlink escapes. Each case must produce its code, and the intact
+bundle must produce none."""
+from __future__ import annotations
+
+import io
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+import pygltflib
+import pytest
+from PIL import Image
+
+from sketch2scene.cli import main
+from sketch2scene.errors import CODES
+from sketch2scene.validate import validate_bundle
+from tests.conftest import edit_json, rehash
+
+SPLAT = "terrain/splat_0.png"
+ALBEDO = "textures/layer0_grass_albedo.png"
+
+
+def _write_png(root: Path, rel: str, array: np.ndarray) -> None:
+    buf = io.BytesIO()
+    Image.fromarray(array).save(buf, format="PNG")
+    (root / rel).write_bytes(buf.getvalue())
+    rehash(root, rel)
+
+
+def _splat(root: Path) -> np.ndarray:
+    return np.array(Image.open(root / SPLAT))
+
+
+def _glb_without_scene(root: Path) -> None:
+    gltf = pygltflib.GLTF2.load_from_bytes((root / "assets/house.glb").read_bytes())
+    gltf.scene = None
+    (root / "assets/house.glb").write_bytes(b"".join(gltf.save_to_bytes()))
+    rehash(root, "assets/house.glb")
+
+
+def _set(path, value):
+    def fn(doc):
+        node = doc
+        for key in path[:-1]:
+            node = node[key]
+        node[path[-1]] = value
+    return fn
+
+
+def _bump_pixel(root):
+    s = _splat(root)
+    s[3, 5, 0] = np.uint8((int(s[3, 5, 0]) + 1) % 256)
+    _write_png(root, SPLAT, s)
+
+
+CASES = {
+    "S2S-E001": lambda r: (r / "manifest.json").unlink(),
+    "S2S-E002": lambda r: (r / "manifest.json").write_text('{"format": "a", "format": "b"}'),
+    "S2S-E003": lambda r: edit_json(r, "manifest.json", lambda d: d["terrain"].pop("layers")),
+    "S2S-E004": lambda r: edit_json(r, "manifest.json", _set(["format"], "sketch2scene.bundle/2")),
+    "S2S-E010": lambda r: edit_json(r, "manifest.json", _set(["terrain", "layers", 0, "albedo"], "../../secret.png")),
+    "S2S-E011": lambda r: ((r / ALBEDO).unlink(), os.symlink("/etc/hostname", r / ALBEDO)),
+    "S2S-E012": lambda r: (r / ALBEDO).unlink(),
+    "S2S-E013": lambda r: edit_json(r, "manifest.json", lambda d: d["files"].pop(ALBEDO)),
+    "S2S-E014": lambda r: (r / ALBEDO).write_bytes(b"X" + (r / ALBEDO).read_bytes()[1:]),
+    "S2S-E015": lambda r: (r / ALBEDO).write_bytes((r / ALBEDO).read_bytes() + b"\0"),
+    "S2S-E016": lambda r: (r / "stray.txt").write_text("left over"),
+    "S2S-E020": lambda r: edit_json(r, "manifest.json", _set(["terrain", "heightmap", "resolution"], 64)),
+    "S2S-E021": lambda r: ((r / "terrain/heightmap.r16").write_bytes((r / "terrain/heightmap.r16").read_bytes()[:-2]),
+                           rehash(r, "terrain/heightmap.r16")),
+    "S2S-E022": lambda r: edit_json(r, "manifest.json", _set(["terrain", "size", 1], -5.0)),
+    "S2S-E030": lambda r: ((r / SPLAT).write_bytes(b"\x89PNG\r\n\x1a\n garbage"), rehash(r, SPLAT)),
+    "S2S-E031": lambda r: _write_png(r, SPLAT, np.full((32, 32, 4), (255, 0, 0, 0), np.uint8)),
+    "S2S-E032": lambda r: _write_png(r, SPLAT, _splat(r)[:, :, :3]),
+    "S2S-E033": _bump_pixel,
+    "S2S-E034": lambda r: edit_json(r, "manifest.json", lambda d: d["terrain"]["splatmaps"].append({"path": SPLAT})),
+    "S2S-E035": lambda r: (edit_json(r, "manifest.json", lambda d: d["terrain"]["layers"].pop()),),
+    "S2S-E040": lambda r: edit_json(r, "placements.json", _set(["prefabs", 0, "position", 0], 5000.0)),
+    "S2S-E041": lambda r: edit_json(r, "placements.json", _set(["prefabs", 0, "asset"], "castle")),
+    "S2S-E042": lambda r: ((r / "assets/house.glb").write_bytes(b"solid cube\nendsolid\n" * 3), rehash(r, "assets/house.glb")),
+    "S2S-E043": _glb_without_scene,
+    "S2S-E044": lambda r: edit_json(r, "placements.json", _set(["prefabs", 1, "id"], "prefab_0")),
+    "S2S-E045": lambda r: edit_json(r, "placements.json", _set(["prefabs", 0, "rotation"], [0, 0.5, 0, 0.5])),
+    "S2S-E046": lambda r: edit_json(r, "placements.json", _set(["prefabs", 0, "scale"], [1, -1, 1])),
+    "S2S-E050": lambda r: edit_json(r, "manifest.json", _set(["terrain", "heightmap", "resolution"], 1_000_000_001)),
+    "S2S-E051": lambda r: ((r / "placements.json").write_text((r / "placements.json").read_text().replace('"position": [', '"position": [NaN, ', 1))
+                          , rehash(r, "placements.json")),
+    "S2S-E060": lambda r: _write_png(r, "details/grass.png", np.full((64, 64), 200, np.uint8)),
+    "S2S-E061": lambda r: edit_json(r, "manifest.json", _set(["water", 0, "outline", 0], [9000.0, 0.0])),
+}
+
+# Codes that only the compiler (scene input), the CLI or the warnings use.
+NOT_VALIDATOR = {c for c in CODES if not c.startswith("S2S-E0")}
+
+
+def test_every_validator_code_has_a_case():
+    assert set(CASES) == set(CODES) - NOT_VALIDATOR
+
+
+def test_intact_bundle_is_valid(bundle_dir):
+    assert validate_bundle(bundle_dir) == []
+
+
+@pytest.mark.parametrize("code", sorted(CASES))
+def test_broken_bundle_reports_its_code(bundle_dir, code, capsys):
+    CASES[code](bundle_dir)
+    problems = validate_bundle(bundle_dir)
+    assert code in {p.code for p in problems}, [p.format() for p in problems]
+    # The CLI exits 1 and prints the code; --json is machine readable.
+    assert main(["validate", str(bundle_dir), "--json"]) == 1
+    report = json.loads(capsys.readouterr().out)
+    assert report["valid"] is False and code in {p["code"] for p in report["problems"]}
+
+
+@pytest.mark.parametrize("path", ["/etc/passwd", "../outside.png", "textures/../../x.png", "C:/Windows/x.png",
+                                  "textures\\a.png", "./textures/a.png"])
+def test_unsafe_paths_are_rejected(bundle_dir, path):
+    edit_json(bundle_dir, "manifest.json", _set(["terrain", "layers", 0, "albedo"], path))
+    assert "S2S-E010" in {p.code for p in validate_bundle(bundle_dir)}
+
+
+def test_unsafe_path_in_files_listing(bundle_dir):
+    edit_json(bundle_dir, "manifest.json", lambda d: d["files"].update({"../evil": {"sha256": "0" * 64, "bytes": 1}}))
+    assert "S2S-E010" in {p.code for p in validate_bundle(bundle_dir)}
+
+
+def test_symlinked_folder_escape(bundle_dir, tmp_path):
+    outside = tmp_path / "outside"
+    (outside).mkdir()
+    for p in (bundle_dir / "textures").iterdir():
+        (outside / p.name).write_bytes(p.read_bytes())
+    import shutil
+    shutil.rmtree(bundle_dir / "textures")
+    os.symlink(outside, bundle_dir / "textures")
+    problems = validate_bundle(bundle_dir)
+    assert "S2S-E011" in {p.code for p in problems}
+
+
+def test_problems_name_file_pointer_and_values(bundle_dir):
+    edit_json(bundle_dir, "placements.json", _set(["prefabs", 0, "scale"], [1, 0, 1]))
+    (p,) = [p for p in validate_bundle(bundle_dir) if p.code == "S2S-E046"]
+    assert p.file == "placements.json" and p.pointer == "/prefabs/0/scale" and p.actual == [1, 0, 1]
+
+
+def test_collects_every_problem_not_only_the_first(bundle_dir):
+    CASES["S2S-E016"](bundle_dir)
+    CASES["S2S-E046"](bundle_dir)
+    CASES["S2S-E061"](bundle_dir)
+    codes = {p.code for p in validate_bundle(bundle_dir)}
+    assert {"S2S-E016", "S2S-E046", "S2S-E061"} <= codes
+
+
+def test_missing_folder_and_usage_errors(tmp_path, capsys):
+    assert main(["validate", str(tmp_path / "nope")]) == 1
+    with pytest.raises(SystemExit) as exc:
+        main(["validate"])
+    assert exc.value.code == 2
+    assert "S2S-E901" in capsys.readouterr().err
