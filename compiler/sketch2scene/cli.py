@@ -77,6 +77,95 @@ def cmd_example(args) -> int:
     return 0
 
 
+def _compile_options(args):
+    from .defaults import CompileOptions, TerrainOptions
+
+    terrain = TerrainOptions()
+    for name in ("heightmap_resolution", "alphamap_resolution", "water_depth_m"):
+        value = getattr(args, name, None)
+        if value is not None:
+            setattr(terrain, name, value)
+    return CompileOptions(terrain=terrain, textures_catalog=args.textures, seed=args.seed, strict=args.strict)
+
+
+def _check_resolutions(args) -> None:
+    r, a = args.heightmap_resolution, args.alphamap_resolution
+    if r is not None and not (33 <= r <= 4097 and (r - 1) & (r - 2) == 0):
+        raise SystemExit(_usage(f"--heightmap-resolution must be 2^n+1 in 33..4097, got {r}"))
+    if a is not None and not (16 <= a <= 4096 and a & (a - 1) == 0):
+        raise SystemExit(_usage(f"--alphamap-resolution must be a power of two in 16..4096, got {a}"))
+
+
+def _usage(message: str) -> int:
+    print(f"S2S-E901 Usage: {message}", file=sys.stderr)
+    return 2
+
+
+def _write_timings(path: str | None, timings: dict[str, float]) -> None:
+    total = sum(timings.values())
+    for name, secs in timings.items():
+        print(f"  {name:<10} {secs * 1000:9.1f} ms")
+    print(f"  {'total':<10} {total * 1000:9.1f} ms")
+    if path:
+        Path(path).write_text(json.dumps({k: round(v, 6) for k, v in timings.items()}, indent=2, sort_keys=True) + "\n")
+
+
+def cmd_compile(args) -> int:
+    from .bundle.writer import write_bundle
+    from .pipeline import compile_folder
+
+    _check_resolutions(args)
+    result = compile_folder(Path(args.scene), _compile_options(args))
+    for w in result.warnings:
+        print(w.format(), file=sys.stderr)
+    write_bundle(result.bundle, Path(args.output))
+    print(f"wrote {args.output}")
+    _write_timings(args.timings, result.timings_s)
+    return 0
+
+
+def cmd_synth(args) -> int:
+    from .synth.render import synthesize
+    from .synth.world import SynthOptions
+
+    opts = SynthOptions(size_px=args.size, elevation_deg=args.elevation, azimuth_deg=args.azimuth, seed=args.seed,
+                        depth_kind=args.depth_kind, depth_format=args.depth_format, n_buildings=args.buildings,
+                        n_trees=args.trees, rotated_buildings=not args.axis_aligned)
+    if not (0 < opts.elevation_deg < 90):
+        return _usage(f"--elevation must be in (0, 90), got {opts.elevation_deg}")
+    synthesize(Path(args.output), opts)
+    print(f"wrote synthetic scene {args.output} (ground truth in {Path(args.output) / 'ground_truth'})")
+    return 0
+
+
+def cmd_demo(args) -> int:
+    """Synthesize the embedded default scene, compile it, validate the bundle."""
+    import tempfile
+
+    from .bundle.writer import write_bundle
+    from .pipeline import compile_folder
+    from .summary import bundle_summary, format_summary
+    from .synth.render import synthesize
+    from .synth.world import SynthOptions
+    from .validate import validate_bundle
+
+    out = Path(args.output)
+    scene_dir = out.parent / f"{out.name}-scene"
+    print(f"1/3 synthesizing the default scene into {scene_dir}")
+    synthesize(scene_dir, SynthOptions(size_px=args.size, seed=args.seed))
+    print(f"2/3 compiling {scene_dir} -> {out}")
+    result = compile_folder(scene_dir)
+    write_bundle(result.bundle, out)
+    _write_timings(None, result.timings_s)
+    problems = validate_bundle(out)
+    print(f"3/3 validate: {'valid' if not problems else f'{len(problems)} problem(s)'}")
+    for p in problems:
+        print(p.format())
+    print(format_summary(bundle_summary(result.bundle)))
+    print(f"previews: {out / 'previews' / 'heightmap.png'}, {out / 'previews' / 'splat.png'}")
+    return 1 if problems else 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="sketch2scene", description="Compile sketches and scene-understanding outputs into Unity-ready bundles.")
     p.add_argument("--version", action="version", version=f"sketch2scene {__version__}")
@@ -103,6 +192,36 @@ def build_parser() -> argparse.ArgumentParser:
     e.add_argument("--seed", type=int, default=0)
     e.set_defaults(func=cmd_example)
 
+    k = sub.add_parser("compile", help="compile a scene folder into a bundle")
+    k.add_argument("scene")
+    k.add_argument("-o", "--output", required=True)
+    k.add_argument("--heightmap-resolution", type=int, help="2^n+1 in 33..4097 (default: keeps the image's ground sampling)")
+    k.add_argument("--alphamap-resolution", type=int, help="power of two (default: heightmap resolution - 1)")
+    k.add_argument("--water-depth", dest="water_depth_m", type=float, help="lake bed depth below the water level, meters")
+    k.add_argument("--textures", help="texture catalog JSON (default: the built-in procedural library)")
+    k.add_argument("--seed", type=int)
+    k.add_argument("--strict", action="store_true", help="fail on bad object instances instead of skipping them")
+    k.add_argument("--timings", help="write per-stage timings (seconds) to this JSON file")
+    k.set_defaults(func=cmd_compile)
+
+    y = sub.add_parser("synth", help="render a random synthetic scene folder with ground truth")
+    y.add_argument("-o", "--output", required=True)
+    y.add_argument("--seed", type=int, default=0)
+    y.add_argument("--size", type=int, default=512, help="image width in pixels")
+    y.add_argument("--elevation", type=float, default=35.264)
+    y.add_argument("--azimuth", type=float, default=45.0)
+    y.add_argument("--depth-kind", choices=["metric", "affine"], default="metric")
+    y.add_argument("--depth-format", choices=["exr", "npy", "png16"], default="exr")
+    y.add_argument("--buildings", type=int, default=8)
+    y.add_argument("--trees", type=int, default=40)
+    y.add_argument("--axis-aligned", action="store_true", help="no rotated buildings")
+    y.set_defaults(func=cmd_synth)
+
+    d = sub.add_parser("demo", help="synthesize the default scene, compile and validate it")
+    d.add_argument("-o", "--output", default="build/demo")
+    d.add_argument("--size", type=int, default=768)
+    d.add_argument("--seed", type=int, default=0)
+    d.set_defaults(func=cmd_demo)
     return p
 
 

@@ -1,0 +1,58 @@
+"""The compiler, top to bottom: load scene -> terrain -> (objects) -> bundle model
+-> previews. Writers are called by the caller (CLI) on the returned model."""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from . import __version__
+from .bundle.model import Bundle
+from .defaults import CompileOptions
+from .errors import Problem
+from .previews import previews
+from .scene.loader import Scene, load_scene
+from .terrain.compile import TerrainResult, compile_terrain
+from .textures.catalog import default_library, load_catalog
+
+
+@dataclass
+class CompileResult:
+    bundle: Bundle
+    terrain: TerrainResult
+    warnings: list[Problem] = field(default_factory=list)
+    timings_s: dict[str, float] = field(default_factory=dict)
+
+
+def compile_scene(scene: Scene, options: CompileOptions | None = None) -> CompileResult:
+    """Compile a loaded scene into the bundle model (nothing is written)."""
+    options = options or CompileOptions()
+    timings: dict[str, float] = {}
+    t0 = time.perf_counter()
+    tiles = load_catalog(Path(options.textures_catalog)) if options.textures_catalog else default_library()
+    timings["textures"] = time.perf_counter() - t0
+    terrain = compile_terrain(scene, tiles, options.terrain)
+    timings.update(terrain.timings_s)
+    warnings = list(terrain.warnings)
+    t0 = time.perf_counter()
+    report = {
+        "scene": {"width_px": scene.camera.width_px, "height_px": scene.camera.height_px, "classes": scene.classes,
+                  "depth_kind": scene.depth_kind, "seed": options.seed if options.seed is not None else scene.seed,
+                  "prompt": scene.prompt},
+        **terrain.report,
+        "warnings": [w.as_dict() for w in warnings],
+    }
+    bundle = Bundle(terrain=terrain.terrain, generator_version=__version__, water=terrain.water,
+                    blobs=dict(terrain.splat.blobs), report=report)
+    bundle.blobs.update(previews(bundle))
+    timings["bundle"] = time.perf_counter() - t0
+    return CompileResult(bundle, terrain, warnings, timings)
+
+
+def compile_folder(scene_dir: Path, options: CompileOptions | None = None) -> CompileResult:
+    t0 = time.perf_counter()
+    scene = load_scene(Path(scene_dir))
+    load_s = time.perf_counter() - t0
+    result = compile_scene(scene, options)
+    result.timings_s = {"load": load_s, **result.timings_s}
+    return result

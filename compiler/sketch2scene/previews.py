@@ -1,0 +1,67 @@
+"""Preview pictures of a bundle model: shaded heightmap with water, splat colors,
+placements. North is up in every picture. Reads only the bundle model."""
+from __future__ import annotations
+
+import numpy as np
+
+from .bundle.codecs import png_bytes
+from .bundle.model import Bundle
+
+PREVIEW_PX = 512
+
+
+def _resample(a: np.ndarray, n: int) -> np.ndarray:
+    idx = np.minimum((np.arange(n) + 0.5) * a.shape[0] / n, a.shape[0] - 1).astype(int)
+    return a[idx][:, idx]
+
+
+def hillshade(heights_m: np.ndarray, cell_m: float) -> np.ndarray:
+    """Lambert shading (R, R) in 0..1, light from the north-west, 45 degrees up."""
+    gz, gx = np.gradient(heights_m, cell_m)
+    n = np.stack([-gx, np.ones_like(gx), -gz], axis=-1)
+    n /= np.linalg.norm(n, axis=-1, keepdims=True)
+    light = np.array([-1.0, 1.4, 1.0])
+    return np.clip(n @ (light / np.linalg.norm(light)), 0.0, 1.0)
+
+
+def _world_to_px(bundle: Bundle, x, z, n):
+    t = bundle.terrain
+    col = (np.asarray(x) - t.position_m[0]) / t.size_m[0] * n
+    row = n - (np.asarray(z) - t.position_m[2]) / t.size_m[2] * n  # north up
+    return row, col
+
+
+def previews(bundle: Bundle, size_px: int = PREVIEW_PX) -> dict[str, bytes]:
+    """{bundle path: PNG bytes} of the heightmap and splat previews."""
+    from skimage.draw import polygon, polygon_perimeter, disk
+
+    t = bundle.terrain
+    h = t.heights_m()
+    cell = t.size_m[0] / (t.heightmap_resolution - 1)
+    shade = hillshade(h, cell)
+    elev = (h - h.min()) / max(float(np.ptp(h)), 1e-9)
+    ramp = np.stack([0.35 + 0.5 * elev, 0.45 + 0.35 * elev, 0.25 + 0.45 * elev], axis=-1)
+    height_rgb = _resample((ramp * (0.35 + 0.65 * shade[..., None]))[::-1], size_px)
+    colors = np.array([layer.mean_color_srgb or (0.5, 0.5, 0.5) for layer in t.layers])
+    splat_rgb = (t.splat.astype(np.float64) / 255.0) @ colors
+    splat_rgb = _resample(splat_rgb[::-1], size_px) * (0.55 + 0.45 * _resample(shade[::-1], size_px)[..., None])
+    out = {}
+    for name, img in (("heightmap", height_rgb), ("splat", splat_rgb)):
+        img = img.copy()
+        for w in bundle.water:
+            pts = np.asarray(w.outline_m)
+            rr, cc = _world_to_px(bundle, pts[:, 0], pts[:, 1], size_px)
+            fr, fc = polygon(rr, cc, img.shape[:2])
+            img[fr, fc] = img[fr, fc] * 0.3 + np.array([0.15, 0.35, 0.6]) * 0.7
+        for p in bundle.prefabs:
+            if len(p.footprint_m) >= 3:
+                pts = np.asarray(p.footprint_m)
+                rr, cc = _world_to_px(bundle, pts[:, 0], pts[:, 1], size_px)
+                fr, fc = polygon_perimeter(rr, cc, img.shape[:2], clip=True)
+                img[fr, fc] = (0.9, 0.2, 0.1)
+        for tr in bundle.trees:
+            r, c = _world_to_px(bundle, tr.position_m[0], tr.position_m[2], size_px)
+            fr, fc = disk((float(r), float(c)), 1.5, shape=img.shape[:2])
+            img[fr, fc] = (0.05, 0.3, 0.05)
+        out[f"previews/{name}.png"] = png_bytes(np.rint(np.clip(img, 0, 1) * 255).astype(np.uint8), "RGB")
+    return out

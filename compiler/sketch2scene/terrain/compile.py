@@ -1,0 +1,143 @@
+"""Terrain stage: a loaded scene -> heightmap, water bodies, flattened roads, splat
+layers. Each step is a small function; `compile_terrain` runs them in order and
+times each one."""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from scipy import ndimage
+
+from ..bundle.codecs import quantize_heights
+from ..bundle.model import Terrain, WaterBody
+from ..defaults import TerrainOptions
+from ..errors import Problem, fail
+from ..scene.loader import Scene
+from ..textures.catalog import TextureTile
+from .calibrate import Calibration, calibrate_depth
+from .grid import TerrainGrid, resolution_for
+from .heightfield import build_slices, fill_holes, sample_bev
+from .roads import flatten_roads
+from .splat import SplatResult, build_splat
+from .water import extract_water
+
+
+@dataclass
+class TerrainResult:
+    grid: TerrainGrid
+    terrain: Terrain
+    heights_m: np.ndarray  # float64 (R, R) final heights
+    visible: np.ndarray  # bool (R, R): vertex seen in the image (not filled)
+    class_idx: np.ndarray  # int (R, R) terrain class per vertex
+    water: list[WaterBody]
+    splat: SplatResult
+    calibration: Calibration
+    warnings: list[Problem] = field(default_factory=list)
+    timings_s: dict[str, float] = field(default_factory=dict)
+    report: dict[str, Any] = field(default_factory=dict)
+
+
+class _Timer:
+    def __init__(self) -> None:
+        self.timings: dict[str, float] = {}
+
+    def __call__(self, name: str):
+        timer = self
+
+        class _Stage:
+            def __enter__(self):
+                self.t0 = time.perf_counter()
+
+            def __exit__(self, *exc):
+                timer.timings[name] = timer.timings.get(name, 0.0) + time.perf_counter() - self.t0
+
+        return _Stage()
+
+
+def terrain_grid(scene: Scene, points_xz: np.ndarray, opts: TerrainOptions) -> TerrainGrid:
+    """The square (or given size) terrain extent around the reprojected points."""
+    lo, hi = points_xz.min(axis=0), points_xz.max(axis=0)
+    center = (lo + hi) / 2
+    if scene.terrain_size_m is not None:
+        sx, sz = scene.terrain_size_m
+    else:
+        side = float(max(hi - lo))
+        sx = sz = max(side, 1.0)
+    res = opts.heightmap_resolution or resolution_for(max(sx, sz), scene.camera.pixel_size_m)
+    return TerrainGrid(float(center[0] - sx / 2), float(center[1] - sz / 2), float(sx), float(sz), res)
+
+
+def compile_terrain(scene: Scene, tiles: list[TextureTile], opts: TerrainOptions) -> TerrainResult:
+    timer = _Timer()
+    cam = scene.camera
+    valid = scene.valid
+    warnings: list[Problem] = []
+    water_class = scene.classes.index("water") if "water" in scene.classes else None
+    water_px = (scene.labels == water_class) if water_class is not None else None
+
+    with timer("calibrate"):
+        depth, calib = calibrate_depth(cam, scene.depth, valid, water_px, scene.depth_kind)
+        if scene.depth_kind == "affine":
+            warnings.append(Problem("S2S-W101", f"affine depth calibrated by {calib.method}: scale {calib.scale:.6g}, offset {calib.offset_m:.6g} m",
+                                    actual=round(calib.scale, 6)))
+    with timer("unproject"):
+        slices = build_slices(cam, depth, np.isfinite(depth))
+        rows, cols = np.nonzero(np.isfinite(depth))
+        pts = cam.unproject(cols, rows, depth[rows, cols])
+        grid = terrain_grid(scene, pts[:, [0, 2]], opts)
+        del pts, rows, cols
+    with timer("rasterize"):
+        xs, zs = grid.vertex_xz()
+        max_gap = opts.occlusion_gap_factor * cam.level_ground_spacing_m
+        bev = sample_bev(slices, cam, xs, zs, max_gap)
+        visible = np.isfinite(bev.height_m)
+        if not visible.any():
+            raise fail("S2S-E107", "no terrain sample falls inside the terrain extent", file=scene.doc["depth"]["path"])
+        del slices
+    with timer("fill"):
+        heights = fill_holes(bev.height_m, visible, opts.fill_relax_iterations)
+        hidden = 1.0 - float(visible.mean())
+        if hidden > 0.25:
+            warnings.append(Problem("S2S-W102", f"{hidden:.0%} of the terrain was hidden or outside the image and was filled",
+                                    actual=round(hidden, 4)))
+        # Labels and colors: from the nearest visible source pixel; hidden vertices take
+        # the nearest visible vertex's (2-D), not a sample across the occlusion gap.
+        src = np.where(visible, bev.source_px, -1)
+        known = src >= 0
+        _, (ir, ic) = ndimage.distance_transform_edt(~known, return_indices=True)
+        src = src[ir, ic]
+        class_idx = scene.labels.reshape(-1)[src].astype(np.int64)
+        colors = scene.basemap.reshape(-1, 3)[src].astype(np.float64) / 255.0
+    with timer("water"):
+        water_v = class_idx == water_class if water_class is not None else np.zeros_like(visible)
+        heights, water = extract_water(heights, water_v, grid, opts, visible)
+    with timer("roads"):
+        road_classes = [k for k, c in enumerate(scene.classes) if c in ("road", "path", "gravel")]
+        heights = flatten_roads(heights, np.isin(class_idx, road_classes), grid, opts)
+    with timer("splat"):
+        a = opts.alphamap_resolution or grid.resolution - 1
+        splat = build_splat(class_idx, colors, scene.classes, grid, a, tiles, opts)
+    with timer("encode"):
+        lo, hi = float(heights.min()), float(heights.max())
+        lo = min([lo] + [w.level_m for w in water])
+        hi = max([hi] + [w.level_m for w in water])
+        margin = max((hi - lo) * opts.height_margin_frac, 0.5)
+        base, size_y = lo - margin, (hi - lo) + 2 * margin
+        terrain = Terrain(position_m=(grid.x0_m, base, grid.z0_m), size_m=(grid.size_x_m, size_y, grid.size_z_m),
+                          heights=quantize_heights(heights, base, size_y), splat=splat.splat, layers=splat.layers)
+    report = {
+        "terrain": {
+            "heightmap_resolution": grid.resolution,
+            "alphamap_resolution": a,
+            "cell_m": round(grid.cell_m, 6),
+            "hidden_fraction": round(1.0 - float(visible.mean()), 6),
+            "height_range_m": [round(lo, 4), round(hi, 4)],
+            "water_bodies": len(water),
+            "layers": {layer.name: splat.chosen_tiles[layer.name] for layer in splat.layers},
+        },
+        "calibration": {"kind": scene.depth_kind, "method": calib.method, "scale": round(calib.scale, 9),
+                        "offset_m": round(calib.offset_m, 6), "samples": calib.samples},
+    }
+    return TerrainResult(grid, terrain, heights, visible, class_idx, water, splat, calib, warnings, timer.timings, report)

@@ -1,0 +1,143 @@
+"""Isometric depth -> bird's-eye heightfield, without Poisson reconstruction.
+
+An orthographic camera sees each image column as one vertical slice of the world
+(geometry.camera). In a slice the visible terrain is a polyline y(t) over the
+distance t along the viewing direction, ordered by image row. So a bird's-eye grid
+point (x, z) is answered exactly by 1-D interpolation in the two image columns that
+bracket it: no meshing, no pinholes, O(N log N) and fully vectorized.
+
+Where consecutive samples of a slice are far apart in t, the ground between them was
+hidden (the far side of a hill): those grid points are left unknown and then filled
+by a harmonic membrane solved coarse-to-fine, which is smooth, watertight and meets
+the visible terrain without a step.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import ndimage
+
+from ..geometry.camera import OrthoCamera
+
+
+@dataclass
+class SliceSamples:
+    """Visible terrain samples sorted by (image column, t).
+
+    key: float64 (N,) = column * span + (t - t_min); y_m: float64 (N,) heights;
+    src: int64 (N,) flat pixel index (row * W + col) of each sample."""
+
+    key: np.ndarray
+    y_m: np.ndarray
+    src: np.ndarray
+    t_min: float
+    span: float
+    width_px: int
+
+
+@dataclass
+class BevSample:
+    """Bird's-eye samples at query points: height (NaN where hidden), the flat pixel
+    index of the nearest visible source sample (-1 where none) and its distance."""
+
+    height_m: np.ndarray
+    source_px: np.ndarray
+
+
+def build_slices(camera: OrthoCamera, depth_m: np.ndarray, valid: np.ndarray) -> SliceSamples:
+    """World slice samples of every valid pixel of a metric depth map (H, W)."""
+    h, w = depth_m.shape
+    rows, cols = np.nonzero(valid)
+    d = depth_m[rows, cols]
+    x_off, y_off = camera.image_offsets_m(cols, rows)
+    e = camera.elevation_rad
+    t = y_off * np.sin(e) + d * np.cos(e)
+    y = camera.center_m[1] + y_off * np.cos(e) - d * np.sin(e)
+    t_min = float(t.min())
+    span = float(t.max() - t_min) * 2.0 + 1.0
+    key = cols.astype(np.float64) * span + (t - t_min)
+    order = np.argsort(key, kind="stable")
+    return SliceSamples(key[order], y[order], (rows * w + cols)[order].astype(np.int64), t_min, span, w)
+
+
+def _sample_column(s: SliceSamples, col: np.ndarray, t: np.ndarray, max_gap_m: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Heights at (integer column, t), NaN outside or across gaps; nearest source pixel and its distance."""
+    n = len(s.key)
+    inside_cols = (col >= 0) & (col < s.width_px)
+    q = col.astype(np.float64) * s.span + (t - s.t_min)
+    hi = np.searchsorted(s.key, q, side="left")
+    lo = hi - 1
+    lo_c, hi_c = np.clip(lo, 0, n - 1), np.clip(hi, 0, n - 1)
+    k_lo, k_hi = s.key[lo_c], s.key[hi_c]
+    col_lo = np.floor(k_lo / s.span)
+    col_hi = np.floor(k_hi / s.span)
+    ok = inside_cols & (lo >= 0) & (hi < n) & (col_lo == col) & (col_hi == col)
+    gap = k_hi - k_lo
+    ok &= gap <= max_gap_m
+    frac = np.where(gap > 0, (q - k_lo) / np.where(gap > 0, gap, 1.0), 0.0)
+    height = np.where(ok, s.y_m[lo_c] * (1 - frac) + s.y_m[hi_c] * frac, np.nan)
+    # Nearest source in the same column, even across a gap (for labels and colors).
+    lo_ok = inside_cols & (lo >= 0) & (col_lo == col)
+    hi_ok = inside_cols & (hi < n) & (col_hi == col)
+    use_hi = hi_ok & (~lo_ok | (k_hi - q < q - k_lo))
+    src = np.where(use_hi, s.src[hi_c], np.where(lo_ok, s.src[lo_c], -1))
+    dist = np.where(use_hi, k_hi - q, np.where(lo_ok, q - k_lo, np.inf))
+    return height, np.where(ok | (src >= 0), src, -1), dist
+
+
+def sample_bev(s: SliceSamples, camera: OrthoCamera, x_m: np.ndarray, z_m: np.ndarray, max_gap_m: float) -> BevSample:
+    """Sample the visible terrain at ground positions (any shape)."""
+    col_f, t = camera.slice_coords(x_m, z_m)
+    c0 = np.floor(col_f).astype(np.int64)
+    w1 = col_f - c0
+    h0, src0, d0 = _sample_column(s, c0, t, max_gap_m)
+    h1, src1, d1 = _sample_column(s, c0 + 1, t, max_gap_m)
+    both = np.isfinite(h0) & np.isfinite(h1)
+    height = np.where(both, h0 * (1 - w1) + h1 * w1, np.where(np.isfinite(h0), h0, h1))
+    # Nearest source: the nearer column, then the nearer sample.
+    src = np.where((w1 < 0.5) & (src0 >= 0) | (src1 < 0), src0, src1)
+    return BevSample(height, src)
+
+
+def fill_holes(values: np.ndarray, known: np.ndarray, iterations: int = 40) -> np.ndarray:
+    """Fill unknown cells of a 2-D field with a smooth harmonic membrane.
+
+    Coarse-to-fine: the known cells are averaged down a pyramid until every cell is
+    known, and each finer level starts its unknowns from the upsampled coarser
+    solution and relaxes them (Jacobi on the 4-neighbour Laplacian) while the known
+    cells stay fixed. Cost is linear in the number of cells."""
+    values = np.where(known, values, 0.0).astype(np.float64)
+    if known.all():
+        return values
+    if not known.any():
+        raise ValueError("no known cell to fill from")
+    return _fill_level(values, known.astype(bool), iterations)
+
+
+def _fill_level(values: np.ndarray, known: np.ndarray, iterations: int) -> np.ndarray:
+    h, w = values.shape
+    if known.all():
+        return values
+    if min(h, w) <= 2:
+        out = values.copy()
+        out[~known] = values[known].mean()
+        return out
+    # Masked 2x2 average down to the coarser level (pad to even size by edge copy).
+    ph, pw = h + (h % 2), w + (w % 2)
+    v = np.pad(values * known, ((0, ph - h), (0, pw - w)), mode="edge")
+    k = np.pad(known.astype(np.float64), ((0, ph - h), (0, pw - w)), mode="edge")
+    vs = v.reshape(ph // 2, 2, pw // 2, 2).sum(axis=(1, 3))
+    ks = k.reshape(ph // 2, 2, pw // 2, 2).sum(axis=(1, 3))
+    coarse_known = ks > 0
+    coarse = _fill_level(np.where(coarse_known, vs / np.maximum(ks, 1e-12), 0.0), coarse_known, iterations)
+    up = ndimage.zoom(coarse, (ph / coarse.shape[0], pw / coarse.shape[1]), order=1, mode="nearest", grid_mode=True)[:h, :w]
+    out = np.where(known, values, up)
+    unknown = np.flatnonzero(~known)
+    rows, cols = np.divmod(unknown, w)
+    nbrs = [np.clip(rows - 1, 0, h - 1) * w + cols, np.clip(rows + 1, 0, h - 1) * w + cols,
+            rows * w + np.clip(cols - 1, 0, w - 1), rows * w + np.clip(cols + 1, 0, w - 1)]
+    flat = out.reshape(-1)
+    for _ in range(iterations):
+        flat[unknown] = 0.25 * (flat[nbrs[0]] + flat[nbrs[1]] + flat[nbrs[2]] + flat[nbrs[3]])
+    return out
