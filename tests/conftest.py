@@ -34,3 +34,21 @@ def edit_json(root: Path, rel: str, fn) -> None:
     path.write_text(json.dumps(doc))
     if rel != "manifest.json":
         rehash(root, rel)
+
+
+@pytest.fixture(scope="session")
+def small_scene(tmp_path_factory) -> Path:
+    """A 256-pixel synthetic scene folder with ground truth (seeded)."""
+    from sketch2scene.synth.render import synthesize
+    from sketch2scene.synth.world import SynthOptions
+
+    out = tmp_path_factory.mktemp("scenes") / "small"
+    synthesize(out, SynthOptions(size_px=256, seed=2, n_buildings=3, n_trees=8))
+    return out
+
+
+def copy_scene(src: Path, dst: Path) -> Path:
+    import shutil
+
+    shutil.copytree(src, dst)
+    return dst

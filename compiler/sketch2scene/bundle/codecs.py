@@ -48,13 +48,22 @@ def quantize_weights(weights: np.ndarray, total: int = 255) -> np.ndarray:
     w[empty, 0] = 1.0
     scaled = w * total
     base = np.floor(scaled)
-    missing = (total - base.sum(axis=-1)).astype(np.int64)
+    missing = np.rint(total - base.sum(axis=-1)).astype(np.int64)
     remainder = scaled - base
-    # Rank layers by remainder, descending; stable sort keeps lower indices first on ties.
-    order = np.argsort(-remainder, axis=-1, kind="stable")
-    ranks = np.empty_like(order)
-    np.put_along_axis(ranks, order, np.arange(w.shape[-1])[(None,) * (w.ndim - 1)], axis=-1)
-    base += ranks < missing[..., None]
+    # Hand out the missing units one at a time to the largest remainder; argmax takes
+    # the lowest index on ties, so the result is deterministic. At most L passes.
+    flat_base = base.reshape(-1, w.shape[-1])
+    flat_rem = remainder.reshape(-1, w.shape[-1])
+    flat_missing = missing.reshape(-1)
+    rows = np.arange(flat_base.shape[0])
+    for _ in range(w.shape[-1]):
+        need = flat_missing > 0
+        if not need.any():
+            break
+        k = np.argmax(flat_rem, axis=1)
+        flat_base[rows[need], k[need]] += 1
+        flat_rem[rows[need], k[need]] = -1.0
+        flat_missing -= need
     return base.astype(np.uint8)
 
 

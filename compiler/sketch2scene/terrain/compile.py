@@ -19,6 +19,7 @@ from ..textures.catalog import TextureTile
 from .calibrate import Calibration, calibrate_depth
 from .grid import TerrainGrid, resolution_for
 from .heightfield import build_slices, fill_holes, sample_bev
+from .labels import infer_hidden_labels
 from .roads import flatten_roads
 from .splat import SplatResult, build_splat
 from .water import extract_water
@@ -110,6 +111,8 @@ def compile_terrain(scene: Scene, tiles: list[TextureTile], opts: TerrainOptions
         src = src[ir, ic]
         class_idx = scene.labels.reshape(-1)[src].astype(np.int64)
         colors = scene.basemap.reshape(-1, 3)[src].astype(np.float64) / 255.0
+        drawn = np.isin(class_idx, [k for k, c in enumerate(scene.classes) if c in ("water", "road", "path", "gravel")])
+        class_idx = infer_hidden_labels(class_idx, visible, heights, grid.cell_m, len(scene.classes), keep=drawn)
     with timer("water"):
         water_v = class_idx == water_class if water_class is not None else np.zeros_like(visible)
         heights, water = extract_water(heights, water_v, grid, opts, visible)

@@ -8,7 +8,9 @@ Paths are relative to the catalog file and must stay inside its folder.
 """
 from __future__ import annotations
 
+import hashlib
 import io
+import os
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
@@ -33,10 +35,37 @@ class TextureTile:
     load: Callable[[], tuple[bytes, bytes | None]]  # -> (albedo PNG, normal PNG or None)
 
 
+def _cache_dir() -> Path | None:
+    """Where generated default tiles are kept between runs (they cost ~0.1 s each)."""
+    base = os.environ.get("SKETCH2SCENE_CACHE") or os.path.join(
+        os.environ.get("XDG_CACHE_HOME") or os.path.expanduser("~/.cache"), "sketch2scene")
+    return Path(base) / f"tiles-{_LIBRARY_VERSION}"
+
+
+_LIBRARY_VERSION = "1"
+
+
 @lru_cache(maxsize=None)
 def _default_png(index: int) -> tuple[bytes, bytes]:
-    albedo, normal = generate_tile(DEFAULT_STYLES[index])
-    return png_bytes(albedo, "RGB"), png_bytes(normal, "RGB")
+    style = DEFAULT_STYLES[index]
+    key = hashlib.sha256(repr(style).encode()).hexdigest()[:16]
+    cache = _cache_dir()
+    paths = (cache / f"{key}_albedo.png", cache / f"{key}_normal.png")
+    try:
+        return paths[0].read_bytes(), paths[1].read_bytes()
+    except OSError:
+        pass
+    albedo, normal = generate_tile(style)
+    out = png_bytes(albedo, "RGB"), png_bytes(normal, "RGB")
+    try:  # best effort: a read-only home only costs time
+        cache.mkdir(parents=True, exist_ok=True)
+        for path, data in zip(paths, out):
+            tmp = path.with_suffix(f".{os.getpid()}.tmp")
+            tmp.write_bytes(data)
+            os.replace(tmp, path)
+    except OSError:
+        pass
+    return out
 
 
 @lru_cache(maxsize=None)

@@ -1,0 +1,37 @@
+"""Terrain classes for ground the camera could not see.
+
+Visible vertices take the label of their source pixel. A hidden vertex (the far
+side of a hill) starts from its nearest visible vertex, and is relabelled when that
+label is unlikely for its terrain shape: materials follow height and slope, so a
+per-scene histogram P(class | height, slope) learnt from the visible vertices gives
+the most likely class there instead (e.g. rock on a steep hidden back slope)."""
+from __future__ import annotations
+
+import numpy as np
+from scipy import ndimage
+
+HIST_BINS = 16
+RELABEL_BELOW = 0.3  # relabel when the nearest label's probability is under this
+
+
+def infer_hidden_labels(class_idx: np.ndarray, visible: np.ndarray, heights_m: np.ndarray, cell_m: float,
+                        n_classes: int, keep: np.ndarray | None = None) -> np.ndarray:
+    """class_idx (R, R) with hidden vertices possibly relabelled; `keep` marks
+    vertices never to relabel (e.g. water and roads, whose extent is drawn)."""
+    hidden = ~visible if keep is None else ~visible & ~keep
+    if not hidden.any() or visible.sum() < 64:
+        return class_idx
+    gz, gx = np.gradient(heights_m, cell_m)
+    slope = ndimage.gaussian_filter(np.hypot(gx, gz), 2.0)
+    h_norm = (heights_m - heights_m.min()) / max(float(np.ptp(heights_m)), 1e-9)
+    hb = np.clip((h_norm * HIST_BINS).astype(np.int64), 0, HIST_BINS - 1)
+    sb = np.clip((np.arctan(slope) / (np.pi / 2) * HIST_BINS).astype(np.int64), 0, HIST_BINS - 1)
+    bins = hb * HIST_BINS + sb
+    hist = np.zeros((HIST_BINS * HIST_BINS, n_classes))
+    np.add.at(hist, (bins[visible], class_idx[visible]), 1.0)
+    prob = (hist + 0.5) / (hist.sum(axis=1, keepdims=True) + 0.5 * n_classes)
+    out = class_idx.copy()
+    b, c = bins[hidden], class_idx[hidden]
+    likely = prob[b, c] >= RELABEL_BELOW
+    out[hidden] = np.where(likely, c, np.argmax(prob[b], axis=1))
+    return out
