@@ -36,15 +36,15 @@ def previews(bundle: Bundle, size_px: int = PREVIEW_PX) -> dict[str, bytes]:
     from skimage.draw import polygon, polygon_perimeter, disk
 
     t = bundle.terrain
-    h = t.heights_m()
-    cell = t.size_m[0] / (t.heightmap_resolution - 1)
-    shade = hillshade(h, cell)
-    elev = (h - h.min()) / max(float(np.ptp(h)), 1e-9)
+    h = _resample(t.heights_m(), size_px)  # row 0 = south
+    cell = t.size_m[0] / size_px
+    shade = hillshade(h, cell)[::-1]
+    elev = ((h - h.min()) / max(float(np.ptp(h)), 1e-9))[::-1]
     ramp = np.stack([0.35 + 0.5 * elev, 0.45 + 0.35 * elev, 0.25 + 0.45 * elev], axis=-1)
-    height_rgb = _resample((ramp * (0.35 + 0.65 * shade[..., None]))[::-1], size_px)
+    height_rgb = ramp * (0.35 + 0.65 * shade[..., None])
     colors = np.array([layer.mean_color_srgb or (0.5, 0.5, 0.5) for layer in t.layers])
-    splat_rgb = (t.splat.astype(np.float64) / 255.0) @ colors
-    splat_rgb = _resample(splat_rgb[::-1], size_px) * (0.55 + 0.45 * _resample(shade[::-1], size_px)[..., None])
+    splat_rgb = (_resample(t.splat, size_px)[::-1].astype(np.float64) / 255.0) @ colors
+    splat_rgb = splat_rgb * (0.55 + 0.45 * shade[..., None])
     out = {}
     for name, img in (("heightmap", height_rgb), ("splat", splat_rgb)):
         img = img.copy()

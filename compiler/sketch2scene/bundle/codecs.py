@@ -34,36 +34,43 @@ def decode_r16(data: bytes, resolution: int) -> np.ndarray:
     return np.frombuffer(data, dtype="<u2").reshape(resolution, resolution).astype(np.uint16)
 
 
-def quantize_weights(weights: np.ndarray, total: int = 255) -> np.ndarray:
+def quantize_weights(weights: np.ndarray, total: int = 255, chunk_rows: int = 256) -> np.ndarray:
     """Float weights (..., L) >= 0 -> uint8 summing to exactly `total` per texel.
 
     Largest-remainder rounding: floor every share, then give the missing units to the
     largest remainders (ties to the lower layer index, so the result is deterministic).
-    A texel with no weight at all goes to layer 0.
+    A texel with no weight at all goes to layer 0. Works in row chunks to bound memory.
     """
-    w = np.clip(np.asarray(weights, dtype=np.float64), 0.0, None)
-    s = w.sum(axis=-1, keepdims=True)
-    empty = s[..., 0] <= 0
-    w = np.where(s > 0, w / np.where(s > 0, s, 1.0), 0.0)
+    w = np.asarray(weights)
+    lead, n_layers = w.shape[:-1], w.shape[-1]
+    flat = w.reshape(-1, n_layers)
+    out = np.empty(flat.shape, dtype=np.uint8)
+    step = max(1, chunk_rows * (int(np.prod(lead[1:])) if len(lead) > 1 else 1))
+    for lo in range(0, flat.shape[0], step):
+        out[lo : lo + step] = _largest_remainder(flat[lo : lo + step], total)
+    return out.reshape(w.shape)
+
+
+def _largest_remainder(w: np.ndarray, total: int) -> np.ndarray:
+    w = np.clip(w.astype(np.float64), 0.0, None)
+    s = w.sum(axis=1, keepdims=True)
+    empty = s[:, 0] <= 0
+    w /= np.where(s > 0, s, 1.0)
     w[empty, 0] = 1.0
     scaled = w * total
     base = np.floor(scaled)
-    missing = np.rint(total - base.sum(axis=-1)).astype(np.int64)
-    remainder = scaled - base
-    # Hand out the missing units one at a time to the largest remainder; argmax takes
-    # the lowest index on ties, so the result is deterministic. At most L passes.
-    flat_base = base.reshape(-1, w.shape[-1])
-    flat_rem = remainder.reshape(-1, w.shape[-1])
-    flat_missing = missing.reshape(-1)
-    rows = np.arange(flat_base.shape[0])
-    for _ in range(w.shape[-1]):
-        need = flat_missing > 0
-        if not need.any():
-            break
-        k = np.argmax(flat_rem, axis=1)
-        flat_base[rows[need], k[need]] += 1
-        flat_rem[rows[need], k[need]] = -1.0
-        flat_missing -= need
+    missing = np.rint(total - base.sum(axis=1)).astype(np.int64)
+    todo = np.flatnonzero(missing > 0)  # most texels are exact (one layer at 255)
+    rem = (scaled - base)[todo]
+    n = w.shape[1]
+    # Rank of each remainder (0 = largest; ties: lower index first) by pairwise
+    # comparison: L^2 vector ops, far cheaper than a per-texel sort for small L.
+    rank = np.zeros(rem.shape, dtype=np.int64)
+    for k in range(n):
+        for j in range(n):
+            if j != k:
+                rank[:, k] += (rem[:, j] > rem[:, k]) | ((rem[:, j] == rem[:, k]) & (j < k))
+    base[todo] += rank < missing[todo, None]
     return base.astype(np.uint8)
 
 

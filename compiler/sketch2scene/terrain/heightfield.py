@@ -61,43 +61,49 @@ def build_slices(camera: OrthoCamera, depth_m: np.ndarray, valid: np.ndarray) ->
     return SliceSamples(key[order], y[order], (rows * w + cols)[order].astype(np.int64), t_min, span, w)
 
 
-def _sample_column(s: SliceSamples, col: np.ndarray, t: np.ndarray, max_gap_m: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Heights at (integer column, t), NaN outside or across gaps; nearest source pixel and its distance."""
+def _sample_column(s: SliceSamples, col: np.ndarray, t: np.ndarray, max_gap_m: float) -> tuple[np.ndarray, np.ndarray]:
+    """Heights at (integer column, t): NaN outside the column's samples or across a
+    gap; and the nearest source pixel in that column (-1 where the column is empty)."""
     n = len(s.key)
-    inside_cols = (col >= 0) & (col < s.width_px)
-    q = col.astype(np.float64) * s.span + (t - s.t_min)
+    col_start = col.astype(np.float64) * s.span
+    q = col_start + (t - s.t_min)
     hi = np.searchsorted(s.key, q, side="left")
-    lo = hi - 1
-    lo_c, hi_c = np.clip(lo, 0, n - 1), np.clip(hi, 0, n - 1)
+    lo_c = np.maximum(hi - 1, 0)
+    hi_c = np.minimum(hi, n - 1)
     k_lo, k_hi = s.key[lo_c], s.key[hi_c]
-    col_lo = np.floor(k_lo / s.span)
-    col_hi = np.floor(k_hi / s.span)
-    ok = inside_cols & (lo >= 0) & (hi < n) & (col_lo == col) & (col_hi == col)
+    inside_cols = (col >= 0) & (col < s.width_px)
+    # Same column iff the key lies in [col * span, (col + 1) * span).
+    lo_ok = inside_cols & (hi > 0) & (k_lo >= col_start)
+    hi_ok = inside_cols & (hi < n) & (k_hi < col_start + s.span)
     gap = k_hi - k_lo
-    ok &= gap <= max_gap_m
-    frac = np.where(gap > 0, (q - k_lo) / np.where(gap > 0, gap, 1.0), 0.0)
-    height = np.where(ok, s.y_m[lo_c] * (1 - frac) + s.y_m[hi_c] * frac, np.nan)
-    # Nearest source in the same column, even across a gap (for labels and colors).
-    lo_ok = inside_cols & (lo >= 0) & (col_lo == col)
-    hi_ok = inside_cols & (hi < n) & (col_hi == col)
+    ok = lo_ok & hi_ok & (gap <= max_gap_m)
+    frac = np.where(ok, (q - k_lo) / np.where(gap > 0, gap, 1.0), 0.0)
+    height = np.where(ok, s.y_m[lo_c] + (s.y_m[hi_c] - s.y_m[lo_c]) * frac, np.nan)
     use_hi = hi_ok & (~lo_ok | (k_hi - q < q - k_lo))
     src = np.where(use_hi, s.src[hi_c], np.where(lo_ok, s.src[lo_c], -1))
-    dist = np.where(use_hi, k_hi - q, np.where(lo_ok, q - k_lo, np.inf))
-    return height, np.where(ok | (src >= 0), src, -1), dist
+    return height, src
 
 
-def sample_bev(s: SliceSamples, camera: OrthoCamera, x_m: np.ndarray, z_m: np.ndarray, max_gap_m: float) -> BevSample:
-    """Sample the visible terrain at ground positions (any shape)."""
-    col_f, t = camera.slice_coords(x_m, z_m)
-    c0 = np.floor(col_f).astype(np.int64)
-    w1 = col_f - c0
-    h0, src0, d0 = _sample_column(s, c0, t, max_gap_m)
-    h1, src1, d1 = _sample_column(s, c0 + 1, t, max_gap_m)
-    both = np.isfinite(h0) & np.isfinite(h1)
-    height = np.where(both, h0 * (1 - w1) + h1 * w1, np.where(np.isfinite(h0), h0, h1))
-    # Nearest source: the nearer column, then the nearer sample.
-    src = np.where((w1 < 0.5) & (src0 >= 0) | (src1 < 0), src0, src1)
-    return BevSample(height, src)
+def sample_bev(s: SliceSamples, camera: OrthoCamera, x_m: np.ndarray, z_m: np.ndarray, max_gap_m: float,
+               chunk: int = 1 << 21) -> BevSample:
+    """Sample the visible terrain at ground positions (any shape), in chunks of
+    `chunk` points to bound the temporaries."""
+    x_flat, z_flat = np.asarray(x_m).reshape(-1), np.asarray(z_m).reshape(-1)
+    height = np.empty(x_flat.shape, dtype=np.float64)
+    source = np.empty(x_flat.shape, dtype=np.int64)
+    for lo in range(0, len(x_flat), chunk):
+        sl = slice(lo, lo + chunk)
+        col_f, t = camera.slice_coords(x_flat[sl], z_flat[sl])
+        c0 = np.floor(col_f).astype(np.int64)
+        w1 = col_f - c0
+        h0, src0 = _sample_column(s, c0, t, max_gap_m)
+        h1, src1 = _sample_column(s, c0 + 1, t, max_gap_m)
+        f0, f1 = np.isfinite(h0), np.isfinite(h1)
+        height[sl] = np.where(f0 & f1, h0 + (h1 - h0) * w1, np.where(f0, h0, h1))
+        # Nearest source: the nearer column when it has one.
+        source[sl] = np.where(((w1 < 0.5) & (src0 >= 0)) | (src1 < 0), src0, src1)
+    shape = np.shape(x_m)
+    return BevSample(height.reshape(shape), source.reshape(shape))
 
 
 def fill_holes(values: np.ndarray, known: np.ndarray, iterations: int = 40) -> np.ndarray:

@@ -8,7 +8,8 @@ the most likely class there instead (e.g. rock on a steep hidden back slope)."""
 from __future__ import annotations
 
 import numpy as np
-from scipy import ndimage
+
+from .filters import smooth
 
 HIST_BINS = 16
 RELABEL_BELOW = 0.3  # relabel when the nearest label's probability is under this
@@ -22,13 +23,14 @@ def infer_hidden_labels(class_idx: np.ndarray, visible: np.ndarray, heights_m: n
     if not hidden.any() or visible.sum() < 64:
         return class_idx
     gz, gx = np.gradient(heights_m, cell_m)
-    slope = ndimage.gaussian_filter(np.hypot(gx, gz), 2.0)
+    slope = smooth(np.hypot(gx, gz), 2.0 * max(1.0, 0.4 / cell_m))  # ~0.8 m, at any resolution
     h_norm = (heights_m - heights_m.min()) / max(float(np.ptp(heights_m)), 1e-9)
     hb = np.clip((h_norm * HIST_BINS).astype(np.int64), 0, HIST_BINS - 1)
     sb = np.clip((np.arctan(slope) / (np.pi / 2) * HIST_BINS).astype(np.int64), 0, HIST_BINS - 1)
     bins = hb * HIST_BINS + sb
-    hist = np.zeros((HIST_BINS * HIST_BINS, n_classes))
-    np.add.at(hist, (bins[visible], class_idx[visible]), 1.0)
+    n_bins = HIST_BINS * HIST_BINS
+    hist = np.bincount(bins[visible] * n_classes + class_idx[visible], minlength=n_bins * n_classes)
+    hist = hist.reshape(n_bins, n_classes).astype(np.float64)
     prob = (hist + 0.5) / (hist.sum(axis=1, keepdims=True) + 0.5 * n_classes)
     out = class_idx.copy()
     b, c = bins[hidden], class_idx[hidden]

@@ -5,6 +5,7 @@ import numpy as np
 from scipy import ndimage
 
 from ..defaults import TerrainOptions
+from .filters import smooth
 from .grid import TerrainGrid
 
 
@@ -18,11 +19,11 @@ def flatten_roads(heights_m: np.ndarray, road: np.ndarray, grid: TerrainGrid, op
         return heights_m
     cell = grid.cell_m
     sigma = max(opts.road_flatten_width_m / 2.0 / cell, 0.5)
-    w = road.astype(np.float64)
-    num = ndimage.gaussian_filter(heights_m * w, sigma, mode="nearest")
-    den = ndimage.gaussian_filter(w, sigma, mode="nearest")
-    smooth = np.where(den > 1e-6, num / np.maximum(den, 1e-6), heights_m)
+    w = road.astype(np.float32)
+    num = smooth(heights_m * w, sigma)
+    den = smooth(w, sigma)
+    flat = np.where(den > 1e-6, num / np.maximum(den, 1e-6), heights_m)
     inside = ndimage.distance_transform_edt(~road) * cell  # 0 on the road, grows outside
     blend = np.clip(1.0 - inside / max(opts.road_edge_blend_m, 1e-6), 0.0, 1.0)
     blend = blend * blend * (3 - 2 * blend)
-    return heights_m * (1 - blend) + smooth * blend
+    return heights_m * (1 - blend) + flat * blend

@@ -10,6 +10,7 @@ from ..bundle.codecs import quantize_weights
 from ..bundle.model import TerrainLayer
 from ..defaults import CLASS_TO_CATEGORY, LAYER_METALLIC, TerrainOptions
 from ..textures.catalog import TextureTile, pick_tile
+from .filters import smooth
 from .grid import TerrainGrid
 
 
@@ -22,10 +23,16 @@ class SplatResult:
     chosen_tiles: dict[str, str]  # layer name -> tile id
 
 
-def texel_centers(grid: TerrainGrid, a: int) -> tuple[np.ndarray, np.ndarray]:
-    """Continuous grid (row, col) coordinates of the A x A texel centers."""
+def resample_to_texels(values: np.ndarray, grid: TerrainGrid, a: int) -> np.ndarray:
+    """Bilinear values (A, A) at the texel centers of a vertex field (R, R).
+
+    With A = R - 1 (the default) each texel center is the middle of a grid cell, so
+    bilinear interpolation is the mean of its four corners."""
+    if a == grid.resolution - 1:
+        return 0.25 * (values[:-1, :-1] + values[:-1, 1:] + values[1:, :-1] + values[1:, 1:])
     c = (np.arange(a) + 0.5) / a * (grid.resolution - 1)
-    return np.broadcast_to(c[:, None], (a, a)), np.broadcast_to(c[None, :], (a, a))
+    rows, cols = np.broadcast_to(c[:, None], (a, a)), np.broadcast_to(c[None, :], (a, a))
+    return ndimage.map_coordinates(values, [rows, cols], order=1, mode="nearest")
 
 
 def build_splat(class_idx: np.ndarray, colors: np.ndarray, classes: list[str], grid: TerrainGrid, a: int,
@@ -39,17 +46,14 @@ def build_splat(class_idx: np.ndarray, colors: np.ndarray, classes: list[str], g
         if cat not in categories:
             categories.append(cat)
     sigma = max(opts.splat_blend_m / grid.cell_m, 0.0)
-    rows, cols = texel_centers(grid, a)
-    weights = np.empty((a, a, len(categories)), dtype=np.float64)
+    weights = np.empty((a, a, len(categories)), dtype=np.float32)
     layers, blobs, chosen, layer_of_class = [], {}, {}, {}
     for li, cat in enumerate(categories):
         members = [k for k in present if CLASS_TO_CATEGORY[classes[k]] == cat]
         for k in members:
             layer_of_class[classes[k]] = li
-        onehot = np.isin(class_idx, members).astype(np.float64)
-        if sigma > 0:
-            onehot = ndimage.gaussian_filter(onehot, sigma, mode="nearest")
-        weights[:, :, li] = ndimage.map_coordinates(onehot, [rows, cols], order=1, mode="nearest")
+        onehot = smooth(np.isin(class_idx, members), sigma)
+        weights[:, :, li] = resample_to_texels(onehot, grid, a)
         sel = np.isin(class_idx, members)
         target = tuple(float(v) for v in colors[sel].mean(axis=0)) if sel.any() else None
         tile = pick_tile(tiles, cat, target)
