@@ -68,3 +68,18 @@ def test_png_is_deterministic_and_has_no_time_chunk():
 def test_quantize_heights_clamps_and_maps_range():
     q = codecs.quantize_heights(np.array([[-1.0, 0.0, 5.0, 10.0, 11.0]]), 0.0, 10.0)
     assert q.tolist() == [[0, 0, 32768, 65535, 65535]]
+
+
+def test_quantize_matches_a_reference_largest_remainder():
+    rng = np.random.default_rng(5)
+    w = rng.random((3000, 5)) ** 3
+    w[:1000] = np.round(w[:1000], 1)  # many ties
+    w[w.sum(axis=1) == 0, 2] = 1.0
+    q = codecs.quantize_weights(w)
+    for row, out in zip(w, q):
+        scaled = row / row.sum() * 255
+        base = np.floor(scaled)
+        order = sorted(range(5), key=lambda k: (-(scaled[k] - base[k]), k))
+        for k in order[: int(round(255 - base.sum()))]:
+            base[k] += 1
+        assert out.tolist() == base.astype(int).tolist()

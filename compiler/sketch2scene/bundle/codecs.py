@@ -58,9 +58,14 @@ def _largest_remainder(w: np.ndarray, total: int) -> np.ndarray:
     w /= np.where(s > 0, s, 1.0)
     w[empty, 0] = 1.0
     scaled = w * total
-    base = np.floor(scaled)
+    # Fast path: where rounding half up already sums to `total`, it equals the
+    # largest-remainder result (every share rounded up has a remainder >= 0.5, every
+    # other < 0.5). Only the other texels need ranking.
+    rounded = np.floor(scaled + 0.5)
+    todo = np.flatnonzero(rounded.sum(axis=1) != total)
+    base = rounded
+    base[todo] = np.floor(scaled[todo])
     missing = np.rint(total - base.sum(axis=1)).astype(np.int64)
-    todo = np.flatnonzero(missing > 0)  # most texels are exact (one layer at 255)
     rem = (scaled - base)[todo]
     n = w.shape[1]
     # Rank of each remainder (0 = largest; ties: lower index first) by pairwise

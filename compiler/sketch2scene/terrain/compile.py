@@ -57,9 +57,22 @@ class _Timer:
         return _Stage()
 
 
-def terrain_grid(scene: Scene, points_xz: np.ndarray, opts: TerrainOptions) -> TerrainGrid:
+def ground_extent(cam, depth: np.ndarray) -> np.ndarray:
+    """[[x_min, z_min], [x_max, z_max]] of the reprojected valid pixels, computed per
+    axis so no (N, 3) point array is ever allocated."""
+    rows, cols = np.nonzero(np.isfinite(depth))
+    x_off, y_off = cam.image_offsets_m(cols, rows)
+    d = depth[rows, cols]
+    out = np.empty((2, 2))
+    for k, axis in enumerate((0, 2)):
+        v = cam.center_m[axis] + x_off * cam.right[axis] + y_off * cam.up[axis] + d * cam.forward[axis]
+        out[:, k] = v.min(), v.max()
+    return out
+
+
+def terrain_grid(scene: Scene, extent_xz: np.ndarray, opts: TerrainOptions) -> TerrainGrid:
     """The square (or given size) terrain extent around the reprojected points."""
-    lo, hi = points_xz.min(axis=0), points_xz.max(axis=0)
+    lo, hi = extent_xz[0], extent_xz[1]
     center = (lo + hi) / 2
     if scene.terrain_size_m is not None:
         sx, sz = scene.terrain_size_m
@@ -85,10 +98,7 @@ def compile_terrain(scene: Scene, tiles: list[TextureTile], opts: TerrainOptions
                                     actual=round(calib.scale, 6)))
     with timer("unproject"):
         slices = build_slices(cam, depth, np.isfinite(depth))
-        rows, cols = np.nonzero(np.isfinite(depth))
-        pts = cam.unproject(cols, rows, depth[rows, cols])
-        grid = terrain_grid(scene, pts[:, [0, 2]], opts)
-        del pts, rows, cols
+        grid = terrain_grid(scene, ground_extent(cam, depth), opts)
     with timer("rasterize"):
         xs, zs = grid.vertex_xz()
         max_gap = opts.occlusion_gap_factor * cam.level_ground_spacing_m

@@ -5,24 +5,50 @@ from __future__ import annotations
 import numpy as np
 from scipy import ndimage
 
-BOX_PASSES = 3
 EXACT_BELOW_SIGMA = 4.0
 
 
 def smooth(a: np.ndarray, sigma_cells: float) -> np.ndarray:
-    """Gaussian-like blur of a 2-D array with edge-replicating borders.
+    """Gaussian blur of a 2-D array (float32) with edge-replicating borders.
 
-    Small sigmas use an exact Gaussian; larger ones three running-box passes of
-    matched variance (central limit: within a few percent of a Gaussian), O(N)."""
-    if sigma_cells <= 0:
-        return np.asarray(a, dtype=np.float32)
+    Small sigmas use an exact Gaussian. Larger ones blur a block-averaged copy
+    (blocks of k ~ sigma/2 cells, so the coarse sigma stays >= 2 cells) and
+    interpolate it back: the result differs from the exact blur by well under a
+    percent of the signal, and the cost no longer grows with the kernel width."""
     a = np.asarray(a, dtype=np.float32)
+    if sigma_cells <= 0:
+        return a
     if sigma_cells < EXACT_BELOW_SIGMA:
         return ndimage.gaussian_filter(a, sigma_cells, mode="nearest")
-    # n boxes of odd width w have variance n * (w^2 - 1) / 12.
-    width = int(round(np.sqrt(12.0 * sigma_cells**2 / BOX_PASSES + 1.0)))
-    width += 1 - width % 2
-    out = a
-    for _ in range(BOX_PASSES):
-        out = ndimage.uniform_filter(out, size=width, mode="nearest")
-    return out
+    k = int(sigma_cells // 2)
+    h, w = a.shape
+    ph, pw = -(-h // k) * k, -(-w // k) * k
+    padded = np.pad(a, ((0, ph - h), (0, pw - w)), mode="edge")
+    coarse = padded.reshape(ph // k, k, pw // k, k).mean(axis=(1, 3))
+    # Block averaging and bilinear interpolation add variance (~k^2/12 and ~k^2/6
+    # per axis): take it off the coarse blur.
+    coarse_sigma = np.sqrt(max(sigma_cells**2 - k * k / 4.0, (sigma_cells / 2) ** 2)) / k
+    coarse = ndimage.gaussian_filter(coarse, coarse_sigma, mode="nearest")
+    # Block centers sit at (i + 0.5) k - 0.5 in fine coordinates.
+    rows = (np.arange(h, dtype=np.float32) + 0.5) / k - 0.5
+    cols = (np.arange(w, dtype=np.float32) + 0.5) / k - 0.5
+    return _bilinear_grid(coarse, rows, cols)
+
+
+def _bilinear_grid(coarse: np.ndarray, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
+    """coarse sampled at the outer product of fractional rows x cols (clamped),
+    separably: along columns on the few coarse rows, then whole-row blends."""
+
+    def taps(x: np.ndarray, n: int):
+        x = np.clip(x, 0, n - 1)
+        i0 = np.minimum(x.astype(np.int64), max(n - 2, 0))
+        i1 = np.minimum(i0 + 1, n - 1)
+        return i0, i1, (x - i0).astype(np.float32)
+
+    c0, c1, fc = taps(cols, coarse.shape[1])
+    r0, r1, fr = taps(rows, coarse.shape[0])
+    across = coarse[:, c0] * (1 - fc) + coarse[:, c1] * fc  # (coarse rows, W)
+    out = across[r0]
+    out *= (1 - fr)[:, None]
+    out += across[r1] * fr[:, None]
+    return out.astype(np.float32, copy=False)

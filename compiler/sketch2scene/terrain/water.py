@@ -35,11 +35,16 @@ def extract_water(heights_m: np.ndarray, water: np.ndarray, grid: TerrainGrid, o
         if visible is not None and (use & visible).sum() >= 8:
             use = use & visible
         level = float(np.median(heights_m[use]))
-        dist_m = ndimage.distance_transform_edt(mask) * grid.cell_m
+        # Distance to the shore, computed on the body's bounding box only.
+        rows, cols = np.nonzero(mask)
+        box = (slice(max(rows.min() - 1, 0), rows.max() + 2), slice(max(cols.min() - 1, 0), cols.max() + 2))
+        sub = mask[box]
+        dist_m = ndimage.distance_transform_edt(sub) * grid.cell_m
         ramp = np.clip(dist_m / max(opts.shore_width_m, 1e-6), 0.0, 1.0)
         ramp = ramp * ramp * (3 - 2 * ramp)  # smoothstep: no kink at the shore
         bed = level - 0.05 - opts.water_depth_m * ramp
-        heights[mask] = np.minimum(heights[mask], bed[mask])
+        region = heights[box]
+        region[sub] = np.minimum(region[sub], bed[sub])
         outline = _outline(mask, grid)
         if len(outline) < 3:
             continue
