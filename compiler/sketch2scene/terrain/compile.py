@@ -31,7 +31,7 @@ class TerrainResult:
     terrain: Terrain
     heights_m: np.ndarray  # float64 (R, R) final heights
     visible: np.ndarray  # bool (R, R): vertex seen in the image (not filled)
-    class_idx: np.ndarray  # int (R, R) terrain class per vertex
+    class_idx: np.ndarray  # uint8 (R, R) terrain class per vertex
     water: list[WaterBody]
     splat: SplatResult
     calibration: Calibration
@@ -119,8 +119,10 @@ def compile_terrain(scene: Scene, tiles: list[TextureTile], opts: TerrainOptions
         known = src >= 0
         _, (ir, ic) = ndimage.distance_transform_edt(~known, return_indices=True)
         src = src[ir, ic]
-        class_idx = scene.labels.reshape(-1)[src].astype(np.int64)
-        colors = scene.basemap.reshape(-1, 3)[src].astype(np.float64) / 255.0
+        del ir, ic
+        class_idx = scene.labels.reshape(-1)[src]  # uint8 (R, R)
+        colors = scene.basemap.reshape(-1, 3)[src]  # uint8 (R, R, 3)
+        del src
         drawn = np.isin(class_idx, [k for k, c in enumerate(scene.classes) if c in ("water", "road", "path", "gravel")])
         class_idx = infer_hidden_labels(class_idx, visible, heights, grid.cell_m, len(scene.classes), keep=drawn)
     with timer("water"):

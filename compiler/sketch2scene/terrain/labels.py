@@ -22,14 +22,17 @@ def infer_hidden_labels(class_idx: np.ndarray, visible: np.ndarray, heights_m: n
     hidden = ~visible if keep is None else ~visible & ~keep
     if not hidden.any() or visible.sum() < 64:
         return class_idx
-    gz, gx = np.gradient(heights_m, cell_m)
+    h32 = heights_m.astype(np.float32)
+    gz, gx = np.gradient(h32, np.float32(cell_m))
     slope = smooth(np.hypot(gx, gz), 2.0 * max(1.0, 0.4 / cell_m))  # ~0.8 m, at any resolution
-    h_norm = (heights_m - heights_m.min()) / max(float(np.ptp(heights_m)), 1e-9)
-    hb = np.clip((h_norm * HIST_BINS).astype(np.int64), 0, HIST_BINS - 1)
-    sb = np.clip((np.arctan(slope) / (np.pi / 2) * HIST_BINS).astype(np.int64), 0, HIST_BINS - 1)
+    del gz, gx
+    lo, span = float(h32.min()), max(float(np.ptp(h32)), 1e-9)
+    hb = np.clip(((h32 - lo) * (HIST_BINS / span)).astype(np.int32), 0, HIST_BINS - 1)
+    sb = np.clip((np.arctan(slope) * (HIST_BINS / (np.pi / 2))).astype(np.int32), 0, HIST_BINS - 1)
     bins = hb * HIST_BINS + sb
+    del hb, sb, slope
     n_bins = HIST_BINS * HIST_BINS
-    hist = np.bincount(bins[visible] * n_classes + class_idx[visible], minlength=n_bins * n_classes)
+    hist = np.bincount(bins[visible] * n_classes + class_idx[visible].astype(np.int32), minlength=n_bins * n_classes)
     hist = hist.reshape(n_bins, n_classes).astype(np.float64)
     prob = (hist + 0.5) / (hist.sum(axis=1, keepdims=True) + 0.5 * n_classes)
     out = class_idx.copy()

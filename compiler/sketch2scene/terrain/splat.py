@@ -37,7 +37,7 @@ def resample_to_texels(values: np.ndarray, grid: TerrainGrid, a: int) -> np.ndar
 
 def build_splat(class_idx: np.ndarray, colors: np.ndarray, classes: list[str], grid: TerrainGrid, a: int,
                 tiles: list[TextureTile], opts: TerrainOptions) -> SplatResult:
-    """class_idx: int (R, R) class index per vertex; colors: float (R, R, 3) sRGB 0..1
+    """class_idx: int (R, R) class index per vertex; colors: uint8 (R, R, 3) sRGB
     basemap color seen at each vertex. One layer per texture category present."""
     present = [k for k in range(len(classes)) if (class_idx == k).any()]
     categories: list[str] = []
@@ -55,7 +55,7 @@ def build_splat(class_idx: np.ndarray, colors: np.ndarray, classes: list[str], g
         onehot = smooth(np.isin(class_idx, members), sigma)
         weights[:, :, li] = resample_to_texels(onehot, grid, a)
         sel = np.isin(class_idx, members)
-        target = tuple(float(v) for v in colors[sel].mean(axis=0)) if sel.any() else None
+        target = tuple(float(v) / 255.0 for v in colors[sel].mean(axis=0)) if sel.any() else None
         tile = pick_tile(tiles, cat, target)
         albedo_png, normal_png = tile.load()
         name = f"{li}_{cat}"
