@@ -85,7 +85,10 @@ def _compile_options(args):
         value = getattr(args, name, None)
         if value is not None:
             setattr(terrain, name, value)
-    return CompileOptions(terrain=terrain, textures_catalog=args.textures, seed=args.seed, strict=args.strict)
+    from .defaults import ObjectOptions
+
+    objects = ObjectOptions(categories_path=args.categories, assets_catalog=args.assets)
+    return CompileOptions(terrain=terrain, objects=objects, textures_catalog=args.textures, seed=args.seed, strict=args.strict)
 
 
 def _check_resolutions(args) -> None:
@@ -199,6 +202,8 @@ def build_parser() -> argparse.ArgumentParser:
     k.add_argument("--alphamap-resolution", type=int, help="power of two (default: heightmap resolution - 1)")
     k.add_argument("--water-depth", dest="water_depth_m", type=float, help="lake bed depth below the water level, meters")
     k.add_argument("--textures", help="texture catalog JSON (default: the built-in procedural library)")
+    k.add_argument("--categories", help="category map JSON overriding the defaults: {category: {kind, archetype|species|detail}}")
+    k.add_argument("--assets", help="asset catalog JSON of .glb files (default: the procedural library only)")
     k.add_argument("--seed", type=int)
     k.add_argument("--strict", action="store_true", help="fail on bad object instances instead of skipping them")
     k.add_argument("--timings", help="write per-stage timings (seconds) to this JSON file")

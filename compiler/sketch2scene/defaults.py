@@ -46,6 +46,62 @@ class TerrainOptions:
 @dataclass
 class CompileOptions:
     terrain: TerrainOptions = field(default_factory=TerrainOptions)
+    objects: "ObjectOptions" = field(default_factory=lambda: ObjectOptions())
     textures_catalog: str | None = None  # user catalog JSON; None: the built-in library
     seed: int | None = None  # None: the scene's seed
     strict: bool = False
+
+
+# Object category -> what it becomes. kind: "prefab" (with an archetype of the
+# procedural library), "tree" (with a species), "detail" (a detail prototype name)
+# or "skip". Unknown categories become generic props. Users override entries with
+# `--categories MAP.json` ({"category": {"kind": ..., ...}}).
+CATEGORY_MAP: dict[str, dict[str, str]] = {
+    **{c: {"kind": "prefab", "archetype": "building"} for c in
+       ("building", "house", "castle", "tower", "shop", "barn", "church", "hut", "cabin", "temple", "windmill")},
+    "bridge": {"kind": "prefab", "archetype": "bridge"},
+    **{c: {"kind": "prefab", "archetype": "rock"} for c in ("rock", "boulder", "stone")},
+    **{c: {"kind": "prefab", "archetype": c} for c in ("boat", "fence", "umbrella", "animal")},
+    **{c: {"kind": "prefab", "archetype": "animal"} for c in ("cow", "horse", "sheep", "deer")},
+    "unknown": {"kind": "prefab", "archetype": "prop"},
+    **{c: {"kind": "tree", "species": "broadleaf"} for c in ("tree", "oak", "broadleaf", "maple")},
+    **{c: {"kind": "tree", "species": "conifer"} for c in ("pine", "conifer", "fir", "spruce")},
+    "palm": {"kind": "tree", "species": "palm"},
+    **{c: {"kind": "detail", "detail": "grass"} for c in ("grass", "bush", "shrub")},
+    "flower": {"kind": "detail", "detail": "flowers"},
+    **{c: {"kind": "skip"} for c in ("person", "bird", "cloud", "sky")},
+}
+DEFAULT_CATEGORY = {"kind": "prefab", "archetype": "prop"}
+
+
+@dataclass(frozen=True)
+class DetailRule:
+    """A detail prototype scattered on terrain layers of some categories."""
+
+    name: str
+    render_mode: str  # "grass_billboard" or "mesh"
+    on_categories: tuple[str, ...]
+    per_m2: float  # instances per square meter at full layer weight
+    min_width_m: float
+    max_width_m: float
+    min_height_m: float
+    max_height_m: float
+
+
+DETAIL_RULES: tuple[DetailRule, ...] = (
+    DetailRule("grass", "grass_billboard", ("grass",), 4.0, 0.4, 0.8, 0.3, 0.7),
+    DetailRule("flowers", "grass_billboard", ("grass",), 0.25, 0.3, 0.5, 0.3, 0.5),
+    DetailRule("pebbles", "mesh", ("rock", "sand"), 0.15, 0.6, 1.2, 0.6, 1.2),
+)
+# Detail layers are never placed where these categories carry weight.
+DETAIL_EXCLUDED_CATEGORIES = ("road", "riverbed")
+DETAIL_MAX_RESOLUTION = 1024
+DETAIL_MAX_PER_CELL = 16
+
+
+@dataclass
+class ObjectOptions:
+    categories_path: str | None = None
+    assets_catalog: str | None = None
+    min_mask_px: int = 12  # smaller instances are reported, not placed
+    bridge_clearance_m: float = 1.0

@@ -60,6 +60,9 @@ CODES: dict[str, tuple[str, str]] = {
     "S2S-E110": ("SceneTooLarge", "an input image exceeds the size limits"),
     "S2S-E111": ("CalibrationFailed", "affine depth could not be calibrated"),
     "S2S-E112": ("TextureCatalog", "the texture catalog is missing, malformed or lacks a category"),
+    "S2S-E113": ("InstanceInvalid", "an object instance is empty, mis-sized or has an unknown encoding"),
+    "S2S-E114": ("AssetCatalog", "the asset catalog is missing, malformed, or an asset is not a valid .glb"),
+    "S2S-E115": ("CategoryMap", "the category map is malformed or names an unknown kind"),
     # --- usage / internal
     "S2S-E901": ("Usage", "command-line usage error"),
     "S2S-E902": ("OutputExists", "the output path exists and is not a bundle"),
@@ -68,6 +71,8 @@ CODES: dict[str, tuple[str, str]] = {
     "S2S-W001": ("ExtraFile", "a file in the bundle folder is not listed (warning with --lenient)"),
     "S2S-W101": ("AffineCalibrated", "affine depth was calibrated from the geometry"),
     "S2S-W102": ("LargeHoles", "a large share of the terrain was not visible and was filled"),
+    "S2S-W103": ("InstanceSkipped", "a bad object instance was skipped"),
+    "S2S-W104": ("InstanceUnplaced", "an object instance could not be placed (no ground under it)"),
 }
 
 

@@ -1,4 +1,4 @@
-"""The compiler, top to bottom: load scene -> terrain -> (objects) -> bundle model
+"""The compiler, top to bottom: load scene -> terrain -> objects -> bundle model
 -> previews. Writers are called by the caller (CLI) on the returned model."""
 from __future__ import annotations
 
@@ -9,7 +9,10 @@ from pathlib import Path
 from . import __version__
 from .bundle.model import Bundle
 from .defaults import CompileOptions
-from .errors import Problem
+from .assets.catalog import load_asset_catalog
+from .errors import Problem, S2SError
+from .objects.categories import load_category_map
+from .objects.compile import ObjectsResult, compile_objects
 from .previews import previews
 from .scene.loader import Scene, load_scene
 from .terrain.compile import TerrainResult, compile_terrain
@@ -20,6 +23,7 @@ from .textures.catalog import default_library, load_catalog
 class CompileResult:
     bundle: Bundle
     terrain: TerrainResult
+    objects: ObjectsResult
     warnings: list[Problem] = field(default_factory=list)
     timings_s: dict[str, float] = field(default_factory=dict)
 
@@ -34,19 +38,32 @@ def compile_scene(scene: Scene, options: CompileOptions | None = None) -> Compil
     terrain = compile_terrain(scene, tiles, options.terrain)
     timings.update(terrain.timings_s)
     warnings = list(terrain.warnings)
+    if scene.instance_problems:
+        if options.strict:
+            raise S2SError(scene.instance_problems)
+        warnings += [Problem("S2S-W103", f"skipped: {p.message}", file=p.file, pointer=p.pointer, actual=p.actual)
+                     for p in scene.instance_problems]
+    overrides = load_category_map(Path(options.objects.categories_path)) if options.objects.categories_path else {}
+    user_assets = load_asset_catalog(Path(options.objects.assets_catalog)) if options.objects.assets_catalog else []
+    objects = compile_objects(scene, scene.instances, terrain, options.objects, overrides, user_assets)
+    timings.update(objects.timings_s)
+    warnings += objects.warnings
     t0 = time.perf_counter()
     report = {
         "scene": {"width_px": scene.camera.width_px, "height_px": scene.camera.height_px, "classes": scene.classes,
                   "depth_kind": scene.depth_kind, "seed": options.seed if options.seed is not None else scene.seed,
                   "prompt": scene.prompt},
         **terrain.report,
+        "objects": objects.report,
         "warnings": [w.as_dict() for w in warnings],
     }
     bundle = Bundle(terrain=terrain.terrain, generator_version=__version__, water=terrain.water,
-                    blobs=dict(terrain.splat.blobs), report=report)
+                    prefabs=objects.prefabs, trees=objects.trees, tree_prototypes=objects.tree_prototypes,
+                    details=objects.details, assets=objects.assets,
+                    blobs={**terrain.splat.blobs, **objects.blobs}, report=report)
     bundle.blobs.update(previews(bundle))
     timings["bundle"] = time.perf_counter() - t0
-    return CompileResult(bundle, terrain, warnings, timings)
+    return CompileResult(bundle, terrain, objects, warnings, timings)
 
 
 def compile_folder(scene_dir: Path, options: CompileOptions | None = None) -> CompileResult:

@@ -33,7 +33,7 @@ def _world_to_px(bundle: Bundle, x, z, n):
 
 def previews(bundle: Bundle, size_px: int = PREVIEW_PX) -> dict[str, bytes]:
     """{bundle path: PNG bytes} of the heightmap and splat previews."""
-    from skimage.draw import polygon, polygon_perimeter, disk
+    from skimage.draw import disk, line, polygon
 
     t = bundle.terrain
     h = _resample(t.heights_m(), size_px)  # row 0 = south
@@ -57,8 +57,10 @@ def previews(bundle: Bundle, size_px: int = PREVIEW_PX) -> dict[str, bytes]:
             if len(p.footprint_m) >= 3:
                 pts = np.asarray(p.footprint_m)
                 rr, cc = _world_to_px(bundle, pts[:, 0], pts[:, 1], size_px)
-                fr, fc = polygon_perimeter(rr, cc, img.shape[:2], clip=True)
-                img[fr, fc] = (0.9, 0.2, 0.1)
+                for k in range(len(rr)):
+                    lr, lc = line(int(rr[k]), int(cc[k]), int(rr[(k + 1) % len(rr)]), int(cc[(k + 1) % len(rr)]))
+                    keep = (lr >= 0) & (lr < size_px) & (lc >= 0) & (lc < size_px)
+                    img[lr[keep], lc[keep]] = (0.9, 0.2, 0.1)
         for tr in bundle.trees:
             r, c = _world_to_px(bundle, tr.position_m[0], tr.position_m[2], size_px)
             fr, fc = disk((float(r), float(c)), 1.5, shape=img.shape[:2])

@@ -40,6 +40,8 @@ class Scene:
     seed: int
     prompt: str
     doc: dict[str, Any] = field(default_factory=dict)
+    instances: list = field(default_factory=list)  # objects_loader.Instance
+    instance_problems: list[Problem] = field(default_factory=list)
 
     @property
     def valid(self) -> np.ndarray:
@@ -201,10 +203,15 @@ def load_scene(root: Path) -> Scene:
     h, w = shape
     camera = OrthoCamera(math.radians(cam["azimuth_deg"]), math.radians(cam["elevation_deg"]), float(cam["pixel_size_m"]),
                          tuple(float(v) for v in cam["center_m"]), w, h)
+    instances, instance_problems = [], []
+    if objects_path is not None:
+        from .objects_loader import load_instances
+
+        instances, instance_problems = load_instances(objects_path, root, shape)
     return Scene(root=root, camera=camera, basemap=basemap, reference=reference, depth=depth,
                  depth_kind=doc["depth"]["kind"], labels=labels, classes=classes, objects_path=objects_path,
                  terrain_size_m=tuple(float(v) for v in size) if size else None, seed=int(doc.get("seed", 0)),
-                 prompt=str(doc.get("prompt", "")), doc=doc)
+                 prompt=str(doc.get("prompt", "")), doc=doc, instances=instances, instance_problems=instance_problems)
 
 
 def _at(doc: Any, pointer: str | None) -> Any:

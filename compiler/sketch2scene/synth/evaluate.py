@@ -81,3 +81,63 @@ def evaluate_terrain(bundle: Bundle, truth: dict, visible: np.ndarray | None = N
     dominant = np.array([layer.category for layer in t.layers])[np.argmax(t.splat, axis=2)]
     out["splat_accuracy"] = float((dominant == gt_cat).mean())
     return out
+
+
+def _polygon_iou(a, b, res_m: float = 0.05) -> float:
+    from skimage.draw import polygon
+
+    pts = np.array(list(a) + list(b), float)
+    lo = pts.min(axis=0) - 1
+    n = np.ceil((pts.max(axis=0) + 1 - lo) / res_m).astype(int)
+
+    def raster(p):
+        p = (np.asarray(p, float) - lo) / res_m
+        m = np.zeros((n[1], n[0]), bool)
+        rr, cc = polygon(p[:, 1], p[:, 0], m.shape)
+        m[rr, cc] = True
+        return m
+
+    ma, mb = raster(a), raster(b)
+    return float((ma & mb).sum() / max((ma | mb).sum(), 1))
+
+
+def evaluate_objects(bundle: Bundle, truth: dict, min_building_px: int = 50, min_tree_px: int = 20,
+                     tree_radius_m: float = 2.0) -> dict:
+    """Footprint IoU, position, height and yaw errors of buildings (matched by the
+    prefab's `source` instance id), and tree recall (a placed tree within 2 m)."""
+    assets = {a.id: a for a in bundle.assets}
+    by_source = {}
+    for p in bundle.prefabs:
+        by_source.setdefault(p.source, []).append(p)
+    ious, pos, height, yaw, missing, duplicated = [], [], [], [], 0, 0
+    for o in truth["objects"]:
+        if o["category"] != "building" or o["visible_px"] < min_building_px:
+            continue
+        found = by_source.get(str(o["id"]), [])
+        if not found:
+            missing += 1
+            continue
+        duplicated += len(found) > 1
+        p = found[0]
+        ious.append(_polygon_iou(p.footprint_m, o["footprint_m"]))
+        center = np.mean(np.asarray(p.footprint_m), axis=0)
+        pos.append(float(np.hypot(*(center - np.mean(np.asarray(o["footprint_m"]), axis=0)))))
+        a = assets[p.asset]
+        h = (a.bounds_max_m[1] - a.bounds_min_m[1]) * p.scale[1]
+        height.append(abs(h - o["height_m"]) / o["height_m"])
+        qy, qw = p.rotation_xyzw[1], p.rotation_xyzw[3]
+        est = 2 * np.arctan2(qy, qw)
+        yaw.append(float(np.degrees(abs((est - o["yaw_rad"] + np.pi / 4) % (np.pi / 2) - np.pi / 4))))
+    trees = np.array([t.position_m for t in bundle.trees]).reshape(-1, 3)
+    found_trees = visible_trees = 0
+    for o in truth["objects"]:
+        if o["category"] != "tree" or o["visible_px"] < min_tree_px:
+            continue
+        visible_trees += 1
+        if len(trees) and np.min(np.hypot(trees[:, 0] - o["position_m"][0], trees[:, 2] - o["position_m"][2])) <= tree_radius_m:
+            found_trees += 1
+    med = lambda v: float(np.median(v)) if v else float("nan")
+    return {"buildings": len(ious), "buildings_missing": missing, "buildings_duplicated": duplicated,
+            "footprint_iou_median": med(ious), "position_error_m_median": med(pos),
+            "height_error_rel_median": med(height), "yaw_error_deg_median": med(yaw),
+            "tree_recall": found_trees / visible_trees if visible_trees else 1.0, "trees_visible": visible_trees}

@@ -35,6 +35,7 @@ class TerrainResult:
     water: list[WaterBody]
     splat: SplatResult
     calibration: Calibration
+    depth_m: np.ndarray | None = None  # calibrated metric basemap depth (H, W), NaN = no terrain
     warnings: list[Problem] = field(default_factory=list)
     timings_s: dict[str, float] = field(default_factory=dict)
     report: dict[str, Any] = field(default_factory=dict)
@@ -155,4 +156,17 @@ def compile_terrain(scene: Scene, tiles: list[TextureTile], opts: TerrainOptions
         "calibration": {"kind": scene.depth_kind, "method": calib.method, "scale": round(calib.scale, 9),
                         "offset_m": round(calib.offset_m, 6), "samples": calib.samples},
     }
-    return TerrainResult(grid, terrain, heights, visible, class_idx, water, splat, calib, warnings, timer.timings, report)
+    return TerrainResult(grid, terrain, heights, visible, class_idx, water, splat, calib, depth, warnings, timer.timings, report)
+
+    
+def ground_sampler(grid: TerrainGrid, heights_m: np.ndarray):
+    """(x, z) -> bilinear terrain height y, meters."""
+
+    def ground(x: np.ndarray, z: np.ndarray) -> np.ndarray:
+        x, z = np.asarray(x, dtype=np.float64), np.asarray(z, dtype=np.float64)
+        r = grid.resolution - 1
+        cols = np.clip((x - grid.x0_m) / grid.size_x_m * r, 0, r)
+        rows = np.clip((z - grid.z0_m) / grid.size_z_m * r, 0, r)
+        return ndimage.map_coordinates(heights_m, [rows.ravel(), cols.ravel()], order=1, mode="nearest").reshape(x.shape)
+
+    return ground

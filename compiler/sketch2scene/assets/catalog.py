@@ -1,0 +1,86 @@
+"""User asset libraries: a catalog JSON of .glb files.
+
+    {"format": "sketch2scene.assets/1",
+     "assets": [{"id": "cottage_a", "path": "cottage_a.glb", "category": "building",
+                 "bounds": {"min": [-4, 0, -3], "max": [4, 6, 3]},
+                 "tags": ["medieval"], "color": [0.8, 0.7, 0.6]}]}
+
+Bounds are in the bundle's Unity frame (meters, +Y up, origin at the base).
+Retrieval: same category, then the smallest mismatch of footprint aspect ratio,
+height and color to the instance.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from .. import jsonio
+from ..errors import fail
+
+
+@dataclass(frozen=True)
+class AssetEntry:
+    id: str
+    category: str
+    data: bytes
+    bounds_min_m: tuple[float, float, float]
+    bounds_max_m: tuple[float, float, float]
+    color_srgb: tuple[float, float, float] | None = None
+    tags: tuple[str, ...] = field(default_factory=tuple)
+
+
+def load_asset_catalog(path: Path) -> list[AssetEntry]:
+    from ..validate.rules import glb_problem
+
+    path = Path(path)
+    name = str(path)
+    try:
+        data = path.read_bytes()
+    except OSError as exc:
+        raise fail("S2S-E114", f"cannot read asset catalog: {exc.strerror or exc}", file=name) from None
+    doc = jsonio.parse_json(data, file=name, code="S2S-E114")
+    if not isinstance(doc, dict) or doc.get("format") != "sketch2scene.assets/1" or not isinstance(doc.get("assets"), list):
+        raise fail("S2S-E114", "catalog must be an object with format sketch2scene.assets/1 and an assets list", file=name, pointer="/format")
+    root = path.parent.resolve()
+    out = []
+    for k, a in enumerate(doc["assets"]):
+        ptr = f"/assets/{k}"
+        try:
+            rel, aid, cat = a["path"], a["id"], a["category"]
+            lo, hi = [float(v) for v in a["bounds"]["min"]], [float(v) for v in a["bounds"]["max"]]
+            assert isinstance(rel, str) and isinstance(aid, str) and isinstance(cat, str) and len(lo) == 3 and len(hi) == 3
+            assert all(math.isfinite(v) for v in lo + hi) and all(h > l for l, h in zip(lo, hi))
+        except (KeyError, TypeError, ValueError, AssertionError):
+            raise fail("S2S-E114", "asset needs id, path, category and finite bounds {min, max} with max > min", file=name, pointer=ptr) from None
+        file = (root / rel).resolve()
+        if not file.is_relative_to(root) or not file.is_file():
+            raise fail("S2S-E114", "asset file is missing or outside the catalog folder", file=name, pointer=f"{ptr}/path", actual=rel)
+        blob = file.read_bytes()
+        problem = glb_problem(blob, rel)
+        if problem is not None:
+            raise fail("S2S-E114", f"asset is not a valid .glb: {problem.message}", file=name, pointer=f"{ptr}/path", actual=rel)
+        color = a.get("color")
+        out.append(AssetEntry(aid, cat.lower(), blob, tuple(lo), tuple(hi),
+                              tuple(float(v) for v in color) if isinstance(color, list) and len(color) == 3 else None,
+                              tuple(str(t) for t in a.get("tags", []))))
+    return out
+
+
+def pick_asset(entries: list[AssetEntry], category: str, width_m: float, depth_m: float, height_m: float,
+               color_srgb: tuple[float, float, float] | None) -> AssetEntry | None:
+    """The best matching asset of the category, or None when the library has none."""
+    candidates = [e for e in entries if e.category == category.lower()]
+    if not candidates:
+        return None
+
+    def cost(e: AssetEntry) -> float:
+        sx, sy, sz = (h - l for l, h in zip(e.bounds_min_m, e.bounds_max_m))
+        aspect = abs(math.log(max(width_m, 1e-3) / max(depth_m, 1e-3)) - math.log(sx / sz))
+        tall = abs(math.log(max(height_m, 1e-3) / max(width_m, depth_m, 1e-3)) - math.log(sy / max(sx, sz)))
+        col = 0.0
+        if color_srgb is not None and e.color_srgb is not None:
+            col = math.dist(color_srgb, e.color_srgb)
+        return aspect + tall + col
+
+    return min(candidates, key=lambda e: (cost(e), e.id))

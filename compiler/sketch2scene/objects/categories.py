@@ -1,0 +1,37 @@
+"""The category map: what each instance category becomes (defaults in defaults.py)."""
+from __future__ import annotations
+
+from pathlib import Path
+
+from .. import jsonio
+from ..assets.procedural import TREE_SPECIES
+from ..defaults import DETAIL_RULES
+from ..errors import fail
+
+KINDS = {"prefab": "archetype", "tree": "species", "detail": "detail", "skip": None}
+ARCHETYPES = ("building", "bridge", "rock", "boat", "fence", "umbrella", "animal", "prop")
+
+
+def load_category_map(path: Path) -> dict[str, dict[str, str]]:
+    """User overrides {category: {"kind": ..., <kind's field>: ...}}; S2S-E115 on errors."""
+    name = str(path)
+    try:
+        data = Path(path).read_bytes()
+    except OSError as exc:
+        raise fail("S2S-E115", f"cannot read category map: {exc.strerror or exc}", file=name) from None
+    doc = jsonio.parse_json(data, file=name, code="S2S-E115")
+    if not isinstance(doc, dict):
+        raise fail("S2S-E115", "category map must be a JSON object", file=name, pointer="/")
+    allowed = {"archetype": ARCHETYPES, "species": TREE_SPECIES, "detail": tuple(r.name for r in DETAIL_RULES)}
+    out = {}
+    for cat, rule in doc.items():
+        ptr = f"/{cat}"
+        if not isinstance(rule, dict) or rule.get("kind") not in KINDS:
+            raise fail("S2S-E115", "rule needs a kind", file=name, pointer=f"{ptr}/kind",
+                       actual=rule.get("kind") if isinstance(rule, dict) else rule, expected=sorted(KINDS))
+        field = KINDS[rule["kind"]]
+        if field is not None and rule.get(field) not in allowed[field]:
+            raise fail("S2S-E115", f"unknown {field}", file=name, pointer=f"{ptr}/{field}", actual=rule.get(field),
+                       expected=list(allowed[field]))
+        out[cat.lower()] = {k: str(v) for k, v in rule.items()}
+    return out

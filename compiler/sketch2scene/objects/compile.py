@@ -1,0 +1,238 @@
+"""Objects stage: instances -> prefab placements, trees, detail layers and assets."""
+from __future__ import annotations
+
+import hashlib
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ..assets import procedural
+from ..assets.catalog import AssetEntry, pick_asset
+from ..bundle.codecs import png_bytes
+from ..bundle.model import Asset, DetailLayer, Prefab, TreeInstance, TreePrototype, WaterBody
+from ..defaults import (
+    CATEGORY_MAP,
+    DEFAULT_CATEGORY,
+    DETAIL_EXCLUDED_CATEGORIES,
+    DETAIL_MAX_PER_CELL,
+    DETAIL_MAX_RESOLUTION,
+    DETAIL_RULES,
+    ObjectOptions,
+)
+from ..errors import Problem
+from ..frame import yaw_to_unity_quat
+from ..scene.loader import Scene
+from ..scene.objects_loader import Instance
+from ..terrain.compile import TerrainResult, ground_sampler
+from ..terrain.water import rasterize_outline
+from .footprint import box_corners, estimate_tree, fit_box, roof_pixels
+from .scatter import blue_noise, grass_billboard
+
+
+@dataclass
+class ObjectsResult:
+    prefabs: list[Prefab] = field(default_factory=list)
+    trees: list[TreeInstance] = field(default_factory=list)
+    tree_prototypes: list[TreePrototype] = field(default_factory=list)
+    details: list[DetailLayer] = field(default_factory=list)
+    assets: list[Asset] = field(default_factory=list)
+    blobs: dict[str, bytes] = field(default_factory=dict)
+    warnings: list[Problem] = field(default_factory=list)
+    report: dict[str, Any] = field(default_factory=dict)
+    timings_s: dict[str, float] = field(default_factory=dict)
+
+
+class _AssetStore:
+    """Assets by content: identical .glb bytes are stored once."""
+
+    def __init__(self, result: ObjectsResult):
+        self.result = result
+        self.by_hash: dict[str, str] = {}
+
+    def add(self, glb: bytes, stem: str, category: str, bounds_min, bounds_max) -> str:
+        digest = hashlib.sha256(glb).hexdigest()[:12]
+        if digest in self.by_hash:
+            return self.by_hash[digest]
+        asset_id = f"{stem}_{digest[:8]}"
+        path = f"assets/{asset_id}.glb"
+        self.result.blobs[path] = glb
+        self.result.assets.append(Asset(asset_id, path, category, tuple(map(float, bounds_min)), tuple(map(float, bounds_max))))
+        self.by_hash[digest] = asset_id
+        return asset_id
+
+
+def _color(image: np.ndarray | None, mask: np.ndarray) -> tuple[float, float, float]:
+    if image is None or not mask.any():
+        return (0.7, 0.7, 0.7)
+    return tuple(float(v) / 255.0 for v in np.median(image[mask], axis=0))
+
+
+def category_rule(category: str, overrides: dict[str, dict[str, str]]) -> dict[str, str]:
+    key = category.lower()
+    return overrides.get(key) or CATEGORY_MAP.get(key) or DEFAULT_CATEGORY
+
+
+def compile_objects(scene: Scene, instances: list[Instance], terrain: TerrainResult, opts: ObjectOptions,
+                    overrides: dict[str, dict[str, str]], user_assets: list[AssetEntry]) -> ObjectsResult:
+    result = ObjectsResult()
+    store = _AssetStore(result)
+    cam = scene.camera
+    ground = ground_sampler(terrain.grid, terrain.heights_m)
+    depth = terrain.depth_m
+    union = np.zeros(scene.depth.shape, bool)
+    for inst in instances:
+        union |= inst.mask
+    image = scene.reference
+    t0 = time.perf_counter()
+    tree_protos: dict[str, str] = {}
+    counts: dict[str, int] = {}
+    grid = terrain.grid
+    for inst in instances:
+        rule = category_rule(inst.category, overrides)
+        kind = rule["kind"]
+        if kind in ("skip", "detail"):
+            counts[kind] = counts.get(kind, 0) + 1
+            continue
+        if inst.mask.sum() < opts.min_mask_px:
+            result.warnings.append(Problem("S2S-W104", f"instance {inst.id} ({inst.category}) is too small to place",
+                                           file="objects.json", actual=int(inst.mask.sum()), expected=f">= {opts.min_mask_px} px"))
+            continue
+        if kind == "tree":
+            est = estimate_tree(inst.mask, depth, cam, ground)
+            if est is None or not _inside(grid, est.base_m[0], est.base_m[2]):
+                result.warnings.append(Problem("S2S-W104", f"instance {inst.id} ({inst.category}): no ground under it", file="objects.json"))
+                continue
+            species = rule.get("species", "broadleaf")
+            if species not in tree_protos:
+                glb = procedural.tree(species)
+                h, r = procedural.TREE_NOMINAL_HEIGHT_M, procedural.TREE_NOMINAL_CROWN_M / 2
+                asset_id = store.add(glb, f"tree_{species}", "tree", (-r, 0, -r), (r, h, r))
+                tree_protos[species] = species
+                result.tree_prototypes.append(TreePrototype(species, asset_id, bend_factor=0.3))
+            color = np.array(_color(image, inst.mask))
+            tint = tuple(float(v) for v in np.clip(color / max(color.max(), 1e-6), 0, 1))
+            rot = (int(hashlib.sha256(inst.id.encode()).hexdigest()[:8], 16) % 3600) / 3600 * 2 * math.pi
+            result.trees.append(TreeInstance(species, est.base_m,
+                                             width_scale=est.crown_width_m / procedural.TREE_NOMINAL_CROWN_M,
+                                             height_scale=est.height_m / procedural.TREE_NOMINAL_HEIGHT_M,
+                                             rotation_rad=rot, color_srgb=tint))
+            counts["tree"] = counts.get("tree", 0) + 1
+            continue
+        # Prefabs: fit a box footprint.
+        occluders = union & ~inst.mask
+        box = fit_box(inst.mask, occluders, depth, cam, ground, image)
+        if box is None or not _inside(grid, *box.center_m):
+            result.warnings.append(Problem("S2S-W104", f"instance {inst.id} ({inst.category}): no ground under it", file="objects.json"))
+            continue
+        archetype = rule.get("archetype", "prop")
+        roof = roof_pixels(inst.mask, image)
+        wall_mask = inst.mask & ~roof if roof is not None else inst.mask
+        wall_c, roof_c = _color(image, wall_mask), _color(image, roof if roof is not None else inst.mask)
+        yaw, w, d, h = box.yaw_rad, box.width_m, box.depth_m, box.height_m
+        cx, cz = box.center_m
+        base_y = box.base_y_m
+        footprint = box.corners()
+        scale = (1.0, 1.0, 1.0)
+        match = pick_asset(user_assets, inst.category, w, d, h, wall_c) if user_assets else None
+        if match is not None:
+            lo, hi = np.array(match.bounds_min_m), np.array(match.bounds_max_m)
+            size = np.maximum(hi - lo, 1e-6)
+            scale = (w / size[0], h / size[1], d / size[2])
+            asset_id = store.add(match.data, match.id, inst.category, match.bounds_min_m, match.bounds_max_m)
+        elif archetype == "building":
+            roof_kind = "flat" if h > 1.6 * max(w, d) else "gabled"
+            glb = procedural.building(w, d, h, wall_c, roof_c, roof_kind)
+            asset_id = store.add(glb, "building", "building", (-w / 2, 0, -d / 2), (w / 2, h, d / 2))
+        elif archetype == "bridge":
+            (cx, cz), yaw, w, d, base_y = _span_water((cx, cz), yaw, w, d, terrain.water, ground, opts.bridge_clearance_m)
+            footprint = box_corners(cx, cz, yaw, w, d)
+            glb = procedural.bridge_deck(w, d)
+            asset_id = store.add(glb, "bridge", "bridge", (-w / 2, -0.4, -d / 2), (w / 2, 1.0, d / 2))
+        else:
+            glb = procedural.rock() if archetype == "rock" else procedural.prop(archetype)
+            asset_id = store.add(glb, archetype, archetype, (-0.5, 0, -0.5), (0.5, 1.0, 0.5))
+            scale = (w, h, d) if archetype != "rock" else (w, h / 0.7, d)
+        result.prefabs.append(Prefab(id=f"{archetype}_{inst.id}", asset=asset_id, category=inst.category,
+                                     position_m=(cx, base_y, cz), rotation_xyzw=tuple(yaw_to_unity_quat(yaw)),
+                                     scale=tuple(float(v) for v in scale), footprint_m=[tuple(map(float, p)) for p in footprint],
+                                     source=inst.id))
+        counts[archetype] = counts.get(archetype, 0) + 1
+    result.timings_s["objects"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    result.details = _details(terrain, scene.seed, store, result)
+    result.timings_s["details"] = time.perf_counter() - t0
+    result.report = {"placed": counts, "instances": len(instances)}
+    return result
+
+
+def _inside(grid, x: float, z: float) -> bool:
+    return grid.x0_m <= x <= grid.x0_m + grid.size_x_m and grid.z0_m <= z <= grid.z0_m + grid.size_z_m
+
+
+def _span_water(center, yaw, w, d, water: list[WaterBody], ground, clearance: float):
+    """Extend a bridge along its longer axis until both ends stand on dry land."""
+    if d > w:  # make local x the long axis
+        w, d, yaw = d, w, yaw + math.pi / 2
+    ax = np.array([math.cos(yaw), -math.sin(yaw)])
+    c = np.array(center, float)
+    levels = [b.level_m for b in water]
+
+    def wet(p) -> bool:
+        return bool(levels) and float(ground(np.array([p[0]]), np.array([p[1]]))[0]) < max(levels) + 0.2
+
+    lo, hi = -w / 2, w / 2
+    for _ in range(200):
+        grown = False
+        if wet(c + ax * lo):
+            lo -= 1.0
+            grown = True
+        if wet(c + ax * hi):
+            hi += 1.0
+            grown = True
+        if not grown:
+            break
+    mid = c + ax * (lo + hi) / 2
+    ends = [c + ax * lo, c + ax * hi]
+    deck = max([float(ground(np.array([p[0]]), np.array([p[1]]))[0]) for p in ends] + [max(levels, default=-1e9) + clearance])
+    return (float(mid[0]), float(mid[1])), yaw, hi - lo, d, deck
+
+
+def _details(terrain: TerrainResult, seed: int, store: _AssetStore, result: ObjectsResult) -> list[DetailLayer]:
+    """Detail density maps from the splat layers (instances per cell, blue-noise
+    dithered), never where road or riverbed layers carry weight."""
+    t = terrain.terrain
+    a = t.alphamap_resolution
+    size_d = min(a, DETAIL_MAX_RESOLUTION)
+    step = a // size_d
+    weights = t.splat.astype(np.float32) / 255.0
+    if step > 1:
+        weights = weights.reshape(size_d, step, size_d, step, -1).mean(axis=(1, 3))
+    cats = [layer.category for layer in t.layers]
+    excluded = sum((weights[:, :, k] for k, c in enumerate(cats) if c in DETAIL_EXCLUDED_CATEGORIES), np.zeros(weights.shape[:2], np.float32))
+    cell_m2 = (t.size_m[0] / size_d) * (t.size_m[2] / size_d)
+    out = []
+    for k, rule in enumerate(DETAIL_RULES):
+        w = sum((weights[:, :, i] for i, c in enumerate(cats) if c in rule.on_categories), np.zeros(weights.shape[:2], np.float32))
+        if not (w > 0).any():
+            continue
+        expected = rule.per_m2 * cell_m2 * w * (excluded < 0.05)
+        count = np.floor(expected + blue_noise(size_d, seed=seed * 31 + k)).astype(np.int64)
+        density = np.clip(count, 0, DETAIL_MAX_PER_CELL).astype(np.uint8)
+        if not density.any():
+            continue
+        layer = DetailLayer(rule.name, rule.on_categories[0], rule.render_mode, density, max_per_cell=DETAIL_MAX_PER_CELL,
+                            min_width_m=rule.min_width_m, max_width_m=rule.max_width_m,
+                            min_height_m=rule.min_height_m, max_height_m=rule.max_height_m)
+        if rule.render_mode == "grass_billboard":
+            path = f"textures/detail_{rule.name}.png"
+            result.blobs[path] = png_bytes(grass_billboard(rule.name), "RGBA")
+            layer.texture = path
+            if rule.name == "flowers":
+                layer.healthy_color_srgb, layer.dry_color_srgb = (0.95, 0.85, 0.9), (0.95, 0.9, 0.6)
+        else:
+            layer.asset = store.add(procedural.pebble(), "pebble", "detail", (-0.15, 0, -0.15), (0.15, 0.1, 0.15))
+        out.append(layer)
+    return out

@@ -1,0 +1,272 @@
+"""Object footprints from isometric instance masks.
+
+The paper warps the mask to the ground with a homography (affine for an
+orthographic camera), takes the near corner of the mask and the warped box sides,
+and assumes objects sit at 45 degrees. We go further:
+
+* Buildings are fitted as boxes: a footprint rectangle (center x, z, yaw, width,
+  depth) and a height, whose projected silhouette (the convex hull of its eight
+  projected corners) best matches the mask. The ground height comes from the
+  terrain under the footprint. The fit starts from the paper's construction (the
+  mask's lower boundary unprojected onto the ground with the basemap depth gives
+  the two near sides, hence yaw and side lengths) and refines all six parameters
+  on a soft silhouette loss. Pixels covered by other instances are treated as
+  unknown, so an occluded building is not shrunk to its visible part.
+* Trees: the trunk base is the mask's lowest point unprojected with the basemap
+  depth; height from the vertical extent (a vertical segment of H meters spans
+  H cos(e) / s pixels); crown width from the mask's width.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+from scipy import optimize
+
+from ..geometry.camera import OrthoCamera
+
+GroundFn = Callable[[np.ndarray, np.ndarray], np.ndarray]  # (x, z) -> y
+
+
+@dataclass
+class BoxEstimate:
+    center_m: tuple[float, float]  # x, z
+    yaw_rad: float  # Unity yaw about +Y: local x -> (cos, -sin) in (x, z)
+    width_m: float  # along local x
+    depth_m: float  # along local z
+    height_m: float
+    base_y_m: float
+    iou: float  # fitted silhouette vs mask (visible part)
+
+    def corners(self) -> list[tuple[float, float]]:
+        return box_corners(self.center_m[0], self.center_m[1], self.yaw_rad, self.width_m, self.depth_m)
+
+
+@dataclass
+class TreeEstimate:
+    base_m: tuple[float, float, float]
+    height_m: float
+    crown_width_m: float
+
+
+def box_corners(cx: float, cz: float, yaw: float, w: float, d: float) -> list[tuple[float, float]]:
+    """Footprint corners [x, z], counter-clockwise seen from above."""
+    c, s = math.cos(yaw), math.sin(yaw)
+    local = ((-w / 2, -d / 2), (w / 2, -d / 2), (w / 2, d / 2), (-w / 2, d / 2))
+    pts = [(cx + c * dx + s * dz, cz - s * dx + c * dz) for dx, dz in local]
+    area = sum(pts[i][0] * pts[(i + 1) % 4][1] - pts[(i + 1) % 4][0] * pts[i][1] for i in range(4))
+    return pts if area > 0 else pts[::-1]
+
+
+def _hull(points: np.ndarray) -> np.ndarray:
+    """Convex hull (counter-clockwise in the given 2-D coordinates), monotone chain
+    on plain floats: it runs thousands of times per fit on eight points."""
+    pts = sorted(map(tuple, points.tolist()))
+
+    def half(seq):
+        out: list[tuple[float, float]] = []
+        for p in seq:
+            while len(out) >= 2 and ((out[-1][0] - out[-2][0]) * (p[1] - out[-2][1])
+                                     - (out[-1][1] - out[-2][1]) * (p[0] - out[-2][0])) <= 0:
+                out.pop()
+            out.append(p)
+        return out
+
+    lower, upper = half(pts), half(pts[::-1])
+    return np.array(lower[:-1] + upper[:-1])
+
+
+def _soft_coverage(hull: np.ndarray, px: np.ndarray, py: np.ndarray, softness: float = 0.6) -> np.ndarray:
+    """Smooth inside-ness in 0..1 of pixel centers for a convex polygon."""
+    a = hull
+    b = np.roll(hull, -1, axis=0)
+    e = b - a
+    n = np.stack([e[:, 1], -e[:, 0]], axis=1)  # outward for a counter-clockwise hull
+    n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-12)
+    sd = np.max((px[..., None] - a[:, 0]) * n[:, 0] + (py[..., None] - a[:, 1]) * n[:, 1], axis=-1)
+    return 1.0 / (1.0 + np.exp(np.clip(sd / softness, -50, 50)))
+
+
+def _silhouette(cam: OrthoCamera, params: np.ndarray, ground: GroundFn) -> tuple[np.ndarray, np.ndarray, float]:
+    """(hull of the whole box, hull of its roof) in image coordinates with y up
+    (so hulls are counter-clockwise), and the base height."""
+    cx, cz, yaw, w, d, h = params
+    corners = np.array(box_corners(cx, cz, yaw, abs(w), abs(d)))
+    feet = ground(corners[:, 0], corners[:, 1])
+    base = float(np.min(feet))
+    # The walls show down to the ground at each corner (on a slope the uphill foot
+    # is higher than the base); the roof is H above the lowest foot.
+    pts = np.concatenate([np.column_stack([corners[:, 0], feet, corners[:, 1]]),
+                          np.column_stack([corners[:, 0], np.full(4, base + abs(h)), corners[:, 1]])])
+    cols, rows, _ = cam.project(pts)
+    xy = np.column_stack([cols, -rows])
+    return _hull(xy), _hull(xy[4:]), base
+
+
+def roof_pixels(mask: np.ndarray, image: np.ndarray | None) -> np.ndarray | None:
+    """Which mask pixels look like the roof (top face), or None without a cue.
+
+    The silhouette alone cannot tell a deep low box from a shallow tall one when a
+    face points at the camera. The roof can: it is the top of the mask, and its
+    shading (normal up) differs from the walls'. Pixels are split by color between
+    the mask's top rows (roof) and bottom rows (walls)."""
+    if image is None:
+        return None
+    rows, cols = np.nonzero(mask)
+    if len(rows) < 30:
+        return None
+    img = image.astype(np.float64)
+    top = np.full(mask.shape[1], -1)
+    bottom = np.full(mask.shape[1], -1)
+    np.maximum.at(bottom, cols, rows)
+    top_any = mask.any(axis=0)
+    top[top_any] = np.argmax(mask[:, top_any], axis=0)
+    near_top = rows <= top[cols] + 1
+    near_bottom = rows >= bottom[cols] - 1
+    c_roof = np.median(img[rows[near_top], cols[near_top]], axis=0)
+    c_wall = np.median(img[rows[near_bottom], cols[near_bottom]], axis=0)
+    if np.linalg.norm(c_roof - c_wall) < 12.0:  # no usable contrast
+        return None
+    px = img[rows, cols]
+    is_roof = np.linalg.norm(px - c_roof, axis=1) < np.linalg.norm(px - c_wall, axis=1)
+    out = np.zeros(mask.shape, bool)
+    out[rows[is_roof], cols[is_roof]] = True
+    return out
+
+
+def _near_boundary_points(mask: np.ndarray, depth_m: np.ndarray, cam: OrthoCamera) -> np.ndarray:
+    """Ground (x, z) of the lowest mask pixel of every column (the near sides)."""
+    rows_any = mask.any(axis=0)
+    cols = np.flatnonzero(rows_any)
+    bottom = mask.shape[0] - 1 - np.argmax(mask[::-1, cols], axis=0)
+    rows = np.minimum(bottom + 1, mask.shape[0] - 1)  # ground just below the wall's foot
+    d = depth_m[rows, cols]
+    ok = np.isfinite(d)
+    if ok.sum() < 2:
+        return np.empty((0, 2))
+    p = cam.unproject(cols[ok], rows[ok], d[ok])
+    return p[:, [0, 2]]
+
+
+def _initial_box(mask: np.ndarray, depth_m: np.ndarray, cam: OrthoCamera, ground: GroundFn,
+                 roof: np.ndarray | None = None) -> np.ndarray | None:
+    """(cx, cz, yaw, w, d, h) from the footprint's near sides (the paper's corner
+    construction), with the yaw read off the sides instead of assumed: the mask's
+    lower boundary, unprojected onto the ground, is an L of the two near sides; the
+    yaw that gives it the smallest bounding rectangle aligns with them, and that
+    rectangle is the footprint when both sides are in view."""
+    g = _near_boundary_points(mask, depth_m, cam)
+    if len(g) < 3:
+        return None
+    best = None
+    for yaw in np.radians(np.arange(-45.0, 45.0, 1.0)):
+        ax = np.array([math.cos(yaw), -math.sin(yaw)])
+        az = np.array([math.sin(yaw), math.cos(yaw)])
+        u, v = g @ ax, g @ az
+        area = (np.ptp(u) + 0.5) * (np.ptp(v) + 0.5)
+        if best is None or area < best[0]:
+            best = (area, yaw, ax, az, u, v)
+    _, yaw, ax, az, u, v = best
+    w, d = max(float(np.ptp(u)), 1.0), max(float(np.ptp(v)), 1.0)
+    center = ax * (u.min() + u.max()) / 2 + az * (v.min() + v.max()) / 2
+    s, e = cam.pixel_size_m, cam.elevation_rad
+    if roof is not None:
+        # Every image column crosses a wall over exactly H cos(e) / s pixels.
+        cols = np.flatnonzero(mask.any(axis=0))
+        wall_px = (mask & ~roof)[:, cols].sum(axis=0)
+        roof_px = roof[:, cols].sum(axis=0)
+        mid = slice(len(cols) // 4, max(len(cols) * 3 // 4, len(cols) // 4 + 1))
+        height = max(float(np.median(wall_px[mid])) * s / math.cos(e), 2.0)
+        if min(w, d) < 0.25 * max(w, d):
+            # One side seen edge-on: the roof's extent down the image gives the depth.
+            h_dir = np.array([math.sin(cam.azimuth_rad), math.cos(cam.azimuth_rad)])
+            seen = float(np.median(roof_px[mid])) * s / math.sin(e)
+            if w < d:
+                w = seen
+                center = center + ax * (seen / 2) * np.sign(ax @ h_dir or 1.0)
+            else:
+                d = seen
+                center = center + az * (seen / 2) * np.sign(az @ h_dir or 1.0)
+        return np.array([center[0], center[1], yaw, w, d, height])
+    # Height: the mask's vertical extent minus the footprint's own projected extent.
+    corners = np.array(box_corners(center[0], center[1], yaw, w, d))
+    base = float(np.min(ground(corners[:, 0], corners[:, 1])))
+    _, fp_rows, _ = cam.project(np.column_stack([corners[:, 0], np.full(4, base), corners[:, 1]]))
+    rows = np.flatnonzero(mask.any(axis=1))
+    span_px = (rows.max() - rows.min() + 1) - np.ptp(fp_rows)
+    height = max(span_px * cam.pixel_size_m / math.cos(cam.elevation_rad), 2.0)
+    return np.array([center[0], center[1], yaw, w, d, height])
+
+
+def fit_box(mask: np.ndarray, occluders: np.ndarray, depth_m: np.ndarray, cam: OrthoCamera, ground: GroundFn,
+            image: np.ndarray | None = None) -> BoxEstimate | None:
+    """Fit a box to one instance mask (H, W bool). `occluders` (H, W bool) are other
+    instances' pixels, where the box may be hidden. `depth_m` is the calibrated
+    basemap depth (metric, NaN where invalid); `image` the reference RGB (H, W, 3),
+    whose roof/wall shading resolves the height-depth ambiguity."""
+    roof = roof_pixels(mask, image)
+    init = _initial_box(mask, depth_m, cam, ground, roof)
+    if init is None:
+        return None
+    rows, cols = np.nonzero(mask)
+    pad = int(max(6, 0.3 * max(np.ptp(rows), np.ptp(cols))))
+    r0, r1 = max(rows.min() - pad, 0), min(rows.max() + pad + 1, mask.shape[0])
+    c0, c1 = max(cols.min() - pad, 0), min(cols.max() + pad + 1, mask.shape[1])
+    win = mask[r0:r1, c0:c1].astype(np.float64)
+    unknown = occluders[r0:r1, c0:c1] & ~mask[r0:r1, c0:c1]
+    weight = np.where(unknown, 0.0, 1.0)
+    roof_win = roof[r0:r1, c0:c1].astype(np.float64) if roof is not None else None
+    in_mask = win > 0.5
+    py, px = np.mgrid[r0:r1, c0:c1]
+    px, py = px.astype(np.float64), -py.astype(np.float64)
+    scale = np.array([1.0, 1.0, 0.2, 1.0, 1.0, 1.0])
+
+    def loss(z: np.ndarray) -> float:
+        p = z * scale
+        hull, roof_hull, _ = _silhouette(cam, p, ground)
+        cover = _soft_coverage(hull, px, py)
+        total = float(np.sum(weight * (cover - win) ** 2))
+        if roof_win is not None:
+            roof_cover = _soft_coverage(roof_hull, px[in_mask], py[in_mask])
+            total += 0.5 * float(np.sum((roof_cover - roof_win[in_mask]) ** 2))
+        return total
+
+    best = None
+    # The rectangle is symmetric under 90-degree turns; try both side assignments.
+    for start in (init, np.array([init[0], init[1], init[2], init[4], init[3], init[5]])):
+        res = optimize.minimize(loss, start / scale, method="Nelder-Mead",
+                                options={"xatol": 1e-3, "fatol": 1e-3, "maxiter": 3000, "maxfev": 3000, "adaptive": True})
+        if best is None or res.fun < best.fun:
+            best = res
+    p = best.x * scale
+    cx, cz, yaw, w, d, h = p
+    w, d, h = abs(w), abs(d), abs(h)
+    yaw = (yaw + math.pi / 4) % (math.pi / 2) - math.pi / 4
+    hull, _, base = _silhouette(cam, np.array([cx, cz, yaw, w, d, h]), ground)
+    pred = _soft_coverage(hull, px, py) > 0.5
+    vis = ~unknown
+    m = win > 0.5
+    iou = float((pred & m & vis).sum() / max(((pred | m) & vis).sum(), 1))
+    return BoxEstimate((float(cx), float(cz)), float(yaw), float(w), float(d), float(h), base, iou)
+
+
+def estimate_tree(mask: np.ndarray, depth_m: np.ndarray, cam: OrthoCamera, ground: GroundFn) -> TreeEstimate | None:
+    rows, cols = np.nonzero(mask)
+    bottom = rows.max()
+    low = rows >= bottom - 1
+    col = int(np.median(cols[low]))
+    row = min(int(bottom) + 1, mask.shape[0] - 1)
+    d = depth_m[row, col]
+    if not np.isfinite(d):
+        near = np.isfinite(depth_m[row, max(col - 3, 0) : col + 4])
+        if not near.any():
+            return None
+        d = float(np.nanmedian(depth_m[row, max(col - 3, 0) : col + 4]))
+    p = cam.unproject(np.array([col]), np.array([row]), np.array([d]))[0]
+    y = float(ground(np.array([p[0]]), np.array([p[2]]))[0])
+    height = (bottom - rows.min() + 1) * cam.pixel_size_m / math.cos(cam.elevation_rad)
+    widths = np.bincount(rows - rows.min())
+    crown = float(np.percentile(widths[widths > 0], 90)) * cam.pixel_size_m
+    return TreeEstimate((float(p[0]), y, float(p[2])), float(height), crown)

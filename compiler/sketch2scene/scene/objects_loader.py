@@ -1,0 +1,126 @@
+"""objects.json of a scene folder: COCO-style instances -> boolean masks.
+
+`{"instances": [{"id", "category", "segmentation", "bbox": [x, y, w, h], "score"}]}`,
+pixels of the reference image. `segmentation` is COCO RLE (uncompressed `counts`
+list or compressed string, column-major), a COCO polygon list, or
+`{"png": "masks/12.png"}`. Bad instances are reported by id, never raised as a
+traceback: the caller decides (skip with a warning, or fail with --strict).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from PIL import Image
+
+from .. import jsonio
+from ..errors import Problem, fail
+
+MAX_INSTANCES = 100_000
+
+
+@dataclass
+class Instance:
+    id: str
+    category: str
+    mask: np.ndarray  # bool (H, W), row 0 = top of the image
+    score: float
+    bbox: tuple[float, float, float, float] | None
+
+
+def _bad(iid: str, k: int, message: str, actual: Any = None) -> Problem:
+    return Problem("S2S-E113", f"instance {iid}: {message}", file="objects.json", pointer=f"/instances/{k}", actual=actual)
+
+
+def _decode(seg: Any, shape: tuple[int, int], root: Path, iid: str, k: int) -> np.ndarray | Problem:
+    import pycocotools.mask as cocomask
+
+    h, w = shape
+    if isinstance(seg, dict) and "counts" in seg:
+        size = seg.get("size")
+        if not (isinstance(size, list) and len(size) == 2 and all(isinstance(v, int) for v in size)):
+            return _bad(iid, k, "RLE size must be [height, width]", size)
+        if tuple(size) != (h, w):
+            return _bad(iid, k, f"mask size differs from the image ({h} x {w})", size)
+        counts = seg["counts"]
+        if isinstance(counts, list):
+            if not all(isinstance(c, int) and not isinstance(c, bool) and 0 <= c <= h * w for c in counts):
+                return _bad(iid, k, "RLE counts must be non-negative integers")
+            if sum(counts) != h * w:
+                return _bad(iid, k, "RLE counts do not sum to height * width", [sum(counts), h * w])
+            rle = cocomask.frPyObjects({"size": size, "counts": counts}, h, w)
+        elif isinstance(counts, str):
+            rle = {"size": size, "counts": counts.encode("ascii", "replace")}
+        else:
+            return _bad(iid, k, "RLE counts must be a list or a string", type(counts).__name__)
+        try:
+            if isinstance(counts, str) and int(cocomask.area(rle)) > h * w:
+                return _bad(iid, k, "compressed RLE covers more than the image")
+            mask = cocomask.decode(rle)
+        except Exception as exc:
+            return _bad(iid, k, f"RLE does not decode: {exc}")
+        return mask.astype(bool)
+    if isinstance(seg, list):
+        if not seg or not all(isinstance(p, list) and len(p) >= 6 and len(p) % 2 == 0 for p in seg):
+            return _bad(iid, k, "polygons must be lists of at least 3 x, y pairs")
+        flat = [v for p in seg for v in p]
+        if not all(isinstance(v, (int, float)) and not isinstance(v, bool) and np.isfinite(v) for v in flat):
+            return _bad(iid, k, "polygon coordinates must be finite numbers")
+        rles = cocomask.frPyObjects([[float(v) for v in p] for p in seg], h, w)
+        return cocomask.decode(cocomask.merge(rles)).astype(bool)
+    if isinstance(seg, dict) and "png" in seg:
+        rel = seg["png"]
+        if not isinstance(rel, str) or rel.startswith("/") or ".." in Path(rel).parts or "\\" in rel:
+            return _bad(iid, k, "mask path leaves the scene folder", rel)
+        path = (root / rel).resolve()
+        if not path.is_relative_to(root.resolve()) or not path.is_file():
+            return _bad(iid, k, "mask file is missing or outside the scene folder", rel)
+        try:
+            with Image.open(path) as im:
+                if im.size != (w, h):
+                    return _bad(iid, k, f"mask size differs from the image ({w} x {h})", list(im.size))
+                return np.asarray(im.convert("L")) > 127
+        except Exception as exc:
+            return _bad(iid, k, f"mask PNG does not decode: {exc}", rel)
+    return _bad(iid, k, "unknown segmentation encoding (expected RLE, polygons or png)")
+
+
+def load_instances(path: Path, root: Path, shape: tuple[int, int]) -> tuple[list[Instance], list[Problem]]:
+    """Decoded instances and one problem per bad instance (empty, mis-sized, unknown
+    encoding, duplicate id). The document itself being malformed raises S2S-E103."""
+    doc = jsonio.parse_json(Path(path).read_bytes(), file="objects.json", code="S2S-E102")
+    if not isinstance(doc, dict) or not isinstance(doc.get("instances"), list):
+        raise fail("S2S-E103", "objects.json must be an object with an instances list", file="objects.json", pointer="/instances")
+    items = doc["instances"]
+    if len(items) > MAX_INSTANCES:
+        raise fail("S2S-E110", "too many instances", file="objects.json", pointer="/instances", actual=len(items),
+                   expected=f"<= {MAX_INSTANCES}")
+    instances, problems, seen = [], [], set()
+    for k, item in enumerate(items):
+        if not isinstance(item, dict):
+            problems.append(_bad(str(k), k, "instance is not an object"))
+            continue
+        iid = item.get("id", k)
+        iid = str(iid) if isinstance(iid, (str, int)) and not isinstance(iid, bool) else str(k)
+        category = item.get("category")
+        if not isinstance(category, str) or not category:
+            problems.append(_bad(iid, k, "category must be a non-empty string", category))
+            continue
+        if iid in seen:
+            problems.append(_bad(iid, k, "duplicate instance id"))
+            continue
+        seen.add(iid)
+        mask = _decode(item.get("segmentation"), shape, Path(root), iid, k)
+        if isinstance(mask, Problem):
+            problems.append(mask)
+            continue
+        if not mask.any():
+            problems.append(_bad(iid, k, "mask is empty"))
+            continue
+        score = item.get("score", 1.0)
+        bbox = item.get("bbox")
+        instances.append(Instance(iid, category, mask, float(score) if isinstance(score, (int, float)) else 1.0,
+                                  tuple(float(v) for v in bbox) if isinstance(bbox, list) and len(bbox) == 4 else None))
+    return instances, problems
