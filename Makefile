@@ -7,10 +7,14 @@ STAMP := $(VENV)/.installed
 
 .PHONY: demo test bench bench-smoke codes clean
 
-$(STAMP): pyproject.toml
+GLTF_VALIDATOR := gltf-validator@2.0.0-dev.3.10
+
+$(STAMP): pyproject.toml Makefile
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
 	$(PY) -m pip install --quiet -e '.[test]'
+	# The Khronos glTF-Validator, used by the asset tests.
+	mkdir -p $(VENV)/node && npm install --silent --no-audit --no-fund --prefix $(VENV)/node $(GLTF_VALIDATOR)
 	touch $(STAMP)
 
 demo: $(STAMP)
