@@ -79,14 +79,21 @@ def _hull(points: np.ndarray) -> np.ndarray:
 
 
 def _soft_coverage(hull: np.ndarray, px: np.ndarray, py: np.ndarray, softness: float = 0.6) -> np.ndarray:
-    """Smooth inside-ness in 0..1 of pixel centers for a convex polygon."""
-    a = hull
-    b = np.roll(hull, -1, axis=0)
-    e = b - a
-    n = np.stack([e[:, 1], -e[:, 0]], axis=1)  # outward for a counter-clockwise hull
-    n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-12)
-    sd = np.max((px[..., None] - a[:, 0]) * n[:, 0] + (py[..., None] - a[:, 1]) * n[:, 1], axis=-1)
-    return 1.0 / (1.0 + np.exp(np.clip(sd / softness, -50, 50)))
+    """Smooth inside-ness in 0..1 of pixel centers for a convex polygon: a logistic
+    of the max-of-edges signed distance (exact inside, a lower bound outside). Its
+    long tails give the optimizer a gradient from far off."""
+    sd = None
+    n = len(hull)
+    for i in range(n):
+        ax, ay = hull[i]
+        bx, by = hull[(i + 1) % n]
+        ex, ey = bx - ax, by - ay
+        norm = math.hypot(ex, ey) or 1e-12
+        # Outward normal of a counter-clockwise hull: (ey, -ex) / |e|.
+        d = (px - ax) * (ey / norm) - (py - ay) * (ex / norm)
+        sd = d if sd is None else np.maximum(sd, d, out=sd)
+    np.clip(sd / softness, -30.0, 30.0, out=sd)
+    return 1.0 / (1.0 + np.exp(sd, out=sd))
 
 
 def _silhouette(cam: OrthoCamera, params: np.ndarray, ground: GroundFn) -> tuple[np.ndarray, np.ndarray, float]:
@@ -214,38 +221,53 @@ def fit_box(mask: np.ndarray, occluders: np.ndarray, depth_m: np.ndarray, cam: O
     pad = int(max(6, 0.3 * max(np.ptp(rows), np.ptp(cols))))
     r0, r1 = max(rows.min() - pad, 0), min(rows.max() + pad + 1, mask.shape[0])
     c0, c1 = max(cols.min() - pad, 0), min(cols.max() + pad + 1, mask.shape[1])
-    win = mask[r0:r1, c0:c1].astype(np.float64)
-    unknown = occluders[r0:r1, c0:c1] & ~mask[r0:r1, c0:c1]
+    # Large objects (high-resolution images) are fitted on a strided pixel grid of
+    # at most ~96 samples across: the cost per loss evaluation stays bounded.
+    k = max(1, int(math.ceil(max(r1 - r0, c1 - c0) / 96)))
+    sub = (slice(r0, r1, k), slice(c0, c1, k))
+    win = mask[sub].astype(np.float64)
+    unknown = occluders[sub] & ~mask[sub]
     weight = np.where(unknown, 0.0, 1.0)
-    roof_win = roof[r0:r1, c0:c1].astype(np.float64) if roof is not None else None
+    roof_win = roof[sub].astype(np.float64) if roof is not None else None
     in_mask = win > 0.5
-    py, px = np.mgrid[r0:r1, c0:c1]
+    py, px = np.mgrid[r0:r1:k, c0:c1:k]
     px, py = px.astype(np.float64), -py.astype(np.float64)
+    softness = 0.6 * k
     scale = np.array([1.0, 1.0, 0.2, 1.0, 1.0, 1.0])
 
     def loss(z: np.ndarray) -> float:
         p = z * scale
         hull, roof_hull, _ = _silhouette(cam, p, ground)
-        cover = _soft_coverage(hull, px, py)
+        cover = _soft_coverage(hull, px, py, softness)
         total = float(np.sum(weight * (cover - win) ** 2))
         if roof_win is not None:
-            roof_cover = _soft_coverage(roof_hull, px[in_mask], py[in_mask])
+            roof_cover = _soft_coverage(roof_hull, px[in_mask], py[in_mask], softness)
             total += 0.5 * float(np.sum((roof_cover - roof_win[in_mask]) ** 2))
         return total
 
-    best = None
-    # The rectangle is symmetric under 90-degree turns; try both side assignments.
-    for start in (init, np.array([init[0], init[1], init[2], init[4], init[3], init[5]])):
-        res = optimize.minimize(loss, start / scale, method="Nelder-Mead",
-                                options={"xatol": 1e-3, "fatol": 1e-3, "maxiter": 3000, "maxfev": 3000, "adaptive": True})
-        if best is None or res.fun < best.fun:
-            best = res
+    # The rectangle is symmetric under 90-degree turns and the loss has local minima
+    # near a face-on view: start from the estimate, its swapped sides, and the
+    # estimate turned by +-30 degrees; a short run from each, then polish the best.
+    cx, cz, yaw0, w0, d0, h0 = init
+    starts = [init, np.array([cx, cz, yaw0, d0, w0, h0]),
+              np.array([cx, cz, yaw0 + math.pi / 6, w0, d0, h0]), np.array([cx, cz, yaw0 - math.pi / 6, w0, d0, h0])]
+    runs = [optimize.minimize(loss, st / scale, method="Nelder-Mead",
+                              options={"xatol": 1e-2, "fatol": 1e-2, "maxfev": 800, "adaptive": True}) for st in starts]
+    first = min(runs, key=lambda r: r.fun)
+    best = optimize.minimize(loss, first.x, method="Nelder-Mead",
+                             options={"xatol": 1e-3, "fatol": 1e-3, "maxfev": 2000, "adaptive": True})
+    if first.fun < best.fun:
+        best = first
     p = best.x * scale
     cx, cz, yaw, w, d, h = p
     w, d, h = abs(w), abs(d), abs(h)
-    yaw = (yaw + math.pi / 4) % (math.pi / 2) - math.pi / 4
+    # Bring the yaw into [-45, 45) degrees; a quarter turn swaps the sides.
+    turns = math.floor((yaw + math.pi / 4) / (math.pi / 2))
+    yaw -= turns * math.pi / 2
+    if turns % 2:
+        w, d = d, w
     hull, _, base = _silhouette(cam, np.array([cx, cz, yaw, w, d, h]), ground)
-    pred = _soft_coverage(hull, px, py) > 0.5
+    pred = _soft_coverage(hull, px, py, softness) > 0.5
     vis = ~unknown
     m = win > 0.5
     iou = float((pred & m & vis).sum() / max(((pred | m) & vis).sum(), 1))
