@@ -57,12 +57,15 @@ def cmd_info(args) -> int:
 
 
 def cmd_codes(args) -> int:
-    from .errors import codes_document
+    from .errors import codes_csharp, codes_document
     from .jsonio import schemas_dir
 
     text = codes_document()
     if args.write:
         (schemas_dir() / "error-codes.json").write_text(text, "utf-8")
+        cs = schemas_dir().parent / "unity_package" / "Runtime" / "Core" / "ErrorCodes.cs"
+        if cs.parent.is_dir():
+            cs.write_text(codes_csharp(), "utf-8")
     else:
         sys.stdout.write(text)
     return 0
@@ -184,7 +187,7 @@ def build_parser() -> argparse.ArgumentParser:
     i.add_argument("--json", action="store_true")
     i.set_defaults(func=cmd_info)
 
-    c = sub.add_parser("codes", help="print (or --write) schemas/error-codes.json")
+    c = sub.add_parser("codes", help="print (or --write) schemas/error-codes.json and the C# ErrorCodes.cs")
     c.add_argument("--write", action="store_true")
     c.set_defaults(func=cmd_codes)
 

@@ -136,3 +136,25 @@ def codes_document() -> str:
         "codes": [{"code": c, "name": n, "summary": s} for c, (n, s) in sorted(CODES.items())],
     }
     return json.dumps(doc, indent=2, sort_keys=True) + "\n"
+
+
+def codes_csharp() -> str:
+    """The text of unity_package/Runtime/Core/ErrorCodes.cs, the same table for C#."""
+    lines = [
+        "// Generated from compiler/sketch2scene/errors.py by `sketch2scene codes --write`. Do not edit.",
+        "using System.Collections.Generic;",
+        "",
+        "namespace Sketch2Scene.Core",
+        "{",
+        "    /// <summary>Stable error codes shared with the Python compiler and validator.</summary>",
+        "    public static class ErrorCodes",
+        "    {",
+    ]
+    for code, (name, summary) in sorted(CODES.items()):
+        lines.append(f"        /// <summary>{summary}</summary>")
+        lines.append(f'        public const string {name} = "{code}";')
+    lines += ["", "        public static readonly IReadOnlyDictionary<string, string> Names = new Dictionary<string, string>", "        {"]
+    for code, (name, _) in sorted(CODES.items()):
+        lines.append(f'            {{"{code}", "{name}"}},')
+    lines += ["        };", "    }", "}", ""]
+    return "\n".join(lines)

@@ -1,0 +1,176 @@
+// Generated from compiler/sketch2scene/errors.py by `sketch2scene codes --write`. Do not edit.
+using System.Collections.Generic;
+
+namespace Sketch2Scene.Core
+{
+    /// <summary>Stable error codes shared with the Python compiler and validator.</summary>
+    public static class ErrorCodes
+    {
+        /// <summary>manifest.json is missing or unreadable</summary>
+        public const string ManifestMissing = "S2S-E001";
+        /// <summary>manifest.json is not UTF-8 JSON, or has duplicate keys</summary>
+        public const string ManifestNotJson = "S2S-E002";
+        /// <summary>a JSON document does not match its JSON Schema</summary>
+        public const string SchemaViolation = "S2S-E003";
+        /// <summary>the format string names an unsupported version</summary>
+        public const string UnsupportedFormat = "S2S-E004";
+        /// <summary>a path is absolute, has '..', a drive letter or a backslash</summary>
+        public const string UnsafePath = "S2S-E010";
+        /// <summary>a path goes through a symbolic link</summary>
+        public const string SymlinkEscape = "S2S-E011";
+        /// <summary>a referenced file does not exist</summary>
+        public const string FileMissing = "S2S-E012";
+        /// <summary>a file is referenced but not listed in manifest.files</summary>
+        public const string FileNotListed = "S2S-E013";
+        /// <summary>a file's sha256 differs from manifest.files</summary>
+        public const string HashMismatch = "S2S-E014";
+        /// <summary>a file's byte count differs from manifest.files</summary>
+        public const string SizeMismatch = "S2S-E015";
+        /// <summary>a file in the bundle folder is not listed in manifest.files</summary>
+        public const string FileUnlisted = "S2S-E016";
+        /// <summary>heightmap resolution is not 2^n+1 in 33..4097</summary>
+        public const string HeightmapResolution = "S2S-E020";
+        /// <summary>heightmap RAW size is not resolution^2 * 2 bytes</summary>
+        public const string HeightmapByteCount = "S2S-E021";
+        /// <summary>terrain size is not positive and finite</summary>
+        public const string TerrainSize = "S2S-E022";
+        /// <summary>a splatmap is not a readable PNG</summary>
+        public const string SplatUnreadable = "S2S-E030";
+        /// <summary>a splatmap is not alphamap_resolution squared, or that is not a power of two in 16..4096</summary>
+        public const string SplatResolution = "S2S-E031";
+        /// <summary>a splatmap is not 8-bit RGBA</summary>
+        public const string SplatMode = "S2S-E032";
+        /// <summary>splat weights do not sum to 255 at a texel</summary>
+        public const string SplatSum = "S2S-E033";
+        /// <summary>the number of splatmaps is not ceil(layers / 4)</summary>
+        public const string SplatCount = "S2S-E034";
+        /// <summary>a channel with no layer carries weight</summary>
+        public const string SplatUnusedChannel = "S2S-E035";
+        /// <summary>a placement lies outside the terrain</summary>
+        public const string PlacementOutside = "S2S-E040";
+        /// <summary>an id refers to no asset, prototype or layer</summary>
+        public const string UnresolvedReference = "S2S-E041";
+        /// <summary>an asset is not a parseable glTF 2.0 binary</summary>
+        public const string AssetNotGlb = "S2S-E042";
+        /// <summary>a glTF asset has no default scene</summary>
+        public const string AssetNoScene = "S2S-E043";
+        /// <summary>an id is used twice</summary>
+        public const string DuplicateId = "S2S-E044";
+        /// <summary>a rotation quaternion is not unit length</summary>
+        public const string BadRotation = "S2S-E045";
+        /// <summary>a scale is not positive</summary>
+        public const string BadScale = "S2S-E046";
+        /// <summary>a declared size exceeds the limits; nothing was allocated</summary>
+        public const string DeclaredSizeTooLarge = "S2S-E050";
+        /// <summary>a number is NaN or infinite</summary>
+        public const string NonFinite = "S2S-E051";
+        /// <summary>a detail density map has the wrong size, mode or values</summary>
+        public const string DetailDensity = "S2S-E060";
+        /// <summary>a water outline is degenerate or outside the terrain</summary>
+        public const string WaterOutline = "S2S-E061";
+        /// <summary>scene.json is missing or unreadable</summary>
+        public const string SceneMissing = "S2S-E101";
+        /// <summary>scene.json is not UTF-8 JSON, or has duplicate keys</summary>
+        public const string SceneNotJson = "S2S-E102";
+        /// <summary>a scene.json field is missing or has a wrong value</summary>
+        public const string SceneField = "S2S-E103";
+        /// <summary>a file named by scene.json does not exist</summary>
+        public const string SceneFileMissing = "S2S-E104";
+        /// <summary>a file named by scene.json cannot be decoded</summary>
+        public const string SceneFileUnreadable = "S2S-E105";
+        /// <summary>an image's size differs from the basemap's</summary>
+        public const string SceneSizeMismatch = "S2S-E106";
+        /// <summary>depth has no valid terrain pixel, or a negative scale</summary>
+        public const string DepthInvalid = "S2S-E107";
+        /// <summary>a terrain label class is unknown, or a label is out of range</summary>
+        public const string UnknownClass = "S2S-E108";
+        /// <summary>a path in scene.json leaves the scene folder</summary>
+        public const string ScenePathUnsafe = "S2S-E109";
+        /// <summary>an input image exceeds the size limits</summary>
+        public const string SceneTooLarge = "S2S-E110";
+        /// <summary>affine depth could not be calibrated</summary>
+        public const string CalibrationFailed = "S2S-E111";
+        /// <summary>the texture catalog is missing, malformed or lacks a category</summary>
+        public const string TextureCatalog = "S2S-E112";
+        /// <summary>an object instance is empty, mis-sized or has an unknown encoding</summary>
+        public const string InstanceInvalid = "S2S-E113";
+        /// <summary>the asset catalog is missing, malformed, or an asset is not a valid .glb</summary>
+        public const string AssetCatalog = "S2S-E114";
+        /// <summary>the category map is malformed or names an unknown kind</summary>
+        public const string CategoryMap = "S2S-E115";
+        /// <summary>command-line usage error</summary>
+        public const string Usage = "S2S-E901";
+        /// <summary>the output path exists and is not a bundle</summary>
+        public const string OutputExists = "S2S-E902";
+        /// <summary>the bundle could not be written</summary>
+        public const string WriteFailed = "S2S-E903";
+        /// <summary>a file in the bundle folder is not listed (warning with --lenient)</summary>
+        public const string ExtraFile = "S2S-W001";
+        /// <summary>affine depth was calibrated from the geometry</summary>
+        public const string AffineCalibrated = "S2S-W101";
+        /// <summary>a large share of the terrain was not visible and was filled</summary>
+        public const string LargeHoles = "S2S-W102";
+        /// <summary>a bad object instance was skipped</summary>
+        public const string InstanceSkipped = "S2S-W103";
+        /// <summary>an object instance could not be placed (no ground under it)</summary>
+        public const string InstanceUnplaced = "S2S-W104";
+
+        public static readonly IReadOnlyDictionary<string, string> Names = new Dictionary<string, string>
+        {
+            {"S2S-E001", "ManifestMissing"},
+            {"S2S-E002", "ManifestNotJson"},
+            {"S2S-E003", "SchemaViolation"},
+            {"S2S-E004", "UnsupportedFormat"},
+            {"S2S-E010", "UnsafePath"},
+            {"S2S-E011", "SymlinkEscape"},
+            {"S2S-E012", "FileMissing"},
+            {"S2S-E013", "FileNotListed"},
+            {"S2S-E014", "HashMismatch"},
+            {"S2S-E015", "SizeMismatch"},
+            {"S2S-E016", "FileUnlisted"},
+            {"S2S-E020", "HeightmapResolution"},
+            {"S2S-E021", "HeightmapByteCount"},
+            {"S2S-E022", "TerrainSize"},
+            {"S2S-E030", "SplatUnreadable"},
+            {"S2S-E031", "SplatResolution"},
+            {"S2S-E032", "SplatMode"},
+            {"S2S-E033", "SplatSum"},
+            {"S2S-E034", "SplatCount"},
+            {"S2S-E035", "SplatUnusedChannel"},
+            {"S2S-E040", "PlacementOutside"},
+            {"S2S-E041", "UnresolvedReference"},
+            {"S2S-E042", "AssetNotGlb"},
+            {"S2S-E043", "AssetNoScene"},
+            {"S2S-E044", "DuplicateId"},
+            {"S2S-E045", "BadRotation"},
+            {"S2S-E046", "BadScale"},
+            {"S2S-E050", "DeclaredSizeTooLarge"},
+            {"S2S-E051", "NonFinite"},
+            {"S2S-E060", "DetailDensity"},
+            {"S2S-E061", "WaterOutline"},
+            {"S2S-E101", "SceneMissing"},
+            {"S2S-E102", "SceneNotJson"},
+            {"S2S-E103", "SceneField"},
+            {"S2S-E104", "SceneFileMissing"},
+            {"S2S-E105", "SceneFileUnreadable"},
+            {"S2S-E106", "SceneSizeMismatch"},
+            {"S2S-E107", "DepthInvalid"},
+            {"S2S-E108", "UnknownClass"},
+            {"S2S-E109", "ScenePathUnsafe"},
+            {"S2S-E110", "SceneTooLarge"},
+            {"S2S-E111", "CalibrationFailed"},
+            {"S2S-E112", "TextureCatalog"},
+            {"S2S-E113", "InstanceInvalid"},
+            {"S2S-E114", "AssetCatalog"},
+            {"S2S-E115", "CategoryMap"},
+            {"S2S-E901", "Usage"},
+            {"S2S-E902", "OutputExists"},
+            {"S2S-E903", "WriteFailed"},
+            {"S2S-W001", "ExtraFile"},
+            {"S2S-W101", "AffineCalibrated"},
+            {"S2S-W102", "LargeHoles"},
+            {"S2S-W103", "InstanceSkipped"},
+            {"S2S-W104", "InstanceUnplaced"},
+        };
+    }
+}

@@ -1,0 +1,53 @@
+// Command-line tool of the package, for CI pipelines without Python (and for the
+// cross-language tests): validates bundles with the same codes as
+// `sketch2scene validate`, and prints the reader's summary.
+//   mono sketch2scene-tool.exe validate BUNDLE [--json]   exit 0 valid, 1 invalid, 2 usage
+//   mono sketch2scene-tool.exe summary BUNDLE             JSON on stdout
+using System;
+using System.Collections.Generic;
+using System.Linq;
+using Newtonsoft.Json;
+using Sketch2Scene.Core;
+
+public static class Sketch2SceneTool
+{
+    public static int Main(string[] args)
+    {
+        if (args.Length < 2 || (args[0] != "validate" && args[0] != "summary"))
+        {
+            Console.Error.WriteLine("S2S-E901 Usage: sketch2scene-tool (validate BUNDLE [--json] | summary BUNDLE)");
+            return 2;
+        }
+        var root = args[1];
+        if (args[0] == "validate")
+        {
+            var problems = BundleReader.Validate(root);
+            var errors = problems.Count(p => p.IsError);
+            if (args.Contains("--json"))
+            {
+                var doc = new Dictionary<string, object>
+                {
+                    ["valid"] = errors == 0,
+                    ["problems"] = problems.Select(p => new Dictionary<string, object> { ["code"] = p.Code, ["message"] = p.Message, ["file"] = p.File, ["pointer"] = p.Pointer }).ToList(),
+                };
+                Console.WriteLine(JsonConvert.SerializeObject(doc, Formatting.Indented));
+            }
+            else
+            {
+                foreach (var p in problems) Console.WriteLine(p);
+                Console.WriteLine($"{root}: {(errors == 0 ? "valid" : $"INVALID, {errors} error(s)")}");
+            }
+            return errors == 0 ? 0 : 1;
+        }
+        try
+        {
+            Console.WriteLine(JsonConvert.SerializeObject(BundleSummary.Of(BundleReader.Open(root)), Formatting.Indented));
+            return 0;
+        }
+        catch (BundleException ex)
+        {
+            foreach (var p in ex.Problems) Console.Error.WriteLine(p);
+            return 1;
+        }
+    }
+}
