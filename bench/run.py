@@ -60,11 +60,22 @@ def run(sizes: list[int], repeats: int, out_dir: Path) -> dict:
         print(f"{size:5d} px  compile {med['compile_s']:7.2f} s  peak {med['peak_rss_mb']:7.0f} MB  "
               f"rmse {med['accuracy']['rmse_rel']:.4f}  water IoU {med['accuracy']['water_iou']:.3f}  "
               f"splat {med['accuracy']['splat_accuracy']:.3f}", flush=True)
+    for r in rows:
+        r["terrain_s"] = sum(v for k, v in r["stages_s"].items() if k in TERRAIN_STAGES)
     px = np.array([r["pixels"] for r in rows], float)
-    ts = np.array([r["compile_s"] for r in rows], float)
-    exponent = float(np.polyfit(np.log(px), np.log(ts), 1)[0]) if len(rows) > 1 else None
+
+    def exponent(key: str) -> float | None:
+        if len(rows) < 2:
+            return None
+        return float(np.polyfit(np.log(px), np.log(np.array([r[key] for r in rows], float)), 1)[0])
+
     return {"date": dt.date.today().isoformat(), "machine": f"{platform.machine()} {platform.processor()} cores={__import__('os').cpu_count()}",
-            "python": platform.python_version(), "rows": rows, "time_exponent": exponent}
+            "python": platform.python_version(), "rows": rows, "time_exponent": exponent("compile_s"),
+            "terrain_time_exponent": exponent("terrain_s")}
+
+
+# Stages of the terrain part of the compile (load and objects excluded).
+TERRAIN_STAGES = ("textures", "calibrate", "unproject", "rasterize", "fill", "water", "roads", "splat", "encode")
 
 
 def markdown(result: dict) -> str:
@@ -73,18 +84,21 @@ def markdown(result: dict) -> str:
         f"Measured {result['date']} on {result['machine']}, Python {result['python']}, by `make bench`",
         "(`bench/run.py`). Synthetic scenes from `sketch2scene synth --seed 0` (200 m terrain, 30 m relief).",
         "Compile = median in-process stage time over repeats (4096: one run); peak = the compile process's max RSS.", "",
-        "| image px | pixels | heightmap | compile s | ratio to 1024 | peak MB | bundle MB | RMSE/range | visible RMSE/range | water IoU | splat acc. |",
-        "|---|---|---|---|---|---|---|---|---|---|---|",
+        "| image px | pixels | heightmap | compile s | terrain s | ratio to 1024 | peak MB | bundle MB | RMSE/range | visible RMSE/range | water IoU | splat acc. |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     base = next((r["compile_s"] for r in result["rows"] if r["size_px"] == 1024), None)
     for r in result["rows"]:
         a = r["accuracy"]
         ratio = f"{r['compile_s'] / base:.2f}" if base else "-"
-        lines.append(f"| {r['size_px']} | {r['pixels']:,} | {r['heightmap_resolution']}^2 | {r['compile_s']:.2f} | {ratio} | "
+        lines.append(f"| {r['size_px']} | {r['pixels']:,} | {r['heightmap_resolution']}^2 | {r['compile_s']:.2f} | {r['terrain_s']:.2f} | {ratio} | "
                      f"{r['peak_rss_mb']:.0f} | {r['bundle_bytes'] / 1e6:.1f} | {a['rmse_rel']:.4f} | {a['rmse_visible_rel']:.4f} | "
                      f"{a['water_iou']:.3f} | {a['splat_accuracy']:.3f} |")
     if result["time_exponent"] is not None:
-        lines += ["", f"Time grows as pixels^{result['time_exponent']:.2f} (least-squares fit over the sizes above; 1.0 = linear)."]
+        lines += ["", f"Whole compile time grows as pixels^{result['time_exponent']:.2f}, the terrain stages as "
+                  f"pixels^{result['terrain_time_exponent']:.2f} (least-squares fits over the sizes above; 1.0 = linear). "
+                  "The objects stage costs per instance (a box fit per building), not per pixel, so it dominates small "
+                  "images and makes the whole compile look sublinear."]
     stage_names = list(result["rows"][-1]["stages_s"])
     lines += ["", "Per stage, seconds:", "", "| image px | " + " | ".join(stage_names) + " |", "|---|" + "---|" * len(stage_names)]
     for r in result["rows"]:

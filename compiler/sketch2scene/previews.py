@@ -63,7 +63,9 @@ def previews(bundle: Bundle, size_px: int = PREVIEW_PX) -> dict[str, bytes]:
                     img[lr[keep], lc[keep]] = (0.9, 0.2, 0.1)
         for tr in bundle.trees:
             r, c = _world_to_px(bundle, tr.position_m[0], tr.position_m[2], size_px)
+            fr, fc = disk((float(r), float(c)), 3.0, shape=img.shape[:2])
+            img[fr, fc] = (0.02, 0.18, 0.02)
             fr, fc = disk((float(r), float(c)), 1.5, shape=img.shape[:2])
-            img[fr, fc] = (0.05, 0.3, 0.05)
+            img[fr, fc] = (0.25, 0.6, 0.2)
         out[f"previews/{name}.png"] = png_bytes(np.rint(np.clip(img, 0, 1) * 255).astype(np.uint8), "RGB")
     return out

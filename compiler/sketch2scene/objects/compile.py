@@ -84,7 +84,8 @@ def compile_objects(scene: Scene, instances: list[Instance], terrain: TerrainRes
     depth = terrain.depth_m
     union = np.zeros(scene.depth.shape, bool)
     for inst in instances:
-        union |= inst.mask
+        r0, c0 = inst.origin
+        union[r0 : r0 + inst.crop.shape[0], c0 : c0 + inst.crop.shape[1]] |= inst.crop
     image = scene.reference
     t0 = time.perf_counter()
     tree_protos: dict[str, str] = {}
@@ -96,12 +97,13 @@ def compile_objects(scene: Scene, instances: list[Instance], terrain: TerrainRes
         if kind in ("skip", "detail"):
             counts[kind] = counts.get(kind, 0) + 1
             continue
-        if inst.mask.sum() < opts.min_mask_px:
+        if inst.area_px < opts.min_mask_px:
             result.warnings.append(Problem("S2S-W104", f"instance {inst.id} ({inst.category}) is too small to place",
-                                           file="objects.json", actual=int(inst.mask.sum()), expected=f">= {opts.min_mask_px} px"))
+                                           file="objects.json", actual=inst.area_px, expected=f">= {opts.min_mask_px} px"))
             continue
+        mask = inst.mask  # full-image mask of this instance only, for the stage's duration
         if kind == "tree":
-            est = estimate_tree(inst.mask, depth, cam, ground)
+            est = estimate_tree(mask, depth, cam, ground)
             if est is None or not _inside(grid, est.base_m[0], est.base_m[2]):
                 result.warnings.append(Problem("S2S-W104", f"instance {inst.id} ({inst.category}): no ground under it", file="objects.json"))
                 continue
@@ -112,7 +114,7 @@ def compile_objects(scene: Scene, instances: list[Instance], terrain: TerrainRes
                 asset_id = store.add(glb, f"tree_{species}", "tree", (-r, 0, -r), (r, h, r))
                 tree_protos[species] = species
                 result.tree_prototypes.append(TreePrototype(species, asset_id, bend_factor=0.3))
-            color = np.array(_color(image, inst.mask))
+            color = np.array(_color(image, mask))
             tint = tuple(float(v) for v in np.clip(color / max(color.max(), 1e-6), 0, 1))
             rot = (int(hashlib.sha256(inst.id.encode()).hexdigest()[:8], 16) % 3600) / 3600 * 2 * math.pi
             result.trees.append(TreeInstance(species, est.base_m,
@@ -122,15 +124,15 @@ def compile_objects(scene: Scene, instances: list[Instance], terrain: TerrainRes
             counts["tree"] = counts.get("tree", 0) + 1
             continue
         # Prefabs: fit a box footprint.
-        occluders = union & ~inst.mask
-        box = fit_box(inst.mask, occluders, depth, cam, ground, image)
+        occluders = union & ~mask
+        box = fit_box(mask, occluders, depth, cam, ground, image)
         if box is None or not _inside(grid, *box.center_m):
             result.warnings.append(Problem("S2S-W104", f"instance {inst.id} ({inst.category}): no ground under it", file="objects.json"))
             continue
         archetype = rule.get("archetype", "prop")
-        roof = roof_pixels(inst.mask, image)
-        wall_mask = inst.mask & ~roof if roof is not None else inst.mask
-        wall_c, roof_c = _color(image, wall_mask), _color(image, roof if roof is not None else inst.mask)
+        roof = roof_pixels(mask, image)
+        wall_mask = mask & ~roof if roof is not None else mask
+        wall_c, roof_c = _color(image, wall_mask), _color(image, roof if roof is not None else mask)
         yaw, w, d, h = box.yaw_rad, box.width_m, box.depth_m, box.height_m
         cx, cz = box.center_m
         base_y = box.base_y_m

@@ -23,11 +23,35 @@ MAX_INSTANCES = 100_000
 
 @dataclass
 class Instance:
+    """One object instance. The mask is kept cropped to its bounding box, so a few
+    hundred instances of a 4096-pixel image cost megabytes, not gigabytes."""
+
     id: str
     category: str
-    mask: np.ndarray  # bool (H, W), row 0 = top of the image
+    crop: np.ndarray  # bool (h, w): the mask inside its bounding box
+    origin: tuple[int, int]  # (row, column) of crop[0, 0] in the image
+    image_shape: tuple[int, int]  # (H, W) of the reference image
     score: float
     bbox: tuple[float, float, float, float] | None
+
+    @property
+    def mask(self) -> np.ndarray:
+        """The full-image boolean mask (H, W), row 0 = top; built on demand."""
+        full = np.zeros(self.image_shape, bool)
+        r0, c0 = self.origin
+        full[r0 : r0 + self.crop.shape[0], c0 : c0 + self.crop.shape[1]] = self.crop
+        return full
+
+    @property
+    def area_px(self) -> int:
+        return int(self.crop.sum())
+
+    @classmethod
+    def from_mask(cls, iid: str, category: str, mask: np.ndarray, score: float, bbox) -> "Instance":
+        rows = np.flatnonzero(mask.any(axis=1))
+        cols = np.flatnonzero(mask.any(axis=0))
+        r0, r1, c0, c1 = int(rows[0]), int(rows[-1]) + 1, int(cols[0]), int(cols[-1]) + 1
+        return cls(iid, category, mask[r0:r1, c0:c1].copy(), (r0, c0), tuple(mask.shape), score, bbox)
 
 
 def _bad(iid: str, k: int, message: str, actual: Any = None) -> Problem:
@@ -121,6 +145,6 @@ def load_instances(path: Path, root: Path, shape: tuple[int, int]) -> tuple[list
             continue
         score = item.get("score", 1.0)
         bbox = item.get("bbox")
-        instances.append(Instance(iid, category, mask, float(score) if isinstance(score, (int, float)) else 1.0,
-                                  tuple(float(v) for v in bbox) if isinstance(bbox, list) and len(bbox) == 4 else None))
+        instances.append(Instance.from_mask(iid, category, mask, float(score) if isinstance(score, (int, float)) and not isinstance(score, bool) else 1.0,
+                                            tuple(float(v) for v in bbox) if isinstance(bbox, list) and len(bbox) == 4 else None))
     return instances, problems
