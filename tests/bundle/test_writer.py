@@ -79,3 +79,81 @@ def test_manifest_lists_every_other_file(bundle_dir):
     manifest = json.loads((bundle_dir / "manifest.json").read_text())
     on_disk = {p.relative_to(bundle_dir).as_posix() for p in bundle_dir.rglob("*") if p.is_file()}
     assert set(manifest["files"]) == on_disk - {"manifest.json"}
+
+
+KILL_SCRIPT = r"""
+import sys
+from pathlib import Path
+from sketch2scene.bundle.writer import write_bundle
+from sketch2scene.examples import example_bundle
+write_bundle(example_bundle(seed=int(sys.argv[2]), resolution=513, n_layers=8), Path(sys.argv[1]))
+"""
+
+
+def _manifest(root):
+    return (root / "manifest.json").read_bytes()
+
+
+def test_sigkill_leaves_old_or_new_bundle_and_next_run_cleans_up(tmp_path):
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    from sketch2scene.validate import validate_bundle
+
+    target = tmp_path / "b"
+    write_bundle(example_bundle(seed=1, resolution=513, n_layers=8), target)
+    old = _manifest(target)
+    new = serialize(example_bundle(seed=2, resolution=513, n_layers=8))["manifest.json"]
+    rng = np.random.default_rng(0)
+    for delay in rng.uniform(0.3, 3.0, size=6):
+        proc = subprocess.Popen([sys.executable, "-c", KILL_SCRIPT, str(target), "2"])
+        time.sleep(float(delay))
+        proc.send_signal(signal.SIGKILL)
+        proc.wait()
+        assert validate_bundle(target) == []
+        assert _manifest(target) in (old, new)
+        write_bundle(example_bundle(seed=1, resolution=513, n_layers=8), target)  # back to old; cleans leftovers
+        assert sorted(p.name for p in tmp_path.iterdir()) == ["b"]
+
+
+def test_concurrent_builds_end_with_one_complete_bundle(tmp_path):
+    import subprocess
+    import sys
+
+    from sketch2scene.validate import validate_bundle
+
+    target = tmp_path / "b"
+    procs = [subprocess.Popen([sys.executable, "-c", KILL_SCRIPT, str(target), str(seed)]) for seed in (3, 4)]
+    assert [p.wait() for p in procs] == [0, 0]
+    assert validate_bundle(target) == []
+    candidates = {serialize(example_bundle(seed=s, resolution=513, n_layers=8))["manifest.json"] for s in (3, 4)}
+    assert _manifest(target) in candidates
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["b"]
+
+
+def test_failing_writer_like_a_full_disk_keeps_the_old_bundle(tmp_path, monkeypatch):
+    import builtins
+
+    target = tmp_path / "b"
+    write_bundle(example_bundle(seed=1), target)
+    before = _manifest(target)
+    real_open = builtins.open
+    count = {"n": 0}
+
+    def full_disk_open(path, mode="r", *a, **k):
+        fh = real_open(path, mode, *a, **k)
+        if "w" in mode and ".tmp-" in str(path):
+            count["n"] += 1
+            if count["n"] > 3:
+                fh.close()
+                raise OSError(28, "No space left on device", str(path))
+        return fh
+
+    monkeypatch.setattr(builtins, "open", full_disk_open)
+    with pytest.raises(OSError):
+        write_bundle(example_bundle(seed=2), target)
+    monkeypatch.undo()
+    assert _manifest(target) == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["b"]
