@@ -17,10 +17,20 @@ $(STAMP): pyproject.toml Makefile
 	mkdir -p $(VENV)/node && npm install --silent --no-audit --no-fund --prefix $(VENV)/node $(GLTF_VALIDATOR)
 	touch $(STAMP)
 
+# Blender as a Python module, in its own environment: the USD import tests run it in
+# a separate process (bpy 4.5 needs Python 3.11).
+BLENDER_VENV := .venv-blender
+BLENDER_STAMP := $(BLENDER_VENV)/.installed
+
+$(BLENDER_STAMP):
+	test -x $(BLENDER_VENV)/bin/python || $(PYTHON) -m venv $(BLENDER_VENV)
+	$(BLENDER_VENV)/bin/python -m pip install --quiet bpy==4.5.3
+	touch $(BLENDER_STAMP)
+
 demo: $(STAMP)
 	$(VENV)/bin/sketch2scene demo -o build/demo
 
-test: $(STAMP)
+test: $(STAMP) $(BLENDER_STAMP)
 	$(PY) -m pytest -q
 
 bench: $(STAMP)

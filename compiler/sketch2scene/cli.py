@@ -172,6 +172,25 @@ def cmd_demo(args) -> int:
     return 1 if problems else 0
 
 
+def cmd_export_usd(args) -> int:
+    from .bundle.reader import read_bundle
+    from .usd.check import usd_validation_errors
+    from .usd.export import UsdOptions, export_usd
+
+    if args.terrain_lod < 0 or args.tile_quads < 1 or args.texel_m <= 0:
+        return _usage("--terrain-lod must be >= 0, --tile-quads >= 1, --texel-m > 0")
+    opts = UsdOptions(up_axis=args.up_axis, terrain_lod=args.terrain_lod, tile_quads=args.tile_quads, texel_m=args.texel_m)
+    counts = export_usd(read_bundle(Path(args.bundle)), Path(args.output), opts)
+    print(f"wrote {args.output}: " + ", ".join(f"{v} {k}" for k, v in counts.items()))
+    if args.check:
+        errors = usd_validation_errors(Path(args.output))
+        for e in errors:
+            print(e, file=sys.stderr)
+        print(f"usd validation: {'no errors' if not errors else f'{len(errors)} error(s)'}")
+        return 1 if errors else 0
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="sketch2scene", description="Compile sketches and scene-understanding outputs into Unity-ready bundles.")
     p.add_argument("--version", action="version", version=f"sketch2scene {__version__}")
@@ -224,6 +243,16 @@ def build_parser() -> argparse.ArgumentParser:
     y.add_argument("--trees", type=int, default=40)
     y.add_argument("--axis-aligned", action="store_true", help="no rotated buildings")
     y.set_defaults(func=cmd_synth)
+
+    u = sub.add_parser("export-usd", help="export a bundle as OpenUSD (.usda, .usdc or .usdz)")
+    u.add_argument("bundle")
+    u.add_argument("-o", "--output", required=True)
+    u.add_argument("--up-axis", choices=["y", "z"], default="y", help="z for Omniverse and Unreal (the scene is rotated)")
+    u.add_argument("--terrain-lod", type=int, default=0, help="keep every 2^N-th heightmap sample")
+    u.add_argument("--tile-quads", type=int, default=256, help="terrain tile size in quads")
+    u.add_argument("--texel-m", type=float, default=0.25, help="texel size of the baked terrain albedo, meters")
+    u.add_argument("--check", action="store_true", help="run usd-core's validators on the result")
+    u.set_defaults(func=cmd_export_usd)
 
     d = sub.add_parser("demo", help="synthesize the default scene, compile and validate it")
     d.add_argument("-o", "--output", default="build/demo")

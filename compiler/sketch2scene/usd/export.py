@@ -1,0 +1,342 @@
+"""Bundle model -> OpenUSD stage (`sketch2scene export-usd`).
+
+Reads the bundle model only. The bundle's Unity frame goes through `frame` (the one
+conversion: x_rh = -x_unity, quaternion (x, -y, -z, w), winding reversed); USD is
+right-handed, Y up by default, meters. Layout:
+
+/World (Xform, kind assembly; rotated +90 degrees about X for --up-axis z)
+  Terrain (kind component): tiles Mesh tile_R_C, material with the baked splat
+    albedo, plus per-layer tile and mask textures as attributes (see docs/usd.md)
+  Water/<id>: meshes at the water level, water material
+  Prototypes (class): one prim per .glb asset, meshes and materials
+  Prefabs/<id>: instanceable internal references to a prototype
+  Trees/cell_I_J: UsdGeomPointInstancer per spatial cell
+"""
+from __future__ import annotations
+
+import io
+import math
+import os
+import shutil
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from PIL import Image
+
+from ..assets.gltf_read import read_glb
+from ..bundle.codecs import png_bytes
+from ..bundle.model import Bundle
+from ..errors import fail
+from ..frame import unity_to_rh_faces, unity_to_rh_points, unity_to_rh_quat
+from .polygon import triangulate
+
+
+@dataclass
+class UsdOptions:
+    up_axis: str = "y"  # "y" or "z" (Omniverse, Unreal)
+    tile_quads: int = 256  # terrain tile size in quads
+    terrain_lod: int = 0  # keep every 2^lod-th heightmap sample
+    texel_m: float = 0.25  # baked albedo texel size
+    max_bake_px: int = 4096
+    tree_cell_m: float = 64.0  # PointInstancer cell size
+
+
+def _vec3f(a):
+    from pxr import Vt
+
+    return Vt.Vec3fArray.FromNumpy(np.ascontiguousarray(a, dtype=np.float32))
+
+
+def _material(stage, path: str, color=(0.5, 0.5, 0.5), roughness=0.8, metallic=0.0, opacity=1.0,
+              texture: str | None = None, normal: str | None = None, normal_scale: float = 1.0, repeat: bool = False):
+    """A UsdPreviewSurface material, optionally with albedo and normal textures read
+    through primvars:st."""
+    from pxr import Sdf, UsdShade
+
+    mat = UsdShade.Material.Define(stage, path)
+    surf = UsdShade.Shader.Define(stage, f"{path}/PreviewSurface")
+    surf.CreateIdAttr("UsdPreviewSurface")
+    surf.CreateInput("roughness", Sdf.ValueTypeNames.Float).Set(float(roughness))
+    surf.CreateInput("metallic", Sdf.ValueTypeNames.Float).Set(float(metallic))
+    if opacity < 1.0:
+        surf.CreateInput("opacity", Sdf.ValueTypeNames.Float).Set(float(opacity))
+    mat.CreateSurfaceOutput().ConnectToSource(surf.ConnectableAPI(), "surface")
+    if texture is None and normal is None:
+        surf.CreateInput("diffuseColor", Sdf.ValueTypeNames.Color3f).Set(tuple(float(c) for c in color))
+        return mat
+    reader = UsdShade.Shader.Define(stage, f"{path}/StReader")
+    reader.CreateIdAttr("UsdPrimvarReader_float2")
+    reader.CreateInput("varname", Sdf.ValueTypeNames.String).Set("st")
+    wrap = "repeat" if repeat else "clamp"
+
+    def uv_texture(name: str, file: str, color_space: str):
+        tex = UsdShade.Shader.Define(stage, f"{path}/{name}")
+        tex.CreateIdAttr("UsdUVTexture")
+        tex.CreateInput("file", Sdf.ValueTypeNames.Asset).Set(file)
+        tex.CreateInput("st", Sdf.ValueTypeNames.Float2).ConnectToSource(reader.ConnectableAPI(), "result")
+        tex.CreateInput("wrapS", Sdf.ValueTypeNames.Token).Set(wrap)
+        tex.CreateInput("wrapT", Sdf.ValueTypeNames.Token).Set(wrap)
+        tex.CreateInput("sourceColorSpace", Sdf.ValueTypeNames.Token).Set(color_space)
+        return tex
+
+    if texture is not None:
+        tex = uv_texture("AlbedoTexture", texture, "sRGB")
+        surf.CreateInput("diffuseColor", Sdf.ValueTypeNames.Color3f).ConnectToSource(tex.ConnectableAPI(), "rgb")
+        tex.CreateOutput("rgb", Sdf.ValueTypeNames.Float3)
+    else:
+        surf.CreateInput("diffuseColor", Sdf.ValueTypeNames.Color3f).Set(tuple(float(c) for c in color))
+    if normal is not None:
+        ntex = uv_texture("NormalTexture", normal, "raw")
+        ntex.CreateInput("scale", Sdf.ValueTypeNames.Float4).Set((2.0 * normal_scale, 2.0 * normal_scale, 2.0, 1.0))
+        ntex.CreateInput("bias", Sdf.ValueTypeNames.Float4).Set((-normal_scale, -normal_scale, -1.0, 0.0))
+        ntex.CreateOutput("rgb", Sdf.ValueTypeNames.Float3)
+        surf.CreateInput("normal", Sdf.ValueTypeNames.Normal3f).ConnectToSource(ntex.ConnectableAPI(), "rgb")
+    return mat
+
+
+def _bind(prim, mat) -> None:
+    from pxr import UsdShade
+
+    UsdShade.MaterialBindingAPI.Apply(prim).Bind(mat)
+
+
+def _mesh(stage, path: str, points_rh: np.ndarray, faces_rh: np.ndarray, normals_rh: np.ndarray | None = None,
+          st: np.ndarray | None = None):
+    from pxr import Sdf, UsdGeom, Vt
+
+    mesh = UsdGeom.Mesh.Define(stage, path)
+    mesh.CreatePointsAttr(_vec3f(points_rh))
+    mesh.CreateFaceVertexCountsAttr(Vt.IntArray.FromNumpy(np.full(len(faces_rh), faces_rh.shape[1], np.int32)))
+    mesh.CreateFaceVertexIndicesAttr(Vt.IntArray.FromNumpy(np.ascontiguousarray(faces_rh.reshape(-1), dtype=np.int32)))
+    mesh.CreateSubdivisionSchemeAttr(UsdGeom.Tokens.none)
+    mesh.CreateOrientationAttr(UsdGeom.Tokens.rightHanded)
+    lo, hi = points_rh.min(axis=0), points_rh.max(axis=0)
+    mesh.CreateExtentAttr(_vec3f(np.stack([lo, hi])))
+    if normals_rh is not None:
+        mesh.CreateNormalsAttr(_vec3f(normals_rh))
+        mesh.SetNormalsInterpolation(UsdGeom.Tokens.vertex)
+    if st is not None:
+        pv = UsdGeom.PrimvarsAPI(mesh).CreatePrimvar("st", Sdf.ValueTypeNames.TexCoord2fArray, UsdGeom.Tokens.vertex)
+        pv.Set(Vt.Vec2fArray.FromNumpy(np.ascontiguousarray(st, dtype=np.float32)))
+    return mesh
+
+
+def _terrain_normals(h: np.ndarray, dx: float, dz: float) -> np.ndarray:
+    gz, gx = np.gradient(h, dz, dx)
+    n = np.stack([-gx, np.ones_like(h), -gz], axis=-1)
+    return n / np.linalg.norm(n, axis=-1, keepdims=True)
+
+
+def bake_albedo(bundle: Bundle, size_px: int) -> np.ndarray:
+    """The splat-blended terrain albedo (size, size, 3) uint8, top row = north: each
+    layer's tile sampled with repeat at its tile size, weighted by the splat."""
+    t = bundle.terrain
+    a = t.alphamap_resolution
+    c = (np.arange(size_px) + 0.5) / size_px
+    xs = c * t.size_m[0]
+    zs = c * t.size_m[2]
+    # Splat weights at the bake texels (nearest alphamap texel), row 0 = south.
+    ia = np.minimum((c * a).astype(int), a - 1)
+    w = t.splat[ia][:, ia].astype(np.float32) / 255.0
+    out = np.zeros((size_px, size_px, 3), np.float32)
+    for k, layer in enumerate(t.layers):
+        tile = np.asarray(Image.open(io.BytesIO(bundle.blobs[layer.albedo])).convert("RGB"), dtype=np.float32)
+        th, tw = tile.shape[:2]
+        sx, sz = layer.tile_size_m
+        ox, oz = layer.tile_offset_m
+        cols = (((xs + ox) / sx) % 1.0 * tw).astype(int) % tw
+        rows = ((1.0 - ((zs + oz) / sz) % 1.0) * th).astype(int) % th  # image rows run north to south
+        out += w[:, :, k : k + 1] * tile[rows][:, cols]
+    return np.clip(np.rint(out[::-1]), 0, 255).astype(np.uint8)
+
+
+def export_usd(bundle: Bundle, out_path: Path, options: UsdOptions | None = None) -> dict:
+    """Write the stage (.usda, .usdc or .usdz) atomically; returns counts for reports."""
+    from pxr import Gf, Kind, Sdf, Usd, UsdGeom, UsdUtils, Vt
+
+    opts = options or UsdOptions()
+    out_path = Path(out_path).absolute()
+    suffix = out_path.suffix.lower()
+    if suffix not in (".usda", ".usdc", ".usdz"):
+        raise fail("S2S-E901", "output must end in .usda, .usdc or .usdz", file=str(out_path), actual=suffix)
+    out_path.parent.mkdir(parents=True, exist_ok=True)
+    work = Path(tempfile.mkdtemp(prefix=f".{out_path.name}.tmp-", dir=out_path.parent))
+    try:
+        stem = out_path.stem
+        tex_dir_name = f"{stem}_textures"
+        tex_dir = work / tex_dir_name
+        tex_dir.mkdir()
+        layer_ext = ".usdc" if suffix == ".usdz" else suffix
+        stage_path = work / f"{stem}{layer_ext}"
+        stage = Usd.Stage.CreateNew(str(stage_path))
+        UsdGeom.SetStageMetersPerUnit(stage, 1.0)
+        UsdGeom.SetStageUpAxis(stage, UsdGeom.Tokens.z if opts.up_axis == "z" else UsdGeom.Tokens.y)
+        world = UsdGeom.Xform.Define(stage, "/World")
+        stage.SetDefaultPrim(world.GetPrim())
+        Usd.ModelAPI(world.GetPrim()).SetKind(Kind.Tokens.assembly)
+        if opts.up_axis == "z":
+            world.AddRotateXOp().Set(90.0)  # the scene is rotated, not relabelled: +Y becomes +Z
+        counts = {"terrain_tiles": 0, "prototypes": 0, "prefabs": 0, "trees": 0, "water": 0}
+
+        def write_texture(name: str, data: bytes) -> str:
+            (tex_dir / name).write_bytes(data)
+            return f"./{tex_dir_name}/{name}"
+
+        # ---------------------------------------------------------------- terrain
+        t = bundle.terrain
+        terrain = UsdGeom.Xform.Define(stage, "/World/Terrain")
+        Usd.ModelAPI(terrain.GetPrim()).SetKind(Kind.Tokens.component)
+        bake_px = int(min(opts.max_bake_px, max(64, math.ceil(max(t.size_m[0], t.size_m[2]) / opts.texel_m))))
+        albedo_path = write_texture("terrain_albedo.png", png_bytes(bake_albedo(bundle, bake_px), "RGB"))
+        terrain_mat = _material(stage, "/World/Terrain/Looks/TerrainBaked", texture=albedo_path, roughness=0.9)
+        layer_tiles, layer_masks, tile_sizes = [], [], []
+        for k, layer in enumerate(t.layers):
+            layer_tiles.append(write_texture(f"layer{k}_{layer.category}_albedo.png", bundle.blobs[layer.albedo]))
+            layer_masks.append(write_texture(f"layer{k}_{layer.category}_mask.png", png_bytes(t.splat[::-1, :, k], "L")))
+            tile_sizes.append(Gf.Vec2f(*layer.tile_size_m))
+            _material(stage, f"/World/Terrain/Looks/Layer{k}", texture=layer_tiles[-1], repeat=True,
+                      normal=write_texture(f"layer{k}_{layer.category}_normal.png", bundle.blobs[layer.normal]) if layer.normal else None,
+                      normal_scale=layer.normal_scale, roughness=1.0 - layer.smoothness, metallic=layer.metallic)
+        prim = terrain.GetPrim()
+        prim.CreateAttribute("sketch2scene:layers:names", Sdf.ValueTypeNames.StringArray).Set([l.name for l in t.layers])
+        prim.CreateAttribute("sketch2scene:layers:categories", Sdf.ValueTypeNames.StringArray).Set([l.category for l in t.layers])
+        prim.CreateAttribute("sketch2scene:layers:albedo", Sdf.ValueTypeNames.AssetArray).Set(layer_tiles)
+        prim.CreateAttribute("sketch2scene:layers:mask", Sdf.ValueTypeNames.AssetArray).Set(layer_masks)
+        prim.CreateAttribute("sketch2scene:layers:tileSize", Sdf.ValueTypeNames.Float2Array).Set(tile_sizes)
+
+        step = 2 ** opts.terrain_lod
+        h_full = t.heights_m()
+        r = t.heightmap_resolution
+        idx = np.arange(0, r, step)
+        if idx[-1] != r - 1:
+            idx = np.append(idx, r - 1)
+        h = h_full[np.ix_(idx, idx)]
+        n = len(idx)
+        x0, _, z0 = t.position_m
+        xs = x0 + idx / (r - 1) * t.size_m[0]
+        zs = z0 + idx / (r - 1) * t.size_m[2]
+        normals = _terrain_normals(h, xs[1] - xs[0], zs[1] - zs[0])
+        q = opts.tile_quads
+        for ti, r0 in enumerate(range(0, n - 1, q)):
+            for tj, c0 in enumerate(range(0, n - 1, q)):
+                r1, c1 = min(r0 + q, n - 1), min(c0 + q, n - 1)
+                rr, cc = np.meshgrid(np.arange(r0, r1 + 1), np.arange(c0, c1 + 1), indexing="ij")
+                pts = np.stack([xs[cc], h[rr, cc], zs[rr]], axis=-1).reshape(-1, 3)
+                st = np.stack([(xs[cc] - x0) / t.size_m[0], (zs[rr] - z0) / t.size_m[2]], axis=-1).reshape(-1, 2)
+                w = c1 - c0 + 1
+                a = (np.arange(r1 - r0)[:, None] * w + np.arange(c1 - c0)[None, :]).reshape(-1)
+                # Unity-frame quads with cross(b - a, d - a) pointing up: a, a+w (north), a+w+1, a+1.
+                quads = np.stack([a, a + w, a + w + 1, a + 1], axis=-1)
+                mesh = _mesh(stage, f"/World/Terrain/tile_{ti}_{tj}", unity_to_rh_points(pts), unity_to_rh_faces(quads),
+                             unity_to_rh_points(normals[rr, cc].reshape(-1, 3)), st)
+                _bind(mesh.GetPrim(), terrain_mat)
+                counts["terrain_tiles"] += 1
+
+        # ---------------------------------------------------------------- water
+        water_mat = _material(stage, "/World/Water/Looks/Water", color=(0.12, 0.32, 0.45), roughness=0.05, opacity=0.75)
+        for wb in bundle.water:
+            outline = np.asarray(wb.outline_m, float)
+            tris = triangulate(outline)
+            if len(tris) == 0:
+                continue
+            pts = np.column_stack([outline[:, 0], np.full(len(outline), wb.level_m), outline[:, 1]])
+            up = np.tile([0.0, 1.0, 0.0], (len(pts), 1))
+            m = _mesh(stage, f"/World/Water/{wb.id}", unity_to_rh_points(pts), unity_to_rh_faces(tris), unity_to_rh_points(up))
+            _bind(m.GetPrim(), water_mat)
+            counts["water"] += 1
+
+        # ---------------------------------------------------------------- prototypes
+        stage.CreateClassPrim("/World/Prototypes")  # not rendered itself; referenced by instances
+        proto_path = {}
+        for asset in bundle.assets:
+            ppath = f"/World/Prototypes/{_ident(asset.id)}"
+            xf = UsdGeom.Xform.Define(stage, ppath)
+            Usd.ModelAPI(xf.GetPrim()).SetKind(Kind.Tokens.component)
+            parsed = read_glb(bundle.blobs[asset.path])
+            image_files = {}
+            for k, img in enumerate(parsed.images):
+                ext = ".jpg" if "jpeg" in img.mime_type else ".png"
+                image_files[k] = write_texture(f"{_ident(asset.id)}_{k}{ext}", img.data)
+            for k, p in enumerate(parsed.primitives):
+                # glTF and USD are both right-handed Y-up: points go over unchanged.
+                st = None if p.uvs is None else np.column_stack([p.uvs[:, 0], 1.0 - p.uvs[:, 1]])
+                mesh = _mesh(stage, f"{ppath}/{_ident(p.name)}_{k}", p.points, p.indices, p.normals, st)
+                color = tuple(_linear_to_srgb(c) for c in p.base_color[:3])
+                mat = _material(stage, f"{ppath}/Looks/m{k}", color=color, roughness=p.roughness, metallic=p.metallic,
+                                texture=image_files.get(p.base_color_image) if st is not None else None)
+                _bind(mesh.GetPrim(), mat)
+            proto_path[asset.id] = ppath
+            counts["prototypes"] += 1
+
+        # ---------------------------------------------------------------- prefabs
+        UsdGeom.Scope.Define(stage, "/World/Prefabs")
+        for p in bundle.prefabs:
+            path = f"/World/Prefabs/{_ident(p.id)}"
+            xf = UsdGeom.Xform.Define(stage, path)
+            prim = xf.GetPrim()
+            prim.GetReferences().AddInternalReference(Sdf.Path(proto_path[p.asset]))
+            prim.SetInstanceable(True)
+            pos = unity_to_rh_points(np.array(p.position_m))
+            qx, qy, qz, qw = unity_to_rh_quat(np.array(p.rotation_xyzw))
+            xf.AddTranslateOp().Set(Gf.Vec3d(*map(float, pos)))
+            xf.AddOrientOp().Set(Gf.Quatf(float(qw), float(qx), float(qy), float(qz)))
+            xf.AddScaleOp().Set(Gf.Vec3f(*map(float, p.scale)))
+            counts["prefabs"] += 1
+
+        # ---------------------------------------------------------------- trees
+        if bundle.trees:
+            UsdGeom.Scope.Define(stage, "/World/Trees")
+            proto_ids = [tp.id for tp in bundle.tree_prototypes]
+            asset_of = {tp.id: tp.asset for tp in bundle.tree_prototypes}
+            cells: dict[tuple[int, int], list] = {}
+            for tr in bundle.trees:
+                key = (int((tr.position_m[0] - x0) // opts.tree_cell_m), int((tr.position_m[2] - z0) // opts.tree_cell_m))
+                cells.setdefault(key, []).append(tr)
+            for (ci, cj), trees in sorted(cells.items()):
+                ipath = f"/World/Trees/cell_{ci}_{cj}"
+                inst = UsdGeom.PointInstancer.Define(stage, ipath)
+                targets = []
+                for k, pid in enumerate(proto_ids):
+                    ref = UsdGeom.Xform.Define(stage, f"{ipath}/Prototypes/{_ident(pid)}").GetPrim()
+                    ref.GetReferences().AddInternalReference(Sdf.Path(proto_path[asset_of[pid]]))
+                    ref.SetInstanceable(True)
+                    targets.append(ref.GetPath())
+                inst.CreatePrototypesRel().SetTargets(targets)
+                pos = unity_to_rh_points(np.array([tr.position_m for tr in trees]))
+                yaw = np.array([tr.rotation_rad for tr in trees])
+                q_unity = np.stack([np.zeros_like(yaw), np.sin(yaw / 2), np.zeros_like(yaw), np.cos(yaw / 2)], axis=-1)
+                q = unity_to_rh_quat(q_unity)
+                inst.CreateProtoIndicesAttr(Vt.IntArray([proto_ids.index(tr.prototype) for tr in trees]))
+                inst.CreatePositionsAttr(_vec3f(pos))
+                inst.CreateOrientationsAttr(Vt.QuathArray([Gf.Quath(float(w), float(x), float(y), float(z)) for x, y, z, w in q]))
+                inst.CreateScalesAttr(_vec3f([[tr.width_scale, tr.height_scale, tr.width_scale] for tr in trees]))
+                counts["trees"] += len(trees)
+        stage.GetRootLayer().Save()
+        del stage
+        if suffix == ".usdz":
+            package = work / out_path.name
+            if not UsdUtils.CreateNewUsdzPackage(Sdf.AssetPath(str(stage_path)), str(package)):
+                raise fail("S2S-E903", "usdz packaging failed", file=str(out_path))
+            os.replace(package, out_path)
+        else:
+            # The stage and its texture folder move into place; an old export's folder
+            # is replaced only after the new one is complete.
+            final_tex = out_path.parent / tex_dir_name
+            if final_tex.exists():
+                shutil.rmtree(final_tex)
+            os.replace(tex_dir, final_tex)
+            os.replace(stage_path, out_path)
+        return counts
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
+
+
+def _ident(name: str) -> str:
+    out = "".join(ch if ch.isalnum() or ch == "_" else "_" for ch in name)
+    return out if out and not out[0].isdigit() else f"_{out}"
+
+
+def _linear_to_srgb(c: float) -> float:
+    return 12.92 * c if c <= 0.0031308 else 1.055 * c ** (1 / 2.4) - 0.055
