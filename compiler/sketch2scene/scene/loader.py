@@ -19,7 +19,7 @@ from ..errors import Problem, S2SError, fail
 from ..geometry.camera import OrthoCamera
 
 SCENE_FORMAT = "sketch2scene.scene/1"
-MAX_SCENE_PIXELS = 8192 * 8192
+MAX_SCENE_PIXELS = 4096 * 4096  # documented limit (docs/trust-model.md); memory measured near it
 SCENE_FILE = "scene.json"
 
 
@@ -66,6 +66,9 @@ def _resolve(root: Path, rel: Any, pointer: str) -> Path:
 def _open_image(path: Path, rel: str) -> Image.Image:
     try:
         image = Image.open(path)
+    except Image.DecompressionBombError as exc:
+        raise fail("S2S-E110", f"image too large (refused before decoding): {exc}", file=rel,
+                   expected=f"<= {MAX_SCENE_PIXELS} pixels") from None
     except Exception as exc:
         raise fail("S2S-E105", f"not a readable image: {exc}", file=rel) from None
     w, h = image.size
