@@ -34,6 +34,8 @@ test: $(STAMP) $(BLENDER_STAMP)
 	$(PY) -m pytest -q
 
 bench: $(STAMP)
+	@ldconfig -p | grep -q libusb-1.0 || (apt-get update -qq && apt-get install -y -qq libusb-1.0-0)
+	$(PY) -m pip install --quiet -e '.[test,bench]'
 	$(PY) bench/run.py
 
 bench-smoke: $(STAMP)

@@ -11,6 +11,7 @@ import argparse
 import datetime as dt
 import json
 import platform
+import time
 import subprocess
 import sys
 from pathlib import Path
@@ -23,13 +24,15 @@ ONE = r"""
 import json, resource, sys, time
 from pathlib import Path
 from sketch2scene.pipeline import compile_folder
-from sketch2scene.bundle.writer import serialize
+from sketch2scene.bundle.writer import serialize, write_files
 from sketch2scene.synth.evaluate import evaluate_terrain, load_truth
 scene = Path(sys.argv[1])
 t0 = time.perf_counter()
 r = compile_folder(scene)
 files = serialize(r.bundle)
 wall = time.perf_counter() - t0
+if len(sys.argv) > 2:
+    write_files(files, Path(sys.argv[2]))
 m = evaluate_terrain(r.bundle, load_truth(scene), r.terrain.visible)
 print(json.dumps({"stages_s": r.timings_s, "compile_s": sum(r.timings_s.values()), "wall_s": wall,
                   "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
@@ -37,8 +40,45 @@ print(json.dumps({"stages_s": r.timings_s, "compile_s": sum(r.timings_s.values()
                   "heightmap_resolution": r.bundle.terrain.heightmap_resolution}))
 """
 
+USD = r"""
+import json, resource, sys, time
+from pathlib import Path
+from sketch2scene.bundle.reader import read_bundle
+from sketch2scene.usd.check import usd_validation_errors
+from sketch2scene.usd.export import export_usd
+t0 = time.perf_counter()
+b = read_bundle(Path(sys.argv[1]))
+t1 = time.perf_counter()
+export_usd(b, Path(sys.argv[2]))
+t2 = time.perf_counter()
+errors = usd_validation_errors(Path(sys.argv[2]))
+t3 = time.perf_counter()
+print(json.dumps({"read_s": t1 - t0, "export_s": t2 - t1, "validate_s": t3 - t2, "errors": len(errors),
+                  "usdc_mb": Path(sys.argv[2]).stat().st_size / 1e6,
+                  "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}))
+"""
 
-def run(sizes: list[int], repeats: int, out_dir: Path) -> dict:
+# Bytes each stage must at least read and write once (estimates from array sizes):
+# rasterize: slice samples (key, y, src: 24 B each) + heights and sources out (16 B per
+# vertex); fill: heights in and out + masks (17 B per vertex); splat: class per vertex in
+# (1 B), float32 weights per texel and layer, uint8 weights out.
+def stage_bytes(pixels: int, r: int, a: int, layers: int) -> dict[str, int]:
+    return {"rasterize": 24 * pixels + 16 * r * r, "fill": 17 * r * r, "splat": r * r + 5 * a * a * layers}
+
+
+def copy_floor_s(nbytes: int, repeats: int = 3) -> float:
+    """Time to stream nbytes once with a plain numpy copy (read + write)."""
+    src = np.ones(max(nbytes // 2, 8) // 8, dtype=np.float64)  # copying half reads and writes nbytes in all
+    dst = np.empty_like(src)
+    best = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        np.copyto(dst, src)
+        best.append(time.perf_counter() - t0)
+    return float(np.median(best))
+
+
+def run(sizes: list[int], repeats: int, out_dir: Path, baseline_max: int = 1024) -> dict:
     from sketch2scene.synth.render import synthesize
     from sketch2scene.synth.world import SynthOptions
 
@@ -48,14 +88,32 @@ def run(sizes: list[int], repeats: int, out_dir: Path) -> dict:
         if not (scene / "scene.json").exists():
             synthesize(scene, SynthOptions(size_px=size, seed=0))
         runs = []
-        for _ in range(repeats if size < 4096 else 1):
-            proc = subprocess.run([sys.executable, "-c", ONE, str(scene)], capture_output=True, text=True, check=True)
+        bundle_dir = out_dir / f"bundle-{size}"
+        for k in range(repeats if size < 4096 else 1):
+            extra = [str(bundle_dir)] if k == 0 else []
+            proc = subprocess.run([sys.executable, "-c", ONE, str(scene), *extra], capture_output=True, text=True, check=True)
             runs.append(json.loads(proc.stdout.strip().splitlines()[-1]))
         med = sorted(runs, key=lambda r: r["compile_s"])[len(runs) // 2]
         from PIL import Image
 
         w, h = Image.open(scene / "basemap.png").size
         med.update(size_px=size, pixels=w * h, runs=len(runs))
+        usd = subprocess.run([sys.executable, "-c", USD, str(bundle_dir), str(out_dir / f"usd-{size}" / "scene.usdc")],
+                             capture_output=True, text=True, check=True)
+        med["usd"] = json.loads(usd.stdout.strip().splitlines()[-1])
+        methods = ["nearest"] + (["griddata", "poisson9", "poisson10"] if size <= baseline_max else [])
+        med["baselines"] = {}
+        for m in methods:
+            proc = subprocess.run([sys.executable, str(ROOT / "bench" / "baselines.py"), str(scene), str(bundle_dir), m],
+                                  capture_output=True, text=True)
+            if proc.returncode == 0:
+                med["baselines"][m] = json.loads(proc.stdout.strip().splitlines()[-1])
+            else:
+                med["baselines"][m] = {"error": proc.stderr.strip().splitlines()[-1][:200] if proc.stderr.strip() else "failed"}
+        nlayers = len(json.loads((bundle_dir / "manifest.json").read_text())["terrain"]["layers"])
+        nbytes = stage_bytes(w * h, med["heightmap_resolution"], med["heightmap_resolution"] - 1, nlayers)
+        med["floor_s"] = {k: copy_floor_s(v) for k, v in nbytes.items()}
+        med["heightmap_s"] = sum(med["stages_s"].get(k, 0.0) for k in ("calibrate", "unproject", "rasterize", "fill"))
         rows.append(med)
         print(f"{size:5d} px  compile {med['compile_s']:7.2f} s  peak {med['peak_rss_mb']:7.0f} MB  "
               f"rmse {med['accuracy']['rmse_rel']:.4f}  water IoU {med['accuracy']['water_iou']:.3f}  "
@@ -99,8 +157,35 @@ def markdown(result: dict) -> str:
                   f"pixels^{result['terrain_time_exponent']:.2f} (least-squares fits over the sizes above; 1.0 = linear). "
                   "The objects stage costs per instance (a box fit per building), not per pixel, so it dominates small "
                   "images and makes the whole compile look sublinear."]
+    lines += ["", "## Heightmap baselines (same inputs, same grid, this run)", "",
+              "Ours = calibrate + unproject + rasterize + fill. RMSE over land vertices the method covers; coverage = share of land vertices with a height. "
+              "Ratio = our time / baseline time (below 1 = we are faster).", "",
+              "| image px | method | seconds | ratio ours/baseline | RMSE/range | coverage | peak MB |", "|---|---|---|---|---|---|---|"]
+    for r in result["rows"]:
+        a = r["accuracy"]
+        lines.append(f"| {r['size_px']} | ours | {r['heightmap_s']:.2f} | 1.00 | {a['rmse_rel']:.4f} | 1.000 | {r['peak_rss_mb']:.0f} |")
+        for name, b in r.get("baselines", {}).items():
+            if "error" in b:
+                lines.append(f"| {r['size_px']} | {name} | failed: {b['error']} | | | | |")
+                continue
+            lines.append(f"| {r['size_px']} | {name} | {b['seconds']:.2f} | {r['heightmap_s'] / max(b['seconds'], 1e-9):.3f} | "
+                         f"{b['rmse_rel']:.4f} | {b['coverage']:.3f} | {b['peak_rss_mb']:.0f} |")
+    lines += ["", "## Distance from the memory-bandwidth floor", "",
+              "Floor = a plain numpy copy of the bytes the stage must touch, timed in this run. Ratio = stage time / floor.", "",
+              "| image px | rasterize s | floor s | ratio | fill s | floor s | ratio | splat s | floor s | ratio |", "|---|---|---|---|---|---|---|---|---|---|"]
+    for r in result["rows"]:
+        cells = []
+        for k in ("rasterize", "fill", "splat"):
+            t, f = r["stages_s"].get(k, 0.0), r["floor_s"][k]
+            cells += [f"{t:.3f}", f"{f:.4f}", f"{t / max(f, 1e-9):.0f}x"]
+        lines.append(f"| {r['size_px']} | " + " | ".join(cells) + " |")
+    lines += ["", "## USD export of the same bundles", "",
+              "| image px | read + validate bundle s | export s | pxr.UsdValidation s | errors | .usdc MB | peak MB |", "|---|---|---|---|---|---|---|"]
+    for r in result["rows"]:
+        u = r["usd"]
+        lines.append(f"| {r['size_px']} | {u['read_s']:.2f} | {u['export_s']:.2f} | {u['validate_s']:.2f} | {u['errors']} | {u['usdc_mb']:.0f} | {u['peak_rss_mb']:.0f} |")
     stage_names = list(result["rows"][-1]["stages_s"])
-    lines += ["", "Per stage, seconds:", "", "| image px | " + " | ".join(stage_names) + " |", "|---|" + "---|" * len(stage_names)]
+    lines += ["", "## Per stage, seconds", "", "| image px | " + " | ".join(stage_names) + " |", "|---|" + "---|" * len(stage_names)]
     for r in result["rows"]:
         lines.append(f"| {r['size_px']} | " + " | ".join(f"{r['stages_s'].get(n, 0):.2f}" for n in stage_names) + " |")
     return "\n".join(lines) + "\n"
@@ -115,7 +200,7 @@ def main() -> int:
     work = ROOT / "build" / "bench"
     work.mkdir(parents=True, exist_ok=True)
     if args.smoke:
-        run([256], 1, work)
+        run([256], 1, work, baseline_max=0)
         return 0
     result = run(args.sizes, args.repeats, work)
     out = ROOT / "bench" / "results" / f"{result['date']}.json"

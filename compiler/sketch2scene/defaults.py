@@ -36,8 +36,8 @@ class TerrainOptions:
     water_depth_m: float = 2.0  # lake bed depth below the water level
     shore_width_m: float = 6.0  # distance over which the bed reaches full depth
     min_water_area_m2: float = 4.0  # smaller water regions are treated as noise
-    road_flatten_width_m: float = 6.0  # smoothing scale across a road
-    road_edge_blend_m: float = 2.0
+    road_flatten_width_m: float = 3.0  # smoothing scale across a road (Gaussian sigma = half of it)
+    road_edge_blend_m: float = 1.5
     splat_blend_m: float = 0.5  # soft edge between terrain layers (Gaussian sigma, meters)
     height_margin_frac: float = 0.02  # headroom above/below the height range in the RAW encoding
     fill_relax_iterations: int = 40  # smoothing iterations per pyramid level in hole filling
