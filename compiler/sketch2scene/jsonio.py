@@ -71,6 +71,23 @@ def parse_json(data: bytes, *, file: str, code: str) -> Any:
         raise S2SError(Problem(code, str(exc), file=file)) from None
 
 
+def read_json_file(path: Path, *, code: str, what: str) -> Any:
+    """A strict JSON file; unreadable or malformed raises `code` naming the file."""
+    try:
+        data = Path(path).read_bytes()
+    except OSError as exc:
+        raise S2SError(Problem(code, f"cannot read {what}: {exc.strerror or exc}", file=str(path))) from None
+    return parse_json(data, file=str(path), code=code)
+
+
+def read_catalog(path: Path, *, fmt: str, items: str, code: str, what: str) -> tuple[list[Any], Path]:
+    """A catalog document {"format": fmt, items: [...]}: its items and its folder."""
+    doc = read_json_file(path, code=code, what=what)
+    if not isinstance(doc, dict) or doc.get("format") != fmt or not isinstance(doc.get(items), list):
+        raise S2SError(Problem(code, f"{what} must be an object with format {fmt} and a list '{items}'", file=str(path), pointer="/format"))
+    return doc[items], Path(path).parent.resolve()
+
+
 def schemas_dir() -> Path:
     """schemas/ of the repository (editable install) or the copy packed into the wheel."""
     here = Path(__file__).resolve().parent

@@ -33,18 +33,10 @@ class AssetEntry:
 def load_asset_catalog(path: Path) -> list[AssetEntry]:
     from ..validate.rules import glb_problem
 
-    path = Path(path)
     name = str(path)
-    try:
-        data = path.read_bytes()
-    except OSError as exc:
-        raise fail("S2S-E114", f"cannot read asset catalog: {exc.strerror or exc}", file=name) from None
-    doc = jsonio.parse_json(data, file=name, code="S2S-E114")
-    if not isinstance(doc, dict) or doc.get("format") != "sketch2scene.assets/1" or not isinstance(doc.get("assets"), list):
-        raise fail("S2S-E114", "catalog must be an object with format sketch2scene.assets/1 and an assets list", file=name, pointer="/format")
-    root = path.parent.resolve()
+    assets, root = jsonio.read_catalog(Path(path), fmt="sketch2scene.assets/1", items="assets", code="S2S-E114", what="asset catalog")
     out = []
-    for k, a in enumerate(doc["assets"]):
+    for k, a in enumerate(assets):
         ptr = f"/assets/{k}"
         try:
             rel, aid, cat = a["path"], a["id"], a["category"]

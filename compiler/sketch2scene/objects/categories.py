@@ -15,11 +15,7 @@ ARCHETYPES = ("building", "bridge", "rock", "boat", "fence", "umbrella", "animal
 def load_category_map(path: Path) -> dict[str, dict[str, str]]:
     """User overrides {category: {"kind": ..., <kind's field>: ...}}; S2S-E115 on errors."""
     name = str(path)
-    try:
-        data = Path(path).read_bytes()
-    except OSError as exc:
-        raise fail("S2S-E115", f"cannot read category map: {exc.strerror or exc}", file=name) from None
-    doc = jsonio.parse_json(data, file=name, code="S2S-E115")
+    doc = jsonio.read_json_file(Path(path), code="S2S-E115", what="category map")
     if not isinstance(doc, dict):
         raise fail("S2S-E115", "category map must be a JSON object", file=name, pointer="/")
     allowed = {"archetype": ARCHETYPES, "species": TREE_SPECIES, "detail": tuple(r.name for r in DETAIL_RULES)}

@@ -90,18 +90,10 @@ def default_library() -> list[TextureTile]:
 
 def load_catalog(path: Path) -> list[TextureTile]:
     """Read a user catalog; every problem raises S2S-E112 naming the file and field."""
-    path = Path(path)
     name = str(path)
-    try:
-        data = path.read_bytes()
-    except OSError as exc:
-        raise fail("S2S-E112", f"cannot read texture catalog: {exc.strerror or exc}", file=name) from None
-    doc = jsonio.parse_json(data, file=name, code="S2S-E112")
-    if not isinstance(doc, dict) or doc.get("format") != "sketch2scene.textures/1" or not isinstance(doc.get("tiles"), list):
-        raise fail("S2S-E112", "catalog must be an object with format sketch2scene.textures/1 and a tiles list", file=name, pointer="/format")
+    items, root = jsonio.read_catalog(Path(path), fmt="sketch2scene.textures/1", items="tiles", code="S2S-E112", what="texture catalog")
     tiles = []
-    root = path.parent.resolve()
-    for k, t in enumerate(doc["tiles"]):
+    for k, t in enumerate(items):
         ptr = f"/tiles/{k}"
         if not isinstance(t, dict):
             raise fail("S2S-E112", "tile is not an object", file=name, pointer=ptr)
