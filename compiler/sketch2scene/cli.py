@@ -145,9 +145,7 @@ def cmd_synth(args) -> int:
 
 
 def cmd_demo(args) -> int:
-    """Synthesize the embedded default scene, compile it, validate the bundle."""
-    import tempfile
-
+    """Synthesize the embedded default scene, compile it, validate the bundle, export USD."""
     from .bundle.writer import write_bundle
     from .pipeline import compile_folder
     from .summary import bundle_summary, format_summary
@@ -157,19 +155,29 @@ def cmd_demo(args) -> int:
 
     out = Path(args.output)
     scene_dir = out.parent / f"{out.name}-scene"
-    print(f"1/3 synthesizing the default scene into {scene_dir}")
+    print(f"1/4 synthesizing the default scene into {scene_dir}")
     synthesize(scene_dir, SynthOptions(size_px=args.size, seed=args.seed))
-    print(f"2/3 compiling {scene_dir} -> {out}")
+    print(f"2/4 compiling {scene_dir} -> {out}")
     result = compile_folder(scene_dir)
     write_bundle(result.bundle, out)
     _write_timings(None, result.timings_s)
     problems = validate_bundle(out)
-    print(f"3/3 validate: {'valid' if not problems else f'{len(problems)} problem(s)'}")
+    print(f"3/4 validate: {'valid' if not problems else f'{len(problems)} problem(s)'}")
     for p in problems:
         print(p.format())
+    if problems:
+        return 1
+    from .usd.check import usd_validation_errors
+    from .usd.export import export_usd
+
+    usd_path = out.parent / f"{out.name}.usdc"
+    export_usd(result.bundle, usd_path)
+    usd_errors = usd_validation_errors(usd_path)
+    print(f"4/4 export-usd: {usd_path} ({'pxr.UsdValidation: no errors' if not usd_errors else f'{len(usd_errors)} USD error(s)'})")
     print(format_summary(bundle_summary(result.bundle)))
     print(f"previews: {out / 'previews' / 'heightmap.png'}, {out / 'previews' / 'splat.png'}")
-    return 1 if problems else 0
+    print(f"scene: {scene_dir} (image.png is the concept image the bundle was compiled from)")
+    return 1 if usd_errors else 0
 
 
 def cmd_export_usd(args) -> int:
