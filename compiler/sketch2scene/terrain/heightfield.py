@@ -106,25 +106,57 @@ def sample_bev(s: SliceSamples, camera: OrthoCamera, x_m: np.ndarray, z_m: np.nd
     return BevSample(height.reshape(shape), source.reshape(shape))
 
 
-def fill_holes(values: np.ndarray, known: np.ndarray, iterations: int = 40) -> np.ndarray:
-    """Fill unknown cells of a 2-D field with a smooth harmonic membrane.
+def fill_holes(values: np.ndarray, known: np.ndarray, iterations: int = 40, biharmonic_side: int = 513,
+               max_direct_unknowns: int = 200_000) -> np.ndarray:
+    """Fill unknown cells of a 2-D field smoothly, watertight and without a step.
 
-    Coarse-to-fine: the known cells are averaged down a pyramid until every cell is
-    known, and each finer level starts its unknowns from the upsampled coarser
-    solution and relaxes them (Jacobi on the 4-neighbour Laplacian) while the known
-    cells stay fixed. Cost is linear in the number of cells."""
+    Coarse-to-fine: the known cells are averaged down a pyramid; on the first level
+    no larger than `biharmonic_side` the unknowns are solved exactly as a thin plate
+    (biharmonic, sparse direct solve), which carries the slopes of the visible ground
+    into the hidden ground as the far side of a hill does; each finer level starts its
+    unknowns from the upsampled coarser solution and relaxes them (Jacobi on the
+    4-neighbour Laplacian) with the known cells fixed. The result is clipped to the
+    range of the known values (a thin plate may overshoot)."""
     values = np.where(known, values, 0.0).astype(np.float64)
     if known.all():
         return values
     if not known.any():
         raise ValueError("no known cell to fill from")
-    return _fill_level(values, known.astype(bool), iterations)
+    lo, hi = float(values[known].min()), float(values[known].max())
+    out = _fill_level(values, known.astype(bool), iterations, biharmonic_side, max_direct_unknowns)
+    return np.where(known, values, np.clip(out, lo, hi))
 
 
-def _fill_level(values: np.ndarray, known: np.ndarray, iterations: int) -> np.ndarray:
+def _biharmonic(values: np.ndarray, known: np.ndarray) -> np.ndarray:
+    """Thin-plate fill: minimize the squared Laplacian (5-point, replicated borders)
+    over the unknown cells with the known cells fixed."""
+    import scipy.sparse as sp
+    from scipy.sparse.linalg import spsolve
+
+    h, w = values.shape
+    n = h * w
+    idx = np.arange(n).reshape(h, w)
+    rows, cols = [], []
+    for di, dj in ((-1, 0), (1, 0), (0, -1), (0, 1)):
+        ii = np.clip(np.arange(h)[:, None] + di, 0, h - 1)
+        jj = np.clip(np.arange(w)[None, :] + dj, 0, w - 1)
+        rows.append(idx.ravel())
+        cols.append(np.broadcast_to(idx[ii, jj], (h, w)).ravel())
+    lap = sp.csr_matrix((np.ones(4 * n), (np.concatenate(rows), np.concatenate(cols))), shape=(n, n)) - 4 * sp.identity(n, format="csr")
+    b = (lap.T @ lap).tocsr()
+    u = ~known.ravel()
+    x = values.ravel().copy()
+    b_u = b[u]
+    x[u] = spsolve(b_u[:, u].tocsc(), -(b_u[:, ~u] @ x[~u]))
+    return x.reshape(h, w)
+
+
+def _fill_level(values: np.ndarray, known: np.ndarray, iterations: int, biharmonic_side: int, max_direct: int) -> np.ndarray:
     h, w = values.shape
     if known.all():
         return values
+    if max(h, w) <= biharmonic_side and int((~known).sum()) <= max_direct and min(h, w) >= 3:
+        return _biharmonic(values, known)
     if min(h, w) <= 2:
         out = values.copy()
         out[~known] = values[known].mean()
@@ -136,7 +168,7 @@ def _fill_level(values: np.ndarray, known: np.ndarray, iterations: int) -> np.nd
     vs = v.reshape(ph // 2, 2, pw // 2, 2).sum(axis=(1, 3))
     ks = k.reshape(ph // 2, 2, pw // 2, 2).sum(axis=(1, 3))
     coarse_known = ks > 0
-    coarse = _fill_level(np.where(coarse_known, vs / np.maximum(ks, 1e-12), 0.0), coarse_known, iterations)
+    coarse = _fill_level(np.where(coarse_known, vs / np.maximum(ks, 1e-12), 0.0), coarse_known, iterations, biharmonic_side, max_direct)
     up = ndimage.zoom(coarse, (ph / coarse.shape[0], pw / coarse.shape[1]), order=1, mode="nearest", grid_mode=True)[:h, :w]
     out = np.where(known, values, up)
     unknown = np.flatnonzero(~known)

@@ -59,17 +59,20 @@ def _outline(mask: np.ndarray, grid: TerrainGrid) -> list[tuple[float, float]]:
     contours = measure.find_contours(padded, 0.5)
     if not contours:
         return []
-    contour = max(contours, key=len)
-    contour = measure.approximate_polygon(contour, tolerance=0.5) - 1.0
-    rows = np.clip(contour[:, 0], 0, grid.resolution - 1)
-    cols = np.clip(contour[:, 1], 0, grid.resolution - 1)
-    xs, zs = grid.to_world(rows, cols)
-    if np.allclose([xs[0], zs[0]], [xs[-1], zs[-1]]):
-        xs, zs = xs[:-1], zs[:-1]
-    area = 0.5 * (np.dot(xs, np.roll(zs, -1)) - np.dot(zs, np.roll(xs, -1)))
-    if area < 0:
-        xs, zs = xs[::-1], zs[::-1]
-    return [(float(x), float(z)) for x, z in zip(xs, zs)]
+    full = max(contours, key=len)
+    # Simplify, unless that collapses a small body; a degenerate outline is dropped.
+    for contour in (measure.approximate_polygon(full, tolerance=0.5), full):
+        rows = np.clip(contour[:, 0] - 1.0, 0, grid.resolution - 1)
+        cols = np.clip(contour[:, 1] - 1.0, 0, grid.resolution - 1)
+        xs, zs = grid.to_world(rows, cols)
+        if len(xs) > 1 and np.allclose([xs[0], zs[0]], [xs[-1], zs[-1]]):
+            xs, zs = xs[:-1], zs[:-1]
+        area = 0.5 * (np.dot(xs, np.roll(zs, -1)) - np.dot(zs, np.roll(xs, -1)))
+        if len(xs) >= 3 and abs(area) > 1e-3:  # m^2; survives the 4-decimal rounding of the manifest
+            if area < 0:
+                xs, zs = xs[::-1], zs[::-1]
+            return [(float(x), float(z)) for x, z in zip(xs, zs)]
+    return []
 
 
 def rasterize_outline(outline: list[tuple[float, float]], grid: TerrainGrid) -> np.ndarray:
