@@ -55,10 +55,12 @@ def example_bundle(resolution: int = 65, n_layers: int = 4, n_prefabs: int = 2, 
     bundle = Bundle(terrain=terrain, generator_version=__version__, blobs=blobs,
                     report={"example": {"seed": seed}})
 
+    heights_m = terrain.heights_m()
+
     def ground(px: float, pz: float) -> float:
         i = int(round((pz - z0) / size_m[2] * (r - 1)))
         j = int(round((px - x0) / size_m[0] * (r - 1)))
-        return float(terrain.heights_m()[i, j])
+        return float(heights_m[i, j])
 
     if n_prefabs or n_trees:
         house = glb_bytes([box_part((-4, 0, -3), (4, 5, 3), (0.8, 0.7, 0.5), name="walls"),

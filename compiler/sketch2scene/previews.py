@@ -6,6 +6,7 @@ import numpy as np
 
 from .bundle.codecs import png_bytes
 from .bundle.model import Bundle
+from .terrain.grid import terrain_normals
 
 PREVIEW_PX = 512
 
@@ -17,9 +18,7 @@ def _resample(a: np.ndarray, n: int) -> np.ndarray:
 
 def hillshade(heights_m: np.ndarray, cell_m: float) -> np.ndarray:
     """Lambert shading (R, R) in 0..1, light from the north-west, 45 degrees up."""
-    gz, gx = np.gradient(heights_m, cell_m)
-    n = np.stack([-gx, np.ones_like(gx), -gz], axis=-1)
-    n /= np.linalg.norm(n, axis=-1, keepdims=True)
+    n = terrain_normals(heights_m, cell_m, cell_m)
     light = np.array([-1.0, 1.4, 1.0])
     return np.clip(n @ (light / np.linalg.norm(light)), 0.0, 1.0)
 

@@ -25,7 +25,8 @@ def read_bundle(root: Path) -> Bundle:
     r = t["heightmap"]["resolution"]
     heights = codecs.decode_r16(files(t["heightmap"]["path"]), r)
     n_layers = len(t["layers"])
-    splat = np.concatenate([codecs.decode_splatmap(files(s["path"])) for s in t["splatmaps"]], axis=2)[:, :, :n_layers]
+    # The validator already decoded (and checked) every splatmap: flip its rows to south-first.
+    splat = np.concatenate([ctx.splat_rgba[s["path"]][::-1] for s in t["splatmaps"]], axis=2)[:, :, :n_layers]
     terrain = Terrain(
         position_m=tuple(float(v) for v in t["position"]),
         size_m=tuple(float(v) for v in t["size"]),

@@ -39,3 +39,10 @@ def resolution_for(size_m: float, ground_sample_m: float, lo: int = 33, hi: int 
     while r < hi and size_m / (r - 1) > ground_sample_m:
         r = (r - 1) * 2 + 1
     return r
+
+
+def terrain_normals(heights_m: np.ndarray, dx_m: float, dz_m: float) -> np.ndarray:
+    """Unit normals (R, R, 3) of a heightfield, Unity frame (rows = z, columns = x)."""
+    gz, gx = np.gradient(heights_m, dz_m, dx_m)
+    n = np.stack([-gx, np.ones_like(gx), -gz], axis=-1)
+    return n / np.linalg.norm(n, axis=-1, keepdims=True)

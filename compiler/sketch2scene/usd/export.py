@@ -29,6 +29,7 @@ from ..assets.gltf_read import read_glb
 from ..bundle.codecs import png_bytes
 from ..bundle.model import Bundle
 from ..errors import fail
+from ..terrain.grid import terrain_normals
 from ..frame import unity_to_rh_faces, unity_to_rh_points, unity_to_rh_quat
 from .polygon import triangulate
 
@@ -123,12 +124,6 @@ def _mesh(stage, path: str, points_rh: np.ndarray, faces_rh: np.ndarray, normals
     return mesh
 
 
-def _terrain_normals(h: np.ndarray, dx: float, dz: float) -> np.ndarray:
-    gz, gx = np.gradient(h, dz, dx)
-    n = np.stack([-gx, np.ones_like(h), -gz], axis=-1)
-    return n / np.linalg.norm(n, axis=-1, keepdims=True)
-
-
 def bake_albedo(bundle: Bundle, size_px: int) -> np.ndarray:
     """The splat-blended terrain albedo (size, size, 3) uint8, top row = north: each
     layer's tile sampled with repeat at its tile size, weighted by the splat."""
@@ -217,7 +212,7 @@ def export_usd(bundle: Bundle, out_path: Path, options: UsdOptions | None = None
         x0, _, z0 = t.position_m
         xs = x0 + idx / (r - 1) * t.size_m[0]
         zs = z0 + idx / (r - 1) * t.size_m[2]
-        normals = _terrain_normals(h, xs[1] - xs[0], zs[1] - zs[0])
+        normals = terrain_normals(h, xs[1] - xs[0], zs[1] - zs[0])
         q = opts.tile_quads
         for ti, r0 in enumerate(range(0, n - 1, q)):
             for tj, c0 in enumerate(range(0, n - 1, q)):

@@ -60,6 +60,7 @@ class BundleContext:
         self.manifest: dict[str, Any] | None = None
         self.placements: dict[str, Any] | None = None
         self._bytes: dict[str, bytes] = {}
+        self.splat_rgba: dict[str, np.ndarray] = {}  # decoded by TerrainRule, PNG row order
         self.bad_files: set[str] = set()  # files that failed a path, size or hash check
         self.problems: list[Problem] = []
 
@@ -284,6 +285,7 @@ class TerrainRule(Rule):
                 return
             try:
                 rgba = np.asarray(image, dtype=np.uint8)
+                ctx.splat_rgba[s["path"]] = rgba
             except Exception as exc:
                 ctx.add(Problem("S2S-E030", f"PNG pixel data is corrupt: {exc}", file=s["path"]))
                 return
