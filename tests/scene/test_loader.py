@@ -39,6 +39,7 @@ CASES = {
     "unknown_class": (lambda s: _edit(s, lambda d: d["terrain_labels"].update(classes=["grass", "lava"])), "S2S-E108", "/terrain_labels/classes/1"),
     "missing_file": (lambda s: (s / "depth.exr").unlink(), "S2S-E104", "/depth/path"),
     "path_outside": (lambda s: _edit(s, lambda d: d["images"].update(basemap="../../secret.png")), "S2S-E109", "/images/basemap"),
+    "name_too_long": (lambda s: _edit(s, lambda d: d["images"].update(basemap="x" * 5000)), "S2S-E104", "/images/basemap"),
     "absolute_path": (lambda s: _edit(s, lambda d: d["images"].update(basemap="/etc/passwd")), "S2S-E109", "/images/basemap"),
     "symlink_outside": (lambda s: ((s / "basemap.png").unlink(), os.symlink("/etc/hostname", s / "basemap.png")), "S2S-E109", "/images/basemap"),
     "not_json": (lambda s: (s / "scene.json").write_bytes(b"\xff\xfe{"), "S2S-E102", None),

@@ -45,8 +45,12 @@ def load_asset_catalog(path: Path) -> list[AssetEntry]:
             assert all(math.isfinite(v) for v in lo + hi) and all(h > l for l, h in zip(lo, hi))
         except (KeyError, TypeError, ValueError, AssertionError):
             raise fail("S2S-E114", "asset needs id, path, category and finite bounds {min, max} with max > min", file=name, pointer=ptr) from None
-        file = (root / rel).resolve()
-        if not file.is_relative_to(root) or not file.is_file():
+        try:
+            file = (root / rel).resolve()
+            ok = file.is_relative_to(root) and file.is_file()
+        except OSError:
+            ok = False
+        if not ok:
             raise fail("S2S-E114", "asset file is missing or outside the catalog folder", file=name, pointer=f"{ptr}/path", actual=rel)
         blob = file.read_bytes()
         problem = glb_problem(blob, rel)

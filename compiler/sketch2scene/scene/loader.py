@@ -55,11 +55,17 @@ def _resolve(root: Path, rel: Any, pointer: str) -> Path:
     if rel.startswith("/") or "\\" in rel or (len(rel) > 1 and rel[1] == ":") or ".." in Path(rel).parts:
         raise fail("S2S-E109", "path leaves the scene folder", file=SCENE_FILE, pointer=pointer, actual=rel)
     path = (root / rel)
-    real = path.resolve()
-    if not real.is_relative_to(root.resolve()):
+    try:
+        real = path.resolve()
+        inside = real.is_relative_to(root.resolve())
+        exists = real.is_file()
+    except OSError as exc:  # a name too long, a loop of links: not a file we can read
+        raise fail("S2S-E104", f"file cannot be reached: {exc.strerror or exc}", file=SCENE_FILE, pointer=pointer,
+                   actual=rel[:200]) from None
+    if not inside:
         raise fail("S2S-E109", "path leaves the scene folder through a symbolic link", file=SCENE_FILE, pointer=pointer, actual=rel)
-    if not real.is_file():
-        raise fail("S2S-E104", "file does not exist", file=SCENE_FILE, pointer=pointer, actual=rel)
+    if not exists:
+        raise fail("S2S-E104", "file does not exist", file=SCENE_FILE, pointer=pointer, actual=rel[:200])
     return path
 
 

@@ -98,9 +98,13 @@ def _decode(seg: Any, shape: tuple[int, int], root: Path, iid: str, k: int) -> n
         rel = seg["png"]
         if not isinstance(rel, str) or rel.startswith("/") or ".." in Path(rel).parts or "\\" in rel:
             return _bad(iid, k, "mask path leaves the scene folder", rel)
-        path = (root / rel).resolve()
-        if not path.is_relative_to(root.resolve()) or not path.is_file():
-            return _bad(iid, k, "mask file is missing or outside the scene folder", rel)
+        try:
+            path = (root / rel).resolve()
+            ok = path.is_relative_to(root.resolve()) and path.is_file()
+        except OSError:
+            ok = False
+        if not ok:
+            return _bad(iid, k, "mask file is missing or outside the scene folder", rel[:200])
         try:
             with Image.open(path) as im:
                 if im.size != (w, h):

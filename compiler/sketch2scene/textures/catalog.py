@@ -104,10 +104,14 @@ def load_catalog(path: Path) -> list[TextureTile]:
             raise fail("S2S-E112", "tile_size_m must be positive", file=name, pointer=f"{ptr}/tile_size_m", actual=t["tile_size_m"])
 
         def resolve(rel: str, field: str) -> Path:
-            p = (root / rel).resolve()
-            if not p.is_relative_to(root):
+            try:
+                p = (root / rel).resolve()
+                inside, exists = p.is_relative_to(root), p.is_file()
+            except OSError:
+                inside, exists = True, False
+            if not inside:
                 raise fail("S2S-E112", "texture path leaves the catalog folder", file=name, pointer=f"{ptr}/{field}", actual=rel)
-            if not p.is_file():
+            if not exists:
                 raise fail("S2S-E112", "texture file does not exist", file=name, pointer=f"{ptr}/{field}", actual=rel)
             return p
 
