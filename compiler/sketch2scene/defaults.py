@@ -105,3 +105,72 @@ class ObjectOptions:
     assets_catalog: str | None = None
     min_mask_px: int = 12  # smaller instances are reported, not placed
     bridge_clearance_m: float = 1.0
+
+
+# --- sketch input (issue 7) -------------------------------------------------------
+# The paper's color code: blue water, yellow building, orange bridge, gray road,
+# green trees. Channel order of the one-hot form follows this order.
+SKETCH_DEFAULT_LEGEND: dict[str, tuple[int, int, int]] = {
+    "water": (40, 100, 220),
+    "road": (128, 128, 128),
+    "bridge": (240, 130, 30),
+    "building": (245, 205, 40),
+    "tree": (40, 160, 60),
+}
+SKETCH_BLANK_COLORS: tuple[tuple[int, int, int], ...] = ((255, 255, 255), (0, 0, 0))
+MAX_SKETCH_PIXELS = 4096 * 4096
+
+
+@dataclass
+class SketchOptions:
+    """Options of the sketch front (`sketch2scene sketch`)."""
+
+    view: str = "iso"  # "iso": drawn in the isometric view of scene format v1; "top": a map, north up
+    azimuth_deg: float = 45.0
+    elevation_deg: float = 35.264
+    terrain_size_m: float = 200.0  # side of the square terrain
+    grid_resolution: int = 513  # world grid the layout is built on
+    render_px: int = 768  # width of the rendered concept image the compiler reads
+    max_color_distance: float = 45.0  # CIELAB distance beyond which an inked pixel matches no legend color
+    lightness_weight: float = 0.5  # hue and chroma matter more than lightness for stroke colors
+    min_blob_m2: float = 6.0  # smaller strokes of a category are noise
+    building_lot_m: float = 14.0  # large building blobs are split into lots about this size
+    building_max_side_m: float = 26.0  # a blob with a longer side is split
+    building_gap_m: float = 1.0  # gap between neighbouring lots of one blob
+    building_height_m: tuple[float, float] = (4.5, 8.0)
+    tree_spacing_m: float = 4.2  # Poisson-disk spacing of drawn tree cover
+    tree_crown_m: tuple[float, float] = (1.8, 2.8)  # crown radius
+    tree_height_m: tuple[float, float] = (6.0, 11.0)
+    road_width_m: float = 5.0  # width of roads invented to link buildings
+    bridge_clearance_m: float = 1.0
+    water_depth_m: float = 3.0
+    shore_rise_m: float = 0.6  # ground just outside water is this much above the level
+    bank_width_m: float = 30.0  # distance over which the relief returns beside water
+    seed: int = 0
+    prompt: str = ""
+
+
+@dataclass(frozen=True)
+class StylePreset:
+    """What a prompt's style changes: relief, ground materials, species, density."""
+
+    name: str
+    keywords: tuple[str, ...]
+    relief_m: float
+    tree_category: str  # category written for trees: maps to a species in CATEGORY_MAP
+    open_land_trees_per_ha: float  # trees invented on blank open land when none are drawn
+    beach_width_m: float  # sand beside water
+    ground_class: str = "grass"  # the default ground material
+    snow_above_quantile: float | None = None  # snow caps above this height quantile
+    rock_slope: float = 0.55  # rock on slopes steeper than this (rise over run)
+
+
+STYLE_PRESETS: tuple[StylePreset, ...] = (
+    StylePreset("snowy", ("snow", "snowy", "winter", "ice", "frozen", "alpine", "arctic"), 24.0, "pine", 30.0, 0.0,
+                ground_class="snow", rock_slope=0.7),
+    StylePreset("beach", ("beach", "island", "tropical", "coast", "seaside", "lagoon"), 8.0, "palm", 10.0, 14.0),
+    StylePreset("desert", ("desert", "dune", "arid", "sand", "oasis", "canyon"), 16.0, "palm", 2.0, 0.0,
+                ground_class="sand", rock_slope=0.45),
+    StylePreset("temperate", ("temperate", "forest", "village", "meadow", "valley", "town"), 14.0, "tree", 40.0, 3.0),
+)
+DEFAULT_STYLE = "temperate"

@@ -63,6 +63,10 @@ CODES: dict[str, tuple[str, str]] = {
     "S2S-E113": ("InstanceInvalid", "an object instance is empty, mis-sized or has an unknown encoding"),
     "S2S-E114": ("AssetCatalog", "the asset catalog is missing, malformed, or an asset is not a valid .glb"),
     "S2S-E115": ("CategoryMap", "the category map is malformed or names an unknown kind"),
+    # --- sketch input
+    "S2S-E120": ("SketchUnreadable", "the sketch is not a readable PNG or .npy, or is too large"),
+    "S2S-E121": ("SketchLegend", "the legend is malformed or names an unknown category"),
+    "S2S-E122": ("SketchChannels", "a one-hot sketch's channels do not match its category list"),
     # --- usage / internal
     "S2S-E901": ("Usage", "command-line usage error"),
     "S2S-E902": ("OutputExists", "the output path exists and is not a bundle"),
@@ -73,6 +77,8 @@ CODES: dict[str, tuple[str, str]] = {
     "S2S-W102": ("LargeHoles", "a large share of the terrain was not visible and was filled"),
     "S2S-W103": ("InstanceSkipped", "a bad object instance was skipped"),
     "S2S-W104": ("InstanceUnplaced", "an object instance could not be placed (no ground under it)"),
+    "S2S-W120": ("SketchColorsUnmatched", "inked sketch pixels matched no legend color and were read as blank"),
+    "S2S-W121": ("SketchStrokeDropped", "a sketch stroke was too small or off the terrain to build"),
 }
 
 

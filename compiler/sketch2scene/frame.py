@@ -34,3 +34,12 @@ def yaw_to_unity_quat(yaw_rad: float) -> list[float]:
     """Rotation about +Y (Unity: clockwise seen from above, x toward -z) as x, y, z, w."""
     half = 0.5 * float(yaw_rad)
     return [0.0, float(np.sin(half)), 0.0, float(np.cos(half))]
+
+
+def quat_to_matrix(quat_xyzw) -> np.ndarray:
+    """3x3 rotation matrix of a unit quaternion (x, y, z, w), acting on column vectors
+    of the same frame (for a Unity quaternion: Unity-frame points)."""
+    x, y, z, w = (float(v) for v in quat_xyzw)
+    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])

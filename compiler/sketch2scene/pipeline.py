@@ -2,6 +2,7 @@
 -> previews. Writers are called by the caller (CLI) on the returned model."""
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -28,8 +29,11 @@ class CompileResult:
     timings_s: dict[str, float] = field(default_factory=dict)
 
 
-def compile_scene(scene: Scene, options: CompileOptions | None = None) -> CompileResult:
-    """Compile a loaded scene into the bundle model (nothing is written)."""
+def compile_scene(scene: Scene, options: CompileOptions | None = None,
+                  preview_inputs: dict | None = None, preview_camera=None) -> CompileResult:
+    """Compile a loaded scene into the bundle model (nothing is written).
+    preview_inputs: captioned pictures for the contact sheet (default: the scene's image);
+    preview_camera: the render preview's camera (default: the scene's)."""
     options = options or CompileOptions()
     timings: dict[str, float] = {}
     t0 = time.perf_counter()
@@ -49,10 +53,15 @@ def compile_scene(scene: Scene, options: CompileOptions | None = None) -> Compil
     timings.update(objects.timings_s)
     warnings += objects.warnings
     t0 = time.perf_counter()
+    cam = scene.camera
     report = {
-        "scene": {"width_px": scene.camera.width_px, "height_px": scene.camera.height_px, "classes": scene.classes,
+        "scene": {"width_px": cam.width_px, "height_px": cam.height_px, "classes": scene.classes,
                   "depth_kind": scene.depth_kind, "seed": options.seed if options.seed is not None else scene.seed,
-                  "prompt": scene.prompt},
+                  "prompt": scene.prompt, "input_sha256": scene.input_sha256,
+                  "camera": {"azimuth_deg": round(math.degrees(cam.azimuth_rad), 6),
+                             "elevation_deg": round(math.degrees(cam.elevation_rad), 6),
+                             "pixel_size_m": round(cam.pixel_size_m, 9), "center_m": [round(v, 6) for v in cam.center_m]}},
+        "stages": list(timings) + ["bundle"],
         **terrain.report,
         "objects": objects.report,
         "warnings": [w.as_dict() for w in warnings],
@@ -61,15 +70,21 @@ def compile_scene(scene: Scene, options: CompileOptions | None = None) -> Compil
                     prefabs=objects.prefabs, trees=objects.trees, tree_prototypes=objects.tree_prototypes,
                     details=objects.details, assets=objects.assets,
                     blobs={**terrain.splat.blobs, **objects.blobs}, report=report)
-    bundle.blobs.update(previews(bundle))
+    report["counts"] = {"prefabs": len(bundle.prefabs), "trees": len(bundle.trees), "detail_layers": len(bundle.details),
+                        "water_bodies": len(bundle.water), "terrain_layers": len(bundle.terrain.layers),
+                        "assets": len(bundle.assets), "warnings": len(warnings)}
+    if preview_inputs is None:
+        preview_inputs = {"input image": scene.reference if scene.reference is not None else scene.basemap}
+    bundle.blobs.update(previews(bundle, preview_inputs, camera=preview_camera))
     timings["bundle"] = time.perf_counter() - t0
     return CompileResult(bundle, terrain, objects, warnings, timings)
 
 
-def compile_folder(scene_dir: Path, options: CompileOptions | None = None) -> CompileResult:
+def compile_folder(scene_dir: Path, options: CompileOptions | None = None,
+                   preview_inputs: dict | None = None, preview_camera=None) -> CompileResult:
     t0 = time.perf_counter()
     scene = load_scene(Path(scene_dir))
     load_s = time.perf_counter() - t0
-    result = compile_scene(scene, options)
+    result = compile_scene(scene, options, preview_inputs, preview_camera)
     result.timings_s = {"load": load_s, **result.timings_s}
     return result

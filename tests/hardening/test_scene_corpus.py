@@ -114,5 +114,5 @@ def test_ten_thousand_instances_compile_in_bounded_time(small_scene, tmp_path):
     proc = subprocess.run([sys.executable, "-c", RUN.format(limit=LIMIT_BYTES), "compile", str(scene), "-o", str(tmp_path / "out")],
                           capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stderr[-2000:]
-    report = json.loads((tmp_path / "out" / "report.json").read_text())
+    report = json.loads((tmp_path / "out" / "build-report.json").read_text())
     assert report["objects"]["instances"] + sum(w["code"] == "S2S-W103" for w in report["warnings"]) == 10_000

@@ -88,5 +88,5 @@ def test_strict_fails_default_skips_with_warning(small_scene, tmp_path, capsys):
     assert main(["compile", str(scene), "-o", str(tmp_path / "strict"), "--strict"]) == 1
     assert "S2S-E113" in capsys.readouterr().err and not (tmp_path / "strict").exists()
     assert main(["compile", str(scene), "-o", str(tmp_path / "lenient")]) == 0
-    report = json.loads((tmp_path / "lenient" / "report.json").read_text())
+    report = json.loads((tmp_path / "lenient" / "build-report.json").read_text())
     assert any(w["code"] == "S2S-W103" and "broken" in w["message"] for w in report["warnings"])

@@ -24,7 +24,7 @@ from .model import (
 
 HEIGHTMAP_PATH = "terrain/heightmap.r16"
 PLACEMENTS_PATH = "placements.json"
-REPORT_PATH = "report.json"
+REPORT_PATH = "build-report.json"
 MANIFEST_PATH = "manifest.json"
 
 

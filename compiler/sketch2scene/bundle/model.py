@@ -145,3 +145,11 @@ class Bundle:
     # Deterministic build facts (calibration, warnings, statistics); no timings.
     report: dict[str, Any] = field(default_factory=dict)
     generator_name: str = "sketch2scene"
+
+    def crown_radius_m(self, prototype_id: str) -> float:
+        """Horizontal radius in meters of a tree prototype's asset at width scale 1."""
+        proto = next((p for p in self.tree_prototypes if p.id == prototype_id), None)
+        asset = next((a for a in self.assets if proto is not None and a.id == proto.asset), None)
+        if asset is None:
+            return 2.0
+        return 0.5 * max(asset.bounds_max_m[0] - asset.bounds_min_m[0], asset.bounds_max_m[2] - asset.bounds_min_m[2])

@@ -26,6 +26,7 @@ import numpy as np
 from scipy import optimize
 
 from ..geometry.camera import OrthoCamera
+from ..geometry.planar import convex_hull
 
 GroundFn = Callable[[np.ndarray, np.ndarray], np.ndarray]  # (x, z) -> y
 
@@ -60,22 +61,7 @@ def box_corners(cx: float, cz: float, yaw: float, w: float, d: float) -> list[tu
     return pts if area > 0 else pts[::-1]
 
 
-def _hull(points: np.ndarray) -> np.ndarray:
-    """Convex hull (counter-clockwise in the given 2-D coordinates), monotone chain
-    on plain floats: it runs thousands of times per fit on eight points."""
-    pts = sorted(map(tuple, points.tolist()))
-
-    def half(seq):
-        out: list[tuple[float, float]] = []
-        for p in seq:
-            while len(out) >= 2 and ((out[-1][0] - out[-2][0]) * (p[1] - out[-2][1])
-                                     - (out[-1][1] - out[-2][1]) * (p[0] - out[-2][0])) <= 0:
-                out.pop()
-            out.append(p)
-        return out
-
-    lower, upper = half(pts), half(pts[::-1])
-    return np.array(lower[:-1] + upper[:-1])
+_hull = convex_hull
 
 
 def _soft_coverage(hull: np.ndarray, px: np.ndarray, py: np.ndarray, softness: float = 0.6) -> np.ndarray:

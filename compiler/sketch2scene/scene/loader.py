@@ -5,6 +5,7 @@ file, the field (JSON pointer) and the value; nothing is written by loading.
 """
 from __future__ import annotations
 
+import hashlib
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -42,6 +43,7 @@ class Scene:
     doc: dict[str, Any] = field(default_factory=dict)
     instances: list = field(default_factory=list)  # objects_loader.Instance
     instance_problems: list[Problem] = field(default_factory=list)
+    input_sha256: dict[str, str] = field(default_factory=dict)  # scene-relative path -> sha256 of every file read
 
     @property
     def valid(self) -> np.ndarray:
@@ -217,10 +219,15 @@ def load_scene(root: Path) -> Scene:
         from .objects_loader import load_instances
 
         instances, instance_problems = load_instances(objects_path, root, shape)
+    read = {SCENE_FILE: data}
+    for rel in {basemap_rel, depth_rel, labels_rel, doc["images"].get("reference"), doc.get("objects", {}).get("path")} - {None}:
+        read[rel] = (root / rel).read_bytes()
+    hashes = {rel: hashlib.sha256(content).hexdigest() for rel, content in sorted(read.items())}
     return Scene(root=root, camera=camera, basemap=basemap, reference=reference, depth=depth,
                  depth_kind=doc["depth"]["kind"], labels=labels, classes=classes, objects_path=objects_path,
                  terrain_size_m=tuple(float(v) for v in size) if size else None, seed=int(doc.get("seed", 0)),
-                 prompt=str(doc.get("prompt", "")), doc=doc, instances=instances, instance_problems=instance_problems)
+                 prompt=str(doc.get("prompt", "")), doc=doc, instances=instances, instance_problems=instance_problems,
+                 input_sha256=hashes)
 
 
 def _at(doc: Any, pointer: str | None) -> Any:

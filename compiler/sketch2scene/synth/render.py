@@ -14,10 +14,10 @@ import numpy as np
 import trimesh
 from PIL import Image
 
+from ..geometry.raycast import cast
 from .world import CLASS_COLORS, CLASSES, SynthOptions, World, make_world
 
 KIND_TERRAIN, KIND_WATER, KIND_SKIRT = -1, -2, -3
-RAY_CHUNK = 1 << 20
 
 
 @dataclass
@@ -63,15 +63,16 @@ def _skirt_mesh(world: World) -> trimesh.Trimesh:
 
 def _object_mesh(obj) -> trimesh.Trimesh:
     x, y, z = obj.position_m
-    if obj.category == "building":
+    if obj.shape in ("box", "deck"):
         w, d = obj.size_m
-        box = trimesh.creation.box((w, obj.height_m + 2.0, d))  # extends 2 m into the ground
+        sink = 2.0 if obj.shape == "box" else 0.0  # a box extends 2 m into the ground; a deck floats
+        box = trimesh.creation.box((w, obj.height_m + sink, d))
         # trimesh is right-handed in math terms; build the rotation from the same
         # corner formula as the footprint: local x -> (cos, -sin), local z -> (sin, cos).
         c, s = math.cos(obj.yaw_rad), math.sin(obj.yaw_rad)
         m = np.eye(4)
         m[:3, :3] = [[c, 0, s], [0, 1, 0], [-s, 0, c]]
-        m[:3, 3] = (x, y + (obj.height_m - 2.0) / 2, z)
+        m[:3, 3] = (x, y + (obj.height_m - sink) / 2, z)
         box.apply_transform(m)
         return box
     crown_r = obj.size_m[0] / 2
@@ -92,33 +93,64 @@ def camera_vectors(az: float, el: float) -> tuple[np.ndarray, np.ndarray, np.nda
     return f, r, u
 
 
-def cast(meshes: list[tuple[trimesh.Trimesh, int]], origins: np.ndarray, direction: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """First hits of parallel rays: (t, kind, face normal) per ray; t = NaN for misses."""
-    mesh = trimesh.util.concatenate([m for m, _ in meshes])
-    kinds = np.concatenate([np.full(len(m.faces), k) for m, k in meshes])
-    intersector = trimesh.ray.ray_pyembree.RayMeshIntersector(mesh) if trimesh.ray.has_embree else mesh.ray
-    n = len(origins)
-    t = np.full(n, np.nan)
-    kind = np.zeros(n, np.int64)
-    normal = np.zeros((n, 3))
-    tri = mesh.triangles
-    fn = mesh.face_normals
-    for lo in range(0, n, RAY_CHUNK):
-        o = origins[lo : lo + RAY_CHUNK]
-        dirs = np.broadcast_to(direction, o.shape)
-        face = intersector.intersects_first(o, dirs)
-        hit = face >= 0
-        f = face[hit]
-        # Exact ray-plane distance of the hit triangle.
-        nrm = fn[f]
-        t_hit = np.einsum("ij,ij->i", nrm, tri[f, 0] - o[hit]) / (nrm @ direction)
-        t[lo : lo + RAY_CHUNK][hit] = t_hit
-        kind[lo : lo + RAY_CHUNK][hit] = kinds[f]
-        normal[lo : lo + RAY_CHUNK][hit] = nrm
-    return t, kind, normal
+def _meshes(world: World) -> tuple[list, list]:
+    size = world.options.terrain_size_m
+    base = [(_terrain_mesh(world), KIND_TERRAIN), (_skirt_mesh(world), KIND_SKIRT)]
+    if world.water_level_m is not None:
+        lv = world.water_level_m
+        x0, z0 = world.x0_m, world.z0_m
+        base.append((trimesh.Trimesh([[x0, lv, z0], [x0 + size, lv, z0], [x0 + size, lv, z0 + size], [x0, lv, z0 + size]],
+                                     [[0, 2, 1], [0, 3, 2]], process=False), KIND_WATER))
+    return base, [(_object_mesh(o), o.id) for o in world.objects]
 
 
-def render_scene(world: World, out_dir: Path) -> dict:
+def _origins(center, r, u, f, s: float, w_px: int, h_px: int, far: float) -> np.ndarray:
+    cols, rows = np.meshgrid(np.arange(w_px), np.arange(h_px))
+    x_off = ((cols + 0.5) - w_px / 2) * s
+    y_off = (h_px / 2 - (rows + 0.5)) * s
+    return (np.asarray(center) + x_off[..., None] * r + y_off[..., None] * u - far * f).reshape(-1, 3)
+
+
+def _ground_labels(world: World, origins, f, t_base, k_base) -> np.ndarray:
+    hit = origins + np.nan_to_num(t_base)[:, None] * f
+    labels = np.full(len(origins), 255, np.uint8)
+    on_terrain = k_base == KIND_TERRAIN
+    labels[on_terrain] = world.label_at(hit[on_terrain, 0], hit[on_terrain, 2])
+    labels[k_base == KIND_WATER] = CLASSES.index("water")
+    return labels
+
+
+def _shade(world: World, kinds, normals, labels, shape_hw, seed: int) -> np.ndarray:
+    """Lambert-shaded sRGB uint8 (H, W, 3) with a little grain, white background."""
+    h_px, w_px = shape_hw
+    light = np.array([-0.4, 0.8, 0.45])
+    light /= np.linalg.norm(light)
+    palette = np.array([CLASS_COLORS[c] for c in CLASSES] + [(1, 1, 1)])
+    grain = 1.0 + 0.06 * np.random.default_rng(seed + 17).standard_normal(h_px * w_px)
+    col = palette[np.where(labels.reshape(-1) == 255, len(CLASSES), labels.reshape(-1))].copy()
+    for o in world.objects:
+        col[kinds == o.id] = o.color
+    lam = 0.45 + 0.55 * np.clip(np.abs(normals @ light), 0, 1)
+    img = np.clip(col * (lam * grain)[:, None], 0, 1)
+    img[kinds == 0] = (1.0, 1.0, 1.0)
+    img[kinds == KIND_SKIRT] = np.array([0.42, 0.33, 0.25])[None] * lam[kinds == KIND_SKIRT, None]
+    return np.rint(img * 255).astype(np.uint8).reshape(h_px, w_px, 3)
+
+
+def render_view(world: World, azimuth_deg: float, elevation_deg: float, pixel_size_m: float,
+                center_m, width_px: int, height_px: int) -> np.ndarray:
+    """The world seen by a given orthographic camera: sRGB uint8 (H, W, 3)."""
+    f, r, u = camera_vectors(math.radians(azimuth_deg), math.radians(elevation_deg))
+    base, objs = _meshes(world)
+    far = 4.0 * (world.options.terrain_size_m + world.options.relief_m + float(np.ptp(world.heights_m)))
+    origins = _origins(center_m, r, u, f, pixel_size_m, width_px, height_px, far)
+    t_ref, k_ref, n_ref = cast(base + objs, origins, f)
+    t_base, k_base, _ = cast(base, origins, f) if objs else (t_ref, k_ref, n_ref)
+    labels = _ground_labels(world, origins, f, t_base, k_base)
+    return _shade(world, k_ref, n_ref, labels, (height_px, width_px), world.options.seed)
+
+
+def render_scene(world: World, out_dir: Path, prompt: str | None = None) -> dict:
     """Write the scene folder (scene.json, images, depth, labels, objects.json) and
     ground_truth/ beside it; returns the scene document."""
     opts = world.options
@@ -126,62 +158,30 @@ def render_scene(world: World, out_dir: Path) -> dict:
     (out_dir / "ground_truth").mkdir(parents=True, exist_ok=True)
     az, el = math.radians(opts.azimuth_deg), math.radians(opts.elevation_deg)
     f, r, u = camera_vectors(az, el)
-    terrain = _terrain_mesh(world)
     size = opts.terrain_size_m
-    water_quad = None
-    if world.water_level_m is not None:
-        lv = world.water_level_m
-        water_quad = trimesh.Trimesh([[world.x0_m, lv, world.z0_m], [world.x0_m + size, lv, world.z0_m],
-                                      [world.x0_m + size, lv, world.z0_m + size], [world.x0_m, lv, world.z0_m + size]],
-                                     [[0, 2, 1], [0, 3, 2]], process=False)
-    base_meshes = [(terrain, KIND_TERRAIN), (_skirt_mesh(world), KIND_SKIRT)] + ([(water_quad, KIND_WATER)] if water_quad is not None else [])
-    obj_meshes = [(_object_mesh(o), o.id) for o in world.objects]
+    base_meshes, obj_meshes = _meshes(world)
 
     # Camera center: where the ray through the terrain's middle meets the surface.
     mid = np.array([world.x0_m + size / 2, float(world.height_at(world.x0_m + size / 2, world.z0_m + size / 2)), world.z0_m + size / 2])
-    far = 4.0 * (size + opts.relief_m)
+    far = 4.0 * (size + opts.relief_m + float(np.ptp(world.heights_m)))
     t_c, _, _ = cast(base_meshes, (mid - far * f)[None], f)
     center = mid - far * f + (t_c[0] if np.isfinite(t_c[0]) else far) * f
     # Pixel size and image height so that the whole terrain square is in view.
+    top = max(float(world.heights_m.max()) + 16.0, max((o.position_m[1] + o.height_m + 1.0 for o in world.objects), default=0.0))
     corners = np.array([[world.x0_m + dx, y, world.z0_m + dz] for dx in (0, size) for dz in (0, size)
-                        for y in (float(world.heights_m.min()), float(world.heights_m.max()) + 16.0)])
+                        for y in (float(world.heights_m.min()), top)])
     rel = corners - center
     w_px = opts.size_px
     s = 2.0 * np.abs(rel @ r).max() / w_px * 1.02
     h_px = int(2 * math.ceil(np.abs(rel @ u).max() / s) + 4)
-    cols, rows = np.meshgrid(np.arange(w_px), np.arange(h_px))
-    x_off = ((cols + 0.5) - w_px / 2) * s
-    y_off = (h_px / 2 - (rows + 0.5)) * s
-    origins = (center + x_off[..., None] * r + y_off[..., None] * u - far * f).reshape(-1, 3)
+    origins = _origins(center, r, u, f, s, w_px, h_px, far)
 
     t_base, k_base, n_base = cast(base_meshes, origins, f)
     t_ref, k_ref, n_ref = cast(base_meshes + obj_meshes, origins, f) if obj_meshes else (t_base, k_base, n_base)
     depth = (t_base - far).reshape(h_px, w_px)
-    hit_base = (origins + np.nan_to_num(t_base)[:, None] * f)
-    labels = np.full(h_px * w_px, 255, np.uint8)
-    on_terrain = k_base == KIND_TERRAIN
-    labels[on_terrain] = world.label_at(hit_base[on_terrain, 0], hit_base[on_terrain, 2])
-    labels[k_base == KIND_WATER] = CLASSES.index("water")
-    labels = labels.reshape(h_px, w_px)
-
-    light = np.array([-0.4, 0.8, 0.45])
-    light /= np.linalg.norm(light)
-    palette = np.array([CLASS_COLORS[c] for c in CLASSES] + [(1, 1, 1)])
-    rng = np.random.default_rng(opts.seed + 17)
-    grain = 1.0 + 0.06 * rng.standard_normal(h_px * w_px)
-
-    def shade(kinds, normals, base_labels):
-        col = palette[np.where(base_labels.reshape(-1) == 255, len(CLASSES), base_labels.reshape(-1))].copy()
-        for o in world.objects:
-            col[kinds == o.id] = o.color
-        lam = 0.45 + 0.55 * np.clip(np.abs(normals @ light), 0, 1)
-        img = np.clip(col * (lam * grain)[:, None], 0, 1)
-        img[kinds == 0] = (1.0, 1.0, 1.0)
-        img[kinds == KIND_SKIRT] = np.array([0.42, 0.33, 0.25])[None] * lam[kinds == KIND_SKIRT, None]
-        return np.rint(img * 255).astype(np.uint8).reshape(h_px, w_px, 3)
-
-    basemap = shade(k_base, n_base, labels)
-    reference = shade(k_ref, n_ref, labels)
+    labels = _ground_labels(world, origins, f, t_base, k_base).reshape(h_px, w_px)
+    basemap = _shade(world, k_base, n_base, labels, (h_px, w_px), opts.seed)
+    reference = _shade(world, k_ref, n_ref, labels, (h_px, w_px), opts.seed)
     Image.fromarray(basemap).save(out_dir / "basemap.png")
     Image.fromarray(reference).save(out_dir / "image.png")
     Image.fromarray(labels, mode="L").save(out_dir / "terrain_labels.png")
@@ -198,7 +198,7 @@ def render_scene(world: World, out_dir: Path) -> dict:
         "terrain_labels": {"path": "terrain_labels.png", "classes": CLASSES},
         "objects": {"path": "objects.json"},
         "terrain": {"size_m": [size, size]},
-        "prompt": "synthetic temperate valley with a lake, a road, houses and trees",
+        "prompt": prompt if prompt is not None else "synthetic temperate valley with a lake, a road, houses and trees",
         "seed": opts.seed,
     }
     gt = out_dir / "ground_truth"

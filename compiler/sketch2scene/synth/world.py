@@ -46,6 +46,11 @@ class SynthObject:
     yaw_rad: float
     size_m: tuple[float, float]  # footprint width along local x, depth along local z
     color: tuple[float, float, float]
+    shape: str = ""  # "box", "tree" or "deck" (a bridge: a slab at position y); "" = by category
+
+    def __post_init__(self) -> None:
+        if not self.shape:
+            self.shape = "tree" if self.category == "tree" else "box"
 
 
 @dataclass

@@ -98,6 +98,12 @@ namespace Sketch2Scene.Core
         public const string AssetCatalog = "S2S-E114";
         /// <summary>the category map is malformed or names an unknown kind</summary>
         public const string CategoryMap = "S2S-E115";
+        /// <summary>the sketch is not a readable PNG or .npy, or is too large</summary>
+        public const string SketchUnreadable = "S2S-E120";
+        /// <summary>the legend is malformed or names an unknown category</summary>
+        public const string SketchLegend = "S2S-E121";
+        /// <summary>a one-hot sketch's channels do not match its category list</summary>
+        public const string SketchChannels = "S2S-E122";
         /// <summary>command-line usage error</summary>
         public const string Usage = "S2S-E901";
         /// <summary>the output path exists and is not a bundle</summary>
@@ -114,6 +120,10 @@ namespace Sketch2Scene.Core
         public const string InstanceSkipped = "S2S-W103";
         /// <summary>an object instance could not be placed (no ground under it)</summary>
         public const string InstanceUnplaced = "S2S-W104";
+        /// <summary>inked sketch pixels matched no legend color and were read as blank</summary>
+        public const string SketchColorsUnmatched = "S2S-W120";
+        /// <summary>a sketch stroke was too small or off the terrain to build</summary>
+        public const string SketchStrokeDropped = "S2S-W121";
 
         public static readonly IReadOnlyDictionary<string, string> Names = new Dictionary<string, string>
         {
@@ -163,6 +173,9 @@ namespace Sketch2Scene.Core
             {"S2S-E113", "InstanceInvalid"},
             {"S2S-E114", "AssetCatalog"},
             {"S2S-E115", "CategoryMap"},
+            {"S2S-E120", "SketchUnreadable"},
+            {"S2S-E121", "SketchLegend"},
+            {"S2S-E122", "SketchChannels"},
             {"S2S-E901", "Usage"},
             {"S2S-E902", "OutputExists"},
             {"S2S-E903", "WriteFailed"},
@@ -171,6 +184,8 @@ namespace Sketch2Scene.Core
             {"S2S-W102", "LargeHoles"},
             {"S2S-W103", "InstanceSkipped"},
             {"S2S-W104", "InstanceUnplaced"},
+            {"S2S-W120", "SketchColorsUnmatched"},
+            {"S2S-W121", "SketchStrokeDropped"},
         };
     }
 }

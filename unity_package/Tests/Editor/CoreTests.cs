@@ -185,7 +185,7 @@ namespace Sketch2Scene.Tests
                     ["rotation_rad"] = 0, ["color"] = new JArray(1, 1, 1),
                 }),
             }.ToString());
-            files["report.json"] = Encoding.UTF8.GetBytes("{}");
+            files["build-report.json"] = Encoding.UTF8.GetBytes("{}");
             var listing = new JObject();
             using (var sha = SHA256.Create())
                 foreach (var kv in files.OrderBy(k => k.Key, StringComparer.Ordinal))
@@ -205,7 +205,7 @@ namespace Sketch2Scene.Tests
                 ["trees"] = new JObject { ["prototypes"] = new JArray(new JObject { ["id"] = "tree", ["asset"] = "tree", ["bend_factor"] = 0 }) },
                 ["water"] = new JArray(),
                 ["assets"] = new JArray(new JObject { ["id"] = "tree", ["path"] = "assets/tree.glb", ["category"] = "tree", ["bounds"] = new JObject { ["min"] = new JArray(-1, 0, -1), ["max"] = new JArray(1, 5, 1) } }),
-                ["placements"] = "placements.json", ["report"] = "report.json", ["files"] = listing,
+                ["placements"] = "placements.json", ["report"] = "build-report.json", ["files"] = listing,
             };
             foreach (var kv in files)
             {

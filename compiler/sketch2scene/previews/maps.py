@@ -1,0 +1,114 @@
+"""North-up map previews of a bundle model: shaded heightmap, splat composite with
+a legend, placements (water, footprints, trees) over the shading."""
+from __future__ import annotations
+
+import numpy as np
+
+from ..bundle.model import Bundle
+from ..terrain.grid import terrain_normals
+
+PREVIEW_PX = 512
+WATER_SRGB = (0.15, 0.35, 0.6)
+FOOTPRINT_SRGB = (0.9, 0.2, 0.1)
+BRIDGE_SRGB = (0.95, 0.55, 0.1)
+
+
+def _resample(a: np.ndarray, n: int) -> np.ndarray:
+    idx = np.minimum((np.arange(n) + 0.5) * a.shape[0] / n, a.shape[0] - 1).astype(int)
+    return a[idx][:, idx]
+
+
+def hillshade(heights_m: np.ndarray, cell_m: float) -> np.ndarray:
+    """Lambert shading (R, R) in 0..1, light from the north-west, 45 degrees up."""
+    n = terrain_normals(heights_m, cell_m, cell_m)
+    light = np.array([-1.0, 1.4, 1.0])
+    return np.clip(n @ (light / np.linalg.norm(light)), 0.0, 1.0)
+
+
+def _shade(bundle: Bundle, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """(hillshade, elevation 0..1), both (n, n) north up."""
+    t = bundle.terrain
+    h = _resample(t.heights_m(), n)  # row 0 = south
+    shade = hillshade(h, t.size_m[0] / n)[::-1]
+    elev = ((h - h.min()) / max(float(np.ptp(h)), 1e-9))[::-1]
+    return shade, elev
+
+
+def _to_u8(img: np.ndarray) -> np.ndarray:
+    return np.rint(np.clip(img, 0, 1) * 255).astype(np.uint8)
+
+
+def _world_to_px(bundle: Bundle, x, z, n):
+    t = bundle.terrain
+    col = (np.asarray(x) - t.position_m[0]) / t.size_m[0] * n
+    row = n - (np.asarray(z) - t.position_m[2]) / t.size_m[2] * n  # north up
+    return row, col
+
+
+def heightmap_preview(bundle: Bundle, n: int = PREVIEW_PX) -> np.ndarray:
+    """Hillshaded elevation ramp, water tinted: sRGB uint8 (n, n, 3)."""
+    shade, elev = _shade(bundle, n)
+    ramp = np.stack([0.35 + 0.5 * elev, 0.45 + 0.35 * elev, 0.25 + 0.45 * elev], axis=-1)
+    img = ramp * (0.35 + 0.65 * shade[..., None])
+    _fill_water(bundle, img, alpha=0.5)
+    return _to_u8(img)
+
+
+def _fill_water(bundle: Bundle, img: np.ndarray, alpha: float) -> None:
+    from skimage.draw import polygon
+
+    n = img.shape[0]
+    for w in bundle.water:
+        pts = np.asarray(w.outline_m)
+        rr, cc = _world_to_px(bundle, pts[:, 0], pts[:, 1], n)
+        fr, fc = polygon(rr, cc, img.shape[:2])
+        img[fr, fc] = img[fr, fc] * (1 - alpha) + np.array(WATER_SRGB) * alpha
+
+
+def splat_preview(bundle: Bundle, n: int = PREVIEW_PX) -> np.ndarray:
+    """Layer colors blended by splat weight and shaded, with a legend strip below:
+    sRGB uint8 (n + legend, n, 3)."""
+    from PIL import Image, ImageDraw
+
+    t = bundle.terrain
+    shade, _ = _shade(bundle, n)
+    colors = np.array([layer.mean_color_srgb or (0.5, 0.5, 0.5) for layer in t.layers])
+    img = (_resample(t.splat, n)[::-1].astype(np.float64) / 255.0) @ colors
+    img = img * (0.55 + 0.45 * shade[..., None])
+    row_h = 18
+    per_row = max(1, n // 128)
+    rows = -(-len(t.layers) // per_row)
+    legend = Image.new("RGB", (n, rows * row_h + 6), (255, 255, 255))
+    draw = ImageDraw.Draw(legend)
+    for k, layer in enumerate(t.layers):
+        x, y = (k % per_row) * (n // per_row) + 4, (k // per_row) * row_h + 4
+        draw.rectangle([x, y, x + 12, y + 12], fill=tuple(int(c * 255) for c in colors[k]), outline=(0, 0, 0))
+        draw.text((x + 17, y), layer.category, fill=(0, 0, 0))
+    return np.concatenate([_to_u8(img), np.asarray(legend)], axis=0)
+
+
+def placements_preview(bundle: Bundle, n: int = PREVIEW_PX) -> np.ndarray:
+    """Water, prefab footprints (bridges orange) and tree crowns over a gray
+    hillshade: sRGB uint8 (n, n, 3)."""
+    from skimage.draw import disk, polygon, polygon_perimeter
+
+    shade, _ = _shade(bundle, n)
+    img = np.repeat((0.55 + 0.4 * shade)[..., None], 3, axis=-1)
+    _fill_water(bundle, img, alpha=0.8)
+    for p in bundle.prefabs:
+        if len(p.footprint_m) >= 3:
+            pts = np.asarray(p.footprint_m)
+            rr, cc = _world_to_px(bundle, pts[:, 0], pts[:, 1], n)
+            color = BRIDGE_SRGB if p.category == "bridge" else FOOTPRINT_SRGB
+            fr, fc = polygon(rr, cc, img.shape[:2])
+            img[fr, fc] = img[fr, fc] * 0.5 + np.array(color) * 0.5
+            pr, pc = polygon_perimeter(rr, cc, img.shape[:2])
+            img[pr, pc] = color
+    cell_px = n / bundle.terrain.size_m[0]
+    crown = {proto.id: bundle.crown_radius_m(proto.id) for proto in bundle.tree_prototypes}
+    for tr in bundle.trees:
+        r, c = _world_to_px(bundle, tr.position_m[0], tr.position_m[2], n)
+        radius = max(1.5, crown.get(tr.prototype, 2.0) * tr.width_scale * cell_px)
+        fr, fc = disk((float(r), float(c)), radius, shape=img.shape[:2])
+        img[fr, fc] = (0.1, 0.4, 0.12)
+    return _to_u8(img)

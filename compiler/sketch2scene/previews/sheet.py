@@ -1,0 +1,23 @@
+"""Contact sheet: captioned pictures side by side, scaled to one height."""
+from __future__ import annotations
+
+import numpy as np
+
+SHEET_ROW_PX = 384
+CAPTION_PX = 20
+
+
+def contact_sheet(pictures: dict[str, np.ndarray], row_px: int = SHEET_ROW_PX) -> np.ndarray:
+    """sRGB uint8 (row_px + caption, W, 3): each picture scaled to row_px high,
+    its caption above it, in the given order."""
+    from PIL import Image, ImageDraw
+
+    tiles = []
+    for caption, img in pictures.items():
+        im = Image.fromarray(np.ascontiguousarray(img[..., :3]))
+        w = max(1, round(im.width * row_px / im.height))
+        tile = Image.new("RGB", (w + 8, row_px + CAPTION_PX + 8), (255, 255, 255))
+        tile.paste(im.resize((w, row_px), Image.Resampling.LANCZOS), (4, CAPTION_PX + 4))
+        ImageDraw.Draw(tile).text((6, 4), caption, fill=(0, 0, 0))
+        tiles.append(np.asarray(tile))
+    return np.concatenate(tiles, axis=1)

@@ -1,0 +1,97 @@
+"""Layout fidelity: how well a bundle follows its sketch, per category, as the IoU
+between the sketch warped to the ground and what the bundle holds there."""
+from __future__ import annotations
+
+import numpy as np
+
+from ..bundle.model import Bundle
+from .warp import GroundLayout
+
+BUILDING_EXCLUDED = ("bridge",)
+
+
+def _polygon_mask(layout: GroundLayout, outline) -> np.ndarray:
+    from skimage.draw import polygon
+
+    pts = np.asarray(outline, dtype=np.float64)
+    mask = np.zeros((layout.resolution,) * 2, bool)
+    rr, cc = polygon((pts[:, 1] - layout.z0_m) / layout.cell_m, (pts[:, 0] - layout.x0_m) / layout.cell_m, mask.shape)
+    mask[rr, cc] = True
+    return mask
+
+
+def bundle_masks(bundle: Bundle, layout: GroundLayout) -> dict[str, np.ndarray]:
+    """What the bundle holds on the layout's grid: bool (G, G) per role."""
+    g = layout.resolution
+    xx, zz = layout.cell_centers()
+    t = bundle.terrain
+    water = np.zeros((g, g), bool)
+    for body in bundle.water:
+        water |= _polygon_mask(layout, body.outline_m)
+    buildings = np.zeros((g, g), bool)
+    for p in bundle.prefabs:
+        if p.category not in BUILDING_EXCLUDED and len(p.footprint_m) >= 3:
+            buildings |= _polygon_mask(layout, p.footprint_m)
+    # Roads: texels whose strongest layer is a road layer.
+    a = t.alphamap_resolution
+    cols = np.clip(((xx - t.position_m[0]) / t.size_m[0] * a).astype(int), 0, a - 1)
+    rows = np.clip(((zz - t.position_m[2]) / t.size_m[2] * a).astype(int), 0, a - 1)
+    road_layers = [k for k, layer in enumerate(t.layers) if layer.category == "road"]
+    dominant = np.argmax(t.splat, axis=-1)
+    roads = np.isin(dominant[rows, cols], road_layers) if road_layers else np.zeros((g, g), bool)
+    # Tree cover: crown discs of the tree instances.
+    radius = {proto.id: bundle.crown_radius_m(proto.id) for proto in bundle.tree_prototypes}
+    trees = np.zeros((g, g), bool)
+    for tr in bundle.trees:
+        r_m = radius.get(tr.prototype, 2.0) * tr.width_scale
+        c, r = (tr.position_m[0] - layout.x0_m) / layout.cell_m, (tr.position_m[2] - layout.z0_m) / layout.cell_m
+        k = int(np.ceil(r_m / layout.cell_m)) + 1
+        r0, r1, c0, c1 = max(int(r) - k, 0), min(int(r) + k + 1, g), max(int(c) - k, 0), min(int(c) + k + 1, g)
+        if r0 >= r1 or c0 >= c1:
+            continue
+        rr, cc = np.mgrid[r0:r1, c0:c1]
+        trees[r0:r1, c0:c1] |= (rr - r) ** 2 + (cc - c) ** 2 <= (r_m / layout.cell_m) ** 2
+    return {"water": water, "road": roads, "building": buildings, "tree": trees}
+
+
+def iou(a: np.ndarray, b: np.ndarray) -> float | None:
+    union = int((a | b).sum())
+    return None if union == 0 else float((a & b).sum() / union)
+
+
+def layout_fidelity(intent: dict[str, np.ndarray], bundle: Bundle, layout: GroundLayout) -> dict[str, dict]:
+    """{role: {iou, drawn_m2, built_m2}} for every role drawn in the sketch."""
+    got = bundle_masks(bundle, layout)
+    area = layout.cell_m ** 2
+    out = {}
+    for role, drawn in intent.items():
+        if not drawn.any():
+            continue
+        out[role] = {"iou": round(iou(drawn, got[role]) or 0.0, 4), "drawn_m2": round(float(drawn.sum() * area), 1),
+                     "built_m2": round(float(got[role].sum() * area), 1)}
+    return out
+
+
+def fidelity_picture(intent: dict[str, np.ndarray], bundle: Bundle, layout: GroundLayout, tile_px: int = 256) -> np.ndarray:
+    """One north-up tile per drawn role: drawn only (red), built only (blue), both
+    (white) on black, with the IoU in the caption. sRGB uint8 (tile + caption, W, 3)."""
+    from PIL import Image, ImageDraw
+
+    got = bundle_masks(bundle, layout)
+    tiles = []
+    for role, drawn in intent.items():
+        if not drawn.any():
+            continue
+        built = got[role]
+        img = np.zeros(drawn.shape + (3,), np.uint8)
+        img[drawn & ~built] = (230, 60, 50)
+        img[built & ~drawn] = (60, 120, 240)
+        img[drawn & built] = (255, 255, 255)
+        im = Image.fromarray(img[::-1]).resize((tile_px, tile_px), Image.Resampling.NEAREST)
+        tile = Image.new("RGB", (tile_px + 4, tile_px + 24), (255, 255, 255))
+        tile.paste(im, (2, 22))
+        ImageDraw.Draw(tile).text((4, 4), f"{role}: IoU {iou(drawn, built) or 0:.2f}", fill=(0, 0, 0))
+        tiles.append(np.asarray(tile))
+    if not tiles:
+        return np.full((24, tile_px, 3), 255, np.uint8)
+    return np.concatenate(tiles, axis=1)

@@ -1,0 +1,143 @@
+"""Sketch legends: which stroke color means which category.
+
+The default is the paper's color code (blue water, yellow building, orange bridge,
+gray road, green trees). Colors are matched in CIELAB with lightness down-weighted,
+so light and dark shades of one hue, anti-aliased edges and hand-drawn drift land on
+the intended category; white, black outlines and transparency are blank.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .. import jsonio
+from ..defaults import CATEGORY_MAP, CLASS_TO_CATEGORY, SKETCH_DEFAULT_LEGEND, SKETCH_BLANK_COLORS, SketchOptions
+from ..errors import Problem, S2SError
+
+LEGEND_FORMAT = "sketch2scene.legend/1"
+BLANK = -1
+
+# What a category does in the layout. Water, roads and bridges shape the terrain;
+# prefab and tree kinds become objects; terrain classes paint the ground.
+ROLE_WATER, ROLE_ROAD, ROLE_BRIDGE, ROLE_PREFAB, ROLE_TREE, ROLE_GROUND = "water", "road", "bridge", "prefab", "tree", "ground"
+
+
+def category_role(category: str) -> str | None:
+    if category in ("water", "river", "lake", "sea", "ocean"):
+        return ROLE_WATER
+    if category in ("road", "path", "street"):
+        return ROLE_ROAD
+    if category == "bridge":
+        return ROLE_BRIDGE
+    kind = CATEGORY_MAP.get(category, {}).get("kind")
+    if kind == "tree":
+        return ROLE_TREE
+    if kind == "prefab":
+        return ROLE_PREFAB
+    if category in CLASS_TO_CATEGORY:
+        return ROLE_GROUND
+    return None
+
+
+@dataclass(frozen=True)
+class Legend:
+    categories: tuple[str, ...]  # channel order
+    colors_srgb: tuple[tuple[tuple[int, int, int], ...], ...]  # per category, one or more 0..255 colors
+    blank_srgb: tuple[tuple[int, int, int], ...]
+
+
+def default_legend() -> Legend:
+    return Legend(tuple(SKETCH_DEFAULT_LEGEND), tuple((tuple(c),) for c in SKETCH_DEFAULT_LEGEND.values()),
+                  tuple(tuple(c) for c in SKETCH_BLANK_COLORS))
+
+
+def _hex(value, file: str, pointer: str) -> tuple[int, int, int]:
+    if isinstance(value, str) and len(value) == 7 and value[0] == "#":
+        try:
+            return tuple(int(value[i:i + 2], 16) for i in (1, 3, 5))  # type: ignore[return-value]
+        except ValueError:
+            pass
+    raise S2SError(Problem("S2S-E121", "a color must be '#rrggbb'", file=file, pointer=pointer, actual=value))
+
+
+def load_legend(path: Path) -> Legend:
+    """A legend JSON: {"format": "sketch2scene.legend/1", "categories": [{"name", "colors": ["#rrggbb", ...]}],
+    "blank": ["#rrggbb", ...]} (blank defaults to white and black)."""
+    file = str(path)
+    doc = jsonio.read_json_file(path, code="S2S-E121", what="legend")
+    problems = jsonio.schema_problems(doc, "legend.schema.json", file=file, code="S2S-E121")
+    if problems:
+        raise S2SError(problems)
+    names, colors = [], []
+    for k, entry in enumerate(doc["categories"]):
+        name = entry["name"]
+        if category_role(name) is None:
+            raise S2SError(Problem("S2S-E121", "unknown sketch category (not water, road, bridge, a building, tree or "
+                                   "terrain class of the category map)", file=file, pointer=f"/categories/{k}/name", actual=name))
+        if name in names:
+            raise S2SError(Problem("S2S-E121", "category listed twice", file=file, pointer=f"/categories/{k}/name", actual=name))
+        names.append(name)
+        colors.append(tuple(_hex(c, file, f"/categories/{k}/colors/{j}") for j, c in enumerate(entry["colors"])))
+    blank = tuple(_hex(c, file, f"/blank/{j}") for j, c in enumerate(doc.get("blank", ["#ffffff", "#000000"])))
+    return Legend(tuple(names), tuple(colors), blank)
+
+
+def _lab(rgb_u8: np.ndarray) -> np.ndarray:
+    from skimage.color import rgb2lab
+
+    return rgb2lab(np.asarray(rgb_u8, dtype=np.float64).reshape(-1, 1, 3) / 255.0).reshape(-1, 3)
+
+
+def classify_colors(rgb: np.ndarray, alpha: np.ndarray | None, legend: Legend,
+                    opts: SketchOptions) -> tuple[np.ndarray, int]:
+    """Per-pixel category index (H, W) int16 (BLANK = -1) of an sRGB uint8 (H, W, 3)
+    image, and the number of inked pixels that matched no legend color (left blank)."""
+    h, w = rgb.shape[:2]
+    packed = (rgb[..., 0].astype(np.uint32) << 16) | (rgb[..., 1].astype(np.uint32) << 8) | rgb[..., 2]
+    unique, inverse = np.unique(packed.reshape(-1), return_inverse=True)
+    u_rgb = np.stack([(unique >> 16) & 255, (unique >> 8) & 255, unique & 255], axis=-1)
+    refs, ref_cat = [], []
+    for k, cols in enumerate(legend.colors_srgb):
+        refs += cols
+        ref_cat += [k] * len(cols)
+    refs += legend.blank_srgb
+    ref_cat += [BLANK] * len(legend.blank_srgb)
+    weight = np.array([opts.lightness_weight, 1.0, 1.0])
+    d = np.linalg.norm((_lab(u_rgb)[:, None, :] - _lab(np.array(refs))[None, :, :]) * weight, axis=-1)
+    best = np.argmin(d, axis=1)
+    u_cat = np.asarray(ref_cat, dtype=np.int16)[best]
+    unmatched_u = d[np.arange(len(unique)), best] > opts.max_color_distance
+    u_cat[unmatched_u] = BLANK
+    cat = u_cat[inverse].reshape(h, w)
+    unmatched = unmatched_u[inverse].reshape(h, w)
+    if alpha is not None:
+        transparent = alpha < 128
+        cat[transparent] = BLANK
+        unmatched &= ~transparent
+    return cat, int(unmatched.sum())
+
+
+def mode_filter(cat: np.ndarray, n_categories: int, size: int = 3) -> np.ndarray:
+    """Majority of each size x size window (blank included): removes anti-aliasing
+    specks and one-pixel fringes without moving stroke edges."""
+    from scipy import ndimage
+
+    votes = np.stack([ndimage.uniform_filter((cat == k).astype(np.float32), size, mode="nearest")
+                      for k in range(-1, n_categories)])
+    return (np.argmax(votes, axis=0) - 1).astype(np.int16)
+
+
+def paint_masks(categories: list[str], masks: np.ndarray, legend: Legend | None = None) -> np.ndarray:
+    """The sketch as it was understood: sRGB uint8 (H, W, 3) on white, each category
+    in its legend color (the default legend's, or a fixed fallback palette)."""
+    fallback = [(200, 60, 160), (90, 200, 200), (150, 110, 60), (120, 120, 220), (220, 120, 120)]
+    img = np.full(masks.shape[1:] + (3,), 255, np.uint8)
+    for k, cat in enumerate(categories):
+        if legend is not None and cat in legend.categories:
+            color = legend.colors_srgb[legend.categories.index(cat)][0]
+        else:
+            color = SKETCH_DEFAULT_LEGEND.get(cat, fallback[k % len(fallback)])
+        img[masks[k]] = color
+    return img

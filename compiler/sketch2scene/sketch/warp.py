@@ -1,0 +1,89 @@
+"""Sketch -> ground layout: per-category masks on the world grid.
+
+`iso` (the paper's view): the sketch is a picture taken with the orthographic camera
+of scene format v1. The terrain is the square that holds the whole picture's ground
+footprint, so no stroke is lost; ground outside the picture is blank (free for
+invented content). Each ground cell takes the sketch pixel it projects to, with its
+height when one is known (the builder warps twice: flat, then over its relief).
+`top`: the sketch is a map, north up, padded to a square.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..defaults import SketchOptions
+from ..geometry.camera import OrthoCamera
+from .files import Sketch
+
+
+@dataclass
+class GroundLayout:
+    categories: list[str]
+    masks: np.ndarray  # bool (C, G, G), row 0 = south, column 0 = west
+    seen: np.ndarray  # bool (G, G): ground the sketch covers
+    x0_m: float
+    z0_m: float
+    size_m: float
+    view: str
+    camera: OrthoCamera | None  # the sketch's camera (iso view)
+
+    @property
+    def resolution(self) -> int:
+        return self.masks.shape[1]
+
+    @property
+    def cell_m(self) -> float:
+        return self.size_m / (self.resolution - 1)
+
+    def mask(self, category: str) -> np.ndarray:
+        if category not in self.categories:
+            return np.zeros(self.masks.shape[1:], bool)
+        return self.masks[self.categories.index(category)]
+
+    def cell_centers(self) -> tuple[np.ndarray, np.ndarray]:
+        """World x, z (G, G) of the grid samples."""
+        u = np.arange(self.resolution) * self.cell_m
+        zz, xx = np.meshgrid(self.z0_m + u, self.x0_m + u, indexing="ij")
+        return xx, zz
+
+
+def sketch_camera(sketch_hw: tuple[int, int], opts: SketchOptions) -> OrthoCamera:
+    """The iso camera whose picture's ground footprint (at y = 0) fits the terrain
+    square of side opts.terrain_size_m, centered on the terrain."""
+    h, w = sketch_hw
+    a, e = math.radians(opts.azimuth_deg), math.radians(opts.elevation_deg)
+    # Footprint half-extents: w s / 2 along r, h s / (2 sin e) along the horizontal view.
+    per_s = max(w * abs(math.cos(a)) + h * abs(math.sin(a)) / math.sin(e),
+                w * abs(math.sin(a)) + h * abs(math.cos(a)) / math.sin(e))
+    s = opts.terrain_size_m / per_s
+    return OrthoCamera(a, e, s, (0.0, 0.0, 0.0), w, h)
+
+
+def warp_to_ground(sketch: Sketch, opts: SketchOptions, heights_m: np.ndarray | None = None) -> GroundLayout:
+    """Ground layout on a (G, G) grid centered on the origin. heights_m (G, G), row 0 =
+    south: the ground the iso sketch shows; None = flat at y = 0."""
+    g, size = opts.grid_resolution, opts.terrain_size_m
+    x0 = z0 = -size / 2
+    h_px, w_px = sketch.shape
+    if opts.view == "top":
+        side = max(h_px, w_px)
+        pad_r, pad_c = (side - h_px) // 2, (side - w_px) // 2
+        idx = np.minimum(((np.arange(g) + 0.5) * side / g).astype(int), side - 1)
+        rows = (side - 1 - idx)[:, None] - pad_r  # grid row 0 = south = bottom of the map
+        cols = idx[None, :] - pad_c
+        rows, cols = np.broadcast_to(rows, (g, g)), np.broadcast_to(cols, (g, g))
+        camera = None
+    else:
+        camera = sketch_camera(sketch.shape, opts)
+        u = x0 + np.arange(g) * size / (g - 1)
+        zz, xx = np.meshgrid(u, u, indexing="ij")
+        yy = np.zeros_like(xx) if heights_m is None else heights_m
+        c, r, _ = camera.project(np.stack([xx, yy, zz], axis=-1))
+        rows, cols = np.rint(r).astype(np.int64), np.rint(c).astype(np.int64)
+    seen = (rows >= 0) & (rows < h_px) & (cols >= 0) & (cols < w_px)
+    masks = np.zeros((len(sketch.categories), g, g), bool)
+    masks[:, seen] = sketch.masks[:, rows[seen], cols[seen]]
+    return GroundLayout(list(sketch.categories), masks, seen, x0, z0, size, opts.view, camera)
