@@ -112,6 +112,11 @@ def _write_timings(path: str | None, timings: dict[str, float]) -> None:
     for name, secs in timings.items():
         print(f"  {name:<10} {secs * 1000:9.1f} ms")
     print(f"  {'total':<10} {total * 1000:9.1f} ms")
+    _save_timings(path, timings)
+
+
+def _save_timings(path: str | None, timings: dict[str, float]) -> None:
+    """Timings live outside the bundle: a bundle is byte-identical for the same inputs."""
     if path:
         Path(path).write_text(json.dumps({k: round(v, 6) for k, v in timings.items()}, indent=2, sort_keys=True) + "\n")
 
@@ -119,14 +124,78 @@ def _write_timings(path: str | None, timings: dict[str, float]) -> None:
 def cmd_compile(args) -> int:
     from .bundle.writer import write_bundle
     from .pipeline import compile_folder
+    from .progress import StageProgress
 
     _check_resolutions(args)
-    result = compile_folder(Path(args.scene), _compile_options(args))
+    with StageProgress(args.quiet) as progress:
+        result = compile_folder(Path(args.scene), _compile_options(args), on_stage=progress)
+        progress("write")
+        write_bundle(result.bundle, Path(args.output))
     for w in result.warnings:
         print(w.format(), file=sys.stderr)
-    write_bundle(result.bundle, Path(args.output))
-    print(f"wrote {args.output}")
-    _write_timings(args.timings, result.timings_s)
+    if not args.quiet:
+        print(f"wrote {args.output}")
+        _write_timings(None, result.timings_s)
+    _save_timings(args.timings, result.timings_s)
+    return 0
+
+
+def _sketch_options(args):
+    from .defaults import SketchOptions
+
+    opts = SketchOptions(view=args.view, azimuth_deg=args.azimuth, elevation_deg=args.elevation,
+                         terrain_size_m=args.size_m, render_px=args.render_px, seed=args.seed, prompt=args.prompt or "")
+    if not (0 < opts.elevation_deg < 90):
+        raise SystemExit(_usage(f"--elevation must be in (0, 90), got {opts.elevation_deg}"))
+    if not (10.0 <= opts.terrain_size_m <= 20000.0):
+        raise SystemExit(_usage(f"--size-m must be in 10..20000 meters, got {opts.terrain_size_m}"))
+    if not (128 <= opts.render_px <= 4096):
+        raise SystemExit(_usage(f"--render-px must be in 128..4096, got {opts.render_px}"))
+    return opts
+
+
+def cmd_sketch(args) -> int:
+    from .bundle.writer import write_bundle
+    from .errors import fail
+    from .progress import StageProgress
+    from .sketch.build import compile_sketch
+    from .sketch.files import load_sketch
+
+    _check_resolutions(args)
+    opts = _sketch_options(args)
+    scene_dir = Path(args.keep_scene) if args.keep_scene else None
+    if scene_dir is not None and scene_dir.exists() and (not scene_dir.is_dir() or any(scene_dir.iterdir())):
+        raise fail("S2S-E902", "--keep-scene folder exists and is not empty; nothing was overwritten", file=str(scene_dir))
+    with StageProgress(args.quiet) as progress:
+        progress("read")
+        sketch = load_sketch(Path(args.sketch), opts, Path(args.legend) if args.legend else None,
+                             Path(args.channels) if args.channels else None)
+        result = compile_sketch(sketch, opts, _compile_options(args), scene_dir, on_stage=progress)
+        progress("write")
+        write_bundle(result.compile.bundle, Path(args.output))
+    for w in result.warnings:
+        print(w.format(), file=sys.stderr)
+    if not args.quiet:
+        report = result.compile.bundle.report["sketch"]
+        print(f"wrote {args.output} (style {report['style']}; built {report['built']}; invented {report['invented'] or 'nothing'})")
+        for role, f in result.fidelity.items():
+            print(f"  layout fidelity {role:<9} IoU {f['iou']:.3f} (drawn {f['drawn_m2']:.0f} m2, built {f['built_m2']:.0f} m2)")
+        print(f"  previews: {Path(args.output) / 'previews' / 'contact-sheet.png'}")
+        _write_timings(None, result.timings_s)
+    _save_timings(args.timings, result.timings_s)
+    return 0
+
+
+def cmd_sketch_encode(args) -> int:
+    from .defaults import SketchOptions
+    from .sketch.files import load_sketch, write_onehot
+
+    sketch = load_sketch(Path(args.sketch), SketchOptions(), Path(args.legend) if args.legend else None)
+    side = write_onehot(sketch, Path(args.output))
+    counts = ", ".join(f"{c} {int(m.sum())} px" for c, m in zip(sketch.categories, sketch.masks))
+    print(f"wrote {args.output} ({len(sketch.categories)} x {sketch.shape[0]} x {sketch.shape[1]}: {counts}) and {side}")
+    if sketch.unmatched_px:
+        print(f"S2S-W120 SketchColorsUnmatched: {sketch.unmatched_px} inked pixels matched no legend color", file=sys.stderr)
     return 0
 
 
@@ -237,7 +306,37 @@ def build_parser() -> argparse.ArgumentParser:
     k.add_argument("--seed", type=int)
     k.add_argument("--strict", action="store_true", help="fail on bad object instances instead of skipping them")
     k.add_argument("--timings", help="write per-stage timings (seconds) to this JSON file")
+    k.add_argument("--quiet", action="store_true", help="print nothing but warnings and errors")
     k.set_defaults(func=cmd_compile)
+
+    sk = sub.add_parser("sketch", help="build a bundle from a sketch (PNG in the paper's colors, or one-hot .npy)")
+    sk.add_argument("sketch", help="PNG (colors per --legend; white, black or transparent = blank) or one-hot .npy (C, H, W)")
+    sk.add_argument("-o", "--output", required=True)
+    sk.add_argument("--prompt", help="text prompt; picks a style preset (snowy, beach, desert, temperate)")
+    sk.add_argument("--seed", type=int, default=0)
+    sk.add_argument("--view", choices=["iso", "top"], default="iso", help="iso: drawn in the isometric view (default); top: a map, north up")
+    sk.add_argument("--legend", help="legend JSON (sketch2scene.legend/1) for other colors or categories")
+    sk.add_argument("--channels", help="category list JSON of a one-hot .npy (default: NAME.json beside it)")
+    sk.add_argument("--size-m", type=float, default=200.0, help="terrain side in meters")
+    sk.add_argument("--azimuth", type=float, default=45.0, help="iso view azimuth, degrees")
+    sk.add_argument("--elevation", type=float, default=35.264, help="iso view elevation, degrees")
+    sk.add_argument("--render-px", type=int, default=768, help="width of the concept image the compiler reads")
+    sk.add_argument("--keep-scene", help="also keep the intermediate scene folder (format v1) here")
+    sk.add_argument("--heightmap-resolution", type=int, help="2^n+1 in 33..4097")
+    sk.add_argument("--alphamap-resolution", type=int, help="power of two")
+    sk.add_argument("--textures", help="texture catalog JSON")
+    sk.add_argument("--categories", help="category map JSON")
+    sk.add_argument("--assets", help="asset catalog JSON of .glb files")
+    sk.add_argument("--strict", action="store_true")
+    sk.add_argument("--timings", help="write per-stage timings (seconds) to this JSON file")
+    sk.add_argument("--quiet", action="store_true", help="print nothing but warnings and errors")
+    sk.set_defaults(func=cmd_sketch)
+
+    se = sub.add_parser("sketch-encode", help="write a sketch PNG as the paper's N-channel one-hot .npy (+ category list)")
+    se.add_argument("sketch")
+    se.add_argument("-o", "--output", required=True, help="NAME.npy; NAME.json gets the channel order")
+    se.add_argument("--legend", help="legend JSON")
+    se.set_defaults(func=cmd_sketch_encode)
 
     y = sub.add_parser("synth", help="render a random synthetic scene folder with ground truth")
     y.add_argument("-o", "--output", required=True)

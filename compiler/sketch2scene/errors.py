@@ -117,8 +117,9 @@ class Problem:
         text = f"{self.code} {CODES[self.code][0]}: {self.message}"
         if where:
             text = f"{where}: {text}"
-        if self.actual is not None or self.expected is not None:
-            text += f" (actual {self.actual!r}, expected {self.expected!r})"
+        parts = [f"{k} {v!r}" for k, v in (("actual", self.actual), ("expected", self.expected)) if v is not None]
+        if parts:
+            text += f" ({', '.join(parts)})"
         return text
 
 

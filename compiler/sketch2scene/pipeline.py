@@ -30,12 +30,15 @@ class CompileResult:
 
 
 def compile_scene(scene: Scene, options: CompileOptions | None = None,
-                  preview_inputs: dict | None = None, preview_camera=None) -> CompileResult:
+                  preview_inputs: dict | None = None, preview_camera=None,
+                  on_stage=None) -> CompileResult:
     """Compile a loaded scene into the bundle model (nothing is written).
     preview_inputs: captioned pictures for the contact sheet (default: the scene's image);
     preview_camera: the render preview's camera (default: the scene's)."""
     options = options or CompileOptions()
+    stage = on_stage or (lambda name: None)
     timings: dict[str, float] = {}
+    stage("terrain")
     t0 = time.perf_counter()
     tiles = load_catalog(Path(options.textures_catalog)) if options.textures_catalog else default_library()
     timings["textures"] = time.perf_counter() - t0
@@ -49,9 +52,11 @@ def compile_scene(scene: Scene, options: CompileOptions | None = None,
                      for p in scene.instance_problems]
     overrides = load_category_map(Path(options.objects.categories_path)) if options.objects.categories_path else {}
     user_assets = load_asset_catalog(Path(options.objects.assets_catalog)) if options.objects.assets_catalog else []
+    stage("objects")
     objects = compile_objects(scene, scene.instances, terrain, options.objects, overrides, user_assets)
     timings.update(objects.timings_s)
     warnings += objects.warnings
+    stage("previews")
     t0 = time.perf_counter()
     cam = scene.camera
     report = {
@@ -81,10 +86,12 @@ def compile_scene(scene: Scene, options: CompileOptions | None = None,
 
 
 def compile_folder(scene_dir: Path, options: CompileOptions | None = None,
-                   preview_inputs: dict | None = None, preview_camera=None) -> CompileResult:
+                   preview_inputs: dict | None = None, preview_camera=None, on_stage=None) -> CompileResult:
+    if on_stage:
+        on_stage("load")
     t0 = time.perf_counter()
     scene = load_scene(Path(scene_dir))
     load_s = time.perf_counter() - t0
-    result = compile_scene(scene, options, preview_inputs, preview_camera)
+    result = compile_scene(scene, options, preview_inputs, preview_camera, on_stage)
     result.timings_s = {"load": load_s, **result.timings_s}
     return result

@@ -276,5 +276,6 @@ def estimate_tree(mask: np.ndarray, depth_m: np.ndarray, cam: OrthoCamera, groun
     y = float(ground(np.array([p[0]]), np.array([p[2]]))[0])
     height = (bottom - rows.min() + 1) * cam.pixel_size_m / math.cos(cam.elevation_rad)
     widths = np.bincount(rows - rows.min())
-    crown = float(np.percentile(widths[widths > 0], 90)) * cam.pixel_size_m
+    # The widest row is the crown's base seen side-on (orthographic: its true diameter).
+    crown = float(widths.max()) * cam.pixel_size_m
     return TreeEstimate((float(p[0]), y, float(p[2])), float(height), crown)

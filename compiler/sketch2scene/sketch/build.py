@@ -68,10 +68,10 @@ def compile_sketch(sketch: Sketch, opts: SketchOptions, compile_opts: CompileOpt
 
             concept = np.asarray(Image.open(folder / "image.png").convert("RGB"))
         timings["render"] = time.perf_counter() - t0
-        stage("compile")
         compile_opts = replace(compile_opts or CompileOptions(), seed=opts.seed)
         inputs = {"sketch, as read": paint_masks(sketch.categories, sketch.masks), "concept image (built world)": concept}
-        result = compile_folder(folder, compile_opts, preview_inputs=inputs, preview_camera=layout.camera)
+        result = compile_folder(folder, compile_opts, preview_inputs=inputs, preview_camera=layout.camera,
+                                on_stage=on_stage)
     fidelity = layout_fidelity(built.intent, result.bundle, layout)
     bundle = result.bundle
     bundle.blobs["previews/layout-fidelity.png"] = png_bytes(fidelity_picture(built.intent, result.bundle, layout), "RGB")

@@ -14,7 +14,7 @@ import numpy as np
 from .. import jsonio
 from ..defaults import MAX_SKETCH_PIXELS, SketchOptions
 from ..errors import fail
-from .legend import Legend, category_role, classify_colors, default_legend, mode_filter
+from .legend import Legend, category_role, classify_colors, default_legend, drop_thin_lines, mode_filter
 
 ONEHOT_FORMAT = "sketch2scene.onehot/1"
 
@@ -64,6 +64,7 @@ def _read_png(path: Path, legend: Legend, opts: SketchOptions) -> tuple[np.ndarr
     except Exception as exc:
         raise fail("S2S-E120", f"image data is corrupt: {exc}", file=file) from None
     cat, unmatched = classify_colors(rgba[..., :3], rgba[..., 3], legend, opts)
+    cat = drop_thin_lines(cat, len(legend.categories))
     cat = mode_filter(cat, len(legend.categories))
     masks = np.stack([cat == k for k in range(len(legend.categories))])
     return masks, unmatched

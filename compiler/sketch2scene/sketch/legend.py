@@ -141,3 +141,16 @@ def paint_masks(categories: list[str], masks: np.ndarray, legend: Legend | None 
             color = SKETCH_DEFAULT_LEGEND.get(cat, fallback[k % len(fallback)])
         img[masks[k]] = color
     return img
+
+
+def drop_thin_lines(cat: np.ndarray, n_categories: int) -> np.ndarray:
+    """Blank out category pixels in runs under 3 px wide (a morphological opening):
+    the gray halo of a blurred pencil outline is not a road."""
+    from scipy import ndimage
+
+    out = cat.copy()
+    square = np.ones((3, 3), bool)
+    for k in range(n_categories):
+        mask = cat == k
+        out[mask & ~ndimage.binary_opening(mask, square)] = BLANK
+    return out

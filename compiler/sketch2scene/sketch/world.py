@@ -96,35 +96,47 @@ class _Lot:
                 for sa, sb in ((-1, -1), (1, -1), (1, 1), (-1, 1))]
 
 
-def _blob_lots(category: str, pts: np.ndarray, opts: SketchOptions) -> list[_Lot]:
-    """Lots of one building blob (points (N, 2) in meters, cell centers): the blob's
-    minimum-area rectangle, split into a grid of lots when it is large; each lot
-    shrinks to the blob's points inside it."""
-    (cx, cz), ang, length, width = min_area_rect(pts)
+def _moment_extent(v: np.ndarray) -> tuple[float, float]:
+    """(center, length) of the segment with the same mean and variance as the
+    samples: exact for a filled rectangle's projection, robust to wobbly edges."""
+    return float(v.mean()), float(math.sqrt(12.0 * v.var()))
+
+
+def _blob_lots(category: str, pts: np.ndarray, opts: SketchOptions, cell_m: float) -> list[_Lot]:
+    """Lots of one building blob (cell-center points (N, 2), meters): oriented like the
+    blob's minimum-area rectangle, sized by moments (a hand-drawn quad's wobble does
+    not inflate it), split into a grid of lots when large; each lot fits the blob's
+    points inside it."""
+    _, ang, _, _ = min_area_rect(pts)
     ax = np.array([math.cos(ang), math.sin(ang)])
     pe = np.array([-ax[1], ax[0]])
-    rel = pts - np.array([cx, cz])
-    a, b = rel @ ax, rel @ pe
+    a, b = pts @ ax, pts @ pe
+    (ca, length), (cb, width) = _moment_extent(a), _moment_extent(b)
     n_a = 1 if length <= opts.building_max_side_m else int(math.ceil(length / opts.building_lot_m))
     n_b = 1 if width <= opts.building_max_side_m else int(math.ceil(width / opts.building_lot_m))
-    lots = []
-    ea = np.linspace(a.min(), a.max() + 1e-9, n_a + 1)
-    eb = np.linspace(b.min(), b.max() + 1e-9, n_b + 1)
-    cell_area = (length * width) / max(len(pts), 1)
+    ea = np.linspace(ca - length / 2, ca + length / 2, n_a + 1)
+    eb = np.linspace(cb - width / 2, cb + width / 2, n_b + 1)
+    ea[0], ea[-1], eb[0], eb[-1] = -np.inf, np.inf, -np.inf, np.inf
     gap = opts.building_gap_m if n_a * n_b > 1 else 0.0
+    lots = []
     for i in range(n_a):
         for j in range(n_b):
             inside = (a >= ea[i]) & (a < ea[i + 1]) & (b >= eb[j]) & (b < eb[j + 1])
-            if inside.sum() * cell_area < 0.4 * (ea[i + 1] - ea[i]) * (eb[j + 1] - eb[j]):
+            lot_area = (length / n_a) * (width / n_b)
+            if inside.sum() * cell_m * cell_m < 0.4 * lot_area or inside.sum() < 4:
                 continue  # mostly empty corner of an L- or U-shaped blob
-            a0, a1 = a[inside].min(), a[inside].max()
-            b0, b1 = b[inside].min(), b[inside].max()
-            lo_a, hi_a = a0 + (gap / 2 if i > 0 else 0), a1 - (gap / 2 if i < n_a - 1 else 0)
-            lo_b, hi_b = b0 + (gap / 2 if j > 0 else 0), b1 - (gap / 2 if j < n_b - 1 else 0)
-            c = np.array([cx, cz]) + ax * (lo_a + hi_a) / 2 + pe * (lo_b + hi_b) / 2
-            # A cell-center extent is one cell short of the drawn extent.
-            step = math.sqrt(cell_area)
-            lots.append(_Lot(category, (float(c[0]), float(c[1])), ang, max(hi_a - lo_a + step, 3.0), max(hi_b - lo_b + step, 3.0)))
+            if n_a * n_b == 1:
+                (la, l_len), (lb, l_wid) = (ca, length), (cb, width)
+            else:  # a lot cut from the blob: its extent is its cell of the grid, clipped to the points
+                lo_a, hi_a = max(ea[i], a[inside].min() - cell_m / 2), min(ea[i + 1], a[inside].max() + cell_m / 2)
+                lo_b, hi_b = max(eb[j], b[inside].min() - cell_m / 2), min(eb[j + 1], b[inside].max() + cell_m / 2)
+                lo_a += gap / 2 if i > 0 else 0.0
+                hi_a -= gap / 2 if i < n_a - 1 else 0.0
+                lo_b += gap / 2 if j > 0 else 0.0
+                hi_b -= gap / 2 if j < n_b - 1 else 0.0
+                la, l_len, lb, l_wid = (lo_a + hi_a) / 2, hi_a - lo_a, (lo_b + hi_b) / 2, hi_b - lo_b
+            c = ax * la + pe * lb
+            lots.append(_Lot(category, (float(c[0]), float(c[1])), ang, max(l_len, 3.0), max(l_wid, 3.0)))
     return lots
 
 
@@ -236,7 +248,7 @@ def build_world(layout: GroundLayout, opts: SketchOptions) -> SketchWorld:
         for k, sl in enumerate(ndimage.find_objects(lab), start=1):
             rr, cc = np.nonzero(lab[sl] == k)
             pts = np.stack([xx[sl][rr, cc], zz[sl][rr, cc]], axis=-1)
-            lots += _blob_lots(cat, pts, opts)
+            lots += _blob_lots(cat, pts, opts, cell)
     lot_mask = _rasterize_rects(lots, xx, zz)
 
     # --- roads: drawn, or invented to link the buildings
