@@ -78,19 +78,31 @@ def fidelity_picture(intent: dict[str, np.ndarray], bundle: Bundle, layout: Grou
     from PIL import Image, ImageDraw
 
     got = bundle_masks(bundle, layout)
+    roles = [r for r, m in intent.items() if m.any()]
+    # Crop every tile to the square around what was drawn or built, with a margin.
+    anything = np.zeros(layout.seen.shape, bool)
+    for role in roles:
+        anything |= intent[role] | got[role]
+    if anything.any():
+        rows, cols = np.nonzero(anything)
+        c_r, c_c = (rows.min() + rows.max()) // 2, (cols.min() + cols.max()) // 2
+        half = max(rows.max() - rows.min(), cols.max() - cols.min()) // 2 + 12
+        g = layout.resolution
+        r0, r1 = max(c_r - half, 0), min(c_r + half + 1, g)
+        c0, c1 = max(c_c - half, 0), min(c_c + half + 1, g)
+    else:
+        r0, r1, c0, c1 = 0, layout.resolution, 0, layout.resolution
     tiles = []
-    for role, drawn in intent.items():
-        if not drawn.any():
-            continue
-        built = got[role]
+    for role in roles:
+        drawn, built = intent[role][r0:r1, c0:c1], got[role][r0:r1, c0:c1]
         img = np.zeros(drawn.shape + (3,), np.uint8)
         img[drawn & ~built] = (230, 60, 50)
         img[built & ~drawn] = (60, 120, 240)
         img[drawn & built] = (255, 255, 255)
-        im = Image.fromarray(img[::-1]).resize((tile_px, tile_px), Image.Resampling.NEAREST)
+        im = Image.fromarray(img[::-1]).resize((tile_px, tile_px), Image.Resampling.NEAREST)  # north up
         tile = Image.new("RGB", (tile_px + 4, tile_px + 24), (255, 255, 255))
         tile.paste(im, (2, 22))
-        ImageDraw.Draw(tile).text((4, 4), f"{role}: IoU {iou(drawn, built) or 0:.2f}", fill=(0, 0, 0))
+        ImageDraw.Draw(tile).text((4, 4), f"{role}: IoU {iou(intent[role], got[role]) or 0:.2f}", fill=(0, 0, 0))
         tiles.append(np.asarray(tile))
     if not tiles:
         return np.full((24, tile_px, 3), 255, np.uint8)

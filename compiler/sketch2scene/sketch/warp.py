@@ -51,14 +51,16 @@ class GroundLayout:
 
 
 def sketch_camera(sketch_hw: tuple[int, int], opts: SketchOptions) -> OrthoCamera:
-    """The iso camera whose picture's ground footprint (at y = 0) fits the terrain
+    """The iso camera whose picture's ground footprint (at y = 0) fits inside the terrain
     square of side opts.terrain_size_m, centered on the terrain."""
     h, w = sketch_hw
     a, e = math.radians(opts.azimuth_deg), math.radians(opts.elevation_deg)
     # Footprint half-extents: w s / 2 along r, h s / (2 sin e) along the horizontal view.
     per_s = max(w * abs(math.cos(a)) + h * abs(math.sin(a)) / math.sin(e),
                 w * abs(math.sin(a)) + h * abs(math.cos(a)) / math.sin(e))
-    s = opts.terrain_size_m / per_s
+    # The footprint fills 90% of the square: raised ground is seen nearer the camera,
+    # and the picture's corners must still show terrain.
+    s = 0.9 * opts.terrain_size_m / per_s
     return OrthoCamera(a, e, s, (0.0, 0.0, 0.0), w, h)
 
 

@@ -151,33 +151,50 @@ def _rasterize_rects(lots: list[_Lot], xx: np.ndarray, zz: np.ndarray, grow_m: f
     return out
 
 
-def _route_roads(lots: list[_Lot], water: np.ndarray, slope: np.ndarray, blocked: np.ndarray, cell_m: float) -> list[np.ndarray]:
-    """Paths (K, 2) of (row, col) linking lots along a minimum spanning tree, routed on
-    a cost grid (steep ground and water are dear, buildings impassable)."""
-    from scipy.sparse.csgraph import minimum_spanning_tree
+def _route_roads(lots: list[_Lot], water: np.ndarray, slope: np.ndarray, blocked: np.ndarray, layout: GroundLayout) -> list[np.ndarray]:
+    """Paths (K, 2) of (row, col) that join every lot into one network (Prim's
+    order: each next-nearest lot is routed to the nearest point of the network so
+    far), on a cost grid where steep ground and water are dear and buildings
+    impassable. Each path starts just outside its lot, on the side facing the target."""
     from skimage.graph import route_through_array
 
     g = water.shape[0]
     step = 2 if g > 300 else 1  # route on a coarser grid: roads are meters wide
     cost = 1.0 + 8.0 * np.clip(slope, 0, 2) ** 2 + 25.0 * water
     cost = np.where(blocked, 1e4, cost)[::step, ::step]
+    gc = cost.shape[0]
+
+    def to_rc(p) -> tuple[int, int]:
+        r = int(np.clip(round((p[1] - layout.z0_m) / layout.cell_m), 0, g - 1)) // step
+        c = int(np.clip(round((p[0] - layout.x0_m) / layout.cell_m), 0, g - 1)) // step
+        return min(r, gc - 1), min(c, gc - 1)
+
+    def door(lot: _Lot, toward: np.ndarray) -> np.ndarray:
+        c = np.array(lot.center)
+        d = toward - c
+        d = d / max(float(np.linalg.norm(d)), 1e-9)
+        return c + d * (0.5 * math.hypot(lot.length_m, lot.width_m) + 3.0)
+
     centers = np.array([lot.center for lot in lots])
-    dist = np.linalg.norm(centers[:, None] - centers[None], axis=-1) + 1e-3
-    mst = minimum_spanning_tree(np.triu(dist)).tocoo()
+    first = int(np.argmin(np.linalg.norm(centers - centers.mean(axis=0), axis=1)))
+    joined = [first]
+    network: list[np.ndarray] = []  # world (x, z) points of the roads so far
     paths = []
-    for i, j in sorted(zip(mst.row.tolist(), mst.col.tolist())):
-        ends = []
-        for a, b in ((i, j), (j, i)):
-            # Start just outside lot a, on the side facing lot b.
-            lot = lots[a]
-            d = centers[b] - centers[a]
-            d = d / max(np.linalg.norm(d), 1e-9)
-            reach = 0.5 * math.hypot(lot.length_m, lot.width_m) + 3.0
-            ends.append(centers[a] + d * reach)
-        rc = [(int(np.clip(round(p[1] / cell_m), 0, g - 1)) // step, int(np.clip(round(p[0] / cell_m), 0, g - 1)) // step)
-              for p in ends]
-        path, _ = route_through_array(cost, rc[0], rc[1], fully_connected=True, geometric=True)
-        paths.append(np.array(path) * step)
+    while len(joined) < len(lots):
+        rest = [k for k in range(len(lots)) if k not in joined]
+        dist = np.linalg.norm(centers[rest][:, None] - centers[joined][None], axis=-1)
+        k = rest[int(np.argmin(dist.min(axis=1)))]
+        if network:
+            pts = np.concatenate(network)
+            target = pts[int(np.argmin(np.linalg.norm(pts - centers[k], axis=1)))]
+        else:
+            target = door(lots[first], centers[k])
+        start = door(lots[k], target)
+        path, _ = route_through_array(cost, to_rc(start), to_rc(target), fully_connected=True, geometric=True)
+        path = np.array(path) * step
+        paths.append(path)
+        network.append(np.stack([layout.x0_m + path[:, 1] * layout.cell_m, layout.z0_m + path[:, 0] * layout.cell_m], -1))
+        joined.append(k)
     return paths
 
 
@@ -255,7 +272,7 @@ def build_world(layout: GroundLayout, opts: SketchOptions) -> SketchWorld:
     invented = []
     gz, gx = np.gradient(heights, cell)
     if not road.any() and not bridge.any() and len(lots) >= 2:
-        road_paths = _route_roads(lots, water, np.hypot(gx, gz), _rasterize_rects(lots, xx, zz, 1.0), cell)
+        road_paths = _route_roads(lots, water, np.hypot(gx, gz), _rasterize_rects(lots, xx, zz, 1.0), layout)
         centerline = np.zeros(shape, bool)
         for p in road_paths:
             centerline[p[:, 0], p[:, 1]] = True
@@ -343,7 +360,7 @@ def build_world(layout: GroundLayout, opts: SketchOptions) -> SketchWorld:
         tree_pts.append((pts, style.tree_category if cat == "tree" else cat))
     tree_drawn = _union(tree_entries, shape)
     if not tree_drawn.any() and style.open_land_trees_per_ha > 0:
-        groves = _fbm(g, rng) > 0.55  # clustered, not sprinkled
+        groves = _fbm(g, rng) > 0.6  # clustered, not sprinkled
         open_land = ~occupied & (slope < 0.5) & (labels != CLASSES.index("rock"))
         spacing = opts.tree_spacing_m * 1.3 / cell
         pts = _jittered_points(groves & open_land, spacing, rng)
@@ -368,7 +385,8 @@ def build_world(layout: GroundLayout, opts: SketchOptions) -> SketchWorld:
     world = World(synth_opts, layout.x0_m, layout.z0_m, heights, labels, level if water.any() else None, objects)
     counts = {"buildings": len(lots), "bridges": sum(o.category == "bridge" for o in objects),
               "trees": sum(o.shape == "tree" for o in objects)}
-    intent = {"water": water_drawn, "road": road_drawn, "building": _union(roles.get(ROLE_PREFAB, []), shape),
+    # What the sketch asks for, as read: a road drawn across water is a bridge over it.
+    intent = {"water": water, "road": road_drawn & ~water, "building": _union(roles.get(ROLE_PREFAB, []), shape),
               "tree": tree_drawn}
     return SketchWorld(world, style, intent, invented, counts, warnings)
 

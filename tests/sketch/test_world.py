@@ -1,0 +1,129 @@
+"""The world built from a ground layout keeps what is drawn and invents what is not."""
+import numpy as np
+import pytest
+from scipy import ndimage
+
+from sketch2scene.defaults import SketchOptions
+from sketch2scene.sketch.files import Sketch
+from sketch2scene.sketch.warp import warp_to_ground
+from sketch2scene.sketch.world import WATER_LEVEL_M, build_world, pick_style
+from sketch2scene.synth.world import CLASSES
+
+CATS = ["water", "road", "bridge", "building", "tree"]
+
+
+def _layout(draw, opts=None, size=256):
+    opts = opts or SketchOptions(view="top", grid_resolution=257)
+    masks = np.zeros((len(CATS), size, size), bool)
+    yy, xx = np.mgrid[0:size, 0:size]
+    draw(masks, yy / size, xx / size)
+    return warp_to_ground(Sketch("t.png", CATS, masks, "0" * 64), opts), opts
+
+
+def river_and_road(m, y, x):
+    m[0] = np.abs(y - 0.3 - 0.05 * np.sin(8 * x)) < 0.04  # a river west-east
+    m[1] = np.abs(x - 0.5) < 0.015  # a road north-south, painted over the river as in a PNG
+    m[0] &= ~m[1]
+    m[3] = (np.abs(x - 0.7) < 0.04) & (np.abs(y - 0.6) < 0.03)  # one house
+    m[3] |= (np.abs(x - 0.3) < 0.12) & (np.abs(y - 0.75) < 0.1)  # a big block
+    m[4] = (x - 0.2) ** 2 + (y - 0.55) ** 2 < 0.06 ** 2
+
+
+def test_water_is_carved_where_drawn_with_banks_above_it():
+    layout, opts = _layout(river_and_road)
+    sw = build_world(layout, opts)
+    w = sw.world
+    water = w.labels == CLASSES.index("water")
+    drawn = layout.mask("water")
+    assert (water & drawn).sum() / (water | drawn).sum() > 0.97
+    assert (w.heights_m[water] < WATER_LEVEL_M).all()
+    assert (w.heights_m[~water] >= WATER_LEVEL_M + 0.3).all()
+
+
+def test_a_road_across_water_gets_a_bridge_and_the_river_flows_under_it():
+    layout, opts = _layout(river_and_road)
+    sw = build_world(layout, opts)
+    bridges = [o for o in sw.world.objects if o.category == "bridge"]
+    assert len(bridges) == 1
+    b = bridges[0]
+    length, width = b.size_m
+    assert length > 12.0 and width >= 4.0 and b.position_m[1] > WATER_LEVEL_M
+    # Spans north-south (along the road), centered on it.
+    axis = np.array([np.cos(-b.yaw_rad), np.sin(-b.yaw_rad)])
+    assert abs(axis[1]) > 0.9
+    water = sw.world.labels == CLASSES.index("water")
+    lab, n = ndimage.label(water)
+    assert n == 1, "the river is one body: it continues under the bridge"
+
+
+def test_buildings_one_per_blob_and_big_blobs_split_into_lots():
+    layout, opts = _layout(river_and_road)
+    sw = build_world(layout, opts)
+    houses = [o for o in sw.world.objects if o.category == "building"]
+    small = [o for o in houses if o.position_m[0] > 20]
+    big = [o for o in houses if o.position_m[0] < 0]
+    assert len(small) == 1 and len(big) >= 4
+    for o in houses:
+        assert max(o.size_m) <= opts.building_max_side_m
+        assert opts.building_height_m[0] <= o.height_m <= opts.building_height_m[1]
+
+
+def test_houses_alone_get_linking_roads_and_vegetation():
+    def houses(m, y, x):
+        for cx, cy in ((0.3, 0.3), (0.7, 0.35), (0.5, 0.7)):
+            m[3] |= (np.abs(x - cx) < 0.03) & (np.abs(y - cy) < 0.025)
+    layout, opts = _layout(houses)
+    sw = build_world(layout, opts)
+    assert sw.invented == ["roads", "trees"]
+    road = sw.world.labels == CLASSES.index("road")
+    lab, n = ndimage.label(ndimage.binary_dilation(road, iterations=2))
+    assert n == 1, "one connected network"
+    centers = [o.position_m for o in sw.world.objects if o.category == "building"]
+    dist = ndimage.distance_transform_edt(~road) * layout.cell_m
+    for x, _, z in centers:
+        r, c = int(round((z - layout.z0_m) / layout.cell_m)), int(round((x - layout.x0_m) / layout.cell_m))
+        assert dist[r, c] < 12.0, "every house is reached"
+    trees = [o for o in sw.world.objects if o.shape == "tree"]
+    assert len(trees) > 20
+    for t in trees:
+        r, c = int(round((t.position_m[2] - layout.z0_m) / layout.cell_m)), int(round((t.position_m[0] - layout.x0_m) / layout.cell_m))
+        assert not road[r, c]
+
+
+def test_drawn_trees_are_not_joined_by_invented_ones():
+    layout, opts = _layout(river_and_road)
+    sw = build_world(layout, opts)
+    assert sw.invented == []
+    drawn = layout.mask("tree")
+    for t in (o for o in sw.world.objects if o.shape == "tree"):
+        r, c = int(round((t.position_m[2] - layout.z0_m) / layout.cell_m)), int(round((t.position_m[0] - layout.x0_m) / layout.cell_m))
+        assert drawn[r, c]
+
+
+def test_same_seed_same_world_other_seed_other_relief():
+    layout, opts = _layout(river_and_road)
+    a, b = build_world(layout, opts), build_world(layout, opts)
+    assert np.array_equal(a.world.heights_m, b.world.heights_m) and a.world.objects == b.world.objects
+    opts.seed = 5
+    c = build_world(layout, opts)
+    assert not np.array_equal(a.world.heights_m, c.world.heights_m)
+
+
+@pytest.mark.parametrize("prompt, style, ground, tree", [
+    ("a snowy alpine village in winter", "snowy", "snow", "pine"),
+    ("tropical beach island", "beach", "grass", "palm"),
+    ("desert oasis town", "desert", "sand", "palm"),
+    ("", "temperate", "grass", "tree"),
+])
+def test_prompt_picks_a_style(prompt, style, ground, tree):
+    assert pick_style(prompt).name == style
+    layout, opts = _layout(river_and_road)
+    opts.prompt = prompt
+    sw = build_world(layout, opts)
+    labels = sw.world.labels
+    dry = labels != CLASSES.index("water")
+    assert np.bincount(labels[dry], minlength=len(CLASSES)).argmax() == CLASSES.index(ground)
+    assert {o.category for o in sw.world.objects if o.shape == "tree"} == {tree}
+    if style == "beach":
+        sand = labels == CLASSES.index("sand")
+        assert sand.sum() > 0.05 * labels.size
