@@ -213,40 +213,76 @@ def cmd_synth(args) -> int:
     return 0
 
 
+def _example_sketch() -> Path:
+    """examples/sketches/river-village.png of the repository, or drawn by code when
+    the package is installed without it."""
+    from .jsonio import schemas_dir
+    from .synth.sketches import EXAMPLES, save_sketch
+
+    shipped = schemas_dir().parent / "examples" / "sketches" / "river-village.png"
+    if shipped.is_file():
+        return shipped
+    drawn = Path("build") / "river-village.png"
+    drawn.parent.mkdir(parents=True, exist_ok=True)
+    save_sketch(drawn, *EXAMPLES["river-village.png"])
+    return drawn
+
+
 def cmd_demo(args) -> int:
-    """Synthesize the embedded default scene, compile it, validate the bundle, export USD."""
+    """The main job on the embedded defaults: the example sketch and one synthetic
+    scene, each through build -> validate -> USD export (checked) -> previews."""
     from .bundle.writer import write_bundle
+    from .defaults import SketchOptions
     from .pipeline import compile_folder
+    from .progress import StageProgress
+    from .sketch.build import compile_sketch
+    from .sketch.files import load_sketch
     from .summary import bundle_summary, format_summary
     from .synth.render import synthesize
     from .synth.world import SynthOptions
+    from .usd.check import usd_validation_errors
+    from .usd.export import export_usd
     from .validate import validate_bundle
 
     out = Path(args.output)
-    scene_dir = out.parent / f"{out.name}-scene"
-    print(f"1/4 synthesizing the default scene into {scene_dir}")
-    synthesize(scene_dir, SynthOptions(size_px=args.size, seed=args.seed))
-    print(f"2/4 compiling {scene_dir} -> {out}")
-    result = compile_folder(scene_dir)
-    write_bundle(result.bundle, out)
-    _write_timings(None, result.timings_s)
-    problems = validate_bundle(out)
-    print(f"3/4 validate: {'valid' if not problems else f'{len(problems)} problem(s)'}")
-    for p in problems:
-        print(p.format())
-    if problems:
-        return 1
-    from .usd.check import usd_validation_errors
-    from .usd.export import export_usd
-
-    usd_path = out.parent / f"{out.name}.usdc"
-    export_usd(result.bundle, usd_path)
-    usd_errors = usd_validation_errors(usd_path)
-    print(f"4/4 export-usd: {usd_path} ({'pxr.UsdValidation: no errors' if not usd_errors else f'{len(usd_errors)} USD error(s)'})")
-    print(format_summary(bundle_summary(result.bundle)))
-    print(f"previews: {out / 'previews' / 'heightmap.png'}, {out / 'previews' / 'splat.png'}")
-    print(f"scene: {scene_dir} (image.png is the concept image the bundle was compiled from)")
-    return 1 if usd_errors else 0
+    out.mkdir(parents=True, exist_ok=True)
+    sketch_path = Path(args.sketch) if args.sketch else _example_sketch()
+    results = []
+    print(f"1/2 sketch {sketch_path} -> {out / 'sketch-bundle'}")
+    with StageProgress() as progress:
+        opts = SketchOptions(seed=args.seed, prompt="a village by a river")
+        sk = compile_sketch(load_sketch(sketch_path, opts), opts, on_stage=progress)
+        progress("write")
+        write_bundle(sk.compile.bundle, out / "sketch-bundle")
+    for role, f in sk.fidelity.items():
+        print(f"    layout fidelity {role:<9} IoU {f['iou']:.3f}")
+    results.append(("sketch", out / "sketch-bundle", sk.compile.bundle))
+    scene_dir = out / "synthetic-scene"
+    print(f"2/2 synthetic scene {scene_dir} -> {out / 'synthetic-bundle'}")
+    with StageProgress() as progress:
+        progress("synthesize")
+        synthesize(scene_dir, SynthOptions(size_px=args.size, seed=args.seed))
+        result = compile_folder(scene_dir, on_stage=progress)
+        progress("write")
+        write_bundle(result.bundle, out / "synthetic-bundle")
+    results.append(("synthetic", out / "synthetic-bundle", result.bundle))
+    failed = False
+    for name, path, bundle in results:
+        problems = validate_bundle(path)
+        usd_path = out / f"{name}.usdc"
+        export_usd(bundle, usd_path)
+        usd_errors = usd_validation_errors(usd_path)
+        print(f"\n{name}: {path} {'valid' if not problems else f'{len(problems)} problem(s)'}; "
+              f"{usd_path} ({'pxr.UsdValidation: no errors' if not usd_errors else f'{len(usd_errors)} USD error(s)'})")
+        for p in problems:
+            print(p.format())
+        for e in usd_errors:
+            print(e)
+        failed |= bool(problems or usd_errors)
+        print(format_summary(bundle_summary(bundle)))
+        print(f"  look at: {path / 'previews' / 'contact-sheet.png'}")
+    print(f"\nthe sketch: {sketch_path}; the synthetic concept image: {scene_dir / 'image.png'}")
+    return 1 if failed else 0
 
 
 def cmd_export_usd(args) -> int:
@@ -361,8 +397,9 @@ def build_parser() -> argparse.ArgumentParser:
     u.add_argument("--check", action="store_true", help="run usd-core's validators on the result")
     u.set_defaults(func=cmd_export_usd)
 
-    d = sub.add_parser("demo", help="synthesize the default scene, compile and validate it")
-    d.add_argument("-o", "--output", default="build/demo")
+    d = sub.add_parser("demo", help="the example sketch and a synthetic scene: build, validate, export USD, previews")
+    d.add_argument("-o", "--output", default="build/demo", help="folder for the demo's bundles and USD files")
+    d.add_argument("--sketch", help="another sketch PNG instead of examples/sketches/river-village.png")
     d.add_argument("--size", type=int, default=768)
     d.add_argument("--seed", type=int, default=0)
     d.set_defaults(func=cmd_demo)

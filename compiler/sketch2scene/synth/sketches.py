@@ -94,3 +94,29 @@ def draw_sketch(kind: str = "river_village", size_px: int = 512, seed: int = 0, 
 
 def save_sketch(path, kind: str = "river_village", size_px: int = 512, seed: int = 0, rough: bool = False) -> None:
     Image.fromarray(draw_sketch(kind, size_px, seed, rough)).save(path)
+
+
+EXAMPLES = {  # file name -> (kind, size, seed, rough): the sketches shipped in examples/sketches/
+    "river-village.png": ("river_village", 512, 1, True),
+    "lake-town.png": ("lake_town", 512, 0, False),
+    "houses-only.png": ("houses_only", 512, 0, True),
+    "crossroads.png": ("crossroads", 512, 2, True),
+}
+
+
+def main(argv=None) -> int:
+    """python -m sketch2scene.synth.sketches FOLDER: (re)draw the shipped example sketches."""
+    import sys
+    from pathlib import Path
+
+    args = sys.argv[1:] if argv is None else argv
+    folder = Path(args[0] if args else "examples/sketches")
+    folder.mkdir(parents=True, exist_ok=True)
+    for name, (kind, size, seed, rough) in EXAMPLES.items():
+        save_sketch(folder / name, kind, size, seed, rough)
+        print(f"wrote {folder / name}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
