@@ -5,7 +5,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test bench bench-smoke codes clean
+.PHONY: demo test bench bench-smoke codes examples clean
 
 GLTF_VALIDATOR := gltf-validator@2.0.0-dev.3.10
 
@@ -43,6 +43,10 @@ bench-smoke: $(STAMP)
 
 codes: $(STAMP)
 	$(VENV)/bin/sketch2scene codes --write
+
+# Redraw the example sketches in examples/sketches/ (drawn by code, seeded).
+examples: $(STAMP)
+	$(PY) -m sketch2scene.synth.sketches examples/sketches
 
 clean:
 	rm -rf build .pytest_cache

@@ -24,3 +24,14 @@ def test_every_manifest_field_is_documented():
     placements = json.loads((schemas_dir() / "placements.schema.json").read_text())
     for key in placements["properties"]["prefabs"]["items"]["properties"]:
         assert f'"{key}"' in DOC, key
+
+
+def test_sketch_doc_matches_the_default_legend_and_codes():
+    from sketch2scene.defaults import SKETCH_DEFAULT_LEGEND
+
+    doc = (Path(__file__).parents[1] / "docs" / "sketch.md").read_text("utf-8")
+    for name, rgb in SKETCH_DEFAULT_LEGEND.items():
+        assert re.search(rf"\| {name} \| \w+ \| `#{'%02x%02x%02x' % rgb}` \|", doc), name
+    for code in CODES:
+        if code.startswith(("S2S-E12", "S2S-W12")):
+            assert code in doc, code
