@@ -12,7 +12,7 @@ GLTF_VALIDATOR := gltf-validator@2.0.0-dev.3.10
 $(STAMP): pyproject.toml Makefile
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -e '.[test]'
+	$(PY) -m pip install --quiet -e '.[test,understand]'
 	# The Khronos glTF-Validator, used by the asset tests.
 	mkdir -p $(VENV)/node && npm install --silent --no-audit --no-fund --prefix $(VENV)/node $(GLTF_VALIDATOR)
 	touch $(STAMP)
@@ -35,7 +35,7 @@ test: $(STAMP) $(BLENDER_STAMP)
 
 bench: $(STAMP)
 	@ldconfig -p | grep -q libusb-1.0 || (apt-get update -qq && apt-get install -y -qq libusb-1.0-0)
-	$(PY) -m pip install --quiet -e '.[test,bench]'
+	$(PY) -m pip install --quiet -e '.[test,understand,bench]'
 	$(PY) bench/run.py
 
 bench-smoke: $(STAMP)

@@ -285,6 +285,47 @@ def cmd_demo(args) -> int:
     return 1 if failed else 0
 
 
+def cmd_understand(args) -> int:
+    from .defaults import UnderstandOptions
+    from .errors import fail
+    from .progress import StageProgress
+    from .understand.files import load_image, write_scene
+
+    opts = UnderstandOptions(azimuth_deg=args.azimuth, elevation_deg=args.elevation, pixel_size_m=args.pixel_size,
+                             device=args.device, detector_threshold=args.threshold)
+    if args.categories:
+        opts.categories = tuple(c.strip() for c in args.categories.split(",") if c.strip())
+    if not (0 < opts.elevation_deg < 90) or not (0 < opts.pixel_size_m <= 1000):
+        return _usage("--elevation must be in (0, 90) and --pixel-size in (0, 1000]")
+    if (args.detector is None) != (args.segmenter is None):
+        return _usage("--detector and --segmenter go together (boxes from one, masks from the other)")
+    out = Path(args.output)
+    if out.exists() and (not out.is_dir() or any(out.iterdir())):
+        raise fail("S2S-E902", "output folder exists and is not empty; nothing was overwritten", file=str(out))
+    rgb = load_image(Path(args.image))
+    if args.depth_model is None:
+        raise fail("S2S-E131", "--depth-model PATH is required: a local Depth-Anything V2 folder (config.json, "
+                   "model.safetensors, preprocessor_config.json), e.g. depth-anything/Depth-Anything-V2-Small-hf")
+    from .understand.models import DepthModel, Detector, Segmenter, pick_device
+    from .understand.run import understand_image
+
+    with StageProgress(args.quiet) as progress:
+        progress("models")
+        device = pick_device(opts.device)
+        depth_model = DepthModel(Path(args.depth_model), device)
+        detector = Detector(Path(args.detector), device) if args.detector else None
+        segmenter = Segmenter(Path(args.segmenter), device) if args.segmenter else None
+        scene = understand_image(rgb, opts, depth_model, detector, segmenter, on_stage=progress)
+        progress("write")
+        write_scene(out, scene.scene_doc, scene.reference, scene.basemap, scene.depth, scene.labels, scene.instances)
+    for w in scene.warnings:
+        print(w.format(), file=sys.stderr)
+    if not args.quiet:
+        print(f"wrote scene {out} ({len(scene.instances)} instances, classes {', '.join(scene.classes)}); "
+              f"next: sketch2scene compile {out} -o BUNDLE")
+    return 0
+
+
 def cmd_export_usd(args) -> int:
     from .bundle.reader import read_bundle
     from .usd.check import usd_validation_errors
@@ -396,6 +437,21 @@ def build_parser() -> argparse.ArgumentParser:
     u.add_argument("--texel-m", type=float, default=0.25, help="texel size of the baked terrain albedo, meters")
     u.add_argument("--check", action="store_true", help="run usd-core's validators on the result")
     u.set_defaults(func=cmd_export_usd)
+
+    un = sub.add_parser("understand", help="an isometric image -> a scene folder (depth, instances, labels, basemap) with local models")
+    un.add_argument("image")
+    un.add_argument("-o", "--output", required=True, help="scene folder to write (must not exist, or be empty)")
+    un.add_argument("--elevation", type=float, default=35.264)
+    un.add_argument("--azimuth", type=float, default=45.0)
+    un.add_argument("--pixel-size", type=float, default=0.4, help="ground meters per pixel across the view")
+    un.add_argument("--depth-model", help="local folder of a depth model (AutoModelForDepthEstimation), e.g. Depth-Anything V2 Small")
+    un.add_argument("--detector", help="local folder of an open-vocabulary detector (e.g. OWLv2)")
+    un.add_argument("--segmenter", help="local folder of SAM (SamModel), prompted with the detector's boxes")
+    un.add_argument("--categories", help="comma-separated detector queries (default: building, house, tree, bridge, rock, boat)")
+    un.add_argument("--threshold", type=float, default=0.15, help="detector score threshold")
+    un.add_argument("--device", choices=["cpu", "cuda"], default="cpu")
+    un.add_argument("--quiet", action="store_true")
+    un.set_defaults(func=cmd_understand)
 
     d = sub.add_parser("demo", help="the example sketch and a synthetic scene: build, validate, export USD, previews")
     d.add_argument("-o", "--output", default="build/demo", help="folder for the demo's bundles and USD files")

@@ -174,3 +174,34 @@ STYLE_PRESETS: tuple[StylePreset, ...] = (
     StylePreset("temperate", ("temperate", "forest", "village", "meadow", "valley", "town"), 14.0, "tree", 40.0, 3.0),
 )
 DEFAULT_STYLE = "temperate"
+
+
+# --- scene understanding from an image (issue 10) ----------------------------------
+@dataclass
+class UnderstandOptions:
+    """Options of `sketch2scene understand`."""
+
+    azimuth_deg: float = 45.0
+    elevation_deg: float = 35.264
+    pixel_size_m: float = 0.4  # ground meters per image pixel across the view (sets the scene's scale)
+    categories: tuple[str, ...] = ("building", "house", "tree", "bridge", "rock", "boat")  # detector queries
+    detector_threshold: float = 0.15
+    nms_iou: float = 0.6  # boxes overlapping more than this are one object (the best-scoring query wins)
+    min_instance_px: int = 12
+    inpaint_dilate_px: int = 4  # grow foreground masks before inpainting the basemap
+    inpaint_radius_px: int = 6
+    background_min_value: int = 235  # near-white pixels connected to the border are the page, not terrain
+    label_superpixel_px: int = 300  # mean SLIC superpixel area for smoothing terrain labels
+    device: str = "cpu"
+
+
+# Terrain label classes of `understand` and their color prototypes (sRGB 0..1): a
+# small nearest-prototype classifier over basemap colors, smoothed by superpixels.
+TERRAIN_COLOR_PROTOTYPES: dict[str, tuple[tuple[float, float, float], ...]] = {
+    "grass": ((0.30, 0.52, 0.20), (0.45, 0.62, 0.28), (0.20, 0.36, 0.14), (0.55, 0.65, 0.30)),
+    "rock": ((0.50, 0.48, 0.45), (0.38, 0.37, 0.36), (0.62, 0.60, 0.57)),
+    "sand": ((0.86, 0.78, 0.56), (0.76, 0.66, 0.45), (0.92, 0.86, 0.68)),
+    "snow": ((0.93, 0.95, 0.98), (0.82, 0.86, 0.92)),
+    "road": ((0.50, 0.42, 0.32), (0.42, 0.35, 0.27), (0.60, 0.52, 0.40)),
+    "water": ((0.16, 0.38, 0.58), (0.10, 0.28, 0.45), (0.30, 0.52, 0.72)),
+}

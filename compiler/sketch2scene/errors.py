@@ -67,6 +67,10 @@ CODES: dict[str, tuple[str, str]] = {
     "S2S-E120": ("SketchUnreadable", "the sketch is not a readable PNG or .npy, or is too large"),
     "S2S-E121": ("SketchLegend", "the legend is malformed or names an unknown category"),
     "S2S-E122": ("SketchChannels", "a one-hot sketch's channels do not match its category list"),
+    # --- scene understanding (understand)
+    "S2S-E130": ("ModelsExtraMissing", "the optional models extra (torch, transformers, OpenCV) is not installed"),
+    "S2S-E131": ("ModelFiles", "a model folder lacks its config, weights or processor files"),
+    "S2S-E132": ("ImageUnreadable", "the input image is not a readable picture, or is out of range"),
     # --- usage / internal
     "S2S-E901": ("Usage", "command-line usage error"),
     "S2S-E902": ("OutputExists", "the output path exists and is not a bundle"),
@@ -79,6 +83,7 @@ CODES: dict[str, tuple[str, str]] = {
     "S2S-W104": ("InstanceUnplaced", "an object instance could not be placed (no ground under it)"),
     "S2S-W120": ("SketchColorsUnmatched", "inked sketch pixels matched no legend color and were read as blank"),
     "S2S-W121": ("SketchStrokeDropped", "a sketch stroke was too small or off the terrain to build"),
+    "S2S-W130": ("NoObjectModels", "no detector or segmenter was given: the scene has no object instances"),
 }
 
 

@@ -104,6 +104,12 @@ namespace Sketch2Scene.Core
         public const string SketchLegend = "S2S-E121";
         /// <summary>a one-hot sketch's channels do not match its category list</summary>
         public const string SketchChannels = "S2S-E122";
+        /// <summary>the optional models extra (torch, transformers, OpenCV) is not installed</summary>
+        public const string ModelsExtraMissing = "S2S-E130";
+        /// <summary>a model folder lacks its config, weights or processor files</summary>
+        public const string ModelFiles = "S2S-E131";
+        /// <summary>the input image is not a readable picture, or is out of range</summary>
+        public const string ImageUnreadable = "S2S-E132";
         /// <summary>command-line usage error</summary>
         public const string Usage = "S2S-E901";
         /// <summary>the output path exists and is not a bundle</summary>
@@ -124,6 +130,8 @@ namespace Sketch2Scene.Core
         public const string SketchColorsUnmatched = "S2S-W120";
         /// <summary>a sketch stroke was too small or off the terrain to build</summary>
         public const string SketchStrokeDropped = "S2S-W121";
+        /// <summary>no detector or segmenter was given: the scene has no object instances</summary>
+        public const string NoObjectModels = "S2S-W130";
 
         public static readonly IReadOnlyDictionary<string, string> Names = new Dictionary<string, string>
         {
@@ -176,6 +184,9 @@ namespace Sketch2Scene.Core
             {"S2S-E120", "SketchUnreadable"},
             {"S2S-E121", "SketchLegend"},
             {"S2S-E122", "SketchChannels"},
+            {"S2S-E130", "ModelsExtraMissing"},
+            {"S2S-E131", "ModelFiles"},
+            {"S2S-E132", "ImageUnreadable"},
             {"S2S-E901", "Usage"},
             {"S2S-E902", "OutputExists"},
             {"S2S-E903", "WriteFailed"},
@@ -186,6 +197,7 @@ namespace Sketch2Scene.Core
             {"S2S-W104", "InstanceUnplaced"},
             {"S2S-W120", "SketchColorsUnmatched"},
             {"S2S-W121", "SketchStrokeDropped"},
+            {"S2S-W130", "NoObjectModels"},
         };
     }
 }

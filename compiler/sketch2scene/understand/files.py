@@ -1,0 +1,67 @@
+"""The only `understand` module that touches files: read the input image, write the
+scene folder (format sketch2scene.scene/1) whole or not at all."""
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from ..defaults import MAX_SKETCH_PIXELS
+from ..errors import fail
+
+SCENE_FORMAT = "sketch2scene.scene/1"
+
+
+def load_image(path: Path) -> np.ndarray:
+    """sRGB uint8 (H, W, 3); transparency composited on white."""
+    from PIL import Image
+
+    file = str(path)
+    if not Path(path).is_file():
+        raise fail("S2S-E132", "image file does not exist", file=file)
+    try:
+        image = Image.open(path)
+    except Image.DecompressionBombError:
+        raise fail("S2S-E132", "image too large (refused before decoding)", file=file, expected=f"<= {MAX_SKETCH_PIXELS} pixels") from None
+    except Exception as exc:
+        raise fail("S2S-E132", f"not a readable image: {exc}", file=file) from None
+    w, h = image.size
+    if w * h > MAX_SKETCH_PIXELS or min(w, h) < 32:
+        raise fail("S2S-E132", "image size out of range", file=file, actual=[w, h], expected=f"32 px a side .. {MAX_SKETCH_PIXELS} pixels")
+    try:
+        rgba = np.asarray(image.convert("RGBA")).astype(np.float64)
+    except Exception as exc:
+        raise fail("S2S-E132", f"image data is corrupt: {exc}", file=file) from None
+    a = rgba[..., 3:4] / 255.0
+    return np.rint(rgba[..., :3] * a + 255.0 * (1 - a)).astype(np.uint8)
+
+
+def write_scene(out_dir: Path, scene_doc: dict, reference: np.ndarray, basemap: np.ndarray, depth: np.ndarray,
+                labels: np.ndarray, instances: list[dict]) -> None:
+    """scene.json, image.png, basemap.png, depth.npy, terrain_labels.png, objects.json.
+    Written in a temporary sibling folder and renamed into place; an existing
+    non-empty out_dir is refused and left as it was."""
+    from PIL import Image
+
+    out_dir = Path(out_dir)
+    if out_dir.exists() and (not out_dir.is_dir() or any(out_dir.iterdir())):
+        raise fail("S2S-E902", "output folder exists and is not empty; nothing was overwritten", file=str(out_dir))
+    out_dir.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", dir=out_dir.parent))
+    try:
+        Image.fromarray(reference).save(tmp / "image.png")
+        Image.fromarray(basemap).save(tmp / "basemap.png")
+        np.save(tmp / "depth.npy", depth.astype(np.float32), allow_pickle=False)
+        Image.fromarray(labels, mode="L").save(tmp / "terrain_labels.png")
+        (tmp / "objects.json").write_text(json.dumps({"instances": instances}, indent=1, sort_keys=True) + "\n")
+        (tmp / "scene.json").write_text(json.dumps(scene_doc, indent=2, sort_keys=True) + "\n")
+        if out_dir.exists():
+            out_dir.rmdir()  # empty, checked above
+        os.rename(tmp, out_dir)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise

@@ -1,0 +1,148 @@
+"""Local models through Hugging Face transformers, loaded from folders only (never
+the hub): a monocular depth model (Depth-Anything V2 Small, Apache-2.0, through
+AutoModelForDepthEstimation), an open-vocabulary detector (OWLv2) for the category
+names, and SAM prompted with the detector's boxes for the masks (Grounded-SAM).
+
+torch and transformers are optional (`pip install .[understand]`) and imported
+here, lazily; nothing else in the package imports them.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import Problem, S2SError, fail
+
+CONFIG_FILES = ("config.json",)
+WEIGHT_FILES = ("model.safetensors", "pytorch_model.bin")
+PROCESSOR_FILES = ("preprocessor_config.json", "processor_config.json")
+EXTRA = "pip install '.[understand]'  (torch==2.13.0 CPU, transformers, opencv-contrib-python-headless)"
+
+
+def _torch():
+    try:
+        import torch
+        import transformers
+    except ImportError as exc:
+        raise fail("S2S-E130", f"`understand` needs the optional models extra: {EXTRA}", actual=str(exc)) from None
+    transformers.logging.set_verbosity_error()  # our own progress lines say what runs
+    transformers.utils.logging.disable_progress_bar()
+    return torch
+
+
+def check_model_folder(path: Path, what: str, option: str) -> Path:
+    """The folder of a model saved with save_pretrained: config, weights, processor."""
+    path = Path(path)
+    missing = []
+    if not path.is_dir():
+        missing = ["the folder itself"]
+    else:
+        for group in (CONFIG_FILES, WEIGHT_FILES, PROCESSOR_FILES):
+            if not any((path / name).is_file() for name in group):
+                missing.append(" or ".join(group))
+    if missing:
+        raise S2SError(Problem("S2S-E131", f"{option}: the {what} folder lacks {', '.join(missing)} (a folder written by "
+                               f"save_pretrained, e.g. a local copy of the model on the Hugging Face hub; nothing is "
+                               f"downloaded)", file=str(path), expected=list(CONFIG_FILES + WEIGHT_FILES + PROCESSOR_FILES)))
+    return path
+
+
+def pick_device(device: str) -> str:
+    torch = _torch()
+    if device == "cuda" and not torch.cuda.is_available():
+        raise fail("S2S-E901", "--device cuda: no CUDA device is available to torch", actual=device)
+    return device
+
+
+class DepthModel:
+    """Relative inverse depth (disparity: larger = nearer, unknown scale and shift)."""
+
+    def __init__(self, path: Path, device: str = "cpu"):
+        torch = _torch()
+        from transformers import AutoImageProcessor, AutoModelForDepthEstimation
+
+        path = check_model_folder(path, "depth model", "--depth-model")
+        self.processor = AutoImageProcessor.from_pretrained(path, local_files_only=True)
+        self.model = AutoModelForDepthEstimation.from_pretrained(path, local_files_only=True).to(device).eval()
+        self.device = device
+        self._torch = torch
+
+    def predict(self, rgb: np.ndarray) -> np.ndarray:
+        """float32 (H, W) disparity for an sRGB uint8 (H, W, 3) image."""
+        torch = self._torch
+        inputs = self.processor(images=rgb, return_tensors="pt").to(self.device)
+        with torch.inference_mode():
+            out = self.model(**inputs).predicted_depth  # (1, h, w)
+        up = torch.nn.functional.interpolate(out[:, None].float(), size=rgb.shape[:2], mode="bicubic", align_corners=False)
+        return up[0, 0].cpu().numpy().astype(np.float32)
+
+
+@dataclass
+class Detection:
+    category: str
+    box_xyxy: tuple[float, float, float, float]  # pixels
+    score: float
+
+
+class Detector:
+    """Open-vocabulary boxes for category names (OWLv2 or any zero-shot detector
+    with a grounded post-processing in transformers)."""
+
+    def __init__(self, path: Path, device: str = "cpu"):
+        torch = _torch()
+        from transformers import AutoModelForZeroShotObjectDetection, AutoProcessor
+
+        path = check_model_folder(path, "detector", "--detector")
+        self.processor = AutoProcessor.from_pretrained(path, local_files_only=True)
+        self.model = AutoModelForZeroShotObjectDetection.from_pretrained(path, local_files_only=True).to(device).eval()
+        self.device = device
+        self._torch = torch
+
+    def detect(self, rgb: np.ndarray, categories: list[str], threshold: float) -> list[Detection]:
+        torch = self._torch
+        queries = [[f"a photo of a {c}" for c in categories]]
+        inputs = self.processor(text=queries, images=rgb, return_tensors="pt", padding="max_length",
+                                truncation=True).to(self.device)
+        with torch.inference_mode():
+            outputs = self.model(**inputs)
+        h, w = rgb.shape[:2]
+        # OWLv2 pads the image to a square: boxes are relative to the padded side.
+        side = max(h, w)
+        result = self.processor.post_process_grounded_object_detection(outputs, threshold=threshold,
+                                                                       target_sizes=[(side, side)])[0]
+        out = []
+        for box, score, label in zip(result["boxes"].tolist(), result["scores"].tolist(), result["labels"].tolist()):
+            x0, y0, x1, y1 = (float(np.clip(v, 0, lim)) for v, lim in zip(box, (w, h, w, h)))
+            if x1 - x0 >= 2 and y1 - y0 >= 2:
+                out.append(Detection(categories[int(label)], (x0, y0, x1, y1), float(score)))
+        return out
+
+
+class Segmenter:
+    """SAM masks for boxes."""
+
+    def __init__(self, path: Path, device: str = "cpu"):
+        torch = _torch()
+        from transformers import SamModel, SamProcessor
+
+        path = check_model_folder(path, "segmenter", "--segmenter")
+        self.processor = SamProcessor.from_pretrained(path, local_files_only=True)
+        self.model = SamModel.from_pretrained(path, local_files_only=True).to(device).eval()
+        self.device = device
+        self._torch = torch
+
+    def masks(self, rgb: np.ndarray, boxes_xyxy: list[tuple[float, float, float, float]]) -> np.ndarray:
+        """bool (N, H, W): the best of SAM's three masks per box."""
+        torch = self._torch
+        h, w = rgb.shape[:2]
+        if not boxes_xyxy:
+            return np.zeros((0, h, w), bool)
+        inputs = self.processor(images=rgb, input_boxes=[[list(b) for b in boxes_xyxy]], return_tensors="pt").to(self.device)
+        with torch.inference_mode():
+            out = self.model(**inputs, multimask_output=True)
+        masks = self.processor.image_processor.post_process_masks(out.pred_masks.cpu(), inputs["original_sizes"].cpu(),
+                                                                  inputs["reshaped_input_sizes"].cpu())[0]
+        best = out.iou_scores[0].cpu().argmax(dim=-1)  # (N,)
+        return masks[torch.arange(len(best)), best].numpy().astype(bool)

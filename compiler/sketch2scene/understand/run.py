@@ -1,0 +1,100 @@
+"""Image -> scene: the paper's "Visual Scene Understanding" front with local models.
+depth (monocular disparity -> affine depth), instances (open-vocabulary boxes ->
+SAM masks), terrain labels (basemap colors), the empty basemap (inpainting)."""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..defaults import UnderstandOptions
+from ..errors import Problem
+from ..geometry.camera import OrthoCamera
+from .depth import disparity_to_affine_depth, estimate_shift
+from .image_ops import background_mask, inpaint_basemap, nms, rle, terrain_labels
+
+
+@dataclass
+class UnderstoodScene:
+    scene_doc: dict
+    reference: np.ndarray  # uint8 (H, W, 3)
+    basemap: np.ndarray  # uint8 (H, W, 3)
+    depth: np.ndarray  # float32 (H, W), affine, NaN = no terrain
+    labels: np.ndarray  # uint8 (H, W)
+    classes: list[str]
+    instances: list[dict]
+    warnings: list[Problem] = field(default_factory=list)
+    timings_s: dict[str, float] = field(default_factory=dict)
+
+
+def understand_image(rgb: np.ndarray, opts: UnderstandOptions, depth_model, detector=None, segmenter=None,
+                     on_stage=None) -> UnderstoodScene:
+    """Everything a scene folder holds, from one isometric image (uint8 (H, W, 3))."""
+    stage = on_stage or (lambda name: None)
+    timings: dict[str, float] = {}
+    warnings: list[Problem] = []
+    h, w = rgb.shape[:2]
+    page = background_mask(rgb, opts)
+
+    stage("objects")
+    t0 = time.perf_counter()
+    instances: list[dict] = []
+    owner = np.full((h, w), -1, np.int32)  # pixel -> instance, best score first
+    if detector is not None and segmenter is not None:
+        dets = detector.detect(rgb, list(opts.categories), opts.detector_threshold)
+        if dets:
+            boxes = np.array([d.box_xyxy for d in dets])
+            keep = nms(boxes, np.array([d.score for d in dets]), opts.nms_iou)
+            dets = [dets[k] for k in keep]
+            masks = segmenter.masks(rgb, [d.box_xyxy for d in dets])
+            for k, (det, mask) in enumerate(zip(dets, masks)):
+                mask = mask & (owner < 0) & ~page
+                if mask.sum() < opts.min_instance_px:
+                    continue
+                owner[mask] = k
+                ys, xs = np.nonzero(mask)
+                instances.append({"id": f"det{k}", "category": det.category, "score": round(det.score, 4),
+                                  "bbox": [int(xs.min()), int(ys.min()), int(np.ptp(xs) + 1), int(np.ptp(ys) + 1)],
+                                  "segmentation": rle(mask)})
+    else:
+        warnings.append(Problem("S2S-W130", "no --detector and --segmenter: the scene has terrain only"))
+    timings["objects"] = time.perf_counter() - t0
+
+    stage("basemap")
+    t0 = time.perf_counter()
+    foreground = owner >= 0
+    basemap = inpaint_basemap(rgb, foreground, opts)
+    timings["basemap"] = time.perf_counter() - t0
+
+    stage("labels")
+    t0 = time.perf_counter()
+    labels, classes = terrain_labels(basemap, page, opts)
+    timings["labels"] = time.perf_counter() - t0
+
+    stage("depth")
+    t0 = time.perf_counter()
+    disparity = depth_model.predict(basemap)  # depth of the ground, objects removed
+    camera = OrthoCamera(math.radians(opts.azimuth_deg), math.radians(opts.elevation_deg), opts.pixel_size_m,
+                         (0.0, 0.0, 0.0), w, h)
+    rows, cols = np.mgrid[0:h, 0:w]
+    _, y_offset = camera.image_offsets_m(cols, rows)
+    shift = estimate_shift(disparity, ~page, labels == classes.index("water"), y_offset)
+    depth = disparity_to_affine_depth(disparity, ~page, shift)
+    timings["depth"] = time.perf_counter() - t0
+
+    doc = {
+        "format": "sketch2scene.scene/1",
+        "camera": {"projection": "orthographic", "azimuth_deg": opts.azimuth_deg, "elevation_deg": opts.elevation_deg,
+                   "pixel_size_m": opts.pixel_size_m, "center_m": [0.0, 0.0, 0.0]},
+        "images": {"reference": "image.png", "basemap": "basemap.png"},
+        "depth": {"path": "depth.npy", "kind": "affine"},
+        "terrain_labels": {"path": "terrain_labels.png", "classes": classes},
+        "objects": {"path": "objects.json"},
+        "understand": {"depth": ("1 / (disparity - shift), normalized" if shift is not None
+                                 else "negated disparity, normalized (first order)"),
+                       "disparity_shift": shift,
+                       "categories": list(opts.categories), "instances": len(instances)},
+    }
+    return UnderstoodScene(doc, rgb, basemap, depth, labels, classes, instances, warnings, timings)
