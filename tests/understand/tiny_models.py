@@ -47,7 +47,7 @@ def build_tiny_models(root: Path, seed: int = 0) -> dict[str, Path]:
     depth_cfg = DepthAnythingConfig(backbone_config=backbone, reassemble_hidden_size=32, patch_size=14,
                                     fusion_hidden_size=32, neck_hidden_sizes=[16, 16, 32, 32], head_hidden_size=16)
     DepthAnythingForDepthEstimation(depth_cfg).save_pretrained(paths["depth"])
-    DPTImageProcessor(size={"height": 56, "width": 56}, keep_aspect_ratio=True, ensure_multiple_of=14,
+    DPTImageProcessor(size={"height": 112, "width": 112}, keep_aspect_ratio=True, ensure_multiple_of=14,
                       do_pad=False).save_pretrained(paths["depth"])
 
     sam_cfg = SamConfig(

@@ -59,7 +59,8 @@ def estimate_shift(disparity: np.ndarray, valid: np.ndarray, water: np.ndarray, 
         lo, hi = (lo, m2) if r1 < r2 else (m1, hi)
     u = 0.5 * (lo + hi)
     best = _affine_residual(1.0 / (p - (p_min - np.exp(u) * spread)), y)
-    return p_min - float(np.exp(u)) * spread if best < 0.9 * first_order else None
+    # Only a clear win: a noisy model must not trade a safe first order for a spurious t.
+    return p_min - float(np.exp(u)) * spread if best < 0.5 * first_order else None
 
 
 def disparity_to_affine_depth(disparity: np.ndarray, valid: np.ndarray, shift: float | None = None) -> np.ndarray:
