@@ -292,7 +292,8 @@ def cmd_understand(args) -> int:
     from .understand.files import load_image, write_scene
 
     opts = UnderstandOptions(azimuth_deg=args.azimuth, elevation_deg=args.elevation, pixel_size_m=args.pixel_size,
-                             device=args.device, detector_threshold=args.threshold)
+                             device=args.device, detector_threshold=args.threshold, inpaint_steps=args.inpaint_steps,
+                             seed=args.seed)
     if args.categories:
         opts.categories = tuple(c.strip() for c in args.categories.split(",") if c.strip())
     if not (0 < opts.elevation_deg < 90) or not (0 < opts.pixel_size_m <= 1000):
@@ -306,7 +307,7 @@ def cmd_understand(args) -> int:
     if args.depth_model is None:
         raise fail("S2S-E131", "--depth-model PATH is required: a local Depth-Anything V2 folder (config.json, "
                    "model.safetensors, preprocessor_config.json), e.g. depth-anything/Depth-Anything-V2-Small-hf")
-    from .understand.models import DepthModel, Detector, Segmenter, pick_device
+    from .understand.models import DepthModel, Detector, Inpainter, Segmenter, pick_device
     from .understand.run import understand_image
 
     with StageProgress(args.quiet) as progress:
@@ -315,7 +316,8 @@ def cmd_understand(args) -> int:
         depth_model = DepthModel(Path(args.depth_model), device)
         detector = Detector(Path(args.detector), device) if args.detector else None
         segmenter = Segmenter(Path(args.segmenter), device) if args.segmenter else None
-        scene = understand_image(rgb, opts, depth_model, detector, segmenter, on_stage=progress)
+        inpainter = Inpainter(Path(args.inpainter), device, opts.inpaint_steps, opts.seed) if args.inpainter else None
+        scene = understand_image(rgb, opts, depth_model, detector, segmenter, inpainter, on_stage=progress)
         progress("write")
         write_scene(out, scene.scene_doc, scene.reference, scene.basemap, scene.depth, scene.labels, scene.instances)
     for w in scene.warnings:
@@ -449,6 +451,9 @@ def build_parser() -> argparse.ArgumentParser:
     un.add_argument("--segmenter", help="local folder of SAM (SamModel), prompted with the detector's boxes")
     un.add_argument("--categories", help="comma-separated detector queries (default: building, house, tree, bridge, rock, boat)")
     un.add_argument("--threshold", type=float, default=0.15, help="detector score threshold")
+    un.add_argument("--inpainter", help="local folder of a diffusers inpainting pipeline for the basemap (default: OpenCV inpainting)")
+    un.add_argument("--inpaint-steps", type=int, default=30)
+    un.add_argument("--seed", type=int, default=0)
     un.add_argument("--device", choices=["cpu", "cuda"], default="cpu")
     un.add_argument("--quiet", action="store_true")
     un.set_defaults(func=cmd_understand)

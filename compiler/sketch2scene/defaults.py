@@ -190,6 +190,9 @@ class UnderstandOptions:
     min_instance_px: int = 12
     inpaint_dilate_px: int = 4  # grow foreground masks before inpainting the basemap
     inpaint_radius_px: int = 6
+    inpaint_prompt: str = "empty isometric terrain, ground only, no buildings, no trees, no objects"
+    inpaint_steps: int = 30
+    seed: int = 0
     background_min_value: int = 235  # near-white pixels connected to the border are the page, not terrain
     label_superpixel_px: int = 300  # mean SLIC superpixel area for smoothing terrain labels
     device: str = "cpu"

@@ -28,9 +28,10 @@ def tiny_models(tmp_path_factory, synth_scene) -> dict:
     scene's disparity so its output can be calibrated."""
     from PIL import Image
 
-    from .tiny_models import build_tiny_models, fit_tiny_depth
+    from .tiny_models import build_tiny_inpainter, build_tiny_models, fit_tiny_depth
 
     paths = build_tiny_models(tmp_path_factory.mktemp("models"))
+    paths["inpainter"] = build_tiny_inpainter(tmp_path_factory.mktemp("inpainter"))
     rgb = np.asarray(Image.open(synth_scene / "basemap.png").convert("RGB"))
     fit_tiny_depth(paths["depth"], rgb, 1.0 / (1000.0 + read_exr_depth(synth_scene / "depth.exr")))
     return paths

@@ -14,11 +14,13 @@ def test_understand_with_all_models_writes_a_valid_scene(synth_scene, tiny_model
     out = tmp_path / "scene"
     assert main(["understand", str(synth_scene / "image.png"), "-o", str(out), "--pixel-size", "0.55",
                  "--depth-model", str(tiny_models["depth"]), "--detector", str(tiny_models["detector"]),
-                 "--segmenter", str(tiny_models["segmenter"])]) == 0
+                 "--segmenter", str(tiny_models["segmenter"]), "--inpainter", str(tiny_models["inpainter"]),
+                 "--inpaint-steps", "2"]) == 0
     assert "next: sketch2scene compile" in capsys.readouterr().out
     scene = load_scene(out)
     doc = json.loads((out / "scene.json").read_text())
     assert doc["depth"]["kind"] == "affine" and "disparity_shift" in doc["understand"]
+    assert doc["understand"]["basemap"] == "diffusers inpainting"
     assert scene.instances, "the random detector finds a few boxes over the threshold"
     assert scene.depth.shape == scene.basemap.shape[:2]
     assert all(inst.category in ("building", "house", "tree", "bridge", "rock", "boat") for inst in scene.instances)

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from sketch2scene.errors import S2SError
-from sketch2scene.understand.models import DepthModel, Detector, Segmenter, check_model_folder, pick_device
+from sketch2scene.understand.models import DepthModel, Detector, Inpainter, Segmenter, check_model_folder, pick_device
 
 
 def _rgb(h=150, w=220, seed=0):
@@ -60,3 +60,20 @@ def test_missing_extra_is_explained(tiny_models, monkeypatch):
         DepthModel(tiny_models["depth"], "cpu")
     p = exc.value.problems[0]
     assert p.code == "S2S-E130" and "[understand]" in p.message
+
+
+def test_inpainter_repaints_only_the_mask_and_is_seeded(tiny_models):
+    rgb = _rgb(100, 140)
+    mask = np.zeros((100, 140), bool)
+    mask[30:60, 40:90] = True
+    a = Inpainter(tiny_models["inpainter"], "cpu", steps=2, seed=1).inpaint(rgb, mask, "empty terrain")
+    b = Inpainter(tiny_models["inpainter"], "cpu", steps=2, seed=1).inpaint(rgb, mask, "empty terrain")
+    assert a.shape == rgb.shape and a.dtype == np.uint8
+    assert np.array_equal(a[~mask], rgb[~mask]) and not np.array_equal(a[mask], rgb[mask])
+    assert np.array_equal(a, b), "same seed, same basemap"
+
+
+def test_inpainter_folder_must_be_a_pipeline(tmp_path):
+    with pytest.raises(S2SError) as exc:
+        Inpainter(tmp_path, "cpu")
+    assert exc.value.problems[0].code == "S2S-E131" and "model_index.json" in exc.value.problems[0].message

@@ -97,3 +97,28 @@ def fit_tiny_depth(folder: Path, rgb, disparity, steps: int = 150, seed: int = 0
         loss.backward()
         opt.step()
     model.eval().save_pretrained(folder)
+
+
+def build_tiny_inpainter(folder: Path, seed: int = 0) -> Path:
+    """A tiny Stable-Diffusion inpainting pipeline (UNet with 9 input channels, VAE,
+    CLIP text encoder, DDIM), as diffusers' own tests build theirs."""
+    import torch
+    from diffusers import AutoencoderKL, DDIMScheduler, StableDiffusionInpaintPipeline, UNet2DConditionModel
+    from transformers import CLIPTextConfig, CLIPTextModel, CLIPTokenizer
+
+    torch.manual_seed(seed)
+    unet = UNet2DConditionModel(block_out_channels=(32, 64), layers_per_block=1, sample_size=32, in_channels=9,
+                                out_channels=4, down_block_types=("DownBlock2D", "CrossAttnDownBlock2D"),
+                                up_block_types=("CrossAttnUpBlock2D", "UpBlock2D"), cross_attention_dim=32)
+    vae = AutoencoderKL(block_out_channels=[32, 64], in_channels=3, out_channels=3, latent_channels=4,
+                        down_block_types=["DownEncoderBlock2D", "DownEncoderBlock2D"],
+                        up_block_types=["UpDecoderBlock2D", "UpDecoderBlock2D"])
+    tokenizer, vocab = _clip_tokenizer(folder)
+    tokenizer = CLIPTokenizer(vocab=vocab, merges=[], model_max_length=77)
+    text = CLIPTextModel(CLIPTextConfig(bos_token_id=vocab["<|startoftext|>"], eos_token_id=vocab["<|endoftext|>"],
+                                        pad_token_id=vocab["<|endoftext|>"], hidden_size=32, intermediate_size=37,
+                                        num_attention_heads=4, num_hidden_layers=2, vocab_size=len(vocab)))
+    pipe = StableDiffusionInpaintPipeline(unet=unet, vae=vae, text_encoder=text, tokenizer=tokenizer, scheduler=DDIMScheduler(steps_offset=1),
+                                          safety_checker=None, feature_extractor=None, requires_safety_checker=False)
+    pipe.save_pretrained(folder)
+    return folder

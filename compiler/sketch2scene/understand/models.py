@@ -18,7 +18,7 @@ from ..errors import Problem, S2SError, fail
 CONFIG_FILES = ("config.json",)
 WEIGHT_FILES = ("model.safetensors", "pytorch_model.bin")
 PROCESSOR_FILES = ("preprocessor_config.json", "processor_config.json")
-EXTRA = "pip install '.[understand]'  (torch==2.13.0 CPU, transformers, opencv-contrib-python-headless)"
+EXTRA = "pip install '.[understand]'  (torch==2.13.0 CPU, transformers, diffusers, opencv-contrib-python-headless)"
 
 
 def _torch():
@@ -146,3 +146,40 @@ class Segmenter:
                                                                   inputs["reshaped_input_sizes"].cpu())[0]
         best = out.iou_scores[0].cpu().argmax(dim=-1)  # (N,)
         return masks[torch.arange(len(best)), best].numpy().astype(bool)
+
+
+class Inpainter:
+    """A local diffusers inpainting pipeline (e.g. SDXL-Inpaint or SD-2 Inpainting,
+    saved with save_pretrained) that paints the empty basemap under the objects."""
+
+    def __init__(self, path: Path, device: str = "cpu", steps: int = 30, seed: int = 0):
+        torch = _torch()
+        try:
+            import diffusers
+            from diffusers import AutoPipelineForInpainting
+        except ImportError as exc:
+            raise fail("S2S-E130", f"--inpainter needs diffusers: {EXTRA}", actual=str(exc)) from None
+        diffusers.utils.logging.set_verbosity_error()
+        path = Path(path)
+        if not (path / "model_index.json").is_file():
+            raise fail("S2S-E131", "--inpainter: the folder lacks model_index.json (a diffusers pipeline written by "
+                       "save_pretrained; nothing is downloaded)", file=str(path), expected=["model_index.json"])
+        self.pipe = AutoPipelineForInpainting.from_pretrained(path, local_files_only=True).to(device)
+        self.pipe.set_progress_bar_config(disable=True)
+        self.device, self.steps, self.seed = device, steps, seed
+        self._torch = torch
+
+    def inpaint(self, rgb: np.ndarray, mask: np.ndarray, prompt: str) -> np.ndarray:
+        """sRGB uint8 (H, W, 3): the masked pixels repainted, the others kept exactly."""
+        from PIL import Image
+
+        h, w = rgb.shape[:2]
+        scale = min(1.0, 1024 / max(h, w))
+        ph, pw = max(8, int(h * scale) // 8 * 8), max(8, int(w * scale) // 8 * 8)  # the VAE wants multiples of 8
+        image = Image.fromarray(rgb).resize((pw, ph), Image.Resampling.LANCZOS)
+        mask_img = Image.fromarray(mask.astype(np.uint8) * 255).resize((pw, ph), Image.Resampling.NEAREST)
+        generator = self._torch.Generator(device=self.device).manual_seed(self.seed)
+        out = self.pipe(prompt=prompt, image=image, mask_image=mask_img, height=ph, width=pw,
+                        num_inference_steps=self.steps, generator=generator, output_type="np").images[0]
+        painted = np.asarray(Image.fromarray(np.rint(np.clip(out, 0, 1) * 255).astype(np.uint8)).resize((w, h), Image.Resampling.LANCZOS))
+        return np.where(mask[..., None], painted, rgb)

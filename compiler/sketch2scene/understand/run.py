@@ -30,7 +30,7 @@ class UnderstoodScene:
 
 
 def understand_image(rgb: np.ndarray, opts: UnderstandOptions, depth_model, detector=None, segmenter=None,
-                     on_stage=None) -> UnderstoodScene:
+                     inpainter=None, on_stage=None) -> UnderstoodScene:
     """Everything a scene folder holds, from one isometric image (uint8 (H, W, 3))."""
     stage = on_stage or (lambda name: None)
     timings: dict[str, float] = {}
@@ -65,7 +65,13 @@ def understand_image(rgb: np.ndarray, opts: UnderstandOptions, depth_model, dete
     stage("basemap")
     t0 = time.perf_counter()
     foreground = owner >= 0
-    basemap = inpaint_basemap(rgb, foreground, opts)
+    if inpainter is not None and foreground.any():
+        from scipy import ndimage
+
+        grown = ndimage.binary_dilation(foreground, iterations=opts.inpaint_dilate_px) & ~page
+        basemap = inpainter.inpaint(rgb, grown, opts.inpaint_prompt)
+    else:
+        basemap = inpaint_basemap(rgb, foreground, opts)
     timings["basemap"] = time.perf_counter() - t0
 
     stage("labels")
@@ -95,6 +101,7 @@ def understand_image(rgb: np.ndarray, opts: UnderstandOptions, depth_model, dete
         "understand": {"depth": ("1 / (disparity - shift), normalized" if shift is not None
                                  else "negated disparity, normalized (first order)"),
                        "disparity_shift": shift,
+                       "basemap": "diffusers inpainting" if inpainter is not None else "OpenCV Telea inpainting",
                        "categories": list(opts.categories), "instances": len(instances)},
     }
     return UnderstoodScene(doc, rgb, basemap, depth, labels, classes, instances, warnings, timings)
