@@ -7,7 +7,7 @@ never reused for another meaning. `schemas/error-codes.json` is generated from
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 # code -> (name, summary). Bundle problems are E0xx, scene-input problems E1xx,

@@ -2,7 +2,6 @@ import json
 import math
 
 import numpy as np
-import pytest
 
 from sketch2scene.assets.gltf import box_part, glb_bytes
 from sketch2scene.bundle.model import WaterBody

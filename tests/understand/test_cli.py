@@ -3,7 +3,6 @@ folder it writes loads, compiles and validates; bad calls fail with their code a
 write nothing."""
 import json
 
-import pytest
 
 from sketch2scene.cli import main
 from sketch2scene.scene.loader import load_scene

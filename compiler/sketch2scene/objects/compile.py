@@ -27,7 +27,6 @@ from ..frame import yaw_to_unity_quat
 from ..scene.loader import Scene
 from ..scene.objects_loader import Instance
 from ..terrain.compile import TerrainResult, ground_sampler
-from ..terrain.water import rasterize_outline
 from .footprint import box_corners, estimate_tree, fit_box, roof_pixels
 from .scatter import blue_noise, grass_billboard
 

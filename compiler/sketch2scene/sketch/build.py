@@ -8,7 +8,7 @@ import tempfile
 import time
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Callable
+from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 
@@ -21,10 +21,13 @@ from .legend import paint_masks
 from .warp import GroundLayout, warp_to_ground
 from .world import SketchWorld, build_world
 
+if TYPE_CHECKING:  # the pipeline imports the whole compiler; load it only when building
+    from ..pipeline import CompileResult
+
 
 @dataclass
 class SketchResult:
-    compile: "CompileResult"  # noqa: F821  (pipeline.CompileResult)
+    compile: CompileResult
     layout: GroundLayout
     world: SketchWorld
     concept_srgb: np.ndarray  # uint8 (H, W, 3): the built world seen by the sketch's camera
