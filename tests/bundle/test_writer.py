@@ -81,6 +81,7 @@ def test_manifest_lists_every_other_file(bundle_dir):
 
 KILL_SCRIPT = r"""
 import sys
+from pathlib import Path
 from sketch2scene.bundle.writer import write_bundle
 from sketch2scene.examples import example_bundle
 write_bundle(example_bundle(seed=int(sys.argv[2]), resolution=513, n_layers=8), Path(sys.argv[1]))
