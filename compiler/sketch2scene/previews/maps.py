@@ -90,7 +90,7 @@ def splat_preview(bundle: Bundle, n: int = PREVIEW_PX) -> np.ndarray:
 def placements_preview(bundle: Bundle, n: int = PREVIEW_PX) -> np.ndarray:
     """Water, prefab footprints (bridges orange) and tree crowns over a gray
     hillshade: sRGB uint8 (n, n, 3)."""
-    from skimage.draw import disk, polygon, polygon_perimeter
+    from skimage.draw import disk, line, polygon
 
     shade, _ = _shade(bundle, n)
     img = np.repeat((0.55 + 0.4 * shade)[..., None], 3, axis=-1)
@@ -102,8 +102,10 @@ def placements_preview(bundle: Bundle, n: int = PREVIEW_PX) -> np.ndarray:
             color = BRIDGE_SRGB if p.category == "bridge" else FOOTPRINT_SRGB
             fr, fc = polygon(rr, cc, img.shape[:2])
             img[fr, fc] = img[fr, fc] * 0.5 + np.array(color) * 0.5
-            pr, pc = polygon_perimeter(rr, cc, img.shape[:2])
-            img[pr, pc] = color
+            for k in range(len(rr)):  # outline (skimage's polygon_perimeter needs matplotlib)
+                lr, lc = line(int(rr[k]), int(cc[k]), int(rr[(k + 1) % len(rr)]), int(cc[(k + 1) % len(rr)]))
+                keep = (lr >= 0) & (lr < n) & (lc >= 0) & (lc < n)
+                img[lr[keep], lc[keep]] = color
     cell_px = n / bundle.terrain.size_m[0]
     crown = {proto.id: bundle.crown_radius_m(proto.id) for proto in bundle.tree_prototypes}
     for tr in bundle.trees:
