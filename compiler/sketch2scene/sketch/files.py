@@ -14,6 +14,7 @@ import numpy as np
 from .. import jsonio
 from ..defaults import MAX_SKETCH_PIXELS, SketchOptions
 from ..errors import fail
+from ..pictures import read_rgba
 from .legend import Legend, category_role, classify_colors, default_legend, drop_thin_lines, mode_filter
 
 ONEHOT_FORMAT = "sketch2scene.onehot/1"
@@ -47,22 +48,7 @@ def _sha256(path: Path) -> str:
 
 
 def _read_png(path: Path, legend: Legend, opts: SketchOptions) -> tuple[np.ndarray, int]:
-    from PIL import Image
-
-    file = str(path)
-    try:
-        image = Image.open(path)
-    except Image.DecompressionBombError:
-        raise fail("S2S-E120", "image too large (refused before decoding)", file=file, expected=f"<= {MAX_SKETCH_PIXELS} pixels") from None
-    except Exception as exc:
-        raise fail("S2S-E120", f"not a readable image: {exc}", file=file) from None
-    w, h = image.size
-    if w * h > MAX_SKETCH_PIXELS or w < 16 or h < 16:
-        raise fail("S2S-E120", "sketch size out of range", file=file, actual=[w, h], expected=f"16..{MAX_SKETCH_PIXELS} pixels, 16 px a side at least")
-    try:
-        rgba = np.asarray(image.convert("RGBA"))
-    except Exception as exc:
-        raise fail("S2S-E120", f"image data is corrupt: {exc}", file=file) from None
+    rgba = read_rgba(path, code="S2S-E120", min_side_px=16)
     cat, unmatched = classify_colors(rgba[..., :3], rgba[..., 3], legend, opts)
     cat = drop_thin_lines(cat, len(legend.categories))
     cat = mode_filter(cat, len(legend.categories))

@@ -10,32 +10,17 @@ from pathlib import Path
 
 import numpy as np
 
-from ..defaults import MAX_SKETCH_PIXELS
 from ..errors import fail
+from ..pictures import read_rgba
 
 SCENE_FORMAT = "sketch2scene.scene/1"
 
 
 def load_image(path: Path) -> np.ndarray:
     """sRGB uint8 (H, W, 3); transparency composited on white."""
-    from PIL import Image
-
-    file = str(path)
     if not Path(path).is_file():
-        raise fail("S2S-E132", "image file does not exist", file=file)
-    try:
-        image = Image.open(path)
-    except Image.DecompressionBombError:
-        raise fail("S2S-E132", "image too large (refused before decoding)", file=file, expected=f"<= {MAX_SKETCH_PIXELS} pixels") from None
-    except Exception as exc:
-        raise fail("S2S-E132", f"not a readable image: {exc}", file=file) from None
-    w, h = image.size
-    if w * h > MAX_SKETCH_PIXELS or min(w, h) < 32:
-        raise fail("S2S-E132", "image size out of range", file=file, actual=[w, h], expected=f"32 px a side .. {MAX_SKETCH_PIXELS} pixels")
-    try:
-        rgba = np.asarray(image.convert("RGBA")).astype(np.float64)
-    except Exception as exc:
-        raise fail("S2S-E132", f"image data is corrupt: {exc}", file=file) from None
+        raise fail("S2S-E132", "image file does not exist", file=str(path))
+    rgba = read_rgba(path, code="S2S-E132", min_side_px=32).astype(np.float64)
     a = rgba[..., 3:4] / 255.0
     return np.rint(rgba[..., :3] * a + 255.0 * (1 - a)).astype(np.uint8)
 

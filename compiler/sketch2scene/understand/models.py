@@ -56,18 +56,26 @@ def pick_device(device: str) -> str:
     return device
 
 
-class DepthModel:
-    """Relative inverse depth (disparity: larger = nearer, unknown scale and shift)."""
+class _LocalModel:
+    """A processor and a model from a checked local folder, on a device."""
+
+    what = option = processor_class = model_class = ""
 
     def __init__(self, path: Path, device: str = "cpu"):
-        torch = _torch()
-        from transformers import AutoImageProcessor, AutoModelForDepthEstimation
+        self._torch = _torch()
+        import transformers
 
-        path = check_model_folder(path, "depth model", "--depth-model")
-        self.processor = AutoImageProcessor.from_pretrained(path, local_files_only=True)
-        self.model = AutoModelForDepthEstimation.from_pretrained(path, local_files_only=True).to(device).eval()
+        path = check_model_folder(path, self.what, self.option)
+        self.processor = getattr(transformers, self.processor_class).from_pretrained(path, local_files_only=True)
+        self.model = getattr(transformers, self.model_class).from_pretrained(path, local_files_only=True).to(device).eval()
         self.device = device
-        self._torch = torch
+
+
+class DepthModel(_LocalModel):
+    """Relative inverse depth (disparity: larger = nearer, unknown scale and shift)."""
+
+    what, option = "depth model", "--depth-model"
+    processor_class, model_class = "AutoImageProcessor", "AutoModelForDepthEstimation"
 
     def predict(self, rgb: np.ndarray) -> np.ndarray:
         """float32 (H, W) disparity for an sRGB uint8 (H, W, 3) image."""
@@ -86,19 +94,12 @@ class Detection:
     score: float
 
 
-class Detector:
+class Detector(_LocalModel):
     """Open-vocabulary boxes for category names (OWLv2 or any zero-shot detector
     with a grounded post-processing in transformers)."""
 
-    def __init__(self, path: Path, device: str = "cpu"):
-        torch = _torch()
-        from transformers import AutoModelForZeroShotObjectDetection, AutoProcessor
-
-        path = check_model_folder(path, "detector", "--detector")
-        self.processor = AutoProcessor.from_pretrained(path, local_files_only=True)
-        self.model = AutoModelForZeroShotObjectDetection.from_pretrained(path, local_files_only=True).to(device).eval()
-        self.device = device
-        self._torch = torch
+    what, option = "detector", "--detector"
+    processor_class, model_class = "AutoProcessor", "AutoModelForZeroShotObjectDetection"
 
     def detect(self, rgb: np.ndarray, categories: list[str], threshold: float) -> list[Detection]:
         torch = self._torch
@@ -120,18 +121,11 @@ class Detector:
         return out
 
 
-class Segmenter:
+class Segmenter(_LocalModel):
     """SAM masks for boxes."""
 
-    def __init__(self, path: Path, device: str = "cpu"):
-        torch = _torch()
-        from transformers import SamModel, SamProcessor
-
-        path = check_model_folder(path, "segmenter", "--segmenter")
-        self.processor = SamProcessor.from_pretrained(path, local_files_only=True)
-        self.model = SamModel.from_pretrained(path, local_files_only=True).to(device).eval()
-        self.device = device
-        self._torch = torch
+    what, option = "segmenter", "--segmenter"
+    processor_class, model_class = "SamProcessor", "SamModel"
 
     def masks(self, rgb: np.ndarray, boxes_xyxy: list[tuple[float, float, float, float]]) -> np.ndarray:
         """bool (N, H, W): the best of SAM's three masks per box."""

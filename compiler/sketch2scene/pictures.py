@@ -1,0 +1,32 @@
+"""Reading input pictures (sketches, concept images) with size limits checked from
+the header before decoding."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from .defaults import MAX_SKETCH_PIXELS
+from .errors import fail
+
+
+def read_rgba(path: Path, *, code: str, min_side_px: int) -> np.ndarray:
+    """uint8 (H, W, 4). Unreadable, corrupt or out-of-range pictures raise `code`
+    naming the file."""
+    from PIL import Image
+
+    file = str(path)
+    try:
+        image = Image.open(path)
+    except Image.DecompressionBombError:
+        raise fail(code, "image too large (refused before decoding)", file=file, expected=f"<= {MAX_SKETCH_PIXELS} pixels") from None
+    except Exception as exc:
+        raise fail(code, f"not a readable image: {exc}", file=file) from None
+    w, h = image.size
+    if w * h > MAX_SKETCH_PIXELS or min(w, h) < min_side_px:
+        raise fail(code, "image size out of range", file=file, actual=[w, h],
+                   expected=f"{min_side_px} px a side at least, {MAX_SKETCH_PIXELS} pixels at most")
+    try:
+        return np.asarray(image.convert("RGBA"))
+    except Exception as exc:
+        raise fail(code, f"image data is corrupt: {exc}", file=file) from None
