@@ -212,132 +212,152 @@ def _jittered_points(mask: np.ndarray, spacing_cells: float, rng: np.random.Gene
     return pts[mask[ri[:, 0], ri[:, 1]]]
 
 
-def build_world(layout: GroundLayout, opts: SketchOptions) -> SketchWorld:
-    """The world for a ground layout. Same layout, options and seed: same world."""
-    rng = np.random.default_rng(opts.seed)
-    style = pick_style(opts.prompt)
-    g = layout.resolution
-    cell = layout.cell_m
-    xx, zz = layout.cell_centers()
-    roles = _role_masks(layout)
-    shape = (g, g)
-    warnings: list[Problem] = []
-    min_cells = max(1, int(round(opts.min_blob_m2 / (cell * cell))))
+@dataclass
+class _Grid:
+    """The layout's grid and what every step needs of it."""
+
+    layout: GroundLayout
+    opts: SketchOptions
+
+    def __post_init__(self) -> None:
+        self.cell = self.layout.cell_m
+        self.xx, self.zz = self.layout.cell_centers()
+        self.shape = (self.layout.resolution,) * 2
+        self.min_cells = max(1, int(round(self.opts.min_blob_m2 / (self.cell * self.cell))))
+
+
+def _water_roads_bridges(roles, grid: _Grid, warnings: list[Problem]):
+    """(water_drawn, road_drawn, water, road, bridge), bool (G, G) each. A road drawn
+    across water, or a bridge drawn over it, spans a gap in the water: closing the
+    water fills the gap, and the water continues under the bridge."""
 
     def cleaned(role: str) -> np.ndarray:
-        m, dropped = _drop_small(_union(roles.get(role, []), shape), min_cells)
+        m, dropped = _drop_small(_union(roles.get(role, []), grid.shape), grid.min_cells)
         if dropped:
-            warnings.append(Problem("S2S-W121", f"{dropped} {role} stroke(s) smaller than {opts.min_blob_m2} m^2 ignored",
+            warnings.append(Problem("S2S-W121", f"{dropped} {role} stroke(s) smaller than {grid.opts.min_blob_m2} m^2 ignored",
                                     actual=dropped))
         return m
 
-    water_drawn = cleaned(ROLE_WATER)
-    road_drawn = cleaned(ROLE_ROAD)
-    bridge_drawn = cleaned(ROLE_BRIDGE)
-    # A road drawn across water, or a bridge drawn over it, spans a gap in the water:
-    # closing the water fills the gap, and the water continues under the bridge.
-    closed = ndimage.binary_closing(water_drawn, structure=_disk(8.0 / cell), border_value=0) if water_drawn.any() else water_drawn
+    water_drawn, road_drawn, bridge_drawn = cleaned(ROLE_WATER), cleaned(ROLE_ROAD), cleaned(ROLE_BRIDGE)
+    closed = (ndimage.binary_closing(water_drawn, structure=_disk(8.0 / grid.cell), border_value=0)
+              if water_drawn.any() else water_drawn)
     bridge = bridge_drawn | (road_drawn & closed & ~water_drawn)
     water = water_drawn | (bridge & closed)
-    road = road_drawn & ~water
+    return water_drawn, road_drawn, water, road_drawn & ~water, bridge
 
-    # --- relief: natural fBm everywhere, banks falling to the water, beds below it
-    # Broad, walkable relief: the synthetic world's fBm without its finest octaves.
+
+def _relief(grid: _Grid, water: np.ndarray, style: StylePreset, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+    """(heights_m, distance to water in m), (G, G): broad walkable fBm (the synthetic
+    world's without its finest octaves), banks falling to the water, beds below it."""
+    opts, g = grid.opts, grid.shape[0]
     relief = ndimage.gaussian_filter(_fbm(g, rng), g / 50.0, mode="nearest")
     relief = (relief - relief.min()) / max(float(np.ptp(relief)), 1e-9) * style.relief_m
-    level = WATER_LEVEL_M
-    if water.any():
-        d_out = ndimage.distance_transform_edt(~water) * cell
-        d_in = ndimage.distance_transform_edt(water) * cell
-        bank = _smoothstep(d_out / opts.bank_width_m)
-        heights = level + opts.shore_rise_m + relief * bank + 1.5 * _smoothstep(d_out / 12.0)
-        bed = level - 0.4 - (opts.water_depth_m - 0.4) * _smoothstep(d_in / 8.0)
-        heights = np.where(water, bed, heights)
-    else:
-        heights = level + opts.shore_rise_m + relief
-        d_out = np.full(shape, np.inf)
+    if not water.any():
+        return WATER_LEVEL_M + opts.shore_rise_m + relief, np.full(grid.shape, np.inf)
+    d_out = ndimage.distance_transform_edt(~water) * grid.cell
+    d_in = ndimage.distance_transform_edt(water) * grid.cell
+    bank = _smoothstep(d_out / opts.bank_width_m)
+    heights = WATER_LEVEL_M + opts.shore_rise_m + relief * bank + 1.5 * _smoothstep(d_out / 12.0)
+    bed = WATER_LEVEL_M - 0.4 - (opts.water_depth_m - 0.4) * _smoothstep(d_in / 8.0)
+    return np.where(water, bed, heights), d_out
 
-    # --- buildings: one lot per blob, big blobs split
+
+def _lots(roles, water: np.ndarray, grid: _Grid) -> list[_Lot]:
+    """Building lots: one per blob of each building-like category, big blobs split."""
     lots: list[_Lot] = []
     for cat, mask in roles.get(ROLE_PREFAB, []):
-        mask, dropped = _drop_small(mask & ~water, min_cells)
-        lab, n = ndimage.label(mask, structure=np.ones((3, 3)))
+        mask, _ = _drop_small(mask & ~water, grid.min_cells)
+        lab, _ = ndimage.label(mask, structure=np.ones((3, 3)))
         for k, sl in enumerate(ndimage.find_objects(lab), start=1):
             rr, cc = np.nonzero(lab[sl] == k)
-            pts = np.stack([xx[sl][rr, cc], zz[sl][rr, cc]], axis=-1)
-            lots += _blob_lots(cat, pts, opts, cell)
-    lot_mask = _rasterize_rects(lots, xx, zz)
+            pts = np.stack([grid.xx[sl][rr, cc], grid.zz[sl][rr, cc]], axis=-1)
+            lots += _blob_lots(cat, pts, grid.opts, grid.cell)
+    return lots
 
-    # --- roads: drawn, or invented to link the buildings
-    invented = []
-    gz, gx = np.gradient(heights, cell)
-    if not road.any() and not bridge.any() and len(lots) >= 2:
-        road_paths = _route_roads(lots, water, np.hypot(gx, gz), _rasterize_rects(lots, xx, zz, 1.0), layout)
-        centerline = np.zeros(shape, bool)
-        for p in road_paths:
-            centerline[p[:, 0], p[:, 1]] = True
-        width = ndimage.distance_transform_edt(~centerline) * cell <= opts.road_width_m / 2
-        width &= ~_rasterize_rects(lots, xx, zz, 0.5)
-        bridge = width & water
-        road = width & ~water
-        invented.append("roads")
-    road &= ~lot_mask
 
-    # --- roads level across, smooth along; never below the water
-    if road.any():
-        sigma = 4.0 / cell
-        wsum = ndimage.gaussian_filter(road.astype(np.float64), sigma)
-        profile = ndimage.gaussian_filter(np.where(road, heights, 0.0), sigma) / np.maximum(wsum, 1e-9)
-        d_road = ndimage.distance_transform_edt(~road) * cell
-        near = ndimage.distance_transform_edt(~road, return_indices=True)[1]
-        profile_near = profile[near[0], near[1]]
-        blend = 1.0 - _smoothstep(d_road / 4.0)
-        heights = np.where(water, heights, heights * (1 - blend) + np.maximum(profile_near, level + opts.shore_rise_m) * blend)
+def _invent_roads(lots: list[_Lot], water: np.ndarray, heights: np.ndarray, grid: _Grid) -> tuple[np.ndarray, np.ndarray]:
+    """(road, bridge) masks of a network joining every lot; bridge where it crosses water."""
+    gz, gx = np.gradient(heights, grid.cell)
+    paths = _route_roads(lots, water, np.hypot(gx, gz), _rasterize_rects(lots, grid.xx, grid.zz, 1.0), grid.layout)
+    centerline = np.zeros(grid.shape, bool)
+    for p in paths:
+        centerline[p[:, 0], p[:, 1]] = True
+    width = ndimage.distance_transform_edt(~centerline) * grid.cell <= grid.opts.road_width_m / 2
+    width &= ~_rasterize_rects(lots, grid.xx, grid.zz, 0.5)
+    return width & ~water, width & water
 
-    # --- lots: level platforms, blended into the ground around
-    objects: list[SynthObject] = []
+
+def _level_roads(heights: np.ndarray, road: np.ndarray, water: np.ndarray, grid: _Grid) -> np.ndarray:
+    """Roads level across and smooth along (Gaussian profile, 4 m), blended into the
+    verges, never below the water."""
+    if not road.any():
+        return heights
+    sigma = 4.0 / grid.cell
+    wsum = ndimage.gaussian_filter(road.astype(np.float64), sigma)
+    profile = ndimage.gaussian_filter(np.where(road, heights, 0.0), sigma) / np.maximum(wsum, 1e-9)
+    d_road, near = ndimage.distance_transform_edt(~road, return_indices=True)
+    blend = 1.0 - _smoothstep(d_road * grid.cell / 4.0)
+    floor = WATER_LEVEL_M + grid.opts.shore_rise_m
+    return np.where(water, heights, heights * (1 - blend) + np.maximum(profile[near[0], near[1]], floor) * blend)
+
+
+def _level_lots(heights: np.ndarray, lots: list[_Lot], water: np.ndarray, grid: _Grid) -> np.ndarray:
+    """Each lot a level platform at its median ground height, blended over 4 m."""
     for lot in lots:
-        foot = _rasterize_rects([lot], xx, zz, 1.0)
+        foot = _rasterize_rects([lot], grid.xx, grid.zz, 1.0)
         if not foot.any():
             continue
         base = float(np.median(heights[foot]))
-        d_lot = ndimage.distance_transform_edt(~foot) * cell
-        blend = 1.0 - _smoothstep(d_lot / 4.0)
+        blend = 1.0 - _smoothstep(ndimage.distance_transform_edt(~foot) * grid.cell / 4.0)
         heights = np.where(water, heights, heights * (1 - blend) + base * blend)
+    return heights
+
+
+def _buildings(lots: list[_Lot], heights: np.ndarray, grid: _Grid, rng: np.random.Generator) -> list[SynthObject]:
+    out = []
     for lot in lots:
-        h_m = float(rng.uniform(*opts.building_height_m))
+        h_m = float(rng.uniform(*grid.opts.building_height_m))
         corners = lot.corners()
-        base = float(min(_height_at(heights, layout, *c) for c in corners))
+        base = float(min(_height_at(heights, grid.layout, *c) for c in corners))
         color = tuple(float(v) for v in rng.uniform(0.5, 0.92, 3))
         yaw = -lot.angle_rad  # Unity yaw: local x -> (cos yaw, -sin yaw) in (x, z)
-        objects.append(SynthObject(len(objects) + 1, lot.category, (lot.center[0], base, lot.center[1]), corners, h_m,
-                                   yaw, (lot.length_m, lot.width_m), color, shape="box"))
+        out.append(SynthObject(0, lot.category, (lot.center[0], base, lot.center[1]), corners, h_m, yaw,
+                               (lot.length_m, lot.width_m), color, shape="box"))
+    return out
 
-    # --- bridges over the water they cross
-    bridge_lab, n_bridges = ndimage.label(bridge & water, structure=np.ones((3, 3)))
-    for k, sl in enumerate(ndimage.find_objects(bridge_lab), start=1):
-        rr, cc = np.nonzero(bridge_lab[sl] == k)
-        if len(rr) < min_cells:
+
+def _bridges(bridge: np.ndarray, water: np.ndarray, grid: _Grid) -> list[SynthObject]:
+    """A deck per bridge blob over water, spanning along the axis whose two ends are
+    dry (the other axis is the deck width), a little longer than the gap."""
+    out = []
+    lab, _ = ndimage.label(bridge & water, structure=np.ones((3, 3)))
+    for k, sl in enumerate(ndimage.find_objects(lab), start=1):
+        rr, cc = np.nonzero(lab[sl] == k)
+        if len(rr) < grid.min_cells:
             continue
-        pts = np.stack([xx[sl][rr, cc], zz[sl][rr, cc]], axis=-1)
+        pts = np.stack([grid.xx[sl][rr, cc], grid.zz[sl][rr, cc]], axis=-1)
         (cx, cz), ang, length, width = min_area_rect(pts)
         ax = np.array([math.cos(ang), math.sin(ang)])
         pe = np.array([-ax[1], ax[0]])
-        # Span along the axis whose two ends are dry; the other axis is the deck width.
+
         def wet_ends(v, half):
-            return sum(bool(_sample(water, layout, *(np.array([cx, cz]) + v * s * (half + 2.0)))) for s in (-1, 1))
+            return sum(_sample(water, grid.layout, *(np.array([cx, cz]) + v * s * (half + 2.0))) for s in (-1, 1))
+
         if wet_ends(pe, width / 2) < wet_ends(ax, length / 2):
             ang, length, width = ang + math.pi / 2, width, length
         length, width = max(length + 4.0, width + 1.0), max(width, 4.0)
-        yaw = -ang
         corners = _Lot("bridge", (cx, cz), ang, length, width).corners()
-        objects.append(SynthObject(len(objects) + 1, "bridge", (cx, level + opts.bridge_clearance_m, cz), corners, 0.8,
-                                   yaw, (length, width), (0.55, 0.4, 0.28), shape="deck"))
+        out.append(SynthObject(0, "bridge", (cx, WATER_LEVEL_M + grid.opts.bridge_clearance_m, cz), corners, 0.8, -ang,
+                               (length, width), (0.55, 0.4, 0.28), shape="deck"))
+    return out
 
-    # --- ground materials
-    gz, gx = np.gradient(heights, cell)
+
+def _ground_labels(heights, water, road, d_out, roles, style: StylePreset, grid: _Grid) -> tuple[np.ndarray, np.ndarray]:
+    """(class index (G, G) uint8, slope (G, G)): the style's ground, rock on steep
+    slopes, snow caps, beaches, painted terrain classes, roads, water."""
+    gz, gx = np.gradient(heights, grid.cell)
     slope = np.hypot(gx, gz)
-    labels = np.full(shape, CLASSES.index(style.ground_class), np.uint8)
+    labels = np.full(grid.shape, CLASSES.index(style.ground_class), np.uint8)
     labels[slope > style.rock_slope] = CLASSES.index("rock")
     if style.snow_above_quantile is not None:
         labels[heights > np.quantile(heights, style.snow_above_quantile)] = CLASSES.index("snow")
@@ -348,46 +368,83 @@ def build_world(layout: GroundLayout, opts: SketchOptions) -> SketchWorld:
         labels[mask & ~water] = CLASSES.index(cls)
     labels[road] = CLASSES.index("road")
     labels[water] = CLASSES.index("water")
+    return labels, slope
 
-    # --- trees: cover what is drawn; invent groves on open land when none is drawn
-    tree_entries = roles.get(ROLE_TREE, [])
-    occupied = _rasterize_rects(lots, xx, zz, 2.0) | ndimage.binary_dilation(road | water, _disk(2.0 / cell))
-    tree_pts: list[tuple[np.ndarray, str]] = []
-    for cat, mask in tree_entries:
-        mask, _ = _drop_small(mask, min_cells)
+
+def _trees(roles, occupied, labels, slope, heights, style: StylePreset, grid: _Grid,
+           rng: np.random.Generator) -> tuple[list[SynthObject], bool]:
+    """Trees covering what is drawn; when none is drawn, groves on open land. Returns
+    the trees and whether any were invented."""
+    opts, cell, layout = grid.opts, grid.cell, grid.layout
+    entries = roles.get(ROLE_TREE, [])
+    batches: list[tuple[np.ndarray, str]] = []
+    for cat, mask in entries:
+        mask, _ = _drop_small(mask, grid.min_cells)
         inner = ndimage.binary_erosion(mask, _disk(1.0 / cell)) | (mask & (ndimage.distance_transform_edt(mask) * cell > 0.5))
-        pts = _jittered_points(inner & ~occupied, opts.tree_spacing_m / cell, rng)
-        tree_pts.append((pts, style.tree_category if cat == "tree" else cat))
-    tree_drawn = _union(tree_entries, shape)
-    if not tree_drawn.any() and style.open_land_trees_per_ha > 0:
-        groves = _fbm(g, rng) > 0.6  # clustered, not sprinkled
+        batches.append((_jittered_points(inner & ~occupied, opts.tree_spacing_m / cell, rng),
+                        style.tree_category if cat == "tree" else cat))
+    invented = False
+    if not _union(entries, grid.shape).any() and style.open_land_trees_per_ha > 0:
+        groves = _fbm(grid.shape[0], rng) > 0.6  # clustered, not sprinkled
         open_land = ~occupied & (slope < 0.5) & (labels != CLASSES.index("rock"))
         spacing = opts.tree_spacing_m * 1.3 / cell
         pts = _jittered_points(groves & open_land, spacing, rng)
-        per_cell_area = (spacing * cell) ** 2 / 1e4  # hectares per candidate
-        keep = rng.uniform(size=len(pts)) < min(1.0, style.open_land_trees_per_ha * per_cell_area * 4)
-        tree_pts.append((pts[keep], style.tree_category))
-        if keep.any():
-            invented.append("trees")
-    for pts, cat in tree_pts:
+        hectares_per_candidate = (spacing * cell) ** 2 / 1e4
+        # Groves cover about a quarter of open land: x4 keeps the style's density overall.
+        keep = rng.uniform(size=len(pts)) < min(1.0, style.open_land_trees_per_ha * hectares_per_candidate * 4)
+        batches.append((pts[keep], style.tree_category))
+        invented = bool(keep.any())
+    out = []
+    ring = np.linspace(0, 2 * np.pi, 16, endpoint=False)
+    for pts, cat in batches:
         for r, c in pts:
             x, z = layout.x0_m + c * cell, layout.z0_m + r * cell
             crown = float(rng.uniform(*opts.tree_crown_m))
             h_m = float(rng.uniform(*opts.tree_height_m))
-            ring = np.linspace(0, 2 * np.pi, 16, endpoint=False)
-            objects.append(SynthObject(len(objects) + 1, cat, (x, float(_height_at(heights, layout, x, z)), z),
-                                       [(x + crown * math.cos(t), z + crown * math.sin(t)) for t in ring], h_m, 0.0,
-                                       (2 * crown, 2 * crown), (0.15, float(rng.uniform(0.35, 0.5)), 0.12), shape="tree"))
+            out.append(SynthObject(0, cat, (x, float(_height_at(heights, layout, x, z)), z),
+                                   [(x + crown * math.cos(t), z + crown * math.sin(t)) for t in ring], h_m, 0.0,
+                                   (2 * crown, 2 * crown), (0.15, float(rng.uniform(0.35, 0.5)), 0.12), shape="tree"))
+    return out, invented
+
+
+def build_world(layout: GroundLayout, opts: SketchOptions) -> SketchWorld:
+    """The world for a ground layout, step by step. Same layout, options and seed:
+    same world (one generator, drawn from in a fixed order)."""
+    rng = np.random.default_rng(opts.seed)
+    style = pick_style(opts.prompt)
+    grid = _Grid(layout, opts)
+    roles = _role_masks(layout)
+    warnings: list[Problem] = []
+    invented: list[str] = []
+
+    water_drawn, road_drawn, water, road, bridge = _water_roads_bridges(roles, grid, warnings)
+    heights, d_out = _relief(grid, water, style, rng)
+    lots = _lots(roles, water, grid)
+    if not road.any() and not bridge.any() and len(lots) >= 2:
+        road, bridge = _invent_roads(lots, water, heights, grid)
+        invented.append("roads")
+    road &= ~_rasterize_rects(lots, grid.xx, grid.zz)
+    heights = _level_roads(heights, road, water, grid)
+    heights = _level_lots(heights, lots, water, grid)
+    objects = _buildings(lots, heights, grid, rng) + _bridges(bridge, water, grid)
+    labels, slope = _ground_labels(heights, water, road, d_out, roles, style, grid)
+    occupied = _rasterize_rects(lots, grid.xx, grid.zz, 2.0) | ndimage.binary_dilation(road | water, _disk(2.0 / grid.cell))
+    trees, trees_invented = _trees(roles, occupied, labels, slope, heights, style, grid, rng)
+    if trees_invented:
+        invented.append("trees")
+    objects += trees
+    for k, obj in enumerate(objects, start=1):
+        obj.id = k
 
     synth_opts = SynthOptions(size_px=opts.render_px, elevation_deg=opts.elevation_deg, azimuth_deg=opts.azimuth_deg,
-                              terrain_size_m=layout.size_m, relief_m=float(np.ptp(heights)), grid_resolution=g,
+                              terrain_size_m=layout.size_m, relief_m=float(np.ptp(heights)), grid_resolution=layout.resolution,
                               seed=opts.seed, water=bool(water.any()), road=bool(road.any()))
-    world = World(synth_opts, layout.x0_m, layout.z0_m, heights, labels, level if water.any() else None, objects)
+    world = World(synth_opts, layout.x0_m, layout.z0_m, heights, labels, WATER_LEVEL_M if water.any() else None, objects)
     counts = {"buildings": len(lots), "bridges": sum(o.category == "bridge" for o in objects),
-              "trees": sum(o.shape == "tree" for o in objects)}
+              "trees": len(trees)}
     # What the sketch asks for, as read: a road drawn across water is a bridge over it.
-    intent = {"water": water, "road": road_drawn & ~water, "building": _union(roles.get(ROLE_PREFAB, []), shape),
-              "tree": tree_drawn}
+    intent = {"water": water, "road": road_drawn & ~water, "building": _union(roles.get(ROLE_PREFAB, []), grid.shape),
+              "tree": _union(roles.get(ROLE_TREE, []), grid.shape)}
     return SketchWorld(world, style, intent, invented, counts, warnings)
 
 
