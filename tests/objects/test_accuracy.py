@@ -1,5 +1,6 @@
 """Object placement accuracy on synthetic scenes (issue thresholds): rotated and
 axis-aligned buildings, elevations 30 and 35.264."""
+import numpy as np
 import pytest
 
 from sketch2scene.pipeline import compile_folder
@@ -36,3 +37,32 @@ def json_instances(scene):
     import json
 
     return json.loads((scene / "objects.json").read_text())["instances"]
+
+
+def test_grove_crowns_keep_their_size(tmp_path):
+    """In a dense grove the trees in front hide the crowns behind; those are completed
+    from the fully seen trees, so crowns keep close to their true size."""
+    from sketch2scene.defaults import SketchOptions
+    from sketch2scene.sketch.files import Sketch
+    from sketch2scene.sketch.warp import warp_to_ground
+    from sketch2scene.sketch.world import build_world
+    from sketch2scene.synth.render import render_scene
+
+    masks = np.zeros((2, 256, 256), bool)
+    yy, xx = np.mgrid[0:256, 0:256]
+    masks[0] = (xx - 128) ** 2 + (yy - 128) ** 2 < 30 ** 2  # one grove, ~23 m across
+    masks[1, 20:40, 20:60] = True  # a house
+    opts = SketchOptions(view="top", grid_resolution=257, render_px=512)
+    world = build_world(warp_to_ground(Sketch("g.png", ["tree", "building"], masks, "0" * 64), opts), opts).world
+    render_scene(world, tmp_path / "scene")
+    bundle = compile_folder(tmp_path / "scene").bundle
+    truth = [o for o in world.objects if o.shape == "tree"]
+    placed = np.array([t.position_m for t in bundle.trees])
+    ratios = []
+    for o in truth:
+        d = np.hypot(placed[:, 0] - o.position_m[0], placed[:, 2] - o.position_m[2])
+        k = int(np.argmin(d))
+        if d[k] < 2.0:
+            ratios.append(bundle.trees[k].width_scale * bundle.crown_radius_m(bundle.trees[k].prototype) * 2 / o.size_m[0])
+    assert len(truth) > 40 and len(ratios) > 0.6 * len(truth)
+    assert 0.85 < float(np.median(ratios)) < 1.15, sorted(np.round(ratios, 2))

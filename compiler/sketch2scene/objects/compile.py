@@ -4,10 +4,11 @@ from __future__ import annotations
 import hashlib
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
+from scipy import ndimage
 
 from ..assets import procedural
 from ..assets.catalog import AssetEntry, pick_asset
@@ -88,6 +89,7 @@ def compile_objects(scene: Scene, instances: list[Instance], terrain: TerrainRes
     image = scene.reference
     t0 = time.perf_counter()
     tree_protos: dict[str, str] = {}
+    hidden_base: list[bool] = []  # per tree in result.trees
     counts: dict[str, int] = {}
     grid = terrain.grid
     for inst in instances:
@@ -116,6 +118,10 @@ def compile_objects(scene: Scene, instances: list[Instance], terrain: TerrainRes
             color = np.array(_color(image, mask))
             tint = tuple(float(v) for v in np.clip(color / max(color.max(), 1e-6), 0, 1))
             rot = (int(hashlib.sha256(inst.id.encode()).hexdigest()[:8], 16) % 3600) / 3600 * 2 * math.pi
+            # A tree whose base is hidden behind another object shows only part of its crown.
+            rows = np.flatnonzero(mask.any(axis=1))
+            below = min(int(rows[-1]) + 1, mask.shape[0] - 1)
+            hidden_base.append(bool((union[below] & ~mask[below] & ndimage.binary_dilation(mask[rows[-1]], iterations=2)).any()))
             result.trees.append(TreeInstance(species, est.base_m,
                                              width_scale=est.crown_width_m / procedural.TREE_NOMINAL_CROWN_M,
                                              height_scale=est.height_m / procedural.TREE_NOMINAL_HEIGHT_M,
@@ -161,12 +167,28 @@ def compile_objects(scene: Scene, instances: list[Instance], terrain: TerrainRes
                                      scale=tuple(float(v) for v in scale), footprint_m=[tuple(map(float, p)) for p in footprint],
                                      source=inst.id))
         counts[archetype] = counts.get(archetype, 0) + 1
+    _complete_hidden_crowns(result.trees, hidden_base)
     result.timings_s["objects"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     result.details = _details(terrain, scene.seed, store, result)
     result.timings_s["details"] = time.perf_counter() - t0
     result.report = {"placed": counts, "instances": len(instances)}
     return result
+
+
+def _complete_hidden_crowns(trees: list[TreeInstance], hidden_base: list[bool]) -> None:
+    """Trees whose base is hidden (in a grove, behind the tree in front) are read
+    too small; give them at least the median size of the fully seen trees of their
+    species: a grove's hidden crowns are like its visible ones."""
+    for species in {t.prototype for t in trees}:
+        seen = [t for t, hidden in zip(trees, hidden_base) if t.prototype == species and not hidden]
+        if len(seen) < 3:
+            continue
+        width = float(np.median([t.width_scale for t in seen]))
+        height = float(np.median([t.height_scale for t in seen]))
+        for k, (t, hidden) in enumerate(zip(trees, hidden_base)):
+            if hidden and t.prototype == species:
+                trees[k] = replace(t, width_scale=max(t.width_scale, width), height_scale=max(t.height_scale, height))
 
 
 def _inside(grid, x: float, z: float) -> bool:

@@ -275,7 +275,11 @@ def estimate_tree(mask: np.ndarray, depth_m: np.ndarray, cam: OrthoCamera, groun
     p = cam.unproject(np.array([col]), np.array([row]), np.array([d]))[0]
     y = float(ground(np.array([p[0]]), np.array([p[2]]))[0])
     height = (bottom - rows.min() + 1) * cam.pixel_size_m / math.cos(cam.elevation_rad)
-    widths = np.bincount(rows - rows.min())
-    # The widest row is the crown's base seen side-on (orthographic: its true diameter).
-    crown = float(widths.max()) * cam.pixel_size_m
+    # The crown's widest extent is its true diameter (orthographic view). Measure it
+    # from the axis (the apex column) on the farther side: a neighbour in front may
+    # hide one side, rarely both.
+    top = rows <= rows.min() + 1
+    apex = float(cols[top].mean())
+    half = max(apex - cols.min(), cols.max() - apex) + 0.5
+    crown = 2.0 * half * cam.pixel_size_m
     return TreeEstimate((float(p[0]), y, float(p[2])), float(height), crown)
