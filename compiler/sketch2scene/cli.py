@@ -126,7 +126,10 @@ def cmd_compile(args) -> int:
     from .pipeline import compile_folder
     from .progress import StageProgress
 
+    from .bundle.writer import check_output
+
     _check_resolutions(args)
+    check_output(Path(args.output))
     with StageProgress(args.quiet) as progress:
         result = compile_folder(Path(args.scene), _compile_options(args), on_stage=progress)
         progress("write")
@@ -161,8 +164,11 @@ def cmd_sketch(args) -> int:
     from .sketch.build import compile_sketch
     from .sketch.files import load_sketch
 
+    from .bundle.writer import check_output
+
     _check_resolutions(args)
     opts = _sketch_options(args)
+    check_output(Path(args.output))
     scene_dir = Path(args.keep_scene) if args.keep_scene else None
     if scene_dir is not None and scene_dir.exists() and (not scene_dir.is_dir() or any(scene_dir.iterdir())):
         raise fail("S2S-E902", "--keep-scene folder exists and is not empty; nothing was overwritten", file=str(scene_dir))

@@ -87,3 +87,13 @@ def test_usage_errors(sketch_png, tmp_path, capsys, flag, value):
         main(["sketch", str(sketch_png), "-o", str(tmp_path / "a"), flag, value])
     assert exc.value.code == 2 and "S2S-E901" in capsys.readouterr().err
     assert not (tmp_path / "a").exists()
+
+
+def test_output_that_is_not_a_bundle_is_refused_before_building(sketch_png, tmp_path, capsys):
+    out = tmp_path / "notes"
+    out.mkdir()
+    (out / "mine.txt").write_text("keep")
+    assert main(["sketch", str(sketch_png), "-o", str(out), "--quiet"]) == 1
+    err = capsys.readouterr().err
+    assert "S2S-E902" in err and "done" not in err, "refused before any stage ran"
+    assert (out / "mine.txt").read_text() == "keep"

@@ -62,6 +62,13 @@ def _is_replaceable(target: Path) -> bool:
     return (target / MANIFEST_PATH).is_file() or not any(target.iterdir())
 
 
+def check_output(target: Path) -> None:
+    """Fail fast (S2S-E902) when `target` could not be replaced by a bundle, before a
+    long build; write_bundle checks again under its lock."""
+    if not _is_replaceable(Path(target).absolute()):
+        raise fail("S2S-E902", "refusing to replace a path that is not a bundle", file=str(target))
+
+
 _RENAME_EXCHANGE = 2
 
 

@@ -12,10 +12,10 @@ from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 
+from ..bundle.codecs import png_bytes
 from ..defaults import CompileOptions, SketchOptions
 from ..errors import Problem
 from .files import Sketch
-from ..bundle.codecs import png_bytes
 from .fidelity import fidelity_picture, layout_fidelity
 from .legend import paint_masks
 from .warp import GroundLayout, warp_to_ground
@@ -86,5 +86,6 @@ def compile_sketch(sketch: Sketch, opts: SketchOptions, compile_opts: CompileOpt
     }
     extra = [w.as_dict() for w in warnings]
     bundle.report["warnings"] = extra + bundle.report.get("warnings", [])
+    bundle.report.setdefault("counts", {})["warnings"] = len(bundle.report["warnings"])
     return SketchResult(result, layout, built, concept, fidelity, warnings + result.warnings,
                         {**timings, **result.timings_s})
