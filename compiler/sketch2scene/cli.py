@@ -144,14 +144,17 @@ def cmd_compile(args) -> int:
 
 
 def _sketch_options(args):
-    from .defaults import SketchOptions
+    from .defaults import SketchOptions, sketch_resolutions
 
+    grid, render = sketch_resolutions(args.size_m)
     opts = SketchOptions(view=args.view, azimuth_deg=args.azimuth, elevation_deg=args.elevation,
-                         terrain_size_m=args.size_m, render_px=args.render_px, seed=args.seed, prompt=args.prompt or "")
+                         terrain_size_m=args.size_m, grid_resolution=grid,
+                         render_px=args.render_px if args.render_px is not None else render,
+                         seed=args.seed, prompt=args.prompt or "")
     if not (0 < opts.elevation_deg < 90):
         raise SystemExit(_usage(f"--elevation must be in (0, 90), got {opts.elevation_deg}"))
-    if not (10.0 <= opts.terrain_size_m <= 20000.0):
-        raise SystemExit(_usage(f"--size-m must be in 10..20000 meters, got {opts.terrain_size_m}"))
+    if not (10.0 <= opts.terrain_size_m <= 2000.0):
+        raise SystemExit(_usage(f"--size-m must be in 10..2000 meters, got {opts.terrain_size_m}"))
     if not (128 <= opts.render_px <= 4096):
         raise SystemExit(_usage(f"--render-px must be in 128..4096, got {opts.render_px}"))
     return opts
@@ -405,7 +408,7 @@ def build_parser() -> argparse.ArgumentParser:
     sk.add_argument("--size-m", type=float, default=200.0, help="terrain side in meters")
     sk.add_argument("--azimuth", type=float, default=45.0, help="iso view azimuth, degrees")
     sk.add_argument("--elevation", type=float, default=35.264, help="iso view elevation, degrees")
-    sk.add_argument("--render-px", type=int, default=768, help="width of the concept image the compiler reads")
+    sk.add_argument("--render-px", type=int, help="width of the concept image the compiler reads (default: 768 per 200 m of terrain)")
     sk.add_argument("--keep-scene", help="also keep the intermediate scene folder (format v1) here")
     sk.add_argument("--heightmap-resolution", type=int, help="2^n+1 in 33..4097")
     sk.add_argument("--alphamap-resolution", type=int, help="power of two")

@@ -150,6 +150,21 @@ class SketchOptions:
     prompt: str = ""
 
 
+SKETCH_CELL_M = 0.4  # world-grid spacing the default 513 grid gives a 200 m terrain
+SKETCH_RENDER_PX_PER_M = 768 / 200.0  # concept-image width per meter of terrain side
+
+
+def sketch_resolutions(terrain_size_m: float) -> tuple[int, int]:
+    """(grid_resolution, render_px) that keep a sketch's world and concept image as
+    fine as the 200 m defaults for any terrain size: the smallest 2^n+1 grid with
+    cells of at most 0.4 m (257..2049), and the render width (384..4096 px)."""
+    grid = 257
+    while grid < 2049 and terrain_size_m / (grid - 1) > SKETCH_CELL_M:
+        grid = 2 * (grid - 1) + 1
+    render = int(min(4096, max(384, round(terrain_size_m * SKETCH_RENDER_PX_PER_M / 16) * 16)))
+    return grid, render
+
+
 @dataclass(frozen=True)
 class StylePreset:
     """What a prompt's style changes: relief, ground materials, species, density."""

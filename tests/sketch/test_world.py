@@ -127,3 +127,11 @@ def test_prompt_picks_a_style(prompt, style, ground, tree):
     if style == "beach":
         sand = labels == CLASSES.index("sand")
         assert sand.sum() > 0.05 * labels.size
+
+
+@pytest.mark.parametrize("size_m, grid, render", [(100, 257, 384), (200, 513, 768), (400, 1025, 1536), (2000, 2049, 4096)])
+def test_resolutions_scale_with_the_terrain(size_m, grid, render):
+    from sketch2scene.defaults import sketch_resolutions
+
+    assert sketch_resolutions(size_m) == (grid, render)
+    assert size_m / (grid - 1) <= 0.4 or grid == 2049
