@@ -133,6 +133,7 @@ class SketchOptions:
     render_px: int = 768  # width of the rendered concept image the compiler reads
     max_color_distance: float = 45.0  # CIELAB distance beyond which an inked pixel matches no legend color
     lightness_weight: float = 0.5  # hue and chroma matter more than lightness for stroke colors
+    ink_lightness_max: float = 42.0  # CIELAB L of pencil lines, blurred ones too (the road gray is L 54)
     min_blob_m2: float = 6.0  # smaller strokes of a category are noise
     building_lot_m: float = 14.0  # large building blobs are split into lots about this size
     building_max_side_m: float = 26.0  # a blob with a longer side is split

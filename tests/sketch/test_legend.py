@@ -93,3 +93,10 @@ def test_bad_legend_names_the_field(tmp_path, doc, pointer):
     assert all(p.code == "S2S-E121" for p in problems)
     assert any(p.pointer == pointer or (p.pointer or "").startswith(pointer) for p in problems), [p.format() for p in problems]
     assert all(p.file.endswith("legend.json") for p in problems)
+
+
+def test_a_thin_stroke_drawn_alone_is_kept(tmp_path):
+    img = np.full((120, 120, 3), 255, np.uint8)
+    img[59:61, 10:110] = SKETCH_DEFAULT_LEGEND["road"]  # a 2 px road, no outline
+    road = load_sketch(_png(tmp_path, img)).mask("road")
+    assert road[59:61, 12:108].mean() > 0.9

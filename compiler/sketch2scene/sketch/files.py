@@ -15,7 +15,7 @@ from .. import jsonio
 from ..defaults import MAX_SKETCH_PIXELS, SketchOptions
 from ..errors import fail
 from ..pictures import read_rgba
-from .legend import Legend, category_role, classify_colors, default_legend, drop_thin_lines, mode_filter
+from .legend import Legend, category_role, classify_colors, default_legend, drop_outline_halos, mode_filter
 
 ONEHOT_FORMAT = "sketch2scene.onehot/1"
 
@@ -49,8 +49,8 @@ def _sha256(path: Path) -> str:
 
 def _read_png(path: Path, legend: Legend, opts: SketchOptions) -> tuple[np.ndarray, int]:
     rgba = read_rgba(path, code="S2S-E120", min_side_px=16)
-    cat, unmatched = classify_colors(rgba[..., :3], rgba[..., 3], legend, opts)
-    cat = drop_thin_lines(cat, len(legend.categories))
+    cat, unmatched, dark = classify_colors(rgba[..., :3], rgba[..., 3], legend, opts)
+    cat = drop_outline_halos(cat, dark, len(legend.categories))
     cat = mode_filter(cat, len(legend.categories))
     masks = np.stack([cat == k for k in range(len(legend.categories))])
     return masks, unmatched

@@ -91,9 +91,10 @@ def _lab(rgb_u8: np.ndarray) -> np.ndarray:
 
 
 def classify_colors(rgb: np.ndarray, alpha: np.ndarray | None, legend: Legend,
-                    opts: SketchOptions) -> tuple[np.ndarray, int]:
+                    opts: SketchOptions) -> tuple[np.ndarray, int, np.ndarray]:
     """Per-pixel category index (H, W) int16 (BLANK = -1) of an sRGB uint8 (H, W, 3)
-    image, and the number of inked pixels that matched no legend color (left blank)."""
+    image, the number of inked pixels that matched no legend color (left blank), and
+    the dark-ink mask (H, W) bool: pencil lines, blurred ones included."""
     h, w = rgb.shape[:2]
     packed = (rgb[..., 0].astype(np.uint32) << 16) | (rgb[..., 1].astype(np.uint32) << 8) | rgb[..., 2]
     unique, inverse = np.unique(packed.reshape(-1), return_inverse=True)
@@ -105,18 +106,21 @@ def classify_colors(rgb: np.ndarray, alpha: np.ndarray | None, legend: Legend,
     refs += legend.blank_srgb
     ref_cat += [BLANK] * len(legend.blank_srgb)
     weight = np.array([opts.lightness_weight, 1.0, 1.0])
-    d = np.linalg.norm((_lab(u_rgb)[:, None, :] - _lab(np.array(refs))[None, :, :]) * weight, axis=-1)
+    u_lab = _lab(u_rgb)
+    d = np.linalg.norm((u_lab[:, None, :] - _lab(np.array(refs))[None, :, :]) * weight, axis=-1)
     best = np.argmin(d, axis=1)
     u_cat = np.asarray(ref_cat, dtype=np.int16)[best]
     unmatched_u = d[np.arange(len(unique)), best] > opts.max_color_distance
     u_cat[unmatched_u] = BLANK
     cat = u_cat[inverse].reshape(h, w)
     unmatched = unmatched_u[inverse].reshape(h, w)
+    dark = (u_lab[:, 0] < opts.ink_lightness_max)[inverse].reshape(h, w)
     if alpha is not None:
         transparent = alpha < 128
         cat[transparent] = BLANK
         unmatched &= ~transparent
-    return cat, int(unmatched.sum())
+        dark &= ~transparent
+    return cat, int(unmatched.sum()), dark
 
 
 def mode_filter(cat: np.ndarray, n_categories: int, size: int = 3) -> np.ndarray:
@@ -143,14 +147,18 @@ def paint_masks(categories: list[str], masks: np.ndarray, legend: Legend | None 
     return img
 
 
-def drop_thin_lines(cat: np.ndarray, n_categories: int) -> np.ndarray:
-    """Blank out category pixels in runs under 3 px wide (a morphological opening):
-    the gray halo of a blurred pencil outline is not a road."""
+def drop_outline_halos(cat: np.ndarray, dark: np.ndarray, n_categories: int) -> np.ndarray:
+    """Blank out category pixels in runs under 3 px wide (a morphological opening)
+    next to dark pencil lines: the gray halo of a blurred outline is not a road. A
+    thin stroke drawn on its own (a 2 px road) is kept."""
     from scipy import ndimage
 
+    if not dark.any():
+        return cat
+    near_ink = ndimage.binary_dilation(dark, iterations=2)
     out = cat.copy()
     square = np.ones((3, 3), bool)
     for k in range(n_categories):
         mask = cat == k
-        out[mask & ~ndimage.binary_opening(mask, square)] = BLANK
+        out[mask & ~ndimage.binary_opening(mask, square) & near_ink] = BLANK
     return out
