@@ -66,3 +66,22 @@ def test_grove_crowns_keep_their_size(tmp_path):
             ratios.append(bundle.trees[k].width_scale * bundle.crown_radius_m(bundle.trees[k].prototype) * 2 / o.size_m[0])
     assert len(truth) > 40 and len(ratios) > 0.6 * len(truth)
     assert 0.85 < float(np.median(ratios)) < 1.15, sorted(np.round(ratios, 2))
+
+
+def test_bridge_deck_matches_the_crossing(tmp_path):
+    """A deck floats over water: its footprint comes from its pixels on the deck's
+    plane, not from the ground-standing box fit (which read this one as a 12 m wide
+    slab along the river)."""
+    from sketch2scene.defaults import SketchOptions
+    from sketch2scene.sketch.build import compile_sketch
+    from sketch2scene.sketch.files import load_sketch
+    from sketch2scene.synth.evaluate import _polygon_iou
+    from sketch2scene.synth.sketches import save_sketch
+
+    save_sketch(tmp_path / "s.png", "river_village", 512, seed=1, rough=True)
+    opts = SketchOptions()
+    result = compile_sketch(load_sketch(tmp_path / "s.png", opts), opts)
+    truth = [o for o in result.world.world.objects if o.category == "bridge"]
+    built = [p for p in result.compile.bundle.prefabs if p.category == "bridge"]
+    assert len(truth) == 1 and len(built) == 1
+    assert _polygon_iou(truth[0].footprint_m, built[0].footprint_m) > 0.7

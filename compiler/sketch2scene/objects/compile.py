@@ -25,6 +25,7 @@ from ..defaults import (
 )
 from ..errors import Problem
 from ..frame import yaw_to_unity_quat
+from ..geometry.planar import min_area_rect
 from ..scene.loader import Scene
 from ..scene.objects_loader import Instance
 from ..terrain.compile import TerrainResult, ground_sampler
@@ -154,6 +155,9 @@ def compile_objects(scene: Scene, instances: list[Instance], terrain: TerrainRes
             glb = procedural.building(w, d, h, wall_c, roof_c, roof_kind)
             asset_id = store.add(glb, "building", "building", (-w / 2, 0, -d / 2), (w / 2, h, d / 2))
         elif archetype == "bridge":
+            deck = _deck_from_mask(mask, cam, terrain.water, opts.bridge_clearance_m)
+            if deck is not None:  # a deck floats over water: the ground-standing box fit does not apply
+                (cx, cz), yaw, w, d = deck
             (cx, cz), yaw, w, d, base_y = _span_water((cx, cz), yaw, w, d, terrain.water, ground, opts.bridge_clearance_m)
             footprint = box_corners(cx, cz, yaw, w, d)
             glb = procedural.bridge_deck(w, d)
@@ -193,6 +197,23 @@ def _complete_hidden_crowns(trees: list[TreeInstance], hidden_base: list[bool]) 
 
 def _inside(grid, x: float, z: float) -> bool:
     return grid.x0_m <= x <= grid.x0_m + grid.size_x_m and grid.z0_m <= z <= grid.z0_m + grid.size_z_m
+
+
+def _deck_from_mask(mask: np.ndarray, cam, water: list[WaterBody], clearance: float):
+    """A bridge deck's footprint: its pixels unprojected onto the plane of its top
+    (the highest water level + clearance + 1 m), fitted with the minimum-area
+    rectangle. ((cx, cz), yaw_rad, length along local x, width) or None."""
+    if not water:
+        return None
+    top_y = max(b.level_m for b in water) + clearance + 1.0
+    rows, cols = np.nonzero(mask)
+    x_off, y_off = cam.image_offsets_m(cols, rows)
+    base = np.asarray(cam.center_m) + x_off[:, None] * cam.right + y_off[:, None] * cam.up
+    t = (top_y - base[:, 1]) / cam.forward[1]
+    pts = base + t[:, None] * cam.forward
+    (cx, cz), ang, length, width = min_area_rect(pts[:, [0, 2]])
+    s = cam.pixel_size_m  # cell-center extents are one pixel short
+    return (cx, cz), -ang, length + s, width + s  # Unity yaw: local x -> (cos yaw, -sin yaw)
 
 
 def _span_water(center, yaw, w, d, water: list[WaterBody], ground, clearance: float):
