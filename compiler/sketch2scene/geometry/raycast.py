@@ -12,25 +12,20 @@ def cast(meshes: list[tuple[trimesh.Trimesh, int]], origins: np.ndarray, directi
     (t (N,), kind (N,) int64, face normal (N, 3)); t = NaN and kind = 0 for misses."""
     mesh = trimesh.util.concatenate([m for m, _ in meshes])
     kinds = np.concatenate([np.full(len(m.faces), k) for m, k in meshes])
-    intersector = trimesh.ray.ray_pyembree.RayMeshIntersector(mesh) if trimesh.ray.has_embree else mesh.ray
-    n = len(origins)
-    t = np.full(n, np.nan)
-    kind = np.zeros(n, np.int64)
-    normal = np.zeros((n, 3))
-    tri = mesh.triangles
-    fn = mesh.face_normals
-    for lo in range(0, n, RAY_CHUNK):
-        o = origins[lo : lo + RAY_CHUNK]
-        dirs = np.broadcast_to(direction, o.shape)
-        face = intersector.intersects_first(o, dirs)
-        hit = face >= 0
-        f = face[hit]
-        # Exact ray-plane distance of the hit triangle.
+    face = face_hits(mesh, origins, direction)
+    t = np.full(len(origins), np.nan)
+    kind = np.zeros(len(origins), np.int64)
+    normal = np.zeros((len(origins), 3))
+    tri0, fn = mesh.triangles[:, 0], mesh.face_normals
+    for lo in range(0, len(origins), RAY_CHUNK):  # chunks bound the temporaries' memory
+        sl = slice(lo, lo + RAY_CHUNK)
+        hit = face[sl] >= 0
+        f = face[sl][hit]
         nrm = fn[f]
-        t_hit = np.einsum("ij,ij->i", nrm, tri[f, 0] - o[hit]) / (nrm @ direction)
-        t[lo : lo + RAY_CHUNK][hit] = t_hit
-        kind[lo : lo + RAY_CHUNK][hit] = kinds[f]
-        normal[lo : lo + RAY_CHUNK][hit] = nrm
+        # Exact ray-plane distance of the hit triangle.
+        t[sl][hit] = np.einsum("ij,ij->i", nrm, tri0[f] - origins[sl][hit]) / (nrm @ direction)
+        kind[sl][hit] = kinds[f]
+        normal[sl][hit] = nrm
     return t, kind, normal
 
 

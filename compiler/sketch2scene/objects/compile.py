@@ -207,10 +207,10 @@ def _deck_from_mask(mask: np.ndarray, cam, water: list[WaterBody], clearance: fl
         return None
     top_y = max(b.level_m for b in water) + clearance + 1.0
     rows, cols = np.nonzero(mask)
-    x_off, y_off = cam.image_offsets_m(cols, rows)
-    base = np.asarray(cam.center_m) + x_off[:, None] * cam.right + y_off[:, None] * cam.up
-    t = (top_y - base[:, 1]) / cam.forward[1]
-    pts = base + t[:, None] * cam.forward
+    _, y_off = cam.image_offsets_m(cols, rows)
+    # The depth along the view at which each pixel's ray reaches y = top_y.
+    depth = (top_y - cam.center_m[1] - y_off * cam.up[1]) / cam.forward[1]
+    pts = cam.unproject(cols, rows, depth)
     (cx, cz), ang, length, width = min_area_rect(pts[:, [0, 2]])
     s = cam.pixel_size_m  # cell-center extents are one pixel short
     return (cx, cz), -ang, length + s, width + s  # Unity yaw: local x -> (cos yaw, -sin yaw)

@@ -16,7 +16,7 @@ from ..bundle.codecs import png_bytes
 from ..defaults import CompileOptions, SketchOptions
 from ..errors import Problem
 from .files import Sketch
-from .fidelity import fidelity_picture, layout_fidelity
+from .fidelity import bundle_masks, fidelity_picture, layout_fidelity
 from .legend import paint_masks
 from .warp import GroundLayout, warp_to_ground
 from .world import SketchWorld, build_world
@@ -75,9 +75,10 @@ def compile_sketch(sketch: Sketch, opts: SketchOptions, compile_opts: CompileOpt
         inputs = {"sketch, as read": paint_masks(sketch.categories, sketch.masks), "concept image (built world)": concept}
         result = compile_folder(folder, compile_opts, preview_inputs=inputs, preview_camera=layout.camera,
                                 on_stage=on_stage)
-    fidelity = layout_fidelity(built.intent, result.bundle, layout)
     bundle = result.bundle
-    bundle.blobs["previews/layout-fidelity.png"] = png_bytes(fidelity_picture(built.intent, result.bundle, layout), "RGB")
+    got = bundle_masks(bundle, layout)
+    fidelity = layout_fidelity(built.intent, got, layout)
+    bundle.blobs["previews/layout-fidelity.png"] = png_bytes(fidelity_picture(built.intent, got, layout), "RGB")
     bundle.report["sketch"] = {
         "path": Path(sketch.path).name, "sha256": sketch.sha256, "categories": sketch.categories,
         "view": opts.view, "style": built.style.name, "prompt": opts.prompt, "seed": opts.seed,

@@ -5,19 +5,11 @@ from __future__ import annotations
 import numpy as np
 
 from ..bundle.model import Bundle
+from ..terrain.grid import TerrainGrid
+from ..terrain.water import rasterize_outline
 from .warp import GroundLayout
 
 BUILDING_EXCLUDED = ("bridge",)
-
-
-def _polygon_mask(layout: GroundLayout, outline) -> np.ndarray:
-    from skimage.draw import polygon
-
-    pts = np.asarray(outline, dtype=np.float64)
-    mask = np.zeros((layout.resolution,) * 2, bool)
-    rr, cc = polygon((pts[:, 1] - layout.z0_m) / layout.cell_m, (pts[:, 0] - layout.x0_m) / layout.cell_m, mask.shape)
-    mask[rr, cc] = True
-    return mask
 
 
 def bundle_masks(bundle: Bundle, layout: GroundLayout) -> dict[str, np.ndarray]:
@@ -25,13 +17,14 @@ def bundle_masks(bundle: Bundle, layout: GroundLayout) -> dict[str, np.ndarray]:
     g = layout.resolution
     xx, zz = layout.cell_centers()
     t = bundle.terrain
+    grid = TerrainGrid(layout.x0_m, layout.z0_m, layout.size_m, layout.size_m, g)
     water = np.zeros((g, g), bool)
     for body in bundle.water:
-        water |= _polygon_mask(layout, body.outline_m)
+        water |= rasterize_outline(body.outline_m, grid)
     buildings = np.zeros((g, g), bool)
     for p in bundle.prefabs:
         if p.category not in BUILDING_EXCLUDED and len(p.footprint_m) >= 3:
-            buildings |= _polygon_mask(layout, p.footprint_m)
+            buildings |= rasterize_outline(p.footprint_m, grid)
     # Roads: texels whose strongest layer is a road layer.
     a = t.alphamap_resolution
     cols = np.clip(((xx - t.position_m[0]) / t.size_m[0] * a).astype(int), 0, a - 1)
@@ -59,9 +52,9 @@ def iou(a: np.ndarray, b: np.ndarray) -> float | None:
     return None if union == 0 else float((a & b).sum() / union)
 
 
-def layout_fidelity(intent: dict[str, np.ndarray], bundle: Bundle, layout: GroundLayout) -> dict[str, dict]:
-    """{role: {iou, drawn_m2, built_m2}} for every role drawn in the sketch."""
-    got = bundle_masks(bundle, layout)
+def layout_fidelity(intent: dict[str, np.ndarray], got: dict[str, np.ndarray], layout: GroundLayout) -> dict[str, dict]:
+    """{role: {iou, drawn_m2, built_m2}} for every role drawn in the sketch; got =
+    bundle_masks(bundle, layout)."""
     area = layout.cell_m ** 2
     out = {}
     for role, drawn in intent.items():
@@ -72,12 +65,13 @@ def layout_fidelity(intent: dict[str, np.ndarray], bundle: Bundle, layout: Groun
     return out
 
 
-def fidelity_picture(intent: dict[str, np.ndarray], bundle: Bundle, layout: GroundLayout, tile_px: int = 256) -> np.ndarray:
+def fidelity_picture(intent: dict[str, np.ndarray], got: dict[str, np.ndarray], layout: GroundLayout,
+                     tile_px: int = 256) -> np.ndarray:
     """One north-up tile per drawn role: drawn only (red), built only (blue), both
-    (white) on black, with the IoU in the caption. sRGB uint8 (tile + caption, W, 3)."""
+    (white) on black, with the IoU in the caption. sRGB uint8 (tile + caption, W, 3);
+    got = bundle_masks(bundle, layout)."""
     from PIL import Image, ImageDraw
 
-    got = bundle_masks(bundle, layout)
     roles = [r for r, m in intent.items() if m.any()]
     # Crop every tile to the square around what was drawn or built, with a margin.
     anything = np.zeros(layout.seen.shape, bool)
