@@ -6,7 +6,10 @@ from __future__ import annotations
 
 import io
 
+import math
+
 import numpy as np
+from numba import njit, prange
 from PIL import Image
 
 # Decompression-bomb guard: no bundle image is larger than 4097 x 4097.
@@ -34,49 +37,71 @@ def decode_r16(data: bytes, resolution: int) -> np.ndarray:
     return np.frombuffer(data, dtype="<u2").reshape(resolution, resolution).astype(np.uint16)
 
 
-def quantize_weights(weights: np.ndarray, total: int = 255, chunk_rows: int = 256) -> np.ndarray:
+def quantize_weights(weights: np.ndarray, total: int = 255) -> np.ndarray:
     """Float weights (..., L) >= 0 -> uint8 summing to exactly `total` per texel.
 
     Largest-remainder rounding: floor every share, then give the missing units to the
     largest remainders (ties to the lower layer index, so the result is deterministic).
-    A texel with no weight at all goes to layer 0. Works in row chunks to bound memory.
-    """
+    A texel with no weight at all goes to layer 0."""
     w = np.asarray(weights)
-    lead, n_layers = w.shape[:-1], w.shape[-1]
-    flat = w.reshape(-1, n_layers)
+    flat = np.ascontiguousarray(w.reshape(-1, w.shape[-1]))
     out = np.empty(flat.shape, dtype=np.uint8)
-    step = max(1, chunk_rows * (int(np.prod(lead[1:])) if len(lead) > 1 else 1))
-    for lo in range(0, flat.shape[0], step):
-        out[lo : lo + step] = _largest_remainder(flat[lo : lo + step], total)
+    quantize_rows(flat, float(total), out)
     return out.reshape(w.shape)
 
 
-def _largest_remainder(w: np.ndarray, total: int) -> np.ndarray:
-    w = np.clip(w.astype(np.float64), 0.0, None)
-    s = w.sum(axis=1, keepdims=True)
-    empty = s[:, 0] <= 0
-    w /= np.where(s > 0, s, 1.0)
-    w[empty, 0] = 1.0
-    scaled = w * total
-    # Fast path: where rounding half up already sums to `total`, it equals the
-    # largest-remainder result (every share rounded up has a remainder >= 0.5, every
-    # other < 0.5). Only the other texels need ranking.
-    rounded = np.floor(scaled + 0.5)
-    todo = np.flatnonzero(rounded.sum(axis=1) != total)
-    base = rounded
-    base[todo] = np.floor(scaled[todo])
-    missing = np.rint(total - base.sum(axis=1)).astype(np.int64)
-    rem = (scaled - base)[todo]
-    n = w.shape[1]
-    # Rank of each remainder (0 = largest; ties: lower index first) by pairwise
-    # comparison: L^2 vector ops, far cheaper than a per-texel sort for small L.
-    rank = np.zeros(rem.shape, dtype=np.int64)
-    for k in range(n):
-        for j in range(n):
-            if j != k:
-                rank[:, k] += (rem[:, j] > rem[:, k]) | ((rem[:, j] == rem[:, k]) & (j < k))
-    base[todo] += rank < missing[todo, None]
-    return base.astype(np.uint8)
+@njit(inline="always")
+def quantize_shares(w, total, out):
+    """Non-negative weights w (L,) float64, modified -> uint8 out (L,) summing to
+    exactly `total`, by largest remainder (ties to the lower layer index); a texel
+    with no weight goes to layer 0."""
+    n = w.shape[0]
+    s = 0.0
+    for li in range(n):
+        if w[li] < 0.0:
+            w[li] = 0.0
+        s += w[li]
+    if s <= 0.0:
+        w[0] = 1.0
+    else:
+        for li in range(n):
+            w[li] /= s
+    rounded_sum = 0.0
+    for li in range(n):
+        w[li] *= total
+        rounded_sum += math.floor(w[li] + 0.5)
+    if rounded_sum == total:
+        for li in range(n):
+            out[li] = np.uint8(math.floor(w[li] + 0.5))
+        return
+    # Rounding half up does not sum to total: floor all, hand out the missing units.
+    base_sum = 0.0
+    for li in range(n):
+        base_sum += math.floor(w[li])
+    missing = int(round(total - base_sum))
+    for li in range(n):
+        base = math.floor(w[li])
+        rem = w[li] - base
+        rank = 0
+        for lj in range(n):
+            if lj != li:
+                rem_j = w[lj] - math.floor(w[lj])
+                if rem_j > rem or (rem_j == rem and lj < li):
+                    rank += 1
+        out[li] = np.uint8(base + (1 if rank < missing else 0))
+
+
+@njit(cache=True, parallel=True)
+def quantize_rows(weights, total, out):
+    """quantize_shares over every row of weights (N, L) float -> out uint8 (N, L)."""
+    n, n_layers = weights.shape
+    n_chunks = min(n, 256)
+    for chunk in prange(n_chunks):
+        w = np.empty(n_layers, np.float64)
+        for i in range(chunk * n // n_chunks, (chunk + 1) * n // n_chunks):
+            for li in range(n_layers):
+                w[li] = weights[i, li]
+            quantize_shares(w, total, out[i])
 
 
 def png_bytes(image: np.ndarray, mode: str) -> bytes:

@@ -19,7 +19,7 @@ from ..textures.catalog import TextureTile
 from .calibrate import Calibration, calibrate_depth
 from .grid import TerrainGrid, resolution_for
 from .heightfield import build_slices, fill_holes, sample_bev
-from .labels import infer_hidden_labels
+from .labels import infer_hidden_labels, nearest_known
 from .roads import flatten_roads
 from .splat import SplatResult, build_splat
 from .water import extract_water
@@ -58,21 +58,9 @@ class _Timer:
         return _Stage()
 
 
-def ground_extent(cam, depth: np.ndarray) -> np.ndarray:
-    """[[x_min, z_min], [x_max, z_max]] of the reprojected valid pixels, computed per
-    axis so no (N, 3) point array is ever allocated."""
-    rows, cols = np.nonzero(np.isfinite(depth))
-    x_off, y_off = cam.image_offsets_m(cols, rows)
-    d = depth[rows, cols]
-    out = np.empty((2, 2))
-    for k, axis in enumerate((0, 2)):
-        v = cam.center_m[axis] + x_off * cam.right[axis] + y_off * cam.up[axis] + d * cam.forward[axis]
-        out[:, k] = v.min(), v.max()
-    return out
-
-
 def terrain_grid(scene: Scene, extent_xz: np.ndarray, opts: TerrainOptions) -> TerrainGrid:
-    """The square (or given size) terrain extent around the reprojected points."""
+    """The square (or given size) terrain extent around the reprojected points
+    (extent_xz: [[x_min, z_min], [x_max, z_max]])."""
     lo, hi = extent_xz[0], extent_xz[1]
     center = (lo + hi) / 2
     if scene.terrain_size_m is not None:
@@ -99,11 +87,11 @@ def compile_terrain(scene: Scene, tiles: list[TextureTile], opts: TerrainOptions
                                     actual=round(calib.scale, 6)))
     with timer("unproject"):
         slices = build_slices(cam, depth, np.isfinite(depth))
-        grid = terrain_grid(scene, ground_extent(cam, depth), opts)
+        grid = terrain_grid(scene, slices.extent_xz, opts)
     with timer("rasterize"):
         xs, zs = grid.vertex_xz()
         max_gap = opts.occlusion_gap_factor * cam.level_ground_spacing_m
-        bev = sample_bev(slices, cam, xs, zs, max_gap)
+        bev = sample_bev(slices, cam, xs[0], zs[:, 0], max_gap)
         visible = np.isfinite(bev.height_m)
         if not visible.any():
             raise fail("S2S-E107", "no terrain sample falls inside the terrain extent", file=scene.doc["depth"]["path"])
@@ -117,10 +105,7 @@ def compile_terrain(scene: Scene, tiles: list[TextureTile], opts: TerrainOptions
         # Labels and colors: from the nearest visible source pixel; hidden vertices take
         # the nearest visible vertex's (2-D), not a sample across the occlusion gap.
         src = np.where(visible, bev.source_px, -1)
-        known = src >= 0
-        _, (ir, ic) = ndimage.distance_transform_edt(~known, return_indices=True)
-        src = src[ir, ic]
-        del ir, ic
+        src = src.reshape(-1)[nearest_known(src >= 0)]
         class_idx = scene.labels.reshape(-1)[src]  # uint8 (R, R)
         colors = scene.basemap.reshape(-1, 3)[src]  # uint8 (R, R, 3)
         del src

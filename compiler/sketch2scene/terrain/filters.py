@@ -18,21 +18,29 @@ def smooth(a: np.ndarray, sigma_cells: float) -> np.ndarray:
     a = np.asarray(a, dtype=np.float32)
     if sigma_cells <= 0:
         return a
-    if sigma_cells < EXACT_BELOW_SIGMA:
+    k, coarse_sigma = block_plan(sigma_cells)
+    if k == 1:
         return ndimage.gaussian_filter(a, sigma_cells, mode="nearest")
-    k = int(sigma_cells // 2)
     h, w = a.shape
     ph, pw = -(-h // k) * k, -(-w // k) * k
     padded = np.pad(a, ((0, ph - h), (0, pw - w)), mode="edge")
     coarse = padded.reshape(ph // k, k, pw // k, k).mean(axis=(1, 3))
-    # Block averaging and bilinear interpolation add variance (~k^2/12 and ~k^2/6
-    # per axis): take it off the coarse blur.
-    coarse_sigma = np.sqrt(max(sigma_cells**2 - k * k / 4.0, (sigma_cells / 2) ** 2)) / k
     coarse = ndimage.gaussian_filter(coarse, coarse_sigma, mode="nearest")
     # Block centers sit at (i + 0.5) k - 0.5 in fine coordinates.
     rows = (np.arange(h, dtype=np.float32) + 0.5) / k - 0.5
     cols = (np.arange(w, dtype=np.float32) + 0.5) / k - 0.5
     return _bilinear_grid(coarse, rows, cols)
+
+
+def block_plan(sigma_cells: float) -> tuple[int, float]:
+    """(block size k in cells, Gaussian sigma in blocks) for a blur of sigma_cells:
+    k = 1 (an exact blur) below EXACT_BELOW_SIGMA, else blocks of ~sigma/2 cells."""
+    if sigma_cells < EXACT_BELOW_SIGMA:
+        return 1, float(sigma_cells)
+    k = int(sigma_cells // 2)
+    # Block averaging and bilinear interpolation add variance (~k^2/12 and ~k^2/6
+    # per axis): take it off the coarse blur.
+    return k, float(np.sqrt(max(sigma_cells**2 - k * k / 4.0, (sigma_cells / 2) ** 2)) / k)
 
 
 def _bilinear_grid(coarse: np.ndarray, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:

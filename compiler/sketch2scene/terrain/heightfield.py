@@ -4,7 +4,9 @@ An orthographic camera sees each image column as one vertical slice of the world
 (geometry.camera). In a slice the visible terrain is a polyline y(t) over the
 distance t along the viewing direction, ordered by image row. So a bird's-eye grid
 point (x, z) is answered exactly by 1-D interpolation in the two image columns that
-bracket it: no meshing, no pinholes, O(N log N) and fully vectorized.
+bracket it: no meshing, no pinholes. Gathering each column's samples is one pass
+(they arrive nearly sorted by t), and each vertex finds its bracket by a short walk
+from the previous grid row's answer, so both run in linear time (terrain.kernels).
 
 Where consecutive samples of a slice are far apart in t, the ground between them was
 hidden (the far side of a hill): those grid points are left unknown and then filled
@@ -19,27 +21,34 @@ import numpy as np
 from scipy import ndimage
 
 from ..geometry.camera import OrthoCamera
+from . import kernels
 
 
 @dataclass
 class SliceSamples:
-    """Visible terrain samples sorted by (image column, t).
+    """Visible terrain samples per image column, sorted by t (terrain.kernels).
 
-    key: float64 (N,) = column * span + (t - t_min); y_m: float64 (N,) heights;
-    src: int64 (N,) flat pixel index (row * W + col) of each sample."""
+    t_m: float64 (H + 2, W), t (distance along h) of the k-th sample of column c at
+    [k + 1, c], -inf / +inf sentinels around; y_m: float64 (H, W) its height at
+    [k, c]; src: int64 (H, W) its flat pixel index (row * W + col); counts: int64
+    (W,) samples per column; extent_xz: [[x_min, z_min], [x_max, z_max]] of all
+    samples' ground positions."""
 
-    key: np.ndarray
+    t_m: np.ndarray
     y_m: np.ndarray
     src: np.ndarray
-    t_min: float
-    span: float
-    width_px: int
+    counts: np.ndarray
+    extent_xz: np.ndarray
+
+    @property
+    def width_px(self) -> int:
+        return int(self.counts.shape[0])
 
 
 @dataclass
 class BevSample:
-    """Bird's-eye samples at query points: height (NaN where hidden), the flat pixel
-    index of the nearest visible source sample (-1 where none) and its distance."""
+    """Bird's-eye samples at grid vertices: height (NaN where hidden) and the flat
+    pixel index of the nearest visible source sample (-1 where none)."""
 
     height_m: np.ndarray
     source_px: np.ndarray
@@ -47,63 +56,36 @@ class BevSample:
 
 def build_slices(camera: OrthoCamera, depth_m: np.ndarray, valid: np.ndarray) -> SliceSamples:
     """World slice samples of every valid pixel of a metric depth map (H, W)."""
-    h, w = depth_m.shape
-    rows, cols = np.nonzero(valid)
-    d = depth_m[rows, cols]
-    x_off, y_off = camera.image_offsets_m(cols, rows)
+    depth = np.where(valid, np.asarray(depth_m, dtype=np.float64), np.nan)
+    h, w = depth.shape
+    t_m, y_m = np.empty((h + 2, w)), np.empty((h, w))
+    src = np.empty((h, w), dtype=np.int64)
+    counts = np.empty(w, dtype=np.int64)
+    extent = np.empty(((w + 63) // 64, 4))
     e = camera.elevation_rad
-    t = y_off * np.sin(e) + d * np.cos(e)
-    y = camera.center_m[1] + y_off * np.cos(e) - d * np.sin(e)
-    t_min = float(t.min())
-    span = float(t.max() - t_min) * 2.0 + 1.0
-    key = cols.astype(np.float64) * span + (t - t_min)
-    order = np.argsort(key, kind="stable")
-    return SliceSamples(key[order], y[order], (rows * w + cols)[order].astype(np.int64), t_min, span, w)
+    # Ground x and z as offset + X * right + Y * up + d * forward.
+    basis = np.stack([np.asarray(camera.center_m, dtype=np.float64), camera.right, camera.up, camera.forward], axis=1)
+    kernels.build_columns(depth, np.sin(e), np.cos(e), float(camera.center_m[1]), float(camera.pixel_size_m),
+                          np.ascontiguousarray(basis[0]), np.ascontiguousarray(basis[2]), t_m, y_m, src, counts, extent)
+    extent_xz = np.array([extent[:, :2].min(axis=0), extent[:, 2:].max(axis=0)])
+    return SliceSamples(t_m, y_m, src, counts, extent_xz)
 
 
-def _sample_column(s: SliceSamples, col: np.ndarray, t: np.ndarray, max_gap_m: float) -> tuple[np.ndarray, np.ndarray]:
-    """Heights at (integer column, t): NaN outside the column's samples or across a
-    gap; and the nearest source pixel in that column (-1 where the column is empty)."""
-    n = len(s.key)
-    col_start = col.astype(np.float64) * s.span
-    q = col_start + (t - s.t_min)
-    hi = np.searchsorted(s.key, q, side="left")
-    lo_c = np.maximum(hi - 1, 0)
-    hi_c = np.minimum(hi, n - 1)
-    k_lo, k_hi = s.key[lo_c], s.key[hi_c]
-    inside_cols = (col >= 0) & (col < s.width_px)
-    # Same column iff the key lies in [col * span, (col + 1) * span).
-    lo_ok = inside_cols & (hi > 0) & (k_lo >= col_start)
-    hi_ok = inside_cols & (hi < n) & (k_hi < col_start + s.span)
-    gap = k_hi - k_lo
-    ok = lo_ok & hi_ok & (gap <= max_gap_m)
-    frac = np.where(ok, (q - k_lo) / np.where(gap > 0, gap, 1.0), 0.0)
-    height = np.where(ok, s.y_m[lo_c] + (s.y_m[hi_c] - s.y_m[lo_c]) * frac, np.nan)
-    use_hi = hi_ok & (~lo_ok | (k_hi - q < q - k_lo))
-    src = np.where(use_hi, s.src[hi_c], np.where(lo_ok, s.src[lo_c], -1))
-    return height, src
+def sample_bev(s: SliceSamples, camera: OrthoCamera, xs_m: np.ndarray, zs_m: np.ndarray, max_gap_m: float) -> BevSample:
+    """Sample the visible terrain at the grid vertices (zs_m[i], xs_m[j]).
 
-
-def sample_bev(s: SliceSamples, camera: OrthoCamera, x_m: np.ndarray, z_m: np.ndarray, max_gap_m: float,
-               chunk: int = 1 << 21) -> BevSample:
-    """Sample the visible terrain at ground positions (any shape), in chunks of
-    `chunk` points to bound the temporaries."""
-    x_flat, z_flat = np.asarray(x_m).reshape(-1), np.asarray(z_m).reshape(-1)
-    height = np.empty(x_flat.shape, dtype=np.float64)
-    source = np.empty(x_flat.shape, dtype=np.int64)
-    for lo in range(0, len(x_flat), chunk):
-        sl = slice(lo, lo + chunk)
-        col_f, t = camera.slice_coords(x_flat[sl], z_flat[sl])
-        c0 = np.floor(col_f).astype(np.int64)
-        w1 = col_f - c0
-        h0, src0 = _sample_column(s, c0, t, max_gap_m)
-        h1, src1 = _sample_column(s, c0 + 1, t, max_gap_m)
-        f0, f1 = np.isfinite(h0), np.isfinite(h1)
-        height[sl] = np.where(f0 & f1, h0 + (h1 - h0) * w1, np.where(f0, h0, h1))
-        # Nearest source: the nearer column when it has one.
-        source[sl] = np.where(((w1 < 0.5) & (src0 >= 0)) | (src1 < 0), src0, src1)
-    shape = np.shape(x_m)
-    return BevSample(height.reshape(shape), source.reshape(shape))
+    xs_m: (R_x,) and zs_m: (R_z,) meters; returns (R_z, R_x) arrays."""
+    if camera.width_px != s.width_px:
+        raise ValueError(f"camera is {camera.width_px} px wide, the depth map {s.width_px}")
+    xs = np.ascontiguousarray(xs_m, dtype=np.float64)
+    zs = np.ascontiguousarray(zs_m, dtype=np.float64)
+    height = np.empty((len(zs), len(xs)), dtype=np.float64)
+    source = np.empty((len(zs), len(xs)), dtype=np.int64)
+    a = camera.azimuth_rad
+    kernels.sample_grid(s.t_m, s.y_m, s.src, s.counts, xs, zs, float(camera.center_m[0]), float(camera.center_m[2]),
+                        np.cos(a), np.sin(a), float(camera.pixel_size_m), int(camera.width_px), float(max_gap_m),
+                        height, source)
+    return BevSample(height, source)
 
 
 def fill_holes(values: np.ndarray, known: np.ndarray, iterations: int = 40, biharmonic_side: int = 513,
@@ -117,14 +99,16 @@ def fill_holes(values: np.ndarray, known: np.ndarray, iterations: int = 40, biha
     unknowns from the upsampled coarser solution and relaxes them (Jacobi on the
     4-neighbour Laplacian) with the known cells fixed. The result is clipped to the
     range of the known values (a thin plate may overshoot)."""
-    values = np.where(known, values, 0.0).astype(np.float64)
+    known = np.ascontiguousarray(known, dtype=np.bool_)
+    values = np.where(known, values, 0.0).astype(np.float64, copy=False)
     if known.all():
         return values
     if not known.any():
         raise ValueError("no known cell to fill from")
-    lo, hi = float(values[known].min()), float(values[known].max())
-    out = _fill_level(values, known.astype(bool), iterations, biharmonic_side, max_direct_unknowns)
-    return np.where(known, values, np.clip(out, lo, hi))
+    lo, hi = float(np.min(values, where=known, initial=np.inf)), float(np.max(values, where=known, initial=-np.inf))
+    out = _fill_level(values, known, iterations, biharmonic_side, max_direct_unknowns)
+    # Known cells are already in [lo, hi]: clipping touches only the filled ones.
+    return np.clip(out, lo, hi, out=out)
 
 
 def _biharmonic(values: np.ndarray, known: np.ndarray) -> np.ndarray:
@@ -161,21 +145,13 @@ def _fill_level(values: np.ndarray, known: np.ndarray, iterations: int, biharmon
         out = values.copy()
         out[~known] = values[known].mean()
         return out
-    # Masked 2x2 average down to the coarser level (pad to even size by edge copy).
-    ph, pw = h + (h % 2), w + (w % 2)
-    v = np.pad(values * known, ((0, ph - h), (0, pw - w)), mode="edge")
-    k = np.pad(known.astype(np.float64), ((0, ph - h), (0, pw - w)), mode="edge")
-    vs = v.reshape(ph // 2, 2, pw // 2, 2).sum(axis=(1, 3))
-    ks = k.reshape(ph // 2, 2, pw // 2, 2).sum(axis=(1, 3))
-    coarse_known = ks > 0
-    coarse = _fill_level(np.where(coarse_known, vs / np.maximum(ks, 1e-12), 0.0), coarse_known, iterations, biharmonic_side, max_direct)
-    up = ndimage.zoom(coarse, (ph / coarse.shape[0], pw / coarse.shape[1]), order=1, mode="nearest", grid_mode=True)[:h, :w]
-    out = np.where(known, values, up)
+    coarse = np.empty(((h + 1) // 2, (w + 1) // 2))
+    coarse_known = np.empty(coarse.shape, dtype=np.bool_)
+    kernels.halve_masked(values, known, coarse, coarse_known)
+    coarse = _fill_level(coarse, coarse_known, iterations, biharmonic_side, max_direct)
+    out = values.copy()
     unknown = np.flatnonzero(~known)
-    rows, cols = np.divmod(unknown, w)
-    nbrs = [np.clip(rows - 1, 0, h - 1) * w + cols, np.clip(rows + 1, 0, h - 1) * w + cols,
-            rows * w + np.clip(cols - 1, 0, w - 1), rows * w + np.clip(cols + 1, 0, w - 1)]
     flat = out.reshape(-1)
-    for _ in range(iterations):
-        flat[unknown] = 0.25 * (flat[nbrs[0]] + flat[nbrs[1]] + flat[nbrs[2]] + flat[nbrs[3]])
+    kernels.upsample_unknowns(coarse, unknown, h, w, flat)
+    kernels.relax_unknowns(flat, unknown, h, w, iterations, np.empty(len(unknown)))
     return out

@@ -13,6 +13,22 @@ from .filters import smooth
 
 HIST_BINS = 16
 RELABEL_BELOW = 0.3  # relabel when the nearest label's probability is under this
+SAMPLE_M = 0.2  # vertex spacing of the height/slope statistics
+
+
+def nearest_known(known: np.ndarray) -> np.ndarray:
+    """int64 (R, R): flat index of the nearest known cell of each cell (itself where
+    known). OpenCV's Voronoi labels of a 5 x 5-mask Euclidean distance transform:
+    the distance to the chosen cell is within 3% of the exact nearest one, at a
+    fifteenth of the cost of an exact feature transform."""
+    import cv2
+
+    if known.all():
+        return np.arange(known.size, dtype=np.int64).reshape(known.shape)
+    _, label = cv2.distanceTransformWithLabels((~known).astype(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_5,
+                                                labelType=cv2.DIST_LABEL_PIXEL)
+    # Labels number the zero (known) pixels from 1 in raster order.
+    return np.flatnonzero(known)[label.reshape(known.shape) - 1]
 
 
 def infer_hidden_labels(class_idx: np.ndarray, visible: np.ndarray, heights_m: np.ndarray, cell_m: float,
@@ -22,21 +38,30 @@ def infer_hidden_labels(class_idx: np.ndarray, visible: np.ndarray, heights_m: n
     hidden = ~visible if keep is None else ~visible & ~keep
     if not hidden.any() or visible.sum() < 64:
         return class_idx
+    # Height and slope statistics are scene-wide and the slope is smoothed over
+    # ~0.8 m, so vertices every ~SAMPLE_M carry the same information as all of them.
+    k = max(1, int(SAMPLE_M / cell_m))
     h32 = heights_m.astype(np.float32)
-    gz, gx = np.gradient(h32, np.float32(cell_m))
-    slope = smooth(np.hypot(gx, gz), 2.0 * max(1.0, 0.4 / cell_m))  # ~0.8 m, at any resolution
+    coarse = h32[::k, ::k]
+    gz, gx = np.gradient(coarse, np.float32(cell_m * k))
+    slope = smooth(np.hypot(gx, gz), 2.0 * max(1.0, 0.4 / (cell_m * k)))  # ~0.8 m, at any resolution
     del gz, gx
     lo, span = float(h32.min()), max(float(np.ptp(h32)), 1e-9)
-    hb = np.clip(((h32 - lo) * (HIST_BINS / span)).astype(np.int32), 0, HIST_BINS - 1)
-    sb = np.clip((np.arctan(slope) * (HIST_BINS / (np.pi / 2))).astype(np.int32), 0, HIST_BINS - 1)
-    bins = hb * HIST_BINS + sb
-    del hb, sb, slope
+
+    def height_bin(h: np.ndarray) -> np.ndarray:
+        return np.clip(((h - lo) * (HIST_BINS / span)).astype(np.int32), 0, HIST_BINS - 1)
+
+    slope_bin = np.clip((np.arctan(slope) * (HIST_BINS / (np.pi / 2))).astype(np.int32), 0, HIST_BINS - 1)
+    seen = visible[::k, ::k]
+    bins = height_bin(coarse[seen]) * HIST_BINS + slope_bin[seen]
     n_bins = HIST_BINS * HIST_BINS
-    hist = np.bincount(bins[visible] * n_classes + class_idx[visible].astype(np.int32), minlength=n_bins * n_classes)
+    hist = np.bincount(bins * n_classes + class_idx[::k, ::k][seen].astype(np.int32), minlength=n_bins * n_classes)
     hist = hist.reshape(n_bins, n_classes).astype(np.float64)
     prob = (hist + 0.5) / (hist.sum(axis=1, keepdims=True) + 0.5 * n_classes)
-    out = class_idx.copy()
-    b, c = bins[hidden], class_idx[hidden]
+    rows, cols = np.nonzero(hidden)
+    b = height_bin(h32[rows, cols]) * HIST_BINS + slope_bin[rows // k, cols // k]
+    c = class_idx[rows, cols]
     likely = prob[b, c] >= RELABEL_BELOW
-    out[hidden] = np.where(likely, c, np.argmax(prob[b], axis=1))
+    out = class_idx.copy()
+    out[rows, cols] = np.where(likely, c, np.argmax(prob[b], axis=1))
     return out

@@ -6,11 +6,11 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import ndimage
 
-from ..bundle.codecs import quantize_weights
 from ..bundle.model import TerrainLayer
 from ..defaults import CLASS_TO_CATEGORY, LAYER_METALLIC, TerrainOptions
 from ..textures.catalog import TextureTile, pick_tile
-from .filters import smooth
+from . import kernels
+from .filters import block_plan
 from .grid import TerrainGrid
 
 
@@ -23,39 +23,42 @@ class SplatResult:
     chosen_tiles: dict[str, str]  # layer name -> tile id
 
 
-def resample_to_texels(values: np.ndarray, grid: TerrainGrid, a: int) -> np.ndarray:
-    """Bilinear values (A, A) at the texel centers of a vertex field (R, R).
-
-    With A = R - 1 (the default) each texel center is the middle of a grid cell, so
-    bilinear interpolation is the mean of its four corners."""
-    if a == grid.resolution - 1:
-        return 0.25 * (values[:-1, :-1] + values[:-1, 1:] + values[1:, :-1] + values[1:, 1:])
-    c = (np.arange(a) + 0.5) / a * (grid.resolution - 1)
-    rows, cols = np.broadcast_to(c[:, None], (a, a)), np.broadcast_to(c[None, :], (a, a))
-    return ndimage.map_coordinates(values, [rows, cols], order=1, mode="nearest")
-
-
 def build_splat(class_idx: np.ndarray, colors: np.ndarray, classes: list[str], grid: TerrainGrid, a: int,
                 tiles: list[TextureTile], opts: TerrainOptions) -> SplatResult:
-    """class_idx: int (R, R) class index per vertex; colors: uint8 (R, R, 3) sRGB
-    basemap color seen at each vertex. One layer per texture category present."""
-    present = [k for k in range(len(classes)) if (class_idx == k).any()]
+    """class_idx: uint8 (R, R) class index per vertex; colors: uint8 (R, R, 3) sRGB
+    basemap color seen at each vertex. One layer per texture category present.
+
+    Each layer's weight is its one-hot coverage blurred by splat_blend_m (a Gaussian;
+    wide kernels run on k x k block means, filters.block_plan), sampled at the texel
+    centers and quantized to sum 255, in two passes over the grid (terrain.kernels)."""
+    class_idx = np.ascontiguousarray(class_idx, dtype=np.uint8)
+    present = np.flatnonzero(np.bincount(class_idx.ravel(), minlength=len(classes)))
     categories: list[str] = []
     for k in present:
         cat = CLASS_TO_CATEGORY[classes[k]]
         if cat not in categories:
             categories.append(cat)
+    layer_lut = np.zeros(256, dtype=np.uint8)
+    layer_of_class: dict[str, int] = {}
+    for k in present:
+        li = categories.index(CLASS_TO_CATEGORY[classes[k]])
+        layer_lut[k] = li
+        layer_of_class[classes[k]] = li
     sigma = max(opts.splat_blend_m / grid.cell_m, 0.0)
-    weights = np.empty((a, a, len(categories)), dtype=np.float32)
-    layers, blobs, chosen, layer_of_class = [], {}, {}, {}
+    block, coarse_sigma = block_plan(sigma) if sigma > 0 else (1, 0.0)
+    side = -(-grid.resolution // block)
+    fields = np.empty((len(categories), side, side), dtype=np.float32)
+    kernels.block_layer_means(class_idx, layer_lut, block, fields)
+    if coarse_sigma > 0:
+        for li in range(len(categories)):
+            fields[li] = ndimage.gaussian_filter(fields[li], coarse_sigma, mode="nearest")
+    splat = np.empty((a, a, len(categories)), dtype=np.uint8)
+    kernels.texel_splat(fields, block, grid.resolution, splat)
+    color_sums, counts = kernels.layer_color_sums(class_idx, layer_lut, np.ascontiguousarray(colors, dtype=np.uint8),
+                                                  len(categories))
+    layers, blobs, chosen = [], {}, {}
     for li, cat in enumerate(categories):
-        members = [k for k in present if CLASS_TO_CATEGORY[classes[k]] == cat]
-        for k in members:
-            layer_of_class[classes[k]] = li
-        onehot = smooth(np.isin(class_idx, members), sigma)
-        weights[:, :, li] = resample_to_texels(onehot, grid, a)
-        sel = np.isin(class_idx, members)
-        target = tuple(float(v) / 255.0 for v in colors[sel].mean(axis=0)) if sel.any() else None
+        target = tuple(float(v) / 255.0 for v in color_sums[li] / counts[li])
         tile = pick_tile(tiles, cat, target)
         albedo_png, normal_png = tile.load()
         name = f"{li}_{cat}"
@@ -69,4 +72,4 @@ def build_splat(class_idx: np.ndarray, colors: np.ndarray, classes: list[str], g
         layers.append(TerrainLayer(name=name, category=cat, albedo=albedo_path, normal=normal_path,
                                    tile_size_m=(tile.tile_size_m, tile.tile_size_m), metallic=LAYER_METALLIC,
                                    smoothness=tile.smoothness, mean_color_srgb=tile.mean_color_srgb))
-    return SplatResult(quantize_weights(weights), layers, blobs, layer_of_class, chosen)
+    return SplatResult(splat, layers, blobs, layer_of_class, chosen)

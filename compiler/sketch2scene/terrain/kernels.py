@@ -1,0 +1,299 @@
+"""Compiled inner loops of the terrain stage (numba, cached on disk).
+
+Each kernel is one streaming pass over the arrays it must touch, so the stages that
+call them run near the machine's memory bandwidth (docs/benchmarks.md). Parallel
+loops only ever write disjoint outputs (no reductions across threads), so results
+do not depend on the thread count: same inputs, same bytes.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+from ..bundle.codecs import quantize_shares
+
+_TILE = 64  # grid vertices per side of a rasterization tile
+
+@njit(cache=True, parallel=True)
+def build_columns(depth_m, sin_e, cos_e, center_y_m, pixel_size_m, ground_x, ground_z, ts, ys, srcs, counts,
+                  extent_xz):
+    """Per image column, the valid pixels' slice samples from the bottom row up (the
+    order of increasing t on terrain), then sorted by t (stable insertion sort, so
+    equal t keep bottom-up order; near-sorted columns cost one pass).
+
+    depth_m: float64 (H, W), NaN = no terrain; ground_x, ground_z: float64 (3,) the
+    world x and z of (center, right, up, forward) as [offset, per X, per Y, per d]
+    rows, flattened to (4,). Outputs (filled here):
+    ts: float64 (H + 2, W) t (meters along h) of the k-th sample of column c at
+    [k + 1, c], with sentinels -inf above and +inf below the samples (branch-free
+    search); ys: float64 (H, W) its height at [k, c]; srcs: int64 (H, W) its flat
+    pixel index row*W+col; counts: int64 (W,) samples per column;
+    extent_xz: float64 (ceil(W/64), 4) per column block, min x, min z, max x, max z
+    of the samples' ground positions (inf where a block has none)."""
+    h, w = depth_m.shape
+    n_blocks = (w + 63) // 64
+    for b in prange(n_blocks):
+        c0, c1 = b * 64, min(w, b * 64 + 64)
+        x_lo, z_lo, x_hi, z_hi = np.inf, np.inf, -np.inf, -np.inf
+        for c in range(c0, c1):
+            counts[c] = 0
+            ts[0, c] = -np.inf
+        unsorted = np.zeros(c1 - c0, np.bool_)
+        for r in range(h - 1, -1, -1):
+            y_off = (h / 2 - (r + 0.5)) * pixel_size_m
+            for c in range(c0, c1):
+                d = depth_m[r, c]
+                if math.isfinite(d):
+                    k = counts[c]
+                    t = y_off * sin_e + d * cos_e
+                    if t < ts[k, c]:
+                        unsorted[c - c0] = True
+                    ts[k + 1, c] = t
+                    ys[k, c] = center_y_m + y_off * cos_e - d * sin_e
+                    srcs[k, c] = r * w + c
+                    counts[c] = k + 1
+                    x_off = ((c + 0.5) - w / 2) * pixel_size_m
+                    x = ground_x[0] + x_off * ground_x[1] + y_off * ground_x[2] + d * ground_x[3]
+                    z = ground_z[0] + x_off * ground_z[1] + y_off * ground_z[2] + d * ground_z[3]
+                    x_lo, x_hi = min(x_lo, x), max(x_hi, x)
+                    z_lo, z_hi = min(z_lo, z), max(z_hi, z)
+        extent_xz[b, 0], extent_xz[b, 1], extent_xz[b, 2], extent_xz[b, 3] = x_lo, z_lo, x_hi, z_hi
+        for c in range(c0, c1):
+            n = counts[c]
+            for m in range(n + 1, h + 2):
+                ts[m, c] = np.inf
+            if unsorted[c - c0]:
+                for k in range(1, n):
+                    t, y, s = ts[k + 1, c], ys[k, c], srcs[k, c]
+                    m = k
+                    while m > 0 and ts[m, c] > t:
+                        ts[m + 1, c], ys[m, c], srcs[m, c] = ts[m, c], ys[m - 1, c], srcs[m - 1, c]
+                        m -= 1
+                    ts[m + 1, c], ys[m, c], srcs[m, c] = t, y, s
+
+
+@njit(inline="always")
+def _first_at_least(ts, c, n, q, guess):
+    """Sample index k in [0, n] of the first sample of column c with t >= q (n: none).
+
+    Samples sit at rows 1..n of ts with -inf / +inf sentinels around them, so the
+    walk from the previous answer (`guess`, < 0: none) needs no bounds checks; long
+    walks give way to binary search."""
+    m = min(max(guess, 0), n) + 1
+    for _ in range(8):
+        if ts[m, c] < q:
+            m += 1
+        elif ts[m - 1, c] >= q:
+            m -= 1
+        else:
+            return m - 1
+    lo, hi = 1, n + 1
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if ts[mid, c] < q:
+            lo = mid + 1
+        else:
+            hi = mid
+    return lo - 1
+
+
+@njit(inline="always")
+def _sample_column(ts, ys, srcs, counts, c, q, max_gap_m, ptr):
+    """(height or NaN, nearest source pixel or -1) at distance q in column c: linear
+    between the two samples bracketing q unless they are more than max_gap_m apart."""
+    if c < 0 or c >= counts.shape[0]:
+        return np.nan, -1
+    n = counts[c]
+    if n == 0:
+        return np.nan, -1
+    hi = _first_at_least(ts, c, n, q, ptr[c])
+    ptr[c] = hi
+    lo_ok, hi_ok = hi > 0, hi < n
+    t_lo, t_hi = ts[hi, c], ts[hi + 1, c]  # sentinels where missing
+    height = np.nan
+    if lo_ok and hi_ok:
+        gap = t_hi - t_lo
+        if gap <= max_gap_m:
+            frac = (q - t_lo) / gap if gap > 0 else q - t_lo
+            height = ys[hi - 1, c] + (ys[hi, c] - ys[hi - 1, c]) * frac
+    if hi_ok and (not lo_ok or t_hi - q < q - t_lo):
+        return height, srcs[hi, c]
+    if lo_ok:
+        return height, srcs[hi - 1, c]
+    return height, -1
+
+
+@njit(cache=True, parallel=True)
+def sample_grid(ts, ys, srcs, counts, xs_m, zs_m, center_x_m, center_z_m, cos_a, sin_a, pixel_size_m, width_px,
+                max_gap_m, height_m, source_px):
+    """Bird's-eye samples of the visible terrain at every grid vertex (z_i, x_j).
+
+    xs_m: float64 (R,) vertex x per grid column; zs_m: float64 (R,) vertex z per grid
+    row. Outputs (R, R): height_m float64 (NaN = hidden), source_px int64 (-1 = none).
+    A vertex interpolates linearly in t within the two image columns bracketing it,
+    then across them (camera.slice_coords gives the column and t)."""
+    r_rows, r_cols = zs_m.shape[0], xs_m.shape[0]
+    n_bands = (r_rows + _TILE - 1) // _TILE
+    for band in prange(n_bands):
+        i0, i1 = band * _TILE, min(r_rows, band * _TILE + _TILE)
+        # Consecutive grid rows hit nearby samples of each column: walk from there.
+        ptr = np.full(width_px, -1, np.int64)
+        # Tiles, because a grid row runs diagonally through the (sample, column)
+        # arrays: a tile's samples fit the caches and the TLB, a whole row's do not.
+        for j0 in range(0, r_cols, _TILE):
+            j1 = min(r_cols, j0 + _TILE)
+            for i in range(i0, i1):
+                dz = zs_m[i] - center_z_m
+                for j in range(j0, j1):
+                    dx = xs_m[j] - center_x_m
+                    col_f = (dx * cos_a - dz * sin_a) / pixel_size_m + width_px / 2 - 0.5
+                    t = dx * sin_a + dz * cos_a
+                    c0 = int(math.floor(col_f))
+                    w1 = col_f - c0
+                    h0, s0 = _sample_column(ts, ys, srcs, counts, c0, t, max_gap_m, ptr)
+                    h1, s1 = _sample_column(ts, ys, srcs, counts, c0 + 1, t, max_gap_m, ptr)
+                    f0, f1 = math.isfinite(h0), math.isfinite(h1)
+                    if f0 and f1:
+                        height_m[i, j] = h0 + (h1 - h0) * w1
+                    elif f0:
+                        height_m[i, j] = h0
+                    else:
+                        height_m[i, j] = h1
+                    source_px[i, j] = s0 if (w1 < 0.5 and s0 >= 0) or s1 < 0 else s1
+
+
+@njit(cache=True, parallel=True)
+def halve_masked(values, known, coarse, coarse_known):
+    """One pyramid level down: the mean of the known cells of each 2 x 2 block (an
+    odd last row or column repeated); a block with none is unknown (value 0).
+
+    values: float64 (h, w); known: bool (h, w); coarse: float64 and coarse_known:
+    bool, both (ceil(h/2), ceil(w/2))."""
+    h, w = values.shape
+    ch, cw = coarse.shape
+    for i in prange(ch):
+        for j in range(cw):
+            s = 0.0
+            n = 0
+            for r in (min(2 * i, h - 1), min(2 * i + 1, h - 1)):
+                for c in (min(2 * j, w - 1), min(2 * j + 1, w - 1)):
+                    if known[r, c]:
+                        s += values[r, c]
+                        n += 1
+            coarse_known[i, j] = n > 0
+            coarse[i, j] = s / n if n > 0 else 0.0
+
+
+@njit(cache=True, parallel=True)
+def upsample_unknowns(coarse, unknown, h, w, flat):
+    """Start the unknown cells of a row-major (h, w) field `flat` from the bilinear
+    upsampling (x2, cell centers aligned, edges clamped) of the coarser level.
+
+    coarse: float64 (ceil(h/2), ceil(w/2)); unknown: int64 (U,) flat indices."""
+    ch, cw = coarse.shape
+    for k in prange(unknown.shape[0]):
+        idx = unknown[k]
+        r, c = idx // w, idx % w
+        y = min(max((r + 0.5) / 2 - 0.5, 0.0), ch - 1.0)
+        x = min(max((c + 0.5) / 2 - 0.5, 0.0), cw - 1.0)
+        r0, c0 = min(int(y), max(ch - 2, 0)), min(int(x), max(cw - 2, 0))
+        r1, c1 = min(r0 + 1, ch - 1), min(c0 + 1, cw - 1)
+        fy, fx = y - r0, x - c0
+        top = coarse[r0, c0] * (1 - fx) + coarse[r0, c1] * fx
+        bottom = coarse[r1, c0] * (1 - fx) + coarse[r1, c1] * fx
+        flat[idx] = top * (1 - fy) + bottom * fy
+
+
+@njit(cache=True, parallel=True)
+def relax_unknowns(flat, unknown, h, w, iterations, scratch):
+    """Jacobi sweeps of the 4-neighbour Laplacian (replicated borders) over the
+    unknown cells of a row-major (h, w) field `flat`, known cells held fixed.
+
+    unknown: int64 (U,) flat indices; scratch: float64 (U,)."""
+    n = unknown.shape[0]
+    for _ in range(iterations):
+        for k in prange(n):
+            idx = unknown[k]
+            r, c = idx // w, idx % w
+            up = max(r - 1, 0) * w + c
+            down = min(r + 1, h - 1) * w + c
+            left = r * w + max(c - 1, 0)
+            right = r * w + min(c + 1, w - 1)
+            scratch[k] = 0.25 * (flat[up] + flat[down] + flat[left] + flat[right])
+        for k in prange(n):
+            flat[unknown[k]] = scratch[k]
+
+
+@njit(cache=True, parallel=True)
+def block_layer_means(class_idx, layer_of_class, k, out):
+    """Share of each layer in k x k blocks of a vertex grid, the grid padded to a
+    multiple of k by repeating its last row and column (k = 1: one-hot per vertex).
+
+    class_idx: uint8 (R, R); layer_of_class: uint8 (256,);
+    out: float32 (L, ceil(R/k), ceil(R/k))."""
+    h, w = class_idx.shape
+    n_layers, bh, bw = out.shape
+    inv = np.float32(1.0) / np.float32(k * k)
+    for bi in prange(bh):
+        counts = np.zeros((n_layers, bw), np.int64)
+        for rr in range(bi * k, bi * k + k):
+            r = min(rr, h - 1)
+            for cc in range(bw * k):
+                counts[layer_of_class[class_idx[r, min(cc, w - 1)]], cc // k] += 1
+        for li in range(n_layers):
+            for bj in range(bw):
+                out[li, bi, bj] = np.float32(counts[li, bj]) * inv
+
+
+@njit(cache=True, parallel=True)
+def layer_color_sums(class_idx, layer_of_class, colors, n_layers):
+    """(sums int64 (L, 3), counts int64 (L,)) of the uint8 colors (R, R, 3) of the
+    vertices of each layer. Integer sums: exact in any order."""
+    h, w = class_idx.shape
+    n_chunks = min(h, 64)
+    part = np.zeros((n_chunks, n_layers, 4), np.int64)
+    for chunk in prange(n_chunks):
+        for r in range(chunk * h // n_chunks, (chunk + 1) * h // n_chunks):
+            for c in range(w):
+                li = layer_of_class[class_idx[r, c]]
+                part[chunk, li, 0] += colors[r, c, 0]
+                part[chunk, li, 1] += colors[r, c, 1]
+                part[chunk, li, 2] += colors[r, c, 2]
+                part[chunk, li, 3] += 1
+    total = part.sum(axis=0)
+    return total[:, :3].copy(), total[:, 3].copy()
+
+
+@njit(cache=True, parallel=True)
+def texel_splat(fields, k, vertex_res, out):
+    """uint8 splat weights at texel centers from per-layer fields.
+
+    fields: float32 (L, h, w), the layer shares at block centers of k x k vertex
+    blocks (k = 1: at the vertices); vertex_res: R; out: uint8 (A, A, L). Texel i's
+    center sits at vertex coordinate (i + 0.5) / A * (R - 1); fields are sampled
+    bilinearly there (clamped), then quantized to sum 255."""
+    n_layers, fh, fw = fields.shape
+    a_rows, a_cols = out.shape[0], out.shape[1]
+    for i in prange(a_rows):
+        w = np.empty(n_layers, np.float64)
+        fr_, r0, r1 = _tap((i + 0.5) / a_rows * (vertex_res - 1), k, fh)
+        for j in range(a_cols):
+            fc, c0, c1 = _tap((j + 0.5) / a_cols * (vertex_res - 1), k, fw)
+            for li in range(n_layers):
+                top = fields[li, r0, c0] * (1 - fc) + fields[li, r0, c1] * fc
+                bottom = fields[li, r1, c0] * (1 - fc) + fields[li, r1, c1] * fc
+                w[li] = top * (1 - fr_) + bottom * fr_
+            quantize_shares(w, 255.0, out[i, j])
+
+
+@njit(inline="always")
+def _tap(v, k, n):
+    """Bilinear taps (fraction, i0, i1) at vertex coordinate v of a field whose
+    samples sit at block centers (i + 0.5) k - 0.5, clamped to [0, n - 1]."""
+    x = (v + 0.5) / k - 0.5
+    x = min(max(x, 0.0), n - 1.0)
+    i0 = min(int(x), max(n - 2, 0))
+    i1 = min(i0 + 1, n - 1)
+    return x - i0, i0, i1
