@@ -1,5 +1,9 @@
-"""Heightmap baselines for `make bench`, on the same inputs and grid as our compile:
+"""Heightmap methods for `make bench`, on the same inputs and grid as our compile,
+each timed from the scene's points (libraries imported before the clock starts):
 
+* ours: sketch2scene.terrain.compile.reconstruct_heightfield (calibrate, unproject,
+  rasterize, fill), timed cold (first call in the process: numba's kernel cache
+  loads) and warm (the median of three more calls);
 * the paper's route: colored point cloud from depth -> Open3D screened Poisson
   reconstruction (depth 9 and 10) -> bird's-eye depth render (ray casting straight
   down) -> h = d_max - d;
@@ -36,7 +40,7 @@ def _inputs(scene_dir: Path, bundle_dir: Path):
 
 
 def poisson(pts, colors, grid, cam, depth: int) -> np.ndarray:
-    import open3d as o3d
+    import open3d as o3d  # imported before timing (main)
 
     pcd = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(pts))
     pcd.colors = o3d.utility.Vector3dVector(colors)
@@ -72,19 +76,45 @@ def nearest_splat(pts, grid) -> np.ndarray:
     return h
 
 
+def ours(scene) -> tuple[np.ndarray, float]:
+    """Heights (R, R) from our reconstruction and its cold (first-call) seconds."""
+    from sketch2scene.defaults import TerrainOptions
+    from sketch2scene.terrain.compile import reconstruct_heightfield
+
+    t0 = time.perf_counter()
+    relief = reconstruct_heightfield(scene, TerrainOptions())
+    return relief.heights_m, time.perf_counter() - t0
+
+
 def main() -> int:
     scene_dir, bundle_dir, method = Path(sys.argv[1]), Path(sys.argv[2]), sys.argv[3]
     from sketch2scene.synth.evaluate import _gt_sampler, load_truth
 
     scene, bundle, grid, pts, colors = _inputs(scene_dir, bundle_dir)
-    t0 = time.perf_counter()
     if method.startswith("poisson"):
-        h = poisson(pts, colors, grid, scene.camera, int(method[len("poisson"):]))
-    elif method == "griddata":
-        h = griddata_linear(pts, grid)
+        import open3d  # noqa: F401  (import time is not the method's)
+    if method == "griddata":
+        import scipy.interpolate  # noqa: F401
+    extra = {}
+    t0 = time.perf_counter()
+    if method == "ours":
+        h, extra["cold_seconds"] = ours(scene)
+        warm = []
+        for _ in range(3):
+            t1 = time.perf_counter()
+            h = ours(scene)[0]
+            warm.append(time.perf_counter() - t1)
+        secs = float(np.median(warm))
+        if h.shape != (grid.resolution, grid.resolution):
+            raise SystemExit(f"ours: grid {h.shape} differs from the bundle's {grid.resolution}")
     else:
-        h = nearest_splat(pts, grid)
-    secs = time.perf_counter() - t0
+        if method.startswith("poisson"):
+            h = poisson(pts, colors, grid, scene.camera, int(method[len("poisson"):]))
+        elif method == "griddata":
+            h = griddata_linear(pts, grid)
+        else:
+            h = nearest_splat(pts, grid)
+        secs = time.perf_counter() - t0
     truth = load_truth(scene_dir)
     height, label = _gt_sampler(truth)
     xs, zs = grid.vertex_xz()
@@ -92,7 +122,8 @@ def main() -> int:
     covered = np.isfinite(h) & land
     err = h[covered] - height(xs, zs)[covered]
     print(json.dumps({"method": method, "seconds": secs, "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
-                      "rmse_rel": float(np.sqrt(np.mean(err**2)) / np.ptp(truth["heights"])), "coverage": float(covered.sum() / land.sum())}))
+                      "rmse_rel": float(np.sqrt(np.mean(err**2)) / np.ptp(truth["heights"])),
+                      "coverage": float(covered.sum() / land.sum()), **extra}))
     return 0
 
 

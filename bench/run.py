@@ -26,7 +26,13 @@ from pathlib import Path
 from sketch2scene.pipeline import compile_folder
 from sketch2scene.bundle.writer import serialize, write_files
 from sketch2scene.synth.evaluate import evaluate_terrain, load_truth
+import numpy as np
+from sketch2scene.terrain import kernels
 scene = Path(sys.argv[1])
+# numba's threading layer starts on the first parallel kernel: once per process.
+t0 = time.perf_counter()
+kernels.relax_unknowns(np.zeros(4), np.zeros(0, np.int64), 2, 2, 1, np.empty(0))
+jit_start = time.perf_counter() - t0
 t0 = time.perf_counter()
 r = compile_folder(scene)
 files = serialize(r.bundle)
@@ -34,7 +40,7 @@ wall = time.perf_counter() - t0
 if len(sys.argv) > 2:
     write_files(files, Path(sys.argv[2]))
 m = evaluate_terrain(r.bundle, load_truth(scene), r.terrain.visible)
-print(json.dumps({"stages_s": r.timings_s, "compile_s": sum(r.timings_s.values()), "wall_s": wall,
+print(json.dumps({"stages_s": r.timings_s, "compile_s": sum(r.timings_s.values()), "wall_s": wall, "jit_start_s": jit_start,
                   "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
                   "bundle_bytes": sum(len(b) for b in files.values()), "accuracy": m,
                   "heightmap_resolution": r.bundle.terrain.heightmap_resolution}))
@@ -58,27 +64,29 @@ print(json.dumps({"read_s": t1 - t0, "export_s": t2 - t1, "validate_s": t3 - t2,
                   "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}))
 """
 
-# Bytes each stage must at least read and write once (estimates from array sizes):
-# rasterize: slice samples (key, y, src: 24 B each) + heights and sources out (16 B per
-# vertex); fill: heights in and out + masks (17 B per vertex); splat: class per vertex in
-# (1 B), float32 weights per texel and layer, uint8 weights out.
+# Bytes each stage must at least read and write once (from array sizes):
+# rasterize: the slice samples (t, y, source: 24 B per pixel) in, heights and sources
+# out (16 B per vertex); fill: heights in and out plus the known mask (17 B per vertex);
+# splat: the class per vertex in (1 B), one uint8 weight per texel and layer out.
 def stage_bytes(pixels: int, r: int, a: int, layers: int) -> dict[str, int]:
-    return {"rasterize": 24 * pixels + 16 * r * r, "fill": 17 * r * r, "splat": r * r + 5 * a * a * layers}
+    return {"rasterize": 24 * pixels + 16 * r * r, "fill": 17 * r * r, "splat": r * r + a * a * layers}
 
 
-def copy_floor_s(nbytes: int, repeats: int = 3) -> float:
-    """Time to stream nbytes once with a plain numpy copy (read + write)."""
-    src = np.ones(max(nbytes // 2, 8) // 8, dtype=np.float64)  # copying half reads and writes nbytes in all
-    dst = np.empty_like(src)
-    best = []
+def copy_floor_s(nbytes: int, repeats: int = 5) -> float:
+    """Median time to stream nbytes once with a plain numpy copy (half read, half
+    written) into a freshly allocated array, as a stage must write its outputs."""
+    src = np.ones(max(nbytes // 2, 8) // 8, dtype=np.float64)
+    times = []
     for _ in range(repeats):
         t0 = time.perf_counter()
+        dst = np.empty_like(src)
         np.copyto(dst, src)
-        best.append(time.perf_counter() - t0)
-    return float(np.median(best))
+        times.append(time.perf_counter() - t0)
+        del dst
+    return float(np.median(times))
 
 
-def run(sizes: list[int], repeats: int, out_dir: Path, baseline_max: int = 1024) -> dict:
+def run(sizes: list[int], repeats: int, out_dir: Path, baseline_max: int = 2048) -> dict:
     from sketch2scene.synth.render import synthesize
     from sketch2scene.synth.world import SynthOptions
 
@@ -101,7 +109,7 @@ def run(sizes: list[int], repeats: int, out_dir: Path, baseline_max: int = 1024)
         usd = subprocess.run([sys.executable, "-c", USD, str(bundle_dir), str(out_dir / f"usd-{size}" / "scene.usdc")],
                              capture_output=True, text=True, check=True)
         med["usd"] = json.loads(usd.stdout.strip().splitlines()[-1])
-        methods = ["nearest"] + (["griddata", "poisson9", "poisson10"] if size <= baseline_max else [])
+        methods = ["ours", "nearest"] + (["griddata", "poisson9", "poisson10"] if size <= baseline_max else [])
         med["baselines"] = {}
         for m in methods:
             proc = subprocess.run([sys.executable, str(ROOT / "bench" / "baselines.py"), str(scene), str(bundle_dir), m],
@@ -113,7 +121,6 @@ def run(sizes: list[int], repeats: int, out_dir: Path, baseline_max: int = 1024)
         nlayers = len(json.loads((bundle_dir / "manifest.json").read_text())["terrain"]["layers"])
         nbytes = stage_bytes(w * h, med["heightmap_resolution"], med["heightmap_resolution"] - 1, nlayers)
         med["floor_s"] = {k: copy_floor_s(v) for k, v in nbytes.items()}
-        med["heightmap_s"] = sum(med["stages_s"].get(k, 0.0) for k in ("calibrate", "unproject", "rasterize", "fill"))
         rows.append(med)
         print(f"{size:5d} px  compile {med['compile_s']:7.2f} s  peak {med['peak_rss_mb']:7.0f} MB  "
               f"rmse {med['accuracy']['rmse_rel']:.4f}  water IoU {med['accuracy']['water_iou']:.3f}  "
@@ -133,7 +140,7 @@ def run(sizes: list[int], repeats: int, out_dir: Path, baseline_max: int = 1024)
 
 
 # Stages of the terrain part of the compile (load and objects excluded).
-TERRAIN_STAGES = ("textures", "calibrate", "unproject", "rasterize", "fill", "water", "roads", "splat", "encode")
+TERRAIN_STAGES = ("textures", "calibrate", "unproject", "rasterize", "fill", "labels", "water", "roads", "splat", "encode")
 
 
 def markdown(result: dict) -> str:
@@ -157,21 +164,33 @@ def markdown(result: dict) -> str:
                   f"pixels^{result['terrain_time_exponent']:.2f} (least-squares fits over the sizes above; 1.0 = linear). "
                   "The objects stage costs per instance (a box fit per building), not per pixel, so it dominates small "
                   "images and makes the whole compile look sublinear."]
-    lines += ["", "## Heightmap baselines (same inputs, same grid, this run)", "",
-              "Ours = calibrate + unproject + rasterize + fill. RMSE over land vertices the method covers; coverage = share of land vertices with a height. "
-              "Ratio = our time / baseline time (below 1 = we are faster).", "",
-              "| image px | method | seconds | ratio ours/baseline | RMSE/range | coverage | peak MB |", "|---|---|---|---|---|---|---|"]
+    lines += ["", "## Heightmap: ours and the baselines (same inputs, same grid, this run)", "",
+              "Each method in its own process, timed from the scene's points to a height per grid vertex, libraries imported "
+              "before the clock starts. Ours = `reconstruct_heightfield` (calibrate + unproject + rasterize + fill): "
+              "warm = median of three calls after a first, cold one (which loads numba's kernel cache). "
+              "RMSE over land vertices the method covers, against the true heights, relative to the height range; coverage = "
+              "share of land vertices with a height. Ratio = our warm time / the method's time (below 1 = we are faster).", "",
+              "| image px | method | seconds | ratio ours/method | RMSE/range | coverage | peak MB |", "|---|---|---|---|---|---|---|"]
     for r in result["rows"]:
-        a = r["accuracy"]
-        lines.append(f"| {r['size_px']} | ours | {r['heightmap_s']:.2f} | 1.00 | {a['rmse_rel']:.4f} | 1.000 | {r['peak_rss_mb']:.0f} |")
-        for name, b in r.get("baselines", {}).items():
+        methods = r.get("baselines", {})
+        mine = methods.get("ours", {})
+        for name, b in methods.items():
             if "error" in b:
                 lines.append(f"| {r['size_px']} | {name} | failed: {b['error']} | | | | |")
                 continue
-            lines.append(f"| {r['size_px']} | {name} | {b['seconds']:.2f} | {r['heightmap_s'] / max(b['seconds'], 1e-9):.3f} | "
+            if name == "ours":
+                lines.append(f"| {r['size_px']} | **ours** (cold {b['cold_seconds']:.2f} s) | {b['seconds']:.2f} | 1.00 | "
+                             f"{b['rmse_rel']:.4f} | {b['coverage']:.3f} | {b['peak_rss_mb']:.0f} |")
+                continue
+            ratio = f"{mine['seconds'] / max(b['seconds'], 1e-9):.3f}" if "seconds" in mine else "-"
+            lines.append(f"| {r['size_px']} | {name} | {b['seconds']:.2f} | {ratio} | "
                          f"{b['rmse_rel']:.4f} | {b['coverage']:.3f} | {b['peak_rss_mb']:.0f} |")
     lines += ["", "## Distance from the memory-bandwidth floor", "",
-              "Floor = a plain numpy copy of the bytes the stage must touch, timed in this run. Ratio = stage time / floor.", "",
+              "Floor = a plain numpy copy of the bytes the stage must touch (inputs read once, outputs written once into "
+              "fresh memory), timed in this run; bytes per stage in `bench/run.py:stage_bytes`. Ratio = stage time / floor. "
+              "numba's threading layer starts once per process before the compile "
+              "(" + ", ".join(f"{r['size_px']} px: {r.get('jit_start_s', 0):.2f} s" for r in result["rows"]) + "); "
+              "not in the stage times.", "",
               "| image px | rasterize s | floor s | ratio | fill s | floor s | ratio | splat s | floor s | ratio |", "|---|---|---|---|---|---|---|---|---|---|"]
     for r in result["rows"]:
         cells = []
@@ -200,7 +219,9 @@ def main() -> int:
     work = ROOT / "build" / "bench"
     work.mkdir(parents=True, exist_ok=True)
     if args.smoke:
-        run([256], 1, work, baseline_max=0)
+        result = run([256], 1, work, baseline_max=0)
+        table = markdown(result)  # rendered, not written: the docs keep the full run's table
+        print(next(line for line in table.splitlines() if "**ours**" in line))
         return 0
     result = run(args.sizes, args.repeats, work)
     out = ROOT / "bench" / "results" / f"{result['date']}.json"

@@ -10,3 +10,4 @@ def test_bench_smoke_runs():
     proc = subprocess.run([sys.executable, str(ROOT / "bench" / "run.py"), "--smoke"], capture_output=True, text=True, timeout=600, cwd=ROOT)
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert "256 px  compile" in proc.stdout
+    assert "| 256 | **ours** (cold" in proc.stdout  # our heightmap measured in the baselines' harness

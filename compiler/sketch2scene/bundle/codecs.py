@@ -6,8 +6,6 @@ from __future__ import annotations
 
 import io
 
-import math
-
 import numpy as np
 from numba import njit, prange
 from PIL import Image
@@ -51,44 +49,52 @@ def quantize_weights(weights: np.ndarray, total: int = 255) -> np.ndarray:
 
 
 @njit(inline="always")
-def quantize_shares(w, total, out):
-    """Non-negative weights w (L,) float64, modified -> uint8 out (L,) summing to
-    exactly `total`, by largest remainder (ties to the lower layer index); a texel
-    with no weight goes to layer 0."""
+def quantize_shares(w, total, out, row):
+    """Non-negative weights w (L,) float64, modified -> uint8 out[row] (out: (N, L))
+    summing to exactly `total`, by largest remainder (ties to the lower layer index);
+    a texel with no weight goes to layer 0. (A row index, not a row view: a view per
+    texel costs a reference-count update that parallel threads fight over.)"""
     n = w.shape[0]
     s = 0.0
+    top = 0
     for li in range(n):
-        if w[li] < 0.0:
-            w[li] = 0.0
+        w[li] = max(w[li], 0.0)
         s += w[li]
+        if w[li] > w[top]:
+            top = li
     if s <= 0.0:
-        w[0] = 1.0
-    else:
+        w[0], s = 1.0, 1.0
+    # One dominant layer (most texels): it gets everything, as the full rule would,
+    # since the others then share less than half a unit.
+    if w[top] / s * total > total - 0.5 + 1e-9:
         for li in range(n):
-            w[li] /= s
+            out[row, li] = 0
+        out[row, top] = np.uint8(total)
+        return
+    # np.floor, not math.floor: numba's math.floor returns an int (a conversion per call).
     rounded_sum = 0.0
     for li in range(n):
-        w[li] *= total
-        rounded_sum += math.floor(w[li] + 0.5)
+        w[li] = w[li] / s * total
+        rounded_sum += np.floor(w[li] + 0.5)
     if rounded_sum == total:
         for li in range(n):
-            out[li] = np.uint8(math.floor(w[li] + 0.5))
+            out[row, li] = np.uint8(np.floor(w[li] + 0.5))
         return
     # Rounding half up does not sum to total: floor all, hand out the missing units.
     base_sum = 0.0
     for li in range(n):
-        base_sum += math.floor(w[li])
-    missing = int(round(total - base_sum))
+        base_sum += np.floor(w[li])
+    missing = total - base_sum
     for li in range(n):
-        base = math.floor(w[li])
+        base = np.floor(w[li])
         rem = w[li] - base
         rank = 0
         for lj in range(n):
             if lj != li:
-                rem_j = w[lj] - math.floor(w[lj])
+                rem_j = w[lj] - np.floor(w[lj])
                 if rem_j > rem or (rem_j == rem and lj < li):
                     rank += 1
-        out[li] = np.uint8(base + (1 if rank < missing else 0))
+        out[row, li] = np.uint8(base + (1.0 if rank < missing else 0.0))
 
 
 @njit(cache=True, parallel=True)
@@ -101,7 +107,7 @@ def quantize_rows(weights, total, out):
         for i in range(chunk * n // n_chunks, (chunk + 1) * n // n_chunks):
             for li in range(n_layers):
                 w[li] = weights[i, li]
-            quantize_shares(w, total, out[i])
+            quantize_shares(w, total, out, i)
 
 
 def png_bytes(image: np.ndarray, mode: str) -> bytes:

@@ -72,16 +72,29 @@ def terrain_grid(scene: Scene, extent_xz: np.ndarray, opts: TerrainOptions) -> T
     return TerrainGrid(float(center[0] - sx / 2), float(center[1] - sz / 2), float(sx), float(sz), res)
 
 
-def compile_terrain(scene: Scene, tiles: list[TextureTile], opts: TerrainOptions) -> TerrainResult:
-    timer = _Timer()
+@dataclass
+class Heightfield:
+    """The bird's-eye terrain before water and roads shape it."""
+
+    grid: TerrainGrid
+    heights_m: np.ndarray  # float64 (R, R), hidden ground filled
+    visible: np.ndarray  # bool (R, R): vertex seen in the image
+    source_px: np.ndarray  # int64 (R, R): flat index of the nearest source pixel, -1 where hidden
+    depth_m: np.ndarray  # calibrated metric basemap depth (H, W), NaN = no terrain
+    calibration: Calibration
+    warnings: list[Problem] = field(default_factory=list)
+
+
+def reconstruct_heightfield(scene: Scene, opts: TerrainOptions, timer: _Timer | None = None) -> Heightfield:
+    """Depth -> metric depth -> per-column slices -> bird's-eye samples -> filled
+    heightmap (stages calibrate, unproject, rasterize, fill)."""
+    timer = timer or _Timer()
     cam = scene.camera
-    valid = scene.valid
     warnings: list[Problem] = []
     water_class = scene.classes.index("water") if "water" in scene.classes else None
     water_px = (scene.labels == water_class) if water_class is not None else None
-
     with timer("calibrate"):
-        depth, calib = calibrate_depth(cam, scene.depth, valid, water_px, scene.depth_kind)
+        depth, calib = calibrate_depth(cam, scene.depth, scene.valid, water_px, scene.depth_kind)
         if scene.depth_kind == "affine":
             warnings.append(Problem("S2S-W101", f"affine depth calibrated by {calib.method}: scale {calib.scale:.6g}, offset {calib.offset_m:.6g} m",
                                     actual=round(calib.scale, 6)))
@@ -102,10 +115,22 @@ def compile_terrain(scene: Scene, tiles: list[TextureTile], opts: TerrainOptions
         if hidden > 0.25:
             warnings.append(Problem("S2S-W102", f"{hidden:.0%} of the terrain was hidden or outside the image and was filled",
                                     actual=round(hidden, 4)))
+    source = bev.source_px
+    source[~visible] = -1
+    return Heightfield(grid, heights, visible, source, depth, calib, warnings)
+
+
+def compile_terrain(scene: Scene, tiles: list[TextureTile], opts: TerrainOptions) -> TerrainResult:
+    timer = _Timer()
+    water_class = scene.classes.index("water") if "water" in scene.classes else None
+    relief = reconstruct_heightfield(scene, opts, timer)
+    grid, heights, visible, calib, depth = relief.grid, relief.heights_m, relief.visible, relief.calibration, relief.depth_m
+    warnings = relief.warnings
+    with timer("labels"):
         # Labels and colors: from the nearest visible source pixel; hidden vertices take
         # the nearest visible vertex's (2-D), not a sample across the occlusion gap.
-        src = np.where(visible, bev.source_px, -1)
-        src = src.reshape(-1)[nearest_known(src >= 0)]
+        src = relief.source_px.reshape(-1)[nearest_known(visible)]
+        del relief
         class_idx = scene.labels.reshape(-1)[src]  # uint8 (R, R)
         colors = scene.basemap.reshape(-1, 3)[src]  # uint8 (R, R, 3)
         del src

@@ -15,6 +15,7 @@ from numba import njit, prange
 from ..bundle.codecs import quantize_shares
 
 _TILE = 64  # grid vertices per side of a rasterization tile
+_SOLID_SHARE = 0.999  # a field sample this close to 1 is inside one layer
 
 @njit(cache=True, parallel=True)
 def build_columns(depth_m, sin_e, cos_e, center_y_m, pixel_size_m, ground_x, ground_z, ts, ys, srcs, counts,
@@ -248,20 +249,20 @@ def block_layer_means(class_idx, layer_of_class, k, out):
 
 
 @njit(cache=True, parallel=True)
-def layer_color_sums(class_idx, layer_of_class, colors, n_layers):
-    """(sums int64 (L, 3), counts int64 (L,)) of the uint8 colors (R, R, 3) of the
-    vertices of each layer. Integer sums: exact in any order."""
+def class_color_sums(class_idx, colors, n_classes):
+    """(sums int64 (C, 3), counts int64 (C,)) of the uint8 colors (R, R, 3) of the
+    vertices of each class. Integer sums: exact in any order."""
     h, w = class_idx.shape
     n_chunks = min(h, 64)
-    part = np.zeros((n_chunks, n_layers, 4), np.int64)
+    part = np.zeros((n_chunks, n_classes, 4), np.int64)
     for chunk in prange(n_chunks):
         for r in range(chunk * h // n_chunks, (chunk + 1) * h // n_chunks):
             for c in range(w):
-                li = layer_of_class[class_idx[r, c]]
-                part[chunk, li, 0] += colors[r, c, 0]
-                part[chunk, li, 1] += colors[r, c, 1]
-                part[chunk, li, 2] += colors[r, c, 2]
-                part[chunk, li, 3] += 1
+                k = class_idx[r, c]
+                part[chunk, k, 0] += colors[r, c, 0]
+                part[chunk, k, 1] += colors[r, c, 1]
+                part[chunk, k, 2] += colors[r, c, 2]
+                part[chunk, k, 3] += 1
     total = part.sum(axis=0)
     return total[:, :3].copy(), total[:, 3].copy()
 
@@ -276,16 +277,44 @@ def texel_splat(fields, k, vertex_res, out):
     bilinearly there (clamped), then quantized to sum 255."""
     n_layers, fh, fw = fields.shape
     a_rows, a_cols = out.shape[0], out.shape[1]
+    flat_out = out.reshape(a_rows * a_cols, n_layers)
+    col_f = np.empty(a_cols)
+    col_0 = np.empty(a_cols, np.int64)
+    col_1 = np.empty(a_cols, np.int64)
+    for j in range(a_cols):
+        col_f[j], col_0[j], col_1[j] = _tap((j + 0.5) / a_cols * (vertex_res - 1), k, fw)
+    # The layer whose share is (nearly) 1 at each field sample, -1 where none is.
+    # A texel whose four taps share one such layer quantizes to that layer alone
+    # (the rule gives the dominant layer everything above 254.5/255), so it is
+    # written directly: most of a terrain is the inside of one material.
+    solid = np.full((fh, fw), -1, np.int64)
+    for r in prange(fh):
+        for c in range(fw):
+            for li in range(n_layers):
+                if fields[li, r, c] >= _SOLID_SHARE:
+                    solid[r, c] = li
     for i in prange(a_rows):
         w = np.empty(n_layers, np.float64)
-        fr_, r0, r1 = _tap((i + 0.5) / a_rows * (vertex_res - 1), k, fh)
-        for j in range(a_cols):
-            fc, c0, c1 = _tap((j + 0.5) / a_cols * (vertex_res - 1), k, fw)
+        fr, r0, r1 = _tap((i + 0.5) / a_rows * (vertex_res - 1), k, fh)
+        # Blend the two field rows once per texel row, then only across columns.
+        rows = np.empty((n_layers, fw), np.float32)
+        row_solid = np.empty(fw, np.int64)
+        for c in range(fw):
+            row_solid[c] = solid[r0, c] if solid[r0, c] == solid[r1, c] else -1
             for li in range(n_layers):
-                top = fields[li, r0, c0] * (1 - fc) + fields[li, r0, c1] * fc
-                bottom = fields[li, r1, c0] * (1 - fc) + fields[li, r1, c1] * fc
-                w[li] = top * (1 - fr_) + bottom * fr_
-            quantize_shares(w, 255.0, out[i, j])
+                rows[li, c] = fields[li, r0, c] * (1 - fr) + fields[li, r1, c] * fr
+        for j in range(a_cols):
+            fc, c0, c1 = col_f[j], col_0[j], col_1[j]
+            texel = i * a_cols + j
+            layer = row_solid[c0]
+            if layer >= 0 and layer == row_solid[c1]:
+                for li in range(n_layers):
+                    flat_out[texel, li] = 0
+                flat_out[texel, layer] = 255
+                continue
+            for li in range(n_layers):
+                w[li] = rows[li, c0] * (1 - fc) + rows[li, c1] * fc
+            quantize_shares(w, 255.0, flat_out, texel)
 
 
 @njit(inline="always")

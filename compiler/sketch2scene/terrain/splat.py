@@ -32,7 +32,9 @@ def build_splat(class_idx: np.ndarray, colors: np.ndarray, classes: list[str], g
     wide kernels run on k x k block means, filters.block_plan), sampled at the texel
     centers and quantized to sum 255, in two passes over the grid (terrain.kernels)."""
     class_idx = np.ascontiguousarray(class_idx, dtype=np.uint8)
-    present = np.flatnonzero(np.bincount(class_idx.ravel(), minlength=len(classes)))
+    class_sums, class_counts = kernels.class_color_sums(class_idx, np.ascontiguousarray(colors, dtype=np.uint8),
+                                                        len(classes))
+    present = np.flatnonzero(class_counts)
     categories: list[str] = []
     for k in present:
         cat = CLASS_TO_CATEGORY[classes[k]]
@@ -54,11 +56,11 @@ def build_splat(class_idx: np.ndarray, colors: np.ndarray, classes: list[str], g
             fields[li] = ndimage.gaussian_filter(fields[li], coarse_sigma, mode="nearest")
     splat = np.empty((a, a, len(categories)), dtype=np.uint8)
     kernels.texel_splat(fields, block, grid.resolution, splat)
-    color_sums, counts = kernels.layer_color_sums(class_idx, layer_lut, np.ascontiguousarray(colors, dtype=np.uint8),
-                                                  len(categories))
     layers, blobs, chosen = [], {}, {}
     for li, cat in enumerate(categories):
-        target = tuple(float(v) / 255.0 for v in color_sums[li] / counts[li])
+        members = [k for k in present if layer_lut[k] == li]
+        mean = class_sums[members].sum(axis=0) / class_counts[members].sum()
+        target = tuple(float(v) / 255.0 for v in mean)
         tile = pick_tile(tiles, cat, target)
         albedo_png, normal_png = tile.load()
         name = f"{li}_{cat}"
