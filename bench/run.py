@@ -110,14 +110,7 @@ def run(sizes: list[int], repeats: int, out_dir: Path, baseline_max: int = 2048)
                              capture_output=True, text=True, check=True)
         med["usd"] = json.loads(usd.stdout.strip().splitlines()[-1])
         methods = ["ours", "nearest"] + (["griddata", "poisson9", "poisson10"] if size <= baseline_max else [])
-        med["baselines"] = {}
-        for m in methods:
-            proc = subprocess.run([sys.executable, str(ROOT / "bench" / "baselines.py"), str(scene), str(bundle_dir), m],
-                                  capture_output=True, text=True)
-            if proc.returncode == 0:
-                med["baselines"][m] = json.loads(proc.stdout.strip().splitlines()[-1])
-            else:
-                med["baselines"][m] = {"error": proc.stderr.strip().splitlines()[-1][:200] if proc.stderr.strip() else "failed"}
+        med["baselines"] = {m: method_run(scene, bundle_dir, m) for m in methods}
         nlayers = len(json.loads((bundle_dir / "manifest.json").read_text())["terrain"]["layers"])
         nbytes = stage_bytes(w * h, med["heightmap_resolution"], med["heightmap_resolution"] - 1, nlayers)
         med["floor_s"] = {k: copy_floor_s(v) for k, v in nbytes.items()}
@@ -137,6 +130,36 @@ def run(sizes: list[int], repeats: int, out_dir: Path, baseline_max: int = 2048)
     return {"date": dt.date.today().isoformat(), "machine": f"{platform.machine()} {platform.processor()} cores={__import__('os').cpu_count()}",
             "python": platform.python_version(), "rows": rows, "time_exponent": exponent("compile_s"),
             "terrain_time_exponent": exponent("terrain_s")}
+
+
+def method_run(scene: Path, bundle_dir: Path, method: str) -> dict:
+    """One heightmap method (bench/baselines.py) in a fresh process."""
+    proc = subprocess.run([sys.executable, str(ROOT / "bench" / "baselines.py"), str(scene), str(bundle_dir), method],
+                          capture_output=True, text=True)
+    if proc.returncode == 0:
+        return json.loads(proc.stdout.strip().splitlines()[-1])
+    return {"error": proc.stderr.strip().splitlines()[-1][:200] if proc.stderr.strip() else "failed"}
+
+
+SWEEP_METHODS = ("ours", "griddata", "poisson9", "poisson10")
+
+
+def seed_sweep(out_dir: Path, size: int, seeds: list[int]) -> list[dict]:
+    """Our heightmap against the baselines on several random worlds of one size, so
+    the accuracy comparison does not rest on one world."""
+    from sketch2scene.synth.render import synthesize
+    from sketch2scene.synth.world import SynthOptions
+
+    rows = []
+    for seed in seeds:
+        scene, bundle_dir = out_dir / f"sweep-{size}-{seed}", out_dir / f"sweep-bundle-{size}-{seed}"
+        if not (scene / "scene.json").exists():
+            synthesize(scene, SynthOptions(size_px=size, seed=seed))
+        subprocess.run([sys.executable, "-c", ONE, str(scene), str(bundle_dir)], capture_output=True, text=True, check=True)
+        rows.append({"seed": seed, **{m: method_run(scene, bundle_dir, m) for m in SWEEP_METHODS}})
+        print(f"sweep {size} px seed {seed}: " + ", ".join(f"{m} {rows[-1][m].get('rmse_rel', float('nan')):.4f}"
+                                                        for m in SWEEP_METHODS), flush=True)
+    return rows
 
 
 # Stages of the terrain part of the compile (load and objects excluded).
@@ -185,6 +208,21 @@ def markdown(result: dict) -> str:
             ratio = f"{mine['seconds'] / max(b['seconds'], 1e-9):.3f}" if "seconds" in mine else "-"
             lines.append(f"| {r['size_px']} | {name} | {b['seconds']:.2f} | {ratio} | "
                          f"{b['rmse_rel']:.4f} | {b['coverage']:.3f} | {b['peak_rss_mb']:.0f} |")
+    if result.get("sweep"):
+        sw = result["sweep"]
+        lines += ["", f"### Across worlds ({sw['size_px']} px, `synth --seed` 0-{len(sw['rows']) - 1})", "",
+                  "The same comparison on several random worlds (RMSE/range; seconds in brackets).", "",
+                  "| seed | " + " | ".join(SWEEP_METHODS) + " | ours faster than poisson9 by | ours RMSE <= best Poisson |",
+                  "|---|" + "---|" * (len(SWEEP_METHODS) + 2)]
+        for row in sw["rows"]:
+            cells = [f"{row[m]['rmse_rel']:.4f} ({row[m]['seconds']:.2f} s)" if "rmse_rel" in row[m] else "failed" for m in SWEEP_METHODS]
+            ours, p9, p10 = row["ours"], row["poisson9"], row["poisson10"]
+            if all("rmse_rel" in x for x in (ours, p9, p10)):
+                speed = f"{p9['seconds'] / max(ours['seconds'], 1e-9):.0f}x"
+                better = "yes" if ours["rmse_rel"] <= min(p9["rmse_rel"], p10["rmse_rel"]) else "no"
+            else:
+                speed, better = "-", "-"
+            lines.append(f"| {row['seed']} | " + " | ".join(cells) + f" | {speed} | {better} |")
     lines += ["", "## Distance from the memory-bandwidth floor", "",
               "Floor = a plain numpy copy of the bytes the stage must touch (inputs read once, outputs written once into "
               "fresh memory), timed in this run; bytes per stage in `bench/run.py:stage_bytes`. Ratio = stage time / floor. "
@@ -224,6 +262,7 @@ def main() -> int:
         print(next(line for line in table.splitlines() if "**ours**" in line))
         return 0
     result = run(args.sizes, args.repeats, work)
+    result["sweep"] = {"size_px": 512, "rows": seed_sweep(work, 512, [0, 1, 2, 3, 4, 5])}
     out = ROOT / "bench" / "results" / f"{result['date']}.json"
     out.write_text(json.dumps(result, indent=2, sort_keys=True) + "\n")
     (ROOT / "docs" / "benchmarks.md").write_text(markdown(result))

@@ -33,3 +33,17 @@ def test_resolution_overrides(small_scene, tmp_path, capsys):
         assert exc.code == 2
     assert "S2S-E901" in capsys.readouterr().err
     assert not (tmp_path / "c").exists()
+
+
+def test_bundle_bytes_do_not_depend_on_the_thread_count(small_scene, tmp_path):
+    """The compiled kernels run in parallel; each thread writes its own outputs, so
+    one thread gives the same bundle as all of them."""
+    import os
+    import subprocess
+    import sys
+
+    assert main(["compile", str(small_scene), "-o", str(tmp_path / "many"), "--quiet"]) == 0
+    env = {**os.environ, "NUMBA_NUM_THREADS": "1"}
+    subprocess.run([sys.executable, "-m", "sketch2scene.cli", "compile", str(small_scene), "-o", str(tmp_path / "one"), "--quiet"],
+                   env=env, check=True, timeout=600)
+    assert _files(tmp_path / "one") == _files(tmp_path / "many")

@@ -16,3 +16,21 @@ def test_smooth_is_close_to_an_exact_gaussian():
         assert np.abs(fast - exact)[inner].max() < 0.03, sigma
         assert np.abs(fast - exact).max() < 0.25, sigma  # borders: clamped vs replicated edge
         assert abs(fast.mean() - exact.mean()) < 0.01
+
+
+def test_gaussian_matches_scipy():
+    from sketch2scene.terrain.filters import gaussian
+
+    a = np.random.default_rng(1).random((97, 131)).astype(np.float32)
+    for sigma in (0.7, 2.5, 3.9):
+        assert np.abs(gaussian(a, sigma) - ndimage.gaussian_filter(a, sigma, mode="nearest")).max() < 1e-5
+
+
+def test_distance_cells_is_the_exact_euclidean_transform():
+    from sketch2scene.terrain.filters import distance_cells
+
+    rng = np.random.default_rng(2)
+    inside = ndimage.gaussian_filter(rng.random((120, 90)), 4) > 0.5
+    assert inside.any() and (~inside).any()
+    assert np.allclose(distance_cells(inside), ndimage.distance_transform_edt(inside), atol=1e-4)
+    assert np.isinf(distance_cells(np.ones((4, 4), bool))).all()

@@ -19,7 +19,7 @@ from ..textures.catalog import TextureTile
 from .calibrate import Calibration, calibrate_depth
 from .grid import TerrainGrid, resolution_for
 from .heightfield import build_slices, fill_holes, sample_bev
-from .labels import infer_hidden_labels, nearest_known
+from .labels import infer_hidden_labels, labels_from_sources
 from .roads import flatten_roads
 from .splat import SplatResult, build_splat
 from .water import extract_water
@@ -127,13 +127,8 @@ def compile_terrain(scene: Scene, tiles: list[TextureTile], opts: TerrainOptions
     grid, heights, visible, calib, depth = relief.grid, relief.heights_m, relief.visible, relief.calibration, relief.depth_m
     warnings = relief.warnings
     with timer("labels"):
-        # Labels and colors: from the nearest visible source pixel; hidden vertices take
-        # the nearest visible vertex's (2-D), not a sample across the occlusion gap.
-        src = relief.source_px.reshape(-1)[nearest_known(visible)]
+        class_idx, colors = labels_from_sources(visible, relief.source_px, scene.labels, scene.basemap)
         del relief
-        class_idx = scene.labels.reshape(-1)[src]  # uint8 (R, R)
-        colors = scene.basemap.reshape(-1, 3)[src]  # uint8 (R, R, 3)
-        del src
         drawn = np.isin(class_idx, [k for k, c in enumerate(scene.classes) if c in ("water", "road", "path", "gravel")])
         class_idx = infer_hidden_labels(class_idx, visible, heights, grid.cell_m, len(scene.classes), keep=drawn)
     with timer("water"):

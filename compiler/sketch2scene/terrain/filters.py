@@ -1,9 +1,10 @@
 """Smoothing whose cost does not grow with the kernel width (meters stay meters at
-any heightmap resolution, so kernels in cells grow with it)."""
+any heightmap resolution, so kernels in cells grow with it), and distances to a
+region, both by OpenCV's SIMD, multithreaded filters."""
 from __future__ import annotations
 
+import cv2
 import numpy as np
-from scipy import ndimage
 
 EXACT_BELOW_SIGMA = 4.0
 
@@ -20,16 +21,36 @@ def smooth(a: np.ndarray, sigma_cells: float) -> np.ndarray:
         return a
     k, coarse_sigma = block_plan(sigma_cells)
     if k == 1:
-        return ndimage.gaussian_filter(a, sigma_cells, mode="nearest")
+        return gaussian(a, sigma_cells)
     h, w = a.shape
     ph, pw = -(-h // k) * k, -(-w // k) * k
     padded = np.pad(a, ((0, ph - h), (0, pw - w)), mode="edge")
     coarse = padded.reshape(ph // k, k, pw // k, k).mean(axis=(1, 3))
-    coarse = ndimage.gaussian_filter(coarse, coarse_sigma, mode="nearest")
+    coarse = gaussian(coarse, coarse_sigma)
     # Block centers sit at (i + 0.5) k - 0.5 in fine coordinates.
     rows = (np.arange(h, dtype=np.float32) + 0.5) / k - 0.5
     cols = (np.arange(w, dtype=np.float32) + 0.5) / k - 0.5
     return _bilinear_grid(coarse, rows, cols)
+
+
+def gaussian(a: np.ndarray, sigma_cells: float) -> np.ndarray:
+    """Exact Gaussian blur (float32, 2-D) with replicated edges, truncated at 4 sigma
+    like scipy.ndimage.gaussian_filter, whose result it matches to float32 rounding."""
+    a = np.ascontiguousarray(a, dtype=np.float32)
+    if sigma_cells <= 0:
+        return a.copy()
+    size = 2 * int(4.0 * sigma_cells + 0.5) + 1
+    return cv2.GaussianBlur(a, (size, size), sigma_cells, sigmaY=sigma_cells, borderType=cv2.BORDER_REPLICATE)
+
+
+def distance_cells(inside: np.ndarray) -> np.ndarray:
+    """float32 (H, W): exact Euclidean distance in cells from each True cell to the
+    nearest False cell (0 on False cells; inf everywhere if there is none), as
+    scipy.ndimage.distance_transform_edt."""
+    inside = np.asarray(inside, dtype=bool)
+    if inside.all():
+        return np.full(inside.shape, np.inf, dtype=np.float32)
+    return cv2.distanceTransform(inside.astype(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
 
 
 def block_plan(sigma_cells: float) -> tuple[int, float]:

@@ -1,9 +1,10 @@
 """Compiled inner loops of the terrain stage (numba, cached on disk).
 
-Each kernel is one streaming pass over the arrays it must touch, so the stages that
-call them run near the machine's memory bandwidth (docs/benchmarks.md). Parallel
-loops only ever write disjoint outputs (no reductions across threads), so results
-do not depend on the thread count: same inputs, same bytes.
+Each kernel is one pass over the arrays it must touch, doing per element what the
+numpy version did in several whole-array passes (timings against a plain copy of
+the same bytes: docs/benchmarks.md). Parallel loops write disjoint outputs; partial
+results per chunk are combined in a fixed order, so results do not depend on the
+thread count: same inputs, same bytes.
 """
 from __future__ import annotations
 
@@ -17,6 +18,7 @@ from ..bundle.codecs import quantize_shares
 _TILE = 64  # grid vertices per side of a rasterization tile
 _SOLID_SHARE = 0.999  # a field sample this close to 1 is inside one layer
 
+
 @njit(cache=True, parallel=True)
 def build_columns(depth_m, sin_e, cos_e, center_y_m, pixel_size_m, ground_x, ground_z, ts, ys, srcs, counts,
                   extent_xz):
@@ -24,9 +26,9 @@ def build_columns(depth_m, sin_e, cos_e, center_y_m, pixel_size_m, ground_x, gro
     order of increasing t on terrain), then sorted by t (stable insertion sort, so
     equal t keep bottom-up order; near-sorted columns cost one pass).
 
-    depth_m: float64 (H, W), NaN = no terrain; ground_x, ground_z: float64 (3,) the
-    world x and z of (center, right, up, forward) as [offset, per X, per Y, per d]
-    rows, flattened to (4,). Outputs (filled here):
+    depth_m: float64 (H, W), NaN = no terrain; ground_x, ground_z: float64 (4,), a
+    pixel's world x (or z) = [0] + X [1] + Y [2] + d [3] with (X, Y) its image offsets
+    and d its depth, in meters. Outputs (filled here):
     ts: float64 (H + 2, W) t (meters along h) of the k-th sample of column c at
     [k + 1, c], with sentinels -inf above and +inf below the samples (branch-free
     search); ys: float64 (H, W) its height at [k, c]; srcs: int64 (H, W) its flat
@@ -225,6 +227,27 @@ def relax_unknowns(flat, unknown, h, w, iterations, scratch):
             scratch[k] = 0.25 * (flat[up] + flat[down] + flat[left] + flat[right])
         for k in prange(n):
             flat[unknown[k]] = scratch[k]
+
+
+@njit(cache=True, parallel=True)
+def gather_sources(voronoi, known_flat, source_px, labels_px, colors_px, class_out, colors_out):
+    """Class and color of each vertex from the source pixel of its nearest visible
+    vertex, in one pass.
+
+    voronoi: int32 (R, R), 1-based rank of the nearest visible vertex among the
+    visible ones in raster order (OpenCV's DIST_LABEL_PIXEL labels); known_flat:
+    int64 (K,) flat indices of the visible vertices; source_px: int64 (R, R) flat
+    pixel index per vertex; labels_px: uint8 (H * W,); colors_px: uint8 (H * W, 3).
+    Outputs: class_out uint8 (R, R), colors_out uint8 (R, R, 3)."""
+    h, w = voronoi.shape
+    src_flat = source_px.reshape(h * w)
+    for r in prange(h):
+        for c in range(w):
+            px = src_flat[known_flat[voronoi[r, c] - 1]]
+            class_out[r, c] = labels_px[px]
+            colors_out[r, c, 0] = colors_px[px, 0]
+            colors_out[r, c, 1] = colors_px[px, 1]
+            colors_out[r, c, 2] = colors_px[px, 2]
 
 
 @njit(cache=True, parallel=True)

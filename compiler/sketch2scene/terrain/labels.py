@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from . import kernels
 from .filters import smooth
 
 HIST_BINS = 16
@@ -16,19 +17,31 @@ RELABEL_BELOW = 0.3  # relabel when the nearest label's probability is under thi
 SAMPLE_M = 0.2  # vertex spacing of the height/slope statistics
 
 
-def nearest_known(known: np.ndarray) -> np.ndarray:
-    """int64 (R, R): flat index of the nearest known cell of each cell (itself where
-    known). OpenCV's Voronoi labels of a 5 x 5-mask Euclidean distance transform:
-    the distance to the chosen cell is within 3% of the exact nearest one, at a
-    fifteenth of the cost of an exact feature transform."""
+def labels_from_sources(visible: np.ndarray, source_px: np.ndarray, labels_px: np.ndarray,
+                        basemap: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(class uint8 (R, R), color uint8 (R, R, 3)) per vertex: those of the source
+    pixel of its nearest visible vertex (itself where visible), so hidden ground
+    takes its neighbour's, not a sample across the occlusion gap.
+
+    visible: bool (R, R); source_px: int64 (R, R) flat pixel index (valid where
+    visible); labels_px: uint8 (H, W); basemap: uint8 (H, W, 3). The nearest visible
+    vertex comes from OpenCV's Voronoi labels of a 5 x 5-mask Euclidean distance
+    transform: within 3% of the exact nearest distance, at a fifteenth of the cost
+    of an exact feature transform."""
     import cv2
 
-    if known.all():
-        return np.arange(known.size, dtype=np.int64).reshape(known.shape)
-    _, label = cv2.distanceTransformWithLabels((~known).astype(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_5,
-                                                labelType=cv2.DIST_LABEL_PIXEL)
-    # Labels number the zero (known) pixels from 1 in raster order.
-    return np.flatnonzero(known)[label.reshape(known.shape) - 1]
+    visible = np.ascontiguousarray(visible, dtype=bool)
+    if visible.all():
+        voronoi = np.arange(1, visible.size + 1, dtype=np.int32).reshape(visible.shape)
+    else:
+        _, voronoi = cv2.distanceTransformWithLabels((~visible).astype(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_5,
+                                                     labelType=cv2.DIST_LABEL_PIXEL)
+    class_idx = np.empty(visible.shape, dtype=np.uint8)
+    colors = np.empty(visible.shape + (3,), dtype=np.uint8)
+    kernels.gather_sources(voronoi, np.flatnonzero(visible), np.ascontiguousarray(source_px, dtype=np.int64),
+                           np.ascontiguousarray(labels_px, dtype=np.uint8).reshape(-1),
+                           np.ascontiguousarray(basemap, dtype=np.uint8).reshape(-1, 3), class_idx, colors)
+    return class_idx, colors
 
 
 def infer_hidden_labels(class_idx: np.ndarray, visible: np.ndarray, heights_m: np.ndarray, cell_m: float,

@@ -2,10 +2,9 @@
 from __future__ import annotations
 
 import numpy as np
-from scipy import ndimage
 
 from ..defaults import TerrainOptions
-from .filters import smooth
+from .filters import distance_cells, smooth
 from .grid import TerrainGrid
 
 
@@ -23,7 +22,7 @@ def flatten_roads(heights_m: np.ndarray, road: np.ndarray, grid: TerrainGrid, op
     num = smooth(heights_m * w, sigma)
     den = smooth(w, sigma)
     flat = np.where(den > 1e-6, num / np.maximum(den, 1e-6), heights_m)
-    inside = ndimage.distance_transform_edt(~road) * cell  # 0 on the road, grows outside
+    inside = distance_cells(~road) * cell  # 0 on the road, grows outside
     blend = np.clip(1.0 - inside / max(opts.road_edge_blend_m, 1e-6), 0.0, 1.0)
     blend = blend * blend * (3 - 2 * blend)
     return heights_m * (1 - blend) + flat * blend

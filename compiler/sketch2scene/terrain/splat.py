@@ -4,13 +4,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import ndimage
 
 from ..bundle.model import TerrainLayer
 from ..defaults import CLASS_TO_CATEGORY, LAYER_METALLIC, TerrainOptions
 from ..textures.catalog import TextureTile, pick_tile
 from . import kernels
-from .filters import block_plan
+from .filters import block_plan, gaussian
 from .grid import TerrainGrid
 
 
@@ -53,7 +52,7 @@ def build_splat(class_idx: np.ndarray, colors: np.ndarray, classes: list[str], g
     kernels.block_layer_means(class_idx, layer_lut, block, fields)
     if coarse_sigma > 0:
         for li in range(len(categories)):
-            fields[li] = ndimage.gaussian_filter(fields[li], coarse_sigma, mode="nearest")
+            fields[li] = gaussian(fields[li], coarse_sigma)
     splat = np.empty((a, a, len(categories)), dtype=np.uint8)
     kernels.texel_splat(fields, block, grid.resolution, splat)
     layers, blobs, chosen = [], {}, {}

@@ -1,13 +1,17 @@
 """Water bodies: connected water regions -> level, outline polygon, carved lake bed."""
 from __future__ import annotations
 
+import cv2
 import numpy as np
 from scipy import ndimage
 from skimage import measure
 
 from ..bundle.model import WaterBody
 from ..defaults import TerrainOptions
+from .filters import distance_cells
 from .grid import TerrainGrid
+
+_MARGIN = 3  # cells around a water body's bounding box
 
 
 def extract_water(heights_m: np.ndarray, water: np.ndarray, grid: TerrainGrid, opts: TerrainOptions,
@@ -23,47 +27,54 @@ def extract_water(heights_m: np.ndarray, water: np.ndarray, grid: TerrainGrid, o
     bodies: list[WaterBody] = []
     if n == 0:
         return heights, bodies
-    sizes = ndimage.sum_labels(np.ones_like(labels), labels, index=np.arange(1, n + 1))
+    sizes = np.bincount(labels.reshape(-1), minlength=n + 1)[1:]  # cells per body
+    boxes = ndimage.find_objects(labels)
     for k in np.argsort(-sizes, kind="stable"):
         comp_id = k + 1
         area = float(sizes[k]) * cell_area
         if area < opts.min_water_area_m2:
             continue
-        mask = labels == comp_id
+        # Work on the body's bounding box plus a margin wider than the erosion: every
+        # step below sees the same cells it would on the whole grid.
+        rows_sl, cols_sl = boxes[k]
+        box = (slice(max(rows_sl.start - _MARGIN, 0), rows_sl.stop + _MARGIN),
+               slice(max(cols_sl.start - _MARGIN, 0), cols_sl.stop + _MARGIN))
+        mask = labels[box] == comp_id
         inner = ndimage.binary_erosion(mask, iterations=2)
         use = inner if inner.sum() >= 8 else mask
-        if visible is not None and (use & visible).sum() >= 8:
-            use = use & visible
-        level = float(np.median(heights_m[use]))
-        # Distance to the shore, computed on the body's bounding box only.
-        rows, cols = np.nonzero(mask)
-        box = (slice(max(rows.min() - 1, 0), rows.max() + 2), slice(max(cols.min() - 1, 0), cols.max() + 2))
-        sub = mask[box]
-        dist_m = ndimage.distance_transform_edt(sub) * grid.cell_m
+        if visible is not None and (use & visible[box]).sum() >= 8:
+            use = use & visible[box]
+        level = float(np.median(heights_m[box][use]))
+        dist_m = distance_cells(mask) * grid.cell_m  # to the shore
         ramp = np.clip(dist_m / max(opts.shore_width_m, 1e-6), 0.0, 1.0)
         ramp = ramp * ramp * (3 - 2 * ramp)  # smoothstep: no kink at the shore
         bed = level - 0.05 - opts.water_depth_m * ramp
         region = heights[box]
-        region[sub] = np.minimum(region[sub], bed[sub])
-        outline = _outline(mask, grid)
+        region[mask] = np.minimum(region[mask], bed[mask])
+        outline = _outline(mask, grid, box[0].start, box[1].start)
         if len(outline) < 3:
             continue
         bodies.append(WaterBody(id=f"water_{len(bodies)}", level_m=level, outline_m=outline, area_m2=area))
     return heights, bodies
 
 
-def _outline(mask: np.ndarray, grid: TerrainGrid) -> list[tuple[float, float]]:
+def _outline(mask: np.ndarray, grid: TerrainGrid, row0: int = 0, col0: int = 0) -> list[tuple[float, float]]:
     """Outer boundary of a region as a simplified polygon [x, z], counter-clockwise
-    seen from above (positive shoelace area in x, z)."""
+    seen from above (positive shoelace area in x, z); mask's [0, 0] is the grid's
+    vertex [row0, col0]."""
     padded = np.pad(mask.astype(np.float64), 1)
     contours = measure.find_contours(padded, 0.5)
     if not contours:
         return []
     full = max(contours, key=len)
-    # Simplify, unless that collapses a small body; a degenerate outline is dropped.
-    for contour in (measure.approximate_polygon(full, tolerance=0.5), full):
-        rows = np.clip(contour[:, 0] - 1.0, 0, grid.resolution - 1)
-        cols = np.clip(contour[:, 1] - 1.0, 0, grid.resolution - 1)
+    # Simplify (Douglas-Peucker, half a cell), unless that collapses a small body; a
+    # degenerate outline is dropped. OpenCV's: skimage's approximate_polygon imports
+    # scipy.signal and scipy.stats (~0.7 s) on first use.
+    ring = full[:-1] if len(full) > 1 and np.array_equal(full[0], full[-1]) else full
+    simple = cv2.approxPolyDP(ring.astype(np.float32).reshape(-1, 1, 2), 0.5, True).reshape(-1, 2).astype(np.float64)
+    for contour in (simple, full):
+        rows = np.clip(contour[:, 0] - 1.0 + row0, 0, grid.resolution - 1)
+        cols = np.clip(contour[:, 1] - 1.0 + col0, 0, grid.resolution - 1)
         xs, zs = grid.to_world(rows, cols)
         if len(xs) > 1 and np.allclose([xs[0], zs[0]], [xs[-1], zs[-1]]):
             xs, zs = xs[:-1], zs[:-1]
