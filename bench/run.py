@@ -97,7 +97,7 @@ def run(sizes: list[int], repeats: int, out_dir: Path, baseline_max: int = 2048)
             synthesize(scene, SynthOptions(size_px=size, seed=0))
         runs = []
         bundle_dir = out_dir / f"bundle-{size}"
-        for k in range(repeats if size < 4096 else 1):
+        for k in range(repeats):
             extra = [str(bundle_dir)] if k == 0 else []
             proc = subprocess.run([sys.executable, "-c", ONE, str(scene), *extra], capture_output=True, text=True, check=True)
             runs.append(json.loads(proc.stdout.strip().splitlines()[-1]))
@@ -171,7 +171,7 @@ def markdown(result: dict) -> str:
         "# Benchmarks", "",
         f"Measured {result['date']} on {result['machine']}, Python {result['python']}, by `make bench`",
         "(`bench/run.py`). Synthetic scenes from `sketch2scene synth --seed 0` (200 m terrain, 30 m relief).",
-        "Compile = median in-process stage time over repeats (4096: one run); peak = the compile process's max RSS.", "",
+        "Compile = median in-process stage time over repeats; peak = the compile process's max RSS.", "",
         "| image px | pixels | heightmap | compile s | terrain s | ratio to 1024 | peak MB | bundle MB | RMSE/range | visible RMSE/range | water IoU | splat acc. |",
         "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]

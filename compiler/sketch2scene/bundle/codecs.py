@@ -35,6 +35,13 @@ def decode_r16(data: bytes, resolution: int) -> np.ndarray:
     return np.frombuffer(data, dtype="<u2").reshape(resolution, resolution).astype(np.uint16)
 
 
+def parallel_kernel(fn):
+    """numba-compile fn with parallel prange loops, cached on disk. Loop fusion is
+    off: numba cannot see through indirect indices, and fusing two loops where the
+    second writes what the first reads (a Jacobi sweep) would race."""
+    return njit(cache=True, parallel={"fusion": False})(fn)
+
+
 def quantize_weights(weights: np.ndarray, total: int = 255) -> np.ndarray:
     """Float weights (..., L) >= 0 -> uint8 summing to exactly `total` per texel.
 
@@ -97,7 +104,7 @@ def quantize_shares(w, total, out, row):
         out[row, li] = np.uint8(base + (1.0 if rank < missing else 0.0))
 
 
-@njit(cache=True, parallel=True)
+@parallel_kernel
 def quantize_rows(weights, total, out):
     """quantize_shares over every row of weights (N, L) float -> out uint8 (N, L)."""
     n, n_layers = weights.shape

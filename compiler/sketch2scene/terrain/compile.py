@@ -100,6 +100,8 @@ def reconstruct_heightfield(scene: Scene, opts: TerrainOptions, timer: _Timer | 
                                     actual=round(calib.scale, 6)))
     with timer("unproject"):
         slices = build_slices(cam, depth, np.isfinite(depth))
+        if not slices.counts.any():
+            raise fail("S2S-E107", "the depth map has no valid terrain pixel", file=scene.doc["depth"]["path"])
         grid = terrain_grid(scene, slices.extent_xz, opts)
     with timer("rasterize"):
         xs, zs = grid.vertex_xz()

@@ -13,13 +13,13 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from ..bundle.codecs import quantize_shares
+from ..bundle.codecs import parallel_kernel, quantize_shares
 
 _TILE = 64  # grid vertices per side of a rasterization tile
 _SOLID_SHARE = 0.999  # a field sample this close to 1 is inside one layer
 
 
-@njit(cache=True, parallel=True)
+@parallel_kernel
 def build_columns(depth_m, sin_e, cos_e, center_y_m, pixel_size_m, ground_x, ground_z, ts, ys, srcs, counts,
                   extent_xz):
     """Per image column, the valid pixels' slice samples from the bottom row up (the
@@ -128,7 +128,7 @@ def _sample_column(ts, ys, srcs, counts, c, q, max_gap_m, ptr):
     return height, -1
 
 
-@njit(cache=True, parallel=True)
+@parallel_kernel
 def sample_grid(ts, ys, srcs, counts, xs_m, zs_m, center_x_m, center_z_m, cos_a, sin_a, pixel_size_m, width_px,
                 max_gap_m, height_m, source_px):
     """Bird's-eye samples of the visible terrain at every grid vertex (z_i, x_j).
@@ -167,7 +167,7 @@ def sample_grid(ts, ys, srcs, counts, xs_m, zs_m, center_x_m, center_z_m, cos_a,
                     source_px[i, j] = s0 if (w1 < 0.5 and s0 >= 0) or s1 < 0 else s1
 
 
-@njit(cache=True, parallel=True)
+@parallel_kernel
 def halve_masked(values, known, coarse, coarse_known):
     """One pyramid level down: the mean of the known cells of each 2 x 2 block (an
     odd last row or column repeated); a block with none is unknown (value 0).
@@ -189,7 +189,7 @@ def halve_masked(values, known, coarse, coarse_known):
             coarse[i, j] = s / n if n > 0 else 0.0
 
 
-@njit(cache=True, parallel=True)
+@parallel_kernel
 def upsample_unknowns(coarse, unknown, h, w, flat):
     """Start the unknown cells of a row-major (h, w) field `flat` from the bilinear
     upsampling (x2, cell centers aligned, edges clamped) of the coarser level.
@@ -209,7 +209,7 @@ def upsample_unknowns(coarse, unknown, h, w, flat):
         flat[idx] = top * (1 - fy) + bottom * fy
 
 
-@njit(cache=True, parallel=True)
+@parallel_kernel
 def relax_unknowns(flat, unknown, h, w, iterations, scratch):
     """Jacobi sweeps of the 4-neighbour Laplacian (replicated borders) over the
     unknown cells of a row-major (h, w) field `flat`, known cells held fixed.
@@ -229,7 +229,7 @@ def relax_unknowns(flat, unknown, h, w, iterations, scratch):
             flat[unknown[k]] = scratch[k]
 
 
-@njit(cache=True, parallel=True)
+@parallel_kernel
 def gather_sources(voronoi, known_flat, source_px, labels_px, colors_px, class_out, colors_out):
     """Class and color of each vertex from the source pixel of its nearest visible
     vertex, in one pass.
@@ -250,7 +250,7 @@ def gather_sources(voronoi, known_flat, source_px, labels_px, colors_px, class_o
             colors_out[r, c, 2] = colors_px[px, 2]
 
 
-@njit(cache=True, parallel=True)
+@parallel_kernel
 def block_layer_means(class_idx, layer_of_class, k, out):
     """Share of each layer in k x k blocks of a vertex grid, the grid padded to a
     multiple of k by repeating its last row and column (k = 1: one-hot per vertex).
@@ -271,7 +271,7 @@ def block_layer_means(class_idx, layer_of_class, k, out):
                 out[li, bi, bj] = np.float32(counts[li, bj]) * inv
 
 
-@njit(cache=True, parallel=True)
+@parallel_kernel
 def class_color_sums(class_idx, colors, n_classes):
     """(sums int64 (C, 3), counts int64 (C,)) of the uint8 colors (R, R, 3) of the
     vertices of each class. Integer sums: exact in any order."""
@@ -290,7 +290,7 @@ def class_color_sums(class_idx, colors, n_classes):
     return total[:, :3].copy(), total[:, 3].copy()
 
 
-@njit(cache=True, parallel=True)
+@parallel_kernel
 def texel_splat(fields, k, vertex_res, out):
     """uint8 splat weights at texel centers from per-layer fields.
 
