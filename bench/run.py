@@ -26,13 +26,14 @@ from pathlib import Path
 from sketch2scene.pipeline import compile_folder
 from sketch2scene.bundle.writer import serialize, write_files
 from sketch2scene.synth.evaluate import evaluate_terrain, load_truth
-import numpy as np
-from sketch2scene.terrain import kernels
 scene = Path(sys.argv[1])
-# numba's threading layer starts on the first parallel kernel: once per process.
+# The first compile in a process also starts numba's threading layer, loads its
+# kernel cache and imports lazily loaded libraries: timed, then a warm compile.
 t0 = time.perf_counter()
-kernels.relax_unknowns(np.zeros(4), np.zeros(0, np.int64), 2, 2, 1, np.empty(0))
-jit_start = time.perf_counter() - t0
+cold = compile_folder(scene)
+cold_s = time.perf_counter() - t0
+peak_cold = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+del cold
 t0 = time.perf_counter()
 r = compile_folder(scene)
 files = serialize(r.bundle)
@@ -40,9 +41,8 @@ wall = time.perf_counter() - t0
 if len(sys.argv) > 2:
     write_files(files, Path(sys.argv[2]))
 m = evaluate_terrain(r.bundle, load_truth(scene), r.terrain.visible)
-print(json.dumps({"stages_s": r.timings_s, "compile_s": sum(r.timings_s.values()), "wall_s": wall, "jit_start_s": jit_start,
-                  "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
-                  "bundle_bytes": sum(len(b) for b in files.values()), "accuracy": m,
+print(json.dumps({"stages_s": r.timings_s, "compile_s": sum(r.timings_s.values()), "wall_s": wall, "cold_compile_s": cold_s,
+                  "peak_rss_mb": peak_cold, "bundle_bytes": sum(len(b) for b in files.values()), "accuracy": m,
                   "heightmap_resolution": r.bundle.terrain.heightmap_resolution}))
 """
 
@@ -171,15 +171,18 @@ def markdown(result: dict) -> str:
         "# Benchmarks", "",
         f"Measured {result['date']} on {result['machine']}, Python {result['python']}, by `make bench`",
         "(`bench/run.py`). Synthetic scenes from `sketch2scene synth --seed 0` (200 m terrain, 30 m relief).",
-        "Compile = median in-process stage time over repeats; peak = the compile process's max RSS.", "",
-        "| image px | pixels | heightmap | compile s | terrain s | ratio to 1024 | peak MB | bundle MB | RMSE/range | visible RMSE/range | water IoU | splat acc. |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "Each run is a fresh process that compiles twice: cold = the first compile (numba's threading layer and kernel cache, "
+        "lazily imported libraries), compile = the sum of the stage times of the second (warm); the median run of the repeats is shown. "
+        "Peak = the process's max RSS after the first compile.", "",
+        "| image px | pixels | heightmap | cold s | compile s | terrain s | ratio to 1024 | peak MB | bundle MB | RMSE/range | visible RMSE/range | water IoU | splat acc. |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     base = next((r["compile_s"] for r in result["rows"] if r["size_px"] == 1024), None)
     for r in result["rows"]:
         a = r["accuracy"]
         ratio = f"{r['compile_s'] / base:.2f}" if base else "-"
-        lines.append(f"| {r['size_px']} | {r['pixels']:,} | {r['heightmap_resolution']}^2 | {r['compile_s']:.2f} | {r['terrain_s']:.2f} | {ratio} | "
+        lines.append(f"| {r['size_px']} | {r['pixels']:,} | {r['heightmap_resolution']}^2 | {r.get('cold_compile_s', 0):.2f} | "
+                     f"{r['compile_s']:.2f} | {r['terrain_s']:.2f} | {ratio} | "
                      f"{r['peak_rss_mb']:.0f} | {r['bundle_bytes'] / 1e6:.1f} | {a['rmse_rel']:.4f} | {a['rmse_visible_rel']:.4f} | "
                      f"{a['water_iou']:.3f} | {a['splat_accuracy']:.3f} |")
     if result["time_exponent"] is not None:
@@ -225,10 +228,7 @@ def markdown(result: dict) -> str:
             lines.append(f"| {row['seed']} | " + " | ".join(cells) + f" | {speed} | {better} |")
     lines += ["", "## Distance from the memory-bandwidth floor", "",
               "Floor = a plain numpy copy of the bytes the stage must touch (inputs read once, outputs written once into "
-              "fresh memory), timed in this run; bytes per stage in `bench/run.py:stage_bytes`. Ratio = stage time / floor. "
-              "numba's threading layer starts once per process before the compile "
-              "(" + ", ".join(f"{r['size_px']} px: {r.get('jit_start_s', 0):.2f} s" for r in result["rows"]) + "); "
-              "not in the stage times.", "",
+              "fresh memory), timed in this run; bytes per stage in `bench/run.py:stage_bytes`. Ratio = warm stage time / floor.", "",
               "| image px | rasterize s | floor s | ratio | fill s | floor s | ratio | splat s | floor s | ratio |", "|---|---|---|---|---|---|---|---|---|---|"]
     for r in result["rows"]:
         cells = []
