@@ -23,6 +23,7 @@ from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
+from numba import njit
 from scipy import optimize
 
 from ..geometry.camera import OrthoCamera
@@ -80,6 +81,30 @@ def _soft_coverage(hull: np.ndarray, px: np.ndarray, py: np.ndarray, softness: f
         sd = d if sd is None else np.maximum(sd, d, out=sd)
     np.clip(sd / softness, -30.0, 30.0, out=sd)
     return 1.0 / (1.0 + np.exp(sd, out=sd))
+
+
+@njit(cache=True)
+def _coverage_error(hull, px, py, softness, weight, target):
+    """sum(weight * (_soft_coverage(hull, px, py) - target)^2) in one pass over the
+    pixels (N,), without the temporaries: the box fit evaluates it thousands of times."""
+    n_edges = hull.shape[0]
+    # Outward unit normals of a counter-clockwise hull: (ey, -ex) / |e|.
+    nx, ny = np.empty(n_edges), np.empty(n_edges)
+    for e in range(n_edges):
+        ex, ey = hull[(e + 1) % n_edges, 0] - hull[e, 0], hull[(e + 1) % n_edges, 1] - hull[e, 1]
+        norm = math.hypot(ex, ey)
+        if norm == 0.0:
+            norm = 1e-12
+        nx[e], ny[e] = ey / norm, ex / norm
+    total = 0.0
+    for i in range(px.shape[0]):
+        sd = -np.inf
+        for e in range(n_edges):
+            sd = max(sd, (px[i] - hull[e, 0]) * nx[e] - (py[i] - hull[e, 1]) * ny[e])
+        x = min(max(sd / softness, -30.0), 30.0)
+        diff = 1.0 / (1.0 + math.exp(x)) - target[i]
+        total += weight[i] * diff * diff
+    return total
 
 
 def _silhouette(cam: OrthoCamera, params: np.ndarray, ground: GroundFn) -> tuple[np.ndarray, np.ndarray, float]:
@@ -221,14 +246,19 @@ def fit_box(mask: np.ndarray, occluders: np.ndarray, depth_m: np.ndarray, cam: O
     softness = 0.6 * k
     scale = np.array([1.0, 1.0, 0.2, 1.0, 1.0, 1.0])
 
+    px, py, win, weight = (np.ascontiguousarray(a.reshape(-1)) for a in (px, py, win, weight))
+    if roof_win is not None:
+        in_flat = in_mask.reshape(-1)
+        roof_px, roof_py, roof_target = px[in_flat], py[in_flat], np.ascontiguousarray(roof_win.reshape(-1)[in_flat])
+        roof_weight = np.ones_like(roof_target)
+
     def loss(z: np.ndarray) -> float:
         p = z * scale
         hull, roof_hull, _ = _silhouette(cam, p, ground)
-        cover = _soft_coverage(hull, px, py, softness)
-        total = float(np.sum(weight * (cover - win) ** 2))
+        total = _coverage_error(np.ascontiguousarray(hull, dtype=np.float64), px, py, softness, weight, win)
         if roof_win is not None:
-            roof_cover = _soft_coverage(roof_hull, px[in_mask], py[in_mask], softness)
-            total += 0.5 * float(np.sum((roof_cover - roof_win[in_mask]) ** 2))
+            total += 0.5 * _coverage_error(np.ascontiguousarray(roof_hull, dtype=np.float64), roof_px, roof_py, softness,
+                                           roof_weight, roof_target)
         return total
 
     # The rectangle is symmetric under 90-degree turns and the loss has local minima
@@ -254,7 +284,7 @@ def fit_box(mask: np.ndarray, occluders: np.ndarray, depth_m: np.ndarray, cam: O
         w, d = d, w
     hull, _, base = _silhouette(cam, np.array([cx, cz, yaw, w, d, h]), ground)
     pred = _soft_coverage(hull, px, py, softness) > 0.5
-    vis = ~unknown
+    vis = ~unknown.reshape(-1)
     m = win > 0.5
     iou = float((pred & m & vis).sum() / max(((pred | m) & vis).sum(), 1))
     return BoxEstimate((float(cx), float(cz)), float(yaw), float(w), float(d), float(h), base, iou)
