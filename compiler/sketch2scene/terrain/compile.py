@@ -110,6 +110,7 @@ def reconstruct_heightfield(scene: Scene, opts: TerrainOptions, timer: _Timer | 
         visible = np.isfinite(bev.height_m)
         if not visible.any():
             raise fail("S2S-E107", "no terrain sample falls inside the terrain extent", file=scene.doc["depth"]["path"])
+        bev.source_px[~visible] = -1  # a hidden vertex has no source of its own
         del slices
     with timer("fill"):
         heights = fill_holes(bev.height_m, visible, opts.fill_relax_iterations)
@@ -117,9 +118,7 @@ def reconstruct_heightfield(scene: Scene, opts: TerrainOptions, timer: _Timer | 
         if hidden > 0.25:
             warnings.append(Problem("S2S-W102", f"{hidden:.0%} of the terrain was hidden or outside the image and was filled",
                                     actual=round(hidden, 4)))
-    source = bev.source_px
-    source[~visible] = -1
-    return Heightfield(grid, heights, visible, source, depth, calib, warnings)
+    return Heightfield(grid, heights, visible, bev.source_px, depth, calib, warnings)
 
 
 def compile_terrain(scene: Scene, tiles: list[TextureTile], opts: TerrainOptions) -> TerrainResult:
