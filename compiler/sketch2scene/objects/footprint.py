@@ -65,30 +65,11 @@ def box_corners(cx: float, cz: float, yaw: float, w: float, d: float) -> list[tu
 _hull = convex_hull
 
 
-def _soft_coverage(hull: np.ndarray, px: np.ndarray, py: np.ndarray, softness: float = 0.6) -> np.ndarray:
-    """Smooth inside-ness in 0..1 of pixel centers for a convex polygon: a logistic
-    of the max-of-edges signed distance (exact inside, a lower bound outside). Its
-    long tails give the optimizer a gradient from far off."""
-    sd = None
-    n = len(hull)
-    for i in range(n):
-        ax, ay = hull[i]
-        bx, by = hull[(i + 1) % n]
-        ex, ey = bx - ax, by - ay
-        norm = math.hypot(ex, ey) or 1e-12
-        # Outward normal of a counter-clockwise hull: (ey, -ex) / |e|.
-        d = (px - ax) * (ey / norm) - (py - ay) * (ex / norm)
-        sd = d if sd is None else np.maximum(sd, d, out=sd)
-    np.clip(sd / softness, -30.0, 30.0, out=sd)
-    return 1.0 / (1.0 + np.exp(sd, out=sd))
-
-
-@njit(cache=True)
-def _coverage_error(hull, px, py, softness, weight, target):
-    """sum(weight * (_soft_coverage(hull, px, py) - target)^2) in one pass over the
-    pixels (N,), without the temporaries: the box fit evaluates it thousands of times."""
+@njit(inline="always")
+def _outward_normals(hull):
+    """Unit outward normals (nx, ny) of the edges of a counter-clockwise hull (V, 2):
+    (ey, -ex) / |e|, returned as (ey / |e|, ex / |e|)."""
     n_edges = hull.shape[0]
-    # Outward unit normals of a counter-clockwise hull: (ey, -ex) / |e|.
     nx, ny = np.empty(n_edges), np.empty(n_edges)
     for e in range(n_edges):
         ex, ey = hull[(e + 1) % n_edges, 0] - hull[e, 0], hull[(e + 1) % n_edges, 1] - hull[e, 1]
@@ -96,13 +77,38 @@ def _coverage_error(hull, px, py, softness, weight, target):
         if norm == 0.0:
             norm = 1e-12
         nx[e], ny[e] = ey / norm, ex / norm
+    return nx, ny
+
+
+@njit(inline="always")
+def _coverage_at(hull, nx, ny, x, y, softness):
+    """Logistic of the max-of-edges signed distance of point (x, y) to the hull."""
+    sd = -np.inf
+    for e in range(hull.shape[0]):
+        sd = max(sd, (x - hull[e, 0]) * nx[e] - (y - hull[e, 1]) * ny[e])
+    return 1.0 / (1.0 + math.exp(min(max(sd / softness, -30.0), 30.0)))
+
+
+@njit(cache=True)
+def _soft_coverage(hull, px, py, softness=0.6):
+    """Smooth inside-ness in 0..1 of pixel centers (N,) for a convex polygon: a
+    logistic of the max-of-edges signed distance (exact inside, a lower bound
+    outside). Its long tails give the optimizer a gradient from far off."""
+    nx, ny = _outward_normals(hull)
+    out = np.empty(px.shape[0])
+    for i in range(px.shape[0]):
+        out[i] = _coverage_at(hull, nx, ny, px[i], py[i], softness)
+    return out
+
+
+@njit(cache=True)
+def _coverage_error(hull, px, py, softness, weight, target):
+    """sum(weight * (_soft_coverage(hull, px, py) - target)^2) in one pass over the
+    pixels (N,), without the temporaries: the box fit evaluates it thousands of times."""
+    nx, ny = _outward_normals(hull)
     total = 0.0
     for i in range(px.shape[0]):
-        sd = -np.inf
-        for e in range(n_edges):
-            sd = max(sd, (px[i] - hull[e, 0]) * nx[e] - (py[i] - hull[e, 1]) * ny[e])
-        x = min(max(sd / softness, -30.0), 30.0)
-        diff = 1.0 / (1.0 + math.exp(x)) - target[i]
+        diff = _coverage_at(hull, nx, ny, px[i], py[i], softness) - target[i]
         total += weight[i] * diff * diff
     return total
 
@@ -283,7 +289,7 @@ def fit_box(mask: np.ndarray, occluders: np.ndarray, depth_m: np.ndarray, cam: O
     if turns % 2:
         w, d = d, w
     hull, _, base = _silhouette(cam, np.array([cx, cz, yaw, w, d, h]), ground)
-    pred = _soft_coverage(hull, px, py, softness) > 0.5
+    pred = _soft_coverage(np.ascontiguousarray(hull, dtype=np.float64), px, py, softness) > 0.5
     vis = ~unknown.reshape(-1)
     m = win > 0.5
     iou = float((pred & m & vis).sum() / max(((pred | m) & vis).sum(), 1))

@@ -99,7 +99,7 @@ def reconstruct_heightfield(scene: Scene, opts: TerrainOptions, timer: _Timer | 
             warnings.append(Problem("S2S-W101", f"affine depth calibrated by {calib.method}: scale {calib.scale:.6g}, offset {calib.offset_m:.6g} m",
                                     actual=round(calib.scale, 6)))
     with timer("unproject"):
-        slices = build_slices(cam, depth, np.isfinite(depth))
+        slices = build_slices(cam, depth)  # calibrated depth: NaN = no terrain
         if not slices.counts.any():
             raise fail("S2S-E107", "the depth map has no valid terrain pixel", file=scene.doc["depth"]["path"])
         grid = terrain_grid(scene, slices.extent_xz, opts)

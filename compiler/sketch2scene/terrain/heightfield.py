@@ -54,9 +54,12 @@ class BevSample:
     source_px: np.ndarray
 
 
-def build_slices(camera: OrthoCamera, depth_m: np.ndarray, valid: np.ndarray) -> SliceSamples:
-    """World slice samples of every valid pixel of a metric depth map (H, W)."""
-    depth = np.where(valid, np.asarray(depth_m, dtype=np.float64), np.nan)
+def build_slices(camera: OrthoCamera, depth_m: np.ndarray, valid: np.ndarray | None = None) -> SliceSamples:
+    """World slice samples of every valid pixel of a metric depth map (H, W): those
+    in `valid` if given, else every finite one."""
+    depth = np.asarray(depth_m, dtype=np.float64)
+    if valid is not None:
+        depth = np.where(valid, depth, np.nan)
     h, w = depth.shape
     t_m, y_m = np.empty((h + 2, w)), np.empty((h, w))
     src = np.empty((h, w), dtype=np.int64)

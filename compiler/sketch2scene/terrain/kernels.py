@@ -198,12 +198,8 @@ def upsample_unknowns(coarse, unknown, h, w, flat):
     ch, cw = coarse.shape
     for k in prange(unknown.shape[0]):
         idx = unknown[k]
-        r, c = idx // w, idx % w
-        y = min(max((r + 0.5) / 2 - 0.5, 0.0), ch - 1.0)
-        x = min(max((c + 0.5) / 2 - 0.5, 0.0), cw - 1.0)
-        r0, c0 = min(int(y), max(ch - 2, 0)), min(int(x), max(cw - 2, 0))
-        r1, c1 = min(r0 + 1, ch - 1), min(c0 + 1, cw - 1)
-        fy, fx = y - r0, x - c0
+        fy, r0, r1 = _tap(idx // w, 2, ch)
+        fx, c0, c1 = _tap(idx % w, 2, cw)
         top = coarse[r0, c0] * (1 - fx) + coarse[r0, c1] * fx
         bottom = coarse[r1, c0] * (1 - fx) + coarse[r1, c1] * fx
         flat[idx] = top * (1 - fy) + bottom * fy
