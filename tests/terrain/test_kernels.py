@@ -33,3 +33,56 @@ def test_halve_masked_is_the_mean_of_known_cells():
     ks = padded_k.reshape(5, 2, 4, 2).sum(axis=(1, 3))
     assert np.array_equal(coarse_known, ks > 0)
     assert np.allclose(coarse, np.where(ks > 0, vs / np.maximum(ks, 1), 0.0))
+
+
+def _splat_fields(rng, n_layers, side, blur_sigma):
+    """Layer shares of a random class map, blurred: solid interiors, 2-3 layer seams."""
+    import cv2
+
+    coarse = rng.integers(0, n_layers, (side // 6 + 2, side // 6 + 2))
+    classes = cv2.resize(coarse.astype(np.uint8), (side, side), interpolation=cv2.INTER_NEAREST)
+    fields = np.stack([(classes == li).astype(np.float32) for li in range(n_layers)])
+    if blur_sigma:
+        fields = np.stack([cv2.GaussianBlur(f, (0, 0), blur_sigma) for f in fields])
+    return fields
+
+
+def _texel_splat_numpy(fields, k, vertex_res, a):
+    """The splat rule in numpy: field rows blended in float32 at each texel row, then
+    across columns in float64, then quantize_weights (largest remainder to 255)."""
+    from sketch2scene.bundle.codecs import quantize_weights
+
+    n_layers, fh, fw = fields.shape
+
+    def taps(n_texels, n):
+        v = (np.arange(n_texels) + 0.5) / n_texels * (vertex_res - 1)
+        x = np.clip((v + 0.5) / k - 0.5, 0.0, n - 1.0)
+        i0 = np.minimum(x.astype(np.int64), max(n - 2, 0))
+        return x - i0, i0, np.minimum(i0 + 1, n - 1)
+
+    fr, r0, r1 = taps(a, fh)
+    fc, c0, c1 = taps(a, fw)
+    f64 = fields.astype(np.float64)
+    rows = (f64[:, r0, :] * (1 - fr)[None, :, None] + f64[:, r1, :] * fr[None, :, None]).astype(np.float32)
+    rows = rows.astype(np.float64)
+    w = rows[:, :, c0] * (1 - fc) + rows[:, :, c1] * fc  # (L, A, A)
+    return quantize_weights(np.moveaxis(w, 0, -1))
+
+
+import pytest  # noqa: E402
+
+
+@pytest.mark.parametrize("n_layers,side,k,vertex_res,a,blur", [
+    (5, 97, 1, 97, 96, 2.0),     # one field sample per vertex
+    (6, 41, 5, 201, 200, 1.5),   # block means, wide blend
+    (3, 64, 2, 127, 160, 0.0),   # unblurred, texels finer than vertices
+    (9, 50, 1, 50, 49, 3.0),     # more layers than fit one mask byte
+])
+def test_texel_splat_is_the_numpy_rule(n_layers, side, k, vertex_res, a, blur):
+    rng = np.random.default_rng(side)
+    fields = _splat_fields(rng, n_layers, side, blur)
+    got = np.zeros((a, a, n_layers), np.uint8)
+    kernels.texel_splat(np.ascontiguousarray(fields), k, vertex_res, got)
+    want = _texel_splat_numpy(fields, k, vertex_res, a)
+    assert np.array_equal(got, want)
+    assert (got.sum(axis=2, dtype=np.int64) == 255).all()

@@ -56,52 +56,56 @@ def quantize_weights(weights: np.ndarray, total: int = 255) -> np.ndarray:
 
 
 @njit(inline="always")
-def quantize_shares(w, total, out, row):
-    """Non-negative weights w (L,) float64, modified -> uint8 out[row] (out: (N, L))
-    summing to exactly `total`, by largest remainder (ties to the lower layer index);
-    a texel with no weight goes to layer 0. (A row index, not a row view: a view per
-    texel costs a reference-count update that parallel threads fight over.)"""
-    n = w.shape[0]
+def quantize_shares(w, layers, m, total, out, row):
+    """The weights w[:m] (float64, clamped at 0 here; w is modified) of the layers
+    layers[:m] (ascending) -> uint8 out[row, layers[q]] summing to exactly `total`,
+    by largest remainder (ties to the lower layer index); no weight at all: all to
+    layers[0]. Other entries of out[row] are not written: a caller that passes only
+    a texel's non-zero layers has zeroed the rest (the result is the same as for all
+    layers, since a zero weight has no remainder to win a unit with).
+    (A row index, not a row view: a view per texel costs a reference-count update
+    that parallel threads fight over.)"""
     s = 0.0
     top = 0
-    for li in range(n):
-        w[li] = max(w[li], 0.0)
-        s += w[li]
-        if w[li] > w[top]:
-            top = li
+    for q in range(m):
+        w[q] = max(w[q], 0.0)
+        s += w[q]
+        if w[q] > w[top]:
+            top = q
     if s <= 0.0:
         w[0], s = 1.0, 1.0
     # One dominant layer (most texels): it gets everything, as the full rule would,
     # since the others then share less than half a unit.
     if w[top] / s * total > total - 0.5 + 1e-9:
-        for li in range(n):
-            out[row, li] = 0
-        out[row, top] = np.uint8(total)
+        for q in range(m):
+            out[row, layers[q]] = 0
+        out[row, layers[top]] = np.uint8(total)
         return
     # np.floor, not math.floor: numba's math.floor returns an int (a conversion per call).
     rounded_sum = 0.0
-    for li in range(n):
-        w[li] = w[li] / s * total
-        rounded_sum += np.floor(w[li] + 0.5)
+    for q in range(m):
+        w[q] = w[q] / s * total
+        rounded_sum += np.floor(w[q] + 0.5)
     if rounded_sum == total:
-        for li in range(n):
-            out[row, li] = np.uint8(np.floor(w[li] + 0.5))
+        for q in range(m):
+            out[row, layers[q]] = np.uint8(np.floor(w[q] + 0.5))
         return
     # Rounding half up does not sum to total: floor all, hand out the missing units.
+    # out holds the floors and w the remainders from here (no scratch per texel).
     base_sum = 0.0
-    for li in range(n):
-        base_sum += np.floor(w[li])
+    for q in range(m):
+        base = np.floor(w[q])
+        out[row, layers[q]] = np.uint8(base)
+        w[q] -= base
+        base_sum += base
     missing = total - base_sum
-    for li in range(n):
-        base = np.floor(w[li])
-        rem = w[li] - base
+    for q in range(m):
         rank = 0
-        for lj in range(n):
-            if lj != li:
-                rem_j = w[lj] - np.floor(w[lj])
-                if rem_j > rem or (rem_j == rem and lj < li):
-                    rank += 1
-        out[row, li] = np.uint8(base + (1.0 if rank < missing else 0.0))
+        for p in range(m):
+            if w[p] > w[q] or (w[p] == w[q] and p < q):
+                rank += 1
+        if rank < missing:
+            out[row, layers[q]] += 1
 
 
 @parallel_kernel
@@ -109,12 +113,13 @@ def quantize_rows(weights, total, out):
     """quantize_shares over every row of weights (N, L) float -> out uint8 (N, L)."""
     n, n_layers = weights.shape
     n_chunks = min(n, 256)
+    all_layers = np.arange(n_layers)
     for chunk in prange(n_chunks):
         w = np.empty(n_layers, np.float64)
         for i in range(chunk * n // n_chunks, (chunk + 1) * n // n_chunks):
             for li in range(n_layers):
                 w[li] = weights[i, li]
-            quantize_shares(w, total, out, i)
+            quantize_shares(w, all_layers, n_layers, total, out, i)
 
 
 def png_bytes(image: np.ndarray, mode: str) -> bytes:

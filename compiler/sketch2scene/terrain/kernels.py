@@ -260,8 +260,9 @@ def block_layer_means(class_idx, layer_of_class, k, out):
         counts = np.zeros((n_layers, bw), np.int64)
         for rr in range(bi * k, bi * k + k):
             r = min(rr, h - 1)
-            for cc in range(bw * k):
-                counts[layer_of_class[class_idx[r, min(cc, w - 1)]], cc // k] += 1
+            for bj in range(bw):
+                for cc in range(bj * k, bj * k + k):
+                    counts[layer_of_class[class_idx[r, min(cc, w - 1)]], bj] += 1
         for li in range(n_layers):
             for bj in range(bw):
                 out[li, bi, bj] = np.float32(counts[li, bj]) * inv
@@ -291,9 +292,12 @@ def texel_splat(fields, k, vertex_res, out):
     """uint8 splat weights at texel centers from per-layer fields.
 
     fields: float32 (L, h, w), the layer shares at block centers of k x k vertex
-    blocks (k = 1: at the vertices); vertex_res: R; out: uint8 (A, A, L). Texel i's
-    center sits at vertex coordinate (i + 0.5) / A * (R - 1); fields are sampled
-    bilinearly there (clamped), then quantized to sum 255."""
+    blocks (k = 1: at the vertices); vertex_res: R; out: uint8 (A, A, L), zero on
+    entry (np.zeros: fresh pages are zero anyway, so only non-zero weights are
+    written). Texel i's center sits at vertex coordinate (i + 0.5) / A * (R - 1);
+    fields are sampled bilinearly there (clamped), then quantized to sum 255
+    (codecs.quantize_shares; bytes identical to codecs.quantize_weights of the
+    sampled shares, tests/terrain/test_kernels.py)."""
     n_layers, fh, fw = fields.shape
     a_rows, a_cols = out.shape[0], out.shape[1]
     flat_out = out.reshape(a_rows * a_cols, n_layers)
@@ -302,38 +306,102 @@ def texel_splat(fields, k, vertex_res, out):
     col_1 = np.empty(a_cols, np.int64)
     for j in range(a_cols):
         col_f[j], col_0[j], col_1[j] = _tap((j + 0.5) / a_cols * (vertex_res - 1), k, fw)
-    # The layer whose share is (nearly) 1 at each field sample, -1 where none is.
-    # A texel whose four taps share one such layer quantizes to that layer alone
-    # (the rule gives the dominant layer everything above 254.5/255), so it is
-    # written directly: most of a terrain is the inside of one material.
+    # Texels j_start[c] .. j_start[c + 1] - 1 share their column taps (c, col_1).
+    j_start = np.searchsorted(col_0, np.arange(fw + 1))
+    # Per field sample: the layer whose share is (nearly) 1, -1 where none is (a texel
+    # whose four taps share one such layer gets 255 of it: the rule gives the
+    # dominant layer everything above 254.5/255, and most of a terrain is the inside
+    # of one material), and the bit mask of the layers with any share (Gaussian
+    # kernels are truncated: away from a seam the other layers' shares are exactly
+    # 0; -1 = all layers, where they do not fit the mask).
     solid = np.full((fh, fw), -1, np.int64)
+    present = np.zeros((fh, fw), np.int64)
     for r in prange(fh):
         for c in range(fw):
+            bits = 0
             for li in range(n_layers):
-                if fields[li, r, c] >= _SOLID_SHARE:
+                v = fields[li, r, c]
+                if v >= _SOLID_SHARE:
                     solid[r, c] = li
+                if v != 0:
+                    bits |= 1 << li
+            present[r, c] = bits if n_layers <= 62 else -1
     for i in prange(a_rows):
         w = np.empty(n_layers, np.float64)
+        active = np.empty(n_layers, np.int64)
         fr, r0, r1 = _tap((i + 0.5) / a_rows * (vertex_res - 1), k, fh)
         # Blend the two field rows once per texel row, then only across columns.
         rows = np.empty((n_layers, fw), np.float32)
+        for li in range(n_layers):
+            for c in range(fw):
+                rows[li, c] = fields[li, r0, c] * (1 - fr) + fields[li, r1, c] * fr
         row_solid = np.empty(fw, np.int64)
+        row_bits = np.empty(fw, np.int64)
         for c in range(fw):
             row_solid[c] = solid[r0, c] if solid[r0, c] == solid[r1, c] else -1
-            for li in range(n_layers):
-                rows[li, c] = fields[li, r0, c] * (1 - fr) + fields[li, r1, c] * fr
-        for j in range(a_cols):
-            fc, c0, c1 = col_f[j], col_0[j], col_1[j]
-            texel = i * a_cols + j
+            row_bits[c] = present[r0, c] | present[r1, c]
+        row0 = i * a_cols
+        for c0 in range(fw):
+            ja, jb = j_start[c0], j_start[c0 + 1]
+            if ja == jb:
+                continue
+            c1 = col_1[ja]
             layer = row_solid[c0]
             if layer >= 0 and layer == row_solid[c1]:
-                for li in range(n_layers):
-                    flat_out[texel, li] = 0
-                flat_out[texel, layer] = 255
+                for j in range(ja, jb):
+                    flat_out[row0 + j, layer] = 255
                 continue
+            # The layers with a share at any of the four taps; the others stay 0.
+            bits = row_bits[c0] | row_bits[c1]
+            low = bits & -bits
+            high = bits ^ low
+            if bits > 0 and high != 0 and high & (high - 1) == 0:
+                la, lb = _bit_index(low), _bit_index(high)
+                a0, a1, b0, b1 = rows[la, c0], rows[la, c1], rows[lb, c0], rows[lb, c1]
+                for j in range(ja, jb):
+                    fc = col_f[j]
+                    wa = max(a0 * (1 - fc) + a1 * fc, 0.0)
+                    wb = max(b0 * (1 - fc) + b1 * fc, 0.0)
+                    if not _two_layer_shares(wa, wb, la, lb, 255.0, flat_out, row0 + j):
+                        active[0], active[1], w[0], w[1] = la, lb, wa, wb
+                        quantize_shares(w, active, 2, 255.0, flat_out, row0 + j)
+                continue
+            m = 0
             for li in range(n_layers):
-                w[li] = rows[li, c0] * (1 - fc) + rows[li, c1] * fc
-            quantize_shares(w, 255.0, flat_out, texel)
+                if bits < 0 or bits >> li & 1:
+                    active[m] = li
+                    m += 1
+            for j in range(ja, jb):
+                fc = col_f[j]
+                for q in range(m):
+                    w[q] = rows[active[q], c0] * (1 - fc) + rows[active[q], c1] * fc
+                quantize_shares(w, active, m, 255.0, flat_out, row0 + j)
+
+
+@njit(inline="always")
+def _bit_index(bit):
+    i = 0
+    while bit > 1:
+        bit >>= 1
+        i += 1
+    return i
+
+
+@njit(inline="always")
+def _two_layer_shares(wa, wb, la, lb, total, out, row):
+    """codecs.quantize_shares for the weights wa >= 0 of layer la and wb >= 0 of
+    layer lb > la, all other layers 0: rounding half up, by the same float
+    operations (its one-dominant-layer case gives the same bytes); False, out
+    untouched, for the rare cases the general rule settles (no weight, or the
+    rounded shares do not sum to total)."""
+    s = wa + wb
+    if s <= 0.0:
+        return False
+    qa, qb = np.floor(wa / s * total + 0.5), np.floor(wb / s * total + 0.5)
+    if qa + qb != total:
+        return False
+    out[row, la], out[row, lb] = np.uint8(qa), np.uint8(qb)
+    return True
 
 
 @njit(inline="always")

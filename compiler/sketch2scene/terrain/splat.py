@@ -53,7 +53,7 @@ def build_splat(class_idx: np.ndarray, colors: np.ndarray, classes: list[str], g
     if coarse_sigma > 0:
         for li in range(len(categories)):
             fields[li] = gaussian(fields[li], coarse_sigma)
-    splat = np.empty((a, a, len(categories)), dtype=np.uint8)
+    splat = np.zeros((a, a, len(categories)), dtype=np.uint8)
     kernels.texel_splat(fields, block, grid.resolution, splat)
     layers, blobs, chosen = [], {}, {}
     for li, cat in enumerate(categories):
