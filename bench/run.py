@@ -68,19 +68,30 @@ print(json.dumps({"read_s": t1 - t0, "export_s": t2 - t1, "validate_s": t3 - t2,
 # rasterize: the slice samples (t, y, source: 24 B per pixel) in, heights and sources
 # out (16 B per vertex); fill: heights in and out plus the known mask (17 B per vertex);
 # splat: the class per vertex in (1 B), one uint8 weight per texel and layer out.
-def stage_bytes(pixels: int, r: int, a: int, layers: int) -> dict[str, int]:
-    return {"rasterize": 24 * pixels + 16 * r * r, "fill": 17 * r * r, "splat": r * r + a * a * layers}
+def stage_bytes(pixels: int, r: int, a: int, layers: int) -> dict[str, tuple[int, int]]:
+    """(bytes read, bytes written) that each stage must touch: rasterize reads the
+    slice samples (t, y, source: 24 B per pixel) and writes height and source per
+    vertex (16 B); fill reads heights and visibility (9 B per vertex) and writes
+    heights (8 B); splat reads a class per vertex and writes L weights per texel."""
+    return {"rasterize": (24 * pixels, 16 * r * r), "fill": (9 * r * r, 8 * r * r), "splat": (r * r, a * a * layers)}
 
 
-def copy_floor_s(nbytes: int, repeats: int = 5) -> float:
-    """Median time to stream nbytes once with a plain numpy copy (half read, half
-    written) into a freshly allocated array, as a stage must write its outputs."""
-    src = np.ones(max(nbytes // 2, 8) // 8, dtype=np.float64)
+def copy_floor_s(read_bytes: int, write_bytes: int, repeats: int = 5) -> float:
+    """Median time for plain numpy to read read_bytes once and write write_bytes once
+    into freshly allocated memory (as a stage writes its outputs): a copy of the
+    common part, then the rest read (a sum) or written (a fill)."""
+    src = np.ones(max(read_bytes, 8) // 8, dtype=np.float64)
+    n_write = max(write_bytes, 8) // 8
     times = []
     for _ in range(repeats):
         t0 = time.perf_counter()
-        dst = np.empty_like(src)
-        np.copyto(dst, src)
+        dst = np.empty(n_write, dtype=np.float64)
+        n = min(src.size, dst.size)
+        np.copyto(dst[:n], src[:n])
+        if dst.size > n:
+            dst[n:].fill(1.0)
+        if src.size > n:
+            np.add.reduce(src[n:])
         times.append(time.perf_counter() - t0)
         del dst
     return float(np.median(times))
@@ -113,7 +124,7 @@ def run(sizes: list[int], repeats: int, out_dir: Path, baseline_max: int = 2048)
         med["baselines"] = {m: method_run(scene, bundle_dir, m) for m in methods}
         nlayers = len(json.loads((bundle_dir / "manifest.json").read_text())["terrain"]["layers"])
         nbytes = stage_bytes(w * h, med["heightmap_resolution"], med["heightmap_resolution"] - 1, nlayers)
-        med["floor_s"] = {k: copy_floor_s(v) for k, v in nbytes.items()}
+        med["floor_s"] = {k: copy_floor_s(*v) for k, v in nbytes.items()}
         rows.append(med)
         print(f"{size:5d} px  compile {med['compile_s']:7.2f} s  peak {med['peak_rss_mb']:7.0f} MB  "
               f"rmse {med['accuracy']['rmse_rel']:.4f}  water IoU {med['accuracy']['water_iou']:.3f}  "
@@ -163,7 +174,8 @@ def seed_sweep(out_dir: Path, size: int, seeds: list[int]) -> list[dict]:
 
 
 # Stages of the terrain part of the compile (load and objects excluded).
-TERRAIN_STAGES = ("textures", "calibrate", "unproject", "rasterize", "fill", "labels", "water", "roads", "splat", "encode")
+TERRAIN_STAGES = ("textures", "calibrate", "unproject", "rasterize", "fill", "labels", "water", "roads", "splat", "layers",
+                  "encode")
 
 
 def markdown(result: dict) -> str:
@@ -227,8 +239,10 @@ def markdown(result: dict) -> str:
                 speed, better = "-", "-"
             lines.append(f"| {row['seed']} | " + " | ".join(cells) + f" | {speed} | {better} |")
     lines += ["", "## Distance from the memory-bandwidth floor", "",
-              "Floor = a plain numpy copy of the bytes the stage must touch (inputs read once, outputs written once into "
-              "fresh memory), timed in this run; bytes per stage in `bench/run.py:stage_bytes`. Ratio = warm stage time / floor.", "",
+              "Floor = plain numpy reading the bytes the stage must read once and writing the bytes it must write once into "
+              "fresh memory (a copy of the common part, then a sum or a fill of the rest), timed in this run; bytes per stage "
+              "in `bench/run.py:stage_bytes`. Ratio = warm stage time / floor. The splat stage is the weights (class per vertex "
+              "to weights per texel); choosing the layers' texture tiles is the `layers` stage.", "",
               "| image px | rasterize s | floor s | ratio | fill s | floor s | ratio | splat s | floor s | ratio |", "|---|---|---|---|---|---|---|---|---|---|"]
     for r in result["rows"]:
         cells = []

@@ -73,8 +73,11 @@ def test_sample_bev_matches_the_numpy_reference(seed):
     assert 0.2 < np.isfinite(got.height_m).mean() < 0.95  # both gaps and samples exercised
     finite = np.isfinite(want.height_m)
     assert np.allclose(got.height_m[finite], want.height_m[finite], atol=1e-7)
-    # Nearest source: equal but where the two samples are equally near (float ties).
-    assert (got.source_px == want.source_px).mean() > 0.999
+    assert np.array_equal(got.visible, finite)
+    # Nearest source of the visible vertices: equal but where the two samples are
+    # equally near (float ties); hidden vertices have none.
+    assert (got.source_px[finite] == want.source_px[finite]).mean() > 0.999
+    assert (got.source_px[~finite] == -1).all()
 
 
 def test_build_slices_sorts_each_column_by_t():
@@ -82,7 +85,7 @@ def test_build_slices_sorts_each_column_by_t():
     s = build_slices(cam, d, np.isfinite(d))
     assert s.counts.tolist() == np.isfinite(d).sum(axis=0).tolist()
     for c in range(d.shape[1]):
-        t = s.t_m[: s.counts[c], c]
+        t = s.t_m[c, 1 : s.counts[c] + 1]
         assert (np.diff(t) >= 0).all()
-        rows = s.src[: s.counts[c], c] // d.shape[1]
+        rows = s.src[c, : s.counts[c]] // d.shape[1]
         assert sorted(rows.tolist()) == np.flatnonzero(np.isfinite(d[:, c])).tolist()

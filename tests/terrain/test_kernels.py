@@ -81,8 +81,28 @@ import pytest  # noqa: E402
 def test_texel_splat_is_the_numpy_rule(n_layers, side, k, vertex_res, a, blur):
     rng = np.random.default_rng(side)
     fields = _splat_fields(rng, n_layers, side, blur)
-    got = np.zeros((a, a, n_layers), np.uint8)
+    got = np.full((a, a, n_layers), 7, np.uint8)  # every byte must be written
     kernels.texel_splat(np.ascontiguousarray(fields), k, vertex_res, got)
     want = _texel_splat_numpy(fields, k, vertex_res, a)
     assert np.array_equal(got, want)
     assert (got.sum(axis=2, dtype=np.int64) == 255).all()
+
+
+@pytest.mark.parametrize("k", [1, 2, 5])
+def test_block_class_counts_counts_each_block(k):
+    rng = np.random.default_rng(k)
+    coarse = rng.integers(0, 4, (6, 6)).astype(np.uint8)
+    classes = np.kron(coarse, np.ones((4, 4), np.uint8))[:23, :22]  # runs of one class, odd edges
+    classes[rng.random(classes.shape) < 0.1] = 4  # and speckles
+    side_r, side_c = -(-23 // k), -(-22 // k)
+    got = np.empty((5, side_r, side_c), np.int32)
+    totals = kernels.block_class_counts(np.ascontiguousarray(classes), k, got)
+    padded = np.pad(classes, ((0, side_r * k - 23), (0, side_c * k - 22)), mode="edge")
+    one_hot = padded[None] == np.arange(5)[:, None, None]
+    want = one_hot.reshape(5, side_r, k, side_c, k).sum(axis=(2, 4))
+    assert np.array_equal(got, want)
+    assert totals.tolist() == want.sum(axis=(1, 2)).tolist()
+    # Layer shares: classes 0 and 3 in layer 0, 1 in layer 1, 2 and 4 absent.
+    fields = np.empty((2, side_r, side_c), np.float32)
+    kernels.layer_fields(got, np.array([0, 1, -1, 0, -1]), k, fields)
+    assert np.allclose(fields[0], (want[0] + want[3]) / k**2) and np.allclose(fields[1], want[1] / k**2)

@@ -21,7 +21,7 @@ from .grid import TerrainGrid, resolution_for
 from .heightfield import build_slices, fill_holes, sample_bev
 from .labels import infer_hidden_labels, labels_from_sources
 from .roads import flatten_roads
-from .splat import SplatResult, build_splat
+from .splat import SplatResult, choose_layers, splat_weights
 from .water import extract_water
 
 
@@ -107,10 +107,9 @@ def reconstruct_heightfield(scene: Scene, opts: TerrainOptions, timer: _Timer | 
         xs, zs = grid.vertex_xz()
         max_gap = opts.occlusion_gap_factor * cam.level_ground_spacing_m
         bev = sample_bev(slices, cam, xs[0], zs[:, 0], max_gap)
-        visible = np.isfinite(bev.height_m)
+        visible = bev.visible
         if not visible.any():
             raise fail("S2S-E107", "no terrain sample falls inside the terrain extent", file=scene.doc["depth"]["path"])
-        bev.source_px[~visible] = -1  # a hidden vertex has no source of its own
         del slices
     with timer("fill"):
         heights = fill_holes(bev.height_m, visible, opts.fill_relax_iterations)
@@ -140,7 +139,9 @@ def compile_terrain(scene: Scene, tiles: list[TextureTile], opts: TerrainOptions
         heights = flatten_roads(heights, np.isin(class_idx, road_classes), grid, opts)
     with timer("splat"):
         a = opts.alphamap_resolution or grid.resolution - 1
-        splat = build_splat(class_idx, colors, scene.classes, grid, a, tiles, opts)
+        weights = splat_weights(class_idx, scene.classes, grid, a, opts)
+    with timer("layers"):
+        splat = choose_layers(weights, class_idx, colors, scene.classes, tiles)
     with timer("encode"):
         lo, hi = float(heights.min()), float(heights.max())
         lo = min([lo] + [w.level_m for w in water])

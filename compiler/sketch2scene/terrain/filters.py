@@ -53,12 +53,13 @@ def distance_cells(inside: np.ndarray) -> np.ndarray:
     return cv2.distanceTransform(inside.astype(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
 
 
-def block_plan(sigma_cells: float) -> tuple[int, float]:
+def block_plan(sigma_cells: float, coarse_sigma_min: float = EXACT_BELOW_SIGMA / 2) -> tuple[int, float]:
     """(block size k in cells, Gaussian sigma in blocks) for a blur of sigma_cells:
-    k = 1 (an exact blur) below EXACT_BELOW_SIGMA, else blocks of ~sigma/2 cells."""
-    if sigma_cells < EXACT_BELOW_SIGMA:
+    blocks of k ~ sigma / coarse_sigma_min cells, k = 1 (an exact blur) where that
+    is under 2 (by default below EXACT_BELOW_SIGMA)."""
+    k = int(sigma_cells // coarse_sigma_min)
+    if k < 2:
         return 1, float(sigma_cells)
-    k = int(sigma_cells // 2)
     # Block averaging and bilinear interpolation add variance (~k^2/12 and ~k^2/6
     # per axis): take it off the coarse blur.
     return k, float(np.sqrt(max(sigma_cells**2 - k * k / 4.0, (sigma_cells / 2) ** 2)) / k)

@@ -28,9 +28,9 @@ from . import kernels
 class SliceSamples:
     """Visible terrain samples per image column, sorted by t (terrain.kernels).
 
-    t_m: float64 (H + 2, W), t (distance along h) of the k-th sample of column c at
-    [k + 1, c], -inf / +inf sentinels around; y_m: float64 (H, W) its height at
-    [k, c]; src: int64 (H, W) its flat pixel index (row * W + col); counts: int64
+    t_m: float64 (W, H + 2), t (distance along h) of the k-th sample of column c at
+    [c, k + 1], -inf / +inf sentinels around; y_m: float64 (W, H) its height at
+    [c, k]; src: int64 (W, H) its flat pixel index (row * W + col); counts: int64
     (W,) samples per column; extent_xz: [[x_min, z_min], [x_max, z_max]] of all
     samples' ground positions."""
 
@@ -47,11 +47,12 @@ class SliceSamples:
 
 @dataclass
 class BevSample:
-    """Bird's-eye samples at grid vertices: height (NaN where hidden) and the flat
-    pixel index of the nearest visible source sample (-1 where none)."""
+    """Bird's-eye samples at grid vertices: height (NaN where hidden), the flat
+    pixel index of the nearest source sample (-1 where hidden) and visibility."""
 
     height_m: np.ndarray
     source_px: np.ndarray
+    visible: np.ndarray
 
 
 def build_slices(camera: OrthoCamera, depth_m: np.ndarray, valid: np.ndarray | None = None) -> SliceSamples:
@@ -61,8 +62,8 @@ def build_slices(camera: OrthoCamera, depth_m: np.ndarray, valid: np.ndarray | N
     if valid is not None:
         depth = np.where(valid, depth, np.nan)
     h, w = depth.shape
-    t_m, y_m = np.empty((h + 2, w)), np.empty((h, w))
-    src = np.empty((h, w), dtype=np.int64)
+    t_m, y_m = np.empty((w, h + 2)), np.empty((w, h))
+    src = np.empty((w, h), dtype=np.int64)
     counts = np.empty(w, dtype=np.int64)
     extent = np.empty(((w + 63) // 64, 4))
     e = camera.elevation_rad
@@ -84,11 +85,12 @@ def sample_bev(s: SliceSamples, camera: OrthoCamera, xs_m: np.ndarray, zs_m: np.
     zs = np.ascontiguousarray(zs_m, dtype=np.float64)
     height = np.empty((len(zs), len(xs)), dtype=np.float64)
     source = np.empty((len(zs), len(xs)), dtype=np.int64)
+    visible = np.empty((len(zs), len(xs)), dtype=np.bool_)
     a = camera.azimuth_rad
     kernels.sample_grid(s.t_m, s.y_m, s.src, s.counts, xs, zs, float(camera.center_m[0]), float(camera.center_m[2]),
                         np.cos(a), np.sin(a), float(camera.pixel_size_m), int(camera.width_px), float(max_gap_m),
-                        height, source)
-    return BevSample(height, source)
+                        height, source, visible)
+    return BevSample(height, source, visible)
 
 
 def fill_holes(values: np.ndarray, known: np.ndarray, iterations: int = 40, biharmonic_side: int = 513,

@@ -16,7 +16,11 @@ from numba import njit, prange
 from ..bundle.codecs import parallel_kernel, quantize_shares
 
 _TILE = 64  # grid vertices per side of a rasterization tile
-_SOLID_SHARE = 0.999  # a field sample this close to 1 is inside one layer
+# A texel whose layer shares are all at least this at its four taps gets 255 of that
+# layer: the largest-remainder rule gives a layer everything above 254.5/255 =
+# 0.998039 of the sum, and shares sum to 1 to float32 rounding (~1e-6), far inside
+# the margin.
+_SOLID_SHARE = 0.9981
 
 
 @parallel_kernel
@@ -29,10 +33,11 @@ def build_columns(depth_m, sin_e, cos_e, center_y_m, pixel_size_m, ground_x, gro
     depth_m: float64 (H, W), NaN = no terrain; ground_x, ground_z: float64 (4,), a
     pixel's world x (or z) = [0] + X [1] + Y [2] + d [3] with (X, Y) its image offsets
     and d its depth, in meters. Outputs (filled here):
-    ts: float64 (H + 2, W) t (meters along h) of the k-th sample of column c at
-    [k + 1, c], with sentinels -inf above and +inf below the samples (branch-free
-    search); ys: float64 (H, W) its height at [k, c]; srcs: int64 (H, W) its flat
-    pixel index row*W+col; counts: int64 (W,) samples per column;
+    ts: float64 (W, H + 2) t (meters along h) of the k-th sample of column c at
+    [c, k + 1], with sentinels -inf before and +inf after the samples (branch-free
+    search); ys: float64 (W, H) its height at [c, k]; srcs: int64 (W, H) its flat
+    pixel index row*W+col; counts: int64 (W,) samples per column. Column-major, so
+    that a column's samples are contiguous for the walks of sample_grid;
     extent_xz: float64 (ceil(W/64), 4) per column block, min x, min z, max x, max z
     of the samples' ground positions (inf where a block has none)."""
     h, w = depth_m.shape
@@ -42,7 +47,7 @@ def build_columns(depth_m, sin_e, cos_e, center_y_m, pixel_size_m, ground_x, gro
         x_lo, z_lo, x_hi, z_hi = np.inf, np.inf, -np.inf, -np.inf
         for c in range(c0, c1):
             counts[c] = 0
-            ts[0, c] = -np.inf
+            ts[c, 0] = -np.inf
         unsorted = np.zeros(c1 - c0, np.bool_)
         for r in range(h - 1, -1, -1):
             y_off = (h / 2 - (r + 0.5)) * pixel_size_m
@@ -51,11 +56,11 @@ def build_columns(depth_m, sin_e, cos_e, center_y_m, pixel_size_m, ground_x, gro
                 if math.isfinite(d):
                     k = counts[c]
                     t = y_off * sin_e + d * cos_e
-                    if t < ts[k, c]:
+                    if t < ts[c, k]:
                         unsorted[c - c0] = True
-                    ts[k + 1, c] = t
-                    ys[k, c] = center_y_m + y_off * cos_e - d * sin_e
-                    srcs[k, c] = r * w + c
+                    ts[c, k + 1] = t
+                    ys[c, k] = center_y_m + y_off * cos_e - d * sin_e
+                    srcs[c, k] = r * w + c
                     counts[c] = k + 1
                     x_off = ((c + 0.5) - w / 2) * pixel_size_m
                     x = ground_x[0] + x_off * ground_x[1] + y_off * ground_x[2] + d * ground_x[3]
@@ -66,36 +71,36 @@ def build_columns(depth_m, sin_e, cos_e, center_y_m, pixel_size_m, ground_x, gro
         for c in range(c0, c1):
             n = counts[c]
             for m in range(n + 1, h + 2):
-                ts[m, c] = np.inf
+                ts[c, m] = np.inf
             if unsorted[c - c0]:
                 for k in range(1, n):
-                    t, y, s = ts[k + 1, c], ys[k, c], srcs[k, c]
+                    t, y, s = ts[c, k + 1], ys[c, k], srcs[c, k]
                     m = k
-                    while m > 0 and ts[m, c] > t:
-                        ts[m + 1, c], ys[m, c], srcs[m, c] = ts[m, c], ys[m - 1, c], srcs[m - 1, c]
+                    while m > 0 and ts[c, m] > t:
+                        ts[c, m + 1], ys[c, m], srcs[c, m] = ts[c, m], ys[c, m - 1], srcs[c, m - 1]
                         m -= 1
-                    ts[m + 1, c], ys[m, c], srcs[m, c] = t, y, s
+                    ts[c, m + 1], ys[c, m], srcs[c, m] = t, y, s
 
 
 @njit(inline="always")
 def _first_at_least(ts, c, n, q, guess):
     """Sample index k in [0, n] of the first sample of column c with t >= q (n: none).
 
-    Samples sit at rows 1..n of ts with -inf / +inf sentinels around them, so the
+    Samples sit at [c, 1..n] of ts with -inf / +inf sentinels around them, so the
     walk from the previous answer (`guess`, < 0: none) needs no bounds checks; long
     walks give way to binary search."""
     m = min(max(guess, 0), n) + 1
     for _ in range(8):
-        if ts[m, c] < q:
+        if ts[c, m] < q:
             m += 1
-        elif ts[m - 1, c] >= q:
+        elif ts[c, m - 1] >= q:
             m -= 1
         else:
             return m - 1
     lo, hi = 1, n + 1
     while lo < hi:
         mid = (lo + hi) // 2
-        if ts[mid, c] < q:
+        if ts[c, mid] < q:
             lo = mid + 1
         else:
             hi = mid
@@ -114,27 +119,28 @@ def _sample_column(ts, ys, srcs, counts, c, q, max_gap_m, ptr):
     hi = _first_at_least(ts, c, n, q, ptr[c])
     ptr[c] = hi
     lo_ok, hi_ok = hi > 0, hi < n
-    t_lo, t_hi = ts[hi, c], ts[hi + 1, c]  # sentinels where missing
+    t_lo, t_hi = ts[c, hi], ts[c, hi + 1]  # sentinels where missing
     height = np.nan
     if lo_ok and hi_ok:
         gap = t_hi - t_lo
         if gap <= max_gap_m:
             frac = (q - t_lo) / gap if gap > 0 else q - t_lo
-            height = ys[hi - 1, c] + (ys[hi, c] - ys[hi - 1, c]) * frac
+            height = ys[c, hi - 1] + (ys[c, hi] - ys[c, hi - 1]) * frac
     if hi_ok and (not lo_ok or t_hi - q < q - t_lo):
-        return height, srcs[hi, c]
+        return height, srcs[c, hi]
     if lo_ok:
-        return height, srcs[hi - 1, c]
+        return height, srcs[c, hi - 1]
     return height, -1
 
 
 @parallel_kernel
 def sample_grid(ts, ys, srcs, counts, xs_m, zs_m, center_x_m, center_z_m, cos_a, sin_a, pixel_size_m, width_px,
-                max_gap_m, height_m, source_px):
+                max_gap_m, height_m, source_px, visible):
     """Bird's-eye samples of the visible terrain at every grid vertex (z_i, x_j).
 
     xs_m: float64 (R,) vertex x per grid column; zs_m: float64 (R,) vertex z per grid
-    row. Outputs (R, R): height_m float64 (NaN = hidden), source_px int64 (-1 = none).
+    row. Outputs (R, R): height_m float64 (NaN = hidden), source_px int64 (nearest
+    source pixel of a visible vertex, -1 for a hidden one), visible bool.
     A vertex interpolates linearly in t within the two image columns bracketing it,
     then across them (camera.slice_coords gives the column and t)."""
     r_rows, r_cols = zs_m.shape[0], xs_m.shape[0]
@@ -164,7 +170,11 @@ def sample_grid(ts, ys, srcs, counts, xs_m, zs_m, center_x_m, center_z_m, cos_a,
                         height_m[i, j] = h0
                     else:
                         height_m[i, j] = h1
-                    source_px[i, j] = s0 if (w1 < 0.5 and s0 >= 0) or s1 < 0 else s1
+                    visible[i, j] = f0 or f1
+                    if f0 or f1:
+                        source_px[i, j] = s0 if (w1 < 0.5 and s0 >= 0) or s1 < 0 else s1
+                    else:
+                        source_px[i, j] = -1  # a hidden vertex has no source of its own
 
 
 @parallel_kernel
@@ -247,25 +257,58 @@ def gather_sources(voronoi, known_flat, source_px, labels_px, colors_px, class_o
 
 
 @parallel_kernel
-def block_layer_means(class_idx, layer_of_class, k, out):
-    """Share of each layer in k x k blocks of a vertex grid, the grid padded to a
+def block_class_counts(class_idx, k, out):
+    """Vertices of each class in k x k blocks of a vertex grid, the grid padded to a
     multiple of k by repeating its last row and column (k = 1: one-hot per vertex).
 
-    class_idx: uint8 (R, R); layer_of_class: uint8 (256,);
-    out: float32 (L, ceil(R/k), ceil(R/k))."""
+    class_idx: uint8 (R, R), every value < C; out: int32 (C, ceil(R/k), ceil(R/k)).
+    Returns the total per class, int64 (C,) (padding included)."""
     h, w = class_idx.shape
-    n_layers, bh, bw = out.shape
-    inv = np.float32(1.0) / np.float32(k * k)
+    n_classes, bh, bw = out.shape
+    totals = np.zeros((bh, n_classes), np.int64)
     for bi in prange(bh):
-        counts = np.zeros((n_layers, bw), np.int64)
+        counts = np.zeros((n_classes, bw), np.int32)
         for rr in range(bi * k, bi * k + k):
             r = min(rr, h - 1)
             for bj in range(bw):
-                for cc in range(bj * k, bj * k + k):
-                    counts[layer_of_class[class_idx[r, min(cc, w - 1)]], bj] += 1
-        for li in range(n_layers):
+                # A block's row is mostly one class: one increment then (counting
+                # vertex by vertex into one counter waits on each increment).
+                first = class_idx[r, min(bj * k, w - 1)]
+                same = True
+                for cc in range(bj * k + 1, bj * k + k):
+                    same &= class_idx[r, min(cc, w - 1)] == first
+                if same:
+                    counts[first, bj] += k
+                else:
+                    for cc in range(bj * k, bj * k + k):
+                        counts[class_idx[r, min(cc, w - 1)], bj] += 1
+        for ci in range(n_classes):
             for bj in range(bw):
-                out[li, bi, bj] = np.float32(counts[li, bj]) * inv
+                out[ci, bi, bj] = counts[ci, bj]
+                totals[bi, ci] += counts[ci, bj]
+    return totals.sum(axis=0)
+
+
+@parallel_kernel
+def layer_fields(counts, layer_of_class, k, out):
+    """Layer shares of k x k blocks from the class counts of block_class_counts.
+
+    counts: int32 (C, h, w); layer_of_class: int64 (C,), -1 for an absent class;
+    out: float32 (L, h, w)."""
+    n_classes, bh, bw = counts.shape
+    inv = np.float32(1.0) / np.float32(k * k)
+    for bi in prange(bh):
+        for li in range(out.shape[0]):
+            for bj in range(bw):
+                out[li, bi, bj] = 0
+        for ci in range(n_classes):
+            li = layer_of_class[ci]
+            if li >= 0:
+                for bj in range(bw):
+                    out[li, bi, bj] += np.float32(counts[ci, bi, bj])
+        for li in range(out.shape[0]):
+            for bj in range(bw):
+                out[li, bi, bj] *= inv
 
 
 @parallel_kernel
@@ -292,15 +335,14 @@ def texel_splat(fields, k, vertex_res, out):
     """uint8 splat weights at texel centers from per-layer fields.
 
     fields: float32 (L, h, w), the layer shares at block centers of k x k vertex
-    blocks (k = 1: at the vertices); vertex_res: R; out: uint8 (A, A, L), zero on
-    entry (np.zeros: fresh pages are zero anyway, so only non-zero weights are
-    written). Texel i's center sits at vertex coordinate (i + 0.5) / A * (R - 1);
+    blocks (k = 1: at the vertices); vertex_res: R; out: uint8 (A, A, L). Texel i's center sits at vertex coordinate (i + 0.5) / A * (R - 1);
     fields are sampled bilinearly there (clamped), then quantized to sum 255
     (codecs.quantize_shares; bytes identical to codecs.quantize_weights of the
     sampled shares, tests/terrain/test_kernels.py)."""
     n_layers, fh, fw = fields.shape
     a_rows, a_cols = out.shape[0], out.shape[1]
     flat_out = out.reshape(a_rows * a_cols, n_layers)
+    bytes_out = out.reshape(a_rows * a_cols * n_layers)
     col_f = np.empty(a_cols)
     col_0 = np.empty(a_cols, np.int64)
     col_1 = np.empty(a_cols, np.int64)
@@ -329,6 +371,7 @@ def texel_splat(fields, k, vertex_res, out):
     for i in prange(a_rows):
         w = np.empty(n_layers, np.float64)
         active = np.empty(n_layers, np.int64)
+        tap0, tap1, rounded = np.empty(n_layers), np.empty(n_layers), np.empty(n_layers)
         fr, r0, r1 = _tap((i + 0.5) / a_rows * (vertex_res - 1), k, fh)
         # Blend the two field rows once per texel row, then only across columns.
         rows = np.empty((n_layers, fw), np.float32)
@@ -341,6 +384,10 @@ def texel_splat(fields, k, vertex_res, out):
             row_solid[c] = solid[r0, c] if solid[r0, c] == solid[r1, c] else -1
             row_bits[c] = present[r0, c] | present[r1, c]
         row0 = i * a_cols
+        # Zero the texel row (a memset, then in cache): below, only non-zero weights
+        # are written.
+        for b in range(row0 * n_layers, (row0 + a_cols) * n_layers):
+            bytes_out[b] = 0
         for c0 in range(fw):
             ja, jb = j_start[c0], j_start[c0 + 1]
             if ja == jb:
@@ -371,11 +418,26 @@ def texel_splat(fields, k, vertex_res, out):
                 if bits < 0 or bits >> li & 1:
                     active[m] = li
                     m += 1
+            for q in range(m):
+                tap0[q], tap1[q] = rows[active[q], c0], rows[active[q], c1]
             for j in range(ja, jb):
                 fc = col_f[j]
+                s = 0.0
                 for q in range(m):
-                    w[q] = rows[active[q], c0] * (1 - fc) + rows[active[q], c1] * fc
-                quantize_shares(w, active, m, 255.0, flat_out, row0 + j)
+                    w[q] = max(tap0[q] * (1 - fc) + tap1[q] * fc, 0.0)
+                    s += w[q]
+                # Rounding half up first: where it sums to 255 it is the rule's
+                # answer (as in _two_layer_shares); the rest go to the full rule.
+                rounded_sum = 0.0
+                if s > 0.0:
+                    for q in range(m):
+                        rounded[q] = np.floor(w[q] / s * 255.0 + 0.5)
+                        rounded_sum += rounded[q]
+                if rounded_sum == 255.0:
+                    for q in range(m):
+                        flat_out[row0 + j, active[q]] = np.uint8(rounded[q])
+                else:
+                    quantize_shares(w, active, m, 255.0, flat_out, row0 + j)
 
 
 @njit(inline="always")

@@ -1,4 +1,6 @@
-"""Splatmaps and texture layers from the bird's-eye terrain labels."""
+"""Splatmaps and texture layers from the bird's-eye terrain labels, as two stages:
+the weights (`splat_weights`, per texel) and the layers' texture tiles
+(`choose_layers`, per layer)."""
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -12,6 +14,18 @@ from . import kernels
 from .filters import block_plan, gaussian
 from .grid import TerrainGrid
 
+# The splat blend runs on blocks wherever its sigma spans 2 cells or more (coarse
+# sigma ~1 block): a material transition needs its width, not an exact Gaussian,
+# and the blur then costs the same at every heightmap resolution.
+SPLAT_COARSE_SIGMA = 1.0
+
+
+@dataclass
+class SplatWeights:
+    splat: np.ndarray  # uint8 (A, A, L), row 0 = south, sums to 255 per texel
+    categories: list[str]  # texture category of each layer
+    layer_of_class: dict[str, int]
+
 
 @dataclass
 class SplatResult:
@@ -22,42 +36,49 @@ class SplatResult:
     chosen_tiles: dict[str, str]  # layer name -> tile id
 
 
-def build_splat(class_idx: np.ndarray, colors: np.ndarray, classes: list[str], grid: TerrainGrid, a: int,
-                tiles: list[TextureTile], opts: TerrainOptions) -> SplatResult:
-    """class_idx: uint8 (R, R) class index per vertex; colors: uint8 (R, R, 3) sRGB
-    basemap color seen at each vertex. One layer per texture category present.
+def splat_weights(class_idx: np.ndarray, classes: list[str], grid: TerrainGrid, a: int,
+                  opts: TerrainOptions) -> SplatWeights:
+    """class_idx: uint8 (R, R) class index per vertex -> splat (A, A, L), one layer
+    per texture category present (in order of class index).
 
-    Each layer's weight is its one-hot coverage blurred by splat_blend_m (a Gaussian;
-    wide kernels run on k x k block means, filters.block_plan), sampled at the texel
-    centers and quantized to sum 255, in two passes over the grid (terrain.kernels)."""
+    Each layer's weight is its one-hot coverage blurred by splat_blend_m (a Gaussian,
+    on k x k block means where wide, filters.block_plan), sampled at the texel
+    centers and quantized to sum 255 (terrain.kernels)."""
     class_idx = np.ascontiguousarray(class_idx, dtype=np.uint8)
-    class_sums, class_counts = kernels.class_color_sums(class_idx, np.ascontiguousarray(colors, dtype=np.uint8),
-                                                        len(classes))
-    present = np.flatnonzero(class_counts)
+    if class_idx.size and int(class_idx.max()) >= len(classes):
+        raise ValueError(f"class index {int(class_idx.max())} out of range for {len(classes)} classes")
+    sigma = max(opts.splat_blend_m / grid.cell_m, 0.0)
+    block, coarse_sigma = block_plan(sigma, SPLAT_COARSE_SIGMA) if sigma > 0 else (1, 0.0)
+    side = -(-grid.resolution // block)
+    counts = np.empty((len(classes), side, side), dtype=np.int32)
+    present = np.flatnonzero(kernels.block_class_counts(class_idx, block, counts))
     categories: list[str] = []
+    layer_of_class: dict[str, int] = {}
+    layer_lut = np.full(len(classes), -1, dtype=np.int64)
     for k in present:
         cat = CLASS_TO_CATEGORY[classes[k]]
         if cat not in categories:
             categories.append(cat)
-    layer_lut = np.zeros(256, dtype=np.uint8)
-    layer_of_class: dict[str, int] = {}
-    for k in present:
-        li = categories.index(CLASS_TO_CATEGORY[classes[k]])
-        layer_lut[k] = li
-        layer_of_class[classes[k]] = li
-    sigma = max(opts.splat_blend_m / grid.cell_m, 0.0)
-    block, coarse_sigma = block_plan(sigma) if sigma > 0 else (1, 0.0)
-    side = -(-grid.resolution // block)
+        layer_lut[k] = layer_of_class[classes[k]] = categories.index(cat)
     fields = np.empty((len(categories), side, side), dtype=np.float32)
-    kernels.block_layer_means(class_idx, layer_lut, block, fields)
+    kernels.layer_fields(counts, layer_lut, block, fields)
     if coarse_sigma > 0:
         for li in range(len(categories)):
             fields[li] = gaussian(fields[li], coarse_sigma)
-    splat = np.zeros((a, a, len(categories)), dtype=np.uint8)
+    splat = np.empty((a, a, len(categories)), dtype=np.uint8)
     kernels.texel_splat(fields, block, grid.resolution, splat)
+    return SplatWeights(splat, categories, layer_of_class)
+
+
+def choose_layers(weights: SplatWeights, class_idx: np.ndarray, colors: np.ndarray, classes: list[str],
+                  tiles: list[TextureTile]) -> SplatResult:
+    """Per layer, the texture tile of its category closest to the mean basemap color
+    of its vertices. colors: uint8 (R, R, 3) sRGB basemap color seen at each vertex."""
+    class_sums, class_counts = kernels.class_color_sums(np.ascontiguousarray(class_idx, dtype=np.uint8),
+                                                        np.ascontiguousarray(colors, dtype=np.uint8), len(classes))
     layers, blobs, chosen = [], {}, {}
-    for li, cat in enumerate(categories):
-        members = [k for k in present if layer_lut[k] == li]
+    for li, cat in enumerate(weights.categories):
+        members = [classes.index(c) for c, layer in weights.layer_of_class.items() if layer == li]
         mean = class_sums[members].sum(axis=0) / class_counts[members].sum()
         target = tuple(float(v) / 255.0 for v in mean)
         tile = pick_tile(tiles, cat, target)
@@ -73,4 +94,4 @@ def build_splat(class_idx: np.ndarray, colors: np.ndarray, classes: list[str], g
         layers.append(TerrainLayer(name=name, category=cat, albedo=albedo_path, normal=normal_path,
                                    tile_size_m=(tile.tile_size_m, tile.tile_size_m), metallic=LAYER_METALLIC,
                                    smoothness=tile.smoothness, mean_color_srgb=tile.mean_color_srgb))
-    return SplatResult(splat, layers, blobs, layer_of_class, chosen)
+    return SplatResult(weights.splat, layers, blobs, weights.layer_of_class, chosen)
