@@ -32,7 +32,10 @@ class TerrainOptions:
 
     heightmap_resolution: int | None = None  # None: smallest 2^n+1 keeping the ground sampling
     alphamap_resolution: int | None = None  # None: heightmap resolution - 1
-    occlusion_gap_factor: float = 2.5  # a gap in a depth column wider than this * level-ground spacing is occluded
+    # A gap in a depth column wider than this * level-ground spacing is occluded (filled
+    # as a thin plate); narrower ones are bridged linearly. 4 beat 2.5 on the heightmap
+    # RMSE of 13 of 14 synthetic worlds at 512-2048 px (bench/gap_sweep.py).
+    occlusion_gap_factor: float = 4.0
     water_depth_m: float = 2.0  # lake bed depth below the water level
     shore_width_m: float = 6.0  # distance over which the bed reaches full depth
     min_water_area_m2: float = 4.0  # smaller water regions are treated as noise
