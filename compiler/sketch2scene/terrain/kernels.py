@@ -144,6 +144,8 @@ def sample_grid(ts, ys, srcs, counts, xs_m, zs_m, center_x_m, center_z_m, cos_a,
     A vertex interpolates linearly in t within the two image columns bracketing it,
     then across them (camera.slice_coords gives the column and t)."""
     r_rows, r_cols = zs_m.shape[0], xs_m.shape[0]
+    inv_px = 1.0 / pixel_size_m  # a multiply per vertex, not a divide
+    half_w = width_px / 2 - 0.5
     n_bands = (r_rows + _TILE - 1) // _TILE
     for band in prange(n_bands):
         i0, i1 = band * _TILE, min(r_rows, band * _TILE + _TILE)
@@ -157,7 +159,7 @@ def sample_grid(ts, ys, srcs, counts, xs_m, zs_m, center_x_m, center_z_m, cos_a,
                 dz = zs_m[i] - center_z_m
                 for j in range(j0, j1):
                     dx = xs_m[j] - center_x_m
-                    col_f = (dx * cos_a - dz * sin_a) / pixel_size_m + width_px / 2 - 0.5
+                    col_f = (dx * cos_a - dz * sin_a) * inv_px + half_w
                     t = dx * sin_a + dz * cos_a
                     c0 = int(math.floor(col_f))
                     w1 = col_f - c0
