@@ -415,6 +415,20 @@ def texel_splat(fields, k, vertex_res, out):
                         active[0], active[1], w[0], w[1] = la, lb, wa, wb
                         quantize_shares(w, active, 2, 255.0, flat_out, row0 + j)
                 continue
+            rest = high ^ (high & -high)  # bits with the two lowest cleared
+            if bits > 0 and high != 0 and rest != 0 and rest & (rest - 1) == 0:
+                la, lb, lc = _bit_index(low), _bit_index(high & -high), _bit_index(rest)
+                a0, a1, b0, b1 = rows[la, c0], rows[la, c1], rows[lb, c0], rows[lb, c1]
+                d0, d1 = rows[lc, c0], rows[lc, c1]
+                for j in range(ja, jb):
+                    fc = col_f[j]
+                    wa = max(a0 * (1 - fc) + a1 * fc, 0.0)
+                    wb = max(b0 * (1 - fc) + b1 * fc, 0.0)
+                    wc = max(d0 * (1 - fc) + d1 * fc, 0.0)
+                    if not _three_layer_shares(wa, wb, wc, la, lb, lc, 255.0, flat_out, row0 + j):
+                        active[0], active[1], active[2], w[0], w[1], w[2] = la, lb, lc, wa, wb, wc
+                        quantize_shares(w, active, 3, 255.0, flat_out, row0 + j)
+                continue
             m = 0
             for li in range(n_layers):
                 if bits < 0 or bits >> li & 1:
@@ -465,6 +479,19 @@ def _two_layer_shares(wa, wb, la, lb, total, out, row):
     if qa + qb != total:
         return False
     out[row, la], out[row, lb] = np.uint8(qa), np.uint8(qb)
+    return True
+
+
+@njit(inline="always")
+def _three_layer_shares(wa, wb, wc, la, lb, lc, total, out, row):
+    """_two_layer_shares for three layers la < lb < lc."""
+    s = wa + wb + wc
+    if s <= 0.0:
+        return False
+    qa, qb, qc = np.floor(wa / s * total + 0.5), np.floor(wb / s * total + 0.5), np.floor(wc / s * total + 0.5)
+    if qa + qb + qc != total:
+        return False
+    out[row, la], out[row, lb], out[row, lc] = np.uint8(qa), np.uint8(qb), np.uint8(qc)
     return True
 
 
