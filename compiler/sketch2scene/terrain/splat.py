@@ -45,7 +45,7 @@ def splat_weights(class_idx: np.ndarray, classes: list[str], grid: TerrainGrid, 
     on k x k block means where wide, filters.block_plan), sampled at the texel
     centers and quantized to sum 255 (terrain.kernels)."""
     class_idx = np.ascontiguousarray(class_idx, dtype=np.uint8)
-    if class_idx.size and int(class_idx.max()) >= len(classes):
+    if class_idx.size and int(class_idx.max()) >= len(classes):  # the kernels index by class unchecked
         raise ValueError(f"class index {int(class_idx.max())} out of range for {len(classes)} classes")
     sigma = max(opts.splat_blend_m / grid.cell_m, 0.0)
     block, coarse_sigma = block_plan(sigma, SPLAT_COARSE_SIGMA) if sigma > 0 else (1, 0.0)
