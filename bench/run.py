@@ -64,10 +64,6 @@ print(json.dumps({"read_s": t1 - t0, "export_s": t2 - t1, "validate_s": t3 - t2,
                   "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}))
 """
 
-# Bytes each stage must at least read and write once (from array sizes):
-# rasterize: the slice samples (t, y, source: 24 B per pixel) in, heights and sources
-# out (16 B per vertex); fill: heights in and out plus the known mask (17 B per vertex);
-# splat: the class per vertex in (1 B), one uint8 weight per texel and layer out.
 def stage_bytes(pixels: int, r: int, a: int, layers: int) -> dict[str, tuple[int, int]]:
     """(bytes read, bytes written) that each stage must touch: rasterize reads the
     slice samples (t, y, source: 24 B per pixel) and writes height and source per

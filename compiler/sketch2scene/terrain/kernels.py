@@ -337,10 +337,11 @@ def texel_splat(fields, k, vertex_res, out):
     """uint8 splat weights at texel centers from per-layer fields.
 
     fields: float32 (L, h, w), the layer shares at block centers of k x k vertex
-    blocks (k = 1: at the vertices); vertex_res: R; out: uint8 (A, A, L). Texel i's center sits at vertex coordinate (i + 0.5) / A * (R - 1);
-    fields are sampled bilinearly there (clamped), then quantized to sum 255
-    (codecs.quantize_shares; bytes identical to codecs.quantize_weights of the
-    sampled shares, tests/terrain/test_kernels.py)."""
+    blocks (k = 1: at the vertices); vertex_res: R; out: uint8 (A, A, L). Texel i's
+    center sits at vertex coordinate (i + 0.5) / A * (R - 1); fields are sampled
+    bilinearly there (clamped), then quantized to sum 255 (codecs.quantize_shares;
+    bytes identical to codecs.quantize_weights of the sampled shares,
+    tests/terrain/test_kernels.py)."""
     n_layers, fh, fw = fields.shape
     a_rows, a_cols = out.shape[0], out.shape[1]
     flat_out = out.reshape(a_rows * a_cols, n_layers)
