@@ -337,7 +337,9 @@ def texel_splat(fields, k, vertex_res, out):
     """uint8 splat weights at texel centers from per-layer fields.
 
     fields: float32 (L, h, w), the layer shares at block centers of k x k vertex
-    blocks (k = 1: at the vertices); vertex_res: R; out: uint8 (A, A, L). Texel i's
+    blocks (k = 1: at the vertices); vertex_res: R; out: uint8 (A, A, L), zeroed
+    (np.zeros: fresh pages come zeroed, a memset here would cost a third of the
+    kernel), of which only the non-zero weights are written. Texel i's
     center sits at vertex coordinate (i + 0.5) / A * (R - 1); fields are sampled
     bilinearly there (clamped), then quantized to sum 255 (codecs.quantize_shares;
     bytes identical to codecs.quantize_weights of the sampled shares,
@@ -345,7 +347,6 @@ def texel_splat(fields, k, vertex_res, out):
     n_layers, fh, fw = fields.shape
     a_rows, a_cols = out.shape[0], out.shape[1]
     flat_out = out.reshape(a_rows * a_cols, n_layers)
-    bytes_out = out.reshape(a_rows * a_cols * n_layers)
     col_f = np.empty(a_cols)
     col_0 = np.empty(a_cols, np.int64)
     col_1 = np.empty(a_cols, np.int64)
@@ -387,10 +388,6 @@ def texel_splat(fields, k, vertex_res, out):
             row_solid[c] = solid[r0, c] if solid[r0, c] == solid[r1, c] else -1
             row_bits[c] = present[r0, c] | present[r1, c]
         row0 = i * a_cols
-        # Zero the texel row (a memset, then in cache): below, only non-zero weights
-        # are written.
-        for b in range(row0 * n_layers, (row0 + a_cols) * n_layers):
-            bytes_out[b] = 0
         for c0 in range(fw):
             ja, jb = j_start[c0], j_start[c0 + 1]
             if ja == jb:

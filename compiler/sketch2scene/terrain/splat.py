@@ -65,7 +65,7 @@ def splat_weights(class_idx: np.ndarray, classes: list[str], grid: TerrainGrid, 
     if coarse_sigma > 0:
         for li in range(len(categories)):
             fields[li] = gaussian(fields[li], coarse_sigma)
-    splat = np.empty((a, a, len(categories)), dtype=np.uint8)
+    splat = np.zeros((a, a, len(categories)), dtype=np.uint8)
     kernels.texel_splat(fields, block, grid.resolution, splat)
     return SplatWeights(splat, categories, layer_of_class)
 
