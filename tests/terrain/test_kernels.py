@@ -89,20 +89,26 @@ def test_texel_splat_is_the_numpy_rule(n_layers, side, k, vertex_res, a, blur):
 
 
 @pytest.mark.parametrize("k", [1, 2, 5])
-def test_block_class_counts_counts_each_block(k):
+def test_block_layer_shares_count_each_block(k):
     rng = np.random.default_rng(k)
     coarse = rng.integers(0, 4, (6, 6)).astype(np.uint8)
     classes = np.kron(coarse, np.ones((4, 4), np.uint8))[:23, :22]  # runs of one class, odd edges
     classes[rng.random(classes.shape) < 0.1] = 4  # and speckles
     side_r, side_c = -(-23 // k), -(-22 // k)
-    got = np.empty((5, side_r, side_c), np.int32)
-    totals = kernels.block_class_counts(np.ascontiguousarray(classes), k, got)
     padded = np.pad(classes, ((0, side_r * k - 23), (0, side_c * k - 22)), mode="edge")
-    one_hot = padded[None] == np.arange(5)[:, None, None]
-    want = one_hot.reshape(5, side_r, k, side_c, k).sum(axis=(2, 4))
-    assert np.array_equal(got, want)
-    assert totals.tolist() == want.sum(axis=(1, 2)).tolist()
-    # Layer shares: classes 0 and 3 in layer 0, 1 in layer 1, 2 and 4 absent.
-    fields = np.empty((2, side_r, side_c), np.float32)
-    kernels.layer_fields(got, np.array([0, 1, -1, 0, -1]), k, fields)
-    assert np.allclose(fields[0], (want[0] + want[3]) / k**2) and np.allclose(fields[1], want[1] / k**2)
+    # Classes 0 and 3 in layer 0, 1 in layer 1, 2 and 4 in layer 2.
+    layer_of_class = np.array([0, 1, 2, 0, 2])
+    one_hot = layer_of_class[padded][None] == np.arange(3)[:, None, None]
+    want = one_hot.reshape(3, side_r, k, side_c, k).sum(axis=(2, 4)) / k**2
+    got = np.empty((3, side_r, side_c), np.float32)
+    kernels.block_layer_shares(np.ascontiguousarray(classes), layer_of_class, k, got)
+    assert np.allclose(got, want, rtol=0, atol=1e-6)
+
+
+@pytest.mark.parametrize("n_classes", [7, 64, 200])  # a bit mask, and flags past 63
+def test_class_presence_finds_every_class(n_classes):
+    classes = np.zeros((37, 41), np.uint8)
+    classes[36, 40], classes[0, 17], classes[20, 3] = 5, 2, n_classes - 1
+    want = np.zeros(n_classes, bool)
+    want[[0, 2, 5, n_classes - 1]] = True
+    assert kernels.class_presence(classes, n_classes).tolist() == want.tolist()

@@ -259,58 +259,65 @@ def gather_sources(voronoi, known_flat, source_px, labels_px, colors_px, class_o
 
 
 @parallel_kernel
-def block_class_counts(class_idx, k, out):
-    """Vertices of each class in k x k blocks of a vertex grid, the grid padded to a
-    multiple of k by repeating its last row and column (k = 1: one-hot per vertex).
-
-    class_idx: uint8 (R, R), every value < C; out: int32 (C, ceil(R/k), ceil(R/k)).
-    Returns the total per class, int64 (C,) (padding included)."""
+def class_presence(class_idx, n_classes):
+    """bool (C,): whether each class occurs in class_idx, uint8 (R, R), every value
+    < C. An OR of one bit per vertex (no loop-carried memory, so SIMD) up to 63
+    classes, a flag store per vertex beyond."""
     h, w = class_idx.shape
-    n_classes, bh, bw = out.shape
-    totals = np.zeros((bh, n_classes), np.int64)
-    for bi in prange(bh):
-        counts = np.zeros((n_classes, bw), np.int32)
-        for rr in range(bi * k, bi * k + k):
-            r = min(rr, h - 1)
-            for bj in range(bw):
-                # A block's row is mostly one class: one increment then (counting
-                # vertex by vertex into one counter waits on each increment).
-                first = class_idx[r, min(bj * k, w - 1)]
-                same = True
-                for cc in range(bj * k + 1, bj * k + k):
-                    same &= class_idx[r, min(cc, w - 1)] == first
-                if same:
-                    counts[first, bj] += k
-                else:
-                    for cc in range(bj * k, bj * k + k):
-                        counts[class_idx[r, min(cc, w - 1)], bj] += 1
+    n_chunks = min(h, 64)
+    seen = np.zeros((n_chunks, n_classes), np.bool_)
+    for chunk in prange(n_chunks):
+        if n_classes <= 63:
+            bits = np.int64(0)
+            for r in range(chunk * h // n_chunks, (chunk + 1) * h // n_chunks):
+                for c in range(w):
+                    bits |= np.int64(1) << np.int64(class_idx[r, c])
+            for ci in range(n_classes):
+                seen[chunk, ci] = (bits >> ci) & 1 == 1
+        else:
+            for r in range(chunk * h // n_chunks, (chunk + 1) * h // n_chunks):
+                for c in range(w):
+                    seen[chunk, class_idx[r, c]] = True
+    out = np.zeros(n_classes, np.bool_)
+    for chunk in range(n_chunks):
         for ci in range(n_classes):
-            for bj in range(bw):
-                out[ci, bi, bj] = counts[ci, bj]
-                totals[bi, ci] += counts[ci, bj]
-    return totals.sum(axis=0)
+            out[ci] |= seen[chunk, ci]
+    return out
 
 
 @parallel_kernel
-def layer_fields(counts, layer_of_class, k, out):
-    """Layer shares of k x k blocks from the class counts of block_class_counts.
+def block_layer_shares(class_idx, layer_of_class, k, out):
+    """Share of each layer's vertices in k x k blocks of a vertex grid, the grid
+    padded to a multiple of k by repeating its last row and column (k = 1: one-hot
+    per vertex).
 
-    counts: int32 (C, h, w); layer_of_class: int64 (C,), -1 for an absent class;
-    out: float32 (L, h, w)."""
-    n_classes, bh, bw = counts.shape
+    class_idx: uint8 (R, R); layer_of_class: int64 (C,), the layer of each class
+    (>= 0 for every class that occurs); out: float32 (L, ceil(R/k), ceil(R/k))."""
+    h, w = class_idx.shape
+    n_layers, bh, bw = out.shape
     inv = np.float32(1.0) / np.float32(k * k)
     for bi in prange(bh):
-        for li in range(out.shape[0]):
+        counts = np.zeros((n_layers, bw), np.int32)
+        for rr in range(bi * k, bi * k + k):
+            r = min(rr, h - 1)
             for bj in range(bw):
-                out[li, bi, bj] = 0
-        for ci in range(n_classes):
-            li = layer_of_class[ci]
-            if li >= 0:
-                for bj in range(bw):
-                    out[li, bi, bj] += np.float32(counts[ci, bi, bj])
-        for li in range(out.shape[0]):
+                lo = bj * k
+                if lo + k <= w:
+                    # A block's row is mostly one class: one increment then
+                    # (counting vertex by vertex into one counter waits on each
+                    # increment); the comparison has no branch.
+                    first = class_idx[r, lo]
+                    diff = 0
+                    for cc in range(lo + 1, lo + k):
+                        diff |= class_idx[r, cc] ^ first
+                    if diff == 0:
+                        counts[layer_of_class[first], bj] += k
+                        continue
+                for cc in range(lo, lo + k):
+                    counts[layer_of_class[class_idx[r, min(cc, w - 1)]], bj] += 1
+        for li in range(n_layers):
             for bj in range(bw):
-                out[li, bi, bj] *= inv
+                out[li, bi, bj] = np.float32(counts[li, bj]) * inv
 
 
 @parallel_kernel

@@ -49,19 +49,17 @@ def splat_weights(class_idx: np.ndarray, classes: list[str], grid: TerrainGrid, 
         raise ValueError(f"class index {int(class_idx.max())} out of range for {len(classes)} classes")
     sigma = max(opts.splat_blend_m / grid.cell_m, 0.0)
     block, coarse_sigma = block_plan(sigma, SPLAT_COARSE_SIGMA) if sigma > 0 else (1, 0.0)
-    side = -(-grid.resolution // block)
-    counts = np.empty((len(classes), side, side), dtype=np.int32)
-    present = np.flatnonzero(kernels.block_class_counts(class_idx, block, counts))
     categories: list[str] = []
     layer_of_class: dict[str, int] = {}
     layer_lut = np.full(len(classes), -1, dtype=np.int64)
-    for k in present:
+    for k in np.flatnonzero(kernels.class_presence(class_idx, len(classes))):
         cat = CLASS_TO_CATEGORY[classes[k]]
         if cat not in categories:
             categories.append(cat)
         layer_lut[k] = layer_of_class[classes[k]] = categories.index(cat)
+    side = -(-grid.resolution // block)
     fields = np.empty((len(categories), side, side), dtype=np.float32)
-    kernels.layer_fields(counts, layer_lut, block, fields)
+    kernels.block_layer_shares(class_idx, layer_lut, block, fields)
     if coarse_sigma > 0:
         for li in range(len(categories)):
             fields[li] = gaussian(fields[li], coarse_sigma)
