@@ -447,18 +447,30 @@ def texel_splat(fields, k, vertex_res, out):
                 for q in range(m):
                     w[q] = max(tap0[q] * (1 - fc) + tap1[q] * fc, 0.0)
                     s += w[q]
-                # Rounding half up first: where it sums to 255 it is the rule's
-                # answer (as in _two_layer_shares); the rest go to the full rule.
-                rounded_sum = 0.0
-                if s > 0.0:
-                    for q in range(m):
-                        rounded[q] = np.floor(w[q] / s * 255.0 + 0.5)
-                        rounded_sum += rounded[q]
-                if rounded_sum == 255.0:
-                    for q in range(m):
-                        flat_out[row0 + j, active[q]] = np.uint8(rounded[q])
-                else:
+                if not s > 0.0:
                     quantize_shares(w, active, m, 255.0, flat_out, row0 + j)
+                    continue
+                # codecs.quantize_shares without its copies: rounding half up where
+                # that sums to 255 (its dominant-layer case included), else the
+                # floors and a unit for each of the `missing` largest remainders.
+                rounded_sum = 0.0
+                for q in range(m):
+                    w[q] = w[q] / s * 255.0
+                    rounded[q] = np.floor(w[q] + 0.5)
+                    rounded_sum += rounded[q]
+                if rounded_sum != 255.0:
+                    base_sum = 0.0
+                    for q in range(m):
+                        rounded[q] = np.floor(w[q])
+                        w[q] -= rounded[q]
+                        base_sum += rounded[q]
+                    for q in range(m):
+                        rank = 0
+                        for p in range(m):
+                            rank += w[p] > w[q] or (w[p] == w[q] and p < q)
+                        rounded[q] += 1.0 if rank < 255.0 - base_sum else 0.0
+                for q in range(m):
+                    flat_out[row0 + j, active[q]] = np.uint8(rounded[q])
 
 
 @njit(inline="always")
@@ -489,13 +501,23 @@ def _two_layer_shares(wa, wb, la, lb, total, out, row):
 
 @njit(inline="always")
 def _three_layer_shares(wa, wb, wc, la, lb, lc, total, out, row):
-    """_two_layer_shares for three layers la < lb < lc."""
+    """codecs.quantize_shares for three layers la < lb < lc, whole (rounding half
+    up, else the largest remainders: with three layers that is often needed), by
+    the same float operations and without its scratch copies; False, out untouched,
+    for a texel without weight."""
     s = wa + wb + wc
     if s <= 0.0:
         return False
-    qa, qb, qc = np.floor(wa / s * total + 0.5), np.floor(wb / s * total + 0.5), np.floor(wc / s * total + 0.5)
+    xa, xb, xc = wa / s * total, wb / s * total, wc / s * total
+    qa, qb, qc = np.floor(xa + 0.5), np.floor(xb + 0.5), np.floor(xc + 0.5)
     if qa + qb + qc != total:
-        return False
+        qa, qb, qc = np.floor(xa), np.floor(xb), np.floor(xc)
+        ra, rb, rc = xa - qa, xb - qb, xc - qc
+        missing = total - (qa + qb + qc)
+        # The rank of each remainder (ties to the lower layer) against missing.
+        qa += 1.0 if (rb > ra) + (rc > ra) < missing else 0.0
+        qb += 1.0 if (ra >= rb) + (rc > rb) < missing else 0.0
+        qc += 1.0 if (ra >= rc) + (rb >= rc) < missing else 0.0
     out[row, la], out[row, lb], out[row, lc] = np.uint8(qa), np.uint8(qb), np.uint8(qc)
     return True
 
