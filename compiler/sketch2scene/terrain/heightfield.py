@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import ndimage
 
+from ..bundle.codecs import dynamic_schedule
 from ..geometry.camera import OrthoCamera
 from . import kernels
 
@@ -87,9 +88,10 @@ def sample_bev(s: SliceSamples, camera: OrthoCamera, xs_m: np.ndarray, zs_m: np.
     source = np.empty((len(zs), len(xs)), dtype=np.int64)
     visible = np.empty((len(zs), len(xs)), dtype=np.bool_)
     a = camera.azimuth_rad
-    kernels.sample_grid(s.t_m, s.y_m, s.src, s.counts, xs, zs, float(camera.center_m[0]), float(camera.center_m[2]),
-                        np.cos(a), np.sin(a), float(camera.pixel_size_m), int(camera.width_px), float(max_gap_m),
-                        height, source, visible)
+    with dynamic_schedule():
+        kernels.sample_grid(s.t_m, s.y_m, s.src, s.counts, xs, zs, float(camera.center_m[0]), float(camera.center_m[2]),
+                            np.cos(a), np.sin(a), float(camera.pixel_size_m), int(camera.width_px), float(max_gap_m),
+                            height, source, visible)
     return BevSample(height, source, visible)
 
 

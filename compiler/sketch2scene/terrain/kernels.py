@@ -146,9 +146,13 @@ def sample_grid(ts, ys, srcs, counts, xs_m, zs_m, center_x_m, center_z_m, cos_a,
     r_rows, r_cols = zs_m.shape[0], xs_m.shape[0]
     inv_px = 1.0 / pixel_size_m  # a multiply per vertex, not a divide
     half_w = width_px / 2 - 0.5
-    n_bands = (r_rows + _TILE - 1) // _TILE
+    # Bands of rows, at least 16 of them, for the caller to hand to the threads
+    # one at a time (codecs.dynamic_schedule): the work per band is uneven, hidden
+    # ground is cheap, and static halves left one thread idle a third of the run.
+    band_rows = max(8, min(_TILE, r_rows // 16))
+    n_bands = (r_rows + band_rows - 1) // band_rows
     for band in prange(n_bands):
-        i0, i1 = band * _TILE, min(r_rows, band * _TILE + _TILE)
+        i0, i1 = band * band_rows, min(r_rows, band * band_rows + band_rows)
         # Consecutive grid rows hit nearby samples of each column: walk from there.
         ptr = np.full(width_px, -1, np.int64)
         # Tiles, because a grid row runs diagonally through the (sample, column)
