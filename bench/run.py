@@ -109,6 +109,9 @@ def run(sizes: list[int], repeats: int, out_dir: Path, baseline_max: int = 2048)
             proc = subprocess.run([sys.executable, "-c", ONE, str(scene), *extra], capture_output=True, text=True, check=True)
             runs.append(json.loads(proc.stdout.strip().splitlines()[-1]))
         med = sorted(runs, key=lambda r: r["compile_s"])[len(runs) // 2]
+        # Each stage's own median over the runs: the floor ratios compare one stage,
+        # and the run with the median total need not have the median stage.
+        med["stage_median_s"] = {k: float(np.median([run["stages_s"][k] for run in runs])) for k in med["stages_s"]}
         from PIL import Image
 
         w, h = Image.open(scene / "basemap.png").size
@@ -121,6 +124,7 @@ def run(sizes: list[int], repeats: int, out_dir: Path, baseline_max: int = 2048)
         nlayers = len(json.loads((bundle_dir / "manifest.json").read_text())["terrain"]["layers"])
         nbytes = stage_bytes(w * h, med["heightmap_resolution"], med["heightmap_resolution"] - 1, nlayers)
         med["floor_s"] = {k: copy_floor_s(*v) for k, v in nbytes.items()}
+        med["floor_bytes"] = {k: v[0] + v[1] for k, v in nbytes.items()}
         rows.append(med)
         print(f"{size:5d} px  compile {med['compile_s']:7.2f} s  peak {med['peak_rss_mb']:7.0f} MB  "
               f"rmse {med['accuracy']['rmse_rel']:.4f}  water IoU {med['accuracy']['water_iou']:.3f}  "
@@ -237,14 +241,22 @@ def markdown(result: dict) -> str:
     lines += ["", "## Distance from the memory-bandwidth floor", "",
               "Floor = plain numpy reading the bytes the stage must read once and writing the bytes it must write once into "
               "fresh memory (a copy of the common part, then a sum or a fill of the rest), timed in this run; bytes per stage "
-              "in `bench/run.py:stage_bytes`. Ratio = warm stage time / floor. The splat stage is the weights (class per vertex "
-              "to weights per texel); choosing the layers' texture tiles is the `layers` stage.", "",
-              "| image px | rasterize s | floor s | ratio | fill s | floor s | ratio | splat s | floor s | ratio |", "|---|---|---|---|---|---|---|---|---|---|"]
+              "in `bench/run.py:stage_bytes`. Ratio = warm stage time (its median over the runs) / floor. The splat stage is "
+              "the weights (class per vertex to weights per texel); choosing the layers' texture tiles is the `layers` stage. "
+              "GB/s = the bytes the floor streams per second: where it is far above the large sizes' rate, the bytes sat in "
+              "the caches and the floor is a cache copy, not the memory-bandwidth limit.", "",
+              "| image px | rasterize s | floor s | ratio | fill s | floor s | ratio | splat s | floor s | ratio | floor GB/s (rasterize, splat) |",
+              "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in result["rows"]:
         cells = []
+        stages = r.get("stage_median_s", r["stages_s"])
         for k in ("rasterize", "fill", "splat"):
-            t, f = r["stages_s"].get(k, 0.0), r["floor_s"][k]
-            cells += [f"{t:.3f}", f"{f:.4f}", f"{t / max(f, 1e-9):.0f}x"]
+            t, f = stages.get(k, 0.0), r["floor_s"][k]
+            cells += [f"{t:.3f}", f"{f:.4f}", f"{t / max(f, 1e-9):.1f}x"]
+        if "floor_bytes" in r:
+            cells.append(", ".join(f"{r['floor_bytes'][k] / max(r['floor_s'][k], 1e-9) / 1e9:.0f}" for k in ("rasterize", "splat")))
+        else:
+            cells.append("-")
         lines.append(f"| {r['size_px']} | " + " | ".join(cells) + " |")
     lines += ["", "## USD export of the same bundles", "",
               "| image px | read + validate bundle s | export s | pxr.UsdValidation s | errors | .usdc MB | peak MB |", "|---|---|---|---|---|---|---|"]
