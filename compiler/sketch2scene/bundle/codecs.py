@@ -4,10 +4,8 @@ Pure functions over bytes and arrays; only writers and readers call them on file
 """
 from __future__ import annotations
 
-import contextlib
 import io
 
-import numba
 import numpy as np
 from numba import njit, prange
 from PIL import Image
@@ -42,18 +40,6 @@ def parallel_kernel(fn):
     off: numba cannot see through indirect indices, and fusing two loops where the
     second writes what the first reads (a Jacobi sweep) would race."""
     return njit(cache=True, parallel={"fusion": False})(fn)
-
-
-@contextlib.contextmanager
-def dynamic_schedule(chunk: int = 1):
-    """parallel_kernel loops run inside hand out `chunk` iterations at a time to
-    whichever thread is free (numba's default splits the range into equal static
-    parts). Not inside the kernel: a kernel that sets it cannot be cached."""
-    before = numba.set_parallel_chunksize(chunk)
-    try:
-        yield
-    finally:
-        numba.set_parallel_chunksize(before)
 
 
 def quantize_weights(weights: np.ndarray, total: int = 255) -> np.ndarray:

@@ -17,10 +17,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 from scipy import ndimage
 
-from ..bundle.codecs import dynamic_schedule
 from ..geometry.camera import OrthoCamera
 from . import kernels
 
@@ -88,10 +88,9 @@ def sample_bev(s: SliceSamples, camera: OrthoCamera, xs_m: np.ndarray, zs_m: np.
     source = np.empty((len(zs), len(xs)), dtype=np.int64)
     visible = np.empty((len(zs), len(xs)), dtype=np.bool_)
     a = camera.azimuth_rad
-    with dynamic_schedule():
-        kernels.sample_grid(s.t_m, s.y_m, s.src, s.counts, xs, zs, float(camera.center_m[0]), float(camera.center_m[2]),
-                            np.cos(a), np.sin(a), float(camera.pixel_size_m), int(camera.width_px), float(max_gap_m),
-                            height, source, visible)
+    kernels.sample_grid(s.t_m, s.y_m, s.src, s.counts, xs, zs, float(camera.center_m[0]), float(camera.center_m[2]),
+                        np.cos(a), np.sin(a), float(camera.pixel_size_m), int(camera.width_px), float(max_gap_m),
+                        height, source, visible, numba.get_num_threads())
     return BevSample(height, source, visible)
 
 

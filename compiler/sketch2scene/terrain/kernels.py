@@ -135,52 +135,55 @@ def _sample_column(ts, ys, srcs, counts, c, q, max_gap_m, ptr):
 
 @parallel_kernel
 def sample_grid(ts, ys, srcs, counts, xs_m, zs_m, center_x_m, center_z_m, cos_a, sin_a, pixel_size_m, width_px,
-                max_gap_m, height_m, source_px, visible):
+                max_gap_m, height_m, source_px, visible, n_threads):
     """Bird's-eye samples of the visible terrain at every grid vertex (z_i, x_j).
 
     xs_m: float64 (R,) vertex x per grid column; zs_m: float64 (R,) vertex z per grid
     row. Outputs (R, R): height_m float64 (NaN = hidden), source_px int64 (nearest
-    source pixel of a visible vertex, -1 for a hidden one), visible bool.
+    source pixel of a visible vertex, -1 for a hidden one), visible bool. n_threads:
+    numba.get_num_threads() (an argument: the kernel could not be cached asking it).
     A vertex interpolates linearly in t within the two image columns bracketing it,
     then across them (camera.slice_coords gives the column and t)."""
     r_rows, r_cols = zs_m.shape[0], xs_m.shape[0]
     inv_px = 1.0 / pixel_size_m  # a multiply per vertex, not a divide
     half_w = width_px / 2 - 0.5
-    # Bands of rows, at least 16 of them, for the caller to hand to the threads
-    # one at a time (codecs.dynamic_schedule): the work per band is uneven, hidden
-    # ground is cheap, and static halves left one thread idle a third of the run.
+    # Bands of rows, at least 16 of them, dealt to the threads in turn (thread t
+    # takes bands t, t + T, ...): the work per band is uneven, hidden ground is
+    # cheap, and contiguous halves left one thread idle a third of the run.
     band_rows = max(8, min(_TILE, r_rows // 16))
     n_bands = (r_rows + band_rows - 1) // band_rows
-    for band in prange(n_bands):
-        i0, i1 = band * band_rows, min(r_rows, band * band_rows + band_rows)
-        # Consecutive grid rows hit nearby samples of each column: walk from there.
-        ptr = np.full(width_px, -1, np.int64)
-        # Tiles, because a grid row runs diagonally through the (sample, column)
-        # arrays: a tile's samples fit the caches and the TLB, a whole row's do not.
-        for j0 in range(0, r_cols, _TILE):
-            j1 = min(r_cols, j0 + _TILE)
-            for i in range(i0, i1):
-                dz = zs_m[i] - center_z_m
-                for j in range(j0, j1):
-                    dx = xs_m[j] - center_x_m
-                    col_f = (dx * cos_a - dz * sin_a) * inv_px + half_w
-                    t = dx * sin_a + dz * cos_a
-                    c0 = int(math.floor(col_f))
-                    w1 = col_f - c0
-                    h0, s0 = _sample_column(ts, ys, srcs, counts, c0, t, max_gap_m, ptr)
-                    h1, s1 = _sample_column(ts, ys, srcs, counts, c0 + 1, t, max_gap_m, ptr)
-                    f0, f1 = math.isfinite(h0), math.isfinite(h1)
-                    if f0 and f1:
-                        height_m[i, j] = h0 + (h1 - h0) * w1
-                    elif f0:
-                        height_m[i, j] = h0
-                    else:
-                        height_m[i, j] = h1
-                    visible[i, j] = f0 or f1
-                    if f0 or f1:
-                        source_px[i, j] = s0 if (w1 < 0.5 and s0 >= 0) or s1 < 0 else s1
-                    else:
-                        source_px[i, j] = -1  # a hidden vertex has no source of its own
+    n_threads = max(1, min(n_threads, n_bands))
+    for thread in prange(n_threads):
+        for band in range(thread, n_bands, n_threads):
+            i0, i1 = band * band_rows, min(r_rows, band * band_rows + band_rows)
+            # Consecutive grid rows hit nearby samples of each column: walk from there.
+            ptr = np.full(width_px, -1, np.int64)
+            # Tiles, because a grid row runs diagonally through the (sample, column)
+            # arrays: a tile's samples fit the caches and the TLB, a whole row's do not.
+            for j0 in range(0, r_cols, _TILE):
+                j1 = min(r_cols, j0 + _TILE)
+                for i in range(i0, i1):
+                    dz = zs_m[i] - center_z_m
+                    for j in range(j0, j1):
+                        dx = xs_m[j] - center_x_m
+                        col_f = (dx * cos_a - dz * sin_a) * inv_px + half_w
+                        t = dx * sin_a + dz * cos_a
+                        c0 = int(math.floor(col_f))
+                        w1 = col_f - c0
+                        h0, s0 = _sample_column(ts, ys, srcs, counts, c0, t, max_gap_m, ptr)
+                        h1, s1 = _sample_column(ts, ys, srcs, counts, c0 + 1, t, max_gap_m, ptr)
+                        f0, f1 = math.isfinite(h0), math.isfinite(h1)
+                        if f0 and f1:
+                            height_m[i, j] = h0 + (h1 - h0) * w1
+                        elif f0:
+                            height_m[i, j] = h0
+                        else:
+                            height_m[i, j] = h1
+                        visible[i, j] = f0 or f1
+                        if f0 or f1:
+                            source_px[i, j] = s0 if (w1 < 0.5 and s0 >= 0) or s1 < 0 else s1
+                        else:
+                            source_px[i, j] = -1  # a hidden vertex has no source of its own
 
 
 @parallel_kernel
