@@ -125,6 +125,7 @@ def run(sizes: list[int], repeats: int, out_dir: Path, baseline_max: int = 2048)
         nbytes = stage_bytes(w * h, med["heightmap_resolution"], med["heightmap_resolution"] - 1, nlayers)
         med["floor_s"] = {k: copy_floor_s(*v) for k, v in nbytes.items()}
         med["floor_bytes"] = {k: v[0] + v[1] for k, v in nbytes.items()}
+        med["floors_interleaved"] = floors_run(scene)
         rows.append(med)
         print(f"{size:5d} px  compile {med['compile_s']:7.2f} s  peak {med['peak_rss_mb']:7.0f} MB  "
               f"rmse {med['accuracy']['rmse_rel']:.4f}  water IoU {med['accuracy']['water_iou']:.3f}  "
@@ -150,6 +151,13 @@ def method_run(scene: Path, bundle_dir: Path, method: str) -> dict:
     if proc.returncode == 0:
         return json.loads(proc.stdout.strip().splitlines()[-1])
     return {"error": proc.stderr.strip().splitlines()[-1][:200] if proc.stderr.strip() else "failed"}
+
+
+def floors_run(scene: Path, rounds: int = 7) -> dict:
+    """The floor-target stages alone, each back to back with its floor (bench/floors.py), in a fresh process."""
+    proc = subprocess.run([sys.executable, str(ROOT / "bench" / "floors.py"), str(scene), str(rounds)],
+                          capture_output=True, text=True, check=True)
+    return json.loads(proc.stdout.strip().splitlines()[-1])
 
 
 SWEEP_METHODS = ("ours", "griddata", "poisson9", "poisson10")
@@ -258,6 +266,17 @@ def markdown(result: dict) -> str:
         else:
             cells.append("-")
         lines.append(f"| {r['size_px']} | " + " | ".join(cells) + " |")
+    if all("floors_interleaved" in r for r in result["rows"]):
+        rounds = result["rows"][0]["floors_interleaved"]["splat"]["rounds"]
+        lines += ["", "The same stages alone (`bench/floors.py`: the compile's inputs, each stage and then its floor, "
+                  f"{rounds} rounds in one process), so that both see the same machine: a stage and a floor timed minutes "
+                  "apart on this shared VM drift by up to 1.5x. Ratio = the median of the per-round ratios.", "",
+                  "| image px | rasterize s | floor s | ratio | fill s | floor s | ratio | splat s | floor s | ratio |",
+                  "|---|---|---|---|---|---|---|---|---|---|"]
+        for r in result["rows"]:
+            f = r["floors_interleaved"]
+            lines.append(f"| {r['size_px']} | " + " | ".join(
+                f"{f[k]['stage_s']:.3f} | {f[k]['floor_s']:.4f} | {f[k]['ratio']:.1f}x" for k in ("rasterize", "fill", "splat")) + " |")
     lines += ["", "## USD export of the same bundles", "",
               "| image px | read + validate bundle s | export s | pxr.UsdValidation s | errors | .usdc MB | peak MB |", "|---|---|---|---|---|---|---|"]
     for r in result["rows"]:
@@ -282,6 +301,8 @@ def main() -> int:
         result = run([256], 1, work, baseline_max=0)
         table = markdown(result)  # rendered, not written: the docs keep the full run's table
         print(next(line for line in table.splitlines() if "**ours**" in line))
+        interleaved = table.split("The same stages alone", 1)[1]
+        print("interleaved " + next(line for line in interleaved.splitlines() if line.startswith("| 256 |")))
         return 0
     result = run(args.sizes, args.repeats, work)
     result["sweep"] = {"size_px": 512, "rows": seed_sweep(work, 512, [0, 1, 2, 3, 4, 5])}

@@ -1,0 +1,69 @@
+"""The rasterize, fill and splat stages alone, each timed in turn with its
+memory-bandwidth floor in one process: `python bench/floors.py SCENE [ROUNDS]`.
+
+A stage and its floor measured minutes apart on a shared machine drift apart (the
+same kernel varies by 1.5x between processes here); measured back to back, round
+after round, both see the same machine. Prints one JSON line: per stage the median
+stage seconds, the median floor seconds and the median of the per-round ratios.
+The stages get the inputs the compile gives them (a compile of SCENE first)."""
+from __future__ import annotations
+
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from run import copy_floor_s, stage_bytes
+
+
+def main() -> int:
+    from PIL import Image
+
+    from sketch2scene.defaults import TerrainOptions
+    from sketch2scene.pipeline import compile_folder
+    from sketch2scene.scene.loader import load_scene
+    from sketch2scene.terrain.calibrate import calibrate_depth
+    from sketch2scene.terrain.heightfield import build_slices, fill_holes, sample_bev
+    from sketch2scene.terrain.splat import splat_weights
+
+    scene_dir = Path(sys.argv[1])
+    rounds = int(sys.argv[2]) if len(sys.argv) > 2 else 7
+    result = compile_folder(scene_dir)  # the inputs, and every kernel compiled or loaded
+    terrain = result.terrain
+    scene, opts = load_scene(scene_dir), TerrainOptions()
+    cam, grid = scene.camera, terrain.grid
+    water = scene.classes.index("water") if "water" in scene.classes else None
+    depth, _ = calibrate_depth(cam, scene.depth, scene.valid, (scene.labels == water) if water is not None else None,
+                               scene.depth_kind)
+    slices = build_slices(cam, depth)
+    xs, zs = grid.vertex_xz()
+    max_gap = opts.occlusion_gap_factor * cam.level_ground_spacing_m
+    bev = sample_bev(slices, cam, xs[0], zs[:, 0], max_gap)
+    a = grid.resolution - 1
+    stages = {
+        "rasterize": lambda: sample_bev(slices, cam, xs[0], zs[:, 0], max_gap),
+        "fill": lambda: fill_holes(bev.height_m, bev.visible, opts.fill_relax_iterations),
+        "splat": lambda: splat_weights(terrain.class_idx, scene.classes, grid, a, opts),
+    }
+    layers = len(stages["splat"]().categories)
+    w, h = Image.open(scene_dir / "basemap.png").size
+    nbytes = stage_bytes(w * h, grid.resolution, a, layers)
+    times: dict[str, list[tuple[float, float]]] = {k: [] for k in stages}
+    for _ in range(rounds):
+        for name, stage in stages.items():
+            t0 = time.perf_counter()
+            out = stage()
+            t_stage = time.perf_counter() - t0
+            del out
+            times[name].append((t_stage, copy_floor_s(*nbytes[name], repeats=1)))
+    report = {name: {"stage_s": float(np.median([s for s, _ in v])), "floor_s": float(np.median([f for _, f in v])),
+                     "ratio": float(np.median([s / max(f, 1e-9) for s, f in v])), "rounds": rounds}
+              for name, v in times.items()}
+    print(json.dumps(report))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
