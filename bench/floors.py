@@ -4,7 +4,8 @@ memory-bandwidth floor in one process: `python bench/floors.py SCENE [ROUNDS]`.
 A stage and its floor measured minutes apart on a shared machine drift apart (the
 same kernel varies by 1.5x between processes here); measured back to back, round
 after round, both see the same machine. Prints one JSON line: per stage the median
-stage seconds, the median floor seconds and the median of the per-round ratios.
+stage seconds, the median floor seconds and the median of the per-round ratios
+(each round: the median of three calls of the stage, then of three floors).
 The stages get the inputs the compile gives them (a compile of SCENE first)."""
 from __future__ import annotations
 
@@ -51,13 +52,19 @@ def main() -> int:
     w, h = Image.open(scene_dir / "basemap.png").size
     nbytes = stage_bytes(w * h, grid.resolution, a, layers)
     times: dict[str, list[tuple[float, float]]] = {k: [] for k in stages}
+    # Memory this VM's guest has not touched yet costs a host fault per page on
+    # first use (a 560 MB floor took 0.84 s once, 0.085 s right after): in each
+    # round a stage and its floor run three times each, the median kept, so both
+    # write fresh arrays into memory already recycled, as in a steady compile.
     for _ in range(rounds):
         for name, stage in stages.items():
-            t0 = time.perf_counter()
-            out = stage()
-            t_stage = time.perf_counter() - t0
-            del out
-            times[name].append((t_stage, copy_floor_s(*nbytes[name], repeats=1)))
+            t_stage = []
+            for _ in range(3):
+                t0 = time.perf_counter()
+                out = stage()
+                t_stage.append(time.perf_counter() - t0)
+                del out
+            times[name].append((float(np.median(t_stage)), copy_floor_s(*nbytes[name], repeats=3)))
     report = {name: {"stage_s": float(np.median([s for s, _ in v])), "floor_s": float(np.median([f for _, f in v])),
                      "ratio": float(np.median([s / max(f, 1e-9) for s, f in v])), "rounds": rounds}
               for name, v in times.items()}

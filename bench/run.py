@@ -268,9 +268,10 @@ def markdown(result: dict) -> str:
         lines.append(f"| {r['size_px']} | " + " | ".join(cells) + " |")
     if all("floors_interleaved" in r for r in result["rows"]):
         rounds = result["rows"][0]["floors_interleaved"]["splat"]["rounds"]
-        lines += ["", "The same stages alone (`bench/floors.py`: the compile's inputs, each stage and then its floor, "
-                  f"{rounds} rounds in one process), so that both see the same machine: a stage and a floor timed minutes "
-                  "apart on this shared VM drift by up to 1.5x. Ratio = the median of the per-round ratios.", "",
+        lines += ["", "The same stages alone (`bench/floors.py`: the compile's inputs; per round each stage three times, "
+                  f"then its floor three times, medians kept; {rounds} rounds in one process), so that both see the same "
+                  "machine: a stage and a floor timed minutes apart on this shared VM drift by up to 1.5x, and memory the VM "
+                  "has not touched yet costs a host fault per page the first time. Ratio = the median of the per-round ratios.", "",
                   "| image px | rasterize s | floor s | ratio | fill s | floor s | ratio | splat s | floor s | ratio |",
                   "|---|---|---|---|---|---|---|---|---|---|"]
         for r in result["rows"]:
