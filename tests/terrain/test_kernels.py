@@ -88,6 +88,21 @@ def test_texel_splat_is_the_numpy_rule(n_layers, side, k, vertex_res, a, blur):
     assert (got.sum(axis=2, dtype=np.int64) == 255).all()
 
 
+@pytest.mark.parametrize("units,want", [
+    ((127.5, 127.5), (128, 127)),                     # two layers: half up gives 256
+    ((100.4, 100.4, 54.2), (101, 100, 54)),           # three: one unit, two equal remainders
+    ((60.4, 60.4, 60.4, 73.8), (61, 60, 60, 74)),     # four (the general path): two units
+])
+def test_texel_splat_gives_tied_units_to_the_lower_layer(units, want):
+    # Equal shares give exactly equal remainders: the tie rule decides every texel.
+    n = len(units)
+    fields = np.stack([np.full((9, 9), u / 255.0, np.float32) for u in units] + [np.zeros((9, 9), np.float32)])
+    got = np.zeros((8, 8, n + 1), np.uint8)
+    kernels.texel_splat(fields, 1, 9, got)
+    assert np.array_equal(got, _texel_splat_numpy(fields, 1, 9, 8))
+    assert (got.reshape(-1, n + 1) == np.array(want + (0,), np.uint8)).all()
+
+
 @pytest.mark.parametrize("k", [1, 2, 5])
 def test_block_layer_shares_count_each_block(k):
     rng = np.random.default_rng(k)
