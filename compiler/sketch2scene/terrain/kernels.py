@@ -351,9 +351,9 @@ def texel_splat(fields, k, vertex_res, out):
     """uint8 splat weights at texel centers from per-layer fields.
 
     fields: float32 (L, h, w), the layer shares at block centers of k x k vertex
-    blocks (k = 1: at the vertices); vertex_res: R; out: uint8 (A, A, L), zeroed
-    (np.zeros: fresh pages come zeroed, a memset here would cost a third of the
-    kernel), of which only the non-zero weights are written. Texel i's
+    blocks (k = 1: at the vertices); vertex_res: R; out: uint8 (A, A, L), zeroed by
+    the caller (np.zeros: calloc, free on fresh pages; zeroing the rows here cost a
+    third of the kernel), of which only the non-zero weights are written. Texel i's
     center sits at vertex coordinate (i + 0.5) / A * (R - 1); fields are sampled
     bilinearly there (clamped), then quantized to sum 255 (codecs.quantize_shares;
     bytes identical to codecs.quantize_weights of the sampled shares,
