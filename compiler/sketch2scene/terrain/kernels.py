@@ -389,7 +389,7 @@ def texel_splat(fields, k, vertex_res, out):
     for i in prange(a_rows):
         w = np.empty(n_layers, np.float64)
         active = np.empty(n_layers, np.int64)
-        tap0, tap1, rounded = np.empty(n_layers), np.empty(n_layers), np.empty(n_layers)
+        tap0, tap1 = np.empty(n_layers), np.empty(n_layers)
         fr, r0, r1 = _tap((i + 0.5) / a_rows * (vertex_res - 1), k, fh)
         # Blend the two field rows once per texel row, then only across columns.
         rows = np.empty((n_layers, fw), np.float32)
@@ -450,34 +450,9 @@ def texel_splat(fields, k, vertex_res, out):
                 tap0[q], tap1[q] = rows[active[q], c0], rows[active[q], c1]
             for j in range(ja, jb):
                 fc = col_f[j]
-                s = 0.0
                 for q in range(m):
-                    w[q] = max(tap0[q] * (1 - fc) + tap1[q] * fc, 0.0)
-                    s += w[q]
-                if not s > 0.0:
-                    quantize_shares(w, active, m, 255.0, flat_out, row0 + j)
-                    continue
-                # codecs.quantize_shares without its copies: rounding half up where
-                # that sums to 255 (its dominant-layer case included), else the
-                # floors and a unit for each of the `missing` largest remainders.
-                rounded_sum = 0.0
-                for q in range(m):
-                    w[q] = w[q] / s * 255.0
-                    rounded[q] = np.floor(w[q] + 0.5)
-                    rounded_sum += rounded[q]
-                if rounded_sum != 255.0:
-                    base_sum = 0.0
-                    for q in range(m):
-                        rounded[q] = np.floor(w[q])
-                        w[q] -= rounded[q]
-                        base_sum += rounded[q]
-                    for q in range(m):
-                        rank = 0
-                        for p in range(m):
-                            rank += w[p] > w[q] or (w[p] == w[q] and p < q)
-                        rounded[q] += 1.0 if rank < 255.0 - base_sum else 0.0
-                for q in range(m):
-                    flat_out[row0 + j, active[q]] = np.uint8(rounded[q])
+                    w[q] = tap0[q] * (1 - fc) + tap1[q] * fc
+                quantize_shares(w, active, m, 255.0, flat_out, row0 + j)
 
 
 @njit(inline="always")
