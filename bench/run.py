@@ -257,27 +257,22 @@ def markdown(result: dict) -> str:
               "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in result["rows"]:
         cells = []
-        stages = r.get("stage_median_s", r["stages_s"])
         for k in ("rasterize", "fill", "splat"):
-            t, f = stages.get(k, 0.0), r["floor_s"][k]
+            t, f = r["stage_median_s"].get(k, 0.0), r["floor_s"][k]
             cells += [f"{t:.3f}", f"{f:.4f}", f"{t / max(f, 1e-9):.1f}x"]
-        if "floor_bytes" in r:
-            cells.append(", ".join(f"{r['floor_bytes'][k] / max(r['floor_s'][k], 1e-9) / 1e9:.0f}" for k in ("rasterize", "splat")))
-        else:
-            cells.append("-")
+        cells.append(", ".join(f"{r['floor_bytes'][k] / max(r['floor_s'][k], 1e-9) / 1e9:.0f}" for k in ("rasterize", "splat")))
         lines.append(f"| {r['size_px']} | " + " | ".join(cells) + " |")
-    if all("floors_interleaved" in r for r in result["rows"]):
-        rounds = result["rows"][0]["floors_interleaved"]["splat"]["rounds"]
-        lines += ["", "The same stages alone (`bench/floors.py`: the compile's inputs; per round each stage three times, "
-                  f"then its floor three times, medians kept; {rounds} rounds in one process), so that both see the same "
-                  "machine: a stage and a floor timed minutes apart on this shared VM drift by up to 1.5x, and memory the VM "
-                  "has not touched yet costs a host fault per page the first time. Ratio = the median of the per-round ratios.", "",
-                  "| image px | rasterize s | floor s | ratio | fill s | floor s | ratio | splat s | floor s | ratio |",
-                  "|---|---|---|---|---|---|---|---|---|---|"]
-        for r in result["rows"]:
-            f = r["floors_interleaved"]
-            lines.append(f"| {r['size_px']} | " + " | ".join(
-                f"{f[k]['stage_s']:.3f} | {f[k]['floor_s']:.4f} | {f[k]['ratio']:.1f}x" for k in ("rasterize", "fill", "splat")) + " |")
+    rounds = result["rows"][0]["floors_interleaved"]["splat"]["rounds"]
+    lines += ["", "The same stages alone (`bench/floors.py`: the compile's inputs; per round each stage three times, "
+              f"then its floor three times, medians kept; {rounds} rounds in one process), so that both see the same "
+              "machine: a stage and a floor timed minutes apart on this shared VM drift by up to 1.5x, and memory the VM "
+              "has not touched yet costs a host fault per page the first time. Ratio = the median of the per-round ratios.", "",
+              "| image px | rasterize s | floor s | ratio | fill s | floor s | ratio | splat s | floor s | ratio |",
+              "|---|---|---|---|---|---|---|---|---|---|"]
+    for r in result["rows"]:
+        f = r["floors_interleaved"]
+        lines.append(f"| {r['size_px']} | " + " | ".join(
+            f"{f[k]['stage_s']:.3f} | {f[k]['floor_s']:.4f} | {f[k]['ratio']:.1f}x" for k in ("rasterize", "fill", "splat")) + " |")
     lines += ["", "## USD export of the same bundles", "",
               "| image px | read + validate bundle s | export s | pxr.UsdValidation s | errors | .usdc MB | peak MB |", "|---|---|---|---|---|---|---|"]
     for r in result["rows"]:
