@@ -11,3 +11,45 @@ def test_coverage_error_matches_the_soft_coverage_it_fuses():
     target, weight = (rng.random(500) > 0.5).astype(float), rng.random(500)
     want = float(np.sum(weight * (_soft_coverage(hull, px, py, 0.6) - target) ** 2))
     assert np.isclose(_coverage_error(hull, px, py, 0.6, weight, target), want, rtol=1e-12)
+
+
+def test_fits_on_an_instance_window_equal_the_fits_on_the_whole_image(small_scene):
+    """The objects stage fits each instance on its window of the image
+    (Instance.window, window_margin_px): same estimates as on the whole image, also
+    for masks whose window is clipped by the image's edges."""
+    from sketch2scene.objects.footprint import estimate_tree, fit_box, window_margin_px
+    from sketch2scene.pipeline import compile_folder
+    from sketch2scene.scene.loader import load_scene
+    from sketch2scene.scene.objects_loader import Instance
+    from sketch2scene.terrain.compile import ground_sampler
+
+    scene = load_scene(small_scene)
+    terrain = compile_folder(small_scene).terrain
+    ground, depth, cam, image = ground_sampler(terrain.grid, terrain.heights_m), terrain.depth_m, scene.camera, scene.reference
+    union = np.zeros(depth.shape, bool)
+    for inst in scene.instances:
+        union |= inst.mask
+    buildings = [i for i in scene.instances if i.category == "building"]
+    trees = [i for i in scene.instances if i.category == "tree"]
+    assert buildings and trees
+    # The same masks moved into the image's corners, so that their windows are clipped.
+    h, w = depth.shape
+    moved = []
+    for inst, (r, c) in zip(buildings[:1] + trees[:1], [(h - buildings[0].crop.shape[0], 0), (0, w - trees[0].crop.shape[1])]):
+        full = np.zeros((h, w), bool)
+        full[r : r + inst.crop.shape[0], c : c + inst.crop.shape[1]] = inst.crop
+        moved.append(Instance.from_mask(inst.id + "-moved", inst.category, full, 1.0, None))
+    checked_clipped = 0
+    for inst in buildings + trees + moved:
+        mask, (r0, c0) = inst.window(window_margin_px(*inst.crop.shape))
+        rows, cols = slice(r0, r0 + mask.shape[0]), slice(c0, c0 + mask.shape[1])
+        checked_clipped += r0 == 0 or c0 == 0 or rows.stop == h or cols.stop == w
+        full = inst.mask
+        if inst.category == "building":
+            whole = fit_box(full, union & ~full, depth, cam, ground, image)
+            windowed = fit_box(mask, union[rows, cols] & ~mask, depth[rows, cols], cam, ground, image[rows, cols], (r0, c0))
+        else:
+            whole = estimate_tree(full, depth, cam, ground)
+            windowed = estimate_tree(mask, depth[rows, cols], cam, ground, (r0, c0))
+        assert windowed == whole, inst.id
+    assert checked_clipped >= 2

@@ -29,7 +29,7 @@ from ..geometry.planar import min_area_rect
 from ..scene.loader import Scene
 from ..scene.objects_loader import Instance
 from ..terrain.compile import TerrainResult, ground_sampler
-from .footprint import box_corners, estimate_tree, fit_box, roof_pixels
+from .footprint import box_corners, estimate_tree, fit_box, roof_pixels, window_margin_px
 from .scatter import blue_noise, grass_billboard
 
 
@@ -103,9 +103,14 @@ def compile_objects(scene: Scene, instances: list[Instance], terrain: TerrainRes
             result.warnings.append(Problem("S2S-W104", f"instance {inst.id} ({inst.category}) is too small to place",
                                            file="objects.json", actual=inst.area_px, expected=f">= {opts.min_mask_px} px"))
             continue
-        mask = inst.mask  # full-image mask of this instance only, for the stage's duration
+        # The instance's window of the image: per-instance work costs its own pixels,
+        # not the image's (same results, window_margin_px).
+        mask, origin = inst.window(window_margin_px(*inst.crop.shape))
+        rows_w, cols_w = slice(origin[0], origin[0] + mask.shape[0]), slice(origin[1], origin[1] + mask.shape[1])
+        depth_w, union_w = depth[rows_w, cols_w], union[rows_w, cols_w]
+        image_w = image[rows_w, cols_w] if image is not None else None
         if kind == "tree":
-            est = estimate_tree(mask, depth, cam, ground)
+            est = estimate_tree(mask, depth_w, cam, ground, origin)
             if est is None or not _inside(grid, est.base_m[0], est.base_m[2]):
                 result.warnings.append(Problem("S2S-W104", f"instance {inst.id} ({inst.category}): no ground under it", file="objects.json"))
                 continue
@@ -116,13 +121,13 @@ def compile_objects(scene: Scene, instances: list[Instance], terrain: TerrainRes
                 asset_id = store.add(glb, f"tree_{species}", "tree", (-r, 0, -r), (r, h, r))
                 tree_protos[species] = species
                 result.tree_prototypes.append(TreePrototype(species, asset_id, bend_factor=0.3))
-            color = np.array(_color(image, mask))
+            color = np.array(_color(image_w, mask))
             tint = tuple(float(v) for v in np.clip(color / max(color.max(), 1e-6), 0, 1))
             rot = (int(hashlib.sha256(inst.id.encode()).hexdigest()[:8], 16) % 3600) / 3600 * 2 * math.pi
             # A tree whose base is hidden behind another object shows only part of its crown.
             rows = np.flatnonzero(mask.any(axis=1))
             below = min(int(rows[-1]) + 1, mask.shape[0] - 1)
-            hidden_base.append(bool((union[below] & ~mask[below] & ndimage.binary_dilation(mask[rows[-1]], iterations=2)).any()))
+            hidden_base.append(bool((union_w[below] & ~mask[below] & ndimage.binary_dilation(mask[rows[-1]], iterations=2)).any()))
             result.trees.append(TreeInstance(species, est.base_m,
                                              width_scale=est.crown_width_m / procedural.TREE_NOMINAL_CROWN_M,
                                              height_scale=est.height_m / procedural.TREE_NOMINAL_HEIGHT_M,
@@ -130,15 +135,15 @@ def compile_objects(scene: Scene, instances: list[Instance], terrain: TerrainRes
             counts["tree"] = counts.get("tree", 0) + 1
             continue
         # Prefabs: fit a box footprint.
-        occluders = union & ~mask
-        box = fit_box(mask, occluders, depth, cam, ground, image)
+        occluders = union_w & ~mask
+        box = fit_box(mask, occluders, depth_w, cam, ground, image_w, origin)
         if box is None or not _inside(grid, *box.center_m):
             result.warnings.append(Problem("S2S-W104", f"instance {inst.id} ({inst.category}): no ground under it", file="objects.json"))
             continue
         archetype = rule.get("archetype", "prop")
-        roof = roof_pixels(mask, image)
+        roof = roof_pixels(mask, image_w)
         wall_mask = mask & ~roof if roof is not None else mask
-        wall_c, roof_c = _color(image, wall_mask), _color(image, roof if roof is not None else mask)
+        wall_c, roof_c = _color(image_w, wall_mask), _color(image_w, roof if roof is not None else mask)
         yaw, w, d, h = box.yaw_rad, box.width_m, box.depth_m, box.height_m
         cx, cz = box.center_m
         base_y = box.base_y_m
@@ -155,7 +160,7 @@ def compile_objects(scene: Scene, instances: list[Instance], terrain: TerrainRes
             glb = procedural.building(w, d, h, wall_c, roof_c, roof_kind)
             asset_id = store.add(glb, "building", "building", (-w / 2, 0, -d / 2), (w / 2, h, d / 2))
         elif archetype == "bridge":
-            deck = _deck_from_mask(mask, cam, terrain.water, opts.bridge_clearance_m)
+            deck = _deck_from_mask(mask, origin, cam, terrain.water, opts.bridge_clearance_m)
             if deck is not None:  # a deck floats over water: the ground-standing box fit does not apply
                 (cx, cz), yaw, w, d = deck
             (cx, cz), yaw, w, d, base_y = _span_water((cx, cz), yaw, w, d, terrain.water, ground, opts.bridge_clearance_m)
@@ -199,14 +204,16 @@ def _inside(grid, x: float, z: float) -> bool:
     return grid.x0_m <= x <= grid.x0_m + grid.size_x_m and grid.z0_m <= z <= grid.z0_m + grid.size_z_m
 
 
-def _deck_from_mask(mask: np.ndarray, cam, water: list[WaterBody], clearance: float):
-    """A bridge deck's footprint: its pixels unprojected onto the plane of its top
-    (the highest water level + clearance + 1 m), fitted with the minimum-area
-    rectangle. ((cx, cz), yaw_rad, length along local x, width) or None."""
+def _deck_from_mask(mask: np.ndarray, origin: tuple[int, int], cam, water: list[WaterBody], clearance: float):
+    """A bridge deck's footprint: its pixels (mask: a window of the image whose [0, 0]
+    is image pixel origin) unprojected onto the plane of its top (the highest water
+    level + clearance + 1 m), fitted with the minimum-area rectangle.
+    ((cx, cz), yaw_rad, length along local x, width) or None."""
     if not water:
         return None
     top_y = max(b.level_m for b in water) + clearance + 1.0
     rows, cols = np.nonzero(mask)
+    rows, cols = rows + origin[0], cols + origin[1]
     _, y_off = cam.image_offsets_m(cols, rows)
     # The depth along the view at which each pixel's ray reaches y = top_y.
     depth = (top_y - cam.center_m[1] - y_off * cam.up[1]) / cam.forward[1]

@@ -160,7 +160,8 @@ def roof_pixels(mask: np.ndarray, image: np.ndarray | None) -> np.ndarray | None
     return out
 
 
-def _near_boundary_points(mask: np.ndarray, depth_m: np.ndarray, cam: OrthoCamera) -> np.ndarray:
+def _near_boundary_points(mask: np.ndarray, depth_m: np.ndarray, cam: OrthoCamera,
+                          origin: tuple[int, int] = (0, 0)) -> np.ndarray:
     """Ground (x, z) of the lowest mask pixel of every column (the near sides)."""
     rows_any = mask.any(axis=0)
     cols = np.flatnonzero(rows_any)
@@ -170,18 +171,18 @@ def _near_boundary_points(mask: np.ndarray, depth_m: np.ndarray, cam: OrthoCamer
     ok = np.isfinite(d)
     if ok.sum() < 2:
         return np.empty((0, 2))
-    p = cam.unproject(cols[ok], rows[ok], d[ok])
+    p = cam.unproject(cols[ok] + origin[1], rows[ok] + origin[0], d[ok])
     return p[:, [0, 2]]
 
 
 def _initial_box(mask: np.ndarray, depth_m: np.ndarray, cam: OrthoCamera, ground: GroundFn,
-                 roof: np.ndarray | None = None) -> np.ndarray | None:
+                 roof: np.ndarray | None = None, origin: tuple[int, int] = (0, 0)) -> np.ndarray | None:
     """(cx, cz, yaw, w, d, h) from the footprint's near sides (the paper's corner
     construction), with the yaw read off the sides instead of assumed: the mask's
     lower boundary, unprojected onto the ground, is an L of the two near sides; the
     yaw that gives it the smallest bounding rectangle aligns with them, and that
     rectangle is the footprint when both sides are in view."""
-    g = _near_boundary_points(mask, depth_m, cam)
+    g = _near_boundary_points(mask, depth_m, cam, origin)
     if len(g) < 3:
         return None
     best = None
@@ -224,18 +225,34 @@ def _initial_box(mask: np.ndarray, depth_m: np.ndarray, cam: OrthoCamera, ground
     return np.array([center[0], center[1], yaw, w, d, height])
 
 
+def fit_pad_px(rows_px: int, cols_px: int) -> int:
+    """Pixels around a mask of rows_px x cols_px that the box fit looks at (where
+    its silhouette may reach): the window an instance needs (window_margin_px)."""
+    return int(max(6, 0.3 * max(rows_px - 1, cols_px - 1)))
+
+
+def window_margin_px(rows_px: int, cols_px: int) -> int:
+    """Margin around an instance's bounding box (rows_px x cols_px) within which
+    fit_box and estimate_tree read, so that they give the same result on a window of
+    the image with that margin (clipped at the image's edges) as on the whole image."""
+    return fit_pad_px(rows_px, cols_px) + 4
+
+
 def fit_box(mask: np.ndarray, occluders: np.ndarray, depth_m: np.ndarray, cam: OrthoCamera, ground: GroundFn,
-            image: np.ndarray | None = None) -> BoxEstimate | None:
+            image: np.ndarray | None = None, origin: tuple[int, int] = (0, 0)) -> BoxEstimate | None:
     """Fit a box to one instance mask (H, W bool). `occluders` (H, W bool) are other
     instances' pixels, where the box may be hidden. `depth_m` is the calibrated
     basemap depth (metric, NaN where invalid); `image` the reference RGB (H, W, 3),
-    whose roof/wall shading resolves the height-depth ambiguity."""
+    whose roof/wall shading resolves the height-depth ambiguity. All four may be a
+    window of the image's arrays whose pixel [0, 0] is image pixel `origin` (row,
+    column), at least window_margin_px wider than the mask's bounding box on each
+    side (or reaching the image's edge): the result is the same as on the whole image."""
     roof = roof_pixels(mask, image)
-    init = _initial_box(mask, depth_m, cam, ground, roof)
+    init = _initial_box(mask, depth_m, cam, ground, roof, origin)
     if init is None:
         return None
     rows, cols = np.nonzero(mask)
-    pad = int(max(6, 0.3 * max(np.ptp(rows), np.ptp(cols))))
+    pad = fit_pad_px(int(np.ptp(rows)) + 1, int(np.ptp(cols)) + 1)
     r0, r1 = max(rows.min() - pad, 0), min(rows.max() + pad + 1, mask.shape[0])
     c0, c1 = max(cols.min() - pad, 0), min(cols.max() + pad + 1, mask.shape[1])
     # Large objects (high-resolution images) are fitted on a strided pixel grid of
@@ -248,7 +265,7 @@ def fit_box(mask: np.ndarray, occluders: np.ndarray, depth_m: np.ndarray, cam: O
     roof_win = roof[sub].astype(np.float64) if roof is not None else None
     in_mask = win > 0.5
     py, px = np.mgrid[r0:r1:k, c0:c1:k]
-    px, py = px.astype(np.float64), -py.astype(np.float64)
+    px, py = (px + origin[1]).astype(np.float64), -(py + origin[0]).astype(np.float64)
     softness = 0.6 * k
     scale = np.array([1.0, 1.0, 0.2, 1.0, 1.0, 1.0])
 
@@ -296,7 +313,10 @@ def fit_box(mask: np.ndarray, occluders: np.ndarray, depth_m: np.ndarray, cam: O
     return BoxEstimate((float(cx), float(cz)), float(yaw), float(w), float(d), float(h), base, iou)
 
 
-def estimate_tree(mask: np.ndarray, depth_m: np.ndarray, cam: OrthoCamera, ground: GroundFn) -> TreeEstimate | None:
+def estimate_tree(mask: np.ndarray, depth_m: np.ndarray, cam: OrthoCamera, ground: GroundFn,
+                  origin: tuple[int, int] = (0, 0)) -> TreeEstimate | None:
+    """Trunk base, height and crown width from one tree's mask (H, W bool); mask and
+    depth_m may be windows of the image as for fit_box (origin, window_margin_px)."""
     rows, cols = np.nonzero(mask)
     bottom = rows.max()
     low = rows >= bottom - 1
@@ -308,13 +328,14 @@ def estimate_tree(mask: np.ndarray, depth_m: np.ndarray, cam: OrthoCamera, groun
         if not near.any():
             return None
         d = float(np.nanmedian(depth_m[row, max(col - 3, 0) : col + 4]))
-    p = cam.unproject(np.array([col]), np.array([row]), np.array([d]))[0]
+    p = cam.unproject(np.array([col + origin[1]]), np.array([row + origin[0]]), np.array([d]))[0]
     y = float(ground(np.array([p[0]]), np.array([p[2]]))[0])
     height = (bottom - rows.min() + 1) * cam.pixel_size_m / math.cos(cam.elevation_rad)
     # The crown's widest extent is its true diameter (orthographic view). Measure it
     # from the axis (the apex column) on the farther side: a neighbour in front may
     # hide one side, rarely both.
     top = rows <= rows.min() + 1
+    cols = cols + origin[1]  # image columns: the mean rounds alike on any window
     apex = float(cols[top].mean())
     half = max(apex - cols.min(), cols.max() - apex) + 0.5
     crown = 2.0 * half * cam.pixel_size_m

@@ -42,6 +42,18 @@ class Instance:
         full[r0 : r0 + self.crop.shape[0], c0 : c0 + self.crop.shape[1]] = self.crop
         return full
 
+    def window(self, margin_px: int) -> tuple[np.ndarray, tuple[int, int]]:
+        """(mask, origin): the mask over its bounding box widened by margin_px on each
+        side (clipped to the image), and the image pixel (row, column) of mask[0, 0].
+        Per-instance work reads this window, not the whole image."""
+        r0, c0 = self.origin
+        h, w = self.crop.shape
+        wr0, wc0 = max(r0 - margin_px, 0), max(c0 - margin_px, 0)
+        wr1, wc1 = min(r0 + h + margin_px, self.image_shape[0]), min(c0 + w + margin_px, self.image_shape[1])
+        out = np.zeros((wr1 - wr0, wc1 - wc0), bool)
+        out[r0 - wr0 : r0 - wr0 + h, c0 - wc0 : c0 - wc0 + w] = self.crop
+        return out, (wr0, wc0)
+
     @property
     def area_px(self) -> int:
         return int(self.crop.sum())
