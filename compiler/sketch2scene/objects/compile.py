@@ -258,9 +258,13 @@ def _details(terrain: TerrainResult, seed: int, store: _AssetStore, result: Obje
     a = t.alphamap_resolution
     size_d = min(a, DETAIL_MAX_RESOLUTION)
     step = a // size_d
-    weights = t.splat.astype(np.float32) / 255.0
-    if step > 1:
-        weights = weights.reshape(size_d, step, size_d, step, -1).mean(axis=(1, 3))
+    # Block sums in integers (exact, and a pass over the uint8 splat instead of
+    # over a float copy of it 4x its size), then one scale to shares.
+    n_layers = t.splat.shape[2]
+    acc = np.uint16 if 255 * step * step <= np.iinfo(np.uint16).max else np.uint32
+    sums = t.splat.reshape(size_d, step, a, n_layers).sum(axis=1, dtype=acc)
+    sums = sums.reshape(size_d, size_d, step, n_layers).sum(axis=2, dtype=acc)
+    weights = sums.astype(np.float32) / np.float32(255 * step * step)
     cats = [layer.category for layer in t.layers]
     excluded = sum((weights[:, :, k] for k, c in enumerate(cats) if c in DETAIL_EXCLUDED_CATEGORIES), np.zeros(weights.shape[:2], np.float32))
     cell_m2 = (t.size_m[0] / size_d) * (t.size_m[2] / size_d)
