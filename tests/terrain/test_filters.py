@@ -34,3 +34,14 @@ def test_distance_cells_is_the_exact_euclidean_transform():
     assert inside.any() and (~inside).any()
     assert np.allclose(distance_cells(inside), ndimage.distance_transform_edt(inside), atol=1e-4)
     assert np.isinf(distance_cells(np.ones((4, 4), bool))).all()
+
+
+def test_smooth_at_gives_the_bytes_of_smooth_at_those_cells():
+    from sketch2scene.terrain.filters import smooth_at
+
+    rng = np.random.default_rng(3)
+    a = rng.random((203, 177)) * 40.0
+    rows = np.concatenate([[0, 202, 0, 202], rng.integers(0, 203, 500)])
+    cols = np.concatenate([[0, 0, 176, 176], rng.integers(0, 177, 500)])
+    for sigma in (0.0, 1.5, 6.0, 13.0):  # no blur, an exact blur, blurs on blocks
+        assert np.array_equal(smooth_at(a, sigma, rows, cols), smooth(a, sigma)[rows, cols]), sigma

@@ -23,14 +23,42 @@ def smooth(a: np.ndarray, sigma_cells: float) -> np.ndarray:
     if k == 1:
         return gaussian(a, sigma_cells)
     h, w = a.shape
+    coarse = _coarse_blur(a, k, coarse_sigma)
+    return _bilinear_grid(coarse, _block_coords(np.arange(h), k), _block_coords(np.arange(w), k))
+
+
+def smooth_at(a: np.ndarray, sigma_cells: float, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
+    """smooth(a, sigma_cells)[rows, cols] (float32 (N,), same bytes) without the
+    whole-grid result where the blur runs on blocks: for the few cells that need it."""
+    a = np.asarray(a, dtype=np.float32)
+    if sigma_cells <= 0:
+        return a[rows, cols]
+    k, coarse_sigma = block_plan(sigma_cells)
+    if k == 1:
+        return gaussian(a, sigma_cells)[rows, cols]
+    coarse = _coarse_blur(a, k, coarse_sigma)
+    r0, r1, fr = _taps(_block_coords(rows, k), coarse.shape[0])
+    c0, c1, fc = _taps(_block_coords(cols, k), coarse.shape[1])
+    # The operations of _bilinear_grid, in its order: along columns, then rows.
+    top = coarse[r0, c0] * (1 - fc) + coarse[r0, c1] * fc
+    bottom = coarse[r1, c0] * (1 - fc) + coarse[r1, c1] * fc
+    out = top * (1 - fr)
+    out += bottom * fr
+    return out
+
+
+def _coarse_blur(a: np.ndarray, k: int, coarse_sigma: float) -> np.ndarray:
+    """Means of k x k blocks (the grid padded by repeating its edges), blurred."""
+    h, w = a.shape
     ph, pw = -(-h // k) * k, -(-w // k) * k
     padded = np.pad(a, ((0, ph - h), (0, pw - w)), mode="edge")
-    coarse = padded.reshape(ph // k, k, pw // k, k).mean(axis=(1, 3))
-    coarse = gaussian(coarse, coarse_sigma)
-    # Block centers sit at (i + 0.5) k - 0.5 in fine coordinates.
-    rows = (np.arange(h, dtype=np.float32) + 0.5) / k - 0.5
-    cols = (np.arange(w, dtype=np.float32) + 0.5) / k - 0.5
-    return _bilinear_grid(coarse, rows, cols)
+    return gaussian(padded.reshape(ph // k, k, pw // k, k).mean(axis=(1, 3)), coarse_sigma)
+
+
+def _block_coords(i: np.ndarray, k: int) -> np.ndarray:
+    """Fine cell indices -> coordinates on the block grid (float32): block centers
+    sit at (j + 0.5) k - 0.5 in fine coordinates."""
+    return (np.asarray(i).astype(np.float32) + 0.5) / k - 0.5
 
 
 def gaussian(a: np.ndarray, sigma_cells: float) -> np.ndarray:
@@ -69,16 +97,18 @@ def _bilinear_grid(coarse: np.ndarray, rows: np.ndarray, cols: np.ndarray) -> np
     """coarse sampled at the outer product of fractional rows x cols (clamped),
     separably: along columns on the few coarse rows, then whole-row blends."""
 
-    def taps(x: np.ndarray, n: int):
-        x = np.clip(x, 0, n - 1)
-        i0 = np.minimum(x.astype(np.int64), max(n - 2, 0))
-        i1 = np.minimum(i0 + 1, n - 1)
-        return i0, i1, (x - i0).astype(np.float32)
-
-    c0, c1, fc = taps(cols, coarse.shape[1])
-    r0, r1, fr = taps(rows, coarse.shape[0])
+    c0, c1, fc = _taps(cols, coarse.shape[1])
+    r0, r1, fr = _taps(rows, coarse.shape[0])
     across = coarse[:, c0] * (1 - fc) + coarse[:, c1] * fc  # (coarse rows, W)
     out = across[r0]
     out *= (1 - fr)[:, None]
     out += across[r1] * fr[:, None]
     return out.astype(np.float32, copy=False)
+
+
+def _taps(x: np.ndarray, n: int):
+    """Linear-interpolation taps (i0, i1, fraction) at coordinates x of n samples, clamped."""
+    x = np.clip(x, 0, n - 1)
+    i0 = np.minimum(x.astype(np.int64), max(n - 2, 0))
+    i1 = np.minimum(i0 + 1, n - 1)
+    return i0, i1, (x - i0).astype(np.float32)
