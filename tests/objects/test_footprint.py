@@ -53,3 +53,41 @@ def test_fits_on_an_instance_window_equal_the_fits_on_the_whole_image(small_scen
             windowed = estimate_tree(mask, depth[rows, cols], cam, ground, (r0, c0))
         assert windowed == whole, inst.id
     assert checked_clipped >= 2
+
+
+def test_compiled_hull_is_the_monotone_chain_of_planar_convex_hull():
+    from sketch2scene.geometry.planar import convex_hull
+    from sketch2scene.objects.footprint import _hull_into
+    from numba import njit
+
+    hull_of = njit(lambda xs, ys, n, out: _hull_into(xs, ys, n, out))
+    rng = np.random.default_rng(7)
+    for trial in range(300):
+        n = (8, 4)[trial % 2]
+        pts = rng.normal(size=(n, 2)) * 10
+        if trial % 3 == 0:  # duplicates and collinear points, which the pop rule decides
+            pts[1] = pts[0]
+            pts[2] = (pts[3] + pts[4 % n]) / 2 if n > 4 else pts[2]
+        if trial % 5 == 0:
+            pts = np.round(pts)
+        out = np.empty((2 * n, 2))
+        m = hull_of(np.ascontiguousarray(pts[:, 0]), np.ascontiguousarray(pts[:, 1]), n, out)
+        want = convex_hull(pts)
+        assert np.array_equal(out[:m], want.reshape(-1, 2)), trial
+
+
+def test_ground_sampler_is_bilinear_and_clamped_like_map_coordinates():
+    from scipy import ndimage
+
+    from sketch2scene.terrain.compile import ground_sampler
+    from sketch2scene.terrain.grid import TerrainGrid
+
+    rng = np.random.default_rng(8)
+    heights = rng.random((33, 33)) * 50
+    grid = TerrainGrid(x0_m=-10.0, z0_m=5.0, size_x_m=64.0, size_z_m=48.0, resolution=33)
+    x, z = rng.uniform(-20, 60, 2000), rng.uniform(0, 60, 2000)  # some outside the grid
+    x[:3], z[:3] = [-10.0, 54.0, 20.0], [5.0, 53.0, 53.0]  # corners and the far edge exactly
+    cols = np.clip((x + 10.0) / 64.0 * 32, 0, 32)
+    rows = np.clip((z - 5.0) / 48.0 * 32, 0, 32)
+    want = ndimage.map_coordinates(heights, [rows, cols], order=1, mode="nearest")
+    assert np.allclose(ground_sampler(grid, heights)(x, z), want, rtol=0, atol=1e-12)

@@ -20,16 +20,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 from numba import njit
 from scipy import optimize
 
 from ..geometry.camera import OrthoCamera
-from ..geometry.planar import convex_hull
-
-GroundFn = Callable[[np.ndarray, np.ndarray], np.ndarray]  # (x, z) -> y
+from ..terrain.compile import GroundSampler
+from ..terrain.kernels import ground_at
 
 
 @dataclass
@@ -61,8 +59,6 @@ def box_corners(cx: float, cz: float, yaw: float, w: float, d: float) -> list[tu
     area = sum(pts[i][0] * pts[(i + 1) % 4][1] - pts[(i + 1) % 4][0] * pts[i][1] for i in range(4))
     return pts if area > 0 else pts[::-1]
 
-
-_hull = convex_hull
 
 
 @njit(inline="always")
@@ -113,20 +109,94 @@ def _coverage_error(hull, px, py, softness, weight, target):
     return total
 
 
-def _silhouette(cam: OrthoCamera, params: np.ndarray, ground: GroundFn) -> tuple[np.ndarray, np.ndarray, float]:
+@njit(inline="always")
+def _hull_into(xs, ys, n, out):
+    """Convex hull of the points (xs[i], ys[i]), i < n, into out (>= 2n, 2), counter-
+    clockwise; returns its vertex count. The monotone chain of
+    geometry.planar.convex_hull, step for step (same vertices, same order)."""
+    order = np.arange(n)
+    for i in range(1, n):  # insertion sort by (x, y), as sorted() on tuples
+        j = i
+        while j > 0 and (xs[order[j - 1]] > xs[order[j]]
+                         or (xs[order[j - 1]] == xs[order[j]] and ys[order[j - 1]] > ys[order[j]])):
+            order[j - 1], order[j] = order[j], order[j - 1]
+            j -= 1
+    chain = np.empty((n, 2))
+    m = 0
+    for half in range(2):
+        k = 0
+        for t in range(n):
+            i = order[t] if half == 0 else order[n - 1 - t]
+            x, y = xs[i], ys[i]
+            while k >= 2 and ((chain[k - 1, 0] - chain[k - 2, 0]) * (y - chain[k - 2, 1])
+                              - (chain[k - 1, 1] - chain[k - 2, 1]) * (x - chain[k - 2, 0])) <= 0:
+                k -= 1
+            chain[k, 0], chain[k, 1] = x, y
+            k += 1
+        for t in range(k - 1):  # each half without its last point
+            out[m, 0], out[m, 1] = chain[t, 0], chain[t, 1]
+            m += 1
+    return m
+
+
+@njit(cache=True)
+def _silhouette_into(params, center, right, up, pixel_m, width_px, height_px, heights_m, x0_m, z0_m, size_x_m,
+                     size_z_m, hull, roof_hull):
+    """The box (cx, cz, yaw, w, d, h) seen by the camera: the hull of its eight
+    projected corners into hull (16, 2) and of its roof into roof_hull (8, 2), in
+    image coordinates with y up (counter-clockwise). Returns (vertices of hull, of
+    roof_hull, base height). The walls show down to the ground at each corner (on
+    a slope the uphill foot is higher than the base); the roof is h above the
+    lowest foot."""
+    cx, cz, yaw, w, d, h = params[0], params[1], params[2], abs(params[3]), abs(params[4]), abs(params[5])
+    c, s = math.cos(yaw), math.sin(yaw)
+    xs, ys = np.empty(8), np.empty(8)
+    px, pz, feet = np.empty(4), np.empty(4), np.empty(4)
+    base = np.inf
+    for i in range(4):  # footprint corners, as box_corners (the hull does not need their order)
+        dx = w / 2 if i == 1 or i == 2 else -w / 2
+        dz = d / 2 if i >= 2 else -d / 2
+        px[i], pz[i] = cx + c * dx + s * dz, cz - s * dx + c * dz
+        feet[i] = ground_at(heights_m, x0_m, z0_m, size_x_m, size_z_m, px[i], pz[i])
+        base = min(base, feet[i])
+    for i in range(8):
+        y = feet[i] if i < 4 else base + h
+        qx, qy, qz = px[i % 4] - center[0], y - center[1], pz[i % 4] - center[2]
+        xs[i] = (qx * right[0] + qy * right[1] + qz * right[2]) / pixel_m + width_px / 2 - 0.5
+        ys[i] = -(height_px / 2 - 0.5 - (qx * up[0] + qy * up[1] + qz * up[2]) / pixel_m)
+    n_hull = _hull_into(xs, ys, 8, hull)
+    n_roof = _hull_into(xs[4:], ys[4:], 4, roof_hull)
+    return n_hull, n_roof, base
+
+
+@njit(cache=True)
+def _box_loss(z, scale, center, right, up, pixel_m, width_px, height_px, heights_m, x0_m, z0_m, size_x_m, size_z_m,
+              px, py, softness, weight, target, roof_px, roof_py, roof_weight, roof_target):
+    """The box fit's loss at scaled parameters z: silhouette coverage error over the
+    window's pixels, plus half the roof's over the mask's pixels (roof arrays empty:
+    no roof cue). One compiled call per evaluation: the fit makes thousands."""
+    hull, roof_hull = np.empty((16, 2)), np.empty((8, 2))
+    n_hull, n_roof, _ = _silhouette_into(z * scale, center, right, up, pixel_m, width_px, height_px, heights_m, x0_m,
+                                         z0_m, size_x_m, size_z_m, hull, roof_hull)
+    total = _coverage_error(hull[:n_hull], px, py, softness, weight, target)
+    if roof_px.shape[0]:
+        total += 0.5 * _coverage_error(roof_hull[:n_roof], roof_px, roof_py, softness, roof_weight, roof_target)
+    return total
+
+
+def _view_args(cam: OrthoCamera, ground: GroundSampler) -> tuple:
+    """The camera and the terrain as the compiled silhouette takes them."""
+    g = ground.grid
+    return (np.asarray(cam.center_m, dtype=np.float64), cam.right, cam.up, float(cam.pixel_size_m), float(cam.width_px),
+            float(cam.height_px), ground.heights_m, float(g.x0_m), float(g.z0_m), float(g.size_x_m), float(g.size_z_m))
+
+
+def _silhouette(cam: OrthoCamera, params: np.ndarray, ground: GroundSampler) -> tuple[np.ndarray, np.ndarray, float]:
     """(hull of the whole box, hull of its roof) in image coordinates with y up
     (so hulls are counter-clockwise), and the base height."""
-    cx, cz, yaw, w, d, h = params
-    corners = np.array(box_corners(cx, cz, yaw, abs(w), abs(d)))
-    feet = ground(corners[:, 0], corners[:, 1])
-    base = float(np.min(feet))
-    # The walls show down to the ground at each corner (on a slope the uphill foot
-    # is higher than the base); the roof is H above the lowest foot.
-    pts = np.concatenate([np.column_stack([corners[:, 0], feet, corners[:, 1]]),
-                          np.column_stack([corners[:, 0], np.full(4, base + abs(h)), corners[:, 1]])])
-    cols, rows, _ = cam.project(pts)
-    xy = np.column_stack([cols, -rows])
-    return _hull(xy), _hull(xy[4:]), base
+    hull, roof_hull = np.empty((16, 2)), np.empty((8, 2))
+    n_hull, n_roof, base = _silhouette_into(np.asarray(params, dtype=np.float64), *_view_args(cam, ground), hull, roof_hull)
+    return hull[:n_hull], roof_hull[:n_roof], float(base)
 
 
 def roof_pixels(mask: np.ndarray, image: np.ndarray | None) -> np.ndarray | None:
@@ -175,7 +245,7 @@ def _near_boundary_points(mask: np.ndarray, depth_m: np.ndarray, cam: OrthoCamer
     return p[:, [0, 2]]
 
 
-def _initial_box(mask: np.ndarray, depth_m: np.ndarray, cam: OrthoCamera, ground: GroundFn,
+def _initial_box(mask: np.ndarray, depth_m: np.ndarray, cam: OrthoCamera, ground: GroundSampler,
                  roof: np.ndarray | None = None, origin: tuple[int, int] = (0, 0)) -> np.ndarray | None:
     """(cx, cz, yaw, w, d, h) from the footprint's near sides (the paper's corner
     construction), with the yaw read off the sides instead of assumed: the mask's
@@ -238,7 +308,7 @@ def window_margin_px(rows_px: int, cols_px: int) -> int:
     return fit_pad_px(rows_px, cols_px) + 4
 
 
-def fit_box(mask: np.ndarray, occluders: np.ndarray, depth_m: np.ndarray, cam: OrthoCamera, ground: GroundFn,
+def fit_box(mask: np.ndarray, occluders: np.ndarray, depth_m: np.ndarray, cam: OrthoCamera, ground: GroundSampler,
             image: np.ndarray | None = None, origin: tuple[int, int] = (0, 0)) -> BoxEstimate | None:
     """Fit a box to one instance mask (H, W bool). `occluders` (H, W bool) are other
     instances' pixels, where the box may be hidden. `depth_m` is the calibrated
@@ -270,19 +340,15 @@ def fit_box(mask: np.ndarray, occluders: np.ndarray, depth_m: np.ndarray, cam: O
     scale = np.array([1.0, 1.0, 0.2, 1.0, 1.0, 1.0])
 
     px, py, win, weight = (np.ascontiguousarray(a.reshape(-1)) for a in (px, py, win, weight))
+    roof_px = roof_py = roof_target = np.empty(0)
     if roof_win is not None:
         in_flat = in_mask.reshape(-1)
         roof_px, roof_py, roof_target = px[in_flat], py[in_flat], np.ascontiguousarray(roof_win.reshape(-1)[in_flat])
-        roof_weight = np.ones_like(roof_target)
+    roof_weight = np.ones_like(roof_target)
+    view = _view_args(cam, ground)
 
     def loss(z: np.ndarray) -> float:
-        p = z * scale
-        hull, roof_hull, _ = _silhouette(cam, p, ground)
-        total = _coverage_error(np.ascontiguousarray(hull, dtype=np.float64), px, py, softness, weight, win)
-        if roof_win is not None:
-            total += 0.5 * _coverage_error(np.ascontiguousarray(roof_hull, dtype=np.float64), roof_px, roof_py, softness,
-                                           roof_weight, roof_target)
-        return total
+        return _box_loss(z, scale, *view, px, py, softness, weight, win, roof_px, roof_py, roof_weight, roof_target)
 
     # The rectangle is symmetric under 90-degree turns and the loss has local minima
     # near a face-on view: start from the estimate, its swapped sides, and the
@@ -313,7 +379,7 @@ def fit_box(mask: np.ndarray, occluders: np.ndarray, depth_m: np.ndarray, cam: O
     return BoxEstimate((float(cx), float(cz)), float(yaw), float(w), float(d), float(h), base, iou)
 
 
-def estimate_tree(mask: np.ndarray, depth_m: np.ndarray, cam: OrthoCamera, ground: GroundFn,
+def estimate_tree(mask: np.ndarray, depth_m: np.ndarray, cam: OrthoCamera, ground: GroundSampler,
                   origin: tuple[int, int] = (0, 0)) -> TreeEstimate | None:
     """Trunk base, height and crown width from one tree's mask (H, W bool); mask and
     depth_m may be windows of the image as for fit_box (origin, window_margin_px)."""

@@ -8,7 +8,6 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from scipy import ndimage
 
 from ..bundle.codecs import quantize_heights
 from ..bundle.model import Terrain, WaterBody
@@ -17,6 +16,7 @@ from ..errors import Problem, fail
 from ..scene.loader import Scene
 from ..textures.catalog import TextureTile
 from .calibrate import Calibration, calibrate_depth
+from . import kernels
 from .grid import TerrainGrid, resolution_for
 from .heightfield import build_slices, fill_holes, sample_bev
 from .labels import infer_hidden_labels, labels_from_sources
@@ -166,14 +166,23 @@ def compile_terrain(scene: Scene, tiles: list[TextureTile], opts: TerrainOptions
     return TerrainResult(grid, terrain, heights, visible, class_idx, water, splat, calib, depth, warnings, timer.timings, report)
 
     
-def ground_sampler(grid: TerrainGrid, heights_m: np.ndarray):
-    """(x, z) -> bilinear terrain height y, meters."""
+@dataclass(frozen=True)
+class GroundSampler:
+    """(x, z) -> bilinear terrain height y, meters (kernels.ground_at: the box fit
+    samples the same function inside its compiled loss)."""
 
-    def ground(x: np.ndarray, z: np.ndarray) -> np.ndarray:
+    grid: TerrainGrid
+    heights_m: np.ndarray  # float64 (R, R), row 0 = south
+
+    def __call__(self, x: np.ndarray, z: np.ndarray) -> np.ndarray:
         x, z = np.asarray(x, dtype=np.float64), np.asarray(z, dtype=np.float64)
-        r = grid.resolution - 1
-        cols = np.clip((x - grid.x0_m) / grid.size_x_m * r, 0, r)
-        rows = np.clip((z - grid.z0_m) / grid.size_z_m * r, 0, r)
-        return ndimage.map_coordinates(heights_m, [rows.ravel(), cols.ravel()], order=1, mode="nearest").reshape(x.shape)
+        out = np.empty(x.size)
+        g = self.grid
+        kernels.ground_heights(self.heights_m, float(g.x0_m), float(g.z0_m), float(g.size_x_m), float(g.size_z_m),
+                               np.ascontiguousarray(x.ravel()), np.ascontiguousarray(z.ravel()), out)
+        return out.reshape(x.shape)
 
-    return ground
+
+def ground_sampler(grid: TerrainGrid, heights_m: np.ndarray) -> GroundSampler:
+    """(x, z) -> bilinear terrain height y, meters."""
+    return GroundSampler(grid, np.ascontiguousarray(heights_m, dtype=np.float64))

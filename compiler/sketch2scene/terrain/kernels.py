@@ -513,3 +513,24 @@ def _tap(v, k, n):
     i0 = min(int(x), max(n - 2, 0))
     i1 = min(i0 + 1, n - 1)
     return x - i0, i0, i1
+
+
+@njit(inline="always")
+def ground_at(heights_m, x0_m, z0_m, size_x_m, size_z_m, x_m, z_m):
+    """Bilinear height of the vertex grid heights_m (R, R; row 0 = south, spanning
+    [x0, x0 + size_x] x [z0, z0 + size_z]) at (x_m, z_m), clamped to the grid."""
+    r = heights_m.shape[0] - 1
+    c = min(max((x_m - x0_m) / size_x_m * r, 0.0), float(r))
+    q = min(max((z_m - z0_m) / size_z_m * r, 0.0), float(r))
+    j0, i0 = min(int(c), r - 1), min(int(q), r - 1)
+    tc, tq = c - j0, q - i0
+    south = heights_m[i0, j0] * (1.0 - tc) + heights_m[i0, j0 + 1] * tc
+    north = heights_m[i0 + 1, j0] * (1.0 - tc) + heights_m[i0 + 1, j0 + 1] * tc
+    return south * (1.0 - tq) + north * tq
+
+
+@njit(cache=True)
+def ground_heights(heights_m, x0_m, z0_m, size_x_m, size_z_m, x_m, z_m, out):
+    """ground_at for points x_m, z_m (N,) into out (N,)."""
+    for i in range(x_m.shape[0]):
+        out[i] = ground_at(heights_m, x0_m, z0_m, size_x_m, size_z_m, x_m[i], z_m[i])
