@@ -93,7 +93,7 @@ def copy_floor_s(read_bytes: int, write_bytes: int, repeats: int = 5) -> float:
     return float(np.median(times))
 
 
-def run(sizes: list[int], repeats: int, out_dir: Path, baseline_max: int = 2048) -> dict:
+def run(sizes: list[int], repeats: int, out_dir: Path, baseline_max: int = 4096) -> dict:
     from sketch2scene.synth.render import synthesize
     from sketch2scene.synth.world import SynthOptions
 
