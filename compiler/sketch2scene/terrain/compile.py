@@ -166,7 +166,7 @@ def compile_terrain(scene: Scene, tiles: list[TextureTile], opts: TerrainOptions
     return TerrainResult(grid, terrain, heights, visible, class_idx, water, splat, calib, depth, warnings, timer.timings, report)
 
     
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class GroundSampler:
     """(x, z) -> bilinear terrain height y, meters (kernels.ground_at: the box fit
     samples the same function inside its compiled loss)."""

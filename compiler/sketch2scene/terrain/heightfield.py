@@ -19,7 +19,6 @@ from dataclasses import dataclass
 
 import numba
 import numpy as np
-from scipy import ndimage
 
 from ..geometry.camera import OrthoCamera
 from . import kernels
