@@ -122,11 +122,12 @@ def quantize_rows(weights, total, out):
             quantize_shares(w, all_layers, n_layers, total, out, i)
 
 
-def png_bytes(image: np.ndarray, mode: str) -> bytes:
-    """Deterministic PNG (no time or text chunks) of a uint8/uint16 array."""
+def png_bytes(image: np.ndarray, mode: str, compress_level: int = 6) -> bytes:
+    """Deterministic PNG (no time or text chunks) of a uint8/uint16 array; zlib
+    compress_level 0-9 (6: zlib's default balance of size and time)."""
     buf = io.BytesIO()
     Image.fromarray(np.ascontiguousarray(image), mode=None).convert(mode).save(
-        buf, format="PNG", optimize=False, compress_level=6
+        buf, format="PNG", optimize=False, compress_level=compress_level
     )
     return buf.getvalue()
 

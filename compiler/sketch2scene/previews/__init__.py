@@ -9,7 +9,7 @@ import numpy as np
 from ..bundle.codecs import png_bytes
 from ..bundle.model import Bundle
 from ..geometry.camera import OrthoCamera
-from .maps import PREVIEW_PX, heightmap_preview, placements_preview, splat_preview
+from .maps import PREVIEW_PNG_LEVEL, PREVIEW_PX, heightmap_preview, placements_preview, splat_preview
 from .render import render_bundle
 from .sheet import contact_sheet
 
@@ -26,6 +26,6 @@ def previews(bundle: Bundle, inputs: dict[str, np.ndarray] | None = None, size_p
         pictures["render"] = rendered
     sheet = contact_sheet({**(inputs or {}), **({"compiled scene, same camera": rendered} if rendered is not None else {}),
                            "splat": pictures["splat"], "placements": pictures["placements"]})
-    out = {f"previews/{name}.png": png_bytes(img, "RGB") for name, img in pictures.items()}
-    out["previews/contact-sheet.png"] = png_bytes(sheet, "RGB")
+    out = {f"previews/{name}.png": png_bytes(img, "RGB", PREVIEW_PNG_LEVEL) for name, img in pictures.items()}
+    out["previews/contact-sheet.png"] = png_bytes(sheet, "RGB", PREVIEW_PNG_LEVEL)
     return out

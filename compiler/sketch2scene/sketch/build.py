@@ -15,6 +15,7 @@ import numpy as np
 from ..bundle.codecs import png_bytes
 from ..defaults import CompileOptions, SketchOptions
 from ..errors import Problem
+from ..previews.maps import PREVIEW_PNG_LEVEL
 from .files import Sketch
 from .fidelity import bundle_masks, fidelity_picture, layout_fidelity
 from .legend import paint_masks
@@ -78,7 +79,7 @@ def compile_sketch(sketch: Sketch, opts: SketchOptions, compile_opts: CompileOpt
     bundle = result.bundle
     got = bundle_masks(bundle, layout)
     fidelity = layout_fidelity(built.intent, got, layout)
-    bundle.blobs["previews/layout-fidelity.png"] = png_bytes(fidelity_picture(built.intent, got, layout), "RGB")
+    bundle.blobs["previews/layout-fidelity.png"] = png_bytes(fidelity_picture(built.intent, got, layout), "RGB", PREVIEW_PNG_LEVEL)
     bundle.report["sketch"] = {
         "path": Path(sketch.path).name, "sha256": sketch.sha256, "categories": sketch.categories,
         "view": opts.view, "style": built.style.name, "prompt": opts.prompt, "seed": opts.seed,
