@@ -6,6 +6,9 @@ same kernel varies by 1.5x between processes here); measured back to back, round
 after round, both see the same machine. Prints one JSON line: per stage the median
 stage seconds, the median floor seconds and the median of the per-round ratios
 (each round: the median of three calls of the stage, then of three floors).
+Each round also streams STREAM_BYTES through memory (a copy far larger than any
+cache), the rate at which memory, not a cache, moves bytes: a stage's bytes at that
+rate are its memory-bandwidth floor where its arrays would fit in the caches.
 The stages get the inputs the compile gives them (a compile of SCENE first)."""
 from __future__ import annotations
 
@@ -17,6 +20,8 @@ from pathlib import Path
 import numpy as np
 
 from run import copy_floor_s, stage_bytes
+
+STREAM_BYTES = 512 * 2**20  # read and written: 1 GiB through memory per call
 
 
 def main() -> int:
@@ -52,11 +57,13 @@ def main() -> int:
     w, h = Image.open(scene_dir / "basemap.png").size
     nbytes = stage_bytes(w * h, grid.resolution, a, layers)
     times: dict[str, list[tuple[float, float]]] = {k: [] for k in stages}
+    stream_gbps: list[float] = []
     # Memory this VM's guest has not touched yet costs a host fault per page on
     # first use (a 560 MB floor took 0.84 s once, 0.085 s right after): in each
     # round a stage and its floor run three times each, the median kept, so both
     # write fresh arrays into memory already recycled, as in a steady compile.
     for _ in range(rounds):
+        stream_gbps.append(2 * STREAM_BYTES / copy_floor_s(STREAM_BYTES, STREAM_BYTES, repeats=3) / 1e9)
         for name, stage in stages.items():
             t_stage = []
             for _ in range(3):
@@ -66,8 +73,12 @@ def main() -> int:
                 del out
             times[name].append((float(np.median(t_stage)), copy_floor_s(*nbytes[name], repeats=3)))
     report = {name: {"stage_s": float(np.median([s for s, _ in v])), "floor_s": float(np.median([f for _, f in v])),
-                     "ratio": float(np.median([s / max(f, 1e-9) for s, f in v])), "rounds": rounds}
+                     "ratio": float(np.median([s / max(f, 1e-9) for s, f in v])), "rounds": rounds,
+                     # The stage against its bytes at the memory's streaming rate of the same round.
+                     "memory_floor_s": float(np.median([sum(nbytes[name]) / (g * 1e9) for g in stream_gbps])),
+                     "memory_ratio": float(np.median([s * g * 1e9 / sum(nbytes[name]) for (s, _), g in zip(v, stream_gbps)]))}
               for name, v in times.items()}
+    report["memory_gbps"] = float(np.median(stream_gbps))
     print(json.dumps(report))
     return 0
 

@@ -273,6 +273,17 @@ def markdown(result: dict) -> str:
         f = r["floors_interleaved"]
         lines.append(f"| {r['size_px']} | " + " | ".join(
             f"{f[k]['stage_s']:.3f} | {f[k]['floor_s']:.4f} | {f[k]['ratio']:.1f}x" for k in ("rasterize", "fill", "splat")) + " |")
+    rates = [r["floors_interleaved"]["memory_gbps"] for r in result["rows"]]
+    lines += ["", "Against the memory's own rate: where a stage's arrays fit in the caches, a copy of them is a cache copy "
+              "(the GB/s above), not the memory-bandwidth limit. The same rounds also stream 1 GiB through memory "
+              f"(`bench/floors.py:STREAM_BYTES`, far beyond the caches: {min(rates):.1f}-{max(rates):.1f} GB/s in this run); "
+              "memory floor = the stage's bytes at that rate, ratio = stage / memory floor (median of the per-round ratios).", "",
+              "| image px | rasterize memory floor s | ratio | fill memory floor s | ratio | splat memory floor s | ratio |",
+              "|---|---|---|---|---|---|---|"]
+    for r in result["rows"]:
+        f = r["floors_interleaved"]
+        lines.append(f"| {r['size_px']} | " + " | ".join(
+            f"{f[k]['memory_floor_s']:.4f} | {f[k]['memory_ratio']:.1f}x" for k in ("rasterize", "fill", "splat")) + " |")
     lines += ["", "## USD export of the same bundles", "",
               "| image px | read + validate bundle s | export s | pxr.UsdValidation s | errors | .usdc MB | peak MB |", "|---|---|---|---|---|---|---|"]
     for r in result["rows"]:
@@ -299,6 +310,8 @@ def main() -> int:
         print(next(line for line in table.splitlines() if "**ours**" in line))
         interleaved = table.split("The same stages alone", 1)[1]
         print("interleaved " + next(line for line in interleaved.splitlines() if line.startswith("| 256 |")))
+        memory = table.split("Against the memory's own rate", 1)[1]
+        print("memory rate " + next(line for line in memory.splitlines() if line.startswith("| 256 |")))
         return 0
     result = run(args.sizes, args.repeats, work)
     result["sweep"] = {"size_px": 512, "rows": seed_sweep(work, 512, [0, 1, 2, 3, 4, 5])}
