@@ -108,6 +108,7 @@ class ObjectOptions:
     assets_catalog: str | None = None
     min_mask_px: int = 12  # smaller instances are reported, not placed
     bridge_clearance_m: float = 1.0
+    fit_workers: int | None = None  # box fits at once (threads); None: numba's thread count
 
 
 # --- sketch input (issue 7) -------------------------------------------------------

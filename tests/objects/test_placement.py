@@ -61,3 +61,16 @@ def test_user_asset_library_is_used_and_scaled(small_scene, tmp_path):
     (lib / "bad.json").write_text(json.dumps({"format": "sketch2scene.assets/1", "assets": [
         {"id": "x", "path": "assets.json", "category": "building", "bounds": {"min": [0, 0, 0], "max": [1, 1, 1]}}]}))
     assert main(["compile", str(small_scene), "-o", str(tmp_path / "c"), "--assets", str(lib / "bad.json")]) == 1
+
+
+def test_box_fits_on_several_threads_equal_the_fits_one_at_a_time(small_scene):
+    """The box fits run on a thread pool (ObjectOptions.fit_workers): the placements
+    do not depend on how many run at once."""
+    from sketch2scene.defaults import CompileOptions, ObjectOptions
+    from sketch2scene.pipeline import compile_folder
+
+    def prefabs(workers):
+        return compile_folder(small_scene, CompileOptions(objects=ObjectOptions(fit_workers=workers))).bundle.prefabs
+
+    one = prefabs(1)
+    assert len(one) >= 2 and prefabs(3) == one

@@ -4,9 +4,11 @@ from __future__ import annotations
 import hashlib
 import math
 import time
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field, replace
 from typing import Any
 
+import numba
 import numpy as np
 from scipy import ndimage
 
@@ -93,22 +95,36 @@ def compile_objects(scene: Scene, instances: list[Instance], terrain: TerrainRes
     hidden_base: list[bool] = []  # per tree in result.trees
     counts: dict[str, int] = {}
     grid = terrain.grid
-    for inst in instances:
+    kinds = [category_rule(inst.category, overrides)["kind"] for inst in instances]
+    placed = [k not in ("skip", "detail") and inst.area_px >= opts.min_mask_px for k, inst in zip(kinds, instances)]
+
+    def window(inst: Instance):
+        """The instance's window of the image: per-instance work costs its own
+        pixels, not the image's (same results, window_margin_px)."""
+        mask, origin = inst.window(window_margin_px(*inst.crop.shape))
+        rows_w, cols_w = slice(origin[0], origin[0] + mask.shape[0]), slice(origin[1], origin[1] + mask.shape[1])
+        return mask, origin, depth[rows_w, cols_w], union[rows_w, cols_w], image[rows_w, cols_w] if image is not None else None
+
+    def fit(inst: Instance):
+        mask, origin, depth_w, union_w, image_w = window(inst)
+        return fit_box(mask, union_w & ~mask, depth_w, cam, ground, image_w, origin)
+
+    # Box fits are independent and their loss runs without the GIL: one per core,
+    # each the same as alone (results are taken in instance order).
+    prefabs = [inst for inst, k, ok in zip(instances, kinds, placed) if ok and k != "tree"]
+    workers = opts.fit_workers if opts.fit_workers is not None else numba.get_num_threads()
+    with ThreadPoolExecutor(max_workers=max(1, min(workers, len(prefabs)))) as pool:
+        boxes = dict(zip((id(inst) for inst in prefabs), pool.map(fit, prefabs)))
+    for inst, kind, ok in zip(instances, kinds, placed):
         rule = category_rule(inst.category, overrides)
-        kind = rule["kind"]
         if kind in ("skip", "detail"):
             counts[kind] = counts.get(kind, 0) + 1
             continue
-        if inst.area_px < opts.min_mask_px:
+        if not ok:
             result.warnings.append(Problem("S2S-W104", f"instance {inst.id} ({inst.category}) is too small to place",
                                            file="objects.json", actual=inst.area_px, expected=f">= {opts.min_mask_px} px"))
             continue
-        # The instance's window of the image: per-instance work costs its own pixels,
-        # not the image's (same results, window_margin_px).
-        mask, origin = inst.window(window_margin_px(*inst.crop.shape))
-        rows_w, cols_w = slice(origin[0], origin[0] + mask.shape[0]), slice(origin[1], origin[1] + mask.shape[1])
-        depth_w, union_w = depth[rows_w, cols_w], union[rows_w, cols_w]
-        image_w = image[rows_w, cols_w] if image is not None else None
+        mask, origin, depth_w, union_w, image_w = window(inst)
         if kind == "tree":
             est = estimate_tree(mask, depth_w, cam, ground, origin)
             if est is None or not _inside(grid, est.base_m[0], est.base_m[2]):
@@ -134,9 +150,8 @@ def compile_objects(scene: Scene, instances: list[Instance], terrain: TerrainRes
                                              rotation_rad=rot, color_srgb=tint))
             counts["tree"] = counts.get("tree", 0) + 1
             continue
-        # Prefabs: fit a box footprint.
-        occluders = union_w & ~mask
-        box = fit_box(mask, occluders, depth_w, cam, ground, image_w, origin)
+        # Prefabs: the box footprint fitted above.
+        box = boxes[id(inst)]
         if box is None or not _inside(grid, *box.center_m):
             result.warnings.append(Problem("S2S-W104", f"instance {inst.id} ({inst.category}): no ground under it", file="objects.json"))
             continue

@@ -97,7 +97,7 @@ def _soft_coverage(hull, px, py, softness=0.6):
     return out
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _coverage_error(hull, px, py, softness, weight, target):
     """sum(weight * (_soft_coverage(hull, px, py) - target)^2) in one pass over the
     pixels (N,), without the temporaries: the box fit evaluates it thousands of times."""
@@ -139,7 +139,7 @@ def _hull_into(xs, ys, n, out):
     return m
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _silhouette_into(params, center, right, up, pixel_m, width_px, height_px, heights_m, x0_m, z0_m, size_x_m,
                      size_z_m, hull, roof_hull):
     """The box (cx, cz, yaw, w, d, h) seen by the camera: the hull of its eight
@@ -169,7 +169,7 @@ def _silhouette_into(params, center, right, up, pixel_m, width_px, height_px, he
     return n_hull, n_roof, base
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _box_loss(z, scale, center, right, up, pixel_m, width_px, height_px, heights_m, x0_m, z0_m, size_x_m, size_z_m,
               px, py, softness, weight, target, roof_px, roof_py, roof_weight, roof_target):
     """The box fit's loss at scaled parameters z: silhouette coverage error over the
