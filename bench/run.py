@@ -186,6 +186,13 @@ TERRAIN_STAGES = ("textures", "calibrate", "unproject", "rasterize", "fill", "la
                   "encode")
 
 
+def _interleaved_rows(result: dict, cells) -> list[str]:
+    """One table row per size from bench/floors.py's measurements: cells(stage's
+    figures) for rasterize, fill and splat."""
+    return [f"| {r['size_px']} | " + " | ".join(cells(r["floors_interleaved"][k]) for k in ("rasterize", "fill", "splat")) + " |"
+            for r in result["rows"]]
+
+
 def markdown(result: dict) -> str:
     lines = [
         "# Benchmarks", "",
@@ -269,10 +276,7 @@ def markdown(result: dict) -> str:
               "has not touched yet costs a host fault per page the first time. Ratio = the median of the per-round ratios.", "",
               "| image px | rasterize s | floor s | ratio | fill s | floor s | ratio | splat s | floor s | ratio |",
               "|---|---|---|---|---|---|---|---|---|---|"]
-    for r in result["rows"]:
-        f = r["floors_interleaved"]
-        lines.append(f"| {r['size_px']} | " + " | ".join(
-            f"{f[k]['stage_s']:.3f} | {f[k]['floor_s']:.4f} | {f[k]['ratio']:.1f}x" for k in ("rasterize", "fill", "splat")) + " |")
+    lines += _interleaved_rows(result, lambda f: f"{f['stage_s']:.3f} | {f['floor_s']:.4f} | {f['ratio']:.1f}x")
     rates = [r["floors_interleaved"]["memory_gbps"] for r in result["rows"]]
     lines += ["", "Against the memory's own rate: where a stage's arrays fit in the caches, a copy of them is a cache copy "
               "(the GB/s above), not the memory-bandwidth limit. The same rounds also stream 1 GiB through memory "
@@ -280,10 +284,7 @@ def markdown(result: dict) -> str:
               "memory floor = the stage's bytes at that rate, ratio = stage / memory floor (median of the per-round ratios).", "",
               "| image px | rasterize memory floor s | ratio | fill memory floor s | ratio | splat memory floor s | ratio |",
               "|---|---|---|---|---|---|---|"]
-    for r in result["rows"]:
-        f = r["floors_interleaved"]
-        lines.append(f"| {r['size_px']} | " + " | ".join(
-            f"{f[k]['memory_floor_s']:.4f} | {f[k]['memory_ratio']:.1f}x" for k in ("rasterize", "fill", "splat")) + " |")
+    lines += _interleaved_rows(result, lambda f: f"{f['memory_floor_s']:.4f} | {f['memory_ratio']:.1f}x")
     lines += ["", "## USD export of the same bundles", "",
               "| image px | read + validate bundle s | export s | pxr.UsdValidation s | errors | .usdc MB | peak MB |", "|---|---|---|---|---|---|---|"]
     for r in result["rows"]:
