@@ -60,7 +60,6 @@ def box_corners(cx: float, cz: float, yaw: float, w: float, d: float) -> list[tu
     return pts if area > 0 else pts[::-1]
 
 
-
 @njit(inline="always")
 def _outward_normals(hull):
     """Unit outward normals (nx, ny) of the edges of a counter-clockwise hull (V, 2):
