@@ -118,24 +118,32 @@ def fill_holes(values: np.ndarray, known: np.ndarray, iterations: int = 40, biha
 
 def _biharmonic(values: np.ndarray, known: np.ndarray) -> np.ndarray:
     """Thin-plate fill: minimize the squared Laplacian (5-point, replicated borders)
-    over the unknown cells with the known cells fixed."""
+    over the unknown cells with the known cells fixed.
+
+    The normal equations' rows for the unknowns, (L^T L)[u, :] = L[N, u]^T L[N, :],
+    need only the Laplacian rows N of the cells next to an unknown: assembling those
+    (not the whole grid's) keeps the cost with the holes. Integer entries, so the
+    matrix is exact in any summation order."""
     import scipy.sparse as sp
     from scipy.sparse.linalg import spsolve
 
     h, w = values.shape
     n = h * w
-    idx = np.arange(n).reshape(h, w)
-    rows, cols = [], []
-    for di, dj in ((-1, 0), (1, 0), (0, -1), (0, 1)):
-        ii = np.clip(np.arange(h)[:, None] + di, 0, h - 1)
-        jj = np.clip(np.arange(w)[None, :] + dj, 0, w - 1)
-        rows.append(idx.ravel())
-        cols.append(np.broadcast_to(idx[ii, jj], (h, w)).ravel())
-    lap = sp.csr_matrix((np.ones(4 * n), (np.concatenate(rows), np.concatenate(cols))), shape=(n, n)) - 4 * sp.identity(n, format="csr")
-    b = (lap.T @ lap).tocsr()
-    u = ~known.ravel()
+    unknown = ~known
+    near = unknown.copy()  # the unknowns and their 4-neighbours
+    near[1:] |= unknown[:-1]
+    near[:-1] |= unknown[1:]
+    near[:, 1:] |= unknown[:, :-1]
+    near[:, :-1] |= unknown[:, 1:]
+    rows_k = np.flatnonzero(near)
+    m = len(rows_k)
+    r, c = np.divmod(rows_k, w)
+    cols = [np.clip(r + di, 0, h - 1) * w + np.clip(c + dj, 0, w - 1) for di, dj in ((-1, 0), (1, 0), (0, -1), (0, 1))]
+    lap = sp.csr_matrix((np.ones(4 * m), (np.tile(np.arange(m), 4), np.concatenate(cols))), shape=(m, n)) \
+        - 4 * sp.csr_matrix((np.ones(m), (np.arange(m), rows_k)), shape=(m, n))
+    u = unknown.ravel()
+    b_u = (lap[:, u].T @ lap).tocsr()
     x = values.ravel().copy()
-    b_u = b[u]
     x[u] = spsolve(b_u[:, u].tocsc(), -(b_u[:, ~u] @ x[~u]))
     return x.reshape(h, w)
 
