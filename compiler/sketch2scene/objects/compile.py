@@ -95,8 +95,7 @@ def compile_objects(scene: Scene, instances: list[Instance], terrain: TerrainRes
     hidden_base: list[bool] = []  # per tree in result.trees
     counts: dict[str, int] = {}
     grid = terrain.grid
-    kinds = [category_rule(inst.category, overrides)["kind"] for inst in instances]
-    placed = [k not in ("skip", "detail") and inst.area_px >= opts.min_mask_px for k, inst in zip(kinds, instances)]
+    rules = [category_rule(inst.category, overrides) for inst in instances]
 
     def window(inst: Instance):
         """The instance's window of the image: per-instance work costs its own
@@ -105,26 +104,30 @@ def compile_objects(scene: Scene, instances: list[Instance], terrain: TerrainRes
         rows_w, cols_w = slice(origin[0], origin[0] + mask.shape[0]), slice(origin[1], origin[1] + mask.shape[1])
         return mask, origin, depth[rows_w, cols_w], union[rows_w, cols_w], image[rows_w, cols_w] if image is not None else None
 
-    def fit(inst: Instance):
-        mask, origin, depth_w, union_w, image_w = window(inst)
+    # Windows of the instances to place (None: skipped, a detail, or too small).
+    windows = [window(inst) if rule["kind"] not in ("skip", "detail") and inst.area_px >= opts.min_mask_px else None
+               for inst, rule in zip(instances, rules)]
+
+    def fit(k: int):
+        mask, origin, depth_w, union_w, image_w = windows[k]
         return fit_box(mask, union_w & ~mask, depth_w, cam, ground, image_w, origin)
 
     # Box fits are independent and their loss runs without the GIL: one per core,
     # each the same as alone (results are taken in instance order).
-    prefabs = [inst for inst, k, ok in zip(instances, kinds, placed) if ok and k != "tree"]
+    prefabs = [k for k, (rule, win) in enumerate(zip(rules, windows)) if win is not None and rule["kind"] != "tree"]
     workers = opts.fit_workers if opts.fit_workers is not None else numba.get_num_threads()
     with ThreadPoolExecutor(max_workers=max(1, min(workers, len(prefabs)))) as pool:
-        boxes = dict(zip((id(inst) for inst in prefabs), pool.map(fit, prefabs)))
-    for inst, kind, ok in zip(instances, kinds, placed):
-        rule = category_rule(inst.category, overrides)
+        boxes = dict(zip(prefabs, pool.map(fit, prefabs)))
+    for k, (inst, rule, win) in enumerate(zip(instances, rules, windows)):
+        kind = rule["kind"]
         if kind in ("skip", "detail"):
             counts[kind] = counts.get(kind, 0) + 1
             continue
-        if not ok:
+        if win is None:
             result.warnings.append(Problem("S2S-W104", f"instance {inst.id} ({inst.category}) is too small to place",
                                            file="objects.json", actual=inst.area_px, expected=f">= {opts.min_mask_px} px"))
             continue
-        mask, origin, depth_w, union_w, image_w = window(inst)
+        mask, origin, depth_w, union_w, image_w = win
         if kind == "tree":
             est = estimate_tree(mask, depth_w, cam, ground, origin)
             if est is None or not _inside(grid, est.base_m[0], est.base_m[2]):
@@ -151,7 +154,7 @@ def compile_objects(scene: Scene, instances: list[Instance], terrain: TerrainRes
             counts["tree"] = counts.get("tree", 0) + 1
             continue
         # Prefabs: the box footprint fitted above.
-        box = boxes[id(inst)]
+        box = boxes[k]
         if box is None or not _inside(grid, *box.center_m):
             result.warnings.append(Problem("S2S-W104", f"instance {inst.id} ({inst.category}): no ground under it", file="objects.json"))
             continue

@@ -20,15 +20,16 @@ def flatten_roads(heights_m: np.ndarray, road: np.ndarray, grid: TerrainGrid, op
     sigma = max(opts.road_flatten_width_m / 2.0 / cell, 0.5)
     w = road.astype(np.float32)
     inside = distance_cells(~road) * cell  # 0 on the road, grows outside
+    feather_m = max(opts.road_edge_blend_m, 1e-6)
     # Only the road and its feather change (a few percent of a terrain): the smoothed
     # surface and the blend are evaluated there only, element by element as on the
     # whole grid, so the same bytes.
-    at = np.flatnonzero(inside.ravel() < max(opts.road_edge_blend_m, 1e-6))
+    at = np.flatnonzero(inside.ravel() < feather_m)
     rows, cols = np.divmod(at, heights_m.shape[1])
     num_at, den_at = smooth_at(heights_m * w, sigma, rows, cols), smooth_at(w, sigma, rows, cols)
     h_at = heights_m.ravel()[at]
     flat = np.where(den_at > 1e-6, num_at / np.maximum(den_at, 1e-6), h_at)
-    blend = np.clip(1.0 - inside.ravel()[at] / max(opts.road_edge_blend_m, 1e-6), 0.0, 1.0)
+    blend = np.clip(1.0 - inside.ravel()[at] / feather_m, 0.0, 1.0)
     blend = blend * blend * (3 - 2 * blend)
     out = np.array(heights_m, copy=True)
     out.ravel()[at] = h_at * (1 - blend) + flat * blend
