@@ -12,9 +12,10 @@ import numpy as np
 _MIRROR = np.array([-1.0, 1.0, 1.0])
 
 
-def unity_to_rh_points(points: np.ndarray) -> np.ndarray:
-    """Points or directions, shape (..., 3), Unity frame -> right-handed Y-up (and back)."""
-    return np.asarray(points, dtype=np.float64) * _MIRROR
+def unity_to_rh_points(points: np.ndarray, dtype=np.float64) -> np.ndarray:
+    """Points or directions, shape (..., 3), Unity frame -> right-handed Y-up (and back),
+    as float64 or float32 (the mirror is exact: float32 is float64 rounded once)."""
+    return np.asarray(points, dtype=dtype) * _MIRROR.astype(dtype)
 
 
 def unity_to_rh_quat(quat_xyzw: np.ndarray) -> np.ndarray:

@@ -146,3 +146,32 @@ def test_blender_imports_the_export(compiled, tmp_path, suffix):
     np.testing.assert_allclose(r["terrain_max"][:2], [-t.position_m[0], -t.position_m[2]], atol=0.05)
     assert "TerrainBaked" in r["textured_materials"]
     assert r["render_std"] > 0.02  # not a blank picture
+
+
+def test_terrain_tiles_carry_the_whole_grids_normals(compiled, tmp_path):
+    """Tiles (7 quads: not a divisor of the grid) get the normals of the whole grid,
+    central differences across tile edges included, mirrored into the right-handed frame."""
+    from pxr import Usd, UsdGeom
+
+    from sketch2scene.terrain.grid import terrain_normals
+
+    bundle = read_bundle(compiled)
+    out = tmp_path / "s.usdc"
+    export_usd(bundle, out, UsdOptions(tile_quads=7))
+    t = bundle.terrain
+    r = t.heightmap_resolution
+    want = terrain_normals(t.heights_m(), t.size_m[0] / (r - 1), t.size_m[2] / (r - 1)) * [-1, 1, 1]
+    stage = Usd.Stage.Open(str(out))
+    seen = 0
+    for prim in stage.Traverse():
+        if prim.GetName().startswith("tile_"):
+            mesh = UsdGeom.Mesh(prim)
+            pts = np.array(mesh.GetPointsAttr().Get())
+            cols = np.rint((-pts[:, 0] - t.position_m[0]) / t.size_m[0] * (r - 1)).astype(int)
+            rows = np.rint((pts[:, 2] - t.position_m[2]) / t.size_m[2] * (r - 1)).astype(int)
+            np.testing.assert_array_equal(np.array(mesh.GetNormalsAttr().Get()), want[rows, cols].astype(np.float32))
+            lo, hi = np.array(mesh.GetExtentAttr().Get())
+            np.testing.assert_array_equal(lo, pts.min(axis=0))
+            np.testing.assert_array_equal(hi, pts.max(axis=0))
+            seen += len(pts)
+    assert seen >= r * r

@@ -41,8 +41,11 @@ def resolution_for(size_m: float, ground_sample_m: float, lo: int = 33, hi: int 
     return r
 
 
-def terrain_normals(heights_m: np.ndarray, dx_m: float, dz_m: float) -> np.ndarray:
-    """Unit normals (R, R, 3) of a heightfield, Unity frame (rows = z, columns = x)."""
-    gz, gx = np.gradient(heights_m, dz_m, dx_m)
-    n = np.stack([-gx, np.ones_like(gx), -gz], axis=-1)
-    return n / np.linalg.norm(n, axis=-1, keepdims=True)
+def terrain_normals(heights_m: np.ndarray, dx_m: float, dz_m: float, dtype=np.float64) -> np.ndarray:
+    """Unit normals (R, C, 3) of a heightfield (R, C), Unity frame (rows = z,
+    columns = x), from central differences (np.gradient's), in float64 or float32."""
+    from . import kernels  # compiled: loaded on first use only
+
+    out = np.empty((*np.shape(heights_m), 3), dtype=dtype)
+    kernels.heightfield_normals(np.ascontiguousarray(heights_m, dtype=np.float64), float(dx_m), float(dz_m), out)
+    return out

@@ -19,6 +19,7 @@ import math
 import os
 import shutil
 import tempfile
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -103,18 +104,30 @@ def _bind(prim, mat) -> None:
     UsdShade.MaterialBindingAPI.Apply(prim).Bind(mat)
 
 
-def _mesh(stage, path: str, points_rh: np.ndarray, faces_rh: np.ndarray, normals_rh: np.ndarray | None = None,
+def _face_arrays(faces_rh: np.ndarray) -> tuple:
+    """(faceVertexCounts, faceVertexIndices) Vt arrays of faces (F, K): built once for
+    meshes that share a topology (the terrain's tiles)."""
+    from pxr import Vt
+
+    return (Vt.IntArray.FromNumpy(np.full(len(faces_rh), faces_rh.shape[1], np.int32)),
+            Vt.IntArray.FromNumpy(np.ascontiguousarray(faces_rh.reshape(-1), dtype=np.int32)))
+
+
+def _mesh(stage, path: str, points_rh: np.ndarray, faces_rh: np.ndarray | tuple, normals_rh: np.ndarray | None = None,
           st: np.ndarray | None = None):
+    """faces_rh: (F, K) vertex indices, or their _face_arrays."""
     from pxr import Sdf, UsdGeom, Vt
 
     mesh = UsdGeom.Mesh.Define(stage, path)
     mesh.CreatePointsAttr(_vec3f(points_rh))
-    mesh.CreateFaceVertexCountsAttr(Vt.IntArray.FromNumpy(np.full(len(faces_rh), faces_rh.shape[1], np.int32)))
-    mesh.CreateFaceVertexIndicesAttr(Vt.IntArray.FromNumpy(np.ascontiguousarray(faces_rh.reshape(-1), dtype=np.int32)))
+    counts, indices = faces_rh if isinstance(faces_rh, tuple) else _face_arrays(faces_rh)
+    mesh.CreateFaceVertexCountsAttr(counts)
+    mesh.CreateFaceVertexIndicesAttr(indices)
     mesh.CreateSubdivisionSchemeAttr(UsdGeom.Tokens.none)
     mesh.CreateOrientationAttr(UsdGeom.Tokens.rightHanded)
-    lo, hi = points_rh.min(axis=0), points_rh.max(axis=0)
-    mesh.CreateExtentAttr(_vec3f(np.stack([lo, hi])))
+    # The extent from a (3, N) copy: numpy reduces the rows of an (N, 3) array ~10x slower.
+    by_axis = np.ascontiguousarray(np.reshape(points_rh, (-1, 3)).T)
+    mesh.CreateExtentAttr(_vec3f(np.stack([by_axis.min(axis=1), by_axis.max(axis=1)])))
     if normals_rh is not None:
         mesh.CreateNormalsAttr(_vec3f(normals_rh))
         mesh.SetNormalsInterpolation(UsdGeom.Tokens.vertex)
@@ -187,9 +200,12 @@ def export_usd(bundle: Bundle, out_path: Path, options: UsdOptions | None = None
         albedo_path = write_texture("terrain_albedo.png", png_bytes(bake_albedo(bundle, bake_px), "RGB"))
         terrain_mat = _material(stage, "/World/Terrain/Looks/TerrainBaked", texture=albedo_path, roughness=0.9)
         layer_tiles, layer_masks, tile_sizes = [], [], []
+        # Pillow encodes without holding the GIL: the layers' masks (A x A each) in parallel.
+        with ThreadPoolExecutor(max_workers=os.cpu_count() or 1) as pool:
+            mask_pngs = list(pool.map(lambda k: png_bytes(t.splat[::-1, :, k], "L"), range(len(t.layers))))
         for k, layer in enumerate(t.layers):
             layer_tiles.append(write_texture(f"layer{k}_{layer.category}_albedo.png", bundle.blobs[layer.albedo]))
-            layer_masks.append(write_texture(f"layer{k}_{layer.category}_mask.png", png_bytes(t.splat[::-1, :, k], "L")))
+            layer_masks.append(write_texture(f"layer{k}_{layer.category}_mask.png", mask_pngs[k]))
             tile_sizes.append(Gf.Vec2f(*layer.tile_size_m))
             _material(stage, f"/World/Terrain/Looks/Layer{k}", texture=layer_tiles[-1], repeat=True,
                       normal=write_texture(f"layer{k}_{layer.category}_normal.png", bundle.blobs[layer.normal]) if layer.normal else None,
@@ -212,20 +228,31 @@ def export_usd(bundle: Bundle, out_path: Path, options: UsdOptions | None = None
         x0, _, z0 = t.position_m
         xs = x0 + idx / (r - 1) * t.size_m[0]
         zs = z0 + idx / (r - 1) * t.size_m[2]
-        normals = terrain_normals(h, xs[1] - xs[0], zs[1] - zs[0])
+        # The arrays USD stores (float32), built per tile from whole-grid rows and
+        # columns: the same values as float64 arithmetic rounded once.
+        st_x, st_z = (xs - x0) / t.size_m[0], (zs - z0) / t.size_m[2]
+        quads_of: dict[tuple[int, int], tuple] = {}  # tile shape -> its faces (tiles repeat one shape)
         q = opts.tile_quads
         for ti, r0 in enumerate(range(0, n - 1, q)):
             for tj, c0 in enumerate(range(0, n - 1, q)):
-                r1, c1 = min(r0 + q, n - 1), min(c0 + q, n - 1)
-                rr, cc = np.meshgrid(np.arange(r0, r1 + 1), np.arange(c0, c1 + 1), indexing="ij")
-                pts = np.stack([xs[cc], h[rr, cc], zs[rr]], axis=-1).reshape(-1, 3)
-                st = np.stack([(xs[cc] - x0) / t.size_m[0], (zs[rr] - z0) / t.size_m[2]], axis=-1).reshape(-1, 2)
-                w = c1 - c0 + 1
-                a = (np.arange(r1 - r0)[:, None] * w + np.arange(c1 - c0)[None, :]).reshape(-1)
-                # Unity-frame quads with cross(b - a, d - a) pointing up: a, a+w (north), a+w+1, a+1.
-                quads = np.stack([a, a + w, a + w + 1, a + 1], axis=-1)
-                mesh = _mesh(stage, f"/World/Terrain/tile_{ti}_{tj}", unity_to_rh_points(pts), unity_to_rh_faces(quads),
-                             unity_to_rh_points(normals[rr, cc].reshape(-1, 3)), st)
+                rows, cols = slice(r0, min(r0 + q, n - 1) + 1), slice(c0, min(c0 + q, n - 1) + 1)
+                shape = (rows.stop - rows.start, cols.stop - cols.start)
+                pts = np.empty((*shape, 3), np.float32)
+                pts[..., 0], pts[..., 1], pts[..., 2] = xs[None, cols], h[rows, cols], zs[rows, None]
+                st = np.empty((*shape, 2), np.float32)
+                st[..., 0], st[..., 1] = st_x[None, cols], st_z[rows, None]
+                if shape not in quads_of:
+                    w = shape[1]
+                    a = (np.arange(shape[0] - 1)[:, None] * w + np.arange(w - 1)[None, :]).reshape(-1)
+                    # Unity-frame quads with cross(b - a, d - a) pointing up: a, a+w (north), a+w+1, a+1.
+                    quads_of[shape] = _face_arrays(unity_to_rh_faces(np.stack([a, a + w, a + w + 1, a + 1], axis=-1)))
+                # Normals of the tile and a one-vertex margin where the grid goes on, so
+                # that they equal the whole grid's (central differences at tile edges).
+                mr, mc = slice(max(r0 - 1, 0), rows.stop + 1), slice(max(c0 - 1, 0), cols.stop + 1)
+                normals = terrain_normals(h[mr, mc], xs[1] - xs[0], zs[1] - zs[0], np.float32)
+                normals = normals[r0 - mr.start : r0 - mr.start + shape[0], c0 - mc.start : c0 - mc.start + shape[1]]
+                mesh = _mesh(stage, f"/World/Terrain/tile_{ti}_{tj}", unity_to_rh_points(pts.reshape(-1, 3), np.float32),
+                             quads_of[shape], unity_to_rh_points(normals.reshape(-1, 3), np.float32), st.reshape(-1, 2))
                 _bind(mesh.GetPrim(), terrain_mat)
                 counts["terrain_tiles"] += 1
 
