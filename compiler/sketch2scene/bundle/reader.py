@@ -25,13 +25,18 @@ def read_bundle(root: Path) -> Bundle:
     r = t["heightmap"]["resolution"]
     heights = codecs.decode_r16(files(t["heightmap"]["path"]), r)
     n_layers = len(t["layers"])
-    # The validator already decoded (and checked) every splatmap: flip its rows to south-first.
-    splat = np.concatenate([ctx.splat_rgba[s["path"]][::-1] for s in t["splatmaps"]], axis=2)[:, :, :n_layers]
+    # The validator already decoded (and checked) every splatmap: its used channels go
+    # into one (A, A, L) array, rows flipped to south-first, in one copy.
+    a = t["alphamap_resolution"]
+    splat = np.empty((a, a, n_layers), np.uint8)
+    for k, s in enumerate(t["splatmaps"]):
+        used = min(4, n_layers - 4 * k)
+        splat[:, :, 4 * k : 4 * k + used] = ctx.splat_rgba[s["path"]][::-1, :, :used]
     terrain = Terrain(
         position_m=tuple(float(v) for v in t["position"]),
         size_m=tuple(float(v) for v in t["size"]),
         heights=heights,
-        splat=np.ascontiguousarray(splat),
+        splat=splat,
         layers=layers_from_json(t["layers"]),
     )
     densities = {d["name"]: codecs.decode_gray8(files(d["density"]["path"])) for d in m["details"]}

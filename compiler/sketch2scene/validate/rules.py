@@ -290,12 +290,18 @@ class TerrainRule(Rule):
                 ctx.add(Problem("S2S-E030", f"PNG pixel data is corrupt: {exc}", file=s["path"]))
                 return
             used = min(4, n_layers - 4 * k)
-            if used < 4 and rgba[:, :, used:].any():
-                ys, xs = np.nonzero(rgba[:, :, used:].any(axis=2))
+            # Channel by channel: numpy reduces a short last axis several times slower.
+            stray = np.zeros(rgba.shape[:2], bool)
+            for c in range(used, 4):
+                stray |= rgba[:, :, c] != 0
+            if stray.any():
+                ys, xs = np.nonzero(stray)
                 ctx.add(Problem("S2S-E035", "a channel with no layer carries weight", file=s["path"],
                                 pointer=f"pixel ({int(xs[0])}, {int(ys[0])})", actual=int(rgba[ys[0], xs[0], used:].max()), expected=0))
-            part = rgba[:, :, :used].sum(axis=2, dtype=np.int32)
-            total = part if total is None else total + part
+            if total is None:
+                total = np.zeros(rgba.shape[:2], np.int32)
+            for c in range(used):
+                total += rgba[:, :, c]
         if total is not None:
             bad = total != 255
             if bad.any():
