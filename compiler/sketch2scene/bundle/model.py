@@ -54,9 +54,11 @@ class Terrain:
     def alphamap_resolution(self) -> int:
         return int(self.splat.shape[0])
 
-    def heights_m(self) -> np.ndarray:
-        """World heights y in meters, float64 (R, R)."""
-        return self.position_m[1] + self.heights.astype(np.float64) / 65535.0 * self.size_m[1]
+    def heights_m(self, heights: np.ndarray | None = None) -> np.ndarray:
+        """World heights y in meters, float64 (R, R), of the heightmap or of samples
+        of it (uint16, any shape)."""
+        heights = self.heights if heights is None else heights
+        return self.position_m[1] + heights.astype(np.float64) / 65535.0 * self.size_m[1]
 
 
 @dataclass

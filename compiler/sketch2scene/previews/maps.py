@@ -31,7 +31,7 @@ def hillshade(heights_m: np.ndarray, cell_m: float) -> np.ndarray:
 def _shade(bundle: Bundle, n: int) -> tuple[np.ndarray, np.ndarray]:
     """(hillshade, elevation 0..1), both (n, n) north up."""
     t = bundle.terrain
-    h = _resample(t.heights_m(), n)  # row 0 = south
+    h = t.heights_m(_resample(t.heights, n))  # row 0 = south; converted after the resampling
     shade = hillshade(h, t.size_m[0] / n)[::-1]
     elev = ((h - h.min()) / max(float(np.ptp(h)), 1e-9))[::-1]
     return shade, elev
@@ -58,14 +58,21 @@ def heightmap_preview(bundle: Bundle, n: int = PREVIEW_PX) -> np.ndarray:
 
 
 def _fill_water(bundle: Bundle, img: np.ndarray, alpha: float) -> None:
-    from skimage.draw import polygon
+    """Tint the pixels whose centers lie in a water outline (each pixel once)."""
+    import cv2
 
     n = img.shape[0]
+    inside = np.zeros(img.shape[:2], np.uint8)
     for w in bundle.water:
         pts = np.asarray(w.outline_m)
         rr, cc = _world_to_px(bundle, pts[:, 0], pts[:, 1], n)
-        fr, fc = polygon(rr, cc, img.shape[:2])
-        img[fr, fc] = img[fr, fc] * (1 - alpha) + np.array(WATER_SRGB) * alpha
+        # OpenCV's scanline fill, vertices with 8 fractional bits: skimage's polygon
+        # tests every pixel of the box against every edge (0.23 s for one 2,865-vertex
+        # lake outline of a 4096 px scene).
+        vertices = np.rint(np.column_stack([cc, rr]) * 256).astype(np.int32)
+        cv2.fillPoly(inside, [vertices], 1, lineType=cv2.LINE_8, shift=8)
+    water = inside.astype(bool)
+    img[water] = img[water] * (1 - alpha) + np.array(WATER_SRGB) * alpha
 
 
 def splat_preview(bundle: Bundle, n: int = PREVIEW_PX) -> np.ndarray:
