@@ -32,7 +32,8 @@ def main() -> int:
     from sketch2scene.scene.loader import load_scene
     from sketch2scene.terrain.calibrate import calibrate_depth
     from sketch2scene.terrain.heightfield import build_slices, fill_holes, sample_bev
-    from sketch2scene.terrain.splat import splat_weights
+    from sketch2scene.terrain import kernels
+    from sketch2scene.terrain.splat import blend_fields, layer_shares, splat_weights
 
     scene_dir = Path(sys.argv[1])
     rounds = int(sys.argv[2]) if len(sys.argv) > 2 else 7
@@ -48,14 +49,26 @@ def main() -> int:
     max_gap = opts.occlusion_gap_factor * cam.level_ground_spacing_m
     bev = sample_bev(slices, cam, xs[0], zs[:, 0], max_gap)
     a = grid.resolution - 1
+    shares, block, coarse_sigma, _, _ = layer_shares(terrain.class_idx, scene.classes, grid, opts)
+    blended = shares.copy()
+    blend_fields(blended, coarse_sigma)
     stages = {
         "rasterize": lambda: sample_bev(slices, cam, xs[0], zs[:, 0], max_gap),
         "fill": lambda: fill_holes(bev.height_m, bev.visible, opts.fill_relax_iterations),
         "splat": lambda: splat_weights(terrain.class_idx, scene.classes, grid, a, opts),
+        # Not a stage: the splat's blend alone (OpenCV's Gaussian of its layer fields),
+        # against the splat's bytes: how much of the splat's floor its blur takes by
+        # itself. In place, so the fields blur further each call: the cost does not
+        # depend on the values.
+        "splat_blend": lambda: blend_fields(shares, coarse_sigma),
+        # Nor this: the splat's last step alone, blended fields -> quantized texels.
+        "splat_texels": lambda: kernels.texel_splat(blended, block, grid.resolution,
+                                                    np.zeros((a, a, len(blended)), np.uint8)),
     }
     layers = len(stages["splat"]().categories)
     w, h = Image.open(scene_dir / "basemap.png").size
     nbytes = stage_bytes(w * h, grid.resolution, a, layers)
+    nbytes["splat_blend"] = nbytes["splat_texels"] = nbytes["splat"]
     times: dict[str, list[tuple[float, float]]] = {k: [] for k in stages}
     stream_gbps: list[float] = []
     # Memory this VM's guest has not touched yet costs a host fault per page on

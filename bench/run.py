@@ -285,6 +285,16 @@ def markdown(result: dict) -> str:
               "| image px | rasterize memory floor s | ratio | fill memory floor s | ratio | splat memory floor s | ratio |",
               "|---|---|---|---|---|---|---|"]
     lines += _interleaved_rows(result, lambda f: f"{f['memory_floor_s']:.4f} | {f['memory_ratio']:.1f}x")
+    lines += ["", "Where the splat is far from its floor it is arithmetic, not bytes: per field cell of its blend (k x k "
+              "vertices, k = 1 at 512 px, so one cell per texel) it blurs every layer. Its blur alone (OpenCV's Gaussian "
+              "of the layer fields, `terrain/splat.py:blend_fields`, timed in the same rounds) against the splat's memory "
+              "floor, and so its last step alone (blended fields to quantized texels, `terrain/kernels.py:texel_splat`):", "",
+              "| image px | splat s | blend alone s | texels alone s | splat / memory floor | blend / splat's memory floor | texels / splat's memory floor |",
+              "|---|---|---|---|---|---|---|"]
+    for r in result["rows"]:
+        f, b, x = (r["floors_interleaved"][k] for k in ("splat", "splat_blend", "splat_texels"))
+        lines.append(f"| {r['size_px']} | {f['stage_s']:.4f} | {b['stage_s']:.4f} | {x['stage_s']:.4f} | {f['memory_ratio']:.1f}x | "
+                     f"{b['memory_ratio']:.1f}x | {x['memory_ratio']:.1f}x |")
     lines += ["", "## USD export of the same bundles", "",
               "| image px | read + validate bundle s | export s | pxr.UsdValidation s | errors | .usdc MB | peak MB |", "|---|---|---|---|---|---|---|"]
     for r in result["rows"]:
@@ -313,6 +323,8 @@ def main() -> int:
         print("interleaved " + next(line for line in interleaved.splitlines() if line.startswith("| 256 |")))
         memory = table.split("Against the memory's own rate", 1)[1]
         print("memory rate " + next(line for line in memory.splitlines() if line.startswith("| 256 |")))
+        blend = table.split("Its blur alone", 1)[1]
+        print("splat blend " + next(line for line in blend.splitlines() if line.startswith("| 256 |")))
         return 0
     result = run(args.sizes, args.repeats, work)
     result["sweep"] = {"size_px": 512, "rows": seed_sweep(work, 512, [0, 1, 2, 3, 4, 5])}
