@@ -49,9 +49,9 @@ def main() -> int:
     max_gap = opts.occlusion_gap_factor * cam.level_ground_spacing_m
     bev = sample_bev(slices, cam, xs[0], zs[:, 0], max_gap)
     a = grid.resolution - 1
-    shares, block, coarse_sigma, _, _ = layer_shares(terrain.class_idx, scene.classes, grid, opts)
-    blended = shares.copy()
-    blend_fields(blended, coarse_sigma)
+    shares = layer_shares(terrain.class_idx, scene.classes, grid, opts)
+    blended = shares.fields.copy()
+    blend_fields(blended, shares.coarse_sigma)
     stages = {
         "rasterize": lambda: sample_bev(slices, cam, xs[0], zs[:, 0], max_gap),
         "fill": lambda: fill_holes(bev.height_m, bev.visible, opts.fill_relax_iterations),
@@ -60,9 +60,9 @@ def main() -> int:
         # against the splat's bytes: how much of the splat's floor its blur takes by
         # itself. In place, so the fields blur further each call: the cost does not
         # depend on the values.
-        "splat_blend": lambda: blend_fields(shares, coarse_sigma),
+        "splat_blend": lambda: blend_fields(shares.fields, shares.coarse_sigma),
         # Nor this: the splat's last step alone, blended fields -> quantized texels.
-        "splat_texels": lambda: kernels.texel_splat(blended, block, grid.resolution,
+        "splat_texels": lambda: kernels.texel_splat(blended, shares.block, grid.resolution,
                                                     np.zeros((a, a, len(blended)), np.uint8)),
     }
     layers = len(stages["splat"]().categories)

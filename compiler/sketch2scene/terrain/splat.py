@@ -44,17 +44,25 @@ def splat_weights(class_idx: np.ndarray, classes: list[str], grid: TerrainGrid, 
     Each layer's weight is its one-hot coverage blurred by splat_blend_m (a Gaussian,
     on k x k block means where wide, filters.block_plan), sampled at the texel
     centers and quantized to sum 255 (terrain.kernels)."""
-    fields, block, coarse_sigma, categories, layer_of_class = layer_shares(class_idx, classes, grid, opts)
-    blend_fields(fields, coarse_sigma)
-    splat = np.zeros((a, a, len(categories)), dtype=np.uint8)
-    kernels.texel_splat(fields, block, grid.resolution, splat)
-    return SplatWeights(splat, categories, layer_of_class)
+    shares = layer_shares(class_idx, classes, grid, opts)
+    blend_fields(shares.fields, shares.coarse_sigma)
+    splat = np.zeros((a, a, len(shares.categories)), dtype=np.uint8)
+    kernels.texel_splat(shares.fields, shares.block, grid.resolution, splat)
+    return SplatWeights(splat, shares.categories, shares.layer_of_class)
 
 
-def layer_shares(class_idx: np.ndarray, classes: list[str], grid: TerrainGrid, opts: TerrainOptions):
-    """The splat's first step: (fields float32 (L, S, S), the share of each layer's
-    vertices in k x k blocks; k; the blend's sigma in blocks; categories;
-    layer_of_class)."""
+@dataclass
+class LayerShares:
+    fields: np.ndarray  # float32 (L, S, S): the share of each layer's vertices per k x k block
+    block: int  # k, vertices per block side
+    coarse_sigma: float  # the blend's Gaussian sigma, in blocks
+    categories: list[str]  # texture category of each layer
+    layer_of_class: dict[str, int]
+
+
+def layer_shares(class_idx: np.ndarray, classes: list[str], grid: TerrainGrid, opts: TerrainOptions) -> LayerShares:
+    """The splat's first step: one layer per texture category present, and its share
+    of the vertices in blocks of the size the blend runs on."""
     class_idx = np.ascontiguousarray(class_idx, dtype=np.uint8)
     if class_idx.size and int(class_idx.max()) >= len(classes):  # the kernels index by class unchecked
         raise ValueError(f"class index {int(class_idx.max())} out of range for {len(classes)} classes")
@@ -71,7 +79,7 @@ def layer_shares(class_idx: np.ndarray, classes: list[str], grid: TerrainGrid, o
     side = -(-grid.resolution // block)
     fields = np.empty((len(categories), side, side), dtype=np.float32)
     kernels.block_layer_shares(class_idx, layer_lut, block, fields)
-    return fields, block, coarse_sigma, categories, layer_of_class
+    return LayerShares(fields, block, coarse_sigma, categories, layer_of_class)
 
 
 def blend_fields(fields: np.ndarray, coarse_sigma: float) -> None:
