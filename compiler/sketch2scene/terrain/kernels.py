@@ -535,26 +535,3 @@ def ground_heights(heights_m, x0_m, z0_m, size_x_m, size_z_m, x_m, z_m, out):
     for i in range(x_m.shape[0]):
         out[i] = ground_at(heights_m, x0_m, z0_m, size_x_m, size_z_m, x_m[i], z_m[i])
 
-
-@parallel_kernel
-def heightfield_normals(heights_m, dx_m, dz_m, out):
-    """Unit normals into out (R, C, 3), float32 or float64, of heights_m (R, C)
-    float64 (rows = z, columns = x), by numpy's operations in numpy's order:
-    np.gradient (central differences, one-sided on the edges), the vector
-    (-gx, 1, -gz) divided by its np.linalg.norm. Each value is computed in float64,
-    so a float32 out holds the float64 result rounded once."""
-    h, w = heights_m.shape
-    for i in prange(h):
-        i0, i1 = max(i - 1, 0), min(i + 1, h - 1)
-        # np.gradient: (f[i+1] - f[i-1]) / (2 dz) inside, (f[1] - f[0]) / dz on an edge.
-        dz_i = 2.0 * dz_m if i1 - i0 == 2 else dz_m
-        for j in range(w):
-            j0, j1 = max(j - 1, 0), min(j + 1, w - 1)
-            dx_j = 2.0 * dx_m if j1 - j0 == 2 else dx_m
-            gz = (heights_m[i1, j] - heights_m[i0, j]) / dz_i
-            gx = (heights_m[i, j1] - heights_m[i, j0]) / dx_j
-            nx, nz = -gx, -gz
-            norm = math.sqrt(nx * nx + 1.0 + nz * nz)
-            out[i, j, 0] = nx / norm
-            out[i, j, 1] = 1.0 / norm
-            out[i, j, 2] = nz / norm
