@@ -90,3 +90,26 @@ def test_strict_fails_default_skips_with_warning(small_scene, tmp_path, capsys):
     assert main(["compile", str(scene), "-o", str(tmp_path / "lenient")]) == 0
     report = json.loads((tmp_path / "lenient" / "build-report.json").read_text())
     assert any(w["code"] == "S2S-W103" and "broken" in w["message"] for w in report["warnings"])
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_rle_crops_are_the_tight_box_of_the_full_mask(tmp_path, seed):
+    """The crop and origin read from the RLE's runs equal those of the full decoded
+    mask, for scattered masks that touch the image's edges and corners."""
+    from sketch2scene.scene.objects_loader import Instance
+
+    rng = np.random.default_rng(seed)
+    m = np.zeros((H, W), bool)
+    for _ in range(4):
+        r, c = rng.integers(0, H), rng.integers(0, W)
+        m[max(r - 3, 0) : r + 4, max(c - 5, 0) : c + 2] = True
+    m[rng.integers(0, H), 0] = m[H - 1, rng.integers(0, W)] = True
+    compressed = cocomask.encode(np.asfortranarray(m.astype(np.uint8)))["counts"].decode()
+    inst, problems = _write(tmp_path, [
+        {"id": 1, "category": "house", "segmentation": {"size": [H, W], "counts": _rle_list(m)}},
+        {"id": 2, "category": "house", "segmentation": {"size": [H, W], "counts": compressed}},
+    ])
+    want = Instance.from_mask("w", "house", m, 1.0, None)
+    assert problems == []
+    for i in inst:
+        assert i.origin == want.origin and np.array_equal(i.crop, want.crop), i.id

@@ -60,17 +60,39 @@ class Instance:
 
     @classmethod
     def from_mask(cls, iid: str, category: str, mask: np.ndarray, score: float, bbox) -> "Instance":
-        rows = np.flatnonzero(mask.any(axis=1))
-        cols = np.flatnonzero(mask.any(axis=0))
-        r0, r1, c0, c1 = int(rows[0]), int(rows[-1]) + 1, int(cols[0]), int(cols[-1]) + 1
-        return cls(iid, category, mask[r0:r1, c0:c1].copy(), (r0, c0), tuple(mask.shape), score, bbox)
+        """From a full-image mask (H, W bool) with at least one pixel."""
+        crop, origin = _crop(mask)
+        return cls(iid, category, crop, origin, tuple(mask.shape), score, bbox)
+
+
+def _crop(mask: np.ndarray) -> tuple[np.ndarray, tuple[int, int]]:
+    """(the mask inside its bounding box, (row, column) of its first pixel); an
+    empty (0, 0) crop for a mask without pixels."""
+    rows = np.flatnonzero(mask.any(axis=1))
+    cols = np.flatnonzero(mask.any(axis=0))
+    if rows.size == 0:
+        return np.zeros((0, 0), bool), (0, 0)
+    r0, r1, c0, c1 = int(rows[0]), int(rows[-1]) + 1, int(cols[0]), int(cols[-1]) + 1
+    return np.ascontiguousarray(mask[r0:r1, c0:c1], dtype=bool), (r0, c0)
+
+
+def _crop_rle(rle) -> tuple[np.ndarray, tuple[int, int]]:
+    """_crop of a COCO RLE mask: the bounding box from the runs (pycocotools.toBbox,
+    exact), so of the full-image decode only the box is read and converted."""
+    import pycocotools.mask as cocomask
+
+    if int(cocomask.area(rle)) == 0:
+        return np.zeros((0, 0), bool), (0, 0)
+    c0, r0, w, h = (int(v) for v in cocomask.toBbox(rle))
+    return cocomask.decode(rle)[r0 : r0 + h, c0 : c0 + w].astype(bool), (r0, c0)
 
 
 def _bad(iid: str, k: int, message: str, actual: Any = None) -> Problem:
     return Problem("S2S-E113", f"instance {iid}: {message}", file="objects.json", pointer=f"/instances/{k}", actual=actual)
 
 
-def _decode(seg: Any, shape: tuple[int, int], root: Path, iid: str, k: int) -> np.ndarray | Problem:
+def _decode(seg: Any, shape: tuple[int, int], root: Path, iid: str, k: int) -> tuple[np.ndarray, tuple[int, int]] | Problem:
+    """(crop, origin) of the mask (see _crop), or the problem with it."""
     import pycocotools.mask as cocomask
 
     h, w = shape
@@ -94,10 +116,9 @@ def _decode(seg: Any, shape: tuple[int, int], root: Path, iid: str, k: int) -> n
         try:
             if isinstance(counts, str) and int(cocomask.area(rle)) > h * w:
                 return _bad(iid, k, "compressed RLE covers more than the image")
-            mask = cocomask.decode(rle)
+            return _crop_rle(rle)
         except Exception as exc:
             return _bad(iid, k, f"RLE does not decode: {exc}")
-        return mask.astype(bool)
     if isinstance(seg, list):
         if not seg or not all(isinstance(p, list) and len(p) >= 6 and len(p) % 2 == 0 for p in seg):
             return _bad(iid, k, "polygons must be lists of at least 3 x, y pairs")
@@ -105,7 +126,7 @@ def _decode(seg: Any, shape: tuple[int, int], root: Path, iid: str, k: int) -> n
         if not all(isinstance(v, (int, float)) and not isinstance(v, bool) and np.isfinite(v) for v in flat):
             return _bad(iid, k, "polygon coordinates must be finite numbers")
         rles = cocomask.frPyObjects([[float(v) for v in p] for p in seg], h, w)
-        return cocomask.decode(cocomask.merge(rles)).astype(bool)
+        return _crop_rle(cocomask.merge(rles))
     if isinstance(seg, dict) and "png" in seg:
         rel = seg["png"]
         if not isinstance(rel, str) or rel.startswith("/") or ".." in Path(rel).parts or "\\" in rel:
@@ -121,7 +142,7 @@ def _decode(seg: Any, shape: tuple[int, int], root: Path, iid: str, k: int) -> n
             with Image.open(path) as im:
                 if im.size != (w, h):
                     return _bad(iid, k, f"mask size differs from the image ({w} x {h})", list(im.size))
-                return np.asarray(im.convert("L")) > 127
+                return _crop(np.asarray(im.convert("L")) > 127)
         except Exception as exc:
             return _bad(iid, k, f"mask PNG does not decode: {exc}", rel)
     return _bad(iid, k, "unknown segmentation encoding (expected RLE, polygons or png)")
@@ -152,15 +173,17 @@ def load_instances(path: Path, root: Path, shape: tuple[int, int]) -> tuple[list
             problems.append(_bad(iid, k, "duplicate instance id"))
             continue
         seen.add(iid)
-        mask = _decode(item.get("segmentation"), shape, Path(root), iid, k)
-        if isinstance(mask, Problem):
-            problems.append(mask)
+        decoded = _decode(item.get("segmentation"), shape, Path(root), iid, k)
+        if isinstance(decoded, Problem):
+            problems.append(decoded)
             continue
-        if not mask.any():
+        crop, origin = decoded
+        if crop.size == 0:
             problems.append(_bad(iid, k, "mask is empty"))
             continue
         score = item.get("score", 1.0)
         bbox = item.get("bbox")
-        instances.append(Instance.from_mask(iid, category, mask, float(score) if isinstance(score, (int, float)) and not isinstance(score, bool) else 1.0,
-                                            tuple(float(v) for v in bbox) if isinstance(bbox, list) and len(bbox) == 4 else None))
+        instances.append(Instance(iid, category, crop, origin, tuple(shape),
+                                  float(score) if isinstance(score, (int, float)) and not isinstance(score, bool) else 1.0,
+                                  tuple(float(v) for v in bbox) if isinstance(bbox, list) and len(bbox) == 4 else None))
     return instances, problems
