@@ -25,7 +25,7 @@ import json, resource, sys, time
 from pathlib import Path
 from sketch2scene.pipeline import compile_folder
 from sketch2scene.bundle.writer import serialize, write_files
-from sketch2scene.synth.evaluate import evaluate_terrain, load_truth
+from sketch2scene.synth.evaluate import evaluate_objects, evaluate_terrain, load_truth
 scene = Path(sys.argv[1])
 # The first compile in a process also starts numba's threading layer, loads its
 # kernel cache and imports lazily loaded libraries: timed, then a warm compile.
@@ -40,9 +40,11 @@ files = serialize(r.bundle)
 wall = time.perf_counter() - t0
 if len(sys.argv) > 2:
     write_files(files, Path(sys.argv[2]))
-m = evaluate_terrain(r.bundle, load_truth(scene), r.terrain.visible)
+truth = load_truth(scene)
+m = evaluate_terrain(r.bundle, truth, r.terrain.visible)
 print(json.dumps({"stages_s": r.timings_s, "compile_s": sum(r.timings_s.values()), "wall_s": wall, "cold_compile_s": cold_s,
                   "peak_rss_mb": peak_cold, "bundle_bytes": sum(len(b) for b in files.values()), "accuracy": m,
+                  "objects_accuracy": evaluate_objects(r.bundle, truth),
                   "heightmap_resolution": r.bundle.terrain.heightmap_resolution}))
 """
 
@@ -129,7 +131,8 @@ def run(sizes: list[int], repeats: int, out_dir: Path, baseline_max: int = 4096)
         rows.append(med)
         print(f"{size:5d} px  compile {med['compile_s']:7.2f} s  peak {med['peak_rss_mb']:7.0f} MB  "
               f"rmse {med['accuracy']['rmse_rel']:.4f}  water IoU {med['accuracy']['water_iou']:.3f}  "
-              f"splat {med['accuracy']['splat_accuracy']:.3f}", flush=True)
+              f"splat {med['accuracy']['splat_accuracy']:.3f}  footprint IoU {med['objects_accuracy']['footprint_iou_median']:.3f}  "
+              f"tree recall {med['objects_accuracy']['tree_recall']:.3f}", flush=True)
     for r in rows:
         r["terrain_s"] = sum(v for k, v in r["stages_s"].items() if k in TERRAIN_STAGES)
     px = np.array([r["pixels"] for r in rows], float)
@@ -217,6 +220,18 @@ def markdown(result: dict) -> str:
                   f"pixels^{result['terrain_time_exponent']:.2f} (least-squares fits over the sizes above; 1.0 = linear). "
                   "The objects stage costs per instance (a box fit per building), not per pixel, so it dominates small "
                   "images and makes the whole compile look sublinear."]
+    lines += ["", "## Objects against ground truth (the same compiles)", "",
+              "Buildings matched to the true ones by the prefab's source instance (those with at least 50 visible pixels): "
+              "medians of footprint IoU, footprint-center position error, height error relative to the true height, and yaw "
+              "error (modulo the box's quarter turns); tree recall = visible trees (20 px or more) with a placed tree within "
+              "2 m (`synth/evaluate.py:evaluate_objects`).", "",
+              "| image px | buildings | missing | duplicated | footprint IoU | position error m | height error | yaw error deg | tree recall | visible trees |",
+              "|---|---|---|---|---|---|---|---|---|---|"]
+    for r in result["rows"]:
+        o = r["objects_accuracy"]
+        lines.append(f"| {r['size_px']} | {o['buildings']} | {o['buildings_missing']} | {o['buildings_duplicated']} | "
+                     f"{o['footprint_iou_median']:.3f} | {o['position_error_m_median']:.2f} | {o['height_error_rel_median']:.3f} | "
+                     f"{o['yaw_error_deg_median']:.1f} | {o['tree_recall']:.3f} | {o['trees_visible']} |")
     lines += ["", "## Heightmap: ours and the baselines (same inputs, same grid, this run)", "",
               "Each method in its own process, timed from the scene's points to a height per grid vertex, libraries imported "
               "before the clock starts. Ours = `reconstruct_heightfield` (calibrate + unproject + rasterize + fill): "
@@ -323,6 +338,8 @@ def main() -> int:
         print("interleaved " + next(line for line in interleaved.splitlines() if line.startswith("| 256 |")))
         memory = table.split("Against the memory's own rate", 1)[1]
         print("memory rate " + next(line for line in memory.splitlines() if line.startswith("| 256 |")))
+        objects = table.split("## Objects against ground truth", 1)[1]
+        print("objects " + next(line for line in objects.splitlines() if line.startswith("| 256 |")))
         blend = table.split("Its blur alone", 1)[1]
         print("splat blend " + next(line for line in blend.splitlines() if line.startswith("| 256 |")))
         return 0

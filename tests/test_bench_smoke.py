@@ -14,3 +14,4 @@ def test_bench_smoke_runs():
     assert "interleaved | 256 | " in proc.stdout  # the floor-target stages timed back to back with their floors
     assert "memory rate | 256 | " in proc.stdout  # and against the bytes at the memory's streaming rate
     assert "splat blend | 256 | " in proc.stdout  # and the splat's blur alone against its memory floor
+    assert "objects | 256 | " in proc.stdout  # footprint, position, height, yaw and tree accuracy of the same compile
