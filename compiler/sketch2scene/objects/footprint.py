@@ -324,30 +324,37 @@ def fit_box(mask: np.ndarray, occluders: np.ndarray, depth_m: np.ndarray, cam: O
     pad = fit_pad_px(int(np.ptp(rows)) + 1, int(np.ptp(cols)) + 1)
     r0, r1 = max(rows.min() - pad, 0), min(rows.max() + pad + 1, mask.shape[0])
     c0, c1 = max(cols.min() - pad, 0), min(cols.max() + pad + 1, mask.shape[1])
-    # Large objects (high-resolution images) are fitted on a strided pixel grid of
-    # at most ~96 samples across: the cost per loss evaluation stays bounded.
-    k = max(1, int(math.ceil(max(r1 - r0, c1 - c0) / 96)))
-    sub = (slice(r0, r1, k), slice(c0, c1, k))
-    win = mask[sub].astype(np.float64)
-    unknown = occluders[sub] & ~mask[sub]
-    weight = np.where(unknown, 0.0, 1.0)
-    roof_win = roof[sub].astype(np.float64) if roof is not None else None
-    in_mask = win > 0.5
-    py, px = np.mgrid[r0:r1:k, c0:c1:k]
-    px, py = (px + origin[1]).astype(np.float64), -(py + origin[0]).astype(np.float64)
-    softness = 0.6 * k
     scale = np.array([1.0, 1.0, 0.2, 1.0, 1.0, 1.0])
-
-    px, py, win, weight = (np.ascontiguousarray(a.reshape(-1)) for a in (px, py, win, weight))
-    roof_px = roof_py = roof_target = np.empty(0)
-    if roof_win is not None:
-        in_flat = in_mask.reshape(-1)
-        roof_px, roof_py, roof_target = px[in_flat], py[in_flat], np.ascontiguousarray(roof_win.reshape(-1)[in_flat])
-    roof_weight = np.ones_like(roof_target)
     view = _view_args(cam, ground)
 
-    def loss(z: np.ndarray) -> float:
-        return _box_loss(z, scale, *view, px, py, softness, weight, win, roof_px, roof_py, roof_weight, roof_target)
+    def samples(k: int):
+        """The loss on every k-th pixel of the window, and its sample arrays."""
+        sub = (slice(r0, r1, k), slice(c0, c1, k))
+        win = mask[sub].astype(np.float64)
+        unknown = occluders[sub] & ~mask[sub]
+        weight = np.where(unknown, 0.0, 1.0)
+        py, px = np.mgrid[r0:r1:k, c0:c1:k]
+        px, py = (px + origin[1]).astype(np.float64), -(py + origin[0]).astype(np.float64)
+        px, py, win, weight = (np.ascontiguousarray(a.reshape(-1)) for a in (px, py, win, weight))
+        roof_px = roof_py = roof_target = np.empty(0)
+        if roof is not None:
+            in_flat = win > 0.5
+            roof_px, roof_py = px[in_flat], py[in_flat]
+            roof_target = np.ascontiguousarray(roof[sub].astype(np.float64).reshape(-1)[in_flat])
+        roof_weight = np.ones_like(roof_target)
+        softness = 0.6 * k
+
+        def loss(z: np.ndarray) -> float:
+            return _box_loss(z, scale, *view, px, py, softness, weight, win, roof_px, roof_py, roof_weight, roof_target)
+
+        return loss, px, py, win, unknown.reshape(-1), softness
+
+    # Large objects (high-resolution images) are fitted on a strided pixel grid of
+    # at most ~96 samples across, so the cost per loss evaluation stays bounded; the
+    # exploring runs (~90% of the evaluations) on one of at most ~48 across.
+    span = max(r1 - r0, c1 - c0)
+    explore = samples(max(1, int(math.ceil(span / 48))))[0]
+    loss, px, py, win, unknown, softness = samples(max(1, int(math.ceil(span / 96))))
 
     # The rectangle is symmetric under 90-degree turns and the loss has local minima
     # near a face-on view: start from the estimate, its swapped sides, and the
@@ -355,12 +362,12 @@ def fit_box(mask: np.ndarray, occluders: np.ndarray, depth_m: np.ndarray, cam: O
     cx, cz, yaw0, w0, d0, h0 = init
     starts = [init, np.array([cx, cz, yaw0, d0, w0, h0]),
               np.array([cx, cz, yaw0 + math.pi / 6, w0, d0, h0]), np.array([cx, cz, yaw0 - math.pi / 6, w0, d0, h0])]
-    runs = [optimize.minimize(loss, st / scale, method="Nelder-Mead",
+    runs = [optimize.minimize(explore, st / scale, method="Nelder-Mead",
                               options={"xatol": 1e-2, "fatol": 1e-2, "maxfev": 800, "adaptive": True}) for st in starts]
     first = min(runs, key=lambda r: r.fun)
     best = optimize.minimize(loss, first.x, method="Nelder-Mead",
                              options={"xatol": 1e-3, "fatol": 1e-3, "maxfev": 2000, "adaptive": True})
-    if first.fun < best.fun:
+    if loss(first.x) < best.fun:
         best = first
     p = best.x * scale
     cx, cz, yaw, w, d, h = p
@@ -372,7 +379,7 @@ def fit_box(mask: np.ndarray, occluders: np.ndarray, depth_m: np.ndarray, cam: O
         w, d = d, w
     hull, _, base = _silhouette(cam, np.array([cx, cz, yaw, w, d, h]), ground)
     pred = _soft_coverage(np.ascontiguousarray(hull, dtype=np.float64), px, py, softness) > 0.5
-    vis = ~unknown.reshape(-1)
+    vis = ~unknown
     m = win > 0.5
     iou = float((pred & m & vis).sum() / max(((pred | m) & vis).sum(), 1))
     return BoxEstimate((float(cx), float(cz)), float(yaw), float(w), float(d), float(h), base, iou)
