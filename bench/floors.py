@@ -9,6 +9,7 @@ stage seconds, the median floor seconds and the median of the per-round ratios
 Each round also streams STREAM_BYTES through memory (a copy far larger than any
 cache), the rate at which memory, not a cache, moves bytes: a stage's bytes at that
 rate are its memory-bandwidth floor where its arrays would fit in the caches.
+The splat's blend and its texel pass are also timed alone, against the splat's bytes.
 The stages get the inputs the compile gives them (a compile of SCENE first)."""
 from __future__ import annotations
 
