@@ -353,8 +353,9 @@ def fit_box(mask: np.ndarray, occluders: np.ndarray, depth_m: np.ndarray, cam: O
     # at most ~96 samples across, so the cost per loss evaluation stays bounded; the
     # exploring runs (~90% of the evaluations) on one of at most ~48 across.
     span = max(r1 - r0, c1 - c0)
-    explore = samples(max(1, int(math.ceil(span / 48))))[0]
-    loss, px, py, win, unknown, softness = samples(max(1, int(math.ceil(span / 96))))
+    k_explore, k_fine = max(1, int(math.ceil(span / 48))), max(1, int(math.ceil(span / 96)))
+    loss, px, py, win, unknown, softness = samples(k_fine)
+    explore = samples(k_explore)[0] if k_explore != k_fine else loss
 
     # The rectangle is symmetric under 90-degree turns and the loss has local minima
     # near a face-on view: start from the estimate, its swapped sides, and the

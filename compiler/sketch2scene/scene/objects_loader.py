@@ -73,7 +73,7 @@ def _crop(mask: np.ndarray) -> tuple[np.ndarray, tuple[int, int]]:
     if rows.size == 0:
         return np.zeros((0, 0), bool), (0, 0)
     r0, r1, c0, c1 = int(rows[0]), int(rows[-1]) + 1, int(cols[0]), int(cols[-1]) + 1
-    return np.ascontiguousarray(mask[r0:r1, c0:c1], dtype=bool), (r0, c0)
+    return mask[r0:r1, c0:c1].astype(bool), (r0, c0)  # a copy: the full mask is not kept alive
 
 
 def _crop_rle(rle) -> tuple[np.ndarray, tuple[int, int]]:

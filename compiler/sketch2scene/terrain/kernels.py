@@ -534,4 +534,3 @@ def ground_heights(heights_m, x0_m, z0_m, size_x_m, size_z_m, x_m, z_m, out):
     """ground_at for points x_m, z_m (N,) into out (N,)."""
     for i in range(x_m.shape[0]):
         out[i] = ground_at(heights_m, x0_m, z0_m, size_x_m, size_z_m, x_m[i], z_m[i])
-
