@@ -48,5 +48,14 @@ codes: $(STAMP)
 examples: $(STAMP)
 	$(PY) -m sketch2scene.synth.sketches examples/sketches
 
+# The Unity package's .meta files (one per file and folder, GUIDs from the path), and
+# the package as a tarball for Package Manager's "Add package from tarball".
+.PHONY: unity-meta unity-package
+unity-meta: $(STAMP)
+	$(PY) -m sketch2scene.upm.meta unity_package
+
+unity-package: $(STAMP)
+	$(PY) -m sketch2scene.upm.pack unity_package -o build
+
 clean:
 	rm -rf build .pytest_cache
