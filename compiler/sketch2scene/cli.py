@@ -212,9 +212,15 @@ def cmd_synth(args) -> int:
     from .synth.render import synthesize
     from .synth.world import SynthOptions
 
-    opts = SynthOptions(size_px=args.size, elevation_deg=args.elevation, azimuth_deg=args.azimuth, seed=args.seed,
-                        depth_kind=args.depth_kind, depth_format=args.depth_format, n_buildings=args.buildings,
-                        n_trees=args.trees, rotated_buildings=not args.axis_aligned)
+    common = dict(size_px=args.size, elevation_deg=args.elevation, azimuth_deg=args.azimuth, seed=args.seed,
+                  depth_kind=args.depth_kind, depth_format=args.depth_format, n_buildings=args.buildings,
+                  n_trees=args.trees, rotated_buildings=not args.axis_aligned)
+    if args.rugged:
+        from .synth.rugged import RuggedOptions
+
+        opts = RuggedOptions(water=args.water, **common)
+    else:
+        opts = SynthOptions(**common)
     if not (0 < opts.elevation_deg < 90):
         return _usage(f"--elevation must be in (0, 90), got {opts.elevation_deg}")
     synthesize(Path(args.output), opts)
@@ -432,7 +438,14 @@ def build_parser() -> argparse.ArgumentParser:
     y.add_argument("--size", type=int, default=512, help="image width in pixels")
     y.add_argument("--elevation", type=float, default=35.264)
     y.add_argument("--azimuth", type=float, default=45.0)
-    y.add_argument("--depth-kind", choices=["metric", "affine"], default="metric")
+    y.add_argument("--rugged", action="store_true",
+                   help="rugged ground (eroded ridges, fault scarps, steep slopes to the edges, 400 m, 90 m relief) "
+                        "instead of the gentle 200 m valley")
+    y.add_argument("--water", choices=["sea", "lake", "none"], default="sea", help="with --rugged: a sea coast, a lake or no water")
+    y.add_argument("--depth-kind", choices=["metric", "affine", "disparity", "noisy_affine"], default="metric",
+                   help="metric depth; affine (true = a * stored + b); disparity (inverse depth up to scale and shift, "
+                        "as Depth-Anything gives); noisy_affine (affine with edge smoothing, a low-frequency warp and "
+                        "noise, written as kind affine). Truth parameters in ground_truth/truth.json")
     y.add_argument("--depth-format", choices=["exr", "npy", "png16"], default="exr")
     y.add_argument("--buildings", type=int, default=8)
     y.add_argument("--trees", type=int, default=40)

@@ -14,7 +14,8 @@ import numpy as np
 import trimesh
 from PIL import Image
 
-from ..geometry.raycast import cast
+from .monocular import MonocularOptions, to_monocular
+from .raycast import cast
 from .world import CLASS_COLORS, CLASSES, SynthOptions, World, make_world
 
 KIND_TERRAIN, KIND_WATER, KIND_SKIRT = -1, -2, -3
@@ -207,23 +208,45 @@ def render_scene(world: World, out_dir: Path, prompt: str | None = None) -> dict
     truth = {
         "extent_m": [world.x0_m, world.z0_m, size], "classes": CLASSES, "water_level_m": world.water_level_m,
         "depth_affine": depth_doc.get("_truth"),
+        **({"depth_model": depth_doc["_model"]} if "_model" in depth_doc else {}),
         "objects": [{"id": o.id, "category": o.category, "position_m": list(o.position_m), "footprint_m": o.footprint_m,
                      "height_m": o.height_m, "yaw_rad": o.yaw_rad, "size_m": list(o.size_m),
                      "visible_px": int((k_ref == o.id).sum())} for o in world.objects],
     }
     depth_doc.pop("_truth", None)
+    depth_doc.pop("_model", None)
+    if _monocular_kind(opts) is not None:
+        # The true metric depth beside the stored one, and which ground no camera ray reaches.
+        np.save(gt / "depth_m.npy", depth.astype(np.float32))
+        np.save(gt / "hidden.npy", hidden_ground(world, opts.azimuth_deg, opts.elevation_deg))
     (gt / "truth.json").write_text(json.dumps(truth, indent=2))
     (out_dir / "scene.json").write_text(json.dumps(doc, indent=2))
     return doc
 
 
-def _write_depth(out_dir: Path, depth: np.ndarray, opts: SynthOptions) -> dict:
-    doc: dict = {"kind": opts.depth_kind}
+def _monocular_kind(opts) -> str | None:
+    """The monocular model kind a scene's depth is made with, None for the gentle
+    generator's metric and fixed-affine depth (kept as it was)."""
+    if isinstance(opts, SynthOptions) and opts.depth_kind in ("metric", "affine"):
+        return None
+    return opts.depth_kind
+
+
+def _write_depth(out_dir: Path, depth: np.ndarray, opts) -> dict:
+    kind = _monocular_kind(opts)
     d = depth.copy()
-    if opts.depth_kind == "affine":
-        a, b = 0.37, -5.0  # true = a * stored + b, as a monocular model would give up to scale and shift
-        d = (d - b) / a
-        doc["_truth"] = {"a": a, "b": b}
+    if kind is None:
+        doc: dict = {"kind": opts.depth_kind}
+        if opts.depth_kind == "affine":
+            a, b = 0.37, -5.0  # true = a * stored + b, as a monocular model would give up to scale and shift
+            d = (d - b) / a
+            doc["_truth"] = {"a": a, "b": b}
+    else:
+        d, model = to_monocular(depth, kind, getattr(opts, "depth", MonocularOptions()), opts.seed)
+        # The loader knows metric, affine and disparity; the noisy kind is affine depth.
+        doc = {"kind": "affine" if kind == "noisy_affine" else kind, "_model": model}
+        if kind in ("affine", "noisy_affine"):
+            doc["_truth"] = {"a": model["a"], "b": model["b"]}
     if opts.depth_format == "exr":
         import OpenEXR
 
@@ -267,7 +290,30 @@ def _instances(kinds: np.ndarray, world: World) -> list[dict]:
     return out
 
 
-def synthesize(out_dir: Path, opts: SynthOptions) -> World:
-    world = make_world(opts)
-    render_scene(world, out_dir)
+def hidden_ground(world: World, azimuth_deg: float, elevation_deg: float) -> np.ndarray:
+    """Terrain grid vertices (G, G) bool that no camera ray reaches: the ray from
+    the vertex back towards the camera meets the terrain (objects ignored). Water
+    vertices count by their bed."""
+    f, _, _ = camera_vectors(math.radians(azimuth_deg), math.radians(elevation_deg))
+    g = world.heights_m.shape[0]
+    xs = world.x0_m + np.arange(g) * world.cell_m
+    zs = world.z0_m + np.arange(g) * world.cell_m
+    X, Z = np.meshgrid(xs, zs)
+    # Start a little off the surface (1 cm up, along the ray) so the vertex's own faces do not count.
+    origins = np.stack([X, world.heights_m + 0.01, Z], -1).reshape(-1, 3) - 0.05 * f
+    t, _, _ = cast([(_terrain_mesh(world), KIND_TERRAIN)], origins, -f)
+    return np.isfinite(t).reshape(g, g)
+
+
+def synthesize(out_dir: Path, opts) -> World:
+    """Make a world (SynthOptions: the gentle generator; RuggedOptions: rugged
+    ground) and render its scene folder."""
+    from .rugged import RuggedOptions, make_rugged_world, scene_prompt
+
+    if isinstance(opts, RuggedOptions):
+        world = make_rugged_world(opts)
+        render_scene(world, out_dir, prompt=scene_prompt(opts))
+    else:
+        world = make_world(opts)
+        render_scene(world, out_dir)
     return world

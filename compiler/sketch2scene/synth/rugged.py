@@ -1,0 +1,360 @@
+"""Rugged synthetic worlds: mountain ground as real elevation models show it.
+
+Ridged multifractal relief whose ridges run across the view (so the camera sees
+their near faces and not the valleys behind them), carved by a few hundred steps of
+stream-power erosion with talus creep, cut by fault scarps, steep right up to the
+tile's edges, with a sea coast, a lake or no water. Labels, buildings and trees
+follow the same conventions as `world.py` and come back as its `World`, so the same
+renderer and evaluation apply.
+
+Independent of the compiler's code (numpy and scipy only), as a test oracle must be.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy import ndimage
+
+from .monocular import MonocularOptions
+from .world import CLASSES, SynthObject, World
+
+WATER_KINDS = ("sea", "lake", "none")
+
+
+@dataclass
+class RuggedOptions:
+    """A rugged world and its camera. Heights in metres; the world depends on
+    azimuth_deg (its ridges run across the view), not on elevation_deg."""
+    size_px: int = 512
+    elevation_deg: float = 30.0  # 25-45 is the range the generator is built for
+    azimuth_deg: float = 45.0
+    terrain_size_m: float = 400.0
+    relief_m: float = 90.0  # highest minus lowest ground, sea floor included
+    grid_resolution: int = 513
+    water: str = "sea"  # "sea", "lake" or "none"
+    n_buildings: int = 10
+    n_trees: int = 60
+    rotated_buildings: bool = True
+    erosion_steps: int = 300
+    n_faults: int = 2  # 0, 1 or 2 scarps
+    road: bool = False  # not generated on rugged ground; kept for the renderer's SynthOptions duck type
+    seed: int = 0
+    depth_kind: str = "metric"  # "metric", "affine", "disparity" or "noisy_affine"
+    depth_format: str = "exr"  # "exr", "npy" or "png16"
+    depth: MonocularOptions = field(default_factory=MonocularOptions)
+
+    def __post_init__(self) -> None:
+        if self.water not in WATER_KINDS:
+            raise ValueError(f"RuggedOptions.water must be one of {WATER_KINDS}, got {self.water!r}")
+        if not 0 <= self.n_faults <= 2:
+            raise ValueError(f"RuggedOptions.n_faults must be 0, 1 or 2, got {self.n_faults}")
+
+
+# Slope thresholds of the labels (rise over run).
+ROCK_SLOPE = math.tan(math.radians(38.0))
+SAND_ABOVE_WATER_M = 1.5
+SNOW_QUANTILE = 0.93  # of land heights
+# Buildings stand where their footprint's ground varies by less than this.
+BUILDING_MAX_SPREAD_M = 1.2
+
+
+def _smooth_noise(g: int, freq: float, rng: np.random.Generator, axes: tuple[np.ndarray, np.ndarray],
+                  stretch: float) -> np.ndarray:
+    """Cubic-spline value noise on the unit square sampled at (G, G) points, unit
+    standard deviation; `freq` lattice cells per unit along the view, `freq /
+    stretch` across it (features `stretch` times longer across the view)."""
+    along, across = axes  # (G, G) coordinates in tile units
+    jitter = rng.uniform(-0.35, 0.35)  # a little rotation per octave, so ridges are not all parallel
+    c, s = math.cos(jitter), math.sin(jitter)
+    a = (c * along - s * across) * freq
+    b = (s * along + c * across) * freq / stretch
+    a0, b0 = math.floor(a.min()) - 2, math.floor(b.min()) - 2
+    shape = (int(math.ceil(a.max())) - a0 + 3, int(math.ceil(b.max())) - b0 + 3)
+    lattice = rng.standard_normal(shape)
+    out = ndimage.map_coordinates(lattice, [a - a0, b - b0], order=3, mode="nearest")
+    return (out - out.mean()) / max(float(out.std()), 1e-12)
+
+
+def _ridged_multifractal(g: int, rng: np.random.Generator, axes, octaves: int = 7, base_freq: float = 2.5,
+                         stretch: float = 1.6, lacunarity: float = 2.0, gain: float = 2.0, h_exp: float = 0.9,
+                         warp: float = 0.06) -> np.ndarray:
+    """Musgrave's ridged multifractal, (G, G) in [0, 1]: sharp ridges from
+    (1 - |noise|)^2, each octave weighted by the previous one so the detail sits on
+    the ridges and the valleys stay smoother. The domain is warped by a smooth
+    noise so ridge lines wander instead of following the lattice's arcs."""
+    along, across = axes
+    wa = _smooth_noise(g, 2.0, rng, axes, 1.0)
+    wb = _smooth_noise(g, 2.0, rng, axes, 1.0)
+    axes = (along + warp * wa, across + warp * wb)
+    result = np.zeros((g, g))
+    weight = np.ones((g, g))
+    freq = base_freq
+    for i in range(octaves):
+        n = np.minimum(np.abs(0.5 * _smooth_noise(g, freq, rng, axes, stretch ** (1.0 / (1 + 0.5 * i)))), 1.0)
+        signal = (1.0 - n) ** 2 * weight
+        result += signal * lacunarity ** (-i * h_exp)
+        weight = np.clip(signal * gain, 0.0, 1.0)
+        freq *= lacunarity
+    result -= result.min()
+    return result / max(float(result.max()), 1e-12)
+
+
+def _flow_weights(h: np.ndarray, cell_m: float, p: float = 1.5) -> tuple[list[np.ndarray], np.ndarray]:
+    """Multiple-flow-direction shares to the 4 neighbours (east, west, north,
+    south) of a padded (G+2, G+2) height array, and each cell's steepest drop
+    slope (G, G). The border pad is an odd reflection, so water leaves the tile
+    down the same slope it had (an open boundary: no rim, no flat border)."""
+    c = h[1:-1, 1:-1]
+    drops = [np.maximum(c - h[1:-1, 2:], 0.0), np.maximum(c - h[1:-1, :-2], 0.0),
+             np.maximum(c - h[2:, 1:-1], 0.0), np.maximum(c - h[:-2, 1:-1], 0.0)]
+    steepest = np.maximum(np.maximum(drops[0], drops[1]), np.maximum(drops[2], drops[3])) / cell_m
+    w = [d ** p for d in drops]
+    total = w[0] + w[1] + w[2] + w[3]
+    inv = np.divide(1.0, total, out=np.zeros_like(total), where=total > 0)
+    return [wk * inv for wk in w], steepest
+
+
+def _erode(h: np.ndarray, cell_m: float, steps: int, incision_m_per_step: float, talus: float) -> np.ndarray:
+    """Stream-power erosion (E ~ Q^0.5 S, without deposition: V-shaped valleys, no
+    flood plains) with talus creep, `steps` explicit steps on a (G, G) grid in
+    metres. Water flux Q is relaxed one cell per step alongside the erosion."""
+    h = h.copy()
+    q = np.zeros_like(h)
+    for _ in range(steps):
+        hp = np.pad(h, 1, mode="reflect", reflect_type="odd")
+        (we, ww, wn, ws), slope = _flow_weights(hp, cell_m)
+        # Inflow: each neighbour's flux times its share towards this cell.
+        qin = np.zeros_like(q)
+        qin[:, 1:] += q[:, :-1] * we[:, :-1]  # from the west neighbour flowing east
+        qin[:, :-1] += q[:, 1:] * ww[:, 1:]
+        qin[1:, :] += q[:-1, :] * wn[:-1, :]
+        qin[:-1, :] += q[1:, :] * ws[1:, :]
+        q = 1.0 + qin
+        power = np.sqrt(q) * slope
+        # The strongest channel incises incision_m_per_step; never below the lowest neighbour.
+        erosion = incision_m_per_step * power / max(float(power.max()), 1e-12)
+        h -= np.minimum(erosion, 0.5 * slope * cell_m)
+        h = _talus(h, cell_m, talus, rate=0.25)
+    return h
+
+
+def _talus(h: np.ndarray, cell_m: float, talus: float, rate: float) -> np.ndarray:
+    """One step of thermal erosion: where a neighbour lies lower than the talus
+    slope allows, `rate` of the excess slides down to it (4 neighbours)."""
+    out = h.copy()
+    limit = talus * cell_m
+    for axis in (0, 1):
+        d = np.diff(h, axis=axis)  # h[i+1] - h[i]
+        move = rate * 0.5 * np.sign(d) * np.maximum(np.abs(d) - limit, 0.0)
+        if axis == 0:
+            out[1:, :] -= move
+            out[:-1, :] += move
+        else:
+            out[:, 1:] -= move
+            out[:, :-1] += move
+    return out
+
+
+def _faults(h: np.ndarray, xx: np.ndarray, zz: np.ndarray, n: int, size_m: float, cell_m: float,
+            relief_m: float, rng: np.random.Generator) -> tuple[np.ndarray, list[dict]]:
+    """Fault scarps: along a random line the ground on one side drops by a throw
+    of 6-30% of the relief that varies along the fault; the step is 1-2 cells
+    wide (tens of degrees steeper than the ground around it)."""
+    scarps = []
+    for _ in range(n):
+        px, pz = rng.uniform(0.25, 0.75, 2) * size_m
+        angle = rng.uniform(0, math.pi)
+        nx, nz = math.cos(angle), math.sin(angle)  # the fault's normal
+        throw = rng.uniform(0.06, 0.30) * relief_m
+        dist = (xx - px) * nx + (zz - pz) * nz  # metres across the fault
+        along = -(xx - px) * nz + (zz - pz) * nx
+        # The throw fades along the strike (faults die out), over a few hundred metres.
+        fade = 0.35 + 0.65 * np.exp(-(along / (rng.uniform(0.5, 1.2) * size_m)) ** 2)
+        width = rng.uniform(1.0, 2.0) * cell_m
+        step = 0.5 * (1.0 + np.tanh(dist / width))
+        h = h - throw * fade * step
+        scarps.append({"point_m": [float(px), float(pz)], "normal": [nx, nz], "throw_m": float(throw)})
+    return h, scarps
+
+
+def _relief(opts: RuggedOptions, rng: np.random.Generator) -> tuple[np.ndarray, float | None, np.ndarray]:
+    """Heights (G, G) in metres above the lowest ground, the water level (None
+    without water) and the water mask."""
+    g = opts.grid_resolution
+    size = opts.terrain_size_m
+    u = np.linspace(0.0, 1.0, g)
+    zz, xx = np.meshgrid(u, u, indexing="ij")  # row = z (south first), column = x
+    az = math.radians(opts.azimuth_deg)
+    fwd = (math.sin(az), math.cos(az))  # the view's horizontal direction in (x, z)
+    along = xx * fwd[0] + zz * fwd[1]
+    across = xx * fwd[1] - zz * fwd[0]
+    h = _ridged_multifractal(g, rng, (along, across))
+    h += 0.45 * (_smooth_noise(g, 1.2, rng, (along, across), 1.0) * 0.5 + 0.5)  # broad massifs
+    if opts.water == "sea":
+        # A coast: one side of the tile tilts down into the sea.
+        angle = rng.uniform(0, 2 * math.pi)
+        ramp = (xx - 0.5) * math.cos(angle) + (zz - 0.5) * math.sin(angle)
+        h += 1.2 * np.clip(ramp + 0.5, 0.0, None) ** 1.3
+    elif opts.water == "lake":
+        cx, cz = rng.uniform(0.3, 0.7, 2)
+        r = rng.uniform(0.10, 0.15)
+        h -= 0.8 * np.exp(-((xx - cx) ** 2 + (zz - cz) ** 2) / (2 * r * r))
+    h = (h - h.min()) / max(float(np.ptp(h)), 1e-12) * opts.relief_m
+
+    # Erosion on a grid of half the resolution (the valleys it cuts are several
+    # cells wide), its change added back to the full grid.
+    coarse = h[::2, ::2]
+    cell_coarse = size / (coarse.shape[0] - 1)
+    eroded = _erode(coarse, cell_coarse, opts.erosion_steps, incision_m_per_step=0.0012 * opts.relief_m,
+                    talus=math.tan(math.radians(50.0)))
+    delta = eroded - coarse
+    idx = np.arange(g) * (coarse.shape[0] - 1) / (g - 1)
+    rows, cols = np.meshgrid(idx, idx, indexing="ij")
+    h = h + ndimage.map_coordinates(delta, [rows, cols], order=1, mode="nearest")
+
+    cell = size / (g - 1)
+    h, _ = _faults(h, xx * size, zz * size, opts.n_faults, size, cell, opts.relief_m, rng)
+    for _ in range(6):  # fresh scarps and ridge crests settle to a steep talus
+        h = _talus(h, cell, math.tan(math.radians(62.0)), rate=0.5)
+    h = (h - h.min()) / max(float(np.ptp(h)), 1e-12) * opts.relief_m
+
+    level: float | None = None
+    water = np.zeros((g, g), bool)
+    if opts.water != "none":
+        level = float(np.quantile(h, rng.uniform(0.18, 0.30) if opts.water == "sea" else rng.uniform(0.04, 0.07)))
+        below = h < level
+        lab, n = ndimage.label(below)
+        if n:
+            sizes = ndimage.sum_labels(np.ones_like(lab), lab, np.arange(1, n + 1))
+            if opts.water == "sea":
+                edge = np.unique(np.concatenate([lab[0], lab[-1], lab[:, 0], lab[:, -1]]))
+                keep = edge[edge > 0]
+            else:
+                keep = np.array([1 + int(np.argmax(sizes))])
+            water = np.isin(lab, keep)
+        # Other ground below the level is lifted just above it: the renderer's water
+        # plane covers the whole tile, and it is dry land in the labels.
+        lifted = below & ~water
+        h = np.where(lifted, level + 0.3 + 0.2 * (level - h) / max(level, 1e-9), h)
+    return h, level, water
+
+
+def _labels(h: np.ndarray, water: np.ndarray, level: float | None, cell_m: float) -> np.ndarray:
+    gz, gx = np.gradient(h, cell_m)
+    slope = np.hypot(gx, gz)
+    labels = np.zeros(h.shape, np.uint8)  # grass
+    land = ~water
+    snow_line = float(np.quantile(h[land], SNOW_QUANTILE)) if land.any() else float(h.max())
+    labels[(h > snow_line) & (slope < 1.2)] = CLASSES.index("snow")  # snow does not hold on cliffs
+    labels[slope > ROCK_SLOPE] = CLASSES.index("rock")
+    if level is not None:
+        shore = ndimage.binary_dilation(water, iterations=max(1, int(round(6.0 / cell_m))))
+        labels[land & shore & (h < level + SAND_ABOVE_WATER_M) & (slope < ROCK_SLOPE)] = CLASSES.index("sand")
+        labels[water] = CLASSES.index("water")
+    return labels
+
+
+def make_rugged_world(opts: RuggedOptions) -> World:
+    """A rugged world, deterministic per (seed, options)."""
+    rng = np.random.default_rng([opts.seed, 1919])
+    h, level, water = _relief(opts, rng)
+    size = opts.terrain_size_m
+    world = World(opts, -size / 2, -size / 2, h, _labels(h, water, level, size / (h.shape[0] - 1)), level)
+    _place_objects(world, rng)
+    return world
+
+
+def footprint_corners(x: float, z: float, w: float, d: float, yaw: float) -> list[tuple[float, float]]:
+    """A box's [x, z] corners with world.py's convention (Unity yaw about +Y:
+    local x -> (cos, -sin) in (x, z))."""
+    c, s = math.cos(yaw), math.sin(yaw)
+    return [(x + c * dx + s * dz, z - s * dx + c * dz)
+            for dx, dz in ((-w / 2, -d / 2), (w / 2, -d / 2), (w / 2, d / 2), (-w / 2, d / 2))]
+
+
+def footprint_samples(x: float, z: float, w: float, d: float, yaw: float, n: int = 6) -> np.ndarray:
+    """(n * n, 2) points [x, z] spread over a box's footprint, edges included."""
+    c, s = math.cos(yaw), math.sin(yaw)
+    dx, dz = np.meshgrid(np.linspace(-w / 2, w / 2, n), np.linspace(-d / 2, d / 2, n))
+    dx, dz = dx.ravel(), dz.ravel()
+    return np.stack([x + c * dx + s * dz, z - s * dx + c * dz], axis=1)
+
+
+def _place_objects(world: World, rng: np.random.Generator) -> None:
+    """Buildings where a builder would put them (ground within
+    BUILDING_MAX_SPREAD_M under the whole footprint, grass or sand), trees on grass."""
+    opts = world.options
+    size = opts.terrain_size_m
+    cell = world.cell_m
+    grass, sand = CLASSES.index("grass"), CLASSES.index("sand")
+    taken: list[tuple[float, float, float]] = []
+
+    def clear(x: float, z: float, radius: float) -> bool:
+        return not any(math.hypot(x - a, z - b) < radius + r + 1.0 for a, b, r in taken)
+
+    # Candidate sites: cells whose ground, smoothed over ~10 m, is gentle.
+    gz, gx = np.gradient(ndimage.uniform_filter(world.heights_m, max(3, int(round(10.0 / cell)))), cell)
+    gentle = (np.hypot(gx, gz) < 0.15) & np.isin(world.labels, [grass, sand])
+    margin = int(round(0.10 * (world.heights_m.shape[0] - 1)))
+    gentle[:margin], gentle[-margin:], gentle[:, :margin], gentle[:, -margin:] = False, False, False, False
+    sites = np.argwhere(gentle)
+    for _ in range(opts.n_buildings * 60 if len(sites) else 0):
+        if sum(o.category == "building" for o in world.objects) >= opts.n_buildings:
+            break
+        row, col = sites[rng.integers(len(sites))]
+        x = world.x0_m + (col + rng.uniform(-0.5, 0.5)) * cell
+        z = world.z0_m + (row + rng.uniform(-0.5, 0.5)) * cell
+        w, d = rng.uniform(7, 16), rng.uniform(6, 12)
+        yaw = float(rng.uniform(-np.pi / 4, np.pi / 4)) if opts.rotated_buildings else 0.0
+        radius = 0.5 * math.hypot(w, d)
+        if not clear(x, z, radius):
+            continue
+        pts = footprint_samples(x, z, w, d, yaw)
+        ground = world.height_at(pts[:, 0], pts[:, 1])
+        if np.ptp(ground) > BUILDING_MAX_SPREAD_M or not np.isin(world.label_at(pts[:, 0], pts[:, 1]), [grass, sand]).all():
+            continue
+        corners = footprint_corners(x, z, w, d, yaw)
+        base = float(ground.min())
+        height = float(rng.uniform(5, 14))
+        color = tuple(float(v) for v in rng.uniform(0.45, 0.9, 3))
+        world.objects.append(SynthObject(len(world.objects) + 1, "building", (float(x), base, float(z)), corners,
+                                         height, yaw, (float(w), float(d)), color))
+        taken.append((x, z, radius))
+    ring = np.linspace(0, 2 * np.pi, 16, endpoint=False)
+    for _ in range(opts.n_trees * 30):
+        if sum(o.category == "tree" for o in world.objects) >= opts.n_trees:
+            break
+        x, z = rng.uniform(world.x0_m + 8, world.x0_m + size - 8, 2)
+        crown = float(rng.uniform(1.8, 3.2))
+        if not clear(x, z, crown):
+            continue
+        xs = np.concatenate([[x], x + crown * np.cos(ring[::2])])
+        zs = np.concatenate([[z], z + crown * np.sin(ring[::2])])
+        if not (world.label_at(xs, zs) == grass).all():
+            continue
+        base = float(world.height_at(x, z))
+        height = float(rng.uniform(6, 11))
+        world.objects.append(SynthObject(len(world.objects) + 1, "tree", (float(x), base, float(z)),
+                                         [(x + crown * math.cos(t), z + crown * math.sin(t)) for t in ring], height, 0.0,
+                                         (2 * crown, 2 * crown), (0.15, float(rng.uniform(0.35, 0.5)), 0.12)))
+        taken.append((x, z, crown))
+
+
+def rugged_sweep_cases() -> list[dict]:
+    """The accuracy sweep: 12 rugged worlds (seed, water, relief) x elevations
+    {25, 30, 35, 45} x depth kinds {metric, affine, disparity, noisy_affine}, 192
+    cases, each a dict of RuggedOptions keyword arguments."""
+    worlds = [dict(seed=s, water=w, relief_m=r, azimuth_deg=az)
+              for s, (w, r, az) in enumerate([("sea", 90.0, 45.0), ("lake", 70.0, 45.0), ("none", 110.0, 45.0),
+                                              ("sea", 120.0, 30.0), ("lake", 100.0, 60.0), ("none", 60.0, 45.0),
+                                              ("sea", 60.0, 225.0), ("lake", 120.0, 135.0), ("none", 90.0, 315.0),
+                                              ("sea", 100.0, 45.0), ("lake", 90.0, 20.0), ("none", 120.0, 70.0)], start=101)]
+    return [dict(world, elevation_deg=el, depth_kind=kind)
+            for world in worlds for el in (25.0, 30.0, 35.0, 45.0) for kind in ("metric", "affine", "disparity", "noisy_affine")]
+
+
+def scene_prompt(opts: RuggedOptions) -> str:
+    water = {"sea": "a sea coast", "lake": "a mountain lake", "none": "no water"}[opts.water]
+    return f"synthetic rugged mountain country with fault scarps, {water}, houses and trees"
