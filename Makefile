@@ -48,10 +48,12 @@ codes: $(STAMP)
 examples: $(STAMP)
 	$(PY) -m sketch2scene.synth.sketches examples/sketches
 
-# The Unity package's .meta files (one per file and folder, GUIDs from the path), and
-# the package as a tarball for Package Manager's "Add package from tarball".
+# The Unity package's generated files (the JSON Schemas embedded for its validator, a
+# .meta for every file and folder with GUIDs from the path), and the package as a
+# tarball for Package Manager's "Add package from tarball".
 .PHONY: unity-meta unity-package
 unity-meta: $(STAMP)
+	$(PY) -m sketch2scene.upm.schemas unity_package
 	$(PY) -m sketch2scene.upm.meta unity_package
 
 unity-package: $(STAMP)

@@ -3,6 +3,7 @@
 // `sketch2scene validate`, and prints the reader's summary.
 //   mono sketch2scene-tool.exe validate BUNDLE [--json]   exit 0 valid, 1 invalid, 2 usage
 //   mono sketch2scene-tool.exe summary BUNDLE             JSON on stdout
+//   mono sketch2scene-tool.exe validate-each BUNDLE...     one JSON line per bundle (exit 0; 2 usage)
 using System;
 using System.Collections.Generic;
 using System.Linq;
@@ -11,12 +12,36 @@ using Sketch2Scene.Core;
 
 public static class Sketch2SceneTool
 {
+    static Dictionary<string, object> Entry(Problem p) =>
+        new Dictionary<string, object> { ["code"] = p.Code, ["message"] = p.Message, ["file"] = p.File, ["pointer"] = p.Pointer };
+
     public static int Main(string[] args)
     {
-        if (args.Length < 2 || (args[0] != "validate" && args[0] != "summary"))
+        if (args.Length < 2 || (args[0] != "validate" && args[0] != "summary" && args[0] != "validate-each"))
         {
-            Console.Error.WriteLine("S2S-E901 Usage: sketch2scene-tool (validate BUNDLE [--json] | summary BUNDLE)");
+            Console.Error.WriteLine("S2S-E901 Usage: sketch2scene-tool (validate BUNDLE [--json] | summary BUNDLE | validate-each BUNDLE...)");
             return 2;
+        }
+        if (args[0] == "validate-each")
+        {
+            // Many bundles in one process, for corpora of broken bundles.
+            foreach (var each in args.Skip(1))
+            {
+                var line = new Dictionary<string, object> { ["bundle"] = each };
+                try
+                {
+                    var found = BundleReader.Validate(each);
+                    line["valid"] = !found.Any(p => p.IsError);
+                    line["problems"] = found.Select(Entry).ToList();
+                }
+                catch (Exception ex)
+                {
+                    // A validator must report, never throw: the caller fails on "crash".
+                    line["crash"] = ex.ToString();
+                }
+                Console.WriteLine(JsonConvert.SerializeObject(line, Formatting.None));
+            }
+            return 0;
         }
         var root = args[1];
         if (args[0] == "validate")
@@ -28,7 +53,7 @@ public static class Sketch2SceneTool
                 var doc = new Dictionary<string, object>
                 {
                     ["valid"] = errors == 0,
-                    ["problems"] = problems.Select(p => new Dictionary<string, object> { ["code"] = p.Code, ["message"] = p.Message, ["file"] = p.File, ["pointer"] = p.Pointer }).ToList(),
+                    ["problems"] = problems.Select(Entry).ToList(),
                 };
                 Console.WriteLine(JsonConvert.SerializeObject(doc, Formatting.Indented));
             }

@@ -146,7 +146,20 @@ class ManifestRule(Rule):
         for p in problems:
             ctx.add(p)
         if not problems:
-            ctx.manifest = doc
+            ctx.manifest = _integers(doc)
+
+
+def _integers(manifest: dict[str, Any]) -> dict[str, Any]:
+    """The manifest with its integer fields as int: JSON Schema's "integer" accepts 33.0."""
+    t = manifest["terrain"]
+    t["heightmap"]["resolution"] = int(t["heightmap"]["resolution"])
+    t["alphamap_resolution"] = int(t["alphamap_resolution"])
+    for d in manifest["details"]:
+        d["density"]["resolution"] = int(d["density"]["resolution"])
+        d["density"]["max_per_cell"] = int(d["density"]["max_per_cell"])
+    for entry in manifest["files"].values():
+        entry["bytes"] = int(entry["bytes"])
+    return manifest
 
 
 def _schema_code(err) -> str | None:
@@ -222,12 +235,25 @@ class FilesRule(Rule):
                 continue
             ctx.store(rel, data)
         listed = set(ctx.files) | {MANIFEST_PATH}
-        for dirpath, dirnames, filenames in os.walk(ctx.root):
-            dirnames.sort()
+        walk = [(Path(d).relative_to(ctx.root).as_posix(), dirnames, filenames) for d, dirnames, filenames in os.walk(ctx.root)]
+        folders = {f"{d}/{n}" if d != "." else n for d, dirnames, _ in walk for n in dirnames}
+        for d, _, filenames in sorted(walk):
             for name in sorted(filenames):
-                rel = Path(dirpath, name).relative_to(ctx.root).as_posix()
-                if rel not in listed:
+                rel = f"{d}/{name}" if d != "." else name
+                if rel not in listed and not is_unity_meta(rel, listed, folders):
                     ctx.add(Problem("S2S-E016", "file in the bundle folder is not listed in manifest.files", file=rel))
+
+
+UNITY_META_SUFFIX = ".meta"
+
+
+def is_unity_meta(rel: str, listed: set[str], folders: set[str]) -> bool:
+    """A `.meta` file Unity wrote beside a bundle file or folder (a bundle under Assets/
+    gets one for each): not part of the bundle. A `.meta` beside nothing is not one."""
+    if not rel.endswith(UNITY_META_SUFFIX):
+        return False
+    of = rel[: -len(UNITY_META_SUFFIX)]
+    return of in listed or of in folders
 
 
 def _escape(rel: str) -> str:
@@ -245,6 +271,14 @@ class TerrainRule(Rule):
 
     def check(self, ctx: BundleContext) -> None:
         t = ctx.manifest["terrain"]
+        # Layer names become asset file names (<name>.terrainlayer), which Windows and
+        # macOS compare without case.
+        seen: set[str] = set()
+        for k, layer in enumerate(t["layers"]):
+            if layer["name"].lower() in seen:
+                ctx.add(Problem("S2S-E044", "layer name used twice (names are compared without case)", file=MANIFEST_PATH,
+                                pointer=f"/terrain/layers/{k}/name", actual=layer["name"]))
+            seen.add(layer["name"].lower())
         r = t["heightmap"]["resolution"]
         hm = t["heightmap"]["path"]
         if not _is_pow2(r - 1):
@@ -320,9 +354,11 @@ class DetailsRule(Rule):
         asset_ids = {a["id"] for a in ctx.manifest["assets"]}
         names = set()
         for k, d in enumerate(ctx.manifest["details"]):
-            if d["name"] in names:
-                ctx.add(Problem("S2S-E044", "detail name used twice", file=MANIFEST_PATH, pointer=f"/details/{k}/name", actual=d["name"]))
-            names.add(d["name"])
+            # Detail names become file names (details/<name>.png): compared without case.
+            if d["name"].lower() in names:
+                ctx.add(Problem("S2S-E044", "detail name used twice (names are compared without case)", file=MANIFEST_PATH,
+                                pointer=f"/details/{k}/name", actual=d["name"]))
+            names.add(d["name"].lower())
             if "asset" in d and d["asset"] not in asset_ids:
                 ctx.add(Problem("S2S-E041", "detail asset id refers to no asset", file=MANIFEST_PATH, pointer=f"/details/{k}/asset", actual=d["asset"]))
             dens = d["density"]

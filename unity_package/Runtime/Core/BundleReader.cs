@@ -40,6 +40,56 @@ namespace Sketch2Scene.Core
             return problems;
         }
 
+        static readonly Lazy<JsonSchema> ManifestSchema = new Lazy<JsonSchema>(() => new JsonSchema(BundleSchemas.Manifest));
+        static readonly Lazy<JsonSchema> PlacementsSchema = new Lazy<JsonSchema>(() => new JsonSchema(BundleSchemas.Placements));
+        const int MaxSchemaProblems = 200;
+
+        /// <summary>
+        /// The code of a manifest schema violation, as compiler/sketch2scene/validate/rules.py
+        /// gives it: limits are DeclaredSizeTooLarge, the terrain size TerrainSize, a name
+        /// or path that breaks its pattern and is an unsafe path UnsafePath, the rest
+        /// SchemaViolation.
+        /// </summary>
+        public static string ManifestSchemaCode(SchemaError e)
+        {
+            if (e.Keyword == "maximum" || e.Keyword == "maxItems" || e.Keyword == "maxProperties" || e.Keyword == "maxLength")
+                return ErrorCodes.DeclaredSizeTooLarge;
+            if (e.Path.Count >= 2 && Equals(e.Path[0], "terrain") && Equals(e.Path[1], "size")) return ErrorCodes.TerrainSize;
+            if ((e.Keyword == "pattern" || e.Keyword == "propertyNames") && e.Instance.Type == JTokenType.String
+                && BundlePaths.UnsafeReason((string)e.Instance) != null)
+                return ErrorCodes.UnsafePath;
+            return ErrorCodes.SchemaViolation;
+        }
+
+        /// <summary>Placements' schema violations are all SchemaViolation (as in Python).</summary>
+        public static string PlacementsSchemaCode(SchemaError e) => ErrorCodes.SchemaViolation;
+
+        /// <summary>Adds every violation (at most 200, ordered by location) with its code; true when there was one.</summary>
+        static bool SchemaProblems(JsonSchema schema, JToken doc, string file, Func<SchemaError, string> code, List<Problem> problems)
+        {
+            var errors = schema.Validate(doc)
+                .OrderBy(e => e.Path.Select(p => Convert.ToString(p, System.Globalization.CultureInfo.InvariantCulture)).ToArray(), PathOrder.Instance)
+                .ThenBy(e => e.Message, StringComparer.Ordinal)
+                .Take(MaxSchemaProblems).ToList();
+            foreach (var e in errors) problems.Add(new Problem(code(e), e.Message, file, e.Pointer));
+            return errors.Count > 0;
+        }
+
+        /// <summary>Locations compared segment by segment, as Python sorts lists of strings.</summary>
+        sealed class PathOrder : IComparer<string[]>
+        {
+            public static readonly PathOrder Instance = new PathOrder();
+            public int Compare(string[] a, string[] b)
+            {
+                for (int i = 0; i < Math.Min(a.Length, b.Length); i++)
+                {
+                    int c = string.CompareOrdinal(a[i], b[i]);
+                    if (c != 0) return c;
+                }
+                return a.Length.CompareTo(b.Length);
+            }
+        }
+
         sealed class Ctx
         {
             public string Root;
@@ -77,14 +127,14 @@ namespace Sketch2Scene.Core
                 return null;
             }
             var format = m["format"]?.Type == JTokenType.String ? (string)m["format"] : null;
-            if (format != Format)
+            if (format != null && format != Format && format.StartsWith("sketch2scene.bundle/", StringComparison.Ordinal))
             {
-                if (format != null && format.StartsWith("sketch2scene.bundle/", StringComparison.Ordinal))
-                    ctx.Add(ErrorCodes.UnsupportedFormat, $"unsupported bundle format version '{format}', expected '{Format}'", "manifest.json", "/format");
-                else
-                    ctx.Add(ErrorCodes.SchemaViolation, "format must be '" + Format + "'", "manifest.json", "/format");
+                ctx.Add(ErrorCodes.UnsupportedFormat, $"unsupported bundle format version '{format}', expected '{Format}'", "manifest.json", "/format");
                 return null;
             }
+            // The JSON Schema first, as the Python validator: nothing else is checked
+            // (and no name becomes an asset path) while the manifest breaks it.
+            if (SchemaProblems(ManifestSchema.Value, m, "manifest.json", ManifestSchemaCode, problems)) return null;
             var b = new Bundle { Root = root };
             var s = new Shape(ctx, "manifest.json");
             ParseManifest(m, b, s);
@@ -116,7 +166,10 @@ namespace Sketch2Scene.Core
             public JToken Field(JToken o, string key, string ptr, JTokenType type)
             {
                 var v = o is JObject jo ? jo[key] : null;
-                if (v == null || (v.Type != type && !(type == JTokenType.Float && v.Type == JTokenType.Integer)))
+                // A number where a number is wanted; 33.0 is an integer, as in JSON Schema.
+                bool ok = v != null && (v.Type == type || (type == JTokenType.Float && v.Type == JTokenType.Integer)
+                                        || (type == JTokenType.Integer && v.Type == JTokenType.Float && Math.Floor((double)v) == (double)v));
+                if (!ok)
                 {
                     ctx.Add(ErrorCodes.SchemaViolation, $"'{key}' is missing or not {type.ToString().ToLowerInvariant()}", file, ptr + "/" + key);
                     return null;
@@ -279,15 +332,6 @@ namespace Sketch2Scene.Core
                 }
             s.Path(m, "placements", "");
             s.Path(m, "report", "");
-            var files = s.Field(m, "files", "", JTokenType.Object) as JObject;
-            if (files != null)
-                foreach (var f in files.Properties())
-                {
-                    var reason = BundlePaths.UnsafeReason(f.Name);
-                    if (reason != null) s.Add(ErrorCodes.UnsafePath, $"unsafe path ({reason}): '{f.Name}'", "/files");
-                    if (!(f.Value is JObject e) || e["sha256"]?.Type != JTokenType.String || e["bytes"]?.Type != JTokenType.Integer)
-                        s.Add(ErrorCodes.SchemaViolation, "files entries need sha256 (string) and bytes (integer)", "/files/" + f.Name);
-                }
             for (int i = 0; i < 3; i++)
                 if (!(b.Size[i] > 0) || float.IsInfinity(b.Size[i]))
                     s.Add(ErrorCodes.TerrainSize, $"terrain size[{i}] = {b.Size[i]} is not positive and finite", "/terrain/size/" + i);
@@ -371,12 +415,29 @@ namespace Sketch2Scene.Core
                 }
             var listed = new HashSet<string>(ctx.Files.Properties().Select(p => p.Name)) { "manifest.json" };
             var rootFull = Path.GetFullPath(ctx.Root).TrimEnd(Path.DirectorySeparatorChar) + Path.DirectorySeparatorChar;
+            Func<string, string> Rel = full => Path.GetFullPath(full).Substring(rootFull.Length).Replace(Path.DirectorySeparatorChar, '/');
+            var folders = new HashSet<string>(Directory.EnumerateDirectories(ctx.Root, "*", SearchOption.AllDirectories).Select(Rel));
             foreach (var file in Directory.EnumerateFiles(ctx.Root, "*", SearchOption.AllDirectories).OrderBy(x => x, StringComparer.Ordinal))
             {
-                var rel = Path.GetFullPath(file).Substring(rootFull.Length).Replace(Path.DirectorySeparatorChar, '/');
-                if (!listed.Contains(rel)) ctx.Add(ErrorCodes.FileUnlisted, "file in the bundle folder is not listed in manifest.files", rel);
+                var rel = Rel(file);
+                if (!listed.Contains(rel) && !IsUnityMeta(rel, listed, folders))
+                    ctx.Add(ErrorCodes.FileUnlisted, "file in the bundle folder is not listed in manifest.files", rel);
             }
         }
+
+        /// <summary>
+        /// A `.meta` file Unity wrote beside a bundle file or folder (a bundle under
+        /// Assets/ gets one for each): not part of the bundle, ignored. Any other
+        /// unlisted file, a `.meta` beside nothing included, is still reported.
+        /// </summary>
+        public static bool IsUnityMeta(string rel, ICollection<string> listed, ICollection<string> folders)
+        {
+            if (!rel.EndsWith(UnityMetaSuffix, StringComparison.Ordinal)) return false;
+            var of = rel.Substring(0, rel.Length - UnityMetaSuffix.Length);
+            return listed.Contains(of) || folders.Contains(of);
+        }
+
+        public const string UnityMetaSuffix = ".meta";
 
         // ------------------------------------------------------------------ terrain
 
@@ -384,6 +445,12 @@ namespace Sketch2Scene.Core
 
         static void CheckTerrain(Ctx ctx, Bundle b)
         {
+            // Layer names become asset file names (<name>.terrainlayer), which Windows and
+            // macOS compare without case.
+            var layerNames = new HashSet<string>();
+            for (int k = 0; k < b.Layers.Count; k++)
+                if (!layerNames.Add(b.Layers[k].Name.ToLowerInvariant()))
+                    ctx.Add(ErrorCodes.DuplicateId, $"layer name '{b.Layers[k].Name}' used twice (names are compared without case)", "manifest.json", $"/terrain/layers/{k}/name");
             int r = b.HeightmapResolution;
             if (r < 33 || !IsPow2(r - 1))
                 ctx.Add(ErrorCodes.HeightmapResolution, $"heightmap resolution {r} is not 2^n+1 in 33..4097", "manifest.json", "/terrain/heightmap/resolution");
@@ -450,7 +517,9 @@ namespace Sketch2Scene.Core
             for (int k = 0; k < b.Details.Count; k++)
             {
                 var d = b.Details[k];
-                if (!names.Add(d.Name)) ctx.Add(ErrorCodes.DuplicateId, $"detail name '{d.Name}' used twice", "manifest.json", $"/details/{k}/name");
+                // Detail names become file names (details/<name>.png): compared without case.
+                if (!names.Add(d.Name.ToLowerInvariant()))
+                    ctx.Add(ErrorCodes.DuplicateId, $"detail name '{d.Name}' used twice (names are compared without case)", "manifest.json", $"/details/{k}/name");
                 if (d.Asset != null && !assets.Contains(d.Asset)) ctx.Add(ErrorCodes.UnresolvedReference, $"detail asset '{d.Asset}' refers to no asset", "manifest.json", $"/details/{k}/asset");
                 var data = ctx.Get(d.DensityPath);
                 if (data == null) continue;
@@ -528,10 +597,10 @@ namespace Sketch2Scene.Core
         {
             var data = ctx.Get(rel);
             if (data == null) return;
-            var doc = StrictJson.Parse(data, rel, ErrorCodes.ManifestNotJson, ctx.Problems) as JObject;
+            var doc = StrictJson.Parse(data, rel, ErrorCodes.ManifestNotJson, ctx.Problems);
             if (doc == null) return;
+            if (SchemaProblems(PlacementsSchema.Value, doc, rel, PlacementsSchemaCode, ctx.Problems)) return;
             var s = new Shape(ctx, rel);
-            if ((string)doc["format"] != PlacementsFormat) ctx.Add(ErrorCodes.SchemaViolation, "format must be '" + PlacementsFormat + "'", rel, "/format");
             var assets = new HashSet<string>(b.Assets.Select(x => x.Id));
             var protos = new HashSet<string>(b.TreePrototypes.Select(x => x.Id));
             var ids = new HashSet<string>();

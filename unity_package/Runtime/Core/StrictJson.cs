@@ -17,6 +17,9 @@ namespace Sketch2Scene.Core
         public const long MaxBytes = 256L * 1024 * 1024;
         public const int MaxDepth = 64;
 
+        static JsonTextReader Reader(string text) =>
+            new JsonTextReader(new StringReader(text)) { FloatParseHandling = FloatParseHandling.Double, DateParseHandling = DateParseHandling.None };
+
         public static JToken Parse(byte[] data, string file, string code, List<Problem> problems)
         {
             if (data.LongLength > MaxBytes)
@@ -36,7 +39,7 @@ namespace Sketch2Scene.Core
             }
             try
             {
-                using (var reader = new JsonTextReader(new StringReader(text)) { FloatParseHandling = FloatParseHandling.Double, DateParseHandling = DateParseHandling.None })
+                using (var reader = Reader(text))
                 {
                     var keys = new Stack<HashSet<string>>();
                     while (reader.Read())
@@ -67,7 +70,14 @@ namespace Sketch2Scene.Core
                         }
                     }
                 }
-                return JToken.Parse(text);
+                // Parsed again as read above: strings stay strings (JToken.Parse would turn
+                // "2024-05-01T12:00:00" into a Date), numbers with a point stay doubles.
+                using (var reader = Reader(text))
+                {
+                    var token = JToken.ReadFrom(reader);
+                    if (reader.Read()) throw new JsonReaderException("additional text after the JSON value");
+                    return token;
+                }
             }
             catch (JsonException ex)
             {

@@ -1,0 +1,235 @@
+// Generated from schemas/*.schema.json by `make unity-meta` (python -m sketch2scene.upm.schemas). Do not edit.
+namespace Sketch2Scene.Core
+{
+    /// <summary>The bundle's JSON Schemas, verbatim; JsonSchema interprets them.</summary>
+    public static class BundleSchemas
+    {
+        /// <summary>schemas/bundle.schema.json</summary>
+        public const string Manifest = @"{
+  ""$schema"": ""https://json-schema.org/draft/2020-12/schema"",
+  ""$id"": ""https://sketch2scene.dev/schemas/bundle/1/manifest.schema.json"",
+  ""title"": ""Sketch2Scene bundle manifest, format sketch2scene.bundle/1"",
+  ""description"": ""manifest.json at the root of a bundle. World frame = Unity's: X east, Y up, Z north, meters, left-handed. See docs/bundle-format.md."",
+  ""type"": ""object"",
+  ""required"": [""format"", ""generator"", ""coordinate_system"", ""terrain"", ""details"", ""trees"", ""water"", ""assets"", ""placements"", ""report"", ""files""],
+  ""additionalProperties"": false,
+  ""properties"": {
+    ""format"": {""const"": ""sketch2scene.bundle/1""},
+    ""generator"": {
+      ""type"": ""object"",
+      ""required"": [""name"", ""version""],
+      ""additionalProperties"": false,
+      ""properties"": {""name"": {""type"": ""string"", ""minLength"": 1}, ""version"": {""type"": ""string"", ""minLength"": 1}}
+    },
+    ""coordinate_system"": {
+      ""type"": ""object"",
+      ""required"": [""handedness"", ""up"", ""north"", ""east"", ""units""],
+      ""additionalProperties"": false,
+      ""properties"": {
+        ""handedness"": {""const"": ""left""}, ""up"": {""const"": ""+Y""}, ""north"": {""const"": ""+Z""},
+        ""east"": {""const"": ""+X""}, ""units"": {""const"": ""meters""}
+      }
+    },
+    ""terrain"": {
+      ""type"": ""object"",
+      ""required"": [""position"", ""size"", ""heightmap"", ""alphamap_resolution"", ""splatmaps"", ""layers""],
+      ""additionalProperties"": false,
+      ""properties"": {
+        ""position"": {""$ref"": ""#/$defs/vec3"", ""description"": ""world position of the south-west corner at height code 0""},
+        ""size"": {
+          ""description"": ""x (east) and z (north) extent and the height range y, meters"",
+          ""type"": ""array"", ""minItems"": 3, ""maxItems"": 3,
+          ""items"": {""type"": ""number"", ""exclusiveMinimum"": 0, ""maximum"": 1000000}
+        },
+        ""heightmap"": {
+          ""type"": ""object"",
+          ""required"": [""path"", ""resolution"", ""encoding""],
+          ""additionalProperties"": false,
+          ""properties"": {
+            ""path"": {""$ref"": ""#/$defs/relpath""},
+            ""resolution"": {""type"": ""integer"", ""minimum"": 33, ""maximum"": 4097, ""description"": ""R = 2^n + 1""},
+            ""encoding"": {""const"": ""r16le""}
+          }
+        },
+        ""alphamap_resolution"": {""type"": ""integer"", ""minimum"": 16, ""maximum"": 4096, ""description"": ""power of two""},
+        ""splatmaps"": {
+          ""type"": ""array"", ""minItems"": 1, ""maxItems"": 8,
+          ""items"": {""type"": ""object"", ""required"": [""path""], ""additionalProperties"": false, ""properties"": {""path"": {""$ref"": ""#/$defs/relpath""}}}
+        },
+        ""layers"": {""type"": ""array"", ""minItems"": 1, ""maxItems"": 32, ""items"": {""$ref"": ""#/$defs/layer""}}
+      }
+    },
+    ""details"": {""type"": ""array"", ""maxItems"": 64, ""items"": {""$ref"": ""#/$defs/detail""}},
+    ""trees"": {
+      ""type"": ""object"",
+      ""required"": [""prototypes""],
+      ""additionalProperties"": false,
+      ""properties"": {
+        ""prototypes"": {
+          ""type"": ""array"", ""maxItems"": 256,
+          ""items"": {
+            ""type"": ""object"", ""required"": [""id"", ""asset"", ""bend_factor""], ""additionalProperties"": false,
+            ""properties"": {""id"": {""$ref"": ""#/$defs/id""}, ""asset"": {""$ref"": ""#/$defs/id""}, ""bend_factor"": {""type"": ""number"", ""minimum"": 0}}
+          }
+        }
+      }
+    },
+    ""water"": {
+      ""type"": ""array"", ""maxItems"": 4096,
+      ""items"": {
+        ""type"": ""object"", ""required"": [""id"", ""level"", ""outline"", ""color"", ""area_m2""], ""additionalProperties"": false,
+        ""properties"": {
+          ""id"": {""$ref"": ""#/$defs/id""},
+          ""level"": {""type"": ""number"", ""description"": ""world y of the water surface, meters""},
+          ""outline"": {""type"": ""array"", ""minItems"": 3, ""maxItems"": 100000, ""items"": {""$ref"": ""#/$defs/vec2""}, ""description"": ""closed polygon [x, z], counter-clockwise seen from above""},
+          ""color"": {""$ref"": ""#/$defs/color""},
+          ""area_m2"": {""type"": ""number"", ""minimum"": 0}
+        }
+      }
+    },
+    ""assets"": {
+      ""type"": ""array"", ""maxItems"": 100000,
+      ""items"": {
+        ""type"": ""object"", ""required"": [""id"", ""path"", ""category"", ""bounds""], ""additionalProperties"": false,
+        ""properties"": {
+          ""id"": {""$ref"": ""#/$defs/id""},
+          ""path"": {""allOf"": [{""$ref"": ""#/$defs/relpath""}, {""pattern"": ""\\.glb$""}]},
+          ""category"": {""type"": ""string"", ""minLength"": 1},
+          ""bounds"": {
+            ""type"": ""object"", ""required"": [""min"", ""max""], ""additionalProperties"": false,
+            ""properties"": {""min"": {""$ref"": ""#/$defs/vec3""}, ""max"": {""$ref"": ""#/$defs/vec3""}}
+          }
+        }
+      }
+    },
+    ""placements"": {""$ref"": ""#/$defs/relpath""},
+    ""report"": {""$ref"": ""#/$defs/relpath""},
+    ""files"": {
+      ""type"": ""object"",
+      ""maxProperties"": 200000,
+      ""propertyNames"": {""$ref"": ""#/$defs/relpath""},
+      ""additionalProperties"": {
+        ""type"": ""object"", ""required"": [""sha256"", ""bytes""], ""additionalProperties"": false,
+        ""properties"": {
+          ""sha256"": {""type"": ""string"", ""pattern"": ""^[0-9a-f]{64}$""},
+          ""bytes"": {""type"": ""integer"", ""minimum"": 0, ""maximum"": 17179869184}
+        }
+      }
+    }
+  },
+  ""$defs"": {
+    ""id"": {""type"": ""string"", ""pattern"": ""^[A-Za-z0-9_][A-Za-z0-9_.-]{0,127}$""},
+    ""relpath"": {
+      ""type"": ""string"", ""minLength"": 1, ""maxLength"": 1024,
+      ""description"": ""bundle-relative POSIX path; never absolute, never '..', no backslash or drive letter"",
+      ""pattern"": ""^(?![/\\\\])(?![A-Za-z]:)(?!.*\\\\)(?!(.*/)?\\.\\.(/|$)).+$""
+    },
+    ""vec2"": {""type"": ""array"", ""minItems"": 2, ""maxItems"": 2, ""items"": {""type"": ""number""}},
+    ""vec3"": {""type"": ""array"", ""minItems"": 3, ""maxItems"": 3, ""items"": {""type"": ""number""}},
+    ""color"": {""type"": ""array"", ""minItems"": 3, ""maxItems"": 3, ""items"": {""type"": ""number"", ""minimum"": 0, ""maximum"": 1}, ""description"": ""sRGB 0..1""},
+    ""layer"": {
+      ""type"": ""object"",
+      ""required"": [""name"", ""category"", ""albedo"", ""tile_size"", ""tile_offset"", ""metallic"", ""smoothness""],
+      ""additionalProperties"": false,
+      ""properties"": {
+        ""name"": {""$ref"": ""#/$defs/id""},
+        ""category"": {""type"": ""string"", ""minLength"": 1},
+        ""albedo"": {""$ref"": ""#/$defs/relpath""},
+        ""normal"": {""$ref"": ""#/$defs/relpath""},
+        ""normal_scale"": {""type"": ""number""},
+        ""tile_size"": {""type"": ""array"", ""minItems"": 2, ""maxItems"": 2, ""items"": {""type"": ""number"", ""exclusiveMinimum"": 0}},
+        ""tile_offset"": {""$ref"": ""#/$defs/vec2""},
+        ""metallic"": {""type"": ""number"", ""minimum"": 0, ""maximum"": 1},
+        ""smoothness"": {""type"": ""number"", ""minimum"": 0, ""maximum"": 1},
+        ""mean_color"": {""$ref"": ""#/$defs/color""}
+      }
+    },
+    ""detail"": {
+      ""type"": ""object"",
+      ""required"": [""name"", ""category"", ""render_mode"", ""density"", ""min_width"", ""max_width"", ""min_height"", ""max_height"", ""healthy_color"", ""dry_color"", ""noise_spread""],
+      ""additionalProperties"": false,
+      ""properties"": {
+        ""name"": {""$ref"": ""#/$defs/id""},
+        ""category"": {""type"": ""string"", ""minLength"": 1},
+        ""render_mode"": {""enum"": [""grass_billboard"", ""mesh""]},
+        ""texture"": {""$ref"": ""#/$defs/relpath""},
+        ""asset"": {""$ref"": ""#/$defs/id""},
+        ""density"": {
+          ""type"": ""object"", ""required"": [""path"", ""resolution"", ""encoding"", ""max_per_cell""], ""additionalProperties"": false,
+          ""properties"": {
+            ""path"": {""$ref"": ""#/$defs/relpath""},
+            ""resolution"": {""type"": ""integer"", ""minimum"": 16, ""maximum"": 4096},
+            ""encoding"": {""const"": ""u8_instance_count"", ""description"": ""Unity DetailScatterMode.InstanceCountMode: value = instances per cell""},
+            ""max_per_cell"": {""type"": ""integer"", ""minimum"": 1, ""maximum"": 255}
+          }
+        },
+        ""min_width"": {""type"": ""number"", ""exclusiveMinimum"": 0},
+        ""max_width"": {""type"": ""number"", ""exclusiveMinimum"": 0},
+        ""min_height"": {""type"": ""number"", ""exclusiveMinimum"": 0},
+        ""max_height"": {""type"": ""number"", ""exclusiveMinimum"": 0},
+        ""healthy_color"": {""$ref"": ""#/$defs/color""},
+        ""dry_color"": {""$ref"": ""#/$defs/color""},
+        ""noise_spread"": {""type"": ""number"", ""minimum"": 0}
+      },
+      ""allOf"": [
+        {""if"": {""properties"": {""render_mode"": {""const"": ""mesh""}}}, ""then"": {""required"": [""asset""]}, ""else"": {""required"": [""texture""]}}
+      ]
+    }
+  }
+}
+";
+
+        /// <summary>schemas/placements.schema.json</summary>
+        public const string Placements = @"{
+  ""$schema"": ""https://json-schema.org/draft/2020-12/schema"",
+  ""$id"": ""https://sketch2scene.dev/schemas/bundle/1/placements.schema.json"",
+  ""title"": ""Sketch2Scene placements, format sketch2scene.placements/1"",
+  ""description"": ""placements.json of a bundle: prefab instances and tree instances, world meters, Unity frame."",
+  ""type"": ""object"",
+  ""required"": [""format"", ""prefabs"", ""trees""],
+  ""additionalProperties"": false,
+  ""properties"": {
+    ""format"": {""const"": ""sketch2scene.placements/1""},
+    ""prefabs"": {
+      ""type"": ""array"", ""maxItems"": 1000000,
+      ""items"": {
+        ""type"": ""object"",
+        ""required"": [""id"", ""asset"", ""category"", ""position"", ""rotation"", ""scale"", ""footprint""],
+        ""additionalProperties"": false,
+        ""properties"": {
+          ""id"": {""$ref"": ""#/$defs/id""},
+          ""asset"": {""$ref"": ""#/$defs/id""},
+          ""category"": {""type"": ""string"", ""minLength"": 1},
+          ""position"": {""$ref"": ""#/$defs/vec3""},
+          ""rotation"": {""type"": ""array"", ""minItems"": 4, ""maxItems"": 4, ""items"": {""type"": ""number""}, ""description"": ""Unity quaternion x, y, z, w""},
+          ""scale"": {""$ref"": ""#/$defs/vec3""},
+          ""footprint"": {""type"": ""array"", ""maxItems"": 4096, ""items"": {""type"": ""array"", ""minItems"": 2, ""maxItems"": 2, ""items"": {""type"": ""number""}}},
+          ""source"": {""type"": ""string""}
+        }
+      }
+    },
+    ""trees"": {
+      ""type"": ""array"", ""maxItems"": 10000000,
+      ""items"": {
+        ""type"": ""object"",
+        ""required"": [""prototype"", ""position"", ""width_scale"", ""height_scale"", ""rotation_rad"", ""color""],
+        ""additionalProperties"": false,
+        ""properties"": {
+          ""prototype"": {""$ref"": ""#/$defs/id""},
+          ""position"": {""$ref"": ""#/$defs/vec3""},
+          ""width_scale"": {""type"": ""number""},
+          ""height_scale"": {""type"": ""number""},
+          ""rotation_rad"": {""type"": ""number""},
+          ""color"": {""type"": ""array"", ""minItems"": 3, ""maxItems"": 3, ""items"": {""type"": ""number"", ""minimum"": 0, ""maximum"": 1}}
+        }
+      }
+    }
+  },
+  ""$defs"": {
+    ""id"": {""type"": ""string"", ""pattern"": ""^[A-Za-z0-9_][A-Za-z0-9_.-]{0,127}$""},
+    ""vec3"": {""type"": ""array"", ""minItems"": 3, ""maxItems"": 3, ""items"": {""type"": ""number""}}
+  }
+}
+";
+    }
+}
