@@ -15,7 +15,8 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy import ndimage
+from scipy import ndimage, sparse
+from scipy.sparse import linalg as splinalg
 
 from .monocular import MonocularOptions
 from .world import CLASSES, SynthObject, World
@@ -52,6 +53,10 @@ class RuggedOptions:
             raise ValueError(f"RuggedOptions.n_faults must be 0, 1 or 2, got {self.n_faults}")
 
 
+# How far the highest ground leans down the view, as a share of the tile.
+LEAN_SHARE = 0.06
+RIDGED_SHARE = 0.55
+RIDGE_STRETCH = 1.4
 # Slope thresholds of the labels (rise over run).
 ROCK_SLOPE = math.tan(math.radians(38.0))
 SAND_ABOVE_WATER_M = 1.5
@@ -62,9 +67,9 @@ BUILDING_MAX_SPREAD_M = 1.2
 
 def _smooth_noise(g: int, freq: float, rng: np.random.Generator, axes: tuple[np.ndarray, np.ndarray],
                   stretch: float) -> np.ndarray:
-    """Cubic-spline value noise on the unit square sampled at (G, G) points, unit
-    standard deviation; `freq` lattice cells per unit along the view, `freq /
-    stretch` across it (features `stretch` times longer across the view)."""
+    """Cubic-spline value noise at (G, G) points, unit standard deviation; `freq`
+    lattice cells per tile width along the view (axes[0]), `freq / stretch` across
+    it (features `stretch` times longer across the view)."""
     along, across = axes  # (G, G) coordinates in tile units
     jitter = rng.uniform(-0.35, 0.35)  # a little rotation per octave, so ridges are not all parallel
     c, s = math.cos(jitter), math.sin(jitter)
@@ -77,23 +82,22 @@ def _smooth_noise(g: int, freq: float, rng: np.random.Generator, axes: tuple[np.
     return (out - out.mean()) / max(float(out.std()), 1e-12)
 
 
-def _ridged_multifractal(g: int, rng: np.random.Generator, axes, octaves: int = 7, base_freq: float = 2.5,
-                         stretch: float = 1.6, lacunarity: float = 2.0, gain: float = 2.0, h_exp: float = 0.9,
-                         warp: float = 0.06) -> np.ndarray:
-    """Musgrave's ridged multifractal, (G, G) in [0, 1]: sharp ridges from
-    (1 - |noise|)^2, each octave weighted by the previous one so the detail sits on
-    the ridges and the valleys stay smoother. The domain is warped by a smooth
-    noise so ridge lines wander instead of following the lattice's arcs."""
+def _ridged_multifractal(g: int, rng: np.random.Generator, axes, octaves: int = 7, base_freq: float = 3.0,
+                         stretch: float = 1.8, lacunarity: float = 2.0, gain: float = 1.8, h_exp: float = 0.9,
+                         warp: float = 0.08) -> np.ndarray:
+    """Ridged multifractal relief (after Musgrave), (G, G) in [0, 1]: ridges along
+    the zero lines of each octave's noise n, (1 - |n|)^2, rounded at the crest on
+    the broad octaves, each octave weighted by the one before so the fine detail
+    sits on the ridges and the valleys stay smoother. The domain is warped by a
+    smooth noise so ridges wander instead of following the lattice's arcs."""
     along, across = axes
-    wa = _smooth_noise(g, 2.0, rng, axes, 1.0)
-    wb = _smooth_noise(g, 2.0, rng, axes, 1.0)
-    axes = (along + warp * wa, across + warp * wb)
-    result = np.zeros((g, g))
-    weight = np.ones((g, g))
+    axes = (along + warp * _smooth_noise(g, 3.0, rng, axes, 1.0), across + warp * _smooth_noise(g, 3.0, rng, axes, 1.0))
+    result = np.zeros(along.shape)
+    weight = np.ones(along.shape)
     freq = base_freq
     for i in range(octaves):
-        n = np.minimum(np.abs(0.5 * _smooth_noise(g, freq, rng, axes, stretch ** (1.0 / (1 + 0.5 * i)))), 1.0)
-        signal = (1.0 - n) ** 2 * weight
+        n = 0.5 * _smooth_noise(g, freq, rng, axes, stretch ** (1.0 / (1 + 0.5 * i)))
+        signal = np.clip(1.0 - np.sqrt(n * n + (0.08 / (1 + 2 * i)) ** 2), 0.0, 1.0) ** 2 * weight
         result += signal * lacunarity ** (-i * h_exp)
         weight = np.clip(signal * gain, 0.0, 1.0)
         freq *= lacunarity
@@ -101,42 +105,133 @@ def _ridged_multifractal(g: int, rng: np.random.Generator, axes, octaves: int = 
     return result / max(float(result.max()), 1e-12)
 
 
-def _flow_weights(h: np.ndarray, cell_m: float, p: float = 1.5) -> tuple[list[np.ndarray], np.ndarray]:
-    """Multiple-flow-direction shares to the 4 neighbours (east, west, north,
-    south) of a padded (G+2, G+2) height array, and each cell's steepest drop
-    slope (G, G). The border pad is an odd reflection, so water leaves the tile
-    down the same slope it had (an open boundary: no rim, no flat border)."""
-    c = h[1:-1, 1:-1]
-    drops = [np.maximum(c - h[1:-1, 2:], 0.0), np.maximum(c - h[1:-1, :-2], 0.0),
-             np.maximum(c - h[2:, 1:-1], 0.0), np.maximum(c - h[:-2, 1:-1], 0.0)]
-    steepest = np.maximum(np.maximum(drops[0], drops[1]), np.maximum(drops[2], drops[3])) / cell_m
-    w = [d ** p for d in drops]
-    total = w[0] + w[1] + w[2] + w[3]
-    inv = np.divide(1.0, total, out=np.zeros_like(total), where=total > 0)
-    return [wk * inv for wk in w], steepest
+def _fbm(g: int, rng: np.random.Generator, axes, octaves: int = 6, base_freq: float = 1.5, h_exp: float = 0.9) -> np.ndarray:
+    """Fractional Brownian relief, (G, G) in [0, 1]: octaves of noise with
+    amplitude falling as freq^-h_exp (rolling massifs and spurs under the ridges)."""
+    out = np.zeros(axes[0].shape)
+    freq = base_freq
+    for i in range(octaves):
+        out += _smooth_noise(g, freq, rng, axes, 1.2) * 2.0 ** (-i * h_exp)
+        freq *= 2.0
+    out -= out.min()
+    return out / max(float(out.max()), 1e-12)
 
 
-def _erode(h: np.ndarray, cell_m: float, steps: int, incision_m_per_step: float, talus: float) -> np.ndarray:
-    """Stream-power erosion (E ~ Q^0.5 S, without deposition: V-shaped valleys, no
-    flood plains) with talus creep, `steps` explicit steps on a (G, G) grid in
-    metres. Water flux Q is relaxed one cell per step alongside the erosion."""
+def _lean_away(h: np.ndarray, along_px: tuple[float, float], shift_px: float) -> np.ndarray:
+    """Heights (G, G) resampled so that high ground moves `shift_px` cells per unit
+    height down the view (along_px: the view's direction in (row, column) cells):
+    ridges lean away from the camera, steeper on their far faces (hidden valleys
+    behind them, as behind tilted fault blocks) and gentler on the near ones."""
+    g0, g1 = h.shape
+    rows, cols = np.meshgrid(np.arange(g0, dtype=np.float64), np.arange(g1, dtype=np.float64), indexing="ij")
+    lift = (h - h.min()) / max(float(np.ptp(h)), 1e-12) * shift_px
+    return ndimage.map_coordinates(h, [rows - lift * along_px[0], cols - lift * along_px[1]], order=3, mode="mirror")
+
+
+# The 8 neighbours as (row, column) offsets and their distances in cells.
+_NEIGHBOURS = [(0, 1), (0, -1), (1, 0), (-1, 0), (1, 1), (1, -1), (-1, 1), (-1, -1)]
+_NEIGHBOUR_DIST = np.array([1.0, 1.0, 1.0, 1.0, math.sqrt(2), math.sqrt(2), math.sqrt(2), math.sqrt(2)])
+
+
+def _drainage_area(h: np.ndarray, spread: float = 2.0) -> np.ndarray:
+    """Cells draining through each cell of a (G, G) grid, itself included, (G, G).
+
+    Multiple flow directions (Freeman): a cell passes its water to all lower
+    neighbours in proportion to slope^spread, so flow on a plane spreads instead of
+    running down parallel grid lines, and gathers in hollows. A = 1 + the donors'
+    shares of their A: in order of descending height every donor comes before its
+    receivers, so the system is lower triangular. Water crossing the border leaves
+    the tile."""
+    g0, g1 = h.shape
+    n = g0 * g1
+    idx = np.arange(n).reshape(g0, g1)
+    src, dst, wts = [], [], []
+    total = np.zeros((g0, g1))
+    for (dr, dc), dist in zip(_NEIGHBOURS, _NEIGHBOUR_DIST):
+        r0, r1 = max(0, -dr), g0 - max(0, dr)
+        c0, c1 = max(0, -dc), g1 - max(0, dc)
+        here = h[r0:r1, c0:c1]
+        there = h[r0 + dr : r1 + dr, c0 + dc : c1 + dc]
+        w = np.maximum(here - there, 0.0) / dist
+        w = w ** spread
+        total[r0:r1, c0:c1] += w
+        down = w > 0
+        src.append(idx[r0:r1, c0:c1][down])
+        dst.append(idx[r0 + dr : r1 + dr, c0 + dc : c1 + dc][down])
+        wts.append(w[down])
+    # Border cells also shed water out of the tile, down the slope they had (an
+    # open boundary: no rim, no flat border): add that outflow to their totals.
+    hp = np.pad(h, 1, mode="reflect", reflect_type="odd")
+    border = np.zeros((g0, g1), bool)
+    border[0], border[-1], border[:, 0], border[:, -1] = True, True, True, True
+    for (dr, dc), dist in zip(_NEIGHBOURS, _NEIGHBOUR_DIST):
+        out = np.maximum(h - hp[1 + dr : 1 + dr + g0, 1 + dc : 1 + dc + g1], 0.0) / dist
+        rows, cols = np.meshgrid(np.arange(g0) + dr, np.arange(g1) + dc, indexing="ij")
+        leaves = border & ((rows < 0) | (rows >= g0) | (cols < 0) | (cols >= g1))
+        total += np.where(leaves, out ** spread, 0.0)
+    src, dst, wts = np.concatenate(src), np.concatenate(dst), np.concatenate(wts)
+    share = wts / total.reshape(-1)[src]
+    order = np.argsort(-h.reshape(-1), kind="stable")
+    rank = np.empty(n, np.int64)
+    rank[order] = np.arange(n)
+    system = sparse.identity(n, format="csr") - sparse.csr_matrix((share, (rank[dst], rank[src])), shape=(n, n))
+    area = np.empty(n)
+    area[order] = splinalg.spsolve_triangular(system, np.ones(n), lower=True)
+    return area.reshape(g0, g1)
+
+
+def _steepest_pairs(h: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Each cell's steepest descent as flat index pairs (high, low) and the run in
+    cells, so that the drop is h[high] - h[low] (N,). A border cell draining out of
+    the tile uses the odd-reflection pad's virtual neighbour, whose drop equals the
+    rise from the inner neighbour opposite: (high, low) = (that inner cell, the
+    cell). A pit pairs with itself (drop 0)."""
+    g0, g1 = h.shape
+    hp = np.pad(h, 1, mode="reflect", reflect_type="odd")
+    best = np.zeros((g0, g1))
+    k = np.full((g0, g1), len(_NEIGHBOURS))  # the last slot: no descent
+    for i, ((dr, dc), d) in enumerate(zip(_NEIGHBOURS, _NEIGHBOUR_DIST)):
+        slope = (h - hp[1 + dr : 1 + dr + g0, 1 + dc : 1 + dc + g1]) / d
+        better = slope > best
+        best = np.where(better, slope, best)
+        k = np.where(better, i, k)
+    offsets = np.array(_NEIGHBOURS + [(0, 0)])
+    rows, cols = np.meshgrid(np.arange(g0), np.arange(g1), indexing="ij")
+    r2, c2 = rows + offsets[k, 0], cols + offsets[k, 1]
+    inside = (r2 >= 0) & (r2 < g0) & (c2 >= 0) & (c2 < g1)
+    here = rows * g1 + cols
+    mirror = np.clip(rows - offsets[k, 0], 0, g0 - 1) * g1 + np.clip(cols - offsets[k, 1], 0, g1 - 1)
+    high = np.where(inside, here, mirror).reshape(-1)
+    low = np.where(inside, r2 * g1 + c2, here).reshape(-1)
+    return high, low, np.append(_NEIGHBOUR_DIST, 1.0)[k].reshape(-1)
+
+
+def _erode(h: np.ndarray, cell_m: float, steps: int, incision_m_per_step: float, talus: float,
+           routing_every: int = 25, channel_cells: float = 25.0, creep: float = 0.01) -> np.ndarray:
+    """Stream-power erosion with hillslope creep and talus, `steps` explicit steps
+    on a (G, G) grid in metres. Channels (cells draining more than
+    `channel_cells` cells) are lowered by E ~ (A - A_c)^0.5 S (A the drainage area,
+    S the steepest slope; no deposition: V-shaped valleys, no flood plains), never
+    below their steepest-descent neighbour; the ground creeps (linear diffusion,
+    `creep` of the Laplacian per step) and slides where steeper than the talus
+    slope. Drainage and descent directions are recomputed every `routing_every`
+    steps."""
     h = h.copy()
-    q = np.zeros_like(h)
-    for _ in range(steps):
-        hp = np.pad(h, 1, mode="reflect", reflect_type="odd")
-        (we, ww, wn, ws), slope = _flow_weights(hp, cell_m)
-        # Inflow: each neighbour's flux times its share towards this cell.
-        qin = np.zeros_like(q)
-        qin[:, 1:] += q[:, :-1] * we[:, :-1]  # from the west neighbour flowing east
-        qin[:, :-1] += q[:, 1:] * ww[:, 1:]
-        qin[1:, :] += q[:-1, :] * wn[:-1, :]
-        qin[:-1, :] += q[1:, :] * ws[1:, :]
-        q = 1.0 + qin
-        power = np.sqrt(q) * slope
-        # The strongest channel incises incision_m_per_step; never below the lowest neighbour.
+    for step in range(steps):
+        if step % routing_every == 0:
+            stream = np.sqrt(np.maximum(_drainage_area(h) - channel_cells, 0.0)).reshape(-1)
+            high, low, run = _steepest_pairs(h)
+            run_m = run * cell_m
+        flat = h.reshape(-1)
+        drop = np.maximum(flat[high] - flat[low], 0.0)
+        power = stream * drop / run_m
+        # The strongest channel incises incision_m_per_step; never below its receiver.
         erosion = incision_m_per_step * power / max(float(power.max()), 1e-12)
-        h -= np.minimum(erosion, 0.5 * slope * cell_m)
-        h = _talus(h, cell_m, talus, rate=0.25)
+        h = (flat - np.minimum(erosion, 0.5 * drop)).reshape(h.shape)
+        hp = np.pad(h, 1, mode="reflect", reflect_type="odd")
+        h = h + creep * (hp[:-2, 1:-1] + hp[2:, 1:-1] + hp[1:-1, :-2] + hp[1:-1, 2:] - 4.0 * h)
+        if step % 2 == 0:
+            h = _talus(h, cell_m, talus, rate=0.4)
     return h
 
 
@@ -184,14 +279,19 @@ def _relief(opts: RuggedOptions, rng: np.random.Generator) -> tuple[np.ndarray, 
     without water) and the water mask."""
     g = opts.grid_resolution
     size = opts.terrain_size_m
-    u = np.linspace(0.0, 1.0, g)
-    zz, xx = np.meshgrid(u, u, indexing="ij")  # row = z (south first), column = x
     az = math.radians(opts.azimuth_deg)
     fwd = (math.sin(az), math.cos(az))  # the view's horizontal direction in (x, z)
+    # The noise is made on a grid `pad` cells wider on every side, so that leaning
+    # resamples real relief at the tile's edges (no mirrored fold there).
+    pad = int(math.ceil(LEAN_SHARE * (g - 1))) + 2
+    u = (np.arange(-pad, g + pad)) / (g - 1)
+    zz, xx = np.meshgrid(u, u, indexing="ij")  # row = z (south first), column = x
     along = xx * fwd[0] + zz * fwd[1]
     across = xx * fwd[1] - zz * fwd[0]
-    h = _ridged_multifractal(g, rng, (along, across))
-    h += 0.45 * (_smooth_noise(g, 1.2, rng, (along, across), 1.0) * 0.5 + 0.5)  # broad massifs
+    h = RIDGED_SHARE * _ridged_multifractal(g, rng, (along, across), stretch=RIDGE_STRETCH)
+    h += (1.0 - RIDGED_SHARE) * _fbm(g, rng, (along, across))
+    h = _lean_away(h, (fwd[1], fwd[0]), LEAN_SHARE * (g - 1))[pad:-pad, pad:-pad]
+    xx, zz = xx[pad:-pad, pad:-pad], zz[pad:-pad, pad:-pad]
     if opts.water == "sea":
         # A coast: one side of the tile tilts down into the sea.
         angle = rng.uniform(0, 2 * math.pi)
@@ -200,14 +300,14 @@ def _relief(opts: RuggedOptions, rng: np.random.Generator) -> tuple[np.ndarray, 
     elif opts.water == "lake":
         cx, cz = rng.uniform(0.3, 0.7, 2)
         r = rng.uniform(0.10, 0.15)
-        h -= 0.8 * np.exp(-((xx - cx) ** 2 + (zz - cz) ** 2) / (2 * r * r))
+        h -= 0.5 * np.exp(-((xx - cx) ** 2 + (zz - cz) ** 2) / (2 * r * r))
     h = (h - h.min()) / max(float(np.ptp(h)), 1e-12) * opts.relief_m
 
     # Erosion on a grid of half the resolution (the valleys it cuts are several
     # cells wide), its change added back to the full grid.
     coarse = h[::2, ::2]
     cell_coarse = size / (coarse.shape[0] - 1)
-    eroded = _erode(coarse, cell_coarse, opts.erosion_steps, incision_m_per_step=0.0012 * opts.relief_m,
+    eroded = _erode(coarse, cell_coarse, opts.erosion_steps, incision_m_per_step=0.002 * opts.relief_m,
                     talus=math.tan(math.radians(50.0)))
     delta = eroded - coarse
     idx = np.arange(g) * (coarse.shape[0] - 1) / (g - 1)
