@@ -16,6 +16,7 @@ from sketch2scene.bundle.reader import read_bundle
 from sketch2scene.bundle.writer import write_bundle
 from sketch2scene.examples import example_bundle
 from sketch2scene.summary import bundle_summary
+from sketch2scene.validate import validate_bundle
 from tests.validate.test_rules import CASES
 
 PKG = Path(__file__).resolve().parents[2] / "unity_package"
@@ -87,7 +88,7 @@ def _compare(build: Path, root: Path) -> None:
     cs = json.loads(proc.stdout)
     py = bundle_summary(read_bundle(root))
     for key in ("heightmap_resolution", "alphamap_resolution", "heights_sha256", "splat_sha256", "trees", "prefabs",
-                "water_bodies", "assets", "tree_prototypes", "details"):
+                "water_bodies", "assets", "tree_prototypes", "details", "generator"):
         assert cs[key] == py[key], key
     assert cs["layers"] == len(py["layers"])
     for key in ("first_prefab", "last_prefab", "first_tree", "last_tree"):
@@ -124,7 +125,8 @@ def test_csharp_validator_reports_the_same_code(build, tmp_path, code):
     proc = tool(build, "validate", str(root), "--json")
     assert proc.returncode == 1, proc.stdout + proc.stderr
     codes = {p["code"] for p in json.loads(proc.stdout)["problems"]}
-    assert code in codes, (code, codes)
+    # The same codes, not only the one the case is for.
+    assert code in codes and codes == {p.code for p in validate_bundle(root)}, (code, codes)
 
 
 def test_usage_error_exits_2(build):

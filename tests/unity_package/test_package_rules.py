@@ -1,7 +1,7 @@
 """One set of rules: the C# validator (which interprets the embedded JSON Schemas)
-and the Python validator report the same codes on the same corpus — every broken
-bundle of tests/validate/test_rules.py and one bundle per schema rule mutated
-(schema_mutations.py) — and both accept the same valid variants."""
+and the Python validator report the same codes on one bundle per schema rule
+mutated (schema_mutations.py; the broken bundles of tests/validate/test_rules.py are
+compared in test_csharp.py), and both accept the same valid variants."""
 from __future__ import annotations
 
 import hashlib
@@ -21,7 +21,6 @@ from sketch2scene.upm import schemas as embedded
 from sketch2scene.validate import validate_bundle
 from tests.unity_package.schema_mutations import Mutation, mutations
 from tests.unity_package.test_csharp import PKG, build  # noqa: F401  (the compiled package, a fixture)
-from tests.validate.test_rules import CASES
 
 SEED = 3
 
@@ -150,15 +149,32 @@ def test_both_validators_agree(results, name):
     assert m.pointer in {p["pointer"] for p in cs}, (cs, m.pointer)
 
 
-@pytest.mark.parametrize("code", sorted(CASES))
-def test_both_validators_agree_on_every_broken_bundle_of_the_python_tests(build, tmp_path, code):  # noqa: F811
-    root = _write_base(tmp_path / "bundle")
-    CASES[code](root)
-    py = {p.code for p in validate_bundle(root) if p.is_error}
-    proc = subprocess.run(["mono", str(build / "sketch2scene-tool.exe"), "validate-each", str(root)], capture_output=True, text=True, timeout=600)
-    cs = {p["code"] for p in json.loads(proc.stdout)["problems"] if "-E" in p["code"]}
-    assert code in py and cs == py, (py, cs)
-
-
 def test_the_embedded_schemas_are_the_schemas():
     assert (PKG / embedded.TARGET).read_text("utf-8") == embedded.schemas_csharp(), "run `make unity-meta`"
+
+
+def _tool_problems(build: Path, root: Path) -> list[dict]:  # noqa: F811
+    return _csharp_problems(build, [root])[str(root)]
+
+
+def test_both_ignore_the_meta_files_unity_writes_and_nothing_else(build, tmp_path):  # noqa: F811
+    from tests.validate.test_unity_rules import META, _add_unity_metas
+
+    root = _write_base(tmp_path / "Assets" / "bundle")
+    assert _add_unity_metas(root) > 15
+    assert validate_bundle(root) == [] and _tool_problems(build, root) == []
+    (root / "terrain" / "notes.txt").write_text("left over")
+    (root / "ghost.png.meta").write_text(META)
+    py = sorted((p.code, p.file) for p in validate_bundle(root))
+    cs = sorted((p["code"], p["file"]) for p in _tool_problems(build, root))
+    assert py == cs == [("S2S-E016", "ghost.png.meta"), ("S2S-E016", "terrain/notes.txt")]
+
+
+def test_a_date_like_version_stays_a_string(build, tmp_path):  # noqa: F811
+    root = _write_base(tmp_path / "b")
+    manifest = json.loads((root / "manifest.json").read_text())
+    manifest["generator"]["version"] = "2024-05-01T12:00:00"
+    (root / "manifest.json").write_text(json.dumps(manifest))
+    assert _tool_problems(build, root) == []
+    proc = subprocess.run(["mono", str(build / "sketch2scene-tool.exe"), "summary", str(root)], capture_output=True, text=True, timeout=600)
+    assert json.loads(proc.stdout)["generator"].endswith(" 2024-05-01T12:00:00")

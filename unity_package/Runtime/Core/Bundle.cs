@@ -214,3 +214,20 @@ namespace Sketch2Scene.Core
         }
     }
 }
+
+namespace Sketch2Scene.Core
+{
+    /// <summary>sRGB colours 0..1 -> bytes, rounded to the nearest as Unity's Color -> Color32 conversion does.</summary>
+    public static class ColorBytes
+    {
+        /// <summary>round(clamp01(v) * 255), as UnityEngine.Color32's implicit conversion (Mathf.Round = Math.Round).</summary>
+        public static byte FromUnit(float v)
+        {
+            float c = v < 0f ? 0f : v > 1f ? 1f : v;
+            return (byte)Math.Round(c * 255f);
+        }
+
+        /// <summary>The three bytes of an [r, g, b] colour.</summary>
+        public static byte[] FromRgb(float[] rgb) => new[] { FromUnit(rgb[0]), FromUnit(rgb[1]), FromUnit(rgb[2]) };
+    }
+}

@@ -118,7 +118,7 @@ namespace Sketch2Scene.Core
     }
   },
   ""$defs"": {
-    ""id"": {""type"": ""string"", ""pattern"": ""^[A-Za-z0-9_][A-Za-z0-9_.-]{0,127}$""},
+    ""id"": {""type"": ""string"", ""pattern"": ""^[A-Za-z0-9_][A-Za-z0-9_.-]{0,127}(?!\\n)$""},
     ""relpath"": {
       ""type"": ""string"", ""minLength"": 1, ""maxLength"": 1024,
       ""description"": ""bundle-relative POSIX path; never absolute, never '..', no backslash or drive letter"",
@@ -226,7 +226,7 @@ namespace Sketch2Scene.Core
     }
   },
   ""$defs"": {
-    ""id"": {""type"": ""string"", ""pattern"": ""^[A-Za-z0-9_][A-Za-z0-9_.-]{0,127}$""},
+    ""id"": {""type"": ""string"", ""pattern"": ""^[A-Za-z0-9_][A-Za-z0-9_.-]{0,127}(?!\\n)$""},
     ""vec3"": {""type"": ""array"", ""minItems"": 3, ""maxItems"": 3, ""items"": {""type"": ""number""}}
   }
 }

@@ -34,6 +34,7 @@ namespace Sketch2Scene.Core
             }
             return new Dictionary<string, object>
             {
+                ["generator"] = b.GeneratorName + " " + b.GeneratorVersion,
                 ["heightmap_resolution"] = b.HeightmapResolution,
                 ["alphamap_resolution"] = b.AlphamapResolution,
                 ["heights_sha256"] = Hex(raw),
