@@ -76,3 +76,13 @@ def test_command_writes_name_version_tgz(tmp_path):
     assert out.name.startswith("com.sketch2scene.importer-") and out.name.endswith(".tgz")
     assert out.read_bytes() == pack.tarball_bytes(PKG)
     assert [p.name for p in tmp_path.iterdir()] == [out.name]
+
+
+def test_refuses_a_package_whose_embedded_schemas_are_stale(tmp_path):
+    from sketch2scene.upm import schemas
+
+    copy = Path(shutil.copytree(PKG, tmp_path / "pkg"))
+    target = copy / schemas.TARGET
+    target.write_text(target.read_text().replace("maxItems", "maxItemz", 1))
+    with pytest.raises(ValueError, match="differs from schemas/"):
+        pack.tarball_bytes(copy)

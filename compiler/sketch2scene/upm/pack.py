@@ -17,7 +17,7 @@ import tarfile
 from pathlib import Path, PurePosixPath
 from typing import Sequence
 
-from . import meta
+from . import meta, schemas
 
 # npm pack stamps every entry with this time (1985-10-26T08:15:00Z); any fixed value works.
 ENTRY_MTIME_S = 499162500
@@ -51,6 +51,9 @@ def tarball_bytes(root: Path) -> bytes:
     if problems:
         listing = "\n".join(p.format() for p in problems[:20])
         raise ValueError(f"{root}: {len(problems)} .meta problem(s); run `make unity-meta`:\n{listing}")
+    embedded = root / schemas.TARGET
+    if not embedded.is_file() or embedded.read_text("utf-8") != schemas.schemas_csharp():
+        raise ValueError(f"{embedded} differs from schemas/; run `make unity-meta`")
     raw = io.BytesIO()
     with tarfile.open(fileobj=raw, mode="w", format=tarfile.USTAR_FORMAT) as tar:
         for rel in package_files(root):
