@@ -44,6 +44,30 @@ class TerrainOptions:
     splat_blend_m: float = 0.5  # soft edge between terrain layers (Gaussian sigma, meters)
     height_margin_frac: float = 0.02  # headroom above/below the height range in the RAW encoding
     fill_relax_iterations: int = 40  # smoothing iterations per pyramid level in hole filling
+    # Hidden ground: "valley" (below the line of sight, a valley prior under it),
+    # "bound" (the smooth fill, cut at the line of sight) or "none" (the smooth fill).
+    hidden_prior: str = "valley"
+    # The valley's far side falls at this quantile of the visible slopes steeper than
+    # the view ray: the median was too deep where sea cliffs are most of them.
+    back_slope_quantile: float = 0.35
+    hidden_smooth_iterations: int = 8  # Jacobi steps that blend the valley prior across image columns
+    calibration: "CalibrationOptions" = field(default_factory=lambda: CalibrationOptions())
+
+
+@dataclass
+class CalibrationOptions:
+    """How affine depth and disparity are calibrated (terrain.calibrate)."""
+
+    max_rel_sigma: float = 0.10  # a cue (or their combination) more uncertain than this refuses the scene
+    warn_rel_sigma: float = 0.03  # above this the build report warns (S2S-W105; an error with --strict)
+    disagree_rel: float = 0.05  # strong cues further apart than this (and 3 sigma) refuse the scene
+    min_edge_columns: int = 32  # image columns whose lowest terrain pixel is a tile edge
+    max_edge_spread_px: float = 3.0  # tile-edge fit residual limit, in level-ground pixel spacings
+    min_water_pixels: int = 400
+    prior_rel_sigma: float = 0.5  # the level-ground prior's assumed uncertainty: weak on real relief
+    min_rel_sigma: float = 0.002  # floor of a cue's uncertainty (the jackknife can be overconfident)
+    jackknife_blocks: int = 8
+    max_cue_samples: int = 20000  # water pixels per fit (a regular subsample beyond)
 
 
 @dataclass

@@ -63,6 +63,8 @@ CODES: dict[str, tuple[str, str]] = {
     "S2S-E113": ("InstanceInvalid", "an object instance is empty, mis-sized or has an unknown encoding"),
     "S2S-E114": ("AssetCatalog", "the asset catalog is missing, malformed, or an asset is not a valid .glb"),
     "S2S-E115": ("CategoryMap", "the category map is malformed or names an unknown kind"),
+    "S2S-E116": ("CalibrationWeak", "no depth calibration cue is strong enough (or, with --strict, an estimate is weak)"),
+    "S2S-E117": ("CalibrationCuesDisagree", "the depth calibration cues give different scales"),
     # --- sketch input
     "S2S-E120": ("SketchUnreadable", "the sketch is not a readable PNG or .npy, or is too large"),
     "S2S-E121": ("SketchLegend", "the legend is malformed or names an unknown category"),
@@ -81,6 +83,7 @@ CODES: dict[str, tuple[str, str]] = {
     "S2S-W102": ("LargeHoles", "a large share of the terrain was not visible and was filled"),
     "S2S-W103": ("InstanceSkipped", "a bad object instance was skipped"),
     "S2S-W104": ("InstanceUnplaced", "an object instance could not be placed (no ground under it)"),
+    "S2S-W105": ("CalibrationUncertain", "the depth scale's uncertainty is above the warning level"),
     "S2S-W120": ("SketchColorsUnmatched", "inked sketch pixels matched no legend color and were read as blank"),
     "S2S-W121": ("SketchStrokeDropped", "a sketch stroke was too small or off the terrain to build"),
     "S2S-W130": ("NoObjectModels", "no detector or segmenter was given: the scene has no object instances"),

@@ -33,7 +33,7 @@ class Scene:
     basemap: np.ndarray  # uint8 (H, W, 3)
     reference: np.ndarray | None  # uint8 (H, W, 3)
     depth: np.ndarray  # float64 (H, W), meters along the view (or affine units); NaN = no terrain
-    depth_kind: str  # "metric" or "affine"
+    depth_kind: str  # "metric", "affine" or "disparity"
     labels: np.ndarray  # uint8 (H, W), index into classes, 255 = unknown
     classes: list[str]
     objects_path: Path | None
@@ -167,6 +167,14 @@ def load_scene(root: Path) -> Scene:
     for key in ("azimuth_deg", "elevation_deg", "pixel_size_m"):
         if not math.isfinite(cam[key]):
             raise fail("S2S-E103", "camera value is not finite", file=SCENE_FILE, pointer=f"/camera/{key}", actual=cam[key])
+
+    for key in ("scale", "shift"):
+        if key in doc["depth"] and not math.isfinite(doc["depth"][key]):
+            raise fail("S2S-E103", "depth calibration value is not finite", file=SCENE_FILE, pointer=f"/depth/{key}",
+                       actual=doc["depth"][key])
+    if "shift" in doc["depth"] and doc["depth"]["kind"] != "disparity":
+        raise fail("S2S-E103", "a depth shift applies to disparity only", file=SCENE_FILE, pointer="/depth/shift",
+                   actual=doc["depth"]["kind"], expected="disparity")
 
     basemap_rel = doc["images"]["basemap"]
     basemap_img = _open_image(_resolve(root, basemap_rel, "/images/basemap"), basemap_rel)

@@ -83,6 +83,46 @@ def evaluate_terrain(bundle: Bundle, truth: dict, visible: np.ndarray | None = N
     return out
 
 
+def evaluate_surface(bundle: Bundle, truth: dict, edge_band_m: float = 16.0) -> dict:
+    """Artefacts a hillshade shows: the neighbour height steps of the bundle's grid
+    against the truth's on the same grid (their 99.9th percentile, ratio, and the
+    share of steps more than twice the truth's largest step nearby: walls, spikes,
+    saw-teeth), and the RMSE in a band along the terrain's border against inside it,
+    relative to the true height range. Land only."""
+    t = bundle.terrain
+    r = t.heightmap_resolution
+    x0, z0 = t.position_m[0], t.position_m[2]
+    xs = x0 + np.linspace(0.0, t.size_m[0], r)
+    zs = z0 + np.linspace(0.0, t.size_m[2], r)
+    xx, zz = np.meshgrid(xs, zs)
+    height, label = _gt_sampler(truth)
+    gt = height(xx, zz)
+    ours = t.heights_m()
+    land = label(xx, zz) != truth["classes"].index("water")
+    out = {}
+    excess, ratios = [], []
+    for axis in (0, 1):
+        d_ours = np.abs(np.diff(ours, axis=axis))
+        d_gt = np.abs(np.diff(gt, axis=axis))
+        both = np.minimum(np.delete(land, 0, axis=axis), np.delete(land, -1, axis=axis))
+        # The truth's largest step within 2 cells: a real cliff allows a big step beside it.
+        local = ndimage.maximum_filter(d_gt, size=5)
+        excess.append((d_ours > 2.0 * local + 0.05)[both])
+        ratios.append((float(np.quantile(d_ours[both], 0.999)), float(np.quantile(d_gt[both], 0.999))))
+    out["step_p999_ratio"] = max(a / max(b, 1e-9) for a, b in ratios)
+    out["excess_step_share"] = float(np.concatenate(excess).mean())
+    cell = t.size_m[0] / (r - 1)
+    band_cells = max(1, int(round(edge_band_m / cell)))
+    band = np.zeros_like(land)
+    band[:band_cells], band[-band_cells:], band[:, :band_cells], band[:, -band_cells:] = True, True, True, True
+    h_range = float(np.ptp(truth["heights"]))
+    err = ours - gt
+    for name, sel in (("edge", band & land), ("interior", ~band & land)):
+        out[f"{name}_rmse_rel"] = float(np.sqrt(np.mean(err[sel] ** 2)) / h_range) if sel.any() else float("nan")
+    out["edge_min_error_m"] = float(err[band & land].min()) if (band & land).any() else float("nan")
+    return out
+
+
 def _polygon_iou(a, b, res_m: float = 0.05) -> float:
     from skimage.draw import polygon
 

@@ -1,75 +1,394 @@
-"""Depth calibration: affine depth (true = a * d + b, a > 0, b unknown) -> metric.
+"""Depth calibration: affine depth or disparity -> metric depth along the view.
 
-The scale a comes from the geometry itself. Along an image column, level ground
-gives depth that falls by s * cot(e) per pixel down the image; a water surface is
-exactly level. With enough water pixels we fit the level-surface relation there
-(d = cot(e) / a * Y + c over the image-up offset Y); otherwise we take the median,
-over all valid pixels, of the per-pixel depth step down each column. The step is a
-monotonic function of the local slope toward the camera, so its median is the
-level-ground value whenever the slopes of the terrain balance out.
+Monocular models give depth only up to an unknown affine map: `affine` depth d has
+true depth D = a * d + b, and `disparity` p (inverse depth, larger = nearer, what
+Depth-Anything predicts) has D = a / (p - t) + b, i.e. it is affine in 1 / (p - t)
+once its shift t is known. The offset b is fixed by the scene convention that the
+image-center ray meets the terrain at `camera.center_m` (depth 0 there). The scale a
+and the shift t come from the geometry, by cues that each measure them independently:
 
-The offset b is fixed by the scene convention that the image-center ray meets the
-terrain at `camera.center_m`: depth 0 at the center (median of the valid pixels
-nearest to it).
+* `tile_edges`: the terrain is a rectangle aligned with the world axes (a diorama,
+  as in scene format v1). Its near boundary is always visible: the lowest terrain
+  pixel of each image column. Unprojected with the right a, those points lie on two
+  straight lines at the rectangle's known directions (a "V" in the plane of image
+  column and horizontal distance along the view); a wrong a bends and tilts them.
+* `water_plane`: water surfaces are level, so over each water body the depth is
+  affine in the image-up offset with the slope cot(e) / a.
+* `level_ground_prior`: the median depth step down the image columns, which is
+  s * cot(e) / a on level ground. Real relief biases it (slopes facing the camera
+  dominate what is visible), so it is a weak cue: never enough on its own.
+
+Each cue gives a with an uncertainty (a jackknife over blocks of its samples, which
+captures correlated errors that a least-squares standard error would not). Cues that
+are measured combine by inverse variance; cues that disagree, or a combination that
+is too uncertain, refuse the scene with an error naming each cue and the fix (give
+`depth.scale` in scene.json, or metric depth) rather than build a terrain three
+times too big. For disparity the shift t is the one that makes the strong cues fit
+best (straight tile edges, level water).
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
+from scipy import ndimage
 
-from ..errors import fail
+from ..defaults import CalibrationOptions
+from ..errors import Problem, fail
 from ..geometry.camera import OrthoCamera
 
-MIN_WATER_PIXELS = 400
+CUE_EDGES, CUE_WATER, CUE_PRIOR = "tile_edges", "water_plane", "level_ground_prior"
+FIX_HINT = 'give the scale as "depth": {"scale": ...} in scene.json, or metric depth'
+
+
+@dataclass(frozen=True)
+class CueEstimate:
+    """One cue's measurement of the affine scale a (None when it could not measure)."""
+
+    name: str
+    scale: float | None
+    rel_sigma: float  # 1-sigma uncertainty of the scale, relative (inf when unmeasured)
+    samples: int
+    residual_m: float  # robust spread (1.4826 MAD) of the cue's fit residuals, meters
+    note: str = ""  # what failed, when it did
+
+    def as_dict(self) -> dict:
+        return {"cue": self.name, "scale": None if self.scale is None else round(float(self.scale), 9),
+                "rel_sigma": None if not np.isfinite(self.rel_sigma) else round(float(self.rel_sigma), 6),
+                "samples": int(self.samples),
+                "residual_m": None if not np.isfinite(self.residual_m) else round(float(self.residual_m), 6),
+                **({"note": self.note} if self.note else {})}
 
 
 @dataclass
 class Calibration:
     scale: float  # a
     offset_m: float  # b
-    method: str  # "metric", "water_plane" or "median_row_step"
+    method: str  # "metric", "given", or the cues used, joined by "+"
     samples: int
+    rel_sigma: float = 0.0  # 1-sigma relative uncertainty of the scale
+    shift: float | None = None  # disparity shift t (disparity only)
+    cues: list[CueEstimate] = field(default_factory=list)
 
 
-def calibrate_depth(camera: OrthoCamera, depth: np.ndarray, valid: np.ndarray, water: np.ndarray | None,
-                    kind: str) -> tuple[np.ndarray, Calibration]:
-    """Metric depth (H, W) with NaN where invalid, and the calibration used."""
+def calibrate_depth(camera: OrthoCamera, depth: np.ndarray, valid: np.ndarray, water: np.ndarray | None, kind: str,
+                    given: dict | None = None, opts: CalibrationOptions | None = None
+                    ) -> tuple[np.ndarray, Calibration, list[Problem]]:
+    """Metric depth (H, W) with NaN where invalid, the calibration used, and warnings.
+
+    depth: raw values (H, W) of the scene's depth file; valid: bool (H, W) terrain
+    pixels; water: bool (H, W) water pixels or None; kind: "metric", "affine" or
+    "disparity"; given: the scene's `depth` object (its `scale` and `shift` override
+    the estimates)."""
+    opts = opts or CalibrationOptions()
+    given = given or {}
     if kind == "metric":
-        return np.where(valid, depth, np.nan), Calibration(1.0, 0.0, "metric", int(valid.sum()))
-    e = camera.elevation_rad
-    cot_e = np.cos(e) / np.sin(e)
-    water_px = valid & water if water is not None else np.zeros_like(valid)
-    if water_px.sum() >= MIN_WATER_PIXELS:
-        rows, cols = np.nonzero(water_px)
-        _, y_off = camera.image_offsets_m(cols, rows)
-        d = depth[rows, cols]
-        # Robust line fit d = k * Y + c: least squares, then refit on the inliers.
-        keep = np.ones(len(d), bool)
-        for _ in range(3):
-            k, c = np.polyfit(y_off[keep], d[keep], 1)
-            resid = np.abs(d - (k * y_off + c))
-            keep = resid <= max(3.0 * np.median(resid[keep]), 1e-9)
-        scale, method, n = cot_e / k if k != 0 else -1.0, "water_plane", int(keep.sum())
+        return np.where(valid, depth, np.nan), Calibration(1.0, 0.0, "metric", int(valid.sum())), []
+    valid = valid & np.isfinite(depth)
+    shift = None
+    if kind == "disparity":
+        shift = float(given["shift"]) if "shift" in given else _estimate_shift(camera, depth, valid, water, opts)
+        values = _inverse(depth, valid, shift)
     else:
-        both = valid[1:, :] & valid[:-1, :]
-        step = (depth[1:, :] - depth[:-1, :])[both]  # depth change one pixel down
-        if step.size < 16:
-            raise fail("S2S-E111", "too few valid pixel pairs to calibrate affine depth", actual=int(step.size))
-        med = float(np.median(step))
-        scale = -camera.pixel_size_m * cot_e / med if med != 0 else -1.0
-        method, n = "median_row_step", int(step.size)
-    if not np.isfinite(scale) or scale <= 0:
-        raise fail("S2S-E111", "affine depth gives a non-positive scale: depth must grow away from the camera",
-                   actual=float(scale), expected="> 0")
-    metric = scale * depth
+        values = np.where(valid, depth, np.nan)
+    if "scale" in given:
+        scale, rel_sigma, method, n, cues = float(given["scale"]), 0.0, "given", int(valid.sum()), []
+    else:
+        cues = measure_cues(camera, values, valid, water, opts)
+        scale, rel_sigma, method, n = combine_cues(cues, opts)
+    metric = scale * values
     offset = -_center_depth(metric, valid)
-    return np.where(valid, metric + offset, np.nan), Calibration(float(scale), float(offset), method, n)
+    calib = Calibration(float(scale), float(offset), method, n, float(rel_sigma), shift, cues)
+    warnings = [Problem("S2S-W101", f"{kind} depth calibrated by {method}: scale {scale:.6g} (+-{rel_sigma:.1%}), "
+                                    f"offset {offset:.6g} m" + (f", shift {shift:.6g}" if shift is not None else ""),
+                        actual=round(scale, 6))]
+    if rel_sigma > opts.warn_rel_sigma:
+        warnings.append(Problem("S2S-W105", f"the depth scale is uncertain: +-{rel_sigma:.1%} (1 sigma) from {method}; {FIX_HINT}",
+                                actual=round(rel_sigma, 6), expected=f"<= {opts.warn_rel_sigma}"))
+    return np.where(valid, metric + offset, np.nan), calib, warnings
+
+
+def _inverse(disparity: np.ndarray, valid: np.ndarray, shift: float) -> np.ndarray:
+    """1 / (p - t) over the valid pixels (NaN elsewhere); refuses a shift that is
+    not below every valid disparity (depth would not grow away from the camera)."""
+    p = np.where(valid, disparity, np.nan)
+    if not np.nanmin(p) > shift:
+        raise fail("S2S-E111", "the disparity shift must be below every disparity value", pointer="/depth/shift",
+                   actual=shift, expected=f"< {float(np.nanmin(p)):.6g}")
+    return 1.0 / (p - shift)
+
+
+def measure_cues(camera: OrthoCamera, values: np.ndarray, valid: np.ndarray, water: np.ndarray | None,
+                 opts: CalibrationOptions) -> list[CueEstimate]:
+    """Every cue's estimate of the scale a for depth that is affine in `values` (H, W)."""
+    return [edges_cue(camera, values, valid, opts), water_cue(camera, values, valid, water, opts),
+            prior_cue(camera, values, valid, opts)]
+
+
+def combine_cues(cues: list[CueEstimate], opts: CalibrationOptions) -> tuple[float, float, str, int]:
+    """Inverse-variance mean of the strong cues: (scale, rel_sigma, method, samples).
+    Refuses (S2S-E117) when strong cues disagree and (S2S-E116) when no cue is
+    strong enough; a weak cue alone never calibrates."""
+    measured = [c for c in cues if c.scale is not None and c.scale > 0 and np.isfinite(c.rel_sigma)]
+    strong = [c for c in measured if c.rel_sigma <= opts.max_rel_sigma and c.name != CUE_PRIOR]
+    if not strong:
+        detail = "; ".join(f"{c.name}: " + (c.note or f"scale {c.scale:.4g} +-{c.rel_sigma:.0%}") for c in cues)
+        raise fail("S2S-E116", f"affine depth cannot be calibrated reliably ({detail}); {FIX_HINT}",
+                   pointer="/depth", expected=f"a cue with uncertainty <= {opts.max_rel_sigma:.0%}")
+    for i, c in enumerate(strong):
+        for d in strong[i + 1:]:
+            ratio = abs(np.log(c.scale / d.scale))
+            if ratio > opts.disagree_rel and ratio > 3.0 * np.hypot(c.rel_sigma, d.rel_sigma):
+                raise fail("S2S-E117", f"depth calibration cues disagree: {c.name} gives scale {c.scale:.4g} "
+                                       f"(+-{c.rel_sigma:.1%}), {d.name} {d.scale:.4g} (+-{d.rel_sigma:.1%}); {FIX_HINT}",
+                           pointer="/depth", actual=[round(c.scale, 6), round(d.scale, 6)])
+    w = np.array([1.0 / c.rel_sigma ** 2 for c in strong])
+    log_a = float(np.sum(w * np.log([c.scale for c in strong])) / w.sum())
+    rel_sigma = float(1.0 / np.sqrt(w.sum()))
+    return float(np.exp(log_a)), rel_sigma, "+".join(c.name for c in strong), int(sum(c.samples for c in strong))
+
+
+# --- the cues ---------------------------------------------------------------------
+
+def edge_points(valid: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(cols, rows) of the lowest terrain pixel of each column where it is a tile
+    edge: not cut by the image's bottom or sides, with terrain above it."""
+    h, w = valid.shape
+    has = valid.any(axis=0)
+    bottom = h - 1 - np.argmax(valid[::-1, :], axis=0)
+    cols = np.arange(w)
+    ok = has & (bottom < h - 1) & (bottom >= 3) & (cols > 0) & (cols < w - 1)
+    for k in (1, 2, 3):
+        ok &= valid[np.maximum(bottom - k, 0), cols]
+    return cols[ok], bottom[ok]
+
+
+def _v_shape(u: np.ndarray, tan_b: float) -> np.ndarray:
+    """Horizontal distance along the view of a rectangle's near boundary above its
+    near corner, at image offset u from it (the edges' slopes tan b and cot b)."""
+    if tan_b < 1e-3:  # an edge faces the camera squarely: the boundary is level
+        return np.zeros_like(u)
+    return np.maximum(u * tan_b, -u / tan_b)
+
+
+def _irls(design: np.ndarray, target: np.ndarray, iterations: int = 12) -> tuple[np.ndarray, np.ndarray]:
+    """Robust least squares (Tukey's biweight on the MAD scale): (solution, residuals)."""
+    weights = np.ones(len(target))
+    sol = np.zeros(design.shape[1])
+    for _ in range(iterations):
+        sw = np.sqrt(weights)
+        sol = np.linalg.lstsq(design * sw[:, None], target * sw, rcond=None)[0]
+        resid = target - design @ sol
+        sigma = 1.4826 * float(np.median(np.abs(resid[weights > 0]))) + 1e-12
+        z = resid / (4.685 * sigma)
+        weights = np.where(np.abs(z) < 1, (1 - z * z) ** 2, 0.0)
+        if weights.sum() < design.shape[1] + 2:
+            break
+    return sol, target - design @ sol
+
+
+def _fit_edges(q: np.ndarray, y_up: np.ndarray, value: np.ndarray, camera: OrthoCamera, q0_hint: float | None = None,
+               search: bool = True) -> tuple[float, float, float]:
+    """Fit a * value * cos(e) + y_up * sin(e) = T0 + V(q - q0): (a, robust residual
+    spread in meters, q0). q: image-right offsets of the points (m); the corner q0 is
+    searched (near q0_hint when given), or taken as q0_hint when not `search`."""
+    e = camera.elevation_rad
+    tan_b = float(np.tan(np.mod(camera.azimuth_rad, np.pi / 2)))
+    design = np.stack([value * np.cos(e), -np.ones_like(value)], axis=1)
+
+    def fit(q0: float) -> tuple[float, float]:
+        sol, resid = _irls(design, _v_shape(q - q0, tan_b) - y_up * np.sin(e))
+        return float(sol[0]), 1.4826 * float(np.median(np.abs(resid)))
+
+    if not search and q0_hint is not None:
+        return (*fit(q0_hint), q0_hint)
+    lo, hi = float(q.min()), float(q.max())
+    if q0_hint is None:
+        grid = np.linspace(lo, hi, 49)
+    else:
+        step = (hi - lo) / 48
+        grid = np.linspace(max(lo, q0_hint - 2 * step), min(hi, q0_hint + 2 * step), 9)
+    spreads = [fit(g)[1] for g in grid]
+    k = int(np.argmin(spreads))
+    a_lo, a_hi = grid[max(k - 1, 0)], grid[min(k + 1, len(grid) - 1)]
+    for _ in range(20 if q0_hint is None else 10):  # golden-section refinement of the corner
+        m1, m2 = a_lo + 0.382 * (a_hi - a_lo), a_lo + 0.618 * (a_hi - a_lo)
+        if fit(m1)[1] < fit(m2)[1]:
+            a_hi = m2
+        else:
+            a_lo = m1
+    q0 = 0.5 * (a_lo + a_hi)
+    a, spread = fit(q0)
+    return a, spread, q0
+
+
+def _jackknife(estimates: np.ndarray) -> float:
+    n = len(estimates)
+    return float(np.sqrt((n - 1) / n * np.sum((estimates - estimates.mean()) ** 2)))
+
+
+def edges_cue(camera: OrthoCamera, values: np.ndarray, valid: np.ndarray, opts: CalibrationOptions) -> CueEstimate:
+    cols, rows = edge_points(valid)
+    if len(cols) < opts.min_edge_columns:
+        return CueEstimate(CUE_EDGES, None, np.inf, len(cols), np.inf,
+                           f"{len(cols)} columns end on a tile edge (need {opts.min_edge_columns}): the terrain is cut by the image")
+    q, y_up = camera.image_offsets_m(cols, rows)
+    v = values[rows, cols]
+    a, spread, q0 = _fit_edges(q, y_up, v, camera)
+    if not a > 0:
+        return CueEstimate(CUE_EDGES, None, np.inf, len(cols), spread, "the tile edges give a non-positive scale")
+    blocks = np.array_split(np.arange(len(q)), opts.jackknife_blocks)
+    loo = []
+    for b in blocks:
+        keep = np.ones(len(q), bool)
+        keep[b] = False
+        loo.append(_fit_edges(q[keep], y_up[keep], v[keep], camera, q0)[0])
+    rel = _jackknife(np.log(np.maximum(np.array(loo), 1e-300)))
+    # The fit must explain the edge to within a few ground cells, else it is not a tile edge.
+    if spread > opts.max_edge_spread_px * camera.level_ground_spacing_m:
+        return CueEstimate(CUE_EDGES, a, np.inf, len(cols), spread,
+                           f"the terrain's lower boundary is not two straight tile edges (residual {spread:.3g} m)")
+    return CueEstimate(CUE_EDGES, a, max(rel, opts.min_rel_sigma), len(cols), spread)
+
+
+def water_cue(camera: OrthoCamera, values: np.ndarray, valid: np.ndarray, water: np.ndarray | None,
+              opts: CalibrationOptions) -> CueEstimate:
+    """Level water: over each water body (own intercept), value = k * Y + c, a = cot(e) / k."""
+    if water is None:
+        return CueEstimate(CUE_WATER, None, np.inf, 0, np.inf, "the scene has no water class")
+    mask = valid & water
+    # Shore pixels mix land into the water's depth: use the interior of each body.
+    mask = ndimage.binary_erosion(mask, iterations=2)
+    lab, n = ndimage.label(mask)
+    if n == 0 or mask.sum() < opts.min_water_pixels:
+        return CueEstimate(CUE_WATER, None, np.inf, int(mask.sum()), np.inf,
+                           f"{int(mask.sum())} water pixels (need {opts.min_water_pixels})")
+    sizes = ndimage.sum_labels(np.ones_like(lab), lab, np.arange(1, n + 1))
+    bodies = [i + 1 for i in np.flatnonzero(sizes >= opts.min_water_pixels // 4)]
+    keep = np.isin(lab, bodies)
+    rows, cols = np.nonzero(keep)
+    if len(rows) > opts.max_cue_samples:  # a regular subsample keeps the cost bounded
+        step = int(np.ceil(len(rows) / opts.max_cue_samples))
+        rows, cols = rows[::step], cols[::step]
+    _, y_up = camera.image_offsets_m(cols, rows)
+    v = values[rows, cols]
+    body = np.searchsorted(bodies, lab[rows, cols])
+    cot_e = 1.0 / np.tan(camera.elevation_rad)
+
+    def fit(sel: np.ndarray) -> tuple[float, float]:
+        design = np.concatenate([y_up[sel, None], (body[sel, None] == np.arange(len(bodies))[None]).astype(float)], axis=1)
+        design = design[:, np.concatenate([[True], np.isin(np.arange(len(bodies)), body[sel])])]
+        sol, resid = _irls(design, v[sel])
+        k = float(sol[0])
+        a = cot_e / k if k != 0 else -1.0
+        return a, 1.4826 * float(np.median(np.abs(resid))) * abs(a)
+
+    a, spread = fit(np.ones(len(v), bool))
+    if not a > 0:
+        return CueEstimate(CUE_WATER, None, np.inf, len(v), spread, "the water surface gives a non-positive scale")
+    # Blocks of image columns: neighbouring pixels share their errors.
+    order = np.argsort(cols, kind="stable")
+    loo = []
+    for b in np.array_split(order, opts.jackknife_blocks):
+        sel = np.ones(len(v), bool)
+        sel[b] = False
+        loo.append(fit(sel)[0])
+    loo = np.array(loo)
+    rel = _jackknife(np.log(np.maximum(loo, 1e-300))) if (loo > 0).all() else np.inf
+    return CueEstimate(CUE_WATER, a, max(rel, opts.min_rel_sigma), len(v), spread)
+
+
+def prior_cue(camera: OrthoCamera, values: np.ndarray, valid: np.ndarray, opts: CalibrationOptions) -> CueEstimate:
+    """The median depth step one pixel down the columns, as if the ground were level."""
+    both = valid[1:, :] & valid[:-1, :]
+    step = (values[1:, :] - values[:-1, :])[both]
+    if step.size < 16:
+        return CueEstimate(CUE_PRIOR, None, np.inf, int(step.size), np.inf, "too few vertical pixel pairs")
+    med = float(np.median(step))
+    a = -camera.pixel_size_m / np.tan(camera.elevation_rad) / med if med != 0 else -1.0
+    if not a > 0:
+        return CueEstimate(CUE_PRIOR, None, np.inf, int(step.size), np.inf, "depth does not grow up the image")
+    return CueEstimate(CUE_PRIOR, a, opts.prior_rel_sigma, int(step.size), np.nan)
+
+
+# --- disparity shift --------------------------------------------------------------
+
+def _estimate_shift(camera: OrthoCamera, disparity: np.ndarray, valid: np.ndarray, water: np.ndarray | None,
+                    opts: CalibrationOptions) -> float:
+    """The shift t of D = a / (p - t) + b that makes the strong cues fit best: the
+    tile edges straight and the water level (the sum of their residual spreads, in
+    meters at each candidate's own scale). t = p_min - exp(u) * spread(p), u on a
+    grid then golden-section refined; u -> infinity is the first-order conversion."""
+    p = disparity[valid]
+    p_min, spread = float(p.min()), float(np.ptp(p)) or 1.0
+    cols, rows = edge_points(valid)
+    have_edges = len(cols) >= opts.min_edge_columns
+    if have_edges:
+        q, y_up = camera.image_offsets_m(cols, rows)
+        pe = disparity[rows, cols]
+    water_px = None
+    if water is not None:
+        water_px = ndimage.binary_erosion(valid & water, iterations=2)
+        if water_px.sum() < opts.min_water_pixels:
+            water_px = None
+    if not have_edges and water_px is None:
+        raise fail("S2S-E116", "disparity needs its shift, and neither tile edges nor a water surface measure it; "
+                               'give "depth": {"shift": ..., "scale": ...} in scene.json, or metric depth', pointer="/depth")
+    if water_px is not None:
+        wr, wc = np.nonzero(water_px)
+        if len(wr) > opts.max_cue_samples:
+            step = int(np.ceil(len(wr) / opts.max_cue_samples))
+            wr, wc = wr[::step], wc[::step]
+        _, wy = camera.image_offsets_m(wc, wr)
+        pw = disparity[wr, wc]
+    cot_e = 1.0 / np.tan(camera.elevation_rad)
+
+    def score(u: float, q0: float | None) -> float:
+        t = p_min - float(np.exp(u)) * spread
+        total = 0.0
+        if have_edges:
+            a, s, _ = _fit_edges(q, y_up, 1.0 / (pe - t), camera, q0, search=False)
+            total += s if a > 0 else np.inf
+        if water_px is not None:
+            sol, resid = _irls(np.stack([wy, np.ones_like(wy)], axis=1), 1.0 / (pw - t))
+            a = cot_e / sol[0] if sol[0] != 0 else -1.0
+            total += 1.4826 * float(np.median(np.abs(resid))) * a if a > 0 else np.inf
+        return total
+
+    def best_u(q0: float | None, us: np.ndarray) -> float:
+        scores = np.array([score(u, q0) for u in us])
+        if not np.isfinite(scores).any():
+            raise fail("S2S-E111", "no disparity shift gives a positive depth scale: disparity must be larger nearer the camera",
+                       pointer="/depth")
+        k = int(np.argmin(scores))
+        lo, hi = us[max(k - 1, 0)], us[min(k + 1, len(us) - 1)]
+        for _ in range(20):
+            m1, m2 = lo + 0.382 * (hi - lo), lo + 0.618 * (hi - lo)
+            if score(m1, q0) < score(m2, q0):
+                hi = m2
+            else:
+                lo = m1
+        return 0.5 * (lo + hi)
+
+    # The shift and the tile's near corner are found in turn: the corner (one full
+    # edge fit) for the current shift, then the shift for that corner.
+    u = 8.0
+    for _ in range(3):
+        q0 = _fit_edges(q, y_up, 1.0 / (pe - (p_min - float(np.exp(u)) * spread)), camera)[2] if have_edges else None
+        u = best_u(q0, np.linspace(-6.0, 8.0, 29))
+    return p_min - float(np.exp(u)) * spread
 
 
 def _center_depth(depth: np.ndarray, valid: np.ndarray) -> float:
+    """Depth on the image-center ray: bilinear between the (up to 4) pixels around
+    it when they are all terrain, else the median of the 16 valid pixels nearest to
+    it. Steep ground changes depth by meters from pixel to pixel, so anything wider
+    than the center's own pixels shifts the whole terrain."""
     h, w = depth.shape
+    r0, c0 = (h - 1) // 2, (w - 1) // 2
+    rs, cs = sorted({r0, h // 2}), sorted({c0, w // 2})
+    if valid[np.ix_(rs, cs)].all():
+        return float(np.mean(depth[np.ix_(rs, cs)]))
     rows, cols = np.nonzero(valid)
-    dist = np.hypot(rows + 0.5 - h / 2, cols + 0.5 - w / 2)
-    nearest = np.argsort(dist, kind="stable")[:16]
+    nearest = np.argsort(np.hypot(rows + 0.5 - h / 2, cols + 0.5 - w / 2), kind="stable")[:16]
     return float(np.median(depth[rows[nearest], cols[nearest]]))

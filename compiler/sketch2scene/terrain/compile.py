@@ -18,7 +18,7 @@ from ..textures.catalog import TextureTile
 from .calibrate import Calibration, calibrate_depth
 from . import kernels
 from .grid import TerrainGrid, resolution_for
-from .heightfield import build_slices, fill_holes, sample_bev
+from .heightfield import back_slope, bounded_fill, build_slices, fill_holes, sample_bev, sight_limits
 from .labels import infer_hidden_labels, labels_from_sources
 from .roads import flatten_roads
 from .splat import SplatResult, choose_layers, splat_weights
@@ -94,10 +94,9 @@ def reconstruct_heightfield(scene: Scene, opts: TerrainOptions, timer: _Timer | 
     water_class = scene.classes.index("water") if "water" in scene.classes else None
     water_px = (scene.labels == water_class) if water_class is not None else None
     with timer("calibrate"):
-        depth, calib = calibrate_depth(cam, scene.depth, scene.valid, water_px, scene.depth_kind)
-        if scene.depth_kind == "affine":
-            warnings.append(Problem("S2S-W101", f"affine depth calibrated by {calib.method}: scale {calib.scale:.6g}, offset {calib.offset_m:.6g} m",
-                                    actual=round(calib.scale, 6)))
+        depth, calib, calib_warnings = calibrate_depth(cam, scene.depth, scene.valid, water_px, scene.depth_kind,
+                                                       scene.doc.get("depth"), opts.calibration)
+        warnings += calib_warnings
     with timer("unproject"):
         slices = build_slices(cam, depth)  # calibrated depth: NaN = no terrain
         if not slices.counts.any():
@@ -110,9 +109,13 @@ def reconstruct_heightfield(scene: Scene, opts: TerrainOptions, timer: _Timer | 
         visible = bev.visible
         if not visible.any():
             raise fail("S2S-E107", "no terrain sample falls inside the terrain extent", file=scene.doc["depth"]["path"])
-        del slices
     with timer("fill"):
         heights = fill_holes(bev.height_m, visible, opts.fill_relax_iterations)
+        if opts.hidden_prior != "none" and not visible.all():
+            limits = sight_limits(slices, cam, np.isfinite(depth), xs[0], zs[:, 0], visible,
+                                  back_slope(heights, visible, grid.cell_m, cam, opts.back_slope_quantile))
+            heights = bounded_fill(heights, visible, limits, opts)
+        del slices
         hidden = 1.0 - float(visible.mean())
         if hidden > 0.25:
             warnings.append(Problem("S2S-W102", f"{hidden:.0%} of the terrain was hidden or outside the image and was filled",
@@ -161,7 +164,9 @@ def compile_terrain(scene: Scene, tiles: list[TextureTile], opts: TerrainOptions
             "layers": {layer.name: splat.chosen_tiles[layer.name] for layer in splat.layers},
         },
         "calibration": {"kind": scene.depth_kind, "method": calib.method, "scale": round(calib.scale, 9),
-                        "offset_m": round(calib.offset_m, 6), "samples": calib.samples},
+                        "scale_rel_sigma": round(calib.rel_sigma, 6), "offset_m": round(calib.offset_m, 6),
+                        "shift": None if calib.shift is None else round(calib.shift, 9), "samples": calib.samples,
+                        "cues": [c.as_dict() for c in calib.cues]},
     }
     return TerrainResult(grid, terrain, heights, visible, class_idx, water, splat, calib, depth, warnings, timer.timings, report)
 

@@ -93,6 +93,57 @@ def sample_bev(s: SliceSamples, camera: OrthoCamera, xs_m: np.ndarray, zs_m: np.
     return BevSample(height, source, visible)
 
 
+@dataclass
+class SightLimits:
+    """What the image proves about hidden ground, per grid vertex (R, R), NaN where
+    nothing: bound_m, the height of the ray that passed over it (the ground lies
+    below, or the ray would have hit it); prior_m, a valley under the bound, whose
+    sides fall away from the occluding crest at the terrain's own steep-slope
+    statistic (m_back) and run back down from the far visible ground at its slope."""
+
+    bound_m: np.ndarray
+    prior_m: np.ndarray
+    m_back: float
+
+
+def back_slope(heights_m: np.ndarray, visible: np.ndarray, cell_m: float, camera: OrthoCamera, quantile: float,
+               min_cells: int = 64) -> float:
+    """The typical slope (rise per meter) of ground that falls away from a crest
+    steeper than the view ray: a quantile of the visible ground's slopes facing the
+    camera that are steeper than the ray (terrain slopes are assumed to be alike in
+    every direction, and the image shows only those facing the camera)."""
+    tan_e = float(np.tan(camera.elevation_rad))
+    gz, gx = np.gradient(heights_m, cell_m)
+    rise = gx * np.sin(camera.azimuth_rad) + gz * np.cos(camera.azimuth_rad)
+    inner = visible.copy()
+    inner[1:] &= visible[:-1]
+    inner[:-1] &= visible[1:]
+    inner[:, 1:] &= visible[:, :-1]
+    inner[:, :-1] &= visible[:, 1:]
+    steep = rise[inner & (rise > tan_e)]
+    return float(np.quantile(steep, quantile)) if steep.size >= min_cells else 2.0 * tan_e
+
+
+def sight_limits(s: SliceSamples, camera: OrthoCamera, valid_px: np.ndarray, xs_m: np.ndarray, zs_m: np.ndarray,
+                 visible: np.ndarray, m_back: float) -> SightLimits:
+    """Line-of-sight limits of the hidden vertices (visible False) of the grid
+    (zs_m[i], xs_m[j]); valid_px: bool (H, W) terrain pixels of the depth map."""
+    h, w = valid_px.shape
+    last = np.maximum(s.counts - 1, 0)
+    top_row = np.where(s.counts > 0, s.src[np.arange(w), last] // w, 0)
+    # The ray above a column's farthest sample met no terrain: nothing beyond rises over it.
+    open_top = (s.counts > 0) & (top_row > 0) & ~valid_px[np.maximum(top_row - 1, 0), np.arange(w)]
+    bound = np.empty(visible.shape)
+    prior = np.empty(visible.shape)
+    a, e = camera.azimuth_rad, camera.elevation_rad
+    kernels.hidden_bounds(s.t_m, s.y_m, s.src, s.counts, np.ascontiguousarray(xs_m, dtype=np.float64),
+                          np.ascontiguousarray(zs_m, dtype=np.float64), float(camera.center_m[0]), float(camera.center_m[2]),
+                          np.cos(a), np.sin(a), float(camera.pixel_size_m), int(camera.width_px), float(np.tan(e)),
+                          float(camera.pixel_size_m / np.cos(e)), float(m_back), open_top,
+                          np.ascontiguousarray(visible), bound, prior)
+    return SightLimits(bound, prior, float(m_back))
+
+
 def fill_holes(values: np.ndarray, known: np.ndarray, iterations: int = 40, biharmonic_side: int = 513,
                max_direct_unknowns: int = 200_000) -> np.ndarray:
     """Fill unknown cells of a 2-D field smoothly, watertight and without a step.
@@ -167,4 +218,22 @@ def _fill_level(values: np.ndarray, known: np.ndarray, iterations: int, biharmon
     flat = out.reshape(-1)
     kernels.upsample_unknowns(coarse, unknown, h, w, flat)
     kernels.relax_unknowns(flat, unknown, h, w, iterations, np.empty(len(unknown)))
+    return out
+
+
+def bounded_fill(filled_m: np.ndarray, visible: np.ndarray, limits: SightLimits, opts) -> np.ndarray:
+    """Hidden vertices under their line of sight: the smooth fill cut at the bound
+    ("bound"), or the lower of the fill and the valley prior ("valley"), smoothed
+    across columns and cut at the bound again. Visible vertices stay as measured."""
+    has = np.isfinite(limits.bound_m)
+    out = filled_m.copy()
+    if opts.hidden_prior == "bound":
+        out[has] = np.minimum(out[has], limits.bound_m[has])
+        return out
+    out[has] = np.minimum(out[has], limits.prior_m[has])
+    unknown = np.flatnonzero(~visible)
+    flat = out.reshape(-1)
+    h, w = out.shape
+    kernels.relax_unknowns(flat, unknown, h, w, opts.hidden_smooth_iterations, np.empty(len(unknown)))
+    out[has] = np.minimum(out[has], limits.bound_m[has])
     return out

@@ -534,3 +534,65 @@ def ground_heights(heights_m, x0_m, z0_m, size_x_m, size_z_m, x_m, z_m, out):
     """ground_at for points x_m, z_m (N,) into out (N,)."""
     for i in range(x_m.shape[0]):
         out[i] = ground_at(heights_m, x0_m, z0_m, size_x_m, size_z_m, x_m[i], z_m[i])
+
+
+@njit(inline="always")
+def _column_bound(ts, ys, srcs, counts, c, q, tan_e, lift_m, m_back, open_top):
+    """(upper bound, prior) of hidden ground at distance q along column c, both NaN
+    where the column says nothing: in a gap between samples, below the ray that lands
+    on the far sample; beyond the last sample, below the ray that passed over it (when
+    that ray met no terrain: open_top[c]). The prior is a valley under the bound: the
+    crest's far side falls at m_back, the far sample's slope runs back down to it."""
+    if c < 0 or c >= counts.shape[0]:
+        return np.nan, np.nan
+    n = counts[c]
+    if n == 0:
+        return np.nan, np.nan
+    hi = _first_at_least(ts, c, n, q, -1)
+    if hi == 0:  # in front of the tile's near edge
+        return np.nan, np.nan
+    t_lo, y_lo = ts[c, hi], ys[c, hi - 1]
+    if hi == n:
+        if not open_top[c]:
+            return np.nan, np.nan
+        bound = y_lo + lift_m - (q - t_lo) * tan_e
+        return bound, min(bound, y_lo - (q - t_lo) * m_back)
+    t_hi, y_hi = ts[c, hi + 1], ys[c, hi]
+    bound = y_hi + (t_hi - q) * tan_e
+    m_front = 0.0  # the visible slope just beyond the far sample, rising away
+    k = hi + 2
+    if k < n and ts[c, k + 1] - t_hi > 0:
+        m_front = max(0.0, (ys[c, k] - y_hi) / (ts[c, k + 1] - t_hi))
+    valley = max(y_lo - (q - t_lo) * m_back, y_hi - (t_hi - q) * m_front)
+    return bound, min(bound, valley)
+
+
+@parallel_kernel
+def hidden_bounds(ts, ys, srcs, counts, xs_m, zs_m, center_x_m, center_z_m, cos_a, sin_a, pixel_size_m, width_px,
+                  tan_e, lift_m, m_back, open_top, visible, bound_m, prior_m):
+    """Line-of-sight bound and valley prior (float64 (R, R), NaN where none) at every
+    hidden grid vertex (visible[i, j] False), from the two image columns bracketing
+    it, interpolated across them as sample_grid does."""
+    r_rows, r_cols = zs_m.shape[0], xs_m.shape[0]
+    half_w = width_px / 2 - 0.5
+    for i in prange(r_rows):
+        dz = zs_m[i] - center_z_m
+        for j in range(r_cols):
+            if visible[i, j]:
+                bound_m[i, j] = np.nan
+                prior_m[i, j] = np.nan
+                continue
+            dx = xs_m[j] - center_x_m
+            col_f = (dx * cos_a - dz * sin_a) / pixel_size_m + half_w
+            t = dx * sin_a + dz * cos_a
+            c0 = int(math.floor(col_f))
+            w1 = col_f - c0
+            b0, p0 = _column_bound(ts, ys, srcs, counts, c0, t, tan_e, lift_m, m_back, open_top)
+            b1, p1 = _column_bound(ts, ys, srcs, counts, c0 + 1, t, tan_e, lift_m, m_back, open_top)
+            if math.isfinite(b0) and math.isfinite(b1):
+                bound_m[i, j] = b0 + (b1 - b0) * w1
+                prior_m[i, j] = p0 + (p1 - p0) * w1
+            elif math.isfinite(b0):
+                bound_m[i, j], prior_m[i, j] = b0, p0
+            else:
+                bound_m[i, j], prior_m[i, j] = b1, p1

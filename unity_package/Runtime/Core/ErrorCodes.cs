@@ -98,6 +98,10 @@ namespace Sketch2Scene.Core
         public const string AssetCatalog = "S2S-E114";
         /// <summary>the category map is malformed or names an unknown kind</summary>
         public const string CategoryMap = "S2S-E115";
+        /// <summary>no depth calibration cue is strong enough (or, with --strict, an estimate is weak)</summary>
+        public const string CalibrationWeak = "S2S-E116";
+        /// <summary>the depth calibration cues give different scales</summary>
+        public const string CalibrationCuesDisagree = "S2S-E117";
         /// <summary>the sketch is not a readable PNG or .npy, or is too large</summary>
         public const string SketchUnreadable = "S2S-E120";
         /// <summary>the legend is malformed or names an unknown category</summary>
@@ -126,6 +130,8 @@ namespace Sketch2Scene.Core
         public const string InstanceSkipped = "S2S-W103";
         /// <summary>an object instance could not be placed (no ground under it)</summary>
         public const string InstanceUnplaced = "S2S-W104";
+        /// <summary>the depth scale's uncertainty is above the warning level</summary>
+        public const string CalibrationUncertain = "S2S-W105";
         /// <summary>inked sketch pixels matched no legend color and were read as blank</summary>
         public const string SketchColorsUnmatched = "S2S-W120";
         /// <summary>a sketch stroke was too small or off the terrain to build</summary>
@@ -181,6 +187,8 @@ namespace Sketch2Scene.Core
             {"S2S-E113", "InstanceInvalid"},
             {"S2S-E114", "AssetCatalog"},
             {"S2S-E115", "CategoryMap"},
+            {"S2S-E116", "CalibrationWeak"},
+            {"S2S-E117", "CalibrationCuesDisagree"},
             {"S2S-E120", "SketchUnreadable"},
             {"S2S-E121", "SketchLegend"},
             {"S2S-E122", "SketchChannels"},
@@ -195,6 +203,7 @@ namespace Sketch2Scene.Core
             {"S2S-W102", "LargeHoles"},
             {"S2S-W103", "InstanceSkipped"},
             {"S2S-W104", "InstanceUnplaced"},
+            {"S2S-W105", "CalibrationUncertain"},
             {"S2S-W120", "SketchColorsUnmatched"},
             {"S2S-W121", "SketchStrokeDropped"},
             {"S2S-W130", "NoObjectModels"},

@@ -1,0 +1,134 @@
+"""Depth calibration on rugged synthetic ground (synth.rugged, an independent oracle):
+the scale from the tile edges and the water, the disparity shift, and refusals when
+the cues are too weak or disagree."""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from sketch2scene.errors import S2SError
+from sketch2scene.pipeline import compile_folder
+from sketch2scene.scene.loader import load_scene
+from sketch2scene.synth.evaluate import evaluate_terrain, load_truth
+from sketch2scene.synth.render import synthesize
+from sketch2scene.synth.rugged import RuggedOptions
+from sketch2scene.terrain.calibrate import calibrate_depth, prior_cue
+from sketch2scene.defaults import CalibrationOptions
+
+
+def _true_scale(scene: Path) -> float:
+    model = json.loads((scene / "ground_truth" / "truth.json").read_text())["depth_model"]
+    return float(model["a"] if "a" in model else model["A"])
+
+
+@pytest.fixture(scope="module")
+def rugged(tmp_path_factory) -> dict[str, Path]:
+    """One rugged coast seen at 30 degrees, with each depth kind (same world)."""
+    root = tmp_path_factory.mktemp("rugged")
+    out = {}
+    for kind in ("metric", "affine", "disparity"):
+        out[kind] = root / kind
+        synthesize(out[kind], RuggedOptions(size_px=384, seed=5, elevation_deg=30.0, depth_kind=kind, water="sea",
+                                            n_buildings=3, n_trees=10))
+    return out
+
+
+def test_affine_scale_on_rugged_ground_within_3_percent_where_the_level_ground_prior_fails(rugged):
+    scene = load_scene(rugged["affine"])
+    water = scene.labels == scene.classes.index("water")
+    _, calib, _ = calibrate_depth(scene.camera, scene.depth, scene.valid, water, "affine")
+    truth = _true_scale(rugged["affine"])
+    assert calib.scale == pytest.approx(truth, rel=0.03)
+    assert calib.rel_sigma < 0.03
+    assert "tile_edges" in calib.method
+
+
+def test_tile_edges_calibrate_a_dry_rugged_tile_where_the_level_ground_prior_fails(tmp_path):
+    scene_dir = tmp_path / "dry"
+    synthesize(scene_dir, RuggedOptions(size_px=384, seed=7, elevation_deg=35.0, depth_kind="affine", water="none",
+                                        n_buildings=0, n_trees=0))
+    scene = load_scene(scene_dir)
+    _, calib, _ = calibrate_depth(scene.camera, scene.depth, scene.valid, None, "affine")
+    truth = _true_scale(scene_dir)
+    assert calib.method == "tile_edges" and calib.scale == pytest.approx(truth, rel=0.03)
+    # The old estimate, the median depth step, is far off on the same ground.
+    prior = prior_cue(scene.camera, scene.depth, scene.valid, CalibrationOptions())
+    assert abs(prior.scale / truth - 1) > 0.1, prior
+
+
+def test_affine_and_disparity_compile_as_well_as_metric(rugged):
+    truth = load_truth(rugged["metric"])
+    rmse = {k: evaluate_terrain(compile_folder(p).bundle, truth)["rmse_rel"] for k, p in rugged.items()}
+    for kind in ("affine", "disparity"):
+        assert rmse[kind] <= 1.10 * rmse["metric"] + 0.001, rmse
+
+
+def test_terrain_extent_follows_the_recovered_scale(rugged, tmp_path):
+    # Without terrain.size_m the extent comes from the reprojected points alone.
+    scene = tmp_path / "scene"
+    import shutil
+
+    shutil.copytree(rugged["affine"], scene)
+    doc = json.loads((scene / "scene.json").read_text())
+    size = doc.pop("terrain")["size_m"][0]
+    (scene / "scene.json").write_text(json.dumps(doc))
+    result = compile_folder(scene)
+    assert result.bundle.terrain.size_m[0] == pytest.approx(size, rel=0.02)
+
+
+def test_given_scale_overrides_the_cues(rugged, tmp_path):
+    import shutil
+
+    scene = tmp_path / "scene"
+    shutil.copytree(rugged["affine"], scene)
+    doc = json.loads((scene / "scene.json").read_text())
+    doc["depth"]["scale"] = 1.25 * _true_scale(scene)
+    (scene / "scene.json").write_text(json.dumps(doc))
+    report = compile_folder(scene).bundle.report["calibration"]
+    assert report["method"] == "given" and report["scale"] == pytest.approx(doc["depth"]["scale"])
+
+
+def test_cut_terrain_without_water_is_refused_naming_the_cues(rugged):
+    # The image's frame cuts the terrain (no tile edge), there is no water: only the
+    # level-ground prior is left, which must never calibrate on its own.
+    scene = load_scene(rugged["affine"])
+    h, w = scene.depth.shape
+    valid = scene.valid.copy()
+    rows = np.nonzero(valid.any(axis=1))[0]
+    valid[(rows.min() + rows.max()) // 2:] = False
+    with pytest.raises(S2SError) as err:
+        calibrate_depth(scene.camera, scene.depth, valid, None, "affine")
+    p = err.value.problems[0]
+    assert p.code == "S2S-E116"
+    for name in ("tile_edges", "water_plane", "level_ground_prior", '"scale"'):
+        assert name in p.message
+
+
+def test_disagreeing_cues_are_refused(rugged):
+    scene = load_scene(rugged["affine"])
+    water = scene.labels == scene.classes.index("water")
+    depth = scene.depth.copy()
+    # The water's depth is stretched: its level-plane scale moves 20% from the edges'.
+    med = np.nanmedian(depth[water])
+    depth[water] = med + (depth[water] - med) / 1.2
+    with pytest.raises(S2SError) as err:
+        calibrate_depth(scene.camera, depth, scene.valid, water, "affine")
+    assert err.value.problems[0].code == "S2S-E117"
+    assert "tile_edges" in err.value.problems[0].message and "water_plane" in err.value.problems[0].message
+
+
+def test_disparity_shift_is_recovered(rugged):
+    scene = load_scene(rugged["disparity"])
+    model = json.loads((rugged["disparity"] / "ground_truth" / "truth.json").read_text())["depth_model"]
+    water = scene.labels == scene.classes.index("water")
+    metric, calib, _ = calibrate_depth(scene.camera, scene.depth, scene.valid, water, "disparity")
+    true = load_scene(rugged["metric"]).depth
+    both = np.isfinite(metric) & np.isfinite(true)
+    # Up to the offset (fixed by the center convention in both), depth agrees within
+    # a small share of the depth range.
+    diff = (metric - true)[both]
+    assert np.abs(diff - np.median(diff)).max() < 0.01 * np.ptp(true[both])
+    assert calib.shift == pytest.approx(model["t"], abs=0.05 * np.ptp(scene.depth[scene.valid]))
