@@ -209,6 +209,7 @@ def render_scene(world: World, out_dir: Path, prompt: str | None = None) -> dict
         "extent_m": [world.x0_m, world.z0_m, size], "classes": CLASSES, "water_level_m": world.water_level_m,
         "depth_affine": depth_doc.get("_truth"),
         **({"depth_model": depth_doc["_model"]} if "_model" in depth_doc else {}),
+        **({"features": world.features} if world.features else {}),
         "objects": [{"id": o.id, "category": o.category, "position_m": list(o.position_m), "footprint_m": o.footprint_m,
                      "height_m": o.height_m, "yaw_rad": o.yaw_rad, "size_m": list(o.size_m),
                      "visible_px": int((k_ref == o.id).sum())} for o in world.objects],

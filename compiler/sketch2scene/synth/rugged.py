@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import ndimage, sparse
 from scipy.sparse import linalg as splinalg
+from skimage import morphology
 
 from .monocular import MonocularOptions
 from .world import CLASSES, SynthObject, World
@@ -57,6 +58,10 @@ class RuggedOptions:
 LEAN_SHARE = 0.06
 RIDGED_SHARE = 0.55
 RIDGE_STRETCH = 1.4
+# At most this share of the tile, low ground outside the lake, is lifted above its level.
+LAKE_MAX_LIFTED = 0.01
+# A fault's throw along its strike falls to this share of its largest.
+FAULT_FADE_MIN = 0.35
 # Slope thresholds of the labels (rise over run).
 ROCK_SLOPE = math.tan(math.radians(38.0))
 SAND_ABOVE_WATER_M = 1.5
@@ -254,29 +259,32 @@ def _talus(h: np.ndarray, cell_m: float, talus: float, rate: float) -> np.ndarra
 
 def _faults(h: np.ndarray, xx: np.ndarray, zz: np.ndarray, n: int, size_m: float, cell_m: float,
             relief_m: float, rng: np.random.Generator) -> tuple[np.ndarray, list[dict]]:
-    """Fault scarps: along a random line the ground on one side drops by a throw
-    of 6-30% of the relief that varies along the fault; the step is 1-2 cells
-    wide (tens of degrees steeper than the ground around it)."""
+    """Fault scarps on heights (G, G) in metres, xx and zz (G, G) metres from the
+    tile's south-west corner: along a random line the ground on the side the
+    normal points to drops by a throw of 6-30% of the relief, largest at the
+    line's point and fading to 35% of it along the strike; the step is as steep
+    as a fresh scarp (55-70 degrees at its middle). Returns the heights and each scarp's parameters (tile-local metres)."""
     scarps = []
     for _ in range(n):
         px, pz = rng.uniform(0.25, 0.75, 2) * size_m
         angle = rng.uniform(0, math.pi)
         nx, nz = math.cos(angle), math.sin(angle)  # the fault's normal
         throw = rng.uniform(0.06, 0.30) * relief_m
+        fade_m = rng.uniform(0.5, 1.2) * size_m
+        # The tanh step's steepest slope, throw / (2 width), is that of a fresh scarp (55-70 deg).
+        width = max(throw / (2.0 * math.tan(math.radians(rng.uniform(55.0, 70.0)))), cell_m)
         dist = (xx - px) * nx + (zz - pz) * nz  # metres across the fault
         along = -(xx - px) * nz + (zz - pz) * nx
-        # The throw fades along the strike (faults die out), over a few hundred metres.
-        fade = 0.35 + 0.65 * np.exp(-(along / (rng.uniform(0.5, 1.2) * size_m)) ** 2)
-        width = rng.uniform(1.0, 2.0) * cell_m
-        step = 0.5 * (1.0 + np.tanh(dist / width))
-        h = h - throw * fade * step
-        scarps.append({"point_m": [float(px), float(pz)], "normal": [nx, nz], "throw_m": float(throw)})
+        fade = FAULT_FADE_MIN + (1.0 - FAULT_FADE_MIN) * np.exp(-(along / fade_m) ** 2)
+        h = h - throw * fade * 0.5 * (1.0 + np.tanh(dist / width))
+        scarps.append({"point_m": [float(px), float(pz)], "normal": [nx, nz], "throw_m": float(throw),
+                       "fade_length_m": float(fade_m), "width_m": float(width)})
     return h, scarps
 
 
-def _relief(opts: RuggedOptions, rng: np.random.Generator) -> tuple[np.ndarray, float | None, np.ndarray]:
+def _relief(opts: RuggedOptions, rng: np.random.Generator) -> tuple[np.ndarray, float | None, np.ndarray, list[dict]]:
     """Heights (G, G) in metres above the lowest ground, the water level (None
-    without water) and the water mask."""
+    without water), the water mask (G, G) and the fault scarps (world metres)."""
     g = opts.grid_resolution
     size = opts.terrain_size_m
     az = math.radians(opts.azimuth_deg)
@@ -293,14 +301,21 @@ def _relief(opts: RuggedOptions, rng: np.random.Generator) -> tuple[np.ndarray, 
     h = _lean_away(h, (fwd[1], fwd[0]), LEAN_SHARE * (g - 1))[pad:-pad, pad:-pad]
     xx, zz = xx[pad:-pad, pad:-pad], zz[pad:-pad, pad:-pad]
     if opts.water == "sea":
-        # A coast: one side of the tile tilts down into the sea.
-        angle = rng.uniform(0, 2 * math.pi)
-        ramp = (xx - 0.5) * math.cos(angle) + (zz - 0.5) * math.sin(angle)
-        h += 1.2 * np.clip(ramp + 0.5, 0.0, None) ** 1.3
+        # A coast: the tile tilts down into the sea, which lies beyond the land
+        # or to a side of it as seen from the camera (a coast seen from the sea
+        # would show only slopes facing the camera).
+        sea = math.atan2(fwd[1], fwd[0]) + rng.uniform(-1.0, 1.0) * math.radians(100.0)
+        ramp = -((xx - 0.5) * math.cos(sea) + (zz - 0.5) * math.sin(sea))
+        h += 0.6 * ramp  # a plane: no shelf, the coast as steep as the ground it cuts
     elif opts.water == "lake":
-        cx, cz = rng.uniform(0.3, 0.7, 2)
+        # The basin is pressed into the lowest broad ground of the tile's middle, so
+        # its lake does not stand above the valleys around it.
         r = rng.uniform(0.10, 0.15)
-        h -= 0.5 * np.exp(-((xx - cx) ** 2 + (zz - cz) ** 2) / (2 * r * r))
+        broad = ndimage.gaussian_filter(h, 0.1 * g)
+        middle = (xx > 0.3) & (xx < 0.7) & (zz > 0.3) & (zz < 0.7)
+        low = np.unravel_index(int(np.argmin(np.where(middle, broad, np.inf))), h.shape)
+        cx, cz = float(xx[low]) + rng.uniform(-0.05, 0.05), float(zz[low]) + rng.uniform(-0.05, 0.05)
+        h -= 0.4 * np.exp(-((xx - cx) ** 2 + (zz - cz) ** 2) / (2 * r * r))
     h = (h - h.min()) / max(float(np.ptp(h)), 1e-12) * opts.relief_m
 
     # Erosion on a grid of half the resolution (the valleys it cuts are several
@@ -315,30 +330,62 @@ def _relief(opts: RuggedOptions, rng: np.random.Generator) -> tuple[np.ndarray, 
     h = h + ndimage.map_coordinates(delta, [rows, cols], order=1, mode="nearest")
 
     cell = size / (g - 1)
-    h, _ = _faults(h, xx * size, zz * size, opts.n_faults, size, cell, opts.relief_m, rng)
+    h, scarps = _faults(h, xx * size, zz * size, opts.n_faults, size, cell, opts.relief_m, rng)
     for _ in range(6):  # fresh scarps and ridge crests settle to a steep talus
         h = _talus(h, cell, math.tan(math.radians(62.0)), rate=0.5)
-    h = (h - h.min()) / max(float(np.ptp(h)), 1e-12) * opts.relief_m
+    scale = opts.relief_m / max(float(np.ptp(h)), 1e-12)
+    h = (h - h.min()) * scale
+    for scarp in scarps:  # in world metres, as the heights now are
+        scarp["point_m"] = [scarp["point_m"][0] - size / 2, scarp["point_m"][1] - size / 2]
+        scarp["throw_m"] *= scale
 
     level: float | None = None
     water = np.zeros((g, g), bool)
-    if opts.water != "none":
-        level = float(np.quantile(h, rng.uniform(0.18, 0.30) if opts.water == "sea" else rng.uniform(0.04, 0.07)))
-        below = h < level
-        lab, n = ndimage.label(below)
-        if n:
-            sizes = ndimage.sum_labels(np.ones_like(lab), lab, np.arange(1, n + 1))
-            if opts.water == "sea":
-                edge = np.unique(np.concatenate([lab[0], lab[-1], lab[:, 0], lab[:, -1]]))
-                keep = edge[edge > 0]
-            else:
-                keep = np.array([1 + int(np.argmax(sizes))])
-            water = np.isin(lab, keep)
+    if opts.water == "sea":
+        level = float(np.quantile(h, rng.uniform(0.18, 0.30)))
+        water = h < level  # the sea, and lagoons behind the coast at its level
+    elif opts.water == "lake":
+        h, level, water = _lake(h, (xx - cx) ** 2 + (zz - cz) ** 2, r, rng.uniform(0.03, 0.07), opts.relief_m)
+    if level is not None:
         # Other ground below the level is lifted just above it: the renderer's water
         # plane covers the whole tile, and it is dry land in the labels.
-        lifted = below & ~water
-        h = np.where(lifted, level + 0.3 + 0.2 * (level - h) / max(level, 1e-9), h)
-    return h, level, water
+        lifted = (h < level) & ~water
+        h = np.where(lifted, level + 0.3 + 0.2 * (level - h) / max(level - float(h.min()), 1e-9), h)
+    return h, level, water, scarps
+
+
+def _lake(h: np.ndarray, dist2: np.ndarray, radius: float, share: float, relief_m: float
+          ) -> tuple[np.ndarray, float, np.ndarray]:
+    """A lake in the basin within `radius` (tile units; dist2: squared distance
+    to the basin's centre, (G, G)) covering about `share` of the tile, never
+    above the height where the basin spills to the border (so it stays inside
+    it) nor so high that it would flood more than LAKE_MAX_LIFTED of the tile
+    elsewhere. Where that leaves less than a third of `share` (erosion has cut
+    the basin open), a hollow is pressed in and the heights rescaled to keep the
+    relief. Returns heights, level and water mask (G, G)."""
+    for attempt in range(3):
+        floor = np.unravel_index(int(np.argmin(np.where(dist2 < radius * radius, h, np.inf))), h.shape)
+        seed = h.copy()
+        seed[1:-1, 1:-1] = h.max()
+        # The floor's spill height: its depression filled up to the lowest pass out.
+        spill = float(morphology.reconstruction(seed, h, method="erosion")[floor])
+        lo, hi = float(h[floor]), max(spill - 0.2, float(h[floor]))
+        for _ in range(16):  # the level whose lake covers `share` of the tile, flooding little else
+            mid = 0.5 * (lo + hi)
+            below = h < mid
+            lab, _ = ndimage.label(below)
+            lake = float((lab == lab[floor]).mean())
+            if lake < share and below.mean() - lake < LAKE_MAX_LIFTED:
+                lo = mid
+            else:
+                hi = mid
+        lab, _ = ndimage.label(h < lo)
+        water = (lab == lab[floor]) & (lab > 0)
+        if water.mean() >= share / 3 or attempt == 2:
+            return h, lo, water
+        h = h - 0.15 * relief_m * np.exp(-dist2 / (2 * (0.6 * radius) ** 2))
+        h = (h - h.min()) * relief_m / max(float(np.ptp(h)), 1e-12)
+    raise AssertionError("unreachable")
 
 
 def _labels(h: np.ndarray, water: np.ndarray, level: float | None, cell_m: float) -> np.ndarray:
@@ -359,9 +406,10 @@ def _labels(h: np.ndarray, water: np.ndarray, level: float | None, cell_m: float
 def make_rugged_world(opts: RuggedOptions) -> World:
     """A rugged world, deterministic per (seed, options)."""
     rng = np.random.default_rng([opts.seed, 1919])
-    h, level, water = _relief(opts, rng)
+    h, level, water, scarps = _relief(opts, rng)
     size = opts.terrain_size_m
-    world = World(opts, -size / 2, -size / 2, h, _labels(h, water, level, size / (h.shape[0] - 1)), level)
+    world = World(opts, -size / 2, -size / 2, h, _labels(h, water, level, size / (h.shape[0] - 1)), level,
+                  features={"generator": "rugged", "faults": scarps, "water": opts.water})
     _place_objects(world, rng)
     return world
 
@@ -411,7 +459,7 @@ def _place_objects(world: World, rng: np.random.Generator) -> None:
         radius = 0.5 * math.hypot(w, d)
         if not clear(x, z, radius):
             continue
-        pts = footprint_samples(x, z, w, d, yaw)
+        pts = footprint_samples(x, z, w, d, yaw, n=int(math.ceil(max(w, d) / (0.5 * cell))) + 1)  # every cell under it
         ground = world.height_at(pts[:, 0], pts[:, 1])
         if np.ptp(ground) > BUILDING_MAX_SPREAD_M or not np.isin(world.label_at(pts[:, 0], pts[:, 1]), [grass, sand]).all():
             continue
@@ -447,10 +495,10 @@ def rugged_sweep_cases() -> list[dict]:
     {25, 30, 35, 45} x depth kinds {metric, affine, disparity, noisy_affine}, 192
     cases, each a dict of RuggedOptions keyword arguments."""
     worlds = [dict(seed=s, water=w, relief_m=r, azimuth_deg=az)
-              for s, (w, r, az) in enumerate([("sea", 90.0, 45.0), ("lake", 70.0, 45.0), ("none", 110.0, 45.0),
-                                              ("sea", 120.0, 30.0), ("lake", 100.0, 60.0), ("none", 60.0, 45.0),
-                                              ("sea", 60.0, 225.0), ("lake", 120.0, 135.0), ("none", 90.0, 315.0),
-                                              ("sea", 100.0, 45.0), ("lake", 90.0, 20.0), ("none", 120.0, 70.0)], start=101)]
+              for s, (w, r, az) in enumerate([("sea", 90.0, 45.0), ("lake", 90.0, 45.0), ("none", 110.0, 45.0),
+                                              ("sea", 120.0, 30.0), ("lake", 100.0, 60.0), ("none", 80.0, 45.0),
+                                              ("sea", 80.0, 225.0), ("lake", 120.0, 135.0), ("none", 90.0, 315.0),
+                                              ("sea", 100.0, 45.0), ("lake", 110.0, 20.0), ("none", 120.0, 70.0)], start=101)]
     return [dict(world, elevation_deg=el, depth_kind=kind)
             for world in worlds for el in (25.0, 30.0, 35.0, 45.0) for kind in ("metric", "affine", "disparity", "noisy_affine")]
 

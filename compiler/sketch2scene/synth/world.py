@@ -62,6 +62,7 @@ class World:
     labels: np.ndarray  # uint8 (G, G) class index
     water_level_m: float | None
     objects: list[SynthObject] = field(default_factory=list)
+    features: dict = field(default_factory=dict)  # generator-specific truth (JSON-ready), copied into truth.json
 
     @property
     def cell_m(self) -> float:
