@@ -5,113 +5,109 @@ using System.Linq;
 using Sketch2Scene.Core;
 using UnityEditor;
 using UnityEngine;
+using UnityEngine.Rendering;
+using UnityEngine.SceneManagement;
+using Object = UnityEngine.Object;
 
 namespace Sketch2Scene.Editor
 {
     /// <summary>
     /// The thin Unity layer: turns a validated Bundle (pure core) into assets under a
-    /// target Assets/ folder and objects in the open scene. Re-importing the same
-    /// bundle updates the existing root object instead of duplicating it.
+    /// target Assets/ folder and objects in the open scene.
+    ///
+    /// A bundle is known by its manifest's hash (ImportRecord.KeyOf): its scene root is
+    /// "Sketch2Scene NAME [KEY]". Importing into a folder again updates that folder's
+    /// assets in place (the same objects, so references survive), deletes what the last
+    /// import there wrote and this one does not (ImportRecord), and reuses the scene root
+    /// of the bundle the folder held. Every scene and terrain change is one undo group.
     /// </summary>
     public static class TerrainBuilder
     {
         public const string RootPrefix = "Sketch2Scene ";
+        public const string UndoName = "Import Sketch2Scene bundle";
+        /// <summary>A tree prefab's one LOD is culled below this share of the screen height (Unity's default for a LODGroup's last level).</summary>
+        public const float TreeCullScreenHeight = 0.01f;
+        public const float WaterAlpha = 0.8f, WaterSmoothness = 0.9f;
+
+        sealed class Ctx
+        {
+            public Bundle Bundle;
+            public string Folder;
+            public RenderPipelineKind Pipeline;
+            public ImportRecord Record;
+            public Dictionary<string, GameObject> Models;
+        }
 
         public static GameObject Import(string bundleRoot, string assetFolder, Action<string, float> progress = null)
         {
             progress = progress ?? ((s, f) => { });
+            BundlePaths.ImportTarget(assetFolder, "x"); // throws unless inside Assets/
             var bundle = BundleReader.Open(bundleRoot); // throws BundleException with every code
-            EnsureFolder(assetFolder);
-            progress("Copying files", 0.05f);
-            CopyFiles(bundle, assetFolder);
-            AssetDatabase.Refresh();
-
-            progress("Terrain layers", 0.2f);
-            var layers = bundle.Layers.Select(l => BuildLayer(l, assetFolder)).ToArray();
-
-            progress("Heightmap", 0.3f);
-            var dataPath = BundlePaths.ImportTarget(assetFolder, "TerrainData.asset");
-            var data = AssetDatabase.LoadAssetAtPath<TerrainData>(dataPath);
-            bool created = data == null;
-            if (created) data = new TerrainData();
-            else Undo.RecordObject(data, "Re-import Sketch2Scene bundle");
-            // heightmapResolution must be set before size: setting it rescales the size.
-            data.heightmapResolution = bundle.HeightmapResolution;
-            data.size = new Vector3(bundle.Size[0], bundle.Size[1], bundle.Size[2]);
-            data.SetHeights(0, 0, bundle.ReadHeights());
-
-            progress("Splatmaps", 0.45f);
-            data.alphamapResolution = bundle.AlphamapResolution;
-            data.terrainLayers = layers; // layers before SetAlphamaps, or the maps are dropped
-            data.SetAlphamaps(0, 0, bundle.ReadAlphamaps());
-
-            progress("Trees", 0.6f);
-            var prefabs = bundle.Assets.ToDictionary(a => a.Id, a => AssetDatabase.LoadAssetAtPath<GameObject>(BundlePaths.ImportTarget(assetFolder, a.Path)));
-            foreach (var kv in prefabs.Where(kv => kv.Value == null))
-                Debug.LogError($"{ErrorCodes.AssetNotGlb}: glTFast did not import asset '{kv.Key}'");
-            var protoIndex = new Dictionary<string, int>();
-            data.treePrototypes = bundle.TreePrototypes.Select((p, i) =>
+            var ctx = new Ctx
             {
-                protoIndex[p.Id] = i;
-                return new TreePrototype { prefab = prefabs[p.Asset], bendFactor = p.BendFactor };
-            }).ToArray();
-            data.SetTreeInstances(bundle.Trees.Select(t =>
-            {
-                var n = bundle.NormalizedTreePosition(t);
-                return new TreeInstance
-                {
-                    position = new Vector3(n[0], n[1], n[2]),
-                    widthScale = t.WidthScale,
-                    heightScale = t.HeightScale,
-                    rotation = t.RotationRad,
-                    color = new Color32((byte)(t.Color[0] * 255), (byte)(t.Color[1] * 255), (byte)(t.Color[2] * 255), 255),
-                    lightmapColor = new Color32(255, 255, 255, 255),
-                    prototypeIndex = protoIndex[t.Prototype],
-                };
-            }).ToArray(), false);
+                Bundle = bundle, Folder = assetFolder, Pipeline = RenderPipelines.Active(),
+                Record = new ImportRecord { BundleKey = ImportRecord.KeyOf(bundleRoot) },
+            };
+            var previous = ImportRecord.Load(assetFolder);
 
-            progress("Details", 0.7f);
-            if (bundle.Details.Count > 0)
+            Undo.IncrementCurrentGroup();
+            int group = Undo.GetCurrentGroup();
+            Undo.SetCurrentGroupName(UndoName);
+            try
             {
-                int res = bundle.Details[0].Resolution;
-                data.SetDetailScatterMode(DetailScatterMode.InstanceCountMode); // the bundle's density semantics
-                data.SetDetailResolution(res, Math.Min(128, res));
-                data.detailPrototypes = bundle.Details.Select(d => BuildDetail(d, assetFolder, prefabs)).ToArray();
-                for (int i = 0; i < bundle.Details.Count; i++)
-                    data.SetDetailLayer(0, 0, i, bundle.ReadDetailLayer(bundle.Details[i]));
+                EnsureFolder(assetFolder, null);
+                progress("Copying files", 0.05f);
+                CopyFiles(ctx);
+                AssetDatabase.Refresh();
+                ctx.Models = bundle.Assets.ToDictionary(a => a.Id, a => AssetDatabase.LoadAssetAtPath<GameObject>(Target(ctx, a.Path)));
+                foreach (var kv in ctx.Models.Where(kv => kv.Value == null))
+                    Debug.LogError($"{ErrorCodes.AssetNotGlb}: glTFast did not import asset '{kv.Key}'");
+
+                progress("Heightmap", 0.2f);
+                var data = TerrainDataAsset(ctx);
+                data.heightmapResolution = bundle.HeightmapResolution; // before size: it keeps the scale, not the size
+                data.size = new Vector3(bundle.Size[0], bundle.Size[1], bundle.Size[2]);
+                data.SetHeights(0, 0, bundle.ReadHeights());
+
+                progress("Terrain layers", 0.3f);
+                var layers = bundle.Layers.Select((l, k) => BuildLayer(ctx, l, k)).ToArray();
+                data.alphamapResolution = bundle.AlphamapResolution;
+                data.terrainLayers = layers; // layers before SetAlphamaps: it takes one weight per layer
+                data.SetAlphamaps(0, 0, bundle.ReadAlphamaps());
+
+                progress("Trees", 0.5f);
+                BuildTrees(ctx, data);
+                progress("Details", 0.6f);
+                BuildDetails(ctx, data);
+                EditorUtility.SetDirty(data);
+
+                progress("Scene objects", 0.75f);
+                var root = BuildScene(ctx, data, previous);
+                progress("Water", 0.85f);
+                var waterRoot = ReplaceChild(root, "Water");
+                foreach (var w in bundle.Water) BuildWater(ctx, w, waterRoot);
+
+                progress("Saving", 0.95f);
+                RemoveStale(ctx, previous);
+                var recordPath = ImportRecord.PathIn(assetFolder);
+                ctx.Record.Assets.Add(recordPath);
+                ctx.Record.Save(assetFolder);
+                AssetDatabase.ImportAsset(recordPath);
+                AssetDatabase.SaveAssets();
+                return root;
             }
-            if (created) AssetDatabase.CreateAsset(data, dataPath);
-            EditorUtility.SetDirty(data);
-
-            progress("Scene objects", 0.8f);
-            var root = FindOrCreateRoot(bundle, assetFolder);
-            var terrainGo = FindOrCreateChild(root, "Terrain", () => Terrain.CreateTerrainGameObject(data));
-            terrainGo.transform.position = new Vector3(bundle.Position[0], bundle.Position[1], bundle.Position[2]);
-            var terrain = terrainGo.GetComponent<Terrain>();
-            terrain.terrainData = data;
-            var collider = terrainGo.GetComponent<TerrainCollider>();
-            if (collider != null) collider.terrainData = data;
-
-            var prefabRoot = ReplaceChild(root, "Prefabs");
-            foreach (var p in bundle.Prefabs)
+            finally
             {
-                if (!prefabs.TryGetValue(p.Asset, out var source) || source == null) continue;
-                var go = (GameObject)PrefabUtility.InstantiatePrefab(source);
-                go.name = p.Id;
-                go.transform.SetParent(prefabRoot.transform, false);
-                go.transform.position = new Vector3(p.Position[0], p.Position[1], p.Position[2]);
-                go.transform.rotation = new Quaternion(p.Rotation[0], p.Rotation[1], p.Rotation[2], p.Rotation[3]);
-                go.transform.localScale = new Vector3(p.Scale[0], p.Scale[1], p.Scale[2]);
+                Undo.CollapseUndoOperations(group);
             }
-            var waterRoot = ReplaceChild(root, "Water");
-            foreach (var w in bundle.Water) BuildWater(w, waterRoot, assetFolder);
-
-            progress("Saving", 0.95f);
-            AssetDatabase.SaveAssets();
-            return root;
         }
 
-        static void EnsureFolder(string folder)
+        // ------------------------------------------------------------------ files
+
+        static string Target(Ctx ctx, string rel) => BundlePaths.ImportTarget(ctx.Folder, rel);
+
+        /// <summary>Creates `folder` and its parents in the asset database; those below the import folder are recorded as owned.</summary>
+        static void EnsureFolder(string folder, Ctx ctx)
         {
             BundlePaths.ImportTarget(folder, "x"); // throws unless inside Assets/
             var parts = folder.Split('/');
@@ -119,35 +115,91 @@ namespace Sketch2Scene.Editor
             for (int i = 1; i < parts.Length; i++)
             {
                 var next = current + "/" + parts[i];
-                if (!AssetDatabase.IsValidFolder(next)) AssetDatabase.CreateFolder(current, parts[i]);
+                if (!AssetDatabase.IsValidFolder(next))
+                {
+                    if (Directory.Exists(Path.GetFullPath(next))) AssetDatabase.Refresh(); // on disk, not yet imported
+                    if (!AssetDatabase.IsValidFolder(next)) AssetDatabase.CreateFolder(current, parts[i]);
+                }
+                if (ctx != null && next.Length > ctx.Folder.Length && next.StartsWith(ctx.Folder + "/", StringComparison.Ordinal)) ctx.Record.Folders.Add(next);
                 current = next;
             }
         }
 
-        static void CopyFiles(Bundle bundle, string assetFolder)
+        static string FolderOf(string assetPath) => assetPath.Substring(0, assetPath.LastIndexOf('/'));
+
+        static void CopyFiles(Ctx ctx)
         {
-            var paths = bundle.Layers.Select(l => l.Albedo).Concat(bundle.Layers.Where(l => l.Normal != null).Select(l => l.Normal))
-                .Concat(bundle.Details.Where(d => d.Texture != null).Select(d => d.Texture)).Concat(bundle.Assets.Select(a => a.Path)).Distinct();
+            var b = ctx.Bundle;
+            var paths = b.Layers.Select(l => l.Albedo).Concat(b.Layers.Where(l => l.Normal != null).Select(l => l.Normal))
+                .Concat(b.Details.Where(d => d.Texture != null).Select(d => d.Texture)).Concat(b.Assets.Select(a => a.Path)).Distinct();
             foreach (var rel in paths)
             {
-                var target = BundlePaths.ImportTarget(assetFolder, rel);
+                var target = Target(ctx, rel);
+                EnsureFolder(FolderOf(target), ctx);
                 var full = Path.GetFullPath(target);
-                Directory.CreateDirectory(Path.GetDirectoryName(full));
-                File.Copy(bundle.FullPath(rel), full, true);
+                var source = b.FullPath(rel);
+                // An unchanged file is not rewritten: Unity would re-import it for nothing.
+                if (!File.Exists(full) || !File.ReadAllBytes(full).SequenceEqual(File.ReadAllBytes(source))) File.Copy(source, full, true);
+                ctx.Record.Assets.Add(target);
             }
         }
 
-        static TerrainLayer BuildLayer(TerrainLayerInfo info, string assetFolder)
+        /// <summary>The native asset at `path`, created by `create` when missing, else recorded for undo and returned.</summary>
+        static T NativeAsset<T>(Ctx ctx, string rel, Func<T> create) where T : Object
         {
-            var path = BundlePaths.ImportTarget(assetFolder, "layers/" + info.Name + ".terrainlayer");
-            EnsureFolder(assetFolder + "/layers");
-            var layer = AssetDatabase.LoadAssetAtPath<TerrainLayer>(path);
-            bool created = layer == null;
-            if (created) layer = new TerrainLayer();
-            layer.diffuseTexture = AssetDatabase.LoadAssetAtPath<Texture2D>(BundlePaths.ImportTarget(assetFolder, info.Albedo));
+            var path = Target(ctx, rel);
+            EnsureFolder(FolderOf(path), ctx);
+            ctx.Record.Assets.Add(path);
+            var asset = AssetDatabase.LoadAssetAtPath<T>(path);
+            if (asset != null)
+            {
+                Undo.RecordObject(asset, UndoName);
+                return asset;
+            }
+            asset = create();
+            AssetDatabase.CreateAsset(asset, path);
+            return asset;
+        }
+
+        /// <summary>Deletes what the previous import into this folder owned and this one did not write.</summary>
+        static void RemoveStale(Ctx ctx, ImportRecord previous)
+        {
+            if (previous == null) return;
+            foreach (var path in previous.Assets.Where(p => !ctx.Record.Assets.Contains(p) && IsBelow(p, ctx.Folder)))
+                AssetDatabase.DeleteAsset(path);
+            foreach (var folder in previous.Folders.Where(f => !ctx.Record.Folders.Contains(f) && IsBelow(f, ctx.Folder)).OrderByDescending(f => f.Length))
+            {
+                var full = Path.GetFullPath(folder);
+                if (Directory.Exists(full) && Directory.EnumerateFileSystemEntries(full).All(e => e.EndsWith(".meta", StringComparison.Ordinal)))
+                    AssetDatabase.DeleteAsset(folder);
+            }
+        }
+
+        static bool IsBelow(string path, string folder) => path.StartsWith(folder + "/", StringComparison.Ordinal) && BundlePaths.UnsafeReason(path) == null;
+
+        // ------------------------------------------------------------------ terrain
+
+        static TerrainData TerrainDataAsset(Ctx ctx)
+        {
+            // Created (as Unity's Terrain menu does) before layers are set, so its alphamap
+            // textures are saved inside it.
+            var data = NativeAsset(ctx, "TerrainData.asset", () => new TerrainData());
+            // Unity's terrain tools record the alphamap textures with the data: the splat
+            // weights live in those textures, not in the TerrainData's own state.
+            Undo.RegisterCompleteObjectUndo(new Object[] { data }.Concat(data.alphamapTextures).ToArray(), UndoName);
+            return data;
+        }
+
+        /// <summary>Layer k's asset ("layers/layer_KK.terrainlayer": by index, so no layer name ever becomes a path).</summary>
+        static TerrainLayer BuildLayer(Ctx ctx, TerrainLayerInfo info, int k)
+        {
+            var layer = NativeAsset(ctx, $"layers/layer_{k:D2}.terrainlayer", () => new TerrainLayer());
+            layer.diffuseTexture = AssetDatabase.LoadAssetAtPath<Texture2D>(Target(ctx, info.Albedo));
+            layer.normalMapTexture = null;
+            layer.normalScale = 1f;
             if (info.Normal != null)
             {
-                var normalPath = BundlePaths.ImportTarget(assetFolder, info.Normal);
+                var normalPath = Target(ctx, info.Normal);
                 if (AssetImporter.GetAtPath(normalPath) is TextureImporter importer && importer.textureType != TextureImporterType.NormalMap)
                 {
                     importer.textureType = TextureImporterType.NormalMap;
@@ -160,12 +212,92 @@ namespace Sketch2Scene.Editor
             layer.tileOffset = new Vector2(info.TileOffset[0], info.TileOffset[1]);
             layer.metallic = info.Metallic;
             layer.smoothness = info.Smoothness;
-            if (created) AssetDatabase.CreateAsset(layer, path);
             EditorUtility.SetDirty(layer);
             return layer;
         }
 
-        static DetailPrototype BuildDetail(DetailInfo d, string assetFolder, Dictionary<string, GameObject> prefabs)
+        // ------------------------------------------------------------------ trees
+
+        static void BuildTrees(Ctx ctx, TerrainData data)
+        {
+            var b = ctx.Bundle;
+            var protoIndex = new Dictionary<string, int>();
+            var protos = new List<TreePrototype>();
+            foreach (var p in b.TreePrototypes)
+            {
+                protoIndex[p.Id] = protos.Count;
+                ctx.Models.TryGetValue(p.Asset, out var model);
+                protos.Add(new TreePrototype { prefab = model == null ? null : TreePrefab(ctx, model, $"trees/{p.Id}.prefab"), bendFactor = p.BendFactor });
+            }
+            data.treePrototypes = protos.ToArray();
+            data.SetTreeInstances(b.Trees.Select(t =>
+            {
+                var n = b.NormalizedTreePosition(t);
+                return new TreeInstance
+                {
+                    position = new Vector3(n[0], n[1], n[2]),
+                    widthScale = t.WidthScale,
+                    heightScale = t.HeightScale,
+                    rotation = t.RotationRad,
+                    color = new Color(t.Color[0], t.Color[1], t.Color[2], 1f), // Unity's Color -> Color32 rounds
+                    lightmapColor = new Color32(255, 255, 255, 255),
+                    prototypeIndex = protoIndex[t.Prototype],
+                };
+            }).ToArray(), false);
+        }
+
+        /// <summary>
+        /// A prefab of the imported model whose root LODGroup holds every renderer. The tree
+        /// painter draws only the root's MeshRenderer of a prefab without a LODGroup, and
+        /// ignores its rotation; glTFast puts a mesh's further primitives (its trunk, its
+        /// crown) on child objects.
+        /// </summary>
+        static GameObject TreePrefab(Ctx ctx, GameObject model, string rel)
+        {
+            var path = Target(ctx, rel);
+            EnsureFolder(FolderOf(path), ctx);
+            ctx.Record.Assets.Add(path);
+            var instance = Object.Instantiate(model);
+            try
+            {
+                instance.name = model.name;
+                if (instance.GetComponent<LODGroup>() == null)
+                {
+                    var lod = instance.AddComponent<LODGroup>();
+                    lod.SetLODs(new[] { new LOD(TreeCullScreenHeight, instance.GetComponentsInChildren<Renderer>(true)) });
+                    lod.RecalculateBounds();
+                }
+                return PrefabUtility.SaveAsPrefabAsset(instance, path);
+            }
+            finally
+            {
+                Object.DestroyImmediate(instance);
+            }
+        }
+
+        // ------------------------------------------------------------------ details
+
+        static void BuildDetails(Ctx ctx, TerrainData data)
+        {
+            var details = ctx.Bundle.Details;
+            if (details.Count == 0)
+            {
+                // Unity's Terrain menu defaults, and no layers: nothing of a previous import stays.
+                data.SetDetailResolution(1024, DetailMaps.PreferredPerPatch);
+                data.SetDetailScatterMode(DetailScatterMode.InstanceCountMode);
+                data.detailPrototypes = new DetailPrototype[0];
+                return;
+            }
+            // Each layer has its own resolution; the terrain has one.
+            DetailMaps.Choose(details.Select(d => d.Resolution), out int resolution, out int perPatch);
+            data.SetDetailResolution(resolution, perPatch);
+            data.SetDetailScatterMode(DetailScatterMode.InstanceCountMode); // the bundle's density semantics
+            data.detailPrototypes = details.Select((d, k) => BuildDetail(ctx, d, k)).ToArray();
+            for (int i = 0; i < details.Count; i++)
+                data.SetDetailLayer(0, 0, i, DetailMaps.Resample(ctx.Bundle.ReadDetailLayer(details[i]), resolution, details[i].MaxPerCell));
+        }
+
+        static DetailPrototype BuildDetail(Ctx ctx, DetailInfo d, int k)
         {
             var proto = new DetailPrototype
             {
@@ -176,58 +308,148 @@ namespace Sketch2Scene.Editor
             };
             if (d.RenderMode == "mesh")
             {
+                // Instanced: draws the prefab's own materials, and is the one mesh mode that
+                // every pipeline renders (HDRP has no shader for non-instanced VertexLit).
+                ctx.Models.TryGetValue(d.Asset, out var model);
                 proto.usePrototypeMesh = true;
-                proto.prototype = prefabs[d.Asset];
+                proto.prototype = model;
                 proto.renderMode = DetailRenderMode.VertexLit;
+                proto.useInstancing = true;
+                return proto;
             }
-            else
+            var texture = AssetDatabase.LoadAssetAtPath<Texture2D>(Target(ctx, d.Texture));
+            if (RenderPipelines.SupportsBillboardDetails())
             {
                 proto.usePrototypeMesh = false;
-                proto.prototypeTexture = AssetDatabase.LoadAssetAtPath<Texture2D>(BundlePaths.ImportTarget(assetFolder, d.Texture));
+                proto.useInstancing = false;
+                proto.prototypeTexture = texture;
                 proto.renderMode = DetailRenderMode.GrassBillboard;
+                return proto;
             }
+            // No billboard shader (HDRP): the texture on two crossed quads, instanced.
+            proto.usePrototypeMesh = true;
+            proto.prototype = BillboardPrefab(ctx, k, texture);
+            proto.renderMode = DetailRenderMode.VertexLit;
+            proto.useInstancing = true;
             return proto;
         }
 
-        static void BuildWater(WaterInfo w, GameObject parent, string assetFolder)
+        static GameObject BillboardPrefab(Ctx ctx, int k, Texture2D texture)
         {
-            var tris = Polygon.Triangulate(w.Outline);
-            var mesh = new Mesh { name = w.Id };
-            mesh.vertices = w.Outline.Select(p => new Vector3(p[0], w.Level, p[1])).ToArray();
-            mesh.triangles = tris;
-            mesh.RecalculateNormals();
-            mesh.RecalculateBounds();
-            var meshPath = BundlePaths.ImportTarget(assetFolder, "water/" + w.Id + ".asset");
-            EnsureFolder(assetFolder + "/water");
-            AssetDatabase.DeleteAsset(meshPath);
-            AssetDatabase.CreateAsset(mesh, meshPath);
-            var go = new GameObject(w.Id);
-            go.transform.SetParent(parent.transform, false);
-            go.AddComponent<MeshFilter>().sharedMesh = mesh;
-            var material = new Material(Shader.Find("Standard")) { color = new Color(w.Color[0], w.Color[1], w.Color[2], 0.8f) };
-            go.AddComponent<MeshRenderer>().sharedMaterial = material;
+            var stem = $"details/detail_{k:D2}";
+            var mesh = NativeAsset(ctx, stem + "_quads.asset", () => new Mesh());
+            mesh.Clear();
+            CrossedQuads(mesh);
+            var shader = RenderPipelines.LitShader(ctx.Pipeline);
+            var material = NativeAsset(ctx, stem + ".mat", () => new Material(shader));
+            material.shader = shader;
+            material.shaderKeywords = new string[0];
+            RenderPipelines.ConfigureCutout(material, ctx.Pipeline, texture, Color.white);
+            EditorUtility.SetDirty(mesh);
+            EditorUtility.SetDirty(material);
+            var path = Target(ctx, stem + ".prefab");
+            ctx.Record.Assets.Add(path);
+            var go = new GameObject(Path.GetFileNameWithoutExtension(path));
+            try
+            {
+                go.AddComponent<MeshFilter>().sharedMesh = mesh;
+                go.AddComponent<MeshRenderer>().sharedMaterial = material;
+                return PrefabUtility.SaveAsPrefabAsset(go, path);
+            }
+            finally
+            {
+                Object.DestroyImmediate(go);
+            }
         }
 
-        static GameObject FindOrCreateRoot(Bundle bundle, string assetFolder)
+        /// <summary>Two vertical unit quads crossed at right angles, base at y = 0, both faces (front faces clockwise seen from outside).</summary>
+        static void CrossedQuads(Mesh mesh)
         {
-            var name = RootPrefix + Path.GetFileName(assetFolder);
-            var root = GameObject.Find(name);
+            var v = new List<Vector3>();
+            var uv = new List<Vector2>();
+            var tris = new List<int>();
+            foreach (var axis in new[] { new Vector3(0.5f, 0, 0), new Vector3(0, 0, 0.5f) })
+                foreach (var side in new[] { 1f, -1f })
+                {
+                    int b = v.Count;
+                    var a = axis * side;
+                    v.Add(new Vector3(-a.x, 0, -a.z)); v.Add(new Vector3(-a.x, 1, -a.z)); v.Add(new Vector3(a.x, 1, a.z)); v.Add(new Vector3(a.x, 0, a.z));
+                    uv.Add(new Vector2(0, 0)); uv.Add(new Vector2(0, 1)); uv.Add(new Vector2(1, 1)); uv.Add(new Vector2(1, 0));
+                    tris.AddRange(new[] { b, b + 1, b + 2, b, b + 2, b + 3 });
+                }
+            mesh.name = "crossed quads";
+            mesh.vertices = v.ToArray();
+            mesh.uv = uv.ToArray();
+            mesh.triangles = tris.ToArray();
+            mesh.RecalculateNormals();
+            mesh.RecalculateBounds();
+        }
+
+        // ------------------------------------------------------------------ scene
+
+        /// <summary>The scene root of this bundle (or of the bundle the folder held), with its terrain and prefabs.</summary>
+        static GameObject BuildScene(Ctx ctx, TerrainData data, ImportRecord previous)
+        {
+            var b = ctx.Bundle;
+            var name = $"{RootPrefix}{Path.GetFileName(Path.GetFullPath(b.Root).TrimEnd(Path.DirectorySeparatorChar))} [{ctx.Record.BundleKey}]";
+            var root = FindRoot(ctx.Record.BundleKey);
+            if (root == null && previous?.BundleKey != null) root = FindRoot(previous.BundleKey);
             if (root == null)
             {
                 root = new GameObject(name);
-                Undo.RegisterCreatedObjectUndo(root, "Import Sketch2Scene bundle");
+                Undo.RegisterCreatedObjectUndo(root, UndoName);
+            }
+            else if (root.name != name)
+            {
+                Undo.RecordObject(root, UndoName);
+                root.name = name;
+            }
+
+            var terrainT = root.transform.Find("Terrain");
+            GameObject terrainGo;
+            if (terrainT == null)
+            {
+                terrainGo = Terrain.CreateTerrainGameObject(data);
+                terrainGo.name = "Terrain";
+                terrainGo.transform.SetParent(root.transform, false);
+                Undo.RegisterCreatedObjectUndo(terrainGo, UndoName);
+            }
+            else
+            {
+                terrainGo = terrainT.gameObject;
+                Undo.RecordObject(terrainGo.transform, UndoName);
+            }
+            terrainGo.transform.position = new Vector3(b.Position[0], b.Position[1], b.Position[2]);
+            // Explicit null tests: in the Editor a missing component is a "fake null" that ?? keeps.
+            var terrain = terrainGo.GetComponent<Terrain>();
+            if (terrain == null) terrain = Undo.AddComponent<Terrain>(terrainGo);
+            Undo.RecordObject(terrain, UndoName);
+            terrain.terrainData = data;
+            var collider = terrainGo.GetComponent<TerrainCollider>();
+            if (collider == null) collider = Undo.AddComponent<TerrainCollider>(terrainGo);
+            Undo.RecordObject(collider, UndoName);
+            collider.terrainData = data;
+
+            var prefabRoot = ReplaceChild(root, "Prefabs");
+            foreach (var p in b.Prefabs)
+            {
+                if (!ctx.Models.TryGetValue(p.Asset, out var source) || source == null) continue;
+                var go = (GameObject)PrefabUtility.InstantiatePrefab(source);
+                go.name = p.Id;
+                go.transform.SetParent(prefabRoot.transform, false);
+                go.transform.position = new Vector3(p.Position[0], p.Position[1], p.Position[2]);
+                go.transform.rotation = new Quaternion(p.Rotation[0], p.Rotation[1], p.Rotation[2], p.Rotation[3]);
+                go.transform.localScale = new Vector3(p.Scale[0], p.Scale[1], p.Scale[2]);
             }
             return root;
         }
 
-        static GameObject FindOrCreateChild(GameObject root, string name, Func<GameObject> create)
+        /// <summary>The scene root (active or not) of the bundle with `key`.</summary>
+        static GameObject FindRoot(string key)
         {
-            var t = root.transform.Find(name);
-            if (t != null) return t.gameObject;
-            var go = create();
-            go.name = name;
-            go.transform.SetParent(root.transform, false);
-            return go;
+            var suffix = $" [{key}]";
+            return SceneManager.GetActiveScene().GetRootGameObjects()
+                .FirstOrDefault(g => g.name.StartsWith(RootPrefix, StringComparison.Ordinal) && g.name.EndsWith(suffix, StringComparison.Ordinal));
         }
 
         /// <summary>A fresh, empty child: re-imports replace prefabs and water instead of duplicating them.</summary>
@@ -237,8 +459,37 @@ namespace Sketch2Scene.Editor
             if (old != null) Undo.DestroyObjectImmediate(old.gameObject);
             var go = new GameObject(name);
             go.transform.SetParent(root.transform, false);
-            Undo.RegisterCreatedObjectUndo(go, "Import Sketch2Scene bundle");
+            Undo.RegisterCreatedObjectUndo(go, UndoName);
             return go;
+        }
+
+        // ------------------------------------------------------------------ water
+
+        static void BuildWater(Ctx ctx, WaterInfo w, GameObject parent)
+        {
+            var mesh = NativeAsset(ctx, $"water/{w.Id}.asset", () => new Mesh());
+            mesh.Clear();
+            mesh.name = w.Id;
+            var vertices = w.Outline.Select(p => new Vector3(p[0], w.Level, p[1])).ToArray();
+            // 16-bit indices address 65,535 vertices; outlines may have 100,000 points.
+            mesh.indexFormat = vertices.Length > 65535 ? IndexFormat.UInt32 : IndexFormat.UInt16;
+            mesh.vertices = vertices;
+            mesh.triangles = Polygon.Triangulate(w.Outline);
+            mesh.RecalculateNormals();
+            mesh.RecalculateBounds();
+            EditorUtility.SetDirty(mesh);
+
+            var shader = RenderPipelines.LitShader(ctx.Pipeline);
+            var material = NativeAsset(ctx, $"water/{w.Id}.mat", () => new Material(shader));
+            material.shader = shader;
+            material.shaderKeywords = new string[0];
+            RenderPipelines.ConfigureWater(material, ctx.Pipeline, new Color(w.Color[0], w.Color[1], w.Color[2], 1f), WaterAlpha, WaterSmoothness);
+            EditorUtility.SetDirty(material);
+
+            var go = new GameObject(w.Id);
+            go.transform.SetParent(parent.transform, false);
+            go.AddComponent<MeshFilter>().sharedMesh = mesh;
+            go.AddComponent<MeshRenderer>().sharedMaterial = material;
         }
     }
 }
