@@ -142,6 +142,7 @@ EXPECTED = [
     "StubRulesTests.UndoRevertsRecordedObjectsOnlyAndTerrainDataLeavesTheSplatToItsTextures",
     "StubRulesTests.CreateAssetOverAnExistingAssetReplacesTheObject",
     "ImportBehaviourTests.EveryTreePrototypeDrawsAllItsPrimitivesAndItsRotation",
+    "ImportBehaviourTests.AModelGltfastDidNotImportLeavesOutItsTreesOnly",
     "ImportBehaviourTests.TreeColoursAreRoundedToBytes",
     "ImportBehaviourTests.DetailsRenderInEveryPipeline",
     "ImportBehaviourTests.DetailLayersKeepTheirDensityAtTheTerrainsOneResolution",
@@ -158,6 +159,7 @@ EXPECTED = [
     "TerrainDataTests.HeightsAndAlphamapsKeepTheBundleAxisOrder",
     "PolygonTests.ConvexOutlineOfTheValidatorsMaximumSize",
     "PolygonTests.ConcaveOutlinesInEitherOrientation",
+    "PolygonTests.DenseWigglyOutline",
     "PolygonTests.DegenerateInputEnds",
 ]
 

@@ -56,6 +56,11 @@ namespace Sketch2Scene.Editor
             {
                 Debug.LogError($"{ErrorCodes.UnsafePath}: {ex.Message}");
             }
+            catch (InvalidOperationException ex)
+            {
+                // e.g. the render pipeline's Lit shader is missing; the import's undo group holds what was done.
+                Debug.LogError($"Sketch2Scene import stopped: {ex.Message}");
+            }
             finally
             {
                 EditorUtility.ClearProgressBar();

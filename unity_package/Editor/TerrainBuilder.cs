@@ -25,7 +25,7 @@ namespace Sketch2Scene.Editor
     {
         public const string RootPrefix = "Sketch2Scene ";
         public const string UndoName = "Import Sketch2Scene bundle";
-        /// <summary>A tree prefab's one LOD is culled below this share of the screen height (Unity's default for a LODGroup's last level).</summary>
+        /// <summary>A tree prefab's one LOD is culled below this share of the screen height (1%, the least the LODGroup inspector's slider sets: Editor/Mono/Inspector/LODGroupGUI.cs).</summary>
         public const float TreeCullScreenHeight = 0.01f;
         public const float WaterAlpha = 0.8f, WaterSmoothness = 0.9f;
 
@@ -225,12 +225,13 @@ namespace Sketch2Scene.Editor
             var protos = new List<TreePrototype>();
             foreach (var p in b.TreePrototypes)
             {
+                // A model glTFast did not import was logged (AssetNotGlb); its trees are left out.
+                if (!ctx.Models.TryGetValue(p.Asset, out var model) || model == null) continue;
                 protoIndex[p.Id] = protos.Count;
-                ctx.Models.TryGetValue(p.Asset, out var model);
-                protos.Add(new TreePrototype { prefab = model == null ? null : TreePrefab(ctx, model, $"trees/{p.Id}.prefab"), bendFactor = p.BendFactor });
+                protos.Add(new TreePrototype { prefab = TreePrefab(ctx, model, $"trees/{p.Id}.prefab"), bendFactor = p.BendFactor });
             }
             data.treePrototypes = protos.ToArray();
-            data.SetTreeInstances(b.Trees.Select(t =>
+            data.SetTreeInstances(b.Trees.Where(t => protoIndex.ContainsKey(t.Prototype)).Select(t =>
             {
                 var n = b.NormalizedTreePosition(t);
                 return new TreeInstance
@@ -288,13 +289,15 @@ namespace Sketch2Scene.Editor
                 data.detailPrototypes = new DetailPrototype[0];
                 return;
             }
+            // A mesh detail whose model glTFast did not import was logged (AssetNotGlb) and is left out.
+            var kept = details.Where(d => d.RenderMode != "mesh" || (ctx.Models.TryGetValue(d.Asset, out var m) && m != null)).ToList();
             // Each layer has its own resolution; the terrain has one.
-            DetailMaps.Choose(details.Select(d => d.Resolution), out int resolution, out int perPatch);
+            DetailMaps.Choose(kept.Select(d => d.Resolution), out int resolution, out int perPatch);
             data.SetDetailResolution(resolution, perPatch);
             data.SetDetailScatterMode(DetailScatterMode.InstanceCountMode); // the bundle's density semantics
-            data.detailPrototypes = details.Select((d, k) => BuildDetail(ctx, d, k)).ToArray();
-            for (int i = 0; i < details.Count; i++)
-                data.SetDetailLayer(0, 0, i, DetailMaps.Resample(ctx.Bundle.ReadDetailLayer(details[i]), resolution, details[i].MaxPerCell));
+            data.detailPrototypes = kept.Select(d => BuildDetail(ctx, d, details.IndexOf(d))).ToArray();
+            for (int i = 0; i < kept.Count; i++)
+                data.SetDetailLayer(0, 0, i, DetailMaps.Resample(ctx.Bundle.ReadDetailLayer(kept[i]), resolution, kept[i].MaxPerCell));
         }
 
         static DetailPrototype BuildDetail(Ctx ctx, DetailInfo d, int k)
@@ -310,9 +313,8 @@ namespace Sketch2Scene.Editor
             {
                 // Instanced: draws the prefab's own materials, and is the one mesh mode that
                 // every pipeline renders (HDRP has no shader for non-instanced VertexLit).
-                ctx.Models.TryGetValue(d.Asset, out var model);
                 proto.usePrototypeMesh = true;
-                proto.prototype = model;
+                proto.prototype = ctx.Models[d.Asset];
                 proto.renderMode = DetailRenderMode.VertexLit;
                 proto.useInstancing = true;
                 return proto;

@@ -59,6 +59,19 @@ namespace Sketch2Scene.Tests
         }
 
         [Test]
+        public void DenseWigglyOutline()
+        {
+            // Star-shaped (one radius per angle), so simple: 20,000 points, many of them reflex.
+            var rng = new Random(3);
+            var pts = Enumerable.Range(0, 20000).Select(k =>
+            {
+                double a = 2 * Math.PI * k / 20000, r = 100 + 10 * Math.Sin(37 * a) + rng.NextDouble();
+                return new[] { (float)(r * Math.Cos(a)), (float)(r * Math.Sin(a)) };
+            }).ToArray();
+            AssertTiles(pts);
+        }
+
+        [Test]
         public void DegenerateInputEnds()
         {
             Assert.IsEmpty(Polygon.Triangulate(new[] { new[] { 0f, 0f }, new[] { 1f, 0f } }));

@@ -640,9 +640,9 @@ namespace UnityEngine
         public bool useInstancing { get; set; } // DetailPrototype.useInstancing (2021.2+)
 
         // DetailPrototype.Validate(out string) calls the native ValidateDetailPrototype; the stub
-        // checks what the Editor's own tools refuse (Modules/TerrainEditor/TerrainWizards.cs:
-        // "Detail meshes can't be rendered as billboards"; a mesh detail needs a prefab, a texture
-        // detail a texture).
+        // checks what the Editor's own tools refuse or never make (Modules/TerrainEditor/
+        // TerrainWizards.cs: "Detail meshes can't be rendered as billboards"; a mesh detail needs a
+        // prefab, a texture detail a texture; the texture wizard sets useInstancing = false).
         public bool Validate(out string errorMessage) // DetailPrototype.Validate(out string)
         {
             errorMessage = "";
@@ -818,6 +818,7 @@ namespace UnityEngine
         public void SetTreeInstances(TreeInstance[] instances, bool snapToHeightmap) // TerrainData.SetTreeInstances(TreeInstance[], bool)
         {
             if (instances == null) throw new ArgumentNullException("instances");
+            // A stub check: an index past the prototypes is the importer's bug.
             foreach (var t in instances)
                 if (t.prototypeIndex < 0 || t.prototypeIndex >= m_State.TreePrototypes.Length)
                     throw new ArgumentException($"tree prototype index {t.prototypeIndex} out of range");

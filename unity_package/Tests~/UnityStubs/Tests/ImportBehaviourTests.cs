@@ -68,6 +68,19 @@ namespace Sketch2Scene.StubTests
         }
 
         [Test]
+        public void AModelGltfastDidNotImportLeavesOutItsTreesOnly()
+        {
+            FakeProject.Open();
+            AssetDatabase.s_Importers[".glb"] = path => path.EndsWith("tree_palm.glb", StringComparison.Ordinal) ? new[] { new Object() } : FakeGltfast.Import(path);
+            var b = Read("a");
+            var data = Data(Import("a"));
+            Assert.AreEqual(1, FakeProject.Errors().Count(e => e.Contains(ErrorCodes.AssetNotGlb) && e.Contains("tree_palm")), string.Join("\n", FakeProject.Errors()));
+            Assert.AreEqual(b.TreePrototypes.Count - 1, data.treePrototypes.Length);
+            Assert.AreEqual(b.Trees.Count(t => t.Prototype != "tree_palm"), data.treeInstanceCount);
+            Assert.IsTrue(data.treePrototypes.All(p => p.prefab != null));
+        }
+
+        [Test]
         public void TreeColoursAreRoundedToBytes()
         {
             FakeProject.Open();
