@@ -300,7 +300,12 @@ namespace Sketch2Scene.StubTests
         {
             FakeProject.Open();
             Import("a");
+            // A file of the user's in the import folder is not the import's to delete.
+            File.WriteAllText(Path.GetFullPath(Folder + "/notes.txt"), "mine");
+            AssetDatabase.Refresh();
             var root = Import("b");
+            Assert.IsTrue(File.Exists(Path.GetFullPath(Folder + "/notes.txt")));
+            AssetDatabase.DeleteAsset(Folder + "/notes.txt");
             string assets = Dump.Assets(), scene = Dump.Scene();
             var data = Data(root);
             Assert.AreEqual(0, data.detailPrototypes.Length, "old details removed");
