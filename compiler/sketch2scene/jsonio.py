@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import json
+import math
 from functools import lru_cache
 from pathlib import Path
 from typing import Any, Callable
@@ -27,6 +28,28 @@ class _NonFinite(ValueError):
 
 def _reject_constant(name: str) -> Any:
     raise _NonFinite(f"non-finite number {name} is not JSON")
+
+
+def _finite_float(literal: str) -> float:
+    # A literal beyond the double range (1e400) would silently become infinity.
+    value = float(literal)
+    if not math.isfinite(value):
+        raise _NonFinite(f"number {literal[:40]} is beyond the double range")
+    return value
+
+
+def _finite_int(literal: str) -> int:
+    # An integer beyond the double range is no coordinate or count, and would overflow
+    # every float conversion downstream. (More than 309 digits always is; checked
+    # before int() so that Python's 4300-digit limit never decides.)
+    value = int(literal) if len(literal.lstrip("-")) <= 309 else None
+    try:
+        if value is None:
+            raise OverflowError
+        float(value)
+    except OverflowError:
+        raise _NonFinite(f"number {literal[:40]}... is beyond the double range") from None
+    return value
 
 
 def _depth(data: bytes) -> int:
@@ -62,7 +85,8 @@ def parse_json(data: bytes, *, file: str, code: str) -> Any:
     if _depth(data) > MAX_JSON_DEPTH:
         raise S2SError(Problem(code, "JSON nested too deeply", file=file, expected=f"<= {MAX_JSON_DEPTH} levels"))
     try:
-        return json.loads(text, object_pairs_hook=_no_duplicates, parse_constant=_reject_constant)
+        return json.loads(text, object_pairs_hook=_no_duplicates, parse_constant=_reject_constant, parse_float=_finite_float,
+                          parse_int=_finite_int)
     except json.JSONDecodeError as exc:
         raise S2SError(Problem(code, f"invalid JSON: {exc.msg} at line {exc.lineno} column {exc.colno}", file=file)) from None
     except _NonFinite as exc:

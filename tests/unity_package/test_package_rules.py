@@ -7,6 +7,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import re
 import shutil
 import subprocess
 import tempfile
@@ -178,3 +179,15 @@ def test_a_date_like_version_stays_a_string(build, tmp_path):  # noqa: F811
     assert _tool_problems(build, root) == []
     proc = subprocess.run(["mono", str(build / "sketch2scene-tool.exe"), "summary", str(root)], capture_output=True, text=True, timeout=600)
     assert json.loads(proc.stdout)["generator"].endswith(" 2024-05-01T12:00:00")
+
+
+@pytest.mark.parametrize("field", ["level", "alphamap_resolution"])
+@pytest.mark.parametrize("literal", ["1e400", "-1e400", "1" * 400 + ".5"])
+def test_a_number_beyond_the_double_range_is_non_finite_in_both(build, tmp_path, literal, field):  # noqa: F811
+    root = _write_base(tmp_path / "b")
+    text = (root / "manifest.json").read_text()
+    value = re.search(rf'"{field}": (-?[0-9.e+-]+)', text)
+    (root / "manifest.json").write_text(text[:value.start(1)] + literal + text[value.end(1):])
+    py = {p.code for p in validate_bundle(root)}
+    cs = {p["code"] for p in _tool_problems(build, root)}
+    assert py == cs == {"S2S-E051"}

@@ -4,6 +4,7 @@
 //   mono sketch2scene-tool.exe validate BUNDLE [--json]   exit 0 valid, 1 invalid, 2 usage
 //   mono sketch2scene-tool.exe summary BUNDLE             JSON on stdout
 //   mono sketch2scene-tool.exe validate-each BUNDLE...     one JSON line per bundle (exit 0; 2 usage)
+//   mono sketch2scene-tool.exe parse-json FILE...          one JSON line per file: the first problem's code or null
 using System;
 using System.Collections.Generic;
 using System.Linq;
@@ -17,10 +18,21 @@ public static class Sketch2SceneTool
 
     public static int Main(string[] args)
     {
-        if (args.Length < 2 || (args[0] != "validate" && args[0] != "summary" && args[0] != "validate-each"))
+        if (args.Length < 2 || (args[0] != "validate" && args[0] != "summary" && args[0] != "validate-each" && args[0] != "parse-json"))
         {
-            Console.Error.WriteLine("S2S-E901 Usage: sketch2scene-tool (validate BUNDLE [--json] | summary BUNDLE | validate-each BUNDLE...)");
+            Console.Error.WriteLine("S2S-E901 Usage: sketch2scene-tool (validate BUNDLE [--json] | summary BUNDLE | validate-each BUNDLE... | parse-json FILE...)");
             return 2;
+        }
+        if (args[0] == "parse-json")
+        {
+            // The strict JSON reader alone, for comparing it with Python's on odd texts.
+            foreach (var file in args.Skip(1))
+            {
+                var found = new List<Problem>();
+                StrictJson.Parse(System.IO.File.ReadAllBytes(file), file, ErrorCodes.ManifestNotJson, found);
+                Console.WriteLine(JsonConvert.SerializeObject(new Dictionary<string, object> { ["file"] = file, ["code"] = found.Count > 0 ? found[0].Code : null }));
+            }
+            return 0;
         }
         if (args[0] == "validate-each")
         {

@@ -127,6 +127,18 @@ namespace Sketch2Scene.Tests
             Assert.AreEqual(JTokenType.Float, t["x"].Type);
         }
 
+        [TestCase("{\"x\": 1e400}")]
+        [TestCase("{\"x\": -1e400}")]
+        public void NumbersBeyondTheDoubleRangeAreNonFinite(string json)
+        {
+            var problems = new List<Problem>();
+            Assert.IsNull(StrictJson.Parse(Encoding.UTF8.GetBytes(json), "x.json", ErrorCodes.ManifestNotJson, problems));
+            Assert.AreEqual(ErrorCodes.NonFinite, problems.Single().Code);
+            problems.Clear();
+            StrictJson.Parse(Encoding.UTF8.GetBytes("{\"x\": 01}"), "x.json", ErrorCodes.ManifestNotJson, problems);
+            Assert.AreEqual(ErrorCodes.ManifestNotJson, problems.Single().Code);
+        }
+
         [Test]
         public void ADateLikeGeneratorVersionIsValid()
         {
