@@ -3,8 +3,9 @@ walking each schema together with a valid document: for every keyword that appli
 a location (type, const, enum, pattern, minLength/maxLength, minimum/maximum,
 exclusiveMinimum, minItems/maxItems, required, additionalProperties, propertyNames,
 if/then/else) a copy of the document breaking exactly that keyword there; plus the
-uniqueness rules JSON Schema cannot state (ids and names used twice) and documents
-that must stay valid (date-like strings, integers written 33.0).
+rules JSON Schema cannot state (ids and names used twice, paths the pattern lets
+through that are still unsafe) and documents that must stay valid (date-like
+strings, integers written 33.0).
 
 Locations repeat per array element; each rule is mutated at its first element only
 (`/terrain/layers/*/name` once, not per layer).
@@ -29,6 +30,10 @@ TOO_LARGE = 200_001
 # Strings tried against every pattern: the ones a pattern rejects become mutations.
 PATTERN_PROBES = ["", "sub/dir", "a:b*?", "../up", "/abs", "C:/x", "a\\b", "has space", "name\n", "\u00e9", "x" * 129,
                   "A" * 64, "0" * 63 + "g"]
+
+# Paths the relpath pattern accepts that are still unsafe (validate/rules.py:
+# unsafe_path_reason, checked after the schema): S2S-E010 in both validators.
+UNSAFE_PATH_PROBES = ["./a.png", "a//b.png", "dir/", "a/./b.png", "a\x00b.png"]
 
 # Arrays whose elements' field must be unique (validate/rules.py: E044), by document.
 UNIQUE = {
@@ -166,6 +171,10 @@ class _Walker:
             self.add(path, "const", "", here(path, lambda _: f"{c}-x" if isinstance(c, str) else "x"))
         if "enum" in schema:
             self.add(path, "enum", "", here(path, lambda _: "not-" + str(schema["enum"][0])))
+        if schema is self.root.get("$defs", {}).get("relpath") and isinstance(value, str):
+            for probe in UNSAFE_PATH_PROBES:
+                assert re.search(schema["pattern"], probe), probe
+                self.add(path, "unsafe-path", repr(probe), here(path, lambda _, p=probe: p))
         if isinstance(value, str) or t == "string":
             if "pattern" in schema:
                 for probe in PATTERN_PROBES:
@@ -219,6 +228,10 @@ class _Walker:
         for probe in PATTERN_PROBES:
             if "pattern" in flat and re.search(flat["pattern"], probe) is None:
                 self.add(path, "propertyNames", repr(probe), _editor(path, lambda o, p=probe: o.update({p: copy.deepcopy(entry)})))
+        if flat is not None and schema.get("$ref") == "#/$defs/relpath":
+            for probe in UNSAFE_PATH_PROBES:
+                self.add(path, "unsafe-path", repr(probe), _editor(path, lambda o, p=probe: o.update({p: copy.deepcopy(entry)})),
+                         pointer_path=[*path, probe])
         if "maxLength" in flat:
             long = "x" * (flat["maxLength"] + 1)
             self.add(path, "propertyNames", "maxLength", _editor(path, lambda o: o.update({long: copy.deepcopy(entry)})))

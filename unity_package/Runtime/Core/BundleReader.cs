@@ -332,9 +332,6 @@ namespace Sketch2Scene.Core
                 }
             s.Path(m, "placements", "");
             s.Path(m, "report", "");
-            for (int i = 0; i < 3; i++)
-                if (!(b.Size[i] > 0) || float.IsInfinity(b.Size[i]))
-                    s.Add(ErrorCodes.TerrainSize, $"terrain size[{i}] = {b.Size[i]} is not positive and finite", "/terrain/size/" + i);
         }
 
         // ------------------------------------------------------------------ files
@@ -360,6 +357,13 @@ namespace Sketch2Scene.Core
 
         static bool CheckPath(Ctx ctx, string rel, string ptr)
         {
+            // Paths the schema's pattern lets through but that are still unsafe ("./a", "a//b", "a/").
+            var reason = BundlePaths.UnsafeReason(rel);
+            if (reason != null)
+            {
+                ctx.Add(ErrorCodes.UnsafePath, $"unsafe path ({reason}): '{rel}'", "manifest.json", ptr);
+                return false;
+            }
             if (BundlePaths.ThroughLink(ctx.Root, rel))
             {
                 ctx.Add(ErrorCodes.SymlinkEscape, "path goes through a symbolic link", rel, ptr);
