@@ -27,19 +27,37 @@ def slope_deg(heights: np.ndarray, cell_m: float) -> np.ndarray:
     return np.degrees(np.arctan(np.hypot(gx, gz)))
 
 
+def slope_10m_deg(world) -> tuple[np.ndarray, np.ndarray]:
+    """Slope over a 10 m baseline (central differences 5 m either side), as an
+    elevation model at that spacing would give it, and the land mask, both for
+    the grid's interior (G - 2k, G - 2k)."""
+    k = max(1, int(round(5.0 / world.cell_m)))
+    h = world.heights_m
+    gx = (h[k:-k, 2 * k:] - h[k:-k, : -2 * k]) / (2 * k * world.cell_m)
+    gz = (h[2 * k:, k:-k] - h[: -2 * k, k:-k]) / (2 * k * world.cell_m)
+    return np.degrees(np.arctan(np.hypot(gx, gz))), (world.labels != WATER)[k:-k, k:-k]
+
+
 def test_little_level_ground_and_steep_slopes(world):
-    land = world.labels != WATER
-    s = slope_deg(world.heights_m, world.cell_m)[land]
-    assert (s < 5.0).mean() < 0.20, f"level share {(s < 5.0).mean():.3f}"
-    assert np.median(s) > 10.0, f"median slope {np.median(s):.1f} deg"
-    assert np.percentile(s, 90) > 30.0, f"90th percentile slope {np.percentile(s, 90):.1f} deg"
+    """Mountain ground at a 10 m baseline: under 10% of the land within 5 deg of
+    level, median slope over 17 deg, the steepest tenth over 38 deg. (The
+    gentle generator's worlds give 7-20% level, medians of 10-18 deg and a 90th
+    percentile of 24-33 deg.)"""
+    s10, land = slope_10m_deg(world)
+    s = s10[land]
+    assert (s < 5.0).mean() < 0.10, f"level share {(s < 5.0).mean():.3f}"
+    assert np.median(s) > 17.0, f"median slope {np.median(s):.1f} deg"
+    assert np.percentile(s, 90) > 38.0, f"90th percentile slope {np.percentile(s, 90):.1f} deg"
+    cell = slope_deg(world.heights_m, world.cell_m)[world.labels != WATER]
+    assert (cell < 5.0).mean() < 0.20  # and at the grid's own spacing
     assert np.ptp(world.heights_m) == pytest.approx(world.options.relief_m, rel=0.05)
 
 
 def test_relief_reaches_every_tile_edge(world):
     """No flattening or taper at the borders: on each side the outermost 5 cells
-    are about as steep as the 20 cells inside them, and the border ring's land is
-    as steep as the interior's within a factor 2."""
+    are about as steep as the 20 cells inside them, heights along the border vary
+    as much as along a line 60 cells in (within a factor 2), and the border ring's
+    land is as steep as the interior's within a factor 2."""
     h = world.heights_m
     s = slope_deg(h, world.cell_m)
     land = world.labels != WATER
@@ -49,6 +67,11 @@ def test_relief_reaches_every_tile_edge(world):
         if outer.size < 0.2 * ld[:5].size:  # a sea edge: little land to measure
             continue
         assert np.median(outer) > 0.7 * np.median(inner), (name, np.median(outer), np.median(inner))
+    for name, (hh, ld) in {"south": (h, land), "north": (h[::-1], land[::-1]), "west": (h.T, land.T),
+                           "east": (h.T[::-1], land.T[::-1])}.items():
+        if ld[0].mean() < 0.5:
+            continue
+        assert np.std(hh[0][ld[0]]) > 0.5 * np.std(hh[60][ld[60]]), name
     ring = np.zeros_like(land)
     ring[:5], ring[-5:], ring[:, :5], ring[:, -5:] = True, True, True, True
     assert np.median(s[ring & land]) > 0.5 * np.median(s[~ring & land])
@@ -111,8 +134,9 @@ def test_fault_scarps_are_steep_steps(world):
 
 
 def test_water_kinds():
-    for water in ("sea", "lake", "none"):
-        w = make_rugged_world(RuggedOptions(seed=5, water=water, grid_resolution=257))
+    # Seed 15's lake would spill over its basin's rim to the border if the level were not capped.
+    for water, seed in (("sea", 5), ("lake", 5), ("lake", 15), ("none", 5)):
+        w = make_rugged_world(RuggedOptions(seed=seed, water=water, grid_resolution=257))
         wet = w.labels == WATER
         edge = np.concatenate([wet[0], wet[-1], wet[:, 0], wet[:, -1]])
         if water == "none":
