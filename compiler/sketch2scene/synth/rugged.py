@@ -7,7 +7,8 @@ tile's edges, with a sea coast, a lake or no water. Labels, buildings and trees
 follow the same conventions as `world.py` and come back as its `World`, so the same
 renderer and evaluation apply.
 
-Independent of the compiler's code (numpy and scipy only), as a test oracle must be.
+Independent of the compiler's code (numpy, scipy and scikit-image only), as a test
+oracle must be.
 """
 from __future__ import annotations
 
@@ -41,7 +42,6 @@ class RuggedOptions:
     rotated_buildings: bool = True
     erosion_steps: int = 300
     n_faults: int = 2  # 0, 1 or 2 scarps
-    road: bool = False  # not generated on rugged ground; kept for the renderer's SynthOptions duck type
     seed: int = 0
     depth_kind: str = "metric"  # "metric", "affine", "disparity" or "noisy_affine"
     depth_format: str = "exr"  # "exr", "npy" or "png16"
@@ -70,9 +70,10 @@ SNOW_QUANTILE = 0.93  # of land heights
 BUILDING_MAX_SPREAD_M = 1.2
 
 
-def _smooth_noise(g: int, freq: float, rng: np.random.Generator, axes: tuple[np.ndarray, np.ndarray],
+def _smooth_noise(freq: float, rng: np.random.Generator, axes: tuple[np.ndarray, np.ndarray],
                   stretch: float) -> np.ndarray:
-    """Cubic-spline value noise at (G, G) points, unit standard deviation; `freq`
+    """Cubic-spline value noise at the points of `axes` (two (G, G) coordinate
+    arrays in tile units), unit standard deviation; `freq`
     lattice cells per tile width along the view (axes[0]), `freq / stretch` across
     it (features `stretch` times longer across the view)."""
     along, across = axes  # (G, G) coordinates in tile units
@@ -87,7 +88,7 @@ def _smooth_noise(g: int, freq: float, rng: np.random.Generator, axes: tuple[np.
     return (out - out.mean()) / max(float(out.std()), 1e-12)
 
 
-def _ridged_multifractal(g: int, rng: np.random.Generator, axes, octaves: int = 7, base_freq: float = 3.0,
+def _ridged_multifractal(rng: np.random.Generator, axes, octaves: int = 7, base_freq: float = 3.0,
                          stretch: float = 1.8, lacunarity: float = 2.0, gain: float = 1.8, h_exp: float = 0.9,
                          warp: float = 0.08) -> np.ndarray:
     """Ridged multifractal relief (after Musgrave), (G, G) in [0, 1]: ridges along
@@ -96,12 +97,12 @@ def _ridged_multifractal(g: int, rng: np.random.Generator, axes, octaves: int = 
     sits on the ridges and the valleys stay smoother. The domain is warped by a
     smooth noise so ridges wander instead of following the lattice's arcs."""
     along, across = axes
-    axes = (along + warp * _smooth_noise(g, 3.0, rng, axes, 1.0), across + warp * _smooth_noise(g, 3.0, rng, axes, 1.0))
+    axes = (along + warp * _smooth_noise(3.0, rng, axes, 1.0), across + warp * _smooth_noise(3.0, rng, axes, 1.0))
     result = np.zeros(along.shape)
     weight = np.ones(along.shape)
     freq = base_freq
     for i in range(octaves):
-        n = 0.5 * _smooth_noise(g, freq, rng, axes, stretch ** (1.0 / (1 + 0.5 * i)))
+        n = 0.5 * _smooth_noise(freq, rng, axes, stretch ** (1.0 / (1 + 0.5 * i)))
         signal = np.clip(1.0 - np.sqrt(n * n + (0.08 / (1 + 2 * i)) ** 2), 0.0, 1.0) ** 2 * weight
         result += signal * lacunarity ** (-i * h_exp)
         weight = np.clip(signal * gain, 0.0, 1.0)
@@ -110,13 +111,13 @@ def _ridged_multifractal(g: int, rng: np.random.Generator, axes, octaves: int = 
     return result / max(float(result.max()), 1e-12)
 
 
-def _fbm(g: int, rng: np.random.Generator, axes, octaves: int = 6, base_freq: float = 1.5, h_exp: float = 0.9) -> np.ndarray:
+def _fbm(rng: np.random.Generator, axes, octaves: int = 6, base_freq: float = 1.5, h_exp: float = 0.9) -> np.ndarray:
     """Fractional Brownian relief, (G, G) in [0, 1]: octaves of noise with
     amplitude falling as freq^-h_exp (rolling massifs and spurs under the ridges)."""
     out = np.zeros(axes[0].shape)
     freq = base_freq
     for i in range(octaves):
-        out += _smooth_noise(g, freq, rng, axes, 1.2) * 2.0 ** (-i * h_exp)
+        out += _smooth_noise(freq, rng, axes, 1.2) * 2.0 ** (-i * h_exp)
         freq *= 2.0
     out -= out.min()
     return out / max(float(out.max()), 1e-12)
@@ -296,8 +297,8 @@ def _relief(opts: RuggedOptions, rng: np.random.Generator) -> tuple[np.ndarray, 
     zz, xx = np.meshgrid(u, u, indexing="ij")  # row = z (south first), column = x
     along = xx * fwd[0] + zz * fwd[1]
     across = xx * fwd[1] - zz * fwd[0]
-    h = RIDGED_SHARE * _ridged_multifractal(g, rng, (along, across), stretch=RIDGE_STRETCH)
-    h += (1.0 - RIDGED_SHARE) * _fbm(g, rng, (along, across))
+    h = RIDGED_SHARE * _ridged_multifractal(rng, (along, across), stretch=RIDGE_STRETCH)
+    h += (1.0 - RIDGED_SHARE) * _fbm(rng, (along, across))
     h = _lean_away(h, (fwd[1], fwd[0]), LEAN_SHARE * (g - 1))[pad:-pad, pad:-pad]
     xx, zz = xx[pad:-pad, pad:-pad], zz[pad:-pad, pad:-pad]
     if opts.water == "sea":
