@@ -37,6 +37,7 @@ bench: $(STAMP)
 	@ldconfig -p | grep -q libusb-1.0 || (apt-get update -qq && apt-get install -y -qq libusb-1.0-0)
 	$(PY) -m pip install --quiet -e '.[test,understand,bench]'
 	$(PY) bench/run.py
+	$(PY) bench/rugged_sweep.py
 
 bench-smoke: $(STAMP)
 	$(PY) bench/run.py --smoke

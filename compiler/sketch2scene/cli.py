@@ -398,7 +398,7 @@ def build_parser() -> argparse.ArgumentParser:
     k.add_argument("--categories", help="category map JSON overriding the defaults: {category: {kind, archetype|species|detail}}")
     k.add_argument("--assets", help="asset catalog JSON of .glb files (default: the procedural library only)")
     k.add_argument("--seed", type=int)
-    k.add_argument("--strict", action="store_true", help="fail on bad object instances instead of skipping them")
+    k.add_argument("--strict", action="store_true", help="fail on bad object instances and on weak estimates (uncertain depth scale, large hidden share) instead of warning")
     k.add_argument("--timings", help="write per-stage timings (seconds) to this JSON file")
     k.add_argument("--quiet", action="store_true", help="print nothing but warnings and errors")
     k.set_defaults(func=cmd_compile)

@@ -29,6 +29,10 @@ class CompileResult:
     timings_s: dict[str, float] = field(default_factory=dict)
 
 
+# Warnings that say an estimate of the terrain is weak: errors with --strict.
+WEAK_ESTIMATES = ("S2S-W102", "S2S-W105")
+
+
 def compile_scene(scene: Scene, options: CompileOptions | None = None,
                   preview_inputs: dict | None = None, preview_camera=None,
                   on_stage=None) -> CompileResult:
@@ -45,6 +49,10 @@ def compile_scene(scene: Scene, options: CompileOptions | None = None,
     terrain = compile_terrain(scene, tiles, options.terrain)
     timings.update(terrain.timings_s)
     warnings = list(terrain.warnings)
+    weak = [w for w in warnings if w.code in WEAK_ESTIMATES]
+    if weak and options.strict:
+        raise S2SError([Problem("S2S-E116", f"--strict: {w.message}", file=w.file, pointer=w.pointer, actual=w.actual,
+                                expected=w.expected) for w in weak])
     if scene.instance_problems:
         if options.strict:
             raise S2SError(scene.instance_problems)

@@ -3,6 +3,7 @@ folder it writes loads, compiles and validates; bad calls fail with their code a
 write nothing."""
 import json
 
+import numpy as np
 
 from sketch2scene.cli import main
 from sketch2scene.scene.loader import load_scene
@@ -18,7 +19,7 @@ def test_understand_with_all_models_writes_a_valid_scene(synth_scene, tiny_model
     assert "next: sketch2scene compile" in capsys.readouterr().out
     scene = load_scene(out)
     doc = json.loads((out / "scene.json").read_text())
-    assert doc["depth"]["kind"] == "affine" and "disparity_shift" in doc["understand"]
+    assert doc["depth"]["kind"] == "disparity"
     assert doc["understand"]["basemap"] == "diffusers inpainting"
     assert scene.instances, "the random detector finds a few boxes over the threshold"
     assert scene.depth.shape == scene.basemap.shape[:2]
@@ -34,6 +35,16 @@ def test_terrain_only_scene_compiles_and_validates(synth_scene, tiny_models, tmp
                  "--depth-model", str(tiny_models["depth"]), "--quiet"]) == 0
     assert "S2S-W130" in capsys.readouterr().err
     assert json.loads((out / "objects.json").read_text()) == {"instances": []}
+    # A tiny random model's disparity has no straight tile edges or level water: the
+    # calibration refuses it, naming the fix, and the scale and shift given in
+    # scene.json as the message says make it compile.
+    assert main(["compile", str(out), "-o", str(tmp_path / "bundle"), "--quiet"]) == 1
+    assert "S2S-E116" in capsys.readouterr().err
+    assert not (tmp_path / "bundle").exists()
+    doc = json.loads((out / "scene.json").read_text())
+    disparity = np.load(out / doc["depth"]["path"])
+    doc["depth"].update(scale=50.0, shift=float(np.nanmin(disparity)) - 1.0)
+    (out / "scene.json").write_text(json.dumps(doc))
     assert main(["compile", str(out), "-o", str(tmp_path / "bundle"), "--quiet"]) == 0
     assert validate_bundle(tmp_path / "bundle") == []
 

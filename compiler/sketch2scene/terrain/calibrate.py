@@ -316,8 +316,8 @@ def prior_cue(camera: OrthoCamera, values: np.ndarray, valid: np.ndarray, opts: 
 def _estimate_shift(camera: OrthoCamera, disparity: np.ndarray, valid: np.ndarray, water: np.ndarray | None,
                     opts: CalibrationOptions) -> float:
     """The shift t of D = a / (p - t) + b that makes the strong cues fit best: the
-    tile edges straight and the water level (the sum of their residual spreads, in
-    meters at each candidate's own scale). t = p_min - exp(u) * spread(p), u on a
+    water level where there is water, else the tile edges straight (the residual
+    spread, in meters at each candidate's own scale). t = p_min - exp(u) * spread(p), u on a
     grid then golden-section refined; u -> infinity is the first-order conversion."""
     p = disparity[valid]
     p_min, spread = float(p.min()), float(np.ptp(p)) or 1.0
@@ -346,7 +346,7 @@ def _estimate_shift(camera: OrthoCamera, disparity: np.ndarray, valid: np.ndarra
     def score(u: float, q0: float | None) -> float:
         t = p_min - float(np.exp(u)) * spread
         total = 0.0
-        if have_edges:
+        if have_edges and water_px is None:
             a, s, _ = _fit_edges(q, y_up, 1.0 / (pe - t), camera, q0, search=False)
             total += s if a > 0 else np.inf
         if water_px is not None:
@@ -370,11 +370,13 @@ def _estimate_shift(camera: OrthoCamera, disparity: np.ndarray, valid: np.ndarra
                 lo = m1
         return 0.5 * (lo + hi)
 
-    # The shift and the tile's near corner are found in turn: the corner (one full
-    # edge fit) for the current shift, then the shift for that corner.
+    # Level water is an exact constraint and fixes t alone. Without it, the shift
+    # and the tile's near corner are found in turn: the corner (one full edge fit)
+    # for the current shift, then the shift for that corner.
     u = 8.0
-    for _ in range(3):
-        q0 = _fit_edges(q, y_up, 1.0 / (pe - (p_min - float(np.exp(u)) * spread)), camera)[2] if have_edges else None
+    for _ in range(3 if water_px is None else 1):
+        q0 = _fit_edges(q, y_up, 1.0 / (pe - (p_min - float(np.exp(u)) * spread)), camera)[2] \
+            if have_edges and water_px is None else None
         u = best_u(q0, np.linspace(-6.0, 8.0, 29))
     return p_min - float(np.exp(u)) * spread
 

@@ -1,9 +1,8 @@
 """Image -> scene: the paper's "Visual Scene Understanding" front with local models.
-depth (monocular disparity -> affine depth), instances (open-vocabulary boxes ->
+depth (the model's monocular disparity, calibrated by the compiler), instances (open-vocabulary boxes ->
 SAM masks), terrain labels (basemap colors), the empty basemap (inpainting)."""
 from __future__ import annotations
 
-import math
 import time
 from dataclasses import dataclass, field
 
@@ -11,8 +10,6 @@ import numpy as np
 
 from ..defaults import UnderstandOptions
 from ..errors import Problem
-from ..geometry.camera import OrthoCamera
-from .depth import disparity_to_affine_depth, estimate_shift
 from .image_ops import background_mask, inpaint_basemap, nms, rle, terrain_labels
 
 
@@ -21,7 +18,7 @@ class UnderstoodScene:
     scene_doc: dict
     reference: np.ndarray  # uint8 (H, W, 3)
     basemap: np.ndarray  # uint8 (H, W, 3)
-    depth: np.ndarray  # float32 (H, W), affine, NaN = no terrain
+    depth: np.ndarray  # float32 (H, W), disparity (larger = nearer), NaN = no terrain
     labels: np.ndarray  # uint8 (H, W)
     classes: list[str]
     instances: list[dict]
@@ -82,12 +79,8 @@ def understand_image(rgb: np.ndarray, opts: UnderstandOptions, depth_model, dete
     stage("depth")
     t0 = time.perf_counter()
     disparity = depth_model.predict(basemap)  # depth of the ground, objects removed
-    camera = OrthoCamera(math.radians(opts.azimuth_deg), math.radians(opts.elevation_deg), opts.pixel_size_m,
-                         (0.0, 0.0, 0.0), w, h)
-    rows, cols = np.mgrid[0:h, 0:w]
-    _, y_offset = camera.image_offsets_m(cols, rows)
-    shift = estimate_shift(disparity, ~page, labels == classes.index("water"), y_offset)
-    depth = disparity_to_affine_depth(disparity, ~page, shift)
+    # The compiler calibrates disparity itself (terrain.calibrate): scale and shift.
+    depth = np.where(page, np.nan, disparity).astype(np.float32)
     timings["depth"] = time.perf_counter() - t0
 
     doc = {
@@ -95,12 +88,10 @@ def understand_image(rgb: np.ndarray, opts: UnderstandOptions, depth_model, dete
         "camera": {"projection": "orthographic", "azimuth_deg": opts.azimuth_deg, "elevation_deg": opts.elevation_deg,
                    "pixel_size_m": opts.pixel_size_m, "center_m": [0.0, 0.0, 0.0]},
         "images": {"reference": "image.png", "basemap": "basemap.png"},
-        "depth": {"path": "depth.npy", "kind": "affine"},
+        "depth": {"path": "depth.npy", "kind": "disparity"},
         "terrain_labels": {"path": "terrain_labels.png", "classes": classes},
         "objects": {"path": "objects.json"},
-        "understand": {"depth": ("1 / (disparity - shift), normalized" if shift is not None
-                                 else "negated disparity, normalized (first order)"),
-                       "disparity_shift": shift,
+        "understand": {"depth": "the depth model's disparity (inverse depth up to scale and shift)",
                        "basemap": "diffusers inpainting" if inpainter is not None else "OpenCV Telea inpainting",
                        "categories": list(opts.categories), "instances": len(instances)},
     }
