@@ -1,0 +1,80 @@
+"""Hidden ground on rugged synthetic worlds (synth.rugged, an independent oracle):
+the line-of-sight bound holds the true ground under it, and the valley fill under
+the bound beats the smooth fill and scipy's griddata on the hidden cells."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.interpolate import griddata
+
+from sketch2scene.defaults import CompileOptions, TerrainOptions
+from sketch2scene.errors import S2SError
+from sketch2scene.pipeline import compile_scene
+from sketch2scene.scene.loader import load_scene
+from sketch2scene.synth.evaluate import _gt_sampler, load_truth
+from sketch2scene.synth.render import synthesize
+from sketch2scene.synth.rugged import RuggedOptions
+from sketch2scene.terrain import compile as terrain_compile
+from sketch2scene.terrain.compile import reconstruct_heightfield
+
+
+@pytest.fixture(scope="module")
+def dry_valleys(tmp_path_factory):
+    """A dry rugged tile at a low camera: a third of it hidden behind ridges."""
+    out = tmp_path_factory.mktemp("los") / "scene"
+    synthesize(out, RuggedOptions(size_px=384, seed=11, elevation_deg=25.0, water="none", n_buildings=0, n_trees=0))
+    scene = load_scene(out)
+    truth = load_truth(out)
+    height, _ = _gt_sampler(truth)
+    return scene, truth, height
+
+
+def _hidden_truth(relief, height):
+    xs, zs = relief.grid.vertex_xz()
+    return height(xs, zs), ~relief.visible
+
+
+def test_the_true_hidden_ground_lies_under_the_line_of_sight(dry_valleys, monkeypatch):
+    scene, _, height = dry_valleys
+    seen = {}
+    original = terrain_compile.sight_limits
+
+    def spy(*args, **kwargs):
+        seen["limits"] = original(*args, **kwargs)
+        return seen["limits"]
+
+    monkeypatch.setattr(terrain_compile, "sight_limits", spy)
+    relief = reconstruct_heightfield(scene, TerrainOptions())
+    gt, hidden = _hidden_truth(relief, height)
+    bound = seen["limits"].bound_m
+    has = hidden & np.isfinite(bound)
+    assert has.sum() > 0.5 * hidden.sum() > 0
+    # Within a pixel's height of the grazing ray (the bound is drawn through pixel centers).
+    assert (gt[has] <= bound[has] + 2 * scene.camera.pixel_size_m).mean() > 0.999
+    assert np.all(relief.heights_m[has] <= bound[has] + 1e-9)
+
+
+def test_valley_fill_beats_the_smooth_fill_and_griddata_on_hidden_ground(dry_valleys):
+    scene, truth, height = dry_valleys
+    rmse = {}
+    for mode in ("none", "valley"):
+        relief = reconstruct_heightfield(scene, TerrainOptions(hidden_prior=mode))
+        gt, hidden = _hidden_truth(relief, height)
+        rmse[mode] = float(np.sqrt(np.mean((relief.heights_m[hidden] - gt[hidden]) ** 2)))
+    rows, cols = np.nonzero(np.isfinite(relief.depth_m))
+    pts = scene.camera.unproject(cols, rows, relief.depth_m[rows, cols])
+    xs, zs = relief.grid.vertex_xz()
+    g = griddata(pts[:, [0, 2]], pts[:, 1], (xs, zs), method="linear")
+    both = hidden & np.isfinite(g)
+    rmse["griddata"] = float(np.sqrt(np.mean((g[both] - gt[both]) ** 2)))
+    rmse["valley_on_griddata_cells"] = float(np.sqrt(np.mean((relief.heights_m[both] - gt[both]) ** 2)))
+    assert rmse["valley"] < 0.9 * rmse["none"], rmse
+    assert rmse["valley_on_griddata_cells"] < 0.9 * rmse["griddata"], rmse
+
+
+def test_strict_refuses_a_terrain_mostly_filled(dry_valleys):
+    scene = dry_valleys[0]
+    compile_scene(scene, CompileOptions())  # warns only
+    with pytest.raises(S2SError) as err:
+        compile_scene(scene, CompileOptions(strict=True))
+    assert err.value.problems[0].code == "S2S-E116" and "--strict" in err.value.problems[0].message
