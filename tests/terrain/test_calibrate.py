@@ -132,3 +132,20 @@ def test_disparity_shift_is_recovered(rugged):
     diff = (metric - true)[both]
     assert np.abs(diff - np.median(diff)).max() < 0.01 * np.ptp(true[both])
     assert calib.shift == pytest.approx(model["t"], abs=0.05 * np.ptp(scene.depth[scene.valid]))
+
+
+def test_center_depth_on_an_occlusion_edge_takes_the_side_of_the_tile_middle():
+    from sketch2scene.terrain.calibrate import _center_depth
+
+    rows, cols = np.mgrid[0:40, 0:60].astype(float)
+    near = -150.0 + 3.0 * (20 - rows)  # a ridge's face, left of the center column
+    far = 0.5 * (20 - rows) + 0.1 * (cols - 30)  # the ground behind it
+    depth = np.where(cols < 30, near, far)
+    valid = np.ones_like(depth, bool)
+    # Each side's plane through its own pixels, at the exact center (pixel row 19.5,
+    # column 29.5 in these formulas' terms).
+    assert _center_depth(depth, valid, hint=5.0) == pytest.approx(0.5 * 0.5 - 0.1 * 0.5, abs=1e-9)
+    assert _center_depth(depth, valid, hint=-140.0) == pytest.approx(-150.0 + 1.5, abs=1e-9)
+    # Without a hint, or on smooth ground, the bilinear value.
+    assert _center_depth(depth, valid) == pytest.approx(np.mean(depth[19:21, 29:31]))
+    assert _center_depth(far, valid, hint=-140.0) == pytest.approx(np.mean(far[19:21, 29:31]))

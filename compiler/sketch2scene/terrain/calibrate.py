@@ -97,7 +97,7 @@ def calibrate_depth(camera: OrthoCamera, depth: np.ndarray, valid: np.ndarray, w
         cues = measure_cues(camera, values, valid, water, opts)
         scale, rel_sigma, method, n = combine_cues(cues, opts)
     metric = scale * values
-    offset = -_center_depth(metric, valid)
+    offset = -_center_depth(metric, valid, _tile_middle_depth(camera, metric, valid))
     calib = Calibration(float(scale), float(offset), method, n, float(rel_sigma), shift, cues)
     warnings = [Problem("S2S-W101", f"{kind} depth calibrated by {method}: scale {scale:.6g} (+-{rel_sigma:.1%}), "
                                     f"offset {offset:.6g} m" + (f", shift {shift:.6g}" if shift is not None else ""),
@@ -381,16 +381,63 @@ def _estimate_shift(camera: OrthoCamera, disparity: np.ndarray, valid: np.ndarra
     return p_min - float(np.exp(u)) * spread
 
 
-def _center_depth(depth: np.ndarray, valid: np.ndarray) -> float:
+def _tile_middle_depth(camera: OrthoCamera, metric: np.ndarray, valid: np.ndarray) -> float | None:
+    """The center depth that puts the tile's middle on the image-center ray at depth
+    0, where the tile's two side corners (the ends of its near boundary, opposite
+    corners of the rectangle) straddle the center column symmetrically, as they do
+    when the camera aims at the tile's middle; None otherwise. metric: scaled depth
+    (H, W) before its offset."""
+    cols, rows = edge_points(valid)
+    if len(cols) < 8:
+        return None
+    tan_b = float(np.tan(np.mod(camera.azimuth_rad, np.pi / 2)))
+    if not 0.2 < tan_b < 5.0:  # an edge faces the camera: its ends are not the side corners
+        return None
+    q, y_up = camera.image_offsets_m(cols, rows)
+    if abs(q[0] + q[-1]) > 0.02 * (q[-1] - q[0]):
+        return None
+    e = camera.elevation_rad
+    t = y_up * np.sin(e) + metric[rows, cols] * np.cos(e)  # along the view, up to the offset
+    return float(0.5 * (np.median(t[:3]) + np.median(t[-3:])) / np.cos(e))
+
+
+def _center_depth(depth: np.ndarray, valid: np.ndarray, hint: float | None = None) -> float:
     """Depth on the image-center ray: bilinear between the (up to 4) pixels around
     it when they are all terrain, else the median of the 16 valid pixels nearest to
     it. Steep ground changes depth by meters from pixel to pixel, so anything wider
-    than the center's own pixels shifts the whole terrain."""
+    than the center's own pixels shifts the whole terrain. Where those pixels
+    straddle an occlusion edge the ray meets one side only, which pixels cannot
+    tell: the side nearer to `hint` (the tile middle's depth) is taken."""
     h, w = depth.shape
     r0, c0 = (h - 1) // 2, (w - 1) // 2
     rs, cs = sorted({r0, h // 2}), sorted({c0, w // 2})
     if valid[np.ix_(rs, cs)].all():
-        return float(np.mean(depth[np.ix_(rs, cs)]))
+        around = np.sort(depth[np.ix_(rs, cs)].ravel())
+        if hint is not None and len(around) > 1:
+            gaps = np.diff(around)
+            k = int(np.argmax(gaps))
+            # Neighbouring rows of level ground differ by less than a few meters per
+            # pixel; a jump of many times the rest of the spread is an occlusion edge.
+            rest = float(np.ptp(around[: k + 1]) + np.ptp(around[k + 1:]))
+            if gaps[k] > 4.0 * max(rest, 1e-9):
+                sides = (float(np.mean(around[: k + 1])), float(np.mean(around[k + 1:])))
+                side = min(sides, key=lambda v: abs(v - hint))
+                return _side_at_center(depth, valid, side, 0.5 * float(gaps[k]))
+        return float(np.mean(around))
     rows, cols = np.nonzero(valid)
     nearest = np.argsort(np.hypot(rows + 0.5 - h / 2, cols + 0.5 - w / 2), kind="stable")[:16]
     return float(np.median(depth[rows[nearest], cols[nearest]]))
+
+
+def _side_at_center(depth: np.ndarray, valid: np.ndarray, side_m: float, within_m: float) -> float:
+    """One side of an occlusion edge extended to the image-center ray: a plane
+    through the pixels of the 4 x 4 block around the center whose depth is within
+    `within_m` of the side's, evaluated there (the side's mean if they are too few)."""
+    h, w = depth.shape
+    r, c = np.mgrid[max(h // 2 - 2, 0):min(h // 2 + 2, h), max(w // 2 - 2, 0):min(w // 2 + 2, w)]
+    d = depth[r, c]
+    mine = valid[r, c] & (np.abs(d - side_m) < within_m)
+    design = np.stack([np.ones(int(mine.sum())), c[mine] + 0.5 - w / 2, r[mine] + 0.5 - h / 2], axis=1)
+    if len(design) < 4 or np.linalg.matrix_rank(design) < 3:
+        return side_m
+    return float(np.linalg.lstsq(design, d[mine], rcond=None)[0][0])
