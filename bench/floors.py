@@ -43,7 +43,7 @@ def main() -> int:
     scene, opts = load_scene(scene_dir), TerrainOptions()
     cam, grid = scene.camera, terrain.grid
     water = scene.classes.index("water") if "water" in scene.classes else None
-    depth, _ = calibrate_depth(cam, scene.depth, scene.valid, (scene.labels == water) if water is not None else None,
+    depth, _, _ = calibrate_depth(cam, scene.depth, scene.valid, (scene.labels == water) if water is not None else None,
                                scene.depth_kind)
     slices = build_slices(cam, depth)
     xs, zs = grid.vertex_xz()

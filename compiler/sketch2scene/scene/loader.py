@@ -168,7 +168,7 @@ def load_scene(root: Path) -> Scene:
         if not math.isfinite(cam[key]):
             raise fail("S2S-E103", "camera value is not finite", file=SCENE_FILE, pointer=f"/camera/{key}", actual=cam[key])
 
-    for key in ("scale", "shift"):
+    for key in ("scale", "shift", "offset"):
         if key in doc["depth"] and not math.isfinite(doc["depth"][key]):
             raise fail("S2S-E103", "depth calibration value is not finite", file=SCENE_FILE, pointer=f"/depth/{key}",
                        actual=doc["depth"][key])

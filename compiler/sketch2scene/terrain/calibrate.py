@@ -78,8 +78,8 @@ def calibrate_depth(camera: OrthoCamera, depth: np.ndarray, valid: np.ndarray, w
 
     depth: raw values (H, W) of the scene's depth file; valid: bool (H, W) terrain
     pixels; water: bool (H, W) water pixels or None; kind: "metric", "affine" or
-    "disparity"; given: the scene's `depth` object (its `scale` and `shift` override
-    the estimates)."""
+    "disparity"; given: the scene's `depth` object (its `scale`, `shift` and
+    `offset` override the estimates)."""
     opts = opts or CalibrationOptions()
     given = given or {}
     if kind == "metric":
@@ -97,7 +97,10 @@ def calibrate_depth(camera: OrthoCamera, depth: np.ndarray, valid: np.ndarray, w
         cues = measure_cues(camera, values, valid, water, opts)
         scale, rel_sigma, method, n = combine_cues(cues, opts)
     metric = scale * values
-    offset = -_center_depth(metric, valid, _tile_middle_depth(camera, metric, valid))
+    if "offset" in given:
+        offset = float(given["offset"])
+    else:
+        offset = -_center_depth(metric, valid, _tile_middle_depth(camera, metric, valid))
     calib = Calibration(float(scale), float(offset), method, n, float(rel_sigma), shift, cues)
     warnings = [Problem("S2S-W101", f"{kind} depth calibrated by {method}: scale {scale:.6g} (+-{rel_sigma:.1%}), "
                                     f"offset {offset:.6g} m" + (f", shift {shift:.6g}" if shift is not None else ""),
@@ -406,8 +409,9 @@ def _center_depth(depth: np.ndarray, valid: np.ndarray, hint: float | None = Non
     it when they are all terrain, else the median of the 16 valid pixels nearest to
     it. Steep ground changes depth by meters from pixel to pixel, so anything wider
     than the center's own pixels shifts the whole terrain. Where those pixels
-    straddle an occlusion edge the ray meets one side only, which pixels cannot
-    tell: the side nearer to `hint` (the tile middle's depth) is taken."""
+    straddle an occlusion edge the ray meets one side only (or a steep face between
+    them), which pixels cannot tell: of the two sides and the mean, the one nearest
+    to `hint` (the tile middle's depth) is taken."""
     h, w = depth.shape
     r0, c0 = (h - 1) // 2, (w - 1) // 2
     rs, cs = sorted({r0, h // 2}), sorted({c0, w // 2})
@@ -420,9 +424,10 @@ def _center_depth(depth: np.ndarray, valid: np.ndarray, hint: float | None = Non
             # pixel; a jump of many times the rest of the spread is an occlusion edge.
             rest = float(np.ptp(around[: k + 1]) + np.ptp(around[k + 1:]))
             if gaps[k] > 4.0 * max(rest, 1e-9):
+                # Or the ray grazes a steep face between them: the mean stays a candidate.
                 sides = (float(np.mean(around[: k + 1])), float(np.mean(around[k + 1:])))
-                side = min(sides, key=lambda v: abs(v - hint))
-                return _side_at_center(depth, valid, side, 0.5 * float(gaps[k]))
+                candidates = [_side_at_center(depth, valid, side, 0.5 * float(gaps[k])) for side in sides]
+                return min(candidates + [float(np.mean(around))], key=lambda v: abs(v - hint))
         return float(np.mean(around))
     rows, cols = np.nonzero(valid)
     nearest = np.argsort(np.hypot(rows + 0.5 - h / 2, cols + 0.5 - w / 2), kind="stable")[:16]
