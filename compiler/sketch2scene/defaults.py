@@ -50,7 +50,9 @@ class TerrainOptions:
     # The valley's far side falls at this quantile of the visible slopes steeper than
     # the view ray: the median was too deep where sea cliffs are most of them.
     back_slope_quantile: float = 0.35
-    hidden_smooth_iterations: int = 8  # Jacobi steps that blend the valley prior across image columns
+    # Gaussian sigma (grid cells) blending the valley prior across image columns:
+    # each column has its own crest, and unblended columns show as steps.
+    hidden_blend_cells: float = 2.0
     calibration: "CalibrationOptions" = field(default_factory=lambda: CalibrationOptions())
 
 

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import cv2
 import numba
 import numpy as np
 
@@ -223,17 +224,20 @@ def _fill_level(values: np.ndarray, known: np.ndarray, iterations: int, biharmon
 
 def bounded_fill(filled_m: np.ndarray, visible: np.ndarray, limits: SightLimits, opts) -> np.ndarray:
     """Hidden vertices under their line of sight: the smooth fill cut at the bound
-    ("bound"), or the lower of the fill and the valley prior ("valley"), smoothed
-    across columns and cut at the bound again. Visible vertices stay as measured."""
+    ("bound"), or the fill lowered toward the valley prior ("valley": its deficit
+    below the fill blurred over `hidden_blend_cells`, zero on visible ground) and
+    cut at the bound again. Visible vertices stay as measured."""
     has = np.isfinite(limits.bound_m)
     out = filled_m.copy()
     if opts.hidden_prior == "bound":
         out[has] = np.minimum(out[has], limits.bound_m[has])
         return out
-    out[has] = np.minimum(out[has], limits.prior_m[has])
-    unknown = np.flatnonzero(~visible)
-    flat = out.reshape(-1)
-    h, w = out.shape
-    kernels.relax_unknowns(flat, unknown, h, w, opts.hidden_smooth_iterations, np.empty(len(unknown)))
+    # How far the valley lies below the smooth fill, blurred across image columns
+    # (each column's crest is its own) and tapering to zero at the visible ground.
+    deficit = np.zeros_like(out)
+    deficit[has] = np.maximum(out[has] - limits.prior_m[has], 0.0)
+    deficit = cv2.GaussianBlur(deficit, (0, 0), opts.hidden_blend_cells, borderType=cv2.BORDER_REPLICATE)
+    deficit[visible] = 0.0
+    out -= deficit
     out[has] = np.minimum(out[has], limits.bound_m[has])
     return out
