@@ -38,6 +38,7 @@ from ..errors import Problem, fail
 from ..geometry.camera import OrthoCamera
 
 CUE_EDGES, CUE_WATER, CUE_PRIOR = "tile_edges", "water_plane", "level_ground_prior"
+SCENE_FILE = "scene.json"  # where the depth object and its fixes live
 FIX_HINT = 'give the scale as "depth": {"scale": ...} in scene.json, or metric depth'
 
 
@@ -116,7 +117,7 @@ def _inverse(disparity: np.ndarray, valid: np.ndarray, shift: float) -> np.ndarr
     not below every valid disparity (depth would not grow away from the camera)."""
     p = np.where(valid, disparity, np.nan)
     if not np.nanmin(p) > shift:
-        raise fail("S2S-E111", "the disparity shift must be below every disparity value", pointer="/depth/shift",
+        raise fail("S2S-E111", "the disparity shift must be below every disparity value", file=SCENE_FILE, pointer="/depth/shift",
                    actual=shift, expected=f"< {float(np.nanmin(p)):.6g}")
     return 1.0 / (p - shift)
 
@@ -137,14 +138,14 @@ def combine_cues(cues: list[CueEstimate], opts: CalibrationOptions) -> tuple[flo
     if not strong:
         detail = "; ".join(f"{c.name}: " + (c.note or f"scale {c.scale:.4g} +-{c.rel_sigma:.0%}") for c in cues)
         raise fail("S2S-E116", f"affine depth cannot be calibrated reliably ({detail}); {FIX_HINT}",
-                   pointer="/depth", expected=f"a cue with uncertainty <= {opts.max_rel_sigma:.0%}")
+                   file=SCENE_FILE, pointer="/depth", expected=f"a cue with uncertainty <= {opts.max_rel_sigma:.0%}")
     for i, c in enumerate(strong):
         for d in strong[i + 1:]:
             ratio = abs(np.log(c.scale / d.scale))
             if ratio > opts.disagree_rel and ratio > 3.0 * np.hypot(c.rel_sigma, d.rel_sigma):
                 raise fail("S2S-E117", f"depth calibration cues disagree: {c.name} gives scale {c.scale:.4g} "
                                        f"(+-{c.rel_sigma:.1%}), {d.name} {d.scale:.4g} (+-{d.rel_sigma:.1%}); {FIX_HINT}",
-                           pointer="/depth", actual=[round(c.scale, 6), round(d.scale, 6)])
+                           file=SCENE_FILE, pointer="/depth", actual=[round(c.scale, 6), round(d.scale, 6)])
     w = np.array([1.0 / c.rel_sigma ** 2 for c in strong])
     log_a = float(np.sum(w * np.log([c.scale for c in strong])) / w.sum())
     rel_sigma = float(1.0 / np.sqrt(w.sum()))
@@ -336,7 +337,7 @@ def _estimate_shift(camera: OrthoCamera, disparity: np.ndarray, valid: np.ndarra
             water_px = None
     if not have_edges and water_px is None:
         raise fail("S2S-E116", "disparity needs its shift, and neither tile edges nor a water surface measure it; "
-                               'give "depth": {"shift": ..., "scale": ...} in scene.json, or metric depth', pointer="/depth")
+                               'give "depth": {"shift": ..., "scale": ...} in scene.json, or metric depth', file=SCENE_FILE, pointer="/depth")
     if water_px is not None:
         wr, wc = np.nonzero(water_px)
         if len(wr) > opts.max_cue_samples:
@@ -362,7 +363,7 @@ def _estimate_shift(camera: OrthoCamera, disparity: np.ndarray, valid: np.ndarra
         scores = np.array([score(u, q0) for u in us])
         if not np.isfinite(scores).any():
             raise fail("S2S-E111", "no disparity shift gives a positive depth scale: disparity must be larger nearer the camera",
-                       pointer="/depth")
+                       file=SCENE_FILE, pointer="/depth")
         k = int(np.argmin(scores))
         lo, hi = us[max(k - 1, 0)], us[min(k + 1, len(us) - 1)]
         for _ in range(20):
