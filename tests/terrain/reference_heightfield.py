@@ -68,6 +68,9 @@ def _sample_column(s: SliceSamples, col: np.ndarray, t: np.ndarray, max_gap_m: f
     ok = lo_ok & hi_ok & (gap <= max_gap_m)
     frac = np.where(ok, (q - k_lo) / np.where(gap > 0, gap, 1.0), 0.0)
     height = np.where(ok, s.y_m[lo_c] + (s.y_m[hi_c] - s.y_m[lo_c]) * frac, np.nan)
+    # In front of the column's nearest sample, within half the gap limit: its height.
+    front = hi_ok & ~lo_ok & (k_hi - q <= 0.5 * max_gap_m)
+    height = np.where(front, s.y_m[hi_c], height)
     use_hi = hi_ok & (~lo_ok | (k_hi - q < q - k_lo))
     src = np.where(use_hi, s.src[hi_c], np.where(lo_ok, s.src[lo_c], -1))
     return height, src

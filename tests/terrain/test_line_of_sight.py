@@ -95,3 +95,20 @@ def test_no_border_spikes_walls_or_saw_teeth(dry_valleys):
     assert m["step_p999_ratio"] <= 2.0, m
     assert m["excess_step_share"] <= 0.04, m
     assert m["edge_rmse_rel"] <= 1.25 * m["interior_rmse_rel"], m
+
+
+def test_ground_at_the_near_edges_follows_the_tile_sides(dry_valleys):
+    """Where a crest at the tile's edge hides the ground behind it, the side wall
+    below shows the edge's height: the border band is not extrapolated downwards
+    (it was, by up to 18 m, from the visible ground behind the crest)."""
+    scene, truth, height = dry_valleys
+    relief = reconstruct_heightfield(scene, TerrainOptions())
+    xs, zs = relief.grid.vertex_xz()
+    err = relief.heights_m - height(xs, zs)
+    band = max(1, int(round(16.0 / relief.grid.cell_m)))
+    near = np.zeros_like(err, bool)  # azimuth 45: the near edges are x = x0 and z = z0
+    near[:band] = True
+    near[:, :band] = True
+    relief_m = float(np.ptp(truth["heights"]))
+    assert err[near].min() > -0.05 * relief_m, err[near].min()
+    assert np.sqrt(np.mean(err[near] ** 2)) < 0.02 * relief_m

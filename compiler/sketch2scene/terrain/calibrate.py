@@ -71,6 +71,12 @@ class Calibration:
     shift: float | None = None  # disparity shift t (disparity only)
     cues: list[CueEstimate] = field(default_factory=list)
 
+    def to_metric(self, raw: np.ndarray) -> np.ndarray:
+        """Metric depth of raw depth-file values (any shape) under this calibration."""
+        raw = np.asarray(raw, dtype=np.float64)
+        values = 1.0 / (raw - self.shift) if self.shift is not None else raw
+        return self.scale * values + self.offset_m
+
 
 def calibrate_depth(camera: OrthoCamera, depth: np.ndarray, valid: np.ndarray, water: np.ndarray | None, kind: str,
                     given: dict | None = None, opts: CalibrationOptions | None = None

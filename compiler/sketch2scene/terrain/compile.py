@@ -18,7 +18,7 @@ from ..textures.catalog import TextureTile
 from .calibrate import Calibration, calibrate_depth
 from . import kernels
 from .grid import TerrainGrid, resolution_for
-from .heightfield import back_slope, bounded_fill, build_slices, fill_holes, sample_bev, sight_limits
+from .heightfield import back_slope, bounded_fill, build_slices, fill_holes, sample_bev, sight_limits, tile_side_tops
 from .labels import infer_hidden_labels, labels_from_sources
 from .roads import flatten_roads
 from .splat import SplatResult, choose_layers, splat_weights
@@ -98,7 +98,18 @@ def reconstruct_heightfield(scene: Scene, opts: TerrainOptions, timer: _Timer | 
                                                        scene.doc.get("depth"), opts.calibration)
         warnings += calib_warnings
     with timer("unproject"):
-        slices = build_slices(cam, depth)  # calibrated depth: NaN = no terrain
+        # The tile's side walls, where the scene shows them, give the height of its
+        # edge: one sample per column at the top of the wall.
+        every_px = np.where(np.isfinite(scene.depth), calib.to_metric(scene.depth), np.nan)
+        side_cols, side_rows = tile_side_tops(np.where(np.isfinite(depth), depth, every_px), np.isfinite(depth), cam)
+        with_sides = depth.copy()
+        with_sides[side_rows, side_cols] = every_px[side_rows, side_cols]
+        del every_px
+        slices = build_slices(cam, with_sides)  # calibrated depth: NaN = no terrain
+        # A side sample takes its labels from the terrain pixel above it.
+        side_px = side_rows * cam.width_px + side_cols
+        on_side = np.isin(slices.src, side_px)
+        slices.src[on_side] -= cam.width_px
         if not slices.counts.any():
             raise fail("S2S-E107", "the depth map has no valid terrain pixel", file=scene.doc["depth"]["path"])
         grid = terrain_grid(scene, slices.extent_xz, opts)

@@ -56,6 +56,32 @@ class BevSample:
     visible: np.ndarray
 
 
+def tile_side_tops(depth_m: np.ndarray, valid: np.ndarray, camera: OrthoCamera, max_rows: int = 3
+                   ) -> tuple[np.ndarray, np.ndarray]:
+    """(cols, rows) of the top pixel of the tile's side wall under each column's
+    lowest terrain pixel: the first non-terrain pixel with finite depth within
+    `max_rows` below it whose depth is what a wall hanging from the tile's edge
+    gives (nearer to the camera than the terrain pixel, or farther by at most the
+    wall's own s * tan(e) per row: not the page behind the diorama). A diorama's
+    side shows the height of the tile's edge even where a crest at the edge hides
+    the ground behind it. depth_m: metric depth (H, W) of every pixel, NaN where
+    there is none."""
+    h, w = valid.shape
+    has = valid.any(axis=0)
+    bottom = h - 1 - np.argmax(valid[::-1, :], axis=0)
+    cols = np.arange(w)
+    found = np.full(w, -1)
+    wall_step_m = camera.pixel_size_m * np.tan(camera.elevation_rad)
+    for k in range(1, max_rows + 1):
+        r = np.minimum(bottom + k, h - 1)
+        d = depth_m[r, cols]
+        near_wall = d <= depth_m[bottom, cols] + 1.5 * k * wall_step_m + camera.pixel_size_m
+        side = has & (bottom + k < h) & (found < 0) & ~valid[r, cols] & np.isfinite(d) & near_wall
+        found[side] = r[side]
+    ok = found >= 0
+    return cols[ok], found[ok]
+
+
 def build_slices(camera: OrthoCamera, depth_m: np.ndarray, valid: np.ndarray | None = None) -> SliceSamples:
     """World slice samples of every valid pixel of a metric depth map (H, W): those
     in `valid` if given, else every finite one."""

@@ -126,6 +126,12 @@ def _sample_column(ts, ys, srcs, counts, c, q, max_gap_m, ptr):
         if gap <= max_gap_m:
             frac = (q - t_lo) / gap if gap > 0 else q - t_lo
             height = ys[c, hi - 1] + (ys[c, hi] - ys[c, hi - 1]) * frac
+    elif hi == 0 and t_hi - q <= 0.5 * max_gap_m:
+        # Just in front of the column's nearest sample, between it and the tile's
+        # edge (the lowest pixel's center lies inside the tile): that sample's height,
+        # so steep ground reaching the border is not left to the fill. (Not a line
+        # through the first two: at a tile's side wall they share one t.)
+        height = ys[c, 0]
     if hi_ok and (not lo_ok or t_hi - q < q - t_lo):
         return height, srcs[c, hi]
     if lo_ok:
