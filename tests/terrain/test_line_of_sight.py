@@ -112,3 +112,16 @@ def test_ground_at_the_near_edges_follows_the_tile_sides(dry_valleys):
     relief_m = float(np.ptp(truth["heights"]))
     assert err[near].min() > -0.05 * relief_m, err[near].min()
     assert np.sqrt(np.mean(err[near] ** 2)) < 0.02 * relief_m
+
+
+def test_tile_side_tops_are_walls_not_the_page(dry_valleys):
+    from sketch2scene.terrain.heightfield import tile_side_tops
+
+    scene = dry_valleys[0]
+    cols, rows = tile_side_tops(scene.depth, scene.valid, scene.camera)
+    assert len(cols) == scene.valid.any(axis=0).sum()  # the renderer draws the sides
+    assert (scene.labels[rows, cols] == 255).all() and not scene.valid[rows, cols].any()
+    # A depth model's page behind the diorama (here nearer than everything) and no
+    # side walls drawn: nothing is taken for the tile's edge.
+    page = np.where(scene.valid, scene.depth, -500.0)
+    assert len(tile_side_tops(page, scene.valid, scene.camera)[0]) == 0

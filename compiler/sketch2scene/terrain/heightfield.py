@@ -62,7 +62,8 @@ def tile_side_tops(depth_m: np.ndarray, valid: np.ndarray, camera: OrthoCamera, 
     lowest terrain pixel: the first non-terrain pixel with finite depth within
     `max_rows` below it whose depth is what a wall hanging from the tile's edge
     gives (nearer to the camera than the terrain pixel, or farther by at most the
-    wall's own s * tan(e) per row: not the page behind the diorama). A diorama's
+    wall's own s * tan(e) per row) and that continues down as a wall: not the page
+    behind the diorama. A diorama's
     side shows the height of the tile's edge even where a crest at the edge hides
     the ground behind it. depth_m: metric depth (H, W) of every pixel, NaN where
     there is none."""
@@ -78,6 +79,12 @@ def tile_side_tops(depth_m: np.ndarray, valid: np.ndarray, camera: OrthoCamera, 
         near_wall = d <= depth_m[bottom, cols] + 1.5 * k * wall_step_m + camera.pixel_size_m
         side = has & (bottom + k < h) & (found < 0) & ~valid[r, cols] & np.isfinite(d) & near_wall
         found[side] = r[side]
+    # A wall's depth grows by s * tan(e) per row down: two more rows must show it
+    # (a page behind the diorama, whatever depth a model gives it, does not).
+    for k in (1, 2):
+        r0, r1 = np.minimum(found + k - 1, h - 1), np.minimum(found + k, h - 1)
+        step = depth_m[r1, cols] - depth_m[r0, cols]
+        found[(found + k >= h) | ~(step >= 0.3 * wall_step_m) | ~(step <= 3.0 * wall_step_m) | valid[r1, cols]] = -1
     ok = found >= 0
     return cols[ok], found[ok]
 
