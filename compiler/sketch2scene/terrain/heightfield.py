@@ -179,13 +179,16 @@ def sight_limits(s: SliceSamples, camera: OrthoCamera, valid_px: np.ndarray, xs_
 
 
 def fill_holes(values: np.ndarray, known: np.ndarray, iterations: int = 40, biharmonic_side: int = 513,
-               max_direct_unknowns: int = 200_000) -> np.ndarray:
+               max_direct_unknowns: int = 65_536) -> np.ndarray:
     """Fill unknown cells of a 2-D field smoothly, watertight and without a step.
 
     Coarse-to-fine: the known cells are averaged down a pyramid; on the first level
     no larger than `biharmonic_side` the unknowns are solved exactly as a thin plate
-    (biharmonic, sparse direct solve), which carries the slopes of the visible ground
-    into the hidden ground as the far side of a hill does; each finer level starts its
+    (biharmonic, sparse direct solve, at most `max_direct_unknowns` of them: a
+    coarser level takes over beyond, so the cost is bounded by the grid and not by
+    the share of holes; where holes are that large the line of sight and its valley
+    prior shape them anyway), which carries the slopes of the visible ground into
+    the hidden ground as the far side of a hill does; each finer level starts its
     unknowns from the upsampled coarser solution and relaxes them (Jacobi on the
     4-neighbour Laplacian) with the known cells fixed. The result is clipped to the
     range of the known values (a thin plate may overshoot)."""
