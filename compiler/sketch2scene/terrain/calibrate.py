@@ -74,7 +74,8 @@ class Calibration:
     def to_metric(self, raw: np.ndarray) -> np.ndarray:
         """Metric depth of raw depth-file values (any shape) under this calibration."""
         raw = np.asarray(raw, dtype=np.float64)
-        values = 1.0 / (raw - self.shift) if self.shift is not None else raw
+        with np.errstate(divide="ignore", invalid="ignore"):  # a page's disparity may sit at the shift
+            values = 1.0 / (raw - self.shift) if self.shift is not None else raw
         return self.scale * values + self.offset_m
 
 
