@@ -18,7 +18,9 @@ from __future__ import annotations
 
 import argparse
 import datetime
+import importlib.util
 import json
+import multiprocessing
 import sys
 import tempfile
 from concurrent.futures import ProcessPoolExecutor
@@ -170,16 +172,15 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--doc", type=Path, default=ROOT / "docs" / "benchmarks-rugged.md", help="markdown table to write")
     args = ap.parse_args(argv)
     poisson = not args.no_poisson
-    if poisson:
-        try:
-            import open3d  # noqa: F401
-        except ImportError:
-            print("open3d is not installed (make bench installs it): Poisson skipped", file=sys.stderr)
-            poisson = False
+    # Not imported here: its threads must not be forked into the workers.
+    if poisson and importlib.util.find_spec("open3d") is None:
+        print("open3d is not installed (make bench installs it): Poisson skipped", file=sys.stderr)
+        poisson = False
     cases = rugged_sweep_cases()
     seeds = sorted({c["seed"] for c in cases})[: args.worlds]
     cases = [c for c in cases if c["seed"] in seeds]
-    with tempfile.TemporaryDirectory() as tmp, ProcessPoolExecutor(args.workers) as pool:
+    spawn = multiprocessing.get_context("spawn")  # fresh workers: no forked OpenMP or numba threads
+    with tempfile.TemporaryDirectory() as tmp, ProcessPoolExecutor(args.workers, mp_context=spawn) as pool:
         futures = [pool.submit(run_case, c, tmp, poisson) for c in cases]
         rows = []
         for c, f in zip(cases, futures):
