@@ -141,7 +141,7 @@ class SightLimits:
 
 
 def back_slope(heights_m: np.ndarray, visible: np.ndarray, cell_m: float, camera: OrthoCamera, quantile: float,
-               min_cells: int = 64) -> float:
+               min_cells: int = 64, min_share: float = 0.005) -> float:
     """The typical slope (rise per meter) of ground that falls away from a crest
     steeper than the view ray: a quantile of the visible ground's slopes facing the
     camera that are steeper than the ray (terrain slopes are assumed to be alike in
@@ -155,7 +155,11 @@ def back_slope(heights_m: np.ndarray, visible: np.ndarray, cell_m: float, camera
     inner[:, 1:] &= visible[:, :-1]
     inner[:, :-1] &= visible[:, 1:]
     steep = rise[inner & (rise > tan_e)]
-    return float(np.quantile(steep, quantile)) if steep.size >= min_cells else 2.0 * tan_e
+    # Without evidence of ground steeper than the ray, hidden pockets are shallow:
+    # the ray's own slope (the valley then follows the line of sight).
+    if steep.size < max(min_cells, min_share * int(inner.sum())):
+        return tan_e
+    return float(np.quantile(steep, quantile))
 
 
 def sight_limits(s: SliceSamples, camera: OrthoCamera, valid_px: np.ndarray, xs_m: np.ndarray, zs_m: np.ndarray,
