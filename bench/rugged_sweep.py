@@ -23,7 +23,7 @@ import json
 import multiprocessing
 import sys
 import tempfile
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
 import numpy as np
@@ -181,13 +181,16 @@ def main(argv: list[str] | None = None) -> int:
     cases = [c for c in cases if c["seed"] in seeds]
     spawn = multiprocessing.get_context("spawn")  # fresh workers: no forked OpenMP or numba threads
     with tempfile.TemporaryDirectory() as tmp, ProcessPoolExecutor(args.workers, mp_context=spawn) as pool:
-        futures = [pool.submit(run_case, c, tmp, poisson) for c in cases]
-        rows = []
-        for c, f in zip(cases, futures):
-            rows.append(f.result())
-            r = rows[-1]
+        futures = {pool.submit(run_case, c, tmp, poisson): k for k, c in enumerate(cases)}
+        done: dict[int, dict] = {}
+        args.out.mkdir(parents=True, exist_ok=True)
+        for f in as_completed(futures):
+            r = done[futures[f]] = f.result()
             print(r["case"], "refused" if "refused" in r else f"rmse {r['rmse_rel']:.4f} griddata {r['baselines']['griddata']['rmse_rel']:.4f}",
                   flush=True)
+            # Written as cases finish, so an interrupted sweep keeps what it measured.
+            (args.out / "rugged-partial.json").write_text(json.dumps([done[k] for k in sorted(done)], indent=1, default=float))
+        rows = [done[k] for k in sorted(done)]
     verdicts(rows)
     when = datetime.date.today().isoformat()
     args.out.mkdir(parents=True, exist_ok=True)

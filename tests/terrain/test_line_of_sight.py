@@ -118,9 +118,10 @@ def test_tile_side_tops_are_walls_not_the_page(dry_valleys):
     from sketch2scene.terrain.heightfield import tile_side_tops
 
     scene = dry_valleys[0]
-    cols, rows = tile_side_tops(scene.depth, scene.valid, scene.camera)
+    cols, rows, terrain_rows = tile_side_tops(scene.depth, scene.valid, scene.camera)
     assert len(cols) == scene.valid.any(axis=0).sum()  # the renderer draws the sides
     assert (scene.labels[rows, cols] == 255).all() and not scene.valid[rows, cols].any()
+    assert scene.valid[terrain_rows, cols].all() and (rows > terrain_rows).all()
     # A depth model's page behind the diorama (here nearer than everything) and no
     # side walls drawn: nothing is taken for the tile's edge.
     page = np.where(scene.valid, scene.depth, -500.0)

@@ -101,15 +101,16 @@ def reconstruct_heightfield(scene: Scene, opts: TerrainOptions, timer: _Timer | 
         # The tile's side walls, where the scene shows them, give the height of its
         # edge: one sample per column at the top of the wall.
         every_px = np.where(np.isfinite(scene.depth), calib.to_metric(scene.depth), np.nan)
-        side_cols, side_rows = tile_side_tops(np.where(np.isfinite(depth), depth, every_px), np.isfinite(depth), cam)
+        side_cols, side_rows, terrain_rows = tile_side_tops(np.where(np.isfinite(depth), depth, every_px),
+                                                            np.isfinite(depth), cam)
         with_sides = depth.copy()
         with_sides[side_rows, side_cols] = every_px[side_rows, side_cols]
         del every_px
         slices = build_slices(cam, with_sides)  # calibrated depth: NaN = no terrain
-        # A side sample takes its labels from the terrain pixel above it.
-        side_px = side_rows * cam.width_px + side_cols
-        on_side = np.isin(slices.src, side_px)
-        slices.src[on_side] -= cam.width_px
+        # A side sample takes its labels from its column's lowest terrain pixel.
+        src = slices.src[side_cols]  # (n, H) the side columns' samples
+        on_side = src == (side_rows * cam.width_px + side_cols)[:, None]
+        slices.src[side_cols] = np.where(on_side, (terrain_rows * cam.width_px + side_cols)[:, None], src)
         if not slices.counts.any():
             raise fail("S2S-E107", "the depth map has no valid terrain pixel", file=scene.doc["depth"]["path"])
         grid = terrain_grid(scene, slices.extent_xz, opts)

@@ -57,9 +57,9 @@ class BevSample:
 
 
 def tile_side_tops(depth_m: np.ndarray, valid: np.ndarray, camera: OrthoCamera, max_rows: int = 3
-                   ) -> tuple[np.ndarray, np.ndarray]:
-    """(cols, rows) of the top pixel of the tile's side wall under each column's
-    lowest terrain pixel: the first non-terrain pixel with finite depth within
+                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(cols, rows, terrain_rows) of the top pixel of the tile's side wall under each
+    column's lowest terrain pixel (terrain_rows: that pixel's row): the first non-terrain pixel with finite depth within
     `max_rows` below it whose depth is what a wall hanging from the tile's edge
     gives (nearer to the camera than the terrain pixel, or farther by at most the
     wall's own s * tan(e) per row) and that continues down as a wall: not the page
@@ -86,7 +86,7 @@ def tile_side_tops(depth_m: np.ndarray, valid: np.ndarray, camera: OrthoCamera, 
         step = depth_m[r1, cols] - depth_m[r0, cols]
         found[(found + k >= h) | ~(step >= 0.3 * wall_step_m) | ~(step <= 3.0 * wall_step_m) | valid[r1, cols]] = -1
     ok = found >= 0
-    return cols[ok], found[ok]
+    return cols[ok], found[ok], bottom[ok]
 
 
 def build_slices(camera: OrthoCamera, depth_m: np.ndarray, valid: np.ndarray | None = None) -> SliceSamples:
