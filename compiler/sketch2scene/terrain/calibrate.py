@@ -233,6 +233,12 @@ def _fit_edges(q: np.ndarray, y_up: np.ndarray, value: np.ndarray, camera: Ortho
     return a, spread, q0
 
 
+def _subsample(rows: np.ndarray, cols: np.ndarray, limit: int) -> tuple[np.ndarray, np.ndarray]:
+    """A regular subsample of at most `limit` pixels: keeps a fit's cost bounded."""
+    step = max(1, int(np.ceil(len(rows) / limit)))
+    return rows[::step], cols[::step]
+
+
 def _jackknife(estimates: np.ndarray) -> float:
     n = len(estimates)
     return float(np.sqrt((n - 1) / n * np.sum((estimates - estimates.mean()) ** 2)))
@@ -277,10 +283,7 @@ def water_cue(camera: OrthoCamera, values: np.ndarray, valid: np.ndarray, water:
     sizes = ndimage.sum_labels(np.ones_like(lab), lab, np.arange(1, n + 1))
     bodies = [i + 1 for i in np.flatnonzero(sizes >= opts.min_water_pixels // 4)]
     keep = np.isin(lab, bodies)
-    rows, cols = np.nonzero(keep)
-    if len(rows) > opts.max_cue_samples:  # a regular subsample keeps the cost bounded
-        step = int(np.ceil(len(rows) / opts.max_cue_samples))
-        rows, cols = rows[::step], cols[::step]
+    rows, cols = _subsample(*np.nonzero(keep), opts.max_cue_samples)
     _, y_up = camera.image_offsets_m(cols, rows)
     v = values[rows, cols]
     body = np.searchsorted(bodies, lab[rows, cols])
@@ -346,10 +349,7 @@ def _estimate_shift(camera: OrthoCamera, disparity: np.ndarray, valid: np.ndarra
         raise fail("S2S-E116", "disparity needs its shift, and neither tile edges nor a water surface measure it; "
                                'give "depth": {"shift": ..., "scale": ...} in scene.json, or metric depth', file=SCENE_FILE, pointer="/depth")
     if water_px is not None:
-        wr, wc = np.nonzero(water_px)
-        if len(wr) > opts.max_cue_samples:
-            step = int(np.ceil(len(wr) / opts.max_cue_samples))
-            wr, wc = wr[::step], wc[::step]
+        wr, wc = _subsample(*np.nonzero(water_px), opts.max_cue_samples)
         _, wy = camera.image_offsets_m(wc, wr)
         pw = disparity[wr, wc]
     cot_e = 1.0 / np.tan(camera.elevation_rad)

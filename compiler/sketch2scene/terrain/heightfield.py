@@ -174,7 +174,7 @@ def sight_limits(s: SliceSamples, camera: OrthoCamera, valid_px: np.ndarray, xs_
     bound = np.empty(visible.shape)
     prior = np.empty(visible.shape)
     a, e = camera.azimuth_rad, camera.elevation_rad
-    kernels.hidden_bounds(s.t_m, s.y_m, s.src, s.counts, np.ascontiguousarray(xs_m, dtype=np.float64),
+    kernels.hidden_bounds(s.t_m, s.y_m, s.counts, np.ascontiguousarray(xs_m, dtype=np.float64),
                           np.ascontiguousarray(zs_m, dtype=np.float64), float(camera.center_m[0]), float(camera.center_m[2]),
                           np.cos(a), np.sin(a), float(camera.pixel_size_m), int(camera.width_px), float(np.tan(e)),
                           float(camera.pixel_size_m / np.cos(e)), float(m_back), open_top,

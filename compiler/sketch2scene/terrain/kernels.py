@@ -543,7 +543,7 @@ def ground_heights(heights_m, x0_m, z0_m, size_x_m, size_z_m, x_m, z_m, out):
 
 
 @njit(inline="always")
-def _column_bound(ts, ys, srcs, counts, c, q, tan_e, lift_m, m_back, open_top):
+def _column_bound(ts, ys, counts, c, q, tan_e, lift_m, m_back, open_top):
     """(upper bound, prior) of hidden ground at distance q along column c, both NaN
     where the column says nothing: in a gap between samples, below the ray that lands
     on the far sample; beyond the last sample, below the ray that passed over it (when
@@ -574,7 +574,7 @@ def _column_bound(ts, ys, srcs, counts, c, q, tan_e, lift_m, m_back, open_top):
 
 
 @parallel_kernel
-def hidden_bounds(ts, ys, srcs, counts, xs_m, zs_m, center_x_m, center_z_m, cos_a, sin_a, pixel_size_m, width_px,
+def hidden_bounds(ts, ys, counts, xs_m, zs_m, center_x_m, center_z_m, cos_a, sin_a, pixel_size_m, width_px,
                   tan_e, lift_m, m_back, open_top, visible, bound_m, prior_m):
     """Line-of-sight bound and valley prior (float64 (R, R), NaN where none) at every
     hidden grid vertex (visible[i, j] False), from the two image columns bracketing
@@ -593,8 +593,8 @@ def hidden_bounds(ts, ys, srcs, counts, xs_m, zs_m, center_x_m, center_z_m, cos_
             t = dx * sin_a + dz * cos_a
             c0 = int(math.floor(col_f))
             w1 = col_f - c0
-            b0, p0 = _column_bound(ts, ys, srcs, counts, c0, t, tan_e, lift_m, m_back, open_top)
-            b1, p1 = _column_bound(ts, ys, srcs, counts, c0 + 1, t, tan_e, lift_m, m_back, open_top)
+            b0, p0 = _column_bound(ts, ys, counts, c0, t, tan_e, lift_m, m_back, open_top)
+            b1, p1 = _column_bound(ts, ys, counts, c0 + 1, t, tan_e, lift_m, m_back, open_top)
             if math.isfinite(b0) and math.isfinite(b1):
                 bound_m[i, j] = b0 + (b1 - b0) * w1
                 prior_m[i, j] = p0 + (p1 - p0) * w1
