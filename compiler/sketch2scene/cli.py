@@ -489,8 +489,59 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+# Numeric options' ranges, checked after parsing (every float option is also checked
+# for NaN/inf): (command, dest) -> (low, high), both inclusive. Values outside would
+# overflow, allocate without bound or loop for hours downstream.
+OPTION_RANGES: dict[tuple[str, str], tuple[float, float]] = {
+    ("example", "resolution"): (33, 4097), ("example", "layers"): (1, 32),
+    ("compile", "water_depth_m"): (0.0, 1000.0), ("sketch", "water_depth_m"): (0.0, 1000.0),
+    ("sketch", "azimuth"): (-360.0, 360.0), ("synth", "azimuth"): (-360.0, 360.0),
+    ("understand", "azimuth"): (-360.0, 360.0), ("synth", "size"): (64, 4096), ("demo", "size"): (64, 4096),
+    ("synth", "buildings"): (0, 1000), ("synth", "trees"): (0, 100_000),
+    ("export-usd", "terrain_lod"): (0, 12), ("export-usd", "tile_quads"): (8, 4096),
+    ("export-usd", "texel_m"): (1e-3, 1e4), ("understand", "threshold"): (0.0, 1.0),
+    ("understand", "inpaint_steps"): (1, 1000),
+}
+
+
+def _check_numbers(args) -> int | None:
+    """Usage exit (2) with S2S-E912 for a NaN/inf float option or one out of its range."""
+    import math
+
+    command = getattr(args, "command", None)
+    for dest, value in sorted(vars(args).items()):
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            continue
+        flag = "--" + dest.replace("_", "-")
+        if isinstance(value, float) and not math.isfinite(value):
+            print(f"S2S-E912 OptionNotFinite: {flag} must be a finite number, got {value}", file=sys.stderr)
+            return 2
+        lo_hi = OPTION_RANGES.get((command, dest))
+        if lo_hi and not lo_hi[0] <= value <= lo_hi[1]:
+            print(f"S2S-E912 OptionNotFinite: {flag} must be in {lo_hi[0]}..{lo_hi[1]}, got {value}", file=sys.stderr)
+            return 2
+    return None
+
+
+def _environment_problem(exc: BaseException) -> Problem | None:
+    """The one error path for the environment: OSError (disk full, read-only, permission,
+    folder vs file, name too long, link loop), a NUL byte in a path, out of memory."""
+    from .errors import os_problem
+
+    if isinstance(exc, (OSError, MemoryError)):
+        return os_problem(exc)
+    if isinstance(exc, ValueError) and "null" in str(exc) and ("byte" in str(exc) or "character" in str(exc)):
+        return os_problem(exc)
+    if isinstance(exc, RecursionError):
+        return Problem("S2S-E018", "input nested too deeply to process (folders or documents); flatten it")
+    return None
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
+    bad = _check_numbers(args)
+    if bad is not None:
+        return bad
     try:
         return int(args.func(args) or 0)
     except S2SError as exc:
@@ -499,6 +550,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("interrupted; nothing was written", file=sys.stderr)
         return 130
+    except (OSError, ValueError, MemoryError, RecursionError) as exc:
+        problem = _environment_problem(exc)
+        if problem is None:
+            raise
+        _print_problems([problem], getattr(args, "json", False), out=sys.stderr)
+        return 1
 
 
 if __name__ == "__main__":

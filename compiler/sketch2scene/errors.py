@@ -25,6 +25,9 @@ CODES: dict[str, tuple[str, str]] = {
     "S2S-E014": ("HashMismatch", "a file's sha256 differs from manifest.files"),
     "S2S-E015": ("SizeMismatch", "a file's byte count differs from manifest.files"),
     "S2S-E016": ("FileUnlisted", "a file in the bundle folder is not listed in manifest.files"),
+    "S2S-E017": ("NotRegularFile", "a file to be read is a FIFO, device, socket, folder or a link to one; it was not opened"),
+    "S2S-E018": ("FolderTooDeep", "a folder is nested deeper, or holds more entries, than the limits"),
+    "S2S-E019": ("BundleChanged", "the bundle was rewritten while it was being read, every retry"),
     # --- bundle: terrain
     "S2S-E020": ("HeightmapResolution", "heightmap resolution is not 2^n+1 in 33..4097"),
     "S2S-E021": ("HeightmapByteCount", "heightmap RAW size is not resolution^2 * 2 bytes"),
@@ -47,6 +50,12 @@ CODES: dict[str, tuple[str, str]] = {
     "S2S-E051": ("NonFinite", "a number is NaN or infinite"),
     "S2S-E060": ("DetailDensity", "a detail density map has the wrong size, mode or values"),
     "S2S-E061": ("WaterOutline", "a water outline is degenerate or outside the terrain"),
+    "S2S-E062": ("GltfIndex", "a glTF index (accessor, bufferView, buffer, node, mesh, material, texture, image) is out of range"),
+    "S2S-E063": ("GltfAccessorBounds", "a glTF accessor or bufferView reaches past its buffer, or its stride is invalid"),
+    "S2S-E064": ("GltfComponentType", "a glTF accessor has an invalid componentType or type for its use"),
+    "S2S-E065": ("GltfNodeGraph", "the glTF node graph has a cycle, a node with two parents, or is too deep"),
+    "S2S-E066": ("GltfTooLarge", "a glTF asset has more nodes, meshes, accessors or vertices than the limits"),
+    "S2S-E067": ("GltfImage", "an embedded glTF image is not a PNG or JPEG, or is larger than the limits"),
     # --- scene folder (compiler input)
     "S2S-E101": ("SceneMissing", "scene.json is missing or unreadable"),
     "S2S-E102": ("SceneNotJson", "scene.json is not UTF-8 JSON, or has duplicate keys"),
@@ -77,6 +86,16 @@ CODES: dict[str, tuple[str, str]] = {
     "S2S-E901": ("Usage", "command-line usage error"),
     "S2S-E902": ("OutputExists", "the output path exists and is not a bundle"),
     "S2S-E903": ("WriteFailed", "the bundle could not be written"),
+    "S2S-E904": ("NoSpace", "no space left on the device (or over quota); nothing was published"),
+    "S2S-E905": ("ReadOnlyFileSystem", "the file system is read-only; nothing was published"),
+    "S2S-E906": ("PermissionDenied", "permission denied reading or writing a path"),
+    "S2S-E907": ("WrongKindOfPath", "a path is a folder where a file is needed, or a file where a folder is needed"),
+    "S2S-E908": ("NameTooLong", "a path or a name in it is too long for the file system"),
+    "S2S-E909": ("BadPath", "a path has a NUL byte, a symbolic-link loop, or cannot be encoded"),
+    "S2S-E910": ("PathMissing", "a path named on the command line does not exist"),
+    "S2S-E911": ("IoError", "the operating system failed to read or write a path"),
+    "S2S-E912": ("OptionNotFinite", "a numeric command-line option is NaN, infinite or outside its range"),
+    "S2S-E913": ("ResourceLimit", "the system ran out of memory, file handles or processes"),
     # --- warnings
     "S2S-W001": ("ExtraFile", "a file in the bundle folder is not listed (warning with --lenient)"),
     "S2S-W101": ("AffineCalibrated", "affine depth was calibrated from the geometry"),
@@ -173,3 +192,58 @@ def codes_csharp() -> str:
         lines.append(f'            {{"{code}", "{name}"}},')
     lines += ["        };", "    }", "}", ""]
     return "\n".join(lines)
+
+
+# errno -> (code, what to do). One table for every command: the CLI turns any OSError
+# into one line with its code, the path and a hint, and exits 1.
+_OS_ERRORS: dict[str, tuple[str, str]] = {
+    "ENOSPC": ("S2S-E904", "free space on that device (or write elsewhere) and run again"),
+    "EDQUOT": ("S2S-E904", "free space within your quota (or write elsewhere) and run again"),
+    "EFBIG": ("S2S-E904", "the file system cannot hold a file this large; write elsewhere"),
+    "EROFS": ("S2S-E905", "write to a folder on a writable file system"),
+    "EACCES": ("S2S-E906", "check the permissions of the path and of its parent folder"),
+    "EPERM": ("S2S-E906", "check the permissions and attributes of the path and of its parent folder"),
+    "EISDIR": ("S2S-E907", "name a file, not a folder"),
+    "ENOTDIR": ("S2S-E907", "a component of the path is a file, not a folder"),
+    "EEXIST": ("S2S-E907", "the path already exists as something else; choose another path"),
+    "ENOTEMPTY": ("S2S-E907", "the folder is not empty; choose another path"),
+    "ENAMETOOLONG": ("S2S-E908", "use a shorter path or file name"),
+    "ELOOP": ("S2S-E909", "a symbolic link on the path points back to itself; fix or remove it"),
+    "ENOENT": ("S2S-E910", "check the path"),
+    "ENXIO": ("S2S-E017", "name a regular file"),
+    "EMFILE": ("S2S-E913", "raise the open-file limit (ulimit -n) and run again"),
+    "ENFILE": ("S2S-E913", "the system is out of file handles; run again later"),
+    "ENOMEM": ("S2S-E913", "the system is out of memory; close other programs or use a smaller input"),
+    "EXDEV": ("S2S-E911", "the output and its temporary folder must be on one file system"),
+}
+
+
+def os_problem(exc: BaseException, path: Any = None) -> Problem:
+    """One Problem for an OSError (or a ValueError about a NUL byte in a path):
+    stable code by errno, the path, what to do."""
+    import errno as _errno
+    import os as _os
+
+    if isinstance(exc, ValueError):  # "embedded null byte" from os.fspath and open()
+        return Problem("S2S-E909", "path has a NUL byte or cannot be encoded; rename it", file=_printable(path))
+    if isinstance(exc, MemoryError):
+        return Problem("S2S-E913", "out of memory; use a smaller input or raise the memory limit", file=_printable(path))
+    num = getattr(exc, "errno", None)
+    name = _errno.errorcode.get(num, "") if num is not None else ""
+    code, hint = _OS_ERRORS.get(name, ("S2S-E911", "check the device and the path, and run again"))
+    where = path if path is not None else (getattr(exc, "filename", None) or None)
+    other = getattr(exc, "filename2", None)
+    reason = getattr(exc, "strerror", None) or (_os.strerror(num) if num else str(exc))
+    message = f"{reason}{f' ({name})' if name else ''}; {hint}"
+    if other:
+        message += f" (also: {_printable(other)})"
+    return Problem(code, message, file=_printable(where))
+
+
+def _printable(path: Any) -> str | None:
+    if path is None:
+        return None
+    if isinstance(path, bytes):
+        path = path.decode("utf-8", "backslashreplace")
+    text = str(path)
+    return text.encode("utf-8", "backslashreplace").decode("utf-8").replace("\x00", "\\0")

@@ -3,6 +3,8 @@ from __future__ import annotations
 
 import json
 import math
+import os
+import stat
 from functools import lru_cache
 from pathlib import Path
 from typing import Any, Callable
@@ -95,12 +97,61 @@ def parse_json(data: bytes, *, file: str, code: str) -> Any:
         raise S2SError(Problem(code, str(exc), file=file)) from None
 
 
+_KINDS = ((stat.S_ISDIR, "a folder"), (stat.S_ISFIFO, "a FIFO"), (stat.S_ISCHR, "a character device"),
+          (stat.S_ISBLK, "a block device"), (stat.S_ISSOCK, "a socket"))
+
+
+def special_file_kind(mode: int) -> str | None:
+    """None for a regular file, else what it is ("a FIFO", "a folder", ...)."""
+    if stat.S_ISREG(mode):
+        return None
+    return next((name for test, name in _KINDS if test(mode)), "not a regular file")
+
+
+def ensure_regular(path: Path, *, what: str, limit: int | None = None, too_large_code: str = "S2S-E050") -> os.stat_result:
+    """stat `path` (following links) and refuse anything but a regular file of at most
+    `limit` bytes, before it is opened: a FIFO would block, /dev/zero never ends."""
+    st = os.stat(path)
+    kind = special_file_kind(st.st_mode)
+    if kind:
+        raise S2SError(Problem("S2S-E017", f"{what} is {kind}, not a regular file; it was not opened", file=str(path)))
+    if limit is not None and st.st_size > limit:
+        raise S2SError(Problem(too_large_code, f"{what} is too large", file=str(path), actual=st.st_size, expected=f"<= {limit}"))
+    return st
+
+
+def read_regular(path: Path, *, limit: int, what: str = "file", too_large_code: str = "S2S-E050") -> bytes:
+    """Bytes of the regular file `path`, at most `limit` of them: checked with stat
+    before opening, opened non-blocking (a FIFO swapped in after the check cannot
+    block) and checked again on the open descriptor; reads stop at `limit` + 1."""
+    ensure_regular(path, what=what, limit=limit, too_large_code=too_large_code)
+    fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_NOCTTY", 0) | getattr(os, "O_CLOEXEC", 0))
+    try:
+        st = os.fstat(fd)
+        kind = special_file_kind(st.st_mode)
+        if kind:
+            raise S2SError(Problem("S2S-E017", f"{what} is {kind}, not a regular file", file=str(path)))
+        chunks, total = [], 0
+        while total <= limit:
+            chunk = os.read(fd, min(1 << 24, limit + 1 - total))
+            if not chunk:
+                break
+            chunks.append(chunk)
+            total += len(chunk)
+        if total > limit:
+            raise S2SError(Problem(too_large_code, f"{what} is too large", file=str(path), expected=f"<= {limit}"))
+        return b"".join(chunks)
+    finally:
+        os.close(fd)
+
+
 def read_json_file(path: Path, *, code: str, what: str) -> Any:
     """A strict JSON file; unreadable or malformed raises `code` naming the file."""
     try:
-        data = Path(path).read_bytes()
-    except OSError as exc:
-        raise S2SError(Problem(code, f"cannot read {what}: {exc.strerror or exc}", file=str(path))) from None
+        data = read_regular(Path(path), limit=MAX_JSON_BYTES, what=what, too_large_code=code)
+    except (OSError, ValueError) as exc:
+        reason = getattr(exc, "strerror", None) or str(exc)
+        raise S2SError(Problem(code, f"cannot read {what}: {reason}", file=str(path))) from None
     return parse_json(data, file=str(path), code=code)
 
 

@@ -1,10 +1,12 @@
 """Bundle writer: model -> files, written atomically.
 
 The bundle is serialized in memory, written into a temporary folder beside the
-target, flushed, and only then swapped into place. A failure at any point leaves
-the previous bundle (if any) untouched and no temporary folder behind; a build
-killed outright leaves the old or the new bundle, and the next build removes its
-leftovers.
+target, flushed, validated, and only then swapped into place. A failure at any
+point leaves the previous bundle (if any) untouched and no temporary folder
+behind; a build killed outright leaves the old or the new bundle, and the next
+build removes its leftovers. `staged_output` is the same machinery for every
+exporter: only an empty folder, a bundle (or, for file outputs, a regular file) is
+ever replaced.
 """
 from __future__ import annotations
 
@@ -13,12 +15,15 @@ import errno
 import fcntl
 import hashlib
 import os
+import re
+import secrets
 import shutil
+import stat
 import sys
-import tempfile
+from contextlib import contextmanager
 from pathlib import Path
 
-from ..errors import fail
+from ..errors import Problem, S2SError, fail, os_problem
 from . import codecs
 from .manifest import (
     HEIGHTMAP_PATH,
@@ -53,20 +58,109 @@ def serialize(bundle: Bundle) -> dict[str, bytes]:
     return files
 
 
-def _is_replaceable(target: Path) -> bool:
-    """Only an empty folder or a previous bundle may be replaced, never arbitrary data."""
-    if not target.exists():
-        return True
-    if target.is_symlink() or not target.is_dir():
+MAX_BUNDLE_ENTRIES = 100_000  # files and folders a folder may hold to be taken for a bundle
+MAX_BUNDLE_DEPTH = 32
+
+_TEMP_PREFIX = ".s2s.tmp-"
+_TEMP_NAME = re.compile(r"^\.s2s\.tmp-[0-9a-f]{32}$")
+# Written first into every temporary folder and removed just before it is checked and
+# published: a folder named like ours holding it (or holding a bundle) is a leftover of
+# a killed run; nothing else in the parent is ever removed.
+_PARTIAL_MARKER = ".sketch2scene-partial"
+
+
+def is_bundle_folder(folder: Path) -> bool:
+    """True when `folder` (not a link) holds a manifest naming sketch2scene.bundle/1
+    and only the files it lists (and Unity .meta files): a bundle, safe to replace."""
+    from ..jsonio import MAX_JSON_BYTES, parse_json
+    from .model import BUNDLE_FORMAT
+
+    folder = Path(folder)
+    try:
+        if not stat.S_ISDIR(os.lstat(folder).st_mode):
+            return False
+        mpath = folder / MANIFEST_PATH
+        st = os.lstat(mpath)
+        if not stat.S_ISREG(st.st_mode) or st.st_size > MAX_JSON_BYTES:
+            return False
+        doc = parse_json(_read_regular(mpath, MAX_JSON_BYTES), file=MANIFEST_PATH, code="S2S-E002")
+    except (OSError, ValueError, S2SError):
         return False
-    return (target / MANIFEST_PATH).is_file() or not any(target.iterdir())
+    if not isinstance(doc, dict) or doc.get("format") != BUNDLE_FORMAT or not isinstance(doc.get("files"), dict):
+        return False
+    listed = set(doc["files"]) | {MANIFEST_PATH}
+    seen = 0
+    stack = [(folder, "", 0)]
+    while stack:
+        here, rel, depth = stack.pop()
+        if depth > MAX_BUNDLE_DEPTH:
+            return False
+        try:
+            entries = list(os.scandir(here))
+        except OSError:
+            return False
+        for e in entries:
+            seen += 1
+            if seen > MAX_BUNDLE_ENTRIES:
+                return False
+            name = f"{rel}{e.name}"
+            if e.is_symlink():
+                return False
+            if e.is_dir(follow_symlinks=False):
+                stack.append((Path(e.path), name + "/", depth + 1))
+            elif not e.is_file(follow_symlinks=False):
+                return False
+            elif name not in listed and not (name.endswith(".meta") and (name[:-5] in listed or _is_dir(folder / name[:-5]))):
+                return False
+    return True
 
 
-def check_output(target: Path) -> None:
-    """Fail fast (S2S-E902) when `target` could not be replaced by a bundle, before a
-    long build; write_bundle checks again under its lock."""
-    if not _is_replaceable(Path(target).absolute()):
-        raise fail("S2S-E902", "refusing to replace a path that is not a bundle", file=str(target))
+def _is_dir(p: Path) -> bool:
+    try:
+        return stat.S_ISDIR(os.lstat(p).st_mode)
+    except OSError:
+        return False
+
+
+def _read_regular(path: Path, limit: int) -> bytes:
+    from ..jsonio import read_regular
+
+    return read_regular(path, limit=limit, what="manifest.json")
+
+
+def refusal(target: Path, *, replace_file: bool = False) -> str | None:
+    """Why `target` may not be replaced (None: it may). A bundle output may replace
+    nothing, an empty folder or a bundle; a file output (`replace_file`) nothing or a
+    regular file."""
+    try:
+        st = os.lstat(target)
+    except FileNotFoundError:
+        return None
+    except NotADirectoryError:
+        return "a component of the path is a file, not a folder"
+    if stat.S_ISLNK(st.st_mode):
+        return "the output is a symbolic link; name the real path"
+    if replace_file:
+        return None if stat.S_ISREG(st.st_mode) else "the output exists and is not a regular file"
+    if not stat.S_ISDIR(st.st_mode):
+        return "the output exists and is a file, not a bundle folder"
+    try:
+        with os.scandir(target) as it:
+            empty = next(it, None) is None
+    except OSError as exc:
+        raise S2SError(os_problem(exc, target)) from None
+    if empty or is_bundle_folder(target):
+        return None
+    return "the output folder exists and is not a bundle (its manifest.json does not list exactly its files); nothing was touched"
+
+
+def check_output(target: Path, *, replace_file: bool = False) -> None:
+    """Fail fast (S2S-E902) when `target` could not be replaced, before a long build;
+    publishing checks again under its lock."""
+    target = Path(target).absolute()
+    why = refusal(target, replace_file=replace_file)
+    if why:
+        raise fail("S2S-E902", why, file=str(target))
 
 
 _RENAME_EXCHANGE = 2
@@ -87,9 +181,9 @@ def _exchange(a: Path, b: Path) -> bool:
     if fn(at_fdcwd, os.fsencode(a), at_fdcwd, os.fsencode(b), _RENAME_EXCHANGE) == 0:
         return True
     err = ctypes.get_errno()
-    if err in (errno.ENOSYS, errno.EINVAL, errno.EOPNOTSUPP if hasattr(errno, "EOPNOTSUPP") else errno.EINVAL):
+    if err in (errno.ENOSYS, errno.EINVAL, getattr(errno, "EOPNOTSUPP", errno.EINVAL)):
         return False
-    raise OSError(err, os.strerror(err), str(a))
+    raise OSError(err, os.strerror(err), str(b))
 
 
 class _DirLock:
@@ -101,7 +195,7 @@ class _DirLock:
         self.folder = folder
 
     def __enter__(self):
-        self.fd = os.open(self.folder, os.O_RDONLY)
+        self.fd = os.open(self.folder, os.O_RDONLY | os.O_DIRECTORY)
         fcntl.flock(self.fd, fcntl.LOCK_EX)
         return self
 
@@ -110,60 +204,183 @@ class _DirLock:
         os.close(self.fd)
 
 
-def _remove_leftovers(target: Path) -> None:
-    """Temporary folders of earlier builds of this target that were killed."""
-    for stale in target.parent.glob(f".{target.name}.tmp-*"):
-        shutil.rmtree(stale, ignore_errors=True)
-    for stale in target.parent.glob(f".{target.name}.old-*"):
-        shutil.rmtree(stale, ignore_errors=True)
+def _remove_leftovers(parent: Path) -> None:
+    """Temporary folders of earlier runs that were killed: only folders named like
+    ours (a random token) that hold our marker, a bundle, or nothing."""
+    try:
+        entries = [e for e in os.scandir(parent) if _TEMP_NAME.match(e.name)]
+    except OSError:
+        return
+    for e in entries:
+        path = Path(e.path)
+        if not e.is_dir(follow_symlinks=False):
+            continue
+        try:
+            ours = (path / _PARTIAL_MARKER).is_file() or not any(os.scandir(path)) or is_bundle_folder(path)
+        except OSError:
+            continue
+        if ours:
+            shutil.rmtree(path, ignore_errors=True)
 
 
-def write_files(files: dict[str, bytes], target: Path, *, _fail_after: int | None = None) -> None:
-    """Write `files` as the folder `target`, atomically.
+def _umask() -> int:
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
 
-    The files go to a temporary sibling folder, are flushed, and the folder is then
-    swapped with the target in one atomic exchange (Linux), so a reader or a kill at
-    any moment sees the old bundle or the new one, never a mix; elsewhere two
-    renames are used. `_fail_after` (tests only) raises after that many files.
+
+def _fsync_dir(path: Path) -> None:
+    try:
+        fd = os.open(path, os.O_RDONLY | os.O_DIRECTORY)
+    except OSError:
+        return
+    try:
+        os.fsync(fd)
+    except OSError:
+        pass
+    finally:
+        os.close(fd)
+
+
+@contextmanager
+def staged_output(target: Path, *, replace_file: bool = False):
+    """The one way every writer publishes: yields a fresh temporary folder in the
+    target's parent (named from a random token, mode from the umask); the caller
+    fills it and sets `.publish` to the path inside it to move into place (the folder
+    itself by default), and optionally `.check(path) -> list[Problem]`. On success
+    the result is checked, then swapped in atomically; the old output stays until
+    the new one is complete. On any failure nothing is published and the
+    temporary folder is removed.
+
+        with staged_output(target) as stage:
+            write files under stage.folder
     """
     target = Path(target).absolute()
-    if not _is_replaceable(target):
-        raise fail("S2S-E902", "refusing to replace a path that is not a bundle", file=str(target))
+    check_output(target, replace_file=replace_file)
+    try:
+        with _staged(target, replace_file) as stage:
+            yield stage
+    except OSError as exc:  # named by the output the user asked for, not our temp folder
+        raise S2SError(os_problem(exc, target)) from None
+
+
+@contextmanager
+def _staged(target: Path, replace_file: bool):
     target.parent.mkdir(parents=True, exist_ok=True)
     with _DirLock(target.parent):
-        _remove_leftovers(target)
-        if not _is_replaceable(target):  # re-check under the lock
-            raise fail("S2S-E902", "refusing to replace a path that is not a bundle", file=str(target))
-        tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}.tmp-", dir=target.parent))
+        _remove_leftovers(target.parent)
+        check_output(target, replace_file=replace_file)  # again, under the lock
+        tmp = target.parent / f"{_TEMP_PREFIX}{secrets.token_hex(16)}"
+        os.mkdir(tmp, 0o777 & ~_umask())
+        stage = _Stage(tmp)
         try:
-            for n, (rel, data) in enumerate(sorted(files.items())):
-                if _fail_after is not None and n >= _fail_after:
-                    raise RuntimeError("injected failure while writing the bundle")
-                path = tmp / rel
-                path.parent.mkdir(parents=True, exist_ok=True)
-                with open(path, "wb") as fh:
-                    fh.write(data)
-                    fh.flush()
-                    os.fsync(fh.fileno())
-            if target.exists() and _exchange(tmp, target):
-                shutil.rmtree(tmp, ignore_errors=True)  # now holds the old bundle
-                return
-            old = None
-            if target.exists():
-                old = Path(tempfile.mkdtemp(prefix=f".{target.name}.old-", dir=target.parent))
-                os.rmdir(old)
-                os.rename(target, old)
-            try:
-                os.rename(tmp, target)
-            except BaseException:
-                if old is not None:
-                    os.rename(old, target)
-                raise
-            if old is not None:
-                shutil.rmtree(old, ignore_errors=True)
-        except BaseException:
+            (tmp / _PARTIAL_MARKER).write_bytes(b"")
+            yield stage
+            os.unlink(tmp / _PARTIAL_MARKER)
+            source = stage.publish or tmp
+            if stage.check is not None:
+                problems = [p for p in stage.check(source) if p.is_error]
+                if problems:
+                    raise S2SError([Problem("S2S-E903", "the output failed its own validation; nothing was published",
+                                            file=str(target)), *problems])
+            _fsync_dir(tmp)
+            for extra_source, extra_target in stage.extra:
+                if _flat_folder_refusal(extra_target):
+                    raise fail("S2S-E902", "the output's companion folder changed; nothing was touched", file=str(extra_target))
+                _swap_in(extra_source, extra_target, tmp)
+            _swap_in(source, target, tmp)
+            _fsync_dir(target.parent)
+        finally:
             shutil.rmtree(tmp, ignore_errors=True)
+
+
+class _Stage:
+    def __init__(self, folder: Path):
+        self.folder = folder
+        self.publish: Path | None = None
+        self.check = None
+        self.extra: list[tuple[Path, Path]] = []
+
+    def also_publish(self, source: Path, target: Path) -> None:
+        """Publish the folder `source` as `target` too (just before the main output),
+        e.g. an exporter's texture folder; `target` must be absent or a flat folder of
+        regular files (what an earlier export wrote)."""
+        target = Path(target).absolute()
+        if target.parent != self.folder.parent:
+            raise ValueError("an extra output must lie beside the main one")
+        why = _flat_folder_refusal(target)
+        if why:
+            raise fail("S2S-E902", why, file=str(target))
+        self.extra.append((Path(source), target))
+
+
+def _flat_folder_refusal(target: Path) -> str | None:
+    try:
+        st = os.lstat(target)
+    except FileNotFoundError:
+        return None
+    if not stat.S_ISDIR(st.st_mode):
+        return "the output's companion folder exists and is not a folder"
+    try:
+        with os.scandir(target) as it:
+            for n, e in enumerate(it):
+                if n > MAX_BUNDLE_ENTRIES or not e.is_file(follow_symlinks=False):
+                    return "the output's companion folder holds subfolders, links or other data; nothing was touched"
+    except OSError as exc:
+        raise S2SError(os_problem(exc, target)) from None
+    return None
+
+
+def _swap_in(source: Path, target: Path, tmp: Path) -> None:
+    """Move `source` onto `target`; the old content, if any, ends up inside `tmp` (or
+    in a sibling temporary folder that is removed), never half-replaced."""
+    if source.is_dir() and os.path.lexists(target):
+        if _exchange(source, target):
+            return
+        old = target.parent / f"{_TEMP_PREFIX}{secrets.token_hex(16)}"
+        os.rename(target, old)
+        try:
+            os.rename(source, target)
+        except BaseException:
+            os.rename(old, target)
             raise
+        shutil.rmtree(old, ignore_errors=True)
+        return
+    os.replace(source, target)
+
+
+def write_files(files: dict[str, bytes], target: Path, *, validate: bool = True, _fail_after: int | None = None) -> None:
+    """Write `files` as the folder `target`, atomically.
+
+    The files go to a temporary sibling folder, are flushed, validated (unless
+    `validate` is False) and the folder is then swapped with the target in one
+    atomic exchange (Linux), so a reader or a kill at any moment sees the old bundle
+    or the new one, never a mix. `_fail_after` (tests only) raises after that many
+    files.
+    """
+    # manifest.json last: a folder killed before it is complete is no bundle.
+    order = sorted((rel for rel in files if rel != MANIFEST_PATH)) + ([MANIFEST_PATH] if MANIFEST_PATH in files else [])
+    with staged_output(target) as stage:
+        made: set[Path] = set()
+        for n, rel in enumerate(order):
+            if _fail_after is not None and n >= _fail_after:
+                raise RuntimeError("injected failure while writing the bundle")
+            path = stage.folder / rel
+            if path.parent not in made:
+                path.parent.mkdir(parents=True, exist_ok=True)
+                made.add(path.parent)
+            with open(path, "wb") as fh:
+                fh.write(files[rel])
+                fh.flush()
+                os.fsync(fh.fileno())
+        if validate:
+            stage.check = _bundle_problems
+
+
+def _bundle_problems(folder: Path) -> list[Problem]:
+    from ..validate import check_bundle
+
+    return check_bundle(folder).problems
 
 
 def write_bundle(bundle: Bundle, target: Path) -> dict[str, bytes]:

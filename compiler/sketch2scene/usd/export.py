@@ -17,8 +17,6 @@ from __future__ import annotations
 import io
 import math
 import os
-import shutil
-import tempfile
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
@@ -29,6 +27,7 @@ from PIL import Image
 from ..assets.gltf_read import read_glb
 from ..bundle.codecs import png_bytes
 from ..bundle.model import Bundle
+from ..bundle.writer import staged_output
 from ..errors import fail
 from ..terrain.grid import terrain_normals
 from ..frame import unity_to_rh_faces, unity_to_rh_points, unity_to_rh_quat
@@ -169,9 +168,8 @@ def export_usd(bundle: Bundle, out_path: Path, options: UsdOptions | None = None
     suffix = out_path.suffix.lower()
     if suffix not in (".usda", ".usdc", ".usdz"):
         raise fail("S2S-E901", "output must end in .usda, .usdc or .usdz", file=str(out_path), actual=suffix)
-    out_path.parent.mkdir(parents=True, exist_ok=True)
-    work = Path(tempfile.mkdtemp(prefix=f".{out_path.name}.tmp-", dir=out_path.parent))
-    try:
+    with staged_output(out_path, replace_file=True) as publish:
+        work = publish.folder
         stem = out_path.stem
         tex_dir_name = f"{stem}_textures"
         tex_dir = work / tex_dir_name
@@ -341,18 +339,13 @@ def export_usd(bundle: Bundle, out_path: Path, options: UsdOptions | None = None
             package = work / out_path.name
             if not UsdUtils.CreateNewUsdzPackage(Sdf.AssetPath(str(stage_path)), str(package)):
                 raise fail("S2S-E903", "usdz packaging failed", file=str(out_path))
-            os.replace(package, out_path)
+            publish.publish = package
         else:
             # The stage and its texture folder move into place; an old export's folder
             # is replaced only after the new one is complete.
-            final_tex = out_path.parent / tex_dir_name
-            if final_tex.exists():
-                shutil.rmtree(final_tex)
-            os.replace(tex_dir, final_tex)
-            os.replace(stage_path, out_path)
-        return counts
-    finally:
-        shutil.rmtree(work, ignore_errors=True)
+            publish.also_publish(tex_dir, out_path.parent / tex_dir_name)
+            publish.publish = stage_path
+    return counts
 
 
 def _ident(name: str) -> str:

@@ -28,6 +28,12 @@ namespace Sketch2Scene.Core
         public const string SizeMismatch = "S2S-E015";
         /// <summary>a file in the bundle folder is not listed in manifest.files</summary>
         public const string FileUnlisted = "S2S-E016";
+        /// <summary>a file to be read is a FIFO, device, socket, folder or a link to one; it was not opened</summary>
+        public const string NotRegularFile = "S2S-E017";
+        /// <summary>a folder is nested deeper, or holds more entries, than the limits</summary>
+        public const string FolderTooDeep = "S2S-E018";
+        /// <summary>the bundle was rewritten while it was being read, every retry</summary>
+        public const string BundleChanged = "S2S-E019";
         /// <summary>heightmap resolution is not 2^n+1 in 33..4097</summary>
         public const string HeightmapResolution = "S2S-E020";
         /// <summary>heightmap RAW size is not resolution^2 * 2 bytes</summary>
@@ -68,6 +74,18 @@ namespace Sketch2Scene.Core
         public const string DetailDensity = "S2S-E060";
         /// <summary>a water outline is degenerate or outside the terrain</summary>
         public const string WaterOutline = "S2S-E061";
+        /// <summary>a glTF index (accessor, bufferView, buffer, node, mesh, material, texture, image) is out of range</summary>
+        public const string GltfIndex = "S2S-E062";
+        /// <summary>a glTF accessor or bufferView reaches past its buffer, or its stride is invalid</summary>
+        public const string GltfAccessorBounds = "S2S-E063";
+        /// <summary>a glTF accessor has an invalid componentType or type for its use</summary>
+        public const string GltfComponentType = "S2S-E064";
+        /// <summary>the glTF node graph has a cycle, a node with two parents, or is too deep</summary>
+        public const string GltfNodeGraph = "S2S-E065";
+        /// <summary>a glTF asset has more nodes, meshes, accessors or vertices than the limits</summary>
+        public const string GltfTooLarge = "S2S-E066";
+        /// <summary>an embedded glTF image is not a PNG or JPEG, or is larger than the limits</summary>
+        public const string GltfImage = "S2S-E067";
         /// <summary>scene.json is missing or unreadable</summary>
         public const string SceneMissing = "S2S-E101";
         /// <summary>scene.json is not UTF-8 JSON, or has duplicate keys</summary>
@@ -120,6 +138,26 @@ namespace Sketch2Scene.Core
         public const string OutputExists = "S2S-E902";
         /// <summary>the bundle could not be written</summary>
         public const string WriteFailed = "S2S-E903";
+        /// <summary>no space left on the device (or over quota); nothing was published</summary>
+        public const string NoSpace = "S2S-E904";
+        /// <summary>the file system is read-only; nothing was published</summary>
+        public const string ReadOnlyFileSystem = "S2S-E905";
+        /// <summary>permission denied reading or writing a path</summary>
+        public const string PermissionDenied = "S2S-E906";
+        /// <summary>a path is a folder where a file is needed, or a file where a folder is needed</summary>
+        public const string WrongKindOfPath = "S2S-E907";
+        /// <summary>a path or a name in it is too long for the file system</summary>
+        public const string NameTooLong = "S2S-E908";
+        /// <summary>a path has a NUL byte, a symbolic-link loop, or cannot be encoded</summary>
+        public const string BadPath = "S2S-E909";
+        /// <summary>a path named on the command line does not exist</summary>
+        public const string PathMissing = "S2S-E910";
+        /// <summary>the operating system failed to read or write a path</summary>
+        public const string IoError = "S2S-E911";
+        /// <summary>a numeric command-line option is NaN, infinite or outside its range</summary>
+        public const string OptionNotFinite = "S2S-E912";
+        /// <summary>the system ran out of memory, file handles or processes</summary>
+        public const string ResourceLimit = "S2S-E913";
         /// <summary>a file in the bundle folder is not listed (warning with --lenient)</summary>
         public const string ExtraFile = "S2S-W001";
         /// <summary>affine depth was calibrated from the geometry</summary>
@@ -152,6 +190,9 @@ namespace Sketch2Scene.Core
             {"S2S-E014", "HashMismatch"},
             {"S2S-E015", "SizeMismatch"},
             {"S2S-E016", "FileUnlisted"},
+            {"S2S-E017", "NotRegularFile"},
+            {"S2S-E018", "FolderTooDeep"},
+            {"S2S-E019", "BundleChanged"},
             {"S2S-E020", "HeightmapResolution"},
             {"S2S-E021", "HeightmapByteCount"},
             {"S2S-E022", "TerrainSize"},
@@ -172,6 +213,12 @@ namespace Sketch2Scene.Core
             {"S2S-E051", "NonFinite"},
             {"S2S-E060", "DetailDensity"},
             {"S2S-E061", "WaterOutline"},
+            {"S2S-E062", "GltfIndex"},
+            {"S2S-E063", "GltfAccessorBounds"},
+            {"S2S-E064", "GltfComponentType"},
+            {"S2S-E065", "GltfNodeGraph"},
+            {"S2S-E066", "GltfTooLarge"},
+            {"S2S-E067", "GltfImage"},
             {"S2S-E101", "SceneMissing"},
             {"S2S-E102", "SceneNotJson"},
             {"S2S-E103", "SceneField"},
@@ -198,6 +245,16 @@ namespace Sketch2Scene.Core
             {"S2S-E901", "Usage"},
             {"S2S-E902", "OutputExists"},
             {"S2S-E903", "WriteFailed"},
+            {"S2S-E904", "NoSpace"},
+            {"S2S-E905", "ReadOnlyFileSystem"},
+            {"S2S-E906", "PermissionDenied"},
+            {"S2S-E907", "WrongKindOfPath"},
+            {"S2S-E908", "NameTooLong"},
+            {"S2S-E909", "BadPath"},
+            {"S2S-E910", "PathMissing"},
+            {"S2S-E911", "IoError"},
+            {"S2S-E912", "OptionNotFinite"},
+            {"S2S-E913", "ResourceLimit"},
             {"S2S-W001", "ExtraFile"},
             {"S2S-W101", "AffineCalibrated"},
             {"S2S-W102", "LargeHoles"},
