@@ -175,3 +175,42 @@ def test_terrain_tiles_carry_the_whole_grids_normals(compiled, tmp_path):
             np.testing.assert_array_equal(hi, pts.max(axis=0))
             seen += len(pts)
     assert seen >= r * r
+
+
+def shifted_example(**kw):
+    """The example bundle moved off the origin (asymmetric in x and z, raised), so that
+    a mirrored or unrotated axis shows in the bounds."""
+    from dataclasses import replace
+
+    b = example_bundle(**kw)
+    d = np.array([37.0, 4.5, -61.0])
+    t = b.terrain
+    b.terrain = replace(t, position_m=tuple(np.add(t.position_m, d)))
+    b.water = [replace(w, level_m=w.level_m + d[1], outline_m=[(x + d[0], z + d[2]) for x, z in w.outline_m]) for w in b.water]
+    b.prefabs = [replace(p, position_m=tuple(np.add(p.position_m, d)), footprint_m=[(x + d[0], z + d[2]) for x, z in p.footprint_m])
+                 for p in b.prefabs]
+    b.trees = [replace(tr, position_m=tuple(np.add(tr.position_m, d))) for tr in b.trees]
+    return b
+
+
+@pytest.mark.parametrize("suffix,up", [(".usdc", "y"), (".usdz", "z"), (".usda", "z")])
+def test_blender_puts_everything_where_the_bundle_does(tmp_path, suffix, up):
+    """Blender's import, in world space: terrain bounds, water flat at its level facing
+    up, and every part of every prefab and tree at its pose (bounds), for both up axes."""
+    from tests.usd.world_oracle import blender_world, world_problems
+
+    write_bundle(shifted_example(resolution=33), tmp_path / "b")
+    bundle = read_bundle(tmp_path / "b")
+    out = tmp_path / f"scene{suffix}"
+    export_usd(bundle, out, UsdOptions(up_axis=up))
+    assert world_problems(bundle, blender_world(out, tmp_path)) == []
+
+
+def test_every_prim_is_typed(tmp_path):
+    from pxr import Usd
+
+    b = example_bundle(resolution=33)
+    out = tmp_path / "s.usda"
+    export_usd(b, out)
+    stage = Usd.Stage.Open(str(out))
+    assert [str(p.GetPath()) for p in stage.TraverseAll() if not p.GetTypeName()] == []

@@ -57,6 +57,11 @@ def _material(stage, path: str, color=(0.5, 0.5, 0.5), roughness=0.8, metallic=0
     through primvars:st."""
     from pxr import Sdf, UsdShade
 
+    from pxr import UsdGeom
+
+    looks = path.rsplit("/", 1)[0]
+    if not stage.GetPrimAtPath(looks).IsValid():
+        UsdGeom.Scope.Define(stage, looks)  # a typed group: importers drop typeless prims
     mat = UsdShade.Material.Define(stage, path)
     surf = UsdShade.Shader.Define(stage, f"{path}/PreviewSurface")
     surf.CreateIdAttr("UsdPreviewSurface")
@@ -257,6 +262,9 @@ def export_usd(bundle: Bundle, out_path: Path, options: UsdOptions | None = None
                 counts["terrain_tiles"] += 1
 
         # ---------------------------------------------------------------- water
+        # Every group is typed (Xform or Scope): Blender's importer drops a typeless prim
+        # with its transform, which left the water unrotated (a vertical sheet).
+        UsdGeom.Xform.Define(stage, "/World/Water")
         water_mat = _material(stage, "/World/Water/Looks/Water", color=(0.12, 0.32, 0.45), roughness=0.05, opacity=0.75)
         for wb in bundle.water:
             outline = np.asarray(wb.outline_m, float)
@@ -270,7 +278,7 @@ def export_usd(bundle: Bundle, out_path: Path, options: UsdOptions | None = None
             counts["water"] += 1
 
         # ---------------------------------------------------------------- prototypes
-        stage.CreateClassPrim("/World/Prototypes")  # not rendered itself; referenced by instances
+        stage.CreateClassPrim("/World/Prototypes").SetTypeName("Scope")  # not rendered itself; referenced by instances
         proto_path = {}
         for asset in bundle.assets:
             ppath = f"/World/Prototypes/{_ident(asset.id)}"
@@ -320,6 +328,7 @@ def export_usd(bundle: Bundle, out_path: Path, options: UsdOptions | None = None
                 ipath = f"/World/Trees/cell_{ci}_{cj}"
                 inst = UsdGeom.PointInstancer.Define(stage, ipath)
                 targets = []
+                UsdGeom.Scope.Define(stage, f"{ipath}/Prototypes")
                 for k, pid in enumerate(proto_ids):
                     ref = UsdGeom.Xform.Define(stage, f"{ipath}/Prototypes/{_ident(pid)}").GetPrim()
                     ref.GetReferences().AddInternalReference(Sdf.Path(proto_path[asset_of[pid]]))
@@ -335,6 +344,9 @@ def export_usd(bundle: Bundle, out_path: Path, options: UsdOptions | None = None
                 inst.CreateOrientationsAttr(Vt.QuathArray([Gf.Quath(float(w), float(x), float(y), float(z)) for x, y, z, w in q]))
                 inst.CreateScalesAttr(_vec3f([[tr.width_scale, tr.height_scale, tr.width_scale] for tr in trees]))
                 counts["trees"] += len(trees)
+        untyped = [str(p.GetPath()) for p in stage.TraverseAll() if not p.GetTypeName()]
+        if untyped:
+            raise AssertionError(f"untyped USD prims: {untyped[:5]}")  # a bug here, not bad input
         stage.GetRootLayer().Save()
         del stage
         if suffix == ".usdz":
