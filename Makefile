@@ -5,16 +5,19 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test bench bench-smoke codes examples clean
+.PHONY: demo test bench bench-smoke codes examples clean system-tools-demo system-tools-test system-tools-bench
 
 GLTF_VALIDATOR := gltf-validator@2.0.0-dev.3.10
+# three.js for `sketch2scene view`, vendored here and served from disk (nothing is
+# fetched when the viewer runs).
+THREE := three@0.187.0
 
-$(STAMP): pyproject.toml Makefile
+$(STAMP): pyproject.toml Makefile | system-tools-demo
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
 	$(PY) -m pip install --quiet -e '.[test,understand]'
-	# The Khronos glTF-Validator, used by the asset tests.
-	mkdir -p $(VENV)/node && npm install --silent --no-audit --no-fund --prefix $(VENV)/node $(GLTF_VALIDATOR)
+	# The Khronos glTF-Validator, used by the asset tests, and three.js for the viewer.
+	mkdir -p $(VENV)/node && npm install --silent --no-audit --no-fund --prefix $(VENV)/node $(GLTF_VALIDATOR) $(THREE)
 	touch $(STAMP)
 
 # Blender as a Python module, in its own environment: the USD import tests run it in
@@ -27,14 +30,18 @@ $(BLENDER_STAMP):
 	$(BLENDER_VENV)/bin/python -m pip install --quiet bpy==4.5.3
 	touch $(BLENDER_STAMP)
 
-demo: $(STAMP)
+# The Debian packages each target uses (Mono, Node.js, Chromium, ...): installed when
+# missing as root, else the one command to run is printed and make stops.
+system-tools-demo system-tools-test system-tools-bench:
+	@bash .ci/system-tools $(@:system-tools-%=%)
+
+demo: system-tools-demo $(STAMP)
 	$(VENV)/bin/sketch2scene demo -o build/demo
 
-test: $(STAMP) $(BLENDER_STAMP)
+test: system-tools-test $(STAMP) $(BLENDER_STAMP)
 	$(PY) -m pytest -q
 
-bench: $(STAMP)
-	@ldconfig -p | grep -q libusb-1.0 || (apt-get update -qq && apt-get install -y -qq libusb-1.0-0)
+bench: system-tools-bench $(STAMP)
 	$(PY) -m pip install --quiet -e '.[test,understand,bench]'
 	$(PY) bench/run.py
 	$(PY) bench/rugged_sweep.py

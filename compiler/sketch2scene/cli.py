@@ -57,17 +57,32 @@ def cmd_info(args) -> int:
 
 
 def cmd_codes(args) -> int:
+    import difflib
+
     from .errors import codes_csharp, codes_document
     from .jsonio import schemas_dir
 
-    text = codes_document()
-    if args.write:
-        (schemas_dir() / "error-codes.json").write_text(text, "utf-8")
-        cs = schemas_dir().parent / "unity_package" / "Runtime" / "Core" / "ErrorCodes.cs"
-        if cs.parent.is_dir():
-            cs.write_text(codes_csharp(), "utf-8")
-    else:
-        sys.stdout.write(text)
+    if not args.write:
+        sys.stdout.write(codes_document())
+        return 0
+    root = schemas_dir().parent
+    targets = [(schemas_dir() / "error-codes.json", codes_document())]
+    cs = root / "unity_package" / "Runtime" / "Core" / "ErrorCodes.cs"
+    if cs.parent.is_dir():
+        targets.append((cs, codes_csharp()))
+    changed = 0
+    for path, text in targets:
+        old = path.read_text("utf-8") if path.is_file() else ""
+        if old == text:
+            print(f"{path}: up to date")
+            continue
+        rel = path.relative_to(root).as_posix()
+        sys.stdout.writelines(difflib.unified_diff(old.splitlines(True), text.splitlines(True), f"a/{rel}", f"b/{rel}"))
+        path.write_text(text, "utf-8")
+        print(f"{path}: written")
+        changed += 1
+    if not changed:
+        print("nothing to write: the code tables match errors.py")
     return 0
 
 
@@ -378,7 +393,9 @@ def build_parser() -> argparse.ArgumentParser:
     i.set_defaults(func=cmd_info)
 
     c = sub.add_parser("codes", help="print (or --write) schemas/error-codes.json and the C# ErrorCodes.cs")
-    c.add_argument("--write", action="store_true")
+    c.add_argument("--write", action="store_true",
+                   help="regenerate schemas/error-codes.json and unity_package/Runtime/Core/ErrorCodes.cs in the "
+                        "source tree from errors.py: prints a diff, writes only files that changed")
     c.set_defaults(func=cmd_codes)
 
     e = sub.add_parser("example", help="write a small built-in example bundle")

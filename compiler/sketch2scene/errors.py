@@ -73,6 +73,10 @@ CODES: dict[str, tuple[str, str]] = {
     "S2S-E130": ("ModelsExtraMissing", "the optional models extra (torch, transformers, OpenCV) is not installed"),
     "S2S-E131": ("ModelFiles", "a model folder lacks its config, weights or processor files"),
     "S2S-E132": ("ImageUnreadable", "the input image is not a readable picture, or is out of range"),
+    # --- set-up, first run and the viewer
+    "S2S-E150": ("SystemToolsMissing", "a system package that make demo/test/bench use is missing and cannot be installed without root"),
+    "S2S-E151": ("ViewerToolMissing", "the viewer's vendored three.js or headless Chromium is not installed"),
+    "S2S-E152": ("ViewerFailed", "the viewer page reported an error or its screenshot could not be taken"),
     # --- usage / internal
     "S2S-E901": ("Usage", "command-line usage error"),
     "S2S-E902": ("OutputExists", "the output path exists and is not a bundle"),

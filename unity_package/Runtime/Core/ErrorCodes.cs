@@ -114,6 +114,12 @@ namespace Sketch2Scene.Core
         public const string ModelFiles = "S2S-E131";
         /// <summary>the input image is not a readable picture, or is out of range</summary>
         public const string ImageUnreadable = "S2S-E132";
+        /// <summary>a system package that make demo/test/bench use is missing and cannot be installed without root</summary>
+        public const string SystemToolsMissing = "S2S-E150";
+        /// <summary>the viewer's vendored three.js or headless Chromium is not installed</summary>
+        public const string ViewerToolMissing = "S2S-E151";
+        /// <summary>the viewer page reported an error or its screenshot could not be taken</summary>
+        public const string ViewerFailed = "S2S-E152";
         /// <summary>command-line usage error</summary>
         public const string Usage = "S2S-E901";
         /// <summary>the output path exists and is not a bundle</summary>
@@ -195,6 +201,9 @@ namespace Sketch2Scene.Core
             {"S2S-E130", "ModelsExtraMissing"},
             {"S2S-E131", "ModelFiles"},
             {"S2S-E132", "ImageUnreadable"},
+            {"S2S-E150", "SystemToolsMissing"},
+            {"S2S-E151", "ViewerToolMissing"},
+            {"S2S-E152", "ViewerFailed"},
             {"S2S-E901", "Usage"},
             {"S2S-E902", "OutputExists"},
             {"S2S-E903", "WriteFailed"},
