@@ -172,6 +172,26 @@ def schemas_dir() -> Path:
     raise FileNotFoundError("schemas/ not found beside the sketch2scene package")
 
 
+# Schemas whose keywords mean the same in draft 7 as in 2020-12 (no prefixItems,
+# unevaluated*, dynamic refs, format): a valid document is confirmed by fastjsonschema's
+# compiled validator, 20-50x faster on a million trees; only an invalid one goes
+# through jsonschema for its full list of problems.
+_FAST_SCHEMAS = frozenset({"placements.schema.json"})
+
+
+@lru_cache(maxsize=None)
+def _fast_validator(schema_name: str):
+    if schema_name not in _FAST_SCHEMAS:
+        return None
+    try:
+        import fastjsonschema
+    except ImportError:
+        return None
+    schema = json.loads((schemas_dir() / schema_name).read_text("utf-8"))
+    schema["$schema"] = "http://json-schema.org/draft-07/schema#"
+    return fastjsonschema.compile(schema)
+
+
 @lru_cache(maxsize=None)
 def validator_for(schema_name: str):
     import jsonschema
@@ -187,6 +207,15 @@ def schema_problems(doc: Any, schema_name: str, *, file: str, code: str = "S2S-E
 
     `code_for(error)` may give a more specific code than `code` for a jsonschema error.
     """
+    fast = _fast_validator(schema_name)
+    if fast is not None:
+        import fastjsonschema
+
+        try:
+            fast(doc)
+            return []
+        except fastjsonschema.JsonSchemaException:
+            pass  # invalid: jsonschema below finds every problem with its pointer
     problems = []
     errors = sorted(validator_for(schema_name).iter_errors(doc), key=lambda e: (list(map(str, e.absolute_path)), e.message))
     for err in errors[:200]:

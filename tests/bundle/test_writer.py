@@ -150,8 +150,9 @@ def test_failing_writer_like_a_full_disk_keeps_the_old_bundle(tmp_path, monkeypa
         return fh
 
     monkeypatch.setattr(builtins, "open", full_disk_open)
-    with pytest.raises(OSError):
+    with pytest.raises(S2SError) as err:
         write_bundle(example_bundle(seed=2), target)
+    assert err.value.problems[0].code == "S2S-E904"
     monkeypatch.undo()
     assert _manifest(target) == before
     assert sorted(p.name for p in tmp_path.iterdir()) == ["b"]

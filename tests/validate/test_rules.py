@@ -91,12 +91,74 @@ CASES = {
     "S2S-E061": lambda r: edit_json(r, "manifest.json", _set(["water", 0, "outline", 0], [9000.0, 0.0])),
 }
 
-# Codes that only the compiler (scene input), the CLI or the warnings use.
-NOT_VALIDATOR = {c for c in CODES if not c.startswith("S2S-E0")}
+def _edit_glb(root: Path, fn, rel: str = "assets/house.glb") -> None:
+    """Rewrite a .glb's JSON chunk through `fn(doc, blob)` (the BIN chunk kept as is)."""
+    import struct
+
+    data = (root / rel).read_bytes()
+    n = struct.unpack_from("<I", data, 12)[0]
+    doc = json.loads(data[20:20 + n])
+    pos = 20 + n
+    blob = data[pos + 8:]
+    fn(doc, blob)
+    js = json.dumps(doc).encode()
+    js += b" " * (-len(js) % 4)
+    out = struct.pack("<II", len(js), 0x4E4F534A) + js + data[pos:]
+    (root / rel).write_bytes(struct.pack("<4sII", b"glTF", 2, 12 + len(out)) + out)
+    rehash(root, rel)
+
+
+def _glb_cycle(doc, blob):
+    doc["nodes"].append({"name": "loop", "children": [0]})
+    doc["nodes"][0]["children"] = [1]
+
+
+def _glb_not_png_image(doc, blob):
+    doc["images"] = [{"bufferView": 0, "mimeType": "image/png"}]
+    doc["textures"] = [{"source": 0}]
+
+
+def _nest(root: Path, levels: int) -> None:
+    p = root / "deep"
+    for k in range(levels):
+        p = p / f"d{k}"
+    p.mkdir(parents=True)
+
+
+# The hardening cases: special files, links and depth in the folder; tampered glTF.
+HARDENING_CASES = {
+    "S2S-E017": lambda r: ((r / ALBEDO).unlink(), os.mkfifo(r / ALBEDO)),
+    "S2S-E018": lambda r: _nest(r, 40),
+    "S2S-E062": lambda r: _edit_glb(r, lambda d, b: d["accessors"][0].update(bufferView=99)),
+    "S2S-E063": lambda r: _edit_glb(r, lambda d, b: d["bufferViews"][0].update(byteLength=10**6)),
+    "S2S-E064": lambda r: _edit_glb(r, lambda d, b: d["accessors"][0].update(componentType=5124)),
+    "S2S-E065": lambda r: _edit_glb(r, _glb_cycle),
+    "S2S-E066": lambda r: _edit_glb(r, lambda d, b: d["accessors"][0].update(count=10**9)),
+    "S2S-E067": lambda r: _edit_glb(r, _glb_not_png_image),
+}
+
+# Codes that only the compiler (scene input), the CLI or the warnings use; and the
+# one a reader gives when a writer keeps swapping the bundle under it (tests/hardening).
+NOT_VALIDATOR = {c for c in CODES if not c.startswith("S2S-E0")} | {"S2S-E019"}
 
 
 def test_every_validator_code_has_a_case():
-    assert set(CASES) == set(CODES) - NOT_VALIDATOR
+    assert set(CASES) | set(HARDENING_CASES) == set(CODES) - NOT_VALIDATOR
+
+
+@pytest.mark.parametrize("code", sorted(HARDENING_CASES))
+def test_hardened_bundle_reports_its_code(bundle_dir, code):
+    HARDENING_CASES[code](bundle_dir)
+    problems = validate_bundle(bundle_dir)
+    assert code in {p.code for p in problems}, [p.format() for p in problems]
+
+
+def test_unlisted_links_and_fifos_in_the_folder_are_reported_not_followed(bundle_dir):
+    os.symlink("/etc", bundle_dir / "etc")
+    os.symlink("loop", bundle_dir / "loop")
+    os.mkfifo(bundle_dir / "pipe")
+    problems = validate_bundle(bundle_dir)
+    assert [(p.code, p.file) for p in problems] == [("S2S-E011", "etc"), ("S2S-E011", "loop"), ("S2S-E017", "pipe")]
 
 
 def test_intact_bundle_is_valid(bundle_dir):

@@ -31,7 +31,7 @@ class AssetEntry:
 
 
 def load_asset_catalog(path: Path) -> list[AssetEntry]:
-    from ..validate.rules import glb_problem
+    from ..validate.rules import MAX_GLB_BYTES, glb_problem
 
     name = str(path)
     assets, root = jsonio.read_catalog(Path(path), fmt="sketch2scene.assets/1", items="assets", code="S2S-E114", what="asset catalog")
@@ -52,7 +52,10 @@ def load_asset_catalog(path: Path) -> list[AssetEntry]:
             ok = False
         if not ok:
             raise fail("S2S-E114", "asset file is missing or outside the catalog folder", file=name, pointer=f"{ptr}/path", actual=rel)
-        blob = file.read_bytes()
+        try:
+            blob = jsonio.read_regular(file, limit=MAX_GLB_BYTES, what="asset", too_large_code="S2S-E114")
+        except OSError as exc:
+            raise fail("S2S-E114", f"asset cannot be read: {exc.strerror or exc}", file=name, pointer=f"{ptr}/path", actual=rel) from None
         problem = glb_problem(blob, rel)
         if problem is not None:
             raise fail("S2S-E114", f"asset is not a valid .glb: {problem.message}", file=name, pointer=f"{ptr}/path", actual=rel)

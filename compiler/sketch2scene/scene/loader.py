@@ -153,7 +153,7 @@ def load_scene(root: Path) -> Scene:
     root = Path(root)
     scene_file = root / SCENE_FILE
     try:
-        data = scene_file.read_bytes()
+        data = jsonio.read_regular(scene_file, limit=jsonio.MAX_JSON_BYTES, what="scene.json", too_large_code="S2S-E110")
     except OSError as exc:
         raise fail("S2S-E101", f"cannot read scene.json: {exc.strerror or exc}", file=str(scene_file)) from None
     doc = jsonio.parse_json(data, file=SCENE_FILE, code="S2S-E102")

@@ -18,7 +18,9 @@ from PIL import Image
 from .. import jsonio
 from ..errors import Problem, fail
 
-MAX_INSTANCES = 100_000
+MAX_INSTANCES = 10_000
+MAX_POLYGON_POINTS = 100_000  # per instance, all its polygons together
+MAX_POLYGON_PERIMETER_PER_PX = 512  # outline length (L-infinity steps) per pixel of h + w
 
 
 @dataclass
@@ -125,6 +127,17 @@ def _decode(seg: Any, shape: tuple[int, int], root: Path, iid: str, k: int) -> t
         flat = [v for p in seg for v in p]
         if not all(isinstance(v, (int, float)) and not isinstance(v, bool) and np.isfinite(v) for v in flat):
             return _bad(iid, k, "polygon coordinates must be finite numbers")
+        # pycocotools rasterizes in 32-bit integers at 5x and walks every edge: bounded
+        # coordinates, point count and perimeter keep it inside its arrays and memory.
+        side = max(h, w)
+        if len(flat) > 2 * MAX_POLYGON_POINTS:
+            return _bad(iid, k, f"polygons have more than {MAX_POLYGON_POINTS} points in all", len(flat) // 2)
+        if not all(-side <= v <= 2 * side for v in flat):
+            return _bad(iid, k, f"polygon coordinates must lie in -{side}..{2 * side} (one image size around the image)",
+                        [min(flat), max(flat)])
+        perimeter = sum(float(np.abs(np.diff(np.asarray(p + p[:2], float).reshape(-1, 2), axis=0)).max(axis=1).sum()) for p in seg)
+        if perimeter > MAX_POLYGON_PERIMETER_PER_PX * (h + w):
+            return _bad(iid, k, "polygon outlines are too long for the image", round(perimeter))
         rles = cocomask.frPyObjects([[float(v) for v in p] for p in seg], h, w)
         return _crop_rle(cocomask.merge(rles))
     if isinstance(seg, dict) and "png" in seg:
@@ -151,7 +164,11 @@ def _decode(seg: Any, shape: tuple[int, int], root: Path, iid: str, k: int) -> t
 def load_instances(path: Path, root: Path, shape: tuple[int, int]) -> tuple[list[Instance], list[Problem]]:
     """Decoded instances and one problem per bad instance (empty, mis-sized, unknown
     encoding, duplicate id). The document itself being malformed raises S2S-E103."""
-    doc = jsonio.parse_json(Path(path).read_bytes(), file="objects.json", code="S2S-E102")
+    try:
+        data = jsonio.read_regular(Path(path), limit=jsonio.MAX_JSON_BYTES, what="objects.json", too_large_code="S2S-E110")
+    except OSError as exc:
+        raise fail("S2S-E105", f"cannot read objects.json: {exc.strerror or exc}", file="objects.json") from None
+    doc = jsonio.parse_json(data, file="objects.json", code="S2S-E102")
     if not isinstance(doc, dict) or not isinstance(doc.get("instances"), list):
         raise fail("S2S-E103", "objects.json must be an object with an instances list", file="objects.json", pointer="/instances")
     items = doc["instances"]

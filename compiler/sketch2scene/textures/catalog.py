@@ -128,9 +128,12 @@ def load_catalog(path: Path) -> list[TextureTile]:
     return tiles
 
 
+MAX_TEXTURE_BYTES = 256 * 1024**2
+
+
 def _as_png(path: Path) -> bytes:
     """The file as PNG bytes (re-encoded deterministically when it is not a PNG)."""
-    data = path.read_bytes()
+    data = jsonio.read_regular(path, limit=MAX_TEXTURE_BYTES, what="texture", too_large_code="S2S-E112")
     if data[:8] == b"\x89PNG\r\n\x1a\n":
         return data
     with Image.open(io.BytesIO(data)) as im:

@@ -282,7 +282,7 @@ def export_usd(bundle: Bundle, out_path: Path, options: UsdOptions | None = None
             ppath = f"/World/Prototypes/{_ident(asset.id)}"
             xf = UsdGeom.Xform.Define(stage, ppath)
             Usd.ModelAPI(xf.GetPrim()).SetKind(Kind.Tokens.component)
-            parsed = read_glb(bundle.blobs[asset.path])
+            parsed = read_glb(bundle.blobs[asset.path], asset.path)
             image_files = {}
             for k, img in enumerate(parsed.images):
                 ext = ".jpg" if "jpeg" in img.mime_type else ".png"

@@ -1,18 +1,52 @@
 """`sketch2scene validate`: every problem of a bundle, each with its code and location."""
 from __future__ import annotations
 
+import errno
+import os
 from pathlib import Path
 
 from ..errors import Problem
 from .rules import DOCUMENT_RULES, BundleContext, ManifestRule
 
 
+MAX_RETRIES = 5
+
+
 def check_bundle(root: Path) -> BundleContext:
-    """Run every rule on the bundle folder `root`; the context holds problems and data."""
-    ctx = BundleContext(Path(root))
-    if not ctx.root.is_dir():
-        ctx.add(Problem("S2S-E001", "bundle folder does not exist", file=str(root)))
-        return ctx
+    """Run every rule on the bundle folder `root`; the context holds problems and data.
+
+    A writer swaps a new bundle in with one atomic exchange of the folder, so a reader
+    that started on the old folder may read later files from the new one. The folder
+    is held open (its inode cannot be reused) and compared with the path after the
+    rules ran: if the path now names another folder, the read saw a rewrite and is
+    repeated, so the result always describes one build."""
+    root = Path(root)
+    for _ in range(MAX_RETRIES):
+        try:
+            fd = os.open(root, os.O_RDONLY | os.O_DIRECTORY)
+        except OSError as exc:
+            ctx = BundleContext(root)
+            what = "does not exist" if exc.errno == errno.ENOENT else f"cannot be opened: {exc.strerror or exc}"
+            ctx.add(Problem("S2S-E001", f"bundle folder {what}", file=str(root)))
+            return ctx
+        try:
+            before = os.fstat(fd)
+            ctx = _check_once(root)
+            try:
+                after = os.stat(root)
+            except OSError:
+                after = None
+        finally:
+            os.close(fd)
+        if after is not None and (after.st_dev, after.st_ino) == (before.st_dev, before.st_ino):
+            return ctx
+    ctx = BundleContext(root)
+    ctx.add(Problem("S2S-E019", f"the bundle was rewritten during each of {MAX_RETRIES} reads; try again", file=str(root)))
+    return ctx
+
+
+def _check_once(root: Path) -> BundleContext:
+    ctx = BundleContext(root)
     ManifestRule().check(ctx)
     if ctx.manifest is None:
         return ctx

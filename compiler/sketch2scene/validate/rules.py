@@ -12,7 +12,6 @@ import hashlib
 import math
 import os
 import re
-import struct
 from pathlib import Path, PurePosixPath
 from typing import Any, Iterable
 
@@ -84,8 +83,16 @@ class BundleContext:
                 target = os.readlink(current)
                 self.add(Problem("S2S-E011", "path goes through a symbolic link", file=rel, pointer=pointer, actual=target))
                 return False
-        if not current.is_file():
+        try:
+            mode = os.lstat(current).st_mode
+        except OSError:
+            mode = None
+        if mode is None:
             self.add(Problem("S2S-E012", "file does not exist", file=rel, pointer=pointer))
+            return False
+        kind = jsonio.special_file_kind(mode)
+        if kind:
+            self.add(Problem("S2S-E017", f"path is {kind}, not a regular file; it was not opened", file=rel, pointer=pointer))
             return False
         if rel not in self.files and rel != MANIFEST_PATH:
             self.add(Problem("S2S-E013", "file is not listed in manifest.files", file=rel, pointer=pointer))
@@ -120,11 +127,11 @@ class ManifestRule(Rule):
             ctx.add(Problem("S2S-E011", "manifest.json is a symbolic link", file=MANIFEST_PATH))
             return
         try:
-            size = path.stat().st_size
-            if size > jsonio.MAX_JSON_BYTES:
-                ctx.add(Problem("S2S-E050", "manifest.json too large", file=MANIFEST_PATH, actual=size, expected=f"<= {jsonio.MAX_JSON_BYTES}"))
-                return
-            data = path.read_bytes()
+            data = jsonio.read_regular(path, limit=jsonio.MAX_JSON_BYTES, what="manifest.json")
+        except S2SError as exc:
+            ctx.problems.extend(Problem(p.code, p.message, file=MANIFEST_PATH, actual=p.actual, expected=p.expected)
+                                for p in exc.problems)
+            return
         except OSError as exc:
             ctx.add(Problem("S2S-E001", f"cannot read manifest.json: {exc.strerror or exc}", file=MANIFEST_PATH))
             return
@@ -216,7 +223,12 @@ class FilesRule(Rule):
             if rel in ctx.bad_files:
                 continue
             path = ctx.root / rel
-            size = path.stat().st_size
+            try:
+                size = os.stat(path).st_size
+            except OSError as exc:
+                ctx.add(Problem("S2S-E012", f"file cannot be read: {exc.strerror or exc}", file=rel))
+                ctx.bad_files.add(rel)
+                continue
             if size != entry["bytes"]:
                 ctx.add(Problem("S2S-E015", "byte count differs from manifest.files", file=rel,
                                 pointer=f"/files/{_escape(rel)}/bytes", actual=size, expected=entry["bytes"]))
@@ -226,7 +238,16 @@ class FilesRule(Rule):
                 ctx.add(Problem("S2S-E050", "file too large", file=rel, actual=size, expected=f"<= {MAX_FILE_BYTES}"))
                 ctx.bad_files.add(rel)
                 continue
-            data = path.read_bytes()
+            try:
+                data = jsonio.read_regular(path, limit=entry["bytes"], what="bundle file")
+            except S2SError as exc:
+                ctx.problems.extend(Problem(p.code, p.message, file=rel, actual=p.actual, expected=p.expected) for p in exc.problems)
+                ctx.bad_files.add(rel)
+                continue
+            except OSError as exc:
+                ctx.add(Problem("S2S-E012", f"file cannot be read: {exc.strerror or exc}", file=rel))
+                ctx.bad_files.add(rel)
+                continue
             digest = hashlib.sha256(data).hexdigest()
             if digest != entry["sha256"]:
                 ctx.add(Problem("S2S-E014", "sha256 differs from manifest.files", file=rel,
@@ -235,13 +256,64 @@ class FilesRule(Rule):
                 continue
             ctx.store(rel, data)
         listed = set(ctx.files) | {MANIFEST_PATH}
-        walk = [(Path(d).relative_to(ctx.root).as_posix(), dirnames, filenames) for d, dirnames, filenames in os.walk(ctx.root)]
-        folders = {f"{d}/{n}" if d != "." else n for d, dirnames, _ in walk for n in dirnames}
-        for d, _, filenames in sorted(walk):
-            for name in sorted(filenames):
-                rel = f"{d}/{name}" if d != "." else name
-                if rel not in listed and not is_unity_meta(rel, listed, folders):
-                    ctx.add(Problem("S2S-E016", "file in the bundle folder is not listed in manifest.files", file=rel))
+        folders, files, links, special = walk_bundle(ctx)
+        for rel, target in links:
+            ctx.add(Problem("S2S-E011", "the bundle folder holds a symbolic link (bundles hold regular files only)", file=rel, actual=target))
+        for rel, kind in special:
+            ctx.add(Problem("S2S-E017", f"the bundle folder holds {kind}", file=rel))
+        for rel in files:
+            if rel not in listed and not is_unity_meta(rel, listed, folders):
+                ctx.add(Problem("S2S-E016", "file in the bundle folder is not listed in manifest.files", file=rel))
+
+
+MAX_FOLDER_DEPTH = 32
+MAX_FOLDER_ENTRIES = 100_000
+
+
+def walk_bundle(ctx: BundleContext) -> tuple[set[str], list[str], list[tuple[str, str]], list[tuple[str, str]]]:
+    """Folders, regular files, links (rel, target) and special files (rel, kind) under
+    the bundle root, sorted, without following links; stops with S2S-E018 past
+    MAX_FOLDER_DEPTH levels or MAX_FOLDER_ENTRIES entries (no recursion, no unbounded list)."""
+    folders: set[str] = set()
+    files: list[str] = []
+    links: list[tuple[str, str]] = []
+    special: list[tuple[str, str]] = []
+    stack = [(ctx.root, "", 0)]
+    seen = 0
+    while stack:
+        here, prefix, depth = stack.pop()
+        try:
+            with os.scandir(here) as it:
+                entries = sorted(it, key=lambda e: e.name)
+        except OSError as exc:
+            ctx.add(Problem("S2S-E012", f"folder cannot be listed: {exc.strerror or exc}", file=prefix.rstrip("/") or "."))
+            continue
+        for e in entries:
+            seen += 1
+            if seen > MAX_FOLDER_ENTRIES:
+                ctx.add(Problem("S2S-E018", "the bundle folder holds too many entries", expected=f"<= {MAX_FOLDER_ENTRIES}"))
+                return folders, sorted(files), links, special
+            rel = prefix + e.name
+            if e.is_symlink():
+                try:
+                    links.append((rel, os.readlink(e.path)))
+                except OSError:
+                    links.append((rel, "?"))
+            elif e.is_dir(follow_symlinks=False):
+                if depth + 1 >= MAX_FOLDER_DEPTH:
+                    ctx.add(Problem("S2S-E018", "the bundle folder is nested too deeply", file=rel, expected=f"<= {MAX_FOLDER_DEPTH} levels"))
+                    continue
+                folders.add(rel)
+                stack.append((Path(e.path), rel + "/", depth + 1))
+            elif e.is_file(follow_symlinks=False):
+                files.append(rel)
+            else:
+                try:
+                    kind = jsonio.special_file_kind(e.stat(follow_symlinks=False).st_mode) or "a special file"
+                except OSError:
+                    kind = "a special file"
+                special.append((rel, kind))
+    return folders, sorted(files), links, special
 
 
 UNITY_META_SUFFIX = ".meta"
@@ -439,27 +511,19 @@ class AssetsRule(Rule):
 
 
 def glb_problem(data: bytes, rel: str) -> Problem | None:
-    """Parse a .glb header, JSON chunk and default scene; None when it is sound."""
+    """Parse a .glb (header, strict JSON chunk, every index, range and type, node
+    graph, embedded images) and check its default scene; None when it is sound."""
+    from ..assets.gltf_read import parse_glb
+
     if len(data) > MAX_GLB_BYTES:
         return Problem("S2S-E050", "asset too large", file=rel, actual=len(data), expected=f"<= {MAX_GLB_BYTES}")
-    if len(data) < 20:
-        return Problem("S2S-E042", "too short for a glTF binary", file=rel, actual=len(data))
-    magic, version, length = struct.unpack_from("<4sII", data, 0)
-    if magic != b"glTF" or version != 2:
-        return Problem("S2S-E042", "not a glTF 2.0 binary (bad magic or version)", file=rel, actual=[repr(magic), version])
-    if length != len(data):
-        return Problem("S2S-E042", "glTF header length differs from the file size", file=rel, actual=length, expected=len(data))
-    chunk_len, chunk_type = struct.unpack_from("<II", data, 12)
-    if chunk_type != 0x4E4F534A or 20 + chunk_len > len(data):
-        return Problem("S2S-E042", "first chunk is not a complete JSON chunk", file=rel)
     try:
-        import pygltflib
-
-        gltf = pygltflib.GLTF2.load_from_bytes(data)
-    except Exception as exc:
-        return Problem("S2S-E042", f"glTF does not parse: {exc}", file=rel)
-    if gltf.scene is None or not (0 <= gltf.scene < len(gltf.scenes or [])):
-        return Problem("S2S-E043", "glTF has no default scene (glTFast would instantiate nothing)", file=rel, actual=gltf.scene)
+        doc, _ = parse_glb(data, rel)
+    except S2SError as exc:
+        return exc.problems[0]
+    scene, scenes = doc.get("scene"), doc.get("scenes") or []
+    if not (isinstance(scene, int) and not isinstance(scene, bool) and 0 <= scene < len(scenes)):
+        return Problem("S2S-E043", "glTF has no default scene (glTFast would instantiate nothing)", file=rel, actual=scene)
     return None
 
 
