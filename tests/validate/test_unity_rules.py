@@ -79,7 +79,8 @@ def test_trailing_newline_in_an_id_is_refused(bundle_dir):
 
 
 def test_symlinked_meta_is_no_loophole(bundle_dir, tmp_path):
-    # A .meta beside a listed file is ignored by the listing check only; nothing reads it.
+    # A .meta beside a listed file is ignored by the listing check, but a bundle holds
+    # regular files only: a link, even one named like a .meta, is refused (never read).
     (tmp_path / "secret").write_text("x")
     os.symlink(tmp_path / "secret", bundle_dir / "manifest.json.meta")
-    assert _codes(bundle_dir) == []
+    assert _codes(bundle_dir) == ["S2S-E011"]
