@@ -90,7 +90,9 @@ def cmd_example(args) -> int:
     from .bundle.writer import write_bundle
     from .examples import example_bundle
 
-    write_bundle(example_bundle(resolution=args.resolution, n_layers=args.layers, seed=args.seed), Path(args.output))
+    bundle = example_bundle(resolution=args.resolution, n_layers=args.layers, seed=args.seed)
+    _heightmap_copies(args, bundle)
+    write_bundle(bundle, Path(args.output))
     print(f"wrote example bundle {args.output}")
     return 0
 
@@ -112,9 +114,28 @@ def _compile_options(args):
 def _check_resolutions(args) -> None:
     r, a = args.heightmap_resolution, args.alphamap_resolution
     if r is not None and not (33 <= r <= 4097 and (r - 1) & (r - 2) == 0):
-        raise SystemExit(_usage(f"--heightmap-resolution must be 2^n+1 in 33..4097, got {r}"))
+        raise SystemExit(_usage(f"--heightmap-resolution must be 2^n+1 in 33..4097 (a Unity terrain heightmap), got {r}; "
+                                "for Unreal's Landscape sizes (505, 1009, 2017, 4033, 8129) build at 2^n+1 and run "
+                                "`sketch2scene export-unreal`, which resamples"))
     if a is not None and not (16 <= a <= 4096 and a & (a - 1) == 0):
         raise SystemExit(_usage(f"--alphamap-resolution must be a power of two in 16..4096, got {a}"))
+
+
+def _heightmap_copies(args, bundle) -> None:
+    """--heightmap-format: the encodings written beside the RAW16 heightmap."""
+    from .bundle.manifest import heightmap_copies_for
+
+    formats = [f for v in (getattr(args, "heightmap_format", None) or []) for f in v.split(",") if f]
+    try:
+        bundle.terrain.heightmap_copies = heightmap_copies_for(formats)
+    except ValueError as exc:
+        raise SystemExit(_usage(f"--heightmap-format: {exc}"))
+
+
+def _add_heightmap_format(parser) -> None:
+    parser.add_argument("--heightmap-format", action="append", metavar="raw16|png16|exr",
+                        help="heightmap encodings in the bundle (repeat or comma-separate): raw16 always; png16 adds a 16-bit "
+                             "grayscale PNG, exr a 32-bit float EXR in meters (docs/bundle-format.md)")
 
 
 def _usage(message: str) -> int:
@@ -148,6 +169,7 @@ def cmd_compile(args) -> int:
     with StageProgress(args.quiet) as progress:
         result = compile_folder(Path(args.scene), _compile_options(args), on_stage=progress)
         progress("write")
+        _heightmap_copies(args, result.bundle)
         write_bundle(result.bundle, Path(args.output))
     for w in result.warnings:
         print(w.format(), file=sys.stderr)
@@ -196,6 +218,7 @@ def cmd_sketch(args) -> int:
                              Path(args.channels) if args.channels else None)
         result = compile_sketch(sketch, opts, _compile_options(args), scene_dir, on_stage=progress)
         progress("write")
+        _heightmap_copies(args, result.compile.bundle)
         write_bundle(result.compile.bundle, Path(args.output))
     for w in result.warnings:
         print(w.format(), file=sys.stderr)
@@ -403,6 +426,7 @@ def build_parser() -> argparse.ArgumentParser:
     e.add_argument("--resolution", type=int, default=65)
     e.add_argument("--layers", type=int, default=4)
     e.add_argument("--seed", type=int, default=0)
+    _add_heightmap_format(e)
     e.set_defaults(func=cmd_example)
 
     k = sub.add_parser("compile", help="compile a scene folder into a bundle")
@@ -410,6 +434,7 @@ def build_parser() -> argparse.ArgumentParser:
     k.add_argument("-o", "--output", required=True)
     k.add_argument("--heightmap-resolution", type=int, help="2^n+1 in 33..4097 (default: keeps the image's ground sampling)")
     k.add_argument("--alphamap-resolution", type=int, help="power of two (default: heightmap resolution - 1)")
+    _add_heightmap_format(k)
     k.add_argument("--water-depth", dest="water_depth_m", type=float, help="lake bed depth below the water level, meters")
     k.add_argument("--textures", help="texture catalog JSON (default: the built-in procedural library)")
     k.add_argument("--categories", help="category map JSON overriding the defaults: {category: {kind, archetype|species|detail}}")
@@ -435,6 +460,7 @@ def build_parser() -> argparse.ArgumentParser:
     sk.add_argument("--keep-scene", help="also keep the intermediate scene folder (format v1) here")
     sk.add_argument("--heightmap-resolution", type=int, help="2^n+1 in 33..4097")
     sk.add_argument("--alphamap-resolution", type=int, help="power of two")
+    _add_heightmap_format(sk)
     sk.add_argument("--textures", help="texture catalog JSON")
     sk.add_argument("--categories", help="category map JSON")
     sk.add_argument("--assets", help="asset catalog JSON of .glb files")

@@ -155,3 +155,35 @@ def test_failing_writer_like_a_full_disk_keeps_the_old_bundle(tmp_path, monkeypa
     monkeypatch.undo()
     assert _manifest(target) == before
     assert sorted(p.name for p in tmp_path.iterdir()) == ["b"]
+
+
+def test_heightmap_copies_round_trip_and_read_independently(tmp_path):
+    """--heightmap-format png16,exr: the PNG read by OpenCV holds the RAW's codes with
+    the top row north; the EXR read by OpenEXR holds world meters; the bundle reads
+    back with its copies and writes the same bytes again."""
+    import cv2
+    import OpenEXR
+
+    from sketch2scene.cli import main
+
+    assert main(["example", "-o", str(tmp_path / "b"), "--resolution", "33", "--heightmap-format", "png16",
+                 "--heightmap-format", "exr,raw16"]) == 0
+    m = json.loads((tmp_path / "b" / "manifest.json").read_text())
+    t = m["terrain"]
+    assert [(c["path"], c["encoding"], c["resolution"]) for c in t["heightmap_copies"]] == [
+        ("terrain/heightmap.png", "png16", 33), ("terrain/heightmap.exr", "exr32f", 33)]
+    raw = np.frombuffer((tmp_path / "b" / "terrain/heightmap.r16").read_bytes(), "<u2").reshape(33, 33)
+    png = cv2.imread(str(tmp_path / "b" / "terrain/heightmap.png"), cv2.IMREAD_UNCHANGED)
+    assert png.dtype == np.uint16 and png.shape == (33, 33)
+    np.testing.assert_array_equal(png[::-1], raw)
+    with OpenEXR.File(str(tmp_path / "b" / "terrain/heightmap.exr")) as f:
+        assert list(f.channels()) == ["R"]
+        exr = f.channels()["R"].pixels
+    assert exr.dtype == np.float32
+    want = t["position"][1] + raw / 65535.0 * t["size"][1]
+    np.testing.assert_allclose(exr[::-1], want, rtol=0, atol=1e-5)
+    back = read_bundle(tmp_path / "b")
+    assert back.terrain.heightmap_copies == ("png16", "exr32f")
+    files = serialize(back)
+    assert files["terrain/heightmap.exr"] == (tmp_path / "b" / "terrain/heightmap.exr").read_bytes()
+    assert files["manifest.json"] == (tmp_path / "b" / "manifest.json").read_bytes()

@@ -129,5 +129,19 @@ def test_csharp_validator_reports_the_same_code(build, tmp_path, code):
     assert code in codes and codes == {p.code for p in validate_bundle(root)}, (code, codes)
 
 
+def test_csharp_reads_and_validates_heightmap_copies(build, tmp_path):
+    """Both copies valid in C# too; a PNG16 one code off is found by decoding it."""
+    from tests.validate.test_rules import _png16_bumped
+
+    b = example_bundle(seed=4, resolution=33, n_layers=2)
+    b.terrain.heightmap_copies = ("png16", "exr32f")
+    write_bundle(b, tmp_path / "b")
+    _compare(build, tmp_path / "b")
+    assert tool(build, "validate", str(tmp_path / "b")).returncode == 0, tool(build, "validate", str(tmp_path / "b")).stdout
+    _png16_bumped(tmp_path / "b")
+    proc = tool(build, "validate", str(tmp_path / "b"), "--json")
+    assert {p["code"] for p in json.loads(proc.stdout)["problems"]} == {"S2S-E026"}
+
+
 def test_usage_error_exits_2(build):
     assert tool(build, "frobnicate").returncode == 2

@@ -27,7 +27,10 @@ SEED = 3
 
 
 def _write_base(root: Path) -> Path:
-    write_bundle(example_bundle(seed=SEED), root)
+    # With both heightmap copies, so that their schema rules are mutated too.
+    b = example_bundle(seed=SEED)
+    b.terrain.heightmap_copies = ("png16", "exr32f")
+    write_bundle(b, root)
     return root
 
 

@@ -29,6 +29,12 @@ def _write_png(root: Path, rel: str, array: np.ndarray) -> None:
     rehash(root, rel)
 
 
+def _png_bytes(array: np.ndarray) -> bytes:
+    buf = io.BytesIO()
+    Image.fromarray(array).save(buf, format="PNG")
+    return buf.getvalue()
+
+
 def _splat(root: Path) -> np.ndarray:
     return np.array(Image.open(root / SPLAT))
 
@@ -55,6 +61,35 @@ def _bump_pixel(root):
     _write_png(root, SPLAT, s)
 
 
+def _add_copy(root: Path, encoding: str, data: bytes | None = None, resolution: int | None = None, entries: int = 1) -> None:
+    """Give the bundle a heightmap copy (the right one unless `data` is given), listed
+    `entries` times in the manifest."""
+    from sketch2scene.bundle import codecs
+    from sketch2scene.bundle.manifest import HEIGHTMAP_COPY_PATHS
+
+    m = json.loads((root / "manifest.json").read_text())
+    t = m["terrain"]
+    r = t["heightmap"]["resolution"]
+    codes = codecs.decode_r16((root / "terrain/heightmap.r16").read_bytes(), r)
+    if data is None:
+        data = (codecs.encode_png16(codes) if encoding == "png16"
+                else codecs.encode_exr32f(codecs.heights_f32(codes, t["position"][1], t["size"][1])))
+    rel = HEIGHTMAP_COPY_PATHS[encoding]
+    (root / rel).write_bytes(data)
+    rehash(root, rel)
+    edit_json(root, "manifest.json", lambda d: d["terrain"].__setitem__(
+        "heightmap_copies", [{"path": rel, "encoding": encoding, "resolution": resolution or r}] * entries))
+
+
+def _png16_bumped(root: Path) -> None:
+    from sketch2scene.bundle import codecs
+
+    r = json.loads((root / "manifest.json").read_text())["terrain"]["heightmap"]["resolution"]
+    codes = codecs.decode_r16((root / "terrain/heightmap.r16").read_bytes(), r)
+    codes[5, 7] ^= 1
+    _add_copy(root, "png16", codecs.encode_png16(codes))
+
+
 CASES = {
     "S2S-E001": lambda r: (r / "manifest.json").unlink(),
     "S2S-E002": lambda r: (r / "manifest.json").write_text('{"format": "a", "format": "b"}'),
@@ -71,6 +106,11 @@ CASES = {
     "S2S-E021": lambda r: ((r / "terrain/heightmap.r16").write_bytes((r / "terrain/heightmap.r16").read_bytes()[:-2]),
                            rehash(r, "terrain/heightmap.r16")),
     "S2S-E022": lambda r: edit_json(r, "manifest.json", _set(["terrain", "size", 1], -5.0)),
+    "S2S-E023": lambda r: _add_copy(r, "png16", _png_bytes(np.zeros((65, 65), np.uint8))),
+    "S2S-E024": lambda r: _add_copy(r, "exr32f", b"\x76\x2f\x31\x01" + b"not an exr header" * 4),
+    "S2S-E025": lambda r: _add_copy(r, "exr32f", resolution=33),
+    "S2S-E026": _png16_bumped,
+    "S2S-E027": lambda r: _add_copy(r, "png16", entries=2),
     "S2S-E030": lambda r: ((r / SPLAT).write_bytes(b"\x89PNG\r\n\x1a\n garbage"), rehash(r, SPLAT)),
     "S2S-E031": lambda r: _write_png(r, SPLAT, np.full((32, 32, 4), (255, 0, 0, 0), np.uint8)),
     "S2S-E032": lambda r: _write_png(r, SPLAT, _splat(r)[:, :, :3]),
@@ -158,3 +198,23 @@ def test_missing_folder_and_usage_errors(tmp_path, capsys):
         main(["validate"])
     assert exc.value.code == 2
     assert "S2S-E901" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("encoding", ["png16", "exr32f"])
+def test_intact_heightmap_copies_are_valid(bundle_dir, encoding):
+    _add_copy(bundle_dir, encoding)
+    assert validate_bundle(bundle_dir) == []
+
+
+def test_exr_copy_with_one_wrong_height_is_caught(bundle_dir):
+    """Half a 16-bit step of tolerance: a sample one step off is reported."""
+    from sketch2scene.bundle import codecs
+
+    m = json.loads((bundle_dir / "manifest.json").read_text())["terrain"]
+    codes = codecs.decode_r16((bundle_dir / "terrain/heightmap.r16").read_bytes(), m["heightmap"]["resolution"])
+    h = codecs.heights_f32(codes, m["position"][1], m["size"][1])
+    h[3, 4] += m["size"][1] / 65535.0
+    _add_copy(bundle_dir, "exr32f", codecs.encode_exr32f(h))
+    problems = validate_bundle(bundle_dir)
+    assert [p.code for p in problems] == ["S2S-E026"]
+    assert problems[0].pointer == f"pixel (4, {m['heightmap']['resolution'] - 1 - 3})"

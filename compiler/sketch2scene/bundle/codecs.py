@@ -37,6 +37,88 @@ def decode_r16(data: bytes, resolution: int) -> np.ndarray:
     return np.frombuffer(data, dtype="<u2").reshape(resolution, resolution).astype(np.uint16)
 
 
+def heights_f32(heights: np.ndarray, base_y_m: float, size_y_m: float) -> np.ndarray:
+    """uint16 codes (R, R) -> world heights y in meters, float32 (computed in float64,
+    rounded once): what the EXR copy stores."""
+    return (base_y_m + heights.astype(np.float64) / 65535.0 * size_y_m).astype(np.float32)
+
+
+def encode_png16(heights: np.ndarray) -> bytes:
+    """uint16 (R, R), row 0 = south -> 16-bit grayscale PNG, top row = north (what
+    image tools, Unreal and Terrain3D show as north up)."""
+    return png_bytes(np.ascontiguousarray(np.asarray(heights, dtype=np.uint16)[::-1]), "I;16")
+
+
+def decode_png16(data: bytes) -> np.ndarray:
+    """16-bit grayscale PNG -> uint16 (H, W), row 0 = south; ValueError if not 16-bit gray."""
+    image = open_png(data)
+    if image.mode not in ("I;16", "I;16B") or image.info.get("transparency") is not None:
+        raise ValueError(f"mode is {image.mode}, expected 16-bit grayscale (I;16)")
+    return np.asarray(image, dtype=np.uint16)[::-1].copy()
+
+
+EXR_CHANNEL = "R"  # a lone R: Godot loads it as FORMAT_RF (Terrain3D's height format)
+
+
+def encode_exr32f(heights_m: np.ndarray) -> bytes:
+    """float32 (R, R) world heights, row 0 = south -> single-channel (R) 32-bit float
+    scanline EXR, ZIP compressed, top row = north."""
+    import tempfile
+
+    import OpenEXR
+
+    pixels = np.ascontiguousarray(np.asarray(heights_m, dtype=np.float32)[::-1])
+    header = {"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage}
+    with tempfile.TemporaryDirectory() as tmp:
+        path = os.path.join(tmp, "h.exr")
+        with OpenEXR.File(header, {EXR_CHANNEL: pixels}) as f:
+            f.write(path)
+        with open(path, "rb") as fh:
+            return fh.read()
+
+
+def exr_header_size(data: bytes) -> tuple[int, int, list[str]]:
+    """(width, height, channel names) of an EXR, from its header
+    only (before any pixel is decoded). ValueError when it does not open."""
+    import tempfile
+
+    import OpenEXR
+
+    if data[:4] != b"\x76\x2f\x31\x01":
+        raise ValueError("not an OpenEXR file (bad magic number)")
+    with tempfile.TemporaryDirectory() as tmp:
+        path = os.path.join(tmp, "h.exr")
+        with open(path, "wb") as fh:
+            fh.write(data)
+        try:
+            with OpenEXR.File(path, header_only=True) as f:
+                (x0, y0), (x1, y1) = f.header()["dataWindow"]
+                names = [c.name for c in f.header()["channels"]]
+        except Exception as exc:  # OpenEXR raises RuntimeError, KeyError... on corrupt data
+            raise ValueError(f"EXR header does not parse: {exc}") from exc
+    return int(x1 - x0 + 1), int(y1 - y0 + 1), names
+
+
+def decode_exr32f(data: bytes) -> np.ndarray:
+    """Single-channel (R) 32-bit float EXR -> float32 (H, W), row 0 = south."""
+    import tempfile
+
+    import OpenEXR
+
+    with tempfile.TemporaryDirectory() as tmp:
+        path = os.path.join(tmp, "h.exr")
+        with open(path, "wb") as fh:
+            fh.write(data)
+        try:
+            with OpenEXR.File(path) as f:
+                pixels = f.channels()[EXR_CHANNEL].pixels
+        except Exception as exc:
+            raise ValueError(f"EXR pixel data does not decode: {exc}") from exc
+    if pixels.dtype != np.float32 or pixels.ndim != 2:
+        raise ValueError(f"EXR channel {EXR_CHANNEL} is {pixels.dtype} {pixels.shape}, expected float32 (H, W)")
+    return pixels[::-1].copy()
+
+
 def parallel_kernel(fn):
     """numba-compile fn with parallel prange loops, cached on disk. Loop fusion is
     off: numba cannot see through indirect indices, and fusing two loops where the

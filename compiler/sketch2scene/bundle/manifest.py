@@ -27,6 +27,21 @@ PLACEMENTS_PATH = "placements.json"
 REPORT_PATH = "build-report.json"
 MANIFEST_PATH = "manifest.json"
 
+# --heightmap-format value -> the manifest encoding of the copy beside the RAW16
+# ("raw16" alone adds none), and each encoding's path.
+HEIGHTMAP_FORMATS = {"raw16": None, "png16": "png16", "exr": "exr32f"}
+HEIGHTMAP_COPY_PATHS = {"png16": "terrain/heightmap.png", "exr32f": "terrain/heightmap.exr"}
+
+
+def heightmap_copies_for(formats) -> tuple[str, ...]:
+    """--heightmap-format values (any order, repeats allowed) -> the model's copies,
+    in the fixed order png16, exr32f. Raises ValueError on an unknown format."""
+    unknown = [f for f in formats if f not in HEIGHTMAP_FORMATS]
+    if unknown:
+        raise ValueError(f"unknown heightmap format {unknown[0]!r}; choose from {', '.join(HEIGHTMAP_FORMATS)}")
+    wanted = {HEIGHTMAP_FORMATS[f] for f in formats} - {None}
+    return tuple(e for e in HEIGHTMAP_COPY_PATHS if e in wanted)
+
 
 def splat_path(k: int) -> str:
     return f"terrain/splat_{k}.png"
@@ -80,6 +95,8 @@ def manifest_document(bundle: Bundle, files: dict[str, dict[str, Any]]) -> dict[
             "position": _v(t.position_m),
             "size": _v(t.size_m),
             "heightmap": {"path": HEIGHTMAP_PATH, "resolution": t.heightmap_resolution, "encoding": "r16le"},
+            **({"heightmap_copies": [{"path": HEIGHTMAP_COPY_PATHS[e], "encoding": e, "resolution": t.heightmap_resolution}
+                                     for e in t.heightmap_copies]} if t.heightmap_copies else {}),
             "alphamap_resolution": t.alphamap_resolution,
             "splatmaps": [{"path": splat_path(k)} for k in range(n_splat)],
             "layers": [layer_to_json(layer) for layer in t.layers],

@@ -45,6 +45,9 @@ class Terrain:
     heights: np.ndarray  # uint16 (R, R)
     splat: np.ndarray  # uint8 (A, A, L)
     layers: list[TerrainLayer]
+    # Extra encodings written beside the RAW16 heightmap (HEIGHTMAP_COPY_ENCODINGS):
+    # "png16" (the RAW's codes, north up) and "exr32f" (world heights in meters).
+    heightmap_copies: tuple[str, ...] = ()
 
     @property
     def heightmap_resolution(self) -> int:

@@ -38,9 +38,10 @@ def read_bundle(root: Path) -> Bundle:
         heights=heights,
         splat=splat,
         layers=layers_from_json(t["layers"]),
+        heightmap_copies=tuple(c["encoding"] for c in t.get("heightmap_copies", [])),
     )
     densities = {d["name"]: codecs.decode_gray8(files(d["density"]["path"])) for d in m["details"]}
-    generated = {t["heightmap"]["path"], m["placements"], m["report"], *(s["path"] for s in t["splatmaps"]),
+    generated = {t["heightmap"]["path"], *(c["path"] for c in t.get("heightmap_copies", [])), m["placements"], m["report"], *(s["path"] for s in t["splatmaps"]),
                  *(d["density"]["path"] for d in m["details"])}
     blobs = {rel: files(rel) for rel in sorted(m["files"]) if rel not in generated}
     report = json.loads(files(m["report"]))

@@ -21,6 +21,7 @@ from pathlib import Path
 from ..errors import fail
 from . import codecs
 from .manifest import (
+    HEIGHTMAP_COPY_PATHS,
     HEIGHTMAP_PATH,
     MANIFEST_PATH,
     PLACEMENTS_PATH,
@@ -38,6 +39,9 @@ def serialize(bundle: Bundle) -> dict[str, bytes]:
     """Every file of the bundle by relative path, manifest.json included."""
     t = bundle.terrain
     files: dict[str, bytes] = {HEIGHTMAP_PATH: codecs.encode_r16(t.heights)}
+    for enc in t.heightmap_copies:
+        files[HEIGHTMAP_COPY_PATHS[enc]] = (codecs.encode_png16(t.heights) if enc == "png16"
+                                            else codecs.encode_exr32f(codecs.heights_f32(t.heights, t.position_m[1], t.size_m[1])))
     for k, data in enumerate(codecs.encode_splatmaps(t.splat)):
         files[splat_path(k)] = data
     for d in bundle.details:

@@ -153,6 +153,8 @@ def _integers(manifest: dict[str, Any]) -> dict[str, Any]:
     """The manifest with its integer fields as int: JSON Schema's "integer" accepts 33.0."""
     t = manifest["terrain"]
     t["heightmap"]["resolution"] = int(t["heightmap"]["resolution"])
+    for c in t.get("heightmap_copies", []):
+        c["resolution"] = int(c["resolution"])
     t["alphamap_resolution"] = int(t["alphamap_resolution"])
     for d in manifest["details"]:
         d["density"]["resolution"] = int(d["density"]["resolution"])
@@ -180,6 +182,8 @@ def referenced_paths(manifest: dict[str, Any]) -> Iterable[tuple[str, str]]:
     """(path, JSON pointer) of every file the manifest refers to."""
     t = manifest["terrain"]
     yield t["heightmap"]["path"], "/terrain/heightmap/path"
+    for k, c in enumerate(t.get("heightmap_copies", [])):
+        yield c["path"], f"/terrain/heightmap_copies/{k}/path"
     for k, s in enumerate(t["splatmaps"]):
         yield s["path"], f"/terrain/splatmaps/{k}/path"
     for k, layer in enumerate(t["layers"]):
@@ -289,6 +293,7 @@ class TerrainRule(Rule):
             ctx.add(Problem("S2S-E021", "heightmap RAW size is not resolution^2 * 2", file=hm,
                             actual=entry["bytes"], expected=r * r * 2))
             ctx.bad_files.add(hm)
+        self._copies(ctx, t)
         a = t["alphamap_resolution"]
         if not _is_pow2(a):
             ctx.add(Problem("S2S-E031", "alphamap resolution is not a power of two", file=MANIFEST_PATH,
@@ -343,6 +348,81 @@ class TerrainRule(Rule):
                 ctx.add(Problem("S2S-E033", f"splat weights do not sum to 255 at {int(bad.sum())} texels; first at the pixel given (PNG rows, top = north)",
                                 file=t["splatmaps"][0]["path"], pointer=f"pixel ({int(xs[0])}, {int(ys[0])})",
                                 actual=int(total[ys[0], xs[0]]), expected=255))
+
+
+    @staticmethod
+    def _copies(ctx: BundleContext, t: dict) -> None:
+        """Heightmap copies: each encoding once, the heightmap's resolution, decodable in
+        its encoding, and holding the RAW's heights (png16: the same codes; exr32f: the
+        same heights in meters, float32, within half a 16-bit step)."""
+        r = t["heightmap"]["resolution"]
+        hm = t["heightmap"]["path"]
+        raw = ctx.read(hm) if _is_pow2(r - 1) else None
+        codes = None
+        if raw is not None and len(raw) == r * r * 2:
+            codes = codecs.decode_r16(raw, r)
+        seen: set[str] = set()
+        for k, c in enumerate(t.get("heightmap_copies", [])):
+            ptr = f"/terrain/heightmap_copies/{k}"
+            if c["encoding"] in seen:
+                ctx.add(Problem("S2S-E027", "heightmap copy encoding listed twice", file=MANIFEST_PATH, pointer=ptr + "/encoding",
+                                actual=c["encoding"]))
+                continue
+            seen.add(c["encoding"])
+            if c["resolution"] != r:
+                ctx.add(Problem("S2S-E025", "heightmap copy resolution differs from the heightmap's", file=MANIFEST_PATH,
+                                pointer=ptr + "/resolution", actual=c["resolution"], expected=r))
+                continue
+            data = ctx.read(c["path"])
+            if data is None:
+                continue
+            if c["encoding"] == "png16":
+                try:
+                    image = codecs.open_png(data)
+                except Exception as exc:
+                    ctx.add(Problem("S2S-E023", f"not a readable PNG: {exc}", file=c["path"]))
+                    continue
+                if image.size != (r, r):
+                    ctx.add(Problem("S2S-E025", "heightmap copy size differs from the heightmap resolution", file=c["path"],
+                                    actual=list(image.size), expected=[r, r]))
+                    continue
+                try:
+                    values = codecs.decode_png16(data)
+                except Exception as exc:
+                    ctx.add(Problem("S2S-E023", f"not a 16-bit grayscale PNG: {exc}", file=c["path"], actual=image.mode, expected="I;16"))
+                    continue
+                if codes is not None and not np.array_equal(values, codes):
+                    ys, xs = np.nonzero(values != codes)
+                    ctx.add(Problem("S2S-E026", f"heightmap copy differs from the RAW at {len(ys)} samples; first at the pixel given (top = north)",
+                                    file=c["path"], pointer=f"pixel ({int(xs[0])}, {int(r - 1 - ys[0])})",
+                                    actual=int(values[ys[0], xs[0]]), expected=int(codes[ys[0], xs[0]])))
+            else:
+                try:
+                    w, h, names = codecs.exr_header_size(data)
+                except ValueError as exc:
+                    ctx.add(Problem("S2S-E024", str(exc), file=c["path"]))
+                    continue
+                if names != [codecs.EXR_CHANNEL]:
+                    ctx.add(Problem("S2S-E024", "EXR channels are not a single R", file=c["path"], actual=names, expected=[codecs.EXR_CHANNEL]))
+                    continue
+                if (w, h) != (r, r):
+                    ctx.add(Problem("S2S-E025", "heightmap copy size differs from the heightmap resolution", file=c["path"],
+                                    actual=[w, h], expected=[r, r]))
+                    continue
+                try:
+                    values = codecs.decode_exr32f(data)
+                except ValueError as exc:
+                    ctx.add(Problem("S2S-E024", str(exc), file=c["path"]))
+                    continue
+                if codes is not None:
+                    want = t["position"][1] + codes.astype(np.float64) / 65535.0 * t["size"][1]
+                    tol = 0.5 * t["size"][1] / 65535.0 + np.abs(want) * 2.0**-23
+                    bad = ~(np.abs(values.astype(np.float64) - want) <= tol)  # NaN is bad too
+                    if bad.any():
+                        ys, xs = np.nonzero(bad)
+                        ctx.add(Problem("S2S-E026", f"heightmap copy differs from the RAW at {len(ys)} samples; first at the pixel given (top = north)",
+                                        file=c["path"], pointer=f"pixel ({int(xs[0])}, {int(r - 1 - ys[0])})",
+                                        actual=float(values[ys[0], xs[0]]), expected=float(want[ys[0], xs[0]])))
 
 
 class DetailsRule(Rule):

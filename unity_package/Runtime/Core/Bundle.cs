@@ -8,6 +8,15 @@ namespace Sketch2Scene.Core
     // frame = Unity's: X east, Y up, Z north, meters. Arrays that Unity's TerrainData
     // takes are indexed [z row, x column], row 0 = south, as SetHeights wants.
 
+    /// <summary>The heightmap again in another encoding (manifest terrain.heightmap_copies):
+    /// "png16" (the RAW's codes, 16-bit grayscale, top row north) or "exr32f" (world
+    /// heights in meters, one float channel R, top row north).</summary>
+    public sealed class HeightmapCopyInfo
+    {
+        public string Path, Encoding;
+        public int Resolution;
+    }
+
     public sealed class TerrainLayerInfo
     {
         public string Name, Category, Albedo, Normal;
@@ -65,6 +74,7 @@ namespace Sketch2Scene.Core
         public float[] Position = new float[3], Size = new float[3];
         public int HeightmapResolution, AlphamapResolution;
         public string HeightmapPath;
+        public List<HeightmapCopyInfo> HeightmapCopies = new List<HeightmapCopyInfo>();
         public List<string> SplatmapPaths = new List<string>();
         public List<TerrainLayerInfo> Layers = new List<TerrainLayerInfo>();
         public List<DetailInfo> Details = new List<DetailInfo>();

@@ -253,6 +253,20 @@ namespace Sketch2Scene.Core
                     if (s.Str(hm, "encoding", "/terrain/heightmap") is string enc && enc != "r16le")
                         s.Add(ErrorCodes.SchemaViolation, $"heightmap encoding '{enc}' is not r16le", "/terrain/heightmap/encoding");
                 }
+                if (t["heightmap_copies"] != null)
+                {
+                    var copies = s.Arr(t, "heightmap_copies", "/terrain", 2);
+                    if (copies != null)
+                        for (int k = 0; k < copies.Count; k++)
+                        {
+                            var p = $"/terrain/heightmap_copies/{k}";
+                            b.HeightmapCopies.Add(new HeightmapCopyInfo
+                            {
+                                Path = s.Path(copies[k], "path", p), Encoding = s.Str(copies[k], "encoding", p),
+                                Resolution = s.Int(copies[k], "resolution", p, MaxHeightmapResolution),
+                            });
+                        }
+                }
                 b.AlphamapResolution = s.Int(t, "alphamap_resolution", "/terrain", MaxAlphamapResolution);
                 var maps = s.Arr(t, "splatmaps", "/terrain", 8);
                 if (maps != null)
@@ -339,6 +353,8 @@ namespace Sketch2Scene.Core
         static IEnumerable<KeyValuePair<string, string>> Referenced(Bundle b, JObject m)
         {
             yield return new KeyValuePair<string, string>(b.HeightmapPath, "/terrain/heightmap/path");
+            for (int k = 0; k < b.HeightmapCopies.Count; k++)
+                yield return new KeyValuePair<string, string>(b.HeightmapCopies[k].Path, $"/terrain/heightmap_copies/{k}/path");
             for (int k = 0; k < b.SplatmapPaths.Count; k++) yield return new KeyValuePair<string, string>(b.SplatmapPaths[k], $"/terrain/splatmaps/{k}/path");
             for (int k = 0; k < b.Layers.Count; k++)
             {
@@ -464,6 +480,7 @@ namespace Sketch2Scene.Core
                 ctx.Add(ErrorCodes.HeightmapByteCount, $"heightmap RAW has {(long)hm["bytes"]} bytes, expected {(long)r * r * 2}", b.HeightmapPath);
                 ctx.Bad.Add(b.HeightmapPath);
             }
+            CheckHeightmapCopies(ctx, b);
             int a = b.AlphamapResolution;
             if (a < 16 || !IsPow2(a))
             {
@@ -512,6 +529,70 @@ namespace Sketch2Scene.Core
             if (bad > 0)
                 ctx.Add(ErrorCodes.SplatSum, $"splat weights do not sum to 255 at {bad} texels; first at pixel ({first % a}, {first / a}) with {total[first]}",
                         b.SplatmapPaths[0], $"pixel ({first % a}, {first / a})");
+        }
+
+        /// <summary>
+        /// Heightmap copies, as rules.py checks them: each encoding once, the heightmap's
+        /// resolution, a 16-bit grayscale PNG holding the RAW's codes (decoded and compared),
+        /// or a scanline EXR whose header has one FLOAT channel R and an R x R data window.
+        /// (The EXR's compressed pixels are compared with the RAW by the Python validator
+        /// only: the core carries no EXR decompressor.)
+        /// </summary>
+        static void CheckHeightmapCopies(Ctx ctx, Bundle b)
+        {
+            int r = b.HeightmapResolution;
+            ushort[] codes = null;
+            var raw = r >= 33 && IsPow2(r - 1) ? ctx.Get(b.HeightmapPath) : null;
+            if (raw != null && raw.LongLength == (long)r * r * 2)
+            {
+                codes = new ushort[r * r];
+                for (int i = 0; i < codes.Length; i++) codes[i] = (ushort)(raw[2 * i] | raw[2 * i + 1] << 8);
+            }
+            var seen = new HashSet<string>();
+            for (int k = 0; k < b.HeightmapCopies.Count; k++)
+            {
+                var c = b.HeightmapCopies[k];
+                var ptr = $"/terrain/heightmap_copies/{k}";
+                if (c.Encoding == null) continue;
+                if (!seen.Add(c.Encoding))
+                {
+                    ctx.Add(ErrorCodes.HeightmapCopyTwice, $"heightmap copy encoding '{c.Encoding}' listed twice", "manifest.json", ptr + "/encoding");
+                    continue;
+                }
+                if (c.Resolution != r)
+                {
+                    ctx.Add(ErrorCodes.HeightmapCopySize, $"heightmap copy resolution {c.Resolution} differs from the heightmap's {r}", "manifest.json", ptr + "/resolution");
+                    continue;
+                }
+                var data = ctx.Get(c.Path);
+                if (data == null) continue;
+                if (c.Encoding == "png16")
+                {
+                    int w, h, depth, color, interlace;
+                    try { Png.ReadHeader(data, out w, out h, out depth, out color, out interlace); }
+                    catch (InvalidDataException ex) { ctx.Add(ErrorCodes.HeightmapPng16, "not a readable PNG: " + ex.Message, c.Path); continue; }
+                    if (w != r || h != r) { ctx.Add(ErrorCodes.HeightmapCopySize, $"heightmap copy is {w}x{h}, expected {r}x{r}", c.Path); continue; }
+                    if (color != 0 || depth != 16) { ctx.Add(ErrorCodes.HeightmapPng16, $"not a 16-bit grayscale PNG (color type {color}, depth {depth})", c.Path); continue; }
+                    ushort[] values;
+                    try { values = Png.DecodeGray16(data, (long)r * r); }
+                    catch (Exception ex) when (ex is InvalidDataException || ex is IOException) { ctx.Add(ErrorCodes.HeightmapPng16, "PNG pixel data is corrupt: " + ex.Message, c.Path); continue; }
+                    if (codes == null) continue;
+                    long bad = 0, first = -1;
+                    for (int y = 0; y < r; y++)
+                        for (int x = 0; x < r; x++)
+                            if (values[(long)(r - 1 - y) * r + x] != codes[(long)y * r + x]) { bad++; if (first < 0) first = (long)(r - 1 - y) * r + x; }
+                    if (bad > 0)
+                        ctx.Add(ErrorCodes.HeightmapCopyValues, $"heightmap copy differs from the RAW at {bad} samples; first at pixel ({first % r}, {first / r}) (top = north)",
+                                c.Path, $"pixel ({first % r}, {first / r})");
+                }
+                else if (c.Encoding == "exr32f")
+                {
+                    int w, h;
+                    string why = Exr.CheckSingleFloatChannel(data, "R", out w, out h);
+                    if (why != null) { ctx.Add(ErrorCodes.HeightmapExr, why, c.Path); continue; }
+                    if (w != r || h != r) ctx.Add(ErrorCodes.HeightmapCopySize, $"heightmap copy is {w}x{h}, expected {r}x{r}", c.Path);
+                }
+            }
         }
 
         static void CheckDetails(Ctx ctx, Bundle b)

@@ -51,6 +51,20 @@ namespace Sketch2Scene.Core
             ""encoding"": {""const"": ""r16le""}
           }
         },
+        ""heightmap_copies"": {
+          ""description"": ""the heightmap again in other encodings, beside the RAW16 (--heightmap-format): png16 = the RAW's codes as a 16-bit grayscale PNG; exr32f = world heights y in meters as a single-channel (R) 32-bit float EXR; both with the top row = north"",
+          ""type"": ""array"", ""maxItems"": 2,
+          ""items"": {
+            ""type"": ""object"",
+            ""required"": [""path"", ""encoding"", ""resolution""],
+            ""additionalProperties"": false,
+            ""properties"": {
+              ""path"": {""$ref"": ""#/$defs/relpath""},
+              ""encoding"": {""enum"": [""png16"", ""exr32f""]},
+              ""resolution"": {""type"": ""integer"", ""minimum"": 33, ""maximum"": 4097, ""description"": ""equal to the heightmap's""}
+            }
+          }
+        },
         ""alphamap_resolution"": {""type"": ""integer"", ""minimum"": 16, ""maximum"": 4096, ""description"": ""power of two""},
         ""splatmaps"": {
           ""type"": ""array"", ""minItems"": 1, ""maxItems"": 8,

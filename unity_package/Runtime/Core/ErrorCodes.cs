@@ -34,6 +34,16 @@ namespace Sketch2Scene.Core
         public const string HeightmapByteCount = "S2S-E021";
         /// <summary>terrain size is not positive and finite</summary>
         public const string TerrainSize = "S2S-E022";
+        /// <summary>a heightmap copy is not a readable 16-bit grayscale PNG</summary>
+        public const string HeightmapPng16 = "S2S-E023";
+        /// <summary>a heightmap copy is not a readable single-channel (R) 32-bit float EXR</summary>
+        public const string HeightmapExr = "S2S-E024";
+        /// <summary>a heightmap copy's size differs from the heightmap resolution</summary>
+        public const string HeightmapCopySize = "S2S-E025";
+        /// <summary>a heightmap copy's heights differ from the RAW heightmap</summary>
+        public const string HeightmapCopyValues = "S2S-E026";
+        /// <summary>a heightmap copy encoding is listed twice</summary>
+        public const string HeightmapCopyTwice = "S2S-E027";
         /// <summary>a splatmap is not a readable PNG</summary>
         public const string SplatUnreadable = "S2S-E030";
         /// <summary>a splatmap is not alphamap_resolution squared, or that is not a power of two in 16..4096</summary>
@@ -161,6 +171,11 @@ namespace Sketch2Scene.Core
             {"S2S-E020", "HeightmapResolution"},
             {"S2S-E021", "HeightmapByteCount"},
             {"S2S-E022", "TerrainSize"},
+            {"S2S-E023", "HeightmapPng16"},
+            {"S2S-E024", "HeightmapExr"},
+            {"S2S-E025", "HeightmapCopySize"},
+            {"S2S-E026", "HeightmapCopyValues"},
+            {"S2S-E027", "HeightmapCopyTwice"},
             {"S2S-E030", "SplatUnreadable"},
             {"S2S-E031", "SplatResolution"},
             {"S2S-E032", "SplatMode"},

@@ -45,6 +45,29 @@ namespace Sketch2Scene.Core
                 throw new InvalidDataException($"unsupported PNG: bit depth {bitDepth}, interlace {interlace}");
             int channels = colorType == 0 ? 1 : colorType == 2 ? 3 : colorType == 6 ? 4 : colorType == 4 ? 2 : -1;
             if (channels < 0) throw new InvalidDataException($"unsupported PNG color type {colorType}");
+            int stride = width * channels;
+            var px = Unfilter(data, width, height, channels, stride);
+            return new PngImage { Width = width, Height = height, Channels = channels, Pixels = px };
+        }
+
+        /// <summary>A 16-bit grayscale PNG (not interlaced) -> samples, rows top to bottom.</summary>
+        public static ushort[] DecodeGray16(byte[] data, long maxPixels)
+        {
+            int width, height, bitDepth, colorType, interlace;
+            ReadHeader(data, out width, out height, out bitDepth, out colorType, out interlace);
+            if ((long)width * height > maxPixels || width <= 0 || height <= 0)
+                throw new InvalidDataException($"image of {width}x{height} pixels exceeds the limit of {maxPixels}");
+            if (bitDepth != 16 || colorType != 0 || interlace != 0)
+                throw new InvalidDataException($"not 16-bit grayscale: bit depth {bitDepth}, color type {colorType}, interlace {interlace}");
+            var bytes = Unfilter(data, width, height, 2, width * 2);
+            var px = new ushort[(long)width * height];
+            for (long i = 0; i < px.LongLength; i++) px[i] = (ushort)(bytes[2 * i] << 8 | bytes[2 * i + 1]); // PNG is big-endian
+            return px;
+        }
+
+        /// <summary>The IDAT stream inflated and unfiltered: rows of `stride` bytes, `bpp` bytes per pixel.</summary>
+        static byte[] Unfilter(byte[] data, int width, int height, int bpp, int stride)
+        {
             var idat = new MemoryStream();
             int pos = 8;
             while (pos + 12 <= data.Length)
@@ -57,9 +80,8 @@ namespace Sketch2Scene.Core
                 pos += 12 + (int)len;
             }
             if (idat.Length < 2) throw new InvalidDataException("PNG has no image data");
-            int stride = width * channels;
             var raw = new byte[(long)(stride + 1) * height];
-            idat.Position = 2; // zlib header; DeflateStream reads the raw deflate data
+            idat.Position = 2;
             using (var z = new DeflateStream(idat, CompressionMode.Decompress))
             {
                 int read = 0;
@@ -77,9 +99,9 @@ namespace Sketch2Scene.Core
                 long src = (long)y * (stride + 1) + 1, dst = (long)y * stride, prev = dst - stride;
                 for (int x = 0; x < stride; x++)
                 {
-                    int a = x >= channels ? px[dst + x - channels] : 0;
+                    int a = x >= bpp ? px[dst + x - bpp] : 0;
                     int b = y > 0 ? px[prev + x] : 0;
-                    int c = (x >= channels && y > 0) ? px[prev + x - channels] : 0;
+                    int c = (x >= bpp && y > 0) ? px[prev + x - bpp] : 0;
                     int v = raw[src + x];
                     switch (filter)
                     {
@@ -93,7 +115,7 @@ namespace Sketch2Scene.Core
                     px[dst + x] = (byte)v;
                 }
             }
-            return new PngImage { Width = width, Height = height, Channels = channels, Pixels = px };
+            return px;
         }
 
         static int Paeth(int a, int b, int c)
