@@ -151,6 +151,15 @@ def _write_timings(path: str | None, timings: dict[str, float]) -> None:
     _save_timings(path, timings)
 
 
+def _check_timings(path: str | None) -> None:
+    """Before the build: a --timings path that can never be written fails now, not
+    after the bundle was published."""
+    from .errors import fail
+
+    if path and (Path(path).is_dir() or (Path(path).exists() and not Path(path).is_file())):
+        raise fail("S2S-E907", "--timings must name a file, not a folder or a special file", file=str(path))
+
+
 def _save_timings(path: str | None, timings: dict[str, float]) -> None:
     """Timings live outside the bundle: a bundle is byte-identical for the same inputs."""
     if path:
@@ -165,6 +174,7 @@ def cmd_compile(args) -> int:
     from .bundle.writer import check_output
 
     _check_resolutions(args)
+    _check_timings(args.timings)
     check_output(Path(args.output))
     with StageProgress(args.quiet) as progress:
         result = compile_folder(Path(args.scene), _compile_options(args), on_stage=progress)
@@ -208,6 +218,7 @@ def cmd_sketch(args) -> int:
 
     _check_resolutions(args)
     opts = _sketch_options(args)
+    _check_timings(args.timings)
     check_output(Path(args.output))
     scene_dir = Path(args.keep_scene) if args.keep_scene else None
     if scene_dir is not None and scene_dir.exists() and (not scene_dir.is_dir() or any(scene_dir.iterdir())):

@@ -14,24 +14,35 @@ from sketch2scene.cli import main
 
 
 def snapshot(root: Path) -> dict[str, str]:
-    """Every entry under `root` (not following links) -> its kind and content hash."""
+    """Every entry under `root` (not following links) -> its kind and content hash;
+    iterative, so a 1,100-level folder costs no recursion."""
     out: dict[str, str] = {}
     root = Path(root)
     if not os.path.lexists(root):
         return out
-    for dirpath, dirnames, filenames in os.walk(root):
-        for name in dirnames + filenames:
-            p = Path(dirpath) / name
-            rel = p.relative_to(root).as_posix()
-            if p.is_symlink():
-                out[rel] = "link:" + os.readlink(p)
-            elif p.is_dir():
-                out[rel] = "dir"
-            elif p.is_file():
-                out[rel] = hashlib.sha256(p.read_bytes()).hexdigest()
-            else:
-                out[rel] = "special"
+    stack = [(str(root), "")]
+    while stack:
+        here, prefix = stack.pop()
+        with os.scandir(here) as it:
+            for e in it:
+                rel = prefix + e.name
+                if e.is_symlink():
+                    out[rel] = "link:" + os.readlink(e.path)
+                elif e.is_dir(follow_symlinks=False):
+                    out[rel] = "dir"
+                    stack.append((e.path, rel + "/"))
+                elif e.is_file(follow_symlinks=False):
+                    with open(e.path, "rb") as fh:
+                        out[rel] = hashlib.sha256(fh.read()).hexdigest()
+                else:
+                    out[rel] = "special"
     return out
+
+
+def remove_tree(root: Path) -> None:
+    """Remove `root` however deep it is (shutil.rmtree recurses: a 1,100-level folder
+    left behind would break pytest's own cleanup of old temporary folders)."""
+    subprocess.run(["rm", "-rf", "--", str(root)], check=False)
 
 
 def run_cli(argv: list[str], capsys, *, rc: int, code: str | None = None) -> str:
