@@ -179,6 +179,7 @@ class SketchOptions:
     bank_width_m: float = 30.0  # distance over which the relief returns beside water
     seed: int = 0
     prompt: str = ""
+    via_image: bool = False  # the paper's route: render the concept image and compile what it shows
 
 
 SKETCH_CELL_M = 0.4  # world-grid spacing the default 513 grid gives a 200 m terrain

@@ -1,9 +1,18 @@
 """Sketch -> bundle: decode, warp to the ground, build a world that follows the
-sketch, render it as the concept image a diffusion model would have drawn, and
-compile that scene with the normal compiler. Layout fidelity is measured on the
-result, so every bundle reports how well it follows its sketch."""
+sketch, then compile it.
+
+Two routes from the world to the bundle:
+- direct (default): the world's exact heights, classes and water level go through
+  the terrain's finishing stages and its objects become prefabs and trees
+  (`sketch.direct`); the concept image is rendered once, for the previews;
+- via image (`via_image`, the paper's route): the world is rendered as the concept
+  image a diffusion model would have drawn, with depth, labels and instance masks,
+  and that scene folder is compiled by the normal compiler.
+Layout fidelity is measured on the result, so every bundle reports how well it
+follows its sketch."""
 from __future__ import annotations
 
+import math
 import tempfile
 import time
 from dataclasses import dataclass, field, replace
@@ -20,7 +29,7 @@ from .files import Sketch
 from .fidelity import bundle_masks, fidelity_picture, layout_fidelity
 from .legend import paint_masks
 from .warp import GroundLayout, warp_to_ground
-from .world import SketchWorld, build_world
+from .world import SketchWorld, build_relief, build_world
 
 if TYPE_CHECKING:  # the pipeline imports the whole compiler; load it only when building
     from ..pipeline import CompileResult
@@ -37,45 +46,35 @@ class SketchResult:
     timings_s: dict[str, float] = field(default_factory=dict)
 
 
+def sketch_world(sketch: Sketch, opts: SketchOptions) -> tuple[GroundLayout, SketchWorld]:
+    """The ground layout of a sketch and the world built on it. An iso sketch is
+    warped twice: the second time over the relief the first layout gives."""
+    layout = warp_to_ground(sketch, opts)
+    if opts.view == "iso":
+        layout = warp_to_ground(sketch, opts, build_relief(layout, opts))
+    return layout, build_world(layout, opts)
+
+
 def compile_sketch(sketch: Sketch, opts: SketchOptions, compile_opts: CompileOptions | None = None,
                    scene_dir: Path | None = None, on_stage: Callable[[str], None] | None = None) -> SketchResult:
-    """The bundle model of a sketch (nothing is written but the intermediate scene
-    folder, in scene_dir or a temporary folder removed afterwards)."""
-    from ..pipeline import compile_folder
-    from ..synth.render import render_scene, render_view
-
+    """The bundle model of a sketch. Nothing is written but, with scene_dir, the
+    world's scene folder there (via image: the intermediate folder the compiler
+    reads, else in a temporary folder removed afterwards)."""
     stage = on_stage or (lambda name: None)
     timings: dict[str, float] = {}
     t0 = time.perf_counter()
     stage("layout")
-    layout = warp_to_ground(sketch, opts)
-    built = build_world(layout, opts)
-    if opts.view == "iso":  # warp again over the relief the first pass built
-        layout = warp_to_ground(sketch, opts, built.world.heights_m)
-        built = build_world(layout, opts)
+    layout, built = sketch_world(sketch, opts)
     timings["layout"] = time.perf_counter() - t0
     warnings = list(built.warnings)
     if sketch.unmatched_px:
         warnings.append(Problem("S2S-W120", f"{sketch.unmatched_px} inked pixels matched no legend color (read as blank)",
                                 file=sketch.path, actual=sketch.unmatched_px))
-    t0 = time.perf_counter()
-    stage("render")
-    with tempfile.TemporaryDirectory(prefix="s2s-sketch-") as tmp:
-        folder = Path(scene_dir) if scene_dir else Path(tmp) / "scene"
-        render_scene(built.world, folder, prompt=opts.prompt or f"{built.style.name} scene from a sketch")
-        if layout.camera is not None:
-            cam = layout.camera
-            concept = render_view(built.world, opts.azimuth_deg, opts.elevation_deg, cam.pixel_size_m, cam.center_m,
-                                  cam.width_px, cam.height_px)
-        else:
-            from PIL import Image
-
-            concept = np.asarray(Image.open(folder / "image.png").convert("RGB"))
-        timings["render"] = time.perf_counter() - t0
-        compile_opts = replace(compile_opts or CompileOptions(), seed=opts.seed)
-        inputs = {"sketch, as read": paint_masks(sketch.categories, sketch.masks), "concept image (built world)": concept}
-        result = compile_folder(folder, compile_opts, preview_inputs=inputs, preview_camera=layout.camera,
-                                on_stage=on_stage)
+    compile_opts = replace(compile_opts or CompileOptions(), seed=opts.seed)
+    prompt = opts.prompt or f"{built.style.name} scene from a sketch"
+    route = _via_image if opts.via_image else _direct
+    result, concept, route_timings = route(sketch, layout, built, prompt, compile_opts, scene_dir, on_stage)
+    timings.update(route_timings)
     bundle = result.bundle
     got = bundle_masks(bundle, layout)
     fidelity = layout_fidelity(built.intent, got, layout)
@@ -85,9 +84,65 @@ def compile_sketch(sketch: Sketch, opts: SketchOptions, compile_opts: CompileOpt
         "view": opts.view, "style": built.style.name, "prompt": opts.prompt, "seed": opts.seed,
         "terrain_size_m": opts.terrain_size_m, "invented": built.invented, "built": built.counts,
         "layout_fidelity_iou": fidelity,
+        **({"route": "direct"} if not opts.via_image else {}),
     }
     extra = [w.as_dict() for w in warnings]
     bundle.report["warnings"] = extra + bundle.report.get("warnings", [])
     bundle.report.setdefault("counts", {})["warnings"] = len(bundle.report["warnings"])
     return SketchResult(result, layout, built, concept, fidelity, warnings + result.warnings,
                         {**timings, **result.timings_s})
+
+
+def _concept(built: SketchWorld, layout: GroundLayout) -> np.ndarray:
+    """The world seen by the sketch's camera (iso), or framed whole (top view)."""
+    from ..world.render import View, render_image
+
+    cam = layout.camera
+    if cam is None:
+        return render_image(built.world)
+    view = View(math.degrees(cam.azimuth_rad), math.degrees(cam.elevation_rad), cam.pixel_size_m, tuple(float(v) for v in cam.center_m),
+                cam.width_px, cam.height_px)
+    return render_image(built.world, view)
+
+
+def _via_image(sketch, layout, built, prompt, compile_opts, scene_dir, on_stage):
+    from ..pipeline import compile_folder
+    from ..world.render import write_scene
+
+    stage = on_stage or (lambda name: None)
+    timings: dict[str, float] = {}
+    t0 = time.perf_counter()
+    stage("render")
+    with tempfile.TemporaryDirectory(prefix="s2s-sketch-") as tmp:
+        folder = Path(scene_dir) if scene_dir else Path(tmp) / "scene"
+        write_scene(built.world, folder, prompt)
+        if layout.camera is not None:
+            concept = _concept(built, layout)
+        else:
+            from PIL import Image
+
+            concept = np.asarray(Image.open(folder / "image.png").convert("RGB"))
+        timings["render"] = time.perf_counter() - t0
+        inputs = {"sketch, as read": paint_masks(sketch.categories, sketch.masks), "concept image (built world)": concept}
+        result = compile_folder(folder, compile_opts, preview_inputs=inputs, preview_camera=layout.camera,
+                                on_stage=on_stage)
+    return result, concept, timings
+
+
+def _direct(sketch, layout, built, prompt, compile_opts, scene_dir, on_stage):
+    from .direct import compile_world
+
+    stage = on_stage or (lambda name: None)
+    timings: dict[str, float] = {}
+    t0 = time.perf_counter()
+    stage("render")
+    if scene_dir is not None:  # the scene folder the image route would compile, for inspection
+        from ..world.render import write_scene
+
+        write_scene(built.world, Path(scene_dir), prompt)
+    concept = _concept(built, layout)
+    timings["render"] = time.perf_counter() - t0
+    inputs = {"sketch, as read": paint_masks(sketch.categories, sketch.masks), "concept image (built world)": concept}
+    result = compile_world(built.world, prompt, compile_opts, preview_inputs=inputs, preview_camera=layout.camera,
+                           on_stage=on_stage)
+    return result, concept, timings

@@ -1,5 +1,6 @@
-"""Ground layout -> a world that follows the sketch (the synthetic-world model, so
-the same renderer draws its concept image and the normal compiler compiles it).
+"""Ground layout -> a world that follows the sketch (a `world.model.World`: its
+heights, classes and objects go straight into the bundle, and the world renderer
+draws its concept image).
 
 What is drawn is kept: water is carved where drawn (a river follows its stroke, a
 lake fills its blob, all at one level with banks rising beside them), roads are
@@ -20,7 +21,7 @@ from scipy import ndimage
 from ..defaults import DEFAULT_STYLE, STYLE_PRESETS, SketchOptions, StylePreset
 from ..errors import Problem
 from ..geometry.planar import min_area_rect
-from ..synth.world import CLASSES, SynthObject, SynthOptions, World, _fbm
+from ..world.model import CLASSES, World, WorldObject, WorldOptions, fbm
 from .legend import ROLE_BRIDGE, ROLE_GROUND, ROLE_PREFAB, ROLE_ROAD, ROLE_TREE, ROLE_WATER, category_role
 from .warp import GroundLayout
 
@@ -250,7 +251,7 @@ def _relief(grid: _Grid, water: np.ndarray, style: StylePreset, rng: np.random.G
     """(heights_m, distance to water in m), (G, G): broad walkable fBm (the synthetic
     world's without its finest octaves), banks falling to the water, beds below it."""
     opts, g = grid.opts, grid.shape[0]
-    relief = ndimage.gaussian_filter(_fbm(g, rng), g / 50.0, mode="nearest")
+    relief = ndimage.gaussian_filter(fbm(g, rng), g / 50.0, mode="nearest")
     relief = (relief - relief.min()) / max(float(np.ptp(relief)), 1e-9) * style.relief_m
     if not water.any():
         return WATER_LEVEL_M + opts.shore_rise_m + relief, np.full(grid.shape, np.inf)
@@ -313,7 +314,7 @@ def _level_lots(heights: np.ndarray, lots: list[_Lot], water: np.ndarray, grid: 
     return heights
 
 
-def _buildings(lots: list[_Lot], heights: np.ndarray, grid: _Grid, rng: np.random.Generator) -> list[SynthObject]:
+def _buildings(lots: list[_Lot], heights: np.ndarray, grid: _Grid, rng: np.random.Generator) -> list[WorldObject]:
     out = []
     for lot in lots:
         h_m = float(rng.uniform(*grid.opts.building_height_m))
@@ -321,12 +322,12 @@ def _buildings(lots: list[_Lot], heights: np.ndarray, grid: _Grid, rng: np.rando
         base = float(min(_height_at(heights, grid.layout, *c) for c in corners))
         color = tuple(float(v) for v in rng.uniform(0.5, 0.92, 3))
         yaw = -lot.angle_rad  # Unity yaw: local x -> (cos yaw, -sin yaw) in (x, z)
-        out.append(SynthObject(0, lot.category, (lot.center[0], base, lot.center[1]), corners, h_m, yaw,
+        out.append(WorldObject(0, lot.category, (lot.center[0], base, lot.center[1]), corners, h_m, yaw,
                                (lot.length_m, lot.width_m), color, shape="box"))
     return out
 
 
-def _bridges(bridge: np.ndarray, water: np.ndarray, grid: _Grid) -> list[SynthObject]:
+def _bridges(bridge: np.ndarray, water: np.ndarray, grid: _Grid) -> list[WorldObject]:
     """A deck per bridge blob over water, spanning along the axis whose two ends are
     dry (the other axis is the deck width), a little longer than the gap."""
     out = []
@@ -347,7 +348,7 @@ def _bridges(bridge: np.ndarray, water: np.ndarray, grid: _Grid) -> list[SynthOb
             ang, length, width = ang + math.pi / 2, width, length
         length, width = max(length + 4.0, width + 1.0), max(width, 4.0)
         corners = _Lot("bridge", (cx, cz), ang, length, width).corners()
-        out.append(SynthObject(0, "bridge", (cx, WATER_LEVEL_M + grid.opts.bridge_clearance_m, cz), corners, 0.8, -ang,
+        out.append(WorldObject(0, "bridge", (cx, WATER_LEVEL_M + grid.opts.bridge_clearance_m, cz), corners, 0.8, -ang,
                                (length, width), (0.55, 0.4, 0.28), shape="deck"))
     return out
 
@@ -372,7 +373,7 @@ def _ground_labels(heights, water, road, d_out, roles, style: StylePreset, grid:
 
 
 def _trees(roles, occupied, labels, slope, heights, style: StylePreset, grid: _Grid,
-           rng: np.random.Generator) -> tuple[list[SynthObject], bool]:
+           rng: np.random.Generator) -> tuple[list[WorldObject], bool]:
     """Trees covering what is drawn; when none is drawn, groves on open land. Returns
     the trees and whether any were invented."""
     opts, cell, layout = grid.opts, grid.cell, grid.layout
@@ -385,7 +386,7 @@ def _trees(roles, occupied, labels, slope, heights, style: StylePreset, grid: _G
                         style.tree_category if cat == "tree" else cat))
     invented = False
     if not _union(entries, grid.shape).any() and style.open_land_trees_per_ha > 0:
-        groves = _fbm(grid.shape[0], rng) > 0.6  # clustered, not sprinkled
+        groves = fbm(grid.shape[0], rng) > 0.6  # clustered, not sprinkled
         open_land = ~occupied & (slope < 0.5) & (labels != CLASSES.index("rock"))
         spacing = opts.tree_spacing_m * 1.3 / cell
         pts = _jittered_points(groves & open_land, spacing, rng)
@@ -401,15 +402,33 @@ def _trees(roles, occupied, labels, slope, heights, style: StylePreset, grid: _G
             x, z = layout.x0_m + c * cell, layout.z0_m + r * cell
             crown = float(rng.uniform(*opts.tree_crown_m))
             h_m = float(rng.uniform(*opts.tree_height_m))
-            out.append(SynthObject(0, cat, (x, float(_height_at(heights, layout, x, z)), z),
+            out.append(WorldObject(0, cat, (x, float(_height_at(heights, layout, x, z)), z),
                                    [(x + crown * math.cos(t), z + crown * math.sin(t)) for t in ring], h_m, 0.0,
                                    (2 * crown, 2 * crown), (0.15, float(rng.uniform(0.35, 0.5)), 0.12), shape="tree"))
     return out, invented
 
 
-def build_world(layout: GroundLayout, opts: SketchOptions) -> SketchWorld:
-    """The world for a ground layout, step by step. Same layout, options and seed:
-    same world (one generator, drawn from in a fixed order)."""
+@dataclass
+class _Ground:
+    """The shaped ground and what the objects' steps need of the layout."""
+
+    grid: _Grid
+    style: StylePreset
+    roles: dict
+    rng: np.random.Generator
+    heights: np.ndarray
+    d_out: np.ndarray
+    water: np.ndarray
+    road_drawn: np.ndarray
+    road: np.ndarray
+    bridge: np.ndarray
+    lots: list
+    warnings: list
+    invented: list
+
+
+def _shape_ground(layout: GroundLayout, opts: SketchOptions) -> _Ground:
+    """Water, relief, lots and roads, levelled: the first steps of build_world."""
     rng = np.random.default_rng(opts.seed)
     style = pick_style(opts.prompt)
     grid = _Grid(layout, opts)
@@ -426,6 +445,22 @@ def build_world(layout: GroundLayout, opts: SketchOptions) -> SketchWorld:
     road &= ~_rasterize_rects(lots, grid.xx, grid.zz)
     heights = _level_roads(heights, road, water, grid)
     heights = _level_lots(heights, lots, water, grid)
+    return _Ground(grid, style, roles, rng, heights, d_out, water, road_drawn, road, bridge, lots, warnings, invented)
+
+
+def build_relief(layout: GroundLayout, opts: SketchOptions) -> np.ndarray:
+    """The heights (float64 (G, G), m) build_world gives the layout, without its
+    labels and objects (what the iso warp's second pass needs of the first)."""
+    return _shape_ground(layout, opts).heights
+
+
+def build_world(layout: GroundLayout, opts: SketchOptions) -> SketchWorld:
+    """The world for a ground layout, step by step. Same layout, options and seed:
+    same world (one generator, drawn from in a fixed order)."""
+    ground = _shape_ground(layout, opts)
+    grid, style, roles, rng, warnings, invented = ground.grid, ground.style, ground.roles, ground.rng, ground.warnings, ground.invented
+    heights, d_out, water, road_drawn, road, bridge, lots = (ground.heights, ground.d_out, ground.water, ground.road_drawn,
+                                                             ground.road, ground.bridge, ground.lots)
     objects = _buildings(lots, heights, grid, rng) + _bridges(bridge, water, grid)
     labels, slope = _ground_labels(heights, water, road, d_out, roles, style, grid)
     occupied = _rasterize_rects(lots, grid.xx, grid.zz, 2.0) | ndimage.binary_dilation(road | water, _disk(2.0 / grid.cell))
@@ -436,10 +471,9 @@ def build_world(layout: GroundLayout, opts: SketchOptions) -> SketchWorld:
     for k, obj in enumerate(objects, start=1):
         obj.id = k
 
-    synth_opts = SynthOptions(size_px=opts.render_px, elevation_deg=opts.elevation_deg, azimuth_deg=opts.azimuth_deg,
-                              terrain_size_m=layout.size_m, relief_m=float(np.ptp(heights)), grid_resolution=layout.resolution,
-                              seed=opts.seed, water=bool(water.any()), road=bool(road.any()))
-    world = World(synth_opts, layout.x0_m, layout.z0_m, heights, labels, WATER_LEVEL_M if water.any() else None, objects)
+    view = WorldOptions(size_px=opts.render_px, elevation_deg=opts.elevation_deg, azimuth_deg=opts.azimuth_deg,
+                        terrain_size_m=layout.size_m, relief_m=float(np.ptp(heights)), seed=opts.seed)
+    world = World(view, layout.x0_m, layout.z0_m, heights, labels, WATER_LEVEL_M if water.any() else None, objects)
     counts = {"buildings": len(lots), "bridges": sum(o.category == "bridge" for o in objects),
               "trees": len(trees)}
     # What the sketch asks for, as read: a road drawn across water is a bridge over it.

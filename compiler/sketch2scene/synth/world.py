@@ -1,21 +1,19 @@
-"""A random world with ground truth: terrain with hills, a lake, a road, labelled
-materials, buildings and trees, as triangle meshes.
+"""A random world with ground truth (the gentle generator): terrain with hills, a
+lake, a road, labelled materials, buildings and trees, as a `world.model.World`.
 
 Deliberately independent of the compiler's geometry code (camera, heightfield,
 water, roads), so tests built on it can catch the compiler's mistakes.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 from scipy import ndimage
 
-CLASSES = ["grass", "rock", "sand", "snow", "road", "water"]
-CLASS_COLORS = {
-    "grass": (0.30, 0.52, 0.20), "rock": (0.50, 0.48, 0.45), "sand": (0.86, 0.78, 0.56),
-    "snow": (0.93, 0.95, 0.98), "road": (0.50, 0.42, 0.32), "water": (0.16, 0.38, 0.58),
-}
+from ..world.model import CLASS_COLORS, CLASSES, World, WorldObject, fbm  # noqa: F401  (re-exported)
+
+SynthObject = WorldObject  # the name the generators use
 
 
 @dataclass
@@ -36,61 +34,6 @@ class SynthOptions:
     seed: int = 0
 
 
-@dataclass
-class SynthObject:
-    id: int
-    category: str  # "building" or "tree"
-    position_m: tuple[float, float, float]  # base center
-    footprint_m: list[tuple[float, float]]  # [x, z] corners (buildings) or crown circle polygon (trees)
-    height_m: float
-    yaw_rad: float
-    size_m: tuple[float, float]  # footprint width along local x, depth along local z
-    color: tuple[float, float, float]
-    shape: str = ""  # "box", "tree" or "deck" (a bridge: a slab at position y); "" = by category
-
-    def __post_init__(self) -> None:
-        if not self.shape:
-            self.shape = "tree" if self.category == "tree" else "box"
-
-
-@dataclass
-class World:
-    options: SynthOptions
-    x0_m: float
-    z0_m: float
-    heights_m: np.ndarray  # (G, G), row 0 = south
-    labels: np.ndarray  # uint8 (G, G) class index
-    water_level_m: float | None
-    objects: list[SynthObject] = field(default_factory=list)
-    features: dict = field(default_factory=dict)  # generator-specific truth (JSON-ready), copied into truth.json
-
-    @property
-    def cell_m(self) -> float:
-        return self.options.terrain_size_m / (self.heights_m.shape[0] - 1)
-
-    def height_at(self, x, z) -> np.ndarray:
-        """Bilinear terrain height at world x, z."""
-        g = self.heights_m.shape[0] - 1
-        x, z = np.asarray(x, dtype=np.float64), np.asarray(z, dtype=np.float64)
-        cols = np.clip((x.reshape(-1) - self.x0_m) / self.cell_m, 0, g)
-        rows = np.clip((z.reshape(-1) - self.z0_m) / self.cell_m, 0, g)
-        return ndimage.map_coordinates(self.heights_m, [rows, cols], order=1, mode="nearest").reshape(x.shape)
-
-    def label_at(self, x, z) -> np.ndarray:
-        g = self.heights_m.shape[0] - 1
-        cols = np.clip(np.rint((np.asarray(x) - self.x0_m) / self.cell_m), 0, g).astype(int)
-        rows = np.clip(np.rint((np.asarray(z) - self.z0_m) / self.cell_m), 0, g).astype(int)
-        return self.labels[rows, cols]
-
-
-def _fbm(g: int, rng: np.random.Generator) -> np.ndarray:
-    out = np.zeros((g, g))
-    for octave, sigma in enumerate((g / 6, g / 14, g / 32, g / 70)):
-        out += ndimage.gaussian_filter(rng.standard_normal((g, g)), sigma, mode="wrap") * sigma ** 0.9
-    out -= out.min()
-    return out / max(out.max(), 1e-12)
-
-
 def make_world(opts: SynthOptions) -> World:
     rng = np.random.default_rng(opts.seed)
     g = opts.grid_resolution
@@ -98,7 +41,7 @@ def make_world(opts: SynthOptions) -> World:
     x0 = z0 = -size / 2
     u = np.linspace(0, 1, g)
     zz, xx = np.meshgrid(u, u, indexing="ij")
-    h = 0.55 * _fbm(g, rng)
+    h = 0.55 * fbm(g, rng)
     for _ in range(4):  # a few broad hills
         cx, cz, r = rng.uniform(0.15, 0.85), rng.uniform(0.15, 0.85), rng.uniform(0.10, 0.22)
         h += rng.uniform(0.3, 0.7) * np.exp(-((xx - cx) ** 2 + (zz - cz) ** 2) / (2 * r * r))

@@ -1,6 +1,6 @@
-"""First hits of parallel rays on triangle meshes, for the synthetic renderer.
+"""First hits of parallel rays on triangle meshes, for the world renderer.
 
-The generator's own ray caster (trimesh's Embree intersector when embreex is
+The world's own ray caster (trimesh's Embree intersector when embreex is
 installed, trimesh's pure-numpy one otherwise), so the ground truth shares no code
 with the compiler it checks.
 """

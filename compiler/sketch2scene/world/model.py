@@ -1,0 +1,99 @@
+"""The world model: terrain grid, terrain classes, water level and objects."""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Protocol
+
+import numpy as np
+from scipy import ndimage
+
+CLASSES = ["grass", "rock", "sand", "snow", "road", "water"]
+CLASS_COLORS = {
+    "grass": (0.30, 0.52, 0.20), "rock": (0.50, 0.48, 0.45), "sand": (0.86, 0.78, 0.56),
+    "snow": (0.93, 0.95, 0.98), "road": (0.50, 0.42, 0.32), "water": (0.16, 0.38, 0.58),
+}
+# Object shapes the renderer draws: a box standing 2 m into the ground, a floating
+# deck (a bridge), a conifer (cone crown) and a broadleaf tree (round crown).
+SHAPES = ("box", "deck", "tree", "broadleaf")
+
+
+class ViewOptions(Protocol):
+    """What the renderer reads of a world's options (SynthOptions, RuggedOptions and
+    WorldOptions all have these fields)."""
+
+    size_px: int  # image width
+    elevation_deg: float
+    azimuth_deg: float
+    terrain_size_m: float
+    relief_m: float
+    seed: int
+
+
+@dataclass
+class WorldOptions:
+    """The view of a world built by other means than a generator (the sketch's)."""
+
+    size_px: int = 768
+    elevation_deg: float = 35.264
+    azimuth_deg: float = 45.0
+    terrain_size_m: float = 200.0
+    relief_m: float = 30.0
+    seed: int = 0
+
+
+@dataclass
+class WorldObject:
+    id: int
+    category: str  # "building", "tree", "bridge", or a sketch's category name
+    position_m: tuple[float, float, float]  # base center (a deck: its center at deck height)
+    footprint_m: list[tuple[float, float]]  # [x, z] corners (boxes, decks) or crown circle polygon (trees)
+    height_m: float
+    yaw_rad: float  # Unity yaw: local x -> (cos yaw, -sin yaw) in (x, z)
+    size_m: tuple[float, float]  # footprint width along local x, depth along local z
+    color: tuple[float, float, float]  # linear-ish RGB in 0..1, as the renderer shades it
+    shape: str = ""  # one of SHAPES; "" = by category ("tree" for trees, "box" otherwise)
+
+    def __post_init__(self) -> None:
+        if not self.shape:
+            self.shape = "tree" if self.category == "tree" else "box"
+
+
+@dataclass
+class World:
+    options: ViewOptions
+    x0_m: float
+    z0_m: float
+    heights_m: np.ndarray  # float64 (G, G), row 0 = south, column 0 = west
+    labels: np.ndarray  # uint8 (G, G) index into CLASSES
+    water_level_m: float | None
+    objects: list[WorldObject] = field(default_factory=list)
+    features: dict = field(default_factory=dict)  # generator-specific truth (JSON-ready), copied into truth.json
+
+    @property
+    def cell_m(self) -> float:
+        return self.options.terrain_size_m / (self.heights_m.shape[0] - 1)
+
+    def height_at(self, x, z) -> np.ndarray:
+        """Bilinear terrain height (m) at world x, z (m), any shape."""
+        g = self.heights_m.shape[0] - 1
+        x, z = np.asarray(x, dtype=np.float64), np.asarray(z, dtype=np.float64)
+        cols = np.clip((x.reshape(-1) - self.x0_m) / self.cell_m, 0, g)
+        rows = np.clip((z.reshape(-1) - self.z0_m) / self.cell_m, 0, g)
+        return ndimage.map_coordinates(self.heights_m, [rows, cols], order=1, mode="nearest").reshape(x.shape)
+
+    def label_at(self, x, z) -> np.ndarray:
+        """Class index (uint8) of the nearest grid vertex at world x, z (m)."""
+        g = self.heights_m.shape[0] - 1
+        cols = np.clip(np.rint((np.asarray(x) - self.x0_m) / self.cell_m), 0, g).astype(int)
+        rows = np.clip(np.rint((np.asarray(z) - self.z0_m) / self.cell_m), 0, g).astype(int)
+        return self.labels[rows, cols]
+
+
+def fbm(g: int, rng: np.random.Generator) -> np.ndarray:
+    """Fractal noise (G, G) in [0, 1]: four octaves of Gaussian-filtered white noise,
+    periodic at the borders."""
+    out = np.zeros((g, g))
+    for octave, sigma in enumerate((g / 6, g / 14, g / 32, g / 70)):
+        out += ndimage.gaussian_filter(rng.standard_normal((g, g)), sigma, mode="wrap") * sigma ** 0.9
+    out -= out.min()
+    return out / max(out.max(), 1e-12)

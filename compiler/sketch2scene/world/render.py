@@ -1,0 +1,317 @@
+"""A world seen by an orthographic camera, by real ray casting (trimesh + Embree):
+the shaded image, the metric depth, the terrain labels and the object masks.
+
+The camera is written out from the scene-format formulas directly (scene format v1:
+forward, right and up from azimuth and elevation), not imported from the compiler.
+"""
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import trimesh
+from PIL import Image
+
+from .model import CLASS_COLORS, CLASSES, World, WorldObject
+from .raycast import cast
+
+KIND_TERRAIN, KIND_WATER, KIND_SKIRT = -1, -2, -3
+SKIRT_DROP_M = 10.0  # the diorama's side walls reach this far below the lowest ground
+BOX_SINK_M = 2.0  # a box extends this far into the ground (no gap under it on a slope)
+HEADROOM_M = 16.0  # the framed view keeps this much sky above the highest ground
+LIGHT = (-0.4, 0.8, 0.45)  # toward the light, unnormalised
+SKIRT_COLOR = (0.42, 0.33, 0.25)
+
+
+@dataclass(frozen=True)
+class View:
+    """An orthographic camera of scene format v1: pixel (row, col) looks along
+    forward from center + ((col + 0.5) - W/2) * s * right + (H/2 - (row + 0.5)) * s * up."""
+
+    azimuth_deg: float
+    elevation_deg: float
+    pixel_size_m: float  # s
+    center_m: tuple[float, float, float]
+    width_px: int
+    height_px: int
+
+
+@dataclass
+class Rendering:
+    """What one view of a world shows."""
+
+    view: View
+    depth_m: np.ndarray  # float64 (H, W): terrain depth along forward from the center plane, NaN = none
+    labels: np.ndarray  # uint8 (H, W): class index of the terrain or water seen under any object, 255 = none
+    kinds: np.ndarray  # int64 (H, W): object id > 0, KIND_TERRAIN, KIND_WATER, KIND_SKIRT, 0 = background
+    basemap: np.ndarray  # uint8 (H, W, 3) sRGB: the terrain alone
+    image: np.ndarray  # uint8 (H, W, 3) sRGB: terrain and objects
+
+
+def camera_vectors(az: float, el: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(forward, right, up), unit (3,) each, of azimuth and elevation in radians."""
+    f = np.array([math.sin(az) * math.cos(el), -math.sin(el), math.cos(az) * math.cos(el)])
+    r = np.array([math.cos(az), 0.0, -math.sin(az)])
+    u = np.array([math.sin(az) * math.sin(el), math.cos(el), math.cos(az) * math.sin(el)])
+    return f, r, u
+
+
+def terrain_mesh(world: World) -> trimesh.Trimesh:
+    """The height grid as two triangles per cell (vertices at the grid points)."""
+    g = world.heights_m.shape[0]
+    xs = world.x0_m + np.arange(g) * world.cell_m
+    zs = world.z0_m + np.arange(g) * world.cell_m
+    X, Z = np.meshgrid(xs, zs)
+    verts = np.stack([X, world.heights_m, Z], axis=-1).reshape(-1, 3)
+    idx = np.arange(g * g).reshape(g, g)
+    a, b, c, d = idx[:-1, :-1], idx[:-1, 1:], idx[1:, :-1], idx[1:, 1:]
+    faces = np.concatenate([np.stack([a, c, b], -1).reshape(-1, 3), np.stack([b, c, d], -1).reshape(-1, 3)])
+    return trimesh.Trimesh(verts, faces, process=False)
+
+
+def _skirt_mesh(world: World) -> trimesh.Trimesh:
+    """Vertical walls around the terrain down to a floor, as the sides of an
+    isometric diorama: rays must not slip under the terrain's edge."""
+    g = world.heights_m.shape[0]
+    floor = float(world.heights_m.min()) - SKIRT_DROP_M
+    xs = world.x0_m + np.arange(g) * world.cell_m
+    zs = world.z0_m + np.arange(g) * world.cell_m
+    h = world.heights_m
+    edges = [np.stack([xs, h[0], np.full(g, zs[0])], -1), np.stack([np.full(g, xs[-1]), h[:, -1], zs], -1),
+             np.stack([xs[::-1], h[-1, ::-1], np.full(g, zs[-1])], -1), np.stack([np.full(g, xs[0]), h[::-1, 0], zs[::-1]], -1)]
+    top = np.concatenate(edges)
+    bottom = top.copy()
+    bottom[:, 1] = floor
+    n = len(top)
+    verts = np.concatenate([top, bottom])
+    i = np.arange(n)
+    j = (i + 1) % n
+    faces = np.concatenate([np.stack([i, j, i + n], -1), np.stack([j, j + n, i + n], -1)])
+    return trimesh.Trimesh(verts, faces, process=False)
+
+
+def object_mesh(obj: WorldObject) -> trimesh.Trimesh:
+    """The object's shape in world coordinates (meters)."""
+    x, y, z = obj.position_m
+    if obj.shape in ("box", "deck"):
+        w, d = obj.size_m
+        sink = BOX_SINK_M if obj.shape == "box" else 0.0  # a deck floats
+        box = trimesh.creation.box((w, obj.height_m + sink, d))
+        # trimesh is right-handed in math terms; build the rotation from the same
+        # corner formula as the footprint: local x -> (cos, -sin), local z -> (sin, cos).
+        c, s = math.cos(obj.yaw_rad), math.sin(obj.yaw_rad)
+        m = np.eye(4)
+        m[:3, :3] = [[c, 0, s], [0, 1, 0], [-s, 0, c]]
+        m[:3, 3] = (x, y + (obj.height_m - sink) / 2, z)
+        box.apply_transform(m)
+        return box
+    crown_r = obj.size_m[0] / 2
+    trunk_h = obj.height_m * 0.35
+    trunk = trimesh.creation.cylinder(radius=0.35, height=trunk_h + 1.0, sections=8)
+    trunk.apply_transform(trimesh.transformations.rotation_matrix(-np.pi / 2, [1, 0, 0]))
+    trunk.apply_translation((x, y + (trunk_h - 1.0) / 2, z))
+    if obj.shape == "broadleaf":  # a round crown filling the height above the trunk
+        crown_h = obj.height_m - trunk_h
+        crown = trimesh.creation.icosphere(subdivisions=2, radius=1.0)
+        crown.apply_scale((crown_r, crown_h / 2, crown_r))
+        crown.apply_translation((x, y + trunk_h + crown_h / 2, z))
+    else:
+        crown = trimesh.creation.cone(radius=crown_r, height=obj.height_m - trunk_h, sections=12)
+        crown.apply_transform(trimesh.transformations.rotation_matrix(-np.pi / 2, [1, 0, 0]))
+        crown.apply_translation((x, y + trunk_h, z))
+    return trimesh.util.concatenate([trunk, crown])
+
+
+def scene_meshes(world: World) -> tuple[list, list]:
+    """([(mesh, kind)] of the ground: terrain, skirt, water plane; [(mesh, id)] of the objects)."""
+    size = world.options.terrain_size_m
+    base = [(terrain_mesh(world), KIND_TERRAIN), (_skirt_mesh(world), KIND_SKIRT)]
+    if world.water_level_m is not None:
+        lv = world.water_level_m
+        x0, z0 = world.x0_m, world.z0_m
+        base.append((trimesh.Trimesh([[x0, lv, z0], [x0 + size, lv, z0], [x0 + size, lv, z0 + size], [x0, lv, z0 + size]],
+                                     [[0, 2, 1], [0, 3, 2]], process=False), KIND_WATER))
+    return base, [(object_mesh(o), o.id) for o in world.objects]
+
+
+def _far_m(world: World) -> float:
+    """How far behind the center plane rays start: beyond anything in view."""
+    return 4.0 * (world.options.terrain_size_m + world.options.relief_m + float(np.ptp(world.heights_m)))
+
+
+def _origins(center, r, u, f, s: float, w_px: int, h_px: int, far: float) -> np.ndarray:
+    cols, rows = np.meshgrid(np.arange(w_px), np.arange(h_px))
+    x_off = ((cols + 0.5) - w_px / 2) * s
+    y_off = (h_px / 2 - (rows + 0.5)) * s
+    return (np.asarray(center) + x_off[..., None] * r + y_off[..., None] * u - far * f).reshape(-1, 3)
+
+
+def _ground_labels(world: World, origins, f, t_base, k_base) -> np.ndarray:
+    hit = origins + np.nan_to_num(t_base)[:, None] * f
+    labels = np.full(len(origins), 255, np.uint8)
+    on_terrain = k_base == KIND_TERRAIN
+    labels[on_terrain] = world.label_at(hit[on_terrain, 0], hit[on_terrain, 2])
+    labels[k_base == KIND_WATER] = CLASSES.index("water")
+    return labels
+
+
+def _shade(world: World, kinds, normals, labels, shape_hw, seed: int) -> np.ndarray:
+    """Lambert-shaded sRGB uint8 (H, W, 3) with a little grain, white background."""
+    h_px, w_px = shape_hw
+    light = np.array(LIGHT)
+    light /= np.linalg.norm(light)
+    palette = np.array([CLASS_COLORS[c] for c in CLASSES] + [(1, 1, 1)])
+    grain = 1.0 + 0.06 * np.random.default_rng(seed + 17).standard_normal(h_px * w_px)
+    col = palette[np.where(labels.reshape(-1) == 255, len(CLASSES), labels.reshape(-1))].copy()
+    for o in world.objects:
+        col[kinds == o.id] = o.color
+    lam = 0.45 + 0.55 * np.clip(np.abs(normals @ light), 0, 1)
+    img = np.clip(col * (lam * grain)[:, None], 0, 1)
+    img[kinds == 0] = (1.0, 1.0, 1.0)
+    img[kinds == KIND_SKIRT] = np.array(SKIRT_COLOR)[None] * lam[kinds == KIND_SKIRT, None]
+    return np.rint(img * 255).astype(np.uint8).reshape(h_px, w_px, 3)
+
+
+def frame_view(world: World, base_meshes: list | None = None) -> View:
+    """The view of the world's options (azimuth, elevation, image width) that shows
+    the whole terrain square with its objects: centered where the ray through the
+    terrain's middle meets the ground."""
+    opts = world.options
+    f, r, u = camera_vectors(math.radians(opts.azimuth_deg), math.radians(opts.elevation_deg))
+    size = opts.terrain_size_m
+    base_meshes = base_meshes if base_meshes is not None else scene_meshes(world)[0]
+    mid = np.array([world.x0_m + size / 2, float(world.height_at(world.x0_m + size / 2, world.z0_m + size / 2)), world.z0_m + size / 2])
+    far = _far_m(world)
+    t_c, _, _ = cast(base_meshes, (mid - far * f)[None], f)
+    center = mid - far * f + (t_c[0] if np.isfinite(t_c[0]) else far) * f
+    top = max(float(world.heights_m.max()) + HEADROOM_M, max((o.position_m[1] + o.height_m + 1.0 for o in world.objects), default=0.0))
+    corners = np.array([[world.x0_m + dx, y, world.z0_m + dz] for dx in (0, size) for dz in (0, size)
+                        for y in (float(world.heights_m.min()), top)])
+    rel = corners - center
+    w_px = opts.size_px
+    s = 2.0 * np.abs(rel @ r).max() / w_px * 1.02
+    h_px = int(2 * math.ceil(np.abs(rel @ u).max() / s) + 4)
+    return View(opts.azimuth_deg, opts.elevation_deg, float(s), tuple(float(v) for v in center), w_px, h_px)
+
+
+def render(world: World, view: View | None = None) -> Rendering:
+    """Everything a scene folder holds of the world seen by view (default: frame_view):
+    two casts, the ground alone (depth, labels, basemap) and with the objects."""
+    base_meshes, obj_meshes = scene_meshes(world)
+    view = view or frame_view(world, base_meshes)
+    f, r, u = camera_vectors(math.radians(view.azimuth_deg), math.radians(view.elevation_deg))
+    far = _far_m(world)
+    h_px, w_px = view.height_px, view.width_px
+    origins = _origins(view.center_m, r, u, f, view.pixel_size_m, w_px, h_px, far)
+    t_base, k_base, n_base = cast(base_meshes, origins, f)
+    t_ref, k_ref, n_ref = cast(base_meshes + obj_meshes, origins, f) if obj_meshes else (t_base, k_base, n_base)
+    labels = _ground_labels(world, origins, f, t_base, k_base)
+    seed = world.options.seed
+    return Rendering(view, (t_base - far).reshape(h_px, w_px), labels.reshape(h_px, w_px), k_ref.reshape(h_px, w_px),
+                     _shade(world, k_base, n_base, labels, (h_px, w_px), seed),
+                     _shade(world, k_ref, n_ref, labels, (h_px, w_px), seed))
+
+
+def render_image(world: World, view: View | None = None) -> np.ndarray:
+    """The shaded image alone, sRGB uint8 (H, W, 3), in one cast: where the first
+    hit is ground, the ground-only cast would hit the same face, so the image is
+    the one `render` makes."""
+    base_meshes, obj_meshes = scene_meshes(world)
+    view = view or frame_view(world, base_meshes)
+    f, r, u = camera_vectors(math.radians(view.azimuth_deg), math.radians(view.elevation_deg))
+    far = _far_m(world)
+    origins = _origins(view.center_m, r, u, f, view.pixel_size_m, view.width_px, view.height_px, far)
+    t, kinds, normals = cast(base_meshes + obj_meshes, origins, f)
+    labels = _ground_labels(world, origins, f, t, kinds)
+    return _shade(world, kinds, normals, labels, (view.height_px, view.width_px), world.options.seed)
+
+
+def render_view(world: World, azimuth_deg: float, elevation_deg: float, pixel_size_m: float,
+                center_m, width_px: int, height_px: int) -> np.ndarray:
+    """The world seen by a given orthographic camera: sRGB uint8 (H, W, 3)."""
+    view = View(azimuth_deg, elevation_deg, pixel_size_m, tuple(float(v) for v in center_m), width_px, height_px)
+    return render_image(world, view)
+
+
+def rle_column_major(mask: np.ndarray) -> list[int]:
+    """COCO uncompressed RLE counts of a bool (H, W) mask: column-major runs,
+    starting with a run of zeros."""
+    flat = mask.T.reshape(-1)
+    change = np.flatnonzero(flat[1:] != flat[:-1]) + 1
+    runs = np.diff(np.concatenate([[0], change, [flat.size]]))
+    if flat.size and flat[0]:
+        runs = np.concatenate([[0], runs])
+    return [int(c) for c in runs]
+
+
+def instances(kinds: np.ndarray, world: World) -> list[dict]:
+    """objects.json instances (COCO RLE masks) of the objects seen in kinds (H, W)."""
+    out = []
+    h, w = kinds.shape
+    for o in world.objects:
+        mask = kinds == o.id
+        if not mask.any():
+            continue
+        ys, xs = np.nonzero(mask)
+        out.append({"id": str(o.id), "category": o.category, "score": 1.0,
+                    "bbox": [int(xs.min()), int(ys.min()), int(xs.max() - xs.min() + 1), int(ys.max() - ys.min() + 1)],
+                    "segmentation": {"size": [h, w], "counts": rle_column_major(mask)}})
+    return out
+
+
+def write_metric_exr(out_dir: Path, depth_m: np.ndarray) -> dict:
+    """depth.exr (float32 Z, ZIP) of metric depth (H, W); its scene.json entry."""
+    import OpenEXR
+
+    exr = OpenEXR.File({"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage}, {"Z": depth_m.astype(np.float32)})
+    exr.write(str(Path(out_dir) / "depth.exr"))
+    return {"kind": "metric", "path": "depth.exr"}
+
+
+def write_scene(world: World, out_dir: Path, prompt: str, rendering: Rendering | None = None,
+                depth_doc: dict | None = None) -> dict:
+    """Write a scene folder (scene.json, image.png, basemap.png, terrain_labels.png,
+    objects.json and, unless depth_doc says the depth file is written already, a
+    metric depth.exr); returns the scene document."""
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    rendering = rendering or render(world)
+    view = rendering.view
+    Image.fromarray(rendering.basemap).save(out_dir / "basemap.png")
+    Image.fromarray(rendering.image).save(out_dir / "image.png")
+    Image.fromarray(rendering.labels, mode="L").save(out_dir / "terrain_labels.png")
+    depth_doc = depth_doc if depth_doc is not None else write_metric_exr(out_dir, rendering.depth_m)
+    (out_dir / "objects.json").write_text(json.dumps({"instances": instances(rendering.kinds, world)}))
+    size = world.options.terrain_size_m
+    doc = {
+        "format": "sketch2scene.scene/1",
+        "camera": {"projection": "orthographic", "azimuth_deg": view.azimuth_deg, "elevation_deg": view.elevation_deg,
+                   "pixel_size_m": view.pixel_size_m, "center_m": list(view.center_m)},
+        "images": {"reference": "image.png", "basemap": "basemap.png"},
+        "depth": depth_doc,
+        "terrain_labels": {"path": "terrain_labels.png", "classes": CLASSES},
+        "objects": {"path": "objects.json"},
+        "terrain": {"size_m": [size, size]},
+        "prompt": prompt,
+        "seed": world.options.seed,
+    }
+    (out_dir / "scene.json").write_text(json.dumps(doc, indent=2))
+    return doc
+
+
+def hidden_ground(world: World, azimuth_deg: float, elevation_deg: float) -> np.ndarray:
+    """Terrain grid vertices (G, G) bool that no camera ray reaches: the ray from
+    the vertex back towards the camera meets the terrain (objects ignored). Water
+    vertices count by their bed."""
+    f, _, _ = camera_vectors(math.radians(azimuth_deg), math.radians(elevation_deg))
+    g = world.heights_m.shape[0]
+    xs = world.x0_m + np.arange(g) * world.cell_m
+    zs = world.z0_m + np.arange(g) * world.cell_m
+    X, Z = np.meshgrid(xs, zs)
+    # Start a little off the surface (1 cm up, along the ray) so the vertex's own faces do not count.
+    origins = np.stack([X, world.heights_m + 0.01, Z], -1).reshape(-1, 3) - 0.05 * f
+    t, _, _ = cast([(terrain_mesh(world), KIND_TERRAIN)], origins, -f)
+    return np.isfinite(t).reshape(g, g)
