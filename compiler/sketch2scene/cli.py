@@ -150,7 +150,7 @@ def _sketch_options(args):
     opts = SketchOptions(view=args.view, azimuth_deg=args.azimuth, elevation_deg=args.elevation,
                          terrain_size_m=args.size_m, grid_resolution=grid,
                          render_px=args.render_px if args.render_px is not None else render,
-                         seed=args.seed, prompt=args.prompt or "")
+                         seed=args.seed, prompt=args.prompt or "", via_image=args.via_image)
     if not (0 < opts.elevation_deg < 90):
         raise SystemExit(_usage(f"--elevation must be in (0, 90), got {opts.elevation_deg}"))
     if not (10.0 <= opts.terrain_size_m <= 2000.0):
@@ -415,7 +415,9 @@ def build_parser() -> argparse.ArgumentParser:
     sk.add_argument("--azimuth", type=float, default=45.0, help="iso view azimuth, degrees")
     sk.add_argument("--elevation", type=float, default=35.264, help="iso view elevation, degrees")
     sk.add_argument("--render-px", type=int, help="width of the concept image the compiler reads (default: 768 per 200 m of terrain)")
-    sk.add_argument("--keep-scene", help="also keep the intermediate scene folder (format v1) here")
+    sk.add_argument("--via-image", action="store_true",
+                    help="the paper's route: compile the rendered concept image (depth, labels, masks) instead of the built world")
+    sk.add_argument("--keep-scene", help="also write the built world's scene folder (format v1) here")
     sk.add_argument("--heightmap-resolution", type=int, help="2^n+1 in 33..4097")
     sk.add_argument("--alphamap-resolution", type=int, help="power of two")
     sk.add_argument("--textures", help="texture catalog JSON")

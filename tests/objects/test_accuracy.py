@@ -79,7 +79,7 @@ def test_bridge_deck_matches_the_crossing(tmp_path):
     from sketch2scene.synth.sketches import save_sketch
 
     save_sketch(tmp_path / "s.png", "river_village", 512, seed=1, rough=True)
-    opts = SketchOptions()
+    opts = SketchOptions(via_image=True)  # the deck as read from its pixels
     result = compile_sketch(load_sketch(tmp_path / "s.png", opts), opts)
     truth = [o for o in result.world.world.objects if o.category == "bridge"]
     built = [p for p in result.compile.bundle.prefabs if p.category == "bridge"]

@@ -37,7 +37,8 @@ def test_sketch_bundle_is_valid_deterministic_and_reported(sketch_png, tmp_path,
     sk = report["sketch"]
     assert sk["sha256"] and sk["view"] == "iso" and sk["seed"] == 4 and sk["style"] == "temperate"
     assert set(sk["layout_fidelity_iou"]) == {"water", "road", "building", "tree"}
-    assert report["scene"]["input_sha256"]["scene.json"] and report["counts"]["prefabs"] >= 6
+    assert report["sketch"]["route"] == "direct" and report["scene"]["source"] == "world"
+    assert report["counts"]["prefabs"] >= 6
     assert "layout" in json.loads((tmp_path / "t.json").read_text())
     bundle = read_bundle(tmp_path / "a")
     for name in PREVIEWS:

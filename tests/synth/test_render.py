@@ -12,7 +12,7 @@ import pytest
 import trimesh
 from PIL import Image
 
-from sketch2scene.synth import raycast
+from sketch2scene.world import raycast
 from sketch2scene.synth.render import hidden_ground, synthesize
 from sketch2scene.synth.rugged import RuggedOptions
 from sketch2scene.synth.world import CLASSES
@@ -184,23 +184,31 @@ def test_hidden_ground_saved_is_what_the_ray_caster_finds(scenes):
                           np.load(scenes["metric"] / "ground_truth" / "hidden.npy"))
 
 
-ORACLE_MODULES = ["raycast.py", "rugged.py", "monocular.py", "render.py", "world.py"]
+# The oracle: the world package and synth's generators, renderer and evaluation.
+ORACLE_MODULES = ["world/model.py", "world/raycast.py", "world/render.py", "synth/rugged.py", "synth/monocular.py",
+                  "synth/render.py", "synth/world.py", "synth/evaluate.py"]
+# What the oracle may read of the rest of the package: the bundle model it scores.
+READS = {"bundle.model"}
 ALLOWED = {"numpy", "scipy", "trimesh", "embreex", "PIL", "OpenEXR", "skimage", "cv2",
            "__future__", "dataclasses", "math", "json", "pathlib", "typing"}
 
 
 @pytest.mark.parametrize("name", ORACLE_MODULES)
 def test_the_oracle_imports_nothing_of_the_compiler(name):
-    """The generator is a test oracle: it may use numerical libraries and its own
-    package, never the compiler's geometry, terrain, objects or scene code."""
-    src = Path(__file__).parents[2] / "compiler" / "sketch2scene" / "synth" / name
+    """The generator is a test oracle: it may use numerical libraries, the world
+    package and its own modules, never the compiler's geometry, terrain, objects or
+    scene code."""
+    src = Path(__file__).parents[2] / "compiler" / "sketch2scene" / name
+    package = name.split("/")[0]
     tree = ast.parse(src.read_text())
     for node in ast.walk(tree):
         if isinstance(node, ast.Import):
             roots = [a.name.split(".")[0] for a in node.names]
         elif isinstance(node, ast.ImportFrom):
-            if node.level:  # relative: only inside synth/ (level 1), its oracle modules
-                assert node.level == 1 and (node.module or "") + ".py" in ORACLE_MODULES, (name, node.module)
+            if node.level:  # relative: an oracle module, or the bundle model it scores
+                target = f"{package}/{node.module}" if node.level == 1 else (node.module or "").replace(".", "/")
+                assert node.level <= 2 and (target + ".py" in ORACLE_MODULES or (node.level == 2 and node.module in READS)), \
+                    (name, node.level, node.module)
                 continue
             roots = [node.module.split(".")[0]]
         else:

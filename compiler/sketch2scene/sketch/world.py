@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import ndimage
 
-from ..defaults import DEFAULT_STYLE, STYLE_PRESETS, SketchOptions, StylePreset
+from ..defaults import CATEGORY_MAP, DEFAULT_STYLE, STYLE_PRESETS, SketchOptions, StylePreset
 from ..errors import Problem
 from ..geometry.planar import min_area_rect
 from ..world.model import CLASSES, World, WorldObject, WorldOptions, fbm
@@ -404,7 +404,8 @@ def _trees(roles, occupied, labels, slope, heights, style: StylePreset, grid: _G
             h_m = float(rng.uniform(*opts.tree_height_m))
             out.append(WorldObject(0, cat, (x, float(_height_at(heights, layout, x, z)), z),
                                    [(x + crown * math.cos(t), z + crown * math.sin(t)) for t in ring], h_m, 0.0,
-                                   (2 * crown, 2 * crown), (0.15, float(rng.uniform(0.35, 0.5)), 0.12), shape="tree"))
+                                   (2 * crown, 2 * crown), (0.15, float(rng.uniform(0.35, 0.5)), 0.12), shape="tree",
+                                   crown=_crown(cat)))
     return out, invented
 
 
@@ -452,6 +453,13 @@ def build_relief(layout: GroundLayout, opts: SketchOptions) -> np.ndarray:
     """The heights (float64 (G, G), m) build_world gives the layout, without its
     labels and objects (what the iso warp's second pass needs of the first)."""
     return _shape_ground(layout, opts).heights
+
+
+def _crown(category: str) -> str:
+    """The crown the concept image draws for a tree category: the one of the species
+    the bundle places for it (CATEGORY_MAP)."""
+    species = CATEGORY_MAP.get(category.lower(), {}).get("species", "broadleaf")
+    return {"conifer": "cone", "palm": "palm"}.get(species, "round")
 
 
 def build_world(layout: GroundLayout, opts: SketchOptions) -> SketchWorld:

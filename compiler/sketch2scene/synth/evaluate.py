@@ -1,7 +1,9 @@
 """Accuracy of a compiled bundle against the ground truth of a synthetic scene.
 
 Used by the accuracy tests and the benchmarks. Heights are compared on land (the
-compiler carves its own lake bed under the water, which no camera can see).
+compiler carves its own lake bed under the water, which no camera can see). The
+oracle reads the bundle model only: its grid, point-in-polygon test and category
+table are its own, not the compiler's.
 """
 from __future__ import annotations
 
@@ -12,9 +14,37 @@ import numpy as np
 from scipy import ndimage
 
 from ..bundle.model import Bundle
-from ..defaults import CLASS_TO_CATEGORY
-from ..terrain.grid import TerrainGrid
-from ..terrain.water import rasterize_outline
+
+# The texture category a bundle should paint for each true terrain class: what a
+# player expects to see there (under water, a riverbed). The oracle's own table,
+# not the compiler's.
+EXPECTED_CATEGORY = {"grass": "grass", "rock": "rock", "sand": "sand", "snow": "snow", "road": "road",
+                     "water": "riverbed"}
+
+
+def vertex_xz(bundle: Bundle) -> tuple[np.ndarray, np.ndarray]:
+    """World x, z (R, R) of the bundle's heightmap vertices (row 0 = south): the
+    bundle format's definition, R samples spanning the terrain's size."""
+    t = bundle.terrain
+    r = t.heightmap_resolution
+    xs = t.position_m[0] + np.linspace(0.0, t.size_m[0], r)
+    zs = t.position_m[2] + np.linspace(0.0, t.size_m[2], r)
+    return np.meshgrid(xs, zs)
+
+
+def inside_outline(outline_m, xs: np.ndarray, zs: np.ndarray) -> np.ndarray:
+    """Bool (shape of xs) of the points (xs, zs) inside a water outline [[x, z], ...]:
+    an exact point-in-polygon test (scikit-image's), evaluated only within the
+    outline's bounding box."""
+    from skimage.measure import points_in_poly
+
+    poly = np.asarray(outline_m, dtype=np.float64)
+    out = np.zeros(xs.shape, bool)
+    (x_lo, z_lo), (x_hi, z_hi) = poly.min(axis=0), poly.max(axis=0)
+    near = (xs >= x_lo) & (xs <= x_hi) & (zs >= z_lo) & (zs <= z_hi)
+    if near.any():
+        out[near] = points_in_poly(np.stack([xs[near], zs[near]], axis=-1), poly)
+    return out
 
 
 def load_truth(scene_dir: Path) -> dict:
@@ -47,9 +77,8 @@ def evaluate_terrain(bundle: Bundle, truth: dict, visible: np.ndarray | None = N
     """Heightmap RMSE (land, overall and visible) relative to the true height range,
     water IoU, and the share of texels whose dominant layer has the true category."""
     t = bundle.terrain
-    grid = TerrainGrid(t.position_m[0], t.position_m[2], t.size_m[0], t.size_m[2], t.heightmap_resolution)
     height, label = _gt_sampler(truth)
-    xs, zs = grid.vertex_xz()
+    xs, zs = vertex_xz(bundle)
     gt_h = height(xs, zs)
     gt_lab = label(xs, zs)
     classes = truth["classes"]
@@ -69,7 +98,7 @@ def evaluate_terrain(bundle: Bundle, truth: dict, visible: np.ndarray | None = N
         out["visible_fraction"] = float(visible.mean())
     bundle_water = np.zeros_like(land)
     for w in bundle.water:
-        bundle_water |= rasterize_outline(w.outline_m, grid)
+        bundle_water |= inside_outline(w.outline_m, xs, zs)
     gt_water = ~land
     union = (bundle_water | gt_water).sum()
     out["water_iou"] = float((bundle_water & gt_water).sum() / union) if union else 1.0
@@ -77,7 +106,7 @@ def evaluate_terrain(bundle: Bundle, truth: dict, visible: np.ndarray | None = N
     c = (np.arange(a) + 0.5) / a
     tx = t.position_m[0] + c[None, :] * t.size_m[0]
     tz = t.position_m[2] + c[:, None] * t.size_m[2]
-    gt_cat = np.array([CLASS_TO_CATEGORY[n] for n in classes])[label(np.broadcast_to(tx, (a, a)), np.broadcast_to(tz, (a, a)))]
+    gt_cat = np.array([EXPECTED_CATEGORY[n] for n in classes])[label(np.broadcast_to(tx, (a, a)), np.broadcast_to(tz, (a, a)))]
     dominant = np.array([layer.category for layer in t.layers])[np.argmax(t.splat, axis=2)]
     out["splat_accuracy"] = float((dominant == gt_cat).mean())
     return out

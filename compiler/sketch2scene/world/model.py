@@ -13,8 +13,10 @@ CLASS_COLORS = {
     "snow": (0.93, 0.95, 0.98), "road": (0.50, 0.42, 0.32), "water": (0.16, 0.38, 0.58),
 }
 # Object shapes the renderer draws: a box standing 2 m into the ground, a floating
-# deck (a bridge), a conifer (cone crown) and a broadleaf tree (round crown).
-SHAPES = ("box", "deck", "tree", "broadleaf")
+# deck (a bridge), a tree; and a tree's crowns: a cone (a conifer), a round crown
+# (a broadleaf tree), a round crown on a tall trunk (a palm).
+SHAPES = ("box", "deck", "tree")
+CROWNS = ("cone", "round", "palm")
 
 
 class ViewOptions(Protocol):
@@ -52,6 +54,7 @@ class WorldObject:
     size_m: tuple[float, float]  # footprint width along local x, depth along local z
     color: tuple[float, float, float]  # linear-ish RGB in 0..1, as the renderer shades it
     shape: str = ""  # one of SHAPES; "" = by category ("tree" for trees, "box" otherwise)
+    crown: str = "cone"  # a tree's crown, one of CROWNS
 
     def __post_init__(self) -> None:
         if not self.shape:

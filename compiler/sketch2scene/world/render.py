@@ -109,11 +109,11 @@ def object_mesh(obj: WorldObject) -> trimesh.Trimesh:
         box.apply_transform(m)
         return box
     crown_r = obj.size_m[0] / 2
-    trunk_h = obj.height_m * 0.35
+    trunk_h = obj.height_m * (0.7 if obj.crown == "palm" else 0.35)
     trunk = trimesh.creation.cylinder(radius=0.35, height=trunk_h + 1.0, sections=8)
     trunk.apply_transform(trimesh.transformations.rotation_matrix(-np.pi / 2, [1, 0, 0]))
     trunk.apply_translation((x, y + (trunk_h - 1.0) / 2, z))
-    if obj.shape == "broadleaf":  # a round crown filling the height above the trunk
+    if obj.crown in ("round", "palm"):  # a round crown filling the height above the trunk
         crown_h = obj.height_m - trunk_h
         crown = trimesh.creation.icosphere(subdivisions=2, radius=1.0)
         crown.apply_scale((crown_r, crown_h / 2, crown_r))
