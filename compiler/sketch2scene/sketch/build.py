@@ -84,7 +84,7 @@ def compile_sketch(sketch: Sketch, opts: SketchOptions, compile_opts: CompileOpt
         "view": opts.view, "style": built.style.name, "prompt": opts.prompt, "seed": opts.seed,
         "terrain_size_m": opts.terrain_size_m, "invented": built.invented, "built": built.counts,
         "layout_fidelity_iou": fidelity,
-        **({"route": "direct"} if not opts.via_image else {}),
+        "route": "via-image" if opts.via_image else "direct",
     }
     extra = [w.as_dict() for w in warnings]
     bundle.report["warnings"] = extra + bundle.report.get("warnings", [])

@@ -54,18 +54,20 @@ def render_scene(world: World, out_dir: Path, prompt: str | None = None) -> dict
 
 def _monocular_kind(opts) -> str | None:
     """The monocular model kind a scene's depth is made with, None for the gentle
-    generator's metric and fixed-affine depth (kept as it was)."""
-    if isinstance(opts, SynthOptions) and opts.depth_kind in ("metric", "affine"):
+    generator's metric and fixed-affine depth (kept as it was) and for worlds
+    without a depth kind (metric: the sketch's)."""
+    kind = getattr(opts, "depth_kind", None)
+    if kind is None or (isinstance(opts, SynthOptions) and kind in ("metric", "affine")):
         return None
-    return opts.depth_kind
+    return kind
 
 
 def _write_depth(out_dir: Path, depth: np.ndarray, opts) -> dict:
     kind = _monocular_kind(opts)
     d = depth.copy()
     if kind is None:
-        doc: dict = {"kind": opts.depth_kind}
-        if opts.depth_kind == "affine":
+        doc: dict = {"kind": getattr(opts, "depth_kind", "metric")}
+        if doc["kind"] == "affine":
             a, b = 0.37, -5.0  # true = a * stored + b, as a monocular model would give up to scale and shift
             d = (d - b) / a
             doc["_truth"] = {"a": a, "b": b}
@@ -75,13 +77,14 @@ def _write_depth(out_dir: Path, depth: np.ndarray, opts) -> dict:
         doc = {"kind": "affine" if kind == "noisy_affine" else kind, "_model": model}
         if kind in ("affine", "noisy_affine"):
             doc["_truth"] = {"a": model["a"], "b": model["b"]}
-    if opts.depth_format == "exr":
+    depth_format = getattr(opts, "depth_format", "exr")
+    if depth_format == "exr":
         import OpenEXR
 
         exr = OpenEXR.File({"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage}, {"Z": d.astype(np.float32)})
         exr.write(str(out_dir / "depth.exr"))
         doc["path"] = "depth.exr"
-    elif opts.depth_format == "npy":
+    elif depth_format == "npy":
         np.save(out_dir / "depth.npy", d.astype(np.float32))
         doc["path"] = "depth.npy"
     else:
