@@ -31,6 +31,10 @@ from .legend import paint_masks
 from .warp import GroundLayout, warp_to_ground
 from .world import SketchWorld, build_relief, build_world
 
+# The direct route renders its concept image for the previews only: the contact
+# sheet shows it 384 px high, so a side of 1024 px keeps it sharp there.
+CONCEPT_PREVIEW_PX = 1024
+
 if TYPE_CHECKING:  # the pipeline imports the whole compiler; load it only when building
     from ..pipeline import CompileResult
 
@@ -46,12 +50,19 @@ class SketchResult:
     timings_s: dict[str, float] = field(default_factory=dict)
 
 
-def sketch_world(sketch: Sketch, opts: SketchOptions) -> tuple[GroundLayout, SketchWorld]:
+def sketch_world(sketch: Sketch, opts: SketchOptions, on_stage: Callable[[str], None] | None = None
+                 ) -> tuple[GroundLayout, SketchWorld]:
     """The ground layout of a sketch and the world built on it. An iso sketch is
     warped twice: the second time over the relief the first layout gives."""
+    stage = on_stage or (lambda name: None)
+    stage("layout")
     layout = warp_to_ground(sketch, opts)
     if opts.view == "iso":
-        layout = warp_to_ground(sketch, opts, build_relief(layout, opts))
+        stage("relief")
+        heights = build_relief(layout, opts)
+        stage("layout")
+        layout = warp_to_ground(sketch, opts, heights)
+    stage("world")
     return layout, build_world(layout, opts)
 
 
@@ -63,8 +74,7 @@ def compile_sketch(sketch: Sketch, opts: SketchOptions, compile_opts: CompileOpt
     stage = on_stage or (lambda name: None)
     timings: dict[str, float] = {}
     t0 = time.perf_counter()
-    stage("layout")
-    layout, built = sketch_world(sketch, opts)
+    layout, built = sketch_world(sketch, opts, stage)
     timings["layout"] = time.perf_counter() - t0
     warnings = list(built.warnings)
     if sketch.unmatched_px:
@@ -75,6 +85,8 @@ def compile_sketch(sketch: Sketch, opts: SketchOptions, compile_opts: CompileOpt
     route = _via_image if opts.via_image else _direct
     result, concept, route_timings = route(sketch, layout, built, prompt, compile_opts, scene_dir, on_stage)
     timings.update(route_timings)
+    stage("fidelity")
+    t0 = time.perf_counter()
     bundle = result.bundle
     got = bundle_masks(bundle, layout)
     fidelity = layout_fidelity(built.intent, got, layout)
@@ -89,20 +101,36 @@ def compile_sketch(sketch: Sketch, opts: SketchOptions, compile_opts: CompileOpt
     extra = [w.as_dict() for w in warnings]
     bundle.report["warnings"] = extra + bundle.report.get("warnings", [])
     bundle.report.setdefault("counts", {})["warnings"] = len(bundle.report["warnings"])
+    timings["fidelity"] = time.perf_counter() - t0
     return SketchResult(result, layout, built, concept, fidelity, warnings + result.warnings,
                         {**timings, **result.timings_s})
 
 
-def _concept(built: SketchWorld, layout: GroundLayout) -> np.ndarray:
-    """The world seen by the sketch's camera (iso), or framed whole (top view)."""
-    from ..world.render import View, render_image
+def _concept(built: SketchWorld, layout: GroundLayout, max_px: int | None = None) -> np.ndarray:
+    """The world seen by the sketch's camera (iso), or framed whole (top view).
+    max_px: the largest side to render (a preview: the same view, wider pixels,
+    the terrain drawn from as many grid vertices as the pixels resolve)."""
+    from ..world.render import View, frame_view, render_image
 
     cam = layout.camera
+    world = built.world
     if cam is None:
-        return render_image(built.world)
-    view = View(math.degrees(cam.azimuth_rad), math.degrees(cam.elevation_rad), cam.pixel_size_m, tuple(float(v) for v in cam.center_m),
-                cam.width_px, cam.height_px)
-    return render_image(built.world, view)
+        v = frame_view(world)
+        view = View(v.azimuth_deg, v.elevation_deg, v.pixel_size_m, v.center_m, v.width_px, v.height_px)
+    else:
+        view = View(math.degrees(cam.azimuth_rad), math.degrees(cam.elevation_rad), cam.pixel_size_m,
+                    tuple(float(x) for x in cam.center_m), cam.width_px, cam.height_px)
+    if max_px is None:
+        return render_image(world, view)
+    if max(view.width_px, view.height_px) > max_px:
+        k = max(view.width_px, view.height_px) / max_px
+        w, h = max(1, int(round(view.width_px / k))), max(1, int(round(view.height_px / k)))
+        view = View(view.azimuth_deg, view.elevation_deg, view.pixel_size_m * view.width_px / w, view.center_m, w, h)
+    # Terrain vertices about as dense as the pixels (a power of two dividing the grid).
+    step = 1
+    while (world.heights_m.shape[0] - 1) % (2 * step) == 0 and 2 * step * world.cell_m <= 1.1 * view.pixel_size_m:
+        step *= 2
+    return render_image(world, view, step)
 
 
 def _via_image(sketch, layout, built, prompt, compile_opts, scene_dir, on_stage):
@@ -140,7 +168,7 @@ def _direct(sketch, layout, built, prompt, compile_opts, scene_dir, on_stage):
         from ..world.render import write_scene
 
         write_scene(built.world, Path(scene_dir), prompt)
-    concept = _concept(built, layout)
+    concept = _concept(built, layout, CONCEPT_PREVIEW_PX)
     timings["render"] = time.perf_counter() - t0
     inputs = {"sketch, as read": paint_masks(sketch.categories, sketch.masks), "concept image (built world)": concept}
     result = compile_world(built.world, prompt, compile_opts, preview_inputs=inputs, preview_camera=layout.camera,

@@ -21,7 +21,7 @@ from scipy import ndimage
 from ..defaults import CATEGORY_MAP, DEFAULT_STYLE, STYLE_PRESETS, SketchOptions, StylePreset
 from ..errors import Problem
 from ..geometry.planar import min_area_rect
-from ..world.model import CLASSES, World, WorldObject, WorldOptions, fbm
+from ..world.model import CLASSES, World, WorldObject, WorldOptions, fbm_smooth
 from .legend import ROLE_BRIDGE, ROLE_GROUND, ROLE_PREFAB, ROLE_ROAD, ROLE_TREE, ROLE_WATER, category_role
 from .warp import GroundLayout
 
@@ -51,6 +51,18 @@ def _disk(radius_cells: float) -> np.ndarray:
     r = max(1, int(math.ceil(radius_cells)))
     yy, xx = np.mgrid[-r:r + 1, -r:r + 1]
     return xx * xx + yy * yy <= radius_cells * radius_cells + 0.5
+
+
+def _close_disk(mask: np.ndarray, radius_cells: float) -> np.ndarray:
+    """binary_closing(mask, _disk(radius_cells), border_value=0), from two exact
+    Euclidean distance transforms: a pixel is within the disk of another when their
+    integer squared distance is at most radius^2 + 0.5 (_disk's test), so the same
+    pixels, at a cost that does not grow with the radius."""
+    r2 = radius_cells * radius_cells + 0.5
+    dilated = np.rint(ndimage.distance_transform_edt(~mask) ** 2) <= r2
+    pad = int(math.ceil(radius_cells)) + 1  # the closing's erosion sees zeros beyond the border
+    d = ndimage.distance_transform_edt(np.pad(dilated, pad))[pad:-pad, pad:-pad]
+    return np.rint(d * d) > r2
 
 
 def _smoothstep(t: np.ndarray) -> np.ndarray:
@@ -141,14 +153,32 @@ def _blob_lots(category: str, pts: np.ndarray, opts: SketchOptions, cell_m: floa
     return lots
 
 
+def _lot_window(lot: _Lot, xx: np.ndarray, zz: np.ndarray, reach_m: float) -> tuple[slice, slice]:
+    """(rows, cols) of the grid cells within reach_m of the lot's center (and one
+    cell more): everything a lot's rectangle grown by less than that can touch.
+    xx, zz: the layout's regular cell-center grid."""
+    if xx.shape[0] < 2 or xx.shape[1] < 2:
+        return slice(None), slice(None)
+    cell = float(xx[0, 1] - xx[0, 0])
+    x0, z0 = float(xx[0, 0]), float(zz[0, 0])
+    c0 = int(math.floor((lot.center[0] - reach_m - x0) / cell)) - 1
+    c1 = int(math.ceil((lot.center[0] + reach_m - x0) / cell)) + 2
+    r0 = int(math.floor((lot.center[1] - reach_m - z0) / cell)) - 1
+    r1 = int(math.ceil((lot.center[1] + reach_m - z0) / cell)) + 2
+    return slice(max(r0, 0), max(min(r1, xx.shape[0]), 0)), slice(max(c0, 0), max(min(c1, xx.shape[1]), 0))
+
+
 def _rasterize_rects(lots: list[_Lot], xx: np.ndarray, zz: np.ndarray, grow_m: float = 0.0) -> np.ndarray:
+    """Bool (G, G): cells inside any lot's rectangle grown by grow_m (each lot
+    evaluated on its own window of the grid)."""
     out = np.zeros(xx.shape, bool)
     for lot in lots:
+        win = _lot_window(lot, xx, zz, 0.5 * math.hypot(lot.length_m + 2 * grow_m, lot.width_m + 2 * grow_m))
         ax = np.array([math.cos(lot.angle_rad), math.sin(lot.angle_rad)])
-        dx, dz = xx - lot.center[0], zz - lot.center[1]
+        dx, dz = xx[win] - lot.center[0], zz[win] - lot.center[1]
         a = dx * ax[0] + dz * ax[1]
         b = -dx * ax[1] + dz * ax[0]
-        out |= (np.abs(a) <= lot.length_m / 2 + grow_m) & (np.abs(b) <= lot.width_m / 2 + grow_m)
+        out[win] |= (np.abs(a) <= lot.length_m / 2 + grow_m) & (np.abs(b) <= lot.width_m / 2 + grow_m)
     return out
 
 
@@ -240,18 +270,36 @@ def _water_roads_bridges(roles, grid: _Grid, warnings: list[Problem]):
         return m
 
     water_drawn, road_drawn, bridge_drawn = cleaned(ROLE_WATER), cleaned(ROLE_ROAD), cleaned(ROLE_BRIDGE)
-    closed = (ndimage.binary_closing(water_drawn, structure=_disk(8.0 / grid.cell), border_value=0)
-              if water_drawn.any() else water_drawn)
+    closed = _close_disk(water_drawn, 8.0 / grid.cell) if water_drawn.any() else water_drawn
     bridge = bridge_drawn | (road_drawn & closed & ~water_drawn)
     water = water_drawn | (bridge & closed)
     return water_drawn, road_drawn, water, road_drawn & ~water, bridge
+
+
+_NOISE_CACHE: dict[tuple[int, str], tuple[np.ndarray, dict]] = {}
+
+
+def _broad_noise(g: int, rng: np.random.Generator) -> np.ndarray:
+    """Fractal noise smoothed to walkable relief, (G, G) float64. Memoised on the
+    generator's state (the iso warp's two passes and warm rebuilds draw the same
+    noise): a hit returns the same array and leaves rng where drawing it would."""
+    key = (g, repr(rng.bit_generator.state))
+    if key not in _NOISE_CACHE:
+        noise = fbm_smooth(g, rng, g / 50.0)
+        noise.flags.writeable = False
+        if len(_NOISE_CACHE) >= 2:
+            _NOISE_CACHE.pop(next(iter(_NOISE_CACHE)))
+        _NOISE_CACHE[key] = (noise, rng.bit_generator.state)
+    noise, after = _NOISE_CACHE[key]
+    rng.bit_generator.state = after
+    return noise
 
 
 def _relief(grid: _Grid, water: np.ndarray, style: StylePreset, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
     """(heights_m, distance to water in m), (G, G): broad walkable fBm (the synthetic
     world's without its finest octaves), banks falling to the water, beds below it."""
     opts, g = grid.opts, grid.shape[0]
-    relief = ndimage.gaussian_filter(fbm(g, rng), g / 50.0, mode="nearest")
+    relief = _broad_noise(g, rng)
     relief = (relief - relief.min()) / max(float(np.ptp(relief)), 1e-9) * style.relief_m
     if not water.any():
         return WATER_LEVEL_M + opts.shore_rise_m + relief, np.full(grid.shape, np.inf)
@@ -304,13 +352,17 @@ def _level_roads(heights: np.ndarray, road: np.ndarray, water: np.ndarray, grid:
 
 def _level_lots(heights: np.ndarray, lots: list[_Lot], water: np.ndarray, grid: _Grid) -> np.ndarray:
     """Each lot a level platform at its median ground height, blended over 4 m."""
+    heights = heights.copy()
     for lot in lots:
-        foot = _rasterize_rects([lot], grid.xx, grid.zz, 1.0)
+        # The blend is exactly 0 beyond 4 m of the footprint: work on its window.
+        win = _lot_window(lot, grid.xx, grid.zz, 0.5 * math.hypot(lot.length_m + 2.0, lot.width_m + 2.0) + 4.0 + grid.cell)
+        foot = _rasterize_rects([lot], grid.xx[win], grid.zz[win], 1.0)
         if not foot.any():
             continue
-        base = float(np.median(heights[foot]))
+        h = heights[win]
+        base = float(np.median(h[foot]))
         blend = 1.0 - _smoothstep(ndimage.distance_transform_edt(~foot) * grid.cell / 4.0)
-        heights = np.where(water, heights, heights * (1 - blend) + base * blend)
+        heights[win] = np.where(water[win], h, h * (1 - blend) + base * blend)
     return heights
 
 
@@ -386,7 +438,7 @@ def _trees(roles, occupied, labels, slope, heights, style: StylePreset, grid: _G
                         style.tree_category if cat == "tree" else cat))
     invented = False
     if not _union(entries, grid.shape).any() and style.open_land_trees_per_ha > 0:
-        groves = fbm(grid.shape[0], rng) > 0.6  # clustered, not sprinkled
+        groves = fbm_smooth(grid.shape[0], rng) > 0.6  # clustered, not sprinkled
         open_land = ~occupied & (slope < 0.5) & (labels != CLASSES.index("rock"))
         spacing = opts.tree_spacing_m * 1.3 / cell
         pts = _jittered_points(groves & open_land, spacing, rng)

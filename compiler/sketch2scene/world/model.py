@@ -100,3 +100,42 @@ def fbm(g: int, rng: np.random.Generator) -> np.ndarray:
         out += ndimage.gaussian_filter(rng.standard_normal((g, g)), sigma, mode="wrap") * sigma ** 0.9
     out -= out.min()
     return out / max(out.max(), 1e-12)
+
+
+FBM_SIGMAS = (6.0, 14.0, 32.0, 70.0)  # octave i filters with sigma g / FBM_SIGMAS[i]
+
+
+def _periodic_gaussian_response(g: int, sigma: float) -> np.ndarray:
+    """DFT (g,) of the unit-sum Gaussian of sigma cells wrapped on a period of g
+    cells (the kernel of a circular convolution)."""
+    n = np.arange(g)
+    d = np.minimum(n, g - n).astype(np.float64)
+    k = sum(np.exp(-((d + m * g) ** 2) / (2 * sigma * sigma)) for m in (-1, 0, 1))
+    return np.fft.fft(k / k.sum()).real
+
+
+def fbm_smooth(g: int, rng: np.random.Generator, sigma_cells: float = 0.0) -> np.ndarray:
+    """Fractal noise like fbm's (four octaves of Gaussian-filtered white noise, the
+    same number of draws from rng), blurred by a further Gaussian of sigma_cells:
+    (G, G) in [0, 1]. Filtered as circular convolutions in the frequency domain on
+    a period of G - 1 cells (a power of two for the sketch's 2^n + 1 grids), so the
+    last row and column repeat the first and the cost does not grow with the
+    octaves' sigmas (a direct filter's grows with G^2 per sample)."""
+    from scipy import fft
+
+    p = g - 1
+    total = None
+    for div in FBM_SIGMAS:
+        sigma = g / div
+        spectrum = fft.rfft2(rng.standard_normal((g, g))[:p, :p], workers=-1)
+        resp = _periodic_gaussian_response(p, sigma)
+        if sigma_cells > 0:
+            resp = resp * _periodic_gaussian_response(p, sigma_cells)
+        spectrum *= resp[:, None] * (resp[None, : p // 2 + 1] * sigma ** 0.9)
+        if total is None:
+            total = spectrum
+        else:
+            total += spectrum
+    out = np.pad(fft.irfft2(total, s=(p, p), workers=-1), ((0, 1), (0, 1)), mode="wrap")
+    out -= out.min()
+    return out / max(out.max(), 1e-12)

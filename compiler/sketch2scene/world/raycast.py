@@ -27,13 +27,22 @@ def first_faces(mesh: trimesh.Trimesh, origins: np.ndarray, direction: np.ndarra
     return faces
 
 
+def _concatenate(meshes: list[trimesh.Trimesh]) -> trimesh.Trimesh:
+    """One mesh of many, vertices and faces in order (trimesh.util.concatenate's
+    result, without its per-mesh caches: thousands of trees cost their arrays only)."""
+    offsets = np.cumsum([0] + [len(m.vertices) for m in meshes[:-1]])
+    vertices = np.concatenate([np.asarray(m.vertices, dtype=np.float64) for m in meshes])
+    faces = np.concatenate([np.asarray(m.faces, dtype=np.int64) + o for m, o in zip(meshes, offsets)])
+    return trimesh.Trimesh(vertices, faces, process=False)
+
+
 def cast(meshes: list[tuple[trimesh.Trimesh, int]], origins: np.ndarray, direction: np.ndarray
          ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Rays from origins (N, 3) along one direction (3,) against (mesh, kind) pairs.
 
     Returns the distance t (N,) in units of |direction| (NaN for a miss), the kind of
     the mesh hit (N,) int64 (0 for a miss) and the hit face's unit normal (N, 3)."""
-    mesh = trimesh.util.concatenate([m for m, _ in meshes])
+    mesh = _concatenate([m for m, _ in meshes])
     face_kind = np.concatenate([np.full(len(m.faces), k) for m, k in meshes])
     faces = first_faces(mesh, origins, direction)
     t = np.full(len(origins), np.nan)

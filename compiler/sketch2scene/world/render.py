@@ -6,6 +6,7 @@ forward, right and up from azimuth and elevation), not imported from the compile
 """
 from __future__ import annotations
 
+import functools
 import json
 import math
 from dataclasses import dataclass
@@ -93,6 +94,11 @@ def _skirt_mesh(world: World) -> trimesh.Trimesh:
     return trimesh.Trimesh(verts, faces, process=False)
 
 
+@functools.lru_cache(maxsize=1)
+def _unit_sphere() -> trimesh.Trimesh:
+    return trimesh.creation.icosphere(subdivisions=2, radius=1.0)
+
+
 def object_mesh(obj: WorldObject) -> trimesh.Trimesh:
     """The object's shape in world coordinates (meters)."""
     x, y, z = obj.position_m
@@ -115,9 +121,9 @@ def object_mesh(obj: WorldObject) -> trimesh.Trimesh:
     trunk.apply_translation((x, y + (trunk_h - 1.0) / 2, z))
     if obj.crown in ("round", "palm"):  # a round crown filling the height above the trunk
         crown_h = obj.height_m - trunk_h
-        crown = trimesh.creation.icosphere(subdivisions=2, radius=1.0)
-        crown.apply_scale((crown_r, crown_h / 2, crown_r))
-        crown.apply_translation((x, y + trunk_h + crown_h / 2, z))
+        unit = _unit_sphere()
+        crown = trimesh.Trimesh(unit.vertices * (crown_r, crown_h / 2, crown_r) + (x, y + trunk_h + crown_h / 2, z),
+                                unit.faces, process=False)
     else:
         crown = trimesh.creation.cone(radius=crown_r, height=obj.height_m - trunk_h, sections=12)
         crown.apply_transform(trimesh.transformations.rotation_matrix(-np.pi / 2, [1, 0, 0]))
@@ -166,8 +172,12 @@ def _shade(world: World, kinds, normals, labels, shape_hw, seed: int) -> np.ndar
     palette = np.array([CLASS_COLORS[c] for c in CLASSES] + [(1, 1, 1)])
     grain = 1.0 + 0.06 * np.random.default_rng(seed + 17).standard_normal(h_px * w_px)
     col = palette[np.where(labels.reshape(-1) == 255, len(CLASSES), labels.reshape(-1))].copy()
-    for o in world.objects:
-        col[kinds == o.id] = o.color
+    if world.objects:  # each object's pixels take its color (ids index a table)
+        table = np.zeros((max(o.id for o in world.objects) + 1, 3))
+        for o in world.objects:
+            table[o.id] = o.color
+        on = (kinds > 0) & (kinds < len(table))
+        col[on] = table[kinds[on]]
     lam = 0.45 + 0.55 * np.clip(np.abs(normals @ light), 0, 1)
     img = np.clip(col * (lam * grain)[:, None], 0, 1)
     img[kinds == 0] = (1.0, 1.0, 1.0)
@@ -215,11 +225,24 @@ def render(world: World, view: View | None = None) -> Rendering:
                      _shade(world, k_ref, n_ref, labels, (h_px, w_px), seed))
 
 
-def render_image(world: World, view: View | None = None) -> np.ndarray:
+def coarser(world: World, step: int) -> World:
+    """The world on every step-th grid vertex (step divides G - 1), same objects."""
+    if step <= 1:
+        return world
+    g = world.heights_m.shape[0]
+    if (g - 1) % step:
+        raise ValueError(f"grid step {step} does not divide {g - 1} cells")
+    return World(world.options, world.x0_m, world.z0_m, world.heights_m[::step, ::step], world.labels[::step, ::step],
+                 world.water_level_m, world.objects, world.features)
+
+
+def render_image(world: World, view: View | None = None, grid_step: int = 1) -> np.ndarray:
     """The shaded image alone, sRGB uint8 (H, W, 3), in one cast: where the first
     hit is ground, the ground-only cast would hit the same face, so the image is
-    the one `render` makes."""
-    base_meshes, obj_meshes = scene_meshes(world)
+    the one `render` makes. grid_step > 1 draws the terrain from every grid_step-th
+    vertex (a preview whose pixels are wider than that many cells), its classes
+    still from every vertex."""
+    base_meshes, obj_meshes = scene_meshes(coarser(world, grid_step))
     view = view or frame_view(world, base_meshes)
     f, r, u = camera_vectors(math.radians(view.azimuth_deg), math.radians(view.elevation_deg))
     far = _far_m(world)
