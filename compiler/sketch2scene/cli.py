@@ -162,6 +162,7 @@ def _sketch_options(args):
 
 def cmd_sketch(args) -> int:
     from .bundle.writer import write_bundle
+    from .defaults import SKETCH_PROGRESS_EVERY_S
     from .errors import fail
     from .progress import StageProgress
     from .sketch.build import compile_sketch
@@ -175,7 +176,7 @@ def cmd_sketch(args) -> int:
     scene_dir = Path(args.keep_scene) if args.keep_scene else None
     if scene_dir is not None and scene_dir.exists() and (not scene_dir.is_dir() or any(scene_dir.iterdir())):
         raise fail("S2S-E902", "--keep-scene folder exists and is not empty; nothing was overwritten", file=str(scene_dir))
-    with StageProgress(args.quiet) as progress:
+    with StageProgress(args.quiet, heartbeat_s=SKETCH_PROGRESS_EVERY_S) as progress:
         progress("read")
         sketch = load_sketch(Path(args.sketch), opts, Path(args.legend) if args.legend else None,
                              Path(args.channels) if args.channels else None)

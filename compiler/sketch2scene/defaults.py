@@ -182,6 +182,7 @@ class SketchOptions:
     via_image: bool = False  # the paper's route: render the concept image and compile what it shows
 
 
+SKETCH_PROGRESS_EVERY_S = 2.0  # `sketch` says which stage runs at least this often
 SKETCH_CELL_M = 0.4  # world-grid spacing the default 513 grid gives a 200 m terrain
 SKETCH_RENDER_PX_PER_M = 768 / 200.0  # concept-image width per meter of terrain side
 

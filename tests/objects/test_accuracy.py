@@ -54,6 +54,8 @@ def test_grove_crowns_keep_their_size(tmp_path):
     masks[1, 20:40, 20:60] = True  # a house
     opts = SketchOptions(view="top", grid_resolution=257, render_px=512)
     world = build_world(warp_to_ground(Sketch("g.png", ["tree", "building"], masks, "0" * 64), opts), opts).world
+    for o in world.objects:  # cone crowns: what this checks is the completion of hidden ones
+        o.crown = "cone"
     render_scene(world, tmp_path / "scene")
     bundle = compile_folder(tmp_path / "scene").bundle
     truth = [o for o in world.objects if o.shape == "tree"]

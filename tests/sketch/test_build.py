@@ -4,6 +4,7 @@ route keeps what the world knows; the image route (the paper's: render, then rea
 the picture) loses some of it. The figures of both are printed (-s)."""
 import json
 
+import numpy as np
 import pytest
 
 from sketch2scene.defaults import CompileOptions, SketchOptions
@@ -13,6 +14,7 @@ from sketch2scene.sketch.files import load_sketch
 from sketch2scene.synth.evaluate import evaluate_objects, evaluate_terrain, load_truth
 from sketch2scene.synth.render import render_scene
 from sketch2scene.synth.sketches import save_sketch
+from sketch2scene.world.model import CLASSES
 
 
 @pytest.fixture(scope="module")
@@ -55,3 +57,22 @@ def test_the_image_route_stays_close_to_the_direct_one(routes):
     assert d["splat_accuracy"] - v["splat_accuracy"] < 0.1, (d, v)
     assert d["footprint_iou_median"] - v["footprint_iou_median"] < 0.4, (d, v)
     assert v["buildings_missing"] <= 1 and d["tree_recall"] - v["tree_recall"] < 0.4, (d, v)
+
+
+def test_a_given_heightmap_resolution_resamples_the_world(routes):
+    from sketch2scene.defaults import TerrainOptions
+    from sketch2scene.sketch.direct import compile_world
+
+    _, built, _ = routes
+    options = CompileOptions(terrain=TerrainOptions(heightmap_resolution=129, alphamap_resolution=64), seed=2)
+    bundle = compile_world(built.world, "test", options).bundle
+    t = bundle.terrain
+    assert t.heightmap_resolution == 129 and t.alphamap_resolution == 64
+    world = built.world
+    step = (world.heights_m.shape[0] - 1) // 128  # the coarse grid's vertices are every step-th of the world's
+    land = world.labels[::step, ::step] != CLASSES.index("water")
+    road = world.labels[::step, ::step] == CLASSES.index("road")
+    err = np.abs(t.heights_m() - world.heights_m[::step, ::step])
+    # Off the roads (which the compiler flattens on its coarser grid): the world's
+    # heights, to the 16-bit quantization step.
+    assert err[land & ~road].max() < 2 * t.size_m[1] / 65535 + 1e-9, err[land & ~road].max()

@@ -190,7 +190,7 @@ ORACLE_MODULES = ["world/model.py", "world/raycast.py", "world/render.py", "synt
 # What the oracle may read of the rest of the package: the bundle model it scores.
 READS = {"bundle.model"}
 ALLOWED = {"numpy", "scipy", "trimesh", "embreex", "PIL", "OpenEXR", "skimage", "cv2",
-           "__future__", "dataclasses", "math", "json", "pathlib", "typing"}
+           "__future__", "dataclasses", "functools", "math", "json", "pathlib", "typing"}
 
 
 @pytest.mark.parametrize("name", ORACLE_MODULES)

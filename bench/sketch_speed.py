@@ -1,0 +1,74 @@
+"""Speed of `sketch2scene sketch` by route and terrain size, in one process (warm:
+a first build compiles the numba kernels), and the gaps between the progress
+lines of a large build read from its stderr as they come.
+
+    .venv/bin/python bench/sketch_speed.py [--sizes 200 400 1000] [--via-sizes 200 400]
+
+Reports seconds and ratios against the image route (the route every build took
+before the direct one) measured in the same run, and seconds per hectare.
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from sketch2scene.defaults import SketchOptions, sketch_resolutions
+from sketch2scene.sketch.build import compile_sketch
+from sketch2scene.sketch.files import load_sketch
+
+SKETCH = Path(__file__).parents[1] / "examples" / "sketches" / "river-village.png"
+
+
+def build_s(size_m: float, via_image: bool) -> tuple[float, dict]:
+    grid, render = sketch_resolutions(size_m)
+    opts = SketchOptions(seed=0, prompt="a village by a river", terrain_size_m=size_m, grid_resolution=grid,
+                         render_px=render, via_image=via_image)
+    t0 = time.perf_counter()
+    result = compile_sketch(load_sketch(SKETCH, opts), opts)
+    return time.perf_counter() - t0, result.timings_s
+
+
+def progress_gaps(size_m: float) -> tuple[float, float, int]:
+    """(wall s, largest gap between stderr lines s, lines) of the CLI at size_m."""
+    with tempfile.TemporaryDirectory() as tmp:
+        cmd = [sys.executable, "-m", "sketch2scene.cli", "sketch", str(SKETCH), "-o", str(Path(tmp) / "b"),
+               "--size-m", str(size_m), "--prompt", "a village by a river"]
+        t0 = time.perf_counter()
+        proc = subprocess.Popen(cmd, stderr=subprocess.PIPE, stdout=subprocess.DEVNULL, text=True, env=os.environ)
+        stamps = [t0]
+        for _ in proc.stderr:
+            stamps.append(time.perf_counter())
+        proc.wait()
+        end = time.perf_counter()
+        stamps.append(end)
+    return end - t0, max(b - a for a, b in zip(stamps, stamps[1:])), len(stamps) - 2
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--sizes", type=float, nargs="+", default=[200.0, 400.0, 1000.0])
+    ap.add_argument("--via-sizes", type=float, nargs="+", default=[200.0, 400.0])
+    ap.add_argument("--progress-size", type=float, default=1000.0)
+    args = ap.parse_args()
+    build_s(200.0, False)  # warm-up
+    via = {s: build_s(s, True)[0] for s in args.via_sizes}
+    print("| size | grid | direct | stages (direct) | via image | via / direct | direct s/ha |")
+    print("|---|---|---|---|---|---|---|")
+    for s in args.sizes:
+        t, stages = build_s(s, False)
+        top = ", ".join(f"{k} {v:.1f}" for k, v in sorted(stages.items(), key=lambda kv: -kv[1])[:4])
+        v = via.get(s)
+        print(f"| {s:.0f} m | {sketch_resolutions(s)[0]} | {t:.2f} s | {top} | "
+              f"{f'{v:.1f} s' if v else '-'} | {f'{v / t:.1f}x' if v else '-'} | {t / (s * s / 1e4):.3f} |", flush=True)
+    wall, gap, lines = progress_gaps(args.progress_size)
+    print(f"\nCLI at {args.progress_size:.0f} m: {wall:.1f} s, {lines} progress lines, largest gap {gap:.2f} s")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
