@@ -281,6 +281,15 @@ def _example_sketch() -> Path:
     return drawn
 
 
+def _demo_engine_exports(bundle, out: Path, name: str) -> None:
+    """The demo's exports for other engines (docs/unreal.md, docs/gltf-godot.md)."""
+    from .export.unreal import export_unreal
+
+    doc = export_unreal(bundle, out / f"{name}-unreal")
+    n = doc["heightmap"]["size"]
+    print(f"  unreal: {out / f'{name}-unreal'} ({n}x{n} Landscape, scale {doc['transform']['scale']}; README.md there)")
+
+
 def cmd_demo(args) -> int:
     """The main job on the embedded defaults: the example sketch and one synthetic
     scene, each through build -> validate -> USD export (checked) -> previews."""
@@ -332,6 +341,7 @@ def cmd_demo(args) -> int:
         for e in usd_errors:
             print(e)
         failed |= bool(problems or usd_errors)
+        _demo_engine_exports(bundle, out, name)
         print(format_summary(bundle_summary(bundle)))
         print(f"  look at: {path / 'previews' / 'contact-sheet.png'}")
     print(f"\nthe sketch: {sketch_path}; the synthetic concept image: {scene_dir / 'image.png'}")
@@ -397,6 +407,19 @@ def cmd_export_usd(args) -> int:
             print(e, file=sys.stderr)
         print(f"usd validation: {'no errors' if not errors else f'{len(errors)} error(s)'}")
         return 1 if errors else 0
+    return 0
+
+
+def cmd_export_unreal(args) -> int:
+    from .bundle.reader import read_bundle
+    from .export.unreal import LANDSCAPE_SIZES, UnrealOptions, export_unreal
+
+    if args.size is not None and args.size not in LANDSCAPE_SIZES:
+        return _usage(f"--size must be one of Unreal's recommended Landscape sizes {sorted(LANDSCAPE_SIZES)}, got {args.size}")
+    doc = export_unreal(read_bundle(Path(args.bundle)), Path(args.output), UnrealOptions(size=args.size))
+    n, tr = doc["heightmap"]["size"], doc["transform"]
+    print(f"wrote {args.output}: {n}x{n} Landscape heightmap, {len(doc['weightmaps'])} weight maps; "
+          f"location {tr['location_cm']} cm, scale {tr['scale']} (see README.md there)")
     return 0
 
 
@@ -504,6 +527,12 @@ def build_parser() -> argparse.ArgumentParser:
     u.add_argument("--texel-m", type=float, default=0.25, help="texel size of the baked terrain albedo, meters")
     u.add_argument("--check", action="store_true", help="run usd-core's validators on the result")
     u.set_defaults(func=cmd_export_usd)
+
+    ue = sub.add_parser("export-unreal", help="export a bundle for Unreal's Landscape import (16-bit PNG/RAW, weight maps, actors script)")
+    ue.add_argument("bundle")
+    ue.add_argument("-o", "--output", required=True, help="folder to write (replaced only if it is an earlier export)")
+    ue.add_argument("--size", type=int, help="Landscape size: 505, 1009, 2017, 4033 or 8129 (default: nearest the bundle's)")
+    ue.set_defaults(func=cmd_export_unreal)
 
     un = sub.add_parser("understand", help="an isometric image -> a scene folder (depth, instances, labels, basemap) with local models")
     un.add_argument("image")

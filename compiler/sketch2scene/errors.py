@@ -79,6 +79,8 @@ CODES: dict[str, tuple[str, str]] = {
     "S2S-E131": ("ModelFiles", "a model folder lacks its config, weights or processor files"),
     "S2S-E132": ("ImageUnreadable", "the input image is not a readable picture, or is out of range"),
     # --- set-up, first run and the viewer
+    "S2S-E140": ("ExportOutputExists", "an export's output exists and is not an earlier export of that kind"),
+    "S2S-E141": ("ExportSize", "an export size or option is outside what the target engine takes"),
     "S2S-E150": ("SystemToolsMissing", "a system package that make demo/test/bench use is missing and cannot be installed without root"),
     "S2S-E151": ("ViewerToolMissing", "the viewer's vendored three.js or headless Chromium is not installed"),
     "S2S-E152": ("ViewerFailed", "the viewer page reported an error or its screenshot could not be taken"),

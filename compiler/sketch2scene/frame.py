@@ -44,3 +44,28 @@ def quat_to_matrix(quat_xyzw) -> np.ndarray:
     return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
                      [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
                      [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+
+
+# Unreal: left-handed like Unity, Z up, centimeters. The mapping is the one Unreal's
+# glTF importer gives a .glb asset (UE (X, Y, Z) = glTF (x, z, y)) composed with the
+# glTF mirror: UE = 100 * (-x, z, y)_unity, a proper rotation (no mirror).
+_UNREAL = np.array([[-1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, 1.0, 0.0]])
+
+
+def unity_to_unreal_points(points_m: np.ndarray) -> np.ndarray:
+    """Points (..., 3) in Unity meters -> Unreal centimeters."""
+    return 100.0 * np.asarray(points_m, dtype=np.float64) @ _UNREAL.T
+
+
+def unity_to_unreal_quat(quat_xyzw: np.ndarray) -> np.ndarray:
+    """Unit quaternions (..., 4) x, y, z, w: Unity -> Unreal FQuat (the axis rotated
+    like a point: the mapping has determinant +1)."""
+    q = np.asarray(quat_xyzw, dtype=np.float64)
+    return np.concatenate([q[..., :3] @ _UNREAL.T, q[..., 3:]], axis=-1)
+
+
+def unity_to_unreal_scale(scale_xyz: np.ndarray) -> np.ndarray:
+    """A Unity local scale (x, y, z) -> the scale of the asset's Unreal mesh axes
+    (X = -x, Y = z, Z = y): (x, z, y)."""
+    s = np.asarray(scale_xyz, dtype=np.float64)
+    return s[..., [0, 2, 1]]

@@ -124,6 +124,10 @@ namespace Sketch2Scene.Core
         public const string ModelFiles = "S2S-E131";
         /// <summary>the input image is not a readable picture, or is out of range</summary>
         public const string ImageUnreadable = "S2S-E132";
+        /// <summary>an export's output exists and is not an earlier export of that kind</summary>
+        public const string ExportOutputExists = "S2S-E140";
+        /// <summary>an export size or option is outside what the target engine takes</summary>
+        public const string ExportSize = "S2S-E141";
         /// <summary>a system package that make demo/test/bench use is missing and cannot be installed without root</summary>
         public const string SystemToolsMissing = "S2S-E150";
         /// <summary>the viewer's vendored three.js or headless Chromium is not installed</summary>
@@ -216,6 +220,8 @@ namespace Sketch2Scene.Core
             {"S2S-E130", "ModelsExtraMissing"},
             {"S2S-E131", "ModelFiles"},
             {"S2S-E132", "ImageUnreadable"},
+            {"S2S-E140", "ExportOutputExists"},
+            {"S2S-E141", "ExportSize"},
             {"S2S-E150", "SystemToolsMissing"},
             {"S2S-E151", "ViewerToolMissing"},
             {"S2S-E152", "ViewerFailed"},

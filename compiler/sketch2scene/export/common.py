@@ -1,0 +1,93 @@
+"""Shared pieces of the exports: atomic output, resampling of the bundle's grids."""
+from __future__ import annotations
+
+import os
+import shutil
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import fail
+
+
+def replace_folder(files: dict[str, bytes], target: Path, marker: str) -> None:
+    """Write `files` (relative path -> bytes) as the folder `target`, atomically: a
+    temporary sibling folder is filled, then swapped in. Only an empty folder or an
+    earlier export (it holds `marker`) is replaced (S2S-E140 otherwise)."""
+    target = Path(target).absolute()
+    if target.exists() and (target.is_symlink() or not target.is_dir()
+                            or (any(target.iterdir()) and not (target / marker).is_file())):
+        raise fail("S2S-E140", f"refusing to replace a path that is not an earlier export (no {marker})", file=str(target))
+    target.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}.tmp-", dir=target.parent))
+    old = None
+    try:
+        for rel, data in sorted(files.items()):
+            path = tmp / rel
+            path.parent.mkdir(parents=True, exist_ok=True)
+            path.write_bytes(data)
+        if target.exists():
+            old = Path(tempfile.mkdtemp(prefix=f".{target.name}.old-", dir=target.parent))
+            os.rmdir(old)
+            os.rename(target, old)
+        os.rename(tmp, target)
+    except BaseException:
+        if old is not None and not target.exists():
+            os.rename(old, target)
+            old = None
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    finally:
+        if old is not None:
+            shutil.rmtree(old, ignore_errors=True)
+
+
+def replace_file(data: bytes, target: Path) -> None:
+    """Write one file atomically (temporary sibling, then rename over the target)."""
+    target = Path(target).absolute()
+    if target.is_dir():
+        raise fail("S2S-E140", "the output is a folder, not a file", file=str(target))
+    target.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.tmp-", dir=target.parent)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+        os.replace(tmp, target)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def _linear_weights(n_src: int, n_dst: int, mode: str) -> tuple[np.ndarray, np.ndarray]:
+    """Indices i0 (n_dst,) and weights f of the linear interpolation that samples a
+    grid of n_src values at n_dst positions. mode: "corners" (vertex grid -> vertex
+    grid: dst 0 and n_dst - 1 land on src 0 and n_src - 1), "centers" (texels ->
+    texels), "vertices_on_texels" (vertices over the extent of a texel grid)."""
+    i = np.arange(n_dst, dtype=np.float64)
+    if mode == "corners":
+        pos = i * ((n_src - 1) / (n_dst - 1)) if n_dst > 1 else np.zeros(1)
+    elif mode == "centers":
+        pos = (i + 0.5) * (n_src / n_dst) - 0.5
+    elif mode == "vertices_on_texels":
+        pos = i / max(n_dst - 1, 1) * n_src - 0.5
+    else:
+        raise ValueError(f"unknown resampling mode {mode!r}")
+    pos = np.clip(pos, 0.0, n_src - 1.0)
+    i0 = np.minimum(np.floor(pos).astype(np.int64), max(n_src - 2, 0))
+    return i0, pos - i0
+
+
+def resample(grid: np.ndarray, rows: int, cols: int, mode: str = "corners") -> np.ndarray:
+    """Bilinear resampling of grid (H, W[, C]) to (rows, cols[, C]) float64, separably
+    (rows first), so that even 8129 x 8129 needs only a (rows x W) and a (rows x cols)
+    float64 array. mode: see _linear_weights."""
+    g = np.asarray(grid, dtype=np.float64)
+    i0, f = _linear_weights(g.shape[0], rows, mode)
+    i1 = np.minimum(i0 + 1, g.shape[0] - 1)
+    shape = (-1,) + (1,) * (g.ndim - 1)
+    tmp = g[i0] * (1.0 - f).reshape(shape) + g[i1] * f.reshape(shape)
+    j0, fj = _linear_weights(g.shape[1], cols, mode)
+    j1 = np.minimum(j0 + 1, g.shape[1] - 1)
+    shape = (1, -1) + (1,) * (g.ndim - 2)
+    return tmp[:, j0] * (1.0 - fj).reshape(shape) + tmp[:, j1] * fj.reshape(shape)
