@@ -9,3 +9,6 @@ def test_demo_builds_validates_and_exports(tmp_path, capsys):
     for name in ("sketch", "synthetic"):
         assert (tmp_path / "demo" / f"{name}-bundle" / "previews" / "contact-sheet.png").is_file()
         assert (tmp_path / "demo" / f"{name}.usdc").is_file()
+        assert (tmp_path / "demo" / f"{name}-unreal" / "heightmap.png").is_file()
+        assert (tmp_path / "demo" / f"{name}.glb").is_file()
+        assert (tmp_path / "demo" / f"{name}-terrain3d" / "height.exr").is_file()

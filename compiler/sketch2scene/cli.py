@@ -283,11 +283,17 @@ def _example_sketch() -> Path:
 
 def _demo_engine_exports(bundle, out: Path, name: str) -> None:
     """The demo's exports for other engines (docs/unreal.md, docs/gltf-godot.md)."""
+    from .export.gltf_scene import export_gltf
+    from .export.godot import export_terrain3d
     from .export.unreal import export_unreal
 
     doc = export_unreal(bundle, out / f"{name}-unreal")
     n = doc["heightmap"]["size"]
     print(f"  unreal: {out / f'{name}-unreal'} ({n}x{n} Landscape, scale {doc['transform']['scale']}; README.md there)")
+    counts = export_gltf(bundle, out / f"{name}.glb")
+    t3d = export_terrain3d(bundle, out / f"{name}-terrain3d")
+    print(f"  gltf: {out / f'{name}.glb'} ({counts['terrain_tiles']} terrain tiles, {counts['prefabs']} prefabs, "
+          f"{counts['trees']} instanced trees); Terrain3D maps {out / f'{name}-terrain3d'} {t3d['size_px']} px")
 
 
 def cmd_demo(args) -> int:
@@ -423,6 +429,25 @@ def cmd_export_unreal(args) -> int:
     return 0
 
 
+def cmd_export_gltf(args) -> int:
+    from .bundle.reader import read_bundle
+    from .export.gltf_scene import GltfSceneOptions, export_gltf
+    from .export.godot import export_terrain3d
+
+    if not str(args.output).lower().endswith(".glb"):
+        return _usage(f"-o must name a .glb file, got {args.output}")
+    if args.terrain_lod < 0 or args.tile_quads < 1 or args.tile_quads > 254:
+        return _usage("--terrain-lod must be >= 0 and --tile-quads in 1..254 (16-bit indices)")
+    bundle = read_bundle(Path(args.bundle))
+    counts = export_gltf(bundle, Path(args.output), GltfSceneOptions(tile_quads=args.tile_quads, terrain_lod=args.terrain_lod,
+                                                                     gpu_instancing=not args.no_gpu_instancing))
+    print(f"wrote {args.output}: " + ", ".join(f"{v} {k}" for k, v in counts.items()))
+    if args.terrain3d:
+        doc = export_terrain3d(bundle, Path(args.terrain3d))
+        print(f"wrote {args.terrain3d}: Terrain3D maps {doc['size_px']} px, vertex spacing {doc['vertex_spacing_m']:.4f} m")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="sketch2scene", description="Compile sketches and scene-understanding outputs into Unity-ready bundles.")
     p.add_argument("--version", action="version", version=f"sketch2scene {__version__}")
@@ -533,6 +558,16 @@ def build_parser() -> argparse.ArgumentParser:
     ue.add_argument("-o", "--output", required=True, help="folder to write (replaced only if it is an earlier export)")
     ue.add_argument("--size", type=int, help="Landscape size: 505, 1009, 2017, 4033 or 8129 (default: nearest the bundle's)")
     ue.set_defaults(func=cmd_export_unreal)
+
+    gl = sub.add_parser("export-gltf", help="export a bundle as one glTF 2.0 scene (.glb: Godot 4, Blender, three.js)")
+    gl.add_argument("bundle")
+    gl.add_argument("-o", "--output", required=True, help="the .glb to write")
+    gl.add_argument("--tile-quads", type=int, default=128, help="terrain tile size in quads (<= 254)")
+    gl.add_argument("--terrain-lod", type=int, default=0, help="keep every 2^N-th heightmap sample")
+    gl.add_argument("--no-gpu-instancing", action="store_true",
+                    help="one node per tree instead of EXT_mesh_gpu_instancing (for readers without it, e.g. Godot 4)")
+    gl.add_argument("--terrain3d", metavar="DIR", help="also write Godot Terrain3D maps (EXR height, control, color) to DIR")
+    gl.set_defaults(func=cmd_export_gltf)
 
     un = sub.add_parser("understand", help="an isometric image -> a scene folder (depth, instances, labels, basemap) with local models")
     un.add_argument("image")

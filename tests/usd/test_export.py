@@ -190,6 +190,24 @@ def shifted_example(**kw):
     b.prefabs = [replace(p, position_m=tuple(np.add(p.position_m, d)), footprint_m=[(x + d[0], z + d[2]) for x, z in p.footprint_m])
                  for p in b.prefabs]
     b.trees = [replace(tr, position_m=tuple(np.add(tr.position_m, d))) for tr in b.trees]
+    # Asymmetric assets, so that a rotation with the wrong sense or axis shows in the
+    # bounds: a branch off the tree's trunk, and a tilted, turned, unevenly scaled shed.
+    from sketch2scene.assets.gltf import box_part, glb_bytes
+    from sketch2scene.bundle.model import Asset
+
+    b.blobs["assets/tree.glb"] = glb_bytes([box_part((-0.3, 0, -0.3), (0.3, 2, 0.3), (0.4, 0.25, 0.1), name="trunk"),
+                                            box_part((-1.5, 2, -1.5), (1.5, 6, 1.5), (0.2, 0.5, 0.2), name="crown"),
+                                            box_part((0.3, 3, 0.1), (2.5, 3.4, 0.6), (0.4, 0.25, 0.1), name="branch")], name="tree")
+    b.blobs["assets/shed.glb"] = glb_bytes([box_part((1, 0, 0), (5, 2, 1.5), (0.7, 0.6, 0.5), name="walls"),
+                                            box_part((1, 2, 0), (3, 3, 1.5), (0.5, 0.2, 0.1), name="roof")], name="shed")
+    b.assets.append(Asset("shed", "assets/shed.glb", "building", (1, 0, 0), (5, 3, 1.5)))
+    if b.prefabs:
+        from scipy.spatial.transform import Rotation
+
+        q = Rotation.from_euler("YXZ", [50, 12, -7], degrees=True).as_quat()
+        p0 = b.prefabs[0]
+        b.prefabs.append(replace(p0, id="shed_0", asset="shed", rotation_xyzw=tuple(q), scale=(1.3, 0.9, 0.7),
+                                 position_m=(p0.position_m[0] + 12.0, p0.position_m[1], p0.position_m[2] - 6.0)))
     return b
 
 

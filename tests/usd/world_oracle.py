@@ -99,8 +99,12 @@ def match_parts(expected: list, got: list[np.ndarray]) -> float:
     return float(cost[rows, cols].max())
 
 
-def world_problems(bundle, report: dict, terrain_prefix: str = "tile_", tol_m: float = 2e-3) -> list[str]:
-    """Everything in Blender's report that is not where the bundle puts it."""
+def world_problems(bundle, report: dict, terrain_prefix: str = "tile_", tol_m: float = 2e-3,
+                   parts_are_meshes: bool = False) -> list[str]:
+    """Everything in Blender's report that is not where the bundle puts it. Prefab and
+    tree parts are Blender's instances (USD: collection instances, point instancers)
+    or, with parts_are_meshes (glTF: nodes and GPU instances become mesh objects), the
+    mesh objects that are neither terrain nor water."""
     want = expected_world(bundle)
     problems = []
     tiles = {k: v for k, v in report["meshes"].items() if k.startswith(terrain_prefix)}
@@ -124,6 +128,9 @@ def world_problems(bundle, report: dict, terrain_prefix: str = "tile_", tol_m: f
         if mesh["normal"][2] < 1 - 1e-6:
             problems.append(f"water {wid} faces {np.round(mesh['normal'], 4).tolist()}, not up (+Z)")
     got_parts = [np.concatenate([i["lo"], i["hi"]]) for i in report["instances"]]
+    if parts_are_meshes:
+        got_parts += [np.concatenate([v["lo"], v["hi"]]) for k, v in report["meshes"].items()
+                      if not k.startswith(terrain_prefix) and k not in want["water"]]
     err = match_parts(want["parts"], got_parts)
     if err > tol_m:
         problems.append(f"prefab/tree parts: {len(got_parts)} instanced in Blender, {len(want['parts'])} expected; "
