@@ -134,3 +134,18 @@ def test_terrain3d_maps_match_the_bundle(tmp_path):
     splat = np.asarray(Image.open(d / "splat_0.png"), dtype=np.int64)[..., :3]
     assert (np.take_along_axis(splat, base[..., None].astype(np.int64), -1)[..., 0] == splat.max(axis=-1)).all()
     assert (blend <= 128).all()  # the overlay never outweighs the base
+
+
+def test_exports_are_deterministic(tmp_path):
+    from sketch2scene.export.godot import export_terrain3d
+    from sketch2scene.export.unreal import export_unreal
+
+    b = example_bundle(resolution=33, seed=6)
+    for k in (0, 1):
+        export_gltf(b, tmp_path / f"s{k}.glb")
+        export_unreal(b, tmp_path / f"ue{k}")
+        export_terrain3d(b, tmp_path / f"t{k}")
+    assert (tmp_path / "s0.glb").read_bytes() == (tmp_path / "s1.glb").read_bytes()
+    for name in ("ue", "t"):
+        files = lambda root: {p.relative_to(root).as_posix(): p.read_bytes() for p in sorted(root.rglob("*")) if p.is_file()}
+        assert files(tmp_path / f"{name}0") == files(tmp_path / f"{name}1")
