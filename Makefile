@@ -43,11 +43,15 @@ test: system-tools-test $(STAMP) $(BLENDER_STAMP)
 
 bench: system-tools-bench $(STAMP)
 	$(PY) -m pip install --quiet -e '.[test,understand,bench]'
-	$(PY) bench/run.py
-	$(PY) bench/rugged_sweep.py
+	$(PY) bench/run.py --out $(BENCH_OUT) $(if $(PUBLISH),--publish)
+	$(PY) bench/rugged_sweep.py $(if $(PUBLISH),,--out $(BENCH_OUT) --doc $(BENCH_OUT)/benchmarks-rugged.md)
+
+# `make bench` writes under build/bench; `make bench PUBLISH=1` writes the results into
+# the source tree too (bench/results/, docs/benchmarks*.md), for a commit.
+BENCH_OUT ?= build/bench
 
 bench-smoke: $(STAMP)
-	$(PY) bench/run.py --smoke
+	$(PY) bench/run.py --smoke --out $(BENCH_OUT)
 
 codes: $(STAMP)
 	$(VENV)/bin/sketch2scene codes --write

@@ -1,6 +1,8 @@
 """`make bench`: compile speed, memory and accuracy on synthetic scenes of several
-sizes, measured in this run on this machine. Writes bench/results/<date>.json and
-docs/benchmarks.md. Never part of `make test`; `--smoke` is a seconds-long run.
+sizes, measured in this run on this machine. Writes build/bench/<date>.json and
+build/bench/benchmarks.md (--out for another folder; --publish also writes
+bench/results/<date>.json and docs/benchmarks.md). Never part of `make test`;
+`--smoke` is a seconds-long run that prints its tables with their headers.
 
 Each compile runs in a fresh process so its peak RSS is its own; the time reported
 is the median over repeats of the in-process stage timings (imports excluded).
@@ -322,33 +324,50 @@ def markdown(result: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
+def _with_header(text: str, match) -> list[str]:
+    """The first table row of `text` for which match(line) holds, after its table's
+    header and separator lines."""
+    lines = text.splitlines()
+    k = next(i for i, line in enumerate(lines) if match(line))
+    start = k
+    while start > 0 and lines[start - 1].startswith("|"):
+        start -= 1
+    return lines[start:min(start + 2, k)] + [lines[k]]
+
+
 def main() -> int:
-    p = argparse.ArgumentParser()
-    p.add_argument("--sizes", type=int, nargs="+", default=[512, 1024, 2048, 4096])
-    p.add_argument("--repeats", type=int, default=3)
-    p.add_argument("--smoke", action="store_true", help="one small size, one run, no docs update")
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--sizes", type=int, nargs="+", default=[512, 1024, 2048, 4096], help="concept image widths, pixels")
+    p.add_argument("--repeats", type=int, default=3, help="compiles per size (the median is reported)")
+    p.add_argument("--smoke", action="store_true", help="one small size, one run, tables printed, nothing written but scratch")
+    p.add_argument("--out", type=Path, default=ROOT / "build" / "bench",
+                   help="folder for the scratch scenes and bundles, the results JSON and benchmarks.md (default build/bench)")
+    p.add_argument("--publish", action="store_true",
+                   help="also write the results into the source tree: bench/results/<date>.json and docs/benchmarks.md")
     args = p.parse_args()
-    work = ROOT / "build" / "bench"
+    work = args.out.absolute()
     work.mkdir(parents=True, exist_ok=True)
     if args.smoke:
         result = run([256], 1, work, baseline_max=0)
         table = markdown(result)  # rendered, not written: the docs keep the full run's table
-        print(next(line for line in table.splitlines() if "**ours**" in line))
-        interleaved = table.split("The same stages alone", 1)[1]
-        print("interleaved " + next(line for line in interleaved.splitlines() if line.startswith("| 256 |")))
-        memory = table.split("Against the memory's own rate", 1)[1]
-        print("memory rate " + next(line for line in memory.splitlines() if line.startswith("| 256 |")))
-        objects = table.split("## Objects against ground truth", 1)[1]
-        print("objects " + next(line for line in objects.splitlines() if line.startswith("| 256 |")))
-        blend = table.split("Its blur alone", 1)[1]
-        print("splat blend " + next(line for line in blend.splitlines() if line.startswith("| 256 |")))
+        sections = [("", table, lambda line: "**ours**" in line)]
+        for label, marker in (("interleaved", "The same stages alone"), ("memory rate", "Against the memory's own rate"),
+                              ("objects", "## Objects against ground truth"), ("splat blend", "Its blur alone")):
+            sections.append((label + " ", table.split(marker, 1)[1], lambda line: line.startswith("| 256 |")))
+        for prefix, text, match in sections:
+            print()
+            for line in _with_header(text, match):
+                print(prefix + line)
         return 0
     result = run(args.sizes, args.repeats, work)
     result["sweep"] = {"size_px": 512, "rows": seed_sweep(work, 512, [0, 1, 2, 3, 4, 5])}
-    out = ROOT / "bench" / "results" / f"{result['date']}.json"
-    out.write_text(json.dumps(result, indent=2, sort_keys=True) + "\n")
-    (ROOT / "docs" / "benchmarks.md").write_text(markdown(result))
-    print(f"wrote {out} and docs/benchmarks.md")
+    text = json.dumps(result, indent=2, sort_keys=True) + "\n"
+    outputs = [(work / f"{result['date']}.json", text), (work / "benchmarks.md", markdown(result))]
+    if args.publish:
+        outputs += [(ROOT / "bench" / "results" / f"{result['date']}.json", text), (ROOT / "docs" / "benchmarks.md", outputs[1][1])]
+    for path, body in outputs:
+        path.write_text(body)
+    print("wrote " + ", ".join(str(path) for path, _ in outputs))
     return 0
 
 

@@ -87,10 +87,30 @@ def cmd_codes(args) -> int:
 
 
 def cmd_example(args) -> int:
-    from .bundle.writer import write_bundle
-    from .examples import example_bundle
+    """Refuses, with the code `validate` would report, what it cannot build: checked
+    before building, and the built bundle validated before it replaces anything."""
+    import tempfile
 
-    write_bundle(example_bundle(resolution=args.resolution, n_layers=args.layers, seed=args.seed), Path(args.output))
+    from .bundle.writer import check_output, serialize, write_files
+    from .examples import example_bundle
+    from .validate import validate_bundle
+
+    r, n = args.resolution, args.layers
+    if not (33 <= r <= 4097 and (r - 1) & (r - 2) == 0):
+        raise S2SError(Problem("S2S-E020", "--resolution must be 2^n+1 in 33..4097 (33, 65, 129, ..., 4097); nothing was written",
+                               actual=r, expected="2^n+1 in 33..4097"))
+    if not 1 <= n <= 32:
+        raise S2SError(Problem("S2S-E003", "--layers must be 1..32 (a bundle holds at most 8 RGBA splatmaps); nothing was written",
+                               pointer="/terrain/layers", actual=n, expected="1..32"))
+    out = Path(args.output)
+    check_output(out)
+    files = serialize(example_bundle(resolution=r, n_layers=n, seed=args.seed))
+    with tempfile.TemporaryDirectory(prefix="s2s-example-") as tmp:
+        write_files(files, Path(tmp) / "bundle")
+        problems = [p for p in validate_bundle(Path(tmp) / "bundle") if p.is_error]
+    if problems:
+        raise S2SError(problems)
+    write_files(files, out)
     print(f"wrote example bundle {args.output}")
     return 0
 
@@ -115,6 +135,19 @@ def _check_resolutions(args) -> None:
         raise SystemExit(_usage(f"--heightmap-resolution must be 2^n+1 in 33..4097, got {r}"))
     if a is not None and not (16 <= a <= 4096 and a & (a - 1) == 0):
         raise SystemExit(_usage(f"--alphamap-resolution must be a power of two in 16..4096, got {a}"))
+
+
+def _print_warnings(warnings: list[Problem], root: Path | None, verbose: bool) -> None:
+    """Warnings grouped and counted (--verbose: each one). A file is named only under
+    a folder the user gave (root); files the command made for itself are not named."""
+    import dataclasses
+
+    from .summary import group_warnings
+
+    shown = [dataclasses.replace(w, file=(root / w.file).as_posix() if root is not None else None) if w.file else w
+             for w in warnings]
+    for line in group_warnings(shown, verbose):
+        print(line, file=sys.stderr)
 
 
 def _usage(message: str) -> int:
@@ -149,8 +182,7 @@ def cmd_compile(args) -> int:
         result = compile_folder(Path(args.scene), _compile_options(args), on_stage=progress)
         progress("write")
         write_bundle(result.bundle, Path(args.output))
-    for w in result.warnings:
-        print(w.format(), file=sys.stderr)
+    _print_warnings(result.warnings, Path(args.scene), args.verbose)
     if not args.quiet:
         print(f"wrote {args.output}")
         _write_timings(None, result.timings_s)
@@ -197,8 +229,7 @@ def cmd_sketch(args) -> int:
         result = compile_sketch(sketch, opts, _compile_options(args), scene_dir, on_stage=progress)
         progress("write")
         write_bundle(result.compile.bundle, Path(args.output))
-    for w in result.warnings:
-        print(w.format(), file=sys.stderr)
+    _print_warnings(result.warnings, scene_dir, args.verbose)
     if not args.quiet:
         report = result.compile.bundle.report["sketch"]
         print(f"wrote {args.output} (style {report['style']}; built {report['built']}; invented {report['invented'] or 'nothing'})")
@@ -334,9 +365,6 @@ def cmd_understand(args) -> int:
     if out.exists() and (not out.is_dir() or any(out.iterdir())):
         raise fail("S2S-E902", "output folder exists and is not empty; nothing was overwritten", file=str(out))
     rgb = load_image(Path(args.image))
-    if args.depth_model is None:
-        raise fail("S2S-E131", "--depth-model PATH is required: a local Depth-Anything V2 folder (config.json, "
-                   "model.safetensors, preprocessor_config.json), e.g. depth-anything/Depth-Anything-V2-Small-hf")
     from .understand.models import DepthModel, Detector, Inpainter, Segmenter, pick_device
     from .understand.run import understand_image
 
@@ -383,13 +411,13 @@ def build_parser() -> argparse.ArgumentParser:
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     v = sub.add_parser("validate", help="check a bundle: schema, paths, hashes, sizes, splat sums, references")
-    v.add_argument("bundle")
+    v.add_argument("bundle", help="bundle folder")
     v.add_argument("--json", action="store_true", help="machine-readable problems")
     v.set_defaults(func=cmd_validate)
 
     i = sub.add_parser("info", help="human summary of a bundle")
-    i.add_argument("bundle")
-    i.add_argument("--json", action="store_true")
+    i.add_argument("bundle", help="bundle folder")
+    i.add_argument("--json", action="store_true", help="machine-readable summary")
     i.set_defaults(func=cmd_info)
 
     c = sub.add_parser("codes", help="print (or --write) schemas/error-codes.json and the C# ErrorCodes.cs")
@@ -399,32 +427,33 @@ def build_parser() -> argparse.ArgumentParser:
     c.set_defaults(func=cmd_codes)
 
     e = sub.add_parser("example", help="write a small built-in example bundle")
-    e.add_argument("-o", "--output", required=True)
-    e.add_argument("--resolution", type=int, default=65)
-    e.add_argument("--layers", type=int, default=4)
-    e.add_argument("--seed", type=int, default=0)
+    e.add_argument("-o", "--output", required=True, help="bundle folder to write (replaced only if it is a bundle)")
+    e.add_argument("--resolution", type=int, default=65, help="heightmap resolution, 2^n+1 in 33..4097 (default 65)")
+    e.add_argument("--layers", type=int, default=4, help="terrain layers, 1..32 (default 4)")
+    e.add_argument("--seed", type=int, default=0, help="random seed of the hills, layers and placements (default 0)")
     e.set_defaults(func=cmd_example)
 
     k = sub.add_parser("compile", help="compile a scene folder into a bundle")
-    k.add_argument("scene")
-    k.add_argument("-o", "--output", required=True)
+    k.add_argument("scene", help="scene folder (scene.json, image, depth, labels, objects)")
+    k.add_argument("-o", "--output", required=True, help="bundle folder to write (replaced only if it is a bundle)")
     k.add_argument("--heightmap-resolution", type=int, help="2^n+1 in 33..4097 (default: keeps the image's ground sampling)")
     k.add_argument("--alphamap-resolution", type=int, help="power of two (default: heightmap resolution - 1)")
     k.add_argument("--water-depth", dest="water_depth_m", type=float, help="lake bed depth below the water level, meters")
     k.add_argument("--textures", help="texture catalog JSON (default: the built-in procedural library)")
     k.add_argument("--categories", help="category map JSON overriding the defaults: {category: {kind, archetype|species|detail}}")
     k.add_argument("--assets", help="asset catalog JSON of .glb files (default: the procedural library only)")
-    k.add_argument("--seed", type=int)
+    k.add_argument("--seed", type=int, help="random seed of tree and detail placement (default: the scene's)")
     k.add_argument("--strict", action="store_true", help="fail on bad object instances and on weak estimates (uncertain depth scale, large hidden share) instead of warning")
     k.add_argument("--timings", help="write per-stage timings (seconds) to this JSON file")
     k.add_argument("--quiet", action="store_true", help="print nothing but warnings and errors")
+    k.add_argument("--verbose", action="store_true", help="list every warning (by default they are grouped and counted)")
     k.set_defaults(func=cmd_compile)
 
     sk = sub.add_parser("sketch", help="build a bundle from a sketch (PNG in the paper's colors, or one-hot .npy)")
     sk.add_argument("sketch", help="PNG (colors per --legend; white, black or transparent = blank) or one-hot .npy (C, H, W)")
-    sk.add_argument("-o", "--output", required=True)
+    sk.add_argument("-o", "--output", required=True, help="bundle folder to write (replaced only if it is a bundle)")
     sk.add_argument("--prompt", help="text prompt; picks a style preset (snowy, beach, desert, temperate)")
-    sk.add_argument("--seed", type=int, default=0)
+    sk.add_argument("--seed", type=int, default=0, help="random seed of the world built from the sketch (default 0)")
     sk.add_argument("--view", choices=["iso", "top"], default="iso", help="iso: drawn in the isometric view (default); top: a map, north up")
     sk.add_argument("--legend", help="legend JSON (sketch2scene.legend/1) for other colors or categories")
     sk.add_argument("--channels", help="category list JSON of a one-hot .npy (default: NAME.json beside it)")
@@ -438,23 +467,24 @@ def build_parser() -> argparse.ArgumentParser:
     sk.add_argument("--textures", help="texture catalog JSON")
     sk.add_argument("--categories", help="category map JSON")
     sk.add_argument("--assets", help="asset catalog JSON of .glb files")
-    sk.add_argument("--strict", action="store_true")
+    sk.add_argument("--strict", action="store_true", help="fail on bad object instances and weak estimates instead of warning")
     sk.add_argument("--timings", help="write per-stage timings (seconds) to this JSON file")
     sk.add_argument("--quiet", action="store_true", help="print nothing but warnings and errors")
+    sk.add_argument("--verbose", action="store_true", help="list every warning (by default they are grouped and counted)")
     sk.set_defaults(func=cmd_sketch)
 
     se = sub.add_parser("sketch-encode", help="write a sketch PNG as the paper's N-channel one-hot .npy (+ category list)")
-    se.add_argument("sketch")
+    se.add_argument("sketch", help="sketch PNG in the legend's colors")
     se.add_argument("-o", "--output", required=True, help="NAME.npy; NAME.json gets the channel order")
-    se.add_argument("--legend", help="legend JSON")
+    se.add_argument("--legend", help="legend JSON (sketch2scene.legend/1; default: the paper's colors)")
     se.set_defaults(func=cmd_sketch_encode)
 
     y = sub.add_parser("synth", help="render a random synthetic scene folder with ground truth")
-    y.add_argument("-o", "--output", required=True)
-    y.add_argument("--seed", type=int, default=0)
+    y.add_argument("-o", "--output", required=True, help="scene folder to write")
+    y.add_argument("--seed", type=int, default=0, help="random seed of the world (default 0)")
     y.add_argument("--size", type=int, default=512, help="image width in pixels")
-    y.add_argument("--elevation", type=float, default=35.264)
-    y.add_argument("--azimuth", type=float, default=45.0)
+    y.add_argument("--elevation", type=float, default=35.264, help="camera elevation, degrees (default: isometric)")
+    y.add_argument("--azimuth", type=float, default=45.0, help="camera azimuth, degrees (default 45)")
     y.add_argument("--rugged", action="store_true",
                    help="rugged ground (eroded ridges, fault scarps, steep slopes to the edges, 400 m, 90 m relief) "
                         "instead of the gentle 200 m valley")
@@ -463,15 +493,15 @@ def build_parser() -> argparse.ArgumentParser:
                    help="metric depth; affine (true = a * stored + b); disparity (inverse depth up to scale and shift, "
                         "as Depth-Anything gives); noisy_affine (affine with edge smoothing, a low-frequency warp and "
                         "noise, written as kind affine). Truth parameters in ground_truth/truth.json")
-    y.add_argument("--depth-format", choices=["exr", "npy", "png16"], default="exr")
-    y.add_argument("--buildings", type=int, default=8)
-    y.add_argument("--trees", type=int, default=40)
+    y.add_argument("--depth-format", choices=["exr", "npy", "png16"], default="exr", help="file format of the depth map (default exr)")
+    y.add_argument("--buildings", type=int, default=8, help="number of buildings (default 8)")
+    y.add_argument("--trees", type=int, default=40, help="number of trees (default 40)")
     y.add_argument("--axis-aligned", action="store_true", help="no rotated buildings")
     y.set_defaults(func=cmd_synth)
 
     u = sub.add_parser("export-usd", help="export a bundle as OpenUSD (.usda, .usdc or .usdz)")
-    u.add_argument("bundle")
-    u.add_argument("-o", "--output", required=True)
+    u.add_argument("bundle", help="bundle folder")
+    u.add_argument("-o", "--output", required=True, help="USD file to write: .usda, .usdc or .usdz")
     u.add_argument("--up-axis", choices=["y", "z"], default="y", help="z for Omniverse and Unreal (the scene is rotated)")
     u.add_argument("--terrain-lod", type=int, default=0, help="keep every 2^N-th heightmap sample")
     u.add_argument("--tile-quads", type=int, default=256, help="terrain tile size in quads")
@@ -480,28 +510,31 @@ def build_parser() -> argparse.ArgumentParser:
     u.set_defaults(func=cmd_export_usd)
 
     un = sub.add_parser("understand", help="an isometric image -> a scene folder (depth, instances, labels, basemap) with local models")
-    un.add_argument("image")
+    un.add_argument("image", help="isometric concept image (PNG or JPEG)")
     un.add_argument("-o", "--output", required=True, help="scene folder to write (must not exist, or be empty)")
-    un.add_argument("--elevation", type=float, default=35.264)
-    un.add_argument("--azimuth", type=float, default=45.0)
+    un.add_argument("--elevation", type=float, default=35.264, help="camera elevation above the ground, degrees (default: isometric)")
+    un.add_argument("--azimuth", type=float, default=45.0, help="camera azimuth, degrees (default 45)")
     un.add_argument("--pixel-size", type=float, default=0.4, help="ground meters per pixel across the view")
-    un.add_argument("--depth-model", help="local folder of a depth model (AutoModelForDepthEstimation), e.g. Depth-Anything V2 Small")
+    un.add_argument("--depth-model", required=True, metavar="FOLDER",
+                    help="required: local folder of a depth model saved with save_pretrained (config.json, "
+                         "model.safetensors, preprocessor_config.json), e.g. a copy of "
+                         "depth-anything/Depth-Anything-V2-Small-hf; nothing is downloaded")
     un.add_argument("--detector", help="local folder of an open-vocabulary detector (e.g. OWLv2)")
     un.add_argument("--segmenter", help="local folder of SAM (SamModel), prompted with the detector's boxes")
     un.add_argument("--categories", help="comma-separated detector queries (default: building, house, tree, bridge, rock, boat)")
     un.add_argument("--threshold", type=float, default=0.15, help="detector score threshold")
     un.add_argument("--inpainter", help="local folder of a diffusers inpainting pipeline for the basemap (default: OpenCV inpainting)")
-    un.add_argument("--inpaint-steps", type=int, default=30)
-    un.add_argument("--seed", type=int, default=0)
-    un.add_argument("--device", choices=["cpu", "cuda"], default="cpu")
-    un.add_argument("--quiet", action="store_true")
+    un.add_argument("--inpaint-steps", type=int, default=30, help="denoising steps of --inpainter (default 30)")
+    un.add_argument("--seed", type=int, default=0, help="random seed of the inpainter (default 0)")
+    un.add_argument("--device", choices=["cpu", "cuda"], default="cpu", help="where the models run (default cpu)")
+    un.add_argument("--quiet", action="store_true", help="print nothing but warnings and errors")
     un.set_defaults(func=cmd_understand)
 
     d = sub.add_parser("demo", help="the example sketch and a synthetic scene: build, validate, export USD, previews")
     d.add_argument("-o", "--output", default="build/demo", help="folder for the demo's bundles and USD files")
     d.add_argument("--sketch", help="another sketch PNG instead of examples/sketches/river-village.png")
-    d.add_argument("--size", type=int, default=768)
-    d.add_argument("--seed", type=int, default=0)
+    d.add_argument("--size", type=int, default=768, help="width of the synthetic concept image, pixels (default 768)")
+    d.add_argument("--seed", type=int, default=0, help="random seed of both builds (default 0)")
     d.set_defaults(func=cmd_demo)
     return p
 

@@ -6,11 +6,14 @@ readers can be compared on the same bundles.
 from __future__ import annotations
 
 import hashlib
+import re
+from collections import Counter
 from typing import Any
 
 import numpy as np
 
 from .bundle.model import Bundle
+from .errors import CODES, Problem
 
 
 def bundle_summary(bundle: Bundle) -> dict[str, Any]:
@@ -54,3 +57,44 @@ def format_summary(s: dict[str, Any]) -> str:
         "  details   " + (", ".join(f"{k}: {v} instances" for k, v in s["details"].items()) or "none"),
     ]
     return "\n".join(lines)
+
+
+_INSTANCE = re.compile(r"^instance (?P<id>\S+) \((?P<category>[^)]*)\):? (?P<reason>.*)$")
+
+
+def group_warnings(problems: list[Problem], verbose: bool = False) -> list[str]:
+    """Warnings as lines for a terminal: each code's warnings about object instances
+    grouped by reason and counted per category ("9 instances under 12 px not placed
+    (pine 7, house 2)"), other repeated warnings counted under their first; with
+    verbose, every warning on its own line as well."""
+    groups: dict[tuple[str, str], list[tuple[Problem, str | None]]] = {}
+    for p in problems:
+        m = _INSTANCE.match(p.message)
+        key = (p.code, m["reason"] if m else p.message if verbose else _shape(p.message))
+        groups.setdefault(key, []).append((p, m["category"] if m else None))
+    lines: list[str] = []
+    for (code, reason), items in groups.items():
+        first = items[0][0]
+        if len(items) == 1 or verbose:
+            lines += [p.format() for p, _ in items]
+            continue
+        name = CODES[code][0]
+        categories = Counter(c for _, c in items if c is not None)
+        if categories:
+            what = {"is too small to place": f"under {_strip_ge(first.expected)} not placed",
+                    "no ground under it": "with no ground under them not placed"}.get(reason, reason)
+            per = ", ".join(f"{c} {n}" for c, n in sorted(categories.items(), key=lambda kv: (-kv[1], kv[0])))
+            lines.append(f"{code} {name}: {len(items)} instances {what} ({per}); --verbose lists them")
+        else:
+            lines.append(f"{code} {name}: {len(items)} warnings like: {first.message}; --verbose lists them")
+    return lines
+
+
+def _shape(message: str) -> str:
+    """A message with its numbers blanked: warnings that differ only in numbers group."""
+    return re.sub(r"\d+(\.\d+)?", "#", message)
+
+
+def _strip_ge(expected: Any) -> str:
+    text = str(expected) if expected is not None else "the minimum size"
+    return text[2:].strip() if text.startswith(">=") else text

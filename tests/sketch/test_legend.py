@@ -100,3 +100,31 @@ def test_a_thin_stroke_drawn_alone_is_kept(tmp_path):
     img[59:61, 10:110] = SKETCH_DEFAULT_LEGEND["road"]  # a 2 px road, no outline
     road = load_sketch(_png(tmp_path, img)).mask("road")
     assert road[59:61, 12:108].mean() > 0.9
+
+
+def test_faint_outline_rims_of_a_fill_are_not_road(tmp_path):
+    """A thin blurred outline too light to count as ink mixes with the fill into an
+    olive gray nearer the road's color than the fill's: the rim is blanked, and a
+    road drawn against the same house is kept whole."""
+    im = Image.new("RGB", (200, 200), "white")
+    d = ImageDraw.Draw(im)
+    d.polygon([(40, 40), (120, 52), (112, 130), (36, 118)], fill=SKETCH_DEFAULT_LEGEND["building"], outline=(30, 30, 30))
+    d.rectangle([124, 20, 140, 190], fill=SKETCH_DEFAULT_LEGEND["road"])  # touches nothing but white
+    d.rectangle([60, 131, 70, 190], fill=SKETCH_DEFAULT_LEGEND["road"])  # drawn up against the house
+    im = im.filter(ImageFilter.GaussianBlur(0.8))
+    from scipy import ndimage
+
+    road = load_sketch(_png(tmp_path, np.asarray(im))).mask("road")
+    _, n = ndimage.label(road, structure=np.ones((3, 3)))
+    assert n == 2, "only the two drawn roads"
+    assert road[30:185, 126:139].all() and road[140:185, 62:69].all()
+
+
+def test_the_example_sketch_has_one_road():
+    from pathlib import Path
+
+    from scipy import ndimage
+
+    path = Path(__file__).resolve().parents[2] / "examples" / "sketches" / "river-village.png"
+    _, n = ndimage.label(load_sketch(path).mask("road"), structure=np.ones((3, 3)))
+    assert n == 1

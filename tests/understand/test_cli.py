@@ -4,6 +4,7 @@ write nothing."""
 import json
 
 import numpy as np
+import pytest
 
 from sketch2scene.cli import main
 from sketch2scene.scene.loader import load_scene
@@ -49,11 +50,30 @@ def test_terrain_only_scene_compiles_and_validates(synth_scene, tiny_models, tmp
     assert validate_bundle(tmp_path / "bundle") == []
 
 
-def test_no_depth_model_names_what_is_needed(synth_scene, tmp_path, capsys):
-    assert main(["understand", str(synth_scene / "image.png"), "-o", str(tmp_path / "s")]) == 1
+def test_no_depth_model_is_a_usage_error_naming_the_option(synth_scene, tmp_path, capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["understand", str(synth_scene / "image.png"), "-o", str(tmp_path / "s")])
+    assert exc.value.code == 2
     err = capsys.readouterr().err
-    assert "S2S-E131" in err and "preprocessor_config.json" in err
+    assert "S2S-E901" in err and "--depth-model" in err
     assert not (tmp_path / "s").exists()
+
+
+def test_help_marks_the_depth_model_required(capsys):
+    with pytest.raises(SystemExit):
+        main(["understand", "--help"])
+    out = capsys.readouterr().out
+    usage = out[:out.index("\n\n")]
+    assert "--depth-model FOLDER" in usage and "[--depth-model" not in usage
+    assert "required" in out and "preprocessor_config.json" in out
+
+
+def test_a_missing_model_folder_says_so(synth_scene, tmp_path, capsys):
+    assert main(["understand", str(synth_scene / "image.png"), "-o", str(tmp_path / "s"),
+                 "--depth-model", str(tmp_path / "nowhere")]) == 1
+    err = capsys.readouterr().err
+    assert "S2S-E131" in err and "no depth model folder here" in err and "nowhere" in err
+    assert "lacks" not in err and not (tmp_path / "s").exists()
 
 
 def test_existing_folder_is_never_overwritten(synth_scene, tiny_models, tmp_path, capsys):
@@ -67,10 +87,11 @@ def test_existing_folder_is_never_overwritten(synth_scene, tiny_models, tmp_path
 
 def test_unreadable_image(tmp_path, capsys):
     (tmp_path / "x.png").write_bytes(b"nope")
-    assert main(["understand", str(tmp_path / "x.png"), "-o", str(tmp_path / "s")]) == 1
+    assert main(["understand", str(tmp_path / "x.png"), "-o", str(tmp_path / "s"), "--depth-model", str(tmp_path)]) == 1
     assert "S2S-E132" in capsys.readouterr().err
 
 
 def test_detector_needs_a_segmenter(synth_scene, tmp_path, capsys):
-    assert main(["understand", str(synth_scene / "image.png"), "-o", str(tmp_path / "s"), "--detector", "d"]) == 2
+    assert main(["understand", str(synth_scene / "image.png"), "-o", str(tmp_path / "s"), "--depth-model", "m",
+                 "--detector", "d"]) == 2
     assert "S2S-E901" in capsys.readouterr().err

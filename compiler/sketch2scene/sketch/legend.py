@@ -153,12 +153,37 @@ def drop_outline_halos(cat: np.ndarray, dark: np.ndarray, n_categories: int) -> 
     thin stroke drawn on its own (a 2 px road) is kept."""
     from scipy import ndimage
 
-    if not dark.any():
-        return cat
-    near_ink = ndimage.binary_dilation(dark, iterations=2)
     out = cat.copy()
     square = np.ones((3, 3), bool)
+    if dark.any():
+        near_ink = ndimage.binary_dilation(dark, iterations=2)
+        for k in range(n_categories):
+            mask = cat == k
+            out[mask & ~ndimage.binary_opening(mask, square) & near_ink] = BLANK
+    return drop_rims(out, n_categories)
+
+
+def drop_rims(cat: np.ndarray, n_categories: int, rim_px: int = 2) -> np.ndarray:
+    """Blank out thin rims hugging another category's fill: a blurred outline too
+    faint to count as ink is a mix of the pencil and the fill, and reads as another
+    color (an olive-gray rim of a yellow house reads as road). A rim is a connected
+    piece no wider than 2 * rim_px whose every pixel lies within rim_px + 1 of another
+    category; a stroke drawn on its own, or wider, is kept."""
+    from scipy import ndimage
+
+    out = cat.copy()
+    filled = cat != BLANK
     for k in range(n_categories):
         mask = cat == k
-        out[mask & ~ndimage.binary_opening(mask, square) & near_ink] = BLANK
+        if not mask.any():
+            continue
+        others = ndimage.binary_dilation(filled & ~mask, iterations=rim_px + 1)
+        lab, n = ndimage.label(mask, structure=np.ones((3, 3)))
+        if n == 0:
+            continue
+        idx = np.arange(1, n + 1)
+        hugging = ndimage.minimum(others, lab, idx).astype(bool)
+        width = ndimage.maximum(ndimage.distance_transform_cdt(np.pad(mask, 1), "chessboard")[1:-1, 1:-1], lab, idx)
+        rim = np.concatenate([[False], hugging & (width <= rim_px)])
+        out[rim[lab]] = BLANK
     return out

@@ -35,13 +35,14 @@ def _torch():
 def check_model_folder(path: Path, what: str, option: str) -> Path:
     """The folder of a model saved with save_pretrained: config, weights, processor."""
     path = Path(path)
-    missing = []
     if not path.is_dir():
-        missing = ["the folder itself"]
-    else:
-        for group in (CONFIG_FILES, WEIGHT_FILES, PROCESSOR_FILES):
-            if not any((path / name).is_file() for name in group):
-                missing.append(" or ".join(group))
+        raise S2SError(Problem("S2S-E131", f"{option}: no {what} folder here (give a local folder written by "
+                               f"save_pretrained, e.g. a copy of the model from the Hugging Face hub; nothing is "
+                               f"downloaded)", file=str(path), expected="a folder"))
+    missing = []
+    for group in (CONFIG_FILES, WEIGHT_FILES, PROCESSOR_FILES):
+        if not any((path / name).is_file() for name in group):
+            missing.append(" or ".join(group))
     if missing:
         raise S2SError(Problem("S2S-E131", f"{option}: the {what} folder lacks {', '.join(missing)} (a folder written by "
                                f"save_pretrained, e.g. a local copy of the model on the Hugging Face hub; nothing is "
