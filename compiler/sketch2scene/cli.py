@@ -169,7 +169,121 @@ def _save_timings(path: str | None, timings: dict[str, float]) -> None:
         Path(path).write_text(json.dumps({k: round(v, 6) for k, v in timings.items()}, indent=2, sort_keys=True) + "\n")
 
 
+def _snapshot(paths: list[Path]) -> dict[str, tuple[int, int]]:
+    """(mtime, size) of each input file; a folder's files, hidden ones excepted."""
+    out: dict[str, tuple[int, int]] = {}
+    for path in paths:
+        files = sorted(f for f in path.rglob("*") if f.is_file() and not any(part.startswith(".") for part in
+                                                                                f.relative_to(path).parts)) \
+            if path.is_dir() else [path]
+        for f in files:
+            try:
+                st = f.stat()
+            except OSError:
+                continue
+            out[str(f)] = (st.st_mtime_ns, st.st_size)
+    return out
+
+
+def _watch(args, build, inputs: list[Path]) -> int:
+    """build(args) once; with --watch, again whenever an input changes (what changed and
+    the time printed; a failed rebuild is reported and the watch goes on); with --serve,
+    the bundle served in the viewer, whose page reloads after each rebuild."""
+    import time
+
+    if not getattr(args, "watch", False):
+        return build(args)
+    server = None
+    seen = _snapshot(inputs)
+    rc = _build_reporting(args, build)
+    try:
+        if getattr(args, "serve", False):
+            from .viewer import ViewerServer
+
+            if not (Path(args.output) / "manifest.json").is_file():
+                return rc or 1
+            server = ViewerServer(Path(args.output)).start()
+            print(f"viewer: {server.url} (reloads after each rebuild)", flush=True)
+        print(f"watching {', '.join(map(str, inputs))} (Ctrl+C stops)", flush=True)
+        while True:
+            time.sleep(0.5)
+            now = _snapshot(inputs)
+            if now == seen:
+                continue
+            time.sleep(0.3)  # let an editor finish saving
+            now = _snapshot(inputs)
+            changed = sorted(set(now) ^ set(seen) | {k for k in now if k in seen and now[k] != seen[k]})
+            seen = now
+            print(f"\n{time.strftime('%H:%M:%S')} changed: {', '.join(changed)}; rebuilding", flush=True)
+            t0 = time.perf_counter()
+            if _build_reporting(args, build) == 0:
+                print(f"{time.strftime('%H:%M:%S')} rebuilt {args.output} in {time.perf_counter() - t0:.1f} s", flush=True)
+    except KeyboardInterrupt:
+        print("stopped watching", file=sys.stderr)
+        return 0
+    finally:
+        if server is not None:
+            server.close()
+
+
+def _build_reporting(args, build) -> int:
+    """One build of a watch: its problems printed, never raised (the watch goes on)."""
+    try:
+        return int(build(args) or 0)
+    except S2SError as exc:
+        _print_problems(exc.problems, False, out=sys.stderr)
+        print("build failed; the previous bundle is kept; watching for the next change", file=sys.stderr, flush=True)
+        return 1
+
+
+def _compile_inputs(args) -> list[Path]:
+    return [Path(args.scene)] + [Path(p) for p in (args.textures, args.categories, args.assets) if p]
+
+
+def _sketch_inputs(args) -> list[Path]:
+    return [Path(p) for p in (args.sketch, args.legend, args.channels, args.textures, args.categories, args.assets) if p]
+
+
 def cmd_compile(args) -> int:
+    return _watch(args, _compile_once, _compile_inputs(args))
+
+
+def cmd_sketch(args) -> int:
+    return _watch(args, _sketch_once, _sketch_inputs(args))
+
+
+def cmd_view(args) -> int:
+    from .viewer import ViewerServer, screenshot
+
+    bundle = Path(args.bundle)
+    if args.screenshot:
+        w, h = args.size
+        shot = screenshot(bundle, size_px=(w, h), hide=tuple(args.hide or ()))
+        if shot.errors or not shot.pngs:
+            raise S2SError([Problem("S2S-E152", f"the viewer page: {e}", file=str(bundle)) for e in shot.errors[:10]]
+                           or [Problem("S2S-E152", "the viewer page sent no picture", file=str(bundle))])
+        out = Path(args.screenshot)
+        tmp = out.with_name(f".{out.name}.tmp")
+        tmp.write_bytes(shot.pngs[0])
+        tmp.replace(out)
+        print(f"wrote {out} ({w} x {h}, layers: {', '.join(l for l in shot.info.get('layers', []) if l not in (args.hide or ()))})")
+        return 0
+    import time
+
+    with ViewerServer(bundle, port=args.port) as server:
+        print(f"viewing {bundle} at {server.url} (the page reloads when the bundle is rebuilt; Ctrl+C stops)", flush=True)
+        if args.open:
+            import webbrowser
+
+            webbrowser.open(server.url)
+        try:
+            while True:
+                time.sleep(3600)
+        except KeyboardInterrupt:
+            return 0
+
+
+def _compile_once(args) -> int:
     from .bundle.writer import write_bundle
     from .pipeline import compile_folder
     from .progress import StageProgress
@@ -207,7 +321,7 @@ def _sketch_options(args):
     return opts
 
 
-def cmd_sketch(args) -> int:
+def _sketch_once(args) -> int:
     from .bundle.writer import write_bundle
     from .errors import fail
     from .progress import StageProgress
@@ -292,18 +406,22 @@ def _example_sketch() -> Path:
 def cmd_demo(args) -> int:
     """The main job on the embedded defaults: the example sketch and one synthetic
     scene, each through build -> validate -> USD export (checked) -> previews."""
-    from .bundle.writer import write_bundle
-    from .defaults import SketchOptions
-    from .pipeline import compile_folder
+    print("sketch2scene demo: the example sketch and a synthetic scene -> bundles, validated, USD, previews", flush=True)
     from .progress import StageProgress
-    from .sketch.build import compile_sketch
-    from .sketch.files import load_sketch
-    from .summary import bundle_summary, format_summary
-    from .synth.render import synthesize
-    from .synth.world import SynthOptions
-    from .usd.check import usd_validation_errors
-    from .usd.export import export_usd
-    from .validate import validate_bundle
+
+    with StageProgress() as progress:
+        progress("import")  # numpy, scipy, OpenCV, usd-core, numba: seconds on a cold disk
+        from .bundle.writer import write_bundle
+        from .defaults import SketchOptions
+        from .pipeline import compile_folder
+        from .sketch.build import compile_sketch
+        from .sketch.files import load_sketch
+        from .summary import bundle_summary, format_summary
+        from .synth.render import synthesize
+        from .synth.world import SynthOptions
+        from .usd.check import usd_validation_errors
+        from .usd.export import export_usd
+        from .validate import validate_bundle
 
     out = Path(args.output)
     out.mkdir(parents=True, exist_ok=True)
@@ -329,10 +447,13 @@ def cmd_demo(args) -> int:
     results.append(("synthetic", out / "synthetic-bundle", result.bundle))
     failed = False
     for name, path, bundle in results:
-        problems = validate_bundle(path)
         usd_path = out / f"{name}.usdc"
-        export_usd(bundle, usd_path)
-        usd_errors = usd_validation_errors(usd_path)
+        with StageProgress() as progress:
+            progress(f"validate {name}")
+            problems = validate_bundle(path)
+            progress(f"usd {name}")
+            export_usd(bundle, usd_path)
+            usd_errors = usd_validation_errors(usd_path)
         print(f"\n{name}: {path} {'valid' if not problems else f'{len(problems)} problem(s)'}; "
               f"{usd_path} ({'pxr.UsdValidation: no errors' if not usd_errors else f'{len(usd_errors)} USD error(s)'})")
         for p in problems:
@@ -341,7 +462,7 @@ def cmd_demo(args) -> int:
             print(e)
         failed |= bool(problems or usd_errors)
         print(format_summary(bundle_summary(bundle)))
-        print(f"  look at: {path / 'previews' / 'contact-sheet.png'}")
+        print(f"  look at: {path / 'previews' / 'contact-sheet.png'}; in 3D: sketch2scene view {path}")
     print(f"\nthe sketch: {sketch_path}; the synthetic concept image: {scene_dir / 'image.png'}")
     return 1 if failed else 0
 
@@ -447,6 +568,8 @@ def build_parser() -> argparse.ArgumentParser:
     k.add_argument("--timings", help="write per-stage timings (seconds) to this JSON file")
     k.add_argument("--quiet", action="store_true", help="print nothing but warnings and errors")
     k.add_argument("--verbose", action="store_true", help="list every warning (by default they are grouped and counted)")
+    k.add_argument("--watch", action="store_true", help="rebuild whenever an input file changes (prints what changed and when; Ctrl+C stops)")
+    k.add_argument("--serve", action="store_true", help="with --watch: also serve the bundle in the 3D viewer (as `view`), live-reloading")
     k.set_defaults(func=cmd_compile)
 
     sk = sub.add_parser("sketch", help="build a bundle from a sketch (PNG in the paper's colors, or one-hot .npy)")
@@ -471,6 +594,8 @@ def build_parser() -> argparse.ArgumentParser:
     sk.add_argument("--timings", help="write per-stage timings (seconds) to this JSON file")
     sk.add_argument("--quiet", action="store_true", help="print nothing but warnings and errors")
     sk.add_argument("--verbose", action="store_true", help="list every warning (by default they are grouped and counted)")
+    sk.add_argument("--watch", action="store_true", help="rebuild whenever an input file changes (prints what changed and when; Ctrl+C stops)")
+    sk.add_argument("--serve", action="store_true", help="with --watch: also serve the bundle in the 3D viewer (as `view`), live-reloading")
     sk.set_defaults(func=cmd_sketch)
 
     se = sub.add_parser("sketch-encode", help="write a sketch PNG as the paper's N-channel one-hot .npy (+ category list)")
@@ -529,6 +654,16 @@ def build_parser() -> argparse.ArgumentParser:
     un.add_argument("--device", choices=["cpu", "cuda"], default="cpu", help="where the models run (default cpu)")
     un.add_argument("--quiet", action="store_true", help="print nothing but warnings and errors")
     un.set_defaults(func=cmd_understand)
+
+    vw = sub.add_parser("view", help="show a bundle in 3D in the browser (served on localhost), or --screenshot it headless")
+    vw.add_argument("bundle", help="bundle folder")
+    vw.add_argument("--port", type=int, default=8025, help="local port to serve on (default 8025; 0: any free port)")
+    vw.add_argument("--open", action="store_true", help="also open the page in the default browser")
+    vw.add_argument("--screenshot", metavar="PNG", help="render one picture with headless Chromium into this PNG and exit")
+    vw.add_argument("--size", type=int, nargs=2, default=[1280, 800], metavar=("W", "H"), help="with --screenshot: window size in pixels (default 1280 800)")
+    vw.add_argument("--hide", nargs="+", choices=["terrain", "splat", "water", "prefabs", "trees"],
+                    help="with --screenshot: layers to switch off first")
+    vw.set_defaults(func=cmd_view)
 
     d = sub.add_parser("demo", help="the example sketch and a synthetic scene: build, validate, export USD, previews")
     d.add_argument("-o", "--output", default="build/demo", help="folder for the demo's bundles and USD files")

@@ -1,0 +1,56 @@
+"""`compile --watch`: builds, rebuilds when an input changes (saying what and when),
+keeps watching after a failed rebuild, and stops cleanly on Ctrl+C."""
+from __future__ import annotations
+
+import os
+import queue
+import shutil
+import signal
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def test_compile_watch_rebuilds_on_change_and_survives_a_bad_edit(small_bundle, tmp_path):
+    scene = tmp_path / "scene"
+    shutil.copytree(small_bundle.parent / "scene", scene)
+    out = tmp_path / "bundle"
+    env = dict(os.environ, PYTHONPATH=str(ROOT / "compiler") + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    proc = subprocess.Popen([sys.executable, "-m", "sketch2scene.cli", "compile", str(scene), "-o", str(out), "--watch",
+                             "--quiet"], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env)
+    lines: queue.Queue[str] = queue.Queue()
+    threading.Thread(target=lambda: [lines.put(line) for line in proc.stdout], daemon=True).start()
+    seen: list[str] = []
+
+    def wait_for(text: str, timeout_s: float = 240) -> None:
+        end = time.monotonic() + timeout_s
+        while time.monotonic() < end:
+            try:
+                seen.append(lines.get(timeout=1))
+            except queue.Empty:
+                assert proc.poll() is None, "".join(seen)
+                continue
+            if text in seen[-1]:
+                return
+        raise AssertionError(f"no {text!r} in {''.join(seen)}")
+
+    try:
+        wait_for("watching")
+        first = (out / "manifest.json").stat().st_ino
+        good = (scene / "scene.json").read_text()
+        (scene / "scene.json").write_text("{ not json")
+        wait_for("build failed")
+        assert (out / "manifest.json").stat().st_ino == first, "the bundle is kept"
+        (scene / "scene.json").write_text(good + "\n")
+        wait_for("rebuilt")
+        changed = [line for line in seen if "changed:" in line]
+        assert len(changed) == 2 and all(str(scene / "scene.json") in line for line in changed)
+        assert (out / "manifest.json").stat().st_ino != first
+    finally:
+        proc.send_signal(signal.SIGINT)
+        rc = proc.wait(30)
+    assert rc == 0
