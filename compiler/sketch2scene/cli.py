@@ -104,7 +104,9 @@ def cmd_example(args) -> int:
                                pointer="/terrain/layers", actual=n, expected="1..32"))
     out = Path(args.output)
     check_output(out)
-    files = serialize(example_bundle(resolution=r, n_layers=n, seed=args.seed))
+    bundle = example_bundle(resolution=r, n_layers=n, seed=args.seed)
+    _heightmap_copies(args, bundle)
+    files = serialize(bundle)
     with tempfile.TemporaryDirectory(prefix="s2s-example-") as tmp:
         write_files(files, Path(tmp) / "bundle")
         problems = [p for p in validate_bundle(Path(tmp) / "bundle") if p.is_error]
@@ -132,7 +134,9 @@ def _compile_options(args):
 def _check_resolutions(args) -> None:
     r, a = args.heightmap_resolution, args.alphamap_resolution
     if r is not None and not (33 <= r <= 4097 and (r - 1) & (r - 2) == 0):
-        raise SystemExit(_usage(f"--heightmap-resolution must be 2^n+1 in 33..4097, got {r}"))
+        raise SystemExit(_usage(f"--heightmap-resolution must be 2^n+1 in 33..4097 (a Unity terrain heightmap), got {r}; "
+                                "for Unreal's Landscape sizes (505, 1009, 2017, 4033, 8129) build at 2^n+1 and run "
+                                "`sketch2scene export-unreal`, which resamples"))
     if a is not None and not (16 <= a <= 4096 and a & (a - 1) == 0):
         raise SystemExit(_usage(f"--alphamap-resolution must be a power of two in 16..4096, got {a}"))
 
@@ -148,6 +152,23 @@ def _print_warnings(warnings: list[Problem], root: Path | None, verbose: bool) -
              for w in warnings]
     for line in group_warnings(shown, verbose):
         print(line, file=sys.stderr)
+
+
+def _heightmap_copies(args, bundle) -> None:
+    """--heightmap-format: the encodings written beside the RAW16 heightmap."""
+    from .bundle.manifest import heightmap_copies_for
+
+    formats = [f for v in (getattr(args, "heightmap_format", None) or []) for f in v.split(",") if f]
+    try:
+        bundle.terrain.heightmap_copies = heightmap_copies_for(formats)
+    except ValueError as exc:
+        raise SystemExit(_usage(f"--heightmap-format: {exc}"))
+
+
+def _add_heightmap_format(parser) -> None:
+    parser.add_argument("--heightmap-format", action="append", metavar="raw16|png16|exr",
+                        help="heightmap encodings in the bundle (repeat or comma-separate): raw16 always; png16 adds a 16-bit "
+                             "grayscale PNG, exr a 32-bit float EXR in meters (docs/bundle-format.md)")
 
 
 def _usage(message: str) -> int:
@@ -295,6 +316,7 @@ def _compile_once(args) -> int:
     with StageProgress(args.quiet) as progress:
         result = compile_folder(Path(args.scene), _compile_options(args), on_stage=progress)
         progress("write")
+        _heightmap_copies(args, result.bundle)
         write_bundle(result.bundle, Path(args.output))
     _print_warnings(result.warnings, Path(args.scene), args.verbose)
     if not args.quiet:
@@ -342,6 +364,7 @@ def _sketch_once(args) -> int:
                              Path(args.channels) if args.channels else None)
         result = compile_sketch(sketch, opts, _compile_options(args), scene_dir, on_stage=progress)
         progress("write")
+        _heightmap_copies(args, result.compile.bundle)
         write_bundle(result.compile.bundle, Path(args.output))
     _print_warnings(result.warnings, scene_dir, args.verbose)
     if not args.quiet:
@@ -552,6 +575,7 @@ def build_parser() -> argparse.ArgumentParser:
     e.add_argument("--resolution", type=int, default=65, help="heightmap resolution, 2^n+1 in 33..4097 (default 65)")
     e.add_argument("--layers", type=int, default=4, help="terrain layers, 1..32 (default 4)")
     e.add_argument("--seed", type=int, default=0, help="random seed of the hills, layers and placements (default 0)")
+    _add_heightmap_format(e)
     e.set_defaults(func=cmd_example)
 
     k = sub.add_parser("compile", help="compile a scene folder into a bundle")
@@ -559,6 +583,7 @@ def build_parser() -> argparse.ArgumentParser:
     k.add_argument("-o", "--output", required=True, help="bundle folder to write (replaced only if it is a bundle)")
     k.add_argument("--heightmap-resolution", type=int, help="2^n+1 in 33..4097 (default: keeps the image's ground sampling)")
     k.add_argument("--alphamap-resolution", type=int, help="power of two (default: heightmap resolution - 1)")
+    _add_heightmap_format(k)
     k.add_argument("--water-depth", dest="water_depth_m", type=float, help="lake bed depth below the water level, meters")
     k.add_argument("--textures", help="texture catalog JSON (default: the built-in procedural library)")
     k.add_argument("--categories", help="category map JSON overriding the defaults: {category: {kind, archetype|species|detail}}")
@@ -587,6 +612,7 @@ def build_parser() -> argparse.ArgumentParser:
     sk.add_argument("--keep-scene", help="also keep the intermediate scene folder (format v1) here")
     sk.add_argument("--heightmap-resolution", type=int, help="2^n+1 in 33..4097")
     sk.add_argument("--alphamap-resolution", type=int, help="power of two")
+    _add_heightmap_format(sk)
     sk.add_argument("--textures", help="texture catalog JSON")
     sk.add_argument("--categories", help="category map JSON")
     sk.add_argument("--assets", help="asset catalog JSON of .glb files")
