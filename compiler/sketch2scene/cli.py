@@ -709,13 +709,13 @@ def build_parser() -> argparse.ArgumentParser:
     u.set_defaults(func=cmd_export_usd)
 
     ue = sub.add_parser("export-unreal", help="export a bundle for Unreal's Landscape import (16-bit PNG/RAW, weight maps, actors script)")
-    ue.add_argument("bundle")
+    ue.add_argument("bundle", help="bundle folder")
     ue.add_argument("-o", "--output", required=True, help="folder to write (replaced only if it is an earlier export)")
     ue.add_argument("--size", type=int, help="Landscape size: 505, 1009, 2017, 4033 or 8129 (default: nearest the bundle's)")
     ue.set_defaults(func=cmd_export_unreal)
 
     gl = sub.add_parser("export-gltf", help="export a bundle as one glTF 2.0 scene (.glb: Godot 4, Blender, three.js)")
-    gl.add_argument("bundle")
+    gl.add_argument("bundle", help="bundle folder")
     gl.add_argument("-o", "--output", required=True, help="the .glb to write")
     gl.add_argument("--tile-quads", type=int, default=128, help="terrain tile size in quads (<= 254)")
     gl.add_argument("--terrain-lod", type=int, default=0, help="keep every 2^N-th heightmap sample")
