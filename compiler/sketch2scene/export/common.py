@@ -78,16 +78,36 @@ def _linear_weights(n_src: int, n_dst: int, mode: str) -> tuple[np.ndarray, np.n
     return i0, pos - i0
 
 
-def resample(grid: np.ndarray, rows: int, cols: int, mode: str = "corners") -> np.ndarray:
-    """Bilinear resampling of grid (H, W[, C]) to (rows, cols[, C]) float64, separably
-    (rows first), so that even 8129 x 8129 needs only a (rows x W) and a (rows x cols)
-    float64 array. mode: see _linear_weights."""
-    g = np.asarray(grid, dtype=np.float64)
-    i0, f = _linear_weights(g.shape[0], rows, mode)
+def resample_blocks(grid: np.ndarray, rows: int, cols: int, mode: str = "corners", block_rows: int = 256,
+                    row_pos: np.ndarray | None = None):
+    """Bilinear resampling of grid (H, W[, C]) to (rows, cols[, C]), separably, yielded
+    as (first row, float64 block of up to block_rows rows): an 8129 x 8129 output with
+    8 channels never holds more than one block (~130 MB) in float64. row_pos: explicit
+    fractional source rows (rows,) instead of the mode's."""
+    g = np.asarray(grid)
+    if row_pos is None:
+        i0, f = _linear_weights(g.shape[0], rows, mode)
+    else:
+        pos = np.clip(np.asarray(row_pos, np.float64), 0.0, g.shape[0] - 1.0)
+        i0 = np.minimum(np.floor(pos).astype(np.int64), max(g.shape[0] - 2, 0))
+        f = pos - i0
     i1 = np.minimum(i0 + 1, g.shape[0] - 1)
-    shape = (-1,) + (1,) * (g.ndim - 1)
-    tmp = g[i0] * (1.0 - f).reshape(shape) + g[i1] * f.reshape(shape)
     j0, fj = _linear_weights(g.shape[1], cols, mode)
     j1 = np.minimum(j0 + 1, g.shape[1] - 1)
-    shape = (1, -1) + (1,) * (g.ndim - 2)
-    return tmp[:, j0] * (1.0 - fj).reshape(shape) + tmp[:, j1] * fj.reshape(shape)
+    fr_shape = (-1,) + (1,) * (g.ndim - 1)
+    fc_shape = (1, -1) + (1,) * (g.ndim - 2)
+    for r0 in range(0, rows, block_rows):
+        sl = slice(r0, min(r0 + block_rows, rows))
+        fr = f[sl].reshape(fr_shape)
+        tmp = g[i0[sl]].astype(np.float64) * (1.0 - fr) + g[i1[sl]].astype(np.float64) * fr
+        yield r0, tmp[:, j0] * (1.0 - fj).reshape(fc_shape) + tmp[:, j1] * fj.reshape(fc_shape)
+
+
+def resample(grid: np.ndarray, rows: int, cols: int, mode: str = "corners") -> np.ndarray:
+    """Bilinear resampling of grid (H, W[, C]) to (rows, cols[, C]) float64 (mode: see
+    _linear_weights)."""
+    g = np.asarray(grid)
+    out = np.empty((rows, cols) + g.shape[2:], np.float64)
+    for r0, blk in resample_blocks(g, rows, cols, mode):
+        out[r0 : r0 + len(blk)] = blk
+    return out

@@ -18,14 +18,13 @@ column 0 the east edge. Files:
 from __future__ import annotations
 
 import json
-import math
 
 import numpy as np
 
 from ..bundle.codecs import encode_exr32f, png_bytes, quantize_weights
 from ..bundle.model import Bundle
 from ..usd.export import bake_albedo
-from .common import replace_folder, resample
+from .common import replace_folder, resample, resample_blocks
 
 MARKER = "terrain3d.json"
 MAX_SIDE_PX = 16384  # Terrain3D's world is 16k x 16k vertices at most
@@ -60,8 +59,9 @@ def export_terrain3d(bundle: Bundle, out_dir) -> dict:
     # Rows over z at the uniform spacing (the last row may stop short of the north edge
     # by under half a spacing), columns over x; then columns flipped (Godot X = -x).
     zr = np.minimum(np.arange(nz) * spacing, sz) / sz * (r - 1)
-    grid = _sample_rows(t.heights.astype(np.float64), zr)
-    codes = grid[:, ::-1]
+    codes = np.empty((nz, nx))
+    for r0, blk in resample_blocks(t.heights, nz, nx, "corners", row_pos=zr):
+        codes[r0 : r0 + len(blk)] = blk[:, ::-1]
     heights = y0 + codes / 65535.0 * sy
     # encode_exr32f puts its first row last (north up): rows go in north first so that
     # the file's first row is the south edge, as Terrain3D's row 0 (smallest Z).
@@ -69,9 +69,9 @@ def export_terrain3d(bundle: Bundle, out_dir) -> dict:
              "height.png": png_bytes(np.ascontiguousarray(np.rint(codes).astype(np.uint16)), "I;16")}
     # Vertices over the splat's texels (row positions as the heights', in texels).
     a = t.alphamap_resolution
-    rows = np.clip(zr / (r - 1) * a - 0.5, 0, a - 1)
-    cols_w = resample(t.splat, a, nx, "vertices_on_texels")  # columns first: (a, nx, L)
-    weights = quantize_weights(_sample_rows(cols_w, rows)[:, ::-1])
+    weights = np.empty((nz, nx, len(t.layers)), np.uint8)
+    for r0, blk in resample_blocks(t.splat, nz, nx, "vertices_on_texels", row_pos=zr / (r - 1) * a - 0.5):
+        weights[r0 : r0 + len(blk)] = quantize_weights(blk[:, ::-1])
     files["control.exr"] = encode_exr32f(control_bits(weights).view(np.float32)[::-1])
     for k in range(0, len(t.layers), 4):
         rgba = np.zeros((nz, nx, 4), np.uint8)
@@ -95,9 +95,3 @@ def export_terrain3d(bundle: Bundle, out_dir) -> dict:
     replace_folder(files, out_dir, MARKER)
     return doc
 
-
-def _sample_rows(grid: np.ndarray, pos: np.ndarray) -> np.ndarray:
-    """Linear interpolation of grid's rows at fractional row positions pos."""
-    i0 = np.minimum(np.floor(pos).astype(np.int64), grid.shape[0] - 2)
-    f = (pos - i0).reshape((-1,) + (1,) * (grid.ndim - 1))
-    return grid[i0] * (1.0 - f) + grid[i0 + 1] * f

@@ -31,7 +31,7 @@ from ..bundle.codecs import png_bytes, quantize_weights
 from ..bundle.model import Bundle
 from ..errors import fail
 from ..frame import unity_to_unreal_points, unity_to_unreal_quat, unity_to_unreal_scale
-from .common import replace_folder, resample
+from .common import replace_folder, resample_blocks
 
 EXPORT_FORMAT = "sketch2scene.unreal/1"
 MARKER = "landscape.json"
@@ -83,20 +83,22 @@ def export_unreal(bundle: Bundle, out_dir, options: UnrealOptions | None = None)
 
     # Heights: bundle codes resampled (corner-aligned vertex grids), in meters, then
     # coded for Unreal's Z mapping. Columns flipped: Unreal X runs west (-x).
-    codes = resample(t.heights, n, n, "corners")[:, ::-1]
-    heights_cm = 100.0 * (y0 + codes / 65535.0 * sy)
     loc_z, scale_z = z_mapping(y0, sy)
-    v = np.rint(32768.0 + (heights_cm - loc_z) * 128.0 / scale_z)
-    if v.min() < 0 or v.max() > 65535:
-        raise AssertionError("Unreal Z mapping does not cover the heights")  # z_mapping's margin guarantees it
-    v = v.astype(np.uint16)
+    v = np.empty((n, n), np.uint16)
+    for r0, codes in resample_blocks(t.heights, n, n, "corners"):
+        heights_cm = 100.0 * (y0 + codes[:, ::-1] / 65535.0 * sy)
+        blk = np.rint(32768.0 + (heights_cm - loc_z) * 128.0 / scale_z)
+        if blk.min() < 0 or blk.max() > 65535:
+            raise AssertionError("Unreal Z mapping does not cover the heights")  # z_mapping's margin guarantees it
+        v[r0 : r0 + len(blk)] = blk
     files["heightmap.png"] = png_bytes(np.ascontiguousarray(v), "I;16")
     files["heightmap.r16"] = np.ascontiguousarray(v, dtype="<u2").tobytes()
 
     # Weight maps: the splat's texels sampled at the landscape's vertices, re-quantized
     # so that the layers sum to 255 at every vertex (weight-blended layers).
-    w = resample(t.splat, n, n, "vertices_on_texels")[:, ::-1]
-    weights = quantize_weights(w)
+    weights = np.empty((n, n, len(t.layers)), np.uint8)
+    for r0, w in resample_blocks(t.splat, n, n, "vertices_on_texels"):
+        weights[r0 : r0 + len(w)] = quantize_weights(w[:, ::-1])
     weightmaps = []
     for k, layer in enumerate(t.layers):
         rel = f"weightmaps/{layer.name}.png"
