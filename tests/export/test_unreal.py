@@ -145,6 +145,18 @@ def test_water_bounds_and_refusals(tmp_path, capsys):
     o = np.array(b.water[0].outline_m)
     np.testing.assert_allclose(w["bounds_min_cm"][:2], [-100 * o[:, 0].max(), 100 * o[:, 1].min()], atol=0.01)
     assert w["level_cm"] == pytest.approx(100 * b.water[0].level_m)
+    # The surface .glb, as Unreal's glTF importer reads it (UE = 100 * glTF (x, z, y)),
+    # spans the outline's bounds flat at the level.
+    import trimesh
+
+    mesh = trimesh.load(tmp_path / "ue" / w["file"], force="mesh")
+    ue = 100.0 * mesh.vertices[:, [0, 2, 1]]
+    np.testing.assert_allclose(ue.min(axis=0), w["bounds_min_cm"], atol=0.01)
+    np.testing.assert_allclose(ue.max(axis=0), w["bounds_max_cm"], atol=0.01)
+    assert np.ptp(ue[:, 2]) < 1e-6
+    from tests.assets.test_gltf import run_validator
+
+    assert run_validator([tmp_path / "ue" / w["file"]])[str(tmp_path / "ue" / w["file"])]["errors"] == 0
     # A second export replaces the first; a folder that is not an export is kept.
     export_unreal(b, tmp_path / "ue")
     other = tmp_path / "mine"
@@ -236,8 +248,8 @@ def test_spawn_script_compiles_and_drives_the_editor_api(tmp_path, monkeypatch):
     fake.log = fake.log_warning = lambda msg: None
     monkeypatch.setitem(sys.modules, "unreal", fake)
     runpy.run_path(str(tmp_path / "ue" / "spawn_actors.py"), run_name="__main__")
-    assert sorted(imports) == sorted(str(tmp_path / "ue" / a["file"]) for a in pl["assets"])
-    assert len(spawned) == 2 * (len(pl["prefabs"]) + len(pl["trees"])) + len(pl["water"])
+    assert sorted(imports) == sorted(str(tmp_path / "ue" / a["file"]) for a in pl["assets"] + pl["water"])
+    assert len(spawned) == 2 * (len(pl["prefabs"]) + len(pl["trees"]) + len(pl["water"]))
     first = spawned[0]
     assert first.loc == tuple(pl["prefabs"][0]["location_cm"]) and first.rot == tuple(pl["prefabs"][0]["rotation_quat_xyzw"])
     assert first.folder == "Sketch2Scene/Prefabs" and spawned[-1].folder == "Sketch2Scene/Water"

@@ -254,6 +254,24 @@ def build_gltf(bundle: Bundle, options: GltfSceneOptions | None = None) -> tuple
     return d.glb(), counts
 
 
+def water_glb(wb) -> bytes | None:
+    """One water body as a .glb in world coordinates (glTF frame): its outline
+    triangulated at its level, facing up; None for a degenerate outline."""
+    outline = np.asarray(wb.outline_m, float)
+    tris = triangulate(outline)
+    if len(tris) == 0:
+        return None
+    d = _Doc()
+    mat = d.material(f"Water_{wb.id}", color=[*(_srgb_to_linear(c) for c in wb.color_srgb), 0.75], roughness=0.05,
+                     blend=True, double_sided=True)
+    pts = np.column_stack([outline[:, 0], np.full(len(outline), wb.level_m), outline[:, 1]])
+    mesh = d.mesh(wb.id, unity_to_rh_points(pts), unity_to_rh_faces(tris), mat, np.tile([0.0, 1.0, 0.0], (len(pts), 1)))
+    node = d.node(wb.id, None, mesh=mesh)
+    d.gltf.scenes = [d.g.Scene(nodes=[node])]
+    d.gltf.scene = 0
+    return d.glb()
+
+
 def export_gltf(bundle: Bundle, out_path, options: GltfSceneOptions | None = None) -> dict:
     """Write the .glb atomically; returns counts."""
     data, counts = build_gltf(bundle, options)

@@ -8,6 +8,7 @@ Writes, into one folder (atomically):
     landscape.json        size, section/component layout, location/rotation/scale (cm)
     placements.json       prefabs, trees and water in Unreal's frame and units
     assets/<id>.glb       the bundle's assets
+    water/<id>.glb        each water body's surface, in world coordinates (spawned at the origin)
     spawn_actors.py       Python-in-Unreal: imports the assets, spawns the actors
     README.md             the import steps with this export's numbers
 
@@ -32,6 +33,7 @@ from ..bundle.model import Bundle
 from ..errors import fail
 from ..frame import unity_to_unreal_points, unity_to_unreal_quat, unity_to_unreal_scale
 from .common import replace_folder, resample_blocks
+from .gltf_scene import water_glb
 
 EXPORT_FORMAT = "sketch2scene.unreal/1"
 MARKER = "landscape.json"
@@ -124,6 +126,10 @@ def export_unreal(bundle: Bundle, out_dir, options: UnrealOptions | None = None)
     files["placements.json"] = _dumps(placements_document(bundle, opts))
     for a in bundle.assets:
         files[f"assets/{a.id}.glb"] = bundle.blobs[a.path]
+    for wb in bundle.water:
+        data = water_glb(wb)
+        if data is not None:
+            files[f"water/{wb.id}.glb"] = data
     files["spawn_actors.py"] = resources.files(__package__).joinpath("unreal_spawn.py").read_bytes()
     files["README.md"] = readme(doc).encode()
     replace_folder(files, out_dir, MARKER)
@@ -140,10 +146,12 @@ def placements_document(bundle: Bundle, opts: UnrealOptions) -> dict:
 
     water = []
     for wb in bundle.water:
+        has_mesh = water_glb(wb) is not None
         o = np.asarray(wb.outline_m, np.float64)
         pts = unity_to_unreal_points(np.column_stack([o[:, 0], np.full(len(o), wb.level_m), o[:, 1]]))
         lo, hi = pts.min(axis=0), pts.max(axis=0)
         water.append({"id": wb.id, "level_cm": _r([100.0 * wb.level_m])[0], "outline_cm": _r(pts[:, :2]),
+                      **({"file": f"water/{wb.id}.glb"} if has_mesh else {}),
                       "bounds_min_cm": _r(lo), "bounds_max_cm": _r(hi), "color_srgb": list(wb.color_srgb)})
     return {
         "format": "sketch2scene.unreal-placements/1",
@@ -196,10 +204,10 @@ bundle's heights within one 16-bit step.
 
 Tools > Execute Python Script... > `spawn_actors.py` (needs the Python Editor Script Plugin).
 It imports `assets/*.glb` into the content path of `placements.json`, spawns a
-StaticMeshActor per prefab and per tree (outliner folder Sketch2Scene), and a plane per
-water body at its level over its bounds (replace it by a Water Body Lake with the
-outline points of `placements.json` if the Water plugin is on). Running it again
-replaces what it spawned.
+StaticMeshActor per prefab and per tree (outliner folder Sketch2Scene), and each water
+body's surface (`water/<id>.glb`, its outline at its level, spawned at the origin: its
+vertices are world positions); for Unreal's Water plugin, draw a Water Body Lake
+through the `outline_cm` points instead. Running it again replaces what it spawned.
 
 ## Frame
 

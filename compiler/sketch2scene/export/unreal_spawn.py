@@ -19,20 +19,20 @@ def load_placements():
         return json.load(fh)
 
 
-def import_assets(doc):
-    """asset id -> the StaticMesh assets its .glb imported as."""
+def import_assets(doc, items, folder):
+    """item id -> the StaticMesh assets its .glb imported as."""
     tasks = []
-    for a in doc["assets"]:
+    for a in items:
         task = unreal.AssetImportTask()
         task.filename = os.path.join(HERE, a["file"])
-        task.destination_path = doc["content_path"] + "/" + a["id"]
+        task.destination_path = doc["content_path"] + "/" + folder + "/" + a["id"]
         task.automated = True
         task.replace_existing = True
         task.save = True
         tasks.append(task)
     unreal.AssetToolsHelpers.get_asset_tools().import_asset_tasks(tasks)
     meshes = {}
-    for a, task in zip(doc["assets"], tasks):
+    for a, task in zip(items, tasks):
         for path in task.imported_object_paths:
             asset = unreal.load_asset(path)
             if isinstance(asset, unreal.StaticMesh):
@@ -58,7 +58,8 @@ def main():
     for old in actors.get_all_level_actors():
         if TAG in [str(t) for t in old.tags]:
             actors.destroy_actor(old)
-    meshes = import_assets(doc)
+    meshes = import_assets(doc, doc["assets"], "Assets")
+    water_meshes = import_assets(doc, [w for w in doc["water"] if "file" in w], "Water")
     count = 0
     for p in doc["prefabs"]:
         for k, mesh in enumerate(meshes.get(p["asset"], [])):
@@ -70,6 +71,13 @@ def main():
             count += 1
     plane = unreal.load_asset("/Engine/BasicShapes/Plane")  # 100 x 100 cm, facing +Z
     for w in doc["water"]:
+        if water_meshes.get(w["id"]):
+            # The surface's vertices are world positions: spawned at the origin.
+            for k, mesh in enumerate(water_meshes[w["id"]]):
+                spawn(actors, mesh, "{}_{}".format(w["id"], k), "Sketch2Scene/Water", [0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0], [1.0, 1.0, 1.0])
+                count += 1
+            continue
+        # No surface mesh imported: a plane over the water's bounds at its level.
         lo, hi = w["bounds_min_cm"], w["bounds_max_cm"]
         center = [(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, w["level_cm"]]
         size = [max(hi[0] - lo[0], 1.0) / 100.0, max(hi[1] - lo[1], 1.0) / 100.0, 1.0]
