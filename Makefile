@@ -18,6 +18,8 @@ $(STAMP): pyproject.toml Makefile | system-tools-demo
 	$(PY) -m pip install --quiet -e '.[test,understand]'
 	# The Khronos glTF-Validator, used by the asset tests, and three.js for the viewer.
 	mkdir -p $(VENV)/node && npm install --silent --no-audit --no-fund --prefix $(VENV)/node $(GLTF_VALIDATOR) $(THREE)
+	# numba compiles the kernels once, here, with progress lines; later runs load them.
+	$(PY) -m sketch2scene.warmup
 	touch $(STAMP)
 
 # Blender as a Python module, in its own environment: the USD import tests run it in
@@ -70,6 +72,11 @@ unity-meta: $(STAMP)
 
 unity-package: $(STAMP)
 	$(PY) -m sketch2scene.upm.pack unity_package -o build
+
+# The README's and docs/gallery.md's pictures, from the example sketches (commit them).
+.PHONY: docs-images
+docs-images: system-tools-test $(STAMP)
+	$(PY) -m sketch2scene.viewer.gallery docs/images --work build/docs-images --doc docs/gallery.md
 
 clean:
 	rm -rf build .pytest_cache

@@ -291,7 +291,11 @@ def cmd_view(args) -> int:
         return 0
     import time
 
-    with ViewerServer(bundle, port=args.port) as server:
+    try:
+        server = ViewerServer(bundle, port=args.port)
+    except OSError as exc:
+        return _usage(f"cannot serve on port {args.port} ({exc.strerror}); --port 0 picks a free one")
+    with server:
         print(f"viewing {bundle} at {server.url} (the page reloads when the bundle is rebuilt; Ctrl+C stops)", flush=True)
         if args.open:
             import webbrowser

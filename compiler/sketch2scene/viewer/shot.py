@@ -70,7 +70,7 @@ def screenshot(bundle: Path, size_px: tuple[int, int] = (1280, 800), hide: tuple
         cmd = [chromium, "--headless=new", "--no-sandbox", "--disable-gpu-sandbox", "--use-angle=swiftshader",
                "--enable-unsafe-swiftshader", "--ignore-gpu-blocklist", "--no-first-run", "--no-default-browser-check",
                "--disable-extensions", "--disable-background-networking", "--disable-component-update",
-               "--disable-sync", "--mute-audio", f"--user-data-dir={profile}",
+               "--disable-sync", "--mute-audio", "--disable-dev-shm-usage", f"--user-data-dir={profile}",
                f"--window-size={size_px[0] + 320},{size_px[1] + 200}", "--enable-logging=stderr", "--v=0", url]
         log = Path(profile) / "chromium.log"
         with open(log, "wb") as err:

@@ -262,7 +262,8 @@ async function main() {
   const center = new THREE.Vector3(-(px + sx / 2), (terrain.hMin + terrain.hMax) / 2, pz + sz / 2);
   const extent = Math.max(sx, sz);
   const camera = new THREE.PerspectiveCamera(40, size()[0] / size()[1], extent / 500, extent * 20);
-  camera.position.copy(center).add(new THREE.Vector3(-0.75 * extent, 0.8 * extent, -0.75 * extent));
+  // From the south-west, 35 degrees up: the isometric view sketches are drawn in.
+  camera.position.copy(center).add(new THREE.Vector3(0.75 * extent, 0.75 * extent, -0.75 * extent));
   const controls = new OrbitControls(camera, renderer.domElement);
   controls.target.copy(center);
   controls.maxPolarAngle = Math.PI / 2 - 0.02;
