@@ -18,6 +18,8 @@ $(STAMP): pyproject.toml Makefile | system-tools-demo
 	$(PY) -m pip install --quiet -e '.[test,understand]'
 	# The Khronos glTF-Validator, used by the asset tests, and three.js for the viewer.
 	mkdir -p $(VENV)/node && npm install --silent --no-audit --no-fund --prefix $(VENV)/node $(GLTF_VALIDATOR) $(THREE)
+	# numba compiles the kernels once, here, with progress lines; later runs load them.
+	$(PY) -m sketch2scene.warmup
 	touch $(STAMP)
 
 # Blender as a Python module, in its own environment: the USD import tests run it in
@@ -43,11 +45,15 @@ test: system-tools-test $(STAMP) $(BLENDER_STAMP)
 
 bench: system-tools-bench $(STAMP)
 	$(PY) -m pip install --quiet -e '.[test,understand,bench]'
-	$(PY) bench/run.py
-	$(PY) bench/rugged_sweep.py
+	$(PY) bench/run.py --out $(BENCH_OUT) $(if $(PUBLISH),--publish)
+	$(PY) bench/rugged_sweep.py $(if $(PUBLISH),,--out $(BENCH_OUT) --doc $(BENCH_OUT)/benchmarks-rugged.md)
+
+# `make bench` writes under build/bench; `make bench PUBLISH=1` writes the results into
+# the source tree too (bench/results/, docs/benchmarks*.md), for a commit.
+BENCH_OUT ?= build/bench
 
 bench-smoke: $(STAMP)
-	$(PY) bench/run.py --smoke
+	$(PY) bench/run.py --smoke --out $(BENCH_OUT)
 
 codes: $(STAMP)
 	$(VENV)/bin/sketch2scene codes --write
@@ -66,6 +72,11 @@ unity-meta: $(STAMP)
 
 unity-package: $(STAMP)
 	$(PY) -m sketch2scene.upm.pack unity_package -o build
+
+# The README's and docs/gallery.md's pictures, from the example sketches (commit them).
+.PHONY: docs-images
+docs-images: system-tools-test $(STAMP)
+	$(PY) -m sketch2scene.viewer.gallery docs/images --work build/docs-images --doc docs/gallery.md
 
 clean:
 	rm -rf build .pytest_cache

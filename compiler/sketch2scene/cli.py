@@ -87,12 +87,32 @@ def cmd_codes(args) -> int:
 
 
 def cmd_example(args) -> int:
-    from .bundle.writer import write_bundle
-    from .examples import example_bundle
+    """Refuses, with the code `validate` would report, what it cannot build: checked
+    before building, and the built bundle validated before it replaces anything."""
+    import tempfile
 
-    bundle = example_bundle(resolution=args.resolution, n_layers=args.layers, seed=args.seed)
+    from .bundle.writer import check_output, serialize, write_files
+    from .examples import example_bundle
+    from .validate import validate_bundle
+
+    r, n = args.resolution, args.layers
+    if not (33 <= r <= 4097 and (r - 1) & (r - 2) == 0):
+        raise S2SError(Problem("S2S-E020", "--resolution must be 2^n+1 in 33..4097 (33, 65, 129, ..., 4097); nothing was written",
+                               actual=r, expected="2^n+1 in 33..4097"))
+    if not 1 <= n <= 32:
+        raise S2SError(Problem("S2S-E003", "--layers must be 1..32 (a bundle holds at most 8 RGBA splatmaps); nothing was written",
+                               pointer="/terrain/layers", actual=n, expected="1..32"))
+    out = Path(args.output)
+    check_output(out)
+    bundle = example_bundle(resolution=r, n_layers=n, seed=args.seed)
     _heightmap_copies(args, bundle)
-    write_bundle(bundle, Path(args.output))
+    files = serialize(bundle)
+    with tempfile.TemporaryDirectory(prefix="s2s-example-") as tmp:
+        write_files(files, Path(tmp) / "bundle")
+        problems = [p for p in validate_bundle(Path(tmp) / "bundle") if p.is_error]
+    if problems:
+        raise S2SError(problems)
+    write_files(files, out)
     print(f"wrote example bundle {args.output}")
     return 0
 
@@ -119,6 +139,19 @@ def _check_resolutions(args) -> None:
                                 "`sketch2scene export-unreal`, which resamples"))
     if a is not None and not (16 <= a <= 4096 and a & (a - 1) == 0):
         raise SystemExit(_usage(f"--alphamap-resolution must be a power of two in 16..4096, got {a}"))
+
+
+def _print_warnings(warnings: list[Problem], root: Path | None, verbose: bool) -> None:
+    """Warnings grouped and counted (--verbose: each one). A file is named only under
+    a folder the user gave (root); files the command made for itself are not named."""
+    import dataclasses
+
+    from .summary import group_warnings
+
+    shown = [dataclasses.replace(w, file=(root / w.file).as_posix() if root is not None else None) if w.file else w
+             for w in warnings]
+    for line in group_warnings(shown, verbose):
+        print(line, file=sys.stderr)
 
 
 def _heightmap_copies(args, bundle) -> None:
@@ -166,7 +199,125 @@ def _save_timings(path: str | None, timings: dict[str, float]) -> None:
         Path(path).write_text(json.dumps({k: round(v, 6) for k, v in timings.items()}, indent=2, sort_keys=True) + "\n")
 
 
+def _snapshot(paths: list[Path]) -> dict[str, tuple[int, int]]:
+    """(mtime, size) of each input file; a folder's files, hidden ones excepted."""
+    out: dict[str, tuple[int, int]] = {}
+    for path in paths:
+        files = sorted(f for f in path.rglob("*") if f.is_file() and not any(part.startswith(".") for part in
+                                                                                f.relative_to(path).parts)) \
+            if path.is_dir() else [path]
+        for f in files:
+            try:
+                st = f.stat()
+            except OSError:
+                continue
+            out[str(f)] = (st.st_mtime_ns, st.st_size)
+    return out
+
+
+def _watch(args, build, inputs: list[Path]) -> int:
+    """build(args) once; with --watch, again whenever an input changes (what changed and
+    the time printed; a failed rebuild is reported and the watch goes on); with --serve,
+    the bundle served in the viewer, whose page reloads after each rebuild."""
+    import time
+
+    if not getattr(args, "watch", False):
+        return build(args)
+    server = None
+    seen = _snapshot(inputs)
+    rc = _build_reporting(args, build)
+    try:
+        if getattr(args, "serve", False):
+            from .viewer import ViewerServer
+
+            if not (Path(args.output) / "manifest.json").is_file():
+                return rc or 1
+            server = ViewerServer(Path(args.output)).start()
+            print(f"viewer: {server.url} (reloads after each rebuild)", flush=True)
+        print(f"watching {', '.join(map(str, inputs))} (Ctrl+C stops)", flush=True)
+        while True:
+            time.sleep(0.5)
+            now = _snapshot(inputs)
+            if now == seen:
+                continue
+            time.sleep(0.3)  # let an editor finish saving
+            now = _snapshot(inputs)
+            changed = sorted(set(now) ^ set(seen) | {k for k in now if k in seen and now[k] != seen[k]})
+            seen = now
+            print(f"\n{time.strftime('%H:%M:%S')} changed: {', '.join(changed)}; rebuilding", flush=True)
+            t0 = time.perf_counter()
+            if _build_reporting(args, build) == 0:
+                print(f"{time.strftime('%H:%M:%S')} rebuilt {args.output} in {time.perf_counter() - t0:.1f} s", flush=True)
+    except KeyboardInterrupt:
+        print("stopped watching", file=sys.stderr)
+        return 0
+    finally:
+        if server is not None:
+            server.close()
+
+
+def _build_reporting(args, build) -> int:
+    """One build of a watch: its problems printed, never raised (the watch goes on)."""
+    try:
+        return int(build(args) or 0)
+    except S2SError as exc:
+        _print_problems(exc.problems, False, out=sys.stderr)
+        print("build failed; the previous bundle is kept; watching for the next change", file=sys.stderr, flush=True)
+        return 1
+
+
+def _compile_inputs(args) -> list[Path]:
+    return [Path(args.scene)] + [Path(p) for p in (args.textures, args.categories, args.assets) if p]
+
+
+def _sketch_inputs(args) -> list[Path]:
+    return [Path(p) for p in (args.sketch, args.legend, args.channels, args.textures, args.categories, args.assets) if p]
+
+
 def cmd_compile(args) -> int:
+    return _watch(args, _compile_once, _compile_inputs(args))
+
+
+def cmd_sketch(args) -> int:
+    return _watch(args, _sketch_once, _sketch_inputs(args))
+
+
+def cmd_view(args) -> int:
+    from .viewer import ViewerServer, screenshot
+
+    bundle = Path(args.bundle)
+    if args.screenshot:
+        w, h = args.size
+        shot = screenshot(bundle, size_px=(w, h), hide=tuple(args.hide or ()))
+        if shot.errors or not shot.pngs:
+            raise S2SError([Problem("S2S-E152", f"the viewer page: {e}", file=str(bundle)) for e in shot.errors[:10]]
+                           or [Problem("S2S-E152", "the viewer page sent no picture", file=str(bundle))])
+        out = Path(args.screenshot)
+        tmp = out.with_name(f".{out.name}.tmp")
+        tmp.write_bytes(shot.pngs[0])
+        tmp.replace(out)
+        print(f"wrote {out} ({w} x {h}, layers: {', '.join(l for l in shot.info.get('layers', []) if l not in (args.hide or ()))})")
+        return 0
+    import time
+
+    try:
+        server = ViewerServer(bundle, port=args.port)
+    except OSError as exc:
+        return _usage(f"cannot serve on port {args.port} ({exc.strerror}); --port 0 picks a free one")
+    with server:
+        print(f"viewing {bundle} at {server.url} (the page reloads when the bundle is rebuilt; Ctrl+C stops)", flush=True)
+        if args.open:
+            import webbrowser
+
+            webbrowser.open(server.url)
+        try:
+            while True:
+                time.sleep(3600)
+        except KeyboardInterrupt:
+            return 0
+
+
+def _compile_once(args) -> int:
     from .bundle.writer import write_bundle
     from .pipeline import compile_folder
     from .progress import StageProgress
@@ -181,8 +332,7 @@ def cmd_compile(args) -> int:
         progress("write")
         _heightmap_copies(args, result.bundle)
         write_bundle(result.bundle, Path(args.output))
-    for w in result.warnings:
-        print(w.format(), file=sys.stderr)
+    _print_warnings(result.warnings, Path(args.scene), args.verbose)
     if not args.quiet:
         print(f"wrote {args.output}")
         _write_timings(None, result.timings_s)
@@ -197,7 +347,7 @@ def _sketch_options(args):
     opts = SketchOptions(view=args.view, azimuth_deg=args.azimuth, elevation_deg=args.elevation,
                          terrain_size_m=args.size_m, grid_resolution=grid,
                          render_px=args.render_px if args.render_px is not None else render,
-                         seed=args.seed, prompt=args.prompt or "")
+                         seed=args.seed, prompt=args.prompt or "", via_image=args.via_image)
     if not (0 < opts.elevation_deg < 90):
         raise SystemExit(_usage(f"--elevation must be in (0, 90), got {opts.elevation_deg}"))
     if not (10.0 <= opts.terrain_size_m <= 2000.0):
@@ -207,7 +357,7 @@ def _sketch_options(args):
     return opts
 
 
-def cmd_sketch(args) -> int:
+def _sketch_once(args) -> int:
     from .bundle.writer import write_bundle
     from .errors import fail
     from .progress import StageProgress
@@ -231,8 +381,7 @@ def cmd_sketch(args) -> int:
         progress("write")
         _heightmap_copies(args, result.compile.bundle)
         write_bundle(result.compile.bundle, Path(args.output))
-    for w in result.warnings:
-        print(w.format(), file=sys.stderr)
+    _print_warnings(result.warnings, scene_dir, args.verbose)
     if not args.quiet:
         report = result.compile.bundle.report["sketch"]
         print(f"wrote {args.output} (style {report['style']}; built {report['built']}; invented {report['invented'] or 'nothing'})")
@@ -292,21 +441,40 @@ def _example_sketch() -> Path:
     return drawn
 
 
+def _demo_engine_exports(bundle, out: Path, name: str) -> None:
+    """The demo's exports for other engines (docs/unreal.md, docs/gltf-godot.md)."""
+    from .export.gltf_scene import export_gltf
+    from .export.godot import export_terrain3d
+    from .export.unreal import export_unreal
+
+    doc = export_unreal(bundle, out / f"{name}-unreal")
+    n = doc["heightmap"]["size"]
+    print(f"  unreal: {out / f'{name}-unreal'} ({n}x{n} Landscape, scale {doc['transform']['scale']}; README.md there)")
+    counts = export_gltf(bundle, out / f"{name}.glb")
+    t3d = export_terrain3d(bundle, out / f"{name}-terrain3d")
+    print(f"  gltf: {out / f'{name}.glb'} ({counts['terrain_tiles']} terrain tiles, {counts['prefabs']} prefabs, "
+          f"{counts['trees']} instanced trees); Terrain3D maps {out / f'{name}-terrain3d'} {t3d['size_px']} px")
+
+
 def cmd_demo(args) -> int:
     """The main job on the embedded defaults: the example sketch and one synthetic
     scene, each through build -> validate -> USD export (checked) -> previews."""
-    from .bundle.writer import write_bundle
-    from .defaults import SketchOptions
-    from .pipeline import compile_folder
+    print("sketch2scene demo: the example sketch and a synthetic scene -> bundles, validated, USD, previews", flush=True)
     from .progress import StageProgress
-    from .sketch.build import compile_sketch
-    from .sketch.files import load_sketch
-    from .summary import bundle_summary, format_summary
-    from .synth.render import synthesize
-    from .synth.world import SynthOptions
-    from .usd.check import usd_validation_errors
-    from .usd.export import export_usd
-    from .validate import validate_bundle
+
+    with StageProgress() as progress:
+        progress("import")  # numpy, scipy, OpenCV, usd-core, numba: seconds on a cold disk
+        from .bundle.writer import write_bundle
+        from .defaults import SketchOptions
+        from .pipeline import compile_folder
+        from .sketch.build import compile_sketch
+        from .sketch.files import load_sketch
+        from .summary import bundle_summary, format_summary
+        from .synth.render import synthesize
+        from .synth.world import SynthOptions
+        from .usd.check import usd_validation_errors
+        from .usd.export import export_usd
+        from .validate import validate_bundle
 
     out = Path(args.output)
     out.mkdir(parents=True, exist_ok=True)
@@ -332,10 +500,13 @@ def cmd_demo(args) -> int:
     results.append(("synthetic", out / "synthetic-bundle", result.bundle))
     failed = False
     for name, path, bundle in results:
-        problems = validate_bundle(path)
         usd_path = out / f"{name}.usdc"
-        export_usd(bundle, usd_path)
-        usd_errors = usd_validation_errors(usd_path)
+        with StageProgress() as progress:
+            progress(f"validate {name}")
+            problems = validate_bundle(path)
+            progress(f"usd {name}")
+            export_usd(bundle, usd_path)
+            usd_errors = usd_validation_errors(usd_path)
         print(f"\n{name}: {path} {'valid' if not problems else f'{len(problems)} problem(s)'}; "
               f"{usd_path} ({'pxr.UsdValidation: no errors' if not usd_errors else f'{len(usd_errors)} USD error(s)'})")
         for p in problems:
@@ -343,8 +514,9 @@ def cmd_demo(args) -> int:
         for e in usd_errors:
             print(e)
         failed |= bool(problems or usd_errors)
+        _demo_engine_exports(bundle, out, name)
         print(format_summary(bundle_summary(bundle)))
-        print(f"  look at: {path / 'previews' / 'contact-sheet.png'}")
+        print(f"  look at: {path / 'previews' / 'contact-sheet.png'}; in 3D: sketch2scene view {path}")
     print(f"\nthe sketch: {sketch_path}; the synthetic concept image: {scene_dir / 'image.png'}")
     return 1 if failed else 0
 
@@ -368,9 +540,6 @@ def cmd_understand(args) -> int:
     if out.exists() and (not out.is_dir() or any(out.iterdir())):
         raise fail("S2S-E902", "output folder exists and is not empty; nothing was overwritten", file=str(out))
     rgb = load_image(Path(args.image))
-    if args.depth_model is None:
-        raise fail("S2S-E131", "--depth-model PATH is required: a local Depth-Anything V2 folder (config.json, "
-                   "model.safetensors, preprocessor_config.json), e.g. depth-anything/Depth-Anything-V2-Small-hf")
     from .understand.models import DepthModel, Detector, Inpainter, Segmenter, pick_device
     from .understand.run import understand_image
 
@@ -411,19 +580,51 @@ def cmd_export_usd(args) -> int:
     return 0
 
 
+def cmd_export_unreal(args) -> int:
+    from .bundle.reader import read_bundle
+    from .export.unreal import LANDSCAPE_SIZES, UnrealOptions, export_unreal
+
+    if args.size is not None and args.size not in LANDSCAPE_SIZES:
+        return _usage(f"--size must be one of Unreal's recommended Landscape sizes {sorted(LANDSCAPE_SIZES)}, got {args.size}")
+    doc = export_unreal(read_bundle(Path(args.bundle)), Path(args.output), UnrealOptions(size=args.size))
+    n, tr = doc["heightmap"]["size"], doc["transform"]
+    print(f"wrote {args.output}: {n}x{n} Landscape heightmap, {len(doc['weightmaps'])} weight maps; "
+          f"location {tr['location_cm']} cm, scale {tr['scale']} (see README.md there)")
+    return 0
+
+
+def cmd_export_gltf(args) -> int:
+    from .bundle.reader import read_bundle
+    from .export.gltf_scene import GltfSceneOptions, export_gltf
+    from .export.godot import export_terrain3d
+
+    if not str(args.output).lower().endswith(".glb"):
+        return _usage(f"-o must name a .glb file, got {args.output}")
+    if args.terrain_lod < 0 or args.tile_quads < 1 or args.tile_quads > 254:
+        return _usage("--terrain-lod must be >= 0 and --tile-quads in 1..254 (16-bit indices)")
+    bundle = read_bundle(Path(args.bundle))
+    counts = export_gltf(bundle, Path(args.output), GltfSceneOptions(tile_quads=args.tile_quads, terrain_lod=args.terrain_lod,
+                                                                     gpu_instancing=not args.no_gpu_instancing))
+    print(f"wrote {args.output}: " + ", ".join(f"{v} {k}" for k, v in counts.items()))
+    if args.terrain3d:
+        doc = export_terrain3d(bundle, Path(args.terrain3d))
+        print(f"wrote {args.terrain3d}: Terrain3D maps {doc['size_px']} px, vertex spacing {doc['vertex_spacing_m']:.4f} m")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="sketch2scene", description="Compile sketches and scene-understanding outputs into Unity-ready bundles.")
     p.add_argument("--version", action="version", version=f"sketch2scene {__version__}")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     v = sub.add_parser("validate", help="check a bundle: schema, paths, hashes, sizes, splat sums, references")
-    v.add_argument("bundle")
+    v.add_argument("bundle", help="bundle folder")
     v.add_argument("--json", action="store_true", help="machine-readable problems")
     v.set_defaults(func=cmd_validate)
 
     i = sub.add_parser("info", help="human summary of a bundle")
-    i.add_argument("bundle")
-    i.add_argument("--json", action="store_true")
+    i.add_argument("bundle", help="bundle folder")
+    i.add_argument("--json", action="store_true", help="machine-readable summary")
     i.set_defaults(func=cmd_info)
 
     c = sub.add_parser("codes", help="print (or --write) schemas/error-codes.json and the C# ErrorCodes.cs")
@@ -433,16 +634,16 @@ def build_parser() -> argparse.ArgumentParser:
     c.set_defaults(func=cmd_codes)
 
     e = sub.add_parser("example", help="write a small built-in example bundle")
-    e.add_argument("-o", "--output", required=True)
-    e.add_argument("--resolution", type=int, default=65)
-    e.add_argument("--layers", type=int, default=4)
-    e.add_argument("--seed", type=int, default=0)
+    e.add_argument("-o", "--output", required=True, help="bundle folder to write (replaced only if it is a bundle)")
+    e.add_argument("--resolution", type=int, default=65, help="heightmap resolution, 2^n+1 in 33..4097 (default 65)")
+    e.add_argument("--layers", type=int, default=4, help="terrain layers, 1..32 (default 4)")
+    e.add_argument("--seed", type=int, default=0, help="random seed of the hills, layers and placements (default 0)")
     _add_heightmap_format(e)
     e.set_defaults(func=cmd_example)
 
     k = sub.add_parser("compile", help="compile a scene folder into a bundle")
-    k.add_argument("scene")
-    k.add_argument("-o", "--output", required=True)
+    k.add_argument("scene", help="scene folder (scene.json, image, depth, labels, objects)")
+    k.add_argument("-o", "--output", required=True, help="bundle folder to write (replaced only if it is a bundle)")
     k.add_argument("--heightmap-resolution", type=int, help="2^n+1 in 33..4097 (default: keeps the image's ground sampling)")
     k.add_argument("--alphamap-resolution", type=int, help="power of two (default: heightmap resolution - 1)")
     _add_heightmap_format(k)
@@ -450,17 +651,20 @@ def build_parser() -> argparse.ArgumentParser:
     k.add_argument("--textures", help="texture catalog JSON (default: the built-in procedural library)")
     k.add_argument("--categories", help="category map JSON overriding the defaults: {category: {kind, archetype|species|detail}}")
     k.add_argument("--assets", help="asset catalog JSON of .glb files (default: the procedural library only)")
-    k.add_argument("--seed", type=int)
+    k.add_argument("--seed", type=int, help="random seed of tree and detail placement (default: the scene's)")
     k.add_argument("--strict", action="store_true", help="fail on bad object instances and on weak estimates (uncertain depth scale, large hidden share) instead of warning")
     k.add_argument("--timings", help="write per-stage timings (seconds) to this JSON file")
     k.add_argument("--quiet", action="store_true", help="print nothing but warnings and errors")
+    k.add_argument("--verbose", action="store_true", help="list every warning (by default they are grouped and counted)")
+    k.add_argument("--watch", action="store_true", help="rebuild whenever an input file changes (prints what changed and when; Ctrl+C stops)")
+    k.add_argument("--serve", action="store_true", help="with --watch: also serve the bundle in the 3D viewer (as `view`), live-reloading")
     k.set_defaults(func=cmd_compile)
 
     sk = sub.add_parser("sketch", help="build a bundle from a sketch (PNG in the paper's colors, or one-hot .npy)")
     sk.add_argument("sketch", help="PNG (colors per --legend; white, black or transparent = blank) or one-hot .npy (C, H, W)")
-    sk.add_argument("-o", "--output", required=True)
+    sk.add_argument("-o", "--output", required=True, help="bundle folder to write (replaced only if it is a bundle)")
     sk.add_argument("--prompt", help="text prompt; picks a style preset (snowy, beach, desert, temperate)")
-    sk.add_argument("--seed", type=int, default=0)
+    sk.add_argument("--seed", type=int, default=0, help="random seed of the world built from the sketch (default 0)")
     sk.add_argument("--view", choices=["iso", "top"], default="iso", help="iso: drawn in the isometric view (default); top: a map, north up")
     sk.add_argument("--legend", help="legend JSON (sketch2scene.legend/1) for other colors or categories")
     sk.add_argument("--channels", help="category list JSON of a one-hot .npy (default: NAME.json beside it)")
@@ -468,30 +672,35 @@ def build_parser() -> argparse.ArgumentParser:
     sk.add_argument("--azimuth", type=float, default=45.0, help="iso view azimuth, degrees")
     sk.add_argument("--elevation", type=float, default=35.264, help="iso view elevation, degrees")
     sk.add_argument("--render-px", type=int, help="width of the concept image the compiler reads (default: 768 per 200 m of terrain)")
-    sk.add_argument("--keep-scene", help="also keep the intermediate scene folder (format v1) here")
+    sk.add_argument("--via-image", action="store_true",
+                    help="the paper's route: compile the rendered concept image (depth, labels, masks) instead of the built world")
+    sk.add_argument("--keep-scene", help="also write the built world's scene folder (format v1) here")
     sk.add_argument("--heightmap-resolution", type=int, help="2^n+1 in 33..4097")
     sk.add_argument("--alphamap-resolution", type=int, help="power of two")
     _add_heightmap_format(sk)
     sk.add_argument("--textures", help="texture catalog JSON")
     sk.add_argument("--categories", help="category map JSON")
     sk.add_argument("--assets", help="asset catalog JSON of .glb files")
-    sk.add_argument("--strict", action="store_true")
+    sk.add_argument("--strict", action="store_true", help="fail on bad object instances and weak estimates instead of warning")
     sk.add_argument("--timings", help="write per-stage timings (seconds) to this JSON file")
     sk.add_argument("--quiet", action="store_true", help="print nothing but warnings and errors")
+    sk.add_argument("--verbose", action="store_true", help="list every warning (by default they are grouped and counted)")
+    sk.add_argument("--watch", action="store_true", help="rebuild whenever an input file changes (prints what changed and when; Ctrl+C stops)")
+    sk.add_argument("--serve", action="store_true", help="with --watch: also serve the bundle in the 3D viewer (as `view`), live-reloading")
     sk.set_defaults(func=cmd_sketch)
 
     se = sub.add_parser("sketch-encode", help="write a sketch PNG as the paper's N-channel one-hot .npy (+ category list)")
-    se.add_argument("sketch")
+    se.add_argument("sketch", help="sketch PNG in the legend's colors")
     se.add_argument("-o", "--output", required=True, help="NAME.npy; NAME.json gets the channel order")
-    se.add_argument("--legend", help="legend JSON")
+    se.add_argument("--legend", help="legend JSON (sketch2scene.legend/1; default: the paper's colors)")
     se.set_defaults(func=cmd_sketch_encode)
 
     y = sub.add_parser("synth", help="render a random synthetic scene folder with ground truth")
-    y.add_argument("-o", "--output", required=True)
-    y.add_argument("--seed", type=int, default=0)
+    y.add_argument("-o", "--output", required=True, help="scene folder to write")
+    y.add_argument("--seed", type=int, default=0, help="random seed of the world (default 0)")
     y.add_argument("--size", type=int, default=512, help="image width in pixels")
-    y.add_argument("--elevation", type=float, default=35.264)
-    y.add_argument("--azimuth", type=float, default=45.0)
+    y.add_argument("--elevation", type=float, default=35.264, help="camera elevation, degrees (default: isometric)")
+    y.add_argument("--azimuth", type=float, default=45.0, help="camera azimuth, degrees (default 45)")
     y.add_argument("--rugged", action="store_true",
                    help="rugged ground (eroded ridges, fault scarps, steep slopes to the edges, 400 m, 90 m relief) "
                         "instead of the gentle 200 m valley")
@@ -500,15 +709,15 @@ def build_parser() -> argparse.ArgumentParser:
                    help="metric depth; affine (true = a * stored + b); disparity (inverse depth up to scale and shift, "
                         "as Depth-Anything gives); noisy_affine (affine with edge smoothing, a low-frequency warp and "
                         "noise, written as kind affine). Truth parameters in ground_truth/truth.json")
-    y.add_argument("--depth-format", choices=["exr", "npy", "png16"], default="exr")
-    y.add_argument("--buildings", type=int, default=8)
-    y.add_argument("--trees", type=int, default=40)
+    y.add_argument("--depth-format", choices=["exr", "npy", "png16"], default="exr", help="file format of the depth map (default exr)")
+    y.add_argument("--buildings", type=int, default=8, help="number of buildings (default 8)")
+    y.add_argument("--trees", type=int, default=40, help="number of trees (default 40)")
     y.add_argument("--axis-aligned", action="store_true", help="no rotated buildings")
     y.set_defaults(func=cmd_synth)
 
     u = sub.add_parser("export-usd", help="export a bundle as OpenUSD (.usda, .usdc or .usdz)")
-    u.add_argument("bundle")
-    u.add_argument("-o", "--output", required=True)
+    u.add_argument("bundle", help="bundle folder")
+    u.add_argument("-o", "--output", required=True, help="USD file to write: .usda, .usdc or .usdz")
     u.add_argument("--up-axis", choices=["y", "z"], default="y", help="z for Omniverse and Unreal (the scene is rotated)")
     u.add_argument("--terrain-lod", type=int, default=0, help="keep every 2^N-th heightmap sample")
     u.add_argument("--tile-quads", type=int, default=256, help="terrain tile size in quads")
@@ -516,29 +725,58 @@ def build_parser() -> argparse.ArgumentParser:
     u.add_argument("--check", action="store_true", help="run usd-core's validators on the result")
     u.set_defaults(func=cmd_export_usd)
 
+    ue = sub.add_parser("export-unreal", help="export a bundle for Unreal's Landscape import (16-bit PNG/RAW, weight maps, actors script)")
+    ue.add_argument("bundle", help="bundle folder")
+    ue.add_argument("-o", "--output", required=True, help="folder to write (replaced only if it is an earlier export)")
+    ue.add_argument("--size", type=int, help="Landscape size: 505, 1009, 2017, 4033 or 8129 (default: nearest the bundle's)")
+    ue.set_defaults(func=cmd_export_unreal)
+
+    gl = sub.add_parser("export-gltf", help="export a bundle as one glTF 2.0 scene (.glb: Godot 4, Blender, three.js)")
+    gl.add_argument("bundle", help="bundle folder")
+    gl.add_argument("-o", "--output", required=True, help="the .glb to write")
+    gl.add_argument("--tile-quads", type=int, default=128, help="terrain tile size in quads (<= 254)")
+    gl.add_argument("--terrain-lod", type=int, default=0, help="keep every 2^N-th heightmap sample")
+    gl.add_argument("--no-gpu-instancing", action="store_true",
+                    help="one node per tree instead of EXT_mesh_gpu_instancing (for readers without it, e.g. Godot 4)")
+    gl.add_argument("--terrain3d", metavar="DIR", help="also write Godot Terrain3D maps (EXR height, control, color) to DIR")
+    gl.set_defaults(func=cmd_export_gltf)
+
     un = sub.add_parser("understand", help="an isometric image -> a scene folder (depth, instances, labels, basemap) with local models")
-    un.add_argument("image")
+    un.add_argument("image", help="isometric concept image (PNG or JPEG)")
     un.add_argument("-o", "--output", required=True, help="scene folder to write (must not exist, or be empty)")
-    un.add_argument("--elevation", type=float, default=35.264)
-    un.add_argument("--azimuth", type=float, default=45.0)
+    un.add_argument("--elevation", type=float, default=35.264, help="camera elevation above the ground, degrees (default: isometric)")
+    un.add_argument("--azimuth", type=float, default=45.0, help="camera azimuth, degrees (default 45)")
     un.add_argument("--pixel-size", type=float, default=0.4, help="ground meters per pixel across the view")
-    un.add_argument("--depth-model", help="local folder of a depth model (AutoModelForDepthEstimation), e.g. Depth-Anything V2 Small")
+    un.add_argument("--depth-model", required=True, metavar="FOLDER",
+                    help="required: local folder of a depth model saved with save_pretrained (config.json, "
+                         "model.safetensors, preprocessor_config.json), e.g. a copy of "
+                         "depth-anything/Depth-Anything-V2-Small-hf; nothing is downloaded")
     un.add_argument("--detector", help="local folder of an open-vocabulary detector (e.g. OWLv2)")
     un.add_argument("--segmenter", help="local folder of SAM (SamModel), prompted with the detector's boxes")
     un.add_argument("--categories", help="comma-separated detector queries (default: building, house, tree, bridge, rock, boat)")
     un.add_argument("--threshold", type=float, default=0.15, help="detector score threshold")
     un.add_argument("--inpainter", help="local folder of a diffusers inpainting pipeline for the basemap (default: OpenCV inpainting)")
-    un.add_argument("--inpaint-steps", type=int, default=30)
-    un.add_argument("--seed", type=int, default=0)
-    un.add_argument("--device", choices=["cpu", "cuda"], default="cpu")
-    un.add_argument("--quiet", action="store_true")
+    un.add_argument("--inpaint-steps", type=int, default=30, help="denoising steps of --inpainter (default 30)")
+    un.add_argument("--seed", type=int, default=0, help="random seed of the inpainter (default 0)")
+    un.add_argument("--device", choices=["cpu", "cuda"], default="cpu", help="where the models run (default cpu)")
+    un.add_argument("--quiet", action="store_true", help="print nothing but warnings and errors")
     un.set_defaults(func=cmd_understand)
+
+    vw = sub.add_parser("view", help="show a bundle in 3D in the browser (served on localhost), or --screenshot it headless")
+    vw.add_argument("bundle", help="bundle folder")
+    vw.add_argument("--port", type=int, default=8025, help="local port to serve on (default 8025; 0: any free port)")
+    vw.add_argument("--open", action="store_true", help="also open the page in the default browser")
+    vw.add_argument("--screenshot", metavar="PNG", help="render one picture with headless Chromium into this PNG and exit")
+    vw.add_argument("--size", type=int, nargs=2, default=[1280, 800], metavar=("W", "H"), help="with --screenshot: window size in pixels (default 1280 800)")
+    vw.add_argument("--hide", nargs="+", choices=["terrain", "splat", "water", "prefabs", "trees"],
+                    help="with --screenshot: layers to switch off first")
+    vw.set_defaults(func=cmd_view)
 
     d = sub.add_parser("demo", help="the example sketch and a synthetic scene: build, validate, export USD, previews")
     d.add_argument("-o", "--output", default="build/demo", help="folder for the demo's bundles and USD files")
     d.add_argument("--sketch", help="another sketch PNG instead of examples/sketches/river-village.png")
-    d.add_argument("--size", type=int, default=768)
-    d.add_argument("--seed", type=int, default=0)
+    d.add_argument("--size", type=int, default=768, help="width of the synthetic concept image, pixels (default 768)")
+    d.add_argument("--seed", type=int, default=0, help="random seed of both builds (default 0)")
     d.set_defaults(func=cmd_demo)
     return p
 

@@ -1,9 +1,18 @@
 """Sketch -> bundle: decode, warp to the ground, build a world that follows the
-sketch, render it as the concept image a diffusion model would have drawn, and
-compile that scene with the normal compiler. Layout fidelity is measured on the
-result, so every bundle reports how well it follows its sketch."""
+sketch, then compile it.
+
+Two routes from the world to the bundle:
+- direct (default): the world's exact heights, classes and water level go through
+  the terrain's finishing stages and its objects become prefabs and trees
+  (`sketch.direct`); the concept image is rendered once, for the previews;
+- via image (`via_image`, the paper's route): the world is rendered as the concept
+  image a diffusion model would have drawn, with depth, labels and instance masks,
+  and that scene folder is compiled by the normal compiler.
+Layout fidelity is measured on the result, so every bundle reports how well it
+follows its sketch."""
 from __future__ import annotations
 
+import math
 import tempfile
 import time
 from dataclasses import dataclass, field, replace
@@ -20,7 +29,11 @@ from .files import Sketch
 from .fidelity import bundle_masks, fidelity_picture, layout_fidelity
 from .legend import paint_masks
 from .warp import GroundLayout, warp_to_ground
-from .world import SketchWorld, build_world
+from .world import SketchWorld, build_relief, build_world
+
+# The direct route renders its concept image for the previews only: the contact
+# sheet shows it 384 px high, so a side of 1024 px keeps it sharp there.
+CONCEPT_PREVIEW_PX = 1024
 
 if TYPE_CHECKING:  # the pipeline imports the whole compiler; load it only when building
     from ..pipeline import CompileResult
@@ -37,45 +50,43 @@ class SketchResult:
     timings_s: dict[str, float] = field(default_factory=dict)
 
 
+def sketch_world(sketch: Sketch, opts: SketchOptions, on_stage: Callable[[str], None] | None = None
+                 ) -> tuple[GroundLayout, SketchWorld]:
+    """The ground layout of a sketch and the world built on it. An iso sketch is
+    warped twice: the second time over the relief the first layout gives."""
+    stage = on_stage or (lambda name: None)
+    stage("layout")
+    layout = warp_to_ground(sketch, opts)
+    if opts.view == "iso":
+        stage("relief")
+        heights = build_relief(layout, opts)
+        stage("layout")
+        layout = warp_to_ground(sketch, opts, heights)
+    stage("world")
+    return layout, build_world(layout, opts)
+
+
 def compile_sketch(sketch: Sketch, opts: SketchOptions, compile_opts: CompileOptions | None = None,
                    scene_dir: Path | None = None, on_stage: Callable[[str], None] | None = None) -> SketchResult:
-    """The bundle model of a sketch (nothing is written but the intermediate scene
-    folder, in scene_dir or a temporary folder removed afterwards)."""
-    from ..pipeline import compile_folder
-    from ..synth.render import render_scene, render_view
-
+    """The bundle model of a sketch. Nothing is written but, with scene_dir, the
+    world's scene folder there (via image: the intermediate folder the compiler
+    reads, else in a temporary folder removed afterwards)."""
     stage = on_stage or (lambda name: None)
     timings: dict[str, float] = {}
     t0 = time.perf_counter()
-    stage("layout")
-    layout = warp_to_ground(sketch, opts)
-    built = build_world(layout, opts)
-    if opts.view == "iso":  # warp again over the relief the first pass built
-        layout = warp_to_ground(sketch, opts, built.world.heights_m)
-        built = build_world(layout, opts)
+    layout, built = sketch_world(sketch, opts, stage)
     timings["layout"] = time.perf_counter() - t0
     warnings = list(built.warnings)
     if sketch.unmatched_px:
         warnings.append(Problem("S2S-W120", f"{sketch.unmatched_px} inked pixels matched no legend color (read as blank)",
                                 file=sketch.path, actual=sketch.unmatched_px))
+    compile_opts = replace(compile_opts or CompileOptions(), seed=opts.seed)
+    prompt = opts.prompt or f"{built.style.name} scene from a sketch"
+    route = _via_image if opts.via_image else _direct
+    result, concept, route_timings = route(sketch, layout, built, prompt, compile_opts, scene_dir, on_stage)
+    timings.update(route_timings)
+    stage("fidelity")
     t0 = time.perf_counter()
-    stage("render")
-    with tempfile.TemporaryDirectory(prefix="s2s-sketch-") as tmp:
-        folder = Path(scene_dir) if scene_dir else Path(tmp) / "scene"
-        render_scene(built.world, folder, prompt=opts.prompt or f"{built.style.name} scene from a sketch")
-        if layout.camera is not None:
-            cam = layout.camera
-            concept = render_view(built.world, opts.azimuth_deg, opts.elevation_deg, cam.pixel_size_m, cam.center_m,
-                                  cam.width_px, cam.height_px)
-        else:
-            from PIL import Image
-
-            concept = np.asarray(Image.open(folder / "image.png").convert("RGB"))
-        timings["render"] = time.perf_counter() - t0
-        compile_opts = replace(compile_opts or CompileOptions(), seed=opts.seed)
-        inputs = {"sketch, as read": paint_masks(sketch.categories, sketch.masks), "concept image (built world)": concept}
-        result = compile_folder(folder, compile_opts, preview_inputs=inputs, preview_camera=layout.camera,
-                                on_stage=on_stage)
     bundle = result.bundle
     got = bundle_masks(bundle, layout)
     fidelity = layout_fidelity(built.intent, got, layout)
@@ -85,9 +96,81 @@ def compile_sketch(sketch: Sketch, opts: SketchOptions, compile_opts: CompileOpt
         "view": opts.view, "style": built.style.name, "prompt": opts.prompt, "seed": opts.seed,
         "terrain_size_m": opts.terrain_size_m, "invented": built.invented, "built": built.counts,
         "layout_fidelity_iou": fidelity,
+        "route": "via-image" if opts.via_image else "direct",
     }
     extra = [w.as_dict() for w in warnings]
     bundle.report["warnings"] = extra + bundle.report.get("warnings", [])
     bundle.report.setdefault("counts", {})["warnings"] = len(bundle.report["warnings"])
+    timings["fidelity"] = time.perf_counter() - t0
     return SketchResult(result, layout, built, concept, fidelity, warnings + result.warnings,
                         {**timings, **result.timings_s})
+
+
+def _concept(built: SketchWorld, layout: GroundLayout, max_px: int | None = None) -> np.ndarray:
+    """The world seen by the sketch's camera (iso), or framed whole (top view).
+    max_px: the largest side to render (a preview: the same view, wider pixels,
+    the terrain drawn from as many grid vertices as the pixels resolve)."""
+    from ..world.render import View, frame_view, render_image
+
+    cam = layout.camera
+    world = built.world
+    if cam is None:
+        v = frame_view(world)
+        view = View(v.azimuth_deg, v.elevation_deg, v.pixel_size_m, v.center_m, v.width_px, v.height_px)
+    else:
+        view = View(math.degrees(cam.azimuth_rad), math.degrees(cam.elevation_rad), cam.pixel_size_m,
+                    tuple(float(x) for x in cam.center_m), cam.width_px, cam.height_px)
+    if max_px is None:
+        return render_image(world, view)
+    if max(view.width_px, view.height_px) > max_px:
+        k = max(view.width_px, view.height_px) / max_px
+        w, h = max(1, int(round(view.width_px / k))), max(1, int(round(view.height_px / k)))
+        view = View(view.azimuth_deg, view.elevation_deg, view.pixel_size_m * view.width_px / w, view.center_m, w, h)
+    # Terrain vertices about as dense as the pixels (a power of two dividing the grid).
+    step = 1
+    while (world.heights_m.shape[0] - 1) % (2 * step) == 0 and 2 * step * world.cell_m <= 1.1 * view.pixel_size_m:
+        step *= 2
+    return render_image(world, view, step)
+
+
+def _via_image(sketch, layout, built, prompt, compile_opts, scene_dir, on_stage):
+    from ..pipeline import compile_folder
+    from ..world.render import write_scene
+
+    stage = on_stage or (lambda name: None)
+    timings: dict[str, float] = {}
+    t0 = time.perf_counter()
+    stage("render")
+    with tempfile.TemporaryDirectory(prefix="s2s-sketch-") as tmp:
+        folder = Path(scene_dir) if scene_dir else Path(tmp) / "scene"
+        write_scene(built.world, folder, prompt)
+        if layout.camera is not None:
+            concept = _concept(built, layout)
+        else:
+            from PIL import Image
+
+            concept = np.asarray(Image.open(folder / "image.png").convert("RGB"))
+        timings["render"] = time.perf_counter() - t0
+        inputs = {"sketch, as read": paint_masks(sketch.categories, sketch.masks), "concept image (built world)": concept}
+        result = compile_folder(folder, compile_opts, preview_inputs=inputs, preview_camera=layout.camera,
+                                on_stage=on_stage)
+    return result, concept, timings
+
+
+def _direct(sketch, layout, built, prompt, compile_opts, scene_dir, on_stage):
+    from .direct import compile_world
+
+    stage = on_stage or (lambda name: None)
+    timings: dict[str, float] = {}
+    t0 = time.perf_counter()
+    stage("render")
+    if scene_dir is not None:  # the scene folder the image route would compile, for inspection
+        from ..world.render import write_scene
+
+        write_scene(built.world, Path(scene_dir), prompt)
+    concept = _concept(built, layout, CONCEPT_PREVIEW_PX)
+    timings["render"] = time.perf_counter() - t0
+    inputs = {"sketch, as read": paint_masks(sketch.categories, sketch.masks), "concept image (built world)": concept}
+    result = compile_world(built.world, prompt, compile_opts, preview_inputs=inputs, preview_camera=layout.camera,
+                           on_stage=on_stage)
+    return result, concept, timings
