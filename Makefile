@@ -5,7 +5,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test bench bench-smoke codes examples clean system-tools-demo system-tools-test system-tools-bench
+.PHONY: demo test fuzz bench bench-smoke codes examples clean system-tools-demo system-tools-test system-tools-bench
 
 GLTF_VALIDATOR := gltf-validator@2.0.0-dev.3.10
 # three.js for `sketch2scene view`, vendored here and served from disk (nothing is
@@ -42,6 +42,12 @@ demo: system-tools-demo $(STAMP)
 
 test: system-tools-test $(STAMP) $(BLENDER_STAMP)
 	$(PY) -m pytest -q
+
+# Minutes of hypothesis-driven mutations of bundles, .glb files and scene folders,
+# plus the generated fault suite; prints the counts by outcome.
+FUZZ_EXAMPLES ?= 2000
+fuzz: system-tools-test $(STAMP)
+	S2S_FUZZ_EXAMPLES=$(FUZZ_EXAMPLES) $(PY) -m pytest -q -p no:cacheprovider tests/hardening/fuzz
 
 bench: system-tools-bench $(STAMP)
 	$(PY) -m pip install --quiet -e '.[test,understand,bench]'

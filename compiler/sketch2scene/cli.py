@@ -785,7 +785,6 @@ def build_parser() -> argparse.ArgumentParser:
 # for NaN/inf): (command, dest) -> (low, high), both inclusive. Values outside would
 # overflow, allocate without bound or loop for hours downstream.
 OPTION_RANGES: dict[tuple[str, str], tuple[float, float]] = {
-    ("example", "resolution"): (33, 4097), ("example", "layers"): (1, 32),
     ("compile", "water_depth_m"): (0.0, 1000.0), ("sketch", "water_depth_m"): (0.0, 1000.0),
     ("sketch", "azimuth"): (-360.0, 360.0), ("synth", "azimuth"): (-360.0, 360.0),
     ("understand", "azimuth"): (-360.0, 360.0), ("synth", "size"): (64, 4096), ("demo", "size"): (64, 4096),

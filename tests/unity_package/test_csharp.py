@@ -17,7 +17,7 @@ from sketch2scene.bundle.writer import write_bundle
 from sketch2scene.examples import example_bundle
 from sketch2scene.summary import bundle_summary
 from sketch2scene.validate import validate_bundle
-from tests.validate.test_rules import CASES
+from tests.validate.test_rules import CASES, HARDENING_CASES
 
 PKG = Path(__file__).resolve().parents[2] / "unity_package"
 MONO_HINT = "install Debian's Mono: apt-get install mono-mcs mono-runtime nunit-console libnunit-cil-dev libnewtonsoft-json-cil-dev"
@@ -117,11 +117,11 @@ def test_csharp_reader_matches_python_on_a_compiled_scene(build, small_scene, tm
     assert tool(build, "validate", str(tmp_path / "b")).returncode == 0
 
 
-@pytest.mark.parametrize("code", sorted(CASES))
+@pytest.mark.parametrize("code", sorted({**CASES, **HARDENING_CASES}))
 def test_csharp_validator_reports_the_same_code(build, tmp_path, code):
     root = tmp_path / "bundle"
     write_bundle(example_bundle(seed=3), root)
-    CASES[code](root)
+    {**CASES, **HARDENING_CASES}[code](root)
     proc = tool(build, "validate", str(root), "--json")
     assert proc.returncode == 1, proc.stdout + proc.stderr
     codes = {p["code"] for p in json.loads(proc.stdout)["problems"]}

@@ -132,10 +132,11 @@ def _read_regular(path: Path, limit: int) -> bytes:
     return read_regular(path, limit=limit, what="manifest.json")
 
 
-def refusal(target: Path, *, replace_file: bool = False) -> str | None:
+def refusal(target: Path, *, replace_file: bool = False, may_replace=None) -> str | None:
     """Why `target` may not be replaced (None: it may). A bundle output may replace
-    nothing, an empty folder or a bundle; a file output (`replace_file`) nothing or a
-    regular file."""
+    nothing, an empty folder or a bundle (or, with `may_replace(folder) -> bool`, a
+    folder that it accepts, e.g. an earlier export); a file output (`replace_file`)
+    nothing or a regular file."""
     try:
         st = os.lstat(target)
     except FileNotFoundError:
@@ -153,18 +154,18 @@ def refusal(target: Path, *, replace_file: bool = False) -> str | None:
             empty = next(it, None) is None
     except OSError as exc:
         raise S2SError(os_problem(exc, target)) from None
-    if empty or is_bundle_folder(target):
+    if empty or (may_replace(target) if may_replace is not None else is_bundle_folder(target)):
         return None
     return "the output folder exists and is not a bundle (its manifest.json does not list exactly its files); nothing was touched"
 
 
-def check_output(target: Path, *, replace_file: bool = False) -> None:
-    """Fail fast (S2S-E902) when `target` could not be replaced, before a long build;
-    publishing checks again under its lock."""
+def check_output(target: Path, *, replace_file: bool = False, may_replace=None, code: str = "S2S-E902") -> None:
+    """Fail fast (`code`, S2S-E902 by default) when `target` could not be replaced,
+    before a long build; publishing checks again under its lock."""
     target = Path(target).absolute()
-    why = refusal(target, replace_file=replace_file)
+    why = refusal(target, replace_file=replace_file, may_replace=may_replace)
     if why:
-        raise fail("S2S-E902", why, file=str(target))
+        raise fail(code, why, file=str(target))
 
 
 _RENAME_EXCHANGE = 2
@@ -247,7 +248,7 @@ def _fsync_dir(path: Path) -> None:
 
 
 @contextmanager
-def staged_output(target: Path, *, replace_file: bool = False):
+def staged_output(target: Path, *, replace_file: bool = False, may_replace=None, code: str = "S2S-E902"):
     """The one way every writer publishes: yields a fresh temporary folder in the
     target's parent (named from a random token, mode from the umask); the caller
     fills it and sets `.publish` to the path inside it to move into place (the folder
@@ -260,20 +261,21 @@ def staged_output(target: Path, *, replace_file: bool = False):
             write files under stage.folder
     """
     target = Path(target).absolute()
-    check_output(target, replace_file=replace_file)
+    rule = dict(replace_file=replace_file, may_replace=may_replace, code=code)
+    check_output(target, **rule)
     try:
-        with _staged(target, replace_file) as stage:
+        with _staged(target, rule) as stage:
             yield stage
     except OSError as exc:  # named by the output the user asked for, not our temp folder
         raise S2SError(os_problem(exc, target)) from None
 
 
 @contextmanager
-def _staged(target: Path, replace_file: bool):
+def _staged(target: Path, rule: dict):
     target.parent.mkdir(parents=True, exist_ok=True)
     with _DirLock(target.parent):
         _remove_leftovers(target.parent)
-        check_output(target, replace_file=replace_file)  # again, under the lock
+        check_output(target, **rule)  # again, under the lock
         tmp = target.parent / f"{_TEMP_PREFIX}{secrets.token_hex(16)}"
         os.mkdir(tmp, 0o777 & ~_umask())
         stage = _Stage(tmp)

@@ -1,62 +1,33 @@
 """Shared pieces of the exports: atomic output, resampling of the bundle's grids."""
 from __future__ import annotations
 
-import os
-import shutil
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
-from ..errors import fail
+from ..bundle.writer import staged_output
 
 
 def replace_folder(files: dict[str, bytes], target: Path, marker: str) -> None:
-    """Write `files` (relative path -> bytes) as the folder `target`, atomically: a
-    temporary sibling folder is filled, then swapped in. Only an empty folder or an
-    earlier export (it holds `marker`) is replaced (S2S-E140 otherwise)."""
-    target = Path(target).absolute()
-    if target.exists() and (target.is_symlink() or not target.is_dir()
-                            or (any(target.iterdir()) and not (target / marker).is_file())):
-        raise fail("S2S-E140", f"refusing to replace a path that is not an earlier export (no {marker})", file=str(target))
-    target.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}.tmp-", dir=target.parent))
-    old = None
-    try:
+    """Write `files` (relative path -> bytes) as the folder `target`, atomically
+    (bundle.writer.staged_output: a temporary folder in the parent, swapped in). Only
+    an empty folder or an earlier export (it holds `marker`) is replaced (S2S-E140
+    otherwise)."""
+    with staged_output(Path(target), may_replace=lambda d: (d / marker).is_file(), code="S2S-E140") as stage:
         for rel, data in sorted(files.items()):
-            path = tmp / rel
+            path = stage.folder / rel
             path.parent.mkdir(parents=True, exist_ok=True)
             path.write_bytes(data)
-        if target.exists():
-            old = Path(tempfile.mkdtemp(prefix=f".{target.name}.old-", dir=target.parent))
-            os.rmdir(old)
-            os.rename(target, old)
-        os.rename(tmp, target)
-    except BaseException:
-        if old is not None and not target.exists():
-            os.rename(old, target)
-            old = None
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
-    finally:
-        if old is not None:
-            shutil.rmtree(old, ignore_errors=True)
 
 
 def replace_file(data: bytes, target: Path) -> None:
-    """Write one file atomically (temporary sibling, then rename over the target)."""
+    """Write one file atomically (a temporary folder in the parent, then a rename over
+    the target); only a regular file is replaced (S2S-E140 otherwise)."""
     target = Path(target).absolute()
-    if target.is_dir():
-        raise fail("S2S-E140", "the output is a folder, not a file", file=str(target))
-    target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.tmp-", dir=target.parent)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-        os.replace(tmp, target)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    with staged_output(target, replace_file=True, code="S2S-E140") as stage:
+        path = stage.folder / target.name
+        path.write_bytes(data)
+        stage.publish = path
 
 
 def _linear_weights(n_src: int, n_dst: int, mode: str) -> tuple[np.ndarray, np.ndarray]:

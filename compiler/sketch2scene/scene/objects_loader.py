@@ -89,6 +89,12 @@ def _crop_rle(rle) -> tuple[np.ndarray, tuple[int, int]]:
     return cocomask.decode(rle)[r0 : r0 + h, c0 : c0 + w].astype(bool), (r0, c0)
 
 
+def _is_box(bbox: Any) -> bool:
+    """[x, y, w, h] of finite numbers; anything else is ignored (the mask decides)."""
+    return (isinstance(bbox, list) and len(bbox) == 4
+            and all(isinstance(v, (int, float)) and not isinstance(v, bool) and np.isfinite(v) for v in bbox))
+
+
 def _bad(iid: str, k: int, message: str, actual: Any = None) -> Problem:
     return Problem("S2S-E113", f"instance {iid}: {message}", file="objects.json", pointer=f"/instances/{k}", actual=actual)
 
@@ -202,5 +208,5 @@ def load_instances(path: Path, root: Path, shape: tuple[int, int]) -> tuple[list
         bbox = item.get("bbox")
         instances.append(Instance(iid, category, crop, origin, tuple(shape),
                                   float(score) if isinstance(score, (int, float)) and not isinstance(score, bool) else 1.0,
-                                  tuple(float(v) for v in bbox) if isinstance(bbox, list) and len(bbox) == 4 else None))
+                                  tuple(float(v) for v in bbox) if _is_box(bbox) else None))
     return instances, problems

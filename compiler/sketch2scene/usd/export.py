@@ -357,7 +357,16 @@ def export_usd(bundle: Bundle, out_path: Path, options: UsdOptions | None = None
             # is replaced only after the new one is complete.
             publish.also_publish(tex_dir, out_path.parent / tex_dir_name)
             publish.publish = stage_path
+        publish.check = _usd_problems
     return counts
+
+
+def _usd_problems(path: Path) -> list:
+    """usd-core's validators on the staged export, before it replaces anything."""
+    from ..errors import Problem
+    from .check import usd_validation_errors
+
+    return [Problem("S2S-E903", f"usd validation: {e}", file=path.name) for e in usd_validation_errors(path)]
 
 
 def _ident(name: str) -> str:

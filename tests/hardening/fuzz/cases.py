@@ -439,8 +439,10 @@ def all_cases() -> list[Case]:
         for value in ("nan", "inf", "-inf"):
             cases.append(Case(f"option-{command}{flag}={value}", lambda r, w, c=command, f=flag, n=needs, v=value:
                               [c, *n, f"{f}={v}"], 2, "S2S-E912"))
-    for argv in (["example", "--resolution", "0"], ["example", "--resolution", "8193"], ["example", "--layers", "1000"],
-                 ["synth", "--size", "0"], ["synth", "--size", "-5"], ["export-usd", "x", "--terrain-lod", "10000"],
+    for argv, code in ((["example", "--resolution", "0"], "S2S-E020"), (["example", "--resolution", "8193"], "S2S-E020"),
+                       (["example", "--layers", "1000"], "S2S-E003")):
+        cases.append(Case("range-" + "".join(argv[1:]), lambda r, w, a=argv: [*a, "-o", r / "out"], 1, code))
+    for argv in (["synth", "--size", "0"], ["synth", "--size", "-5"], ["export-usd", "x", "--terrain-lod", "10000"],
                  ["export-usd", "x", "--tile-quads", "1"]):
         cases.append(Case("range-" + "".join(argv[1:]), lambda r, w, a=argv: [*a, "-o", r / "out"], 2, "S2S-E912"))
     return cases

@@ -105,6 +105,11 @@ namespace Sketch2Scene.Core
         {
             var ctx = new Ctx { Root = root, Problems = problems };
             var manifestPath = Path.Combine(root, "manifest.json");
+            if (Directory.Exists(root) && Directory.Exists(manifestPath) && (File.GetAttributes(manifestPath) & FileAttributes.ReparsePoint) == 0)
+            {
+                ctx.Add(ErrorCodes.NotRegularFile, "manifest.json is a folder, not a regular file; it was not opened", "manifest.json");
+                return null;
+            }
             if (!Directory.Exists(root) || !File.Exists(manifestPath))
             {
                 ctx.Add(ErrorCodes.ManifestMissing, "manifest.json is missing", "manifest.json");
@@ -113,6 +118,13 @@ namespace Sketch2Scene.Core
             if ((File.GetAttributes(manifestPath) & FileAttributes.ReparsePoint) != 0)
             {
                 ctx.Add(ErrorCodes.SymlinkEscape, "manifest.json is a symbolic link", "manifest.json");
+                return null;
+            }
+            var manifestKind = FileKind.NotRegular(manifestPath);
+            if (manifestKind != null)
+            {
+                // A FIFO would block the read, /dev/zero never end: refused before opening.
+                ctx.Add(ErrorCodes.NotRegularFile, $"manifest.json is {manifestKind}, not a regular file; it was not opened", "manifest.json");
                 return null;
             }
             if (new FileInfo(manifestPath).Length > StrictJson.MaxBytes)
@@ -386,9 +398,15 @@ namespace Sketch2Scene.Core
                 return false;
             }
             var full = Path.Combine(ctx.Root, rel.Replace('/', Path.DirectorySeparatorChar));
-            if (!File.Exists(full))
+            if (!File.Exists(full) && !Directory.Exists(full))
             {
                 ctx.Add(ErrorCodes.FileMissing, "file does not exist", rel, ptr);
+                return false;
+            }
+            var kind = FileKind.NotRegular(full);
+            if (kind != null)
+            {
+                ctx.Add(ErrorCodes.NotRegularFile, $"path is {kind}, not a regular file; it was not opened", rel, ptr);
                 return false;
             }
             if (ctx.Files[rel] == null)
@@ -434,14 +452,68 @@ namespace Sketch2Scene.Core
                     ctx.Bytes[f.Name] = data;
                 }
             var listed = new HashSet<string>(ctx.Files.Properties().Select(p => p.Name)) { "manifest.json" };
-            var rootFull = Path.GetFullPath(ctx.Root).TrimEnd(Path.DirectorySeparatorChar) + Path.DirectorySeparatorChar;
-            Func<string, string> Rel = full => Path.GetFullPath(full).Substring(rootFull.Length).Replace(Path.DirectorySeparatorChar, '/');
-            var folders = new HashSet<string>(Directory.EnumerateDirectories(ctx.Root, "*", SearchOption.AllDirectories).Select(Rel));
-            foreach (var file in Directory.EnumerateFiles(ctx.Root, "*", SearchOption.AllDirectories).OrderBy(x => x, StringComparer.Ordinal))
-            {
-                var rel = Rel(file);
+            var folders = new HashSet<string>();
+            var files = new List<string>();
+            WalkFolder(ctx, folders, files);
+            foreach (var rel in files.OrderBy(x => x, StringComparer.Ordinal))
                 if (!listed.Contains(rel) && !IsUnityMeta(rel, listed, folders))
                     ctx.Add(ErrorCodes.FileUnlisted, "file in the bundle folder is not listed in manifest.files", rel);
+        }
+
+        public const int MaxFolderDepth = 32;
+        public const int MaxFolderEntries = 100000;
+
+        /// <summary>
+        /// The bundle folder's folders and regular files, without following links and
+        /// without recursion: a link anywhere is SymlinkEscape, a FIFO, device or socket
+        /// NotRegularFile, more than MaxFolderDepth levels or MaxFolderEntries entries
+        /// FolderTooDeep (as `sketch2scene validate`).
+        /// </summary>
+        static void WalkFolder(Ctx ctx, HashSet<string> folders, List<string> files)
+        {
+            var stack = new Stack<KeyValuePair<string, int>>();
+            stack.Push(new KeyValuePair<string, int>("", 0));
+            int seen = 0;
+            while (stack.Count > 0)
+            {
+                var item = stack.Pop();
+                var here = item.Key == "" ? ctx.Root : Path.Combine(ctx.Root, item.Key.Replace('/', Path.DirectorySeparatorChar));
+                string[] entries;
+                try { entries = Directory.GetFileSystemEntries(here); }
+                catch (Exception e) when (e is IOException || e is UnauthorizedAccessException)
+                {
+                    ctx.Add(ErrorCodes.FileMissing, $"folder cannot be listed: {e.Message}", item.Key == "" ? "." : item.Key);
+                    continue;
+                }
+                Array.Sort(entries, StringComparer.Ordinal);
+                foreach (var full in entries)
+                {
+                    if (++seen > MaxFolderEntries)
+                    {
+                        ctx.Add(ErrorCodes.FolderTooDeep, $"the bundle folder holds more than {MaxFolderEntries} entries");
+                        return;
+                    }
+                    var rel = (item.Key == "" ? "" : item.Key + "/") + Path.GetFileName(full);
+                    FileAttributes attrs;
+                    try { attrs = File.GetAttributes(full); }
+                    catch (Exception e) when (e is IOException || e is UnauthorizedAccessException) { continue; }
+                    if ((attrs & FileAttributes.ReparsePoint) != 0)
+                        ctx.Add(ErrorCodes.SymlinkEscape, "the bundle folder holds a symbolic link (bundles hold regular files only)", rel);
+                    else if ((attrs & FileAttributes.Directory) != 0)
+                    {
+                        if (item.Value + 1 >= MaxFolderDepth)
+                        {
+                            ctx.Add(ErrorCodes.FolderTooDeep, $"the bundle folder is nested more than {MaxFolderDepth} levels", rel);
+                            continue;
+                        }
+                        folders.Add(rel);
+                        stack.Push(new KeyValuePair<string, int>(rel, item.Value + 1));
+                    }
+                    else if (FileKind.NotRegular(full) is string kind)
+                        ctx.Add(ErrorCodes.NotRegularFile, $"the bundle folder holds {kind}", rel);
+                    else
+                        files.Add(rel);
+                }
             }
         }
 
@@ -757,6 +829,15 @@ namespace Sketch2Scene.Core
             var json = StrictJson.Parse(data.Skip(20).Take((int)len).ToArray(), rel, ErrorCodes.AssetNotGlb, problems) as JObject;
             if (json == null) return problems.Count > 0 ? problems[0] : new Problem(ErrorCodes.AssetNotGlb, "JSON chunk is not an object", rel);
             if ((string)json["asset"]?["version"] != "2.0") return new Problem(ErrorCodes.AssetNotGlb, "asset.version is not 2.0", rel);
+            long binOffset = 20 + ((len + 3) & ~3L), binLength = 0, binStart = 0;
+            if (binOffset + 8 <= data.Length && BitConverter.ToUInt32(data, (int)binOffset + 4) == 0x004E4942)
+            {
+                binLength = BitConverter.ToUInt32(data, (int)binOffset);
+                binStart = binOffset + 8;
+                if (binStart + binLength > data.Length) return new Problem(ErrorCodes.AssetNotGlb, "BIN chunk reaches past the end of the file", rel);
+            }
+            var structure = GlbStructure.Check(json, binLength, data, binStart, rel);
+            if (structure != null) return structure;
             var scene = json["scene"];
             var scenes = json["scenes"] as JArray;
             if (scene == null || scene.Type != JTokenType.Integer || scenes == null || (long)scene < 0 || (long)scene >= scenes.Count)
