@@ -148,6 +148,33 @@ SKETCH_DEFAULT_LEGEND: dict[str, tuple[int, int, int]] = {
     "tree": (40, 160, 60),
 }
 SKETCH_BLANK_COLORS: tuple[tuple[int, int, int], ...] = ((255, 255, 255), (0, 0, 0))
+# More shades of the default legend's categories, as people draw them (light and dark
+# markers, MS Paint's palette, pens): matched by hue like the paper's own colors.
+SKETCH_DEFAULT_SHADES: dict[str, tuple[tuple[int, int, int], ...]] = {
+    "water": ((111, 168, 220), (125, 190, 225), (159, 197, 232), (63, 72, 204), (60, 120, 216), (28, 69, 135), (30, 90, 160)),
+    "road": ((160, 160, 160), (100, 100, 100)),
+    "bridge": ((246, 178, 107), (255, 127, 39), (230, 145, 56), (200, 100, 40)),
+    "building": ((255, 217, 102), (255, 242, 0), (241, 194, 50), (230, 185, 35)),
+    "tree": ((147, 196, 125), (34, 177, 76), (106, 168, 79), (30, 90, 50), (56, 118, 29)),
+}
+
+
+@dataclass(frozen=True)
+class SketchReadOptions:
+    """How a sketch picture is read (sketch/read.py). Lengths in pixels are fractions
+    of the picture's shorter side, so a 256 px and a 2048 px drawing read alike."""
+
+    chroma_min: float = 12.0  # CIELAB chroma from which a pixel's hue is trusted (after white balance)
+    dark_chroma_gain: float = 0.5  # darker than L 35, each unit of L asks this much more chroma
+    hue_tolerance_deg: float = 16.0  # a hue this far from every legend hue matches none
+    lightness_tolerance: float = 60.0  # lightness difference worth one hue tolerance (separates same-hue entries)
+    paper_lightness: float = 80.0  # low-chroma pixels at least this light are paper
+    dark_lightness: float = 25.0  # low-chroma pixels darker than this are pen or pencil ink
+    min_width_frac: float = 0.008  # strokes thinner than this are lines (outlines, text, rulings), not areas
+    gap_frac: float = 0.007  # gaps inside a fill (hatching, crayon grain) up to this wide are closed
+    fringe_frac: float = 0.008  # unsure pixels this near a region join it (anti-aliasing, JPEG ringing, outlines)
+    min_region_frac: float = 0.0004  # a region smaller than this share of the page is a speck
+    unmatched_min_share: float = 0.001  # unmatched ink under this share of the page is not worth a warning
 MAX_SKETCH_PIXELS = 4096 * 4096
 
 

@@ -86,6 +86,12 @@ CODES: dict[str, tuple[str, str]] = {
     "S2S-W105": ("CalibrationUncertain", "the depth scale's uncertainty is above the warning level"),
     "S2S-W120": ("SketchColorsUnmatched", "inked sketch pixels matched no legend color and were read as blank"),
     "S2S-W121": ("SketchStrokeDropped", "a sketch stroke was too small or off the terrain to build"),
+    "S2S-W122": ("SketchOutlinesFilled", "closed outlines of an area category were read as filled areas"),
+    "S2S-W123": ("SketchLinesIgnored", "thin sketch lines were read as outlines or annotations, not areas"),
+    "S2S-W124": ("SketchInkFaint", "much of a category's color was too faint or thin to read as areas"),
+    "S2S-W125": ("SketchReadingImplausible", "the sketch's reading looks implausible (road over much of the page, colour read as nothing)"),
+    "S2S-W126": ("SketchCategoryLost", "a category drawn in the sketch is missing from the bundle, or one was added"),
+    "S2S-W127": ("SketchLegendBox", "a legend box drawn on the sketch was read as a key, not as scene content"),
     "S2S-W130": ("NoObjectModels", "no detector or segmenter was given: the scene has no object instances"),
 }
 

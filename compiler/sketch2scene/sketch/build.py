@@ -17,7 +17,7 @@ from ..defaults import CompileOptions, SketchOptions
 from ..errors import Problem
 from ..previews.maps import PREVIEW_PNG_LEVEL
 from .files import Sketch
-from .fidelity import bundle_masks, fidelity_picture, layout_fidelity
+from .fidelity import bundle_masks, drawing_fidelity, fidelity_picture, layout_fidelity
 from .legend import paint_masks
 from .warp import GroundLayout, warp_to_ground
 from .world import SketchWorld, build_world
@@ -51,13 +51,11 @@ def compile_sketch(sketch: Sketch, opts: SketchOptions, compile_opts: CompileOpt
     layout = warp_to_ground(sketch, opts)
     built = build_world(layout, opts)
     if opts.view == "iso":  # warp again over the relief the first pass built
-        layout = warp_to_ground(sketch, opts, built.world.heights_m)
+        layout = warp_to_ground(sketch, opts, built.world.heights_m, built.world.water_level_m)
         built = build_world(layout, opts)
     timings["layout"] = time.perf_counter() - t0
     warnings = list(built.warnings)
-    if sketch.unmatched_px:
-        warnings.append(Problem("S2S-W120", f"{sketch.unmatched_px} inked pixels matched no legend color (read as blank)",
-                                file=sketch.path, actual=sketch.unmatched_px))
+    warnings += sketch.warnings
     t0 = time.perf_counter()
     stage("render")
     with tempfile.TemporaryDirectory(prefix="s2s-sketch-") as tmp:
@@ -79,12 +77,14 @@ def compile_sketch(sketch: Sketch, opts: SketchOptions, compile_opts: CompileOpt
     bundle = result.bundle
     got = bundle_masks(bundle, layout)
     fidelity = layout_fidelity(built.intent, got, layout)
+    drawing, drawing_warnings = drawing_fidelity(sketch, layout, got, bundle, built.invented)
+    warnings += drawing_warnings
     bundle.blobs["previews/layout-fidelity.png"] = png_bytes(fidelity_picture(built.intent, got, layout), "RGB", PREVIEW_PNG_LEVEL)
     bundle.report["sketch"] = {
         "path": Path(sketch.path).name, "sha256": sketch.sha256, "categories": sketch.categories,
         "view": opts.view, "style": built.style.name, "prompt": opts.prompt, "seed": opts.seed,
         "terrain_size_m": opts.terrain_size_m, "invented": built.invented, "built": built.counts,
-        "layout_fidelity_iou": fidelity,
+        "layout_fidelity_iou": fidelity, "reading": sketch.reading, "drawing_fidelity": drawing,
     }
     extra = [w.as_dict() for w in warnings]
     bundle.report["warnings"] = extra + bundle.report.get("warnings", [])

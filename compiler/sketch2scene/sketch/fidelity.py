@@ -101,3 +101,69 @@ def fidelity_picture(intent: dict[str, np.ndarray], got: dict[str, np.ndarray], 
     if not tiles:
         return np.full((24, tile_px, 3), 255, np.uint8)
     return np.concatenate(tiles, axis=1)
+
+
+ROLE_OF_FIDELITY = {"water": "water", "road": "road", "prefab": "building", "tree": "tree"}
+
+
+def drawing_fidelity(sketch, layout: GroundLayout, got: dict[str, np.ndarray], bundle: Bundle,
+                     invented: list[str]) -> tuple[dict, list]:
+    """The bundle against the sketch as drawn: per category, the IoU between its read
+    pixels warped to the ground and what the bundle holds there, with the reading's
+    confidence and the share of the page whose color matched the category before any
+    shape rule (ink); the categories the reading or the build dropped, and those
+    added; and warnings where the reading looks implausible. Returns (report, problems)."""
+    from ..errors import Problem
+    from .legend import category_role
+
+    reading = sketch.reading or {}
+    ink = reading.get("ink_share", {})
+    read_share = reading.get("read_share", {})
+    conf = reading.get("confidence", {})
+    seen = max(int(layout.seen.sum()), 1)
+    per: dict[str, dict] = {}
+    dropped, added = [], []
+    problems = []
+    for cat in sketch.categories:
+        role = ROLE_OF_FIDELITY.get(category_role(cat) or "")
+        drawn = layout.mask(cat)
+        entry = {"ink_share": round(ink.get(cat, 0.0), 4), "read_share": round(read_share.get(cat, 0.0), 4),
+                 "confidence": conf.get(cat)}
+        if role is not None:
+            built = got[role]
+            entry["iou"] = round(iou(drawn, built) or 0.0, 4) if drawn.any() else None
+            entry["drawn_share"] = round(float(drawn.sum() / seen), 4)
+            entry["built_share"] = round(float((built & layout.seen).sum() / seen), 4)
+            if drawn.any() and not built.any():
+                dropped.append(cat)
+        elif category_role(cat) == "bridge":
+            n = sum(p.category == "bridge" for p in bundle.prefabs)
+            entry["bridges_built"] = n
+            if drawn.any() and n == 0:
+                dropped.append(cat)
+        has_ink = ink.get(cat, 0.0) >= 0.002
+        if has_ink and not drawn.any() and cat not in dropped:
+            dropped.append(cat)  # its color is on the page, but nothing was read as an area of it
+        per[cat] = entry
+    for role, mask in got.items():
+        drawn_any = any(layout.mask(c).any() for c in sketch.categories
+                        if ROLE_OF_FIDELITY.get(category_role(c) or "") == role)
+        if mask.any() and not drawn_any:
+            added.append(role)
+    road_cats = [c for c in sketch.categories if category_role(c) == "road"]
+    road_share = sum(read_share.get(c, 0.0) for c in road_cats)
+    if road_share > 1 / 3:
+        problems.append(Problem("S2S-W125", f"{100 * road_share:.0f}% of the page was read as road: paper or shading "
+                                f"read as gray ink? Photograph in even light, or give the paper color as blank in a "
+                                f"--legend file", file=sketch.path, actual=round(road_share, 3), expected="< 0.333"))
+    for cat in sketch.categories:
+        if ink.get(cat, 0.0) >= 0.02 and per[cat].get("built_share", 1.0) == 0.0:
+            problems.append(Problem("S2S-W125", f"{100 * ink[cat]:.1f}% of the page has {cat} color, but the bundle has "
+                                    f"no {cat}: its strokes were read as lines or specks; fill {cat} areas solidly",
+                                    file=sketch.path, actual=0.0, expected=round(ink[cat], 4)))
+    for cat in dropped:
+        problems.append(Problem("S2S-W126", f"the sketch has {cat} ({100 * ink.get(cat, 0.0):.1f}% of the page in its "
+                                f"color) but the bundle carries none; draw it larger or more solidly, or check its color "
+                                f"in the legend", file=sketch.path, actual=cat))
+    report = {"categories": per, "dropped": dropped, "added": sorted(set(added) | set(invented))}
+    return report, problems

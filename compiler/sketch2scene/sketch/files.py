@@ -6,7 +6,7 @@ import hashlib
 import json
 import os
 import tempfile
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -15,7 +15,7 @@ from .. import jsonio
 from ..defaults import MAX_SKETCH_PIXELS, SketchOptions
 from ..errors import fail
 from ..pictures import read_rgba
-from .legend import Legend, category_role, classify_colors, default_legend, drop_outline_halos, mode_filter
+from .legend import Legend, category_role, default_legend
 
 ONEHOT_FORMAT = "sketch2scene.onehot/1"
 
@@ -30,6 +30,8 @@ class Sketch:
     masks: np.ndarray
     sha256: str
     unmatched_px: int = 0
+    reading: dict | None = None  # what the picture reader saw (read.Reading.summary), None for one-hot input
+    warnings: list = field(default_factory=list)  # Problems of the reading, each saying how to fix it
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -47,13 +49,14 @@ def _sha256(path: Path) -> str:
     return h.hexdigest()
 
 
-def _read_png(path: Path, legend: Legend, opts: SketchOptions) -> tuple[np.ndarray, int]:
+def _read_picture(path: Path, legend: Legend, opts: SketchOptions):
+    """A sketch picture (PNG, JPEG, ...) read by sketch/read.py: (masks (C, H, W), Reading)."""
+    from .read import read_picture
+
     rgba = read_rgba(path, code="S2S-E120", min_side_px=16)
-    cat, unmatched, dark = classify_colors(rgba[..., :3], rgba[..., 3], legend, opts)
-    cat = drop_outline_halos(cat, dark, len(legend.categories))
-    cat = mode_filter(cat, len(legend.categories))
-    masks = np.stack([cat == k for k in range(len(legend.categories))])
-    return masks, unmatched
+    reading = read_picture(rgba, legend, file=str(path))
+    masks = np.stack([reading.cat == k for k in range(len(legend.categories))])
+    return masks, reading
 
 
 def _channels_doc(path: Path) -> list[str]:
@@ -101,20 +104,19 @@ def _read_onehot(path: Path, channels_path: Path | None) -> tuple[np.ndarray, li
 
 def load_sketch(path: Path, opts: SketchOptions | None = None, legend_path: Path | None = None,
                 channels_path: Path | None = None) -> Sketch:
-    """A sketch PNG (colors per the legend; white, black or transparent = blank) or a
-    one-hot .npy (C, H, W) with its category list."""
+    """A sketch picture (PNG or JPEG: colors per the legend, on paper of any color;
+    transparent = blank) or a one-hot .npy (C, H, W) with its category list."""
     opts = opts or SketchOptions()
     path = Path(path)
     if not path.is_file():
         raise fail("S2S-E120", "sketch file does not exist", file=str(path))
     if path.suffix.lower() == ".npy":
         masks, cats = _read_onehot(path, channels_path)
-        unmatched = 0
-    else:
-        legend = load_legend_or_default(legend_path)
-        masks, unmatched = _read_png(path, legend, opts)
-        cats = list(legend.categories)
-    return Sketch(str(path), cats, masks, _sha256(path), unmatched)
+        return Sketch(str(path), cats, masks, _sha256(path))
+    legend = load_legend_or_default(legend_path)
+    masks, reading = _read_picture(path, legend, opts)
+    return Sketch(str(path), list(legend.categories), masks, _sha256(path), reading.unmatched_px, reading.summary(),
+                  list(reading.warnings))
 
 
 def load_legend_or_default(legend_path: Path | None) -> Legend:

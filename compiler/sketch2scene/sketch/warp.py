@@ -64,9 +64,12 @@ def sketch_camera(sketch_hw: tuple[int, int], opts: SketchOptions) -> OrthoCamer
     return OrthoCamera(a, e, s, (0.0, 0.0, 0.0), w, h)
 
 
-def warp_to_ground(sketch: Sketch, opts: SketchOptions, heights_m: np.ndarray | None = None) -> GroundLayout:
+def warp_to_ground(sketch: Sketch, opts: SketchOptions, heights_m: np.ndarray | None = None,
+                   water_level_m: float | None = None) -> GroundLayout:
     """Ground layout on a (G, G) grid centered on the origin. heights_m (G, G), row 0 =
-    south: the ground the iso sketch shows; None = flat at y = 0."""
+    south: the ground the iso sketch shows; None = flat at y = 0. With water_level_m,
+    ground below it is seen at the water's surface (a picture shows water, not its
+    bed), so water lands where it was drawn."""
     g, size = opts.grid_resolution, opts.terrain_size_m
     x0 = z0 = -size / 2
     h_px, w_px = sketch.shape
@@ -82,7 +85,9 @@ def warp_to_ground(sketch: Sketch, opts: SketchOptions, heights_m: np.ndarray | 
         camera = sketch_camera(sketch.shape, opts)
         u = x0 + np.arange(g) * size / (g - 1)
         zz, xx = np.meshgrid(u, u, indexing="ij")
-        yy = np.zeros_like(xx) if heights_m is None else heights_m
+        yy = np.zeros_like(xx) if heights_m is None else np.asarray(heights_m, np.float64)
+        if heights_m is not None and water_level_m is not None:
+            yy = np.maximum(yy, water_level_m)
         c, r, _ = camera.project(np.stack([xx, yy, zz], axis=-1))
         rows, cols = np.rint(r).astype(np.int64), np.rint(c).astype(np.int64)
     seen = (rows >= 0) & (rows < h_px) & (cols >= 0) & (cols < w_px)

@@ -1,0 +1,105 @@
+"""The paper under a sketch: its color and its uneven lighting, as a smooth field,
+and the picture white-balanced against it (ink as reflectance: 1 = bare paper).
+
+A phone photo of gray paper under a desk lamp and a PNG drawn on white are read by
+the same classifier after this step: inks are multiplicative (paper color x ink
+transmittance x light), so dividing by the paper field in linear light removes the
+paper's tint, the light's color cast and its falloff at once.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+def srgb_to_linear(v: np.ndarray) -> np.ndarray:
+    v = np.asarray(v, np.float32)
+    return np.where(v <= 0.04045, v / 12.92, ((v + 0.055) / 1.055) ** 2.4)
+
+
+def linear_to_srgb(v: np.ndarray) -> np.ndarray:
+    v = np.clip(v, 0.0, 1.0)
+    return np.where(v <= 0.0031308, v * 12.92, 1.055 * np.power(v, 1 / 2.4) - 0.055)
+
+
+@dataclass
+class Paper:
+    """field_lin: float32 (H, W, 3) linear RGB of bare paper at every pixel; rgb: its
+    mean sRGB 0..255; unevenness: (max - min) / max of its luminance over the page;
+    blocks_used: share of the page's blocks whose paper was seen."""
+
+    field_lin: np.ndarray
+    rgb: tuple[int, int, int]
+    unevenness: float
+    blocks_used: float
+
+
+def _design(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    return np.stack([np.ones_like(u), u, v, u * u, u * v, v * v], axis=-1)
+
+
+def estimate_paper(rgb_u8: np.ndarray, blocks: int = 12, chroma_max: float = 22.0) -> Paper:
+    """Paper field of an sRGB uint8 (H, W, 3) picture. Each block of a blocks x blocks
+    grid votes the bright end (85th percentile of lightness) of its low-chroma
+    pixels; a quadratic surface per linear channel is fitted to the votes, refitted
+    without the worst outliers (a block covered by a gray road or a wash of ink)."""
+    from skimage.color import rgb2lab
+
+    h, w = rgb_u8.shape[:2]
+    step = max(1, int(max(h, w) // 192))
+    small = rgb_u8[::step, ::step].astype(np.float32) / 255.0
+    lab = rgb2lab(small)
+    chroma = np.hypot(lab[..., 1], lab[..., 2])
+    sh, sw = small.shape[:2]
+    lin = srgb_to_linear(small)
+    us, vs, votes = [], [], []
+    n_blocks = 0
+    for bi in range(blocks):
+        for bj in range(blocks):
+            r0, r1 = bi * sh // blocks, (bi + 1) * sh // blocks
+            c0, c1 = bj * sw // blocks, (bj + 1) * sw // blocks
+            if r1 <= r0 or c1 <= c0:
+                continue
+            n_blocks += 1
+            L = lab[r0:r1, c0:c1, 0]
+            ok = chroma[r0:r1, c0:c1] < chroma_max
+            if ok.sum() < 0.15 * ok.size:
+                continue
+            cut = np.percentile(L[ok], 85)
+            sel = ok & (L >= cut - 1.0)
+            votes.append(lin[r0:r1, c0:c1][sel].mean(axis=0))
+            us.append(((c0 + c1) / 2) / sw - 0.5)
+            vs.append(((r0 + r1) / 2) / sh - 0.5)
+    yy, xx = np.mgrid[0:h, 0:w].astype(np.float32)
+    if len(votes) < 6:  # no paper seen: take the picture as white-balanced already
+        field = np.ones((h, w, 3), np.float32)
+        return Paper(field, (255, 255, 255), 0.0, len(votes) / max(n_blocks, 1))
+    A = _design(np.array(us), np.array(vs))
+    y = np.array(votes)
+    keep = np.ones(len(y), bool)
+    for _ in range(3):
+        coef, *_ = np.linalg.lstsq(A[keep], y[keep], rcond=None)
+        resid = np.abs(A @ coef - y).max(axis=1)
+        # Votes darker than the fit are ink-covered blocks; brighter ones are paper.
+        below = (y - A @ coef).mean(axis=1) < 0
+        scale = max(float(np.median(resid[keep])), 0.01)
+        keep = ~(below & (resid > 3.0 * scale))
+        if keep.sum() < 6:
+            keep[:] = True
+            break
+    field = _design(xx / w - 0.5, yy / h - 0.5) @ coef
+    field = np.clip(field.astype(np.float32), 0.02, 1.0)
+    lum = field @ np.array([0.2126, 0.7152, 0.0722], np.float32)
+    mean_rgb = tuple(int(round(float(v) * 255)) for v in linear_to_srgb(field.reshape(-1, 3).mean(axis=0)))
+    return Paper(field, mean_rgb, float((lum.max() - lum.min()) / max(lum.max(), 1e-6)), len(votes) / max(n_blocks, 1))
+
+
+def white_balance(rgb_u8: np.ndarray, paper: Paper) -> np.ndarray:
+    """sRGB float32 (H, W, 3) 0..1 of the picture on white paper under even light.
+    A picture already on white (within 3%) is left as it is, so clean digital
+    sketches keep their exact colors."""
+    srgb = rgb_u8.astype(np.float32) / 255.0
+    if paper.unevenness < 0.03 and min(paper.rgb) >= 247:
+        return srgb
+    return linear_to_srgb(srgb_to_linear(srgb) / paper.field_lin).astype(np.float32)

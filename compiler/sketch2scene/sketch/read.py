@@ -1,0 +1,369 @@
+"""Read a sketch picture: paper, pencil, marker, paint, phone photos.
+
+Top to bottom: the paper and its lighting are estimated and divided out (paper.py);
+each pixel is classified in CIELAB by hue and chroma (lightness only separates
+same-hue legend entries); low-chroma pixels are paper, gray ink or dark ink by
+lightness, and gray ink is a road only where its stroke is wide enough to be an
+area; then the shapes are cleaned: gaps inside hatched or grainy fills are closed,
+closed outlines of area categories are filled, thin lines (pencil, ink outlines,
+text, paper rulings) are boundaries or annotations, and unsure pixels at a
+region's edge (anti-aliasing, JPEG ringing, outlines, overlapping inks) join that
+region. Colors that match no legend entry are counted by color (S2S-W120).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy import ndimage
+
+from ..defaults import SKETCH_DEFAULT_LEGEND, SKETCH_DEFAULT_SHADES, SketchReadOptions
+from ..errors import Problem
+from .legend import BLANK, ROLE_BRIDGE, ROLE_ROAD, Legend, category_role, default_legend
+from .paper import Paper, estimate_paper, white_balance
+
+# Raw classes below BLANK (-1, paper): what a pixel is when it is no category.
+UNMATCHED, DARK, UNSURE = -2, -3, -4
+
+
+@dataclass
+class Reading:
+    """What the reader saw. cat: int16 (H, W), category index or BLANK; confidence:
+    float32 (H, W) 0..1 (1 = a clear legend hue; edge pixels given to a neighbour and
+    filled outlines 0.5); ink_share: category -> share of the page whose color matched
+    it before any shape rule; read_share: after; unmatched: [{hex, px, share}]."""
+
+    categories: list[str]
+    cat: np.ndarray
+    confidence: np.ndarray
+    paper: Paper
+    unmatched_px: int = 0
+    unmatched: list[dict] = field(default_factory=list)
+    ink_share: dict[str, float] = field(default_factory=dict)
+    read_share: dict[str, float] = field(default_factory=dict)
+    lines_share: float = 0.0  # share of the page read as thin lines (outlines, text, rulings)
+    filled_outlines: dict[str, int] = field(default_factory=dict)
+    ruled: int = 0  # paper rulings (grid or lined paper) removed: rows + columns
+    key_box: tuple[int, int, int, int] | None = None  # a legend box drawn on the page (x0, y0, x1, y1), px
+    warnings: list[Problem] = field(default_factory=list)
+
+    def summary(self) -> dict:
+        """JSON-ready facts for the build report."""
+        conf = {}
+        for k, c in enumerate(self.categories):
+            m = self.cat == k
+            if m.any():
+                conf[c] = round(float(self.confidence[m].mean()), 3)
+        return {"paper_rgb": "#%02x%02x%02x" % self.paper.rgb, "paper_unevenness": round(self.paper.unevenness, 3),
+                "ink_share": {k: round(v, 4) for k, v in self.ink_share.items()},
+                "read_share": {k: round(v, 4) for k, v in self.read_share.items()},
+                "confidence": conf, "lines_share": round(self.lines_share, 4),
+                "filled_outlines": self.filled_outlines, "unmatched": self.unmatched, "rulings": self.ruled,
+                "legend_box_px": list(self.key_box) if self.key_box else None}
+
+
+def _lab(srgb01: np.ndarray) -> np.ndarray:
+    from skimage.color import rgb2lab
+
+    return rgb2lab(np.asarray(srgb01, np.float64).reshape(-1, 1, 3)).reshape(-1, 3)
+
+
+def _references(legend: Legend) -> tuple[np.ndarray, np.ndarray]:
+    """(Lab (R, 3), category index (R,)) of every legend color, blank ones as BLANK;
+    the default legend also gets its common shades."""
+    cols, cats = [], []
+    is_default = legend == default_legend()
+    for k, (name, entries) in enumerate(zip(legend.categories, legend.colors_srgb)):
+        extra = SKETCH_DEFAULT_SHADES.get(name, ()) if is_default and name in SKETCH_DEFAULT_LEGEND else ()
+        for c in tuple(entries) + tuple(extra):
+            cols.append(c)
+            cats.append(k)
+    for c in legend.blank_srgb:
+        cols.append(c)
+        cats.append(BLANK)
+    return _lab(np.array(cols, np.float64) / 255.0), np.array(cats, np.int16)
+
+
+def _classify_colors(lab: np.ndarray, refs: np.ndarray, ref_cat: np.ndarray, ro: SketchReadOptions):
+    """Per color (N, 3) Lab: (class (N,) int16, confidence (N,) float32)."""
+    L, a, b = lab[:, 0], lab[:, 1], lab[:, 2]
+    C = np.hypot(a, b)
+    h = np.degrees(np.arctan2(b, a))
+    r_C = np.hypot(refs[:, 1], refs[:, 2])
+    r_h = np.degrees(np.arctan2(refs[:, 2], refs[:, 1]))
+    chromatic_ref = r_C >= ro.chroma_min
+    out = np.full(len(lab), BLANK, np.int16)
+    conf = np.ones(len(lab), np.float32)
+    needed = ro.chroma_min + ro.dark_chroma_gain * np.maximum(0.0, 35.0 - L)
+    chromatic = C >= needed
+    if chromatic_ref.any() and chromatic.any():
+        idx = np.nonzero(chromatic)[0]
+        dh = np.abs((h[idx, None] - r_h[None, chromatic_ref] + 180.0) % 360.0 - 180.0)
+        tol = ro.hue_tolerance_deg * np.maximum(1.0, 25.0 / C[idx])[:, None]
+        dL = L[idx, None] - refs[None, chromatic_ref, 0]
+        score = np.hypot(dh / tol, dL / ro.lightness_tolerance)
+        cats = ref_cat[chromatic_ref]
+        best = np.argmin(score, axis=1)
+        s1 = score[np.arange(len(idx)), best]
+        other = np.where(cats[None, :] == cats[best][:, None], np.inf, score)
+        s2 = other.min(axis=1)
+        matched = s1 <= 1.0
+        out[idx] = np.where(matched, cats[best], UNMATCHED)
+        conf[idx] = np.where(matched, np.clip(1.0 - s1, 0, 1) * 0.5 + 0.5 * np.clip((s2 - s1) / 0.5, 0, 1), 0.0)
+    grey = ~chromatic
+    if grey.any():
+        idx = np.nonzero(grey)[0]
+        Lg = L[idx]
+        cls = np.full(len(idx), UNSURE, np.int16)
+        gray_ref = ~chromatic_ref & (ref_cat >= 0)
+        if gray_ref.any():
+            dL = np.abs(Lg[:, None] - refs[None, gray_ref, 0])
+            nearest = np.argmin(dL, axis=1)
+            cls = np.where(dL[np.arange(len(idx)), nearest] <= 25.0, ref_cat[gray_ref][nearest], UNSURE).astype(np.int16)
+            conf[idx] = np.clip(1.0 - dL[np.arange(len(idx)), nearest] / 25.0, 0, 1) * 0.5 + 0.5
+        dark = Lg < ro.dark_lightness
+        light = Lg >= ro.paper_lightness
+        # A gray legend color darker than pen ink (a black category) keeps its pixels.
+        dark_cat = gray_ref.any() and refs[gray_ref, 0].min() < ro.dark_lightness
+        cls = np.where(light, BLANK, np.where(dark & ~(dark_cat & (cls >= 0)), DARK, cls))
+        out[idx] = cls
+    return out, conf
+
+
+def _square(n: int) -> np.ndarray:
+    return np.ones((n, n), bool)
+
+
+def _disk(r: int) -> np.ndarray:
+    yy, xx = np.mgrid[-r:r + 1, -r:r + 1]
+    return xx * xx + yy * yy <= r * r + 0.5
+
+
+def _hex(rgb01) -> str:
+    v = np.clip(np.rint(np.asarray(rgb01) * 255), 0, 255).astype(int)
+    return "#%02x%02x%02x" % tuple(v)
+
+
+def read_picture(rgba: np.ndarray, legend: Legend, ro: SketchReadOptions | None = None, file: str | None = None) -> Reading:
+    """Read an sRGB(A) uint8 (H, W, 3|4) sketch picture with a legend."""
+    ro = ro or SketchReadOptions()
+    rgb = np.ascontiguousarray(rgba[..., :3])
+    h, w = rgb.shape[:2]
+    n_cat = len(legend.categories)
+    page = float(h * w)
+    paper = estimate_paper(rgb)
+    wb = white_balance(rgb, paper)
+    q = np.clip(np.rint(wb * 255), 0, 255).astype(np.uint32)
+    packed = (q[..., 0] << 16) | (q[..., 1] << 8) | q[..., 2]
+    unique, inverse = np.unique(packed.reshape(-1), return_inverse=True)
+    u_rgb = np.stack([(unique >> 16) & 255, (unique >> 8) & 255, unique & 255], -1) / 255.0
+    refs, ref_cat = _references(legend)
+    u_cls, u_conf = _classify_colors(_lab(u_rgb), refs, ref_cat, ro)
+    raw = u_cls[inverse].reshape(h, w)
+    conf = u_conf[inverse].reshape(h, w).astype(np.float32)
+    if rgba.shape[-1] == 4:
+        raw = np.where(rgba[..., 3] < 128, BLANK, raw).astype(np.int16)
+    raw, ruled = _drop_rulings(raw)
+    raw, key_box = _drop_legend_box(raw, n_cat)
+    ink_share = {c: float((raw == k).sum() / page) for k, c in enumerate(legend.categories)}
+
+    side = min(h, w)
+    w_min = max(2, int(round(ro.min_width_frac * side)))
+    r_gap = max(1, int(round(ro.gap_frac * side)))
+    d_fringe = max(2, int(round(ro.fringe_frac * side)))
+    min_region = max(4, int(ro.min_region_frac * page))
+    roles = [category_role(c) for c in legend.categories]
+
+    cat = np.where(raw >= 0, raw, BLANK).astype(np.int16)
+    # Pixels no category claims yet; pen ink stays out (letters would close into blobs).
+    free = (raw == BLANK) | (raw == UNSURE)
+    # 1. Gaps inside hatched, streaky or grainy fills: a closing per category, into free pixels only.
+    for k in range(n_cat):
+        m = cat == k
+        if not m.any():
+            continue
+        closed = ndimage.binary_closing(m, _disk(r_gap), border_value=0)
+        add = closed & free & ~m
+        cat[add] = k
+        conf[add] = 0.5
+        free &= ~add
+    lines = np.zeros((h, w), bool)
+    # 2. Holes: small ones are gaps; a closed outline of an area category (a house drawn
+    #    as a rectangle) is filled. Roads and bridges are lines by nature: never filled.
+    filled_outlines: dict[str, int] = {}
+    for k in range(n_cat):
+        m = cat == k
+        if not m.any():
+            continue
+        holes = ndimage.binary_fill_holes(m) & ~m
+        if not holes.any():
+            continue
+        hl, nh = ndimage.label(holes)
+        sizes = ndimage.sum_labels(np.ones_like(hl), hl, np.arange(1, nh + 1))
+        small = np.concatenate([[False], sizes <= (4 * w_min) ** 2])[hl]
+        fill = small & (cat == BLANK)
+        if roles[k] not in (ROLE_ROAD, ROLE_BRIDGE):
+            ml, nm = ndimage.label(m, structure=_square(3))
+            comp_px = ndimage.sum_labels(np.ones_like(ml), ml, np.arange(1, nm + 1))
+            for j, sl in enumerate(ndimage.find_objects(ml), start=1):
+                if comp_px[j - 1] < 4 * w_min * w_min:
+                    continue
+                comp = ml[sl] == j
+                inside = ndimage.binary_fill_holes(comp) & ~comp
+                n_holes = ndimage.label(inside)[1]
+                if inside.sum() < comp.sum() or n_holes > 2 or inside.sum() > 0.25 * page:
+                    continue  # a blob with holes, or a ruling's grid of cells, not an outline
+                target = inside & (cat[sl] < 0)
+                if target.sum() < 0.8 * inside.sum():
+                    continue  # the hole holds other categories: a ring around something
+                fill[sl] |= target
+                filled_outlines[legend.categories[k]] = filled_outlines.get(legend.categories[k], 0) + 1
+        cat[fill] = k
+        conf[fill] = 0.5
+    # 3. Thin lines are not areas: what an opening removes is a line (pencil, outline,
+    #    text, ruling, a gray rim along a bank). Small specks go too.
+    for k in range(n_cat):
+        m = cat == k
+        if not m.any():
+            continue
+        core = ndimage.binary_opening(m, _square(w_min))
+        lab_, n = ndimage.label(core, structure=_square(3))
+        if n:
+            sizes = ndimage.sum_labels(np.ones_like(lab_), lab_, np.arange(1, n + 1))
+            core = np.concatenate([[False], sizes >= min_region])[lab_]
+        thin = m & ~core
+        cat[thin] = BLANK
+        lines |= thin
+    unmatched_m = raw == UNMATCHED
+    unmatched_core = ndimage.binary_opening(unmatched_m, _square(w_min)) if unmatched_m.any() else unmatched_m
+    lines |= unmatched_m & ~unmatched_core
+    dark = raw == DARK
+    lines |= dark | (raw == UNSURE)
+    # 4. Unsure pixels next to a region join it: anti-aliased fringes, JPEG ringing,
+    #    outlines around fills; inks overlapping into near-black join their neighbours
+    #    whole (a dark blob touching regions, not a thin line).
+    unsure = (cat == BLANK) & lines
+    has = cat >= 0
+    if has.any() and unsure.any():
+        dist, (ri, ci) = ndimage.distance_transform_edt(~has, return_indices=True)
+        # An outline between a region and bare paper is the region's edge: its inner
+        # half joins the region, the outer half stays paper.
+        paper_px = (cat == BLANK) & ~lines
+        to_paper = ndimage.distance_transform_edt(~paper_px) if paper_px.any() else np.full(dist.shape, np.inf)
+        near = unsure & (dist <= d_fringe) & (dist < to_paper)
+        blobs = ndimage.binary_opening(dark, _square(2 * w_min)) if dark.any() else dark
+        if blobs.any():
+            bl, nb = ndimage.label(blobs)
+            touching = np.unique(bl[blobs & (dist <= d_fringe + 2 * w_min)])
+            near |= np.isin(bl, touching[touching > 0]) & unsure & ndimage.binary_dilation(blobs, _square(3))
+        cat[near] = cat[ri[near], ci[near]]
+        conf[near] = 0.5
+        lines &= ~near
+    # 5. A 3 x 3 majority removes the last specks without moving edges.
+    cat = _mode_filter(cat, n_cat)
+    conf = np.where(cat >= 0, conf, 1.0).astype(np.float32)
+
+    unmatched_px = int(unmatched_core.sum())
+    unmatched = _unmatched_colors(wb, unmatched_core, page, ro)
+    reading = Reading(list(legend.categories), cat, conf, paper, unmatched_px, unmatched, ink_share,
+                      {c: float((cat == k).sum() / page) for k, c in enumerate(legend.categories)},
+                      float(lines.sum() / page), filled_outlines, ruled=ruled, key_box=key_box)
+    reading.warnings = reading_warnings(reading, file, w_min)
+    return reading
+
+
+def _drop_rulings(raw: np.ndarray) -> tuple[np.ndarray, int]:
+    """Grid or lined paper: rows (columns) where thin ink, at most 3 px across, runs
+    along over a third of the page are rulings: read as paper."""
+    ink = raw != BLANK
+    out = raw.copy()
+    n = 0
+    for axis in (0, 1):
+        se = np.ones((4, 1) if axis == 0 else (1, 4), bool)  # across the ruling
+        thin = ink & ~ndimage.binary_opening(ink, se)
+        frac = thin.mean(axis=1 - axis)
+        rows = frac > 0.33
+        if rows.any():
+            rows = ndimage.binary_dilation(rows, iterations=1) & (frac > 0.1)
+            sel = thin & (rows[:, None] if axis == 0 else rows[None, :])
+            out[sel] = BLANK
+            n += int(ndimage.label(rows)[1])
+    return out, n
+
+
+def _drop_legend_box(raw: np.ndarray, n_cat: int) -> tuple[np.ndarray, tuple[int, int, int, int] | None]:
+    """A key drawn on the page: a closed rectangle of pen ink holding small swatches of
+    three or more categories. Its inside is the key, not scene content."""
+    dark = raw == DARK
+    if not dark.any():
+        return raw, None
+    h, w = raw.shape
+    lab, n = ndimage.label(dark, structure=_square(3))
+    for j, sl in enumerate(ndimage.find_objects(lab), start=1):
+        bh, bw = sl[0].stop - sl[0].start, sl[1].stop - sl[1].start
+        if bh < 0.06 * h or bw < 0.06 * w or bh * bw > 0.2 * h * w:
+            continue
+        comp = lab[sl] == j
+        inside = ndimage.binary_fill_holes(comp) & ~comp
+        if inside.sum() < 0.7 * bh * bw:
+            continue  # not a closed rectangle
+        cats = [k for k in range(n_cat) if (raw[sl][inside] == k).sum() > 0.005 * inside.sum()]
+        if len(cats) < 3:
+            continue
+        out = raw.copy()
+        region = out[sl]
+        region[inside | comp] = BLANK
+        return out, (sl[1].start, sl[0].start, sl[1].stop, sl[0].stop)
+    return raw, None
+
+
+def _mode_filter(cat: np.ndarray, n_categories: int, size: int = 3) -> np.ndarray:
+    votes = np.stack([ndimage.uniform_filter((cat == k).astype(np.float32), size, mode="nearest")
+                      for k in range(-1, n_categories)])
+    return (np.argmax(votes, axis=0) - 1).astype(np.int16)
+
+
+def _unmatched_colors(wb: np.ndarray, mask: np.ndarray, page: float, ro: SketchReadOptions) -> list[dict]:
+    """The unmatched ink grouped by hue (30 degree bins), largest first: its median
+    color after white balance (what a legend entry for it should say)."""
+    if not mask.any():
+        return []
+    px = wb[mask]
+    lab = _lab(px)
+    hue_bin = (np.degrees(np.arctan2(lab[:, 2], lab[:, 1])) % 360 // 30).astype(int)
+    out = []
+    for b in np.unique(hue_bin):
+        sel = hue_bin == b
+        out.append({"hex": _hex(np.median(px[sel], axis=0)), "px": int(sel.sum()), "share": round(float(sel.sum() / page), 4)})
+    out.sort(key=lambda d: -d["px"])
+    return out[:4]
+
+
+def reading_warnings(r: Reading, file: str | None, w_min: int) -> list[Problem]:
+    """What a user could fix about the drawing or the legend, each saying how."""
+    out = []
+    for u in r.unmatched:
+        if u["share"] >= 0.0 and u["px"] > 0 and (u["share"] >= 0.001 or len(r.unmatched) == 1):
+            out.append(Problem(
+                "S2S-W120", f"{u['px']} px ({100 * u['share']:.1f}% of the page) of ink like {u['hex']} match no legend "
+                f"color and were read as blank; if it means something, name it in a legend: --legend FILE with "
+                f"{{\"name\": \"water\", \"colors\": [\"{u['hex']}\"]}} (or another category)",
+                file=file, actual=u["hex"], expected="a legend color"))
+    if r.key_box:
+        out.append(Problem("S2S-W127", f"a legend box drawn at x {r.key_box[0]}..{r.key_box[2]}, y {r.key_box[1]}..{r.key_box[3]} "
+                           f"px was read as a key, not as scene content; to have its colors read, write them in a "
+                           f"--legend file", file=file, actual=list(r.key_box)))
+    for name, n in sorted(r.filled_outlines.items()):
+        out.append(Problem("S2S-W122", f"{n} closed {name} outline(s) were read as filled {name} areas; fill them in, "
+                           f"or draw an open line, to say otherwise", file=file, actual=n))
+    if r.lines_share > 0.02:
+        out.append(Problem("S2S-W123", f"{100 * r.lines_share:.1f}% of the page is thin lines (pencil, outlines, text, "
+                           f"paper rulings) read as annotations, not areas; a road or river must be drawn at least "
+                           f"{w_min} px wide to count", file=file, actual=round(r.lines_share, 4)))
+    for name in r.categories:
+        ink, read = r.ink_share.get(name, 0.0), r.read_share.get(name, 0.0)
+        if ink >= 0.005 and read < 0.25 * ink:
+            out.append(Problem("S2S-W124", f"{100 * ink:.1f}% of the page has {name} color but only {100 * read:.1f}% "
+                               f"was read as {name} areas (faint or thin strokes); fill {name} areas solidly "
+                               f"or with stronger ink", file=file, actual=round(read, 4), expected=round(ink, 4)))
+    return out
