@@ -130,6 +130,10 @@ def _classify_colors(lab: np.ndarray, refs: np.ndarray, ref_cat: np.ndarray, ro:
     return out, conf
 
 
+# Which role is drawn on top where inks overlap.
+_LAYER_ORDER = ("bridge", "road", "prefab", "tree", "ground", "water")
+
+
 def _square(n: int) -> np.ndarray:
     return np.ones((n, n), bool)
 
@@ -251,13 +255,27 @@ def read_picture(rgba: np.ndarray, legend: Legend, ro: SketchReadOptions | None 
         paper_px = (cat == BLANK) & ~lines
         to_paper = ndimage.distance_transform_edt(~paper_px) if paper_px.any() else np.full(dist.shape, np.inf)
         near = unsure & (dist <= d_fringe) & (dist < to_paper)
-        blobs = ndimage.binary_opening(dark, _square(2 * w_min)) if dark.any() else dark
-        if blobs.any():
-            bl, nb = ndimage.label(blobs)
-            touching = np.unique(bl[blobs & (dist <= d_fringe + 2 * w_min)])
-            near |= np.isin(bl, touching[touching > 0]) & unsure & ndimage.binary_dilation(blobs, _square(3))
         cat[near] = cat[ri[near], ci[near]]
         conf[near] = 0.5
+        # Inks overlapping into near-black: the blob is what was drawn over the rest
+        # (a bridge over water, a road over a river), so it goes whole to the top-most
+        # role among its neighbours.
+        blobs = ndimage.binary_opening(dark & unsure & ~near, _square(2 * w_min)) if dark.any() else dark
+        if blobs.any():
+            bl, nb = ndimage.label(ndimage.binary_dilation(blobs, _square(3)) & dark & unsure & ~near)
+            ring = _square(2 * d_fringe + 1)
+            for j, sl in enumerate(ndimage.find_objects(bl), start=1):
+                pad = (slice(max(sl[0].start - d_fringe, 0), sl[0].stop + d_fringe),
+                       slice(max(sl[1].start - d_fringe, 0), sl[1].stop + d_fringe))
+                comp = bl[pad] == j
+                around = ndimage.binary_dilation(comp, ring) & ~comp
+                neighbours = [int(k) for k in np.unique(cat[pad][around]) if k >= 0]
+                if not neighbours:
+                    continue
+                top = min(neighbours, key=lambda k: _LAYER_ORDER.index(roles[k]) if roles[k] in _LAYER_ORDER else 9)
+                cat[pad][comp] = top
+                conf[pad][comp] = 0.5
+                lines[pad] &= ~comp
         lines &= ~near
     # 5. A 3 x 3 majority removes the last specks without moving edges.
     cat = _mode_filter(cat, n_cat)

@@ -374,6 +374,92 @@ def draw_messy(style: str, seed: int = 0, size: tuple[int, int] | None = None) -
     return MessySketch(style, rgb, truth, boxes, 1, jpeg, notes)
 
 
+# --- scoring a reading against the truth (the reader is imported only here)
+
+TARGETS = {"water_iou": 0.85, "road_iou": 0.7, "building_recall": 0.9, "building_precision": 0.9,
+           "extra_bridges": 0, "forest_cover": 0.6}
+
+
+def score_world(path, truth: MessySketch, view: str = "top", grid_resolution: int = 257, seed: int = 0,
+                legend_path=None) -> dict:
+    """Read the sketch file, build its world (no render, no compile) and compare it with
+    the truth on the world grid: water and road IoU, building recall and precision
+    (a truth house is found when a built footprint covers half of it; a footprint is
+    right when half of it lies on a truth house), bridges built beyond the drawn
+    ones, forest cover (share of the drawn wood under tree crowns) and tree IoU."""
+    from pathlib import Path
+
+    from ..defaults import SketchOptions
+    from ..sketch.files import Sketch, load_sketch
+    from ..sketch.warp import warp_to_ground
+    from ..sketch.world import CLASSES, build_world
+
+    opts = SketchOptions(view=view, grid_resolution=grid_resolution, seed=seed)
+    sketch = load_sketch(Path(path), opts, legend_path)
+    layout = warp_to_ground(sketch, opts)
+    built = build_world(layout, opts)
+    heights, level = None, None
+    if view == "iso":
+        heights, level = built.world.heights_m, built.world.water_level_m
+        layout = warp_to_ground(sketch, opts, heights, level)
+        built = build_world(layout, opts)
+        heights, level = built.world.heights_m, built.world.water_level_m
+    names = list(CATEGORIES)
+    truth_sketch = Sketch(str(path), names, np.stack([truth.masks[c] for c in names]), "")
+    t = warp_to_ground(truth_sketch, opts, heights, level)
+    world = built.world
+    water = world.labels == CLASSES.index("water")
+    road = world.labels == CLASSES.index("road")
+    t_water, t_road = t.mask("water"), t.mask("road") & ~t.mask("water")
+    xx, zz = layout.cell_centers()
+    foot = np.zeros(water.shape, np.int32)
+    crowns = np.zeros(water.shape, bool)
+    k = 0
+    for obj in world.objects:
+        if obj.shape == "box":
+            k += 1
+            foot[_inside(obj.footprint_m, layout)] = k
+        elif obj.shape == "tree":
+            x, _, z = obj.position_m
+            r = obj.size_m[0] / 2
+            crowns |= (xx - x) ** 2 + (zz - z) ** 2 <= r * r
+    t_lab, n_t = ndimage.label(t.mask("building"))
+    found = sum(1 for j in range(1, n_t + 1) if (foot[t_lab == j] > 0).mean() >= 0.5)
+    t_house = t.mask("building")
+    right = sum(1 for j in range(1, k + 1) if (foot == j).any() and t_house[foot == j].mean() >= 0.5)
+    bridges = sum(o.shape == "deck" for o in world.objects)
+    t_tree = t.mask("tree")
+
+    def _iou(a, b):
+        u = (a | b).sum()
+        return float((a & b).sum() / u) if u else 1.0
+
+    return {"water_iou": _iou(water, t_water), "road_iou": _iou(road, t_road),
+            "building_recall": found / max(n_t, 1), "building_precision": right / k if k else (1.0 if n_t == 0 else 0.0),
+            "buildings": k, "buildings_truth": n_t, "bridges": bridges, "extra_bridges": max(0, bridges - truth.bridges),
+            "forest_cover": float(crowns[t_tree].mean()) if t_tree.any() else 1.0, "tree_iou": _iou(crowns, t_tree),
+            "warnings": sorted({w.code for w in sketch.warnings + built.warnings})}
+
+
+def _inside(poly, layout) -> np.ndarray:
+    """bool (G, G): grid cells inside a world (x, z) polygon."""
+    from skimage.draw import polygon
+
+    p = np.asarray(poly, np.float64)
+    out = np.zeros((layout.resolution,) * 2, bool)
+    rr, cc = polygon((p[:, 1] - layout.z0_m) / layout.cell_m, (p[:, 0] - layout.x0_m) / layout.cell_m, out.shape)
+    out[rr, cc] = True
+    return out
+
+
+def meets(score: dict) -> dict[str, bool]:
+    """Which targets a score meets."""
+    out = {}
+    for key, target in TARGETS.items():
+        out[key] = score[key] <= target if key == "extra_bridges" else score[key] >= target
+    return out
+
+
 def main(argv=None) -> int:
     """python -m sketch2scene.synth.messy FOLDER [SEED]: draw one sketch of every style."""
     import sys
