@@ -20,7 +20,7 @@ from .files import Sketch
 from .fidelity import bundle_masks, drawing_fidelity, fidelity_picture, layout_fidelity
 from .legend import paint_masks
 from .warp import GroundLayout, warp_to_ground
-from .world import SketchWorld, build_world
+from .world import WATER_LEVEL_M, SketchWorld, build_world
 
 if TYPE_CHECKING:  # the pipeline imports the whole compiler; load it only when building
     from ..pipeline import CompileResult
@@ -48,9 +48,9 @@ def compile_sketch(sketch: Sketch, opts: SketchOptions, compile_opts: CompileOpt
     timings: dict[str, float] = {}
     t0 = time.perf_counter()
     stage("layout")
-    layout = warp_to_ground(sketch, opts)
+    layout = warp_to_ground(sketch, opts, water_level_m=WATER_LEVEL_M)
     built = build_world(layout, opts)
-    if opts.view == "iso":  # warp again over the relief the first pass built
+    for _ in range(opts.iso_warp_passes if opts.view == "iso" else 0):  # warp again over the relief just built
         layout = warp_to_ground(sketch, opts, built.world.heights_m, built.world.water_level_m)
         built = build_world(layout, opts)
     timings["layout"] = time.perf_counter() - t0

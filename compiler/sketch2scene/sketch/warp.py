@@ -67,9 +67,9 @@ def sketch_camera(sketch_hw: tuple[int, int], opts: SketchOptions) -> OrthoCamer
 def warp_to_ground(sketch: Sketch, opts: SketchOptions, heights_m: np.ndarray | None = None,
                    water_level_m: float | None = None) -> GroundLayout:
     """Ground layout on a (G, G) grid centered on the origin. heights_m (G, G), row 0 =
-    south: the ground the iso sketch shows; None = flat at y = 0. With water_level_m,
-    ground below it is seen at the water's surface (a picture shows water, not its
-    bed), so water lands where it was drawn."""
+    south: the ground the iso sketch shows; None = flat at y = 0. With water_level_m
+    (iso), ground below it is seen at the water's surface (a picture shows water, not
+    its bed) and water strokes are sampled at that level, so top and iso agree."""
     g, size = opts.grid_resolution, opts.terrain_size_m
     x0 = z0 = -size / 2
     h_px, w_px = sketch.shape
@@ -86,11 +86,23 @@ def warp_to_ground(sketch: Sketch, opts: SketchOptions, heights_m: np.ndarray | 
         u = x0 + np.arange(g) * size / (g - 1)
         zz, xx = np.meshgrid(u, u, indexing="ij")
         yy = np.zeros_like(xx) if heights_m is None else np.asarray(heights_m, np.float64)
-        if heights_m is not None and water_level_m is not None:
+        if water_level_m is not None:
             yy = np.maximum(yy, water_level_m)
         c, r, _ = camera.project(np.stack([xx, yy, zz], axis=-1))
         rows, cols = np.rint(r).astype(np.int64), np.rint(c).astype(np.int64)
     seen = (rows >= 0) & (rows < h_px) & (cols >= 0) & (cols < w_px)
     masks = np.zeros((len(sketch.categories), g, g), bool)
     masks[:, seen] = sketch.masks[:, rows[seen], cols[seen]]
+    if camera is not None and water_level_m is not None:
+        # Water is flat at its level whatever the relief around it: sampled there, the
+        # cells a water stroke covers are the ones that show it once they are water.
+        from .legend import ROLE_WATER, category_role
+
+        c, r, _ = camera.project(np.stack([xx, np.full_like(xx, water_level_m), zz], axis=-1))
+        rw, cw = np.rint(r).astype(np.int64), np.rint(c).astype(np.int64)
+        ok = (rw >= 0) & (rw < h_px) & (cw >= 0) & (cw < w_px)
+        for k, cat in enumerate(sketch.categories):
+            if category_role(cat) == ROLE_WATER:
+                masks[k] = False
+                masks[k, ok] = sketch.masks[k, rw[ok], cw[ok]]
     return GroundLayout(list(sketch.categories), masks, seen, x0, z0, size, opts.view, camera)

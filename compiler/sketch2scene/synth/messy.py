@@ -396,10 +396,12 @@ def score_world(path, truth: MessySketch, view: str = "top", grid_resolution: in
 
     opts = SketchOptions(view=view, grid_resolution=grid_resolution, seed=seed)
     sketch = load_sketch(Path(path), opts, legend_path)
-    layout = warp_to_ground(sketch, opts)
+    from ..sketch.world import WATER_LEVEL_M
+
+    layout = warp_to_ground(sketch, opts, water_level_m=WATER_LEVEL_M if view == "iso" else None)
     built = build_world(layout, opts)
     heights, level = None, None
-    if view == "iso":
+    for _ in range(opts.iso_warp_passes if view == "iso" else 0):
         heights, level = built.world.heights_m, built.world.water_level_m
         layout = warp_to_ground(sketch, opts, heights, level)
         built = build_world(layout, opts)
