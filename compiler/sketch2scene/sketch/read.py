@@ -215,7 +215,7 @@ def read_picture(rgba: np.ndarray, legend: Legend, ro: SketchReadOptions | None 
                 comp = ml[sl] == j
                 inside = ndimage.binary_fill_holes(comp) & ~comp
                 n_holes = ndimage.label(inside)[1]
-                if inside.sum() < comp.sum() or n_holes > 2 or inside.sum() > 0.25 * page:
+                if inside.sum() < 0.35 * comp.sum() or n_holes > 2 or inside.sum() > 0.25 * page:
                     continue  # a blob with holes, or a ruling's grid of cells, not an outline
                 target = inside & (cat[sl] < 0)
                 if target.sum() < 0.8 * inside.sum():
@@ -238,6 +238,24 @@ def read_picture(rgba: np.ndarray, legend: Legend, ro: SketchReadOptions | None 
         thin = m & ~core
         cat[thin] = BLANK
         lines |= thin
+    # Gray ink hugging a colored region, no wider than a blurred pen line, is its
+    # outline or halo; a gray stroke on its own, however thin, stays.
+    gray_cats = [k for k in range(n_cat) if (ref_cat == k).any()
+                 and np.all(np.hypot(refs[ref_cat == k, 1], refs[ref_cat == k, 2]) < ro.chroma_min)]
+    colored = np.isin(cat, [k for k in range(n_cat) if k not in gray_cats])
+    if gray_cats and colored.any():
+        near_color = ndimage.distance_transform_edt(~colored) <= 2 * w_min
+        for k in gray_cats:
+            m = cat == k
+            if not m.any():
+                continue
+            depth = ndimage.distance_transform_edt(m)
+            lab_, n = ndimage.label(m, structure=_square(3))
+            for j, sl in enumerate(ndimage.find_objects(lab_), start=1):
+                comp = lab_[sl] == j
+                if depth[sl][comp].max() <= 2 * w_min and near_color[sl][comp].mean() >= 0.5:
+                    cat[sl][comp] = BLANK
+                    lines[sl] |= comp
     unmatched_m = raw == UNMATCHED
     unmatched_core = ndimage.binary_opening(unmatched_m, _square(w_min)) if unmatched_m.any() else unmatched_m
     lines |= unmatched_m & ~unmatched_core
@@ -277,7 +295,11 @@ def read_picture(rgba: np.ndarray, legend: Legend, ro: SketchReadOptions | None 
                 conf[pad][comp] = 0.5
                 lines[pad] &= ~comp
         lines &= ~near
-    # 5. A 3 x 3 majority removes the last specks without moving edges.
+    # 5. Where inks cross (a bridge drawn over a road over a river), the mix can look
+    #    like a third category: a small piece set in two or more other categories
+    #    goes to the top-most of them when that one lies above it.
+    _crossing_pieces(cat, conf, roles, n_cat, page)
+    # 6. A 3 x 3 majority removes the last specks without moving edges.
     cat = _mode_filter(cat, n_cat)
     conf = np.where(cat >= 0, conf, 1.0).astype(np.float32)
 
@@ -286,13 +308,40 @@ def read_picture(rgba: np.ndarray, legend: Legend, ro: SketchReadOptions | None 
     reading = Reading(list(legend.categories), cat, conf, paper, unmatched_px, unmatched, ink_share,
                       {c: float((cat == k).sum() / page) for k, c in enumerate(legend.categories)},
                       float(lines.sum() / page), filled_outlines, ruled=ruled, key_box=key_box)
-    reading.warnings = reading_warnings(reading, file, w_min)
+    reading.warnings = reading_warnings(reading, file, w_min, ro.unmatched_min_share)
     return reading
+
+
+def _layer(role) -> int:
+    return _LAYER_ORDER.index(role) if role in _LAYER_ORDER else len(_LAYER_ORDER)
+
+
+def _crossing_pieces(cat: np.ndarray, conf: np.ndarray, roles: list, n_cat: int, page: float) -> None:
+    ring_se = _square(5)
+    for k in range(n_cat):
+        lab, n = ndimage.label(cat == k, structure=_square(3))
+        if not n:
+            continue
+        sizes = ndimage.sum_labels(np.ones_like(lab), lab, np.arange(1, n + 1))
+        for j, sl in enumerate(ndimage.find_objects(lab), start=1):
+            if sizes[j - 1] > 0.005 * page:
+                continue
+            pad = (slice(max(sl[0].start - 2, 0), sl[0].stop + 2), slice(max(sl[1].start - 2, 0), sl[1].stop + 2))
+            comp = lab[pad] == j
+            ring = ndimage.binary_dilation(comp, ring_se) & ~comp
+            around = cat[pad][ring]
+            others = [int(v) for v in np.unique(around) if v >= 0 and v != k]
+            if len(others) < 2 or (around >= 0).mean() < 0.6:
+                continue
+            top = min(others, key=lambda v: _layer(roles[v]))
+            if _layer(roles[top]) < _layer(roles[k]):
+                cat[pad][comp] = top
+                conf[pad][comp] = 0.5
 
 
 def _drop_rulings(raw: np.ndarray) -> tuple[np.ndarray, int]:
     """Grid or lined paper: rows (columns) where thin ink, at most 3 px across, runs
-    along over a third of the page are rulings: read as paper."""
+    along over a third of the page, four or more of them, are rulings: read as paper."""
     ink = raw != BLANK
     out = raw.copy()
     n = 0
@@ -301,7 +350,7 @@ def _drop_rulings(raw: np.ndarray) -> tuple[np.ndarray, int]:
         thin = ink & ~ndimage.binary_opening(ink, se)
         frac = thin.mean(axis=1 - axis)
         rows = frac > 0.33
-        if rows.any():
+        if ndimage.label(rows)[1] >= 4:  # rulings repeat; one long line is a drawn line
             rows = ndimage.binary_dilation(rows, iterations=1) & (frac > 0.1)
             sel = thin & (rows[:, None] if axis == 0 else rows[None, :])
             out[sel] = BLANK
@@ -357,11 +406,11 @@ def _unmatched_colors(wb: np.ndarray, mask: np.ndarray, page: float, ro: SketchR
     return out[:4]
 
 
-def reading_warnings(r: Reading, file: str | None, w_min: int) -> list[Problem]:
+def reading_warnings(r: Reading, file: str | None, w_min: int, min_share: float = 0.001) -> list[Problem]:
     """What a user could fix about the drawing or the legend, each saying how."""
     out = []
     for u in r.unmatched:
-        if u["share"] >= 0.0 and u["px"] > 0 and (u["share"] >= 0.001 or len(r.unmatched) == 1):
+        if u["share"] >= min_share:
             out.append(Problem(
                 "S2S-W120", f"{u['px']} px ({100 * u['share']:.1f}% of the page) of ink like {u['hex']} match no legend "
                 f"color and were read as blank; if it means something, name it in a legend: --legend FILE with "

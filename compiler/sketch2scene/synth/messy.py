@@ -425,8 +425,18 @@ def score_world(path, truth: MessySketch, view: str = "top", grid_resolution: in
             x, _, z = obj.position_m
             r = obj.size_m[0] / 2
             crowns |= (xx - x) ** 2 + (zz - z) ** 2 <= r * r
-    t_lab, n_t = ndimage.label(t.mask("building"))
-    found = sum(1 for j in range(1, n_t + 1) if (foot[t_lab == j] > 0).mean() >= 0.5)
+    # Each truth house warped on its own (over relief, one house can land in pieces).
+    h_px, w_px = truth.rgb.shape[:2]
+    house_masks = []
+    for x0, y0, x1, y1 in truth.buildings:
+        one = np.zeros((h_px, w_px), bool)
+        one[int(y0):int(np.ceil(y1)) + 1, int(x0):int(np.ceil(x1)) + 1] = True
+        house_masks.append(one & truth.masks["building"])
+    n_t = len(house_masks)
+    found = 0
+    if n_t:
+        houses = warp_to_ground(Sketch(str(path), ["building"] * n_t, np.stack(house_masks), ""), opts, heights, level)
+        found = sum(1 for j in range(n_t) if houses.masks[j].any() and (foot[houses.masks[j]] > 0).mean() >= 0.5)
     t_house = t.mask("building")
     right = sum(1 for j in range(1, k + 1) if (foot == j).any() and t_house[foot == j].mean() >= 0.5)
     bridges = sum(o.shape == "deck" for o in world.objects)
