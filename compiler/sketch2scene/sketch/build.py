@@ -77,7 +77,8 @@ def compile_sketch(sketch: Sketch, opts: SketchOptions, compile_opts: CompileOpt
     bundle = result.bundle
     got = bundle_masks(bundle, layout)
     fidelity = layout_fidelity(built.intent, got, layout)
-    drawing, drawing_warnings = drawing_fidelity(sketch, layout, got, bundle, built.invented)
+    drawing, drawing_warnings = drawing_fidelity(sketch, layout, got, sum(p.category == "bridge" for p in bundle.prefabs),
+                                                 built.invented)
     warnings += drawing_warnings
     bundle.blobs["previews/layout-fidelity.png"] = png_bytes(fidelity_picture(built.intent, got, layout), "RGB", PREVIEW_PNG_LEVEL)
     bundle.report["sketch"] = {

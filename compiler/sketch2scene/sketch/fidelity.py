@@ -106,13 +106,14 @@ def fidelity_picture(intent: dict[str, np.ndarray], got: dict[str, np.ndarray], 
 ROLE_OF_FIDELITY = {"water": "water", "road": "road", "prefab": "building", "tree": "tree"}
 
 
-def drawing_fidelity(sketch, layout: GroundLayout, got: dict[str, np.ndarray], bundle: Bundle,
+def drawing_fidelity(sketch, layout: GroundLayout, got: dict[str, np.ndarray], bridges_built: int,
                      invented: list[str]) -> tuple[dict, list]:
     """The bundle against the sketch as drawn: per category, the IoU between its read
     pixels warped to the ground and what the bundle holds there, with the reading's
     confidence and the share of the page whose color matched the category before any
     shape rule (ink); the categories the reading or the build dropped, and those
-    added; and warnings where the reading looks implausible. Returns (report, problems)."""
+    added; and warnings where the reading looks implausible. got = bundle_masks(bundle,
+    layout); bridges_built: the bundle's bridge decks. Returns (report, problems)."""
     from ..errors import Problem
     from .legend import category_role
 
@@ -137,7 +138,7 @@ def drawing_fidelity(sketch, layout: GroundLayout, got: dict[str, np.ndarray], b
             if drawn.any() and not built.any():
                 dropped.append(cat)
         elif category_role(cat) == "bridge":
-            n = sum(p.category == "bridge" for p in bundle.prefabs)
+            n = bridges_built
             entry["bridges_built"] = n
             if drawn.any() and n == 0:
                 dropped.append(cat)

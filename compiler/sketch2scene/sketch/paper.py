@@ -42,8 +42,8 @@ def _design(u: np.ndarray, v: np.ndarray) -> np.ndarray:
 def estimate_paper(rgb_u8: np.ndarray, blocks: int = 12, chroma_max: float = 22.0) -> Paper:
     """Paper field of an sRGB uint8 (H, W, 3) picture. Each block of a blocks x blocks
     grid votes the bright end (85th percentile of lightness) of its low-chroma
-    pixels; a quadratic surface per linear channel is fitted to the votes, refitted
-    without the worst outliers (a block covered by a gray road or a wash of ink)."""
+    pixels; a quadratic surface per linear channel is fitted to the votes' bright
+    envelope."""
     from skimage.color import rgb2lab
 
     h, w = rgb_u8.shape[:2]
@@ -77,17 +77,24 @@ def estimate_paper(rgb_u8: np.ndarray, blocks: int = 12, chroma_max: float = 22.
         return Paper(field, (255, 255, 255), 0.0, len(votes) / max(n_blocks, 1))
     A = _design(np.array(us), np.array(vs))
     y = np.array(votes)
-    keep = np.ones(len(y), bool)
-    for _ in range(3):
-        coef, *_ = np.linalg.lstsq(A[keep], y[keep], rcond=None)
-        resid = np.abs(A @ coef - y).max(axis=1)
-        # Votes darker than the fit are ink-covered blocks; brighter ones are paper.
-        below = (y - A @ coef).mean(axis=1) < 0
-        scale = max(float(np.median(resid[keep])), 0.01)
-        keep = ~(below & (resid > 3.0 * scale))
-        if keep.sum() < 6:
-            keep[:] = True
-            break
+    # Light falls off smoothly (at most ~12% a block): a vote far darker than a nearby
+    # block's allows is ink covering the block (a large gray area), not paper.
+    lum = y @ np.array([0.2126, 0.7152, 0.0722])
+    pos = np.stack([us, vs], -1) * blocks
+    d = np.linalg.norm(pos[:, None] - pos[None], axis=-1)
+    allowed = (lum[None, :] * 0.88 ** d).max(axis=1)
+    valid = lum >= 0.97 * allowed
+    if valid.sum() >= 6:
+        A, y = A[valid], y[valid]
+    # Paper is the bright envelope: asymmetric least squares (votes above the surface
+    # weigh 0.9, below 0.1), so blocks under a gray road, a wash of ink or a page
+    # mostly shaded gray do not pull the paper down.
+    wgt = np.ones(len(y))
+    for _ in range(12):
+        sw_ = np.sqrt(wgt)[:, None]
+        coef, *_ = np.linalg.lstsq(A * sw_, y * sw_, rcond=None)
+        above = (y - A @ coef).mean(axis=1) >= 0
+        wgt = np.where(above, 0.9, 0.1)
     field = _design(xx / w - 0.5, yy / h - 0.5) @ coef
     field = np.clip(field.astype(np.float32), 0.02, 1.0)
     lum = field @ np.array([0.2126, 0.7152, 0.0722], np.float32)

@@ -238,11 +238,11 @@ def read_picture(rgba: np.ndarray, legend: Legend, ro: SketchReadOptions | None 
         thin = m & ~core
         cat[thin] = BLANK
         lines |= thin
-    # Gray ink hugging a colored region, no wider than a blurred pen line, is its
-    # outline or halo; a gray stroke on its own, however thin, stays.
+    # Gray ink hugging a colored region or pen ink, no wider than a blurred pen line,
+    # is an outline, a halo or a letter's edge; a gray stroke on its own stays.
     gray_cats = [k for k in range(n_cat) if (ref_cat == k).any()
                  and np.all(np.hypot(refs[ref_cat == k, 1], refs[ref_cat == k, 2]) < ro.chroma_min)]
-    colored = np.isin(cat, [k for k in range(n_cat) if k not in gray_cats])
+    colored = np.isin(cat, [k for k in range(n_cat) if k not in gray_cats]) | (raw == DARK)
     if gray_cats and colored.any():
         near_color = ndimage.distance_transform_edt(~colored) <= 2 * w_min
         for k in gray_cats:

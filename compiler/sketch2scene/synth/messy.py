@@ -381,38 +381,59 @@ TARGETS = {"water_iou": 0.85, "road_iou": 0.7, "building_recall": 0.9, "building
 
 
 def score_world(path, truth: MessySketch, view: str = "top", grid_resolution: int = 257, seed: int = 0,
-                legend_path=None) -> dict:
+                legend_path=None, ceiling: bool = True) -> dict:
     """Read the sketch file, build its world (no render, no compile) and compare it with
     the truth on the world grid: water and road IoU, building recall and precision
     (a truth house is found when a built footprint covers half of it; a footprint is
     right when half of it lies on a truth house), bridges built beyond the drawn
-    ones, forest cover (share of the drawn wood under tree crowns) and tree IoU."""
+    ones, forest cover (share of the drawn wood under tree crowns) and tree IoU.
+    With ceiling, the same for the world built from the truth itself (a perfect
+    reading): `*_ceiling`, what the builder and the grid allow."""
     from pathlib import Path
 
     from ..defaults import SketchOptions
     from ..sketch.files import Sketch, load_sketch
-    from ..sketch.warp import warp_to_ground
-    from ..sketch.world import CLASSES, build_world
 
     opts = SketchOptions(view=view, grid_resolution=grid_resolution, seed=seed)
     sketch = load_sketch(Path(path), opts, legend_path)
-    from ..sketch.world import WATER_LEVEL_M
-
-    layout = warp_to_ground(sketch, opts, water_level_m=WATER_LEVEL_M if view == "iso" else None)
-    built = build_world(layout, opts)
-    heights, level = None, None
-    for _ in range(opts.iso_warp_passes if view == "iso" else 0):
-        heights, level = built.world.heights_m, built.world.water_level_m
-        layout = warp_to_ground(sketch, opts, heights, level)
-        built = build_world(layout, opts)
-        heights, level = built.world.heights_m, built.world.water_level_m
     names = list(CATEGORIES)
     truth_sketch = Sketch(str(path), names, np.stack([truth.masks[c] for c in names]), "")
+    out = _score(_build(sketch, opts), truth_sketch, truth, opts)
+    out["warnings"] = sorted({w.code for w in sketch.warnings} | set(out["warnings"]))
+    if ceiling:
+        perfect = _score(_build(truth_sketch, opts), truth_sketch, truth, opts)
+        for key in ("water_iou", "road_iou", "forest_cover", "tree_iou"):
+            out[f"{key}_ceiling"] = perfect[key]
+    return out
+
+
+def _build(sketch, opts):
+    """(world, heights, level) the way `sketch2scene sketch` builds it."""
+    from ..sketch.warp import warp_to_ground
+    from ..sketch.world import WATER_LEVEL_M, build_world
+
+    iso = opts.view == "iso"
+    layout = warp_to_ground(sketch, opts, water_level_m=WATER_LEVEL_M if iso else None)
+    built = build_world(layout, opts)
+    for _ in range(opts.iso_warp_passes if iso else 0):
+        layout = warp_to_ground(sketch, opts, built.world.heights_m, built.world.water_level_m)
+        built = build_world(layout, opts)
+    heights, level = (built.world.heights_m, built.world.water_level_m) if iso else (None, None)
+    return built, layout, heights, level
+
+
+def _score(build, truth_sketch, truth: MessySketch, opts) -> dict:
+    from ..sketch.files import Sketch
+    from ..sketch.warp import warp_to_ground
+    from ..sketch.world import CLASSES
+
+    built, layout, heights, level = build
+    path = truth_sketch.path
     t = warp_to_ground(truth_sketch, opts, heights, level)
     world = built.world
     water = world.labels == CLASSES.index("water")
     road = world.labels == CLASSES.index("road")
-    t_water, t_road = t.mask("water"), t.mask("road") & ~t.mask("water")
+    t_water, t_road = t.mask("water"), t.mask("road") & ~t.mask("water") & ~t.mask("bridge")  # the deck is no road
     xx, zz = layout.cell_centers()
     foot = np.zeros(water.shape, np.int32)
     crowns = np.zeros(water.shape, bool)
@@ -450,7 +471,7 @@ def score_world(path, truth: MessySketch, view: str = "top", grid_resolution: in
             "building_recall": found / max(n_t, 1), "building_precision": right / k if k else (1.0 if n_t == 0 else 0.0),
             "buildings": k, "buildings_truth": n_t, "bridges": bridges, "extra_bridges": max(0, bridges - truth.bridges),
             "forest_cover": float(crowns[t_tree].mean()) if t_tree.any() else 1.0, "tree_iou": _iou(crowns, t_tree),
-            "warnings": sorted({w.code for w in sketch.warnings + built.warnings})}
+            "warnings": sorted({w.code for w in built.warnings})}
 
 
 def _inside(poly, layout) -> np.ndarray:
@@ -465,9 +486,12 @@ def _inside(poly, layout) -> np.ndarray:
 
 
 def meets(score: dict) -> dict[str, bool]:
-    """Which targets a score meets."""
+    """Which targets a score meets. Road: 0.7, or within 10% of the ceiling (what a
+    perfect reading gets) where that is lower."""
     out = {}
     for key, target in TARGETS.items():
+        if key == "road_iou" and "road_iou_ceiling" in score:
+            target = min(target, 0.9 * score["road_iou_ceiling"])
         out[key] = score[key] <= target if key == "extra_bridges" else score[key] >= target
     return out
 
