@@ -38,6 +38,7 @@ bench: $(STAMP)
 	$(PY) -m pip install --quiet -e '.[test,understand,bench]'
 	$(PY) bench/run.py
 	$(PY) bench/rugged_sweep.py
+	$(PY) bench/messy_sketches.py
 
 bench-smoke: $(STAMP)
 	$(PY) bench/run.py --smoke

@@ -150,7 +150,7 @@ def _sketch_options(args):
     opts = SketchOptions(view=args.view, azimuth_deg=args.azimuth, elevation_deg=args.elevation,
                          terrain_size_m=args.size_m, grid_resolution=grid,
                          render_px=args.render_px if args.render_px is not None else render,
-                         seed=args.seed, prompt=args.prompt or "")
+                         seed=args.seed, prompt=args.prompt or "", deskew=args.deskew)
     if not (0 < opts.elevation_deg < 90):
         raise SystemExit(_usage(f"--elevation must be in (0, 90), got {opts.elevation_deg}"))
     if not (10.0 <= opts.terrain_size_m <= 2000.0):
@@ -199,12 +199,12 @@ def cmd_sketch_encode(args) -> int:
     from .defaults import SketchOptions
     from .sketch.files import load_sketch, write_onehot
 
-    sketch = load_sketch(Path(args.sketch), SketchOptions(), Path(args.legend) if args.legend else None)
+    sketch = load_sketch(Path(args.sketch), SketchOptions(deskew=args.deskew), Path(args.legend) if args.legend else None)
     side = write_onehot(sketch, Path(args.output))
     counts = ", ".join(f"{c} {int(m.sum())} px" for c, m in zip(sketch.categories, sketch.masks))
     print(f"wrote {args.output} ({len(sketch.categories)} x {sketch.shape[0]} x {sketch.shape[1]}: {counts}) and {side}")
-    if sketch.unmatched_px:
-        print(f"S2S-W120 SketchColorsUnmatched: {sketch.unmatched_px} inked pixels matched no legend color", file=sys.stderr)
+    for w in sketch.warnings:
+        print(w.format(), file=sys.stderr)
     return 0
 
 
@@ -411,6 +411,7 @@ def build_parser() -> argparse.ArgumentParser:
     sk.add_argument("--view", choices=["iso", "top"], default="iso", help="iso: drawn in the isometric view (default); top: a map, north up")
     sk.add_argument("--legend", help="legend JSON (sketch2scene.legend/1) for other colors or categories")
     sk.add_argument("--channels", help="category list JSON of a one-hot .npy (default: NAME.json beside it)")
+    sk.add_argument("--deskew", action="store_true", help="a photo of paper: map the page's quadrilateral to a rectangle first")
     sk.add_argument("--size-m", type=float, default=200.0, help="terrain side in meters")
     sk.add_argument("--azimuth", type=float, default=45.0, help="iso view azimuth, degrees")
     sk.add_argument("--elevation", type=float, default=35.264, help="iso view elevation, degrees")
@@ -430,6 +431,7 @@ def build_parser() -> argparse.ArgumentParser:
     se.add_argument("sketch")
     se.add_argument("-o", "--output", required=True, help="NAME.npy; NAME.json gets the channel order")
     se.add_argument("--legend", help="legend JSON")
+    se.add_argument("--deskew", action="store_true", help="a photo of paper: map the page's quadrilateral to a rectangle first")
     se.set_defaults(func=cmd_sketch_encode)
 
     y = sub.add_parser("synth", help="render a random synthetic scene folder with ground truth")

@@ -204,6 +204,7 @@ class SketchOptions:
     water_depth_m: float = 3.0
     shore_rise_m: float = 0.6  # ground just outside water is this much above the level
     bank_width_m: float = 30.0  # distance over which the relief returns beside water
+    deskew: bool = False  # a photo of paper: find the page's quadrilateral and make it a rectangle first
     iso_warp_passes: int = 2  # iso: warps over the relief the previous pass built (the second settles land strokes)
     seed: int = 0
     prompt: str = ""

@@ -92,6 +92,7 @@ CODES: dict[str, tuple[str, str]] = {
     "S2S-W125": ("SketchReadingImplausible", "the sketch's reading looks implausible (road over much of the page, colour read as nothing)"),
     "S2S-W126": ("SketchCategoryLost", "a category drawn in the sketch is missing from the bundle, or one was added"),
     "S2S-W127": ("SketchLegendBox", "a legend box drawn on the sketch was read as a key, not as scene content"),
+    "S2S-W128": ("SketchNoPage", "--deskew found no page in the photo; the picture was read as it is"),
     "S2S-W130": ("NoObjectModels", "no detector or segmenter was given: the scene has no object instances"),
 }
 

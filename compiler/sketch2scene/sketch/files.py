@@ -54,7 +54,20 @@ def _read_picture(path: Path, legend: Legend, opts: SketchOptions):
     from .read import read_picture
 
     rgba = read_rgba(path, code="S2S-E120", min_side_px=16)
+    extra = []
+    if opts.deskew:
+        from ..errors import Problem
+        from .paper import deskew
+
+        page, quad = deskew(np.ascontiguousarray(rgba[..., :3]))
+        if quad is None:
+            extra.append(Problem("S2S-W128", "--deskew found no page (a bright quadrilateral on a darker ground); "
+                                 "the picture was read as it is: crop it to the page, or photograph the page "
+                                 "against a darker surface", file=str(path)))
+        else:
+            rgba = np.concatenate([page, np.full(page.shape[:2] + (1,), 255, np.uint8)], axis=-1)
     reading = read_picture(rgba, legend, file=str(path))
+    reading.warnings = extra + reading.warnings
     masks = np.stack([reading.cat == k for k in range(len(legend.categories))])
     return masks, reading
 

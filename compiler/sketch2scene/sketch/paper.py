@@ -110,3 +110,67 @@ def white_balance(rgb_u8: np.ndarray, paper: Paper) -> np.ndarray:
     if paper.unevenness < 0.03 and min(paper.rgb) >= 247:
         return srgb
     return linear_to_srgb(srgb_to_linear(srgb) / paper.field_lin).astype(np.float32)
+
+
+def find_page(rgb_u8: np.ndarray) -> np.ndarray | None:
+    """The page's corners in a photo of paper on another ground (the color the
+    picture's border shows): float (4, 2) x, y px (top-left, top-right, bottom-right,
+    bottom-left), or None when no quadrilateral covers at least a fifth of it."""
+    import cv2
+
+    h, w = rgb_u8.shape[:2]
+    step = max(1, int(max(h, w) // 512))
+    from scipy import ndimage
+
+    small = cv2.GaussianBlur(np.ascontiguousarray(rgb_u8[::step, ::step]), (5, 5), 0).astype(np.float32)
+    # The ground around the page is what the picture's border shows: pixels like it,
+    # connected to the border, are ground; the rest is the page.
+    border = np.concatenate([small[:4].reshape(-1, 3), small[-4:].reshape(-1, 3),
+                             small[:, :4].reshape(-1, 3), small[:, -4:].reshape(-1, 3)])
+    ground = np.median(border, axis=0)
+    spread = np.median(np.abs(border - ground).sum(axis=1))
+    like = np.abs(small - ground).sum(axis=-1) <= 3.0 * spread + 30.0
+    lab, _ = ndimage.label(like)
+    edge_labels = np.unique(np.concatenate([lab[0], lab[-1], lab[:, 0], lab[:, -1]]))
+    outside = np.isin(lab, edge_labels[edge_labels > 0])
+    mask = (~outside).astype(np.uint8) * 255
+    mask = cv2.morphologyEx(mask, cv2.MORPH_CLOSE, np.ones((9, 9), np.uint8))
+    contours, _ = cv2.findContours(mask, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
+    if not contours:
+        return None
+    page = max(contours, key=cv2.contourArea)
+    hull = cv2.convexHull(page)
+    if cv2.contourArea(hull) < 0.2 * mask.size or cv2.contourArea(hull) > 0.98 * mask.size:
+        return None  # no page, or the page fills the picture (nothing to correct)
+    quad = cv2.approxPolyDP(hull, 0.02 * cv2.arcLength(hull, True), True).reshape(-1, 2).astype(np.float64)
+    if len(quad) != 4:
+        return None
+    inside = mask > 0
+    lum = small.mean(axis=-1)
+    if np.median(lum[~inside]) > 0.8 * np.percentile(lum[inside], 75):
+        return None  # the "ground" is as light as the page: a drawing on paper, not a page on a desk
+    s, d = quad.sum(axis=1), quad[:, 0] - quad[:, 1]
+    quad = np.array([quad[np.argmin(s)], quad[np.argmax(d)], quad[np.argmax(s)], quad[np.argmin(d)]]) * step
+    sides = np.linalg.norm(quad - np.roll(quad, 1, axis=0), axis=1)
+    if sides.min() < 0.1 * max(h, w):
+        return None
+    return quad
+
+
+def deskew(rgb_u8: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
+    """(the page as a rectangle, its corners in the photo) or (the picture, None)
+    when no page is found. The rectangle's sides are the quadrilateral's longer
+    opposite sides, so no drawn detail is lost."""
+    import cv2
+
+    quad = find_page(rgb_u8)
+    if quad is None:
+        return rgb_u8, None
+    tl, tr, br, bl = quad
+    out_w = int(round(max(np.linalg.norm(tr - tl), np.linalg.norm(br - bl))))
+    out_h = int(round(max(np.linalg.norm(bl - tl), np.linalg.norm(br - tr))))
+    dst = np.array([(0, 0), (out_w - 1, 0), (out_w - 1, out_h - 1), (0, out_h - 1)], np.float32)
+    m = cv2.getPerspectiveTransform(quad.astype(np.float32), dst)
+    page = cv2.warpPerspective(np.ascontiguousarray(rgb_u8), m, (out_w, out_h), flags=cv2.INTER_LINEAR,
+                               borderMode=cv2.BORDER_REPLICATE)
+    return page, quad

@@ -26,6 +26,7 @@ STYLES: dict[str, dict] = {
     "tablet_hatch": dict(palette="paper", fill="hatch", jpeg=80),
     "light_marker": dict(palette="light", fill="marker", size=(640, 480), jpeg=60),
     "phone_photo": dict(palette="ink", fill="marker", paper=(176, 172, 164), photo=True, jpeg=85),
+    "photo_on_desk": dict(palette="ink", fill="marker", paper=(235, 232, 225), photo=True, desk=True, jpeg=85),
     "hollow_outlines": dict(palette="paper", fill="flat", hollow_buildings=True),
     "pencil_outlines": dict(palette="marker", fill="marker", pencil=True),
     "small_256": dict(palette="paper", fill="flat", size=(256, 256), wobble=1.5),
@@ -360,6 +361,22 @@ def draw_messy(style: str, seed: int = 0, size: tuple[int, int] | None = None) -
         canvas = canvas * light[..., None] * cast
         canvas = ndimage.gaussian_filter(canvas, (0.7, 0.7, 0))
         canvas += rng.normal(0, 0.015, canvas.shape).astype(np.float32)
+    if spec.get("desk"):  # the page photographed at an angle, on a dark desk (read with --deskew)
+        import cv2
+
+        W, H = int(w * 1.3), int(h * 1.3)
+        desk = np.empty((H, W, 3), np.float32)
+        desk[:] = np.array([0.28, 0.22, 0.18], np.float32)
+        desk += (0.03 * _smooth_noise(rng, (H, W), 4.0))[..., None]
+        corners = np.array([(0, 0), (w, 0), (w, h), (0, h)], np.float32)
+        ox, oy = (W - w) / 2, (H - h) / 2
+        quad = corners + np.array([ox, oy], np.float32) + rng.uniform(-0.07, 0.07, (4, 2)).astype(np.float32) * [w, h]
+        quad = quad.astype(np.float32)
+        m = cv2.getPerspectiveTransform(corners, quad)
+        page = cv2.warpPerspective(canvas, m, (W, H), flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT,
+                                   borderValue=(-1.0, -1.0, -1.0))
+        canvas = np.where(page[..., :1] < 0, desk, page)
+        notes["page_quad"] = quad.tolist()
     rgb = (np.clip(canvas, 0, 1) * 255 + 0.5).astype(np.uint8)
     jpeg = None
     if spec.get("jpeg"):
@@ -381,7 +398,7 @@ TARGETS = {"water_iou": 0.85, "road_iou": 0.7, "building_recall": 0.9, "building
 
 
 def score_world(path, truth: MessySketch, view: str = "top", grid_resolution: int = 257, seed: int = 0,
-                legend_path=None, ceiling: bool = True) -> dict:
+                legend_path=None, ceiling: bool = True, deskew: bool | None = None) -> dict:
     """Read the sketch file, build its world (no render, no compile) and compare it with
     the truth on the world grid: water and road IoU, building recall and precision
     (a truth house is found when a built footprint covers half of it; a footprint is
@@ -394,10 +411,16 @@ def score_world(path, truth: MessySketch, view: str = "top", grid_resolution: in
     from ..defaults import SketchOptions
     from ..sketch.files import Sketch, load_sketch
 
-    opts = SketchOptions(view=view, grid_resolution=grid_resolution, seed=seed)
+    if deskew is None:
+        deskew = "page_quad" in truth.notes
+    opts = SketchOptions(view=view, grid_resolution=grid_resolution, seed=seed, deskew=deskew)
     sketch = load_sketch(Path(path), opts, legend_path)
     names = list(CATEGORIES)
-    truth_sketch = Sketch(str(path), names, np.stack([truth.masks[c] for c in names]), "")
+    truth_masks = np.stack([truth.masks[c] for c in names])
+    if sketch.shape != truth_masks.shape[1:]:  # a deskewed photo: the page at the size it was read
+        truth = _resized(truth, sketch.shape)
+        truth_masks = np.stack([truth.masks[c] for c in names])
+    truth_sketch = Sketch(str(path), names, truth_masks, "")
     out = _score(_build(sketch, opts), truth_sketch, truth, opts)
     out["warnings"] = sorted({w.code for w in sketch.warnings} | set(out["warnings"]))
     if ceiling:
@@ -405,6 +428,16 @@ def score_world(path, truth: MessySketch, view: str = "top", grid_resolution: in
         for key in ("water_iou", "road_iou", "forest_cover", "tree_iou"):
             out[f"{key}_ceiling"] = perfect[key]
     return out
+
+
+def _resized(truth: MessySketch, shape: tuple[int, int]) -> MessySketch:
+    h0, w0 = truth.masks["water"].shape
+    h, w = shape
+    masks = {k: np.asarray(Image.fromarray(m).resize((w, h), Image.Resampling.NEAREST)) for k, m in truth.masks.items()}
+    sx, sy = w / w0, h / h0
+    boxes = [(x0 * sx, y0 * sy, x1 * sx, y1 * sy) for x0, y0, x1, y1 in truth.buildings]
+    rgb = np.zeros((h, w, 3), np.uint8)
+    return MessySketch(truth.style, rgb, masks, boxes, truth.bridges, None, dict(truth.notes))
 
 
 def _build(sketch, opts):
@@ -447,7 +480,7 @@ def _score(build, truth_sketch, truth: MessySketch, opts) -> dict:
             r = obj.size_m[0] / 2
             crowns |= (xx - x) ** 2 + (zz - z) ** 2 <= r * r
     # Each truth house warped on its own (over relief, one house can land in pieces).
-    h_px, w_px = truth.rgb.shape[:2]
+    h_px, w_px = truth.masks["water"].shape
     house_masks = []
     for x0, y0, x1, y1 in truth.buildings:
         one = np.zeros((h_px, w_px), bool)

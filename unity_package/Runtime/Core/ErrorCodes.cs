@@ -136,6 +136,18 @@ namespace Sketch2Scene.Core
         public const string SketchColorsUnmatched = "S2S-W120";
         /// <summary>a sketch stroke was too small or off the terrain to build</summary>
         public const string SketchStrokeDropped = "S2S-W121";
+        /// <summary>closed outlines of an area category were read as filled areas</summary>
+        public const string SketchOutlinesFilled = "S2S-W122";
+        /// <summary>thin sketch lines were read as outlines or annotations, not areas</summary>
+        public const string SketchLinesIgnored = "S2S-W123";
+        /// <summary>much of a category's color was too faint or thin to read as areas</summary>
+        public const string SketchInkFaint = "S2S-W124";
+        /// <summary>the sketch's reading looks implausible (road over much of the page, colour read as nothing)</summary>
+        public const string SketchReadingImplausible = "S2S-W125";
+        /// <summary>a category drawn in the sketch is missing from the bundle, or one was added</summary>
+        public const string SketchCategoryLost = "S2S-W126";
+        /// <summary>a legend box drawn on the sketch was read as a key, not as scene content</summary>
+        public const string SketchLegendBox = "S2S-W127";
         /// <summary>no detector or segmenter was given: the scene has no object instances</summary>
         public const string NoObjectModels = "S2S-W130";
 
@@ -206,6 +218,12 @@ namespace Sketch2Scene.Core
             {"S2S-W105", "CalibrationUncertain"},
             {"S2S-W120", "SketchColorsUnmatched"},
             {"S2S-W121", "SketchStrokeDropped"},
+            {"S2S-W122", "SketchOutlinesFilled"},
+            {"S2S-W123", "SketchLinesIgnored"},
+            {"S2S-W124", "SketchInkFaint"},
+            {"S2S-W125", "SketchReadingImplausible"},
+            {"S2S-W126", "SketchCategoryLost"},
+            {"S2S-W127", "SketchLegendBox"},
             {"S2S-W130", "NoObjectModels"},
         };
     }
