@@ -148,6 +148,8 @@ namespace Sketch2Scene.Core
         public const string SketchCategoryLost = "S2S-W126";
         /// <summary>a legend box drawn on the sketch was read as a key, not as scene content</summary>
         public const string SketchLegendBox = "S2S-W127";
+        /// <summary>--deskew found no page in the photo; the picture was read as it is</summary>
+        public const string SketchNoPage = "S2S-W128";
         /// <summary>no detector or segmenter was given: the scene has no object instances</summary>
         public const string NoObjectModels = "S2S-W130";
 
@@ -224,6 +226,7 @@ namespace Sketch2Scene.Core
             {"S2S-W125", "SketchReadingImplausible"},
             {"S2S-W126", "SketchCategoryLost"},
             {"S2S-W127", "SketchLegendBox"},
+            {"S2S-W128", "SketchNoPage"},
             {"S2S-W130", "NoObjectModels"},
         };
     }
