@@ -175,6 +175,7 @@ class SketchReadOptions:
     fringe_frac: float = 0.008  # unsure pixels this near a region join it (anti-aliasing, JPEG ringing, outlines)
     min_region_frac: float = 0.0004  # a region smaller than this share of the page is a speck
     unmatched_min_share: float = 0.001  # unmatched ink under this share of the page is not worth a warning
+    max_read_px: int = 1024  # larger pictures are read box-filtered down by a whole factor (the grid is coarser)
 MAX_SKETCH_PIXELS = 4096 * 4096
 
 

@@ -28,7 +28,7 @@ def _size(style):
 @pytest.mark.parametrize("style", READABLE)
 def test_messy_sketch_meets_the_targets_top_view(tmp_path, style):
     truth = draw_messy(style, SEED, _size(style))
-    score = score_world(truth.save(tmp_path / style), truth, "top", grid_resolution=193)
+    score = score_world(truth.save(tmp_path / style), truth, "top", grid_resolution=193, ceiling=False)
     assert all(meets(score).values()), (meets(score), score)
     assert "S2S-W120" not in score["warnings"], score["warnings"]
 
@@ -171,3 +171,16 @@ def test_drawing_fidelity_lists_dropped_categories_and_implausible_roads(tmp_pat
     assert "S2S-W125" in codes, codes
     assert set(report["dropped"]) >= {"road", "water"}
     assert report["categories"]["road"]["read_share"] > 0.7 and report["categories"]["road"]["iou"] == 0.0
+
+
+def test_deskew_finds_the_page_and_leaves_a_plain_drawing_alone(tmp_path):
+    from sketch2scene.defaults import SketchOptions
+    from sketch2scene.sketch.paper import find_page
+
+    photo = draw_messy("photo_on_desk", SEED, (256, 256))
+    quad = find_page(photo.rgb)
+    assert quad is not None and np.abs(quad - np.array(photo.notes["page_quad"])).max() < 6, (quad, photo.notes)
+    plain = draw_messy("paint", SEED, (256, 256))
+    assert find_page(plain.rgb) is None
+    sketch = load_sketch(plain.save(tmp_path / "plain"), SketchOptions(deskew=True))
+    assert "S2S-W128" in [w.code for w in sketch.warnings] and sketch.shape == (256, 256)

@@ -134,6 +134,33 @@ def _classify_colors(lab: np.ndarray, refs: np.ndarray, ref_cat: np.ndarray, ro:
 _LAYER_ORDER = ("bridge", "road", "prefab", "tree", "ground", "water")
 
 
+def _morph(mask: np.ndarray, se: np.ndarray, op: str) -> np.ndarray:
+    """Binary morphology by OpenCV (fast for the large structuring elements a 1024 px
+    picture needs); outside the picture never erodes or dilates what is inside."""
+    import cv2
+
+    kernel = se.astype(np.uint8)
+    mirrored = np.ascontiguousarray(kernel[::-1, ::-1])
+    kh, kw = kernel.shape
+    a, b = (kw // 2, kh // 2), (kw - 1 - kw // 2, kh - 1 - kh // 2)  # anchors of the kernel and its mirror
+    m = mask.astype(np.uint8)
+    rep = dict(borderType=cv2.BORDER_REPLICATE)
+    if op == "dilate":
+        out = cv2.dilate(m, kernel, anchor=a, borderType=cv2.BORDER_CONSTANT, borderValue=0)
+    elif op == "open":  # even kernels too: the dilation undoes the erosion's offset
+        out = cv2.dilate(cv2.erode(m, kernel, anchor=a, **rep), mirrored, anchor=b, **rep)
+    else:
+        out = cv2.erode(cv2.dilate(m, kernel, anchor=a, **rep), mirrored, anchor=b, **rep)
+    return out.astype(bool)
+
+
+def _edt(mask: np.ndarray) -> np.ndarray:
+    """Euclidean distance of each set pixel to the nearest unset one (OpenCV)."""
+    import cv2
+
+    return cv2.distanceTransform(mask.astype(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
+
+
 def _square(n: int) -> np.ndarray:
     return np.ones((n, n), bool)
 
@@ -149,8 +176,30 @@ def _hex(rgb01) -> str:
 
 
 def read_picture(rgba: np.ndarray, legend: Legend, ro: SketchReadOptions | None = None, file: str | None = None) -> Reading:
-    """Read an sRGB(A) uint8 (H, W, 3|4) sketch picture with a legend."""
+    """Read an sRGB(A) uint8 (H, W, 3|4) sketch picture with a legend. A picture with
+    a side over ro.max_read_px is read box-filtered down by a whole factor and its
+    categories scaled back up (the ground grid never samples it finer)."""
     ro = ro or SketchReadOptions()
+    h, w = rgba.shape[:2]
+    f = int(np.ceil(max(h, w) / ro.max_read_px))
+    if f > 1:
+        from PIL import Image
+
+        mode = "RGBA" if rgba.shape[-1] == 4 else "RGB"
+        small = np.asarray(Image.fromarray(np.ascontiguousarray(rgba), mode).resize(
+            (max(16, w // f), max(16, h // f)), Image.Resampling.BOX))
+        r = _read(small, legend, ro, file)
+        up = lambda a: np.repeat(np.repeat(a, f, axis=0), f, axis=1)  # noqa: E731
+        pad = lambda a: np.pad(a, ((0, max(0, h - a.shape[0])), (0, max(0, w - a.shape[1]))), mode="edge")[:h, :w]  # noqa: E731
+        r.cat, r.confidence = pad(up(r.cat)), pad(up(r.confidence))
+        r.unmatched_px *= f * f
+        for u in r.unmatched:
+            u["px"] *= f * f
+        return r
+    return _read(rgba, legend, ro, file)
+
+
+def _read(rgba: np.ndarray, legend: Legend, ro: SketchReadOptions, file: str | None) -> Reading:
     rgb = np.ascontiguousarray(rgba[..., :3])
     h, w = rgb.shape[:2]
     n_cat = len(legend.categories)
@@ -186,7 +235,7 @@ def read_picture(rgba: np.ndarray, legend: Legend, ro: SketchReadOptions | None 
         m = cat == k
         if not m.any():
             continue
-        closed = ndimage.binary_closing(m, _disk(r_gap), border_value=0)
+        closed = _morph(m, _disk(r_gap), "close")
         add = closed & free & ~m
         cat[add] = k
         conf[add] = 0.5
@@ -230,7 +279,7 @@ def read_picture(rgba: np.ndarray, legend: Legend, ro: SketchReadOptions | None 
         m = cat == k
         if not m.any():
             continue
-        core = ndimage.binary_opening(m, _square(w_min))
+        core = _morph(m, _square(w_min), "open")
         lab_, n = ndimage.label(core, structure=_square(3))
         if n:
             sizes = ndimage.sum_labels(np.ones_like(lab_), lab_, np.arange(1, n + 1))
@@ -244,12 +293,12 @@ def read_picture(rgba: np.ndarray, legend: Legend, ro: SketchReadOptions | None 
                  and np.all(np.hypot(refs[ref_cat == k, 1], refs[ref_cat == k, 2]) < ro.chroma_min)]
     colored = np.isin(cat, [k for k in range(n_cat) if k not in gray_cats]) | (raw == DARK)
     if gray_cats and colored.any():
-        near_color = ndimage.distance_transform_edt(~colored) <= 2 * w_min
+        near_color = _edt(~colored) <= 2 * w_min
         for k in gray_cats:
             m = cat == k
             if not m.any():
                 continue
-            depth = ndimage.distance_transform_edt(m)
+            depth = _edt(m)
             lab_, n = ndimage.label(m, structure=_square(3))
             for j, sl in enumerate(ndimage.find_objects(lab_), start=1):
                 comp = lab_[sl] == j
@@ -257,7 +306,7 @@ def read_picture(rgba: np.ndarray, legend: Legend, ro: SketchReadOptions | None 
                     cat[sl][comp] = BLANK
                     lines[sl] |= comp
     unmatched_m = raw == UNMATCHED
-    unmatched_core = ndimage.binary_opening(unmatched_m, _square(w_min)) if unmatched_m.any() else unmatched_m
+    unmatched_core = _morph(unmatched_m, _square(w_min), "open") if unmatched_m.any() else unmatched_m
     lines |= unmatched_m & ~unmatched_core
     dark = raw == DARK
     lines |= dark | (raw == UNSURE)
@@ -271,22 +320,22 @@ def read_picture(rgba: np.ndarray, legend: Legend, ro: SketchReadOptions | None 
         # An outline between a region and bare paper is the region's edge: its inner
         # half joins the region, the outer half stays paper.
         paper_px = (cat == BLANK) & ~lines
-        to_paper = ndimage.distance_transform_edt(~paper_px) if paper_px.any() else np.full(dist.shape, np.inf)
+        to_paper = _edt(~paper_px) if paper_px.any() else np.full(dist.shape, np.inf)
         near = unsure & (dist <= d_fringe) & (dist < to_paper)
         cat[near] = cat[ri[near], ci[near]]
         conf[near] = 0.5
         # Inks overlapping into near-black: the blob is what was drawn over the rest
         # (a bridge over water, a road over a river), so it goes whole to the top-most
         # role among its neighbours.
-        blobs = ndimage.binary_opening(dark & unsure & ~near, _square(2 * w_min)) if dark.any() else dark
+        blobs = _morph(dark & unsure & ~near, _square(2 * w_min), "open") if dark.any() else dark
         if blobs.any():
-            bl, nb = ndimage.label(ndimage.binary_dilation(blobs, _square(3)) & dark & unsure & ~near)
+            bl, nb = ndimage.label(_morph(blobs, _square(3), "dilate") & dark & unsure & ~near)
             ring = _square(2 * d_fringe + 1)
             for j, sl in enumerate(ndimage.find_objects(bl), start=1):
                 pad = (slice(max(sl[0].start - d_fringe, 0), sl[0].stop + d_fringe),
                        slice(max(sl[1].start - d_fringe, 0), sl[1].stop + d_fringe))
                 comp = bl[pad] == j
-                around = ndimage.binary_dilation(comp, ring) & ~comp
+                around = _morph(comp, ring, "dilate") & ~comp
                 neighbours = [int(k) for k in np.unique(cat[pad][around]) if k >= 0]
                 if not neighbours:
                     continue
@@ -328,7 +377,7 @@ def _crossing_pieces(cat: np.ndarray, conf: np.ndarray, roles: list, n_cat: int,
                 continue
             pad = (slice(max(sl[0].start - 2, 0), sl[0].stop + 2), slice(max(sl[1].start - 2, 0), sl[1].stop + 2))
             comp = lab[pad] == j
-            ring = ndimage.binary_dilation(comp, ring_se) & ~comp
+            ring = _morph(comp, ring_se, "dilate") & ~comp
             around = cat[pad][ring]
             others = [int(v) for v in np.unique(around) if v >= 0 and v != k]
             if len(others) < 2 or (around >= 0).mean() < 0.6:
@@ -347,7 +396,7 @@ def _drop_rulings(raw: np.ndarray) -> tuple[np.ndarray, int]:
     n = 0
     for axis in (0, 1):
         se = np.ones((4, 1) if axis == 0 else (1, 4), bool)  # across the ruling
-        thin = ink & ~ndimage.binary_opening(ink, se)
+        thin = ink & ~_morph(ink, se, "open")
         frac = thin.mean(axis=1 - axis)
         rows = frac > 0.33
         if ndimage.label(rows)[1] >= 4:  # rulings repeat; one long line is a drawn line
