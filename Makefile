@@ -5,16 +5,21 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test bench bench-smoke codes examples clean
+.PHONY: demo test bench bench-smoke codes examples clean system-tools-demo system-tools-test system-tools-bench
 
 GLTF_VALIDATOR := gltf-validator@2.0.0-dev.3.10
+# three.js for `sketch2scene view`, vendored here and served from disk (nothing is
+# fetched when the viewer runs).
+THREE := three@0.187.0
 
-$(STAMP): pyproject.toml Makefile
+$(STAMP): pyproject.toml Makefile | system-tools-demo
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
 	$(PY) -m pip install --quiet -e '.[test,understand]'
-	# The Khronos glTF-Validator, used by the asset tests.
-	mkdir -p $(VENV)/node && npm install --silent --no-audit --no-fund --prefix $(VENV)/node $(GLTF_VALIDATOR)
+	# The Khronos glTF-Validator, used by the asset tests, and three.js for the viewer.
+	mkdir -p $(VENV)/node && npm install --silent --no-audit --no-fund --prefix $(VENV)/node $(GLTF_VALIDATOR) $(THREE)
+	# numba compiles the kernels once, here, with progress lines; later runs load them.
+	$(PY) -m sketch2scene.warmup
 	touch $(STAMP)
 
 # Blender as a Python module, in its own environment: the USD import tests run it in
@@ -27,21 +32,29 @@ $(BLENDER_STAMP):
 	$(BLENDER_VENV)/bin/python -m pip install --quiet bpy==4.5.3
 	touch $(BLENDER_STAMP)
 
-demo: $(STAMP)
+# The Debian packages each target uses (Mono, Node.js, Chromium, ...): installed when
+# missing as root, else the one command to run is printed and make stops.
+system-tools-demo system-tools-test system-tools-bench:
+	@bash .ci/system-tools $(@:system-tools-%=%)
+
+demo: system-tools-demo $(STAMP)
 	$(VENV)/bin/sketch2scene demo -o build/demo
 
-test: $(STAMP) $(BLENDER_STAMP)
+test: system-tools-test $(STAMP) $(BLENDER_STAMP)
 	$(PY) -m pytest -q
 
-bench: $(STAMP)
-	@ldconfig -p | grep -q libusb-1.0 || (apt-get update -qq && apt-get install -y -qq libusb-1.0-0)
+bench: system-tools-bench $(STAMP)
 	$(PY) -m pip install --quiet -e '.[test,understand,bench]'
-	$(PY) bench/run.py
-	$(PY) bench/rugged_sweep.py
-	$(PY) bench/messy_sketches.py
+	$(PY) bench/run.py --out $(BENCH_OUT) $(if $(PUBLISH),--publish)
+	$(PY) bench/rugged_sweep.py $(if $(PUBLISH),,--out $(BENCH_OUT) --doc $(BENCH_OUT)/benchmarks-rugged.md)
+	$(PY) bench/messy_sketches.py $(if $(PUBLISH),,--out $(BENCH_OUT)/messy-sketches.json)
+
+# `make bench` writes under build/bench; `make bench PUBLISH=1` writes the results into
+# the source tree too (bench/results/, docs/benchmarks*.md), for a commit.
+BENCH_OUT ?= build/bench
 
 bench-smoke: $(STAMP)
-	$(PY) bench/run.py --smoke
+	$(PY) bench/run.py --smoke --out $(BENCH_OUT)
 
 codes: $(STAMP)
 	$(VENV)/bin/sketch2scene codes --write
@@ -60,6 +73,11 @@ unity-meta: $(STAMP)
 
 unity-package: $(STAMP)
 	$(PY) -m sketch2scene.upm.pack unity_package -o build
+
+# The README's and docs/gallery.md's pictures, from the example sketches (commit them).
+.PHONY: docs-images
+docs-images: system-tools-test $(STAMP)
+	$(PY) -m sketch2scene.viewer.gallery docs/images --work build/docs-images --doc docs/gallery.md
 
 clean:
 	rm -rf build .pytest_cache

@@ -209,6 +209,7 @@ class SketchOptions:
     iso_warp_passes: int = 2  # iso: warps over the relief the previous pass built (the second settles land strokes)
     seed: int = 0
     prompt: str = ""
+    via_image: bool = False  # the paper's route: render the concept image and compile what it shows
 
 
 SKETCH_CELL_M = 0.4  # world-grid spacing the default 513 grid gives a 200 m terrain

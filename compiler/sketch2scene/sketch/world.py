@@ -1,5 +1,6 @@
-"""Ground layout -> a world that follows the sketch (the synthetic-world model, so
-the same renderer draws its concept image and the normal compiler compiles it).
+"""Ground layout -> a world that follows the sketch (a `world.model.World`: its
+heights, classes and objects go straight into the bundle, and the world renderer
+draws its concept image).
 
 What is drawn is kept: water is carved where drawn (a river follows its stroke, a
 lake fills its blob, all at one level with banks rising beside them), roads are
@@ -17,10 +18,10 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import ndimage
 
-from ..defaults import DEFAULT_STYLE, STYLE_PRESETS, SketchOptions, StylePreset
+from ..defaults import CATEGORY_MAP, DEFAULT_STYLE, STYLE_PRESETS, SketchOptions, StylePreset
 from ..errors import Problem
 from ..geometry.planar import min_area_rect
-from ..synth.world import CLASSES, SynthObject, SynthOptions, World, _fbm
+from ..world.model import CLASSES, World, WorldObject, WorldOptions, fbm_smooth
 from .legend import ROLE_BRIDGE, ROLE_GROUND, ROLE_PREFAB, ROLE_ROAD, ROLE_TREE, ROLE_WATER, category_role
 from .warp import GroundLayout
 
@@ -50,6 +51,18 @@ def _disk(radius_cells: float) -> np.ndarray:
     r = max(1, int(math.ceil(radius_cells)))
     yy, xx = np.mgrid[-r:r + 1, -r:r + 1]
     return xx * xx + yy * yy <= radius_cells * radius_cells + 0.5
+
+
+def _close_disk(mask: np.ndarray, radius_cells: float) -> np.ndarray:
+    """binary_closing(mask, _disk(radius_cells), border_value=0), from two exact
+    Euclidean distance transforms: a pixel is within the disk of another when their
+    integer squared distance is at most radius^2 + 0.5 (_disk's test), so the same
+    pixels, at a cost that does not grow with the radius."""
+    r2 = radius_cells * radius_cells + 0.5
+    dilated = np.rint(ndimage.distance_transform_edt(~mask) ** 2) <= r2
+    pad = int(math.ceil(radius_cells)) + 1  # the closing's erosion sees zeros beyond the border
+    d = ndimage.distance_transform_edt(np.pad(dilated, pad))[pad:-pad, pad:-pad]
+    return np.rint(d * d) > r2
 
 
 def _smoothstep(t: np.ndarray) -> np.ndarray:
@@ -140,14 +153,32 @@ def _blob_lots(category: str, pts: np.ndarray, opts: SketchOptions, cell_m: floa
     return lots
 
 
+def _lot_window(lot: _Lot, xx: np.ndarray, zz: np.ndarray, reach_m: float) -> tuple[slice, slice]:
+    """(rows, cols) of the grid cells within reach_m of the lot's center (and one
+    cell more): everything a lot's rectangle grown by less than that can touch.
+    xx, zz: the layout's regular cell-center grid."""
+    if xx.shape[0] < 2 or xx.shape[1] < 2:
+        return slice(None), slice(None)
+    cell = float(xx[0, 1] - xx[0, 0])
+    x0, z0 = float(xx[0, 0]), float(zz[0, 0])
+    c0 = int(math.floor((lot.center[0] - reach_m - x0) / cell)) - 1
+    c1 = int(math.ceil((lot.center[0] + reach_m - x0) / cell)) + 2
+    r0 = int(math.floor((lot.center[1] - reach_m - z0) / cell)) - 1
+    r1 = int(math.ceil((lot.center[1] + reach_m - z0) / cell)) + 2
+    return slice(max(r0, 0), max(min(r1, xx.shape[0]), 0)), slice(max(c0, 0), max(min(c1, xx.shape[1]), 0))
+
+
 def _rasterize_rects(lots: list[_Lot], xx: np.ndarray, zz: np.ndarray, grow_m: float = 0.0) -> np.ndarray:
+    """Bool (G, G): cells inside any lot's rectangle grown by grow_m (each lot
+    evaluated on its own window of the grid)."""
     out = np.zeros(xx.shape, bool)
     for lot in lots:
+        win = _lot_window(lot, xx, zz, 0.5 * math.hypot(lot.length_m + 2 * grow_m, lot.width_m + 2 * grow_m))
         ax = np.array([math.cos(lot.angle_rad), math.sin(lot.angle_rad)])
-        dx, dz = xx - lot.center[0], zz - lot.center[1]
+        dx, dz = xx[win] - lot.center[0], zz[win] - lot.center[1]
         a = dx * ax[0] + dz * ax[1]
         b = -dx * ax[1] + dz * ax[0]
-        out |= (np.abs(a) <= lot.length_m / 2 + grow_m) & (np.abs(b) <= lot.width_m / 2 + grow_m)
+        out[win] |= (np.abs(a) <= lot.length_m / 2 + grow_m) & (np.abs(b) <= lot.width_m / 2 + grow_m)
     return out
 
 
@@ -239,18 +270,36 @@ def _water_roads_bridges(roles, grid: _Grid, warnings: list[Problem]):
         return m
 
     water_drawn, road_drawn, bridge_drawn = cleaned(ROLE_WATER), cleaned(ROLE_ROAD), cleaned(ROLE_BRIDGE)
-    closed = (ndimage.binary_closing(water_drawn, structure=_disk(8.0 / grid.cell), border_value=0)
-              if water_drawn.any() else water_drawn)
+    closed = _close_disk(water_drawn, 8.0 / grid.cell) if water_drawn.any() else water_drawn
     bridge = bridge_drawn | (road_drawn & closed & ~water_drawn)
     water = water_drawn | (bridge & closed)
     return water_drawn, road_drawn, water, road_drawn & ~water, bridge
+
+
+_NOISE_CACHE: dict[tuple[int, str], tuple[np.ndarray, dict]] = {}
+
+
+def _broad_noise(g: int, rng: np.random.Generator) -> np.ndarray:
+    """Fractal noise smoothed to walkable relief, (G, G) float64. Memoised on the
+    generator's state (the iso warp's two passes and warm rebuilds draw the same
+    noise): a hit returns the same array and leaves rng where drawing it would."""
+    key = (g, repr(rng.bit_generator.state))
+    if key not in _NOISE_CACHE:
+        noise = fbm_smooth(g, rng, g / 50.0)
+        noise.flags.writeable = False
+        if len(_NOISE_CACHE) >= 2:
+            _NOISE_CACHE.pop(next(iter(_NOISE_CACHE)))
+        _NOISE_CACHE[key] = (noise, rng.bit_generator.state)
+    noise, after = _NOISE_CACHE[key]
+    rng.bit_generator.state = after
+    return noise
 
 
 def _relief(grid: _Grid, water: np.ndarray, style: StylePreset, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
     """(heights_m, distance to water in m), (G, G): broad walkable fBm (the synthetic
     world's without its finest octaves), banks falling to the water, beds below it."""
     opts, g = grid.opts, grid.shape[0]
-    relief = ndimage.gaussian_filter(_fbm(g, rng), g / 50.0, mode="nearest")
+    relief = _broad_noise(g, rng)
     relief = (relief - relief.min()) / max(float(np.ptp(relief)), 1e-9) * style.relief_m
     if not water.any():
         return WATER_LEVEL_M + opts.shore_rise_m + relief, np.full(grid.shape, np.inf)
@@ -303,17 +352,21 @@ def _level_roads(heights: np.ndarray, road: np.ndarray, water: np.ndarray, grid:
 
 def _level_lots(heights: np.ndarray, lots: list[_Lot], water: np.ndarray, grid: _Grid) -> np.ndarray:
     """Each lot a level platform at its median ground height, blended over 4 m."""
+    heights = heights.copy()
     for lot in lots:
-        foot = _rasterize_rects([lot], grid.xx, grid.zz, 1.0)
+        # The blend is exactly 0 beyond 4 m of the footprint: work on its window.
+        win = _lot_window(lot, grid.xx, grid.zz, 0.5 * math.hypot(lot.length_m + 2.0, lot.width_m + 2.0) + 4.0 + grid.cell)
+        foot = _rasterize_rects([lot], grid.xx[win], grid.zz[win], 1.0)
         if not foot.any():
             continue
-        base = float(np.median(heights[foot]))
+        h = heights[win]
+        base = float(np.median(h[foot]))
         blend = 1.0 - _smoothstep(ndimage.distance_transform_edt(~foot) * grid.cell / 4.0)
-        heights = np.where(water, heights, heights * (1 - blend) + base * blend)
+        heights[win] = np.where(water[win], h, h * (1 - blend) + base * blend)
     return heights
 
 
-def _buildings(lots: list[_Lot], heights: np.ndarray, grid: _Grid, rng: np.random.Generator) -> list[SynthObject]:
+def _buildings(lots: list[_Lot], heights: np.ndarray, grid: _Grid, rng: np.random.Generator) -> list[WorldObject]:
     out = []
     for lot in lots:
         h_m = float(rng.uniform(*grid.opts.building_height_m))
@@ -321,12 +374,12 @@ def _buildings(lots: list[_Lot], heights: np.ndarray, grid: _Grid, rng: np.rando
         base = float(min(_height_at(heights, grid.layout, *c) for c in corners))
         color = tuple(float(v) for v in rng.uniform(0.5, 0.92, 3))
         yaw = -lot.angle_rad  # Unity yaw: local x -> (cos yaw, -sin yaw) in (x, z)
-        out.append(SynthObject(0, lot.category, (lot.center[0], base, lot.center[1]), corners, h_m, yaw,
+        out.append(WorldObject(0, lot.category, (lot.center[0], base, lot.center[1]), corners, h_m, yaw,
                                (lot.length_m, lot.width_m), color, shape="box"))
     return out
 
 
-def _bridges(bridge: np.ndarray, water: np.ndarray, grid: _Grid) -> list[SynthObject]:
+def _bridges(bridge: np.ndarray, water: np.ndarray, grid: _Grid) -> list[WorldObject]:
     """A deck per bridge blob over water, spanning along the axis whose two ends are
     dry (the other axis is the deck width), a little longer than the gap."""
     out = []
@@ -347,7 +400,7 @@ def _bridges(bridge: np.ndarray, water: np.ndarray, grid: _Grid) -> list[SynthOb
             ang, length, width = ang + math.pi / 2, width, length
         length, width = max(length + 4.0, width + 1.0), max(width, 4.0)
         corners = _Lot("bridge", (cx, cz), ang, length, width).corners()
-        out.append(SynthObject(0, "bridge", (cx, WATER_LEVEL_M + grid.opts.bridge_clearance_m, cz), corners, 0.8, -ang,
+        out.append(WorldObject(0, "bridge", (cx, WATER_LEVEL_M + grid.opts.bridge_clearance_m, cz), corners, 0.8, -ang,
                                (length, width), (0.55, 0.4, 0.28), shape="deck"))
     return out
 
@@ -372,7 +425,7 @@ def _ground_labels(heights, water, road, d_out, roles, style: StylePreset, grid:
 
 
 def _trees(roles, occupied, labels, slope, heights, style: StylePreset, grid: _Grid,
-           rng: np.random.Generator) -> tuple[list[SynthObject], bool]:
+           rng: np.random.Generator) -> tuple[list[WorldObject], bool]:
     """Trees covering what is drawn; when none is drawn, groves on open land. Returns
     the trees and whether any were invented."""
     opts, cell, layout = grid.opts, grid.cell, grid.layout
@@ -385,7 +438,7 @@ def _trees(roles, occupied, labels, slope, heights, style: StylePreset, grid: _G
                         style.tree_category if cat == "tree" else cat))
     invented = False
     if not _union(entries, grid.shape).any() and style.open_land_trees_per_ha > 0:
-        groves = _fbm(grid.shape[0], rng) > 0.6  # clustered, not sprinkled
+        groves = fbm_smooth(grid.shape[0], rng) > 0.6  # clustered, not sprinkled
         open_land = ~occupied & (slope < 0.5) & (labels != CLASSES.index("rock"))
         spacing = opts.tree_spacing_m * 1.3 / cell
         pts = _jittered_points(groves & open_land, spacing, rng)
@@ -401,15 +454,34 @@ def _trees(roles, occupied, labels, slope, heights, style: StylePreset, grid: _G
             x, z = layout.x0_m + c * cell, layout.z0_m + r * cell
             crown = float(rng.uniform(*opts.tree_crown_m))
             h_m = float(rng.uniform(*opts.tree_height_m))
-            out.append(SynthObject(0, cat, (x, float(_height_at(heights, layout, x, z)), z),
+            out.append(WorldObject(0, cat, (x, float(_height_at(heights, layout, x, z)), z),
                                    [(x + crown * math.cos(t), z + crown * math.sin(t)) for t in ring], h_m, 0.0,
-                                   (2 * crown, 2 * crown), (0.15, float(rng.uniform(0.35, 0.5)), 0.12), shape="tree"))
+                                   (2 * crown, 2 * crown), (0.15, float(rng.uniform(0.35, 0.5)), 0.12), shape="tree",
+                                   crown=_crown(cat)))
     return out, invented
 
 
-def build_world(layout: GroundLayout, opts: SketchOptions) -> SketchWorld:
-    """The world for a ground layout, step by step. Same layout, options and seed:
-    same world (one generator, drawn from in a fixed order)."""
+@dataclass
+class _Ground:
+    """The shaped ground and what the objects' steps need of the layout."""
+
+    grid: _Grid
+    style: StylePreset
+    roles: dict
+    rng: np.random.Generator
+    heights: np.ndarray
+    d_out: np.ndarray
+    water: np.ndarray
+    road_drawn: np.ndarray
+    road: np.ndarray
+    bridge: np.ndarray
+    lots: list
+    warnings: list
+    invented: list
+
+
+def _shape_ground(layout: GroundLayout, opts: SketchOptions) -> _Ground:
+    """Water, relief, lots and roads, levelled: the first steps of build_world."""
     rng = np.random.default_rng(opts.seed)
     style = pick_style(opts.prompt)
     grid = _Grid(layout, opts)
@@ -426,6 +498,29 @@ def build_world(layout: GroundLayout, opts: SketchOptions) -> SketchWorld:
     road &= ~_rasterize_rects(lots, grid.xx, grid.zz)
     heights = _level_roads(heights, road, water, grid)
     heights = _level_lots(heights, lots, water, grid)
+    return _Ground(grid, style, roles, rng, heights, d_out, water, road_drawn, road, bridge, lots, warnings, invented)
+
+
+def build_relief(layout: GroundLayout, opts: SketchOptions) -> np.ndarray:
+    """The heights (float64 (G, G), m) build_world gives the layout, without its
+    labels and objects (what the iso warp's second pass needs of the first)."""
+    return _shape_ground(layout, opts).heights
+
+
+def _crown(category: str) -> str:
+    """The crown the concept image draws for a tree category: the one of the species
+    the bundle places for it (CATEGORY_MAP)."""
+    species = CATEGORY_MAP.get(category.lower(), {}).get("species", "broadleaf")
+    return {"conifer": "cone", "palm": "palm"}.get(species, "round")
+
+
+def build_world(layout: GroundLayout, opts: SketchOptions) -> SketchWorld:
+    """The world for a ground layout, step by step. Same layout, options and seed:
+    same world (one generator, drawn from in a fixed order)."""
+    ground = _shape_ground(layout, opts)
+    grid, style, roles, rng, warnings, invented = ground.grid, ground.style, ground.roles, ground.rng, ground.warnings, ground.invented
+    heights, d_out, water, road_drawn, road, bridge, lots = (ground.heights, ground.d_out, ground.water, ground.road_drawn,
+                                                             ground.road, ground.bridge, ground.lots)
     objects = _buildings(lots, heights, grid, rng) + _bridges(bridge, water, grid)
     labels, slope = _ground_labels(heights, water, road, d_out, roles, style, grid)
     occupied = _rasterize_rects(lots, grid.xx, grid.zz, 2.0) | ndimage.binary_dilation(road | water, _disk(2.0 / grid.cell))
@@ -436,10 +531,9 @@ def build_world(layout: GroundLayout, opts: SketchOptions) -> SketchWorld:
     for k, obj in enumerate(objects, start=1):
         obj.id = k
 
-    synth_opts = SynthOptions(size_px=opts.render_px, elevation_deg=opts.elevation_deg, azimuth_deg=opts.azimuth_deg,
-                              terrain_size_m=layout.size_m, relief_m=float(np.ptp(heights)), grid_resolution=layout.resolution,
-                              seed=opts.seed, water=bool(water.any()), road=bool(road.any()))
-    world = World(synth_opts, layout.x0_m, layout.z0_m, heights, labels, WATER_LEVEL_M if water.any() else None, objects)
+    view = WorldOptions(size_px=opts.render_px, elevation_deg=opts.elevation_deg, azimuth_deg=opts.azimuth_deg,
+                        terrain_size_m=layout.size_m, relief_m=float(np.ptp(heights)), seed=opts.seed)
+    world = World(view, layout.x0_m, layout.z0_m, heights, labels, WATER_LEVEL_M if water.any() else None, objects)
     counts = {"buildings": len(lots), "bridges": sum(o.category == "bridge" for o in objects),
               "trees": len(trees)}
     # What the sketch asks for, as read: a road drawn across water is a bridge over it.

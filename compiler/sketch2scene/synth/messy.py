@@ -441,16 +441,11 @@ def _resized(truth: MessySketch, shape: tuple[int, int]) -> MessySketch:
 
 
 def _build(sketch, opts):
-    """(world, heights, level) the way `sketch2scene sketch` builds it."""
-    from ..sketch.warp import warp_to_ground
-    from ..sketch.world import WATER_LEVEL_M, build_world
+    """(world, layout, heights, level) the way `sketch2scene sketch` builds it."""
+    from ..sketch.build import sketch_world
 
+    layout, built = sketch_world(sketch, opts)
     iso = opts.view == "iso"
-    layout = warp_to_ground(sketch, opts, water_level_m=WATER_LEVEL_M if iso else None)
-    built = build_world(layout, opts)
-    for _ in range(opts.iso_warp_passes if iso else 0):
-        layout = warp_to_ground(sketch, opts, built.world.heights_m, built.world.water_level_m)
-        built = build_world(layout, opts)
     heights, level = (built.world.heights_m, built.world.water_level_m) if iso else (None, None)
     return built, layout, heights, level
 
