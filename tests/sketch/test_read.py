@@ -184,3 +184,22 @@ def test_deskew_finds_the_page_and_leaves_a_plain_drawing_alone(tmp_path):
     assert find_page(plain.rgb) is None
     sketch = load_sketch(plain.save(tmp_path / "plain"), SketchOptions(deskew=True))
     assert "S2S-W128" in [w.code for w in sketch.warnings] and sketch.shape == (256, 256)
+
+
+def test_a_custom_legend_category_nothing_carries_is_reported(tmp_path):
+    from sketch2scene.defaults import SketchOptions
+
+    legend = {"format": "sketch2scene.legend/1", "categories": [{"name": "water", "colors": ["#2864dc"]},
+                                                                {"name": "pine", "colors": ["#004000"]}]}
+    (tmp_path / "legend.json").write_text(json.dumps(legend))
+    img = np.full((120, 120, 3), 255, np.uint8)
+    img[20:100, 20:100] = (40, 100, 220)
+    Image.fromarray(img).save(tmp_path / "s.png")
+    opts = SketchOptions(view="top", grid_resolution=65)
+    sketch = load_sketch(tmp_path / "s.png", opts, tmp_path / "legend.json")
+    layout = warp_to_ground(sketch, opts)
+    got = {k: np.zeros(layout.seen.shape, bool) for k in ("water", "road", "building", "tree")}
+    got["water"] = layout.mask("water").copy()
+    report, problems = drawing_fidelity(sketch, layout, got, 0, [])
+    assert report["dropped"] == ["pine"] and report["categories"]["water"]["iou"] == 1.0
+    assert [p.code for p in problems] == ["S2S-W126"] and "pine" in problems[0].message

@@ -143,8 +143,8 @@ def drawing_fidelity(sketch, layout: GroundLayout, got: dict[str, np.ndarray], b
             if drawn.any() and n == 0:
                 dropped.append(cat)
         has_ink = ink.get(cat, 0.0) >= 0.002
-        if has_ink and not drawn.any() and cat not in dropped:
-            dropped.append(cat)  # its color is on the page, but nothing was read as an area of it
+        if (has_ink or reading.get("custom_legend")) and not drawn.any() and cat not in dropped:
+            dropped.append(cat)  # its color is on the page (or the user's legend names it), but nothing was read
         per[cat] = entry
     for role, mask in got.items():
         drawn_any = any(layout.mask(c).any() for c in sketch.categories

@@ -45,6 +45,7 @@ class Reading:
     filled_outlines: dict[str, int] = field(default_factory=dict)
     ruled: int = 0  # paper rulings (grid or lined paper) removed: rows + columns
     key_box: tuple[int, int, int, int] | None = None  # a legend box drawn on the page (x0, y0, x1, y1), px
+    custom_legend: bool = False  # the user's legend, not the default one
     warnings: list[Problem] = field(default_factory=list)
 
     def summary(self) -> dict:
@@ -59,7 +60,7 @@ class Reading:
                 "read_share": {k: round(v, 4) for k, v in self.read_share.items()},
                 "confidence": conf, "lines_share": round(self.lines_share, 4),
                 "filled_outlines": self.filled_outlines, "unmatched": self.unmatched, "rulings": self.ruled,
-                "legend_box_px": list(self.key_box) if self.key_box else None}
+                "legend_box_px": list(self.key_box) if self.key_box else None, "custom_legend": self.custom_legend}
 
 
 def _lab(srgb01: np.ndarray) -> np.ndarray:
@@ -356,7 +357,8 @@ def _read(rgba: np.ndarray, legend: Legend, ro: SketchReadOptions, file: str | N
     unmatched = _unmatched_colors(wb, unmatched_core, page, ro)
     reading = Reading(list(legend.categories), cat, conf, paper, unmatched_px, unmatched, ink_share,
                       {c: float((cat == k).sum() / page) for k, c in enumerate(legend.categories)},
-                      float(lines.sum() / page), filled_outlines, ruled=ruled, key_box=key_box)
+                      float(lines.sum() / page), filled_outlines, ruled=ruled, key_box=key_box,
+                      custom_legend=legend != default_legend())
     reading.warnings = reading_warnings(reading, file, w_min, ro.unmatched_min_share)
     return reading
 
