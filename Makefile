@@ -15,7 +15,8 @@ THREE := three@0.187.0
 $(STAMP): pyproject.toml Makefile | system-tools-demo
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -e '.[test,understand]'
+	# Not --quiet: the first install downloads hundreds of MB (torch); pip's lines show it is working.
+	$(PY) -m pip install --progress-bar off -e '.[test,understand]'
 	# The Khronos glTF-Validator, used by the asset tests, and three.js for the viewer.
 	mkdir -p $(VENV)/node && npm install --silent --no-audit --no-fund --prefix $(VENV)/node $(GLTF_VALIDATOR) $(THREE)
 	# numba compiles the kernels once, here, with progress lines; later runs load them.
@@ -29,7 +30,7 @@ BLENDER_STAMP := $(BLENDER_VENV)/.installed
 
 $(BLENDER_STAMP):
 	test -x $(BLENDER_VENV)/bin/python || $(PYTHON) -m venv $(BLENDER_VENV)
-	$(BLENDER_VENV)/bin/python -m pip install --quiet bpy==4.5.3
+	$(BLENDER_VENV)/bin/python -m pip install --progress-bar off bpy==4.5.3
 	touch $(BLENDER_STAMP)
 
 # The Debian packages each target uses (Mono, Node.js, Chromium, ...): installed when

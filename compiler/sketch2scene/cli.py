@@ -469,8 +469,9 @@ def cmd_demo(args) -> int:
     out.mkdir(parents=True, exist_ok=True)
     sketch_path = Path(args.sketch) if args.sketch else _example_sketch()
     results = []
-    print(f"1/2 sketch {sketch_path} -> {out / 'sketch-bundle'}")
+    print(f"1/2 sketch {sketch_path} -> {out / 'sketch-bundle'}", flush=True)
     with StageProgress() as progress:
+        progress("read")
         opts = SketchOptions(seed=args.seed, prompt="a village by a river")
         sk = compile_sketch(load_sketch(sketch_path, opts), opts, on_stage=progress)
         progress("write")
@@ -479,7 +480,7 @@ def cmd_demo(args) -> int:
         print(f"    layout fidelity {role:<9} IoU {f['iou']:.3f}")
     results.append(("sketch", out / "sketch-bundle", sk.compile.bundle))
     scene_dir = out / "synthetic-scene"
-    print(f"2/2 synthetic scene {scene_dir} -> {out / 'synthetic-bundle'}")
+    print(f"2/2 synthetic scene {scene_dir} -> {out / 'synthetic-bundle'}", flush=True)
     with StageProgress() as progress:
         progress("synthesize")
         synthesize(scene_dir, SynthOptions(size_px=args.size, seed=args.seed))
@@ -503,7 +504,9 @@ def cmd_demo(args) -> int:
         for e in usd_errors:
             print(e)
         failed |= bool(problems or usd_errors)
-        _demo_engine_exports(bundle, out, name)
+        with StageProgress() as progress:
+            progress(f"engines {name}")  # Unreal, glTF and Terrain3D exports: seconds each
+            _demo_engine_exports(bundle, out, name)
         print(format_summary(bundle_summary(bundle)))
         print(f"  look at: {path / 'previews' / 'contact-sheet.png'}; in 3D: sketch2scene view {path}")
     print(f"\nthe sketch: {sketch_path}; the synthetic concept image: {scene_dir / 'image.png'}")

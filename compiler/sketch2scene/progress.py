@@ -13,7 +13,7 @@ import sys
 import threading
 import time
 
-HEARTBEAT_S = 2.0  # a line at least this often while a stage runs
+HEARTBEAT_S = 1.5  # a line at least this often while a stage runs
 
 # The child: reads "stage NAME", "note TEXT" and "printed" lines on stdin, writes a
 # heartbeat line to its stderr (the parent's stream) when nothing was printed for
@@ -21,6 +21,7 @@ HEARTBEAT_S = 2.0  # a line at least this often while a stage runs
 _CHILD = r"""
 import os, select, sys, time
 interval = float(sys.argv[1])
+tty = sys.argv[2] == "1"  # on a terminal one line is rewritten in place
 stage, note, t0 = None, "", 0.0
 last = time.monotonic()
 buf = b""
@@ -44,7 +45,8 @@ while True:
                 last = now
     now = time.monotonic()
     if stage is not None and now - last >= interval:
-        os.write(2, f"  ...  {stage} {now - t0:.0f} s{note}\n".encode())
+        text = f"  ...  {stage} {now - t0:.0f} s{note}"
+        os.write(2, (f"\r\x1b[K{text}" if tty else text + "\n").encode())
         last = now
 """
 
@@ -111,21 +113,23 @@ class StageProgress:
         self._console = None
         self._lock = threading.RLock()
         self._child = None
+        self._tty = False
         self._kernels = None
         if quiet:
             return
-        from rich.console import Console
-
-        self._console = Console(file=self.stream, highlight=False, soft_wrap=True)
+        # The child first, so that the heartbeat runs while the rest is imported.
         try:
             fileno = self.stream.fileno()
         except (AttributeError, OSError, ValueError):
             fileno = None
         if fileno is not None:
             self.stream.flush()
-            self._child = subprocess.Popen([sys.executable, "-S", "-c", _CHILD, str(heartbeat_s)], stdin=subprocess.PIPE,
-                                           stdout=subprocess.DEVNULL, stderr=fileno, close_fds=True)
-        self._kernels = _KernelCompiles(self._kernel_changed)
+            self._tty = self.stream.isatty()
+            self._child = subprocess.Popen([sys.executable, "-S", "-c", _CHILD, str(heartbeat_s), "1" if self._tty else "0"],
+                                           stdin=subprocess.PIPE, stdout=subprocess.DEVNULL, stderr=fileno, close_fds=True)
+        from rich.console import Console
+
+        self._console = Console(file=self.stream, highlight=False, soft_wrap=True)
 
     def _send(self, line: str) -> None:
         if self._child is None:
@@ -145,13 +149,17 @@ class StageProgress:
             self._finish()
             self._name, self._t0 = name, time.perf_counter()
             self._send(f"stage {name}")
+            if self._kernels is None and self._console is not None:
+                self._kernels = _KernelCompiles(self._kernel_changed)  # imports numba: after the stage line
 
     def _finish(self) -> None:
+        self._send("stage ")
         if self._name is not None and self._console is not None:
+            if self._tty:
+                self.stream.write("\r\x1b[K")  # over the heartbeat line
             self._console.print(f"  [green]done[/green] {self._name:<10} {time.perf_counter() - self._t0:7.2f} s")
             self.stream.flush()
         self._name = None
-        self._send("stage ")
 
     def close(self) -> None:
         with self._lock:
