@@ -32,7 +32,7 @@ def _chroma(rgb: np.ndarray) -> np.ndarray:
 
 
 def test_page_shows_the_terrain_in_its_splat_colours_and_toggles_change_it(small_bundle):
-    shot = screenshot(small_bundle, size_px=(640, 400), hide=("prefabs", "trees"), toggle=("splat", "water"))
+    shot = screenshot(small_bundle, size_px=(640, 400), hide=("prefabs", "trees"), toggle=("splat", "water"), live=True)
     assert shot.errors == []
     assert len(shot.pngs) == 3 and set(shot.info["layers"]) >= {"terrain", "splat", "water", "prefabs", "trees"}
     first, no_splat, no_water = map(_rgb, shot.pngs)

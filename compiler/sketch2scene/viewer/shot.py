@@ -56,16 +56,18 @@ class Shot:
 
 
 def screenshot(bundle: Path, size_px: tuple[int, int] = (1280, 800), hide: tuple[str, ...] = (),
-               toggle: tuple[str, ...] = (), timeout_s: float = 180.0) -> Shot:
+               toggle: tuple[str, ...] = (), timeout_s: float = 180.0, live: bool = False) -> Shot:
     """Render the viewer page for `bundle` in headless Chromium (software WebGL).
 
     hide: layers switched off before the first picture; toggle: layers whose check
-    box is clicked after it, one more picture after each click."""
+    box is clicked after it, one more picture after each click; live: the page also
+    listens for rebuilds, as it does when viewed."""
     chromium = find_chromium()
     shot = Shot()
     with ViewerServer(bundle) as server, \
             tempfile.TemporaryDirectory(prefix="s2s-chromium-", ignore_cleanup_errors=True) as profile:
-        query = {"shot": "1", "w": str(size_px[0]), "h": str(size_px[1]), "hide": ",".join(hide), "toggle": ",".join(toggle)}
+        query = {"shot": "1", "w": str(size_px[0]), "h": str(size_px[1]), "hide": ",".join(hide), "toggle": ",".join(toggle),
+                 "live": "1" if live else "0"}
         url = server.url + "?" + urlencode(query)
         cmd = [chromium, "--headless=new", "--no-sandbox", "--disable-gpu-sandbox", "--use-angle=swiftshader",
                "--enable-unsafe-swiftshader", "--ignore-gpu-blocklist", "--no-first-run", "--no-default-browser-check",

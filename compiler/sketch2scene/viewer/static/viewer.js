@@ -301,6 +301,11 @@ async function main() {
   render();
   statusEl.textContent = "";
 
+  if (!SHOT || params.get("live") === "1") {
+    const events = new EventSource("/events");
+    events.onmessage = (e) => { if (e.data === "reload") location.reload(); };
+    events.onerror = () => { statusEl.textContent = "the viewer server stopped; reload the page when it runs again"; };
+  }
   if (SHOT) {
     const post = (body) => fetch("/report", {method: "POST", body: JSON.stringify(body)});
     listParam("hide").forEach(click);
@@ -313,9 +318,6 @@ async function main() {
     }
     await post({kind: "done", info: {layers: Object.keys(layers), triangles: renderer.info.render.triangles,
                                      textured: terrain.textured, errors: window.__s2sErrors.length}});
-  } else {
-    const events = new EventSource("/events");
-    events.onmessage = (e) => { if (e.data === "reload") location.reload(); };
   }
 }
 
