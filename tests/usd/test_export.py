@@ -224,6 +224,26 @@ def test_blender_puts_everything_where_the_bundle_does(tmp_path, suffix, up):
     assert world_problems(bundle, blender_world(out, tmp_path)) == []
 
 
+def test_blender_world_on_a_compiled_bundle_usd_and_gltf(compiled, tmp_path):
+    """The world-space check on a compiled scene (its procedural assets, water from the
+    labels), through USD (Z up) and the glTF scene (which shares this module's compiled
+    bundle). USD stores point-instancer orientations as half floats (quath, the
+    schema's type): a turned tree's points move by up to ~1.5e-3 of their distance from
+    its pivot, allowed for here."""
+    from sketch2scene.export.gltf_scene import export_gltf
+    from tests.usd.world_oracle import blender_world, world_problems
+
+    bundle = read_bundle(compiled)
+    assert bundle.trees and bundle.prefabs and bundle.water
+    tree_assets = {tp.asset for tp in bundle.tree_prototypes}
+    extent = max(max(np.subtract(a.bounds_max_m, a.bounds_min_m)) for a in bundle.assets if a.id in tree_assets)
+    scale = max([tr.height_scale for tr in bundle.trees] + [tr.width_scale for tr in bundle.trees])
+    export_usd(bundle, tmp_path / "s.usdc", UsdOptions(up_axis="z"))
+    assert world_problems(bundle, blender_world(tmp_path / "s.usdc", tmp_path), parts_tol_m=2e-3 + 1.5e-3 * extent * scale) == []
+    export_gltf(bundle, tmp_path / "s.glb")
+    assert world_problems(bundle, blender_world(tmp_path / "s.glb", tmp_path), parts_are_meshes=True) == []
+
+
 def test_every_prim_is_typed(tmp_path):
     from pxr import Usd
 

@@ -100,7 +100,7 @@ def match_parts(expected: list, got: list[np.ndarray]) -> float:
 
 
 def world_problems(bundle, report: dict, terrain_prefix: str = "tile_", tol_m: float = 2e-3,
-                   parts_are_meshes: bool = False) -> list[str]:
+                   parts_are_meshes: bool = False, parts_tol_m: float | None = None) -> list[str]:
     """Everything in Blender's report that is not where the bundle puts it. Prefab and
     tree parts are Blender's instances (USD: collection instances, point instancers)
     or, with parts_are_meshes (glTF: nodes and GPU instances become mesh objects), the
@@ -132,7 +132,7 @@ def world_problems(bundle, report: dict, terrain_prefix: str = "tile_", tol_m: f
         got_parts += [np.concatenate([v["lo"], v["hi"]]) for k, v in report["meshes"].items()
                       if not k.startswith(terrain_prefix) and k not in want["water"]]
     err = match_parts(want["parts"], got_parts)
-    if err > tol_m:
+    if err > (tol_m if parts_tol_m is None else parts_tol_m):
         problems.append(f"prefab/tree parts: {len(got_parts)} instanced in Blender, {len(want['parts'])} expected; "
                         f"worst bound error {err:.4f} m")
     return problems
