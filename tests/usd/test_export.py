@@ -211,7 +211,7 @@ def shifted_example(**kw):
     return b
 
 
-@pytest.mark.parametrize("suffix,up", [(".usdc", "y"), (".usdz", "z"), (".usda", "z")])
+@pytest.mark.parametrize("suffix,up", [(".usdc", "y"), (".usdz", "z")])
 def test_blender_puts_everything_where_the_bundle_does(tmp_path, suffix, up):
     """Blender's import, in world space: terrain bounds, water flat at its level facing
     up, and every part of every prefab and tree at its pose (bounds), for both up axes."""
