@@ -15,7 +15,8 @@ THREE := three@0.187.0
 $(STAMP): pyproject.toml Makefile | system-tools-demo
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -e '.[test,understand]'
+	# Not --quiet: the first install downloads hundreds of MB (torch); pip's lines show it is working.
+	$(PY) -m pip install --progress-bar off -e '.[test,understand]'
 	# The Khronos glTF-Validator, used by the asset tests, and three.js for the viewer.
 	mkdir -p $(VENV)/node && npm install --silent --no-audit --no-fund --prefix $(VENV)/node $(GLTF_VALIDATOR) $(THREE)
 	# numba compiles the kernels once, here, with progress lines; later runs load them.
@@ -29,7 +30,7 @@ BLENDER_STAMP := $(BLENDER_VENV)/.installed
 
 $(BLENDER_STAMP):
 	test -x $(BLENDER_VENV)/bin/python || $(PYTHON) -m venv $(BLENDER_VENV)
-	$(BLENDER_VENV)/bin/python -m pip install --quiet bpy==4.5.3
+	$(BLENDER_VENV)/bin/python -m pip install --progress-bar off bpy==4.5.3
 	touch $(BLENDER_STAMP)
 
 # The Debian packages each target uses (Mono, Node.js, Chromium, ...): installed when
@@ -53,6 +54,7 @@ bench: system-tools-bench $(STAMP)
 	$(PY) -m pip install --quiet -e '.[test,understand,bench]'
 	$(PY) bench/run.py --out $(BENCH_OUT) $(if $(PUBLISH),--publish)
 	$(PY) bench/rugged_sweep.py $(if $(PUBLISH),,--out $(BENCH_OUT) --doc $(BENCH_OUT)/benchmarks-rugged.md)
+	$(PY) bench/messy_sketches.py $(if $(PUBLISH),,--out $(BENCH_OUT)/messy-sketches.json)
 
 # `make bench` writes under build/bench; `make bench PUBLISH=1` writes the results into
 # the source tree too (bench/results/, docs/benchmarks*.md), for a commit.
