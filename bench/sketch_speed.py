@@ -24,17 +24,19 @@ from sketch2scene.sketch.files import load_sketch
 SKETCH = Path(__file__).parents[1] / "examples" / "sketches" / "river-village.png"
 
 
-def build_s(size_m: float, via_image: bool) -> tuple[float, dict]:
+def build_s(size_m: float, via_image: bool) -> tuple[float, float, dict]:
+    """(wall s, CPU s of this process, stage timings) of one build."""
     grid, render = sketch_resolutions(size_m)
     opts = SketchOptions(seed=0, prompt="a village by a river", terrain_size_m=size_m, grid_resolution=grid,
                          render_px=render, via_image=via_image)
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     result = compile_sketch(load_sketch(SKETCH, opts), opts)
-    return time.perf_counter() - t0, result.timings_s
+    return time.perf_counter() - t0, time.process_time() - c0, result.timings_s
 
 
-def progress_gaps(size_m: float) -> tuple[float, float, int]:
-    """(wall s, largest gap between stderr lines s, lines) of the CLI at size_m."""
+def progress_gaps(size_m: float) -> tuple[float, float, int, float]:
+    """(wall s, largest gap between stderr lines s, lines, seconds to the first
+    line: the interpreter and imports) of the CLI at size_m."""
     with tempfile.TemporaryDirectory() as tmp:
         cmd = [sys.executable, "-m", "sketch2scene.cli", "sketch", str(SKETCH), "-o", str(Path(tmp) / "b"),
                "--size-m", str(size_m), "--prompt", "a village by a river"]
@@ -46,7 +48,9 @@ def progress_gaps(size_m: float) -> tuple[float, float, int]:
         proc.wait()
         end = time.perf_counter()
         stamps.append(end)
-    return end - t0, max(b - a for a, b in zip(stamps, stamps[1:])), len(stamps) - 2
+    lines = stamps[1:-1]
+    gaps = [b - a for a, b in zip(lines, lines[1:])] + [end - lines[-1]] if lines else [end - t0]
+    return end - t0, max(gaps), len(lines), (lines[0] - t0) if lines else end - t0
 
 
 def main() -> int:
@@ -56,17 +60,20 @@ def main() -> int:
     ap.add_argument("--progress-size", type=float, default=1000.0)
     args = ap.parse_args()
     build_s(200.0, False)  # warm-up
-    via = {s: build_s(s, True)[0] for s in args.via_sizes}
-    print("| size | grid | direct | stages (direct) | via image | via / direct | direct s/ha |")
-    print("|---|---|---|---|---|---|---|")
+    via = {s: build_s(s, True) for s in args.via_sizes}
+    print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores; CPU = this process's CPU seconds")
+    print("| size | grid | direct wall | direct CPU | stages (direct, wall) | via image wall / CPU | via / direct (wall, CPU) | direct CPU s/ha |")
+    print("|---|---|---|---|---|---|---|---|")
     for s in args.sizes:
-        t, stages = build_s(s, False)
+        t, cpu, stages = build_s(s, False)
         top = ", ".join(f"{k} {v:.1f}" for k, v in sorted(stages.items(), key=lambda kv: -kv[1])[:4])
         v = via.get(s)
-        print(f"| {s:.0f} m | {sketch_resolutions(s)[0]} | {t:.2f} s | {top} | "
-              f"{f'{v:.1f} s' if v else '-'} | {f'{v / t:.1f}x' if v else '-'} | {t / (s * s / 1e4):.3f} |", flush=True)
-    wall, gap, lines = progress_gaps(args.progress_size)
-    print(f"\nCLI at {args.progress_size:.0f} m: {wall:.1f} s, {lines} progress lines, largest gap {gap:.2f} s")
+        print(f"| {s:.0f} m | {sketch_resolutions(s)[0]} | {t:.2f} s | {cpu:.2f} s | {top} | "
+              f"{f'{v[0]:.1f} s / {v[1]:.1f} s' if v else '-'} | {f'{v[0] / t:.1f}x, {v[1] / cpu:.1f}x' if v else '-'} | "
+              f"{cpu / (s * s / 1e4):.3f} |", flush=True)
+    wall, gap, lines, first = progress_gaps(args.progress_size)
+    print(f"\nCLI at {args.progress_size:.0f} m: {wall:.1f} s, {lines} progress lines, largest gap {gap:.2f} s "
+          f"after the first line ({first:.1f} s after start: interpreter and imports)")
     return 0
 
 

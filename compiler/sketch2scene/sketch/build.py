@@ -34,6 +34,7 @@ from .world import SketchWorld, build_relief, build_world
 # The direct route renders its concept image for the previews only: the contact
 # sheet shows it 384 px high, so a side of 1024 px keeps it sharp there.
 CONCEPT_PREVIEW_PX = 1024
+CONCEPT_MIN_CELLS = 512
 
 if TYPE_CHECKING:  # the pipeline imports the whole compiler; load it only when building
     from ..pipeline import CompileResult
@@ -126,9 +127,12 @@ def _concept(built: SketchWorld, layout: GroundLayout, max_px: int | None = None
         k = max(view.width_px, view.height_px) / max_px
         w, h = max(1, int(round(view.width_px / k))), max(1, int(round(view.height_px / k)))
         view = View(view.azimuth_deg, view.elevation_deg, view.pixel_size_m * view.width_px / w, view.center_m, w, h)
-    # Terrain vertices about as dense as the pixels (a power of two dividing the grid).
-    step = 1
-    while (world.heights_m.shape[0] - 1) % (2 * step) == 0 and 2 * step * world.cell_m <= 1.1 * view.pixel_size_m:
+    # Terrain vertices about as dense as the pixels, or at least 512 cells a side (a
+    # power of two dividing the grid): the relief is smooth at that scale, and the
+    # classes still come from every vertex.
+    cells, step = world.heights_m.shape[0] - 1, 1
+    while cells % (2 * step) == 0 and (2 * step * world.cell_m <= 1.1 * view.pixel_size_m
+                                       or cells // (2 * step) >= CONCEPT_MIN_CELLS):
         step *= 2
     return render_image(world, view, step)
 

@@ -94,41 +94,65 @@ def _skirt_mesh(world: World) -> trimesh.Trimesh:
     return trimesh.Trimesh(verts, faces, process=False)
 
 
-@functools.lru_cache(maxsize=1)
-def _unit_sphere() -> trimesh.Trimesh:
-    return trimesh.creation.icosphere(subdivisions=2, radius=1.0)
+@dataclass(frozen=True)
+class Mesh:
+    """Triangles as the ray caster reads them: vertices (V, 3) m, faces (F, 3) int."""
+
+    vertices: np.ndarray
+    faces: np.ndarray
 
 
-def object_mesh(obj: WorldObject) -> trimesh.Trimesh:
-    """The object's shape in world coordinates (meters)."""
+_UP = trimesh.transformations.rotation_matrix(-np.pi / 2, [1, 0, 0])  # trimesh's z axis -> +y
+
+
+@functools.lru_cache(maxsize=None)
+def _unit_part(kind: str) -> Mesh:
+    """Unit cylinder (8 sections), cone (12) or icosphere (2 subdivisions): a tree's
+    parts are these, scaled and moved (the same floats trimesh.creation gives at size)."""
+    m = {"cylinder": lambda: trimesh.creation.cylinder(radius=1.0, height=1.0, sections=8),
+         "cone": lambda: trimesh.creation.cone(radius=1.0, height=1.0, sections=12),
+         "sphere": lambda: trimesh.creation.icosphere(subdivisions=2, radius=1.0)}[kind]()
+    return Mesh(np.array(m.vertices), np.array(m.faces))
+
+
+def _upright(kind: str, radius: float, height: float, at) -> np.ndarray:
+    """Vertices of a unit cylinder or cone scaled to radius and height, turned upright, moved to at."""
+    v = _unit_part(kind).vertices * (radius, radius, height)
+    return trimesh.transformations.transform_points(v, _UP) + np.asarray(at, dtype=np.float64)
+
+
+def _box_mesh(obj: WorldObject) -> Mesh:
     x, y, z = obj.position_m
-    if obj.shape in ("box", "deck"):
-        w, d = obj.size_m
-        sink = BOX_SINK_M if obj.shape == "box" else 0.0  # a deck floats
-        box = trimesh.creation.box((w, obj.height_m + sink, d))
-        # trimesh is right-handed in math terms; build the rotation from the same
-        # corner formula as the footprint: local x -> (cos, -sin), local z -> (sin, cos).
-        c, s = math.cos(obj.yaw_rad), math.sin(obj.yaw_rad)
-        m = np.eye(4)
-        m[:3, :3] = [[c, 0, s], [0, 1, 0], [-s, 0, c]]
-        m[:3, 3] = (x, y + (obj.height_m - sink) / 2, z)
-        box.apply_transform(m)
-        return box
+    w, d = obj.size_m
+    sink = BOX_SINK_M if obj.shape == "box" else 0.0  # a deck floats
+    box = trimesh.creation.box((w, obj.height_m + sink, d))
+    # trimesh is right-handed in math terms; build the rotation from the same
+    # corner formula as the footprint: local x -> (cos, -sin), local z -> (sin, cos).
+    c, s = math.cos(obj.yaw_rad), math.sin(obj.yaw_rad)
+    m = np.eye(4)
+    m[:3, :3] = [[c, 0, s], [0, 1, 0], [-s, 0, c]]
+    m[:3, 3] = (x, y + (obj.height_m - sink) / 2, z)
+    box.apply_transform(m)
+    return Mesh(np.array(box.vertices), np.array(box.faces))
+
+
+def _tree_mesh(obj: WorldObject) -> Mesh:
+    x, y, z = obj.position_m
     crown_r = obj.size_m[0] / 2
     trunk_h = obj.height_m * (0.7 if obj.crown == "palm" else 0.35)
-    trunk = trimesh.creation.cylinder(radius=0.35, height=trunk_h + 1.0, sections=8)
-    trunk.apply_transform(trimesh.transformations.rotation_matrix(-np.pi / 2, [1, 0, 0]))
-    trunk.apply_translation((x, y + (trunk_h - 1.0) / 2, z))
+    trunk = _upright("cylinder", 0.35, trunk_h + 1.0, (x, y + (trunk_h - 1.0) / 2, z))
     if obj.crown in ("round", "palm"):  # a round crown filling the height above the trunk
         crown_h = obj.height_m - trunk_h
-        unit = _unit_sphere()
-        crown = trimesh.Trimesh(unit.vertices * (crown_r, crown_h / 2, crown_r) + (x, y + trunk_h + crown_h / 2, z),
-                                unit.faces, process=False)
+        sphere = _unit_part("sphere")
+        crown, crown_faces = sphere.vertices * (crown_r, crown_h / 2, crown_r) + (x, y + trunk_h + crown_h / 2, z), sphere.faces
     else:
-        crown = trimesh.creation.cone(radius=crown_r, height=obj.height_m - trunk_h, sections=12)
-        crown.apply_transform(trimesh.transformations.rotation_matrix(-np.pi / 2, [1, 0, 0]))
-        crown.apply_translation((x, y + trunk_h, z))
-    return trimesh.util.concatenate([trunk, crown])
+        crown, crown_faces = _upright("cone", crown_r, obj.height_m - trunk_h, (x, y + trunk_h, z)), _unit_part("cone").faces
+    return Mesh(np.concatenate([trunk, crown]), np.concatenate([_unit_part("cylinder").faces, crown_faces + len(trunk)]))
+
+
+def object_mesh(obj: WorldObject) -> Mesh:
+    """The object's shape in world coordinates (meters)."""
+    return _box_mesh(obj) if obj.shape in ("box", "deck") else _tree_mesh(obj)
 
 
 def scene_meshes(world: World) -> tuple[list, list]:
