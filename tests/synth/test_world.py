@@ -39,6 +39,42 @@ def test_fixed_seeds_give_the_recorded_scene_bytes(tmp_path, name):
     assert got == expected
 
 
+# sha256[:16] of every file of the bundle a fixed synthetic scene compiles to,
+# recorded before the world package existed: moving the generator and renderer,
+# and the sketch's direct route, leave the scene-folder compile path as it was. A
+# change of the compiler meant to change bundles updates these deliberately (the
+# assertion prints the new ones).
+COMPILED = (dict(size_px=224, grid_resolution=129, seed=3, n_buildings=3, n_trees=6), {
+        "assets/pebble_b2ce7230.glb": "b2ce7230231e7950", "assets/tree_broadleaf_b4af3917.glb": "b4af3917c4cba408",
+        "build-report.json": "96adaf1583a8a960", "details/flowers.png": "4454743b33249cb1",
+        "details/grass.png": "febd355b1a25566f", "details/pebbles.png": "92eee48c71723412",
+        "manifest.json": "e25fcdb6619a718a", "placements.json": "52607e840001a992",
+        "previews/contact-sheet.png": "013cd20fd7b8a30b", "previews/heightmap.png": "747ee538b9d0b838",
+        "previews/placements.png": "8c3a14224f9a8c5c", "previews/render.png": "d177bff886e30905",
+        "previews/splat.png": "fe7a1e2e59a20841", "terrain/heightmap.r16": "923dcdab2342254c",
+        "terrain/splat_0.png": "2733fcc428f171d7", "terrain/splat_1.png": "a643157a23b432c3",
+        "textures/0_grass_albedo.png": "1f775d2dca5f8131", "textures/0_grass_normal.png": "41d004d4f1073175",
+        "textures/1_rock_albedo.png": "59600a5f3926cf6d", "textures/1_rock_normal.png": "ff22d42b6392bc8d",
+        "textures/2_sand_albedo.png": "0babbea23df7c94c", "textures/2_sand_normal.png": "4df8000bf4e66de5",
+        "textures/3_snow_albedo.png": "c7ba3cc7e64a360d", "textures/3_snow_normal.png": "b977f754beaae755",
+        "textures/4_road_albedo.png": "9fbceb4e2abdd2d5", "textures/4_road_normal.png": "f94b17f79725d98d",
+        "textures/5_riverbed_albedo.png": "636b254b737d416d", "textures/5_riverbed_normal.png": "ebf126af9868b279",
+        "textures/detail_flowers.png": "c636fa38fc530eb1", "textures/detail_grass.png": "3653d823557f810e",
+})
+
+
+def test_a_fixed_scene_compiles_to_the_recorded_bundle(tmp_path):
+    from sketch2scene.bundle.writer import write_bundle
+    from sketch2scene.pipeline import compile_folder
+
+    options, expected = COMPILED
+    synthesize(tmp_path / "scene", SynthOptions(**options))
+    write_bundle(compile_folder(tmp_path / "scene").bundle, tmp_path / "bundle")
+    got = {p.relative_to(tmp_path / "bundle").as_posix(): hashlib.sha256(p.read_bytes()).hexdigest()[:16]
+           for p in sorted((tmp_path / "bundle").rglob("*")) if p.is_file()}
+    assert got == expected, got
+
+
 @pytest.fixture(scope="module")
 def world():
     return make_world(SynthOptions(grid_resolution=129, seed=4, n_buildings=6, n_trees=20))
