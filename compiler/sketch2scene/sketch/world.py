@@ -13,7 +13,7 @@ land when no tree is drawn. Everything random comes from one seeded generator.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from scipy import ndimage
@@ -295,11 +295,13 @@ def _broad_noise(g: int, rng: np.random.Generator) -> np.ndarray:
     return noise
 
 
-def _relief(grid: _Grid, water: np.ndarray, style: StylePreset, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+def _relief(grid: _Grid, water: np.ndarray, style: StylePreset, rng: np.random.Generator,
+            noise_step: int = 1) -> tuple[np.ndarray, np.ndarray]:
     """(heights_m, distance to water in m), (G, G): broad walkable fBm (the synthetic
-    world's without its finest octaves), banks falling to the water, beds below it."""
+    world's without its finest octaves), banks falling to the water, beds below it.
+    noise_step: the grid is every noise_step-th vertex of a finer one, whose noise it takes."""
     opts, g = grid.opts, grid.shape[0]
-    relief = _broad_noise(g, rng)
+    relief = _broad_noise((g - 1) * noise_step + 1, rng)[::noise_step, ::noise_step]
     relief = (relief - relief.min()) / max(float(np.ptp(relief)), 1e-9) * style.relief_m
     if not water.any():
         return WATER_LEVEL_M + opts.shore_rise_m + relief, np.full(grid.shape, np.inf)
@@ -480,7 +482,7 @@ class _Ground:
     invented: list
 
 
-def _shape_ground(layout: GroundLayout, opts: SketchOptions) -> _Ground:
+def _shape_ground(layout: GroundLayout, opts: SketchOptions, noise_step: int = 1) -> _Ground:
     """Water, relief, lots and roads, levelled: the first steps of build_world."""
     rng = np.random.default_rng(opts.seed)
     style = pick_style(opts.prompt)
@@ -490,7 +492,7 @@ def _shape_ground(layout: GroundLayout, opts: SketchOptions) -> _Ground:
     invented: list[str] = []
 
     water_drawn, road_drawn, water, road, bridge = _water_roads_bridges(roles, grid, warnings)
-    heights, d_out = _relief(grid, water, style, rng)
+    heights, d_out = _relief(grid, water, style, rng, noise_step)
     lots = _lots(roles, water, grid)
     if not road.any() and not bridge.any() and len(lots) >= 2:
         road, bridge = _invent_roads(lots, water, heights, grid)
@@ -501,10 +503,24 @@ def _shape_ground(layout: GroundLayout, opts: SketchOptions) -> _Ground:
     return _Ground(grid, style, roles, rng, heights, d_out, water, road_drawn, road, bridge, lots, warnings, invented)
 
 
+RELIEF_PASS_CELLS = 512  # the iso warp's first pass shapes the ground on at least this many cells a side
+
+
 def build_relief(layout: GroundLayout, opts: SketchOptions) -> np.ndarray:
     """The heights (float64 (G, G), m) build_world gives the layout, without its
-    labels and objects (what the iso warp's second pass needs of the first)."""
-    return _shape_ground(layout, opts).heights
+    labels and objects: what the iso warp's second pass needs of the first. A grid
+    finer than RELIEF_PASS_CELLS is shaped on every k-th vertex (the same noise
+    there) and interpolated: the warp needs the ground at the sketch's pixels,
+    not at the world's cells."""
+    cells, k = layout.resolution - 1, 1
+    while cells % (2 * k) == 0 and cells // (2 * k) >= RELIEF_PASS_CELLS:
+        k *= 2
+    if k == 1:
+        return _shape_ground(layout, opts).heights
+    coarse = replace(layout, masks=layout.masks[:, ::k, ::k], seen=layout.seen[::k, ::k])
+    heights = _shape_ground(coarse, replace(opts, grid_resolution=coarse.resolution), noise_step=k).heights
+    u = np.arange(layout.resolution) / k
+    return ndimage.map_coordinates(heights, np.meshgrid(u, u, indexing="ij"), order=1, mode="nearest")
 
 
 def _crown(category: str) -> str:
