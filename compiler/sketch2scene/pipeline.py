@@ -67,13 +67,28 @@ def compile_scene(scene: Scene, options: CompileOptions | None = None,
     stage("previews")
     t0 = time.perf_counter()
     cam = scene.camera
+    scene_report = {"width_px": cam.width_px, "height_px": cam.height_px, "classes": scene.classes,
+                    "depth_kind": scene.depth_kind, "seed": options.seed if options.seed is not None else scene.seed,
+                    "prompt": scene.prompt, "input_sha256": scene.input_sha256, "camera": camera_report(cam)}
+    if preview_inputs is None:
+        preview_inputs = {"input image": scene.reference if scene.reference is not None else scene.basemap}
+    bundle = assemble_bundle(terrain, objects, scene_report, warnings, timings, preview_inputs, preview_camera)
+    timings["bundle"] = time.perf_counter() - t0
+    return CompileResult(bundle, terrain, objects, warnings, timings)
+
+
+def camera_report(cam) -> dict:
+    """The build report's record of an OrthoCamera (degrees, meters, rounded)."""
+    return {"azimuth_deg": round(math.degrees(cam.azimuth_rad), 6), "elevation_deg": round(math.degrees(cam.elevation_rad), 6),
+            "pixel_size_m": round(cam.pixel_size_m, 9), "center_m": [round(v, 6) for v in cam.center_m]}
+
+
+def assemble_bundle(terrain: TerrainResult, objects: ObjectsResult, scene_report: dict, warnings: list[Problem],
+                    timings: dict[str, float], preview_inputs: dict | None, preview_camera) -> Bundle:
+    """The bundle model of a compiled terrain and its objects, with the build report
+    (scene_report as its "scene", the stages so far, counts) and the previews."""
     report = {
-        "scene": {"width_px": cam.width_px, "height_px": cam.height_px, "classes": scene.classes,
-                  "depth_kind": scene.depth_kind, "seed": options.seed if options.seed is not None else scene.seed,
-                  "prompt": scene.prompt, "input_sha256": scene.input_sha256,
-                  "camera": {"azimuth_deg": round(math.degrees(cam.azimuth_rad), 6),
-                             "elevation_deg": round(math.degrees(cam.elevation_rad), 6),
-                             "pixel_size_m": round(cam.pixel_size_m, 9), "center_m": [round(v, 6) for v in cam.center_m]}},
+        "scene": scene_report,
         "stages": list(timings) + ["bundle"],
         **terrain.report,
         "objects": objects.report,
@@ -86,11 +101,8 @@ def compile_scene(scene: Scene, options: CompileOptions | None = None,
     report["counts"] = {"prefabs": len(bundle.prefabs), "trees": len(bundle.trees), "detail_layers": len(bundle.details),
                         "water_bodies": len(bundle.water), "terrain_layers": len(bundle.terrain.layers),
                         "assets": len(bundle.assets), "warnings": len(warnings)}
-    if preview_inputs is None:
-        preview_inputs = {"input image": scene.reference if scene.reference is not None else scene.basemap}
     bundle.blobs.update(previews(bundle, preview_inputs, camera=preview_camera))
-    timings["bundle"] = time.perf_counter() - t0
-    return CompileResult(bundle, terrain, objects, warnings, timings)
+    return bundle
 
 
 def compile_folder(scene_dir: Path, options: CompileOptions | None = None,

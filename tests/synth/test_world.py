@@ -3,7 +3,6 @@ road and objects keep their own rules, and fixed seeds give the bytes recorded
 before the world model and renderer moved to the world package."""
 import hashlib
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest

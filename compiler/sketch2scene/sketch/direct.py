@@ -16,18 +16,16 @@ from pathlib import Path
 import numpy as np
 from scipy import ndimage
 
-from .. import __version__
 from ..assets import procedural
 from ..assets.catalog import load_asset_catalog, pick_asset
 from ..bundle.codecs import quantize_heights
-from ..bundle.model import Bundle, Prefab, Terrain, TreeInstance, TreePrototype
+from ..bundle.model import Prefab, Terrain, TreeInstance, TreePrototype
 from ..defaults import CompileOptions, TerrainOptions
 from ..errors import Problem
 from ..frame import yaw_to_unity_quat
 from ..geometry.camera import OrthoCamera
 from ..objects.categories import load_category_map
 from ..objects.compile import ObjectsResult, _AssetStore, _details, category_rule
-from ..previews import previews
 from ..terrain.calibrate import Calibration
 from ..terrain.compile import TerrainResult, ground_sampler
 from ..terrain.grid import TerrainGrid
@@ -104,8 +102,7 @@ def _tint(color) -> tuple[float, float, float]:
     return tuple(float(v) for v in np.clip(c / max(float(c.max()), 1e-6), 0, 1))
 
 
-def place_objects(world: World, terrain: TerrainResult, overrides: dict, user_assets: list, seed: int,
-                  clearance_m: float) -> ObjectsResult:
+def place_objects(world: World, terrain: TerrainResult, overrides: dict, user_assets: list, seed: int) -> ObjectsResult:
     """The world's objects as the bundle's prefabs (buildings, bridges, props) and
     trees, standing on the finished terrain; then the detail layers."""
     result = ObjectsResult()
@@ -136,7 +133,7 @@ def place_objects(world: World, terrain: TerrainResult, overrides: dict, user_as
                                              rotation_rad=rot, color_srgb=_tint(obj.color)))
             counts["tree"] = counts.get("tree", 0) + 1
             continue
-        prefab = _prefab(obj, rule.get("archetype", "prop"), ground, store, user_assets, clearance_m)
+        prefab = _prefab(obj, rule.get("archetype", "prop"), ground, store, user_assets)
         result.prefabs.append(prefab)
         counts[rule.get("archetype", "prop")] = counts.get(rule.get("archetype", "prop"), 0) + 1
     result.timings_s["objects"] = time.perf_counter() - t0
@@ -147,8 +144,9 @@ def place_objects(world: World, terrain: TerrainResult, overrides: dict, user_as
     return result
 
 
-def _prefab(obj: WorldObject, archetype: str, ground, store: _AssetStore, user_assets: list, clearance_m: float) -> Prefab:
-    """One prefab of a box or deck object: its footprint, yaw and height as built."""
+def _prefab(obj: WorldObject, archetype: str, ground, store: _AssetStore, user_assets: list) -> Prefab:
+    """One prefab of a box or deck object: its footprint, yaw and height as built
+    (a deck at its own height: the world set its clearance over the water)."""
     x, y, z = obj.position_m
     w, d = obj.size_m
     h = obj.height_m
@@ -189,7 +187,7 @@ def compile_world(world: World, prompt: str, options: CompileOptions | None = No
                   preview_camera: OrthoCamera | None = None, on_stage=None):
     """The bundle model of a world (nothing is written): a CompileResult like the
     image route's, whose report says the route ("source": "world")."""
-    from ..pipeline import CompileResult
+    from ..pipeline import CompileResult, assemble_bundle, camera_report
 
     options = options or CompileOptions()
     stage = on_stage or (lambda name: None)
@@ -203,30 +201,14 @@ def compile_world(world: World, prompt: str, options: CompileOptions | None = No
     user_assets = load_asset_catalog(Path(options.objects.assets_catalog)) if options.objects.assets_catalog else []
     seed = options.seed if options.seed is not None else world.options.seed
     stage("objects")
-    objects = place_objects(world, terrain, overrides, user_assets, seed, options.objects.bridge_clearance_m)
+    objects = place_objects(world, terrain, overrides, user_assets, seed)
     timings.update(objects.timings_s)
     warnings: list[Problem] = list(objects.warnings)
     stage("previews")
     t0 = time.perf_counter()
     cam = preview_camera or world_camera(world)
-    report = {
-        "scene": {"source": "world", "width_px": cam.width_px, "height_px": cam.height_px, "classes": CLASSES,
-                  "depth_kind": None, "seed": seed, "prompt": prompt, "input_sha256": None,
-                  "camera": {"azimuth_deg": round(math.degrees(cam.azimuth_rad), 6),
-                             "elevation_deg": round(math.degrees(cam.elevation_rad), 6),
-                             "pixel_size_m": round(cam.pixel_size_m, 9), "center_m": [round(float(v), 6) for v in cam.center_m]}},
-        "stages": list(timings) + ["bundle"],
-        **terrain.report,
-        "objects": objects.report,
-        "warnings": [w.as_dict() for w in warnings],
-    }
-    bundle = Bundle(terrain=terrain.terrain, generator_version=__version__, water=terrain.water,
-                    prefabs=objects.prefabs, trees=objects.trees, tree_prototypes=objects.tree_prototypes,
-                    details=objects.details, assets=objects.assets,
-                    blobs={**terrain.splat.blobs, **objects.blobs}, report=report)
-    report["counts"] = {"prefabs": len(bundle.prefabs), "trees": len(bundle.trees), "detail_layers": len(bundle.details),
-                        "water_bodies": len(bundle.water), "terrain_layers": len(bundle.terrain.layers),
-                        "assets": len(bundle.assets), "warnings": len(warnings)}
-    bundle.blobs.update(previews(bundle, preview_inputs, camera=cam))
+    scene_report = {"source": "world", "width_px": cam.width_px, "height_px": cam.height_px, "classes": CLASSES,
+                    "depth_kind": None, "seed": seed, "prompt": prompt, "input_sha256": None, "camera": camera_report(cam)}
+    bundle = assemble_bundle(terrain, objects, scene_report, warnings, timings, preview_inputs, cam)
     timings["bundle"] = time.perf_counter() - t0
     return CompileResult(bundle, terrain, objects, warnings, timings)
