@@ -34,7 +34,7 @@ from .world import SketchWorld, build_relief, build_world
 # The direct route renders its concept image for the previews only: the contact
 # sheet shows it 384 px high, so a side of 1024 px keeps it sharp there.
 CONCEPT_PREVIEW_PX = 1024
-CONCEPT_MIN_CELLS = 512
+CONCEPT_MIN_CELLS = 256
 
 if TYPE_CHECKING:  # the pipeline imports the whole compiler; load it only when building
     from ..pipeline import CompileResult
@@ -127,7 +127,7 @@ def _concept(built: SketchWorld, layout: GroundLayout, max_px: int | None = None
         k = max(view.width_px, view.height_px) / max_px
         w, h = max(1, int(round(view.width_px / k))), max(1, int(round(view.height_px / k)))
         view = View(view.azimuth_deg, view.elevation_deg, view.pixel_size_m * view.width_px / w, view.center_m, w, h)
-    # Terrain vertices about as dense as the pixels, or at least 512 cells a side (a
+    # Terrain vertices about as dense as the pixels, or at least 256 cells a side (a
     # power of two dividing the grid): the relief is smooth at that scale, and the
     # classes still come from every vertex.
     cells, step = world.heights_m.shape[0] - 1, 1
