@@ -34,9 +34,10 @@ def build_s(size_m: float, via_image: bool) -> tuple[float, float, dict]:
     return time.perf_counter() - t0, time.process_time() - c0, result.timings_s
 
 
-def progress_gaps(size_m: float) -> tuple[float, float, int, float]:
+def progress_gaps(size_m: float) -> tuple[float, float, int, float, float]:
     """(wall s, largest gap between stderr lines s, lines, seconds to the first
-    line: the interpreter and imports) of the CLI at size_m."""
+    line (the interpreter and imports), seconds from the last line to the exit) of
+    the CLI at size_m."""
     with tempfile.TemporaryDirectory() as tmp:
         cmd = [sys.executable, "-m", "sketch2scene.cli", "sketch", str(SKETCH), "-o", str(Path(tmp) / "b"),
                "--size-m", str(size_m), "--prompt", "a village by a river"]
@@ -49,8 +50,8 @@ def progress_gaps(size_m: float) -> tuple[float, float, int, float]:
         end = time.perf_counter()
         stamps.append(end)
     lines = stamps[1:-1]
-    gaps = [b - a for a, b in zip(lines, lines[1:])] + [end - lines[-1]] if lines else [end - t0]
-    return end - t0, max(gaps), len(lines), (lines[0] - t0) if lines else end - t0
+    gaps = [b - a for a, b in zip(lines, lines[1:])] or [end - t0]
+    return end - t0, max(gaps), len(lines), (lines[0] - t0) if lines else end - t0, (end - lines[-1]) if lines else 0.0
 
 
 def main() -> int:
@@ -58,8 +59,12 @@ def main() -> int:
     ap.add_argument("--sizes", type=float, nargs="+", default=[200.0, 400.0, 1000.0])
     ap.add_argument("--via-sizes", type=float, nargs="+", default=[200.0, 400.0])
     ap.add_argument("--progress-size", type=float, default=1000.0)
+    ap.add_argument("--progress-only", action="store_true", help="only the CLI's progress gaps")
     args = ap.parse_args()
-    build_s(200.0, False)  # warm-up
+    if args.progress_only:
+        args.sizes, args.via_sizes = [], []
+    else:
+        build_s(200.0, False)  # warm-up
     via = {s: build_s(s, True) for s in args.via_sizes}
     print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores; CPU = this process's CPU seconds")
     print("| size | grid | direct wall | direct CPU | stages (direct, wall) | via image wall / CPU | via / direct (wall, CPU) | direct CPU s/ha |")
@@ -71,9 +76,9 @@ def main() -> int:
         print(f"| {s:.0f} m | {sketch_resolutions(s)[0]} | {t:.2f} s | {cpu:.2f} s | {top} | "
               f"{f'{v[0]:.1f} s / {v[1]:.1f} s' if v else '-'} | {f'{v[0] / t:.1f}x, {v[1] / cpu:.1f}x' if v else '-'} | "
               f"{cpu / (s * s / 1e4):.3f} |", flush=True)
-    wall, gap, lines, first = progress_gaps(args.progress_size)
-    print(f"\nCLI at {args.progress_size:.0f} m: {wall:.1f} s, {lines} progress lines, largest gap {gap:.2f} s "
-          f"after the first line ({first:.1f} s after start: interpreter and imports)")
+    wall, gap, lines, first, last = progress_gaps(args.progress_size)
+    print(f"\nCLI at {args.progress_size:.0f} m: {wall:.1f} s, {lines} stderr lines, largest gap between them {gap:.2f} s "
+          f"(first line {first:.1f} s after start: interpreter and imports; exit {last:.1f} s after the last)")
     return 0
 
 
