@@ -190,14 +190,18 @@ def _save_timings(path: str | None, timings: dict[str, float]) -> None:
         Path(path).write_text(json.dumps({k: round(v, 6) for k, v in timings.items()}, indent=2, sort_keys=True) + "\n")
 
 
-def _snapshot(paths: list[Path]) -> dict[str, tuple[int, int]]:
-    """(mtime, size) of each input file; a folder's files, hidden ones excepted."""
+def _snapshot(paths: list[Path], skip: Path | None = None) -> dict[str, tuple[int, int]]:
+    """(mtime, size) of each input file; a folder's files, hidden ones and those under
+    `skip` (the output, should it lie inside an input folder) excepted."""
     out: dict[str, tuple[int, int]] = {}
+    skip = skip.absolute() if skip is not None else None
     for path in paths:
         files = sorted(f for f in path.rglob("*") if f.is_file() and not any(part.startswith(".") for part in
                                                                                 f.relative_to(path).parts)) \
             if path.is_dir() else [path]
         for f in files:
+            if skip is not None and f.absolute().is_relative_to(skip):
+                continue
             try:
                 st = f.stat()
             except OSError:
@@ -215,7 +219,7 @@ def _watch(args, build, inputs: list[Path]) -> int:
     if not getattr(args, "watch", False):
         return build(args)
     server = None
-    seen = _snapshot(inputs)
+    seen = _snapshot(inputs, Path(args.output))
     rc = _build_reporting(args, build)
     try:
         if getattr(args, "serve", False):
@@ -228,11 +232,11 @@ def _watch(args, build, inputs: list[Path]) -> int:
         print(f"watching {', '.join(map(str, inputs))} (Ctrl+C stops)", flush=True)
         while True:
             time.sleep(0.5)
-            now = _snapshot(inputs)
+            now = _snapshot(inputs, Path(args.output))
             if now == seen:
                 continue
             time.sleep(0.3)  # let an editor finish saving
-            now = _snapshot(inputs)
+            now = _snapshot(inputs, Path(args.output))
             changed = sorted(set(now) ^ set(seen) | {k for k in now if k in seen and now[k] != seen[k]})
             seen = now
             print(f"\n{time.strftime('%H:%M:%S')} changed: {', '.join(changed)}; rebuilding", flush=True)
