@@ -90,7 +90,14 @@ def test_trees_as_plain_nodes_for_readers_without_gpu_instancing(shifted, tmp_pa
     assert report["errors"] == 0 and report["warnings"] == 0, report
     gltf = pygltflib.GLTF2.load(str(out))
     assert not gltf.extensionsUsed and not any(n.extensions for n in gltf.nodes)
-    assert world_problems(bundle, blender_world(out, tmp_path), parts_are_meshes=True) == []
+    trees = next(n for n in gltf.nodes if n.name == "Trees")
+    got = np.array([gltf.nodes[k].translation for k in trees.children])
+    np.testing.assert_allclose(got, np.array([tr.position_m for tr in bundle.trees]) * [-1, 1, 1], atol=1e-4)
+    from sketch2scene.assets.gltf_read import read_glb
+
+    tree_asset = next(a for a in bundle.assets if a.id == bundle.tree_prototypes[0].asset)
+    n_parts = len(read_glb(bundle.blobs[tree_asset.path]).primitives)
+    assert [len(gltf.nodes[k].children) for k in trees.children] == [n_parts] * len(bundle.trees)
 
 
 def test_refuses_other_suffixes_and_keeps_old_output(shifted, tmp_path, capsys):
