@@ -26,10 +26,10 @@ from ..defaults import CompileOptions, SketchOptions
 from ..errors import Problem
 from ..previews.maps import PREVIEW_PNG_LEVEL
 from .files import Sketch
-from .fidelity import bundle_masks, fidelity_picture, layout_fidelity
+from .fidelity import bundle_masks, drawing_fidelity, fidelity_picture, layout_fidelity
 from .legend import paint_masks
 from .warp import GroundLayout, warp_to_ground
-from .world import SketchWorld, build_relief, build_world
+from .world import WATER_LEVEL_M, SketchWorld, build_relief, build_world
 
 # The direct route renders its concept image for the previews only: the contact
 # sheet shows it 384 px high, so a side of 1024 px keeps it sharp there.
@@ -53,15 +53,17 @@ class SketchResult:
 def sketch_world(sketch: Sketch, opts: SketchOptions, on_stage: Callable[[str], None] | None = None
                  ) -> tuple[GroundLayout, SketchWorld]:
     """The ground layout of a sketch and the world built on it. An iso sketch is
-    warped twice: the second time over the relief the first layout gives."""
+    warped again over the relief the previous layout gives (opts.iso_warp_passes
+    times), its water strokes sampled at the water's surface level."""
     stage = on_stage or (lambda name: None)
     stage("layout")
-    layout = warp_to_ground(sketch, opts)
-    if opts.view == "iso":
+    iso = opts.view == "iso"
+    layout = warp_to_ground(sketch, opts, water_level_m=WATER_LEVEL_M if iso else None)
+    for _ in range(opts.iso_warp_passes if iso else 0):
         stage("relief")
         heights = build_relief(layout, opts)
         stage("layout")
-        layout = warp_to_ground(sketch, opts, heights)
+        layout = warp_to_ground(sketch, opts, heights, WATER_LEVEL_M)
     stage("world")
     return layout, build_world(layout, opts)
 
@@ -77,9 +79,7 @@ def compile_sketch(sketch: Sketch, opts: SketchOptions, compile_opts: CompileOpt
     layout, built = sketch_world(sketch, opts, stage)
     timings["layout"] = time.perf_counter() - t0
     warnings = list(built.warnings)
-    if sketch.unmatched_px:
-        warnings.append(Problem("S2S-W120", f"{sketch.unmatched_px} inked pixels matched no legend color (read as blank)",
-                                file=sketch.path, actual=sketch.unmatched_px))
+    warnings += sketch.warnings
     compile_opts = replace(compile_opts or CompileOptions(), seed=opts.seed)
     prompt = opts.prompt or f"{built.style.name} scene from a sketch"
     route = _via_image if opts.via_image else _direct
@@ -90,12 +90,15 @@ def compile_sketch(sketch: Sketch, opts: SketchOptions, compile_opts: CompileOpt
     bundle = result.bundle
     got = bundle_masks(bundle, layout)
     fidelity = layout_fidelity(built.intent, got, layout)
+    drawing, drawing_warnings = drawing_fidelity(sketch, layout, got, sum(p.category == "bridge" for p in bundle.prefabs),
+                                                 built.invented)
+    warnings += drawing_warnings
     bundle.blobs["previews/layout-fidelity.png"] = png_bytes(fidelity_picture(built.intent, got, layout), "RGB", PREVIEW_PNG_LEVEL)
     bundle.report["sketch"] = {
         "path": Path(sketch.path).name, "sha256": sketch.sha256, "categories": sketch.categories,
         "view": opts.view, "style": built.style.name, "prompt": opts.prompt, "seed": opts.seed,
         "terrain_size_m": opts.terrain_size_m, "invented": built.invented, "built": built.counts,
-        "layout_fidelity_iou": fidelity,
+        "layout_fidelity_iou": fidelity, "reading": sketch.reading, "drawing_fidelity": drawing,
         "route": "via-image" if opts.via_image else "direct",
     }
     extra = [w.as_dict() for w in warnings]
