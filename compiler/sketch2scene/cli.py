@@ -190,14 +190,18 @@ def _save_timings(path: str | None, timings: dict[str, float]) -> None:
         Path(path).write_text(json.dumps({k: round(v, 6) for k, v in timings.items()}, indent=2, sort_keys=True) + "\n")
 
 
-def _snapshot(paths: list[Path]) -> dict[str, tuple[int, int]]:
-    """(mtime, size) of each input file; a folder's files, hidden ones excepted."""
+def _snapshot(paths: list[Path], skip: Path | None = None) -> dict[str, tuple[int, int]]:
+    """(mtime, size) of each input file; a folder's files, hidden ones and those under
+    `skip` (the output, should it lie inside an input folder) excepted."""
     out: dict[str, tuple[int, int]] = {}
+    skip = skip.absolute() if skip is not None else None
     for path in paths:
         files = sorted(f for f in path.rglob("*") if f.is_file() and not any(part.startswith(".") for part in
                                                                                 f.relative_to(path).parts)) \
             if path.is_dir() else [path]
         for f in files:
+            if skip is not None and f.absolute().is_relative_to(skip):
+                continue
             try:
                 st = f.stat()
             except OSError:
@@ -215,7 +219,7 @@ def _watch(args, build, inputs: list[Path]) -> int:
     if not getattr(args, "watch", False):
         return build(args)
     server = None
-    seen = _snapshot(inputs)
+    seen = _snapshot(inputs, Path(args.output))
     rc = _build_reporting(args, build)
     try:
         if getattr(args, "serve", False):
@@ -228,11 +232,11 @@ def _watch(args, build, inputs: list[Path]) -> int:
         print(f"watching {', '.join(map(str, inputs))} (Ctrl+C stops)", flush=True)
         while True:
             time.sleep(0.5)
-            now = _snapshot(inputs)
+            now = _snapshot(inputs, Path(args.output))
             if now == seen:
                 continue
             time.sleep(0.3)  # let an editor finish saving
-            now = _snapshot(inputs)
+            now = _snapshot(inputs, Path(args.output))
             changed = sorted(set(now) ^ set(seen) | {k for k in now if k in seen and now[k] != seen[k]})
             seen = now
             print(f"\n{time.strftime('%H:%M:%S')} changed: {', '.join(changed)}; rebuilding", flush=True)
@@ -337,7 +341,7 @@ def _sketch_options(args):
     opts = SketchOptions(view=args.view, azimuth_deg=args.azimuth, elevation_deg=args.elevation,
                          terrain_size_m=args.size_m, grid_resolution=grid,
                          render_px=args.render_px if args.render_px is not None else render,
-                         seed=args.seed, prompt=args.prompt or "", via_image=args.via_image)
+                         seed=args.seed, prompt=args.prompt or "", via_image=args.via_image, deskew=args.deskew)
     if not (0 < opts.elevation_deg < 90):
         raise SystemExit(_usage(f"--elevation must be in (0, 90), got {opts.elevation_deg}"))
     if not (10.0 <= opts.terrain_size_m <= 2000.0):
@@ -386,12 +390,12 @@ def cmd_sketch_encode(args) -> int:
     from .defaults import SketchOptions
     from .sketch.files import load_sketch, write_onehot
 
-    sketch = load_sketch(Path(args.sketch), SketchOptions(), Path(args.legend) if args.legend else None)
+    sketch = load_sketch(Path(args.sketch), SketchOptions(deskew=args.deskew), Path(args.legend) if args.legend else None)
     side = write_onehot(sketch, Path(args.output))
     counts = ", ".join(f"{c} {int(m.sum())} px" for c, m in zip(sketch.categories, sketch.masks))
     print(f"wrote {args.output} ({len(sketch.categories)} x {sketch.shape[0]} x {sketch.shape[1]}: {counts}) and {side}")
-    if sketch.unmatched_px:
-        print(f"S2S-W120 SketchColorsUnmatched: {sketch.unmatched_px} inked pixels matched no legend color", file=sys.stderr)
+    for w in sketch.warnings:
+        print(w.format(), file=sys.stderr)
     return 0
 
 
@@ -660,6 +664,7 @@ def build_parser() -> argparse.ArgumentParser:
     sk.add_argument("--view", choices=["iso", "top"], default="iso", help="iso: drawn in the isometric view (default); top: a map, north up")
     sk.add_argument("--legend", help="legend JSON (sketch2scene.legend/1) for other colors or categories")
     sk.add_argument("--channels", help="category list JSON of a one-hot .npy (default: NAME.json beside it)")
+    sk.add_argument("--deskew", action="store_true", help="a photo of paper: map the page's quadrilateral to a rectangle first")
     sk.add_argument("--size-m", type=float, default=200.0, help="terrain side in meters")
     sk.add_argument("--azimuth", type=float, default=45.0, help="iso view azimuth, degrees")
     sk.add_argument("--elevation", type=float, default=35.264, help="iso view elevation, degrees")
@@ -685,6 +690,7 @@ def build_parser() -> argparse.ArgumentParser:
     se.add_argument("sketch", help="sketch PNG in the legend's colors")
     se.add_argument("-o", "--output", required=True, help="NAME.npy; NAME.json gets the channel order")
     se.add_argument("--legend", help="legend JSON (sketch2scene.legend/1; default: the paper's colors)")
+    se.add_argument("--deskew", action="store_true", help="a photo of paper: map the page's quadrilateral to a rectangle first")
     se.set_defaults(func=cmd_sketch_encode)
 
     y = sub.add_parser("synth", help="render a random synthetic scene folder with ground truth")

@@ -1,0 +1,176 @@
+"""The paper under a sketch: its color and its uneven lighting, as a smooth field,
+and the picture white-balanced against it (ink as reflectance: 1 = bare paper).
+
+A phone photo of gray paper under a desk lamp and a PNG drawn on white are read by
+the same classifier after this step: inks are multiplicative (paper color x ink
+transmittance x light), so dividing by the paper field in linear light removes the
+paper's tint, the light's color cast and its falloff at once.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+def srgb_to_linear(v: np.ndarray) -> np.ndarray:
+    v = np.asarray(v, np.float32)
+    return np.where(v <= 0.04045, v / 12.92, ((v + 0.055) / 1.055) ** 2.4)
+
+
+def linear_to_srgb(v: np.ndarray) -> np.ndarray:
+    v = np.clip(v, 0.0, 1.0)
+    return np.where(v <= 0.0031308, v * 12.92, 1.055 * np.power(v, 1 / 2.4) - 0.055)
+
+
+@dataclass
+class Paper:
+    """field_lin: float32 (H, W, 3) linear RGB of bare paper at every pixel; rgb: its
+    mean sRGB 0..255; unevenness: (max - min) / max of its luminance over the page;
+    blocks_used: share of the page's blocks whose paper was seen."""
+
+    field_lin: np.ndarray
+    rgb: tuple[int, int, int]
+    unevenness: float
+    blocks_used: float
+
+
+def _design(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    return np.stack([np.ones_like(u), u, v, u * u, u * v, v * v], axis=-1)
+
+
+def estimate_paper(rgb_u8: np.ndarray, blocks: int = 12, chroma_max: float = 22.0) -> Paper:
+    """Paper field of an sRGB uint8 (H, W, 3) picture. Each block of a blocks x blocks
+    grid votes the bright end (85th percentile of lightness) of its low-chroma
+    pixels; a quadratic surface per linear channel is fitted to the votes' bright
+    envelope."""
+    from skimage.color import rgb2lab
+
+    h, w = rgb_u8.shape[:2]
+    step = max(1, int(max(h, w) // 192))
+    small = rgb_u8[::step, ::step].astype(np.float32) / 255.0
+    lab = rgb2lab(small)
+    chroma = np.hypot(lab[..., 1], lab[..., 2])
+    sh, sw = small.shape[:2]
+    lin = srgb_to_linear(small)
+    us, vs, votes = [], [], []
+    n_blocks = 0
+    for bi in range(blocks):
+        for bj in range(blocks):
+            r0, r1 = bi * sh // blocks, (bi + 1) * sh // blocks
+            c0, c1 = bj * sw // blocks, (bj + 1) * sw // blocks
+            if r1 <= r0 or c1 <= c0:
+                continue
+            n_blocks += 1
+            L = lab[r0:r1, c0:c1, 0]
+            ok = chroma[r0:r1, c0:c1] < chroma_max
+            if ok.sum() < 0.15 * ok.size:
+                continue
+            cut = np.percentile(L[ok], 85)
+            sel = ok & (L >= cut - 1.0)
+            votes.append(lin[r0:r1, c0:c1][sel].mean(axis=0))
+            us.append(((c0 + c1) / 2) / sw - 0.5)
+            vs.append(((r0 + r1) / 2) / sh - 0.5)
+    yy, xx = np.mgrid[0:h, 0:w].astype(np.float32)
+    if len(votes) < 6:  # no paper seen: take the picture as white-balanced already
+        field = np.ones((h, w, 3), np.float32)
+        return Paper(field, (255, 255, 255), 0.0, len(votes) / max(n_blocks, 1))
+    A = _design(np.array(us), np.array(vs))
+    y = np.array(votes)
+    # Light falls off smoothly (at most ~12% a block): a vote far darker than a nearby
+    # block's allows is ink covering the block (a large gray area), not paper.
+    lum = y @ np.array([0.2126, 0.7152, 0.0722])
+    pos = np.stack([us, vs], -1) * blocks
+    d = np.linalg.norm(pos[:, None] - pos[None], axis=-1)
+    allowed = (lum[None, :] * 0.88 ** d).max(axis=1)
+    valid = lum >= 0.97 * allowed
+    if valid.sum() >= 6:
+        A, y = A[valid], y[valid]
+    # Paper is the bright envelope: asymmetric least squares (votes above the surface
+    # weigh 0.9, below 0.1), so blocks under a gray road, a wash of ink or a page
+    # mostly shaded gray do not pull the paper down.
+    wgt = np.ones(len(y))
+    for _ in range(12):
+        sw_ = np.sqrt(wgt)[:, None]
+        coef, *_ = np.linalg.lstsq(A * sw_, y * sw_, rcond=None)
+        above = (y - A @ coef).mean(axis=1) >= 0
+        wgt = np.where(above, 0.9, 0.1)
+    field = _design(xx / w - 0.5, yy / h - 0.5) @ coef
+    field = np.clip(field.astype(np.float32), 0.02, 1.0)
+    lum = field @ np.array([0.2126, 0.7152, 0.0722], np.float32)
+    mean_rgb = tuple(int(round(float(v) * 255)) for v in linear_to_srgb(field.reshape(-1, 3).mean(axis=0)))
+    return Paper(field, mean_rgb, float((lum.max() - lum.min()) / max(lum.max(), 1e-6)), len(votes) / max(n_blocks, 1))
+
+
+def white_balance(rgb_u8: np.ndarray, paper: Paper) -> np.ndarray:
+    """sRGB float32 (H, W, 3) 0..1 of the picture on white paper under even light.
+    A picture already on white (within 3%) is left as it is, so clean digital
+    sketches keep their exact colors."""
+    srgb = rgb_u8.astype(np.float32) / 255.0
+    if paper.unevenness < 0.03 and min(paper.rgb) >= 247:
+        return srgb
+    return linear_to_srgb(srgb_to_linear(srgb) / paper.field_lin).astype(np.float32)
+
+
+def find_page(rgb_u8: np.ndarray) -> np.ndarray | None:
+    """The page's corners in a photo of paper on another ground (the color the
+    picture's border shows): float (4, 2) x, y px (top-left, top-right, bottom-right,
+    bottom-left), or None when no quadrilateral covers at least a fifth of it."""
+    import cv2
+
+    h, w = rgb_u8.shape[:2]
+    step = max(1, int(max(h, w) // 512))
+    from scipy import ndimage
+
+    small = cv2.GaussianBlur(np.ascontiguousarray(rgb_u8[::step, ::step]), (5, 5), 0).astype(np.float32)
+    # The ground around the page is what the picture's border shows: pixels like it,
+    # connected to the border, are ground; the rest is the page.
+    border = np.concatenate([small[:4].reshape(-1, 3), small[-4:].reshape(-1, 3),
+                             small[:, :4].reshape(-1, 3), small[:, -4:].reshape(-1, 3)])
+    ground = np.median(border, axis=0)
+    spread = np.median(np.abs(border - ground).sum(axis=1))
+    like = np.abs(small - ground).sum(axis=-1) <= 3.0 * spread + 30.0
+    lab, _ = ndimage.label(like)
+    edge_labels = np.unique(np.concatenate([lab[0], lab[-1], lab[:, 0], lab[:, -1]]))
+    outside = np.isin(lab, edge_labels[edge_labels > 0])
+    mask = (~outside).astype(np.uint8) * 255
+    mask = cv2.morphologyEx(mask, cv2.MORPH_CLOSE, np.ones((9, 9), np.uint8))
+    contours, _ = cv2.findContours(mask, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
+    if not contours:
+        return None
+    page = max(contours, key=cv2.contourArea)
+    hull = cv2.convexHull(page)
+    if cv2.contourArea(hull) < 0.2 * mask.size or cv2.contourArea(hull) > 0.98 * mask.size:
+        return None  # no page, or the page fills the picture (nothing to correct)
+    quad = cv2.approxPolyDP(hull, 0.02 * cv2.arcLength(hull, True), True).reshape(-1, 2).astype(np.float64)
+    if len(quad) != 4:
+        return None
+    inside = mask > 0
+    lum = small.mean(axis=-1)
+    if np.median(lum[~inside]) > 0.8 * np.percentile(lum[inside], 75):
+        return None  # the "ground" is as light as the page: a drawing on paper, not a page on a desk
+    s, d = quad.sum(axis=1), quad[:, 0] - quad[:, 1]
+    quad = np.array([quad[np.argmin(s)], quad[np.argmax(d)], quad[np.argmax(s)], quad[np.argmin(d)]]) * step
+    sides = np.linalg.norm(quad - np.roll(quad, 1, axis=0), axis=1)
+    if sides.min() < 0.1 * max(h, w):
+        return None
+    return quad
+
+
+def deskew(rgb_u8: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
+    """(the page as a rectangle, its corners in the photo) or (the picture, None)
+    when no page is found. The rectangle's sides are the quadrilateral's longer
+    opposite sides, so no drawn detail is lost."""
+    import cv2
+
+    quad = find_page(rgb_u8)
+    if quad is None:
+        return rgb_u8, None
+    tl, tr, br, bl = quad
+    out_w = int(round(max(np.linalg.norm(tr - tl), np.linalg.norm(br - bl))))
+    out_h = int(round(max(np.linalg.norm(bl - tl), np.linalg.norm(br - tr))))
+    dst = np.array([(0, 0), (out_w - 1, 0), (out_w - 1, out_h - 1), (0, out_h - 1)], np.float32)
+    m = cv2.getPerspectiveTransform(quad.astype(np.float32), dst)
+    page = cv2.warpPerspective(np.ascontiguousarray(rgb_u8), m, (out_w, out_h), flags=cv2.INTER_LINEAR,
+                               borderMode=cv2.BORDER_REPLICATE)
+    return page, quad
