@@ -225,7 +225,31 @@ def _remove_leftovers(parent: Path) -> None:
         except OSError:
             continue
         if ours:
-            shutil.rmtree(path, ignore_errors=True)
+            _remove_ours(path)
+
+
+def _remove_ours(path: Path) -> None:
+    """Remove one of our temporary folders so that a kill at any moment leaves it
+    recognizable: the marker is written first and removed last."""
+    try:
+        (path / _PARTIAL_MARKER).write_bytes(b"")
+    except OSError:
+        pass
+    try:
+        entries = list(os.scandir(path))
+    except OSError:
+        return
+    for e in entries:
+        if e.name == _PARTIAL_MARKER:
+            continue
+        try:
+            if e.is_dir(follow_symlinks=False):
+                shutil.rmtree(e.path, ignore_errors=True)
+            else:
+                os.unlink(e.path)
+        except OSError:
+            pass
+    shutil.rmtree(path, ignore_errors=True)
 
 
 def _umask() -> int:
@@ -297,7 +321,7 @@ def _staged(target: Path, rule: dict):
             _swap_in(source, target, tmp)
             _fsync_dir(target.parent)
         finally:
-            shutil.rmtree(tmp, ignore_errors=True)
+            _remove_ours(tmp)
 
 
 class _Stage:
@@ -350,7 +374,7 @@ def _swap_in(source: Path, target: Path, tmp: Path) -> None:
         except BaseException:
             os.rename(old, target)
             raise
-        shutil.rmtree(old, ignore_errors=True)
+        _remove_ours(old)
         return
     os.replace(source, target)
 
