@@ -31,10 +31,13 @@ def score_bundle(path: str, truth, grid: int, seed: int) -> dict:
     from sketch2scene.sketch.fidelity import bundle_masks
     from sketch2scene.sketch.files import Sketch, load_sketch
     from sketch2scene.sketch.warp import warp_to_ground
-    from sketch2scene.synth.messy import CATEGORIES
+    from sketch2scene.synth.messy import CATEGORIES, _resized
 
-    opts = SketchOptions(view="top", grid_resolution=grid, seed=seed)
-    result = compile_sketch(load_sketch(Path(path), opts), opts)
+    opts = SketchOptions(view="top", grid_resolution=grid, seed=seed, deskew="page_quad" in truth.notes)
+    sketch = load_sketch(Path(path), opts)
+    if sketch.shape != truth.masks["water"].shape:  # a deskewed photo: the page at the size it was read
+        truth = _resized(truth, sketch.shape)
+    result = compile_sketch(sketch, opts)
     got = bundle_masks(result.compile.bundle, result.layout)
     names = list(CATEGORIES)
     t = warp_to_ground(Sketch(path, names, np.stack([truth.masks[c] for c in names]), ""), opts)
