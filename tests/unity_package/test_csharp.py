@@ -145,3 +145,25 @@ def test_csharp_reads_and_validates_heightmap_copies(build, tmp_path):
 
 def test_usage_error_exits_2(build):
     assert tool(build, "frobnicate").returncode == 2
+
+
+@pytest.mark.parametrize("kind", ["fifo", "folder", "dev-zero-link", "unlisted-fifo", "link-to-etc", "deep"])
+def test_csharp_refuses_special_files_and_links_like_python(build, tmp_path, kind):
+    import os
+
+    root = tmp_path / "bundle"
+    write_bundle(example_bundle(seed=3), root)
+    if kind in ("fifo", "folder", "dev-zero-link"):
+        (root / "manifest.json").unlink()
+        {"fifo": lambda p: os.mkfifo(p), "folder": lambda p: p.mkdir(),
+         "dev-zero-link": lambda p: os.symlink("/dev/zero", p)}[kind](root / "manifest.json")
+    elif kind == "unlisted-fifo":
+        os.mkfifo(root / "pipe")
+    elif kind == "link-to-etc":
+        os.symlink("/etc", root / "etc")
+    else:
+        (root / "/".join(["d"] * 40)).mkdir(parents=True)
+    proc = tool(build, "validate", str(root), "--json")  # a FIFO opened for reading would hang here
+    assert proc.returncode == 1, proc.stdout + proc.stderr
+    codes = {p["code"] for p in json.loads(proc.stdout)["problems"]}
+    assert codes == {p.code for p in validate_bundle(root)}, (kind, codes)
