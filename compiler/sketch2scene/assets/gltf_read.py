@@ -117,7 +117,7 @@ def gltf_problems(doc: dict, blob_len: int, rel: str) -> list[Problem]:
             bad("S2S-E042", "accessor is not an object", ptr)
             return out
         ctype, kind, count = a.get("componentType"), a.get("type"), a.get("count")
-        if ctype not in _COMPONENT or kind not in _COUNT:
+        if not _index(ctype, 1 << 16) or ctype not in _COMPONENT or not isinstance(kind, str) or kind not in _COUNT:
             bad("S2S-E064", "invalid componentType or type", ptr, [ctype, kind])
             return out
         if not (isinstance(count, int) and 1 <= count <= MAX_ACCESSOR_COUNT):
@@ -347,13 +347,22 @@ def _matrix(node) -> np.ndarray:
     return m
 
 
+def load_pygltflib(data: bytes, rel: str):
+    """pygltflib's document; its field conversions (a null in a color, a string for a
+    number) raise many kinds of errors, all S2S-E042 naming the asset."""
+    import pygltflib
+
+    try:
+        return pygltflib.GLTF2.load_from_bytes(data)
+    except Exception as exc:  # dataclasses_json raises TypeError, ValueError, KeyError, ...
+        raise S2SError(Problem("S2S-E042", f"glTF does not parse: {type(exc).__name__}: {str(exc)[:200]}", file=rel)) from None
+
+
 def read_glb(data: bytes, rel: str = "asset.glb") -> GltfAsset:
     """Meshes and images of a .glb, every index and range checked first (parse_glb):
     raises S2SError naming `rel` for a broken asset."""
-    import pygltflib
-
     parse_glb(data, rel)  # structure checked before pygltflib's objects are indexed
-    gltf = pygltflib.GLTF2.load_from_bytes(data)
+    gltf = load_pygltflib(data, rel)
     blob = gltf.binary_blob() or b""
 
     def accessor(i: int) -> np.ndarray:

@@ -8,6 +8,8 @@ traceback: the caller decides (skip with a warning, or fail with --strict).
 """
 from __future__ import annotations
 
+import math
+
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -92,7 +94,7 @@ def _crop_rle(rle) -> tuple[np.ndarray, tuple[int, int]]:
 def _is_box(bbox: Any) -> bool:
     """[x, y, w, h] of finite numbers; anything else is ignored (the mask decides)."""
     return (isinstance(bbox, list) and len(bbox) == 4
-            and all(isinstance(v, (int, float)) and not isinstance(v, bool) and np.isfinite(v) for v in bbox))
+            and all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in bbox))
 
 
 def _bad(iid: str, k: int, message: str, actual: Any = None) -> Problem:
@@ -131,7 +133,7 @@ def _decode(seg: Any, shape: tuple[int, int], root: Path, iid: str, k: int) -> t
         if not seg or not all(isinstance(p, list) and len(p) >= 6 and len(p) % 2 == 0 for p in seg):
             return _bad(iid, k, "polygons must be lists of at least 3 x, y pairs")
         flat = [v for p in seg for v in p]
-        if not all(isinstance(v, (int, float)) and not isinstance(v, bool) and np.isfinite(v) for v in flat):
+        if not all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in flat):
             return _bad(iid, k, "polygon coordinates must be finite numbers")
         # pycocotools rasterizes in 32-bit integers at 5x and walks every edge: bounded
         # coordinates, point count and perimeter keep it inside its arrays and memory.

@@ -593,12 +593,13 @@ class AssetsRule(Rule):
 def glb_problem(data: bytes, rel: str) -> Problem | None:
     """Parse a .glb (header, strict JSON chunk, every index, range and type, node
     graph, embedded images) and check its default scene; None when it is sound."""
-    from ..assets.gltf_read import parse_glb
+    from ..assets.gltf_read import load_pygltflib, parse_glb
 
     if len(data) > MAX_GLB_BYTES:
         return Problem("S2S-E050", "asset too large", file=rel, actual=len(data), expected=f"<= {MAX_GLB_BYTES}")
     try:
         doc, _ = parse_glb(data, rel)
+        load_pygltflib(data, rel)  # what export-usd and the previews read it with
     except S2SError as exc:
         return exc.problems[0]
     scene, scenes = doc.get("scene"), doc.get("scenes") or []

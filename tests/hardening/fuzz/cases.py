@@ -250,6 +250,14 @@ def _polygon(value: float, strict: bool):
     return build
 
 
+def _odd_bbox(root: Path, world: World) -> list[str]:
+    s = _copy_scene(world, root)
+    doc = json.loads((s / "objects.json").read_text())
+    doc["instances"][0]["bbox"] = [-9_223_372_036_854_775_809, None, 1, 1]  # found by test_mutations
+    (s / "objects.json").write_text(json.dumps(doc))
+    return ["compile", s, "-o", root / "out", "--quiet"]
+
+
 def _many_instances(n: int):
     def build(root: Path, world: World) -> list[str]:
         s = _copy_scene(world, root)
@@ -402,6 +410,9 @@ def all_cases() -> list[Case]:
                            ("two-parents", _two_parents, "S2S-E065"), ("texture-index", _texture_out_of_range, "S2S-E062"),
                            ("strided-2M", _strided_huge, "S2S-E063")):
         cases.append(Case(f"glb-{name}", _glb_tamper(fn), 1, code))
+    cases.append(Case("glb-null-in-emissiveFactor", _tamper(lambda r: _edit_glb(
+        r, lambda d, b: d["materials"][0].update(emissiveFactor=[None, 0, 0])), "export-usd"), 1, "S2S-E042"))
+    cases.append(Case("objects-bbox-beyond-int64", _odd_bbox, 0, output="out", kind="accepted"))
     cases.append(Case("glb-doubled-componentType", _tamper(_doubled_component_type, "export-usd"), 1, "S2S-E042"))
     cases.append(Case("glb-50000px-image", _tamper(_big_image_case, "export-usd"), 1, "S2S-E067"))
     for name in ("scene.json", "objects.json"):
