@@ -163,8 +163,9 @@ def drawing_fidelity(sketch, layout: GroundLayout, got: dict[str, np.ndarray], b
                                     f"no {cat}: its strokes were read as lines or specks; fill {cat} areas solidly",
                                     file=sketch.path, actual=0.0, expected=round(ink[cat], 4)))
     for cat in dropped:
+        fix = ("a deck is built only over water: check that the water under it was read (its color in the legend)"
+               if category_role(cat) == "bridge" else "draw it larger or more solidly, or check its color in the legend")
         problems.append(Problem("S2S-W126", f"the sketch has {cat} ({100 * ink.get(cat, 0.0):.1f}% of the page in its "
-                                f"color) but the bundle carries none; draw it larger or more solidly, or check its color "
-                                f"in the legend", file=sketch.path, actual=cat))
+                                f"color) but the bundle carries none; {fix}", file=sketch.path, actual=cat))
     report = {"categories": per, "dropped": dropped, "added": sorted(set(added) | set(invented))}
     return report, problems
