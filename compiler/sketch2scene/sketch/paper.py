@@ -150,11 +150,43 @@ def find_page(rgb_u8: np.ndarray) -> np.ndarray | None:
     if np.median(lum[~inside]) > 0.8 * np.percentile(lum[inside], 75):
         return None  # the "ground" is as light as the page: a drawing on paper, not a page on a desk
     s, d = quad.sum(axis=1), quad[:, 0] - quad[:, 1]
-    quad = np.array([quad[np.argmin(s)], quad[np.argmax(d)], quad[np.argmax(s)], quad[np.argmin(d)]]) * step
+    quad = np.array([quad[np.argmin(s)], quad[np.argmax(d)], quad[np.argmax(s)], quad[np.argmin(d)]])
+    quad = _refine_corners(quad, page.reshape(-1, 2).astype(np.float64)) * step
     sides = np.linalg.norm(quad - np.roll(quad, 1, axis=0), axis=1)
     if sides.min() < 0.1 * max(h, w):
         return None
     return quad
+
+
+def _refine_corners(quad: np.ndarray, outline: np.ndarray) -> np.ndarray:
+    """Corners as the intersections of lines fitted to the outline along each side's
+    middle 80%: a corner the polygon approximation cut off (a dim corner, a curl) is
+    restored where its two sides meet."""
+    lines = []
+    for i in range(4):
+        a, b = quad[i], quad[(i + 1) % 4]
+        ab = b - a
+        length = float(np.linalg.norm(ab))
+        t = (outline - a) @ ab / max(length * length, 1e-9)
+        rel = outline - a
+        dist = np.abs(ab[0] * rel[:, 1] - ab[1] * rel[:, 0]) / max(length, 1e-9)
+        near = outline[(t > 0.1) & (t < 0.9) & (dist < 0.03 * length)]
+        if len(near) < 5:
+            return quad
+        mean = near.mean(axis=0)
+        _, _, vt = np.linalg.svd(near - mean)
+        lines.append((mean, vt[0]))
+    out = []
+    for i in range(4):
+        (p1, d1), (p2, d2) = lines[i - 1], lines[i]
+        m = np.array([d1, -d2]).T
+        if abs(np.linalg.det(m)) < 1e-6:
+            return quad
+        t = np.linalg.solve(m, p2 - p1)
+        out.append(p1 + t[0] * d1)
+    out = np.array(out)
+    # A refinement that moves a corner far (a bad fit) is not trusted.
+    return out if np.abs(out - quad).max() < 0.15 * np.ptp(quad, axis=0).max() else quad
 
 
 def deskew(rgb_u8: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
