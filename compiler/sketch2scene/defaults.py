@@ -133,6 +133,7 @@ class ObjectOptions:
     categories_path: str | None = None
     assets_catalog: str | None = None
     min_mask_px: int = 12  # smaller instances are reported, not placed
+    min_trunks_seen: int = 3  # trees with a seen trunk needed to place the trunk of those whose trunk the mask missed
     bridge_clearance_m: float = 1.0
     fit_workers: int | None = None  # box fits at once (threads); None: numba's thread count
 

@@ -118,6 +118,14 @@ def compile_objects(scene: Scene, instances: list[Instance], terrain: TerrainRes
     workers = opts.fit_workers if opts.fit_workers is not None else numba.get_num_threads()
     with ThreadPoolExecutor(max_workers=max(1, min(workers, len(prefabs)))) as pool:
         boxes = dict(zip(prefabs, pool.map(fit, prefabs)))
+    # Trees in two passes: those whose trunk is seen measure how far below the crown
+    # the foot lies, for those whose trunk the mask missed.
+    tree_fits: dict[int, object] = {}
+    for k, (rule, win) in enumerate(zip(rules, windows)):
+        if win is not None and rule["kind"] == "tree":
+            tree_fits[k] = estimate_tree(win[0], win[2], cam, ground, win[1])
+    gaps = [e.trunk_gap_rows for e in tree_fits.values() if e is not None and e.trunk_gap_rows is not None]
+    trunk_gap = float(np.median(gaps)) if len(gaps) >= opts.min_trunks_seen else None
     for k, (inst, rule, win) in enumerate(zip(instances, rules, windows)):
         kind = rule["kind"]
         if kind in ("skip", "detail"):
@@ -129,7 +137,9 @@ def compile_objects(scene: Scene, instances: list[Instance], terrain: TerrainRes
             continue
         mask, origin, depth_w, union_w, image_w = win
         if kind == "tree":
-            est = estimate_tree(mask, depth_w, cam, ground, origin)
+            est = tree_fits[k]
+            if est is not None and est.trunk_gap_rows is None and trunk_gap is not None:
+                est = estimate_tree(mask, depth_w, cam, ground, origin, trunk_gap_rows=trunk_gap)
             if est is None or not _inside(grid, est.base_m[0], est.base_m[2]):
                 result.warnings.append(Problem("S2S-W104", f"instance {inst.id} ({inst.category}): no ground under it", file="objects.json"))
                 continue

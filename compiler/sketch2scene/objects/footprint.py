@@ -49,6 +49,7 @@ class TreeEstimate:
     base_m: tuple[float, float, float]
     height_m: float
     crown_width_m: float
+    trunk_gap_rows: float | None = None  # image rows from the crown's lower edge to the foot, where the trunk is seen
 
 
 def box_corners(cx: float, cz: float, yaw: float, w: float, d: float) -> list[tuple[float, float]]:
@@ -386,24 +387,63 @@ def fit_box(mask: np.ndarray, occluders: np.ndarray, depth_m: np.ndarray, cam: O
     return BoxEstimate((float(cx), float(cz)), float(yaw), float(w), float(d), float(h), base, iou)
 
 
+def _ray_ground(cam: OrthoCamera, col: float, row: float, depth_hint_m: float, ground: GroundSampler,
+                iterations: int = 30) -> np.ndarray:
+    """The first point (3,) where the view ray through image position (col, row)
+    meets the terrain, searched around depth_hint_m (a nearby pixel's depth, m).
+    Falls back to the hint's point where the ray does not cross the ground near it."""
+    span = 8.0 * cam.pixel_size_m / max(math.sin(cam.elevation_rad), 0.1)
+    ts = depth_hint_m + np.linspace(-span, span, 65)
+    pts = cam.unproject(np.full(ts.size, col), np.full(ts.size, row), ts)
+    above = pts[:, 1] - ground(pts[:, 0], pts[:, 2]) > 0
+    crossing = np.flatnonzero(above[:-1] & ~above[1:])
+    if crossing.size == 0:
+        return cam.unproject(np.array([col]), np.array([row]), np.array([depth_hint_m]))[0]
+    lo, hi = ts[crossing[0]], ts[crossing[0] + 1]
+    for _ in range(iterations):
+        mid = 0.5 * (lo + hi)
+        q = cam.unproject(np.array([col]), np.array([row]), np.array([mid]))[0]
+        if q[1] - ground(np.array([q[0]]), np.array([q[2]]))[0] > 0:
+            lo = mid
+        else:
+            hi = mid
+    return cam.unproject(np.array([col]), np.array([row]), np.array([0.5 * (lo + hi)]))[0]
+
+
 def estimate_tree(mask: np.ndarray, depth_m: np.ndarray, cam: OrthoCamera, ground: GroundSampler,
-                  origin: tuple[int, int] = (0, 0)) -> TreeEstimate | None:
+                  origin: tuple[int, int] = (0, 0), trunk_gap_rows: float | None = None) -> TreeEstimate | None:
     """Trunk base, height and crown width from one tree's mask (H, W bool); mask and
-    depth_m may be windows of the image as for fit_box (origin, window_margin_px)."""
+    depth_m (the basemap's metric depth) may be windows of the image as for fit_box
+    (origin, window_margin_px).
+
+    The base is where the view ray through the foot of the trunk meets the ground.
+    A trunk narrower than a pixel is often missed by the mask; its foot then lies
+    `trunk_gap_rows` image rows below the crown's lower edge (measured on the trees
+    of the image whose trunk is seen, TreeEstimate.trunk_gap_rows), or, without it,
+    at the crown's edge (too far back by the trunk's height over tan(elevation)).
+    """
     rows, cols = np.nonzero(mask)
-    bottom = rows.max()
+    bottom = int(rows.max())
+    widths = np.bincount(rows - rows.min())
+    crown_bottom = int(rows.min() + np.flatnonzero(widths >= 0.5 * widths.max()).max())
+    # A trunk is seen when the mask goes on below the crown as a stem a third or less
+    # of the crown's width.
+    trunk_seen = bottom > crown_bottom and int(widths[bottom - rows.min()]) <= max(1, widths.max() // 3)
+    foot_row = bottom + 0.5
+    if not trunk_seen and trunk_gap_rows is not None:
+        foot_row = crown_bottom + 0.5 + trunk_gap_rows
     low = rows >= bottom - 1
     col = int(np.median(cols[low]))
-    row = min(int(bottom) + 1, mask.shape[0] - 1)
+    row = min(bottom + 1, mask.shape[0] - 1)
     d = depth_m[row, col]
     if not np.isfinite(d):
         near = np.isfinite(depth_m[row, max(col - 3, 0) : col + 4])
         if not near.any():
             return None
         d = float(np.nanmedian(depth_m[row, max(col - 3, 0) : col + 4]))
-    p = cam.unproject(np.array([col + origin[1]]), np.array([row + origin[0]]), np.array([d]))[0]
+    p = _ray_ground(cam, col + origin[1], foot_row + origin[0], float(d), ground)
     y = float(ground(np.array([p[0]]), np.array([p[2]]))[0])
-    height = (bottom - rows.min() + 1) * cam.pixel_size_m / math.cos(cam.elevation_rad)
+    height = (foot_row - rows.min() + 0.5) * cam.pixel_size_m / math.cos(cam.elevation_rad)
     # The crown's widest extent is its true diameter (orthographic view). Measure it
     # from the axis (the apex column) on the farther side: a neighbour in front may
     # hide one side, rarely both.
@@ -412,4 +452,5 @@ def estimate_tree(mask: np.ndarray, depth_m: np.ndarray, cam: OrthoCamera, groun
     apex = float(cols[top].mean())
     half = max(apex - cols.min(), cols.max() - apex) + 0.5
     crown = 2.0 * half * cam.pixel_size_m
-    return TreeEstimate((float(p[0]), y, float(p[2])), float(height), crown)
+    return TreeEstimate((float(p[0]), y, float(p[2])), float(height), crown,
+                        float(bottom - crown_bottom) if trunk_seen else None)
