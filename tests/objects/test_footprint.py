@@ -1,5 +1,7 @@
-"""The box fit's fused loss against the numpy coverage it replaces."""
+"""The box fit's fused loss against the numpy coverage it replaces, and the tree
+estimate against trees ray-cast with trimesh."""
 import numpy as np
+import pytest
 
 
 def test_coverage_error_matches_the_soft_coverage_it_fuses():
@@ -91,3 +93,76 @@ def test_ground_sampler_is_bilinear_and_clamped_like_map_coordinates():
     rows = np.clip((z - 5.0) / 48.0 * 32, 0, 32)
     want = ndimage.map_coordinates(heights, [rows, cols], order=1, mode="nearest")
     assert np.allclose(ground_sampler(grid, heights)(x, z), want, rtol=0, atol=1e-12)
+
+
+def _render_tree_mask(cam, base, trunk_radius_m: float, height_m: float, crown_radius_m: float):
+    """Instance mask (H, W) of a trunk + cone crown standing at `base` on level ground
+    y = 0, by trimesh ray casting through each pixel center (an oracle that shares
+    nothing with estimate_tree), and the ground's depth (H, W) with the tree removed."""
+    import trimesh
+
+    trunk_h = 0.35 * height_m
+    trunk = trimesh.creation.cylinder(radius=trunk_radius_m, height=trunk_h, sections=16)
+    crown = trimesh.creation.cone(radius=crown_radius_m, height=height_m - trunk_h, sections=24)
+    crown.apply_translation((0, 0, trunk_h / 2))
+    tree = trimesh.util.concatenate([trunk, crown])
+    tree.apply_translation((0, 0, trunk_h / 2))
+    tree.apply_transform(trimesh.transformations.rotation_matrix(-np.pi / 2, [1, 0, 0]))  # z-up -> y-up
+    tree.apply_translation(base)
+    rows, cols = np.mgrid[0:cam.height_px, 0:cam.width_px]
+    origins = cam.unproject(cols.ravel(), rows.ravel(), np.full(rows.size, -500.0))
+    hit = tree.ray.intersects_any(origins, np.tile(cam.forward, (len(origins), 1)))
+    # Level ground y = 0: origin.y + t * f.y = 0, depth = t - 500.
+    depth = (-origins[:, 1] / cam.forward[1] - 500.0).reshape(rows.shape)
+    return hit.reshape(rows.shape), depth
+
+
+@pytest.mark.parametrize("elevation_deg", [25.0, 45.0])
+def test_tree_foot_is_where_the_ray_through_the_masks_lower_edge_meets_the_ground(elevation_deg):
+    from sketch2scene.geometry.camera import OrthoCamera
+    from sketch2scene.objects.footprint import estimate_tree
+    from sketch2scene.terrain.compile import ground_sampler
+    from sketch2scene.terrain.grid import TerrainGrid
+
+    cam = OrthoCamera(np.radians(45.0), np.radians(elevation_deg), 0.5, (0.0, 0.0, 0.0), 96, 96)
+    grid = TerrainGrid(x0_m=-60.0, z0_m=-60.0, size_x_m=120.0, size_z_m=120.0, resolution=33)
+    ground = ground_sampler(grid, np.zeros((33, 33)))
+    rng = np.random.default_rng(4)
+    errors = []
+    for _ in range(8):
+        base = (rng.uniform(-3, 3), 0.0, rng.uniform(-3, 3))
+        mask, depth = _render_tree_mask(cam, base, 0.35, 10.0, 2.7)
+        est = estimate_tree(mask, depth, cam, ground)
+        errors.append(np.hypot(est.base_m[0] - base[0], est.base_m[2] - base[2]))
+        assert est.trunk_gap_rows is not None  # a trunk of 0.7 m is seen at 0.5 m pixels
+    # Pixel centers leave the foot within half a row (s / sin e / 2 on the ground) and
+    # half a column; the trunk's front is its radius nearer. The ground pixel below the
+    # mask, a whole row nearer, missed by about s / sin(e) / 2 on average.
+    s, e = cam.pixel_size_m, cam.elevation_rad
+    assert max(errors) <= 0.5 * s / np.sin(e) + 0.35 + 0.5 * s, errors
+    assert np.mean(errors) < 0.5, errors
+
+
+def test_tree_whose_trunk_the_mask_missed_takes_its_foot_from_the_seen_trunks_gap():
+    from sketch2scene.geometry.camera import OrthoCamera
+    from sketch2scene.objects.footprint import estimate_tree
+    from sketch2scene.terrain.compile import ground_sampler
+    from sketch2scene.terrain.grid import TerrainGrid
+
+    cam = OrthoCamera(np.radians(45.0), np.radians(30.0), 0.5, (0.0, 0.0, 0.0), 96, 96)
+    grid = TerrainGrid(x0_m=-60.0, z0_m=-60.0, size_x_m=120.0, size_z_m=120.0, resolution=33)
+    ground = ground_sampler(grid, np.zeros((33, 33)))
+    seen, _ = _render_tree_mask(cam, (0.0, 0.0, 0.0), 0.35, 10.0, 2.7)
+    base = (0.6, 0.0, -0.4)
+    mask, depth = _render_tree_mask(cam, base, 0.35, 10.0, 2.7)
+    gap = estimate_tree(seen, depth, cam, ground).trunk_gap_rows
+    # The same tree with its trunk lost (a sub-pixel trunk the segmentation dropped).
+    widths = mask.sum(axis=1)
+    crown_bottom = np.flatnonzero(widths >= 0.5 * widths.max()).max()
+    crown_only = mask & (np.arange(mask.shape[0]) <= crown_bottom)[:, None]
+    alone = estimate_tree(crown_only, depth, cam, ground)
+    helped = estimate_tree(crown_only, depth, cam, ground, trunk_gap_rows=gap)
+    err = lambda e: float(np.hypot(e.base_m[0] - base[0], e.base_m[2] - base[2]))
+    assert alone.trunk_gap_rows is None
+    assert err(alone) > 2.0  # the crown's edge ray lands behind the trunk
+    assert err(helped) < 0.6, (err(alone), err(helped))

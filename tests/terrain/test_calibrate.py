@@ -149,3 +149,49 @@ def test_center_depth_on_an_occlusion_edge_takes_the_side_of_the_tile_middle():
     # Without a hint, or on smooth ground, the bilinear value.
     assert _center_depth(depth, valid) == pytest.approx(np.mean(depth[19:21, 29:31]))
     assert _center_depth(far, valid, hint=-140.0) == pytest.approx(np.mean(far[19:21, 29:31]))
+
+
+def test_an_offset_on_an_occlusion_edge_is_reported_with_its_size():
+    from sketch2scene.geometry.camera import OrthoCamera
+    from sketch2scene.terrain.calibrate import center_offset_uncertainty_m
+
+    cam = OrthoCamera(np.radians(45.0), np.radians(30.0), 1.0, (0.0, 0.0, 0.0), 60, 40)
+    rows, cols = np.mgrid[0:40, 0:60].astype(float)
+    far = 0.5 * (20 - rows) + 0.1 * (cols - 30)
+    depth = np.where(cols < 30, -150.0 + 3.0 * (20 - rows), far)
+    valid = np.ones_like(depth, bool)
+    around = depth[19:21, 29:31]
+    assert center_offset_uncertainty_m(cam, depth, valid) == pytest.approx(0.5 * np.ptp(around))
+    assert center_offset_uncertainty_m(cam, far, valid) == 0.0
+    _, calib, warnings = calibrate_depth(cam, depth, valid, None, "affine", given={"scale": 1.0})
+    offset = [w for w in warnings if w.code == "S2S-W105" and "offset" in w.message]
+    assert offset and offset[0].actual == pytest.approx(0.5 * np.ptp(around), rel=1e-6), warnings
+    assert calib.offset_sigma_m == pytest.approx(0.5 * np.ptp(around))
+    _, _, warnings = calibrate_depth(cam, far, valid, None, "affine", given={"scale": 1.0})
+    assert not [w for w in warnings if w.code == "S2S-W105"], warnings
+    # A given offset needs no center.
+    _, _, warnings = calibrate_depth(cam, depth, valid, None, "affine", given={"scale": 1.0, "offset": 3.0})
+    assert not [w for w in warnings if w.code == "S2S-W105"], warnings
+
+
+def test_disparity_shift_from_two_water_bodies_at_different_levels():
+    """A sea and a lake 6 m above it: each body has its own level, so the shift that
+    makes both level is exact; one shared level for all water was not."""
+    from sketch2scene.geometry.camera import OrthoCamera
+
+    cam = OrthoCamera(np.radians(45.0), np.radians(30.0), 1.0, (0.0, 40.0, 0.0), 128, 128)
+    rows, cols = np.mgrid[0:128, 0:128]
+    level = np.where(cols < 60, 0.0, 6.0)
+    level[:, 60:68] = 9.0  # a causeway between them keeps them apart
+    y0 = cam.unproject(cols.ravel(), rows.ravel(), np.zeros(rows.size))[:, 1].reshape(rows.shape)
+    depth = (level - y0) / cam.forward[1]
+    lo, span = float(depth.min()), float(np.ptp(depth))
+    b_true = lo - 1.5 * span
+    a_true, t_true = 40.0 * span, 0.7
+    disparity = a_true / (depth - b_true) + t_true
+    water = (cols < 60) | (cols >= 68)
+    valid = np.ones_like(water)
+    _, calib, _ = calibrate_depth(cam, disparity, valid, water, "disparity")
+    assert "water_plane" in calib.method
+    assert calib.shift == pytest.approx(t_true, abs=1e-3 * np.ptp(disparity))
+    assert calib.scale == pytest.approx(a_true, rel=0.005)

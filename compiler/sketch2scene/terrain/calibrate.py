@@ -69,6 +69,7 @@ class Calibration:
     samples: int
     rel_sigma: float = 0.0  # 1-sigma relative uncertainty of the scale
     shift: float | None = None  # disparity shift t (disparity only)
+    offset_sigma_m: float = 0.0  # how far b may be off (m): half the depth jump at the image center, 0 where continuous
     cues: list[CueEstimate] = field(default_factory=list)
 
     def to_metric(self, raw: np.ndarray) -> np.ndarray:
@@ -93,9 +94,10 @@ def calibrate_depth(camera: OrthoCamera, depth: np.ndarray, valid: np.ndarray, w
     if kind == "metric":
         return np.where(valid, depth, np.nan), Calibration(1.0, 0.0, "metric", int(valid.sum())), []
     valid = valid & np.isfinite(depth)
-    shift = None
+    shift, shift_rel_sigma = None, 0.0
     if kind == "disparity":
-        shift = float(given["shift"]) if "shift" in given else _estimate_shift(camera, depth, valid, water, opts)
+        shift, shift_rel_sigma = (float(given["shift"]), 0.0) if "shift" in given \
+            else _estimate_shift(camera, depth, valid, water, opts)
         values = _inverse(depth, valid, shift)
     else:
         values = np.where(valid, depth, np.nan)
@@ -104,6 +106,9 @@ def calibrate_depth(camera: OrthoCamera, depth: np.ndarray, valid: np.ndarray, w
     else:
         cues = measure_cues(camera, values, valid, water, opts)
         scale, rel_sigma, method, n = combine_cues(cues, opts)
+        # The cues measure a at the estimated shift; where the shift itself is
+        # uncertain (tile edges alone), so is the scale it implies.
+        rel_sigma = float(np.hypot(rel_sigma, shift_rel_sigma))
     metric = scale * values
     if "offset" in given:
         offset = float(given["offset"])
@@ -113,6 +118,15 @@ def calibrate_depth(camera: OrthoCamera, depth: np.ndarray, valid: np.ndarray, w
     warnings = [Problem("S2S-W101", f"{kind} depth calibrated by {method}: scale {scale:.6g} (+-{rel_sigma:.1%}), "
                                     f"offset {offset:.6g} m" + (f", shift {shift:.6g}" if shift is not None else ""),
                         actual=round(scale, 6))]
+    spread_m = center_offset_uncertainty_m(camera, metric, valid) if "offset" not in given else 0.0
+    calib.offset_sigma_m = spread_m
+    depth_range_m = float(np.nanmax(np.where(valid, metric, np.nan)) - np.nanmin(np.where(valid, metric, np.nan)))
+    if spread_m > opts.warn_offset_rel * depth_range_m:
+        warnings.append(Problem("S2S-W105", f"the depth offset is uncertain by +-{spread_m:.3g} m along the view: the image-center "
+                                            "ray falls on an occlusion edge or a face seen edge-on, so the whole terrain may sit "
+                                            'that far nearer or farther; give "depth": {"offset": ...} in scene.json, or metric depth',
+                                file=SCENE_FILE, pointer="/depth", actual=round(spread_m, 6),
+                                expected=f"<= {opts.warn_offset_rel * depth_range_m:.6g} m ({opts.warn_offset_rel:.0%} of the depth range)"))
     if rel_sigma > opts.warn_rel_sigma:
         warnings.append(Problem("S2S-W105", f"the depth scale is uncertain: +-{rel_sigma:.1%} (1 sigma) from {method}; {FIX_HINT}",
                                 actual=round(rel_sigma, 6), expected=f"<= {opts.warn_rel_sigma}"))
@@ -268,34 +282,56 @@ def edges_cue(camera: OrthoCamera, values: np.ndarray, valid: np.ndarray, opts: 
     return CueEstimate(CUE_EDGES, a, max(rel, opts.min_rel_sigma), len(cols), spread)
 
 
+@dataclass(frozen=True)
+class _WaterSamples:
+    """Interior pixels of the water bodies large enough to measure, subsampled."""
+
+    rows: np.ndarray
+    cols: np.ndarray
+    y_up_m: np.ndarray  # image-up offsets of the pixels, meters
+    body: np.ndarray  # index of each pixel's body, 0..n_bodies-1
+    n_bodies: int
+
+
+def _water_samples(camera: OrthoCamera, valid: np.ndarray, water: np.ndarray, opts: CalibrationOptions
+                   ) -> _WaterSamples | int:
+    """The water cue's samples, or the count of usable water pixels when too few."""
+    # Shore pixels mix land into the water's depth: use the interior of each body.
+    mask = ndimage.binary_erosion(valid & water, iterations=2)
+    lab, n = ndimage.label(mask)
+    if n == 0 or mask.sum() < opts.min_water_pixels:
+        return int(mask.sum())
+    sizes = ndimage.sum_labels(np.ones_like(lab), lab, np.arange(1, n + 1))
+    bodies = [i + 1 for i in np.flatnonzero(sizes >= opts.min_water_pixels // 4)]
+    rows, cols = _subsample(*np.nonzero(np.isin(lab, bodies)), opts.max_cue_samples)
+    _, y_up = camera.image_offsets_m(cols, rows)
+    return _WaterSamples(rows, cols, y_up, np.searchsorted(bodies, lab[rows, cols]), len(bodies))
+
+
+def _water_fit(camera: OrthoCamera, w: _WaterSamples, v: np.ndarray, sel: np.ndarray) -> tuple[float, float]:
+    """Level water over each body (own intercept): v = k * Y + c_body, a = cot(e) / k.
+    Returns (a, robust residual spread in meters at that a); a <= 0 when k is not positive."""
+    design = np.concatenate([w.y_up_m[sel, None], (w.body[sel, None] == np.arange(w.n_bodies)[None]).astype(float)], axis=1)
+    design = design[:, np.concatenate([[True], np.isin(np.arange(w.n_bodies), w.body[sel])])]
+    sol, resid = _irls(design, v[sel])
+    k = float(sol[0])
+    a = 1.0 / np.tan(camera.elevation_rad) / k if k != 0 else -1.0
+    return a, 1.4826 * float(np.median(np.abs(resid))) * abs(a)
+
+
 def water_cue(camera: OrthoCamera, values: np.ndarray, valid: np.ndarray, water: np.ndarray | None,
               opts: CalibrationOptions) -> CueEstimate:
     """Level water: over each water body (own intercept), value = k * Y + c, a = cot(e) / k."""
     if water is None:
         return CueEstimate(CUE_WATER, None, np.inf, 0, np.inf, "the scene has no water class")
-    mask = valid & water
-    # Shore pixels mix land into the water's depth: use the interior of each body.
-    mask = ndimage.binary_erosion(mask, iterations=2)
-    lab, n = ndimage.label(mask)
-    if n == 0 or mask.sum() < opts.min_water_pixels:
-        return CueEstimate(CUE_WATER, None, np.inf, int(mask.sum()), np.inf,
-                           f"{int(mask.sum())} water pixels (need {opts.min_water_pixels})")
-    sizes = ndimage.sum_labels(np.ones_like(lab), lab, np.arange(1, n + 1))
-    bodies = [i + 1 for i in np.flatnonzero(sizes >= opts.min_water_pixels // 4)]
-    keep = np.isin(lab, bodies)
-    rows, cols = _subsample(*np.nonzero(keep), opts.max_cue_samples)
-    _, y_up = camera.image_offsets_m(cols, rows)
-    v = values[rows, cols]
-    body = np.searchsorted(bodies, lab[rows, cols])
-    cot_e = 1.0 / np.tan(camera.elevation_rad)
+    w = _water_samples(camera, valid, water, opts)
+    if isinstance(w, int):
+        return CueEstimate(CUE_WATER, None, np.inf, w, np.inf, f"{w} water pixels (need {opts.min_water_pixels})")
+    v = values[w.rows, w.cols]
+    cols = w.cols
 
     def fit(sel: np.ndarray) -> tuple[float, float]:
-        design = np.concatenate([y_up[sel, None], (body[sel, None] == np.arange(len(bodies))[None]).astype(float)], axis=1)
-        design = design[:, np.concatenate([[True], np.isin(np.arange(len(bodies)), body[sel])])]
-        sol, resid = _irls(design, v[sel])
-        k = float(sol[0])
-        a = cot_e / k if k != 0 else -1.0
-        return a, 1.4826 * float(np.median(np.abs(resid))) * abs(a)
+        return _water_fit(camera, w, v, sel)
 
     a, spread = fit(np.ones(len(v), bool))
     if not a > 0:
@@ -328,11 +364,15 @@ def prior_cue(camera: OrthoCamera, values: np.ndarray, valid: np.ndarray, opts: 
 # --- disparity shift --------------------------------------------------------------
 
 def _estimate_shift(camera: OrthoCamera, disparity: np.ndarray, valid: np.ndarray, water: np.ndarray | None,
-                    opts: CalibrationOptions) -> float:
+                    opts: CalibrationOptions) -> tuple[float, float]:
     """The shift t of D = a / (p - t) + b that makes the strong cues fit best: the
     water level where there is water, else the tile edges straight (the residual
     spread, in meters at each candidate's own scale). t = p_min - exp(u) * spread(p), u on a
-    grid then golden-section refined; u -> infinity is the first-order conversion."""
+    grid then refined; u -> infinity is the first-order conversion.
+
+    Returns (t, the relative uncertainty of the scale that t's own uncertainty
+    implies): 0 with water (exact); with the edges alone, the shift within which the
+    residual rises by its own roughness, carried to the edges' scale."""
     p = disparity[valid]
     p_min, spread = float(p.min()), float(np.ptp(p)) or 1.0
     cols, rows = edge_points(valid)
@@ -340,56 +380,63 @@ def _estimate_shift(camera: OrthoCamera, disparity: np.ndarray, valid: np.ndarra
     if have_edges:
         q, y_up = camera.image_offsets_m(cols, rows)
         pe = disparity[rows, cols]
-    water_px = None
-    if water is not None:
-        water_px = ndimage.binary_erosion(valid & water, iterations=2)
-        if water_px.sum() < opts.min_water_pixels:
-            water_px = None
-    if not have_edges and water_px is None:
+    w = _water_samples(camera, valid, water, opts) if water is not None else 0
+    has_water = not isinstance(w, int)
+    if not have_edges and not has_water:
         raise fail("S2S-E116", "disparity needs its shift, and neither tile edges nor a water surface measure it; "
                                'give "depth": {"shift": ..., "scale": ...} in scene.json, or metric depth', file=SCENE_FILE, pointer="/depth")
-    if water_px is not None:
-        wr, wc = _subsample(*np.nonzero(water_px), opts.max_cue_samples)
-        _, wy = camera.image_offsets_m(wc, wr)
-        pw = disparity[wr, wc]
-    cot_e = 1.0 / np.tan(camera.elevation_rad)
+    if has_water:
+        pw = disparity[w.rows, w.cols]
+        every = np.ones(len(pw), bool)
 
-    def score(u: float, q0: float | None) -> float:
+    def score(u: float) -> float:
         t = p_min - float(np.exp(u)) * spread
-        total = 0.0
-        if have_edges and water_px is None:
-            a, s, _ = _fit_edges(q, y_up, 1.0 / (pe - t), camera, q0, search=False)
-            total += s if a > 0 else np.inf
-        if water_px is not None:
-            sol, resid = _irls(np.stack([wy, np.ones_like(wy)], axis=1), 1.0 / (pw - t))
-            a = cot_e / sol[0] if sol[0] != 0 else -1.0
-            total += 1.4826 * float(np.median(np.abs(resid))) * a if a > 0 else np.inf
-        return total
+        if has_water:  # level water is an exact constraint and fixes t alone
+            a, s = _water_fit(camera, w, 1.0 / (pw - t), every)
+        else:
+            # The corner is refitted at every shift: held at another shift's corner,
+            # the residual's minimum moves away from the true shift.
+            a, s, _ = _fit_edges(q, y_up, 1.0 / (pe - t), camera)
+        return s if a > 0 else np.inf
 
-    def best_u(q0: float | None, us: np.ndarray) -> float:
-        scores = np.array([score(u, q0) for u in us])
+    def best_u(us: np.ndarray) -> float:
+        scores = np.array([score(u) for u in us])
         if not np.isfinite(scores).any():
             raise fail("S2S-E111", "no disparity shift gives a positive depth scale: disparity must be larger nearer the camera",
                        file=SCENE_FILE, pointer="/depth")
         k = int(np.argmin(scores))
         lo, hi = us[max(k - 1, 0)], us[min(k + 1, len(us) - 1)]
+        if not has_water:
+            # The edges' residual is flat and rough near its minimum (a few percent of
+            # scale apart, pixel noise decides): the vertex of a parabola through the
+            # lowest quarter of a dense scan is steadier than any single minimum, and
+            # the scan's roughness about it says how far the shift is known.
+            dense = np.linspace(lo, hi, 41)
+            vals = np.array([score(u) for u in dense])
+            finite = np.where(np.isfinite(vals), vals, np.nan)
+            low = np.isfinite(vals) & (vals <= np.nanquantile(finite, 0.25))
+            if low.sum() >= 5:
+                c2, c1, c0 = np.polyfit(dense[low], vals[low], 2)
+                if c2 > 0 and lo <= -c1 / (2 * c2) <= hi:
+                    rough = 1.4826 * float(np.median(np.abs(vals[low] - np.polyval([c2, c1, c0], dense[low]))))
+                    return float(-c1 / (2 * c2)), float(np.sqrt(max(rough, 1e-12) / c2))
+            return float(dense[int(np.nanargmin(finite))]), float(hi - lo) / 2
         for _ in range(20):
             m1, m2 = lo + 0.382 * (hi - lo), lo + 0.618 * (hi - lo)
-            if score(m1, q0) < score(m2, q0):
+            if score(m1) < score(m2):
                 hi = m2
             else:
                 lo = m1
-        return 0.5 * (lo + hi)
+        return 0.5 * (lo + hi), 0.0
 
-    # Level water is an exact constraint and fixes t alone. Without it, the shift
-    # and the tile's near corner are found in turn: the corner (one full edge fit)
-    # for the current shift, then the shift for that corner.
-    u = 8.0
-    for _ in range(3 if water_px is None else 1):
-        q0 = _fit_edges(q, y_up, 1.0 / (pe - (p_min - float(np.exp(u)) * spread)), camera)[2] \
-            if have_edges and water_px is None else None
-        u = best_u(q0, np.linspace(-6.0, 8.0, 29))
-    return p_min - float(np.exp(u)) * spread
+    u, u_sigma = best_u(np.linspace(-6.0, 8.0, 29))
+    t = p_min - float(np.exp(u)) * spread
+    if u_sigma == 0.0:
+        return t, 0.0
+    scales = [_fit_edges(q, y_up, 1.0 / (pe - (p_min - float(np.exp(v)) * spread)), camera)[0] for v in (u - u_sigma, u, u + u_sigma)]
+    if min(scales) <= 0:
+        return t, np.inf
+    return t, 0.5 * abs(float(np.log(scales[2] / scales[0])))
 
 
 def _tile_middle_depth(camera: OrthoCamera, metric: np.ndarray, valid: np.ndarray) -> float | None:
@@ -420,26 +467,51 @@ def _center_depth(depth: np.ndarray, valid: np.ndarray, hint: float | None = Non
     straddle an occlusion edge the ray meets one side only (or a steep face between
     them), which pixels cannot tell: of the two sides and the mean, the one nearest
     to `hint` (the tile middle's depth) is taken."""
-    h, w = depth.shape
-    r0, c0 = (h - 1) // 2, (w - 1) // 2
-    rs, cs = sorted({r0, h // 2}), sorted({c0, w // 2})
-    if valid[np.ix_(rs, cs)].all():
-        around = np.sort(depth[np.ix_(rs, cs)].ravel())
-        if hint is not None and len(around) > 1:
-            gaps = np.diff(around)
-            k = int(np.argmax(gaps))
-            # Neighbouring rows of level ground differ by less than a few meters per
-            # pixel; a jump of many times the rest of the spread is an occlusion edge.
-            rest = float(np.ptp(around[: k + 1]) + np.ptp(around[k + 1:]))
-            if gaps[k] > 4.0 * max(rest, 1e-9):
-                # Or the ray grazes a steep face between them: the mean stays a candidate.
-                sides = (float(np.mean(around[: k + 1])), float(np.mean(around[k + 1:])))
-                candidates = [_side_at_center(depth, valid, side, 0.5 * float(gaps[k])) for side in sides]
-                return min(candidates + [float(np.mean(around))], key=lambda v: abs(v - hint))
+    around, k = _center_block(depth, valid)
+    if around is not None:
+        if hint is not None and k is not None:
+            # Or the ray grazes a steep face between them: the mean stays a candidate.
+            gap = float(around[k + 1] - around[k])
+            sides = (float(np.mean(around[: k + 1])), float(np.mean(around[k + 1:])))
+            candidates = [_side_at_center(depth, valid, side, 0.5 * gap) for side in sides]
+            return min(candidates + [float(np.mean(around))], key=lambda v: abs(v - hint))
         return float(np.mean(around))
+    h, w = depth.shape
     rows, cols = np.nonzero(valid)
     nearest = np.argsort(np.hypot(rows + 0.5 - h / 2, cols + 0.5 - w / 2), kind="stable")[:16]
     return float(np.median(depth[rows[nearest], cols[nearest]]))
+
+
+def _center_block(depth: np.ndarray, valid: np.ndarray) -> tuple[np.ndarray | None, int | None]:
+    """The (up to 4) depths around the image-center ray, sorted, when they are all
+    terrain (else None), and the index k of an occlusion edge between around[k] and
+    around[k + 1] (None when there is none)."""
+    h, w = depth.shape
+    rs, cs = sorted({(h - 1) // 2, h // 2}), sorted({(w - 1) // 2, w // 2})
+    if not valid[np.ix_(rs, cs)].all():
+        return None, None
+    around = np.sort(depth[np.ix_(rs, cs)].ravel())
+    if len(around) < 2:
+        return around, None
+    gaps = np.diff(around)
+    k = int(np.argmax(gaps))
+    # Neighbouring rows of level ground differ by less than a few meters per pixel; a
+    # jump of many times the rest of the spread is an occlusion edge.
+    rest = float(np.ptp(around[: k + 1]) + np.ptp(around[k + 1:]))
+    return around, (k if gaps[k] > 4.0 * max(rest, 1e-9) else None)
+
+
+def center_offset_uncertainty_m(camera: OrthoCamera, depth: np.ndarray, valid: np.ndarray) -> float:
+    """How far (m, along the view) the offset b may be off because the image-center
+    ray falls on an occlusion edge or a face seen edge-on: half the depth spread of
+    the pixels around it where that spread is over four times level ground's step
+    between rows (s cot e), else 0. depth: metric up to b (H, W)."""
+    around, k = _center_block(depth, valid)
+    if around is None:
+        return 0.0
+    spread = float(around[-1] - around[0])
+    level_step = camera.pixel_size_m / np.tan(camera.elevation_rad)
+    return 0.5 * spread if k is not None or spread > 4.0 * level_step else 0.0
 
 
 def _side_at_center(depth: np.ndarray, valid: np.ndarray, side_m: float, within_m: float) -> float:
