@@ -29,6 +29,11 @@ CODES: dict[str, tuple[str, str]] = {
     "S2S-E020": ("HeightmapResolution", "heightmap resolution is not 2^n+1 in 33..4097"),
     "S2S-E021": ("HeightmapByteCount", "heightmap RAW size is not resolution^2 * 2 bytes"),
     "S2S-E022": ("TerrainSize", "terrain size is not positive and finite"),
+    "S2S-E023": ("HeightmapPng16", "a heightmap copy is not a readable 16-bit grayscale PNG"),
+    "S2S-E024": ("HeightmapExr", "a heightmap copy is not a readable single-channel (R) 32-bit float EXR"),
+    "S2S-E025": ("HeightmapCopySize", "a heightmap copy's size differs from the heightmap resolution"),
+    "S2S-E026": ("HeightmapCopyValues", "a heightmap copy's heights differ from the RAW heightmap"),
+    "S2S-E027": ("HeightmapCopyTwice", "a heightmap copy encoding is listed twice"),
     "S2S-E030": ("SplatUnreadable", "a splatmap is not a readable PNG"),
     "S2S-E031": ("SplatResolution", "a splatmap is not alphamap_resolution squared, or that is not a power of two in 16..4096"),
     "S2S-E032": ("SplatMode", "a splatmap is not 8-bit RGBA"),
@@ -73,6 +78,12 @@ CODES: dict[str, tuple[str, str]] = {
     "S2S-E130": ("ModelsExtraMissing", "the optional models extra (torch, transformers, OpenCV) is not installed"),
     "S2S-E131": ("ModelFiles", "a model folder lacks its config, weights or processor files"),
     "S2S-E132": ("ImageUnreadable", "the input image is not a readable picture, or is out of range"),
+    # --- set-up, first run and the viewer
+    "S2S-E140": ("ExportOutputExists", "an export's output exists and is not an earlier export of that kind"),
+    "S2S-E141": ("ExportSize", "an export size or option is outside what the target engine takes"),
+    "S2S-E150": ("SystemToolsMissing", "a system package that make demo/test/bench use is missing and cannot be installed without root"),
+    "S2S-E151": ("ViewerToolMissing", "the viewer's vendored three.js or headless Chromium is not installed"),
+    "S2S-E152": ("ViewerFailed", "the viewer page reported an error or its screenshot could not be taken"),
     # --- usage / internal
     "S2S-E901": ("Usage", "command-line usage error"),
     "S2S-E902": ("OutputExists", "the output path exists and is not a bundle"),
@@ -86,6 +97,13 @@ CODES: dict[str, tuple[str, str]] = {
     "S2S-W105": ("CalibrationUncertain", "the depth scale's uncertainty is above the warning level"),
     "S2S-W120": ("SketchColorsUnmatched", "inked sketch pixels matched no legend color and were read as blank"),
     "S2S-W121": ("SketchStrokeDropped", "a sketch stroke was too small or off the terrain to build"),
+    "S2S-W122": ("SketchOutlinesFilled", "closed outlines of an area category were read as filled areas"),
+    "S2S-W123": ("SketchLinesIgnored", "thin sketch lines were read as outlines or annotations, not areas"),
+    "S2S-W124": ("SketchInkFaint", "much of a category's color was too faint or thin to read as areas"),
+    "S2S-W125": ("SketchReadingImplausible", "the sketch's reading looks implausible (road over much of the page, colour read as nothing)"),
+    "S2S-W126": ("SketchCategoryLost", "a category drawn in the sketch is missing from the bundle, or one was added"),
+    "S2S-W127": ("SketchLegendBox", "a legend box drawn on the sketch was read as a key, not as scene content"),
+    "S2S-W128": ("SketchNoPage", "--deskew found no page in the photo; the picture was read as it is"),
     "S2S-W130": ("NoObjectModels", "no detector or segmenter was given: the scene has no object instances"),
 }
 

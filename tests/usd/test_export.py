@@ -175,3 +175,80 @@ def test_terrain_tiles_carry_the_whole_grids_normals(compiled, tmp_path):
             np.testing.assert_array_equal(hi, pts.max(axis=0))
             seen += len(pts)
     assert seen >= r * r
+
+
+def shifted_example(**kw):
+    """The example bundle moved off the origin (asymmetric in x and z, raised), so that
+    a mirrored or unrotated axis shows in the bounds."""
+    from dataclasses import replace
+
+    b = example_bundle(**kw)
+    d = np.array([37.0, 4.5, -61.0])
+    t = b.terrain
+    b.terrain = replace(t, position_m=tuple(np.add(t.position_m, d)))
+    b.water = [replace(w, level_m=w.level_m + d[1], outline_m=[(x + d[0], z + d[2]) for x, z in w.outline_m]) for w in b.water]
+    b.prefabs = [replace(p, position_m=tuple(np.add(p.position_m, d)), footprint_m=[(x + d[0], z + d[2]) for x, z in p.footprint_m])
+                 for p in b.prefabs]
+    b.trees = [replace(tr, position_m=tuple(np.add(tr.position_m, d))) for tr in b.trees]
+    # Asymmetric assets, so that a rotation with the wrong sense or axis shows in the
+    # bounds: a branch off the tree's trunk, and a tilted, turned, unevenly scaled shed.
+    from sketch2scene.assets.gltf import box_part, glb_bytes
+    from sketch2scene.bundle.model import Asset
+
+    b.blobs["assets/tree.glb"] = glb_bytes([box_part((-0.3, 0, -0.3), (0.3, 2, 0.3), (0.4, 0.25, 0.1), name="trunk"),
+                                            box_part((-1.5, 2, -1.5), (1.5, 6, 1.5), (0.2, 0.5, 0.2), name="crown"),
+                                            box_part((0.3, 3, 0.1), (2.5, 3.4, 0.6), (0.4, 0.25, 0.1), name="branch")], name="tree")
+    b.blobs["assets/shed.glb"] = glb_bytes([box_part((1, 0, 0), (5, 2, 1.5), (0.7, 0.6, 0.5), name="walls"),
+                                            box_part((1, 2, 0), (3, 3, 1.5), (0.5, 0.2, 0.1), name="roof")], name="shed")
+    b.assets.append(Asset("shed", "assets/shed.glb", "building", (1, 0, 0), (5, 3, 1.5)))
+    if b.prefabs:
+        from scipy.spatial.transform import Rotation
+
+        q = Rotation.from_euler("YXZ", [50, 12, -7], degrees=True).as_quat()
+        p0 = b.prefabs[0]
+        b.prefabs.append(replace(p0, id="shed_0", asset="shed", rotation_xyzw=tuple(q), scale=(1.3, 0.9, 0.7),
+                                 position_m=(p0.position_m[0] + 12.0, p0.position_m[1], p0.position_m[2] - 6.0)))
+    return b
+
+
+@pytest.mark.parametrize("suffix,up", [(".usdc", "y"), (".usdz", "z")])
+def test_blender_puts_everything_where_the_bundle_does(tmp_path, suffix, up):
+    """Blender's import, in world space: terrain bounds, water flat at its level facing
+    up, and every part of every prefab and tree at its pose (bounds), for both up axes."""
+    from tests.usd.world_oracle import blender_world, world_problems
+
+    write_bundle(shifted_example(resolution=33), tmp_path / "b")
+    bundle = read_bundle(tmp_path / "b")
+    out = tmp_path / f"scene{suffix}"
+    export_usd(bundle, out, UsdOptions(up_axis=up))
+    assert world_problems(bundle, blender_world(out, tmp_path)) == []
+
+
+def test_blender_world_on_a_compiled_bundle_usd_and_gltf(compiled, tmp_path):
+    """The world-space check on a compiled scene (its procedural assets, water from the
+    labels), through USD (Z up) and the glTF scene (which shares this module's compiled
+    bundle). USD stores point-instancer orientations as half floats (quath, the
+    schema's type): a turned tree's points move by up to ~1.5e-3 of their distance from
+    its pivot, allowed for here."""
+    from sketch2scene.export.gltf_scene import export_gltf
+    from tests.usd.world_oracle import blender_world, world_problems
+
+    bundle = read_bundle(compiled)
+    assert bundle.trees and bundle.prefabs and bundle.water
+    tree_assets = {tp.asset for tp in bundle.tree_prototypes}
+    extent = max(max(np.subtract(a.bounds_max_m, a.bounds_min_m)) for a in bundle.assets if a.id in tree_assets)
+    scale = max([tr.height_scale for tr in bundle.trees] + [tr.width_scale for tr in bundle.trees])
+    export_usd(bundle, tmp_path / "s.usdc", UsdOptions(up_axis="z"))
+    assert world_problems(bundle, blender_world(tmp_path / "s.usdc", tmp_path), parts_tol_m=2e-3 + 1.5e-3 * extent * scale) == []
+    export_gltf(bundle, tmp_path / "s.glb")
+    assert world_problems(bundle, blender_world(tmp_path / "s.glb", tmp_path), parts_are_meshes=True) == []
+
+
+def test_every_prim_is_typed(tmp_path):
+    from pxr import Usd
+
+    b = example_bundle(resolution=33)
+    out = tmp_path / "s.usda"
+    export_usd(b, out)
+    stage = Usd.Stage.Open(str(out))
+    assert [str(p.GetPath()) for p in stage.TraverseAll() if not p.GetTypeName()] == []

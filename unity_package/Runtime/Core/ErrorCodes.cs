@@ -34,6 +34,16 @@ namespace Sketch2Scene.Core
         public const string HeightmapByteCount = "S2S-E021";
         /// <summary>terrain size is not positive and finite</summary>
         public const string TerrainSize = "S2S-E022";
+        /// <summary>a heightmap copy is not a readable 16-bit grayscale PNG</summary>
+        public const string HeightmapPng16 = "S2S-E023";
+        /// <summary>a heightmap copy is not a readable single-channel (R) 32-bit float EXR</summary>
+        public const string HeightmapExr = "S2S-E024";
+        /// <summary>a heightmap copy's size differs from the heightmap resolution</summary>
+        public const string HeightmapCopySize = "S2S-E025";
+        /// <summary>a heightmap copy's heights differ from the RAW heightmap</summary>
+        public const string HeightmapCopyValues = "S2S-E026";
+        /// <summary>a heightmap copy encoding is listed twice</summary>
+        public const string HeightmapCopyTwice = "S2S-E027";
         /// <summary>a splatmap is not a readable PNG</summary>
         public const string SplatUnreadable = "S2S-E030";
         /// <summary>a splatmap is not alphamap_resolution squared, or that is not a power of two in 16..4096</summary>
@@ -114,6 +124,16 @@ namespace Sketch2Scene.Core
         public const string ModelFiles = "S2S-E131";
         /// <summary>the input image is not a readable picture, or is out of range</summary>
         public const string ImageUnreadable = "S2S-E132";
+        /// <summary>an export's output exists and is not an earlier export of that kind</summary>
+        public const string ExportOutputExists = "S2S-E140";
+        /// <summary>an export size or option is outside what the target engine takes</summary>
+        public const string ExportSize = "S2S-E141";
+        /// <summary>a system package that make demo/test/bench use is missing and cannot be installed without root</summary>
+        public const string SystemToolsMissing = "S2S-E150";
+        /// <summary>the viewer's vendored three.js or headless Chromium is not installed</summary>
+        public const string ViewerToolMissing = "S2S-E151";
+        /// <summary>the viewer page reported an error or its screenshot could not be taken</summary>
+        public const string ViewerFailed = "S2S-E152";
         /// <summary>command-line usage error</summary>
         public const string Usage = "S2S-E901";
         /// <summary>the output path exists and is not a bundle</summary>
@@ -136,6 +156,20 @@ namespace Sketch2Scene.Core
         public const string SketchColorsUnmatched = "S2S-W120";
         /// <summary>a sketch stroke was too small or off the terrain to build</summary>
         public const string SketchStrokeDropped = "S2S-W121";
+        /// <summary>closed outlines of an area category were read as filled areas</summary>
+        public const string SketchOutlinesFilled = "S2S-W122";
+        /// <summary>thin sketch lines were read as outlines or annotations, not areas</summary>
+        public const string SketchLinesIgnored = "S2S-W123";
+        /// <summary>much of a category's color was too faint or thin to read as areas</summary>
+        public const string SketchInkFaint = "S2S-W124";
+        /// <summary>the sketch's reading looks implausible (road over much of the page, colour read as nothing)</summary>
+        public const string SketchReadingImplausible = "S2S-W125";
+        /// <summary>a category drawn in the sketch is missing from the bundle, or one was added</summary>
+        public const string SketchCategoryLost = "S2S-W126";
+        /// <summary>a legend box drawn on the sketch was read as a key, not as scene content</summary>
+        public const string SketchLegendBox = "S2S-W127";
+        /// <summary>--deskew found no page in the photo; the picture was read as it is</summary>
+        public const string SketchNoPage = "S2S-W128";
         /// <summary>no detector or segmenter was given: the scene has no object instances</summary>
         public const string NoObjectModels = "S2S-W130";
 
@@ -155,6 +189,11 @@ namespace Sketch2Scene.Core
             {"S2S-E020", "HeightmapResolution"},
             {"S2S-E021", "HeightmapByteCount"},
             {"S2S-E022", "TerrainSize"},
+            {"S2S-E023", "HeightmapPng16"},
+            {"S2S-E024", "HeightmapExr"},
+            {"S2S-E025", "HeightmapCopySize"},
+            {"S2S-E026", "HeightmapCopyValues"},
+            {"S2S-E027", "HeightmapCopyTwice"},
             {"S2S-E030", "SplatUnreadable"},
             {"S2S-E031", "SplatResolution"},
             {"S2S-E032", "SplatMode"},
@@ -195,6 +234,11 @@ namespace Sketch2Scene.Core
             {"S2S-E130", "ModelsExtraMissing"},
             {"S2S-E131", "ModelFiles"},
             {"S2S-E132", "ImageUnreadable"},
+            {"S2S-E140", "ExportOutputExists"},
+            {"S2S-E141", "ExportSize"},
+            {"S2S-E150", "SystemToolsMissing"},
+            {"S2S-E151", "ViewerToolMissing"},
+            {"S2S-E152", "ViewerFailed"},
             {"S2S-E901", "Usage"},
             {"S2S-E902", "OutputExists"},
             {"S2S-E903", "WriteFailed"},
@@ -206,6 +250,13 @@ namespace Sketch2Scene.Core
             {"S2S-W105", "CalibrationUncertain"},
             {"S2S-W120", "SketchColorsUnmatched"},
             {"S2S-W121", "SketchStrokeDropped"},
+            {"S2S-W122", "SketchOutlinesFilled"},
+            {"S2S-W123", "SketchLinesIgnored"},
+            {"S2S-W124", "SketchInkFaint"},
+            {"S2S-W125", "SketchReadingImplausible"},
+            {"S2S-W126", "SketchCategoryLost"},
+            {"S2S-W127", "SketchLegendBox"},
+            {"S2S-W128", "SketchNoPage"},
             {"S2S-W130", "NoObjectModels"},
         };
     }
