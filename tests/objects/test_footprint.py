@@ -166,3 +166,28 @@ def test_tree_whose_trunk_the_mask_missed_takes_its_foot_from_the_seen_trunks_ga
     assert alone.trunk_gap_rows is None
     assert err(alone) > 2.0  # the crown's edge ray lands behind the trunk
     assert err(helped) < 0.6, (err(alone), err(helped))
+
+
+def test_tree_whose_foot_another_object_hides_takes_it_from_the_seen_trees_height():
+    from sketch2scene.geometry.camera import OrthoCamera
+    from sketch2scene.objects.footprint import estimate_tree
+    from sketch2scene.terrain.compile import ground_sampler
+    from sketch2scene.terrain.grid import TerrainGrid
+
+    cam = OrthoCamera(np.radians(45.0), np.radians(30.0), 0.5, (0.0, 0.0, 0.0), 96, 96)
+    grid = TerrainGrid(x0_m=-60.0, z0_m=-60.0, size_x_m=120.0, size_z_m=120.0, resolution=33)
+    ground = ground_sampler(grid, np.zeros((33, 33)))
+    seen, depth0 = _render_tree_mask(cam, (0.0, 0.0, 0.0), 0.35, 10.0, 2.7)
+    rows_to_foot = estimate_tree(seen, depth0, cam, ground).foot_below_top_rows
+    base = (-0.5, 0.0, 0.8)
+    mask, depth = _render_tree_mask(cam, base, 0.35, 10.0, 2.7)
+    # A hedge in front hides the lower 40% of the tree; the basemap keeps the ground.
+    rows = np.flatnonzero(mask.any(axis=1))
+    cut = mask & (np.arange(mask.shape[0]) < rows[0] + int(0.6 * len(rows)))[:, None]
+    err = lambda e: float(np.hypot(e.base_m[0] - base[0], e.base_m[2] - base[2]))
+    alone = estimate_tree(cut, depth, cam, ground)
+    helped = estimate_tree(cut, depth, cam, ground, foot_below_top_rows=rows_to_foot)
+    assert err(alone) > 3.0
+    # Both trees' tops are read to a row: the foot to a row's ground, s / sin(e).
+    assert err(helped) < cam.pixel_size_m / np.sin(cam.elevation_rad) + 0.35, (err(alone), err(helped))
+    assert helped.height_m == pytest.approx(10.0, rel=0.1)

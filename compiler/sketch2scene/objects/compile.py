@@ -118,14 +118,21 @@ def compile_objects(scene: Scene, instances: list[Instance], terrain: TerrainRes
     workers = opts.fit_workers if opts.fit_workers is not None else numba.get_num_threads()
     with ThreadPoolExecutor(max_workers=max(1, min(workers, len(prefabs)))) as pool:
         boxes = dict(zip(prefabs, pool.map(fit, prefabs)))
-    # Trees in two passes: those whose trunk is seen measure how far below the crown
-    # the foot lies, for those whose trunk the mask missed.
+    # Trees in two passes: those whose foot is seen measure how far below the crown
+    # (or below the top) the foot lies, for those whose trunk the mask missed (or
+    # whose foot another object hides).
     tree_fits: dict[int, object] = {}
+    foot_hidden: dict[int, bool] = {}
     for k, (rule, win) in enumerate(zip(rules, windows)):
         if win is not None and rule["kind"] == "tree":
-            tree_fits[k] = estimate_tree(win[0], win[2], cam, ground, win[1])
-    gaps = [e.trunk_gap_rows for e in tree_fits.values() if e is not None and e.trunk_gap_rows is not None]
+            mask, origin, depth_w, union_w, _ = win
+            tree_fits[k] = estimate_tree(mask, depth_w, cam, ground, origin)
+            foot_hidden[k] = _foot_hidden(mask, union_w)
+    seen = [e for k, e in tree_fits.items() if e is not None and not foot_hidden[k]]
+    gaps = [e.trunk_gap_rows for e in seen if e.trunk_gap_rows is not None]
     trunk_gap = float(np.median(gaps)) if len(gaps) >= opts.min_trunks_seen else None
+    heights_rows = [e.foot_below_top_rows for e in seen if e.trunk_gap_rows is not None]
+    foot_below_top = float(np.median(heights_rows)) if len(heights_rows) >= opts.min_trunks_seen else None
     for k, (inst, rule, win) in enumerate(zip(instances, rules, windows)):
         kind = rule["kind"]
         if kind in ("skip", "detail"):
@@ -138,7 +145,9 @@ def compile_objects(scene: Scene, instances: list[Instance], terrain: TerrainRes
         mask, origin, depth_w, union_w, image_w = win
         if kind == "tree":
             est = tree_fits[k]
-            if est is not None and est.trunk_gap_rows is None and trunk_gap is not None:
+            if est is not None and foot_hidden[k] and foot_below_top is not None:
+                est = estimate_tree(mask, depth_w, cam, ground, origin, foot_below_top_rows=foot_below_top)
+            elif est is not None and est.trunk_gap_rows is None and trunk_gap is not None:
                 est = estimate_tree(mask, depth_w, cam, ground, origin, trunk_gap_rows=trunk_gap)
             if est is None or not _inside(grid, est.base_m[0], est.base_m[2]):
                 result.warnings.append(Problem("S2S-W104", f"instance {inst.id} ({inst.category}): no ground under it", file="objects.json"))
@@ -154,9 +163,7 @@ def compile_objects(scene: Scene, instances: list[Instance], terrain: TerrainRes
             tint = tuple(float(v) for v in np.clip(color / max(color.max(), 1e-6), 0, 1))
             rot = (int(hashlib.sha256(inst.id.encode()).hexdigest()[:8], 16) % 3600) / 3600 * 2 * math.pi
             # A tree whose base is hidden behind another object shows only part of its crown.
-            rows = np.flatnonzero(mask.any(axis=1))
-            below = min(int(rows[-1]) + 1, mask.shape[0] - 1)
-            hidden_base.append(bool((union_w[below] & ~mask[below] & ndimage.binary_dilation(mask[rows[-1]], iterations=2)).any()))
+            hidden_base.append(foot_hidden[k])
             result.trees.append(TreeInstance(species, est.base_m,
                                              width_scale=est.crown_width_m / procedural.TREE_NOMINAL_CROWN_M,
                                              height_scale=est.height_m / procedural.TREE_NOMINAL_HEIGHT_M,
@@ -211,6 +218,14 @@ def compile_objects(scene: Scene, instances: list[Instance], terrain: TerrainRes
     result.timings_s["details"] = time.perf_counter() - t0
     result.report = {"placed": counts, "instances": len(instances)}
     return result
+
+
+def _foot_hidden(mask: np.ndarray, union: np.ndarray) -> bool:
+    """Whether another instance's pixels lie just below the mask's lowest row (H, W
+    windows): the tree's foot is then behind that object."""
+    rows = np.flatnonzero(mask.any(axis=1))
+    below = min(int(rows[-1]) + 1, mask.shape[0] - 1)
+    return bool((union[below] & ~mask[below] & ndimage.binary_dilation(mask[rows[-1]], iterations=2)).any())
 
 
 def _complete_hidden_crowns(trees: list[TreeInstance], hidden_base: list[bool]) -> None:

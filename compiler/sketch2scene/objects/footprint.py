@@ -50,6 +50,7 @@ class TreeEstimate:
     height_m: float
     crown_width_m: float
     trunk_gap_rows: float | None = None  # image rows from the crown's lower edge to the foot, where the trunk is seen
+    foot_below_top_rows: float = 0.0  # image rows from the tree's top edge to the foot used
 
 
 def box_corners(cx: float, cz: float, yaw: float, w: float, d: float) -> list[tuple[float, float]]:
@@ -387,31 +388,40 @@ def fit_box(mask: np.ndarray, occluders: np.ndarray, depth_m: np.ndarray, cam: O
     return BoxEstimate((float(cx), float(cz)), float(yaw), float(w), float(d), float(h), base, iou)
 
 
-def _ray_ground(cam: OrthoCamera, col: float, row: float, depth_hint_m: float, ground: GroundSampler,
-                iterations: int = 30) -> np.ndarray:
-    """The first point (3,) where the view ray through image position (col, row)
-    meets the terrain, searched around depth_hint_m (a nearby pixel's depth, m).
-    Falls back to the hint's point where the ray does not cross the ground near it."""
-    span = 8.0 * cam.pixel_size_m / max(math.sin(cam.elevation_rad), 0.1)
-    ts = depth_hint_m + np.linspace(-span, span, 65)
-    pts = cam.unproject(np.full(ts.size, col), np.full(ts.size, row), ts)
-    above = pts[:, 1] - ground(pts[:, 0], pts[:, 2]) > 0
-    crossing = np.flatnonzero(above[:-1] & ~above[1:])
-    if crossing.size == 0:
-        return cam.unproject(np.array([col]), np.array([row]), np.array([depth_hint_m]))[0]
-    lo, hi = ts[crossing[0]], ts[crossing[0] + 1]
-    for _ in range(iterations):
-        mid = 0.5 * (lo + hi)
-        q = cam.unproject(np.array([col]), np.array([row]), np.array([mid]))[0]
-        if q[1] - ground(np.array([q[0]]), np.array([q[2]]))[0] > 0:
-            lo = mid
-        else:
-            hi = mid
-    return cam.unproject(np.array([col]), np.array([row]), np.array([0.5 * (lo + hi)]))[0]
+def _continuous_ground(depth_m: np.ndarray, row: int, to_row: float, col: int, cam: OrthoCamera) -> bool:
+    """Whether the basemap's ground in column col runs on without an occlusion edge
+    from `row` down to `to_row` (each row nearer than the one above, by less than
+    four times level ground's step)."""
+    last = min(int(np.ceil(to_row)) + 1, depth_m.shape[0] - 1)
+    if last <= row:
+        return True
+    steps = -np.diff(depth_m[row : last + 1, col])
+    per_row = cam.pixel_size_m / math.tan(cam.elevation_rad)
+    return bool(np.all(np.isfinite(steps)) and np.all((steps > 0) & (steps < 4.0 * per_row)))
+
+
+def _foot_depth(depth_m: np.ndarray, row: int, col: int, foot_row: float, cam: OrthoCamera) -> float | None:
+    """The ground's depth (m) at image row foot_row (fractional, above `row`), column
+    col: the measured ground at `row` and the row below it extrapolated upwards (the
+    ground's own slope in the view), or level ground's step (s cot e per row) where
+    the row below is not ground. Depth is the basemap's, so the ground behind an
+    object is seen; None where there is no ground at `row` near col."""
+    d = depth_m[row, col]
+    if not np.isfinite(d):
+        near = depth_m[row, max(col - 3, 0) : col + 4]
+        if not np.isfinite(near).any():
+            return None
+        d = float(np.nanmedian(near))
+    per_row = cam.pixel_size_m / math.tan(cam.elevation_rad)  # level ground: depth grows upwards
+    below = depth_m[row + 1, col] if row + 1 < depth_m.shape[0] else np.nan
+    if np.isfinite(below) and 0.0 < d - below < 4.0 * per_row:
+        per_row = float(d - below)
+    return float(d) + (row - foot_row) * per_row
 
 
 def estimate_tree(mask: np.ndarray, depth_m: np.ndarray, cam: OrthoCamera, ground: GroundSampler,
-                  origin: tuple[int, int] = (0, 0), trunk_gap_rows: float | None = None) -> TreeEstimate | None:
+                  origin: tuple[int, int] = (0, 0), trunk_gap_rows: float | None = None,
+                  foot_below_top_rows: float | None = None) -> TreeEstimate | None:
     """Trunk base, height and crown width from one tree's mask (H, W bool); mask and
     depth_m (the basemap's metric depth) may be windows of the image as for fit_box
     (origin, window_margin_px).
@@ -421,6 +431,10 @@ def estimate_tree(mask: np.ndarray, depth_m: np.ndarray, cam: OrthoCamera, groun
     `trunk_gap_rows` image rows below the crown's lower edge (measured on the trees
     of the image whose trunk is seen, TreeEstimate.trunk_gap_rows), or, without it,
     at the crown's edge (too far back by the trunk's height over tan(elevation)).
+    Where the foot is hidden behind another object, `foot_below_top_rows` (the image
+    rows from the tree's top edge to its foot on the trees whose foot is seen,
+    TreeEstimate.foot_below_top_rows) places it; the basemap's depth, the ground with
+    the objects removed, is known there.
     """
     rows, cols = np.nonzero(mask)
     bottom = int(rows.max())
@@ -430,18 +444,22 @@ def estimate_tree(mask: np.ndarray, depth_m: np.ndarray, cam: OrthoCamera, groun
     # of the crown's width.
     trunk_seen = bottom > crown_bottom and int(widths[bottom - rows.min()]) <= max(1, widths.max() // 3)
     foot_row = bottom + 0.5
-    if not trunk_seen and trunk_gap_rows is not None:
-        foot_row = crown_bottom + 0.5 + trunk_gap_rows
     low = rows >= bottom - 1
     col = int(np.median(cols[low]))
-    row = min(bottom + 1, mask.shape[0] - 1)
-    d = depth_m[row, col]
-    if not np.isfinite(d):
-        near = np.isfinite(depth_m[row, max(col - 3, 0) : col + 4])
-        if not near.any():
-            return None
-        d = float(np.nanmedian(depth_m[row, max(col - 3, 0) : col + 4]))
-    p = _ray_ground(cam, col + origin[1], foot_row + origin[0], float(d), ground)
+    if foot_below_top_rows is not None:
+        hidden_row = rows.min() - 0.5 + foot_below_top_rows
+        # Only across continuous ground: a cliff or a ridge's edge between the mask
+        # and the foot row says the foot is not down there.
+        if hidden_row > foot_row and _continuous_ground(depth_m, bottom + 1, hidden_row, col, cam):
+            foot_row = hidden_row
+    elif not trunk_seen and trunk_gap_rows is not None:
+        missed_row = crown_bottom + 0.5 + trunk_gap_rows
+        if missed_row <= foot_row or _continuous_ground(depth_m, bottom + 1, missed_row, col, cam):
+            foot_row = missed_row
+    d = _foot_depth(depth_m, min(int(np.ceil(foot_row)), mask.shape[0] - 1), col, foot_row, cam)
+    if d is None:
+        return None
+    p = cam.unproject(np.array([col + origin[1]]), np.array([foot_row + origin[0]]), np.array([d]))[0]
     y = float(ground(np.array([p[0]]), np.array([p[2]]))[0])
     height = (foot_row - rows.min() + 0.5) * cam.pixel_size_m / math.cos(cam.elevation_rad)
     # The crown's widest extent is its true diameter (orthographic view). Measure it
@@ -453,4 +471,4 @@ def estimate_tree(mask: np.ndarray, depth_m: np.ndarray, cam: OrthoCamera, groun
     half = max(apex - cols.min(), cols.max() - apex) + 0.5
     crown = 2.0 * half * cam.pixel_size_m
     return TreeEstimate((float(p[0]), y, float(p[2])), float(height), crown,
-                        float(bottom - crown_bottom) if trunk_seen else None)
+                        float(bottom - crown_bottom) if trunk_seen else None, float(foot_row - rows.min() + 0.5))
