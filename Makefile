@@ -41,8 +41,11 @@ system-tools-demo system-tools-test system-tools-bench:
 demo: system-tools-demo $(STAMP)
 	$(VENV)/bin/sketch2scene demo -o build/demo
 
+# One pytest worker per core (TEST_WORKERS=0 runs them in this process); a module's
+# tests stay on one worker, so its fixtures are built once.
+TEST_WORKERS ?= auto
 test: system-tools-test $(STAMP) $(BLENDER_STAMP)
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q -n $(TEST_WORKERS) --dist loadscope
 
 # Minutes of hypothesis-driven mutations of bundles, .glb files and scene folders,
 # plus the generated fault suite; prints the counts by outcome.
