@@ -52,6 +52,17 @@ def _resampled(world: World, resolution: int) -> tuple[np.ndarray, np.ndarray]:
     return heights, labels.astype(np.uint8)
 
 
+DIRECT_ALPHAMAP_MAX = 2048  # the direct route's default splat: twice the cells a side, up to this
+
+
+def direct_alphamap_resolution(heightmap_resolution: int) -> int:
+    """Texels a side of the direct route's splat: 2 (R - 1), at most DIRECT_ALPHAMAP_MAX.
+    With R - 1 texels every texel center sits midway between two vertices, where a
+    border between two classes is an exact tie that the first layer wins: every
+    other material would lose half a texel on each side (a 5 m road 8% of its width)."""
+    return max(heightmap_resolution - 1, min(2 * (heightmap_resolution - 1), DIRECT_ALPHAMAP_MAX))
+
+
 def finish_terrain(world: World, tiles: list[TextureTile], opts: TerrainOptions, timings: dict[str, float]) -> TerrainResult:
     """The world's heights and classes -> the bundle's terrain: water bodies at the
     world's level (the lake beds are the world's), roads flattened as the compiler
@@ -71,7 +82,7 @@ def finish_terrain(world: World, tiles: list[TextureTile], opts: TerrainOptions,
     heights = flatten_roads(heights, np.isin(class_idx, [CLASSES.index(c) for c in ROAD_CLASSES]), grid, opts)
     timings["roads"] = time.perf_counter() - t0
     t0 = time.perf_counter()
-    a = opts.alphamap_resolution or res - 1
+    a = opts.alphamap_resolution or direct_alphamap_resolution(res)
     weights = splat_weights(class_idx, CLASSES, grid, a, opts)
     timings["splat"] = time.perf_counter() - t0
     t0 = time.perf_counter()
