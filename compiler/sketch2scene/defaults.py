@@ -62,6 +62,7 @@ class CalibrationOptions:
 
     max_rel_sigma: float = 0.10  # a cue (or their combination) more uncertain than this refuses the scene
     warn_rel_sigma: float = 0.03  # above this the build report warns (S2S-W105; an error with --strict)
+    warn_offset_rel: float = 0.01  # warn (S2S-W105) when the center offset may be off by more than this share of the depth range
     disagree_rel: float = 0.05  # strong cues further apart than this (and 3 sigma) refuse the scene
     min_edge_columns: int = 32  # image columns whose lowest terrain pixel is a tile edge
     max_edge_spread_px: float = 3.0  # tile-edge fit residual limit, in level-ground pixel spacings
@@ -133,6 +134,7 @@ class ObjectOptions:
     categories_path: str | None = None
     assets_catalog: str | None = None
     min_mask_px: int = 12  # smaller instances are reported, not placed
+    min_trunks_seen: int = 3  # trees with a seen trunk needed to place the trunk of those whose trunk the mask missed
     bridge_clearance_m: float = 1.0
     fit_workers: int | None = None  # box fits at once (threads); None: numba's thread count
 

@@ -8,6 +8,8 @@ traceback: the caller decides (skip with a warning, or fail with --strict).
 """
 from __future__ import annotations
 
+import math
+
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -18,7 +20,9 @@ from PIL import Image
 from .. import jsonio
 from ..errors import Problem, fail
 
-MAX_INSTANCES = 100_000
+MAX_INSTANCES = 10_000
+MAX_POLYGON_POINTS = 100_000  # per instance, all its polygons together
+MAX_POLYGON_PERIMETER_PER_PX = 512  # outline length (L-infinity steps) per pixel of h + w
 
 
 @dataclass
@@ -87,6 +91,12 @@ def _crop_rle(rle) -> tuple[np.ndarray, tuple[int, int]]:
     return cocomask.decode(rle)[r0 : r0 + h, c0 : c0 + w].astype(bool), (r0, c0)
 
 
+def _is_box(bbox: Any) -> bool:
+    """[x, y, w, h] of finite numbers; anything else is ignored (the mask decides)."""
+    return (isinstance(bbox, list) and len(bbox) == 4
+            and all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in bbox))
+
+
 def _bad(iid: str, k: int, message: str, actual: Any = None) -> Problem:
     return Problem("S2S-E113", f"instance {iid}: {message}", file="objects.json", pointer=f"/instances/{k}", actual=actual)
 
@@ -123,8 +133,19 @@ def _decode(seg: Any, shape: tuple[int, int], root: Path, iid: str, k: int) -> t
         if not seg or not all(isinstance(p, list) and len(p) >= 6 and len(p) % 2 == 0 for p in seg):
             return _bad(iid, k, "polygons must be lists of at least 3 x, y pairs")
         flat = [v for p in seg for v in p]
-        if not all(isinstance(v, (int, float)) and not isinstance(v, bool) and np.isfinite(v) for v in flat):
+        if not all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in flat):
             return _bad(iid, k, "polygon coordinates must be finite numbers")
+        # pycocotools rasterizes in 32-bit integers at 5x and walks every edge: bounded
+        # coordinates, point count and perimeter keep it inside its arrays and memory.
+        side = max(h, w)
+        if len(flat) > 2 * MAX_POLYGON_POINTS:
+            return _bad(iid, k, f"polygons have more than {MAX_POLYGON_POINTS} points in all", len(flat) // 2)
+        if not all(-side <= v <= 2 * side for v in flat):
+            return _bad(iid, k, f"polygon coordinates must lie in -{side}..{2 * side} (one image size around the image)",
+                        [min(flat), max(flat)])
+        perimeter = sum(float(np.abs(np.diff(np.asarray(p + p[:2], float).reshape(-1, 2), axis=0)).max(axis=1).sum()) for p in seg)
+        if perimeter > MAX_POLYGON_PERIMETER_PER_PX * (h + w):
+            return _bad(iid, k, "polygon outlines are too long for the image", round(perimeter))
         rles = cocomask.frPyObjects([[float(v) for v in p] for p in seg], h, w)
         return _crop_rle(cocomask.merge(rles))
     if isinstance(seg, dict) and "png" in seg:
@@ -151,7 +172,11 @@ def _decode(seg: Any, shape: tuple[int, int], root: Path, iid: str, k: int) -> t
 def load_instances(path: Path, root: Path, shape: tuple[int, int]) -> tuple[list[Instance], list[Problem]]:
     """Decoded instances and one problem per bad instance (empty, mis-sized, unknown
     encoding, duplicate id). The document itself being malformed raises S2S-E103."""
-    doc = jsonio.parse_json(Path(path).read_bytes(), file="objects.json", code="S2S-E102")
+    try:
+        data = jsonio.read_regular(Path(path), limit=jsonio.MAX_JSON_BYTES, what="objects.json", too_large_code="S2S-E110")
+    except OSError as exc:
+        raise fail("S2S-E105", f"cannot read objects.json: {exc.strerror or exc}", file="objects.json") from None
+    doc = jsonio.parse_json(data, file="objects.json", code="S2S-E102")
     if not isinstance(doc, dict) or not isinstance(doc.get("instances"), list):
         raise fail("S2S-E103", "objects.json must be an object with an instances list", file="objects.json", pointer="/instances")
     items = doc["instances"]
@@ -185,5 +210,5 @@ def load_instances(path: Path, root: Path, shape: tuple[int, int]) -> tuple[list
         bbox = item.get("bbox")
         instances.append(Instance(iid, category, crop, origin, tuple(shape),
                                   float(score) if isinstance(score, (int, float)) and not isinstance(score, bool) else 1.0,
-                                  tuple(float(v) for v in bbox) if isinstance(bbox, list) and len(bbox) == 4 else None))
+                                  tuple(float(v) for v in bbox) if _is_box(bbox) else None))
     return instances, problems
