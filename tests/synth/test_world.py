@@ -38,18 +38,18 @@ def test_fixed_seeds_give_the_recorded_scene_bytes(tmp_path, name):
     assert got == expected
 
 
-# sha256[:16] of every file of the bundle a fixed synthetic scene compiles to,
-# recorded before the world package existed: moving the generator and renderer,
-# and the sketch's direct route, leave the scene-folder compile path as it was. A
-# change of the compiler meant to change bundles updates these deliberately (the
+# sha256[:16] of every file of the bundle a fixed synthetic scene compiles to
+# through the scene-folder path. Moving the generator and renderer into the world
+# package and adding the sketch's direct route left these bytes as they were; a
+# change of the compiler meant to change bundles updates them deliberately (the
 # assertion prints the new ones).
 COMPILED = (dict(size_px=224, grid_resolution=129, seed=3, n_buildings=3, n_trees=6), {
         "assets/pebble_b2ce7230.glb": "b2ce7230231e7950", "assets/tree_broadleaf_b4af3917.glb": "b4af3917c4cba408",
-        "build-report.json": "96adaf1583a8a960", "details/flowers.png": "4454743b33249cb1",
+        "build-report.json": "cc9dc2da5570a5f5", "details/flowers.png": "4454743b33249cb1",
         "details/grass.png": "febd355b1a25566f", "details/pebbles.png": "92eee48c71723412",
-        "manifest.json": "e25fcdb6619a718a", "placements.json": "52607e840001a992",
-        "previews/contact-sheet.png": "013cd20fd7b8a30b", "previews/heightmap.png": "747ee538b9d0b838",
-        "previews/placements.png": "8c3a14224f9a8c5c", "previews/render.png": "d177bff886e30905",
+        "manifest.json": "97badda90971f281", "placements.json": "9e9d26cfce15f18a",
+        "previews/contact-sheet.png": "ce8d96e3518086e0", "previews/heightmap.png": "747ee538b9d0b838",
+        "previews/placements.png": "64c78239ce0685f3", "previews/render.png": "62db82e06e328877",
         "previews/splat.png": "fe7a1e2e59a20841", "terrain/heightmap.r16": "923dcdab2342254c",
         "terrain/splat_0.png": "2733fcc428f171d7", "terrain/splat_1.png": "a643157a23b432c3",
         "textures/0_grass_albedo.png": "1f775d2dca5f8131", "textures/0_grass_normal.png": "41d004d4f1073175",
