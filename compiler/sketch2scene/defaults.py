@@ -63,6 +63,7 @@ class CalibrationOptions:
     max_rel_sigma: float = 0.10  # a cue (or their combination) more uncertain than this refuses the scene
     warn_rel_sigma: float = 0.03  # above this the build report warns (S2S-W105; an error with --strict)
     warn_offset_rel: float = 0.01  # warn (S2S-W105) when the center offset may be off by more than this share of the depth range
+    water_bodies_gain: float = 3.0  # the disparity shift takes each water body its own level where that fits this many times better than one level
     disagree_rel: float = 0.05  # strong cues further apart than this (and 3 sigma) refuse the scene
     min_edge_columns: int = 32  # image columns whose lowest terrain pixel is a tile edge
     max_edge_spread_px: float = 3.0  # tile-edge fit residual limit, in level-ground pixel spacings

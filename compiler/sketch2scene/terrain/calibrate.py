@@ -388,11 +388,24 @@ def _estimate_shift(camera: OrthoCamera, disparity: np.ndarray, valid: np.ndarra
     if has_water:
         pw = disparity[w.rows, w.cols]
         every = np.ones(len(pw), bool)
+        # All water at one level, every pixel of it: far apart in the image, small
+        # ponds pin the level best where the scene has one.
+        sr, sc = _subsample(*np.nonzero(ndimage.binary_erosion(valid & water, iterations=2)), opts.max_cue_samples)
+        shared_design = np.stack([camera.image_offsets_m(sc, sr)[1], np.ones(len(sr))], axis=1)
+        ps = disparity[sr, sc]
+        cot_e = 1.0 / np.tan(camera.elevation_rad)
 
     def score(u: float) -> float:
         t = p_min - float(np.exp(u)) * spread
-        if has_water:  # level water is an exact constraint and fixes t alone
+        if has_water:
+            # Level water is an exact constraint and fixes t alone: one level for all
+            # water, or each body its own (a sea and a lake) where that fits several
+            # times better.
+            sol, resid = _irls(shared_design, 1.0 / (ps - t))
+            a_shared = cot_e / sol[0] if sol[0] != 0 else -1.0
+            shared = 1.4826 * float(np.median(np.abs(resid))) * a_shared if a_shared > 0 else np.inf
             a, s = _water_fit(camera, w, 1.0 / (pw - t), every)
+            return min(shared, opts.water_bodies_gain * s if a > 0 else np.inf)
         else:
             # The corner is refitted at every shift: held at another shift's corner,
             # the residual's minimum moves away from the true shift.
