@@ -395,37 +395,36 @@ def _estimate_shift(camera: OrthoCamera, disparity: np.ndarray, valid: np.ndarra
         ps = disparity[sr, sc]
         cot_e = 1.0 / np.tan(camera.elevation_rad)
 
-    def score(u: float) -> float:
+    def score(u: float, model: str) -> float:
+        """Residual spread (m) at shift u of one model: "shared" (all water at one
+        level), "bodies" (each water body its own level) or "edges"."""
         t = p_min - float(np.exp(u)) * spread
-        if has_water:
-            # Level water is an exact constraint and fixes t alone: one level for all
-            # water, or each body its own (a sea and a lake) where that fits several
-            # times better.
+        if model == "shared":
             sol, resid = _irls(shared_design, 1.0 / (ps - t))
-            a_shared = cot_e / sol[0] if sol[0] != 0 else -1.0
-            shared = 1.4826 * float(np.median(np.abs(resid))) * a_shared if a_shared > 0 else np.inf
+            a = cot_e / sol[0] if sol[0] != 0 else -1.0
+            s = 1.4826 * float(np.median(np.abs(resid))) * a
+        elif model == "bodies":
             a, s = _water_fit(camera, w, 1.0 / (pw - t), every)
-            return min(shared, opts.water_bodies_gain * s if a > 0 else np.inf)
         else:
             # The corner is refitted at every shift: held at another shift's corner,
             # the residual's minimum moves away from the true shift.
             a, s, _ = _fit_edges(q, y_up, 1.0 / (pe - t), camera)
         return s if a > 0 else np.inf
 
-    def best_u(us: np.ndarray) -> float:
-        scores = np.array([score(u) for u in us])
+    def best_u(us: np.ndarray, model: str) -> tuple[float, float]:
+        scores = np.array([score(u, model) for u in us])
         if not np.isfinite(scores).any():
             raise fail("S2S-E111", "no disparity shift gives a positive depth scale: disparity must be larger nearer the camera",
                        file=SCENE_FILE, pointer="/depth")
         k = int(np.argmin(scores))
         lo, hi = us[max(k - 1, 0)], us[min(k + 1, len(us) - 1)]
-        if not has_water:
+        if model == "edges":
             # The edges' residual is flat and rough near its minimum (a few percent of
             # scale apart, pixel noise decides): the vertex of a parabola through the
             # lowest quarter of a dense scan is steadier than any single minimum, and
             # the scan's roughness about it says how far the shift is known.
             dense = np.linspace(lo, hi, 41)
-            vals = np.array([score(u) for u in dense])
+            vals = np.array([score(u, model) for u in dense])
             finite = np.where(np.isfinite(vals), vals, np.nan)
             low = np.isfinite(vals) & (vals <= np.nanquantile(finite, 0.25))
             if low.sum() >= 5:
@@ -436,13 +435,24 @@ def _estimate_shift(camera: OrthoCamera, disparity: np.ndarray, valid: np.ndarra
             return float(dense[int(np.nanargmin(finite))]), float(hi - lo) / 2
         for _ in range(20):
             m1, m2 = lo + 0.382 * (hi - lo), lo + 0.618 * (hi - lo)
-            if score(m1) < score(m2):
+            if score(m1, model) < score(m2, model):
                 hi = m2
             else:
                 lo = m1
         return 0.5 * (lo + hi), 0.0
 
-    u, u_sigma = best_u(np.linspace(-6.0, 8.0, 29))
+    grid = np.linspace(-6.0, 8.0, 29)
+    if has_water:
+        # Level water is an exact constraint and fixes t alone: all water at one level
+        # (far-apart ponds pin it best), or each body at its own (a sea and a lake)
+        # where that fits several times better. Each model is searched on its own:
+        # the minimum of the two has two minima.
+        u, u_sigma = best_u(grid, "shared")
+        u_body, _ = best_u(grid, "bodies")
+        if opts.water_bodies_gain * score(u_body, "bodies") < score(u, "shared"):
+            u = u_body
+    else:
+        u, u_sigma = best_u(grid, "edges")
     t = p_min - float(np.exp(u)) * spread
     if u_sigma == 0.0:
         return t, 0.0
