@@ -183,29 +183,17 @@ def compile_objects(scene: Scene, instances: list[Instance], terrain: TerrainRes
         cx, cz = box.center_m
         base_y = box.base_y_m
         footprint = box.corners()
-        scale = (1.0, 1.0, 1.0)
-        match = pick_asset(user_assets, inst.category, w, d, h, wall_c) if user_assets else None
-        if match is not None:
-            lo, hi = np.array(match.bounds_min_m), np.array(match.bounds_max_m)
-            size = np.maximum(hi - lo, 1e-6)
-            scale = (w / size[0], h / size[1], d / size[2])
-            asset_id = store.add(match.data, match.id, inst.category, match.bounds_min_m, match.bounds_max_m)
-        elif archetype == "building":
-            roof_kind = "flat" if h > 1.6 * max(w, d) else "gabled"
-            glb = procedural.building(w, d, h, wall_c, roof_c, roof_kind)
-            asset_id = store.add(glb, "building", "building", (-w / 2, 0, -d / 2), (w / 2, h, d / 2))
-        elif archetype == "bridge":
+        chosen = prefab_asset(store, user_assets, inst.category, archetype, w, d, h, wall_c, roof_c)
+        if chosen is not None:
+            asset_id, scale = chosen
+        else:  # a bridge
             deck = _deck_from_mask(mask, origin, cam, terrain.water, opts.bridge_clearance_m)
             if deck is not None:  # a deck floats over water: the ground-standing box fit does not apply
                 (cx, cz), yaw, w, d = deck
             (cx, cz), yaw, w, d, base_y = _span_water((cx, cz), yaw, w, d, terrain.water, ground, opts.bridge_clearance_m)
             footprint = box_corners(cx, cz, yaw, w, d)
             glb = procedural.bridge_deck(w, d)
-            asset_id = store.add(glb, "bridge", "bridge", (-w / 2, -0.4, -d / 2), (w / 2, 1.0, d / 2))
-        else:
-            glb = procedural.rock() if archetype == "rock" else procedural.prop(archetype)
-            asset_id = store.add(glb, archetype, archetype, (-0.5, 0, -0.5), (0.5, 1.0, 0.5))
-            scale = (w, h, d) if archetype != "rock" else (w, h / 0.7, d)
+            asset_id, scale = store.add(glb, "bridge", "bridge", (-w / 2, -0.4, -d / 2), (w / 2, 1.0, d / 2)), (1.0, 1.0, 1.0)
         result.prefabs.append(Prefab(id=f"{archetype}_{inst.id}", asset=asset_id, category=inst.category,
                                      position_m=(cx, base_y, cz), rotation_xyzw=tuple(yaw_to_unity_quat(yaw)),
                                      scale=tuple(float(v) for v in scale), footprint_m=[tuple(map(float, p)) for p in footprint],
@@ -218,6 +206,26 @@ def compile_objects(scene: Scene, instances: list[Instance], terrain: TerrainRes
     result.timings_s["details"] = time.perf_counter() - t0
     result.report = {"placed": counts, "instances": len(instances)}
     return result
+
+
+def prefab_asset(store: _AssetStore, user_assets: list[AssetEntry], category: str, archetype: str,
+                 w: float, d: float, h: float, wall_c, roof_c) -> tuple[str, tuple[float, float, float]] | None:
+    """The asset id and scale of a prefab of footprint w x d and height h (m): the
+    user's library first, else the procedural archetype; None for a bridge without a
+    user asset (its deck depends on the water it spans, which the caller knows)."""
+    match = pick_asset(user_assets, category, w, d, h, wall_c) if user_assets else None
+    if match is not None:
+        size = np.maximum(np.array(match.bounds_max_m) - np.array(match.bounds_min_m), 1e-6)
+        asset_id = store.add(match.data, match.id, category, match.bounds_min_m, match.bounds_max_m)
+        return asset_id, (w / size[0], h / size[1], d / size[2])
+    if archetype == "building":
+        glb = procedural.building(w, d, h, wall_c, roof_c, "flat" if h > 1.6 * max(w, d) else "gabled")
+        return store.add(glb, "building", "building", (-w / 2, 0, -d / 2), (w / 2, h, d / 2)), (1.0, 1.0, 1.0)
+    if archetype == "bridge":
+        return None
+    glb = procedural.rock() if archetype == "rock" else procedural.prop(archetype)
+    asset_id = store.add(glb, archetype, archetype, (-0.5, 0, -0.5), (0.5, 1.0, 0.5))
+    return asset_id, ((w, h, d) if archetype != "rock" else (w, h / 0.7, d))
 
 
 def _foot_hidden(mask: np.ndarray, union: np.ndarray) -> bool:

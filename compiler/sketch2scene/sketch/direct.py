@@ -17,7 +17,7 @@ import numpy as np
 from scipy import ndimage
 
 from ..assets import procedural
-from ..assets.catalog import load_asset_catalog, pick_asset
+from ..assets.catalog import load_asset_catalog
 from ..bundle.codecs import quantize_heights
 from ..bundle.model import Prefab, Terrain, TreeInstance, TreePrototype
 from ..defaults import CompileOptions, TerrainOptions
@@ -25,7 +25,7 @@ from ..errors import Problem
 from ..frame import yaw_to_unity_quat
 from ..geometry.camera import OrthoCamera
 from ..objects.categories import load_category_map
-from ..objects.compile import ObjectsResult, _AssetStore, _details, category_rule
+from ..objects.compile import ObjectsResult, _AssetStore, _details, category_rule, prefab_asset
 from ..terrain.calibrate import Calibration
 from ..terrain.compile import TerrainResult, ground_sampler
 from ..terrain.grid import TerrainGrid
@@ -163,25 +163,14 @@ def _prefab(obj: WorldObject, archetype: str, ground, store: _AssetStore, user_a
     h = obj.height_m
     corners = np.asarray(obj.footprint_m, dtype=np.float64)
     base = float(ground(corners[:, 0], corners[:, 1]).min())
-    scale = (1.0, 1.0, 1.0)
     color = tuple(float(v) for v in obj.color)
-    match = pick_asset(user_assets, obj.category, w, d, h, color) if user_assets else None
-    if match is not None:
-        lo, hi = np.array(match.bounds_min_m), np.array(match.bounds_max_m)
-        size = np.maximum(hi - lo, 1e-6)
-        scale = (w / size[0], h / size[1], d / size[2])
-        asset_id = store.add(match.data, match.id, obj.category, match.bounds_min_m, match.bounds_max_m)
-    elif archetype == "building":
-        roof_kind = "flat" if h > 1.6 * max(w, d) else "gabled"
-        glb = procedural.building(w, d, h, color, color, roof_kind)
-        asset_id = store.add(glb, "building", "building", (-w / 2, 0, -d / 2), (w / 2, h, d / 2))
-    elif archetype == "bridge":
-        base = float(y)  # a deck floats at its own height
+    chosen = prefab_asset(store, user_assets, obj.category, archetype, w, d, h, color, color)
+    if chosen is not None:
+        asset_id, scale = chosen
+    else:  # a deck floats at its own height
+        base = float(y)
         asset_id = store.add(procedural.bridge_deck(w, d), "bridge", "bridge", (-w / 2, -0.4, -d / 2), (w / 2, 1.0, d / 2))
-    else:
-        glb = procedural.rock() if archetype == "rock" else procedural.prop(archetype)
-        asset_id = store.add(glb, archetype, archetype, (-0.5, 0, -0.5), (0.5, 1.0, 0.5))
-        scale = (w, h, d) if archetype != "rock" else (w, h / 0.7, d)
+        scale = (1.0, 1.0, 1.0)
     return Prefab(id=f"{archetype}_{obj.id}", asset=asset_id, category=obj.category, position_m=(float(x), base, float(z)),
                   rotation_xyzw=tuple(yaw_to_unity_quat(obj.yaw_rad)), scale=tuple(float(v) for v in scale),
                   footprint_m=[tuple(map(float, p)) for p in obj.footprint_m], source=str(obj.id))
