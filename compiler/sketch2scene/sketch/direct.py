@@ -18,8 +18,7 @@ from scipy import ndimage
 
 from ..assets import procedural
 from ..assets.catalog import load_asset_catalog
-from ..bundle.codecs import quantize_heights
-from ..bundle.model import Prefab, Terrain, TreeInstance, TreePrototype
+from ..bundle.model import Prefab, TreeInstance, TreePrototype
 from ..defaults import CompileOptions, TerrainOptions
 from ..errors import Problem
 from ..frame import yaw_to_unity_quat
@@ -27,7 +26,7 @@ from ..geometry.camera import OrthoCamera
 from ..objects.categories import load_category_map
 from ..objects.compile import ObjectsResult, _AssetStore, _details, category_rule, prefab_asset
 from ..terrain.calibrate import Calibration
-from ..terrain.compile import TerrainResult, ground_sampler
+from ..terrain.compile import TerrainResult, encode_terrain, ground_sampler
 from ..terrain.grid import TerrainGrid
 from ..terrain.roads import flatten_roads
 from ..terrain.splat import choose_layers, splat_weights
@@ -90,13 +89,7 @@ def finish_terrain(world: World, tiles: list[TextureTile], opts: TerrainOptions,
     splat = choose_layers(weights, class_idx, palette[class_idx], CLASSES, tiles)
     timings["layers"] = time.perf_counter() - t0
     t0 = time.perf_counter()
-    lo, hi = float(heights.min()), float(heights.max())
-    lo = min([lo] + [w.level_m for w in water])
-    hi = max([hi] + [w.level_m for w in water])
-    margin = max((hi - lo) * opts.height_margin_frac, 0.5)
-    base, size_y = lo - margin, (hi - lo) + 2 * margin
-    terrain = Terrain(position_m=(grid.x0_m, base, grid.z0_m), size_m=(grid.size_x_m, size_y, grid.size_z_m),
-                      heights=quantize_heights(heights, base, size_y), splat=splat.splat, layers=splat.layers)
+    terrain, (lo, hi) = encode_terrain(grid, heights, water, splat, opts)
     timings["encode"] = time.perf_counter() - t0
     report = {"terrain": {
         "heightmap_resolution": grid.resolution, "alphamap_resolution": a, "cell_m": round(grid.cell_m, 6),

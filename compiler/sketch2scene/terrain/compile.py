@@ -158,13 +158,7 @@ def compile_terrain(scene: Scene, tiles: list[TextureTile], opts: TerrainOptions
     with timer("layers"):
         splat = choose_layers(weights, class_idx, colors, scene.classes, tiles)
     with timer("encode"):
-        lo, hi = float(heights.min()), float(heights.max())
-        lo = min([lo] + [w.level_m for w in water])
-        hi = max([hi] + [w.level_m for w in water])
-        margin = max((hi - lo) * opts.height_margin_frac, 0.5)
-        base, size_y = lo - margin, (hi - lo) + 2 * margin
-        terrain = Terrain(position_m=(grid.x0_m, base, grid.z0_m), size_m=(grid.size_x_m, size_y, grid.size_z_m),
-                          heights=quantize_heights(heights, base, size_y), splat=splat.splat, layers=splat.layers)
+        terrain, (lo, hi) = encode_terrain(grid, heights, water, splat, opts)
     report = {
         "terrain": {
             "heightmap_resolution": grid.resolution,
@@ -183,7 +177,21 @@ def compile_terrain(scene: Scene, tiles: list[TextureTile], opts: TerrainOptions
     }
     return TerrainResult(grid, terrain, heights, visible, class_idx, water, splat, calib, depth, warnings, timer.timings, report)
 
-    
+
+def encode_terrain(grid: TerrainGrid, heights: np.ndarray, water: list[WaterBody], splat: SplatResult,
+                   opts: TerrainOptions) -> tuple[Terrain, tuple[float, float]]:
+    """The bundle's terrain: heights (R, R) meters quantized to 16 bits over their
+    range and the water levels', with a margin (height_margin_frac, >= 0.5 m) above
+    and below; the splat's maps and layers as chosen. Also that range (lo, hi), m."""
+    lo = min([float(heights.min())] + [w.level_m for w in water])
+    hi = max([float(heights.max())] + [w.level_m for w in water])
+    margin = max((hi - lo) * opts.height_margin_frac, 0.5)
+    base, size_y = lo - margin, (hi - lo) + 2 * margin
+    terrain = Terrain(position_m=(grid.x0_m, base, grid.z0_m), size_m=(grid.size_x_m, size_y, grid.size_z_m),
+                      heights=quantize_heights(heights, base, size_y), splat=splat.splat, layers=splat.layers)
+    return terrain, (lo, hi)
+
+
 @dataclass(frozen=True, eq=False)
 class GroundSampler:
     """(x, z) -> bilinear terrain height y, meters (kernels.ground_at: the box fit
