@@ -191,3 +191,85 @@ def test_tree_whose_foot_another_object_hides_takes_it_from_the_seen_trees_heigh
     # Both trees' tops are read to a row: the foot to a row's ground, s / sin(e).
     assert err(helped) < cam.pixel_size_m / np.sin(cam.elevation_rad) + 0.35, (err(alone), err(helped))
     assert helped.height_m == pytest.approx(10.0, rel=0.1)
+
+
+def _cliff_scene(cam, drop_m: float):
+    """A plateau y = 0 nearer the camera than a vertical cliff through the image's
+    center line (u = 0, u the distance along the camera's horizontal forward
+    direction), with low ground y = -drop_m beyond it: the basemap depth (H, W) of
+    each pixel's ray by its own intersection with the three faces, and (x, z) -> y."""
+    rows, cols = np.mgrid[0:cam.height_px, 0:cam.width_px]
+    o = cam.unproject(cols.ravel(), rows.ravel(), np.zeros(rows.size))
+    f, h = cam.forward, cam.horizontal[[0, 2]] / np.linalg.norm(cam.horizontal[[0, 2]])
+    u0, fu = o[:, [0, 2]] @ h, f[[0, 2]] @ h
+    t_plateau = -o[:, 1] / f[1]
+    t_cliff = -u0 / fu
+    y_cliff = o[:, 1] + t_cliff * f[1]
+    t_low = (-drop_m - o[:, 1]) / f[1]
+    depth = np.where(u0 + t_plateau * fu < 0, t_plateau, np.where((y_cliff <= 0) & (y_cliff >= -drop_m), t_cliff, t_low))
+
+    def height(x, z):
+        return np.where(np.stack([x, z], axis=-1) @ h < 0, 0.0, -drop_m)
+
+    return depth.reshape(rows.shape), height
+
+
+def _render_tree_over(cam, depth, base, trunk_radius_m: float, height_m: float, crown_radius_m: float):
+    """Mask (H, W) of a trunk + cone crown at `base`, where its nearest hit along each
+    pixel's ray (trimesh) is nearer than the ground's depth: the ground in front
+    hides its lower part."""
+    import trimesh
+
+    trunk_h = 0.35 * height_m
+    trunk = trimesh.creation.cylinder(radius=trunk_radius_m, height=trunk_h, sections=16)
+    crown = trimesh.creation.cone(radius=crown_radius_m, height=height_m - trunk_h, sections=24)
+    crown.apply_translation((0, 0, trunk_h / 2))
+    tree = trimesh.util.concatenate([trunk, crown])
+    tree.apply_translation((0, 0, trunk_h / 2))
+    tree.apply_transform(trimesh.transformations.rotation_matrix(-np.pi / 2, [1, 0, 0]))
+    tree.apply_translation(base)
+    rows, cols = np.mgrid[0:cam.height_px, 0:cam.width_px]
+    origins = cam.unproject(cols.ravel(), rows.ravel(), np.full(rows.size, -500.0))
+    loc, ray, _ = tree.ray.intersects_location(origins, np.tile(cam.forward, (len(origins), 1)))
+    t = np.full(rows.size, np.inf)
+    np.minimum.at(t, ray, (loc - origins[ray]) @ cam.forward - 500.0)
+    return (t < depth.ravel()).reshape(rows.shape)
+
+
+@pytest.mark.parametrize("elevation_deg", [25.0, 35.0])
+def test_tree_whose_foot_row_meets_the_grounds_occlusion_edge_stands_on_the_far_side(elevation_deg):
+    """A tree on low ground just beyond a cliff's crest, its foot seen right above the
+    crest line: the basemap row below the mask is the plateau in front, many meters
+    nearer. The foot is on the surface seen behind the trunk, not on the crest."""
+    from sketch2scene.geometry.camera import OrthoCamera
+    from sketch2scene.objects.footprint import estimate_tree
+    from sketch2scene.terrain.compile import ground_sampler
+    from sketch2scene.terrain.grid import TerrainGrid
+
+    cam = OrthoCamera(np.radians(45.0), np.radians(elevation_deg), 0.5, (0.0, 0.0, 0.0), 96, 96)
+    drop = 6.0
+    depth, height = _cliff_scene(cam, drop)
+    grid = TerrainGrid(x0_m=-60.0, z0_m=-60.0, size_x_m=120.0, size_z_m=120.0, resolution=241)
+    xs, zs = np.meshgrid(np.linspace(-60, 60, 241), np.linspace(-60, 60, 241))
+    ground = ground_sampler(grid, height(xs, zs))
+    s, e = cam.pixel_size_m, cam.elevation_rad
+    h = cam.horizontal[[0, 2]] / np.linalg.norm(cam.horizontal[[0, 2]])
+    side = np.array([-h[1], h[0]])
+    rng = np.random.default_rng(11)
+    errors = []
+    for _ in range(6):
+        # Beyond the strip the crest hides (drop / tan e), the trunk's front seen less
+        # than half a row above the crest line (image row 47.5: between the centers of
+        # the rows the low ground and the plateau show).
+        # Its axis on a column's center, where the trunk's outline reaches lowest.
+        u = drop / np.tan(e) + 0.35 + rng.uniform(0.1, 0.7) * 0.5 * s / np.sin(e)
+        xz = u * h + (rng.integers(-8, 8) + 0.5) * s * side
+        base = (xz[0], -drop, xz[1])
+        mask = _render_tree_over(cam, depth, base, 0.35, 9.0, 2.5)
+        rows = np.flatnonzero(mask.any(axis=1))
+        col = int(np.median(np.nonzero(mask[rows[-1]])[0]))
+        assert depth[rows[-1], col] - depth[rows[-1] + 1, col] > drop  # the edge is right below the mask
+        est = estimate_tree(mask, depth, cam, ground)
+        errors.append(float(np.hypot(est.base_m[0] - base[0], est.base_m[2] - base[2])))
+        assert est.base_m[1] == pytest.approx(-drop)
+    assert max(errors) <= s / np.sin(e) + 0.35 + 0.5 * s, errors

@@ -400,23 +400,56 @@ def _continuous_ground(depth_m: np.ndarray, row: int, to_row: float, col: int, c
     return bool(np.all(np.isfinite(steps)) and np.all((steps > 0) & (steps < 4.0 * per_row)))
 
 
-def _foot_depth(depth_m: np.ndarray, row: int, col: int, foot_row: float, cam: OrthoCamera) -> float | None:
-    """The ground's depth (m) at image row foot_row (fractional, above `row`), column
-    col: the measured ground at `row` and the row below it extrapolated upwards (the
-    ground's own slope in the view), or level ground's step (s cot e per row) where
-    the row below is not ground. Depth is the basemap's, so the ground behind an
-    object is seen; None where there is no ground at `row` near col."""
+def _column_depth(depth_m: np.ndarray, row: int, col: int) -> float:
+    """The basemap depth (m) at (row, col), the median of its row's neighbours within
+    3 columns where it is invalid; NaN outside the image or without any."""
+    if not 0 <= row < depth_m.shape[0]:
+        return float("nan")
     d = depth_m[row, col]
-    if not np.isfinite(d):
-        near = depth_m[row, max(col - 3, 0) : col + 4]
-        if not np.isfinite(near).any():
-            return None
-        d = float(np.nanmedian(near))
-    per_row = cam.pixel_size_m / math.tan(cam.elevation_rad)  # level ground: depth grows upwards
-    below = depth_m[row + 1, col] if row + 1 < depth_m.shape[0] else np.nan
-    if np.isfinite(below) and 0.0 < d - below < 4.0 * per_row:
-        per_row = float(d - below)
-    return float(d) + (row - foot_row) * per_row
+    if np.isfinite(d):
+        return float(d)
+    near = depth_m[row, max(col - 3, 0) : col + 4]
+    return float(np.nanmedian(near)) if np.isfinite(near).any() else float("nan")
+
+
+def _foot_depth(depth_m: np.ndarray, col: int, foot_row: float, cam: OrthoCamera) -> float | None:
+    """The ground's depth (m) at image row foot_row (fractional), column col: the
+    basemap's ground (the objects removed) of the rows above and below the foot,
+    interpolated along the column, or extrapolated by its own step (level ground's,
+    s cot e per row, where that is not known) where one of them is not ground.
+    Where an occlusion edge lies between them, the foot is taken on the far side's
+    surface, the one seen just above it: both that surface's strip down to the crest
+    and the ground hidden just behind the crest project there, of the near side
+    only its crest, so most trees seen so stand on the far side. None where there is
+    no ground near col."""
+    level = cam.pixel_size_m / math.tan(cam.elevation_rad)  # level ground: depth grows upwards
+    r0 = int(math.floor(foot_row))
+    r1 = r0 + 1
+    d0, d1 = _column_depth(depth_m, r0, col), _column_depth(depth_m, r1, col)
+    above = _column_depth(depth_m, r0 - 1, col) - d0  # the far side's step per row
+    below = d1 - _column_depth(depth_m, r1 + 1, col)
+    frac = foot_row - r0
+    if not np.isfinite(d0) and not np.isfinite(d1):
+        return None
+    if not np.isfinite(d1):
+        step = above if np.isfinite(above) and 0.0 < above < 4.0 * level else level
+        return d0 - frac * step
+    if not np.isfinite(d0):
+        step = below if np.isfinite(below) and 0.0 < below < 4.0 * level else level
+        return d1 + (1.0 - frac) * step
+    if _is_occlusion_step(d0 - d1, above, below, level):
+        step = above if np.isfinite(above) and 0.0 < above < (d0 - d1) / 3.0 else level
+        return d0 - frac * step
+    return d0 + frac * (d1 - d0)
+
+
+def _is_occlusion_step(jump: float, above: float, below: float, level: float) -> bool:
+    """Whether a column's depth step `jump` (m, the row above minus the row below) is
+    an occlusion edge of the ground: several times the steps beside it (`above`,
+    `below`; NaN where unknown) and level ground's `level`. A grazing slope's steps
+    are large too, but like their neighbours."""
+    beside = max([v for v in (above, below) if np.isfinite(v) and v > 0.0], default=level)
+    return bool(jump > 4.0 * level and jump > 3.0 * beside)
 
 
 def estimate_tree(mask: np.ndarray, depth_m: np.ndarray, cam: OrthoCamera, ground: GroundSampler,
@@ -456,7 +489,7 @@ def estimate_tree(mask: np.ndarray, depth_m: np.ndarray, cam: OrthoCamera, groun
         missed_row = crown_bottom + 0.5 + trunk_gap_rows
         if missed_row <= foot_row or _continuous_ground(depth_m, bottom + 1, missed_row, col, cam):
             foot_row = missed_row
-    d = _foot_depth(depth_m, min(int(np.ceil(foot_row)), mask.shape[0] - 1), col, foot_row, cam)
+    d = _foot_depth(depth_m, col, foot_row, cam)
     if d is None:
         return None
     p = cam.unproject(np.array([col + origin[1]]), np.array([foot_row + origin[0]]), np.array([d]))[0]
