@@ -61,6 +61,13 @@ CODES: dict[str, tuple[str, str]] = {
     "S2S-E065": ("GltfNodeGraph", "the glTF node graph has a cycle, a node with two parents, or is too deep"),
     "S2S-E066": ("GltfTooLarge", "a glTF asset has more nodes, meshes, accessors or vertices than the limits"),
     "S2S-E067": ("GltfImage", "an embedded glTF image is not a PNG or JPEG, or is larger than the limits"),
+    # --- bundle: tiled worlds (format 1.1)
+    "S2S-E070": ("TileSeam", "two neighbouring tiles' heights differ along their shared edge"),
+    "S2S-E071": ("TileGrid", "a tile of the grid is missing, listed twice, outside the grid, out of order or misplaced"),
+    "S2S-E072": ("TileResolution", "the tiles' heightmap resolutions differ from the grid's, or are not 2^n+1 in 33..4097"),
+    "S2S-E073": ("TileAssignment", "a prefab's or tree's tile id disagrees with its position"),
+    "S2S-E074": ("TileIncomplete", "a tile folder has no tile.json, or its files differ from the hashes tile.json lists"),
+    "S2S-E075": ("TileLayout", "a tile's files do not follow the world's layout (paths, splatmap count, detail layers)"),
     # --- scene folder (compiler input)
     "S2S-E101": ("SceneMissing", "scene.json is missing or unreadable"),
     "S2S-E102": ("SceneNotJson", "scene.json is not UTF-8 JSON, or has duplicate keys"),
@@ -109,6 +116,7 @@ CODES: dict[str, tuple[str, str]] = {
     "S2S-E913": ("ResourceLimit", "the system ran out of memory, file handles or processes"),
     # --- warnings
     "S2S-W001": ("ExtraFile", "a file in the bundle folder is not listed (warning with --lenient)"),
+    "S2S-W070": ("SplatSeam", "splat weights jump across a tile edge more than inside either tile"),
     "S2S-W101": ("AffineCalibrated", "affine depth was calibrated from the geometry"),
     "S2S-W102": ("LargeHoles", "a large share of the terrain was not visible and was filled"),
     "S2S-W103": ("InstanceSkipped", "a bad object instance was skipped"),

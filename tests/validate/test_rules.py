@@ -180,10 +180,12 @@ HARDENING_CASES = {
 # Codes that only the compiler (scene input), the CLI or the warnings use; and the
 # one a reader gives when a writer keeps swapping the bundle under it (tests/hardening).
 NOT_VALIDATOR = {c for c in CODES if not c.startswith("S2S-E0")} | {"S2S-E019"}
+# The tiled world's codes have their cases on worlds (tests/bundle/test_tiles.py, tests/validate/test_world_rules.py).
+WORLD_CODES = {c for c in CODES if c.startswith("S2S-E07")}
 
 
 def test_every_validator_code_has_a_case():
-    assert set(CASES) | set(HARDENING_CASES) == set(CODES) - NOT_VALIDATOR
+    assert set(CASES) | set(HARDENING_CASES) == set(CODES) - NOT_VALIDATOR - WORLD_CODES
 
 
 @pytest.mark.parametrize("code", sorted(HARDENING_CASES))

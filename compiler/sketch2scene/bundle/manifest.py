@@ -11,6 +11,7 @@ from typing import Any
 from .model import (
     BUNDLE_FORMAT,
     PLACEMENTS_FORMAT,
+    WORLD_PLACEMENTS_FORMAT,
     Asset,
     Bundle,
     DetailLayer,
@@ -101,6 +102,19 @@ def manifest_document(bundle: Bundle, files: dict[str, dict[str, Any]]) -> dict[
             "splatmaps": [{"path": splat_path(k)} for k in range(n_splat)],
             "layers": [layer_to_json(layer) for layer in t.layers],
         },
+        **shared_sections(bundle, lambda d: {"path": detail_density_path(d.name), "resolution": d.resolution}),
+        "placements": PLACEMENTS_PATH,
+        "report": REPORT_PATH,
+        "files": files,
+    }
+
+
+def shared_sections(bundle, density_of) -> dict[str, Any]:
+    """The manifest sections a single-terrain bundle and a tiled world share: details,
+    trees, water and assets. `bundle` is anything with the Bundle's `details`,
+    `tree_prototypes`, `water` and `assets`; `density_of(detail)` gives the density
+    fields that differ (v1: path and resolution; v1.1: resolution only)."""
+    return {
         "details": [
             {
                 "name": d.name,
@@ -109,8 +123,7 @@ def manifest_document(bundle: Bundle, files: dict[str, dict[str, Any]]) -> dict[
                 **({"texture": d.texture} if d.texture else {}),
                 **({"asset": d.asset} if d.asset else {}),
                 "density": {
-                    "path": detail_density_path(d.name),
-                    "resolution": d.resolution,
+                    **density_of(d),
                     "encoding": "u8_instance_count",
                     "max_per_cell": d.max_per_cell,
                 },
@@ -139,15 +152,16 @@ def manifest_document(bundle: Bundle, files: dict[str, dict[str, Any]]) -> dict[
             {"id": a.id, "path": a.path, "category": a.category, "bounds": {"min": _v(a.bounds_min_m), "max": _v(a.bounds_max_m)}}
             for a in bundle.assets
         ],
-        "placements": PLACEMENTS_PATH,
-        "report": REPORT_PATH,
-        "files": files,
     }
 
 
-def placements_document(bundle: Bundle) -> dict[str, Any]:
+def placements_document(bundle: Bundle, tile_of=None) -> dict[str, Any]:
+    """placements.json of `bundle` (anything with `prefabs` and `trees`). With
+    `tile_of(instance) -> (i, j)` it is the tiled world's (format 1.1): every prefab
+    and tree carries its tile."""
+    tile = (lambda x: {"tile": list(tile_of(x))}) if tile_of is not None else (lambda x: {})
     return {
-        "format": PLACEMENTS_FORMAT,
+        "format": PLACEMENTS_FORMAT if tile_of is None else WORLD_PLACEMENTS_FORMAT,
         "prefabs": [
             {
                 "id": p.id,
@@ -158,6 +172,7 @@ def placements_document(bundle: Bundle) -> dict[str, Any]:
                 "scale": _v(p.scale),
                 "footprint": [_v(q, 4) for q in p.footprint_m],
                 **({"source": p.source} if p.source is not None else {}),
+                **tile(p),
             }
             for p in bundle.prefabs
         ],
@@ -169,6 +184,7 @@ def placements_document(bundle: Bundle) -> dict[str, Any]:
                 "height_scale": _f(t.height_scale),
                 "rotation_rad": _f(t.rotation_rad),
                 "color": _v(t.color_srgb, 4),
+                **tile(t),
             }
             for t in bundle.trees
         ],

@@ -20,6 +20,10 @@ import numpy as np
 
 BUNDLE_FORMAT = "sketch2scene.bundle/1"
 PLACEMENTS_FORMAT = "sketch2scene.placements/1"
+# A tiled world (bundle/tiles.py): the terrain is a grid of tiles; every prefab and
+# tree names the tile that holds it.
+WORLD_FORMAT = "sketch2scene.bundle/1.1"
+WORLD_PLACEMENTS_FORMAT = "sketch2scene.placements/1.1"
 
 
 @dataclass
@@ -71,7 +75,7 @@ class DetailLayer:
     name: str
     category: str
     render_mode: str  # "grass_billboard" or "mesh"
-    density: np.ndarray  # uint8 (D, D), instances per cell, 0..max_per_cell
+    density: np.ndarray | None  # uint8 (D, D), instances per cell, 0..max_per_cell; None in a WorldSpec (tiles hold the maps)
     max_per_cell: int = 16
     texture: str | None = None  # billboard texture (grass_billboard)
     asset: str | None = None  # asset id (mesh)
@@ -103,6 +107,7 @@ class TreeInstance:
     height_scale: float = 1.0
     rotation_rad: float = 0.0
     color_srgb: tuple[float, float, float] = (1.0, 1.0, 1.0)
+    tile: tuple[int, int] | None = None  # tiled worlds: the (i, j) of the tile that holds it
 
 
 @dataclass
@@ -115,6 +120,7 @@ class Prefab:
     scale: tuple[float, float, float] = (1.0, 1.0, 1.0)
     footprint_m: list[tuple[float, float]] = field(default_factory=list)  # [[x, z], ...]
     source: str | None = None  # scene instance id
+    tile: tuple[int, int] | None = None  # tiled worlds: the (i, j) of the tile that holds it
 
 
 @dataclass

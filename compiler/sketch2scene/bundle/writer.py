@@ -75,9 +75,10 @@ _PARTIAL_MARKER = ".sketch2scene-partial"
 
 def is_bundle_folder(folder: Path) -> bool:
     """True when `folder` (not a link) holds a manifest naming sketch2scene.bundle/1
-    and only the files it lists (and Unity .meta files): a bundle, safe to replace."""
+    and only the files it lists (and Unity .meta files): a bundle, safe to replace.
+    A tiled world (sketch2scene.bundle/1.1) is one too."""
     from ..jsonio import MAX_JSON_BYTES, parse_json
-    from .model import BUNDLE_FORMAT
+    from .model import BUNDLE_FORMAT, WORLD_FORMAT
 
     folder = Path(folder)
     try:
@@ -90,7 +91,7 @@ def is_bundle_folder(folder: Path) -> bool:
         doc = parse_json(_read_regular(mpath, MAX_JSON_BYTES), file=MANIFEST_PATH, code="S2S-E002")
     except (OSError, ValueError, S2SError):
         return False
-    if not isinstance(doc, dict) or doc.get("format") != BUNDLE_FORMAT or not isinstance(doc.get("files"), dict):
+    if not isinstance(doc, dict) or doc.get("format") not in (BUNDLE_FORMAT, WORLD_FORMAT) or not isinstance(doc.get("files"), dict):
         return False
     listed = set(doc["files"]) | {MANIFEST_PATH}
     seen = 0

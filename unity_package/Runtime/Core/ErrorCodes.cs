@@ -96,6 +96,18 @@ namespace Sketch2Scene.Core
         public const string GltfTooLarge = "S2S-E066";
         /// <summary>an embedded glTF image is not a PNG or JPEG, or is larger than the limits</summary>
         public const string GltfImage = "S2S-E067";
+        /// <summary>two neighbouring tiles' heights differ along their shared edge</summary>
+        public const string TileSeam = "S2S-E070";
+        /// <summary>a tile of the grid is missing, listed twice, outside the grid, out of order or misplaced</summary>
+        public const string TileGrid = "S2S-E071";
+        /// <summary>the tiles' heightmap resolutions differ from the grid's, or are not 2^n+1 in 33..4097</summary>
+        public const string TileResolution = "S2S-E072";
+        /// <summary>a prefab's or tree's tile id disagrees with its position</summary>
+        public const string TileAssignment = "S2S-E073";
+        /// <summary>a tile folder has no tile.json, or its files differ from the hashes tile.json lists</summary>
+        public const string TileIncomplete = "S2S-E074";
+        /// <summary>a tile's files do not follow the world's layout (paths, splatmap count, detail layers)</summary>
+        public const string TileLayout = "S2S-E075";
         /// <summary>scene.json is missing or unreadable</summary>
         public const string SceneMissing = "S2S-E101";
         /// <summary>scene.json is not UTF-8 JSON, or has duplicate keys</summary>
@@ -180,6 +192,8 @@ namespace Sketch2Scene.Core
         public const string ResourceLimit = "S2S-E913";
         /// <summary>a file in the bundle folder is not listed (warning with --lenient)</summary>
         public const string ExtraFile = "S2S-W001";
+        /// <summary>splat weights jump across a tile edge more than inside either tile</summary>
+        public const string SplatSeam = "S2S-W070";
         /// <summary>affine depth was calibrated from the geometry</summary>
         public const string AffineCalibrated = "S2S-W101";
         /// <summary>a large share of the terrain was not visible and was filled</summary>
@@ -258,6 +272,12 @@ namespace Sketch2Scene.Core
             {"S2S-E065", "GltfNodeGraph"},
             {"S2S-E066", "GltfTooLarge"},
             {"S2S-E067", "GltfImage"},
+            {"S2S-E070", "TileSeam"},
+            {"S2S-E071", "TileGrid"},
+            {"S2S-E072", "TileResolution"},
+            {"S2S-E073", "TileAssignment"},
+            {"S2S-E074", "TileIncomplete"},
+            {"S2S-E075", "TileLayout"},
             {"S2S-E101", "SceneMissing"},
             {"S2S-E102", "SceneNotJson"},
             {"S2S-E103", "SceneField"},
@@ -300,6 +320,7 @@ namespace Sketch2Scene.Core
             {"S2S-E912", "OptionNotFinite"},
             {"S2S-E913", "ResourceLimit"},
             {"S2S-W001", "ExtraFile"},
+            {"S2S-W070", "SplatSeam"},
             {"S2S-W101", "AffineCalibrated"},
             {"S2S-W102", "LargeHoles"},
             {"S2S-W103", "InstanceSkipped"},
