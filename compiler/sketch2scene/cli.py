@@ -46,8 +46,13 @@ def cmd_validate(args) -> int:
 
 def cmd_info(args) -> int:
     from .bundle.reader import read_bundle
-    from .summary import bundle_summary, format_summary
+    from .bundle.tiles import is_world_folder, read_world
+    from .summary import bundle_summary, format_summary, format_world_summary, world_summary
 
+    if is_world_folder(Path(args.bundle)):
+        summary = world_summary(read_world(Path(args.bundle)))
+        print(json.dumps(summary, indent=2, sort_keys=True) if args.json else format_world_summary(summary))
+        return 0
     summary = bundle_summary(read_bundle(Path(args.bundle)))
     if args.json:
         print(json.dumps(summary, indent=2, sort_keys=True))
@@ -624,13 +629,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--version", action="version", version=f"sketch2scene {__version__}")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
-    v = sub.add_parser("validate", help="check a bundle: schema, paths, hashes, sizes, splat sums, references")
-    v.add_argument("bundle", help="bundle folder")
+    v = sub.add_parser("validate", help="check a bundle: schema, paths, hashes, sizes, splat sums, references; on a tiled world also the grid, every tile and the seams")
+    v.add_argument("bundle", help="bundle or world folder")
     v.add_argument("--json", action="store_true", help="machine-readable problems")
     v.set_defaults(func=cmd_validate)
 
-    i = sub.add_parser("info", help="human summary of a bundle")
-    i.add_argument("bundle", help="bundle folder")
+    i = sub.add_parser("info", help="human summary of a bundle or a tiled world (grid, size, per-tile summary)")
+    i.add_argument("bundle", help="bundle or world folder")
     i.add_argument("--json", action="store_true", help="machine-readable summary")
     i.set_defaults(func=cmd_info)
 

@@ -98,3 +98,70 @@ def _shape(message: str) -> str:
 def _strip_ge(expected: Any) -> str:
     text = str(expected) if expected is not None else "the minimum size"
     return text[2:].strip() if text.startswith(">=") else text
+
+
+def world_summary(world) -> dict[str, Any]:
+    """The summary of a tiled world (bundle/tiles.World): the grid, the world's extent
+    and, per tile j-major, its heights and splat checksums, height range, and which
+    trees (indices into placements.json) and prefabs (ids) it holds. Tiles are read
+    one at a time."""
+    spec = world.spec
+    tiles = []
+    for i, j in world.indices():
+        codes = world.heights(i, j)
+        splat = world.splat(i, j)
+        h = spec.position_m[1] + codes.astype(np.float64) / 65535.0 * spec.size_m[1]
+        tiles.append({
+            "index": [i, j],
+            "position": world.tile_entry(i, j)["position"],
+            "height_min_m": round(float(h.min()), 4),
+            "height_max_m": round(float(h.max()), 4),
+            "heights_sha256": hashlib.sha256(np.ascontiguousarray(codes, "<u2").tobytes()).hexdigest(),
+            "splat_sha256": hashlib.sha256(np.ascontiguousarray(splat).tobytes()).hexdigest(),
+            "details": {name: int(d.astype(np.int64).sum()) for name, d in world.details(i, j).items()},
+            "trees": [k for k, t in enumerate(spec.trees) if t.tile == (i, j)],
+            "prefabs": [p.id for p in spec.prefabs if p.tile == (i, j)],
+        })
+    return {
+        "format": world.manifest["format"],
+        "tile_count": list(spec.tile_count),
+        "tile_size": list(world.manifest["terrain"]["tile_grid"]["tile_size"]),
+        "heightmap_resolution": spec.heightmap_resolution,
+        "alphamap_resolution": spec.alphamap_resolution,
+        "world_heights": [spec.tile_count[0] * (spec.heightmap_resolution - 1) + 1, spec.tile_count[1] * (spec.heightmap_resolution - 1) + 1],
+        "terrain_position": list(spec.position_m),
+        "terrain_size": list(spec.size_m),
+        "height_min_m": min(t["height_min_m"] for t in tiles),
+        "height_max_m": max(t["height_max_m"] for t in tiles),
+        "layers": [f"{layer.name} ({layer.category})" for layer in spec.layers],
+        "tree_prototypes": len(spec.tree_prototypes),
+        "trees": len(spec.trees),
+        "prefabs": len(spec.prefabs),
+        "water_bodies": len(spec.water),
+        "assets": len(spec.assets),
+        "tiles": tiles,
+        "generator": f"{spec.generator_name} {spec.generator_version}",
+    }
+
+
+def format_world_summary(s: dict[str, Any]) -> str:
+    x0, y0, z0 = s["terrain_position"]
+    sx, sy, sz = s["terrain_size"]
+    (n, m), (tw, td) = s["tile_count"], s["tile_size"]
+    r = s["heightmap_resolution"]
+    lines = [
+        f"World by {s['generator']} ({s['format']})",
+        f"  terrain   {sx:g} x {sz:g} m at ({x0:g}, {y0:g}, {z0:g}), heights {s['height_min_m']:g}..{s['height_max_m']:g} m (range {sy:g} m)",
+        f"  grid      {n} x {m} tiles of {tw:g} x {td:g} m, {r}^2 heights each ({s['world_heights'][0]} x {s['world_heights'][1]} in all), alphamap {s['alphamap_resolution']}^2 per tile",
+        "  layers    " + ", ".join(s["layers"]),
+        f"  water     {s['water_bodies']} bodies",
+        f"  objects   {s['prefabs']} prefabs, {s['trees']} trees of {s['tree_prototypes']} prototypes, {s['assets']} assets",
+        "  tiles",
+    ]
+    for t in s["tiles"]:
+        i, j = t["index"]
+        details = ", ".join(f"{k} {v}" for k, v in t["details"].items())
+        lines.append(f"    [{i}, {j}] at ({t['position'][0]:g}, {t['position'][2]:g}): heights {t['height_min_m']:g}..{t['height_max_m']:g} m, "
+                     f"{len(t['trees'])} trees, {len(t['prefabs'])} prefabs" + (f", details {details}" if details else "")
+                     + f", heights sha256 {t['heights_sha256'][:12]}")
+    return "\n".join(lines)

@@ -214,7 +214,11 @@ class _Walker:
                 self.add(path, "additionalProperties", "", _editor(path, lambda o: o.update({"unexpected_property": 1})))
 
     def absent(self, schema, path, key) -> None:
-        """An optional property the document lacks: set it to a violating value."""
+        """An optional property the document lacks: set it to a violating value (any
+        value, where its schema is false)."""
+        if schema is False:
+            self.add([*path, key], "false", "", _editor(path, lambda o: o.update({key: 1})))
+            return
         flat = self.flat(schema)
         if flat.get("type") == "string" and "pattern" in flat:
             for probe in PATTERN_PROBES:
@@ -237,13 +241,20 @@ class _Walker:
             self.add(path, "propertyNames", "maxLength", _editor(path, lambda o: o.update({long: copy.deepcopy(entry)})))
 
     def conditional(self, schema, value, path) -> None:
-        """if {properties: {k: {const: v}}} then/else {required: [...]}: break the branch
-        that applies, and switch to the other branch without its required keys."""
+        """if {properties: {k: {const: v}}, required?: [k]} then/else {required: [...],
+        properties: ...}: break the branch that applies, switch to the other branch
+        without its required keys, and walk the applying branch's properties (a
+        version's nested rules) like the schema's own."""
         cond = schema["if"]
         props = cond.get("properties", {})
-        if set(cond) != {"properties"} or len(props) != 1 or set(next(iter(props.values()))) != {"const"}:
+        if (set(cond) - {"required"} != {"properties"} or len(props) != 1 or set(next(iter(props.values()))) != {"const"}
+                or cond.get("required", list(props)) != list(props)):
             raise NotImplementedError(f"if-shape not mutated: {cond}")
         (key, rule), = props.items()
+        for branch, holds in (("then", True), ("else", False)):
+            sub = schema.get(branch, {})
+            if isinstance(value, dict) and (value.get(key) == rule["const"]) == holds:
+                self.walk({k: v for k, v in sub.items() if k != "required"}, value, path)
         for branch, holds in (("then", True), ("else", False)):
             for req in schema.get(branch, {}).get("required", []):
                 def apply_branch(o, req=req, holds=holds):

@@ -22,6 +22,12 @@ def read_bundle(root: Path) -> Bundle:
         raise S2SError(errors)
     m, files = ctx.manifest, ctx.read
     t = m["terrain"]
+    if "tiles" in t:
+        from ..errors import fail
+
+        raise fail("S2S-E004", "a tiled world (format sketch2scene.bundle/1.1), not a single-terrain bundle: "
+                   "this command reads one terrain (bundle.tiles.read_world reads worlds)", file="manifest.json",
+                   pointer="/format", actual=m["format"], expected="sketch2scene.bundle/1")
     r = t["heightmap"]["resolution"]
     heights = codecs.decode_r16(files(t["heightmap"]["path"]), r)
     n_layers = len(t["layers"])

@@ -28,9 +28,10 @@ How a world is built and published
 * `completed_tiles` lists the complete tiles (what --resume skips).
 * `write_world` refuses a grid with a missing or damaged tile, checks every shared edge
   (S2S-E070) before anything is published, writes the shared files, then manifest.json
-  LAST (temporary name, flushed, renamed), validates the whole world, and with
-  `target` swaps the build folder into place (one atomic exchange on Linux). Without
-  `target` the folder itself becomes the world when its manifest lands.
+  LAST (temporary name, flushed, renamed), validates the whole world (a failure
+  removes the manifest again), and with `target` swaps the build folder into place
+  (one atomic exchange on Linux). Without `target` the folder itself becomes the
+  world when its manifest lands.
 
 A killed build therefore leaves a build folder without a manifest (no world; --resume
 continues it) and the target untouched.
@@ -662,6 +663,13 @@ def write_world(world_dir: Path, spec: WorldSpec, records, *, target: Path | Non
         os.unlink(world_dir / PARTIAL_MARKER)
     os.replace(tmp_manifest, world_dir / MANIFEST_PATH)
     _fsync_dir(world_dir)
+    from ..validate import check_bundle
+
+    invalid = [p for p in check_bundle(world_dir).problems if p.is_error]
+    if invalid:
+        os.unlink(world_dir / MANIFEST_PATH)
+        raise S2SError([Problem("S2S-E903", "the world failed its own validation; nothing was published",
+                                file=str(target or world_dir)), *invalid])
     if target is not None:
         _publish(world_dir, Path(target).absolute())
 
@@ -823,20 +831,32 @@ def is_world_manifest(doc: Any) -> bool:
     return isinstance(doc, dict) and doc.get("format") == WORLD_FORMAT
 
 
-def read_world(root: Path) -> World:
-    """Open a published world: its manifest, placements and shared files are read
-    (each checked against its hash); the tiles load on demand."""
+def is_world_folder(root: Path) -> bool:
+    """True when root/manifest.json parses and names format 1.1 (a tiled world); the
+    commands that read either kind use it to choose a reader, which validates."""
     from .. import jsonio
 
+    data = _read_small(Path(root) / MANIFEST_PATH, jsonio.MAX_JSON_BYTES)
+    try:
+        return data is not None and is_world_manifest(json.loads(data))
+    except ValueError:
+        return False
+
+
+def read_world(root: Path) -> World:
+    """Open a published world: validates it first (every problem raised as one
+    S2SError), then loads the tiles on demand."""
+    from ..validate import check_bundle
+
     root = Path(root)
-    m = jsonio.parse_json(jsonio.read_regular(root / MANIFEST_PATH, limit=jsonio.MAX_JSON_BYTES, what="manifest.json"),
-                          file=MANIFEST_PATH, code="S2S-E002")
-    if not is_world_manifest(m):
-        raise fail("S2S-E004", "not a tiled world (format sketch2scene.bundle/1.1)", file=MANIFEST_PATH,
-                   pointer="/format", actual=m.get("format") if isinstance(m, dict) else None, expected=WORLD_FORMAT)
-    reader = World(root, m, {"trees": [], "prefabs": []}, None)
-    placements = jsonio.parse_json(reader._bytes(m["placements"]), file=m["placements"], code="S2S-E002")
-    return world_from_documents(root, m, placements, reader._bytes)
+    ctx = check_bundle(root)
+    errors = [p for p in ctx.problems if p.is_error]
+    if errors:
+        raise S2SError(errors)
+    if not is_world_manifest(ctx.manifest):
+        raise fail("S2S-E004", "a single-terrain bundle, not a tiled world (format sketch2scene.bundle/1.1)", file=MANIFEST_PATH,
+                   pointer="/format", actual=ctx.manifest.get("format"), expected=WORLD_FORMAT)
+    return world_from_documents(root, ctx.manifest, ctx.placements, ctx.read)
 
 
 def world_from_documents(root: Path, m: dict[str, Any], placements: dict[str, Any], read) -> World:

@@ -20,7 +20,7 @@ import numpy as np
 from .. import jsonio
 from ..bundle import codecs
 from ..bundle.manifest import MANIFEST_PATH
-from ..bundle.model import BUNDLE_FORMAT
+from ..bundle.model import BUNDLE_FORMAT, PLACEMENTS_FORMAT, WORLD_FORMAT, WORLD_PLACEMENTS_FORMAT
 from ..errors import Problem, S2SError
 
 # Limits checked before anything large is read or allocated.
@@ -144,9 +144,9 @@ class ManifestRule(Rule):
             ctx.add(Problem("S2S-E003", "manifest is not a JSON object", file=MANIFEST_PATH, pointer="/"))
             return
         fmt = doc.get("format")
-        if isinstance(fmt, str) and fmt.startswith("sketch2scene.bundle/") and fmt != BUNDLE_FORMAT:
+        if isinstance(fmt, str) and fmt.startswith("sketch2scene.bundle/") and fmt not in (BUNDLE_FORMAT, WORLD_FORMAT):
             ctx.add(Problem("S2S-E004", "unsupported bundle format version", file=MANIFEST_PATH, pointer="/format",
-                            actual=fmt, expected=BUNDLE_FORMAT))
+                            actual=fmt, expected=f"{BUNDLE_FORMAT} or {WORLD_FORMAT}"))
             return
         # Unsafe paths get their own code, not a generic schema violation.
         problems = jsonio.schema_problems(doc, "bundle.schema.json", file=MANIFEST_PATH, code_for=_schema_code)
@@ -159,10 +159,18 @@ class ManifestRule(Rule):
 def _integers(manifest: dict[str, Any]) -> dict[str, Any]:
     """The manifest with its integer fields as int: JSON Schema's "integer" accepts 33.0."""
     t = manifest["terrain"]
-    t["heightmap"]["resolution"] = int(t["heightmap"]["resolution"])
+    if "heightmap" in t:
+        t["heightmap"]["resolution"] = int(t["heightmap"]["resolution"])
     for c in t.get("heightmap_copies", []):
         c["resolution"] = int(c["resolution"])
     t["alphamap_resolution"] = int(t["alphamap_resolution"])
+    if "tile_grid" in t:
+        g = t["tile_grid"]
+        g["count"] = [int(v) for v in g["count"]]
+        g["heightmap_resolution"] = int(g["heightmap_resolution"])
+        for tile in t["tiles"]:
+            tile["index"] = [int(v) for v in tile["index"]]
+            tile["heightmap"]["resolution"] = int(tile["heightmap"]["resolution"])
     for d in manifest["details"]:
         d["density"]["resolution"] = int(d["density"]["resolution"])
         d["density"]["max_per_cell"] = int(d["density"]["max_per_cell"])
@@ -188,17 +196,25 @@ def _schema_code(err) -> str | None:
 def referenced_paths(manifest: dict[str, Any]) -> Iterable[tuple[str, str]]:
     """(path, JSON pointer) of every file the manifest refers to."""
     t = manifest["terrain"]
-    yield t["heightmap"]["path"], "/terrain/heightmap/path"
+    if "heightmap" in t:
+        yield t["heightmap"]["path"], "/terrain/heightmap/path"
     for k, c in enumerate(t.get("heightmap_copies", [])):
         yield c["path"], f"/terrain/heightmap_copies/{k}/path"
-    for k, s in enumerate(t["splatmaps"]):
+    for k, s in enumerate(t.get("splatmaps", [])):
         yield s["path"], f"/terrain/splatmaps/{k}/path"
+    for n, tile in enumerate(t.get("tiles", [])):
+        yield tile["heightmap"]["path"], f"/terrain/tiles/{n}/heightmap/path"
+        for k, s in enumerate(tile["splatmaps"]):
+            yield s["path"], f"/terrain/tiles/{n}/splatmaps/{k}/path"
+        for k, d in enumerate(tile["details"]):
+            yield d["path"], f"/terrain/tiles/{n}/details/{k}/path"
     for k, layer in enumerate(t["layers"]):
         yield layer["albedo"], f"/terrain/layers/{k}/albedo"
         if "normal" in layer:
             yield layer["normal"], f"/terrain/layers/{k}/normal"
     for k, d in enumerate(manifest["details"]):
-        yield d["density"]["path"], f"/details/{k}/density/path"
+        if "path" in d["density"]:
+            yield d["density"]["path"], f"/details/{k}/density/path"
         if "texture" in d:
             yield d["texture"], f"/details/{k}/texture"
     for k, a in enumerate(manifest["assets"]):
@@ -340,21 +356,109 @@ def _is_pow2(n: int) -> bool:
     return n > 0 and n & (n - 1) == 0
 
 
+def check_splatmaps(ctx: BundleContext, maps: list[dict], pointer: str, a: int, n_layers: int, *, keep: bool) -> np.ndarray | None:
+    """One terrain's splat set: count ceil(L/4), each an A x A RGBA PNG, no weight in a
+    channel without a layer, weights summing to 255. Returns the weights uint8 (A, A, L),
+    row 0 = south, when all checks pass (and with `keep` stores the decoded PNGs in
+    ctx.splat_rgba); None otherwise."""
+    expected_maps = (n_layers + 3) // 4
+    if len(maps) != expected_maps:
+        ctx.add(Problem("S2S-E034", "number of splatmaps is not ceil(layers / 4)", file=MANIFEST_PATH,
+                        pointer=pointer, actual=len(maps), expected=expected_maps))
+        return None
+    total = None
+    weights = np.empty((a, a, n_layers), np.uint8)
+    for k, s in enumerate(maps):
+        data = ctx.read(s["path"])
+        if data is None:
+            return None
+        try:
+            image = codecs.open_png(data)
+        except Exception as exc:  # Pillow raises many kinds on corrupt data
+            ctx.add(Problem("S2S-E030", f"not a readable PNG: {exc}", file=s["path"]))
+            return None
+        if image.size != (a, a):
+            ctx.add(Problem("S2S-E031", "splatmap size differs from alphamap_resolution", file=s["path"],
+                            actual=list(image.size), expected=[a, a]))
+            return None
+        if image.mode != "RGBA":
+            ctx.add(Problem("S2S-E032", "splatmap is not 8-bit RGBA", file=s["path"], actual=image.mode, expected="RGBA"))
+            return None
+        try:
+            rgba = np.asarray(image, dtype=np.uint8)
+            if keep:
+                ctx.splat_rgba[s["path"]] = rgba
+        except Exception as exc:
+            ctx.add(Problem("S2S-E030", f"PNG pixel data is corrupt: {exc}", file=s["path"]))
+            return None
+        used = min(4, n_layers - 4 * k)
+        weights[:, :, 4 * k: 4 * k + used] = rgba[::-1, :, :used]
+        # Channel by channel: numpy reduces a short last axis several times slower.
+        stray = np.zeros(rgba.shape[:2], bool)
+        for c in range(used, 4):
+            stray |= rgba[:, :, c] != 0
+        if stray.any():
+            ys, xs = np.nonzero(stray)
+            ctx.add(Problem("S2S-E035", "a channel with no layer carries weight", file=s["path"],
+                            pointer=f"pixel ({int(xs[0])}, {int(ys[0])})", actual=int(rgba[ys[0], xs[0], used:].max()), expected=0))
+        if total is None:
+            total = np.zeros(rgba.shape[:2], np.int32)
+        for c in range(used):
+            total += rgba[:, :, c]
+    if total is not None:
+        bad = total != 255
+        if bad.any():
+            ys, xs = np.nonzero(bad)
+            ctx.add(Problem("S2S-E033", f"splat weights do not sum to 255 at {int(bad.sum())} texels; first at the pixel given (PNG rows, top = north)",
+                            file=maps[0]["path"], pointer=f"pixel ({int(xs[0])}, {int(ys[0])})",
+                            actual=int(total[ys[0], xs[0]]), expected=255))
+            return None
+    return weights
+
+
+def check_density(ctx: BundleContext, rel: str, resolution: int, max_per_cell: int) -> None:
+    """A detail density map: resolution^2 8-bit gray PNG, values <= max_per_cell."""
+    data = ctx.read(rel)
+    if data is None:
+        return
+    try:
+        image = codecs.open_png(data)
+        if image.size != (resolution,) * 2 or image.mode != "L":
+            ctx.add(Problem("S2S-E060", "density map size or mode is wrong", file=rel,
+                            actual=[*image.size, image.mode], expected=[resolution, resolution, "L"]))
+            return
+        values = np.asarray(image, dtype=np.uint8)
+    except Exception as exc:
+        ctx.add(Problem("S2S-E060", f"density map is not a readable PNG: {exc}", file=rel))
+        return
+    if int(values.max(initial=0)) > max_per_cell:
+        ys, xs = np.nonzero(values > max_per_cell)
+        ctx.add(Problem("S2S-E060", "density exceeds max_per_cell", file=rel, pointer=f"pixel ({int(xs[0])}, {int(ys[0])})",
+                        actual=int(values[ys[0], xs[0]]), expected=f"<= {max_per_cell}"))
+
+
+def check_layer_names(ctx: BundleContext, layers: list[dict]) -> None:
+    # Layer names become asset file names (<name>.terrainlayer), which Windows and
+    # macOS compare without case.
+    seen: set[str] = set()
+    for k, layer in enumerate(layers):
+        if layer["name"].lower() in seen:
+            ctx.add(Problem("S2S-E044", "layer name used twice (names are compared without case)", file=MANIFEST_PATH,
+                            pointer=f"/terrain/layers/{k}/name", actual=layer["name"]))
+        seen.add(layer["name"].lower())
+
+
 class TerrainRule(Rule):
-    """Heightmap resolution and RAW size, splat count, sizes, channels and per-texel sums."""
+    """Heightmap resolution and RAW size, splat count, sizes, channels and per-texel sums
+    (a single-terrain bundle; WorldTerrainRule checks a world's tiles)."""
 
     name = "terrain"
 
     def check(self, ctx: BundleContext) -> None:
         t = ctx.manifest["terrain"]
-        # Layer names become asset file names (<name>.terrainlayer), which Windows and
-        # macOS compare without case.
-        seen: set[str] = set()
-        for k, layer in enumerate(t["layers"]):
-            if layer["name"].lower() in seen:
-                ctx.add(Problem("S2S-E044", "layer name used twice (names are compared without case)", file=MANIFEST_PATH,
-                                pointer=f"/terrain/layers/{k}/name", actual=layer["name"]))
-            seen.add(layer["name"].lower())
+        if "tiles" in t:
+            return
+        check_layer_names(ctx, t["layers"])
         r = t["heightmap"]["resolution"]
         hm = t["heightmap"]["path"]
         if not _is_pow2(r - 1):
@@ -371,56 +475,7 @@ class TerrainRule(Rule):
             ctx.add(Problem("S2S-E031", "alphamap resolution is not a power of two", file=MANIFEST_PATH,
                             pointer="/terrain/alphamap_resolution", actual=a, expected="power of two in 16..4096"))
             return
-        n_layers = len(t["layers"])
-        expected_maps = (n_layers + 3) // 4
-        if len(t["splatmaps"]) != expected_maps:
-            ctx.add(Problem("S2S-E034", "number of splatmaps is not ceil(layers / 4)", file=MANIFEST_PATH,
-                            pointer="/terrain/splatmaps", actual=len(t["splatmaps"]), expected=expected_maps))
-            return
-        total = None
-        for k, s in enumerate(t["splatmaps"]):
-            data = ctx.read(s["path"])
-            if data is None:
-                return
-            try:
-                image = codecs.open_png(data)
-            except Exception as exc:  # Pillow raises many kinds on corrupt data
-                ctx.add(Problem("S2S-E030", f"not a readable PNG: {exc}", file=s["path"]))
-                return
-            if image.size != (a, a):
-                ctx.add(Problem("S2S-E031", "splatmap size differs from alphamap_resolution", file=s["path"],
-                                actual=list(image.size), expected=[a, a]))
-                return
-            if image.mode != "RGBA":
-                ctx.add(Problem("S2S-E032", "splatmap is not 8-bit RGBA", file=s["path"], actual=image.mode, expected="RGBA"))
-                return
-            try:
-                rgba = np.asarray(image, dtype=np.uint8)
-                ctx.splat_rgba[s["path"]] = rgba
-            except Exception as exc:
-                ctx.add(Problem("S2S-E030", f"PNG pixel data is corrupt: {exc}", file=s["path"]))
-                return
-            used = min(4, n_layers - 4 * k)
-            # Channel by channel: numpy reduces a short last axis several times slower.
-            stray = np.zeros(rgba.shape[:2], bool)
-            for c in range(used, 4):
-                stray |= rgba[:, :, c] != 0
-            if stray.any():
-                ys, xs = np.nonzero(stray)
-                ctx.add(Problem("S2S-E035", "a channel with no layer carries weight", file=s["path"],
-                                pointer=f"pixel ({int(xs[0])}, {int(ys[0])})", actual=int(rgba[ys[0], xs[0], used:].max()), expected=0))
-            if total is None:
-                total = np.zeros(rgba.shape[:2], np.int32)
-            for c in range(used):
-                total += rgba[:, :, c]
-        if total is not None:
-            bad = total != 255
-            if bad.any():
-                ys, xs = np.nonzero(bad)
-                ctx.add(Problem("S2S-E033", f"splat weights do not sum to 255 at {int(bad.sum())} texels; first at the pixel given (PNG rows, top = north)",
-                                file=t["splatmaps"][0]["path"], pointer=f"pixel ({int(xs[0])}, {int(ys[0])})",
-                                actual=int(total[ys[0], xs[0]]), expected=255))
-
+        check_splatmaps(ctx, t["splatmaps"], "/terrain/splatmaps", a, len(t["layers"]), keep=True)
 
     @staticmethod
     def _copies(ctx: BundleContext, t: dict) -> None:
@@ -514,23 +569,8 @@ class DetailsRule(Rule):
             if "asset" in d and d["asset"] not in asset_ids:
                 ctx.add(Problem("S2S-E041", "detail asset id refers to no asset", file=MANIFEST_PATH, pointer=f"/details/{k}/asset", actual=d["asset"]))
             dens = d["density"]
-            data = ctx.read(dens["path"])
-            if data is None:
-                continue
-            try:
-                image = codecs.open_png(data)
-                if image.size != (dens["resolution"],) * 2 or image.mode != "L":
-                    ctx.add(Problem("S2S-E060", "density map size or mode is wrong", file=dens["path"],
-                                    actual=[*image.size, image.mode], expected=[dens["resolution"], dens["resolution"], "L"]))
-                    continue
-                values = np.asarray(image, dtype=np.uint8)
-            except Exception as exc:
-                ctx.add(Problem("S2S-E060", f"density map is not a readable PNG: {exc}", file=dens["path"]))
-                continue
-            if int(values.max(initial=0)) > dens["max_per_cell"]:
-                ys, xs = np.nonzero(values > dens["max_per_cell"])
-                ctx.add(Problem("S2S-E060", "density exceeds max_per_cell", file=dens["path"], pointer=f"pixel ({int(xs[0])}, {int(ys[0])})",
-                                actual=int(values[ys[0], xs[0]]), expected=f"<= {dens['max_per_cell']}"))
+            if "path" in dens:  # a world's maps lie in its tiles (WorldTerrainRule)
+                check_density(ctx, dens["path"], dens["resolution"], dens["max_per_cell"])
 
 
 def _inside(ctx: BundleContext, x: float, z: float, tol: float = PLACEMENT_TOLERANCE_M) -> bool:
@@ -628,6 +668,12 @@ class PlacementsRule(Rule):
         if problems:
             ctx.problems.extend(problems)
             return
+        world = "tiles" in ctx.manifest["terrain"]
+        want = WORLD_PLACEMENTS_FORMAT if world else PLACEMENTS_FORMAT
+        if doc["format"] != want:
+            ctx.add(Problem("S2S-E004", "placements format does not match the bundle's", file=rel, pointer="/format",
+                            actual=doc["format"], expected=want))
+            return
         ctx.placements = doc
         assets = {a["id"] for a in ctx.manifest["assets"]}
         protos = {p["id"] for p in ctx.manifest["trees"]["prototypes"]}
@@ -640,12 +686,16 @@ class PlacementsRule(Rule):
             if p["asset"] not in assets:
                 ctx.add(Problem("S2S-E041", "prefab asset refers to no asset", file=rel, pointer=ptr + "/asset", actual=p["asset"]))
             self._pose(ctx, rel, ptr, p["position"], p["rotation"], p["scale"])
+            if world:
+                tile_assignment(ctx, rel, ptr, p["position"], p["tile"])
         for k, t in enumerate(doc["trees"]):
             ptr = f"/trees/{k}"
             if t["prototype"] not in protos:
                 ctx.add(Problem("S2S-E041", "tree prototype refers to no prototype", file=rel, pointer=ptr + "/prototype", actual=t["prototype"]))
             scale = [t["width_scale"], t["height_scale"], t["width_scale"]]
             self._pose(ctx, rel, ptr, t["position"], None, scale, rotation_rad=t["rotation_rad"])
+            if world:
+                tile_assignment(ctx, rel, ptr, t["position"], t["tile"])
 
     @staticmethod
     def _pose(ctx, rel, ptr, position, rotation, scale, rotation_rad=0.0) -> None:
@@ -661,6 +711,184 @@ class PlacementsRule(Rule):
             ctx.add(Problem("S2S-E046", "scale is not positive", file=rel, pointer=ptr + "/scale", actual=scale))
 
 
+TILE_EDGE_TOLERANCE_M = 1e-3  # a placement on a shared edge may name either tile
+
+
+def tile_assignment(ctx: BundleContext, rel: str, ptr: str, position: list[float], tile: list[int]) -> None:
+    """S2S-E073 unless `tile` is a tile of the grid whose area holds `position` (within
+    TILE_EDGE_TOLERANCE_M of a shared edge, PLACEMENT_TOLERANCE_M past the world's)."""
+    t = ctx.manifest["terrain"]
+    (n, m), (tw, td) = t["tile_grid"]["count"], t["tile_grid"]["tile_size"]
+    i, j = tile
+    if not (0 <= i < n and 0 <= j < m):
+        ctx.add(Problem("S2S-E073", f"tile {list(tile)} is outside the {n} x {m} grid", file=rel, pointer=ptr + "/tile", actual=list(tile)))
+        return
+    if not all(math.isfinite(v) for v in position):
+        return  # reported by _pose
+    x0, z0 = t["position"][0], t["position"][2]
+    lo = lambda k: PLACEMENT_TOLERANCE_M if k == 0 else TILE_EDGE_TOLERANCE_M
+    hi = lambda k, last: PLACEMENT_TOLERANCE_M if k == last else TILE_EDGE_TOLERANCE_M
+    x, z = position[0], position[2]
+    inside_x = x0 + i * tw - lo(i) <= x <= x0 + (i + 1) * tw + hi(i, n - 1)
+    inside_z = z0 + j * td - lo(j) <= z <= z0 + (j + 1) * td + hi(j, m - 1)
+    if not (inside_x and inside_z):
+        want = [min(max(math.floor((x - x0) / tw), 0), n - 1), min(max(math.floor((z - z0) / td), 0), m - 1)]
+        ctx.add(Problem("S2S-E073", f"the instance at x {x:g}, z {z:g} lies in tile {want}, not in the tile it names",
+                        file=rel, pointer=ptr + "/tile", actual=list(tile), expected=want))
+
+
+class WorldGridRule(Rule):
+    """A tiled world's grid: every (i, j) once, j-major, at its position, the grid's
+    R = 2^n+1 everywhere, the layout's paths, ceil(L/4) splatmaps and the world's
+    detail layers per tile, tile sizes that add up to the world, and a listed tile.json
+    per tile that agrees with the manifest's hashes."""
+
+    name = "world-grid"
+
+    def check(self, ctx: BundleContext) -> None:
+        from ..bundle import tiles as T
+
+        t = ctx.manifest["terrain"]
+        if "tiles" not in t:
+            return
+        check_layer_names(ctx, t["layers"])
+        g = t["tile_grid"]
+        (n, m), r = g["count"], g["heightmap_resolution"]
+        if not _is_pow2(r - 1):
+            ctx.add(Problem("S2S-E072", "the grid's heightmap resolution is not 2^n+1", file=MANIFEST_PATH,
+                            pointer="/terrain/tile_grid/heightmap_resolution", actual=r, expected="2^n+1 in 33..4097"))
+        a = t["alphamap_resolution"]
+        if not _is_pow2(a):
+            ctx.add(Problem("S2S-E031", "alphamap resolution is not a power of two", file=MANIFEST_PATH,
+                            pointer="/terrain/alphamap_resolution", actual=a, expected="power of two in 16..4096"))
+        size, pos = t["size"], t["position"]
+        want_size = [size[0] / n, size[2] / m]
+        if any(abs(got - want) > 1e-6 * max(1.0, abs(want)) + 1e-6 for got, want in zip(g["tile_size"], want_size)):
+            ctx.add(Problem("S2S-E071", "tile_size times the grid count is not the world's size", file=MANIFEST_PATH,
+                            pointer="/terrain/tile_grid/tile_size", actual=g["tile_size"], expected=want_size))
+        expected = [[i, j] for j in range(m) for i in range(n)]
+        seen: dict[tuple[int, int], int] = {}
+        n_maps = (len(t["layers"]) + 3) // 4
+        detail_names = [d["name"] for d in ctx.manifest["details"]]
+        for k, tile in enumerate(t["tiles"]):
+            ptr = f"/terrain/tiles/{k}"
+            ix = tuple(tile["index"])
+            if not (ix[0] < n and ix[1] < m):
+                ctx.add(Problem("S2S-E071", f"tile {list(ix)} lies outside the {n} x {m} grid", file=MANIFEST_PATH, pointer=ptr + "/index",
+                                actual=list(ix)))
+                continue
+            if ix in seen:
+                ctx.add(Problem("S2S-E071", f"tile {list(ix)} is listed twice", file=MANIFEST_PATH, pointer=ptr + "/index",
+                                actual=list(ix)))
+                continue
+            seen[ix] = k
+            if k < len(expected) and list(ix) != expected[k]:
+                ctx.add(Problem("S2S-E071", "tiles are not listed j-major (j = 0: i = 0..N-1, then j = 1, ...)", file=MANIFEST_PATH,
+                                pointer=ptr + "/index", actual=list(ix), expected=expected[k]))
+            want_pos = [pos[0] + ix[0] * want_size[0], pos[1], pos[2] + ix[1] * want_size[1]]
+            if any(abs(got - want) > 1e-5 * max(1.0, abs(want)) for got, want in zip(tile["position"], want_pos)):
+                ctx.add(Problem("S2S-E071", f"tile {list(ix)} is not at its place in the grid", file=MANIFEST_PATH,
+                                pointer=ptr + "/position", actual=tile["position"], expected=[round(v, 6) for v in want_pos]))
+            if tile["heightmap"]["resolution"] != r:
+                ctx.add(Problem("S2S-E072", f"tile {list(ix)}'s heightmap resolution differs from the grid's", file=MANIFEST_PATH,
+                                pointer=ptr + "/heightmap/resolution", actual=tile["heightmap"]["resolution"], expected=r))
+            layout = {"heightmap": T.tile_heightmap_path(ix), **{f"splat {q}": T.tile_splat_path(ix, q) for q in range(n_maps)},
+                      **{f"detail {name}": T.tile_detail_path(ix, name) for name in detail_names}}
+            got = {"heightmap": tile["heightmap"]["path"], **{f"splat {q}": s["path"] for q, s in enumerate(tile["splatmaps"])},
+                   **{f"detail {d['name']}": d["path"] for d in tile["details"]}}
+            if len(tile["splatmaps"]) != n_maps:
+                ctx.add(Problem("S2S-E075", f"tile {list(ix)} has {len(tile['splatmaps'])} splatmaps, not ceil(layers / 4)",
+                                file=MANIFEST_PATH, pointer=ptr + "/splatmaps", actual=len(tile["splatmaps"]), expected=n_maps))
+            elif [d["name"] for d in tile["details"]] != detail_names:
+                ctx.add(Problem("S2S-E075", f"tile {list(ix)}'s detail maps are not the world's detail layers, in order",
+                                file=MANIFEST_PATH, pointer=ptr + "/details", actual=[d["name"] for d in tile["details"]], expected=detail_names))
+            elif got != layout:
+                bad = next(key for key in layout if got.get(key) != layout[key])
+                ctx.add(Problem("S2S-E075", f"tile {list(ix)}'s {bad} path does not follow the world's layout", file=MANIFEST_PATH,
+                                pointer=ptr, actual=got.get(bad), expected=layout[bad]))
+            self._record(ctx, ix, tile)
+        for ix in expected:
+            if tuple(ix) not in seen:
+                ctx.add(Problem("S2S-E071", f"tile {ix} of the {n} x {m} grid is missing", file=MANIFEST_PATH, pointer="/terrain/tiles",
+                                expected=ix))
+
+    @staticmethod
+    def _record(ctx: BundleContext, ix: tuple[int, int], tile: dict) -> None:
+        """tiles/i_j/tile.json is listed and names the same files and hashes as the
+        manifest (what --resume trusts)."""
+        from ..bundle import tiles as T
+
+        rel = T.tile_record_path(ix)
+        if rel not in ctx.files:
+            ctx.add(Problem("S2S-E074", f"tile {list(ix)} has no tile.json listed in manifest.files", file=rel))
+            return
+        data = ctx.read(rel)
+        if data is None:
+            return
+        try:
+            record = jsonio.parse_json(data, file=rel, code="S2S-E002")
+        except S2SError as exc:
+            ctx.problems.extend(exc.problems)
+            return
+        if not isinstance(record, dict) or record.get("index") != list(ix) or not isinstance(record.get("files"), dict):
+            ctx.add(Problem("S2S-E074", "tile.json is not this tile's record", file=rel))
+            return
+        tile_files = {p for p in (tile["heightmap"]["path"], *(s["path"] for s in tile["splatmaps"]), *(d["path"] for d in tile["details"]))}
+        if set(record["files"]) != tile_files:
+            ctx.add(Problem("S2S-E074", "tile.json lists other files than the manifest's tile entry", file=rel,
+                            actual=sorted(map(str, record["files"])), expected=sorted(tile_files)))
+            return
+        for path in sorted(tile_files):
+            if record["files"][path] != ctx.files.get(path):
+                ctx.add(Problem("S2S-E074", "tile.json's hash of a file differs from manifest.files", file=rel,
+                                pointer=f"/files/{_escape(path)}", actual=record["files"][path], expected=ctx.files.get(path)))
+
+
+class WorldTerrainRule(Rule):
+    """Every tile's heightmap (RAW size), splat set and detail maps as a single
+    terrain's; then the seams: shared edge vertices equal bit for bit (S2S-E070) and
+    splat weights continuous across edges (S2S-W070). One tile is decoded at a time;
+    only its edges are kept."""
+
+    name = "world-terrain"
+
+    def check(self, ctx: BundleContext) -> None:
+        from ..bundle import tiles as T
+
+        t = ctx.manifest["terrain"]
+        if "tiles" not in t:
+            return
+        g = t["tile_grid"]
+        count = tuple(g["count"])
+        a, n_layers = t["alphamap_resolution"], len(t["layers"])
+        details = {d["name"]: d["density"] for d in ctx.manifest["details"]}
+        h_edges, s_edges, files = {}, {}, {}
+        for k, tile in enumerate(t["tiles"]):
+            ix = tuple(tile["index"])
+            if ix in h_edges or not (ix[0] < count[0] and ix[1] < count[1]):
+                continue  # reported by WorldGridRule
+            r, hm = tile["heightmap"]["resolution"], tile["heightmap"]["path"]
+            files[ix] = (hm, tile["splatmaps"][0]["path"] if tile["splatmaps"] else hm)
+            entry = ctx.files.get(hm)
+            if entry is not None and entry["bytes"] != r * r * 2:
+                ctx.add(Problem("S2S-E021", "heightmap RAW size is not resolution^2 * 2", file=hm, actual=entry["bytes"], expected=r * r * 2))
+                ctx.bad_files.add(hm)
+            raw = ctx.read(hm)
+            if raw is not None and r == g["heightmap_resolution"]:
+                h_edges[ix] = T.tile_edges(codecs.decode_r16(raw, r))
+            if _is_pow2(a):
+                weights = check_splatmaps(ctx, tile["splatmaps"], f"/terrain/tiles/{k}/splatmaps", a, n_layers, keep=False)
+                if weights is not None:
+                    s_edges[ix] = T.splat_edges(weights)
+            for d in tile["details"]:
+                dens = details.get(d["name"])
+                if dens is not None:
+                    check_density(ctx, d["path"], dens["resolution"], dens["max_per_cell"])
+        ctx.problems.extend(T.seam_problems(h_edges, count, file_of=lambda ix: files[ix][0]))
+        warnings, _ = T.splat_seam_problems(s_edges, count, file_of=lambda ix: files[ix][1])
+        ctx.problems.extend(warnings)
+
+
 class ReportRule(Rule):
     name = "report"
 
@@ -674,4 +902,5 @@ class ReportRule(Rule):
                 ctx.problems.extend(exc.problems)
 
 
-DOCUMENT_RULES: list[Rule] = [FilesRule(), TerrainRule(), DetailsRule(), WaterRule(), AssetsRule(), PlacementsRule(), ReportRule()]
+DOCUMENT_RULES: list[Rule] = [FilesRule(), TerrainRule(), WorldGridRule(), WorldTerrainRule(), DetailsRule(), WaterRule(),
+                              AssetsRule(), PlacementsRule(), ReportRule()]

@@ -8,13 +8,13 @@ namespace Sketch2Scene.Core
         public const string Manifest = @"{
   ""$schema"": ""https://json-schema.org/draft/2020-12/schema"",
   ""$id"": ""https://sketch2scene.dev/schemas/bundle/1/manifest.schema.json"",
-  ""title"": ""Sketch2Scene bundle manifest, format sketch2scene.bundle/1"",
+  ""title"": ""Sketch2Scene bundle manifest, format sketch2scene.bundle/1 (one terrain) or sketch2scene.bundle/1.1 (a tiled world)"",
   ""description"": ""manifest.json at the root of a bundle. World frame = Unity's: X east, Y up, Z north, meters, left-handed. See docs/bundle-format.md."",
   ""type"": ""object"",
   ""required"": [""format"", ""generator"", ""coordinate_system"", ""terrain"", ""details"", ""trees"", ""water"", ""assets"", ""placements"", ""report"", ""files""],
   ""additionalProperties"": false,
   ""properties"": {
-    ""format"": {""const"": ""sketch2scene.bundle/1""},
+    ""format"": {""enum"": [""sketch2scene.bundle/1"", ""sketch2scene.bundle/1.1""], ""description"": ""1: one terrain; 1.1: a world of tiles (terrain.tile_grid and terrain.tiles replace terrain.heightmap and terrain.splatmaps)""},
     ""generator"": {
       ""type"": ""object"",
       ""required"": [""name"", ""version""],
@@ -32,7 +32,7 @@ namespace Sketch2Scene.Core
     },
     ""terrain"": {
       ""type"": ""object"",
-      ""required"": [""position"", ""size"", ""heightmap"", ""alphamap_resolution"", ""splatmaps"", ""layers""],
+      ""required"": [""position"", ""size"", ""alphamap_resolution"", ""layers""],
       ""additionalProperties"": false,
       ""properties"": {
         ""position"": {""$ref"": ""#/$defs/vec3"", ""description"": ""world position of the south-west corner at height code 0""},
@@ -70,7 +70,23 @@ namespace Sketch2Scene.Core
           ""type"": ""array"", ""minItems"": 1, ""maxItems"": 8,
           ""items"": {""type"": ""object"", ""required"": [""path""], ""additionalProperties"": false, ""properties"": {""path"": {""$ref"": ""#/$defs/relpath""}}}
         },
-        ""layers"": {""type"": ""array"", ""minItems"": 1, ""maxItems"": 32, ""items"": {""$ref"": ""#/$defs/layer""}}
+        ""layers"": {""type"": ""array"", ""minItems"": 1, ""maxItems"": 32, ""items"": {""$ref"": ""#/$defs/layer""}},
+        ""tile_grid"": {
+          ""description"": ""format 1.1: the grid of tiles; position and size above are the whole world's, and size y the height range every tile shares"",
+          ""type"": ""object"",
+          ""required"": [""count"", ""tile_size"", ""heightmap_resolution""],
+          ""additionalProperties"": false,
+          ""properties"": {
+            ""count"": {""type"": ""array"", ""minItems"": 2, ""maxItems"": 2, ""items"": {""type"": ""integer"", ""minimum"": 1, ""maximum"": 256}, ""description"": ""[N, M]: tiles east, tiles north""},
+            ""tile_size"": {""type"": ""array"", ""minItems"": 2, ""maxItems"": 2, ""items"": {""type"": ""number"", ""exclusiveMinimum"": 0}, ""description"": ""[size x / N, size z / M], meters""},
+            ""heightmap_resolution"": {""type"": ""integer"", ""minimum"": 33, ""maximum"": 4097, ""description"": ""R = 2^n + 1, every tile""}
+          }
+        },
+        ""tiles"": {
+          ""description"": ""format 1.1: every tile of the grid once, j-major (j = 0: i = 0..N-1, then j = 1, ...)"",
+          ""type"": ""array"", ""minItems"": 1, ""maxItems"": 65536,
+          ""items"": {""$ref"": ""#/$defs/tile""}
+        }
       }
     },
     ""details"": {""type"": ""array"", ""maxItems"": 64, ""items"": {""$ref"": ""#/$defs/detail""}},
@@ -131,6 +147,23 @@ namespace Sketch2Scene.Core
       }
     }
   },
+  ""allOf"": [
+    {
+      ""if"": {""required"": [""format""], ""properties"": {""format"": {""const"": ""sketch2scene.bundle/1.1""}}},
+      ""then"": {
+        ""properties"": {
+          ""terrain"": {""required"": [""tile_grid"", ""tiles""], ""properties"": {""heightmap"": false, ""heightmap_copies"": false, ""splatmaps"": false}},
+          ""details"": {""items"": {""properties"": {""density"": {""properties"": {""path"": false}}}}}
+        }
+      },
+      ""else"": {
+        ""properties"": {
+          ""terrain"": {""required"": [""heightmap"", ""splatmaps""], ""properties"": {""tile_grid"": false, ""tiles"": false}},
+          ""details"": {""items"": {""properties"": {""density"": {""required"": [""path""]}}}}
+        }
+      }
+    }
+  ],
   ""$defs"": {
     ""id"": {""type"": ""string"", ""pattern"": ""^[A-Za-z0-9_][A-Za-z0-9_.-]{0,127}(?!\\n)$""},
     ""relpath"": {
@@ -158,6 +191,34 @@ namespace Sketch2Scene.Core
         ""mean_color"": {""$ref"": ""#/$defs/color""}
       }
     },
+    ""tile"": {
+      ""type"": ""object"",
+      ""required"": [""index"", ""position"", ""heightmap"", ""splatmaps"", ""details""],
+      ""additionalProperties"": false,
+      ""properties"": {
+        ""index"": {""type"": ""array"", ""minItems"": 2, ""maxItems"": 2, ""items"": {""type"": ""integer"", ""minimum"": 0, ""maximum"": 255}, ""description"": ""[i, j]: i counts east, j north, from 0""},
+        ""position"": {""$ref"": ""#/$defs/vec3"", ""description"": ""south-west bottom corner of the tile: terrain.position + [i * tile_size x, 0, j * tile_size z]""},
+        ""heightmap"": {
+          ""type"": ""object"",
+          ""required"": [""path"", ""resolution"", ""encoding""],
+          ""additionalProperties"": false,
+          ""properties"": {
+            ""path"": {""$ref"": ""#/$defs/relpath""},
+            ""resolution"": {""type"": ""integer"", ""minimum"": 33, ""maximum"": 4097},
+            ""encoding"": {""const"": ""r16le""}
+          }
+        },
+        ""splatmaps"": {
+          ""type"": ""array"", ""minItems"": 1, ""maxItems"": 8,
+          ""items"": {""type"": ""object"", ""required"": [""path""], ""additionalProperties"": false, ""properties"": {""path"": {""$ref"": ""#/$defs/relpath""}}}
+        },
+        ""details"": {
+          ""type"": ""array"", ""maxItems"": 64,
+          ""items"": {""type"": ""object"", ""required"": [""name"", ""path""], ""additionalProperties"": false,
+                    ""properties"": {""name"": {""$ref"": ""#/$defs/id""}, ""path"": {""$ref"": ""#/$defs/relpath""}}}
+        }
+      }
+    },
     ""detail"": {
       ""type"": ""object"",
       ""required"": [""name"", ""category"", ""render_mode"", ""density"", ""min_width"", ""max_width"", ""min_height"", ""max_height"", ""healthy_color"", ""dry_color"", ""noise_spread""],
@@ -169,10 +230,10 @@ namespace Sketch2Scene.Core
         ""texture"": {""$ref"": ""#/$defs/relpath""},
         ""asset"": {""$ref"": ""#/$defs/id""},
         ""density"": {
-          ""type"": ""object"", ""required"": [""path"", ""resolution"", ""encoding"", ""max_per_cell""], ""additionalProperties"": false,
+          ""type"": ""object"", ""required"": [""resolution"", ""encoding"", ""max_per_cell""], ""additionalProperties"": false,
           ""properties"": {
-            ""path"": {""$ref"": ""#/$defs/relpath""},
-            ""resolution"": {""type"": ""integer"", ""minimum"": 16, ""maximum"": 4096},
+            ""path"": {""$ref"": ""#/$defs/relpath"", ""description"": ""format 1 only (1.1: each tile lists its own map)""},
+            ""resolution"": {""type"": ""integer"", ""minimum"": 16, ""maximum"": 4096, ""description"": ""format 1.1: per tile""},
             ""encoding"": {""const"": ""u8_instance_count"", ""description"": ""Unity DetailScatterMode.InstanceCountMode: value = instances per cell""},
             ""max_per_cell"": {""type"": ""integer"", ""minimum"": 1, ""maximum"": 255}
           }
@@ -197,13 +258,13 @@ namespace Sketch2Scene.Core
         public const string Placements = @"{
   ""$schema"": ""https://json-schema.org/draft/2020-12/schema"",
   ""$id"": ""https://sketch2scene.dev/schemas/bundle/1/placements.schema.json"",
-  ""title"": ""Sketch2Scene placements, format sketch2scene.placements/1"",
+  ""title"": ""Sketch2Scene placements, format sketch2scene.placements/1 (1.1 in a tiled world: every entry names its tile)"",
   ""description"": ""placements.json of a bundle: prefab instances and tree instances, world meters, Unity frame."",
   ""type"": ""object"",
   ""required"": [""format"", ""prefabs"", ""trees""],
   ""additionalProperties"": false,
   ""properties"": {
-    ""format"": {""const"": ""sketch2scene.placements/1""},
+    ""format"": {""enum"": [""sketch2scene.placements/1"", ""sketch2scene.placements/1.1""]},
     ""prefabs"": {
       ""type"": ""array"", ""maxItems"": 1000000,
       ""items"": {
@@ -218,7 +279,8 @@ namespace Sketch2Scene.Core
           ""rotation"": {""type"": ""array"", ""minItems"": 4, ""maxItems"": 4, ""items"": {""type"": ""number""}, ""description"": ""Unity quaternion x, y, z, w""},
           ""scale"": {""$ref"": ""#/$defs/vec3""},
           ""footprint"": {""type"": ""array"", ""maxItems"": 4096, ""items"": {""type"": ""array"", ""minItems"": 2, ""maxItems"": 2, ""items"": {""type"": ""number""}}},
-          ""source"": {""type"": ""string""}
+          ""source"": {""type"": ""string""},
+          ""tile"": {""$ref"": ""#/$defs/tile""}
         }
       }
     },
@@ -234,12 +296,21 @@ namespace Sketch2Scene.Core
           ""width_scale"": {""type"": ""number""},
           ""height_scale"": {""type"": ""number""},
           ""rotation_rad"": {""type"": ""number""},
-          ""color"": {""type"": ""array"", ""minItems"": 3, ""maxItems"": 3, ""items"": {""type"": ""number"", ""minimum"": 0, ""maximum"": 1}}
+          ""color"": {""type"": ""array"", ""minItems"": 3, ""maxItems"": 3, ""items"": {""type"": ""number"", ""minimum"": 0, ""maximum"": 1}},
+          ""tile"": {""$ref"": ""#/$defs/tile""}
         }
       }
     }
   },
+  ""allOf"": [
+    {
+      ""if"": {""required"": [""format""], ""properties"": {""format"": {""const"": ""sketch2scene.placements/1.1""}}},
+      ""then"": {""properties"": {""prefabs"": {""items"": {""required"": [""tile""]}}, ""trees"": {""items"": {""required"": [""tile""]}}}},
+      ""else"": {""properties"": {""prefabs"": {""items"": {""properties"": {""tile"": false}}}, ""trees"": {""items"": {""properties"": {""tile"": false}}}}}
+    }
+  ],
   ""$defs"": {
+    ""tile"": {""type"": ""array"", ""minItems"": 2, ""maxItems"": 2, ""items"": {""type"": ""integer"", ""minimum"": 0, ""maximum"": 255}, ""description"": ""[i, j] of the tile that holds the instance (format 1.1)""},
     ""id"": {""type"": ""string"", ""pattern"": ""^[A-Za-z0-9_][A-Za-z0-9_.-]{0,127}(?!\\n)$""},
     ""vec3"": {""type"": ""array"", ""minItems"": 3, ""maxItems"": 3, ""items"": {""type"": ""number""}}
   }
