@@ -581,7 +581,10 @@ def cmd_export_usd(args) -> int:
     if args.terrain_lod < 0 or args.tile_quads < 1 or args.texel_m <= 0:
         return _usage("--terrain-lod must be >= 0, --tile-quads >= 1, --texel-m > 0")
     opts = UsdOptions(up_axis=args.up_axis, terrain_lod=args.terrain_lod, tile_quads=args.tile_quads, texel_m=args.texel_m)
-    counts = export_usd(read_bundle(Path(args.bundle)), Path(args.output), opts)
+    from .bundle.tiles import is_world_folder, read_world
+
+    source = read_world(Path(args.bundle)) if is_world_folder(Path(args.bundle)) else read_bundle(Path(args.bundle))
+    counts = export_usd(source, Path(args.output), opts)
     print(f"wrote {args.output}: " + ", ".join(f"{v} {k}" for k, v in counts.items()))
     if args.check:
         errors = usd_validation_errors(Path(args.output))
@@ -729,8 +732,8 @@ def build_parser() -> argparse.ArgumentParser:
     y.add_argument("--axis-aligned", action="store_true", help="no rotated buildings")
     y.set_defaults(func=cmd_synth)
 
-    u = sub.add_parser("export-usd", help="export a bundle as OpenUSD (.usda, .usdc or .usdz)")
-    u.add_argument("bundle", help="bundle folder")
+    u = sub.add_parser("export-usd", help="export a bundle, or a tiled world (one stage, one prim per tile), as OpenUSD (.usda, .usdc or .usdz)")
+    u.add_argument("bundle", help="bundle or world folder")
     u.add_argument("-o", "--output", required=True, help="USD file to write: .usda, .usdc or .usdz")
     u.add_argument("--up-axis", choices=["y", "z"], default="y", help="z for Omniverse and Unreal (the scene is rotated)")
     u.add_argument("--terrain-lod", type=int, default=0, help="keep every 2^N-th heightmap sample")

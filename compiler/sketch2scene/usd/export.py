@@ -7,6 +7,10 @@ right-handed, Y up by default, meters. Layout:
 /World (Xform, kind assembly; rotated +90 degrees about X for --up-axis z)
   Terrain (kind component): tiles Mesh tile_R_C, material with the baked splat
     albedo, plus per-layer tile and mask textures as attributes (see docs/usd.md)
+    A tiled world (bundle/tiles.World): Terrain (kind group) holds one Xform per
+    world tile, Tile_I_J (kind component), with its meshes tile_I_J_R_C, its baked
+    albedo and its layer masks; normals at tile edges use the neighbour's heights,
+    so they equal those of the world as one terrain.
   Water/<id>: meshes at the water level, water material
   Prototypes (class): one prim per .glb asset, meshes and materials
   Prefabs/<id>: instanceable internal references to a prototype
@@ -27,6 +31,7 @@ from PIL import Image
 from ..assets.gltf_read import read_glb
 from ..bundle.codecs import png_bytes
 from ..bundle.model import Bundle
+from ..bundle.tiles import World
 from ..bundle.writer import staged_output
 from ..errors import fail
 from ..terrain.grid import terrain_normals
@@ -164,8 +169,114 @@ def bake_albedo(bundle: Bundle, size_px: int) -> np.ndarray:
     return np.clip(np.rint(out[::-1]), 0, 255).astype(np.uint8)
 
 
-def export_usd(bundle: Bundle, out_path: Path, options: UsdOptions | None = None) -> dict:
-    """Write the stage (.usda, .usdc or .usdz) atomically; returns counts for reports."""
+def _terrain_part(stage, path: str, prefix: str, bundle: Bundle, opts: UsdOptions, write_texture, counts: dict,
+                  margins: dict[str, np.ndarray] | None = None) -> None:
+    """One terrain (a bundle's, or one world tile's) under the Xform `path`: its baked
+    albedo material, its layer masks (attribute sketch2scene:layers:mask) and its
+    meshes {prefix}R_C of at most tile_quads quads. `margins`: the neighbours' height
+    samples (meters, one LOD step beyond each shared edge: "west"/"east" columns and
+    "south"/"north" rows, south to north / west to east) that the edge normals use."""
+    from pxr import Sdf
+
+    t = bundle.terrain
+    tag = prefix.rstrip("_")
+    name = f"terrain_albedo_{tag}.png" if tag else "terrain_albedo.png"
+    bake_px = int(min(opts.max_bake_px, max(64, math.ceil(max(t.size_m[0], t.size_m[2]) / opts.texel_m))))
+    albedo_path = write_texture(name, png_bytes(bake_albedo(bundle, bake_px), "RGB"))
+    terrain_mat = _material(stage, f"{path}/Looks/TerrainBaked", texture=albedo_path, roughness=0.9)
+    # Pillow encodes without holding the GIL: the layers' masks (A x A each) in parallel.
+    with ThreadPoolExecutor(max_workers=os.cpu_count() or 1) as pool:
+        mask_pngs = list(pool.map(lambda k: png_bytes(t.splat[::-1, :, k], "L"), range(len(t.layers))))
+    masks = [write_texture(f"layer{k}_{layer.category}_mask{'_' + tag if tag else ''}.png", mask_pngs[k]) for k, layer in enumerate(t.layers)]
+    stage.GetPrimAtPath(path).CreateAttribute("sketch2scene:layers:mask", Sdf.ValueTypeNames.AssetArray).Set(masks)
+
+    r = t.heightmap_resolution
+    step = min(2 ** opts.terrain_lod, r - 1)
+    idx = np.arange(0, r, step)
+    if idx[-1] != r - 1:
+        idx = np.append(idx, r - 1)
+    n = len(idx)
+    margins = margins or {}
+    # The heights with the neighbours' samples around them where the ground goes on;
+    # the terrain's own n x n samples start at (south, west).
+    south, west = int("south" in margins), int("west" in margins)
+    grid = np.zeros((n + south + int("north" in margins), n + west + int("east" in margins)))
+    grid[south: south + n, west: west + n] = t.heights_m()[np.ix_(idx, idx)]
+    for side, (rows, cols) in {"west": (slice(south, south + n), 0), "east": (slice(south, south + n), -1),
+                               "south": (0, slice(west, west + n)), "north": (-1, slice(west, west + n))}.items():
+        if side in margins:
+            grid[rows, cols] = margins[side]
+    x0, _, z0 = t.position_m
+    xs = x0 + idx / (r - 1) * t.size_m[0]
+    zs = z0 + idx / (r - 1) * t.size_m[2]
+    # The arrays USD stores (float32), built per tile from whole-grid rows and
+    # columns: the same values as float64 arithmetic rounded once.
+    st_x, st_z = (xs - x0) / t.size_m[0], (zs - z0) / t.size_m[2]
+    quads_of: dict[tuple[int, int], tuple] = {}  # tile shape -> its faces (tiles repeat one shape)
+    q = opts.tile_quads
+    for ti, r0 in enumerate(range(0, n - 1, q)):
+        for tj, c0 in enumerate(range(0, n - 1, q)):
+            rows, cols = slice(r0, min(r0 + q, n - 1) + 1), slice(c0, min(c0 + q, n - 1) + 1)
+            shape = (rows.stop - rows.start, cols.stop - cols.start)
+            g0, g1 = r0 + south, c0 + west  # the chunk's first sample in `grid`
+            pts = np.empty((*shape, 3), np.float32)
+            pts[..., 0], pts[..., 1], pts[..., 2] = xs[None, cols], grid[g0: g0 + shape[0], g1: g1 + shape[1]], zs[rows, None]
+            st = np.empty((*shape, 2), np.float32)
+            st[..., 0], st[..., 1] = st_x[None, cols], st_z[rows, None]
+            if shape not in quads_of:
+                w = shape[1]
+                a = (np.arange(shape[0] - 1)[:, None] * w + np.arange(w - 1)[None, :]).reshape(-1)
+                # Unity-frame quads with cross(b - a, d - a) pointing up: a, a+w (north), a+w+1, a+1.
+                quads_of[shape] = _face_arrays(unity_to_rh_faces(np.stack([a, a + w, a + w + 1, a + 1], axis=-1)))
+            # Normals of the chunk and a one-sample margin where the grid goes on, so
+            # that they equal the whole grid's (central differences at chunk edges).
+            mr, mc = slice(max(g0 - 1, 0), g0 + shape[0] + 1), slice(max(g1 - 1, 0), g1 + shape[1] + 1)
+            normals = terrain_normals(grid[mr, mc], xs[1] - xs[0], zs[1] - zs[0], np.float32)
+            normals = normals[g0 - mr.start: g0 - mr.start + shape[0], g1 - mc.start: g1 - mc.start + shape[1]]
+            mesh = _mesh(stage, f"{path}/tile_{prefix}{ti}_{tj}", unity_to_rh_points(pts.reshape(-1, 3), np.float32),
+                         quads_of[shape], unity_to_rh_points(normals.reshape(-1, 3), np.float32), st.reshape(-1, 2))
+            _bind(mesh.GetPrim(), terrain_mat)
+            counts["terrain_tiles"] += 1
+
+
+def _tile_bundle(world: World, i: int, j: int) -> Bundle:
+    """World tile (i, j) as a one-terrain model for the terrain writer: its position and
+    extent, the world's height range, and the layers' texture offsets moved by the
+    tile's origin so that the baked textures run on across tile edges."""
+    import dataclasses
+
+    from ..bundle.model import Terrain
+
+    spec = world.spec
+    tw, td = spec.tile_size_m
+    layers = [dataclasses.replace(layer, tile_offset_m=(layer.tile_offset_m[0] + i * tw, layer.tile_offset_m[1] + j * td))
+              for layer in spec.layers]
+    terrain = Terrain(spec.tile_position_m((i, j)), (tw, spec.size_m[1], td), world.heights(i, j), world.splat(i, j), layers)
+    return Bundle(terrain=terrain, generator_version=spec.generator_version, blobs=spec.blobs)
+
+
+def _tile_margins(world: World, i: int, j: int, lod: int) -> dict[str, np.ndarray]:
+    """The neighbours' height samples one LOD step beyond each shared edge of tile
+    (i, j), in meters (see _terrain_part); one neighbour is read at a time."""
+    n, m = world.tile_count
+    r = world.spec.heightmap_resolution
+    step = min(2 ** lod, r - 1)
+    idx = np.arange(0, r, step)
+    out = {}
+    if i > 0:
+        out["west"] = world.heights_m(i - 1, j)[idx, r - 1 - step]
+    if i + 1 < n:
+        out["east"] = world.heights_m(i + 1, j)[idx, step]
+    if j > 0:
+        out["south"] = world.heights_m(i, j - 1)[r - 1 - step, idx]
+    if j + 1 < m:
+        out["north"] = world.heights_m(i, j + 1)[step, idx]
+    return out
+
+
+def export_usd(bundle: Bundle | World, out_path: Path, options: UsdOptions | None = None) -> dict:
+    """Write the stage (.usda, .usdc or .usdz) of a bundle or of a tiled world (one
+    stage, one prim per tile) atomically; returns counts for reports."""
     from pxr import Gf, Kind, Sdf, Usd, UsdGeom, UsdUtils, Vt
 
     opts = options or UsdOptions()
@@ -196,75 +307,46 @@ def export_usd(bundle: Bundle, out_path: Path, options: UsdOptions | None = None
             return f"./{tex_dir_name}/{name}"
 
         # ---------------------------------------------------------------- terrain
-        t = bundle.terrain
+        world_tiles = isinstance(bundle, World)
+        shared = bundle.spec if world_tiles else bundle
+        layers = shared.layers if world_tiles else bundle.terrain.layers
         terrain = UsdGeom.Xform.Define(stage, "/World/Terrain")
-        Usd.ModelAPI(terrain.GetPrim()).SetKind(Kind.Tokens.component)
-        bake_px = int(min(opts.max_bake_px, max(64, math.ceil(max(t.size_m[0], t.size_m[2]) / opts.texel_m))))
-        albedo_path = write_texture("terrain_albedo.png", png_bytes(bake_albedo(bundle, bake_px), "RGB"))
-        terrain_mat = _material(stage, "/World/Terrain/Looks/TerrainBaked", texture=albedo_path, roughness=0.9)
-        layer_tiles, layer_masks, tile_sizes = [], [], []
-        # Pillow encodes without holding the GIL: the layers' masks (A x A each) in parallel.
-        with ThreadPoolExecutor(max_workers=os.cpu_count() or 1) as pool:
-            mask_pngs = list(pool.map(lambda k: png_bytes(t.splat[::-1, :, k], "L"), range(len(t.layers))))
-        for k, layer in enumerate(t.layers):
-            layer_tiles.append(write_texture(f"layer{k}_{layer.category}_albedo.png", bundle.blobs[layer.albedo]))
-            layer_masks.append(write_texture(f"layer{k}_{layer.category}_mask.png", mask_pngs[k]))
+        Usd.ModelAPI(terrain.GetPrim()).SetKind(Kind.Tokens.group if world_tiles else Kind.Tokens.component)
+        layer_tiles, tile_sizes = [], []
+        for k, layer in enumerate(layers):
+            layer_tiles.append(write_texture(f"layer{k}_{layer.category}_albedo.png", shared.blobs[layer.albedo]))
             tile_sizes.append(Gf.Vec2f(*layer.tile_size_m))
             _material(stage, f"/World/Terrain/Looks/Layer{k}", texture=layer_tiles[-1], repeat=True,
-                      normal=write_texture(f"layer{k}_{layer.category}_normal.png", bundle.blobs[layer.normal]) if layer.normal else None,
+                      normal=write_texture(f"layer{k}_{layer.category}_normal.png", shared.blobs[layer.normal]) if layer.normal else None,
                       normal_scale=layer.normal_scale, roughness=1.0 - layer.smoothness, metallic=layer.metallic)
         prim = terrain.GetPrim()
-        prim.CreateAttribute("sketch2scene:layers:names", Sdf.ValueTypeNames.StringArray).Set([l.name for l in t.layers])
-        prim.CreateAttribute("sketch2scene:layers:categories", Sdf.ValueTypeNames.StringArray).Set([l.category for l in t.layers])
+        prim.CreateAttribute("sketch2scene:layers:names", Sdf.ValueTypeNames.StringArray).Set([l.name for l in layers])
+        prim.CreateAttribute("sketch2scene:layers:categories", Sdf.ValueTypeNames.StringArray).Set([l.category for l in layers])
         prim.CreateAttribute("sketch2scene:layers:albedo", Sdf.ValueTypeNames.AssetArray).Set(layer_tiles)
-        prim.CreateAttribute("sketch2scene:layers:mask", Sdf.ValueTypeNames.AssetArray).Set(layer_masks)
         prim.CreateAttribute("sketch2scene:layers:tileSize", Sdf.ValueTypeNames.Float2Array).Set(tile_sizes)
-
-        step = 2 ** opts.terrain_lod
-        h_full = t.heights_m()
-        r = t.heightmap_resolution
-        idx = np.arange(0, r, step)
-        if idx[-1] != r - 1:
-            idx = np.append(idx, r - 1)
-        h = h_full[np.ix_(idx, idx)]
-        n = len(idx)
-        x0, _, z0 = t.position_m
-        xs = x0 + idx / (r - 1) * t.size_m[0]
-        zs = z0 + idx / (r - 1) * t.size_m[2]
-        # The arrays USD stores (float32), built per tile from whole-grid rows and
-        # columns: the same values as float64 arithmetic rounded once.
-        st_x, st_z = (xs - x0) / t.size_m[0], (zs - z0) / t.size_m[2]
-        quads_of: dict[tuple[int, int], tuple] = {}  # tile shape -> its faces (tiles repeat one shape)
-        q = opts.tile_quads
-        for ti, r0 in enumerate(range(0, n - 1, q)):
-            for tj, c0 in enumerate(range(0, n - 1, q)):
-                rows, cols = slice(r0, min(r0 + q, n - 1) + 1), slice(c0, min(c0 + q, n - 1) + 1)
-                shape = (rows.stop - rows.start, cols.stop - cols.start)
-                pts = np.empty((*shape, 3), np.float32)
-                pts[..., 0], pts[..., 1], pts[..., 2] = xs[None, cols], h[rows, cols], zs[rows, None]
-                st = np.empty((*shape, 2), np.float32)
-                st[..., 0], st[..., 1] = st_x[None, cols], st_z[rows, None]
-                if shape not in quads_of:
-                    w = shape[1]
-                    a = (np.arange(shape[0] - 1)[:, None] * w + np.arange(w - 1)[None, :]).reshape(-1)
-                    # Unity-frame quads with cross(b - a, d - a) pointing up: a, a+w (north), a+w+1, a+1.
-                    quads_of[shape] = _face_arrays(unity_to_rh_faces(np.stack([a, a + w, a + w + 1, a + 1], axis=-1)))
-                # Normals of the tile and a one-vertex margin where the grid goes on, so
-                # that they equal the whole grid's (central differences at tile edges).
-                mr, mc = slice(max(r0 - 1, 0), rows.stop + 1), slice(max(c0 - 1, 0), cols.stop + 1)
-                normals = terrain_normals(h[mr, mc], xs[1] - xs[0], zs[1] - zs[0], np.float32)
-                normals = normals[r0 - mr.start : r0 - mr.start + shape[0], c0 - mc.start : c0 - mc.start + shape[1]]
-                mesh = _mesh(stage, f"/World/Terrain/tile_{ti}_{tj}", unity_to_rh_points(pts.reshape(-1, 3), np.float32),
-                             quads_of[shape], unity_to_rh_points(normals.reshape(-1, 3), np.float32), st.reshape(-1, 2))
-                _bind(mesh.GetPrim(), terrain_mat)
-                counts["terrain_tiles"] += 1
+        if not world_tiles:
+            t = bundle.terrain
+            _terrain_part(stage, "/World/Terrain", "", bundle, opts, write_texture, counts)
+            x0, _, z0 = t.position_m
+        else:
+            spec = bundle.spec
+            x0, _, z0 = spec.position_m
+            prim.CreateAttribute("sketch2scene:tiles:count", Sdf.ValueTypeNames.Int2).Set(Gf.Vec2i(*spec.tile_count))
+            for i, j in bundle.indices():
+                path = f"/World/Terrain/Tile_{i}_{j}"
+                tile_xf = UsdGeom.Xform.Define(stage, path)
+                Usd.ModelAPI(tile_xf.GetPrim()).SetKind(Kind.Tokens.component)
+                tile_xf.GetPrim().CreateAttribute("sketch2scene:tile:index", Sdf.ValueTypeNames.Int2).Set(Gf.Vec2i(i, j))
+                _terrain_part(stage, path, f"{i}_{j}_", _tile_bundle(bundle, i, j), opts, write_texture, counts,
+                              margins=_tile_margins(bundle, i, j, opts.terrain_lod))
+                counts["world_tiles"] = counts.get("world_tiles", 0) + 1
 
         # ---------------------------------------------------------------- water
         # Every group is typed (Xform or Scope): Blender's importer drops a typeless prim
         # with its transform, which left the water unrotated (a vertical sheet).
         UsdGeom.Xform.Define(stage, "/World/Water")
         water_mat = _material(stage, "/World/Water/Looks/Water", color=(0.12, 0.32, 0.45), roughness=0.05, opacity=0.75)
-        for wb in bundle.water:
+        for wb in shared.water:
             outline = np.asarray(wb.outline_m, float)
             tris = triangulate(outline)
             if len(tris) == 0:
@@ -278,11 +360,11 @@ def export_usd(bundle: Bundle, out_path: Path, options: UsdOptions | None = None
         # ---------------------------------------------------------------- prototypes
         stage.CreateClassPrim("/World/Prototypes").SetTypeName("Scope")  # not rendered itself; referenced by instances
         proto_path = {}
-        for asset in bundle.assets:
+        for asset in shared.assets:
             ppath = f"/World/Prototypes/{_ident(asset.id)}"
             xf = UsdGeom.Xform.Define(stage, ppath)
             Usd.ModelAPI(xf.GetPrim()).SetKind(Kind.Tokens.component)
-            parsed = read_glb(bundle.blobs[asset.path], asset.path)
+            parsed = read_glb(shared.blobs[asset.path], asset.path)
             image_files = {}
             for k, img in enumerate(parsed.images):
                 ext = ".jpg" if "jpeg" in img.mime_type else ".png"
@@ -300,7 +382,7 @@ def export_usd(bundle: Bundle, out_path: Path, options: UsdOptions | None = None
 
         # ---------------------------------------------------------------- prefabs
         UsdGeom.Scope.Define(stage, "/World/Prefabs")
-        for p in bundle.prefabs:
+        for p in shared.prefabs:
             path = f"/World/Prefabs/{_ident(p.id)}"
             xf = UsdGeom.Xform.Define(stage, path)
             prim = xf.GetPrim()
@@ -314,12 +396,12 @@ def export_usd(bundle: Bundle, out_path: Path, options: UsdOptions | None = None
             counts["prefabs"] += 1
 
         # ---------------------------------------------------------------- trees
-        if bundle.trees:
+        if shared.trees:
             UsdGeom.Scope.Define(stage, "/World/Trees")
-            proto_ids = [tp.id for tp in bundle.tree_prototypes]
-            asset_of = {tp.id: tp.asset for tp in bundle.tree_prototypes}
+            proto_ids = [tp.id for tp in shared.tree_prototypes]
+            asset_of = {tp.id: tp.asset for tp in shared.tree_prototypes}
             cells: dict[tuple[int, int], list] = {}
-            for tr in bundle.trees:
+            for tr in shared.trees:
                 key = (int((tr.position_m[0] - x0) // opts.tree_cell_m), int((tr.position_m[2] - z0) // opts.tree_cell_m))
                 cells.setdefault(key, []).append(tr)
             for (ci, cj), trees in sorted(cells.items()):
