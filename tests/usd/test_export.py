@@ -153,14 +153,14 @@ def test_terrain_tiles_carry_the_whole_grids_normals(compiled, tmp_path):
     central differences across tile edges included, mirrored into the right-handed frame."""
     from pxr import Usd, UsdGeom
 
-    from sketch2scene.terrain.grid import terrain_normals
+    from sketch2scene.geometry.heightgrid import heightfield_normals
 
     bundle = read_bundle(compiled)
     out = tmp_path / "s.usdc"
     export_usd(bundle, out, UsdOptions(tile_quads=7))
     t = bundle.terrain
     r = t.heightmap_resolution
-    want = terrain_normals(t.heights_m(), t.size_m[0] / (r - 1), t.size_m[2] / (r - 1)) * [-1, 1, 1]
+    want = heightfield_normals(t.heights_m(), t.size_m[0] / (r - 1), t.size_m[2] / (r - 1)) * [-1, 1, 1]
     stage = Usd.Stage.Open(str(out))
     seen = 0
     for prim in stage.Traverse():

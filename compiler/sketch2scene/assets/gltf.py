@@ -11,6 +11,7 @@ import numpy as np
 import pygltflib
 
 from ..frame import unity_to_rh_faces, unity_to_rh_points
+from ..geometry.srgb import srgb_to_linear
 
 
 @dataclass
@@ -27,10 +28,6 @@ class MeshPart:
     metallic: float = 0.0
     roughness: float = 0.8
     name: str = "part"
-
-
-def _srgb_to_linear(c: float) -> float:
-    return c / 12.92 if c <= 0.04045 else ((c + 0.055) / 1.055) ** 2.4
 
 
 def glb_bytes(parts: list[MeshPart], name: str = "asset") -> bytes:
@@ -60,7 +57,7 @@ def glb_bytes(parts: list[MeshPart], name: str = "asset") -> bytes:
         materials.append(pygltflib.Material(
             name=part.name,
             pbrMetallicRoughness=pygltflib.PbrMetallicRoughness(
-                baseColorFactor=[*(_srgb_to_linear(c) for c in part.base_color_srgb), 1.0],
+                baseColorFactor=[*(srgb_to_linear(c) for c in part.base_color_srgb), 1.0],
                 metallicFactor=float(part.metallic), roughnessFactor=float(part.roughness)),
         ))
         prims.append(pygltflib.Primitive(attributes=pygltflib.Attributes(POSITION=pos_acc, NORMAL=pos_acc + 1),

@@ -27,9 +27,10 @@ from ..assets.gltf_read import read_glb
 from ..bundle.codecs import png_bytes
 from ..bundle.model import Bundle
 from ..frame import unity_to_rh_faces, unity_to_rh_points, unity_to_rh_quat
-from ..terrain.grid import terrain_normals
+from ..geometry.heightgrid import grid_triangles, heightfield_normals
+from ..geometry.polygon import triangulate
+from ..geometry.srgb import srgb_to_linear
 from ..usd.export import bake_albedo
-from ..usd.polygon import triangulate
 from .common import replace_file
 
 INSTANCING = "EXT_mesh_gpu_instancing"
@@ -126,10 +127,6 @@ class _Doc:
         return b"".join(self.gltf.save_to_bytes())
 
 
-def _srgb_to_linear(c: float) -> float:
-    return c / 12.92 if c <= 0.04045 else ((c + 0.055) / 1.055) ** 2.4
-
-
 def build_gltf(bundle: Bundle, options: GltfSceneOptions | None = None) -> tuple[bytes, dict]:
     """The scene as .glb bytes, and counts for reports."""
     opts = options or GltfSceneOptions()
@@ -167,13 +164,9 @@ def build_gltf(bundle: Bundle, options: GltfSceneOptions | None = None) -> tuple
             uv = np.empty((*shape, 2))
             uv[..., 0], uv[..., 1] = u[None, cols], v[rows, None]
             if shape not in faces_of:
-                w = shape[1]
-                a = (np.arange(shape[0] - 1)[:, None] * w + np.arange(w - 1)[None, :]).reshape(-1)
-                # Unity-frame triangles facing up (clockwise seen from above), then mirrored.
-                tris = np.concatenate([np.stack([a, a + w, a + w + 1], -1), np.stack([a, a + w + 1, a + 1], -1)])
-                faces_of[shape] = unity_to_rh_faces(tris)
+                faces_of[shape] = unity_to_rh_faces(grid_triangles(*shape))  # facing up, then mirrored
             mr, mc = slice(max(r0 - 1, 0), rows.stop + 1), slice(max(c0 - 1, 0), cols.stop + 1)
-            normals = terrain_normals(h[mr, mc], xs[1] - xs[0], zs[1] - zs[0])
+            normals = heightfield_normals(h[mr, mc], xs[1] - xs[0], zs[1] - zs[0])
             normals = normals[r0 - mr.start : r0 - mr.start + shape[0], c0 - mc.start : c0 - mc.start + shape[1]]
             mesh = d.mesh(f"tile_{ti}_{tj}", unity_to_rh_points(pts.reshape(-1, 3)), faces_of[shape], terrain_mat,
                           unity_to_rh_points(normals.reshape(-1, 3)), uv.reshape(-1, 2))
@@ -188,7 +181,7 @@ def build_gltf(bundle: Bundle, options: GltfSceneOptions | None = None) -> tuple
             tris = triangulate(outline)
             if len(tris) == 0:
                 continue
-            color = [*(_srgb_to_linear(c) for c in wb.color_srgb), 0.75]
+            color = [*(srgb_to_linear(c) for c in wb.color_srgb), 0.75]
             mat = d.material(f"Water_{wb.id}", color=color, roughness=0.05, blend=True, double_sided=True)
             pts = np.column_stack([outline[:, 0], np.full(len(outline), wb.level_m), outline[:, 1]])
             up = np.tile([0.0, 1.0, 0.0], (len(pts), 1))
@@ -262,7 +255,7 @@ def water_glb(wb) -> bytes | None:
     if len(tris) == 0:
         return None
     d = _Doc()
-    mat = d.material(f"Water_{wb.id}", color=[*(_srgb_to_linear(c) for c in wb.color_srgb), 0.75], roughness=0.05,
+    mat = d.material(f"Water_{wb.id}", color=[*(srgb_to_linear(c) for c in wb.color_srgb), 0.75], roughness=0.05,
                      blend=True, double_sided=True)
     pts = np.column_stack([outline[:, 0], np.full(len(outline), wb.level_m), outline[:, 1]])
     mesh = d.mesh(wb.id, unity_to_rh_points(pts), unity_to_rh_faces(tris), mat, np.tile([0.0, 1.0, 0.0], (len(pts), 1)))

@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..bundle.model import Bundle
-from ..terrain.grid import terrain_normals
+from ..geometry.heightgrid import heightfield_normals
+from ..geometry.polygon import polygon_cover, polygon_mask
 
 PREVIEW_PX = 512
 # Previews are pictures to look at, not data: zlib level 3 encodes them 3x faster than
@@ -23,7 +24,7 @@ def _resample(a: np.ndarray, n: int) -> np.ndarray:
 
 def hillshade(heights_m: np.ndarray, cell_m: float) -> np.ndarray:
     """Lambert shading (R, R) in 0..1, light from the north-west, 45 degrees up."""
-    n = terrain_normals(heights_m, cell_m, cell_m)
+    n = heightfield_normals(heights_m, cell_m, cell_m)
     light = np.array([-1.0, 1.4, 1.0])
     return np.clip(n @ (light / np.linalg.norm(light)), 0.0, 1.0)
 
@@ -59,19 +60,12 @@ def heightmap_preview(bundle: Bundle, n: int = PREVIEW_PX) -> np.ndarray:
 
 def _fill_water(bundle: Bundle, img: np.ndarray, alpha: float) -> None:
     """Tint the pixels whose centers lie in a water outline (each pixel once)."""
-    import cv2
-
     n = img.shape[0]
-    inside = np.zeros(img.shape[:2], np.uint8)
+    water = np.zeros(img.shape[:2], bool)
     for w in bundle.water:
         pts = np.asarray(w.outline_m)
         rr, cc = _world_to_px(bundle, pts[:, 0], pts[:, 1], n)
-        # OpenCV's scanline fill, vertices with 8 fractional bits: skimage's polygon
-        # tests every pixel of the box against every edge (0.23 s for one 2,865-vertex
-        # lake outline of a 4096 px scene).
-        vertices = np.rint(np.column_stack([cc, rr]) * 256).astype(np.int32)
-        cv2.fillPoly(inside, [vertices], 1, lineType=cv2.LINE_8, shift=8)
-    water = inside.astype(bool)
+        water |= polygon_cover(rr, cc, img.shape[:2])  # a scanline fill: lake outlines have thousands of vertices
     img[water] = img[water] * (1 - alpha) + np.array(WATER_SRGB) * alpha
 
 
@@ -100,7 +94,7 @@ def splat_preview(bundle: Bundle, n: int = PREVIEW_PX) -> np.ndarray:
 def placements_preview(bundle: Bundle, n: int = PREVIEW_PX) -> np.ndarray:
     """Water, prefab footprints (bridges orange) and tree crowns over a gray
     hillshade: sRGB uint8 (n, n, 3)."""
-    from skimage.draw import disk, line, polygon
+    from skimage.draw import disk, line
 
     shade, _ = _shade(bundle, n)
     img = np.repeat((0.55 + 0.4 * shade)[..., None], 3, axis=-1)
@@ -110,8 +104,8 @@ def placements_preview(bundle: Bundle, n: int = PREVIEW_PX) -> np.ndarray:
             pts = np.asarray(p.footprint_m)
             rr, cc = _world_to_px(bundle, pts[:, 0], pts[:, 1], n)
             color = BRIDGE_SRGB if p.category == "bridge" else FOOTPRINT_SRGB
-            fr, fc = polygon(rr, cc, img.shape[:2])
-            img[fr, fc] = img[fr, fc] * 0.5 + np.array(color) * 0.5
+            inside = polygon_mask(rr, cc, img.shape[:2])
+            img[inside] = img[inside] * 0.5 + np.array(color) * 0.5
             for k in range(len(rr)):  # outline (skimage's polygon_perimeter needs matplotlib)
                 lr, lc = line(int(rr[k]), int(cc[k]), int(rr[(k + 1) % len(rr)]), int(cc[(k + 1) % len(rr)]))
                 keep = (lr >= 0) & (lr < n) & (lc >= 0) & (lc < n)

@@ -12,17 +12,14 @@ from ..assets.gltf_read import read_glb
 from ..bundle.model import Bundle
 from ..frame import quat_to_matrix, unity_to_rh_points, yaw_to_unity_quat
 from ..geometry.camera import OrthoCamera
+from ..geometry.heightgrid import grid_triangles
+from ..geometry.polygon import triangulate
 from ..geometry.raycast import face_hits
-from ..usd.polygon import triangulate
+from ..geometry.srgb import linear_to_srgb
 from .maps import WATER_SRGB
 
 MAX_TERRAIN_QUADS = 256  # per side: a preview needs no more
 LIGHT = np.array([-0.4, 0.8, 0.45]) / np.linalg.norm([-0.4, 0.8, 0.45])
-
-
-def _linear_to_srgb(c: np.ndarray) -> np.ndarray:
-    c = np.clip(c, 0, 1)
-    return np.where(c <= 0.0031308, 12.92 * c, 1.055 * c ** (1 / 2.4) - 0.055)
 
 
 def _terrain(bundle: Bundle) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -34,9 +31,7 @@ def _terrain(bundle: Bundle) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     u = np.linspace(0, 1, n)
     zz, xx = np.meshgrid(t.position_m[2] + u * t.size_m[2], t.position_m[0] + u * t.size_m[0], indexing="ij")
     verts = np.stack([xx, h, zz], axis=-1).reshape(-1, 3)
-    idx = np.arange(n * n).reshape(n, n)
-    a, b, c, d = idx[:-1, :-1], idx[:-1, 1:], idx[1:, :-1], idx[1:, 1:]
-    faces = np.concatenate([np.stack([a, c, b], -1).reshape(-1, 3), np.stack([b, c, d], -1).reshape(-1, 3)])
+    faces = grid_triangles(n, n, diagonal="nw-se")
     colors = np.array([layer.mean_color_srgb or (0.5, 0.5, 0.5) for layer in t.layers])
     centers = verts[faces].mean(axis=1)
     A = t.alphamap_resolution
@@ -55,7 +50,7 @@ def _asset_parts(bundle: Bundle) -> dict[str, list[tuple[np.ndarray, np.ndarray,
             continue
         parts = []
         for prim in read_glb(data).primitives:
-            rgb = _linear_to_srgb(np.asarray(prim.base_color[:3], dtype=np.float64))
+            rgb = linear_to_srgb(np.asarray(prim.base_color[:3], dtype=np.float64))
             parts.append((unity_to_rh_points(prim.points), prim.indices, rgb))
         out[asset.id] = parts
     return out

@@ -5,11 +5,18 @@ from __future__ import annotations
 import numpy as np
 
 from ..bundle.model import Bundle
+from ..geometry.polygon import polygon_mask
 from ..terrain.grid import TerrainGrid
-from ..terrain.water import rasterize_outline
 from .warp import GroundLayout
 
 BUILDING_EXCLUDED = ("bridge",)
+
+
+def _outline_mask(outline_m: list[tuple[float, float]], grid: TerrainGrid) -> np.ndarray:
+    """bool (R, R): the grid's vertices inside an [x, z] outline (meters) or on it."""
+    pts = np.asarray(outline_m)
+    rows, cols = grid.to_grid(pts[:, 0], pts[:, 1])
+    return polygon_mask(rows, cols, (grid.resolution, grid.resolution))
 
 
 def bundle_masks(bundle: Bundle, layout: GroundLayout) -> dict[str, np.ndarray]:
@@ -20,11 +27,11 @@ def bundle_masks(bundle: Bundle, layout: GroundLayout) -> dict[str, np.ndarray]:
     grid = TerrainGrid(layout.x0_m, layout.z0_m, layout.size_m, layout.size_m, g)
     water = np.zeros((g, g), bool)
     for body in bundle.water:
-        water |= rasterize_outline(body.outline_m, grid)
+        water |= _outline_mask(body.outline_m, grid)
     buildings = np.zeros((g, g), bool)
     for p in bundle.prefabs:
         if p.category not in BUILDING_EXCLUDED and len(p.footprint_m) >= 3:
-            buildings |= rasterize_outline(p.footprint_m, grid)
+            buildings |= _outline_mask(p.footprint_m, grid)
     # Roads: texels whose strongest layer is a road layer.
     a = t.alphamap_resolution
     cols = np.clip(((xx - t.position_m[0]) / t.size_m[0] * a).astype(int), 0, a - 1)

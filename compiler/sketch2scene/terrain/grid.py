@@ -32,6 +32,11 @@ class TerrainGrid:
         r = self.resolution - 1
         return self.x0_m + np.asarray(cols) / r * self.size_x_m, self.z0_m + np.asarray(rows) / r * self.size_z_m
 
+    def to_grid(self, x_m: np.ndarray, z_m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """World x, z (meters) -> continuous (row, col) grid coordinates (to_world's inverse)."""
+        r = self.resolution - 1
+        return (np.asarray(z_m) - self.z0_m) / self.size_z_m * r, (np.asarray(x_m) - self.x0_m) / self.size_x_m * r
+
 
 def resolution_for(size_m: float, ground_sample_m: float, lo: int = 33, hi: int = 4097) -> int:
     """Smallest 2^n + 1 whose spacing does not exceed the image's ground sampling."""
@@ -39,27 +44,3 @@ def resolution_for(size_m: float, ground_sample_m: float, lo: int = 33, hi: int 
     while r < hi and size_m / (r - 1) > ground_sample_m:
         r = (r - 1) * 2 + 1
     return r
-
-
-def terrain_normals(heights_m: np.ndarray, dx_m: float, dz_m: float, dtype=np.float64) -> np.ndarray:
-    """Unit normals (R, C, 3) of a heightfield (R, C; both >= 2), Unity frame (rows = z,
-    columns = x), in float64 or float32 (the float64 result rounded once).
-
-    np.gradient's differences (central inside, one-sided on the edges) and the
-    vector (-gx, 1, -gz) over np.linalg.norm, by the same operations in the same
-    order (same bits), without their stacked temporaries (~7x faster)."""
-    h = np.asarray(heights_m, dtype=np.float64)
-    out = np.empty((*h.shape, 3), dtype=dtype)
-    gx, gz = np.empty_like(h), np.empty_like(h)
-    gz[1:-1] = (h[2:] - h[:-2]) / (2.0 * dz_m)
-    gz[0], gz[-1] = (h[1] - h[0]) / dz_m, (h[-1] - h[-2]) / dz_m
-    gx[:, 1:-1] = (h[:, 2:] - h[:, :-2]) / (2.0 * dx_m)
-    gx[:, 0], gx[:, -1] = (h[:, 1] - h[:, 0]) / dx_m, (h[:, -1] - h[:, -2]) / dx_m
-    norm = gx * gx
-    norm += 1.0
-    norm += gz * gz
-    np.sqrt(norm, out=norm)
-    out[..., 0] = -gx / norm
-    out[..., 1] = 1.0 / norm
-    out[..., 2] = -gz / norm
-    return out

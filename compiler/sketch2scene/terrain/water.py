@@ -84,17 +84,3 @@ def _outline(mask: np.ndarray, grid: TerrainGrid, row0: int = 0, col0: int = 0) 
                 xs, zs = xs[::-1], zs[::-1]
             return [(float(x), float(z)) for x, z in zip(xs, zs)]
     return []
-
-
-def rasterize_outline(outline: list[tuple[float, float]], grid: TerrainGrid) -> np.ndarray:
-    """Boolean (R, R) vertex mask inside a water outline (for evaluation and previews)."""
-    from skimage.draw import polygon
-
-    pts = np.asarray(outline)
-    r = grid.resolution - 1
-    cols = (pts[:, 0] - grid.x0_m) / grid.size_x_m * r
-    rows = (pts[:, 1] - grid.z0_m) / grid.size_z_m * r
-    mask = np.zeros((grid.resolution, grid.resolution), bool)
-    rr, cc = polygon(rows, cols, mask.shape)
-    mask[rr, cc] = True
-    return mask

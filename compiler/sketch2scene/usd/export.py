@@ -29,9 +29,10 @@ from ..bundle.codecs import png_bytes
 from ..bundle.model import Bundle
 from ..bundle.writer import staged_output
 from ..errors import fail
-from ..terrain.grid import terrain_normals
 from ..frame import unity_to_rh_faces, unity_to_rh_points, unity_to_rh_quat
-from .polygon import triangulate
+from ..geometry.heightgrid import grid_quads, heightfield_normals
+from ..geometry.polygon import triangulate
+from ..geometry.srgb import linear_to_srgb
 
 
 @dataclass
@@ -245,14 +246,11 @@ def export_usd(bundle: Bundle, out_path: Path, options: UsdOptions | None = None
                 st = np.empty((*shape, 2), np.float32)
                 st[..., 0], st[..., 1] = st_x[None, cols], st_z[rows, None]
                 if shape not in quads_of:
-                    w = shape[1]
-                    a = (np.arange(shape[0] - 1)[:, None] * w + np.arange(w - 1)[None, :]).reshape(-1)
-                    # Unity-frame quads with cross(b - a, d - a) pointing up: a, a+w (north), a+w+1, a+1.
-                    quads_of[shape] = _face_arrays(unity_to_rh_faces(np.stack([a, a + w, a + w + 1, a + 1], axis=-1)))
+                    quads_of[shape] = _face_arrays(unity_to_rh_faces(grid_quads(*shape)))
                 # Normals of the tile and a one-vertex margin where the grid goes on, so
                 # that they equal the whole grid's (central differences at tile edges).
                 mr, mc = slice(max(r0 - 1, 0), rows.stop + 1), slice(max(c0 - 1, 0), cols.stop + 1)
-                normals = terrain_normals(h[mr, mc], xs[1] - xs[0], zs[1] - zs[0], np.float32)
+                normals = heightfield_normals(h[mr, mc], xs[1] - xs[0], zs[1] - zs[0], np.float32)
                 normals = normals[r0 - mr.start : r0 - mr.start + shape[0], c0 - mc.start : c0 - mc.start + shape[1]]
                 mesh = _mesh(stage, f"/World/Terrain/tile_{ti}_{tj}", unity_to_rh_points(pts.reshape(-1, 3), np.float32),
                              quads_of[shape], unity_to_rh_points(normals.reshape(-1, 3), np.float32), st.reshape(-1, 2))
@@ -291,7 +289,7 @@ def export_usd(bundle: Bundle, out_path: Path, options: UsdOptions | None = None
                 # glTF and USD are both right-handed Y-up: points go over unchanged.
                 st = None if p.uvs is None else np.column_stack([p.uvs[:, 0], 1.0 - p.uvs[:, 1]])
                 mesh = _mesh(stage, f"{ppath}/{_ident(p.name)}_{k}", p.points, p.indices, p.normals, st)
-                color = tuple(_linear_to_srgb(c) for c in p.base_color[:3])
+                color = tuple(linear_to_srgb(c) for c in p.base_color[:3])
                 mat = _material(stage, f"{ppath}/Looks/m{k}", color=color, roughness=p.roughness, metallic=p.metallic,
                                 texture=image_files.get(p.base_color_image) if st is not None else None)
                 _bind(mesh.GetPrim(), mat)
@@ -372,7 +370,3 @@ def _usd_problems(path: Path) -> list:
 def _ident(name: str) -> str:
     out = "".join(ch if ch.isalnum() or ch == "_" else "_" for ch in name)
     return out if out and not out[0].isdigit() else f"_{out}"
-
-
-def _linear_to_srgb(c: float) -> float:
-    return 12.92 * c if c <= 0.0031308 else 1.055 * c ** (1 / 2.4) - 0.055
