@@ -12,6 +12,8 @@ import numpy as np
 from numba import njit, prange
 from PIL import Image
 
+from ..jit import parallel_kernel
+
 # Decompression-bomb guard: no bundle image is larger than 4097 x 4097.
 MAX_IMAGE_PIXELS = 4097 * 4097
 
@@ -117,13 +119,6 @@ def decode_exr32f(data: bytes) -> np.ndarray:
     if pixels.dtype != np.float32 or pixels.ndim != 2:
         raise ValueError(f"EXR channel {EXR_CHANNEL} is {pixels.dtype} {pixels.shape}, expected float32 (H, W)")
     return pixels[::-1].copy()
-
-
-def parallel_kernel(fn):
-    """numba-compile fn with parallel prange loops, cached on disk. Loop fusion is
-    off: numba cannot see through indirect indices, and fusing two loops where the
-    second writes what the first reads (a Jacobi sweep) would race."""
-    return njit(cache=True, parallel={"fusion": False})(fn)
 
 
 def quantize_weights(weights: np.ndarray, total: int = 255) -> np.ndarray:

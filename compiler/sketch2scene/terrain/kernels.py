@@ -13,7 +13,8 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from ..bundle.codecs import parallel_kernel, quantize_shares
+from ..bundle.codecs import quantize_shares
+from ..jit import parallel_kernel
 
 _TILE = 64  # grid vertices per side of a rasterization tile
 # A texel whose layer shares are all at least this at its four taps gets 255 of that
