@@ -54,8 +54,8 @@ USD = r"""
 import json, resource, sys, time
 from pathlib import Path
 from sketch2scene.bundle.reader import read_bundle
-from sketch2scene.usd.check import usd_validation_errors
-from sketch2scene.usd.export import export_usd
+from sketch2scene.export.usd_check import usd_validation_errors
+from sketch2scene.export.usd import export_usd
 t0 = time.perf_counter()
 b = read_bundle(Path(sys.argv[1]))
 t1 = time.perf_counter()

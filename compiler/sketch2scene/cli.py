@@ -476,8 +476,8 @@ def cmd_demo(args) -> int:
         from .summary import bundle_summary, format_summary
         from .synth.render import synthesize
         from .synth.world import SynthOptions
-        from .usd.check import usd_validation_errors
-        from .usd.export import export_usd
+        from .export.usd_check import usd_validation_errors
+        from .export.usd import export_usd
         from .validate import validate_bundle
 
     out = Path(args.output)
@@ -570,8 +570,8 @@ def cmd_understand(args) -> int:
 
 def cmd_export_usd(args) -> int:
     from .bundle.reader import read_bundle
-    from .usd.check import usd_validation_errors
-    from .usd.export import UsdOptions, export_usd
+    from .export.usd_check import usd_validation_errors
+    from .export.usd import UsdOptions, export_usd
 
     if args.terrain_lod < 0 or args.tile_quads < 1 or args.texel_m <= 0:
         return _usage("--terrain-lod must be >= 0, --tile-quads >= 1, --texel-m > 0")

@@ -14,7 +14,7 @@ from .assets.catalog import load_asset_catalog
 from .errors import Problem, S2SError
 from .objects.categories import load_category_map
 from .objects.compile import ObjectsResult, compile_objects
-from .previews import previews
+from .export.previews import previews
 from .scene.loader import Scene, load_scene
 from .terrain.compile import TerrainResult, compile_terrain
 from .textures.catalog import default_library, load_catalog

@@ -19,8 +19,8 @@ from sketch2scene.cli import main
 from sketch2scene.examples import example_bundle
 from sketch2scene.export.gltf_scene import GltfSceneOptions, export_gltf
 from tests.assets.test_gltf import run_validator
-from tests.usd.test_export import shifted_example
-from tests.usd.world_oracle import blender_world, world_problems
+from tests.export.test_usd import shifted_example
+from tests.export.world_oracle import blender_world, world_problems
 
 
 @pytest.fixture(scope="module")

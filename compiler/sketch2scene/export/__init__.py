@@ -1,3 +1,9 @@
-"""Exports of the bundle model to other engines: Unreal Landscape (unreal.py), one glTF
-scene (gltf_scene.py), Godot Terrain3D maps (godot.py). Each reads the bundle model
-only and writes its output atomically (common.py)."""
+"""The export layer: writers that read the bundle model only (never the compiler's
+stages) and write their output atomically (common.py).
+
+- previews/: the pictures in every bundle's previews/ (maps, an isometric render,
+  the contact sheet)
+- usd.py: OpenUSD stage (usd_check.py: usd-core's validators on it)
+- unreal.py (unreal_spawn.py): Unreal Landscape folder
+- gltf_scene.py: one glTF scene (Godot, Blender, three.js); godot.py: Terrain3D maps
+"""

@@ -30,7 +30,7 @@ from ..frame import unity_to_rh_faces, unity_to_rh_points, unity_to_rh_quat
 from ..geometry.heightgrid import grid_triangles, heightfield_normals
 from ..geometry.polygon import triangulate
 from ..geometry.srgb import srgb_to_linear
-from ..usd.export import bake_albedo
+from .usd import bake_albedo
 from .common import replace_file
 
 INSTANCING = "EXT_mesh_gpu_instancing"

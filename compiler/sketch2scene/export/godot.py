@@ -23,7 +23,7 @@ import numpy as np
 
 from ..bundle.codecs import encode_exr32f, png_bytes, quantize_weights
 from ..bundle.model import Bundle
-from ..usd.export import bake_albedo
+from .usd import bake_albedo
 from .common import replace_folder, resample, resample_blocks
 
 MARKER = "terrain3d.json"

@@ -1,7 +1,7 @@
 """Where a bundle's things must land in Blender's world, computed from the bundle alone
 (not from any exporter): the terrain's and each water body's bounds, and the world
 bounds of every part of every prefab and tree, and a matcher for what Blender reports
-(tests/usd/blender_world.py).
+(tests/export/blender_world.py).
 
 Frames, written out here on purpose rather than taken from sketch2scene.frame:
 Unity (x east, y up, z north, left-handed) -> Blender (Z up, right-handed):

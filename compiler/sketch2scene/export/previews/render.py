@@ -8,14 +8,14 @@ import math
 import numpy as np
 import trimesh
 
-from ..assets.gltf_read import read_glb
-from ..bundle.model import Bundle
-from ..frame import quat_to_matrix, unity_to_rh_points, yaw_to_unity_quat
-from ..geometry.camera import OrthoCamera
-from ..geometry.heightgrid import grid_triangles
-from ..geometry.polygon import triangulate
-from ..geometry.raycast import face_hits
-from ..geometry.srgb import linear_to_srgb
+from ...assets.gltf_read import read_glb
+from ...bundle.model import Bundle
+from ...frame import quat_to_matrix, unity_to_rh_points, yaw_to_unity_quat
+from ...geometry.camera import OrthoCamera
+from ...geometry.heightgrid import grid_triangles
+from ...geometry.polygon import triangulate
+from ...geometry.raycast import face_hits
+from ...geometry.srgb import linear_to_srgb
 from .maps import WATER_SRGB
 
 MAX_TERRAIN_QUADS = 256  # per side: a preview needs no more

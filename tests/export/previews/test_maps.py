@@ -6,7 +6,7 @@ import numpy as np
 from skimage.measure import points_in_poly
 
 from sketch2scene.examples import example_bundle
-from sketch2scene.previews.maps import _world_to_px, heightmap_preview, placements_preview
+from sketch2scene.export.previews.maps import _world_to_px, heightmap_preview, placements_preview
 
 
 def _distance_to_outline_px(points: np.ndarray, outline: np.ndarray) -> np.ndarray:

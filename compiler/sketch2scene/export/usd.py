@@ -362,7 +362,7 @@ def export_usd(bundle: Bundle, out_path: Path, options: UsdOptions | None = None
 def _usd_problems(path: Path) -> list:
     """usd-core's validators on the staged export, before it replaces anything."""
     from ..errors import Problem
-    from .check import usd_validation_errors
+    from .usd_check import usd_validation_errors
 
     return [Problem("S2S-E903", f"usd validation: {e}", file=path.name) for e in usd_validation_errors(path)]
 

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..bundle.model import Bundle
-from ..geometry.heightgrid import heightfield_normals
-from ..geometry.polygon import polygon_cover, polygon_mask
+from ...bundle.model import Bundle
+from ...geometry.heightgrid import heightfield_normals
+from ...geometry.polygon import polygon_cover, polygon_mask
 
 PREVIEW_PX = 512
 # Previews are pictures to look at, not data: zlib level 3 encodes them 3x faster than

@@ -17,8 +17,8 @@ from sketch2scene.bundle.writer import write_bundle
 from sketch2scene.cli import main
 from sketch2scene.examples import example_bundle
 from sketch2scene.frame import yaw_to_unity_quat
-from sketch2scene.usd.check import usd_validation_errors
-from sketch2scene.usd.export import UsdOptions, export_usd
+from sketch2scene.export.usd_check import usd_validation_errors
+from sketch2scene.export.usd import UsdOptions, export_usd
 
 ROOT = Path(__file__).resolve().parents[2]
 BLENDER_PY = ROOT / ".venv-blender" / "bin" / "python"
@@ -215,7 +215,7 @@ def shifted_example(**kw):
 def test_blender_puts_everything_where_the_bundle_does(tmp_path, suffix, up):
     """Blender's import, in world space: terrain bounds, water flat at its level facing
     up, and every part of every prefab and tree at its pose (bounds), for both up axes."""
-    from tests.usd.world_oracle import blender_world, world_problems
+    from tests.export.world_oracle import blender_world, world_problems
 
     write_bundle(shifted_example(resolution=33), tmp_path / "b")
     bundle = read_bundle(tmp_path / "b")
@@ -231,7 +231,7 @@ def test_blender_world_on_a_compiled_bundle_usd_and_gltf(compiled, tmp_path):
     schema's type): a turned tree's points move by up to ~1.5e-3 of their distance from
     its pivot, allowed for here."""
     from sketch2scene.export.gltf_scene import export_gltf
-    from tests.usd.world_oracle import blender_world, world_problems
+    from tests.export.world_oracle import blender_world, world_problems
 
     bundle = read_bundle(compiled)
     assert bundle.trees and bundle.prefabs and bundle.water

@@ -1,0 +1,107 @@
+"""The package's import graph, read from the source (every import, those inside
+functions too): every import names a module that exists, and the export layer
+reads the bundle model, never the stages that build it."""
+import ast
+from pathlib import Path
+
+import pytest
+
+SRC = Path(__file__).parents[1] / "compiler" / "sketch2scene"
+# What the exporters may import of the package besides their own modules.
+EXPORT_READS = {"assets", "bundle", "errors", "frame", "geometry", "defaults", "jsonio", "progress"}
+
+
+def _unit(module: str) -> str:
+    """The package a module belongs to ('terrain' for terrain.water), the module
+    itself for the top-level ones (cli, pipeline, ...), '__init__' for a name of the
+    package's own __init__ (`from . import __version__`)."""
+    first = module.split(".")[0]
+    return first if (SRC / f"{first}.py").is_file() or (SRC / first).is_dir() else "__init__"
+
+
+def _imports():
+    """(file, line, the importing module's parts, the imported module's parts, whether
+    its last part may be a name rather than a module) for every import of the
+    package's own modules in its source."""
+    for path in sorted(SRC.rglob("*.py")):
+        rel = path.relative_to(SRC).with_suffix("")
+        parts = list(rel.parts)
+        is_pkg = parts[-1] == "__init__"
+        module_parts = parts[:-1] if is_pkg else parts
+        for node in ast.walk(ast.parse(path.read_text(), str(path))):
+            names = []
+            if isinstance(node, ast.ImportFrom) and node.level:
+                base = module_parts if is_pkg else module_parts[:-1]
+                base = base[: len(base) - (node.level - 1)] if node.level > 1 else base
+                mod = [*base, *(node.module.split(".") if node.module else [])]
+                names = [(mod, False)] if node.module else [([*mod, a.name], True) for a in node.names]
+            elif isinstance(node, ast.ImportFrom) and node.module and node.module.startswith("sketch2scene"):
+                names = [(node.module.split(".")[1:], False)]
+            elif isinstance(node, ast.Import):
+                names = [(a.name.split(".")[1:], False) for a in node.names if a.name.startswith("sketch2scene.")]
+            for mod, may_be_name in names:
+                yield path, node.lineno, module_parts, mod, may_be_name
+
+
+def import_graph() -> dict[str, set[str]]:
+    """{package: the packages its modules import}, package-internal imports left out."""
+    graph: dict[str, set[str]] = {}
+    for _, _, module_parts, mod, _ in _imports():
+        here = _unit(".".join(module_parts)) if module_parts else "__init__"
+        targets = graph.setdefault(here, set())
+        if mod and _unit(".".join(mod)) != here:
+            targets.add(_unit(".".join(mod)))
+    return graph
+
+
+def test_every_import_of_the_package_names_a_module_that_exists():
+    """Lazy imports inside functions run only on their path: a moved module must
+    not leave one behind."""
+    missing = []
+    def exists(parts):
+        return SRC.joinpath(*parts).with_suffix(".py").is_file() or (SRC.joinpath(*parts) / "__init__.py").is_file()
+
+    for path, line, _, mod, may_be_name in _imports():
+        if not (exists(mod) or (may_be_name and exists(mod[:-1]))):
+            missing.append(f"{path.relative_to(SRC)}:{line} {'.'.join(mod)}")
+    assert missing == []
+
+
+def find_cycle(graph: dict[str, set[str]]) -> list[str] | None:
+    """One cycle of the graph as [a, b, ..., a], or None."""
+    state: dict[str, int] = {}
+    stack: list[str] = []
+
+    def visit(node):
+        state[node] = 1
+        stack.append(node)
+        for nxt in sorted(graph.get(node, ())):
+            if state.get(nxt) == 1:
+                return stack[stack.index(nxt):] + [nxt]
+            if nxt not in state and (found := visit(nxt)):
+                return found
+        stack.pop()
+        state[node] = 2
+        return None
+
+    for node in sorted(graph):
+        if node not in state and (found := visit(node)):
+            return found
+    return None
+
+
+def test_the_cycle_finder_finds_a_cycle():
+    assert find_cycle({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": set()}) == ["a", "b", "c", "a"]
+    assert find_cycle({"a": {"b"}, "b": set(), "c": {"a", "b"}}) is None
+
+
+def test_the_graph_is_read_from_every_kind_of_import():
+    graph = import_graph()
+    assert "bundle" in graph["export"]  # from ..bundle.model import Bundle
+    assert "export" in graph["cli"]  # a lazy import inside a command
+    assert "export" in graph["pipeline"]
+
+
+@pytest.mark.parametrize("layer", ["export"])
+def test_exporters_read_only_the_bundle_model(layer):
+    assert import_graph()[layer] <= EXPORT_READS, import_graph()[layer] - EXPORT_READS
