@@ -12,13 +12,17 @@ GLTF_VALIDATOR := gltf-validator@2.0.0-dev.3.10
 # fetched when the viewer runs).
 THREE := three@0.187.0
 
+# Long silent steps (pip unpacking torch, npm) run under .ci/heartbeat, which prints a
+# line whenever the step has been quiet for two seconds.
+HEARTBEAT := $(PYTHON) .ci/heartbeat
+
 $(STAMP): pyproject.toml Makefile | system-tools-demo
-	test -x $(PY) || $(PYTHON) -m venv $(VENV)
-	$(PY) -m pip install --quiet --upgrade pip
+	test -x $(PY) || $(HEARTBEAT) "creating $(VENV)" -- $(PYTHON) -m venv $(VENV)
+	$(HEARTBEAT) "upgrading pip" -- $(PY) -m pip install --quiet --upgrade pip
 	# Not --quiet: the first install downloads hundreds of MB (torch); pip's lines show it is working.
-	$(PY) -m pip install --progress-bar off -e '.[test,understand]'
+	$(HEARTBEAT) "installing the Python packages" -- $(PY) -m pip install --progress-bar off -e '.[test,understand]'
 	# The Khronos glTF-Validator, used by the asset tests, and three.js for the viewer.
-	mkdir -p $(VENV)/node && npm install --silent --no-audit --no-fund --prefix $(VENV)/node $(GLTF_VALIDATOR) $(THREE)
+	mkdir -p $(VENV)/node && $(HEARTBEAT) "installing gltf-validator and three.js (npm)" -- npm install --silent --no-audit --no-fund --prefix $(VENV)/node $(GLTF_VALIDATOR) $(THREE)
 	# numba compiles the kernels once, here, with progress lines; later runs load them.
 	$(PY) -m sketch2scene.warmup
 	touch $(STAMP)
@@ -29,8 +33,8 @@ BLENDER_VENV := .venv-blender
 BLENDER_STAMP := $(BLENDER_VENV)/.installed
 
 $(BLENDER_STAMP):
-	test -x $(BLENDER_VENV)/bin/python || $(PYTHON) -m venv $(BLENDER_VENV)
-	$(BLENDER_VENV)/bin/python -m pip install --progress-bar off bpy==4.5.3
+	test -x $(BLENDER_VENV)/bin/python || $(HEARTBEAT) "creating $(BLENDER_VENV)" -- $(PYTHON) -m venv $(BLENDER_VENV)
+	$(HEARTBEAT) "installing Blender (bpy)" -- $(BLENDER_VENV)/bin/python -m pip install --progress-bar off bpy==4.5.3
 	touch $(BLENDER_STAMP)
 
 # The Debian packages each target uses (Mono, Node.js, Chromium, ...): installed when
