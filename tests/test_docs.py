@@ -35,3 +35,15 @@ def test_sketch_doc_matches_the_default_legend_and_codes():
     for code in CODES:
         if code.startswith(("S2S-E12", "S2S-W12")):
             assert code in doc, code
+
+
+def test_sketch_doc_lists_every_style_preset_and_relief_level():
+    from sketch2scene.defaults import RELIEF_LEVELS, STYLE_PRESETS
+
+    doc = (Path(__file__).parents[1] / "docs" / "sketch.md").read_text("utf-8")
+    for preset in STYLE_PRESETS:
+        assert re.search(rf"\| {preset.name}( \(default\))? \| [^|]+ \| {preset.relief_m:g} m \|", doc), preset.name
+    for name, mult in RELIEF_LEVELS.items():
+        assert f"`{name}` ({mult:g}x" in doc, name
+    for code in ("S2S-E180", "S2S-E181"):
+        assert code in doc, code

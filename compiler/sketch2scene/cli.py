@@ -286,6 +286,24 @@ def cmd_sketch(args) -> int:
     return _watch(args, _sketch_once, _sketch_inputs(args))
 
 
+def cmd_styles(args) -> int:
+    from .sketch.world import style_lines
+
+    print("\n".join(style_lines()))
+    return 0
+
+
+class _StyleAction(argparse.Action):
+    """--style NAME; `--style list` prints the presets and exits (before the sketch
+    and -o are asked for)."""
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        if values.strip().lower() == "list":
+            cmd_styles(namespace)
+            parser.exit(0)
+        setattr(namespace, self.dest, values)
+
+
 def cmd_view(args) -> int:
     from .viewer import ViewerServer, screenshot
 
@@ -346,12 +364,20 @@ def _compile_once(args) -> int:
 
 def _sketch_options(args):
     from .defaults import SketchOptions, sketch_resolutions
+    from .sketch.world import parse_relief, resolve_style
 
     grid, render = sketch_resolutions(args.size_m)
     opts = SketchOptions(view=args.view, azimuth_deg=args.azimuth, elevation_deg=args.elevation,
                          terrain_size_m=args.size_m, grid_resolution=grid,
                          render_px=args.render_px if args.render_px is not None else render,
-                         seed=args.seed, prompt=args.prompt or "", via_image=args.via_image, deskew=args.deskew)
+                         seed=args.seed, prompt=args.prompt or "", via_image=args.via_image, deskew=args.deskew,
+                         style=args.style or "")
+    try:  # an unknown --style or --relief is a usage error, found before anything is read
+        opts.relief = parse_relief(args.relief)
+        resolve_style(opts.style, opts.prompt)
+    except S2SError as exc:
+        _print_problems(exc.problems, False, out=sys.stderr)
+        raise SystemExit(2)
     if not (0 < opts.elevation_deg < 90):
         raise SystemExit(_usage(f"--elevation must be in (0, 90), got {opts.elevation_deg}"))
     if not (10.0 <= opts.terrain_size_m <= 2000.0):
@@ -388,7 +414,8 @@ def _sketch_once(args) -> int:
     _print_warnings(result.warnings, scene_dir, args.verbose)
     if not args.quiet:
         report = result.compile.bundle.report["sketch"]
-        print(f"wrote {args.output} (style {report['style']}; built {report['built']}; invented {report['invented'] or 'nothing'})")
+        print(f"wrote {args.output} (style {report['style']}, from {report['style_source']}; built {report['built']}; "
+              f"invented {report['invented'] or 'nothing'})")
         for role, f in result.fidelity.items():
             print(f"  layout fidelity {role:<9} IoU {f['iou']:.3f} (drawn {f['drawn_m2']:.0f} m2, built {f['built_m2']:.0f} m2)")
         print(f"  previews: {Path(args.output) / 'previews' / 'contact-sheet.png'}")
@@ -670,7 +697,13 @@ def build_parser() -> argparse.ArgumentParser:
     sk = sub.add_parser("sketch", help="build a bundle from a sketch (PNG in the paper's colors, or one-hot .npy)")
     sk.add_argument("sketch", help="PNG (colors per --legend; white, black or transparent = blank) or one-hot .npy (C, H, W)")
     sk.add_argument("-o", "--output", required=True, help="bundle folder to write (replaced only if it is a bundle)")
-    sk.add_argument("--prompt", help="text prompt; picks a style preset (snowy, beach, desert, temperate)")
+    sk.add_argument("--style", action=_StyleAction, metavar="NAME",
+                    help="landscape style preset (`--style list` or `sketch2scene styles` lists them; "
+                         "default: the one --prompt's words name, else temperate)")
+    sk.add_argument("--relief", default="normal",
+                    help="relief: flat, gentle, normal (default), hilly, mountainous, or a multiplier in 0..5 of the "
+                         "style's relief, which grows with --size-m")
+    sk.add_argument("--prompt", help="text prompt; without --style, picks the preset whose name or prompt word it holds")
     sk.add_argument("--seed", type=int, default=0, help="random seed of the world built from the sketch (default 0)")
     sk.add_argument("--view", choices=["iso", "top"], default="iso", help="iso: drawn in the isometric view (default); top: a map, north up")
     sk.add_argument("--legend", help="legend JSON (sketch2scene.legend/1) for other colors or categories")
@@ -696,6 +729,9 @@ def build_parser() -> argparse.ArgumentParser:
     sk.add_argument("--watch", action="store_true", help="rebuild whenever an input file changes (prints what changed and when; Ctrl+C stops)")
     sk.add_argument("--serve", action="store_true", help="with --watch: also serve the bundle in the 3D viewer (as `view`), live-reloading")
     sk.set_defaults(func=cmd_sketch)
+
+    st = sub.add_parser("styles", help="list the style presets of `sketch --style` (one line each)")
+    st.set_defaults(func=cmd_styles)
 
     se = sub.add_parser("sketch-encode", help="write a sketch PNG as the paper's N-channel one-hot .npy (+ category list)")
     se.add_argument("sketch", help="sketch PNG in the legend's colors")

@@ -212,6 +212,8 @@ class SketchOptions:
     iso_warp_passes: int = 2  # iso: warps over the relief the previous pass built (the second settles land strokes)
     seed: int = 0
     prompt: str = ""
+    style: str = ""  # a STYLE_PRESETS name; empty: the one the prompt's words name (pick_style)
+    relief: float = 1.0  # multiplier of the style's size-scaled relief (RELIEF_LEVELS names some)
     via_image: bool = False  # the paper's route: render the concept image and compile what it shows
 
 
@@ -232,11 +234,13 @@ def sketch_resolutions(terrain_size_m: float) -> tuple[int, int]:
 
 @dataclass(frozen=True)
 class StylePreset:
-    """What a prompt's style changes: relief, ground materials, species, density."""
+    """A landscape style of `sketch2scene sketch --style NAME` (`sketch2scene styles`
+    lists them): relief, ground materials, tree species and density."""
 
     name: str
-    keywords: tuple[str, ...]
-    relief_m: float
+    description: str  # one line, printed by `sketch2scene styles`
+    synonyms: tuple[str, ...]  # prompt words that select the preset when --style is not given
+    relief_m: float  # relief range of a RELIEF_REFERENCE_SIZE_M terrain (scaled with the size: relief_range_m)
     tree_category: str  # category written for trees: maps to a species in CATEGORY_MAP
     open_land_trees_per_ha: float  # trees invented on blank open land when none are drawn
     beach_width_m: float  # sand beside water
@@ -245,15 +249,40 @@ class StylePreset:
     rock_slope: float = 0.55  # rock on slopes steeper than this (rise over run)
 
 
+# In priority order: a prompt naming several ("a snowy alpine village", "a sandy
+# beach") takes the first; the generic settlement words of temperate come last.
 STYLE_PRESETS: tuple[StylePreset, ...] = (
-    StylePreset("snowy", ("snow", "snowy", "winter", "ice", "frozen", "alpine", "arctic"), 24.0, "pine", 30.0, 0.0,
-                ground_class="snow", rock_slope=0.7),
-    StylePreset("beach", ("beach", "island", "tropical", "coast", "seaside", "lagoon"), 8.0, "palm", 10.0, 14.0),
-    StylePreset("desert", ("desert", "dune", "arid", "sand", "oasis", "canyon"), 16.0, "palm", 2.0, 0.0,
-                ground_class="sand", rock_slope=0.45),
-    StylePreset("temperate", ("temperate", "forest", "village", "meadow", "valley", "town"), 14.0, "tree", 40.0, 3.0),
+    StylePreset("snowy", "winter land: snow-covered ground, conifers, rock on steep slopes",
+                ("snow", "snowy", "winter", "wintry", "ice", "icy", "frozen", "arctic", "polar", "tundra", "glacier"),
+                24.0, "pine", 30.0, 0.0, ground_class="snow", rock_slope=0.7),
+    StylePreset("alpine", "mountain meadows: high relief, conifers, rock faces, snow caps on the highest tenth",
+                ("alpine", "alps", "mountain", "mountains", "mountainous", "highland", "highlands", "peak", "peaks"),
+                40.0, "pine", 25.0, 0.0, snow_above_quantile=0.9, rock_slope=0.6),
+    StylePreset("coast", "seaside: low relief, wide sand beaches along water, palms",
+                ("coast", "coastal", "coastline", "sea", "seaside", "seashore", "shore", "ocean", "beach", "beaches",
+                 "island", "tropical", "lagoon", "bay", "harbor", "harbour", "port"),
+                8.0, "palm", 10.0, 14.0),
+    StylePreset("desert", "arid land: sand ground, sparse palms, rock on moderate slopes",
+                ("desert", "dune", "dunes", "arid", "sand", "sandy", "oasis", "canyon", "savanna"),
+                16.0, "palm", 2.0, 0.0, ground_class="sand", rock_slope=0.45),
+    StylePreset("temperate", "green lowland: grass, broadleaf groves, narrow banks (the default)",
+                ("temperate", "forest", "woods", "village", "meadow", "valley", "town", "river", "farm", "countryside"),
+                14.0, "tree", 40.0, 3.0),
 )
 DEFAULT_STYLE = "temperate"
+STYLE_NAMES = tuple(p.name for p in STYLE_PRESETS)
+
+# Relief grows with the terrain's side as natural relief does (self-affine terrain:
+# range ~ side^H, H about 0.5..0.8; 0.6 gives a 2 km map 4x the range of a 200 m one,
+# so relative relief falls with size), while the relative relief (range / side) of a
+# small map stays at most RELIEF_MAX_RELATIVE_GAIN times the style's at the reference
+# side, so that a 50 m map is not a cliff: relief_range_m in sketch/world.py.
+RELIEF_REFERENCE_SIZE_M = 200.0  # the side at which a style's relief_m applies as is
+RELIEF_SIZE_EXPONENT = 0.6
+RELIEF_MAX_RELATIVE_GAIN = 1.5  # binds below about 73 m (1.5^-2.5 of the reference side)
+RELIEF_MAX_MULTIPLIER = 5.0
+# --relief by name: multipliers of the style's size-scaled relief.
+RELIEF_LEVELS: dict[str, float] = {"flat": 0.15, "gentle": 0.5, "normal": 1.0, "hilly": 1.6, "mountainous": 2.6}
 
 
 # --- scene understanding from an image (issue 10) ----------------------------------

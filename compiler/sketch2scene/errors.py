@@ -83,6 +83,8 @@ CODES: dict[str, tuple[str, str]] = {
     "S2S-E120": ("SketchUnreadable", "the sketch is not a readable PNG or .npy, or is too large"),
     "S2S-E121": ("SketchLegend", "the legend is malformed or names an unknown category"),
     "S2S-E122": ("SketchChannels", "a one-hot sketch's channels do not match its category list"),
+    "S2S-E180": ("StyleUnknown", "--style names no style preset (sketch2scene styles lists them)"),
+    "S2S-E181": ("ReliefInvalid", "--relief is neither a relief level's name nor a multiplier in range"),
     # --- scene understanding (understand)
     "S2S-E130": ("ModelsExtraMissing", "the optional models extra (torch, transformers, OpenCV) is not installed"),
     "S2S-E131": ("ModelFiles", "a model folder lacks its config, weights or processor files"),

@@ -36,6 +36,7 @@ def test_sketch_bundle_is_valid_deterministic_and_reported(sketch_png, tmp_path,
     report = json.loads((tmp_path / "a" / "build-report.json").read_text())
     sk = report["sketch"]
     assert sk["sha256"] and sk["view"] == "iso" and sk["seed"] == 4 and sk["style"] == "temperate"
+    assert sk["style_source"] == "default" and "style temperate, from default" in out
     assert set(sk["layout_fidelity_iou"]) == {"water", "road", "building", "tree"}
     assert report["sketch"]["route"] == "direct" and report["scene"]["source"] == "world"
     assert report["counts"]["prefabs"] >= 6
@@ -59,6 +60,33 @@ def test_snowy_prompt_gives_snow_and_conifers(sketch_png, tmp_path):
     assert "snow" in {layer.category for layer in bundle.terrain.layers}
     assert {p.id for p in bundle.tree_prototypes} == {"conifer"}
     assert bundle.report["sketch"]["style"] == "snowy"
+
+
+def test_style_option_wins_over_the_prompt_and_is_listed(sketch_png, tmp_path, capsys):
+    assert main(["sketch", str(sketch_png), "--render-px", "384", "--style", "coast", "--prompt", "a snowy village",
+                 "--relief", "gentle", "-o", str(tmp_path / "a")]) == 0
+    assert "style coast, from --style" in capsys.readouterr().out
+    bundle = read_bundle(tmp_path / "a")
+    assert bundle.report["sketch"]["style"] == "coast" and bundle.report["sketch"]["style_source"] == "--style"
+    assert {p.id for p in bundle.tree_prototypes} <= {"palm"} and "sand" in {layer.category for layer in bundle.terrain.layers}
+    assert main(["styles"]) == 0
+    listed = capsys.readouterr().out.splitlines()
+    with pytest.raises(SystemExit) as done:
+        main(["sketch", "--style", "list"])
+    assert done.value.code == 0 and capsys.readouterr().out.splitlines() == listed
+    assert [line.split()[0] for line in listed] == ["snowy", "alpine", "coast", "desert", "temperate"]
+
+
+@pytest.mark.parametrize("flag, value, code", [("--style", "beach", "S2S-E180"), ("--style", "lunar", "S2S-E180"),
+                                               ("--relief", "steep", "S2S-E181"), ("--relief", "9", "S2S-E181"),
+                                               ("--relief", "nan", "S2S-E181")])
+def test_unknown_style_or_relief_is_a_usage_error_with_its_code(sketch_png, tmp_path, capsys, flag, value, code):
+    with pytest.raises(SystemExit) as done:
+        main(["sketch", str(sketch_png), flag, value, "-o", str(tmp_path / "a")])
+    err = capsys.readouterr().err
+    assert done.value.code == 2 and err.startswith(code) and not (tmp_path / "a").exists()
+    if code == "S2S-E180":
+        assert "snowy, alpine, coast, desert, temperate" in err
 
 
 def test_keep_scene_writes_a_compilable_scene_and_never_overwrites(sketch_png, tmp_path, capsys):

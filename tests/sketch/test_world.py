@@ -6,7 +6,7 @@ from scipy import ndimage
 from sketch2scene.defaults import SketchOptions
 from sketch2scene.sketch.files import Sketch
 from sketch2scene.sketch.warp import warp_to_ground
-from sketch2scene.sketch.world import WATER_LEVEL_M, build_world, pick_style
+from sketch2scene.sketch.world import WATER_LEVEL_M, build_world, pick_style, relief_range_m, resolve_style
 from sketch2scene.synth.world import CLASSES
 
 CATS = ["water", "road", "bridge", "building", "tree"]
@@ -111,7 +111,7 @@ def test_same_seed_same_world_other_seed_other_relief():
 
 @pytest.mark.parametrize("prompt, style, ground, tree", [
     ("a snowy alpine village in winter", "snowy", "snow", "pine"),
-    ("tropical beach island", "beach", "grass", "palm"),
+    ("tropical beach island", "coast", "grass", "palm"),
     ("desert oasis town", "desert", "sand", "palm"),
     ("", "temperate", "grass", "tree"),
 ])
@@ -124,7 +124,7 @@ def test_prompt_picks_a_style(prompt, style, ground, tree):
     dry = labels != CLASSES.index("water")
     assert np.bincount(labels[dry], minlength=len(CLASSES)).argmax() == CLASSES.index(ground)
     assert {o.category for o in sw.world.objects if o.shape == "tree"} == {tree}
-    if style == "beach":
+    if style == "coast":
         sand = labels == CLASSES.index("sand")
         assert sand.sum() > 0.05 * labels.size
 
@@ -135,3 +135,72 @@ def test_resolutions_scale_with_the_terrain(size_m, grid, render):
 
     assert sketch_resolutions(size_m) == (grid, render)
     assert size_m / (grid - 1) <= 0.4 or grid == 2049
+
+
+@pytest.mark.parametrize("prompt, style", [
+    ("a coastal village", "coast"), ("houses by the sea", "coast"), ("a seaside town", "coast"),
+    ("Sea-side cottages", "coast"), ("a sandy beach", "coast"), ("sand dunes", "desert"),
+    ("alpine pastures", "alpine"), ("a village in the mountains", "alpine"), ("a snowy alpine village", "snowy"),
+    ("a village by a river", "temperate"), ("overseas seasoned aseas", "temperate"), ("", "temperate"),
+])
+def test_prompt_fallback_picks_the_first_preset_naming_one_of_its_words(prompt, style):
+    assert pick_style(prompt).name == style
+    preset, source = resolve_style("", prompt)
+    assert preset.name == style
+    if prompt in ("", "overseas seasoned aseas"):
+        assert source == "default"
+    else:  # the source names the word that chose the preset
+        word = source.removeprefix("prompt word ").strip("'")
+        assert word in prompt.lower().replace("-", " ").split() and word in (preset.name, *preset.synonyms)
+
+
+def test_style_wins_over_the_prompt_and_unknown_styles_are_an_error_listing_the_presets():
+    from sketch2scene.defaults import STYLE_NAMES
+    from sketch2scene.errors import S2SError
+
+    assert resolve_style("desert", "houses by the sea") == (resolve_style("desert", "")[0], "--style")
+    assert resolve_style(" Coast", "")[0].name == "coast"
+    for bad in ("beach", "lunar"):
+        with pytest.raises(S2SError) as err:
+            resolve_style(bad, "")
+        problem = err.value.problems[0]
+        assert problem.code == "S2S-E180" and all(name in problem.message for name in STYLE_NAMES)
+    assert "--style coast" in str(pytest.raises(S2SError, resolve_style, "beach", "").value.problems[0].message)
+
+
+def test_relief_range_grows_with_the_side_and_its_share_falls_within_bounds():
+    style = pick_style("")
+    sizes = [10.0, 50.0, 100.0, 200.0, 500.0, 1000.0, 2000.0]
+    ranges = [relief_range_m(style, s) for s in sizes]
+    assert all(b > a for a, b in zip(ranges, ranges[1:]))
+    assert relief_range_m(style, 200.0) == style.relief_m
+    assert relief_range_m(style, 2000.0) == pytest.approx(style.relief_m * 10 ** 0.6)
+    shares = [r / s for r, s in zip(ranges, sizes)]
+    assert all(b < a for a, b in zip(shares[2:], shares[3:]))  # a 2 km map is flatter, relatively, than a 200 m one
+    assert max(shares) <= 1.5 * style.relief_m / 200.0 + 1e-12  # a 50 m map is no cliff
+    assert relief_range_m(style, 500.0, 2.0) == 2 * relief_range_m(style, 500.0)
+
+
+def _hills(m, y, x):
+    m[3] = (np.abs(x - 0.5) < 0.03) & (np.abs(y - 0.5) < 0.03)  # one house, no water
+
+
+def _land_range(world) -> float:
+    return float(np.ptp(world.heights_m))
+
+
+def test_relief_of_the_built_world_follows_the_size_and_the_multiplier():
+    small = build_world(*_layout(_hills, SketchOptions(view="top", grid_resolution=129, terrain_size_m=100.0), 128))
+    large = build_world(*_layout(_hills, SketchOptions(view="top", grid_resolution=129, terrain_size_m=1000.0), 128))
+    # The same noise on both grids: the ranges are in the rule's ratio (lots level a little).
+    assert _land_range(large.world) / _land_range(small.world) == pytest.approx(10 ** 0.6, rel=0.1)
+    layout, opts = _layout(river_and_road)
+    base = build_world(layout, opts)
+    opts.relief = 2.0
+    steep = build_world(layout, opts)
+    assert _land_range(steep.world) / _land_range(base.world) == pytest.approx(2.0, rel=0.15)
+    for relief in (0.0, 5.0):
+        opts.relief = relief
+        w = build_world(layout, opts).world
+        water = w.labels == CLASSES.index("water")
+        assert (w.heights_m[water] < WATER_LEVEL_M).all() and (w.heights_m[~water] >= WATER_LEVEL_M + 0.3).all()

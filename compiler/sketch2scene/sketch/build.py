@@ -97,7 +97,7 @@ def compile_sketch(sketch: Sketch, opts: SketchOptions, compile_opts: CompileOpt
     bundle.blobs["previews/layout-fidelity.png"] = png_bytes(fidelity_picture(built.intent, got, layout), "RGB", PREVIEW_PNG_LEVEL)
     bundle.report["sketch"] = {
         "path": Path(sketch.path).name, "sha256": sketch.sha256, "categories": sketch.categories,
-        "view": opts.view, "style": built.style.name, "prompt": opts.prompt, "seed": opts.seed,
+        "view": opts.view, "style": built.style.name, "style_source": built.style_source, "prompt": opts.prompt, "seed": opts.seed,
         "terrain_size_m": opts.terrain_size_m, "invented": built.invented, "built": built.counts,
         "layout_fidelity_iou": fidelity, "reading": sketch.reading, "drawing_fidelity": drawing,
         "route": "via-image" if opts.via_image else "direct",

@@ -18,8 +18,10 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 from scipy import ndimage
 
-from ..defaults import CATEGORY_MAP, DEFAULT_STYLE, STYLE_PRESETS, SketchOptions, StylePreset
-from ..errors import Problem
+from ..defaults import (CATEGORY_MAP, DEFAULT_STYLE, RELIEF_LEVELS, RELIEF_MAX_MULTIPLIER, RELIEF_MAX_RELATIVE_GAIN,
+                        RELIEF_REFERENCE_SIZE_M, RELIEF_SIZE_EXPONENT, STYLE_NAMES, STYLE_PRESETS, SketchOptions,
+                        StylePreset)
+from ..errors import Problem, fail
 from ..geometry.planar import min_area_rect
 from ..world.model import CLASSES, World, WorldObject, WorldOptions, fbm_smooth
 from .legend import ROLE_BRIDGE, ROLE_GROUND, ROLE_PREFAB, ROLE_ROAD, ROLE_TREE, ROLE_WATER, category_role
@@ -28,13 +30,75 @@ from .warp import GroundLayout
 WATER_LEVEL_M = 2.0
 
 
+def prompt_words(prompt: str) -> list[str]:
+    """The prompt's words: lower case, split at anything not a letter or digit."""
+    return "".join(ch if ch.isalnum() else " " for ch in prompt.lower()).split()
+
+
 def pick_style(prompt: str) -> StylePreset:
-    """The first preset whose keyword appears in the prompt; temperate otherwise."""
-    words = set("".join(ch if ch.isalnum() else " " for ch in prompt.lower()).split())
+    """The first preset (STYLE_PRESETS' priority order) whose name or one of whose
+    synonyms is a word of the prompt; the default style when none is."""
+    return style_from_prompt(prompt)[0]
+
+
+def style_from_prompt(prompt: str) -> tuple[StylePreset, str | None]:
+    """(preset, the prompt word that chose it, None for the default) by pick_style's rule."""
+    words = prompt_words(prompt)
     for preset in STYLE_PRESETS:
-        if words & set(preset.keywords):
-            return preset
-    return next(p for p in STYLE_PRESETS if p.name == DEFAULT_STYLE)
+        names = {preset.name, *preset.synonyms}
+        hit = next((w for w in words if w in names), None)
+        if hit is not None:
+            return preset, hit
+    return next(p for p in STYLE_PRESETS if p.name == DEFAULT_STYLE), None
+
+
+def resolve_style(style: str, prompt: str) -> tuple[StylePreset, str]:
+    """(preset, how it was chosen: "--style", "prompt word 'sea'" or "default"). An
+    explicit style must be a preset's name: S2S-E180 lists them."""
+    if style:
+        for preset in STYLE_PRESETS:
+            if preset.name == style.strip().lower():
+                return preset, "--style"
+        owner = next((p.name for p in STYLE_PRESETS if style.strip().lower() in p.synonyms), None)
+        hint = f" ('{style}' is a prompt word of {owner}: --style {owner})" if owner else ""
+        raise fail("S2S-E180", f"unknown style {style!r}; valid styles: {', '.join(STYLE_NAMES)}{hint}",
+                   actual=style, expected=list(STYLE_NAMES))
+    preset, word = style_from_prompt(prompt)
+    return preset, (f"prompt word {word!r}" if word else "default")
+
+
+def style_lines() -> list[str]:
+    """One line per preset, in priority order: name, description, prompt words."""
+    width = max(len(p.name) for p in STYLE_PRESETS)
+    return [f"{p.name:<{width}}  {p.description} (prompt words: {', '.join(p.synonyms)})" for p in STYLE_PRESETS]
+
+
+def parse_relief(text: str) -> float:
+    """A --relief value: a RELIEF_LEVELS name or a multiplier in 0..RELIEF_MAX_MULTIPLIER
+    (S2S-E181 otherwise)."""
+    key = str(text).strip().lower()
+    if key in RELIEF_LEVELS:
+        return RELIEF_LEVELS[key]
+    try:
+        value = float(key)
+    except ValueError:
+        value = math.nan
+    if not (0.0 <= value <= RELIEF_MAX_MULTIPLIER):
+        levels = ", ".join(f"{k} ({v:g}x)" for k, v in RELIEF_LEVELS.items())
+        raise fail("S2S-E181", f"--relief must be one of {levels} or a multiplier in 0..{RELIEF_MAX_MULTIPLIER:g}, got {text!r}",
+                   actual=str(text))
+    return value
+
+
+def relief_range_m(style: StylePreset, size_m: float, multiplier: float = 1.0) -> float:
+    """The relief range (m: of the broad relief, before water, roads and lots shape
+    it) of a terrain of side size_m: the style's range at the reference side scaled
+    by (size / reference)^RELIEF_SIZE_EXPONENT, its share of the side at most
+    RELIEF_MAX_RELATIVE_GAIN times the style's at the reference side, times the
+    --relief multiplier."""
+    ratio = size_m / RELIEF_REFERENCE_SIZE_M
+    scaled = style.relief_m * min(ratio ** RELIEF_SIZE_EXPONENT, RELIEF_MAX_RELATIVE_GAIN * ratio)
+    return scaled * multiplier
 
 
 @dataclass
@@ -45,6 +109,7 @@ class SketchWorld:
     invented: list[str] = field(default_factory=list)  # what was added in blank regions
     counts: dict[str, int] = field(default_factory=dict)
     warnings: list[Problem] = field(default_factory=list)
+    style_source: str = "default"  # how the style was chosen (resolve_style)
 
 
 def _disk(radius_cells: float) -> np.ndarray:
@@ -302,12 +367,15 @@ def _relief(grid: _Grid, water: np.ndarray, style: StylePreset, rng: np.random.G
     noise_step: the grid is every noise_step-th vertex of a finer one, whose noise it takes."""
     opts, g = grid.opts, grid.shape[0]
     relief = _broad_noise((g - 1) * noise_step + 1, rng)[::noise_step, ::noise_step]
-    relief = (relief - relief.min()) / max(float(np.ptp(relief)), 1e-9) * style.relief_m
+    range_m = relief_range_m(style, grid.layout.size_m)
+    relief = (relief - relief.min()) / max(float(np.ptp(relief)), 1e-9) * (range_m * opts.relief)
+    # Banks widen with the size's relief: their slope stays the reference size's.
+    bank_width_m = opts.bank_width_m * range_m / style.relief_m
     if not water.any():
         return WATER_LEVEL_M + opts.shore_rise_m + relief, np.full(grid.shape, np.inf)
     d_out = ndimage.distance_transform_edt(~water) * grid.cell
     d_in = ndimage.distance_transform_edt(water) * grid.cell
-    bank = _smoothstep(d_out / opts.bank_width_m)
+    bank = _smoothstep(d_out / bank_width_m)
     heights = WATER_LEVEL_M + opts.shore_rise_m + relief * bank + 1.5 * _smoothstep(d_out / 12.0)
     bed = WATER_LEVEL_M - 0.4 - (opts.water_depth_m - 0.4) * _smoothstep(d_in / 8.0)
     return np.where(water, bed, heights), d_out
@@ -485,7 +553,7 @@ class _Ground:
 def _shape_ground(layout: GroundLayout, opts: SketchOptions, noise_step: int = 1) -> _Ground:
     """Water, relief, lots and roads, levelled: the first steps of build_world."""
     rng = np.random.default_rng(opts.seed)
-    style = pick_style(opts.prompt)
+    style, _ = resolve_style(opts.style, opts.prompt)
     grid = _Grid(layout, opts)
     roles = _role_masks(layout)
     warnings: list[Problem] = []
@@ -555,7 +623,7 @@ def build_world(layout: GroundLayout, opts: SketchOptions) -> SketchWorld:
     # What the sketch asks for, as read: a road drawn across water is a bridge over it.
     intent = {"water": water, "road": road_drawn & ~water, "building": _union(roles.get(ROLE_PREFAB, []), grid.shape),
               "tree": _union(roles.get(ROLE_TREE, []), grid.shape)}
-    return SketchWorld(world, style, intent, invented, counts, warnings)
+    return SketchWorld(world, style, intent, invented, counts, warnings, resolve_style(opts.style, opts.prompt)[1])
 
 
 def _height_at(heights: np.ndarray, layout: GroundLayout, x: float, z: float) -> float:

@@ -152,6 +152,10 @@ namespace Sketch2Scene.Core
         public const string ViewerToolMissing = "S2S-E151";
         /// <summary>the viewer page reported an error or its screenshot could not be taken</summary>
         public const string ViewerFailed = "S2S-E152";
+        /// <summary>--style names no style preset (sketch2scene styles lists them)</summary>
+        public const string StyleUnknown = "S2S-E180";
+        /// <summary>--relief is neither a relief level's name nor a multiplier in range</summary>
+        public const string ReliefInvalid = "S2S-E181";
         /// <summary>command-line usage error</summary>
         public const string Usage = "S2S-E901";
         /// <summary>the output path exists and is not a bundle</summary>
@@ -286,6 +290,8 @@ namespace Sketch2Scene.Core
             {"S2S-E150", "SystemToolsMissing"},
             {"S2S-E151", "ViewerToolMissing"},
             {"S2S-E152", "ViewerFailed"},
+            {"S2S-E180", "StyleUnknown"},
+            {"S2S-E181", "ReliefInvalid"},
             {"S2S-E901", "Usage"},
             {"S2S-E902", "OutputExists"},
             {"S2S-E903", "WriteFailed"},
