@@ -12,9 +12,9 @@ import pytest
 from sketch2scene.bundle import tiles as T
 from sketch2scene.cli import main
 from sketch2scene.examples import example_bundle
-from sketch2scene.usd.check import usd_validation_errors
-from sketch2scene.usd.export import export_usd
-from tests.usd.test_export import BLENDER_PY
+from sketch2scene.export.usd_check import usd_validation_errors
+from sketch2scene.export.usd import export_usd
+from tests.export.test_usd import BLENDER_PY
 
 
 @pytest.fixture(scope="module")
