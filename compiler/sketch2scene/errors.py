@@ -93,6 +93,11 @@ CODES: dict[str, tuple[str, str]] = {
     "S2S-E150": ("SystemToolsMissing", "a system package that make demo/test/bench use is missing and cannot be installed without root"),
     "S2S-E151": ("ViewerToolMissing", "the viewer's vendored three.js or headless Chromium is not installed"),
     "S2S-E152": ("ViewerFailed", "the viewer page reported an error or its screenshot could not be taken"),
+    "S2S-E160": ("TileGridInvalid", "--tiles, --tile-resolution or the world size do not give a valid tile grid"),
+    "S2S-E161": ("TileBuildFailed", "a tile could not be compiled (after the scheduler's retries); nothing was published"),
+    "S2S-E162": ("SchedulerUnreachable", "the Dask scheduler named by --scheduler could not be reached"),
+    "S2S-E163": ("DaskMissing", "the tiled and batch builds need dask and distributed, which are not installed"),
+    "S2S-E164": ("BatchItemFailed", "one or more scenes of a batch failed; the others were written"),
     # --- usage / internal
     "S2S-E901": ("Usage", "command-line usage error"),
     "S2S-E902": ("OutputExists", "the output path exists and is not a bundle"),
@@ -123,6 +128,7 @@ CODES: dict[str, tuple[str, str]] = {
     "S2S-W126": ("SketchCategoryLost", "a category drawn in the sketch is missing from the bundle, or one was added"),
     "S2S-W127": ("SketchLegendBox", "a legend box drawn on the sketch was read as a key, not as scene content"),
     "S2S-W128": ("SketchNoPage", "--deskew found no page in the photo; the picture was read as it is"),
+    "S2S-W160": ("TileDetailDropped", "a detail layer found in a tile but not in the world's layout was left out of that tile"),
     "S2S-W130": ("NoObjectModels", "no detector or segmenter was given: the scene has no object instances"),
 }
 

@@ -60,9 +60,12 @@ class LayerShares:
     layer_of_class: dict[str, int]
 
 
-def layer_shares(class_idx: np.ndarray, classes: list[str], grid: TerrainGrid, opts: TerrainOptions) -> LayerShares:
+def layer_shares(class_idx: np.ndarray, classes: list[str], grid: TerrainGrid, opts: TerrainOptions,
+                 fixed_layers: dict[str, int] | None = None) -> LayerShares:
     """The splat's first step: one layer per texture category present, and its share
-    of the vertices in blocks of the size the blend runs on."""
+    of the vertices in blocks of the size the blend runs on. fixed_layers (class ->
+    layer): these layers instead (a tile of a world takes the world's, present in it or not); its
+    categories are then those of the classes mapped, in layer order."""
     class_idx = np.ascontiguousarray(class_idx, dtype=np.uint8)
     if class_idx.size and int(class_idx.max()) >= len(classes):  # the kernels index by class unchecked
         raise ValueError(f"class index {int(class_idx.max())} out of range for {len(classes)} classes")
@@ -71,11 +74,20 @@ def layer_shares(class_idx: np.ndarray, classes: list[str], grid: TerrainGrid, o
     categories: list[str] = []
     layer_of_class: dict[str, int] = {}
     layer_lut = np.full(len(classes), -1, dtype=np.int64)
-    for k in np.flatnonzero(kernels.class_presence(class_idx, len(classes))):
-        cat = CLASS_TO_CATEGORY[classes[k]]
-        if cat not in categories:
-            categories.append(cat)
-        layer_lut[k] = layer_of_class[classes[k]] = categories.index(cat)
+    if fixed_layers is not None:
+        layer_of_class = dict(fixed_layers)
+        categories = [""] * (max(layer_of_class.values(), default=-1) + 1)
+        for name, li in layer_of_class.items():
+            categories[li] = CLASS_TO_CATEGORY[name]
+            layer_lut[classes.index(name)] = li
+        if int((layer_lut[class_idx] < 0).any()):
+            raise ValueError("a class present has no layer in fixed_layers")
+    else:
+        for k in np.flatnonzero(kernels.class_presence(class_idx, len(classes))):
+            cat = CLASS_TO_CATEGORY[classes[k]]
+            if cat not in categories:
+                categories.append(cat)
+            layer_lut[k] = layer_of_class[classes[k]] = categories.index(cat)
     side = -(-grid.resolution // block)
     fields = np.empty((len(categories), side, side), dtype=np.float32)
     kernels.block_layer_shares(class_idx, layer_lut, block, fields)

@@ -152,6 +152,16 @@ namespace Sketch2Scene.Core
         public const string ViewerToolMissing = "S2S-E151";
         /// <summary>the viewer page reported an error or its screenshot could not be taken</summary>
         public const string ViewerFailed = "S2S-E152";
+        /// <summary>--tiles, --tile-resolution or the world size do not give a valid tile grid</summary>
+        public const string TileGridInvalid = "S2S-E160";
+        /// <summary>a tile could not be compiled (after the scheduler's retries); nothing was published</summary>
+        public const string TileBuildFailed = "S2S-E161";
+        /// <summary>the Dask scheduler named by --scheduler could not be reached</summary>
+        public const string SchedulerUnreachable = "S2S-E162";
+        /// <summary>the tiled and batch builds need dask and distributed, which are not installed</summary>
+        public const string DaskMissing = "S2S-E163";
+        /// <summary>one or more scenes of a batch failed; the others were written</summary>
+        public const string BatchItemFailed = "S2S-E164";
         /// <summary>command-line usage error</summary>
         public const string Usage = "S2S-E901";
         /// <summary>the output path exists and is not a bundle</summary>
@@ -210,6 +220,8 @@ namespace Sketch2Scene.Core
         public const string SketchNoPage = "S2S-W128";
         /// <summary>no detector or segmenter was given: the scene has no object instances</summary>
         public const string NoObjectModels = "S2S-W130";
+        /// <summary>a detail layer found in a tile but not in the world's layout was left out of that tile</summary>
+        public const string TileDetailDropped = "S2S-W160";
 
         public static readonly IReadOnlyDictionary<string, string> Names = new Dictionary<string, string>
         {
@@ -286,6 +298,11 @@ namespace Sketch2Scene.Core
             {"S2S-E150", "SystemToolsMissing"},
             {"S2S-E151", "ViewerToolMissing"},
             {"S2S-E152", "ViewerFailed"},
+            {"S2S-E160", "TileGridInvalid"},
+            {"S2S-E161", "TileBuildFailed"},
+            {"S2S-E162", "SchedulerUnreachable"},
+            {"S2S-E163", "DaskMissing"},
+            {"S2S-E164", "BatchItemFailed"},
             {"S2S-E901", "Usage"},
             {"S2S-E902", "OutputExists"},
             {"S2S-E903", "WriteFailed"},
@@ -315,6 +332,7 @@ namespace Sketch2Scene.Core
             {"S2S-W127", "SketchLegendBox"},
             {"S2S-W128", "SketchNoPage"},
             {"S2S-W130", "NoObjectModels"},
+            {"S2S-W160", "TileDetailDropped"},
         };
     }
 }
