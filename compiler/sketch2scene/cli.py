@@ -171,6 +171,34 @@ def _add_heightmap_format(parser) -> None:
                              "grayscale PNG, exr a 32-bit float EXR in meters (docs/bundle-format.md)")
 
 
+def _add_dask_options(parser) -> None:
+    parser.add_argument("--workers", type=int, help="size of the local Dask cluster, in worker processes (default: this machine's cores)")
+    parser.add_argument("--scheduler", metavar="tcp://HOST:8786",
+                        help="a running Dask scheduler to send the tasks to instead of a local cluster (its workers must "
+                             "see the output folder at the same path)")
+
+
+def _add_tiles_options(parser, tiles_help: str) -> None:
+    parser.add_argument("--tiles", metavar="NxM", help=tiles_help)
+    parser.add_argument("--tile-resolution", type=int, help="with --tiles: heights per tile side, 2^n+1 in 33..4097 "
+                                                             "(sketch default 1025; compile default: the terrain's, split)")
+    _add_dask_options(parser)
+    parser.add_argument("--resume", action="store_true", help="with --tiles: go on with an interrupted build, recompiling "
+                                                              "only its missing or incomplete tiles")
+
+
+def cmd_batch(args) -> int:
+    from .defaults import CompileOptions, SketchOptions, sketch_resolutions
+    from .tiles.commands import batch
+
+    if not (10.0 <= args.size_m <= 2000.0):
+        return _usage(f"--size-m must be in 10..2000 meters, got {args.size_m}")
+    grid, render = sketch_resolutions(args.size_m)
+    sketch_opts = SketchOptions(view=args.view, terrain_size_m=args.size_m, grid_resolution=grid, render_px=render,
+                                seed=args.seed or 0)
+    return batch(args, sketch_opts, CompileOptions(seed=args.seed))
+
+
 def _usage(message: str) -> int:
     print(f"S2S-E901 Usage: {message}", file=sys.stderr)
     return 2
@@ -348,6 +376,10 @@ def _compile_once(args) -> int:
 
     _check_resolutions(args)
     _check_timings(args.timings)
+    if args.tiles:
+        from .tiles.commands import compile_tiled
+
+        return compile_tiled(args, _compile_options(args))
     check_output(Path(args.output))
     with StageProgress(args.quiet) as progress:
         result = compile_folder(Path(args.scene), _compile_options(args), on_stage=progress)
@@ -380,8 +412,9 @@ def _sketch_options(args):
         raise SystemExit(2)
     if not (0 < opts.elevation_deg < 90):
         raise SystemExit(_usage(f"--elevation must be in (0, 90), got {opts.elevation_deg}"))
-    if not (10.0 <= opts.terrain_size_m <= 2000.0):
-        raise SystemExit(_usage(f"--size-m must be in 10..2000 meters, got {opts.terrain_size_m}"))
+    top = 64000.0 if getattr(args, "tiles", None) else 2000.0  # one terrain, or a world of tiles
+    if not (10.0 <= opts.terrain_size_m <= top):
+        raise SystemExit(_usage(f"--size-m must be in 10..{top:g} meters, got {opts.terrain_size_m}"))
     if not (128 <= opts.render_px <= 4096):
         raise SystemExit(_usage(f"--render-px must be in 128..4096, got {opts.render_px}"))
     return opts
@@ -399,6 +432,10 @@ def _sketch_once(args) -> int:
     _check_resolutions(args)
     opts = _sketch_options(args)
     _check_timings(args.timings)
+    if args.tiles:
+        from .tiles.commands import sketch_tiled
+
+        return sketch_tiled(args, opts, _compile_options(args))
     check_output(Path(args.output))
     scene_dir = Path(args.keep_scene) if args.keep_scene else None
     if scene_dir is not None and scene_dir.exists() and (not scene_dir.is_dir() or any(scene_dir.iterdir())):
@@ -692,6 +729,7 @@ def build_parser() -> argparse.ArgumentParser:
     k.add_argument("--verbose", action="store_true", help="list every warning (by default they are grouped and counted)")
     k.add_argument("--watch", action="store_true", help="rebuild whenever an input file changes (prints what changed and when; Ctrl+C stops)")
     k.add_argument("--serve", action="store_true", help="with --watch: also serve the bundle in the 3D viewer (as `view`), live-reloading")
+    _add_tiles_options(k, "compile the scene as one terrain (it must fit in memory), then cut it into NxN tiles")
     k.set_defaults(func=cmd_compile)
 
     sk = sub.add_parser("sketch", help="build a bundle from a sketch (PNG in the paper's colors, or one-hot .npy)")
@@ -728,7 +766,19 @@ def build_parser() -> argparse.ArgumentParser:
     sk.add_argument("--verbose", action="store_true", help="list every warning (by default they are grouped and counted)")
     sk.add_argument("--watch", action="store_true", help="rebuild whenever an input file changes (prints what changed and when; Ctrl+C stops)")
     sk.add_argument("--serve", action="store_true", help="with --watch: also serve the bundle in the 3D viewer (as `view`), live-reloading")
+    _add_tiles_options(sk, "a world of N tiles east by M north, compiled tile by tile on Dask (bundle format 1.1)")
     sk.set_defaults(func=cmd_sketch)
+
+    b = sub.add_parser("batch", help="compile many scene folders and sketches, one Dask task and one bundle each")
+    b.add_argument("inputs", nargs="+", metavar="SCENE", help="scene folders and sketch files (.png, .jpg, .npy)")
+    b.add_argument("-o", "--output", required=True, help="folder of the bundles: OUT/<scene folder name or sketch name>")
+    b.add_argument("--seed", type=int, help="random seed (default: each scene's; sketches: 0)")
+    b.add_argument("--size-m", type=float, default=200.0, help="terrain side of the sketches, meters (default 200)")
+    b.add_argument("--view", choices=["iso", "top"], default="iso", help="how the sketches are drawn: iso (default) or top (a map)")
+    _add_dask_options(b)
+    b.add_argument("--resume", action="store_true", help="keep the bundles already in OUT (a batch that was interrupted goes on)")
+    b.add_argument("--quiet", action="store_true", help="print nothing but warnings and errors")
+    b.set_defaults(func=cmd_batch)
 
     st = sub.add_parser("styles", help="list the style presets of `sketch --style` (one line each)")
     st.set_defaults(func=cmd_styles)

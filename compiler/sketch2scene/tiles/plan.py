@@ -9,6 +9,7 @@ from ..errors import fail
 from ..terrain.filters import block_plan
 from ..terrain.splat import SPLAT_COARSE_SIGMA
 
+DEFAULT_TILE_RESOLUTION = 1025  # sketch --tiles: heights per tile side
 MIN_TILE_RESOLUTION = 33
 MAX_TILE_RESOLUTION = 4097
 MAX_TILES_PER_SIDE = 256
