@@ -31,8 +31,9 @@ def _save_run(path: str | None, run, timings: dict[str, float]) -> None:
     Path(path).write_text(json.dumps(doc, indent=2, sort_keys=True) + "\n")
 
 
-def sketch_tiled(args, opts, compile_opts) -> int:
-    """`sketch BIG.png -o WORLD --tiles NxM [--tile-resolution R]`."""
+def sketch_tiled(args, opts, compile_opts, cluster=None) -> int:
+    """`sketch BIG.png -o WORLD --tiles NxM [--tile-resolution R]` (cluster: a
+    schedule.Cluster to use instead of connecting)."""
     from ..sketch.files import load_sketch
     from .schedule import build_world, sketch_tile_task
     from .sketch import plan_sketch_world
@@ -56,13 +57,13 @@ def sketch_tiled(args, opts, compile_opts) -> int:
         f"{len(planned.spec.trees)} trees, {len(planned.spec.prefabs)} prefabs")
     timings = {"plan": time.perf_counter() - t0}
     run = build_world(Path(args.output), planned.spec, sketch_tile_task, planned.source, workers=args.workers,
-                      scheduler=args.scheduler, resume=args.resume, progress=say)
+                      scheduler=args.scheduler, resume=args.resume, progress=say, cluster=cluster)
     _warn(planned.warnings + run.warnings)
     _save_run(args.timings, run, timings)
     return 0
 
 
-def compile_tiled(args, compile_opts) -> int:
+def compile_tiled(args, compile_opts, cluster=None) -> int:
     """`compile SCENE_DIR -o WORLD --tiles NxN`: the scene compiled as one terrain
     (it must fit in memory: at most 4097^2 heights), then cut into tiles
     (bundle.tiles.split_bundle) that the workers encode and write."""
@@ -93,7 +94,7 @@ def compile_tiled(args, compile_opts) -> int:
     timings = {"compile": time.perf_counter() - t0}
     per_tile = {t.index: t for t in tiles}
     run = build_world(Path(args.output), spec, data_tile_task, None, workers=args.workers, scheduler=args.scheduler,
-                      resume=args.resume, progress=say, per_tile=per_tile)
+                      resume=args.resume, progress=say, per_tile=per_tile, cluster=cluster)
     _warn(list(result.warnings))
     _save_run(args.timings, run, timings)
     return 0

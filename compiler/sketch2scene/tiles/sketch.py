@@ -37,7 +37,7 @@ from ..terrain.splat import blend_fields, layer_shares
 from ..world.model import CLASSES
 from .plan import TilePlan, plan_tiles
 
-WORLD_PREVIEW_PX = 1024
+WORLD_PREVIEW_PX = 1024  # the world's map previews: up to this, at least previews.maps.PREVIEW_PX
 
 
 @dataclass
@@ -79,7 +79,7 @@ def plan_sketch_world(sketch, opts: SketchOptions, compile_opts: CompileOptions,
     from ..bundle.model import Bundle
     from ..bundle.tiles import WorldSpec
     from ..objects.categories import load_category_map
-    from ..previews.maps import PREVIEW_PNG_LEVEL, heightmap_preview, placements_preview, splat_preview
+    from ..previews.maps import PREVIEW_PNG_LEVEL, PREVIEW_PX, heightmap_preview, placements_preview, splat_preview
     from ..sketch.build import sketch_world
     from ..sketch.direct import finish_terrain, place_objects
     from ..sketch.legend import paint_masks
@@ -112,12 +112,13 @@ def plan_sketch_world(sketch, opts: SketchOptions, compile_opts: CompileOptions,
     base_y, size_y = float(t.position_m[1]), float(t.size_m[1])
     stage("previews")
     t0 = time.perf_counter()
+    px = int(min(WORLD_PREVIEW_PX, max(PREVIEW_PX, plan.world_resolution[0] - 1)))
     coarse = Bundle(terrain=t, generator_version=__version__, water=terrain.water, prefabs=objects.prefabs,
                     trees=objects.trees, tree_prototypes=objects.tree_prototypes)
     previews = {
-        "previews/heightmap.png": png_bytes(heightmap_preview(coarse, WORLD_PREVIEW_PX), "RGB", PREVIEW_PNG_LEVEL),
-        "previews/splat.png": png_bytes(splat_preview(coarse, WORLD_PREVIEW_PX), "RGB", PREVIEW_PNG_LEVEL),
-        "previews/placements.png": png_bytes(placements_preview(coarse, WORLD_PREVIEW_PX), "RGB", PREVIEW_PNG_LEVEL),
+        "previews/heightmap.png": png_bytes(heightmap_preview(coarse, px), "RGB", PREVIEW_PNG_LEVEL),
+        "previews/splat.png": png_bytes(splat_preview(coarse, px), "RGB", PREVIEW_PNG_LEVEL),
+        "previews/placements.png": png_bytes(placements_preview(coarse, px), "RGB", PREVIEW_PNG_LEVEL),
         "previews/sketch.png": png_bytes(paint_masks(sketch.categories, sketch.masks), "RGB", PREVIEW_PNG_LEVEL),
     }
     timings["previews"] = time.perf_counter() - t0
