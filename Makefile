@@ -58,6 +58,7 @@ bench: system-tools-bench $(STAMP)
 	$(PY) bench/run.py --out $(BENCH_OUT) $(if $(PUBLISH),--publish)
 	$(PY) bench/rugged_sweep.py $(if $(PUBLISH),,--out $(BENCH_OUT) --doc $(BENCH_OUT)/benchmarks-rugged.md)
 	$(PY) bench/messy_sketches.py $(if $(PUBLISH),,--out $(BENCH_OUT)/messy-sketches.json)
+	$(PY) bench/large_world.py --out $(BENCH_OUT) $(if $(PUBLISH),--doc docs/benchmarks-large-worlds.md)
 
 # `make bench` writes under build/bench; `make bench PUBLISH=1` writes the results into
 # the source tree too (bench/results/, docs/benchmarks*.md), for a commit.

@@ -133,6 +133,13 @@ def data_tile_task(tile, spec, build_dir: str, index: tuple[int, int]):
     return tuple(index), record, [], time.perf_counter() - t0
 
 
+def warm_worker() -> None:
+    """Imports a tile task needs, done once per worker before the tiles (so a
+    tile's seconds are its work, not the interpreter's start)."""
+    from ..bundle import tiles  # noqa: F401
+    from . import sketch  # noqa: F401
+
+
 def _identity(x):
     return x
 
@@ -212,8 +219,11 @@ def build_world(target: Path, spec, task: Callable, data, *, workers: int | None
     run = TileRun(reused=sorted(done, key=lambda ix: (ix[1], ix[0])))
     if todo:
         own = cluster is None
+        t1 = time.perf_counter()
         c = connect(workers, scheduler) if own else cluster
         try:
+            c.client.run(warm_worker)
+            run.timings_s["cluster"] = time.perf_counter() - t1
             say(f"  dask: {c.n_workers()} worker(s) at {c.address}"
                 + (f"; dashboard {c.dashboard}" if c.dashboard else "; no dashboard (bokeh is not installed)"))
             got, ran = run_tiles(c, build, spec, todo, task, data, say, per_tile)
@@ -221,9 +231,9 @@ def build_world(target: Path, spec, task: Callable, data, *, workers: int | None
             if own:
                 c.close()
         records.update(got)
-        ran.reused = run.reused
+        ran.reused, ran.timings_s = run.reused, run.timings_s
         run = ran
-    run.timings_s["tiles"] = time.perf_counter() - t0
+    run.timings_s["tiles"] = time.perf_counter() - t0 - run.timings_s.get("cluster", 0.0)
     t1 = time.perf_counter()
     write_world(build, spec, records, target=target)
     run.timings_s["publish"] = time.perf_counter() - t1
