@@ -204,3 +204,76 @@ def test_relief_of_the_built_world_follows_the_size_and_the_multiplier():
         w = build_world(layout, opts).world
         water = w.labels == CLASSES.index("water")
         assert (w.heights_m[water] < WATER_LEVEL_M).all() and (w.heights_m[~water] >= WATER_LEVEL_M + 0.3).all()
+
+
+def _coast_sketch(size=256):
+    """An iso drawing: a sea along its bottom (touching three borders), a river from
+    the top border into it, a road out of the right border, a lake inside."""
+    from PIL import Image, ImageDraw
+
+    s = size
+    layers = [Image.new("1", (s, s)) for _ in CATS]
+    draw = [ImageDraw.Draw(im) for im in layers]
+    draw[0].polygon([(0, 0.72 * s), (0.4 * s, 0.66 * s), (s, 0.75 * s), (s, s), (0, s)], fill=1)
+    draw[0].line([(0.3 * s, 0), (0.35 * s, 0.3 * s), (0.3 * s, 0.68 * s)], fill=1, width=int(0.05 * s))
+    draw[0].ellipse([0.7 * s, 0.15 * s, 0.85 * s, 0.25 * s], fill=1)
+    draw[1].line([(0.6 * s, 0.5 * s), (s, 0.45 * s)], fill=1, width=int(0.04 * s))
+    draw[3].rectangle([0.5 * s, 0.35 * s, 0.56 * s, 0.4 * s], fill=1)
+    return Sketch("coast.png", CATS, np.stack([np.asarray(im, bool) for im in layers]), "0" * 64)
+
+
+def _edge_ring(a: np.ndarray) -> np.ndarray:
+    return np.concatenate([a[0], a[-1], a[:, 0], a[:, -1]])
+
+
+def test_sea_river_and_road_leaving_an_iso_drawing_run_on_to_the_terrain_edges():
+    from sketch2scene.sketch.build import sketch_world
+
+    layout, built = sketch_world(_coast_sketch(), SketchOptions(grid_resolution=257))
+    w, seen = built.world, layout.seen
+    water = w.labels == CLASSES.index("water")
+    assert 0.2 < seen.mean() < 0.6  # the terrain holds the view's footprint with ground around it
+    lab, _ = ndimage.label(water)
+    bodies = {k: int((lab == k).sum()) for k in np.unique(lab[water])}
+    sea = lab == max(bodies, key=bodies.get)
+    # The sea (the river flows into it) reaches the terrain's edges, at its level.
+    assert _edge_ring(sea).mean() > 0.2 and (_edge_ring(w.heights_m)[_edge_ring(sea)] < WATER_LEVEL_M).all()
+    # No wall where the drawing ends: sea cells at the view's edge have sea beyond
+    # them, as deep (the bed is level across the edge).
+    inner = ndimage.binary_erosion(sea | ~seen, np.ones((5, 5)))  # not where its shore meets the view's edge
+    edge = seen & ndimage.binary_dilation(~seen) & sea & inner
+    beyond = ndimage.binary_dilation(edge) & ~seen
+    assert edge.sum() > 50 and sea[beyond].all()
+    h = w.heights_m
+    steps = [np.abs(h[:-1] - h[1:])[(edge[:-1] & beyond[1:]) | (beyond[:-1] & edge[1:])],
+             np.abs(h[:, :-1] - h[:, 1:])[(edge[:, :-1] & beyond[:, 1:]) | (beyond[:, :-1] & edge[:, 1:])]]
+    # At most the bed's own slope near a shore (2.6 m over 8 m: 0.38 m a cell); a
+    # wall is the 1 m from the bed to the shore and the bank above it.
+    assert max(float(s.max()) for s in steps if s.size) < 0.5
+    # Its shores beyond the view rise as gently as the drawn ones.
+    gz, gx = np.gradient(h, layout.cell_m)
+    slope = np.hypot(gx, gz)
+    shore = ~water & (ndimage.distance_transform_edt(~water) * layout.cell_m <= 10.0)
+    assert slope[shore & ~seen].max() <= 1.2 * slope[shore & seen].max() + 0.5
+    # The river runs on out of the top of the drawing to the terrain's edge (the lake,
+    # inside the drawing, stays where it is drawn).
+    xx, zz = layout.cell_centers()
+    _, rows, _ = layout.camera.project(np.stack([xx, np.full_like(xx, WATER_LEVEL_M), zz], axis=-1))
+    river_out = water & (rows < -1)  # beyond the drawing's top edge
+    assert _edge_ring(river_out).any() and river_out.sum() < 0.02 * river_out.size  # a river, not a fan
+    lake = ndimage.label(water & seen)[0]
+    assert any(not (ndimage.binary_dilation(lake == k) & ~seen).any() for k in range(1, lake.max() + 1))
+    road = w.labels == CLASSES.index("road")
+    assert (road & ~seen).any() and _edge_ring(road | water).any()
+
+
+def test_a_map_padded_to_a_square_continues_its_strokes_into_the_padding():
+    opts = SketchOptions(view="top", grid_resolution=129)
+    masks = np.zeros((len(CATS), 64, 128), bool)  # twice as wide as high: padded north and south
+    masks[0, :, 60:70] = True  # a river north-south, touching both borders
+    masks[3, 20:26, 20:26] = True
+    layout = warp_to_ground(Sketch("t.png", CATS, masks, "0" * 64), opts)
+    assert not layout.seen.all()
+    water = build_world(layout, opts).world.labels == CLASSES.index("water")
+    assert water[0].any() and water[-1].any()  # south and north edges
+    assert not water[:, :40].any()

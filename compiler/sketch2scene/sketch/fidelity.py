@@ -132,7 +132,8 @@ def drawing_fidelity(sketch, layout: GroundLayout, got: dict[str, np.ndarray], b
                  "confidence": conf.get(cat)}
         if role is not None:
             built = got[role]
-            entry["iou"] = round(iou(drawn, built) or 0.0, 4) if drawn.any() else None
+            # The drawing covers the seen ground only (water and roads run on beyond it).
+            entry["iou"] = round(iou(drawn, built & layout.seen) or 0.0, 4) if drawn.any() else None
             entry["drawn_share"] = round(float(drawn.sum() / seen), 4)
             entry["built_share"] = round(float((built & layout.seen).sum() / seen), 4)
             if drawn.any() and not built.any():

@@ -322,6 +322,80 @@ class _Grid:
         self.min_cells = max(1, int(round(self.opts.min_blob_m2 / (self.cell * self.cell))))
 
 
+def _beyond_view_source(layout: GroundLayout) -> tuple[np.ndarray, np.ndarray] | None:
+    """(rows, cols) int (G, G): for each grid cell, the covered cell whose value it
+    takes (itself where the sketch covers it); None when it covers everything. A
+    cell beyond the drawing takes the drawing's edge pixel it faces: its picture
+    position (on level ground at the water's level: iso; the map: top) clamped into
+    the picture, so a stroke that leaves the drawing runs on straight out of the
+    edge it crosses, and the ground beyond a corner takes the corner's value."""
+    seen = layout.seen
+    if seen.all() or not seen.any():
+        return None
+    g, cell = layout.resolution, layout.cell_m
+    xx, zz = layout.cell_centers()
+    cam = layout.camera
+    if cam is None:  # a map padded to a square: its covered cells are a rectangle
+        rows, cols = np.nonzero(seen)
+        r = np.clip(np.arange(g), rows.min(), rows.max())
+        c = np.clip(np.arange(g), cols.min(), cols.max())
+        rr, cc = np.repeat(r[:, None], g, axis=1), np.repeat(c[None, :], g, axis=0)
+    else:
+        c, r, _ = cam.project(np.stack([xx, np.full_like(xx, WATER_LEVEL_M), zz], axis=-1))
+        dc = np.clip(c, 0, cam.width_px - 1) - c
+        dr = np.clip(r, 0, cam.height_px - 1) - r
+        # One column is s along r; one row down on level ground is s / sin(e) toward the camera.
+        step = cam.pixel_size_m / math.sin(cam.elevation_rad)
+        x = xx + dc * cam.pixel_size_m * cam.right[0] - dr * step * cam.horizontal[0]
+        z = zz + dc * cam.pixel_size_m * cam.right[2] - dr * step * cam.horizontal[2]
+        cc = np.clip(np.rint((x - layout.x0_m) / cell), 0, g - 1).astype(np.intp)
+        rr = np.clip(np.rint((z - layout.z0_m) / cell), 0, g - 1).astype(np.intp)
+        # Where that cell is not covered (relief raised it out of the picture beyond
+        # the far edge, or it rounds off the footprint's edge), the first covered cell
+        # on the way to the view's center. They are few (on the footprint's edge).
+        flat = rr * g + cc
+        hidden = ~seen.reshape(-1)[flat]
+        if hidden.any():
+            uniq, inverse = np.unique(flat[hidden], return_inverse=True)
+            ur, uc = (uniq // g).astype(np.float64), (uniq % g).astype(np.float64)
+            found = np.full(uniq.shape, -1, np.int64)
+            mid_r, mid_c = (cam.center_m[2] - layout.z0_m) / cell, (cam.center_m[0] - layout.x0_m) / cell
+            norm = np.maximum(np.hypot(mid_r - ur, mid_c - uc), 1e-9)
+            toward_r, toward_c = (mid_r - ur) / norm, (mid_c - uc) / norm  # a cell a step
+            for step_k in range(1, 2 * g):
+                todo = found < 0
+                if not todo.any():
+                    break
+                r_k = np.rint(ur[todo] + step_k * toward_r[todo]).astype(np.int64)
+                c_k = np.rint(uc[todo] + step_k * toward_c[todo]).astype(np.int64)
+                inside = (r_k >= 0) & (r_k < g) & (c_k >= 0) & (c_k < g)
+                hit = np.zeros(r_k.shape, bool)
+                hit[inside] = seen[r_k[inside], c_k[inside]]
+                idx = np.flatnonzero(todo)
+                found[idx[hit]] = r_k[hit] * g + c_k[hit]
+                if not inside.any():
+                    break
+            target = np.where(found >= 0, found, uniq)[inverse]
+            flat = flat.copy()
+            flat[hidden] = target
+            rr, cc = flat // g, flat % g
+    return np.where(seen, np.arange(g)[:, None], rr), np.where(seen, np.arange(g)[None, :], cc)
+
+
+def _continue_beyond_view(grid: _Grid, *masks: np.ndarray) -> list[np.ndarray]:
+    """The masks (bool (G, G)) continued over the ground the sketch does not cover
+    (_beyond_view_source): a sea, river or road that runs out of the drawing runs on
+    to the terrain's edges (a sea is not a pit walled in at the view's edge); one
+    that stops inside the drawing stays where it stops."""
+    if not any(m.any() for m in masks):
+        return list(masks)
+    source = _beyond_view_source(grid.layout)
+    if source is None:
+        return list(masks)
+    rr, cc = source
+    return [m[rr, cc] for m in masks]
+
+
 def _water_roads_bridges(roles, grid: _Grid, warnings: list[Problem]):
     """(water_drawn, road_drawn, water, road, bridge), bool (G, G) each. A road drawn
     across water, or a bridge drawn over it, spans a gap in the water: closing the
@@ -335,6 +409,7 @@ def _water_roads_bridges(roles, grid: _Grid, warnings: list[Problem]):
         return m
 
     water_drawn, road_drawn, bridge_drawn = cleaned(ROLE_WATER), cleaned(ROLE_ROAD), cleaned(ROLE_BRIDGE)
+    water_drawn, road_drawn = _continue_beyond_view(grid, water_drawn, road_drawn)
     closed = _close_disk(water_drawn, 8.0 / grid.cell) if water_drawn.any() else water_drawn
     bridge = bridge_drawn | (road_drawn & closed & ~water_drawn)
     water = water_drawn | (bridge & closed)
