@@ -162,12 +162,18 @@ def test_wrong_tile_on_a_tree_names_the_right_one(world):
     assert problems[0].expected == [1 - doc["trees"][0]["tile"][0], doc["trees"][0]["tile"][1]]
 
 
-def test_splat_jump_is_a_warning_not_an_error(world):
+def _splat_jump(root: Path, layers: int = 4) -> None:
+    """Tile (1, 1) all in layer 3: a hard edge towards (0, 1) and (1, 0)."""
     from sketch2scene.bundle import codecs
 
-    s = np.zeros((32, 32, 4), np.uint8)
+    s = np.zeros((32, 32, layers), np.uint8)
     s[:, :, 3] = 255
-    rewrite_tile_file(world, T.tile_splat_path((1, 1), 0), codecs.encode_splatmaps(s)[0])
+    for k, data in enumerate(codecs.encode_splatmaps(s)):
+        rewrite_tile_file(root, T.tile_splat_path((1, 1), k), data)
+
+
+def test_splat_jump_is_a_warning_not_an_error(world):
+    _splat_jump(world)
     problems = validate_bundle(world)
     assert {p.code for p in problems} == {"S2S-W070"} and len(problems) == 2
 

@@ -4,9 +4,10 @@ using System.IO;
 
 namespace Sketch2Scene.Core
 {
-    // The bundle model of format sketch2scene.bundle/1 (docs/bundle-format.md). World
-    // frame = Unity's: X east, Y up, Z north, meters. Arrays that Unity's TerrainData
-    // takes are indexed [z row, x column], row 0 = south, as SetHeights wants.
+    // The bundle model of format sketch2scene.bundle/1 and of tiled worlds, format 1.1
+    // (docs/bundle-format.md). World frame = Unity's: X east, Y up, Z north, meters.
+    // Arrays that Unity's TerrainData takes are indexed [z row, x column], row 0 =
+    // south, as SetHeights wants.
 
     /// <summary>The heightmap again in another encoding (manifest terrain.heightmap_copies):
     /// "png16" (the RAW's codes, 16-bit grayscale, top row north) or "exr32f" (world
@@ -52,8 +53,21 @@ namespace Sketch2Scene.Core
         public float[] BoundsMin = new float[3], BoundsMax = new float[3];
     }
 
+    /// <summary>One tile of a world (format 1.1, manifest terrain.tiles): I counts east, J north, from 0.</summary>
+    public sealed class TileInfo
+    {
+        public int I, J;
+        public float[] Position = new float[3]; // south-west bottom corner
+        public string HeightmapPath;
+        public int HeightmapResolution;
+        public List<string> SplatmapPaths = new List<string>();
+        public List<string> DetailNames = new List<string>(), DetailPaths = new List<string>();
+        public string RecordPath => $"tiles/{I}_{J}/tile.json";
+    }
+
     public sealed class PrefabInfo
     {
+        public int[] Tile; // [i, j] in a world, null in a single-terrain bundle
         public string Id, Asset, Category, Source;
         public float[] Position = new float[3], Rotation = new float[4], Scale = new float[3];
         public float[][] Footprint;
@@ -61,16 +75,28 @@ namespace Sketch2Scene.Core
 
     public sealed class TreeInfo
     {
+        public int[] Tile; // [i, j] in a world, null in a single-terrain bundle
         public string Prototype;
         public float[] Position = new float[3], Color = new float[3];
         public float WidthScale, HeightScale, RotationRad;
     }
 
-    /// <summary>A validated bundle: its manifest and placements, and decoders for its arrays.</summary>
+    /// <summary>
+    /// A validated bundle: its manifest and placements, and decoders for its arrays. A
+    /// tiled world (IsWorld) has Tiles instead of one heightmap and splat set; Tile(t)
+    /// is tile t as a one-terrain bundle (its position, size and files, the trees and
+    /// prefabs it holds), which every single-terrain reader and builder takes.
+    /// </summary>
     public sealed class Bundle
     {
         public string Root;
+        public string Format = "sketch2scene.bundle/1";
         public string GeneratorName, GeneratorVersion;
+        public int[] TileCount = { 1, 1 }; // [N east, M north]
+        public float[] TileSize = new float[2]; // [x, z] meters
+        public int TileHeightmapResolution;
+        public List<TileInfo> Tiles = new List<TileInfo>(); // j-major; empty in a single-terrain bundle
+        public bool IsWorld => Tiles.Count > 0;
         public float[] Position = new float[3], Size = new float[3];
         public int HeightmapResolution, AlphamapResolution;
         public string HeightmapPath;
@@ -85,6 +111,40 @@ namespace Sketch2Scene.Core
         public List<TreeInfo> Trees = new List<TreeInfo>();
 
         public string FullPath(string rel) => BundlePaths.Resolve(Root, rel);
+
+        /// <summary>Tile (i, j) of a world, or null.</summary>
+        public TileInfo TileAt(int i, int j) => Tiles.Find(t => t.I == i && t.J == j);
+
+        /// <summary>
+        /// World tile `tile` as a one-terrain bundle: the tile's position, its extent with
+        /// the world's height range, its heightmap, splatmaps and detail maps, and the
+        /// trees and prefabs whose tile it is (water stays with the world: empty here).
+        /// </summary>
+        public Bundle Tile(TileInfo tile)
+        {
+            var view = new Bundle
+            {
+                Root = Root, Format = Format, GeneratorName = GeneratorName, GeneratorVersion = GeneratorVersion,
+                Position = (float[])tile.Position.Clone(), Size = new[] { TileSize[0], Size[1], TileSize[1] },
+                HeightmapResolution = tile.HeightmapResolution, AlphamapResolution = AlphamapResolution,
+                HeightmapPath = tile.HeightmapPath, SplatmapPaths = new List<string>(tile.SplatmapPaths),
+                Layers = Layers, TreePrototypes = TreePrototypes, Assets = Assets,
+            };
+            foreach (var d in Details)
+            {
+                int k = tile.DetailNames.IndexOf(d.Name);
+                view.Details.Add(new DetailInfo
+                {
+                    Name = d.Name, Category = d.Category, RenderMode = d.RenderMode, Texture = d.Texture, Asset = d.Asset,
+                    DensityPath = k >= 0 ? tile.DetailPaths[k] : null, Resolution = d.Resolution, MaxPerCell = d.MaxPerCell,
+                    MinWidth = d.MinWidth, MaxWidth = d.MaxWidth, MinHeight = d.MinHeight, MaxHeight = d.MaxHeight,
+                    NoiseSpread = d.NoiseSpread, HealthyColor = d.HealthyColor, DryColor = d.DryColor,
+                });
+            }
+            view.Prefabs.AddRange(Prefabs.FindAll(p => p.Tile != null && p.Tile[0] == tile.I && p.Tile[1] == tile.J));
+            view.Trees.AddRange(Trees.FindAll(t => t.Tile != null && t.Tile[0] == tile.I && t.Tile[1] == tile.J));
+            return view;
+        }
 
         /// <summary>RAW16 codes (R x R), row 0 = south.</summary>
         public ushort[] ReadHeightCodes()

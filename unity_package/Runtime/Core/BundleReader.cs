@@ -13,10 +13,17 @@ namespace Sketch2Scene.Core
     /// `sketch2scene validate`: every problem is collected with its file and JSON
     /// pointer; sizes are checked before anything large is read or allocated.
     /// </summary>
-    public static class BundleReader
+    public static partial class BundleReader
     {
         public const string Format = "sketch2scene.bundle/1";
         public const string PlacementsFormat = "sketch2scene.placements/1";
+        /// <summary>A tiled world (docs/bundle-format.md, Tiled worlds).</summary>
+        public const string WorldFormat = "sketch2scene.bundle/1.1";
+        public const string WorldPlacementsFormat = "sketch2scene.placements/1.1";
+        /// <summary>A placement on a shared tile edge may name either tile within this distance.</summary>
+        public const double TileEdgeToleranceM = 1e-3;
+        /// <summary>Splat continuity (S2S-W070): a jump across an edge above this factor times the tiles' own neighbour differences, plus the margin.</summary>
+        public const double SplatJumpFactor = 2.0, SplatJumpMargin = 4.0;
         public const int MaxHeightmapResolution = 4097;
         public const int MaxAlphamapResolution = 4096;
         public const long MaxFileBytes = 16L * 1024 * 1024 * 1024;
@@ -139,21 +146,22 @@ namespace Sketch2Scene.Core
                 return null;
             }
             var format = m["format"]?.Type == JTokenType.String ? (string)m["format"] : null;
-            if (format != null && format != Format && format.StartsWith("sketch2scene.bundle/", StringComparison.Ordinal))
+            if (format != null && format != Format && format != WorldFormat && format.StartsWith("sketch2scene.bundle/", StringComparison.Ordinal))
             {
-                ctx.Add(ErrorCodes.UnsupportedFormat, $"unsupported bundle format version '{format}', expected '{Format}'", "manifest.json", "/format");
+                ctx.Add(ErrorCodes.UnsupportedFormat, $"unsupported bundle format version '{format}', expected '{Format}' or '{WorldFormat}'", "manifest.json", "/format");
                 return null;
             }
             // The JSON Schema first, as the Python validator: nothing else is checked
             // (and no name becomes an asset path) while the manifest breaks it.
             if (SchemaProblems(ManifestSchema.Value, m, "manifest.json", ManifestSchemaCode, problems)) return null;
-            var b = new Bundle { Root = root };
+            var b = new Bundle { Root = root, Format = format };
             var s = new Shape(ctx, "manifest.json");
             ParseManifest(m, b, s);
             if (problems.Any(p => p.IsError)) return null;
             ctx.Files = (JObject)m["files"];
             CheckFiles(ctx, b, m);
-            CheckTerrain(ctx, b);
+            if (b.IsWorld) CheckWorld(ctx, b);
+            else CheckTerrain(ctx, b);
             CheckDetails(ctx, b);
             CheckWater(ctx, b);
             CheckAssets(ctx, b);
@@ -257,7 +265,7 @@ namespace Sketch2Scene.Core
             {
                 b.Position = s.Vec(t, "position", "/terrain", 3);
                 b.Size = s.Vec(t, "size", "/terrain", 3);
-                var hm = s.Field(t, "heightmap", "/terrain", JTokenType.Object);
+                var hm = t["heightmap"] != null || t["tiles"] == null ? s.Field(t, "heightmap", "/terrain", JTokenType.Object) : null;
                 if (hm != null)
                 {
                     b.HeightmapPath = s.Path(hm, "path", "/terrain/heightmap");
@@ -280,9 +288,10 @@ namespace Sketch2Scene.Core
                         }
                 }
                 b.AlphamapResolution = s.Int(t, "alphamap_resolution", "/terrain", MaxAlphamapResolution);
-                var maps = s.Arr(t, "splatmaps", "/terrain", 8);
+                var maps = t["splatmaps"] != null || t["tiles"] == null ? s.Arr(t, "splatmaps", "/terrain", 8) : null;
                 if (maps != null)
                     for (int k = 0; k < maps.Count; k++) b.SplatmapPaths.Add(s.Path(maps[k], "path", $"/terrain/splatmaps/{k}"));
+                if (t["tiles"] != null) ParseTiles(t, b, s);
                 var layers = s.Arr(t, "layers", "/terrain", 32);
                 if (layers != null)
                     for (int k = 0; k < layers.Count; k++)
@@ -316,7 +325,7 @@ namespace Sketch2Scene.Core
                     };
                     if (dens != null)
                     {
-                        info.DensityPath = s.Path(dens, "path", p + "/density");
+                        if (dens["path"] != null || !b.IsWorld) info.DensityPath = s.Path(dens, "path", p + "/density");
                         info.Resolution = s.Int(dens, "resolution", p + "/density", 4096);
                         info.MaxPerCell = s.Int(dens, "max_per_cell", p + "/density", 255);
                     }
@@ -360,11 +369,58 @@ namespace Sketch2Scene.Core
             s.Path(m, "report", "");
         }
 
+        static void ParseTiles(JToken t, Bundle b, Shape s)
+        {
+            var grid = s.Field(t, "tile_grid", "/terrain", JTokenType.Object);
+            if (grid != null)
+            {
+                var count = s.Field(grid, "count", "/terrain/tile_grid", JTokenType.Array) as JArray;
+                if (count != null && count.Count == 2) b.TileCount = new[] { (int)(double)count[0], (int)(double)count[1] };
+                b.TileSize = s.Vec(grid, "tile_size", "/terrain/tile_grid", 2);
+                b.TileHeightmapResolution = s.Int(grid, "heightmap_resolution", "/terrain/tile_grid", MaxHeightmapResolution);
+            }
+            var tiles = s.Arr(t, "tiles", "/terrain", 65536);
+            if (tiles == null) return;
+            for (int k = 0; k < tiles.Count; k++)
+            {
+                var e = tiles[k];
+                var p = $"/terrain/tiles/{k}";
+                var index = s.Field(e, "index", p, JTokenType.Array) as JArray;
+                var hm = s.Field(e, "heightmap", p, JTokenType.Object);
+                var info = new TileInfo
+                {
+                    I = index != null && index.Count == 2 ? (int)(double)index[0] : -1,
+                    J = index != null && index.Count == 2 ? (int)(double)index[1] : -1,
+                    Position = s.Vec(e, "position", p, 3),
+                    HeightmapPath = hm != null ? s.Path(hm, "path", p + "/heightmap") : null,
+                    HeightmapResolution = hm != null ? s.Int(hm, "resolution", p + "/heightmap", MaxHeightmapResolution) : 0,
+                };
+                var maps = s.Arr(e, "splatmaps", p, 8);
+                if (maps != null)
+                    for (int q = 0; q < maps.Count; q++) info.SplatmapPaths.Add(s.Path(maps[q], "path", $"{p}/splatmaps/{q}"));
+                var details = s.Arr(e, "details", p, 64);
+                if (details != null)
+                    for (int q = 0; q < details.Count; q++)
+                    {
+                        info.DetailNames.Add(s.Str(details[q], "name", $"{p}/details/{q}"));
+                        info.DetailPaths.Add(s.Path(details[q], "path", $"{p}/details/{q}"));
+                    }
+                b.Tiles.Add(info);
+            }
+        }
+
         // ------------------------------------------------------------------ files
 
         static IEnumerable<KeyValuePair<string, string>> Referenced(Bundle b, JObject m)
         {
-            yield return new KeyValuePair<string, string>(b.HeightmapPath, "/terrain/heightmap/path");
+            if (b.HeightmapPath != null) yield return new KeyValuePair<string, string>(b.HeightmapPath, "/terrain/heightmap/path");
+            for (int n = 0; n < b.Tiles.Count; n++)
+            {
+                var t = b.Tiles[n];
+                yield return new KeyValuePair<string, string>(t.HeightmapPath, $"/terrain/tiles/{n}/heightmap/path");
+                for (int k = 0; k < t.SplatmapPaths.Count; k++) yield return new KeyValuePair<string, string>(t.SplatmapPaths[k], $"/terrain/tiles/{n}/splatmaps/{k}/path");
+                for (int k = 0; k < t.DetailPaths.Count; k++) yield return new KeyValuePair<string, string>(t.DetailPaths[k], $"/terrain/tiles/{n}/details/{k}/path");
+            }
             for (int k = 0; k < b.HeightmapCopies.Count; k++)
                 yield return new KeyValuePair<string, string>(b.HeightmapCopies[k].Path, $"/terrain/heightmap_copies/{k}/path");
             for (int k = 0; k < b.SplatmapPaths.Count; k++) yield return new KeyValuePair<string, string>(b.SplatmapPaths[k], $"/terrain/splatmaps/{k}/path");
@@ -375,7 +431,7 @@ namespace Sketch2Scene.Core
             }
             for (int k = 0; k < b.Details.Count; k++)
             {
-                yield return new KeyValuePair<string, string>(b.Details[k].DensityPath, $"/details/{k}/density/path");
+                if (b.Details[k].DensityPath != null) yield return new KeyValuePair<string, string>(b.Details[k].DensityPath, $"/details/{k}/density/path");
                 if (b.Details[k].Texture != null) yield return new KeyValuePair<string, string>(b.Details[k].Texture, $"/details/{k}/texture");
             }
             for (int k = 0; k < b.Assets.Count; k++) yield return new KeyValuePair<string, string>(b.Assets[k].Path, $"/assets/{k}/path");
@@ -559,34 +615,49 @@ namespace Sketch2Scene.Core
                 ctx.Add(ErrorCodes.SplatResolution, $"alphamap resolution {a} is not a power of two in 16..4096", "manifest.json", "/terrain/alphamap_resolution");
                 return;
             }
-            int expected = (b.Layers.Count + 3) / 4;
-            if (b.SplatmapPaths.Count != expected)
+            CheckSplatSet(ctx, b.SplatmapPaths, a, b.Layers.Count, "/terrain/splatmaps");
+        }
+
+        /// <summary>
+        /// One terrain's splat set, as rules.py's check_splatmaps: ceil(L/4) maps, each an
+        /// A x A 8-bit RGBA PNG, no weight in a channel without a layer, weights summing to
+        /// 255. The weights [z row, x column, layer] (row 0 = south) when every check passed, else null.
+        /// </summary>
+        static byte[,,] CheckSplatSet(Ctx ctx, List<string> paths, int a, int nLayers, string pointer)
+        {
+            int expected = (nLayers + 3) / 4;
+            if (paths.Count != expected)
             {
-                ctx.Add(ErrorCodes.SplatCount, $"{b.SplatmapPaths.Count} splatmaps for {b.Layers.Count} layers, expected {expected}", "manifest.json", "/terrain/splatmaps");
-                return;
+                ctx.Add(ErrorCodes.SplatCount, $"{paths.Count} splatmaps for {nLayers} layers, expected {expected}", "manifest.json", pointer);
+                return null;
             }
             var total = new int[(long)a * a];
-            for (int k = 0; k < b.SplatmapPaths.Count; k++)
+            var weights = new byte[a, a, nLayers];
+            for (int k = 0; k < paths.Count; k++)
             {
-                var rel = b.SplatmapPaths[k];
+                var rel = paths[k];
                 var data = ctx.Get(rel);
-                if (data == null) return;
+                if (data == null) return null;
                 int w, h, depth, color, interlace;
                 try { Png.ReadHeader(data, out w, out h, out depth, out color, out interlace); }
-                catch (InvalidDataException ex) { ctx.Add(ErrorCodes.SplatUnreadable, "not a readable PNG: " + ex.Message, rel); return; }
-                if (w != a || h != a) { ctx.Add(ErrorCodes.SplatResolution, $"splatmap is {w}x{h}, expected {a}x{a}", rel); return; }
-                if (color != 6 || depth != 8) { ctx.Add(ErrorCodes.SplatMode, $"splatmap is not 8-bit RGBA (color type {color}, depth {depth})", rel); return; }
+                catch (InvalidDataException ex) { ctx.Add(ErrorCodes.SplatUnreadable, "not a readable PNG: " + ex.Message, rel); return null; }
+                if (w != a || h != a) { ctx.Add(ErrorCodes.SplatResolution, $"splatmap is {w}x{h}, expected {a}x{a}", rel); return null; }
+                if (color != 6 || depth != 8) { ctx.Add(ErrorCodes.SplatMode, $"splatmap is not 8-bit RGBA (color type {color}, depth {depth})", rel); return null; }
                 PngImage png;
                 try { png = Png.Decode(data, (long)a * a); }
-                catch (Exception ex) when (ex is InvalidDataException || ex is IOException) { ctx.Add(ErrorCodes.SplatUnreadable, "PNG pixel data is corrupt: " + ex.Message, rel); return; }
-                int used = Math.Min(4, b.Layers.Count - 4 * k);
+                catch (Exception ex) when (ex is InvalidDataException || ex is IOException) { ctx.Add(ErrorCodes.SplatUnreadable, "PNG pixel data is corrupt: " + ex.Message, rel); return null; }
+                int used = Math.Min(4, nLayers - 4 * k);
                 bool reported = false;
                 for (long i = 0; i < total.LongLength; i++)
                 {
                     for (int c = 0; c < 4; c++)
                     {
                         int v = png.Pixels[i * 4 + c];
-                        if (c < used) total[i] += v;
+                        if (c < used)
+                        {
+                            total[i] += v;
+                            weights[a - 1 - i / a, i % a, 4 * k + c] = (byte)v; // PNG top row = north
+                        }
                         else if (v != 0 && !reported)
                         {
                             ctx.Add(ErrorCodes.SplatUnusedChannel, $"a channel with no layer carries weight at pixel ({i % a}, {i / a})", rel, $"pixel ({i % a}, {i / a})");
@@ -599,8 +670,12 @@ namespace Sketch2Scene.Core
             for (long i = 0; i < total.LongLength; i++)
                 if (total[i] != 255) { bad++; if (first < 0) first = i; }
             if (bad > 0)
+            {
                 ctx.Add(ErrorCodes.SplatSum, $"splat weights do not sum to 255 at {bad} texels; first at pixel ({first % a}, {first / a}) with {total[first]}",
-                        b.SplatmapPaths[0], $"pixel ({first % a}, {first / a})");
+                        paths[0], $"pixel ({first % a}, {first / a})");
+                return null;
+            }
+            return weights;
         }
 
         /// <summary>
@@ -678,27 +753,33 @@ namespace Sketch2Scene.Core
                 if (!names.Add(d.Name.ToLowerInvariant()))
                     ctx.Add(ErrorCodes.DuplicateId, $"detail name '{d.Name}' used twice (names are compared without case)", "manifest.json", $"/details/{k}/name");
                 if (d.Asset != null && !assets.Contains(d.Asset)) ctx.Add(ErrorCodes.UnresolvedReference, $"detail asset '{d.Asset}' refers to no asset", "manifest.json", $"/details/{k}/asset");
-                var data = ctx.Get(d.DensityPath);
-                if (data == null) continue;
-                try
+                if (d.DensityPath != null) CheckDensity(ctx, d.DensityPath, d.Resolution, d.MaxPerCell); // a world's maps: CheckWorld
+            }
+        }
+
+        /// <summary>A detail density map: resolution^2 8-bit gray PNG, values at most max_per_cell.</summary>
+        static void CheckDensity(Ctx ctx, string rel, int resolution, int maxPerCell)
+        {
+            var data = ctx.Get(rel);
+            if (data == null) return;
+            try
+            {
+                var png = Png.Decode(data, (long)resolution * resolution);
+                if (png.Width != resolution || png.Height != resolution || png.Channels != 1)
                 {
-                    var png = Png.Decode(data, (long)d.Resolution * d.Resolution);
-                    if (png.Width != d.Resolution || png.Height != d.Resolution || png.Channels != 1)
+                    ctx.Add(ErrorCodes.DetailDensity, $"density map is {png.Width}x{png.Height}x{png.Channels}, expected {resolution}x{resolution} gray", rel);
+                    return;
+                }
+                for (long i = 0; i < png.Pixels.LongLength; i++)
+                    if (png.Pixels[i] > maxPerCell)
                     {
-                        ctx.Add(ErrorCodes.DetailDensity, $"density map is {png.Width}x{png.Height}x{png.Channels}, expected {d.Resolution}x{d.Resolution} gray", d.DensityPath);
-                        continue;
+                        ctx.Add(ErrorCodes.DetailDensity, $"density {png.Pixels[i]} exceeds max_per_cell {maxPerCell}", rel, $"pixel ({i % resolution}, {i / resolution})");
+                        break;
                     }
-                    for (long i = 0; i < png.Pixels.LongLength; i++)
-                        if (png.Pixels[i] > d.MaxPerCell)
-                        {
-                            ctx.Add(ErrorCodes.DetailDensity, $"density {png.Pixels[i]} exceeds max_per_cell {d.MaxPerCell}", d.DensityPath, $"pixel ({i % d.Resolution}, {i / d.Resolution})");
-                            break;
-                        }
-                }
-                catch (InvalidDataException ex)
-                {
-                    ctx.Add(ErrorCodes.DetailDensity, "density map is not a readable PNG: " + ex.Message, d.DensityPath);
-                }
+            }
+            catch (InvalidDataException ex)
+            {
+                ctx.Add(ErrorCodes.DetailDensity, "density map is not a readable PNG: " + ex.Message, rel);
             }
         }
 
@@ -757,6 +838,12 @@ namespace Sketch2Scene.Core
             var doc = StrictJson.Parse(data, rel, ErrorCodes.ManifestNotJson, ctx.Problems);
             if (doc == null) return;
             if (SchemaProblems(PlacementsSchema.Value, doc, rel, PlacementsSchemaCode, ctx.Problems)) return;
+            var want = b.IsWorld ? WorldPlacementsFormat : PlacementsFormat;
+            if ((string)doc["format"] != want)
+            {
+                ctx.Add(ErrorCodes.UnsupportedFormat, $"placements format '{(string)doc["format"]}' does not match the bundle's, expected '{want}'", rel, "/format");
+                return;
+            }
             var s = new Shape(ctx, rel);
             var assets = new HashSet<string>(b.Assets.Select(x => x.Id));
             var protos = new HashSet<string>(b.TreePrototypes.Select(x => x.Id));
@@ -780,6 +867,7 @@ namespace Sketch2Scene.Core
                     if (info.Id != null && !ids.Add(info.Id)) ctx.Add(ErrorCodes.DuplicateId, $"prefab id '{info.Id}' used twice", rel, ptr + "/id");
                     if (info.Asset != null && !assets.Contains(info.Asset)) ctx.Add(ErrorCodes.UnresolvedReference, $"prefab asset '{info.Asset}' refers to no asset", rel, ptr + "/asset");
                     Pose(ctx, b, rel, ptr, info.Position, info.Rotation, info.Scale, 0f);
+                    if (b.IsWorld) info.Tile = TileAssignment(ctx, b, rel, ptr, info.Position, p["tile"] as JArray);
                     b.Prefabs.Add(info);
                 }
             if (trees != null)
@@ -795,6 +883,7 @@ namespace Sketch2Scene.Core
                     };
                     if (info.Prototype != null && !protos.Contains(info.Prototype)) ctx.Add(ErrorCodes.UnresolvedReference, $"tree prototype '{info.Prototype}' refers to no prototype", rel, ptr + "/prototype");
                     Pose(ctx, b, rel, ptr, info.Position, null, new[] { info.WidthScale, info.HeightScale, info.WidthScale }, info.RotationRad);
+                    if (b.IsWorld) info.Tile = TileAssignment(ctx, b, rel, ptr, info.Position, t["tile"] as JArray);
                     b.Trees.Add(info);
                 }
         }

@@ -11,8 +11,46 @@ namespace Sketch2Scene.Core
     /// </summary>
     public static class BundleSummary
     {
+        /// <summary>
+        /// A tiled world's summary, as summary.py's world_summary: the grid and, per tile
+        /// (j-major), its heights and splat checksums, detail sums, and which trees (their
+        /// indices in placements.json) and prefabs (ids) it holds.
+        /// </summary>
+        public static Dictionary<string, object> OfWorld(Bundle b)
+        {
+            var tiles = new List<Dictionary<string, object>>();
+            foreach (var t in b.Tiles)
+            {
+                var view = b.Tile(t);
+                var one = Of(view);
+                tiles.Add(new Dictionary<string, object>
+                {
+                    ["index"] = new[] { t.I, t.J },
+                    ["heights_sha256"] = one["heights_sha256"],
+                    ["splat_sha256"] = one["splat_sha256"],
+                    ["details"] = one["details"],
+                    ["trees"] = Enumerable.Range(0, b.Trees.Count).Where(k => b.Trees[k].Tile[0] == t.I && b.Trees[k].Tile[1] == t.J).ToList(),
+                    ["prefabs"] = b.Prefabs.Where(p => p.Tile[0] == t.I && p.Tile[1] == t.J).Select(p => p.Id).ToList(),
+                });
+            }
+            return new Dictionary<string, object>
+            {
+                ["format"] = b.Format,
+                ["generator"] = b.GeneratorName + " " + b.GeneratorVersion,
+                ["tile_count"] = b.TileCount,
+                ["heightmap_resolution"] = b.TileHeightmapResolution,
+                ["alphamap_resolution"] = b.AlphamapResolution,
+                ["layers"] = b.Layers.Count,
+                ["trees"] = b.Trees.Count,
+                ["prefabs"] = b.Prefabs.Count,
+                ["water_bodies"] = b.Water.Count,
+                ["tiles"] = tiles,
+            };
+        }
+
         public static Dictionary<string, object> Of(Bundle b)
         {
+            if (b.IsWorld) return OfWorld(b);
             var codes = b.ReadHeightCodes();
             var raw = new byte[codes.Length * 2];
             for (int i = 0; i < codes.Length; i++) { raw[2 * i] = (byte)codes[i]; raw[2 * i + 1] = (byte)(codes[i] >> 8); }
