@@ -112,7 +112,22 @@ def bundles(tmp_path_factory, small_scene) -> Path:
     write_bundle(example_bundle(seed=6, n_layers=3), root / "island_y" / "island")
     write_bundle(_big_water(), root / "bigwater")
     assert main(["compile", str(small_scene), "-o", str(root / "compiled"), "--quiet"]) == 0
+    _write_worlds(root)
     return root
+
+
+def _write_worlds(root: Path) -> None:
+    """A 2 x 2 world, and the same world with one tile's interior heights changed
+    (edges kept, so it is still a valid world)."""
+    from sketch2scene.bundle import tiles as T
+
+    spec, tiles = T.split_bundle(example_bundle(seed=8, n_layers=2, n_trees=24, n_prefabs=2), (2, 2))
+    for name in ("world", "world_tile_changed"):
+        if name == "world_tile_changed":
+            tiles[3].heights = tiles[3].heights.copy()
+            tiles[3].heights[1:-1, 1:-1] = 65535 - tiles[3].heights[1:-1, 1:-1]
+        build = T.open_build(root / name)
+        T.write_world(build, spec, [T.write_tile(build, spec, t) for t in tiles], target=root / name)
 
 
 @pytest.fixture(scope="module")
@@ -156,6 +171,11 @@ EXPECTED = [
     "ImportBehaviourTests.OneUndoRestoresThePreviousImportWhole",
     "ImportBehaviourTests.UndoingAFirstImportRemovesItsObjects",
     "ImportBehaviourTests.MenuPathsHaveNoStraySubmenus",
+    "WorldImportTests.AWorldBecomesATerrainGroupWithOneTerrainPerTile",
+    "WorldImportTests.NeighboursAreWiredLeftTopRightBottomWithTopNorth",
+    "WorldImportTests.SharedEdgesHaveEqualHeightsInNeighbouringTerrains",
+    "WorldImportTests.AReimportRebuildsOnlyTheTileWhoseFilesChanged",
+    "WorldImportTests.AWorldAfterASingleTerrainInTheSameFolderReplacesItsTerrain",
     "TerrainDataTests.HeightsAndAlphamapsKeepTheBundleAxisOrder",
     "PolygonTests.ConvexOutlineOfTheValidatorsMaximumSize",
     "PolygonTests.ConcaveOutlinesInEitherOrientation",

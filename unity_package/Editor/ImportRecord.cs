@@ -20,6 +20,8 @@ namespace Sketch2Scene.Editor
         public string BundleKey;
         public readonly SortedSet<string> Assets = new SortedSet<string>(StringComparer.Ordinal);
         public readonly SortedSet<string> Folders = new SortedSet<string>(StringComparer.Ordinal);
+        /// <summary>A world's tiles ("I_J") and the key (WorldTiles.TileKey) their TerrainData was built from.</summary>
+        public readonly SortedDictionary<string, string> Tiles = new SortedDictionary<string, string>(StringComparer.Ordinal);
 
         public static string PathIn(string assetFolder) => assetFolder + "/" + FileName;
 
@@ -48,6 +50,7 @@ namespace Sketch2Scene.Editor
                 var record = new ImportRecord { BundleKey = (string)doc["bundle_key"] };
                 foreach (var a in (JArray)doc["assets"] ?? new JArray()) record.Assets.Add((string)a);
                 foreach (var f in (JArray)doc["folders"] ?? new JArray()) record.Folders.Add((string)f);
+                foreach (var t in ((JObject)doc["tiles"] ?? new JObject()).Properties()) record.Tiles[t.Name] = (string)t.Value;
                 return record;
             }
             catch (Exception)
@@ -64,6 +67,7 @@ namespace Sketch2Scene.Editor
                 ["assets"] = new JArray(Assets.ToArray()),
                 ["folders"] = new JArray(Folders.ToArray()),
             };
+            if (Tiles.Count > 0) doc["tiles"] = new JObject(Tiles.Select(kv => new JProperty(kv.Key, kv.Value)));
             File.WriteAllText(Path.GetFullPath(PathIn(assetFolder)), doc.ToString() + "\n");
         }
     }

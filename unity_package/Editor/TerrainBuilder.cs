@@ -20,6 +20,14 @@ namespace Sketch2Scene.Editor
     /// assets in place (the same objects, so references survive), deletes what the last
     /// import there wrote and this one does not (ImportRecord), and reuses the scene root
     /// of the bundle the folder held. Every scene and terrain change is one undo group.
+    ///
+    /// A tiled world (format 1.1) becomes a terrain group: under the root's "Terrain",
+    /// one Terrain "Tile_I_J" per tile with its own TerrainData (tiles/I_J/TerrainData.asset,
+    /// the tile's size and heights, its alphamaps, trees and details), the same
+    /// TerrainLayer and prototype assets for all tiles, one groupingID, allowAutoConnect,
+    /// and SetNeighbors wired. A re-import rebuilds only the TerrainData of the tiles
+    /// whose key (ImportRecord.Tiles: the tile's record and trees, the world's shared
+    /// settings) changed.
     /// </summary>
     public static class TerrainBuilder
     {
@@ -36,6 +44,16 @@ namespace Sketch2Scene.Editor
             public RenderPipelineKind Pipeline;
             public ImportRecord Record;
             public Dictionary<string, GameObject> Models;
+        }
+
+        /// <summary>What every terrain of the import shares: layers and prototypes, built once.</summary>
+        sealed class Shared
+        {
+            public TerrainLayer[] Layers;
+            public TreePrototype[] TreePrototypes;
+            public Dictionary<string, int> TreeIndex;
+            public List<DetailInfo> Details; // those kept (a mesh detail whose model failed is left out)
+            public DetailPrototype[] DetailPrototypes;
         }
 
         public static GameObject Import(string bundleRoot, string assetFolder, Action<string, float> progress = null)
@@ -63,26 +81,32 @@ namespace Sketch2Scene.Editor
                 foreach (var kv in ctx.Models.Where(kv => kv.Value == null))
                     Debug.LogError($"{ErrorCodes.AssetNotGlb}: glTFast did not import asset '{kv.Key}'");
 
-                progress("Heightmap", 0.2f);
-                var data = TerrainDataAsset(ctx);
-                data.heightmapResolution = bundle.HeightmapResolution; // before size: it keeps the scale, not the size
-                data.size = new Vector3(bundle.Size[0], bundle.Size[1], bundle.Size[2]);
-                data.SetHeights(0, 0, bundle.ReadHeights());
-
-                progress("Terrain layers", 0.3f);
-                var layers = bundle.Layers.Select((l, k) => BuildLayer(ctx, l, k)).ToArray();
-                data.alphamapResolution = bundle.AlphamapResolution;
-                data.terrainLayers = layers; // layers before SetAlphamaps: it takes one weight per layer
-                data.SetAlphamaps(0, 0, bundle.ReadAlphamaps());
-
-                progress("Trees", 0.5f);
-                BuildTrees(ctx, data);
-                progress("Details", 0.6f);
-                BuildDetails(ctx, data);
-                EditorUtility.SetDirty(data);
-
-                progress("Scene objects", 0.75f);
-                var root = BuildScene(ctx, data, previous);
+                GameObject root;
+                if (bundle.IsWorld)
+                {
+                    progress("Terrain layers", 0.2f);
+                    var shared = BuildShared(ctx);
+                    var datas = new Dictionary<TileInfo, TerrainData>();
+                    for (int n = 0; n < bundle.Tiles.Count; n++)
+                    {
+                        var tile = bundle.Tiles[n];
+                        progress($"Tile {tile.I}, {tile.J}", 0.25f + 0.5f * n / bundle.Tiles.Count);
+                        datas[tile] = BuildTile(ctx, tile, shared, previous);
+                    }
+                    progress("Scene objects", 0.75f);
+                    root = BuildWorldScene(ctx, datas, previous);
+                }
+                else
+                {
+                    progress("Heightmap", 0.2f);
+                    var data = TerrainDataAsset(ctx, "TerrainData.asset");
+                    progress("Terrain layers", 0.3f);
+                    var shared = BuildShared(ctx);
+                    progress("Trees and details", 0.5f);
+                    FillTerrainData(data, bundle, shared);
+                    progress("Scene objects", 0.75f);
+                    root = BuildScene(ctx, data, previous);
+                }
                 progress("Water", 0.85f);
                 var waterRoot = ReplaceChild(root, "Water");
                 foreach (var w in bundle.Water) BuildWater(ctx, w, waterRoot);
@@ -179,14 +203,70 @@ namespace Sketch2Scene.Editor
 
         // ------------------------------------------------------------------ terrain
 
-        static TerrainData TerrainDataAsset(Ctx ctx)
+        static TerrainData TerrainDataAsset(Ctx ctx, string rel)
         {
             // Created (as Unity's Terrain menu does) before layers are set, so its alphamap
             // textures are saved inside it.
-            var data = NativeAsset(ctx, "TerrainData.asset", () => new TerrainData());
+            var data = NativeAsset(ctx, rel, () => new TerrainData());
             // Unity's terrain tools record the alphamap textures with the data: the splat
             // weights live in those textures, not in the TerrainData's own state.
             Undo.RegisterCompleteObjectUndo(new Object[] { data }.Concat(data.alphamapTextures).ToArray(), UndoName);
+            return data;
+        }
+
+        /// <summary>The layers, tree prototypes and detail prototypes every terrain of the import uses.</summary>
+        static Shared BuildShared(Ctx ctx)
+        {
+            var b = ctx.Bundle;
+            var shared = new Shared { Layers = b.Layers.Select((l, k) => BuildLayer(ctx, l, k)).ToArray(), TreeIndex = new Dictionary<string, int>() };
+            var protos = new List<TreePrototype>();
+            foreach (var p in b.TreePrototypes)
+            {
+                // A model glTFast did not import was logged (AssetNotGlb); its trees are left out.
+                if (!ctx.Models.TryGetValue(p.Asset, out var model) || model == null) continue;
+                shared.TreeIndex[p.Id] = protos.Count;
+                protos.Add(new TreePrototype { prefab = TreePrefab(ctx, model, $"trees/{p.Id}.prefab"), bendFactor = p.BendFactor });
+            }
+            shared.TreePrototypes = protos.ToArray();
+            // A mesh detail whose model glTFast did not import was logged (AssetNotGlb) and is left out.
+            shared.Details = b.Details.Where(d => d.RenderMode != "mesh" || (ctx.Models.TryGetValue(d.Asset, out var m) && m != null)).ToList();
+            shared.DetailPrototypes = shared.Details.Select(d => BuildDetail(ctx, d, b.Details.IndexOf(d))).ToArray();
+            return shared;
+        }
+
+        /// <summary>One terrain's data from a one-terrain bundle (the bundle itself, or a world tile's view).</summary>
+        static void FillTerrainData(TerrainData data, Bundle b, Shared shared)
+        {
+            data.heightmapResolution = b.HeightmapResolution; // before size: it keeps the scale, not the size
+            data.size = new Vector3(b.Size[0], b.Size[1], b.Size[2]);
+            data.SetHeights(0, 0, b.ReadHeights());
+            data.alphamapResolution = b.AlphamapResolution;
+            data.terrainLayers = shared.Layers; // layers before SetAlphamaps: it takes one weight per layer
+            data.SetAlphamaps(0, 0, b.ReadAlphamaps());
+            SetTrees(data, b, shared);
+            SetDetails(data, b, shared);
+            EditorUtility.SetDirty(data);
+        }
+
+        /// <summary>
+        /// World tile `tile`'s TerrainData (tiles/I_J/TerrainData.asset): filled from the
+        /// tile's files, or, when the previous import into this folder recorded the same
+        /// tile key and the asset is there, left as it is.
+        /// </summary>
+        static TerrainData BuildTile(Ctx ctx, TileInfo tile, Shared shared, ImportRecord previous)
+        {
+            var rel = $"tiles/{tile.I}_{tile.J}/TerrainData.asset";
+            var key = WorldTiles.TileKey(ctx.Bundle, tile);
+            ctx.Record.Tiles[$"{tile.I}_{tile.J}"] = key;
+            var existing = AssetDatabase.LoadAssetAtPath<TerrainData>(Target(ctx, rel));
+            if (existing != null && previous != null && previous.Tiles.TryGetValue($"{tile.I}_{tile.J}", out var before) && before == key)
+            {
+                ctx.Record.Assets.Add(Target(ctx, rel));
+                EnsureFolder(FolderOf(Target(ctx, rel)), ctx);
+                return existing;
+            }
+            var data = TerrainDataAsset(ctx, rel);
+            FillTerrainData(data, ctx.Bundle.Tile(tile), shared);
             return data;
         }
 
@@ -218,22 +298,13 @@ namespace Sketch2Scene.Editor
 
         // ------------------------------------------------------------------ trees
 
-        static void BuildTrees(Ctx ctx, TerrainData data)
+        static void SetTrees(TerrainData data, Bundle b, Shared shared)
         {
-            var b = ctx.Bundle;
-            var protoIndex = new Dictionary<string, int>();
-            var protos = new List<TreePrototype>();
-            foreach (var p in b.TreePrototypes)
-            {
-                // A model glTFast did not import was logged (AssetNotGlb); its trees are left out.
-                if (!ctx.Models.TryGetValue(p.Asset, out var model) || model == null) continue;
-                protoIndex[p.Id] = protos.Count;
-                protos.Add(new TreePrototype { prefab = TreePrefab(ctx, model, $"trees/{p.Id}.prefab"), bendFactor = p.BendFactor });
-            }
-            data.treePrototypes = protos.ToArray();
+            var protoIndex = shared.TreeIndex;
+            data.treePrototypes = shared.TreePrototypes;
             data.SetTreeInstances(b.Trees.Where(t => protoIndex.ContainsKey(t.Prototype)).Select(t =>
             {
-                var n = b.NormalizedTreePosition(t);
+                var n = b.NormalizedTreePosition(t); // to this terrain (a world tile's own origin and size)
                 return new TreeInstance
                 {
                     position = new Vector3(n[0], n[1], n[2]),
@@ -278,10 +349,9 @@ namespace Sketch2Scene.Editor
 
         // ------------------------------------------------------------------ details
 
-        static void BuildDetails(Ctx ctx, TerrainData data)
+        static void SetDetails(TerrainData data, Bundle b, Shared shared)
         {
-            var details = ctx.Bundle.Details;
-            if (details.Count == 0)
+            if (b.Details.Count == 0)
             {
                 // Unity's Terrain menu defaults, and no layers: nothing of a previous import stays.
                 data.SetDetailResolution(1024, DetailMaps.PreferredPerPatch);
@@ -289,15 +359,14 @@ namespace Sketch2Scene.Editor
                 data.detailPrototypes = new DetailPrototype[0];
                 return;
             }
-            // A mesh detail whose model glTFast did not import was logged (AssetNotGlb) and is left out.
-            var kept = details.Where(d => d.RenderMode != "mesh" || (ctx.Models.TryGetValue(d.Asset, out var m) && m != null)).ToList();
+            var kept = shared.Details.Select(d => b.Details.First(x => x.Name == d.Name)).ToList(); // this terrain's maps
             // Each layer has its own resolution; the terrain has one.
             DetailMaps.Choose(kept.Select(d => d.Resolution), out int resolution, out int perPatch);
             data.SetDetailResolution(resolution, perPatch);
             data.SetDetailScatterMode(DetailScatterMode.InstanceCountMode); // the bundle's density semantics
-            data.detailPrototypes = kept.Select(d => BuildDetail(ctx, d, details.IndexOf(d))).ToArray();
+            data.detailPrototypes = shared.DetailPrototypes;
             for (int i = 0; i < kept.Count; i++)
-                data.SetDetailLayer(0, 0, i, DetailMaps.Resample(ctx.Bundle.ReadDetailLayer(kept[i]), resolution, kept[i].MaxPerCell));
+                data.SetDetailLayer(0, 0, i, DetailMaps.Resample(b.ReadDetailLayer(kept[i]), resolution, kept[i].MaxPerCell));
         }
 
         static DetailPrototype BuildDetail(Ctx ctx, DetailInfo d, int k)
@@ -392,6 +461,96 @@ namespace Sketch2Scene.Editor
         /// <summary>The scene root of this bundle (or of the bundle the folder held), with its terrain and prefabs.</summary>
         static GameObject BuildScene(Ctx ctx, TerrainData data, ImportRecord previous)
         {
+            var root = SceneRoot(ctx, previous);
+            var b = ctx.Bundle;
+            var terrainT = root.transform.Find("Terrain");
+            if (terrainT != null && terrainT.GetComponent<Terrain>() == null)
+            {
+                Undo.DestroyObjectImmediate(terrainT.gameObject); // a world's terrain group: this bundle is one terrain
+                terrainT = null;
+            }
+            PlaceTerrain(root.transform, terrainT, "Terrain", data, b.Position);
+            BuildPrefabs(ctx, root);
+            return root;
+        }
+
+        /// <summary>The world's scene: a group of one Terrain per tile, grouped and connected to its neighbours.</summary>
+        static GameObject BuildWorldScene(Ctx ctx, Dictionary<TileInfo, TerrainData> datas, ImportRecord previous)
+        {
+            var root = SceneRoot(ctx, previous);
+            var b = ctx.Bundle;
+            var groupT = root.transform.Find("Terrain");
+            if (groupT != null && groupT.GetComponent<Terrain>() != null)
+            {
+                Undo.DestroyObjectImmediate(groupT.gameObject); // a single terrain before: this bundle is a world
+                groupT = null;
+            }
+            if (groupT == null)
+            {
+                var group = new GameObject("Terrain");
+                group.transform.SetParent(root.transform, false);
+                Undo.RegisterCreatedObjectUndo(group, UndoName);
+                groupT = group.transform;
+            }
+            // The tiles of an earlier, larger grid go.
+            var names = new HashSet<string>(b.Tiles.Select(t => TileName(t.I, t.J)));
+            var children = Enumerable.Range(0, groupT.childCount).Select(groupT.GetChild).ToList();
+            foreach (var child in children)
+                if (!names.Contains(child.name)) Undo.DestroyObjectImmediate(child.gameObject);
+            int groupingId = WorldTiles.GroupingId(ctx.Record.BundleKey);
+            var terrains = new Dictionary<long, Terrain>();
+            foreach (var t in b.Tiles)
+            {
+                var terrain = PlaceTerrain(groupT, groupT.Find(TileName(t.I, t.J)), TileName(t.I, t.J), datas[t], t.Position);
+                terrain.groupingID = groupingId;
+                terrain.allowAutoConnect = true;
+                terrains[(long)t.J * 65536 + t.I] = terrain;
+            }
+            Func<int, int, Terrain> at = (i, j) => terrains.TryGetValue((long)j * 65536 + i, out var x) ? x : null;
+            foreach (var t in b.Tiles)
+            {
+                // Terrain.SetNeighbors(left, top, right, bottom): top is +Z (north), bottom -Z, as
+                // TerrainUtility.AutoConnect wires tiles (UnityCsReference Modules/Terrain/Public/TerrainUtility.cs).
+                at(t.I, t.J).SetNeighbors(at(t.I - 1, t.J), at(t.I, t.J + 1), at(t.I + 1, t.J), at(t.I, t.J - 1));
+            }
+            BuildPrefabs(ctx, root);
+            return root;
+        }
+
+        static string TileName(int i, int j) => $"Tile_{i}_{j}";
+
+        /// <summary>The Terrain object `name` under `parent` (the one at `existing`, or a new one), holding `data`, at `position`.</summary>
+        static Terrain PlaceTerrain(Transform parent, Transform existing, string name, TerrainData data, float[] position)
+        {
+            GameObject terrainGo;
+            if (existing == null)
+            {
+                terrainGo = Terrain.CreateTerrainGameObject(data);
+                terrainGo.name = name;
+                terrainGo.transform.SetParent(parent, false);
+                Undo.RegisterCreatedObjectUndo(terrainGo, UndoName);
+            }
+            else
+            {
+                terrainGo = existing.gameObject;
+                Undo.RecordObject(terrainGo.transform, UndoName);
+            }
+            terrainGo.transform.position = new Vector3(position[0], position[1], position[2]);
+            // Explicit null tests: in the Editor a missing component is a "fake null" that ?? keeps.
+            var terrain = terrainGo.GetComponent<Terrain>();
+            if (terrain == null) terrain = Undo.AddComponent<Terrain>(terrainGo);
+            Undo.RecordObject(terrain, UndoName);
+            terrain.terrainData = data;
+            var collider = terrainGo.GetComponent<TerrainCollider>();
+            if (collider == null) collider = Undo.AddComponent<TerrainCollider>(terrainGo);
+            Undo.RecordObject(collider, UndoName);
+            collider.terrainData = data;
+            return terrain;
+        }
+
+        /// <summary>The scene root of this bundle (or of the bundle the folder held), named for this bundle.</summary>
+        static GameObject SceneRoot(Ctx ctx, ImportRecord previous)
+        {
             var b = ctx.Bundle;
             var name = $"{RootPrefix}{Path.GetFileName(Path.GetFullPath(b.Root).TrimEnd(Path.DirectorySeparatorChar))} [{ctx.Record.BundleKey}]";
             var root = FindRoot(ctx.Record.BundleKey);
@@ -407,31 +566,12 @@ namespace Sketch2Scene.Editor
                 root.name = name;
             }
 
-            var terrainT = root.transform.Find("Terrain");
-            GameObject terrainGo;
-            if (terrainT == null)
-            {
-                terrainGo = Terrain.CreateTerrainGameObject(data);
-                terrainGo.name = "Terrain";
-                terrainGo.transform.SetParent(root.transform, false);
-                Undo.RegisterCreatedObjectUndo(terrainGo, UndoName);
-            }
-            else
-            {
-                terrainGo = terrainT.gameObject;
-                Undo.RecordObject(terrainGo.transform, UndoName);
-            }
-            terrainGo.transform.position = new Vector3(b.Position[0], b.Position[1], b.Position[2]);
-            // Explicit null tests: in the Editor a missing component is a "fake null" that ?? keeps.
-            var terrain = terrainGo.GetComponent<Terrain>();
-            if (terrain == null) terrain = Undo.AddComponent<Terrain>(terrainGo);
-            Undo.RecordObject(terrain, UndoName);
-            terrain.terrainData = data;
-            var collider = terrainGo.GetComponent<TerrainCollider>();
-            if (collider == null) collider = Undo.AddComponent<TerrainCollider>(terrainGo);
-            Undo.RecordObject(collider, UndoName);
-            collider.terrainData = data;
+            return root;
+        }
 
+        static void BuildPrefabs(Ctx ctx, GameObject root)
+        {
+            var b = ctx.Bundle;
             var prefabRoot = ReplaceChild(root, "Prefabs");
             foreach (var p in b.Prefabs)
             {
@@ -443,7 +583,6 @@ namespace Sketch2Scene.Editor
                 go.transform.rotation = new Quaternion(p.Rotation[0], p.Rotation[1], p.Rotation[2], p.Rotation[3]);
                 go.transform.localScale = new Vector3(p.Scale[0], p.Scale[1], p.Scale[2]);
             }
-            return root;
         }
 
         /// <summary>The scene root (active or not) of the bundle with `key`.</summary>

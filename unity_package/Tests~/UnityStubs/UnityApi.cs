@@ -919,6 +919,25 @@ namespace UnityEngine
         public TerrainData terrainData { get; set; } // Terrain.terrainData
         public float treeDistance { get; set; } = 5000f; // Terrain.treeDistance
         public float detailObjectDistance { get; set; } = 80f; // Terrain.detailObjectDistance
+        // Terrain.allowAutoConnect, Terrain.groupingID (Modules/Terrain/Public/Terrain.bindings.cs). Their
+        // defaults live in native code, not in the C# reference: the stub starts unconnected and
+        // ungrouped, so that a test sees the importer set both.
+        public bool allowAutoConnect { get; set; }
+        public int groupingID { get; set; }
+        // Terrain.leftNeighbor/topNeighbor/rightNeighbor/bottomNeighbor, set by SetNeighbors; top is +Z
+        // (north), bottom -Z: TerrainUtility.AutoConnect calls SetNeighbors(left (x-1), top (z+1),
+        // right (x+1), bottom (z-1)) (Modules/Terrain/Public/TerrainUtility.cs).
+        public Terrain leftNeighbor { get; private set; }
+        public Terrain topNeighbor { get; private set; }
+        public Terrain rightNeighbor { get; private set; }
+        public Terrain bottomNeighbor { get; private set; }
+        public void SetNeighbors(Terrain left, Terrain top, Terrain right, Terrain bottom) // Terrain.SetNeighbors(Terrain, Terrain, Terrain, Terrain)
+        {
+            leftNeighbor = left;
+            topNeighbor = top;
+            rightNeighbor = right;
+            bottomNeighbor = bottom;
+        }
         public static GameObject CreateTerrainGameObject(TerrainData assignTerrain) // Terrain.CreateTerrainGameObject(TerrainData)
         {
             var go = new GameObject("Terrain");
@@ -926,10 +945,16 @@ namespace UnityEngine
             go.AddComponent<TerrainCollider>().terrainData = assignTerrain;
             return go;
         }
-        internal override object CaptureState() => Tuple.Create(terrainData, treeDistance, detailObjectDistance);
-        internal override void RestoreState(object state) { var s = (Tuple<TerrainData, float, float>)state; terrainData = s.Item1; treeDistance = s.Item2; detailObjectDistance = s.Item3; }
+        internal override object CaptureState() => Tuple.Create(terrainData, treeDistance, detailObjectDistance, allowAutoConnect, groupingID,
+                                                                 new[] { leftNeighbor, topNeighbor, rightNeighbor, bottomNeighbor });
+        internal override void RestoreState(object state)
+        {
+            var s = (Tuple<TerrainData, float, float, bool, int, Terrain[]>)state;
+            terrainData = s.Item1; treeDistance = s.Item2; detailObjectDistance = s.Item3; allowAutoConnect = s.Item4; groupingID = s.Item5;
+            SetNeighbors(s.Item6[0], s.Item6[1], s.Item6[2], s.Item6[3]);
+        }
         internal override void CopyTo(Component copy, Dictionary<Object, Object> map) => RestoreStateOn((Terrain)copy);
-        void RestoreStateOn(Terrain t) { t.terrainData = terrainData; t.treeDistance = treeDistance; t.detailObjectDistance = detailObjectDistance; }
+        void RestoreStateOn(Terrain t) { t.terrainData = terrainData; t.treeDistance = treeDistance; t.detailObjectDistance = detailObjectDistance; t.allowAutoConnect = allowAutoConnect; t.groupingID = groupingID; }
     }
 
     public sealed class TerrainCollider : Component // UnityEngine.TerrainCollider
