@@ -644,7 +644,12 @@ def cmd_export_gltf(args) -> int:
         return _usage(f"-o must name a .glb file, got {args.output}")
     if args.terrain_lod < 0 or args.tile_quads < 1 or args.tile_quads > 254:
         return _usage("--terrain-lod must be >= 0 and --tile-quads in 1..254 (16-bit indices)")
-    bundle = read_bundle(Path(args.bundle))
+    from .bundle.tiles import is_world_folder, read_world
+
+    world = is_world_folder(Path(args.bundle))
+    if world and args.terrain3d:
+        return _usage("--terrain3d takes a single-terrain bundle; a tiled world exports as one glTF scene only")
+    bundle = read_world(Path(args.bundle)) if world else read_bundle(Path(args.bundle))
     counts = export_gltf(bundle, Path(args.output), GltfSceneOptions(tile_quads=args.tile_quads, terrain_lod=args.terrain_lod,
                                                                      gpu_instancing=not args.no_gpu_instancing))
     print(f"wrote {args.output}: " + ", ".join(f"{v} {k}" for k, v in counts.items()))
@@ -784,8 +789,8 @@ def build_parser() -> argparse.ArgumentParser:
     ue.add_argument("--size", type=int, help="Landscape size: 505, 1009, 2017, 4033 or 8129 (default: nearest the bundle's)")
     ue.set_defaults(func=cmd_export_unreal)
 
-    gl = sub.add_parser("export-gltf", help="export a bundle as one glTF 2.0 scene (.glb: Godot 4, Blender, three.js)")
-    gl.add_argument("bundle", help="bundle folder")
+    gl = sub.add_parser("export-gltf", help="export a bundle or a tiled world as one glTF 2.0 scene (.glb: Godot 4, Blender, three.js)")
+    gl.add_argument("bundle", help="bundle or world folder")
     gl.add_argument("-o", "--output", required=True, help="the .glb to write")
     gl.add_argument("--tile-quads", type=int, default=128, help="terrain tile size in quads (<= 254)")
     gl.add_argument("--terrain-lod", type=int, default=0, help="keep every 2^N-th heightmap sample")

@@ -7,7 +7,9 @@ glTF back into Unity. Node tree:
 
     Sketch2Scene
       Terrain      tile_R_C: meshes of (tile_quads + 1)^2 vertices, one material with
-                   the baked splat albedo (the USD export's bake), UVs over the terrain
+                   the baked splat albedo (the USD export's bake), UVs over the terrain;
+                   a tiled world: Tile_I_J per tile, its meshes tile_I_J_R_C and its
+                   own baked material (edge normals from the neighbours' heights)
       Water        <id>: a mesh per water body, flat at its level, facing up
       Prefabs      <id>: translation / rotation / scale; one child node per asset part
       Trees        <prototype>_<part>: one node per prototype part, its instances in
@@ -30,7 +32,8 @@ from ..frame import unity_to_rh_faces, unity_to_rh_points, unity_to_rh_quat
 from ..geometry.heightgrid import grid_triangles, heightfield_normals
 from ..geometry.polygon import triangulate
 from ..geometry.srgb import srgb_to_linear
-from .usd import bake_albedo
+from ..bundle.tiles import World
+from .usd import bake_albedo, terrain_samples, tile_bundle, tile_margins
 from .common import replace_file
 
 INSTANCING = "EXT_mesh_gpu_instancing"
@@ -127,8 +130,44 @@ class _Doc:
         return b"".join(self.gltf.save_to_bytes())
 
 
-def build_gltf(bundle: Bundle, options: GltfSceneOptions | None = None) -> tuple[bytes, dict]:
-    """The scene as .glb bytes, and counts for reports."""
+def _terrain_meshes(d: _Doc, parent: int, bundle: Bundle, opts: GltfSceneOptions, counts: dict, prefix: str, margins) -> None:
+    """One terrain (a bundle's or a world tile's) under node `parent`: its baked albedo
+    material and meshes tile_{prefix}R_C; `margins` as for the USD export (the
+    neighbours' samples that the edge normals use)."""
+    t = bundle.terrain
+    x0, _, z0 = t.position_m
+    bake_px = int(min(opts.max_bake_px, max(64, math.ceil(max(t.size_m[0], t.size_m[2]) / opts.texel_m))))
+    tex = d.texture(d.image(png_bytes(bake_albedo(bundle, bake_px), "RGB")), repeat=False)
+    terrain_mat = d.material(f"TerrainBaked{'_' + prefix.rstrip('_') if prefix else ''}", roughness=0.9, texture=tex)
+    idx, xs, zs, grid, south, west = terrain_samples(t, opts.terrain_lod, margins)
+    n = len(idx)
+    u, v = (xs - x0) / t.size_m[0], 1.0 - (zs - z0) / t.size_m[2]  # image rows run north to south
+    q = opts.tile_quads
+    faces_of: dict[tuple[int, int], np.ndarray] = {}
+    for ti, r0 in enumerate(range(0, n - 1, q)):
+        for tj, c0 in enumerate(range(0, n - 1, q)):
+            rows, cols = slice(r0, min(r0 + q, n - 1) + 1), slice(c0, min(c0 + q, n - 1) + 1)
+            shape = (rows.stop - rows.start, cols.stop - cols.start)
+            g0, g1 = r0 + south, c0 + west  # the chunk's first sample in `grid`
+            pts = np.empty((*shape, 3))
+            pts[..., 0], pts[..., 1], pts[..., 2] = xs[None, cols], grid[g0: g0 + shape[0], g1: g1 + shape[1]], zs[rows, None]
+            uv = np.empty((*shape, 2))
+            uv[..., 0], uv[..., 1] = u[None, cols], v[rows, None]
+            if shape not in faces_of:
+                faces_of[shape] = unity_to_rh_faces(grid_triangles(*shape))  # facing up, then mirrored
+            mr, mc = slice(max(g0 - 1, 0), g0 + shape[0] + 1), slice(max(g1 - 1, 0), g1 + shape[1] + 1)
+            normals = heightfield_normals(grid[mr, mc], xs[1] - xs[0], zs[1] - zs[0])
+            normals = normals[g0 - mr.start: g0 - mr.start + shape[0], g1 - mc.start: g1 - mc.start + shape[1]]
+            name = f"tile_{prefix}{ti}_{tj}"
+            mesh = d.mesh(name, unity_to_rh_points(pts.reshape(-1, 3)), faces_of[shape], terrain_mat,
+                          unity_to_rh_points(normals.reshape(-1, 3)), uv.reshape(-1, 2))
+            d.node(name, parent, mesh=mesh)
+            counts["terrain_tiles"] += 1
+
+
+def build_gltf(bundle: Bundle | World, options: GltfSceneOptions | None = None) -> tuple[bytes, dict]:
+    """The scene as .glb bytes (of a bundle, or of a tiled world: one scene, a node
+    Terrain/Tile_I_J per tile), and counts for reports."""
     opts = options or GltfSceneOptions()
     d = _Doc()
     counts = {"terrain_tiles": 0, "water": 0, "prefabs": 0, "trees": 0, "asset_parts": 0}
@@ -137,41 +176,15 @@ def build_gltf(bundle: Bundle, options: GltfSceneOptions | None = None) -> tuple
     d.gltf.scene = 0
 
     # ------------------------------------------------------------------ terrain
-    t = bundle.terrain
-    x0, _, z0 = t.position_m
     terrain = d.node("Terrain", root)
-    bake_px = int(min(opts.max_bake_px, max(64, math.ceil(max(t.size_m[0], t.size_m[2]) / opts.texel_m))))
-    tex = d.texture(d.image(png_bytes(bake_albedo(bundle, bake_px), "RGB")), repeat=False)
-    terrain_mat = d.material("TerrainBaked", roughness=0.9, texture=tex)
-    r = t.heightmap_resolution
-    step = 2 ** opts.terrain_lod
-    idx = np.arange(0, r, step)
-    if idx[-1] != r - 1:
-        idx = np.append(idx, r - 1)
-    h = t.heights_m()[np.ix_(idx, idx)]
-    n = len(idx)
-    xs = x0 + idx / (r - 1) * t.size_m[0]
-    zs = z0 + idx / (r - 1) * t.size_m[2]
-    u, v = (xs - x0) / t.size_m[0], 1.0 - (zs - z0) / t.size_m[2]  # image rows run north to south
-    q = opts.tile_quads
-    faces_of: dict[tuple[int, int], np.ndarray] = {}
-    for ti, r0 in enumerate(range(0, n - 1, q)):
-        for tj, c0 in enumerate(range(0, n - 1, q)):
-            rows, cols = slice(r0, min(r0 + q, n - 1) + 1), slice(c0, min(c0 + q, n - 1) + 1)
-            shape = (rows.stop - rows.start, cols.stop - cols.start)
-            pts = np.empty((*shape, 3))
-            pts[..., 0], pts[..., 1], pts[..., 2] = xs[None, cols], h[rows, cols], zs[rows, None]
-            uv = np.empty((*shape, 2))
-            uv[..., 0], uv[..., 1] = u[None, cols], v[rows, None]
-            if shape not in faces_of:
-                faces_of[shape] = unity_to_rh_faces(grid_triangles(*shape))  # facing up, then mirrored
-            mr, mc = slice(max(r0 - 1, 0), rows.stop + 1), slice(max(c0 - 1, 0), cols.stop + 1)
-            normals = heightfield_normals(h[mr, mc], xs[1] - xs[0], zs[1] - zs[0])
-            normals = normals[r0 - mr.start : r0 - mr.start + shape[0], c0 - mc.start : c0 - mc.start + shape[1]]
-            mesh = d.mesh(f"tile_{ti}_{tj}", unity_to_rh_points(pts.reshape(-1, 3)), faces_of[shape], terrain_mat,
-                          unity_to_rh_points(normals.reshape(-1, 3)), uv.reshape(-1, 2))
-            d.node(f"tile_{ti}_{tj}", terrain, mesh=mesh)
-            counts["terrain_tiles"] += 1
+    if isinstance(bundle, World):
+        world, bundle = bundle, bundle.spec  # the shared parts below read the world's spec
+        for i, j in world.indices():
+            tile_node = d.node(f"Tile_{i}_{j}", terrain)
+            _terrain_meshes(d, tile_node, tile_bundle(world, i, j), opts, counts, f"{i}_{j}_",
+                            tile_margins(world, i, j, opts.terrain_lod))
+    else:
+        _terrain_meshes(d, terrain, bundle, opts, counts, "", None)
 
     # ------------------------------------------------------------------ water
     if bundle.water:
@@ -265,7 +278,7 @@ def water_glb(wb) -> bytes | None:
     return d.glb()
 
 
-def export_gltf(bundle: Bundle, out_path, options: GltfSceneOptions | None = None) -> dict:
+def export_gltf(bundle: Bundle | World, out_path, options: GltfSceneOptions | None = None) -> dict:
     """Write the .glb atomically; returns counts."""
     data, counts = build_gltf(bundle, options)
     replace_file(data, out_path)

@@ -191,25 +191,9 @@ def _terrain_part(stage, path: str, prefix: str, bundle: Bundle, opts: UsdOption
     masks = [write_texture(f"layer{k}_{layer.category}_mask{'_' + tag if tag else ''}.png", mask_pngs[k]) for k, layer in enumerate(t.layers)]
     stage.GetPrimAtPath(path).CreateAttribute("sketch2scene:layers:mask", Sdf.ValueTypeNames.AssetArray).Set(masks)
 
-    r = t.heightmap_resolution
-    step = min(2 ** opts.terrain_lod, r - 1)
-    idx = np.arange(0, r, step)
-    if idx[-1] != r - 1:
-        idx = np.append(idx, r - 1)
+    idx, xs, zs, grid, south, west = terrain_samples(t, opts.terrain_lod, margins)
     n = len(idx)
-    margins = margins or {}
-    # The heights with the neighbours' samples around them where the ground goes on;
-    # the terrain's own n x n samples start at (south, west).
-    south, west = int("south" in margins), int("west" in margins)
-    grid = np.zeros((n + south + int("north" in margins), n + west + int("east" in margins)))
-    grid[south: south + n, west: west + n] = t.heights_m()[np.ix_(idx, idx)]
-    for side, (rows, cols) in {"west": (slice(south, south + n), 0), "east": (slice(south, south + n), -1),
-                               "south": (0, slice(west, west + n)), "north": (-1, slice(west, west + n))}.items():
-        if side in margins:
-            grid[rows, cols] = margins[side]
     x0, _, z0 = t.position_m
-    xs = x0 + idx / (r - 1) * t.size_m[0]
-    zs = z0 + idx / (r - 1) * t.size_m[2]
     # The arrays USD stores (float32), built per tile from whole-grid rows and
     # columns: the same values as float64 arithmetic rounded once.
     st_x, st_z = (xs - x0) / t.size_m[0], (zs - z0) / t.size_m[2]
@@ -237,7 +221,32 @@ def _terrain_part(stage, path: str, prefix: str, bundle: Bundle, opts: UsdOption
             counts["terrain_tiles"] += 1
 
 
-def _tile_bundle(world: World, i: int, j: int) -> Bundle:
+def terrain_samples(t, lod: int, margins: dict[str, np.ndarray] | None = None):
+    """The terrain's heights at every 2^lod-th sample (and its last), with the
+    neighbours' samples around them where the ground goes on (see _terrain_part):
+    (idx (n,), xs (n,) and zs (n,) meters, grid (n + south + north, n + west + east)
+    meters, south, west) with the terrain's own n x n samples at grid[south:, west:]."""
+    r = t.heightmap_resolution
+    step = min(2 ** lod, r - 1)
+    idx = np.arange(0, r, step)
+    if idx[-1] != r - 1:
+        idx = np.append(idx, r - 1)
+    n = len(idx)
+    margins = margins or {}
+    south, west = int("south" in margins), int("west" in margins)
+    grid = np.zeros((n + south + int("north" in margins), n + west + int("east" in margins)))
+    grid[south: south + n, west: west + n] = t.heights_m()[np.ix_(idx, idx)]
+    for side, (rows, cols) in {"west": (slice(south, south + n), 0), "east": (slice(south, south + n), -1),
+                               "south": (0, slice(west, west + n)), "north": (-1, slice(west, west + n))}.items():
+        if side in margins:
+            grid[rows, cols] = margins[side]
+    x0, _, z0 = t.position_m
+    xs = x0 + idx / (r - 1) * t.size_m[0]
+    zs = z0 + idx / (r - 1) * t.size_m[2]
+    return idx, xs, zs, grid, south, west
+
+
+def tile_bundle(world: World, i: int, j: int) -> Bundle:
     """World tile (i, j) as a one-terrain model for the terrain writer: its position and
     extent, the world's height range, and the layers' texture offsets moved by the
     tile's origin so that the baked textures run on across tile edges."""
@@ -253,7 +262,7 @@ def _tile_bundle(world: World, i: int, j: int) -> Bundle:
     return Bundle(terrain=terrain, generator_version=spec.generator_version, blobs=spec.blobs)
 
 
-def _tile_margins(world: World, i: int, j: int, lod: int) -> dict[str, np.ndarray]:
+def tile_margins(world: World, i: int, j: int, lod: int) -> dict[str, np.ndarray]:
     """The neighbours' height samples one LOD step beyond each shared edge of tile
     (i, j), in meters (see _terrain_part); one neighbour is read at a time."""
     n, m = world.tile_count
@@ -335,8 +344,8 @@ def export_usd(bundle: Bundle | World, out_path: Path, options: UsdOptions | Non
                 tile_xf = UsdGeom.Xform.Define(stage, path)
                 Usd.ModelAPI(tile_xf.GetPrim()).SetKind(Kind.Tokens.component)
                 tile_xf.GetPrim().CreateAttribute("sketch2scene:tile:index", Sdf.ValueTypeNames.Int2).Set(Gf.Vec2i(i, j))
-                _terrain_part(stage, path, f"{i}_{j}_", _tile_bundle(bundle, i, j), opts, write_texture, counts,
-                              margins=_tile_margins(bundle, i, j, opts.terrain_lod))
+                _terrain_part(stage, path, f"{i}_{j}_", tile_bundle(bundle, i, j), opts, write_texture, counts,
+                              margins=tile_margins(bundle, i, j, opts.terrain_lod))
                 counts["world_tiles"] = counts.get("world_tiles", 0) + 1
 
         # ---------------------------------------------------------------- water
