@@ -203,3 +203,20 @@ def test_resume_on_the_command_line_reports_the_reused_tiles(sketch_png, planned
     got = json.loads(timings.read_text())
     assert got["reused"] == [[0, 0]] and len(got["computed"]) == GRID[0] * GRID[1] - 1
     assert _files(out) == _files(world2)
+
+
+def test_batch_sends_one_task_per_input_to_a_scheduler(sketch_png, small_scene, two_workers, tmp_path):
+    from sketch2scene.tiles.commands import batch
+
+    out = tmp_path / "out"
+    args = argparse.Namespace(inputs=[str(small_scene), str(sketch_png)], output=str(out), workers=None,
+                              scheduler=two_workers.address, resume=False, quiet=True)  # --scheduler tcp://...
+    sketch_opts = SketchOptions(view="top", terrain_size_m=30.0, grid_resolution=129, render_px=128, seed=0)
+    assert batch(args, sketch_opts, CompileOptions()) == 0
+    assert sorted(p.name for p in out.iterdir()) == sorted([small_scene.name, sketch_png.stem])
+    for bundle in out.iterdir():
+        assert _errors(bundle) == []
+    before = (out / sketch_png.stem / "manifest.json").stat().st_mtime_ns
+    args.resume = True
+    assert batch(args, sketch_opts, CompileOptions()) == 0  # nothing left to do: no task, no rewrite
+    assert (out / sketch_png.stem / "manifest.json").stat().st_mtime_ns == before
