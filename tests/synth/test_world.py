@@ -45,9 +45,9 @@ def test_fixed_seeds_give_the_recorded_scene_bytes(tmp_path, name):
 # assertion prints the new ones).
 COMPILED = (dict(size_px=224, grid_resolution=129, seed=3, n_buildings=3, n_trees=6), {
         "assets/pebble_b2ce7230.glb": "b2ce7230231e7950", "assets/tree_broadleaf_b4af3917.glb": "b4af3917c4cba408",
-        "build-report.json": "cc9dc2da5570a5f5", "details/flowers.png": "4454743b33249cb1",
+        "build-report.json": "53a772b14a534d77", "details/flowers.png": "4454743b33249cb1",
         "details/grass.png": "febd355b1a25566f", "details/pebbles.png": "92eee48c71723412",
-        "manifest.json": "ec2e6091eefafc4f", "placements.json": "9b78b655c464cc49",
+        "manifest.json": "39d0a60eb3ec0737", "placements.json": "9b78b655c464cc49",
         "previews/contact-sheet.png": "175e9d6f3c94ffd3", "previews/heightmap.png": "747ee538b9d0b838",
         "previews/placements.png": "7540af042c5491ff", "previews/render.png": "eab4e423f2667dde",
         "previews/splat.png": "fe7a1e2e59a20841", "terrain/heightmap.r16": "923dcdab2342254c",

@@ -195,3 +195,61 @@ def test_disparity_shift_from_two_water_bodies_at_different_levels():
     assert "water_plane" in calib.method
     assert calib.shift == pytest.approx(t_true, abs=1e-3 * np.ptp(disparity))
     assert calib.scale == pytest.approx(a_true, rel=0.005)
+
+
+def _cliff_tile_depth(cam, half_m: float, drop_m: float) -> np.ndarray:
+    """Depth (H, W) of a square tile [-half, half]^2: a plateau y = 0 on the camera's
+    side of a cliff through the tile's middle (u = 0, u along the camera's horizontal
+    forward direction), low ground y = -drop beyond it; NaN where a ray misses the
+    tile's top (or meets its side walls). Each ray intersected with the faces."""
+    rows, cols = np.mgrid[0:cam.height_px, 0:cam.width_px]
+    o = cam.unproject(cols.ravel(), rows.ravel(), np.zeros(rows.size))
+    f = cam.forward
+    h = cam.horizontal[[0, 2]] / np.linalg.norm(cam.horizontal[[0, 2]])
+
+    def at(t):
+        p = o + t[:, None] * f
+        return p, (np.abs(p[:, 0]) <= half_m) & (np.abs(p[:, 2]) <= half_m), p[:, [0, 2]] @ h
+
+    t_top = -o[:, 1] / f[1]
+    _, inside_top, u_top = at(t_top)
+    t_cliff = -(o[:, [0, 2]] @ h) / (f[[0, 2]] @ h)
+    p_cliff, inside_cliff, _ = at(t_cliff)
+    t_low = (-drop_m - o[:, 1]) / f[1]
+    _, inside_low, u_low = at(t_low)
+    on_cliff = inside_cliff & (p_cliff[:, 1] <= 0) & (p_cliff[:, 1] >= -drop_m)
+    depth = np.where(inside_top & (u_top < 0), t_top,
+                     np.where(on_cliff, t_cliff, np.where(inside_low & (u_low > 0) & (u_top >= 0), t_low, np.nan)))
+    # A ray that passes the tile's top plane before the tile meets its near side wall.
+    before = ~inside_top & (u_top < 0)
+    return np.where(before, np.nan, depth).reshape(rows.shape)
+
+
+@pytest.mark.parametrize("elevation_deg", [25.0, 45.0])
+def test_an_offset_on_an_occlusion_edge_is_pinned_by_the_tiles_middle(elevation_deg):
+    """The image-center ray grazes a cliff's crest through the tile's middle: its
+    pixels straddle a jump of tens of meters. The tile's corners, symmetric about
+    the center column, place its middle on the center ray: the offset comes from
+    them, to within the uncertainty the build report gives."""
+    from sketch2scene.geometry.camera import OrthoCamera
+
+    cam = OrthoCamera(np.radians(45.0), np.radians(elevation_deg), 1.0, (0.0, 0.0, 0.0), 190, 150)
+    true = _cliff_tile_depth(cam, 60.0, 12.0)
+    valid = np.isfinite(true)
+    assert not valid[:, 0].any() and not valid[:, -1].any() and not valid[-1].any()
+    stored = true - 37.0  # affine depth with a = 1, b = 37 m
+    metric, calib, warnings = calibrate_depth(cam, np.where(valid, stored, 0.0), valid, None, "affine",
+                                              given={"scale": 1.0})
+    # The center's pixels alone leave half the jump: several meters.
+    from sketch2scene.terrain.calibrate import center_offset_uncertainty_m
+
+    center_spread = center_offset_uncertainty_m(cam, np.where(valid, stored, np.nan), valid)
+    assert center_spread > 5.0
+    assert calib.offset_method == "tile_middle"
+    err = float(np.nanmedian(metric - true))
+    assert abs(err) <= calib.offset_sigma_m < 0.5 * center_spread, (err, calib.offset_sigma_m, center_spread)
+    # Still reported where it is above the warning level (1% of this small tile's depth range).
+    offset = [w for w in warnings if w.code == "S2S-W105" and "offset" in w.message]
+    range_m = float(np.nanmax(metric) - np.nanmin(metric))
+    assert bool(offset) == (calib.offset_sigma_m > 0.01 * range_m), warnings
+    assert all(w.actual == pytest.approx(calib.offset_sigma_m, rel=1e-6) and "tile's middle" in w.message for w in offset)

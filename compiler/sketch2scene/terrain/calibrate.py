@@ -70,6 +70,7 @@ class Calibration:
     rel_sigma: float = 0.0  # 1-sigma relative uncertainty of the scale
     shift: float | None = None  # disparity shift t (disparity only)
     offset_sigma_m: float = 0.0  # how far b may be off (m): half the depth jump at the image center, 0 where continuous
+    offset_method: str = "none"  # what fixed b: "center" (the image-center ray), "tile_middle", "given"; "none" for metric depth
     cues: list[CueEstimate] = field(default_factory=list)
 
     def to_metric(self, raw: np.ndarray) -> np.ndarray:
@@ -110,20 +111,33 @@ def calibrate_depth(camera: OrthoCamera, depth: np.ndarray, valid: np.ndarray, w
         # uncertain (tile edges alone), so is the scale it implies.
         rel_sigma = float(np.hypot(rel_sigma, shift_rel_sigma))
     metric = scale * values
+    offset_method = "given"
     if "offset" in given:
-        offset = float(given["offset"])
+        offset, spread_m = float(given["offset"]), 0.0
     else:
-        offset = -_center_depth(metric, valid, _tile_middle_depth(camera, metric, valid))
+        middle = _tile_middle_depth(camera, metric, valid)
+        center = _center_depth(metric, valid, None if middle is None else middle[0])
+        offset, spread_m, offset_method = -center, center_offset_uncertainty_m(camera, metric, valid), "center"
+        # Where the center ray meets an occlusion edge or a face seen edge-on, the tile's
+        # middle (the camera aims at it) pins the offset, if it is the sharper and lies
+        # where the center's pixels allow.
+        if spread_m > 0.0 and middle is not None and middle[1] < spread_m:
+            around, _ = _center_block(metric, valid)
+            if around[0] - middle[1] <= middle[0] <= around[-1] + middle[1]:
+                offset, spread_m, offset_method = -middle[0], middle[1], "tile_middle"
     calib = Calibration(float(scale), float(offset), method, n, float(rel_sigma), shift, cues)
+    calib.offset_method = offset_method
     warnings = [Problem("S2S-W101", f"{kind} depth calibrated by {method}: scale {scale:.6g} (+-{rel_sigma:.1%}), "
-                                    f"offset {offset:.6g} m" + (f", shift {shift:.6g}" if shift is not None else ""),
+                                    f"offset {offset:.6g} m (+-{spread_m:.3g} m, {offset_method})"
+                                    + (f", shift {shift:.6g}" if shift is not None else ""),
                         actual=round(scale, 6))]
-    spread_m = center_offset_uncertainty_m(camera, metric, valid) if "offset" not in given else 0.0
     calib.offset_sigma_m = spread_m
     depth_range_m = float(np.nanmax(np.where(valid, metric, np.nan)) - np.nanmin(np.where(valid, metric, np.nan)))
     if spread_m > opts.warn_offset_rel * depth_range_m:
-        warnings.append(Problem("S2S-W105", f"the depth offset is uncertain by +-{spread_m:.3g} m along the view: the image-center "
-                                            "ray falls on an occlusion edge or a face seen edge-on, so the whole terrain may sit "
+        why = ("the image-center ray falls on an occlusion edge or a face seen edge-on" if offset_method == "center"
+               else "the image-center ray falls on an occlusion edge and the tile's middle is read from its corners to this")
+        warnings.append(Problem("S2S-W105", f"the depth offset is uncertain by +-{spread_m:.3g} m along the view: {why}, "
+                                            "so the whole terrain may sit "
                                             'that far nearer or farther; give "depth": {"offset": ...} in scene.json, or metric depth',
                                 file=SCENE_FILE, pointer="/depth", actual=round(spread_m, 6),
                                 expected=f"<= {opts.warn_offset_rel * depth_range_m:.6g} m ({opts.warn_offset_rel:.0%} of the depth range)"))
@@ -462,24 +476,49 @@ def _estimate_shift(camera: OrthoCamera, disparity: np.ndarray, valid: np.ndarra
     return t, 0.5 * abs(float(np.log(scales[2] / scales[0])))
 
 
-def _tile_middle_depth(camera: OrthoCamera, metric: np.ndarray, valid: np.ndarray) -> float | None:
+def _tile_middle_depth(camera: OrthoCamera, metric: np.ndarray, valid: np.ndarray) -> tuple[float, float] | None:
     """The center depth that puts the tile's middle on the image-center ray at depth
     0, where the tile's two side corners (the ends of its near boundary, opposite
-    corners of the rectangle) straddle the center column symmetrically, as they do
-    when the camera aims at the tile's middle; None otherwise. metric: scaled depth
-    (H, W) before its offset."""
+    corners of the rectangle, so their midpoint is the middle) straddle the center
+    column symmetrically, as they do when the camera aims at the tile's middle; and
+    how far it may be off (m). None otherwise. metric: scaled depth (H, W) before its
+    offset.
+
+    The near boundary is fitted as the tile's two edges (a V in image column and
+    horizontal distance along the view, _v_shape) and read at the corners' columns:
+    the terrain's outermost columns, half a pixel further out. The boundary's own
+    last pixels stop short of the corners where the tile thins out, which would put
+    the middle nearer by meters."""
     cols, rows = edge_points(valid)
     if len(cols) < 8:
         return None
     tan_b = float(np.tan(np.mod(camera.azimuth_rad, np.pi / 2)))
     if not 0.2 < tan_b < 5.0:  # an edge faces the camera: its ends are not the side corners
         return None
-    q, y_up = camera.image_offsets_m(cols, rows)
-    if abs(q[0] + q[-1]) > 0.02 * (q[-1] - q[0]):
+    seen = np.flatnonzero(valid.any(axis=0))
+    if seen[0] == 0 or seen[-1] == valid.shape[1] - 1:  # the tile is cut by the image's sides
         return None
-    e = camera.elevation_rad
+    s, e = camera.pixel_size_m, camera.elevation_rad
+    (q_lo, q_hi), _ = camera.image_offsets_m(np.array([seen[0], seen[-1]]), np.zeros(2))
+    q_lo, q_hi = q_lo - 0.5 * s, q_hi + 0.5 * s
+    if abs(q_lo + q_hi) > 0.02 * (q_hi - q_lo):
+        return None
+    q, y_up = camera.image_offsets_m(cols, rows)
     t = y_up * np.sin(e) + metric[rows, cols] * np.cos(e)  # along the view, up to the offset
-    return float(0.5 * (np.median(t[:3]) + np.median(t[-3:])) / np.cos(e))
+    # The edge lies between the boundary pixel's center and the next one's, half a row
+    # below on average: there by the terrain's own step from the row above.
+    above = y_up * np.sin(e) + s * np.sin(e) + metric[rows - 1, cols] * np.cos(e)
+    step = np.clip(above - t, 0.0, 4.0 * s / np.sin(e))
+    _, spread, q0 = _fit_edges(q, y_up, metric[rows, cols], camera)
+    t0 = float(np.median(t - 0.5 * step - _v_shape(q - q0, tan_b)))
+    ends = t0 + _v_shape(np.array([q_lo, q_hi]) - q0, tan_b)
+    # Each corner lies within about a pixel and a half of its column's edge: the tile
+    # thins out towards it (as sin e (tan b + cot b) rows per column) until no pixel
+    # center falls on it. Along its edge's slope (cot b on the left, tan b on the
+    # right), plus the fit's spread.
+    thin_px = 0.5 + 1.0 / (np.sin(e) * (tan_b + 1.0 / tan_b))
+    sigma = 0.5 * thin_px * s * (1.0 / tan_b + tan_b) + spread / np.sqrt(len(cols))
+    return float(0.5 * (ends[0] + ends[1]) / np.cos(e)), float(sigma / np.cos(e))
 
 
 def _center_depth(depth: np.ndarray, valid: np.ndarray, hint: float | None = None) -> float:

@@ -171,7 +171,7 @@ def compile_terrain(scene: Scene, tiles: list[TextureTile], opts: TerrainOptions
         },
         "calibration": {"kind": scene.depth_kind, "method": calib.method, "scale": round(calib.scale, 9),
                         "scale_rel_sigma": round(calib.rel_sigma, 6), "offset_m": round(calib.offset_m, 6),
-                        "offset_sigma_m": round(calib.offset_sigma_m, 6),
+                        "offset_sigma_m": round(calib.offset_sigma_m, 6), "offset_method": calib.offset_method,
                         "shift": None if calib.shift is None else round(calib.shift, 9), "samples": calib.samples,
                         "cues": [c.as_dict() for c in calib.cues]},
     }
