@@ -35,7 +35,7 @@ def sketch_tiled(args, opts, compile_opts, cluster=None) -> int:
     """`sketch BIG.png -o WORLD --tiles NxM [--tile-resolution R]` (cluster: a
     schedule.Cluster to use instead of connecting)."""
     from ..sketch.files import load_sketch
-    from .schedule import build_world, sketch_tile_task
+    from .schedule import build_world, release_memory, sketch_tile_task
     from .sketch import plan_sketch_world
 
     count = parse_tiles(args.tiles)
@@ -56,6 +56,7 @@ def sketch_tiled(args, opts, compile_opts, cluster=None) -> int:
         f"height range {planned.spec.size_m[1]:.2f} m from y {planned.spec.position_m[1]:.2f}, "
         f"{len(planned.spec.trees)} trees, {len(planned.spec.prefabs)} prefabs")
     timings = {"plan": time.perf_counter() - t0}
+    release_memory()  # the plan's temporaries, before the workers start beside this process
     run = build_world(Path(args.output), planned.spec, sketch_tile_task, planned.source, workers=args.workers,
                       scheduler=args.scheduler, resume=args.resume, progress=say, cluster=cluster)
     _warn(planned.warnings + run.warnings)

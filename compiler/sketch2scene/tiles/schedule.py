@@ -121,6 +121,8 @@ def sketch_tile_task(source, spec, build_dir: str, index: tuple[int, int]):
     t0 = time.perf_counter()
     tile, warnings = compile_tile(source, index)
     record = write_tile(Path(build_dir), spec, tile)
+    del tile
+    release_memory()
     return tuple(index), record, [w.as_dict() for w in warnings], time.perf_counter() - t0
 
 
@@ -131,6 +133,19 @@ def data_tile_task(tile, spec, build_dir: str, index: tuple[int, int]):
     t0 = time.perf_counter()
     record = write_tile(Path(build_dir), spec, tile)
     return tuple(index), record, [], time.perf_counter() - t0
+
+
+def release_memory() -> None:
+    """Collect garbage and give freed heap pages back to the OS (glibc keeps them
+    otherwise: a finished plan or tile would stay in the process's RSS)."""
+    import ctypes
+    import gc
+
+    gc.collect()
+    try:
+        ctypes.CDLL("libc.so.6").malloc_trim(0)
+    except (OSError, AttributeError):  # not glibc
+        pass
 
 
 def warm_worker() -> None:
