@@ -430,11 +430,15 @@ def tile_edges(heights: np.ndarray) -> dict[str, np.ndarray]:
 def splat_edges(splat: np.ndarray) -> dict[str, np.ndarray]:
     """Edge texel columns/rows of a tile's splat (A, A, L) and the largest neighbour
     difference just inside each edge: what the splat continuity check compares."""
-    s = splat.astype(np.int16)
+    # Copies of the outer two rows and columns only: a view would keep the whole
+    # splat alive for as long as the edges are kept (every tile's, in a world check).
+    cut = lambda a: np.array(a, dtype=np.int16)
+    west, west1, east, east1 = cut(splat[:, 0]), cut(splat[:, 1]), cut(splat[:, -1]), cut(splat[:, -2])
+    south, south1, north, north1 = cut(splat[0, :]), cut(splat[1, :]), cut(splat[-1, :]), cut(splat[-2, :])
     inner = lambda a, b: int(np.abs(a - b).max(initial=0))
-    return {"west": s[:, 0], "east": s[:, -1], "south": s[0, :], "north": s[-1, :],
-            "west_inner": inner(s[:, 0], s[:, 1]), "east_inner": inner(s[:, -1], s[:, -2]),
-            "south_inner": inner(s[0, :], s[1, :]), "north_inner": inner(s[-1, :], s[-2, :])}
+    return {"west": west, "east": east, "south": south, "north": north,
+            "west_inner": inner(west, west1), "east_inner": inner(east, east1),
+            "south_inner": inner(south, south1), "north_inner": inner(north, north1)}
 
 
 def neighbour_pairs(count: Index) -> Iterable[tuple[Index, Index, str]]:
