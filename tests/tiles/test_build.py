@@ -195,6 +195,8 @@ def test_resume_on_the_command_line_reports_the_reused_tiles(sketch_png, planned
     (build / "tiles").mkdir(parents=True)
     shutil.copytree(world2 / "tiles" / "0_0", build / "tiles" / "0_0")
     (build / "tiles" / ".s2s-tile-tmp-1_0-0123456789abcdef").mkdir()  # a killed worker's half-written tile
+    # What an interrupted build of the same inputs leaves (the command line's plan is the fixture's).
+    (build / schedule.INPUTS_MARK).write_text(schedule.inputs_digest(planned.spec, planned.source) + "\n")
     timings = tmp_path / "run.json"
     sketch_tiled(_args(sketch=str(sketch_png), output=str(out), tiles=f"{GRID[0]}x{GRID[1]}", tile_resolution=R,
                        resume=True, timings=str(timings), legend=None, channels=None, keep_scene=None, watch=False,
@@ -220,3 +222,19 @@ def test_batch_sends_one_task_per_input_to_a_scheduler(sketch_png, small_scene, 
     args.resume = True
     assert batch(args, sketch_opts, CompileOptions()) == 0  # nothing left to do: no task, no rewrite
     assert (out / sketch_png.stem / "manifest.json").stat().st_mtime_ns == before
+
+
+def test_resume_does_not_reuse_the_tiles_of_other_inputs(sketch_png, planned, world2, two_workers, tmp_path):
+    import shutil
+    from dataclasses import replace
+
+    from sketch2scene.bundle.tiles import build_folder
+
+    out = tmp_path / "world"
+    build = build_folder(out)
+    shutil.copytree(world2 / "tiles", build / "tiles")  # complete tiles, but of another seed's world
+    (build / schedule.INPUTS_MARK).write_text(schedule.inputs_digest(planned.spec, planned.source) + "\n")
+    other = replace(planned.source, seed=planned.source.seed + 1)
+    run = schedule.build_world(out, planned.spec, schedule.sketch_tile_task, other, resume=True, cluster=two_workers)
+    assert run.reused == [] and len(run.computed) == GRID[0] * GRID[1]
+    assert not (out / schedule.INPUTS_MARK).exists()  # not a file of the world

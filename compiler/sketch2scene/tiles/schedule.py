@@ -135,6 +135,45 @@ def data_tile_task(tile, spec, build_dir: str, index: tuple[int, int]):
     return tuple(index), record, [], time.perf_counter() - t0
 
 
+INPUTS_MARK = ".s2s-inputs"  # in the build folder: what its tiles were compiled from (for --resume)
+
+
+def inputs_digest(spec, data, per_tile: dict | None = None) -> str:
+    """sha256 of everything a world's tiles are a function of: the tile layout of the
+    spec and the task's inputs (the coarse layout and plan, or each tile's arrays).
+    --resume reuses tiles only of a build with the same digest."""
+    import hashlib
+
+    import numpy as np
+
+    h = hashlib.sha256(repr(tile_spec(spec)).encode())
+
+    def add(obj) -> None:
+        if isinstance(obj, np.ndarray):
+            h.update(f"{obj.dtype}{obj.shape}".encode())
+            h.update(np.ascontiguousarray(obj).tobytes())
+        elif hasattr(obj, "__dataclass_fields__"):
+            h.update(type(obj).__name__.encode())
+            for name in obj.__dataclass_fields__:
+                h.update(name.encode())
+                add(getattr(obj, name))
+        elif isinstance(obj, dict):
+            for k in sorted(obj, key=repr):
+                h.update(repr(k).encode())
+                add(obj[k])
+        elif isinstance(obj, (list, tuple)):
+            h.update(b"[")
+            for v in obj:
+                add(v)
+            h.update(b"]")
+        else:
+            h.update(repr(obj).encode())
+
+    add(data)
+    add(per_tile)
+    return h.hexdigest()
+
+
 def release_memory() -> None:
     """Collect garbage and give freed heap pages back to the OS (glibc keeps them
     otherwise: a finished plan or tile would stay in the process's RSS)."""
@@ -225,6 +264,12 @@ def build_world(target: Path, spec, task: Callable, data, *, workers: int | None
     target = Path(target)
     t0 = time.perf_counter()
     build = open_build(target, resume=resume)
+    digest = inputs_digest(spec, data, per_tile)
+    mark = build / INPUTS_MARK
+    if resume and (not mark.is_file() or mark.read_text().strip() != digest):
+        say("the interrupted build was of other inputs (sketch, options, grid): its tiles are not reused")
+        build = open_build(target, resume=False)
+    mark.write_text(digest + "\n")  # removed at publish (write_world keeps only the world's files)
     done = completed_tiles(build, tile_spec(spec)) if resume else {}
     todo = [ix for ix in spec.indices() if ix not in done]
     n, m = spec.tile_count
