@@ -155,11 +155,22 @@ def read_json_file(path: Path, *, code: str, what: str) -> Any:
     return parse_json(data, file=str(path), code=code)
 
 
-def read_catalog(path: Path, *, fmt: str, items: str, code: str, what: str) -> tuple[list[Any], Path]:
-    """A catalog document {"format": fmt, items: [...]}: its items and its folder."""
+def read_checked(path: Path, schema_name: str, *, code: str, what: str) -> Any:
+    """A user's JSON input file checked against its schema (schemas/`schema_name`).
+
+    Raises S2SError with `code`, naming the file, and every schema violation with its
+    JSON pointer, when the file is unreadable, not JSON, or breaks the schema."""
     doc = read_json_file(path, code=code, what=what)
-    if not isinstance(doc, dict) or doc.get("format") != fmt or not isinstance(doc.get(items), list):
-        raise S2SError(Problem(code, f"{what} must be an object with format {fmt} and a list '{items}'", file=str(path), pointer="/format"))
+    problems = schema_problems(doc, schema_name, file=str(path), code=code)
+    if problems:
+        raise S2SError(problems)
+    return doc
+
+
+def read_catalog(path: Path, *, schema_name: str, items: str, code: str, what: str) -> tuple[list[Any], Path]:
+    """A catalog document {"format": ..., items: [...]} checked against its schema:
+    its items and its folder."""
+    doc = read_checked(path, schema_name, code=code, what=what)
     return doc[items], Path(path).parent.resolve()
 
 

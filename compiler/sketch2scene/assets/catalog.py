@@ -34,17 +34,17 @@ def load_asset_catalog(path: Path) -> list[AssetEntry]:
     from ..validate.rules import MAX_GLB_BYTES, glb_problem
 
     name = str(path)
-    assets, root = jsonio.read_catalog(Path(path), fmt="sketch2scene.assets/1", items="assets", code="S2S-E114", what="asset catalog")
+    assets, root = jsonio.read_catalog(Path(path), schema_name="asset-catalog.schema.json", items="assets",
+                                       code="S2S-E114", what="asset catalog")
     out = []
     for k, a in enumerate(assets):
         ptr = f"/assets/{k}"
-        try:
-            rel, aid, cat = a["path"], a["id"], a["category"]
-            lo, hi = [float(v) for v in a["bounds"]["min"]], [float(v) for v in a["bounds"]["max"]]
-            assert isinstance(rel, str) and isinstance(aid, str) and isinstance(cat, str) and len(lo) == 3 and len(hi) == 3
-            assert all(math.isfinite(v) for v in lo + hi) and all(h > l for l, h in zip(lo, hi))
-        except (KeyError, TypeError, ValueError, AssertionError):
-            raise fail("S2S-E114", "asset needs id, path, category and finite bounds {min, max} with max > min", file=name, pointer=ptr) from None
+        rel, aid, cat = a["path"], a["id"], a["category"]
+        lo, hi = [float(v) for v in a["bounds"]["min"]], [float(v) for v in a["bounds"]["max"]]
+        for axis, (l, h) in enumerate(zip(lo, hi)):
+            if not h > l:
+                raise fail("S2S-E114", "asset bounds need max > min on every axis", file=name,
+                           pointer=f"{ptr}/bounds/max/{axis}", actual=h, expected=f"> {l}")
         try:
             file = (root / rel).resolve()
             ok = file.is_relative_to(root) and file.is_file()
@@ -61,7 +61,7 @@ def load_asset_catalog(path: Path) -> list[AssetEntry]:
             raise fail("S2S-E114", f"asset is not a valid .glb: {problem.message}", file=name, pointer=f"{ptr}/path", actual=rel)
         color = a.get("color")
         out.append(AssetEntry(aid, cat.lower(), blob, tuple(lo), tuple(hi),
-                              tuple(float(v) for v in color) if isinstance(color, list) and len(color) == 3 else None,
+                              tuple(float(v) for v in color) if color is not None else None,
                               tuple(str(t) for t in a.get("tags", []))))
     return out
 

@@ -13,18 +13,15 @@ ARCHETYPES = ("building", "bridge", "rock", "boat", "fence", "umbrella", "animal
 
 
 def load_category_map(path: Path) -> dict[str, dict[str, str]]:
-    """User overrides {category: {"kind": ..., <kind's field>: ...}}; S2S-E115 on errors."""
+    """User overrides {category: {"kind": ..., <kind's field>: ...}}
+    (schemas/category-map.schema.json); S2S-E115 on errors, naming the file, the
+    field's JSON pointer and the value."""
     name = str(path)
-    doc = jsonio.read_json_file(Path(path), code="S2S-E115", what="category map")
-    if not isinstance(doc, dict):
-        raise fail("S2S-E115", "category map must be a JSON object", file=name, pointer="/")
+    doc = jsonio.read_checked(Path(path), "category-map.schema.json", code="S2S-E115", what="category map")
     allowed = {"archetype": ARCHETYPES, "species": TREE_SPECIES, "detail": tuple(r.name for r in DETAIL_RULES)}
     out = {}
     for cat, rule in doc.items():
-        ptr = f"/{cat}"
-        if not isinstance(rule, dict) or rule.get("kind") not in KINDS:
-            raise fail("S2S-E115", "rule needs a kind", file=name, pointer=f"{ptr}/kind",
-                       actual=rule.get("kind") if isinstance(rule, dict) else rule, expected=sorted(KINDS))
+        ptr = "/" + cat.replace("~", "~0").replace("/", "~1")
         field = KINDS[rule["kind"]]
         if field is not None and rule.get(field) not in allowed[field]:
             raise fail("S2S-E115", f"unknown {field}", file=name, pointer=f"{ptr}/{field}", actual=rule.get(field),

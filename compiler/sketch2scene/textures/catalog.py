@@ -89,19 +89,14 @@ def default_library() -> list[TextureTile]:
 
 
 def load_catalog(path: Path) -> list[TextureTile]:
-    """Read a user catalog; every problem raises S2S-E112 naming the file and field."""
+    """Read a user catalog (schemas/texture-catalog.schema.json); every problem
+    raises S2S-E112 naming the file, the field's JSON pointer and the value."""
     name = str(path)
-    items, root = jsonio.read_catalog(Path(path), fmt="sketch2scene.textures/1", items="tiles", code="S2S-E112", what="texture catalog")
+    items, root = jsonio.read_catalog(Path(path), schema_name="texture-catalog.schema.json", items="tiles",
+                                      code="S2S-E112", what="texture catalog")
     tiles = []
     for k, t in enumerate(items):
         ptr = f"/tiles/{k}"
-        if not isinstance(t, dict):
-            raise fail("S2S-E112", "tile is not an object", file=name, pointer=ptr)
-        for key, kind in (("id", str), ("category", str), ("albedo", str), ("tile_size_m", (int, float))):
-            if not isinstance(t.get(key), kind) or isinstance(t.get(key), bool):
-                raise fail("S2S-E112", f"tile field {key} is missing or of the wrong type", file=name, pointer=f"{ptr}/{key}", actual=t.get(key))
-        if not t["tile_size_m"] > 0:
-            raise fail("S2S-E112", "tile_size_m must be positive", file=name, pointer=f"{ptr}/tile_size_m", actual=t["tile_size_m"])
 
         def resolve(rel: str, field: str) -> Path:
             try:
@@ -116,7 +111,7 @@ def load_catalog(path: Path) -> list[TextureTile]:
             return p
 
         albedo = resolve(t["albedo"], "albedo")
-        normal = resolve(t["normal"], "normal") if isinstance(t.get("normal"), str) else None
+        normal = resolve(t["normal"], "normal") if "normal" in t else None
         try:
             with Image.open(albedo) as im:
                 rgb = np.asarray(im.convert("RGB").resize((64, 64)), dtype=np.float64)
