@@ -23,6 +23,7 @@ from ..defaults import (
     DETAIL_MAX_PER_CELL,
     DETAIL_MAX_RESOLUTION,
     DETAIL_RULES,
+    TREE_BEND_FACTOR,
     ObjectOptions,
 )
 from ..errors import Problem
@@ -48,14 +49,24 @@ class ObjectsResult:
     timings_s: dict[str, float] = field(default_factory=dict)
 
 
-class _AssetStore:
-    """Assets by content: identical .glb bytes are stored once."""
+class AssetStore:
+    """The bundle's assets by content: identical .glb bytes are stored once.
+
+    Parameters
+    ----------
+    result : ObjectsResult
+        Where added assets go: their .glb bytes into `result.blobs` (under
+        assets/<id>.glb) and their entries into `result.assets`.
+    """
 
     def __init__(self, result: ObjectsResult):
         self.result = result
         self.by_hash: dict[str, str] = {}
 
     def add(self, glb: bytes, stem: str, category: str, bounds_min, bounds_max) -> str:
+        """The asset id of `glb` (bytes of a .glb), adding it under the id
+        `<stem>_<first 8 hex of its sha256>` unless the same bytes are stored.
+        bounds_min, bounds_max: (3,) its box in meters, Unity frame."""
         digest = hashlib.sha256(glb).hexdigest()[:12]
         if digest in self.by_hash:
             return self.by_hash[digest]
@@ -66,6 +77,18 @@ class _AssetStore:
         self.by_hash[digest] = asset_id
         return asset_id
 
+    def tree_prototype(self, species: str) -> TreePrototype:
+        """The tree prototype of a species with its procedural asset (added once)."""
+        h, r = procedural.TREE_NOMINAL_HEIGHT_M, procedural.TREE_NOMINAL_CROWN_M / 2
+        asset_id = self.add(procedural.tree(species), f"tree_{species}", "tree", (-r, 0, -r), (r, h, r))
+        return TreePrototype(species, asset_id, bend_factor=TREE_BEND_FACTOR)
+
+
+def tree_yaw_rad(key: str) -> float:
+    """A tree's rotation about +Y in radians, 0..2 pi in steps of 0.1 degree, drawn
+    from the sha256 of `key` (its instance id): stable across runs and orders."""
+    return (int(hashlib.sha256(key.encode()).hexdigest()[:8], 16) % 3600) / 3600 * 2 * math.pi
+
 
 def _color(image: np.ndarray | None, mask: np.ndarray) -> tuple[float, float, float]:
     if image is None or not mask.any():
@@ -74,141 +97,220 @@ def _color(image: np.ndarray | None, mask: np.ndarray) -> tuple[float, float, fl
 
 
 def category_rule(category: str, overrides: dict[str, dict[str, str]]) -> dict[str, str]:
+    """What an instance category becomes: {"kind": prefab|tree|detail|skip, and the
+    kind's field (archetype, species or detail)}; the user's map first, then
+    defaults.CATEGORY_MAP, else DEFAULT_CATEGORY. Categories match case-insensitively."""
     key = category.lower()
     return overrides.get(key) or CATEGORY_MAP.get(key) or DEFAULT_CATEGORY
 
 
-def compile_objects(scene: Scene, instances: list[Instance], terrain: TerrainResult, opts: ObjectOptions,
-                    overrides: dict[str, dict[str, str]], user_assets: list[AssetEntry]) -> ObjectsResult:
-    result = ObjectsResult()
-    store = _AssetStore(result)
-    cam = scene.camera
-    ground = ground_sampler(terrain.grid, terrain.heights_m)
-    depth = terrain.depth_m
+@dataclass
+class _Window:
+    """An instance's window of the image (per-instance work costs its own pixels,
+    not the image's): its mask (h, w) bool, the window's [0, 0] in image pixels
+    (row, col), and the depth (h, w) float m, all instances' union (h, w) bool and
+    the reference image (h, w, 3) uint8 or None over the window."""
+
+    mask: np.ndarray
+    origin: tuple[int, int]
+    depth_m: np.ndarray
+    union: np.ndarray
+    image: np.ndarray | None
+
+
+def _windows(scene: Scene, instances: list[Instance], rules: list[dict], depth_m: np.ndarray,
+             opts: ObjectOptions) -> list[_Window | None]:
+    """The window of each instance to place; None where it is skipped, a detail, or
+    smaller than opts.min_mask_px."""
     union = np.zeros(scene.depth.shape, bool)
     for inst in instances:
         r0, c0 = inst.origin
         union[r0 : r0 + inst.crop.shape[0], c0 : c0 + inst.crop.shape[1]] |= inst.crop
     image = scene.reference
-    t0 = time.perf_counter()
-    tree_protos: dict[str, str] = {}
-    hidden_base: list[bool] = []  # per tree in result.trees
-    counts: dict[str, int] = {}
-    grid = terrain.grid
-    rules = [category_rule(inst.category, overrides) for inst in instances]
 
-    def window(inst: Instance):
-        """The instance's window of the image: per-instance work costs its own
-        pixels, not the image's (same results, window_margin_px)."""
+    def window(inst: Instance) -> _Window:
         mask, origin = inst.window(window_margin_px(*inst.crop.shape))
         rows_w, cols_w = slice(origin[0], origin[0] + mask.shape[0]), slice(origin[1], origin[1] + mask.shape[1])
-        return mask, origin, depth[rows_w, cols_w], union[rows_w, cols_w], image[rows_w, cols_w] if image is not None else None
+        return _Window(mask, origin, depth_m[rows_w, cols_w], union[rows_w, cols_w],
+                       image[rows_w, cols_w] if image is not None else None)
 
-    # Windows of the instances to place (None: skipped, a detail, or too small).
-    windows = [window(inst) if rule["kind"] not in ("skip", "detail") and inst.area_px >= opts.min_mask_px else None
-               for inst, rule in zip(instances, rules)]
+    return [window(inst) if rule["kind"] not in ("skip", "detail") and inst.area_px >= opts.min_mask_px else None
+            for inst, rule in zip(instances, rules)]
+
+
+def _fit_boxes(windows: list[_Window | None], rules: list[dict], cam, ground, opts: ObjectOptions) -> dict[int, Any]:
+    """{instance index: its fitted box (footprint.fit_box) or None} of every prefab.
+
+    Box fits are independent and their loss runs without the GIL: one per core,
+    each the same as alone (results are taken in instance order)."""
+    prefabs = [k for k, (rule, win) in enumerate(zip(rules, windows)) if win is not None and rule["kind"] != "tree"]
 
     def fit(k: int):
-        mask, origin, depth_w, union_w, image_w = windows[k]
-        return fit_box(mask, union_w & ~mask, depth_w, cam, ground, image_w, origin)
+        w = windows[k]
+        return fit_box(w.mask, w.union & ~w.mask, w.depth_m, cam, ground, w.image, w.origin)
 
-    # Box fits are independent and their loss runs without the GIL: one per core,
-    # each the same as alone (results are taken in instance order).
-    prefabs = [k for k, (rule, win) in enumerate(zip(rules, windows)) if win is not None and rule["kind"] != "tree"]
     workers = opts.fit_workers if opts.fit_workers is not None else numba.get_num_threads()
     with ThreadPoolExecutor(max_workers=max(1, min(workers, len(prefabs)))) as pool:
-        boxes = dict(zip(prefabs, pool.map(fit, prefabs)))
-    # Trees in two passes: those whose foot is seen measure how far below the crown
-    # (or below the top) the foot lies, for those whose trunk the mask missed (or
-    # whose foot another object hides).
-    tree_fits: dict[int, object] = {}
+        return dict(zip(prefabs, pool.map(fit, prefabs)))
+
+
+@dataclass
+class _TreeFits:
+    """First-pass tree estimates {instance index: estimate or None}, whether each
+    tree's foot is hidden, and what the trees whose foot is seen measured: the
+    median trunk gap and foot-below-top (image rows), None with too few of them."""
+
+    fits: dict[int, Any]
+    foot_hidden: dict[int, bool]
+    trunk_gap_rows: float | None
+    foot_below_top_rows: float | None
+
+
+def _fit_trees(windows: list[_Window | None], rules: list[dict], cam, ground, opts: ObjectOptions) -> _TreeFits:
+    """Trees in two passes, this the first: those whose foot is seen measure how far
+    below the crown (or below the top) the foot lies, for those whose trunk the mask
+    missed (or whose foot another object hides)."""
+    fits: dict[int, object] = {}
     foot_hidden: dict[int, bool] = {}
-    for k, (rule, win) in enumerate(zip(rules, windows)):
-        if win is not None and rule["kind"] == "tree":
-            mask, origin, depth_w, union_w, _ = win
-            tree_fits[k] = estimate_tree(mask, depth_w, cam, ground, origin)
-            foot_hidden[k] = _foot_hidden(mask, union_w)
-    seen = [e for k, e in tree_fits.items() if e is not None and not foot_hidden[k]]
+    for k, (rule, w) in enumerate(zip(rules, windows)):
+        if w is not None and rule["kind"] == "tree":
+            fits[k] = estimate_tree(w.mask, w.depth_m, cam, ground, w.origin)
+            foot_hidden[k] = _foot_hidden(w.mask, w.union)
+    seen = [e for k, e in fits.items() if e is not None and not foot_hidden[k]]
     gaps = [e.trunk_gap_rows for e in seen if e.trunk_gap_rows is not None]
-    trunk_gap = float(np.median(gaps)) if len(gaps) >= opts.min_trunks_seen else None
     heights_rows = [e.foot_below_top_rows for e in seen if e.trunk_gap_rows is not None]
-    foot_below_top = float(np.median(heights_rows)) if len(heights_rows) >= opts.min_trunks_seen else None
-    for k, (inst, rule, win) in enumerate(zip(instances, rules, windows)):
+    return _TreeFits(fits, foot_hidden,
+                     float(np.median(gaps)) if len(gaps) >= opts.min_trunks_seen else None,
+                     float(np.median(heights_rows)) if len(heights_rows) >= opts.min_trunks_seen else None)
+
+
+def _place_tree(k: int, inst: Instance, rule: dict, w: _Window, trees: _TreeFits, cam, ground, grid,
+                store: AssetStore, result: ObjectsResult, hidden_base: list[bool]) -> bool:
+    """The second pass of one tree: re-estimated with what the seen trees measured
+    where its own foot or trunk was not seen, then added to result.trees (with its
+    prototype, once per species). False when there is no ground under it."""
+    est = trees.fits[k]
+    if est is not None and trees.foot_hidden[k] and trees.foot_below_top_rows is not None:
+        est = estimate_tree(w.mask, w.depth_m, cam, ground, w.origin, foot_below_top_rows=trees.foot_below_top_rows)
+    elif est is not None and est.trunk_gap_rows is None and trees.trunk_gap_rows is not None:
+        est = estimate_tree(w.mask, w.depth_m, cam, ground, w.origin, trunk_gap_rows=trees.trunk_gap_rows)
+    if est is None or not _inside(grid, est.base_m[0], est.base_m[2]):
+        return False
+    species = rule.get("species", "broadleaf")
+    if species not in {p.id for p in result.tree_prototypes}:
+        result.tree_prototypes.append(store.tree_prototype(species))
+    color = np.array(_color(w.image, w.mask))
+    tint = tuple(float(v) for v in np.clip(color / max(color.max(), 1e-6), 0, 1))
+    # A tree whose base is hidden behind another object shows only part of its crown.
+    hidden_base.append(trees.foot_hidden[k])
+    result.trees.append(TreeInstance(species, est.base_m,
+                                     width_scale=est.crown_width_m / procedural.TREE_NOMINAL_CROWN_M,
+                                     height_scale=est.height_m / procedural.TREE_NOMINAL_HEIGHT_M,
+                                     rotation_rad=tree_yaw_rad(inst.id), color_srgb=tint))
+    return True
+
+
+def _place_prefab(inst: Instance, rule: dict, w: _Window, box, cam, ground, grid, terrain: TerrainResult,
+                  store: AssetStore, user_assets: list[AssetEntry], opts: ObjectOptions) -> Prefab | None:
+    """One prefab from its fitted box: the user's asset or the procedural archetype,
+    colored by the wall and roof pixels; a bridge gets a deck spanning the water.
+    None when there is no ground under it."""
+    if box is None or not _inside(grid, *box.center_m):
+        return None
+    archetype = rule.get("archetype", "prop")
+    roof = roof_pixels(w.mask, w.image)
+    wall_mask = w.mask & ~roof if roof is not None else w.mask
+    wall_c, roof_c = _color(w.image, wall_mask), _color(w.image, roof if roof is not None else w.mask)
+    yaw, width, depth, h = box.yaw_rad, box.width_m, box.depth_m, box.height_m
+    cx, cz = box.center_m
+    base_y = box.base_y_m
+    footprint = box.corners()
+    chosen = prefab_asset(store, user_assets, inst.category, archetype, width, depth, h, wall_c, roof_c)
+    if chosen is not None:
+        asset_id, scale = chosen
+    else:  # a bridge
+        deck = _deck_from_mask(w.mask, w.origin, cam, terrain.water, opts.bridge_clearance_m)
+        if deck is not None:  # a deck floats over water: the ground-standing box fit does not apply
+            (cx, cz), yaw, width, depth = deck
+        (cx, cz), yaw, width, depth, base_y = _span_water((cx, cz), yaw, width, depth, terrain.water, ground,
+                                                          opts.bridge_clearance_m)
+        footprint = box_corners(cx, cz, yaw, width, depth)
+        glb = procedural.bridge_deck(width, depth)
+        asset_id = store.add(glb, "bridge", "bridge", (-width / 2, -0.4, -depth / 2), (width / 2, 1.0, depth / 2))
+        scale = (1.0, 1.0, 1.0)
+    return Prefab(id=f"{archetype}_{inst.id}", asset=asset_id, category=inst.category,
+                  position_m=(cx, base_y, cz), rotation_xyzw=tuple(yaw_to_unity_quat(yaw)),
+                  scale=tuple(float(v) for v in scale), footprint_m=[tuple(map(float, p)) for p in footprint],
+                  source=inst.id)
+
+
+def compile_objects(scene: Scene, instances: list[Instance], terrain: TerrainResult, opts: ObjectOptions,
+                    overrides: dict[str, dict[str, str]], user_assets: list[AssetEntry]) -> ObjectsResult:
+    """The objects stage of a scene folder: instances -> prefabs, trees, detail
+    layers and their assets, standing on the compiled terrain.
+
+    Parameters
+    ----------
+    scene : Scene
+        The loaded scene: camera, depth (H, W) and reference image (H, W, 3) uint8.
+    instances : list of Instance
+        objects.json's instances, masks in image pixels.
+    terrain : TerrainResult
+        The finished terrain: its grid, heights (R, R) m, water bodies and splat.
+    opts : ObjectOptions
+    overrides : dict
+        The user's category map (objects.categories.load_category_map).
+    user_assets : list of AssetEntry
+        The user's asset library, tried before the procedural assets.
+
+    Returns
+    -------
+    ObjectsResult
+        Placements in the Unity frame (meters, radians), assets, warnings
+        (S2S-W104 for instances not placed), counts and timings.
+    """
+    result = ObjectsResult()
+    store = AssetStore(result)
+    cam = scene.camera
+    ground = ground_sampler(terrain.grid, terrain.heights_m)
+    grid = terrain.grid
+    t0 = time.perf_counter()
+    rules = [category_rule(inst.category, overrides) for inst in instances]
+    windows = _windows(scene, instances, rules, terrain.depth_m, opts)
+    boxes = _fit_boxes(windows, rules, cam, ground, opts)
+    trees = _fit_trees(windows, rules, cam, ground, opts)
+    hidden_base: list[bool] = []  # per tree in result.trees
+    counts: dict[str, int] = {}
+    for k, (inst, rule, w) in enumerate(zip(instances, rules, windows)):
         kind = rule["kind"]
         if kind in ("skip", "detail"):
             counts[kind] = counts.get(kind, 0) + 1
             continue
-        if win is None:
+        if w is None:
             result.warnings.append(Problem("S2S-W104", f"instance {inst.id} ({inst.category}) is too small to place",
                                            file="objects.json", actual=inst.area_px, expected=f">= {opts.min_mask_px} px"))
             continue
-        mask, origin, depth_w, union_w, image_w = win
         if kind == "tree":
-            est = tree_fits[k]
-            if est is not None and foot_hidden[k] and foot_below_top is not None:
-                est = estimate_tree(mask, depth_w, cam, ground, origin, foot_below_top_rows=foot_below_top)
-            elif est is not None and est.trunk_gap_rows is None and trunk_gap is not None:
-                est = estimate_tree(mask, depth_w, cam, ground, origin, trunk_gap_rows=trunk_gap)
-            if est is None or not _inside(grid, est.base_m[0], est.base_m[2]):
-                result.warnings.append(Problem("S2S-W104", f"instance {inst.id} ({inst.category}): no ground under it", file="objects.json"))
-                continue
-            species = rule.get("species", "broadleaf")
-            if species not in tree_protos:
-                glb = procedural.tree(species)
-                h, r = procedural.TREE_NOMINAL_HEIGHT_M, procedural.TREE_NOMINAL_CROWN_M / 2
-                asset_id = store.add(glb, f"tree_{species}", "tree", (-r, 0, -r), (r, h, r))
-                tree_protos[species] = species
-                result.tree_prototypes.append(TreePrototype(species, asset_id, bend_factor=0.3))
-            color = np.array(_color(image_w, mask))
-            tint = tuple(float(v) for v in np.clip(color / max(color.max(), 1e-6), 0, 1))
-            rot = (int(hashlib.sha256(inst.id.encode()).hexdigest()[:8], 16) % 3600) / 3600 * 2 * math.pi
-            # A tree whose base is hidden behind another object shows only part of its crown.
-            hidden_base.append(foot_hidden[k])
-            result.trees.append(TreeInstance(species, est.base_m,
-                                             width_scale=est.crown_width_m / procedural.TREE_NOMINAL_CROWN_M,
-                                             height_scale=est.height_m / procedural.TREE_NOMINAL_HEIGHT_M,
-                                             rotation_rad=rot, color_srgb=tint))
-            counts["tree"] = counts.get("tree", 0) + 1
-            continue
-        # Prefabs: the box footprint fitted above.
-        box = boxes[k]
-        if box is None or not _inside(grid, *box.center_m):
+            placed, what = _place_tree(k, inst, rule, w, trees, cam, ground, grid, store, result, hidden_base), "tree"
+        else:
+            prefab = _place_prefab(inst, rule, w, boxes[k], cam, ground, grid, terrain, store, user_assets, opts)
+            placed, what = prefab is not None, rule.get("archetype", "prop")
+            if placed:
+                result.prefabs.append(prefab)
+        if not placed:
             result.warnings.append(Problem("S2S-W104", f"instance {inst.id} ({inst.category}): no ground under it", file="objects.json"))
             continue
-        archetype = rule.get("archetype", "prop")
-        roof = roof_pixels(mask, image_w)
-        wall_mask = mask & ~roof if roof is not None else mask
-        wall_c, roof_c = _color(image_w, wall_mask), _color(image_w, roof if roof is not None else mask)
-        yaw, w, d, h = box.yaw_rad, box.width_m, box.depth_m, box.height_m
-        cx, cz = box.center_m
-        base_y = box.base_y_m
-        footprint = box.corners()
-        chosen = prefab_asset(store, user_assets, inst.category, archetype, w, d, h, wall_c, roof_c)
-        if chosen is not None:
-            asset_id, scale = chosen
-        else:  # a bridge
-            deck = _deck_from_mask(mask, origin, cam, terrain.water, opts.bridge_clearance_m)
-            if deck is not None:  # a deck floats over water: the ground-standing box fit does not apply
-                (cx, cz), yaw, w, d = deck
-            (cx, cz), yaw, w, d, base_y = _span_water((cx, cz), yaw, w, d, terrain.water, ground, opts.bridge_clearance_m)
-            footprint = box_corners(cx, cz, yaw, w, d)
-            glb = procedural.bridge_deck(w, d)
-            asset_id, scale = store.add(glb, "bridge", "bridge", (-w / 2, -0.4, -d / 2), (w / 2, 1.0, d / 2)), (1.0, 1.0, 1.0)
-        result.prefabs.append(Prefab(id=f"{archetype}_{inst.id}", asset=asset_id, category=inst.category,
-                                     position_m=(cx, base_y, cz), rotation_xyzw=tuple(yaw_to_unity_quat(yaw)),
-                                     scale=tuple(float(v) for v in scale), footprint_m=[tuple(map(float, p)) for p in footprint],
-                                     source=inst.id))
-        counts[archetype] = counts.get(archetype, 0) + 1
+        counts[what] = counts.get(what, 0) + 1
     _complete_hidden_crowns(result.trees, hidden_base)
     result.timings_s["objects"] = time.perf_counter() - t0
     t0 = time.perf_counter()
-    result.details = _details(terrain, scene.seed, store, result)
+    result.details = detail_layers(terrain, scene.seed, store, result)
     result.timings_s["details"] = time.perf_counter() - t0
     result.report = {"placed": counts, "instances": len(instances)}
     return result
 
 
-def prefab_asset(store: _AssetStore, user_assets: list[AssetEntry], category: str, archetype: str,
+def prefab_asset(store: AssetStore, user_assets: list[AssetEntry], category: str, archetype: str,
                  w: float, d: float, h: float, wall_c, roof_c) -> tuple[str, tuple[float, float, float]] | None:
     """The asset id and scale of a prefab of footprint w x d and height h (m): the
     user's library first, else the procedural archetype; None for a bridge without a
@@ -302,9 +404,13 @@ def _span_water(center, yaw, w, d, water: list[WaterBody], ground, clearance: fl
     return (float(mid[0]), float(mid[1])), yaw, hi - lo, d, deck
 
 
-def _details(terrain: TerrainResult, seed: int, store: _AssetStore, result: ObjectsResult) -> list[DetailLayer]:
-    """Detail density maps from the splat layers (instances per cell, blue-noise
-    dithered), never where road or riverbed layers carry weight."""
+def detail_layers(terrain: TerrainResult, seed: int, store: AssetStore, result: ObjectsResult) -> list[DetailLayer]:
+    """The detail layers (grass, flowers, pebbles: defaults.DETAIL_RULES) of a
+    finished terrain: density maps (D, D) uint8 of instances per cell, D = min(the
+    alphamap resolution, DETAIL_MAX_RESOLUTION), from the splat layers' shares,
+    blue-noise dithered with `seed`, never where road or riverbed layers carry
+    weight. Their billboard textures go into result.blobs and their meshes into
+    `store`."""
     t = terrain.terrain
     a = t.alphamap_resolution
     size_d = min(a, DETAIL_MAX_RESOLUTION)

@@ -8,7 +8,6 @@ image route would give them; the detail layers follow the splat as they do there
 """
 from __future__ import annotations
 
-import hashlib
 import math
 import time
 from pathlib import Path
@@ -18,13 +17,13 @@ from scipy import ndimage
 
 from ..assets import procedural
 from ..assets.catalog import load_asset_catalog
-from ..bundle.model import Prefab, TreeInstance, TreePrototype
+from ..bundle.model import Prefab, TreeInstance
 from ..defaults import CompileOptions, TerrainOptions
 from ..errors import Problem
 from ..frame import yaw_to_unity_quat
 from ..geometry.camera import OrthoCamera
 from ..objects.categories import load_category_map
-from ..objects.compile import ObjectsResult, _AssetStore, _details, category_rule, prefab_asset
+from ..objects.compile import AssetStore, ObjectsResult, category_rule, detail_layers, prefab_asset, tree_yaw_rad
 from ..terrain.calibrate import Calibration
 from ..terrain.compile import TerrainResult, encode_terrain, ground_sampler
 from ..terrain.grid import TerrainGrid
@@ -110,7 +109,7 @@ def place_objects(world: World, terrain: TerrainResult, overrides: dict, user_as
     """The world's objects as the bundle's prefabs (buildings, bridges, props) and
     trees, standing on the finished terrain; then the detail layers."""
     result = ObjectsResult()
-    store = _AssetStore(result)
+    store = AssetStore(result)
     ground = ground_sampler(terrain.grid, terrain.heights_m)
     counts: dict[str, int] = {}
     protos: set[str] = set()
@@ -125,16 +124,13 @@ def place_objects(world: World, terrain: TerrainResult, overrides: dict, user_as
         if kind == "tree":
             species = rule.get("species", "broadleaf")
             if species not in protos:
-                h, r = procedural.TREE_NOMINAL_HEIGHT_M, procedural.TREE_NOMINAL_CROWN_M / 2
-                asset_id = store.add(procedural.tree(species), f"tree_{species}", "tree", (-r, 0, -r), (r, h, r))
                 protos.add(species)
-                result.tree_prototypes.append(TreePrototype(species, asset_id, bend_factor=0.3))
-            rot = (int(hashlib.sha256(str(obj.id).encode()).hexdigest()[:8], 16) % 3600) / 3600 * 2 * math.pi
+                result.tree_prototypes.append(store.tree_prototype(species))
             base = float(ground(np.array([x]), np.array([z]))[0])
             result.trees.append(TreeInstance(species, (float(x), base, float(z)),
                                              width_scale=obj.size_m[0] / procedural.TREE_NOMINAL_CROWN_M,
                                              height_scale=obj.height_m / procedural.TREE_NOMINAL_HEIGHT_M,
-                                             rotation_rad=rot, color_srgb=_tint(obj.color)))
+                                             rotation_rad=tree_yaw_rad(str(obj.id)), color_srgb=_tint(obj.color)))
             counts["tree"] = counts.get("tree", 0) + 1
             continue
         prefab = _prefab(obj, rule.get("archetype", "prop"), ground, store, user_assets)
@@ -142,13 +138,13 @@ def place_objects(world: World, terrain: TerrainResult, overrides: dict, user_as
         counts[rule.get("archetype", "prop")] = counts.get(rule.get("archetype", "prop"), 0) + 1
     result.timings_s["objects"] = time.perf_counter() - t0
     t0 = time.perf_counter()
-    result.details = _details(terrain, seed, store, result)
+    result.details = detail_layers(terrain, seed, store, result)
     result.timings_s["details"] = time.perf_counter() - t0
     result.report = {"placed": counts, "instances": len(world.objects)}
     return result
 
 
-def _prefab(obj: WorldObject, archetype: str, ground, store: _AssetStore, user_assets: list) -> Prefab:
+def _prefab(obj: WorldObject, archetype: str, ground, store: AssetStore, user_assets: list) -> Prefab:
     """One prefab of a box or deck object: its footprint, yaw and height as built
     (a deck at its own height: the world set its clearance over the water)."""
     x, y, z = obj.position_m
