@@ -598,7 +598,8 @@ def cmd_understand(args) -> int:
 def cmd_export_usd(args) -> int:
     from .bundle.reader import read_bundle
     from .export.usd_check import usd_validation_errors
-    from .export.usd import UsdOptions, export_usd
+    from .defaults import UsdOptions
+    from .export.usd import export_usd
 
     if args.terrain_lod < 0 or args.tile_quads < 1 or args.texel_m <= 0:
         return _usage("--terrain-lod must be >= 0, --tile-quads >= 1, --texel-m > 0")
@@ -616,7 +617,8 @@ def cmd_export_usd(args) -> int:
 
 def cmd_export_unreal(args) -> int:
     from .bundle.reader import read_bundle
-    from .export.unreal import LANDSCAPE_SIZES, UnrealOptions, export_unreal
+    from .defaults import UnrealOptions
+    from .export.unreal import LANDSCAPE_SIZES, export_unreal
 
     if args.size is not None and args.size not in LANDSCAPE_SIZES:
         return _usage(f"--size must be one of Unreal's recommended Landscape sizes {sorted(LANDSCAPE_SIZES)}, got {args.size}")
@@ -629,7 +631,8 @@ def cmd_export_unreal(args) -> int:
 
 def cmd_export_gltf(args) -> int:
     from .bundle.reader import read_bundle
-    from .export.gltf_scene import GltfSceneOptions, export_gltf
+    from .defaults import GltfSceneOptions
+    from .export.gltf_scene import export_gltf
     from .export.godot import export_terrain3d
 
     if not str(args.output).lower().endswith(".glb"):

@@ -140,6 +140,9 @@ class ObjectOptions:
     fit_workers: int | None = None  # box fits at once (threads); None: numba's thread count
 
 
+TREE_BEND_FACTOR = 0.3  # Unity TreePrototype.bendFactor of every tree prototype: how far wind bends it
+
+
 # --- sketch input (issue 7) -------------------------------------------------------
 # The paper's color code: blue water, yellow building, orange bridge, gray road,
 # green trees. Channel order of the one-hot form follows this order.
@@ -317,3 +320,64 @@ TERRAIN_COLOR_PROTOTYPES: dict[str, tuple[tuple[float, float, float], ...]] = {
     "road": ((0.50, 0.42, 0.32), (0.42, 0.35, 0.27), (0.60, 0.52, 0.40)),
     "water": ((0.16, 0.38, 0.58), (0.10, 0.28, 0.45), (0.30, 0.52, 0.72)),
 }
+
+
+# --- exports and previews: they read the bundle model only ---------------------------
+PREVIEW_PX = 512  # side of the bundle's north-up map previews
+# Previews are pictures to look at, not data: zlib level 3 encodes them about 3x
+# faster than level 6 for ~8% more bytes.
+PREVIEW_PNG_LEVEL = 3
+
+
+@dataclass
+class UsdOptions:
+    """Options of `sketch2scene export-usd` (export/usd.py).
+
+    up_axis: "y", or "z" (Omniverse, Unreal): the scene rotated +90 degrees about X.
+    tile_quads: terrain tile side in quads (a mesh per tile).
+    terrain_lod: keep every 2^lod-th heightmap sample (0: all).
+    texel_m: texel size of the baked splat albedo, meters.
+    max_bake_px: the baked albedo's side at most, pixels.
+    tree_cell_m: side of the square cells the trees are instanced by (a
+    PointInstancer each), meters.
+    """
+
+    up_axis: str = "y"
+    tile_quads: int = 256
+    terrain_lod: int = 0
+    texel_m: float = 0.25
+    max_bake_px: int = 4096
+    tree_cell_m: float = 64.0
+
+
+@dataclass
+class GltfSceneOptions:
+    """Options of `sketch2scene export-gltf` (export/gltf_scene.py).
+
+    tile_quads: terrain tile side in quads (128: 129^2 vertices fit 16-bit indices).
+    terrain_lod: keep every 2^lod-th heightmap sample (0: all).
+    texel_m: texel size of the baked splat albedo, meters.
+    max_bake_px: the baked albedo's side at most, pixels.
+    gpu_instancing: trees in EXT_mesh_gpu_instancing; False: one node per tree
+    (readers without the extension).
+    """
+
+    tile_quads: int = 128
+    terrain_lod: int = 0
+    texel_m: float = 0.25
+    max_bake_px: int = 4096
+    gpu_instancing: bool = True
+
+
+@dataclass
+class UnrealOptions:
+    """Options of `sketch2scene export-unreal` (export/unreal.py).
+
+    size: Landscape size in vertices, one of export.unreal.LANDSCAPE_SIZES; None:
+    the one nearest the bundle's heightmap resolution.
+    content_path: the Unreal content folder spawn_actors.py imports the assets into.
+    """
+
+    size: int | None = None
+    content_path: str = "/Game/Sketch2Scene"
+

@@ -17,7 +17,8 @@ from sketch2scene.bundle.reader import read_bundle
 from sketch2scene.bundle.writer import write_bundle
 from sketch2scene.cli import main
 from sketch2scene.examples import example_bundle
-from sketch2scene.export.gltf_scene import GltfSceneOptions, export_gltf
+from sketch2scene.defaults import GltfSceneOptions
+from sketch2scene.export.gltf_scene import export_gltf
 from tests.assets.test_gltf import run_validator
 from tests.export.test_usd import shifted_example
 from tests.export.world_oracle import blender_world, world_problems

@@ -18,7 +18,8 @@ from sketch2scene.cli import main
 from sketch2scene.examples import example_bundle
 from sketch2scene.frame import yaw_to_unity_quat
 from sketch2scene.export.usd_check import usd_validation_errors
-from sketch2scene.export.usd import UsdOptions, export_usd
+from sketch2scene.defaults import UsdOptions
+from sketch2scene.export.usd import export_usd
 
 ROOT = Path(__file__).resolve().parents[2]
 BLENDER_PY = ROOT / ".venv-blender" / "bin" / "python"

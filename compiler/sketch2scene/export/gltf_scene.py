@@ -17,34 +17,24 @@ Each asset part is one mesh, shared by every prefab node and instancer that uses
 """
 from __future__ import annotations
 
-import io
 import math
-from dataclasses import dataclass
 
 import numpy as np
 
 from ..assets.gltf_read import read_glb
 from ..bundle.codecs import png_bytes
 from ..bundle.model import Bundle
+from ..defaults import GltfSceneOptions
 from ..frame import unity_to_rh_faces, unity_to_rh_points, unity_to_rh_quat
 from ..geometry.heightgrid import grid_triangles, heightfield_normals
 from ..geometry.polygon import triangulate
 from ..geometry.srgb import srgb_to_linear
-from .usd import bake_albedo
 from .common import replace_file
+from .usd import bake_albedo
 
 INSTANCING = "EXT_mesh_gpu_instancing"
 ARRAY_BUFFER, ELEMENT_ARRAY_BUFFER = 34962, 34963
 FLOAT, UNSIGNED_SHORT, UNSIGNED_INT = 5126, 5123, 5125
-
-
-@dataclass
-class GltfSceneOptions:
-    tile_quads: int = 128  # terrain tile size in quads (129^2 vertices: 16-bit indices)
-    terrain_lod: int = 0  # keep every 2^lod-th heightmap sample
-    texel_m: float = 0.25  # baked albedo texel size
-    max_bake_px: int = 4096
-    gpu_instancing: bool = True  # trees in EXT_mesh_gpu_instancing; False: one node per tree (any reader)
 
 
 class _Doc:

@@ -23,8 +23,8 @@ import numpy as np
 
 from ..bundle.codecs import encode_exr32f, png_bytes, quantize_weights
 from ..bundle.model import Bundle
-from .usd import bake_albedo
 from .common import replace_folder, resample, resample_blocks
+from .usd import bake_albedo
 
 MARKER = "terrain3d.json"
 MAX_SIDE_PX = 16384  # Terrain3D's world is 16k x 16k vertices at most

@@ -23,13 +23,13 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import dataclass
 from importlib import resources
 
 import numpy as np
 
 from ..bundle.codecs import png_bytes, quantize_weights
 from ..bundle.model import Bundle
+from ..defaults import UnrealOptions
 from ..errors import fail
 from ..frame import unity_to_unreal_points, unity_to_unreal_quat, unity_to_unreal_scale
 from .common import replace_folder, resample_blocks
@@ -48,12 +48,6 @@ LANDSCAPE_SIZES: dict[int, tuple[int, int, int]] = {
     8129: (127, 2, 32),
 }
 Z_MARGIN_CM = 1.0  # kept free at both ends of the 16-bit range (location.z is rounded to 1 cm)
-
-
-@dataclass
-class UnrealOptions:
-    size: int | None = None  # one of LANDSCAPE_SIZES; None: the one nearest the bundle's resolution
-    content_path: str = "/Game/Sketch2Scene"  # where spawn_actors.py imports the assets
 
 
 def landscape_size_for(resolution: int) -> int:

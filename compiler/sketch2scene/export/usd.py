@@ -18,7 +18,6 @@ import io
 import math
 import os
 from concurrent.futures import ThreadPoolExecutor
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -28,21 +27,12 @@ from ..assets.gltf_read import read_glb
 from ..bundle.codecs import png_bytes
 from ..bundle.model import Bundle
 from ..bundle.writer import staged_output
+from ..defaults import UsdOptions
 from ..errors import fail
 from ..frame import unity_to_rh_faces, unity_to_rh_points, unity_to_rh_quat
 from ..geometry.heightgrid import grid_quads, heightfield_normals
 from ..geometry.polygon import triangulate
 from ..geometry.srgb import linear_to_srgb
-
-
-@dataclass
-class UsdOptions:
-    up_axis: str = "y"  # "y" or "z" (Omniverse, Unreal)
-    tile_quads: int = 256  # terrain tile size in quads
-    terrain_lod: int = 0  # keep every 2^lod-th heightmap sample
-    texel_m: float = 0.25  # baked albedo texel size
-    max_bake_px: int = 4096
-    tree_cell_m: float = 64.0  # PointInstancer cell size
 
 
 def _vec3f(a):
@@ -55,9 +45,7 @@ def _material(stage, path: str, color=(0.5, 0.5, 0.5), roughness=0.8, metallic=0
               texture: str | None = None, normal: str | None = None, normal_scale: float = 1.0, repeat: bool = False):
     """A UsdPreviewSurface material, optionally with albedo and normal textures read
     through primvars:st."""
-    from pxr import Sdf, UsdShade
-
-    from pxr import UsdGeom
+    from pxr import Sdf, UsdGeom, UsdShade
 
     looks = path.rsplit("/", 1)[0]
     if not stage.GetPrimAtPath(looks).IsValid():
@@ -166,197 +154,263 @@ def bake_albedo(bundle: Bundle, size_px: int) -> np.ndarray:
 
 
 def export_usd(bundle: Bundle, out_path: Path, options: UsdOptions | None = None) -> dict:
-    """Write the stage (.usda, .usdc or .usdz) atomically; returns counts for reports."""
-    from pxr import Gf, Kind, Sdf, Usd, UsdGeom, UsdUtils, Vt
+    """Write the bundle as an OpenUSD stage, atomically (nothing is replaced unless
+    the new export is complete and passes usd-core's validators).
 
+    Parameters
+    ----------
+    bundle : Bundle
+        The bundle model (Unity frame); converted through `frame`.
+    out_path : path
+        .usda or .usdc (beside it a <stem>_textures/ folder), or .usdz (one package).
+    options : UsdOptions, optional
+        defaults.UsdOptions() when None.
+
+    Returns
+    -------
+    dict
+        Counts for reports: terrain_tiles, prototypes, prefabs, trees, water.
+    """
     opts = options or UsdOptions()
     out_path = Path(out_path).absolute()
     suffix = out_path.suffix.lower()
     if suffix not in (".usda", ".usdc", ".usdz"):
         raise fail("S2S-E901", "output must end in .usda, .usdc or .usdz", file=str(out_path), actual=suffix)
     with staged_output(out_path, replace_file=True) as publish:
-        work = publish.folder
-        stem = out_path.stem
-        tex_dir_name = f"{stem}_textures"
-        tex_dir = work / tex_dir_name
+        tex_dir_name = f"{out_path.stem}_textures"
+        tex_dir = publish.folder / tex_dir_name
         tex_dir.mkdir()
-        layer_ext = ".usdc" if suffix == ".usdz" else suffix
-        stage_path = work / f"{stem}{layer_ext}"
-        stage = Usd.Stage.CreateNew(str(stage_path))
-        UsdGeom.SetStageMetersPerUnit(stage, 1.0)
-        UsdGeom.SetStageUpAxis(stage, UsdGeom.Tokens.z if opts.up_axis == "z" else UsdGeom.Tokens.y)
-        world = UsdGeom.Xform.Define(stage, "/World")
-        stage.SetDefaultPrim(world.GetPrim())
-        Usd.ModelAPI(world.GetPrim()).SetKind(Kind.Tokens.assembly)
-        if opts.up_axis == "z":
-            world.AddRotateXOp().Set(90.0)  # the scene is rotated, not relabelled: +Y becomes +Z
+        stage_path = publish.folder / f"{out_path.stem}{'.usdc' if suffix == '.usdz' else suffix}"
+        stage = _new_stage(stage_path, opts.up_axis)
         counts = {"terrain_tiles": 0, "prototypes": 0, "prefabs": 0, "trees": 0, "water": 0}
 
         def write_texture(name: str, data: bytes) -> str:
             (tex_dir / name).write_bytes(data)
             return f"./{tex_dir_name}/{name}"
 
-        # ---------------------------------------------------------------- terrain
-        t = bundle.terrain
-        terrain = UsdGeom.Xform.Define(stage, "/World/Terrain")
-        Usd.ModelAPI(terrain.GetPrim()).SetKind(Kind.Tokens.component)
-        bake_px = int(min(opts.max_bake_px, max(64, math.ceil(max(t.size_m[0], t.size_m[2]) / opts.texel_m))))
-        albedo_path = write_texture("terrain_albedo.png", png_bytes(bake_albedo(bundle, bake_px), "RGB"))
-        terrain_mat = _material(stage, "/World/Terrain/Looks/TerrainBaked", texture=albedo_path, roughness=0.9)
-        layer_tiles, layer_masks, tile_sizes = [], [], []
-        # Pillow encodes without holding the GIL: the layers' masks (A x A each) in parallel.
-        with ThreadPoolExecutor(max_workers=os.cpu_count() or 1) as pool:
-            mask_pngs = list(pool.map(lambda k: png_bytes(t.splat[::-1, :, k], "L"), range(len(t.layers))))
-        for k, layer in enumerate(t.layers):
-            layer_tiles.append(write_texture(f"layer{k}_{layer.category}_albedo.png", bundle.blobs[layer.albedo]))
-            layer_masks.append(write_texture(f"layer{k}_{layer.category}_mask.png", mask_pngs[k]))
-            tile_sizes.append(Gf.Vec2f(*layer.tile_size_m))
-            _material(stage, f"/World/Terrain/Looks/Layer{k}", texture=layer_tiles[-1], repeat=True,
-                      normal=write_texture(f"layer{k}_{layer.category}_normal.png", bundle.blobs[layer.normal]) if layer.normal else None,
-                      normal_scale=layer.normal_scale, roughness=1.0 - layer.smoothness, metallic=layer.metallic)
-        prim = terrain.GetPrim()
-        prim.CreateAttribute("sketch2scene:layers:names", Sdf.ValueTypeNames.StringArray).Set([l.name for l in t.layers])
-        prim.CreateAttribute("sketch2scene:layers:categories", Sdf.ValueTypeNames.StringArray).Set([l.category for l in t.layers])
-        prim.CreateAttribute("sketch2scene:layers:albedo", Sdf.ValueTypeNames.AssetArray).Set(layer_tiles)
-        prim.CreateAttribute("sketch2scene:layers:mask", Sdf.ValueTypeNames.AssetArray).Set(layer_masks)
-        prim.CreateAttribute("sketch2scene:layers:tileSize", Sdf.ValueTypeNames.Float2Array).Set(tile_sizes)
-
-        step = 2 ** opts.terrain_lod
-        h_full = t.heights_m()
-        r = t.heightmap_resolution
-        idx = np.arange(0, r, step)
-        if idx[-1] != r - 1:
-            idx = np.append(idx, r - 1)
-        h = h_full[np.ix_(idx, idx)]
-        n = len(idx)
-        x0, _, z0 = t.position_m
-        xs = x0 + idx / (r - 1) * t.size_m[0]
-        zs = z0 + idx / (r - 1) * t.size_m[2]
-        # The arrays USD stores (float32), built per tile from whole-grid rows and
-        # columns: the same values as float64 arithmetic rounded once.
-        st_x, st_z = (xs - x0) / t.size_m[0], (zs - z0) / t.size_m[2]
-        quads_of: dict[tuple[int, int], tuple] = {}  # tile shape -> its faces (tiles repeat one shape)
-        q = opts.tile_quads
-        for ti, r0 in enumerate(range(0, n - 1, q)):
-            for tj, c0 in enumerate(range(0, n - 1, q)):
-                rows, cols = slice(r0, min(r0 + q, n - 1) + 1), slice(c0, min(c0 + q, n - 1) + 1)
-                shape = (rows.stop - rows.start, cols.stop - cols.start)
-                pts = np.empty((*shape, 3), np.float32)
-                pts[..., 0], pts[..., 1], pts[..., 2] = xs[None, cols], h[rows, cols], zs[rows, None]
-                st = np.empty((*shape, 2), np.float32)
-                st[..., 0], st[..., 1] = st_x[None, cols], st_z[rows, None]
-                if shape not in quads_of:
-                    quads_of[shape] = _face_arrays(unity_to_rh_faces(grid_quads(*shape)))
-                # Normals of the tile and a one-vertex margin where the grid goes on, so
-                # that they equal the whole grid's (central differences at tile edges).
-                mr, mc = slice(max(r0 - 1, 0), rows.stop + 1), slice(max(c0 - 1, 0), cols.stop + 1)
-                normals = heightfield_normals(h[mr, mc], xs[1] - xs[0], zs[1] - zs[0], np.float32)
-                normals = normals[r0 - mr.start : r0 - mr.start + shape[0], c0 - mc.start : c0 - mc.start + shape[1]]
-                mesh = _mesh(stage, f"/World/Terrain/tile_{ti}_{tj}", unity_to_rh_points(pts.reshape(-1, 3), np.float32),
-                             quads_of[shape], unity_to_rh_points(normals.reshape(-1, 3), np.float32), st.reshape(-1, 2))
-                _bind(mesh.GetPrim(), terrain_mat)
-                counts["terrain_tiles"] += 1
-
-        # ---------------------------------------------------------------- water
-        # Every group is typed (Xform or Scope): Blender's importer drops a typeless prim
-        # with its transform, which left the water unrotated (a vertical sheet).
-        UsdGeom.Xform.Define(stage, "/World/Water")
-        water_mat = _material(stage, "/World/Water/Looks/Water", color=(0.12, 0.32, 0.45), roughness=0.05, opacity=0.75)
-        for wb in bundle.water:
-            outline = np.asarray(wb.outline_m, float)
-            tris = triangulate(outline)
-            if len(tris) == 0:
-                continue
-            pts = np.column_stack([outline[:, 0], np.full(len(outline), wb.level_m), outline[:, 1]])
-            up = np.tile([0.0, 1.0, 0.0], (len(pts), 1))
-            m = _mesh(stage, f"/World/Water/{wb.id}", unity_to_rh_points(pts), unity_to_rh_faces(tris), unity_to_rh_points(up))
-            _bind(m.GetPrim(), water_mat)
-            counts["water"] += 1
-
-        # ---------------------------------------------------------------- prototypes
-        stage.CreateClassPrim("/World/Prototypes").SetTypeName("Scope")  # not rendered itself; referenced by instances
-        proto_path = {}
-        for asset in bundle.assets:
-            ppath = f"/World/Prototypes/{_ident(asset.id)}"
-            xf = UsdGeom.Xform.Define(stage, ppath)
-            Usd.ModelAPI(xf.GetPrim()).SetKind(Kind.Tokens.component)
-            parsed = read_glb(bundle.blobs[asset.path], asset.path)
-            image_files = {}
-            for k, img in enumerate(parsed.images):
-                ext = ".jpg" if "jpeg" in img.mime_type else ".png"
-                image_files[k] = write_texture(f"{_ident(asset.id)}_{k}{ext}", img.data)
-            for k, p in enumerate(parsed.primitives):
-                # glTF and USD are both right-handed Y-up: points go over unchanged.
-                st = None if p.uvs is None else np.column_stack([p.uvs[:, 0], 1.0 - p.uvs[:, 1]])
-                mesh = _mesh(stage, f"{ppath}/{_ident(p.name)}_{k}", p.points, p.indices, p.normals, st)
-                color = tuple(linear_to_srgb(c) for c in p.base_color[:3])
-                mat = _material(stage, f"{ppath}/Looks/m{k}", color=color, roughness=p.roughness, metallic=p.metallic,
-                                texture=image_files.get(p.base_color_image) if st is not None else None)
-                _bind(mesh.GetPrim(), mat)
-            proto_path[asset.id] = ppath
-            counts["prototypes"] += 1
-
-        # ---------------------------------------------------------------- prefabs
-        UsdGeom.Scope.Define(stage, "/World/Prefabs")
-        for p in bundle.prefabs:
-            path = f"/World/Prefabs/{_ident(p.id)}"
-            xf = UsdGeom.Xform.Define(stage, path)
-            prim = xf.GetPrim()
-            prim.GetReferences().AddInternalReference(Sdf.Path(proto_path[p.asset]))
-            prim.SetInstanceable(True)
-            pos = unity_to_rh_points(np.array(p.position_m))
-            qx, qy, qz, qw = unity_to_rh_quat(np.array(p.rotation_xyzw))
-            xf.AddTranslateOp().Set(Gf.Vec3d(*map(float, pos)))
-            xf.AddOrientOp().Set(Gf.Quatf(float(qw), float(qx), float(qy), float(qz)))
-            xf.AddScaleOp().Set(Gf.Vec3f(*map(float, p.scale)))
-            counts["prefabs"] += 1
-
-        # ---------------------------------------------------------------- trees
-        if bundle.trees:
-            UsdGeom.Scope.Define(stage, "/World/Trees")
-            proto_ids = [tp.id for tp in bundle.tree_prototypes]
-            asset_of = {tp.id: tp.asset for tp in bundle.tree_prototypes}
-            cells: dict[tuple[int, int], list] = {}
-            for tr in bundle.trees:
-                key = (int((tr.position_m[0] - x0) // opts.tree_cell_m), int((tr.position_m[2] - z0) // opts.tree_cell_m))
-                cells.setdefault(key, []).append(tr)
-            for (ci, cj), trees in sorted(cells.items()):
-                ipath = f"/World/Trees/cell_{ci}_{cj}"
-                inst = UsdGeom.PointInstancer.Define(stage, ipath)
-                targets = []
-                UsdGeom.Scope.Define(stage, f"{ipath}/Prototypes")
-                for k, pid in enumerate(proto_ids):
-                    ref = UsdGeom.Xform.Define(stage, f"{ipath}/Prototypes/{_ident(pid)}").GetPrim()
-                    ref.GetReferences().AddInternalReference(Sdf.Path(proto_path[asset_of[pid]]))
-                    ref.SetInstanceable(True)
-                    targets.append(ref.GetPath())
-                inst.CreatePrototypesRel().SetTargets(targets)
-                pos = unity_to_rh_points(np.array([tr.position_m for tr in trees]))
-                yaw = np.array([tr.rotation_rad for tr in trees])
-                q_unity = np.stack([np.zeros_like(yaw), np.sin(yaw / 2), np.zeros_like(yaw), np.cos(yaw / 2)], axis=-1)
-                q = unity_to_rh_quat(q_unity)
-                inst.CreateProtoIndicesAttr(Vt.IntArray([proto_ids.index(tr.prototype) for tr in trees]))
-                inst.CreatePositionsAttr(_vec3f(pos))
-                inst.CreateOrientationsAttr(Vt.QuathArray([Gf.Quath(float(w), float(x), float(y), float(z)) for x, y, z, w in q]))
-                inst.CreateScalesAttr(_vec3f([[tr.width_scale, tr.height_scale, tr.width_scale] for tr in trees]))
-                counts["trees"] += len(trees)
-        untyped = [str(p.GetPath()) for p in stage.TraverseAll() if not p.GetTypeName()]
-        if untyped:
-            raise AssertionError(f"untyped USD prims: {untyped[:5]}")  # a bug here, not bad input
-        stage.GetRootLayer().Save()
+        _write_terrain(stage, bundle, opts, write_texture, counts)
+        _write_water(stage, bundle, counts)
+        proto_path = _write_prototypes(stage, bundle, write_texture, counts)
+        _write_prefabs(stage, bundle, proto_path, counts)
+        _write_trees(stage, bundle, opts, proto_path, counts)
+        _save(stage)
         del stage
-        if suffix == ".usdz":
-            package = work / out_path.name
-            if not UsdUtils.CreateNewUsdzPackage(Sdf.AssetPath(str(stage_path)), str(package)):
-                raise fail("S2S-E903", "usdz packaging failed", file=str(out_path))
-            publish.publish = package
-        else:
-            # The stage and its texture folder move into place; an old export's folder
-            # is replaced only after the new one is complete.
-            publish.also_publish(tex_dir, out_path.parent / tex_dir_name)
-            publish.publish = stage_path
-        publish.check = _usd_problems
+        _stage_for_publishing(publish, out_path, stage_path, tex_dir)
     return counts
+
+
+def _new_stage(stage_path: Path, up_axis: str):
+    """An empty stage in meters with /World (kind assembly) as its default prim;
+    up_axis "z" rotates /World +90 degrees about X (the scene rotated, not relabelled)."""
+    from pxr import Kind, Usd, UsdGeom
+
+    stage = Usd.Stage.CreateNew(str(stage_path))
+    UsdGeom.SetStageMetersPerUnit(stage, 1.0)
+    UsdGeom.SetStageUpAxis(stage, UsdGeom.Tokens.z if up_axis == "z" else UsdGeom.Tokens.y)
+    world = UsdGeom.Xform.Define(stage, "/World")
+    stage.SetDefaultPrim(world.GetPrim())
+    Usd.ModelAPI(world.GetPrim()).SetKind(Kind.Tokens.assembly)
+    if up_axis == "z":
+        world.AddRotateXOp().Set(90.0)  # +Y becomes +Z
+    return stage
+
+
+def _save(stage) -> None:
+    """Save the root layer; every prim must be typed (Blender's importer drops a
+    typeless prim with its transform)."""
+    untyped = [str(p.GetPath()) for p in stage.TraverseAll() if not p.GetTypeName()]
+    if untyped:
+        raise AssertionError(f"untyped USD prims: {untyped[:5]}")  # a bug here, not bad input
+    stage.GetRootLayer().Save()
+
+
+def _stage_for_publishing(publish, out_path: Path, stage_path: Path, tex_dir: Path) -> None:
+    """What replaces out_path once usd-core's validators pass: the .usdz package, or
+    the stage and its texture folder (an old export's folder is replaced only after
+    the new one is complete)."""
+    from pxr import Sdf, UsdUtils
+
+    if out_path.suffix.lower() == ".usdz":
+        package = publish.folder / out_path.name
+        if not UsdUtils.CreateNewUsdzPackage(Sdf.AssetPath(str(stage_path)), str(package)):
+            raise fail("S2S-E903", "usdz packaging failed", file=str(out_path))
+        publish.publish = package
+    else:
+        publish.also_publish(tex_dir, out_path.parent / tex_dir.name)
+        publish.publish = stage_path
+    publish.check = _usd_problems
+
+
+def _write_terrain(stage, bundle: Bundle, opts: UsdOptions, write_texture, counts: dict) -> None:
+    """/World/Terrain: tiles of opts.tile_quads quads (the whole grid's normals at
+    their edges), the baked splat albedo material, and per layer its tile, normal
+    and mask textures with their names, categories and tile sizes as attributes."""
+    from pxr import Gf, Kind, Sdf, Usd, UsdGeom
+
+    t = bundle.terrain
+    terrain = UsdGeom.Xform.Define(stage, "/World/Terrain")
+    Usd.ModelAPI(terrain.GetPrim()).SetKind(Kind.Tokens.component)
+    bake_px = int(min(opts.max_bake_px, max(64, math.ceil(max(t.size_m[0], t.size_m[2]) / opts.texel_m))))
+    albedo_path = write_texture("terrain_albedo.png", png_bytes(bake_albedo(bundle, bake_px), "RGB"))
+    terrain_mat = _material(stage, "/World/Terrain/Looks/TerrainBaked", texture=albedo_path, roughness=0.9)
+    layer_tiles, layer_masks, tile_sizes = [], [], []
+    # Pillow encodes without holding the GIL: the layers' masks (A x A each) in parallel.
+    with ThreadPoolExecutor(max_workers=os.cpu_count() or 1) as pool:
+        mask_pngs = list(pool.map(lambda k: png_bytes(t.splat[::-1, :, k], "L"), range(len(t.layers))))
+    for k, layer in enumerate(t.layers):
+        layer_tiles.append(write_texture(f"layer{k}_{layer.category}_albedo.png", bundle.blobs[layer.albedo]))
+        layer_masks.append(write_texture(f"layer{k}_{layer.category}_mask.png", mask_pngs[k]))
+        tile_sizes.append(Gf.Vec2f(*layer.tile_size_m))
+        _material(stage, f"/World/Terrain/Looks/Layer{k}", texture=layer_tiles[-1], repeat=True,
+                  normal=write_texture(f"layer{k}_{layer.category}_normal.png", bundle.blobs[layer.normal]) if layer.normal else None,
+                  normal_scale=layer.normal_scale, roughness=1.0 - layer.smoothness, metallic=layer.metallic)
+    prim = terrain.GetPrim()
+    prim.CreateAttribute("sketch2scene:layers:names", Sdf.ValueTypeNames.StringArray).Set([l.name for l in t.layers])
+    prim.CreateAttribute("sketch2scene:layers:categories", Sdf.ValueTypeNames.StringArray).Set([l.category for l in t.layers])
+    prim.CreateAttribute("sketch2scene:layers:albedo", Sdf.ValueTypeNames.AssetArray).Set(layer_tiles)
+    prim.CreateAttribute("sketch2scene:layers:mask", Sdf.ValueTypeNames.AssetArray).Set(layer_masks)
+    prim.CreateAttribute("sketch2scene:layers:tileSize", Sdf.ValueTypeNames.Float2Array).Set(tile_sizes)
+
+    step = 2 ** opts.terrain_lod
+    h_full = t.heights_m()
+    r = t.heightmap_resolution
+    idx = np.arange(0, r, step)
+    if idx[-1] != r - 1:
+        idx = np.append(idx, r - 1)
+    h = h_full[np.ix_(idx, idx)]
+    n = len(idx)
+    x0, _, z0 = t.position_m
+    xs = x0 + idx / (r - 1) * t.size_m[0]
+    zs = z0 + idx / (r - 1) * t.size_m[2]
+    # The arrays USD stores (float32), built per tile from whole-grid rows and
+    # columns: the same values as float64 arithmetic rounded once.
+    st_x, st_z = (xs - x0) / t.size_m[0], (zs - z0) / t.size_m[2]
+    quads_of: dict[tuple[int, int], tuple] = {}  # tile shape -> its faces (tiles repeat one shape)
+    q = opts.tile_quads
+    for ti, r0 in enumerate(range(0, n - 1, q)):
+        for tj, c0 in enumerate(range(0, n - 1, q)):
+            rows, cols = slice(r0, min(r0 + q, n - 1) + 1), slice(c0, min(c0 + q, n - 1) + 1)
+            shape = (rows.stop - rows.start, cols.stop - cols.start)
+            pts = np.empty((*shape, 3), np.float32)
+            pts[..., 0], pts[..., 1], pts[..., 2] = xs[None, cols], h[rows, cols], zs[rows, None]
+            st = np.empty((*shape, 2), np.float32)
+            st[..., 0], st[..., 1] = st_x[None, cols], st_z[rows, None]
+            if shape not in quads_of:
+                quads_of[shape] = _face_arrays(unity_to_rh_faces(grid_quads(*shape)))
+            # Normals of the tile and a one-vertex margin where the grid goes on, so
+            # that they equal the whole grid's (central differences at tile edges).
+            mr, mc = slice(max(r0 - 1, 0), rows.stop + 1), slice(max(c0 - 1, 0), cols.stop + 1)
+            normals = heightfield_normals(h[mr, mc], xs[1] - xs[0], zs[1] - zs[0], np.float32)
+            normals = normals[r0 - mr.start : r0 - mr.start + shape[0], c0 - mc.start : c0 - mc.start + shape[1]]
+            mesh = _mesh(stage, f"/World/Terrain/tile_{ti}_{tj}", unity_to_rh_points(pts.reshape(-1, 3), np.float32),
+                         quads_of[shape], unity_to_rh_points(normals.reshape(-1, 3), np.float32), st.reshape(-1, 2))
+            _bind(mesh.GetPrim(), terrain_mat)
+            counts["terrain_tiles"] += 1
+
+
+def _write_water(stage, bundle: Bundle, counts: dict) -> None:
+    """/World/Water/<id>: each water body's outline triangulated at its level, facing up."""
+    from pxr import UsdGeom
+
+    # Every group is typed (Xform or Scope): Blender's importer drops a typeless prim
+    # with its transform, which left the water unrotated (a vertical sheet).
+    UsdGeom.Xform.Define(stage, "/World/Water")
+    water_mat = _material(stage, "/World/Water/Looks/Water", color=(0.12, 0.32, 0.45), roughness=0.05, opacity=0.75)
+    for wb in bundle.water:
+        outline = np.asarray(wb.outline_m, float)
+        tris = triangulate(outline)
+        if len(tris) == 0:
+            continue
+        pts = np.column_stack([outline[:, 0], np.full(len(outline), wb.level_m), outline[:, 1]])
+        up = np.tile([0.0, 1.0, 0.0], (len(pts), 1))
+        m = _mesh(stage, f"/World/Water/{wb.id}", unity_to_rh_points(pts), unity_to_rh_faces(tris), unity_to_rh_points(up))
+        _bind(m.GetPrim(), water_mat)
+        counts["water"] += 1
+
+
+def _write_prototypes(stage, bundle: Bundle, write_texture, counts: dict) -> dict[str, str]:
+    """/World/Prototypes (a class): one prim per .glb asset with its meshes,
+    materials and images; returns {asset id: prim path}."""
+    from pxr import Kind, Usd, UsdGeom
+
+    stage.CreateClassPrim("/World/Prototypes").SetTypeName("Scope")  # not rendered itself; referenced by instances
+    proto_path = {}
+    for asset in bundle.assets:
+        ppath = f"/World/Prototypes/{_ident(asset.id)}"
+        xf = UsdGeom.Xform.Define(stage, ppath)
+        Usd.ModelAPI(xf.GetPrim()).SetKind(Kind.Tokens.component)
+        parsed = read_glb(bundle.blobs[asset.path], asset.path)
+        image_files = {}
+        for k, img in enumerate(parsed.images):
+            ext = ".jpg" if "jpeg" in img.mime_type else ".png"
+            image_files[k] = write_texture(f"{_ident(asset.id)}_{k}{ext}", img.data)
+        for k, p in enumerate(parsed.primitives):
+            # glTF and USD are both right-handed Y-up: points go over unchanged.
+            st = None if p.uvs is None else np.column_stack([p.uvs[:, 0], 1.0 - p.uvs[:, 1]])
+            mesh = _mesh(stage, f"{ppath}/{_ident(p.name)}_{k}", p.points, p.indices, p.normals, st)
+            color = tuple(linear_to_srgb(c) for c in p.base_color[:3])
+            mat = _material(stage, f"{ppath}/Looks/m{k}", color=color, roughness=p.roughness, metallic=p.metallic,
+                            texture=image_files.get(p.base_color_image) if st is not None else None)
+            _bind(mesh.GetPrim(), mat)
+        proto_path[asset.id] = ppath
+        counts["prototypes"] += 1
+    return proto_path
+
+
+def _write_prefabs(stage, bundle: Bundle, proto_path: dict[str, str], counts: dict) -> None:
+    """/World/Prefabs/<id>: instanceable references to their asset's prototype,
+    translated, oriented and scaled."""
+    from pxr import Gf, Sdf, UsdGeom
+
+    UsdGeom.Scope.Define(stage, "/World/Prefabs")
+    for p in bundle.prefabs:
+        path = f"/World/Prefabs/{_ident(p.id)}"
+        xf = UsdGeom.Xform.Define(stage, path)
+        prim = xf.GetPrim()
+        prim.GetReferences().AddInternalReference(Sdf.Path(proto_path[p.asset]))
+        prim.SetInstanceable(True)
+        pos = unity_to_rh_points(np.array(p.position_m))
+        qx, qy, qz, qw = unity_to_rh_quat(np.array(p.rotation_xyzw))
+        xf.AddTranslateOp().Set(Gf.Vec3d(*map(float, pos)))
+        xf.AddOrientOp().Set(Gf.Quatf(float(qw), float(qx), float(qy), float(qz)))
+        xf.AddScaleOp().Set(Gf.Vec3f(*map(float, p.scale)))
+        counts["prefabs"] += 1
+
+
+def _write_trees(stage, bundle: Bundle, opts: UsdOptions, proto_path: dict[str, str], counts: dict) -> None:
+    """/World/Trees/cell_I_J: a PointInstancer per opts.tree_cell_m square cell."""
+    from pxr import Gf, Sdf, UsdGeom, Vt
+
+    if not bundle.trees:
+        return
+    x0, _, z0 = bundle.terrain.position_m
+    UsdGeom.Scope.Define(stage, "/World/Trees")
+    proto_ids = [tp.id for tp in bundle.tree_prototypes]
+    asset_of = {tp.id: tp.asset for tp in bundle.tree_prototypes}
+    cells: dict[tuple[int, int], list] = {}
+    for tr in bundle.trees:
+        key = (int((tr.position_m[0] - x0) // opts.tree_cell_m), int((tr.position_m[2] - z0) // opts.tree_cell_m))
+        cells.setdefault(key, []).append(tr)
+    for (ci, cj), trees in sorted(cells.items()):
+        ipath = f"/World/Trees/cell_{ci}_{cj}"
+        inst = UsdGeom.PointInstancer.Define(stage, ipath)
+        targets = []
+        UsdGeom.Scope.Define(stage, f"{ipath}/Prototypes")
+        for k, pid in enumerate(proto_ids):
+            ref = UsdGeom.Xform.Define(stage, f"{ipath}/Prototypes/{_ident(pid)}").GetPrim()
+            ref.GetReferences().AddInternalReference(Sdf.Path(proto_path[asset_of[pid]]))
+            ref.SetInstanceable(True)
+            targets.append(ref.GetPath())
+        inst.CreatePrototypesRel().SetTargets(targets)
+        pos = unity_to_rh_points(np.array([tr.position_m for tr in trees]))
+        yaw = np.array([tr.rotation_rad for tr in trees])
+        q_unity = np.stack([np.zeros_like(yaw), np.sin(yaw / 2), np.zeros_like(yaw), np.cos(yaw / 2)], axis=-1)
+        q = unity_to_rh_quat(q_unity)
+        inst.CreateProtoIndicesAttr(Vt.IntArray([proto_ids.index(tr.prototype) for tr in trees]))
+        inst.CreatePositionsAttr(_vec3f(pos))
+        inst.CreateOrientationsAttr(Vt.QuathArray([Gf.Quath(float(w), float(x), float(y), float(z)) for x, y, z, w in q]))
+        inst.CreateScalesAttr(_vec3f([[tr.width_scale, tr.height_scale, tr.width_scale] for tr in trees]))
+        counts["trees"] += len(trees)
 
 
 def _usd_problems(path: Path) -> list:

@@ -22,9 +22,8 @@ from typing import TYPE_CHECKING, Callable
 import numpy as np
 
 from ..bundle.codecs import png_bytes
-from ..defaults import CompileOptions, SketchOptions
+from ..defaults import PREVIEW_PNG_LEVEL, CompileOptions, SketchOptions
 from ..errors import Problem
-from ..export.previews.maps import PREVIEW_PNG_LEVEL
 from .files import Sketch
 from .fidelity import bundle_masks, drawing_fidelity, fidelity_picture, layout_fidelity
 from .legend import paint_masks

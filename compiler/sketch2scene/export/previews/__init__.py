@@ -8,8 +8,9 @@ import numpy as np
 
 from ...bundle.codecs import png_bytes
 from ...bundle.model import Bundle
+from ...defaults import PREVIEW_PNG_LEVEL, PREVIEW_PX
 from ...geometry.camera import OrthoCamera
-from .maps import PREVIEW_PNG_LEVEL, PREVIEW_PX, heightmap_preview, placements_preview, splat_preview
+from .maps import heightmap_preview, placements_preview, splat_preview
 from .render import render_bundle
 from .sheet import contact_sheet
 

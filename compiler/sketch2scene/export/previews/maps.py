@@ -5,13 +5,10 @@ from __future__ import annotations
 import numpy as np
 
 from ...bundle.model import Bundle
+from ...defaults import PREVIEW_PX
 from ...geometry.heightgrid import heightfield_normals
 from ...geometry.polygon import polygon_cover, polygon_mask
 
-PREVIEW_PX = 512
-# Previews are pictures to look at, not data: zlib level 3 encodes them 3x faster than
-# level 6 for ~8% more bytes (0.37 -> 0.12 s of a 512 px compile's ~1.8 s).
-PREVIEW_PNG_LEVEL = 3
 WATER_SRGB = (0.15, 0.35, 0.6)
 FOOTPRINT_SRGB = (0.9, 0.2, 0.1)
 BRIDGE_SRGB = (0.95, 0.55, 0.1)
