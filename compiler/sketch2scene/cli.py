@@ -46,8 +46,13 @@ def cmd_validate(args) -> int:
 
 def cmd_info(args) -> int:
     from .bundle.reader import read_bundle
-    from .summary import bundle_summary, format_summary
+    from .bundle.tiles import is_world_folder, read_world
+    from .summary import bundle_summary, format_summary, format_world_summary, world_summary
 
+    if is_world_folder(Path(args.bundle)):
+        summary = world_summary(read_world(Path(args.bundle)))
+        print(json.dumps(summary, indent=2, sort_keys=True) if args.json else format_world_summary(summary))
+        return 0
     summary = bundle_summary(read_bundle(Path(args.bundle)))
     if args.json:
         print(json.dumps(summary, indent=2, sort_keys=True))
@@ -604,7 +609,10 @@ def cmd_export_usd(args) -> int:
     if args.terrain_lod < 0 or args.tile_quads < 1 or args.texel_m <= 0:
         return _usage("--terrain-lod must be >= 0, --tile-quads >= 1, --texel-m > 0")
     opts = UsdOptions(up_axis=args.up_axis, terrain_lod=args.terrain_lod, tile_quads=args.tile_quads, texel_m=args.texel_m)
-    counts = export_usd(read_bundle(Path(args.bundle)), Path(args.output), opts)
+    from .bundle.tiles import is_world_folder, read_world
+
+    source = read_world(Path(args.bundle)) if is_world_folder(Path(args.bundle)) else read_bundle(Path(args.bundle))
+    counts = export_usd(source, Path(args.output), opts)
     print(f"wrote {args.output}: " + ", ".join(f"{v} {k}" for k, v in counts.items()))
     if args.check:
         errors = usd_validation_errors(Path(args.output))
@@ -654,13 +662,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--version", action="version", version=f"sketch2scene {__version__}")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
-    v = sub.add_parser("validate", help="check a bundle: schema, paths, hashes, sizes, splat sums, references")
-    v.add_argument("bundle", help="bundle folder")
+    v = sub.add_parser("validate", help="check a bundle: schema, paths, hashes, sizes, splat sums, references; on a tiled world also the grid, every tile and the seams")
+    v.add_argument("bundle", help="bundle or world folder")
     v.add_argument("--json", action="store_true", help="machine-readable problems")
     v.set_defaults(func=cmd_validate)
 
-    i = sub.add_parser("info", help="human summary of a bundle")
-    i.add_argument("bundle", help="bundle folder")
+    i = sub.add_parser("info", help="human summary of a bundle or a tiled world (grid, size, per-tile summary)")
+    i.add_argument("bundle", help="bundle or world folder")
     i.add_argument("--json", action="store_true", help="machine-readable summary")
     i.set_defaults(func=cmd_info)
 
@@ -763,8 +771,8 @@ def build_parser() -> argparse.ArgumentParser:
     y.add_argument("--axis-aligned", action="store_true", help="no rotated buildings")
     y.set_defaults(func=cmd_synth)
 
-    u = sub.add_parser("export-usd", help="export a bundle as OpenUSD (.usda, .usdc or .usdz)")
-    u.add_argument("bundle", help="bundle folder")
+    u = sub.add_parser("export-usd", help="export a bundle, or a tiled world (one stage, one prim per tile), as OpenUSD (.usda, .usdc or .usdz)")
+    u.add_argument("bundle", help="bundle or world folder")
     u.add_argument("-o", "--output", required=True, help="USD file to write: .usda, .usdc or .usdz")
     u.add_argument("--up-axis", choices=["y", "z"], default="y", help="z for Omniverse and Unreal (the scene is rotated)")
     u.add_argument("--terrain-lod", type=int, default=0, help="keep every 2^N-th heightmap sample")
