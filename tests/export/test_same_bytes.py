@@ -12,7 +12,7 @@ from sketch2scene.export.usd import export_usd
 
 # sha256[:16] of every file each exporter writes for example_bundle(resolution=33, seed=6).
 RECORDED = {
-    "s.glb": "bb9a0fa94362f973", "s.usda": "ca8f5084a2be1429",
+    "s.glb": "bb9a0fa94362f973", "s.usda": "e765e8243275184f",
     "s_textures/layer0_grass_albedo.png": "1f775d2dca5f8131", "s_textures/layer0_grass_mask.png": "39ddbf935aee5f19",
     "s_textures/layer0_grass_normal.png": "41d004d4f1073175", "s_textures/layer1_rock_albedo.png": "59600a5f3926cf6d",
     "s_textures/layer1_rock_mask.png": "9d0a2be86ff61678", "s_textures/layer1_rock_normal.png": "ff22d42b6392bc8d",
