@@ -4,7 +4,7 @@ from pathlib import Path
 
 from sketch2scene.bundle.reader import read_bundle
 from sketch2scene.cli import main
-from sketch2scene.validate import validate_bundle
+from sketch2scene.bundle.validate import validate_bundle
 
 
 def _files(root: Path) -> dict:

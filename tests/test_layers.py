@@ -1,6 +1,7 @@
 """The package's import graph, read from the source (every import, those inside
-functions too): every import names a module that exists, and the export layer
-reads the bundle model, never the stages that build it."""
+functions too): every import names a module that exists, no cycle between the
+packages, and the export layer reads the bundle model, never the stages that
+build it."""
 import ast
 from pathlib import Path
 
@@ -100,6 +101,10 @@ def test_the_graph_is_read_from_every_kind_of_import():
     assert "bundle" in graph["export"]  # from ..bundle.model import Bundle
     assert "export" in graph["cli"]  # a lazy import inside a command
     assert "export" in graph["pipeline"]
+
+
+def test_no_cycle_between_packages():
+    assert find_cycle(import_graph()) is None
 
 
 @pytest.mark.parametrize("layer", ["export"])

@@ -34,7 +34,7 @@ def _print_problems(problems: list[Problem], as_json: bool, out=None) -> None:
 
 
 def cmd_validate(args) -> int:
-    from .validate import validate_bundle
+    from .bundle.validate import validate_bundle
 
     problems = validate_bundle(Path(args.bundle))
     errors = [p for p in problems if p.is_error]
@@ -98,7 +98,7 @@ def cmd_example(args) -> int:
 
     from .bundle.writer import check_output, serialize, write_files
     from .examples import example_bundle
-    from .validate import validate_bundle
+    from .bundle.validate import validate_bundle
 
     r, n = args.resolution, args.layers
     if not (33 <= r <= 4097 and (r - 1) & (r - 2) == 0):
@@ -510,7 +510,7 @@ def cmd_demo(args) -> int:
         from .synth.world import SynthOptions
         from .export.usd_check import usd_validation_errors
         from .export.usd import export_usd
-        from .validate import validate_bundle
+        from .bundle.validate import validate_bundle
 
     out = Path(args.output)
     out.mkdir(parents=True, exist_ok=True)

@@ -98,7 +98,7 @@ def test_sigkill_leaves_old_or_new_bundle_and_next_run_cleans_up(tmp_path):
     import sys
     import time
 
-    from sketch2scene.validate import validate_bundle
+    from sketch2scene.bundle.validate import validate_bundle
 
     target = tmp_path / "b"
     write_bundle(example_bundle(seed=1, resolution=513, n_layers=8), target)
@@ -120,7 +120,7 @@ def test_concurrent_builds_end_with_one_complete_bundle(tmp_path):
     import subprocess
     import sys
 
-    from sketch2scene.validate import validate_bundle
+    from sketch2scene.bundle.validate import validate_bundle
 
     target = tmp_path / "b"
     procs = [subprocess.Popen([sys.executable, "-c", KILL_SCRIPT, str(target), str(seed)]) for seed in (3, 4)]

@@ -1,5 +1,5 @@
 """Bundles as attack surface: `export-usd` (like `validate` and the C# core, see
-tests/validate and tests/unity_package) refuses every broken bundle with its code
+tests/bundle/validate and tests/unity_package) refuses every broken bundle with its code
 before writing anything."""
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import pytest
 from sketch2scene.bundle.writer import write_bundle
 from sketch2scene.cli import main
 from sketch2scene.examples import example_bundle
-from tests.validate.test_rules import CASES
+from tests.bundle.validate.test_rules import CASES
 
 
 @pytest.mark.parametrize("code", sorted(CASES))

@@ -21,7 +21,7 @@ from sketch2scene.examples import example_bundle
 from sketch2scene.scene.loader import load_scene
 from sketch2scene.scene.objects_loader import load_instances
 from sketch2scene.synth.render import _rle_column_major
-from sketch2scene.validate import validate_bundle
+from sketch2scene.bundle.validate import validate_bundle
 
 FUZZ = settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
 

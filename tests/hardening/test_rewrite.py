@@ -12,7 +12,7 @@ import numpy as np
 
 from sketch2scene.bundle.writer import serialize, write_bundle
 from sketch2scene.examples import example_bundle
-from sketch2scene.validate import check_bundle
+from sketch2scene.bundle.validate import check_bundle
 
 WRITER = r"""
 import sys

@@ -8,7 +8,7 @@ import pytest
 from sketch2scene.bundle.reader import read_bundle
 from sketch2scene.cli import main
 from sketch2scene.synth.sketches import save_sketch
-from sketch2scene.validate import validate_bundle
+from sketch2scene.bundle.validate import validate_bundle
 
 PREVIEWS = ("heightmap", "splat", "placements", "render", "contact-sheet", "layout-fidelity")
 

@@ -8,7 +8,7 @@ import pytest
 
 from sketch2scene.cli import main
 from sketch2scene.scene.loader import load_scene
-from sketch2scene.validate import validate_bundle
+from sketch2scene.bundle.validate import validate_bundle
 
 
 def test_understand_with_all_models_writes_a_valid_scene(synth_scene, tiny_models, tmp_path, capsys):

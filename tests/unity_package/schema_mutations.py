@@ -31,11 +31,11 @@ TOO_LARGE = 200_001
 PATTERN_PROBES = ["", "sub/dir", "a:b*?", "../up", "/abs", "C:/x", "a\\b", "has space", "name\n", "\u00e9", "x" * 129,
                   "A" * 64, "0" * 63 + "g"]
 
-# Paths the relpath pattern accepts that are still unsafe (validate/rules.py:
+# Paths the relpath pattern accepts that are still unsafe (bundle/validate/rules.py:
 # unsafe_path_reason, checked after the schema): S2S-E010 in both validators.
 UNSAFE_PATH_PROBES = ["./a.png", "a//b.png", "dir/", "a/./b.png", "a\x00b.png"]
 
-# Arrays whose elements' field must be unique (validate/rules.py: E044), by document.
+# Arrays whose elements' field must be unique (bundle/validate/rules.py: E044), by document.
 UNIQUE = {
     "manifest.json": [(("terrain", "layers"), "name"), (("details",), "name"), (("water",), "id"), (("assets",), "id"),
                       (("trees", "prototypes"), "id")],

@@ -16,8 +16,8 @@ from sketch2scene.bundle.reader import read_bundle
 from sketch2scene.bundle.writer import write_bundle
 from sketch2scene.examples import example_bundle
 from sketch2scene.summary import bundle_summary
-from sketch2scene.validate import validate_bundle
-from tests.validate.test_rules import CASES, HARDENING_CASES
+from sketch2scene.bundle.validate import validate_bundle
+from tests.bundle.validate.test_rules import CASES, HARDENING_CASES
 
 PKG = Path(__file__).resolve().parents[2] / "unity_package"
 MONO_HINT = "install Debian's Mono: apt-get install mono-mcs mono-runtime nunit-console libnunit-cil-dev libnewtonsoft-json-cil-dev"
@@ -131,7 +131,7 @@ def test_csharp_validator_reports_the_same_code(build, tmp_path, code):
 
 def test_csharp_reads_and_validates_heightmap_copies(build, tmp_path):
     """Both copies valid in C# too; a PNG16 one code off is found by decoding it."""
-    from tests.validate.test_rules import _png16_bumped
+    from tests.bundle.validate.test_rules import _png16_bumped
 
     b = example_bundle(seed=4, resolution=33, n_layers=2)
     b.terrain.heightmap_copies = ("png16", "exr32f")

@@ -1,6 +1,6 @@
 """One set of rules: the C# validator (which interprets the embedded JSON Schemas)
 and the Python validator report the same codes on one bundle per schema rule
-mutated (schema_mutations.py; the broken bundles of tests/validate/test_rules.py are
+mutated (schema_mutations.py; the broken bundles of tests/bundle/validate/test_rules.py are
 compared in test_csharp.py), and both accept the same valid variants."""
 from __future__ import annotations
 
@@ -19,7 +19,7 @@ import pytest
 from sketch2scene.bundle.writer import write_bundle
 from sketch2scene.examples import example_bundle
 from sketch2scene.upm import schemas as embedded
-from sketch2scene.validate import validate_bundle
+from sketch2scene.bundle.validate import validate_bundle
 from tests.unity_package.schema_mutations import Mutation, mutations
 from tests.unity_package.test_csharp import PKG, build  # noqa: F401  (the compiled package, a fixture)
 
@@ -162,7 +162,7 @@ def _tool_problems(build: Path, root: Path) -> list[dict]:  # noqa: F811
 
 
 def test_both_ignore_the_meta_files_unity_writes_and_nothing_else(build, tmp_path):  # noqa: F811
-    from tests.validate.test_unity_rules import META, _add_unity_metas
+    from tests.bundle.validate.test_unity_rules import META, _add_unity_metas
 
     root = _write_base(tmp_path / "Assets" / "bundle")
     assert _add_unity_metas(root) > 15

@@ -17,6 +17,7 @@ from pathlib import Path
 
 from .. import jsonio
 from ..errors import fail
+from .gltf_read import MAX_GLB_BYTES, glb_problem
 
 
 @dataclass(frozen=True)
@@ -31,8 +32,6 @@ class AssetEntry:
 
 
 def load_asset_catalog(path: Path) -> list[AssetEntry]:
-    from ..validate.rules import MAX_GLB_BYTES, glb_problem
-
     name = str(path)
     assets, root = jsonio.read_catalog(Path(path), schema_name="asset-catalog.schema.json", items="assets",
                                        code="S2S-E114", what="asset catalog")

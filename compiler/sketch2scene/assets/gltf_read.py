@@ -23,6 +23,7 @@ MAX_PRIMITIVES = 65_536
 MAX_ACCESSOR_COUNT = 1 << 24  # elements in one accessor
 MAX_NODE_DEPTH = 64
 MAX_IMAGE_SIDE = 8192
+MAX_GLB_BYTES = 2 * 1024**3
 
 
 def _index(value, n: int) -> bool:
@@ -430,3 +431,19 @@ def read_glb(data: bytes, rel: str = "asset.glb") -> GltfAsset:
     for n in scene.nodes or []:
         visit(n, np.eye(4))
     return GltfAsset(prims, images)
+
+
+def glb_problem(data: bytes, rel: str) -> Problem | None:
+    """Parse a .glb (header, strict JSON chunk, every index, range and type, node
+    graph, embedded images) and check its default scene; None when it is sound."""
+    if len(data) > MAX_GLB_BYTES:
+        return Problem("S2S-E050", "asset too large", file=rel, actual=len(data), expected=f"<= {MAX_GLB_BYTES}")
+    try:
+        doc, _ = parse_glb(data, rel)
+        load_pygltflib(data, rel)  # what export-usd and the previews read it with
+    except S2SError as exc:
+        return exc.problems[0]
+    scene, scenes = doc.get("scene"), doc.get("scenes") or []
+    if not (isinstance(scene, int) and not isinstance(scene, bool) and 0 <= scene < len(scenes)):
+        return Problem("S2S-E043", "glTF has no default scene (glTFast would instantiate nothing)", file=rel, actual=scene)
+    return None

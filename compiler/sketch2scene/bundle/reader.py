@@ -14,7 +14,7 @@ from .model import Bundle, Terrain
 
 def read_bundle(root: Path) -> Bundle:
     """Load a bundle folder into the model; raises S2SError listing every problem."""
-    from ..validate import check_bundle
+    from .validate import check_bundle
 
     ctx = check_bundle(Path(root))
     errors = [p for p in ctx.problems if p.is_error]

@@ -663,7 +663,7 @@ def write_world(world_dir: Path, spec: WorldSpec, records, *, target: Path | Non
         os.unlink(world_dir / PARTIAL_MARKER)
     os.replace(tmp_manifest, world_dir / MANIFEST_PATH)
     _fsync_dir(world_dir)
-    from ..validate import check_bundle
+    from .validate import check_bundle
 
     invalid = [p for p in check_bundle(world_dir).problems if p.is_error]
     if invalid:
@@ -846,7 +846,7 @@ def is_world_folder(root: Path) -> bool:
 def read_world(root: Path) -> World:
     """Open a published world: validates it first (every problem raised as one
     S2SError), then loads the tiles on demand."""
-    from ..validate import check_bundle
+    from .validate import check_bundle
 
     root = Path(root)
     ctx = check_bundle(root)

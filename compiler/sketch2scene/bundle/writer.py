@@ -409,7 +409,7 @@ def write_files(files: dict[str, bytes], target: Path, *, validate: bool = True,
 
 
 def _bundle_problems(folder: Path) -> list[Problem]:
-    from ..validate import check_bundle
+    from .validate import check_bundle
 
     return check_bundle(folder).problems
 

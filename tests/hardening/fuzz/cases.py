@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import Callable
 
 from tests.conftest import edit_json
-from tests.validate.test_rules import CASES, HARDENING_CASES, _edit_glb
+from tests.bundle.validate.test_rules import CASES, HARDENING_CASES, _edit_glb
 
 
 @dataclass

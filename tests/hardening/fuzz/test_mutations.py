@@ -19,7 +19,7 @@ from sketch2scene.bundle.reader import read_bundle
 from sketch2scene.bundle.writer import write_bundle
 from sketch2scene.errors import S2SError
 from sketch2scene.examples import example_bundle
-from sketch2scene.validate import check_bundle
+from sketch2scene.bundle.validate import check_bundle
 from tests.conftest import rehash
 from tests.hardening.fuzz.conftest import OUTCOMES
 
@@ -111,7 +111,7 @@ def _glb(doc, rest: bytes) -> bytes:
 @FUZZ
 def test_mutated_glb(pristine, tmp_path_factory, data):
     from sketch2scene.assets.gltf_read import read_glb
-    from sketch2scene.validate.rules import glb_problem
+    from sketch2scene.assets.gltf_read import glb_problem
 
     blob = (pristine / "assets/house.glb").read_bytes()
     if data.draw(st.booleans()):

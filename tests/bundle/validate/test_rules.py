@@ -15,7 +15,7 @@ from PIL import Image
 
 from sketch2scene.cli import main
 from sketch2scene.errors import CODES
-from sketch2scene.validate import validate_bundle
+from sketch2scene.bundle.validate import validate_bundle
 from tests.conftest import edit_json, rehash
 
 SPLAT = "terrain/splat_0.png"
@@ -180,7 +180,7 @@ HARDENING_CASES = {
 # Codes that only the compiler (scene input), the CLI or the warnings use; and the
 # one a reader gives when a writer keeps swapping the bundle under it (tests/hardening).
 NOT_VALIDATOR = {c for c in CODES if not c.startswith("S2S-E0")} | {"S2S-E019"}
-# The tiled world's codes have their cases on worlds (tests/bundle/test_tiles.py, tests/validate/test_world_rules.py).
+# The tiled world's codes have their cases on worlds (tests/bundle/test_tiles.py, tests/bundle/validate/test_world_rules.py).
 WORLD_CODES = {c for c in CODES if c.startswith("S2S-E07")}
 
 

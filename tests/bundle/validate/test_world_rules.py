@@ -15,7 +15,7 @@ from sketch2scene.bundle import tiles as T
 from sketch2scene.cli import main
 from sketch2scene.errors import CODES
 from sketch2scene.examples import example_bundle
-from sketch2scene.validate import validate_bundle
+from sketch2scene.bundle.validate import validate_bundle
 
 
 @pytest.fixture(scope="module")

@@ -17,15 +17,15 @@ from typing import Any, Iterable
 
 import numpy as np
 
-from .. import jsonio
-from ..bundle import codecs
-from ..bundle.manifest import MANIFEST_PATH
-from ..bundle.model import BUNDLE_FORMAT, PLACEMENTS_FORMAT, WORLD_FORMAT, WORLD_PLACEMENTS_FORMAT
-from ..errors import Problem, S2SError
+from ... import jsonio
+from ...assets.gltf_read import glb_problem
+from .. import codecs
+from ..manifest import MANIFEST_PATH
+from ..model import BUNDLE_FORMAT, PLACEMENTS_FORMAT, WORLD_FORMAT, WORLD_PLACEMENTS_FORMAT
+from ...errors import Problem, S2SError
 
 # Limits checked before anything large is read or allocated.
 MAX_FILE_BYTES = 16 * 1024**3
-MAX_GLB_BYTES = 2 * 1024**3
 PLACEMENT_TOLERANCE_M = 0.5  # a placement may sit this far past the terrain edge
 
 _DRIVE = re.compile(r"^[A-Za-z]:")
@@ -630,24 +630,6 @@ class AssetsRule(Rule):
                                 pointer=f"/trees/prototypes/{k}/asset", actual=p["asset"]))
 
 
-def glb_problem(data: bytes, rel: str) -> Problem | None:
-    """Parse a .glb (header, strict JSON chunk, every index, range and type, node
-    graph, embedded images) and check its default scene; None when it is sound."""
-    from ..assets.gltf_read import load_pygltflib, parse_glb
-
-    if len(data) > MAX_GLB_BYTES:
-        return Problem("S2S-E050", "asset too large", file=rel, actual=len(data), expected=f"<= {MAX_GLB_BYTES}")
-    try:
-        doc, _ = parse_glb(data, rel)
-        load_pygltflib(data, rel)  # what export-usd and the previews read it with
-    except S2SError as exc:
-        return exc.problems[0]
-    scene, scenes = doc.get("scene"), doc.get("scenes") or []
-    if not (isinstance(scene, int) and not isinstance(scene, bool) and 0 <= scene < len(scenes)):
-        return Problem("S2S-E043", "glTF has no default scene (glTFast would instantiate nothing)", file=rel, actual=scene)
-    return None
-
-
 class PlacementsRule(Rule):
     """placements.json: schema, finite numbers, inside the terrain, references resolve,
     unit quaternions, positive scales, unique ids."""
@@ -746,7 +728,7 @@ class WorldGridRule(Rule):
     name = "world-grid"
 
     def check(self, ctx: BundleContext) -> None:
-        from ..bundle import tiles as T
+        from .. import tiles as T
 
         t = ctx.manifest["terrain"]
         if "tiles" not in t:
@@ -816,7 +798,7 @@ class WorldGridRule(Rule):
     def _record(ctx: BundleContext, ix: tuple[int, int], tile: dict) -> None:
         """tiles/i_j/tile.json is listed and names the same files and hashes as the
         manifest (what --resume trusts)."""
-        from ..bundle import tiles as T
+        from .. import tiles as T
 
         rel = T.tile_record_path(ix)
         if rel not in ctx.files:
@@ -853,7 +835,7 @@ class WorldTerrainRule(Rule):
     name = "world-terrain"
 
     def check(self, ctx: BundleContext) -> None:
-        from ..bundle import tiles as T
+        from .. import tiles as T
 
         t = ctx.manifest["terrain"]
         if "tiles" not in t:

@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 from sketch2scene.bundle.reader import read_bundle
-from sketch2scene.validate import validate_bundle
+from sketch2scene.bundle.validate import validate_bundle
 from tests.conftest import edit_json
 
 META = "fileFormatVersion: 2\nguid: 00000000000000000000000000000000\nDefaultImporter:\n"

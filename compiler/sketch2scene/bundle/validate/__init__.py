@@ -5,7 +5,7 @@ import errno
 import os
 from pathlib import Path
 
-from ..errors import Problem
+from ...errors import Problem
 from .rules import DOCUMENT_RULES, BundleContext, ManifestRule
 
 
