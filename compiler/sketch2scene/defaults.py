@@ -28,7 +28,7 @@ LAYER_METALLIC = 0.0
 
 @dataclass
 class TerrainOptions:
-    """Options of the terrain stages (compile, issue 3)."""
+    """Options of the terrain stages (`sketch2scene compile`)."""
 
     heightmap_resolution: int | None = None  # None: smallest 2^n+1 keeping the ground sampling
     alphamap_resolution: int | None = None  # None: heightmap resolution - 1
@@ -143,7 +143,7 @@ class ObjectOptions:
 TREE_BEND_FACTOR = 0.3  # Unity TreePrototype.bendFactor of every tree prototype: how far wind bends it
 
 
-# --- sketch input (issue 7) -------------------------------------------------------
+# --- sketch input ---------------------------------------------------------------------
 # The paper's color code: blue water, yellow building, orange bridge, gray road,
 # green trees. Channel order of the one-hot form follows this order.
 SKETCH_DEFAULT_LEGEND: dict[str, tuple[int, int, int]] = {
@@ -288,7 +288,7 @@ RELIEF_MAX_MULTIPLIER = 5.0
 RELIEF_LEVELS: dict[str, float] = {"flat": 0.15, "gentle": 0.5, "normal": 1.0, "hilly": 1.6, "mountainous": 2.6}
 
 
-# --- scene understanding from an image (issue 10) ----------------------------------
+# --- scene understanding from an image --------------------------------------------------
 @dataclass
 class UnderstandOptions:
     """Options of `sketch2scene understand`."""

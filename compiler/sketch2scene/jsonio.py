@@ -185,7 +185,7 @@ def schemas_dir() -> Path:
 
 # Schemas whose keywords mean the same in draft 7 as in 2020-12 (no prefixItems,
 # unevaluated*, dynamic refs, format): a valid document is confirmed by fastjsonschema's
-# compiled validator, 20-50x faster on a million trees; only an invalid one goes
+# compiled validator (far faster on a million trees); only an invalid one goes
 # through jsonschema for its full list of problems.
 _FAST_SCHEMAS = frozenset({"placements.schema.json"})
 

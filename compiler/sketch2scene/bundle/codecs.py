@@ -213,7 +213,7 @@ def png_bytes(image: np.ndarray, mode: str, compress_level: int = 6) -> bytes:
 
 def encode_splatmaps(splat: np.ndarray) -> list[bytes]:
     """uint8 (A, A, L), row 0 = south -> ceil(L/4) RGBA PNGs with the top row = north,
-    encoded in parallel (Pillow's zlib runs without the GIL; 1.3 s per 4096 px map)."""
+    encoded in parallel (Pillow's zlib runs without the GIL)."""
     a, _, layers = splat.shape
 
     def encode(k: int) -> bytes:

@@ -123,7 +123,7 @@ def _mesh(stage, path: str, points_rh: np.ndarray, faces_rh: np.ndarray | tuple,
     mesh.CreateFaceVertexIndicesAttr(indices)
     mesh.CreateSubdivisionSchemeAttr(UsdGeom.Tokens.none)
     mesh.CreateOrientationAttr(UsdGeom.Tokens.rightHanded)
-    # The extent from a (3, N) copy: numpy reduces the rows of an (N, 3) array ~10x slower.
+    # The extent from a (3, N) copy: numpy reduces the rows of an (N, 3) array far slower.
     by_axis = np.ascontiguousarray(np.reshape(points_rh, (-1, 3)).T)
     mesh.CreateExtentAttr(_vec3f(np.stack([by_axis.min(axis=1), by_axis.max(axis=1)])))
     if normals_rh is not None:

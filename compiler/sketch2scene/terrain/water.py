@@ -69,7 +69,7 @@ def _outline(mask: np.ndarray, grid: TerrainGrid, row0: int = 0, col0: int = 0) 
     full = max(contours, key=len)
     # Simplify (Douglas-Peucker, half a cell), unless that collapses a small body; a
     # degenerate outline is dropped. OpenCV's: skimage's approximate_polygon imports
-    # scipy.signal and scipy.stats (~0.7 s) on first use.
+    # scipy.signal and scipy.stats on first use, which is slow.
     ring = full[:-1] if len(full) > 1 and np.array_equal(full[0], full[-1]) else full
     simple = cv2.approxPolyDP(ring.astype(np.float32).reshape(-1, 1, 2), 0.5, True).reshape(-1, 2).astype(np.float64)
     for contour in (simple, full):

@@ -36,7 +36,7 @@ class TextureTile:
 
 
 def _cache_dir() -> Path | None:
-    """Where generated default tiles are kept between runs (they cost ~0.1 s each)."""
+    """Where generated default tiles are kept between runs (generating one is not free)."""
     base = os.environ.get("SKETCH2SCENE_CACHE") or os.path.join(
         os.environ.get("XDG_CACHE_HOME") or os.path.expanduser("~/.cache"), "sketch2scene")
     return Path(base) / f"tiles-{_LIBRARY_VERSION}"
