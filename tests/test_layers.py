@@ -110,3 +110,23 @@ def test_no_cycle_between_packages():
 @pytest.mark.parametrize("layer", ["export"])
 def test_exporters_read_only_the_bundle_model(layer):
     assert import_graph()[layer] <= EXPORT_READS, import_graph()[layer] - EXPORT_READS
+
+
+def test_no_package_imports_another_packages_private_names():
+    """A name with a leading underscore is its module's own; another package that
+    needs it gets a public, documented one."""
+    private = []
+    for path in sorted(SRC.rglob("*.py")):
+        rel = path.relative_to(SRC).with_suffix("")
+        parts = [p for p in rel.parts if p != "__init__"]
+        here = _unit(".".join(parts)) if parts else "__init__"
+        for node in ast.walk(ast.parse(path.read_text(), str(path))):
+            if not (isinstance(node, ast.ImportFrom) and node.level and node.module):
+                continue
+            base = parts if rel.parts[-1] == "__init__" else parts[:-1]
+            base = base[: len(base) - (node.level - 1)] if node.level > 1 else base
+            target = _unit(".".join([*base, *node.module.split(".")]))
+            for alias in node.names:
+                if target != here and alias.name.startswith("_") and not alias.name.startswith("__"):
+                    private.append(f"{rel}: {alias.name} from {node.module}")
+    assert private == []

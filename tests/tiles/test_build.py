@@ -22,7 +22,7 @@ from sketch2scene.synth.sketches import save_sketch
 from sketch2scene.tiles import schedule
 from sketch2scene.tiles.commands import compile_tiled, sketch_tiled
 from sketch2scene.tiles.sketch import plan_sketch_world
-from sketch2scene.validate import validate_bundle
+from sketch2scene.bundle.validate import validate_bundle
 
 SIZE_M = 60.0
 GRID = (4, 4)

@@ -211,7 +211,7 @@ def tile_seed(seed: int, index: tuple[int, int]) -> int:
 def tile_details(src: TileSource, index: tuple[int, int], splat: np.ndarray) -> tuple[dict[str, np.ndarray], list[Problem]]:
     """name -> uint8 (D, D) density per world detail layer, from the tile's splat by
     the direct route's rules (objects.compile._details)."""
-    from ..objects.compile import ObjectsResult, _AssetStore, _details
+    from ..objects.compile import AssetStore, ObjectsResult, detail_layers
 
     if not src.detail_names:
         return {}, []
@@ -220,7 +220,7 @@ def tile_details(src: TileSource, index: tuple[int, int], splat: np.ndarray) -> 
     terrain = SimpleNamespace(terrain=SimpleNamespace(alphamap_resolution=plan.alphamap_resolution, splat=splat,
                                                       layers=src.layers, size_m=(tw, src.size_y_m, td)))
     result = ObjectsResult()
-    found = {d.name: d.density for d in _details(terrain, tile_seed(src.seed, index), _AssetStore(result), result)}
+    found = {d.name: d.density for d in detail_layers(terrain, tile_seed(src.seed, index), AssetStore(result), result)}
     d = plan.detail_resolution
     out = {name: np.ascontiguousarray(found.get(name, np.zeros((d, d), np.uint8)), dtype=np.uint8)
            for name in src.detail_names}
