@@ -130,3 +130,40 @@ def test_no_package_imports_another_packages_private_names():
                 if target != here and alias.name.startswith("_") and not alias.name.startswith("__"):
                     private.append(f"{rel}: {alias.name} from {node.module}")
     assert private == []
+
+
+def _top_level_names(path: Path) -> set[str]:
+    names = set()
+    for node in ast.parse(path.read_text(), str(path)).body:
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
+            names.add(node.name)
+        elif isinstance(node, (ast.Import, ast.ImportFrom)):
+            names.update((a.asname or a.name).split(".")[0] for a in node.names)
+        elif isinstance(node, (ast.Assign, ast.AnnAssign)):
+            for target in (node.targets if isinstance(node, ast.Assign) else [node.target]):
+                names.update(n.id for n in ast.walk(target) if isinstance(n, ast.Name))
+    return names
+
+
+def test_every_name_imported_from_a_module_is_defined_there():
+    """`from .mod import name` (lazy ones too) names something `mod` defines: a
+    moved constant or function must not leave an import of it behind."""
+    missing = []
+    for path in sorted(SRC.rglob("*.py")):
+        rel = path.relative_to(SRC).with_suffix("")
+        parts = [p for p in rel.parts if p != "__init__"]
+        for node in ast.walk(ast.parse(path.read_text(), str(path))):
+            if not (isinstance(node, ast.ImportFrom) and node.level and node.module):
+                continue
+            base = parts if rel.parts[-1] == "__init__" else parts[:-1]
+            base = base[: len(base) - (node.level - 1)] if node.level > 1 else base
+            target = SRC.joinpath(*base, *node.module.split("."))
+            source = target.with_suffix(".py") if target.with_suffix(".py").is_file() else target / "__init__.py"
+            if not source.is_file():
+                continue  # reported by the test above
+            defined = _top_level_names(source)
+            for alias in node.names:
+                if alias.name != "*" and alias.name not in defined and not (target / f"{alias.name}.py").is_file() \
+                        and not (target / alias.name).is_dir():
+                    missing.append(f"{rel}:{node.lineno} {alias.name} from {node.module}")
+    assert missing == []

@@ -79,7 +79,8 @@ def plan_sketch_world(sketch, opts: SketchOptions, compile_opts: CompileOptions,
     from ..bundle.model import Bundle
     from ..bundle.tiles import WorldSpec
     from ..objects.categories import load_category_map
-    from ..export.previews.maps import PREVIEW_PNG_LEVEL, PREVIEW_PX, heightmap_preview, placements_preview, splat_preview
+    from ..defaults import PREVIEW_PNG_LEVEL, PREVIEW_PX
+    from ..export.previews.maps import heightmap_preview, placements_preview, splat_preview
     from ..sketch.build import sketch_world
     from ..sketch.direct import finish_terrain, place_objects
     from ..sketch.legend import paint_masks
