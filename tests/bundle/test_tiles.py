@@ -57,7 +57,7 @@ def test_split_write_read_round_trip(tmp_path, source):
     assert world.spec.blobs.keys() == source.blobs.keys()
     # A split of one smooth terrain: no seam, no splat jump.
     assert world.spec.report["world"]["seams"]["max_height_code_difference"] == 0
-    assert world.spec.report["world"]["warnings"] == []
+    assert world.spec.report["world"]["seam_warnings"] == []
     # Nothing else was left beside the world.
     assert sorted(p.name for p in tmp_path.iterdir()) == ["world"]
 

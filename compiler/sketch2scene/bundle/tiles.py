@@ -638,8 +638,11 @@ def write_world(world_dir: Path, spec: WorldSpec, records, *, target: Path | Non
     if errors:
         raise S2SError([Problem("S2S-E903", "the world's tiles are incomplete or do not join; nothing was published",
                                 file=str(target or world_dir)), *errors])
-    report = {**spec.report, "world": {"tile_count": [int(v) for v in spec.tile_count], "tiles": len(records), "seams": seams,
-                                       "warnings": [p.as_dict() for p in problems if not p.is_error]}}
+    # The world's facts merged into what the builder reported (its own "world" entries kept).
+    world = dict(spec.report.get("world", {}))
+    world.update(tile_count=[int(v) for v in spec.tile_count], tiles=len(records), seams=seams,
+                 seam_warnings=[p.as_dict() for p in problems if not p.is_error])
+    report = {**spec.report, "world": world}
     files = shared_files(spec, report)
     _clear_for_publish(world_dir, spec, files)
     made: set[Path] = set()
