@@ -61,6 +61,9 @@ class BundleContext:
         self._bytes: dict[str, bytes] = {}
         self.splat_rgba: dict[str, np.ndarray] = {}  # decoded by TerrainRule, PNG row order
         self.bad_files: set[str] = set()  # files that failed a path, size or hash check
+        # Checked files not kept in memory (a world's tile files: one tile at a time is
+        # decoded); read() reads them again and checks their hash again.
+        self.reread: set[str] = set()
         self.problems: list[Problem] = []
 
     def add(self, problem: Problem) -> None:
@@ -103,6 +106,17 @@ class BundleContext:
         """Bytes of a listed file whose path, size and hash checked out; else None."""
         if rel in self.bad_files or rel not in self.files:
             return None
+        if rel in self.reread:
+            entry = self.files[rel]
+            try:
+                data = jsonio.read_regular(self.root / rel, limit=entry["bytes"], what="bundle file")
+            except (S2SError, OSError):
+                data = None
+            if data is None or hashlib.sha256(data).hexdigest() != entry["sha256"]:
+                self.add(Problem("S2S-E014", "the file changed while the bundle was checked", file=rel))
+                self.bad_files.add(rel)
+                return None
+            return data
         return self._bytes.get(rel)
 
     def store(self, rel: str, data: bytes) -> None:
@@ -231,6 +245,7 @@ class FilesRule(Rule):
 
     def check(self, ctx: BundleContext) -> None:
         m = ctx.manifest
+        world = "tiles" in m["terrain"]
         for rel in ctx.files:
             if not ctx.check_path(rel, f"/files/{_escape(rel)}"):
                 ctx.bad_files.add(rel)
@@ -274,7 +289,11 @@ class FilesRule(Rule):
                                 pointer=f"/files/{_escape(rel)}/sha256", actual=digest, expected=entry["sha256"]))
                 ctx.bad_files.add(rel)
                 continue
-            ctx.store(rel, data)
+            if world and rel.startswith("tiles/"):
+                ctx.reread.add(rel)
+            else:
+                ctx.store(rel, data)
+            del data
         listed = set(ctx.files) | {MANIFEST_PATH}
         folders, files, links, special = walk_bundle(ctx)
         for rel, target in links:
