@@ -76,6 +76,14 @@ class CalibrationOptions:
 
 @dataclass
 class CompileOptions:
+    """Options of `sketch2scene compile` (pipeline.compile_folder).
+
+    terrain, objects: the stages' options.
+    textures_catalog: a user texture catalog JSON; None: the built-in library.
+    seed: None: the scene's seed.
+    strict: warnings that an estimate is weak become errors.
+    """
+
     terrain: TerrainOptions = field(default_factory=TerrainOptions)
     objects: "ObjectOptions" = field(default_factory=lambda: ObjectOptions())
     textures_catalog: str | None = None  # user catalog JSON; None: the built-in library
@@ -132,6 +140,17 @@ DETAIL_MAX_PER_CELL = 16
 
 @dataclass
 class ObjectOptions:
+    """Options of the objects stage (objects.compile.compile_objects).
+
+    categories_path: a user category map JSON (schemas/category-map.schema.json).
+    assets_catalog: a user asset catalog JSON (schemas/asset-catalog.schema.json).
+    min_mask_px: smaller instances are reported (S2S-W104), not placed.
+    min_trunks_seen: trees whose trunk is seen needed to place the trunk of those
+    whose trunk the mask missed.
+    bridge_clearance_m: a bridge deck's height above the highest water level.
+    fit_workers: box fits at once (threads); None: numba's thread count.
+    """
+
     categories_path: str | None = None
     assets_catalog: str | None = None
     min_mask_px: int = 12  # smaller instances are reported, not placed

@@ -205,6 +205,8 @@ def _fast_validator(schema_name: str):
 
 @lru_cache(maxsize=None)
 def validator_for(schema_name: str):
+    """The jsonschema Draft 2020-12 validator (format checks on) of schemas/`schema_name`,
+    the schema itself checked first; one per schema for the process."""
     import jsonschema
 
     schema = json.loads((schemas_dir() / schema_name).read_text("utf-8"))

@@ -22,6 +22,10 @@ from .textures.catalog import default_library, load_catalog
 
 @dataclass
 class CompileResult:
+    """A compile's bundle model and what its stages produced on the way (the
+    terrain's grid and heights, the objects' fits), with every warning and the
+    seconds per stage."""
+
     bundle: Bundle
     terrain: TerrainResult
     objects: ObjectsResult
@@ -107,6 +111,30 @@ def assemble_bundle(terrain: TerrainResult, objects: ObjectsResult, scene_report
 
 def compile_folder(scene_dir: Path, options: CompileOptions | None = None,
                    preview_inputs: dict | None = None, preview_camera=None, on_stage=None) -> CompileResult:
+    """Load a scene folder (docs/scene-format.md) and compile it; nothing is written.
+
+    Parameters
+    ----------
+    scene_dir : path
+        The scene folder.
+    options : CompileOptions, optional
+        defaults.CompileOptions() when None.
+    preview_inputs : dict, optional
+        {caption: sRGB uint8 (H, W, 3)} pictures shown first on the contact sheet.
+    preview_camera : OrthoCamera, optional
+        The view of the previews' render (default: the scene's camera).
+    on_stage : callable, optional
+        Called with each stage's name as it starts (progress lines).
+
+    Returns
+    -------
+    CompileResult
+
+    Raises
+    ------
+    S2SError
+        With every problem of the scene folder, each with its code and location.
+    """
     if on_stage:
         on_stage("load")
     t0 = time.perf_counter()

@@ -22,6 +22,9 @@ from .gltf_read import MAX_GLB_BYTES, glb_problem
 
 @dataclass(frozen=True)
 class AssetEntry:
+    """One asset of a user's library: its .glb bytes, its category (lower case),
+    its box (Unity frame, meters, origin at the base), its color (sRGB 0..1) and tags."""
+
     id: str
     category: str
     data: bytes
@@ -32,6 +35,9 @@ class AssetEntry:
 
 
 def load_asset_catalog(path: Path) -> list[AssetEntry]:
+    """Read a user asset catalog (schemas/asset-catalog.schema.json) and each .glb
+    it lists (inside the catalog's folder, checked like a bundle's assets); every
+    problem raises S2S-E114 naming the file, the field's pointer and the value."""
     name = str(path)
     assets, root = jsonio.read_catalog(Path(path), schema_name="asset-catalog.schema.json", items="assets",
                                        code="S2S-E114", what="asset catalog")

@@ -45,6 +45,9 @@ def control_bits(weights: np.ndarray) -> np.ndarray:
 
 
 def export_terrain3d(bundle: Bundle, out_dir) -> dict:
+    """Write the Terrain3D maps of the module docstring into the folder `out_dir`,
+    atomically; returns terrain3d.json's document (spacing, origin, size in pixels,
+    layer -> texture id)."""
     t = bundle.terrain
     x0, y0, z0 = t.position_m
     sx, sy, sz = t.size_m

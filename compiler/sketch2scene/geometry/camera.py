@@ -21,6 +21,13 @@ import numpy as np
 
 @dataclass(frozen=True)
 class OrthoCamera:
+    """An orthographic camera over the ground, Unity frame (meters, +Y up).
+
+    azimuth_rad: the view's heading about +Y, from +z toward +x; elevation_rad: how
+    far it looks down; pixel_size_m: meters per pixel across the view; center_m:
+    the point on the image center's ray at depth 0 (depths run along `forward`
+    from the image plane through it); width_px, height_px: the image."""
+
     azimuth_rad: float
     elevation_rad: float
     pixel_size_m: float

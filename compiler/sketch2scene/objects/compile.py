@@ -38,6 +38,10 @@ from .scatter import blue_noise, grass_billboard
 
 @dataclass
 class ObjectsResult:
+    """The objects stage's output: placements (Unity frame, meters, radians), tree
+    prototypes, detail layers, the assets they use and their files (bundle path ->
+    bytes), warnings, the report's counts and seconds per step."""
+
     prefabs: list[Prefab] = field(default_factory=list)
     trees: list[TreeInstance] = field(default_factory=list)
     tree_prototypes: list[TreePrototype] = field(default_factory=list)

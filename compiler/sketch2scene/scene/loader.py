@@ -150,6 +150,20 @@ def load_depth(path: Path, rel: str, spec: dict[str, Any]) -> np.ndarray:
 
 
 def load_scene(root: Path) -> Scene:
+    """Read and check a scene folder (scene.json, the basemap, depth, labels and
+    objects.json; docs/scene-format.md).
+
+    Returns
+    -------
+    Scene
+        Pictures as arrays (depth (H, W) float, labels (H, W), reference image
+        (H, W, 3) uint8), the camera, the instances.
+
+    Raises
+    ------
+    S2SError
+        With every problem found, each with its code, file and JSON pointer.
+    """
     root = Path(root)
     scene_file = root / SCENE_FILE
     try:

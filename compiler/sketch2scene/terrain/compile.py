@@ -27,6 +27,10 @@ from .water import extract_water
 
 @dataclass
 class TerrainResult:
+    """The terrain stage's output: the bundle's Terrain and what the objects stage
+    stands on (grid, heights, water bodies, the calibrated depth), with warnings,
+    seconds per step and the report's terrain section."""
+
     grid: TerrainGrid
     terrain: Terrain
     heights_m: np.ndarray  # float64 (R, R) final heights
@@ -136,6 +140,23 @@ def reconstruct_heightfield(scene: Scene, opts: TerrainOptions, timer: _Timer | 
 
 
 def compile_terrain(scene: Scene, tiles: list[TextureTile], opts: TerrainOptions) -> TerrainResult:
+    """The terrain of a scene: depth calibrated to meters, the heightfield (R, R)
+    from the basemap's slices with hidden ground filled, water bodies with their
+    beds carved, roads flattened, the splat weights and the texture tile of each
+    layer (picked from `tiles`).
+
+    Parameters
+    ----------
+    scene : Scene
+        The loaded scene folder.
+    tiles : list of TextureTile
+        The texture library the layers pick from.
+    opts : TerrainOptions
+
+    Returns
+    -------
+    TerrainResult
+    """
     timer = _Timer()
     water_class = scene.classes.index("water") if "water" in scene.classes else None
     relief = reconstruct_heightfield(scene, opts, timer)

@@ -56,4 +56,6 @@ def _check_once(root: Path) -> BundleContext:
 
 
 def validate_bundle(root: Path) -> list[Problem]:
+    """Every problem of the bundle (or tiled world) folder `root`, errors and
+    warnings, each with its stable code, file and location; [] when it is valid."""
     return check_bundle(root).problems
