@@ -28,7 +28,7 @@ LAYER_METALLIC = 0.0
 
 @dataclass
 class TerrainOptions:
-    """Options of the terrain stages (compile, issue 3)."""
+    """Options of the terrain stages (`sketch2scene compile`)."""
 
     heightmap_resolution: int | None = None  # None: smallest 2^n+1 keeping the ground sampling
     alphamap_resolution: int | None = None  # None: heightmap resolution - 1
@@ -76,6 +76,14 @@ class CalibrationOptions:
 
 @dataclass
 class CompileOptions:
+    """Options of `sketch2scene compile` (pipeline.compile_folder).
+
+    terrain, objects: the stages' options.
+    textures_catalog: a user texture catalog JSON; None: the built-in library.
+    seed: None: the scene's seed.
+    strict: warnings that an estimate is weak become errors.
+    """
+
     terrain: TerrainOptions = field(default_factory=TerrainOptions)
     objects: "ObjectOptions" = field(default_factory=lambda: ObjectOptions())
     textures_catalog: str | None = None  # user catalog JSON; None: the built-in library
@@ -132,6 +140,17 @@ DETAIL_MAX_PER_CELL = 16
 
 @dataclass
 class ObjectOptions:
+    """Options of the objects stage (objects.compile.compile_objects).
+
+    categories_path: a user category map JSON (schemas/category-map.schema.json).
+    assets_catalog: a user asset catalog JSON (schemas/asset-catalog.schema.json).
+    min_mask_px: smaller instances are reported (S2S-W104), not placed.
+    min_trunks_seen: trees whose trunk is seen needed to place the trunk of those
+    whose trunk the mask missed.
+    bridge_clearance_m: a bridge deck's height above the highest water level.
+    fit_workers: box fits at once (threads); None: numba's thread count.
+    """
+
     categories_path: str | None = None
     assets_catalog: str | None = None
     min_mask_px: int = 12  # smaller instances are reported, not placed
@@ -140,7 +159,10 @@ class ObjectOptions:
     fit_workers: int | None = None  # box fits at once (threads); None: numba's thread count
 
 
-# --- sketch input (issue 7) -------------------------------------------------------
+TREE_BEND_FACTOR = 0.3  # Unity TreePrototype.bendFactor of every tree prototype: how far wind bends it
+
+
+# --- sketch input ---------------------------------------------------------------------
 # The paper's color code: blue water, yellow building, orange bridge, gray road,
 # green trees. Channel order of the one-hot form follows this order.
 SKETCH_DEFAULT_LEGEND: dict[str, tuple[int, int, int]] = {
@@ -285,7 +307,7 @@ RELIEF_MAX_MULTIPLIER = 5.0
 RELIEF_LEVELS: dict[str, float] = {"flat": 0.15, "gentle": 0.5, "normal": 1.0, "hilly": 1.6, "mountainous": 2.6}
 
 
-# --- scene understanding from an image (issue 10) ----------------------------------
+# --- scene understanding from an image --------------------------------------------------
 @dataclass
 class UnderstandOptions:
     """Options of `sketch2scene understand`."""
@@ -317,3 +339,64 @@ TERRAIN_COLOR_PROTOTYPES: dict[str, tuple[tuple[float, float, float], ...]] = {
     "road": ((0.50, 0.42, 0.32), (0.42, 0.35, 0.27), (0.60, 0.52, 0.40)),
     "water": ((0.16, 0.38, 0.58), (0.10, 0.28, 0.45), (0.30, 0.52, 0.72)),
 }
+
+
+# --- exports and previews: they read the bundle model only ---------------------------
+PREVIEW_PX = 512  # side of the bundle's north-up map previews
+# Previews are pictures to look at, not data: zlib level 3 encodes them about 3x
+# faster than level 6 for ~8% more bytes.
+PREVIEW_PNG_LEVEL = 3
+
+
+@dataclass
+class UsdOptions:
+    """Options of `sketch2scene export-usd` (export/usd.py).
+
+    up_axis: "y", or "z" (Omniverse, Unreal): the scene rotated +90 degrees about X.
+    tile_quads: terrain tile side in quads (a mesh per tile).
+    terrain_lod: keep every 2^lod-th heightmap sample (0: all).
+    texel_m: texel size of the baked splat albedo, meters.
+    max_bake_px: the baked albedo's side at most, pixels.
+    tree_cell_m: side of the square cells the trees are instanced by (a
+    PointInstancer each), meters.
+    """
+
+    up_axis: str = "y"
+    tile_quads: int = 256
+    terrain_lod: int = 0
+    texel_m: float = 0.25
+    max_bake_px: int = 4096
+    tree_cell_m: float = 64.0
+
+
+@dataclass
+class GltfSceneOptions:
+    """Options of `sketch2scene export-gltf` (export/gltf_scene.py).
+
+    tile_quads: terrain tile side in quads (128: 129^2 vertices fit 16-bit indices).
+    terrain_lod: keep every 2^lod-th heightmap sample (0: all).
+    texel_m: texel size of the baked splat albedo, meters.
+    max_bake_px: the baked albedo's side at most, pixels.
+    gpu_instancing: trees in EXT_mesh_gpu_instancing; False: one node per tree
+    (readers without the extension).
+    """
+
+    tile_quads: int = 128
+    terrain_lod: int = 0
+    texel_m: float = 0.25
+    max_bake_px: int = 4096
+    gpu_instancing: bool = True
+
+
+@dataclass
+class UnrealOptions:
+    """Options of `sketch2scene export-unreal` (export/unreal.py).
+
+    size: Landscape size in vertices, one of export.unreal.LANDSCAPE_SIZES; None:
+    the one nearest the bundle's heightmap resolution.
+    content_path: the Unreal content folder spawn_actors.py imports the assets into.
+    """
+
+    size: int | None = None
+    content_path: str = "/Game/Sketch2Scene"
+

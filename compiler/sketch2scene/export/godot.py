@@ -23,8 +23,8 @@ import numpy as np
 
 from ..bundle.codecs import encode_exr32f, png_bytes, quantize_weights
 from ..bundle.model import Bundle
-from .usd import bake_albedo
 from .common import replace_folder, resample, resample_blocks
+from .usd import bake_albedo
 
 MARKER = "terrain3d.json"
 MAX_SIDE_PX = 16384  # Terrain3D's world is 16k x 16k vertices at most
@@ -45,6 +45,9 @@ def control_bits(weights: np.ndarray) -> np.ndarray:
 
 
 def export_terrain3d(bundle: Bundle, out_dir) -> dict:
+    """Write the Terrain3D maps of the module docstring into the folder `out_dir`,
+    atomically; returns terrain3d.json's document (spacing, origin, size in pixels,
+    layer -> texture id)."""
     t = bundle.terrain
     x0, y0, z0 = t.position_m
     sx, sy, sz = t.size_m
