@@ -1,4 +1,5 @@
-"""2-D helpers on the ground plane: convex hull and the minimum-area rectangle."""
+"""2-D helpers on the ground plane: the minimum-area rectangle (trimesh's oriented
+bounds) and the convex hull the compiled box fit follows."""
 from __future__ import annotations
 
 import math
@@ -7,8 +8,10 @@ import numpy as np
 
 
 def convex_hull(points: np.ndarray) -> np.ndarray:
-    """Convex hull (K, 2), counter-clockwise in the given coordinates; monotone chain on
-    plain floats (it runs thousands of times per box fit on eight points)."""
+    """Convex hull (K, 2) float of 2-D points (N, 2), counter-clockwise, starting at
+    the lowest (x, then y) point; collinear and repeated points dropped. Andrew's
+    monotone chain: the reference objects/footprint's compiled hull follows step
+    for step (same vertices, same order)."""
     pts = sorted(map(tuple, np.asarray(points, dtype=np.float64).tolist()))
 
     def half(seq):
@@ -25,24 +28,47 @@ def convex_hull(points: np.ndarray) -> np.ndarray:
 
 
 def min_area_rect(points: np.ndarray) -> tuple[tuple[float, float], float, float, float]:
-    """Smallest enclosing rectangle of 2-D points (rotating calipers over hull edges):
-    (center (x, z), angle_rad of the first axis from +x toward +z, length along it,
-    width across it)."""
-    hull = convex_hull(points)
-    if len(hull) < 3:
-        p = np.asarray(points, dtype=np.float64)
+    """The smallest rectangle enclosing 2-D points (trimesh.bounds.oriented_bounds_2D).
+
+    Parameters
+    ----------
+    points : (N, 2) float
+        Points (x, z) in meters.
+
+    Returns
+    -------
+    center : (x, z) meters
+    angle_rad : float
+        Direction of the rectangle's first axis, from +x toward +z: that of the
+        first edge of the convex hull (counter-clockwise from its lowest point) the
+        rectangle is flush with.
+    length, width : float
+        Extents along the first axis and across it, meters.
+
+    Fewer than three points not on one line give the axis-aligned box of the
+    points about their mean, angle 0.
+    """
+    import trimesh
+    from scipy.spatial import QhullError
+
+    p = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+    hull = convex_hull(p)
+    try:
+        if len(hull) < 3:
+            raise QhullError("degenerate")
+        transform, extents = trimesh.bounds.oriented_bounds_2D(p)
+    except QhullError:
         c = p.mean(axis=0)
         return (float(c[0]), float(c[1])), 0.0, float(np.ptp(p[:, 0])), float(np.ptp(p[:, 1]))
-    best = None
+    rot, shift = transform[:2, :2], transform[:2, 2]
+    center = -rot.T @ shift  # the rectangle's center maps to the origin
     edges = np.roll(hull, -1, axis=0) - hull
-    for ex, ez in edges:
-        ang = math.atan2(ez, ex)
-        ax = np.array([math.cos(ang), math.sin(ang)])
-        perp = np.array([-ax[1], ax[0]])
-        a, b = hull @ ax, hull @ perp
-        area = np.ptp(a) * np.ptp(b)
-        if best is None or area < best[0] - 1e-9:
-            best = (area, ang, a.min(), a.max(), b.min(), b.max(), ax, perp)
-    _, ang, a0, a1, b0, b1, ax, perp = best
-    c = ax * (a0 + a1) / 2 + perp * (b0 + b1) / 2
-    return (float(c[0]), float(c[1])), float(ang), float(a1 - a0), float(b1 - b0)
+    directions = edges / np.linalg.norm(edges, axis=1, keepdims=True)
+    # The first hull edge along either axis of the rectangle names its first axis.
+    along = np.abs(directions @ rot[1])  # |sin| of the angle to the rectangle's x axis
+    across = np.abs(directions @ rot[0])
+    k = int(np.argmax(np.minimum(along, across) < 1e-9)) if (np.minimum(along, across) < 1e-9).any() \
+        else int(np.argmin(np.minimum(along, across)))
+    length, width = (float(extents[0]), float(extents[1])) if along[k] <= across[k] else (float(extents[1]), float(extents[0]))
+    angle = math.atan2(directions[k, 1], directions[k, 0])
+    return (float(center[0]), float(center[1])), angle, length, width
