@@ -57,6 +57,32 @@ def test_polygon_mask_is_the_points_inside():
         assert got[want].all() or (got != want).sum() <= 2
 
 
+def _skimage_mask(rows, cols, shape):
+    from skimage.draw import polygon
+
+    mask = np.zeros(shape, bool)
+    rr, cc = polygon(rows, cols, shape)
+    mask[rr, cc] = True
+    return mask
+
+
+def test_polygon_mask_equals_skimage_on_stars_grid_vertices_self_crossings_and_clipped_outlines():
+    rng = np.random.default_rng(11)
+    shape = (60, 66)
+    for k in range(240):
+        n = int(rng.integers(3, 40))
+        ang = np.sort(rng.uniform(0, 2 * np.pi, n))
+        rad = rng.uniform(2, 30, n)
+        rows, cols = rng.uniform(-10, 70) + rad * np.sin(ang), rng.uniform(-10, 76) + rad * np.cos(ang)
+        if k % 3 == 0:  # vertices on grid points and half-cells: outline through grid points
+            rows, cols = np.rint(rows * 2) / 2, np.rint(cols * 2) / 2
+        if k % 5 == 0:  # self-crossing
+            rows, cols = rng.uniform(-5, 65, n), rng.uniform(-5, 71, n)
+        assert np.array_equal(polygon_mask(rows, cols, shape), _skimage_mask(rows, cols, shape)), k
+    assert not polygon_mask(np.array([1.0, 2.0]), np.array([1.0, 2.0]), shape).any()
+    assert not polygon_mask(np.array([100.0, 100, 120]), np.array([1.0, 9, 5]), shape).any()
+
+
 def test_polygon_cover_holds_the_inside_and_a_rim_at_most_a_cell_wide():
     rows, cols = np.array([3.2, 3.2, 15.6, 15.6]), np.array([2.4, 20.5, 20.5, 2.4])
     cover = polygon_cover(rows, cols, (20, 24))

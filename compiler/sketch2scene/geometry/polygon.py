@@ -48,12 +48,40 @@ def polygon_mask(rows: np.ndarray, cols: np.ndarray, shape: tuple[int, int]) -> 
     (H, W) bool
         True at every point [i, j] inside the polygon or on it (skimage's
         crossing-number test), clipped to the grid.
-    """
-    from skimage.draw import polygon
 
+    Notes
+    -----
+    The crossing test decides only the points near the outline (within two cells
+    of the pixels OpenCV's polyline draws): farther in, OpenCV's scanline fill
+    decides, which is the same there. So the cost grows with the outline's length
+    and the box's area, not their product (skimage tests every point of the box
+    against every edge: minutes for a river across a 2049 grid).
+    """
+    import cv2
+    from skimage.measure import points_in_poly
+
+    rows, cols = np.asarray(rows, np.float64).ravel(), np.asarray(cols, np.float64).ravel()
+    h, w = shape
     mask = np.zeros(shape, bool)
-    rr, cc = polygon(np.asarray(rows, np.float64), np.asarray(cols, np.float64), shape)
-    mask[rr, cc] = True
+    if len(rows) < 3 or not (np.isfinite(rows).all() and np.isfinite(cols).all()):
+        return mask
+    pad = 3  # the window reaches past the grid, so that edges just outside it are in the band
+    r0, r1 = max(int(np.floor(rows.min())) - 2, -pad), min(int(np.ceil(rows.max())) + 3, h + pad)
+    c0, c1 = max(int(np.floor(cols.min())) - 2, -pad), min(int(np.ceil(cols.max())) + 3, w + pad)
+    if r0 >= min(r1, h) or c0 >= min(c1, w) or r1 <= 0 or c1 <= 0:
+        return mask
+    vertices = np.rint(np.column_stack([cols - c0, rows - r0]) * 256).astype(np.int32)
+    fill = np.zeros((r1 - r0, c1 - c0), np.uint8)
+    cv2.fillPoly(fill, [vertices], 1, lineType=cv2.LINE_8, shift=8)
+    edge = np.zeros_like(fill)
+    cv2.polylines(edge, [vertices], True, 1, 1, cv2.LINE_8, 8)
+    band = cv2.dilate(edge, np.ones((5, 5), np.uint8)).astype(bool)
+    window = fill.astype(bool) & ~band
+    br, bc = np.nonzero(band)
+    inside = points_in_poly(np.column_stack([br + r0, bc + c0]).astype(np.float64), np.column_stack([rows, cols]))
+    window[br[inside], bc[inside]] = True
+    gr0, gr1, gc0, gc1 = max(r0, 0), min(r1, h), max(c0, 0), min(c1, w)
+    mask[gr0:gr1, gc0:gc1] = window[gr0 - r0:gr1 - r0, gc0 - c0:gc1 - c0]
     return mask
 
 
