@@ -3,9 +3,14 @@ a first build compiles the numba kernels), and the gaps between the progress
 lines of a large build read from its stderr as they come.
 
     .venv/bin/python bench/sketch_speed.py [--sizes 200 400 1000] [--via-sizes 200 400]
+    .venv/bin/python bench/sketch_speed.py --baseline OLD/compiler --sizes 200 1000 [--rounds 3]
 
 Reports seconds and ratios against the image route (the route every build took
-before the direct one) measured in the same run, and seconds per hectare.
+before the direct one) measured in the same run, and seconds per hectare. With
+--baseline (the compiler/ folder of another checkout, e.g. `git archive REV compiler
+schemas | tar -x -C OLD`), each size is built in fresh processes by the baseline and
+by this tree in turn, rounds times (warmed by a 200 m build first): on a shared
+machine only the ratio of two runs made side by side means much.
 """
 from __future__ import annotations
 
@@ -54,13 +59,53 @@ def progress_gaps(size_m: float) -> tuple[float, float, int, float, float]:
     return end - t0, max(gaps), len(lines), (lines[0] - t0) if lines else end - t0, (end - lines[-1]) if lines else 0.0
 
 
+def _child(size_m: float) -> None:
+    """One warm build in this process, printed as JSON (wall s, CPU s)."""
+    import json
+
+    build_s(200.0, False)
+    wall, cpu, _ = build_s(size_m, False)
+    print(json.dumps([wall, cpu]))
+
+
+def compare(baseline: Path, sizes: list[float], rounds: int) -> None:
+    """Wall and CPU seconds of the baseline's and this tree's builds, side by side."""
+    import json
+    import statistics
+
+    here = Path(__file__).parents[1] / "compiler"
+    print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores; medians of {rounds} fresh processes each")
+    print("| size | baseline wall / CPU | this tree wall / CPU | baseline / this (wall, CPU) | this CPU s/ha |")
+    print("|---|---|---|---|---|")
+    for s in sizes:
+        got: dict[str, list] = {"base": [], "here": []}
+        for _ in range(rounds):
+            for name, src in (("base", baseline), ("here", here)):
+                env = {**os.environ, "PYTHONPATH": str(src)}
+                out = subprocess.run([sys.executable, __file__, "--child", str(s)], env=env, capture_output=True,
+                                     text=True, check=True).stdout
+                got[name].append(json.loads(out.strip().splitlines()[-1]))
+        (bw, bc), (hw, hc) = ([statistics.median(v[i] for v in got[n]) for i in (0, 1)] for n in ("base", "here"))
+        print(f"| {s:.0f} m | {bw:.2f} s / {bc:.2f} s | {hw:.2f} s / {hc:.2f} s | {bw / hw:.2f}x, {bc / hc:.2f}x | "
+              f"{hc / (s * s / 1e4):.3f} |", flush=True)
+
+
 def main() -> int:
     ap = argparse.ArgumentParser()
+    ap.add_argument("--baseline", type=Path, help="compiler/ folder of the checkout to compare with (side by side)")
+    ap.add_argument("--rounds", type=int, default=3)
+    ap.add_argument("--child", type=float, help=argparse.SUPPRESS)
     ap.add_argument("--sizes", type=float, nargs="+", default=[200.0, 400.0, 1000.0])
     ap.add_argument("--via-sizes", type=float, nargs="+", default=[200.0, 400.0])
     ap.add_argument("--progress-size", type=float, default=1000.0)
     ap.add_argument("--progress-only", action="store_true", help="only the CLI's progress gaps")
     args = ap.parse_args()
+    if args.child is not None:
+        _child(args.child)
+        return 0
+    if args.baseline is not None:
+        compare(args.baseline, args.sizes, args.rounds)
+        return 0
     if args.progress_only:
         args.sizes, args.via_sizes = [], []
     else:

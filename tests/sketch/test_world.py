@@ -277,3 +277,21 @@ def test_a_map_padded_to_a_square_continues_its_strokes_into_the_padding():
     water = build_world(layout, opts).world.labels == CLASSES.index("water")
     assert water[0].any() and water[-1].any()  # south and north edges
     assert not water[:, :40].any()
+
+
+def test_the_first_warp_passes_on_every_kth_vertex_see_what_the_full_grid_sees_there():
+    from dataclasses import replace
+
+    from sketch2scene.sketch.world import refine_heights, relief_pass_step
+
+    assert [relief_pass_step(g) for g in (257, 513, 1025, 2049, 200)] == [1, 2, 4, 8, 1]
+    opts = SketchOptions(grid_resolution=513)
+    sketch = _coast_sketch()
+    coarse_opts = replace(opts, grid_resolution=257)
+    flat = warp_to_ground(sketch, coarse_opts, water_level_m=WATER_LEVEL_M)
+    heights = build_world(flat, coarse_opts).world.heights_m  # any relief of the coarse grid
+    coarse = warp_to_ground(sketch, coarse_opts, heights, WATER_LEVEL_M)
+    full = warp_to_ground(sketch, opts, refine_heights(heights, 2), WATER_LEVEL_M)
+    assert np.array_equal(refine_heights(heights, 2)[::2, ::2], heights)
+    assert (coarse.masks != full.masks[:, ::2, ::2]).sum() <= 4  # a pixel center exactly between two: float ulps
+    assert (coarse.seen != full.seen[::2, ::2]).sum() <= 4

@@ -646,23 +646,34 @@ def _shape_ground(layout: GroundLayout, opts: SketchOptions, noise_step: int = 1
     return _Ground(grid, style, roles, rng, heights, d_out, water, road_drawn, road, bridge, lots, warnings, invented)
 
 
-RELIEF_PASS_CELLS = 512  # the iso warp's first pass shapes the ground on at least this many cells a side
+RELIEF_PASS_CELLS = 256  # the iso warp's first passes shape the ground on at least this many cells a side
 
 
-def build_relief(layout: GroundLayout, opts: SketchOptions) -> np.ndarray:
-    """The heights (float64 (G, G), m) build_world gives the layout, without its
-    labels and objects: what the iso warp's second pass needs of the first. A grid
-    finer than RELIEF_PASS_CELLS is shaped on every k-th vertex (the same noise
-    there) and interpolated: the warp needs the ground at the sketch's pixels,
-    not at the world's cells."""
-    cells, k = layout.resolution - 1, 1
+def relief_pass_step(resolution: int) -> int:
+    """k: the iso warp's first passes work on every k-th vertex of a grid of this
+    many vertices a side, the largest power of two that divides its cells and
+    leaves at least RELIEF_PASS_CELLS of them: the warp needs the ground at the
+    sketch's pixels, not at the world's cells."""
+    cells, k = resolution - 1, 1
     while cells % (2 * k) == 0 and cells // (2 * k) >= RELIEF_PASS_CELLS:
         k *= 2
-    if k == 1:
+    return k
+
+
+def build_relief(layout: GroundLayout, opts: SketchOptions, noise_step: int = 1) -> np.ndarray:
+    """The heights (float64 (G, G), m) build_world gives the layout, without its
+    labels and objects: what the iso warp's next pass needs. noise_step: the
+    layout is every noise_step-th vertex of opts' grid (whose noise it takes)."""
+    if noise_step == 1:
         return _shape_ground(layout, opts).heights
-    coarse = replace(layout, masks=layout.masks[:, ::k, ::k], seen=layout.seen[::k, ::k])
-    heights = _shape_ground(coarse, replace(opts, grid_resolution=coarse.resolution), noise_step=k).heights
-    u = np.arange(layout.resolution) / k
+    return _shape_ground(layout, replace(opts, grid_resolution=layout.resolution), noise_step=noise_step).heights
+
+
+def refine_heights(heights: np.ndarray, k: int) -> np.ndarray:
+    """float64 ((G - 1) k + 1, same): heights on every k-th vertex, bilinear between."""
+    if k == 1:
+        return heights
+    u = np.arange((heights.shape[0] - 1) * k + 1) / k
     return ndimage.map_coordinates(heights, np.meshgrid(u, u, indexing="ij"), order=1, mode="nearest")
 
 
