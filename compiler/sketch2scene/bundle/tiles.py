@@ -638,8 +638,11 @@ def write_world(world_dir: Path, spec: WorldSpec, records, *, target: Path | Non
     if errors:
         raise S2SError([Problem("S2S-E903", "the world's tiles are incomplete or do not join; nothing was published",
                                 file=str(target or world_dir)), *errors])
-    report = {**spec.report, "world": {"tile_count": [int(v) for v in spec.tile_count], "tiles": len(records), "seams": seams,
-                                       "warnings": [p.as_dict() for p in problems if not p.is_error]}}
+    # The world's facts merged into what the builder reported (its own "world" entries kept).
+    world = dict(spec.report.get("world", {}))
+    world.update(tile_count=[int(v) for v in spec.tile_count], tiles=len(records), seams=seams,
+                 seam_warnings=[p.as_dict() for p in problems if not p.is_error])
+    report = {**spec.report, "world": world}
     files = shared_files(spec, report)
     _clear_for_publish(world_dir, spec, files)
     made: set[Path] = set()
@@ -663,7 +666,7 @@ def write_world(world_dir: Path, spec: WorldSpec, records, *, target: Path | Non
         os.unlink(world_dir / PARTIAL_MARKER)
     os.replace(tmp_manifest, world_dir / MANIFEST_PATH)
     _fsync_dir(world_dir)
-    from ..validate import check_bundle
+    from .validate import check_bundle
 
     invalid = [p for p in check_bundle(world_dir).problems if p.is_error]
     if invalid:
@@ -846,7 +849,7 @@ def is_world_folder(root: Path) -> bool:
 def read_world(root: Path) -> World:
     """Open a published world: validates it first (every problem raised as one
     S2SError), then loads the tiles on demand."""
-    from ..validate import check_bundle
+    from .validate import check_bundle
 
     root = Path(root)
     ctx = check_bundle(root)

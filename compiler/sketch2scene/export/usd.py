@@ -22,7 +22,6 @@ import io
 import math
 import os
 from concurrent.futures import ThreadPoolExecutor
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -33,21 +32,12 @@ from ..bundle.codecs import png_bytes
 from ..bundle.model import Bundle
 from ..bundle.tiles import World
 from ..bundle.writer import staged_output
+from ..defaults import UsdOptions
 from ..errors import fail
 from ..frame import unity_to_rh_faces, unity_to_rh_points, unity_to_rh_quat
 from ..geometry.heightgrid import grid_quads, heightfield_normals
 from ..geometry.polygon import triangulate
 from ..geometry.srgb import linear_to_srgb
-
-
-@dataclass
-class UsdOptions:
-    up_axis: str = "y"  # "y" or "z" (Omniverse, Unreal)
-    tile_quads: int = 256  # terrain tile size in quads
-    terrain_lod: int = 0  # keep every 2^lod-th heightmap sample
-    texel_m: float = 0.25  # baked albedo texel size
-    max_bake_px: int = 4096
-    tree_cell_m: float = 64.0  # PointInstancer cell size
 
 
 def _vec3f(a):
@@ -60,9 +50,7 @@ def _material(stage, path: str, color=(0.5, 0.5, 0.5), roughness=0.8, metallic=0
               texture: str | None = None, normal: str | None = None, normal_scale: float = 1.0, repeat: bool = False):
     """A UsdPreviewSurface material, optionally with albedo and normal textures read
     through primvars:st."""
-    from pxr import Sdf, UsdShade
-
-    from pxr import UsdGeom
+    from pxr import Sdf, UsdGeom, UsdShade
 
     looks = path.rsplit("/", 1)[0]
     if not stage.GetPrimAtPath(looks).IsValid():
@@ -135,7 +123,7 @@ def _mesh(stage, path: str, points_rh: np.ndarray, faces_rh: np.ndarray | tuple,
     mesh.CreateFaceVertexIndicesAttr(indices)
     mesh.CreateSubdivisionSchemeAttr(UsdGeom.Tokens.none)
     mesh.CreateOrientationAttr(UsdGeom.Tokens.rightHanded)
-    # The extent from a (3, N) copy: numpy reduces the rows of an (N, 3) array ~10x slower.
+    # The extent from a (3, N) copy: numpy reduces the rows of an (N, 3) array far slower.
     by_axis = np.ascontiguousarray(np.reshape(points_rh, (-1, 3)).T)
     mesh.CreateExtentAttr(_vec3f(np.stack([by_axis.min(axis=1), by_axis.max(axis=1)])))
     if normals_rh is not None:
@@ -282,172 +270,243 @@ def tile_margins(world: World, i: int, j: int, lod: int) -> dict[str, np.ndarray
 
 
 def export_usd(bundle: Bundle | World, out_path: Path, options: UsdOptions | None = None) -> dict:
-    """Write the stage (.usda, .usdc or .usdz) of a bundle or of a tiled world (one
-    stage, one prim per tile) atomically; returns counts for reports."""
-    from pxr import Gf, Kind, Sdf, Usd, UsdGeom, UsdUtils, Vt
+    """Write a bundle, or a tiled world as one stage with a prim per tile, as an
+    OpenUSD stage, atomically (nothing is replaced unless the new export is complete
+    and passes usd-core's validators).
 
+    Parameters
+    ----------
+    bundle : Bundle or bundle.tiles.World
+        The bundle model (Unity frame); converted through `frame`.
+    out_path : path
+        .usda or .usdc (beside it a <stem>_textures/ folder), or .usdz (one package).
+    options : UsdOptions, optional
+        defaults.UsdOptions() when None.
+
+    Returns
+    -------
+    dict
+        Counts for reports: terrain_tiles, prototypes, prefabs, trees, water (and
+        world_tiles for a world).
+    """
     opts = options or UsdOptions()
     out_path = Path(out_path).absolute()
     suffix = out_path.suffix.lower()
     if suffix not in (".usda", ".usdc", ".usdz"):
         raise fail("S2S-E901", "output must end in .usda, .usdc or .usdz", file=str(out_path), actual=suffix)
     with staged_output(out_path, replace_file=True) as publish:
-        work = publish.folder
-        stem = out_path.stem
-        tex_dir_name = f"{stem}_textures"
-        tex_dir = work / tex_dir_name
+        tex_dir_name = f"{out_path.stem}_textures"
+        tex_dir = publish.folder / tex_dir_name
         tex_dir.mkdir()
-        layer_ext = ".usdc" if suffix == ".usdz" else suffix
-        stage_path = work / f"{stem}{layer_ext}"
-        stage = Usd.Stage.CreateNew(str(stage_path))
-        UsdGeom.SetStageMetersPerUnit(stage, 1.0)
-        UsdGeom.SetStageUpAxis(stage, UsdGeom.Tokens.z if opts.up_axis == "z" else UsdGeom.Tokens.y)
-        world = UsdGeom.Xform.Define(stage, "/World")
-        stage.SetDefaultPrim(world.GetPrim())
-        Usd.ModelAPI(world.GetPrim()).SetKind(Kind.Tokens.assembly)
-        if opts.up_axis == "z":
-            world.AddRotateXOp().Set(90.0)  # the scene is rotated, not relabelled: +Y becomes +Z
+        stage_path = publish.folder / f"{out_path.stem}{'.usdc' if suffix == '.usdz' else suffix}"
+        stage = _new_stage(stage_path, opts.up_axis)
         counts = {"terrain_tiles": 0, "prototypes": 0, "prefabs": 0, "trees": 0, "water": 0}
 
         def write_texture(name: str, data: bytes) -> str:
             (tex_dir / name).write_bytes(data)
             return f"./{tex_dir_name}/{name}"
 
-        # ---------------------------------------------------------------- terrain
-        world_tiles = isinstance(bundle, World)
-        shared = bundle.spec if world_tiles else bundle
-        layers = shared.layers if world_tiles else bundle.terrain.layers
-        terrain = UsdGeom.Xform.Define(stage, "/World/Terrain")
-        Usd.ModelAPI(terrain.GetPrim()).SetKind(Kind.Tokens.group if world_tiles else Kind.Tokens.component)
-        layer_tiles, tile_sizes = [], []
-        for k, layer in enumerate(layers):
-            layer_tiles.append(write_texture(f"layer{k}_{layer.category}_albedo.png", shared.blobs[layer.albedo]))
-            tile_sizes.append(Gf.Vec2f(*layer.tile_size_m))
-            _material(stage, f"/World/Terrain/Looks/Layer{k}", texture=layer_tiles[-1], repeat=True,
-                      normal=write_texture(f"layer{k}_{layer.category}_normal.png", shared.blobs[layer.normal]) if layer.normal else None,
-                      normal_scale=layer.normal_scale, roughness=1.0 - layer.smoothness, metallic=layer.metallic)
-        prim = terrain.GetPrim()
-        prim.CreateAttribute("sketch2scene:layers:names", Sdf.ValueTypeNames.StringArray).Set([l.name for l in layers])
-        prim.CreateAttribute("sketch2scene:layers:categories", Sdf.ValueTypeNames.StringArray).Set([l.category for l in layers])
-        prim.CreateAttribute("sketch2scene:layers:albedo", Sdf.ValueTypeNames.AssetArray).Set(layer_tiles)
-        prim.CreateAttribute("sketch2scene:layers:tileSize", Sdf.ValueTypeNames.Float2Array).Set(tile_sizes)
-        if not world_tiles:
-            t = bundle.terrain
-            _terrain_part(stage, "/World/Terrain", "", bundle, opts, write_texture, counts)
-            x0, _, z0 = t.position_m
-        else:
-            spec = bundle.spec
-            x0, _, z0 = spec.position_m
-            prim.CreateAttribute("sketch2scene:tiles:count", Sdf.ValueTypeNames.Int2).Set(Gf.Vec2i(*spec.tile_count))
-            for i, j in bundle.indices():
-                path = f"/World/Terrain/Tile_{i}_{j}"
-                tile_xf = UsdGeom.Xform.Define(stage, path)
-                Usd.ModelAPI(tile_xf.GetPrim()).SetKind(Kind.Tokens.component)
-                tile_xf.GetPrim().CreateAttribute("sketch2scene:tile:index", Sdf.ValueTypeNames.Int2).Set(Gf.Vec2i(i, j))
-                _terrain_part(stage, path, f"{i}_{j}_", tile_bundle(bundle, i, j), opts, write_texture, counts,
-                              margins=tile_margins(bundle, i, j, opts.terrain_lod))
-                counts["world_tiles"] = counts.get("world_tiles", 0) + 1
-
-        # ---------------------------------------------------------------- water
-        # Every group is typed (Xform or Scope): Blender's importer drops a typeless prim
-        # with its transform, which left the water unrotated (a vertical sheet).
-        UsdGeom.Xform.Define(stage, "/World/Water")
-        water_mat = _material(stage, "/World/Water/Looks/Water", color=(0.12, 0.32, 0.45), roughness=0.05, opacity=0.75)
-        for wb in shared.water:
-            outline = np.asarray(wb.outline_m, float)
-            tris = triangulate(outline)
-            if len(tris) == 0:
-                continue
-            pts = np.column_stack([outline[:, 0], np.full(len(outline), wb.level_m), outline[:, 1]])
-            up = np.tile([0.0, 1.0, 0.0], (len(pts), 1))
-            m = _mesh(stage, f"/World/Water/{wb.id}", unity_to_rh_points(pts), unity_to_rh_faces(tris), unity_to_rh_points(up))
-            _bind(m.GetPrim(), water_mat)
-            counts["water"] += 1
-
-        # ---------------------------------------------------------------- prototypes
-        stage.CreateClassPrim("/World/Prototypes").SetTypeName("Scope")  # not rendered itself; referenced by instances
-        proto_path = {}
-        for asset in shared.assets:
-            ppath = f"/World/Prototypes/{_ident(asset.id)}"
-            xf = UsdGeom.Xform.Define(stage, ppath)
-            Usd.ModelAPI(xf.GetPrim()).SetKind(Kind.Tokens.component)
-            parsed = read_glb(shared.blobs[asset.path], asset.path)
-            image_files = {}
-            for k, img in enumerate(parsed.images):
-                ext = ".jpg" if "jpeg" in img.mime_type else ".png"
-                image_files[k] = write_texture(f"{_ident(asset.id)}_{k}{ext}", img.data)
-            for k, p in enumerate(parsed.primitives):
-                # glTF and USD are both right-handed Y-up: points go over unchanged.
-                st = None if p.uvs is None else np.column_stack([p.uvs[:, 0], 1.0 - p.uvs[:, 1]])
-                mesh = _mesh(stage, f"{ppath}/{_ident(p.name)}_{k}", p.points, p.indices, p.normals, st)
-                color = tuple(linear_to_srgb(c) for c in p.base_color[:3])
-                mat = _material(stage, f"{ppath}/Looks/m{k}", color=color, roughness=p.roughness, metallic=p.metallic,
-                                texture=image_files.get(p.base_color_image) if st is not None else None)
-                _bind(mesh.GetPrim(), mat)
-            proto_path[asset.id] = ppath
-            counts["prototypes"] += 1
-
-        # ---------------------------------------------------------------- prefabs
-        UsdGeom.Scope.Define(stage, "/World/Prefabs")
-        for p in shared.prefabs:
-            path = f"/World/Prefabs/{_ident(p.id)}"
-            xf = UsdGeom.Xform.Define(stage, path)
-            prim = xf.GetPrim()
-            prim.GetReferences().AddInternalReference(Sdf.Path(proto_path[p.asset]))
-            prim.SetInstanceable(True)
-            pos = unity_to_rh_points(np.array(p.position_m))
-            qx, qy, qz, qw = unity_to_rh_quat(np.array(p.rotation_xyzw))
-            xf.AddTranslateOp().Set(Gf.Vec3d(*map(float, pos)))
-            xf.AddOrientOp().Set(Gf.Quatf(float(qw), float(qx), float(qy), float(qz)))
-            xf.AddScaleOp().Set(Gf.Vec3f(*map(float, p.scale)))
-            counts["prefabs"] += 1
-
-        # ---------------------------------------------------------------- trees
-        if shared.trees:
-            UsdGeom.Scope.Define(stage, "/World/Trees")
-            proto_ids = [tp.id for tp in shared.tree_prototypes]
-            asset_of = {tp.id: tp.asset for tp in shared.tree_prototypes}
-            cells: dict[tuple[int, int], list] = {}
-            for tr in shared.trees:
-                key = (int((tr.position_m[0] - x0) // opts.tree_cell_m), int((tr.position_m[2] - z0) // opts.tree_cell_m))
-                cells.setdefault(key, []).append(tr)
-            for (ci, cj), trees in sorted(cells.items()):
-                ipath = f"/World/Trees/cell_{ci}_{cj}"
-                inst = UsdGeom.PointInstancer.Define(stage, ipath)
-                targets = []
-                UsdGeom.Scope.Define(stage, f"{ipath}/Prototypes")
-                for k, pid in enumerate(proto_ids):
-                    ref = UsdGeom.Xform.Define(stage, f"{ipath}/Prototypes/{_ident(pid)}").GetPrim()
-                    ref.GetReferences().AddInternalReference(Sdf.Path(proto_path[asset_of[pid]]))
-                    ref.SetInstanceable(True)
-                    targets.append(ref.GetPath())
-                inst.CreatePrototypesRel().SetTargets(targets)
-                pos = unity_to_rh_points(np.array([tr.position_m for tr in trees]))
-                yaw = np.array([tr.rotation_rad for tr in trees])
-                q_unity = np.stack([np.zeros_like(yaw), np.sin(yaw / 2), np.zeros_like(yaw), np.cos(yaw / 2)], axis=-1)
-                q = unity_to_rh_quat(q_unity)
-                inst.CreateProtoIndicesAttr(Vt.IntArray([proto_ids.index(tr.prototype) for tr in trees]))
-                inst.CreatePositionsAttr(_vec3f(pos))
-                inst.CreateOrientationsAttr(Vt.QuathArray([Gf.Quath(float(w), float(x), float(y), float(z)) for x, y, z, w in q]))
-                inst.CreateScalesAttr(_vec3f([[tr.width_scale, tr.height_scale, tr.width_scale] for tr in trees]))
-                counts["trees"] += len(trees)
-        untyped = [str(p.GetPath()) for p in stage.TraverseAll() if not p.GetTypeName()]
-        if untyped:
-            raise AssertionError(f"untyped USD prims: {untyped[:5]}")  # a bug here, not bad input
-        stage.GetRootLayer().Save()
+        shared, origin_xz = _write_terrain(stage, bundle, opts, write_texture, counts)
+        _write_water(stage, shared, counts)
+        proto_path = _write_prototypes(stage, shared, write_texture, counts)
+        _write_prefabs(stage, shared, proto_path, counts)
+        _write_trees(stage, shared, origin_xz, opts, proto_path, counts)
+        _save(stage)
         del stage
-        if suffix == ".usdz":
-            package = work / out_path.name
-            if not UsdUtils.CreateNewUsdzPackage(Sdf.AssetPath(str(stage_path)), str(package)):
-                raise fail("S2S-E903", "usdz packaging failed", file=str(out_path))
-            publish.publish = package
-        else:
-            # The stage and its texture folder move into place; an old export's folder
-            # is replaced only after the new one is complete.
-            publish.also_publish(tex_dir, out_path.parent / tex_dir_name)
-            publish.publish = stage_path
-        publish.check = _usd_problems
+        _stage_for_publishing(publish, out_path, stage_path, tex_dir)
     return counts
+
+
+def _new_stage(stage_path: Path, up_axis: str):
+    """An empty stage in meters with /World (kind assembly) as its default prim;
+    up_axis "z" rotates /World +90 degrees about X (the scene rotated, not relabelled)."""
+    from pxr import Kind, Usd, UsdGeom
+
+    stage = Usd.Stage.CreateNew(str(stage_path))
+    UsdGeom.SetStageMetersPerUnit(stage, 1.0)
+    UsdGeom.SetStageUpAxis(stage, UsdGeom.Tokens.z if up_axis == "z" else UsdGeom.Tokens.y)
+    world = UsdGeom.Xform.Define(stage, "/World")
+    stage.SetDefaultPrim(world.GetPrim())
+    Usd.ModelAPI(world.GetPrim()).SetKind(Kind.Tokens.assembly)
+    if up_axis == "z":
+        world.AddRotateXOp().Set(90.0)  # +Y becomes +Z
+    return stage
+
+
+def _save(stage) -> None:
+    """Save the root layer; every prim must be typed (Blender's importer drops a
+    typeless prim with its transform)."""
+    untyped = [str(p.GetPath()) for p in stage.TraverseAll() if not p.GetTypeName()]
+    if untyped:
+        raise AssertionError(f"untyped USD prims: {untyped[:5]}")  # a bug here, not bad input
+    stage.GetRootLayer().Save()
+
+
+def _stage_for_publishing(publish, out_path: Path, stage_path: Path, tex_dir: Path) -> None:
+    """What replaces out_path once usd-core's validators pass: the .usdz package, or
+    the stage and its texture folder (an old export's folder is replaced only after
+    the new one is complete)."""
+    from pxr import Sdf, UsdUtils
+
+    if out_path.suffix.lower() == ".usdz":
+        package = publish.folder / out_path.name
+        if not UsdUtils.CreateNewUsdzPackage(Sdf.AssetPath(str(stage_path)), str(package)):
+            raise fail("S2S-E903", "usdz packaging failed", file=str(out_path))
+        publish.publish = package
+    else:
+        publish.also_publish(tex_dir, out_path.parent / tex_dir.name)
+        publish.publish = stage_path
+    publish.check = _usd_problems
+
+
+def _write_terrain(stage, bundle: Bundle | World, opts: UsdOptions, write_texture, counts: dict):
+    """/World/Terrain: the layers' tile and normal textures with their names,
+    categories and tile sizes as attributes, then the terrain (_terrain_part) or one
+    Tile_I_J per world tile. Returns what the other writers read (the bundle, or the
+    world's spec) and the terrain's origin (x0, z0) in meters."""
+    from pxr import Gf, Kind, Sdf, Usd, UsdGeom
+
+    world_tiles = isinstance(bundle, World)
+    shared = bundle.spec if world_tiles else bundle
+    layers = shared.layers if world_tiles else bundle.terrain.layers
+    terrain = UsdGeom.Xform.Define(stage, "/World/Terrain")
+    Usd.ModelAPI(terrain.GetPrim()).SetKind(Kind.Tokens.group if world_tiles else Kind.Tokens.component)
+    layer_tiles, tile_sizes = [], []
+    for k, layer in enumerate(layers):
+        layer_tiles.append(write_texture(f"layer{k}_{layer.category}_albedo.png", shared.blobs[layer.albedo]))
+        tile_sizes.append(Gf.Vec2f(*layer.tile_size_m))
+        _material(stage, f"/World/Terrain/Looks/Layer{k}", texture=layer_tiles[-1], repeat=True,
+                  normal=write_texture(f"layer{k}_{layer.category}_normal.png", shared.blobs[layer.normal]) if layer.normal else None,
+                  normal_scale=layer.normal_scale, roughness=1.0 - layer.smoothness, metallic=layer.metallic)
+    prim = terrain.GetPrim()
+    prim.CreateAttribute("sketch2scene:layers:names", Sdf.ValueTypeNames.StringArray).Set([l.name for l in layers])
+    prim.CreateAttribute("sketch2scene:layers:categories", Sdf.ValueTypeNames.StringArray).Set([l.category for l in layers])
+    prim.CreateAttribute("sketch2scene:layers:albedo", Sdf.ValueTypeNames.AssetArray).Set(layer_tiles)
+    prim.CreateAttribute("sketch2scene:layers:tileSize", Sdf.ValueTypeNames.Float2Array).Set(tile_sizes)
+    if not world_tiles:
+        t = bundle.terrain
+        _terrain_part(stage, "/World/Terrain", "", bundle, opts, write_texture, counts)
+        x0, _, z0 = t.position_m
+    else:
+        spec = bundle.spec
+        x0, _, z0 = spec.position_m
+        prim.CreateAttribute("sketch2scene:tiles:count", Sdf.ValueTypeNames.Int2).Set(Gf.Vec2i(*spec.tile_count))
+        for i, j in bundle.indices():
+            path = f"/World/Terrain/Tile_{i}_{j}"
+            tile_xf = UsdGeom.Xform.Define(stage, path)
+            Usd.ModelAPI(tile_xf.GetPrim()).SetKind(Kind.Tokens.component)
+            tile_xf.GetPrim().CreateAttribute("sketch2scene:tile:index", Sdf.ValueTypeNames.Int2).Set(Gf.Vec2i(i, j))
+            _terrain_part(stage, path, f"{i}_{j}_", tile_bundle(bundle, i, j), opts, write_texture, counts,
+                          margins=tile_margins(bundle, i, j, opts.terrain_lod))
+            counts["world_tiles"] = counts.get("world_tiles", 0) + 1
+    return shared, (x0, z0)
+
+
+def _write_water(stage, shared, counts: dict) -> None:
+    """/World/Water/<id>: each water body's outline triangulated at its level, facing up."""
+    from pxr import UsdGeom
+
+    # Every group is typed (Xform or Scope): Blender's importer drops a typeless prim
+    # with its transform, which left the water unrotated (a vertical sheet).
+    UsdGeom.Xform.Define(stage, "/World/Water")
+    water_mat = _material(stage, "/World/Water/Looks/Water", color=(0.12, 0.32, 0.45), roughness=0.05, opacity=0.75)
+    for wb in shared.water:
+        outline = np.asarray(wb.outline_m, float)
+        tris = triangulate(outline)
+        if len(tris) == 0:
+            continue
+        pts = np.column_stack([outline[:, 0], np.full(len(outline), wb.level_m), outline[:, 1]])
+        up = np.tile([0.0, 1.0, 0.0], (len(pts), 1))
+        m = _mesh(stage, f"/World/Water/{wb.id}", unity_to_rh_points(pts), unity_to_rh_faces(tris), unity_to_rh_points(up))
+        _bind(m.GetPrim(), water_mat)
+        counts["water"] += 1
+
+
+def _write_prototypes(stage, shared, write_texture, counts: dict) -> dict[str, str]:
+    """/World/Prototypes (a class): one prim per .glb asset with its meshes,
+    materials and images; returns {asset id: prim path}."""
+    from pxr import Kind, Usd, UsdGeom
+
+    stage.CreateClassPrim("/World/Prototypes").SetTypeName("Scope")  # not rendered itself; referenced by instances
+    proto_path = {}
+    for asset in shared.assets:
+        ppath = f"/World/Prototypes/{_ident(asset.id)}"
+        xf = UsdGeom.Xform.Define(stage, ppath)
+        Usd.ModelAPI(xf.GetPrim()).SetKind(Kind.Tokens.component)
+        parsed = read_glb(shared.blobs[asset.path], asset.path)
+        image_files = {}
+        for k, img in enumerate(parsed.images):
+            ext = ".jpg" if "jpeg" in img.mime_type else ".png"
+            image_files[k] = write_texture(f"{_ident(asset.id)}_{k}{ext}", img.data)
+        for k, p in enumerate(parsed.primitives):
+            # glTF and USD are both right-handed Y-up: points go over unchanged.
+            st = None if p.uvs is None else np.column_stack([p.uvs[:, 0], 1.0 - p.uvs[:, 1]])
+            mesh = _mesh(stage, f"{ppath}/{_ident(p.name)}_{k}", p.points, p.indices, p.normals, st)
+            color = tuple(linear_to_srgb(c) for c in p.base_color[:3])
+            mat = _material(stage, f"{ppath}/Looks/m{k}", color=color, roughness=p.roughness, metallic=p.metallic,
+                            texture=image_files.get(p.base_color_image) if st is not None else None)
+            _bind(mesh.GetPrim(), mat)
+        proto_path[asset.id] = ppath
+        counts["prototypes"] += 1
+    return proto_path
+
+
+def _write_prefabs(stage, shared, proto_path: dict[str, str], counts: dict) -> None:
+    """/World/Prefabs/<id>: instanceable references to their asset's prototype,
+    translated, oriented and scaled."""
+    from pxr import Gf, Sdf, UsdGeom
+
+    UsdGeom.Scope.Define(stage, "/World/Prefabs")
+    for p in shared.prefabs:
+        path = f"/World/Prefabs/{_ident(p.id)}"
+        xf = UsdGeom.Xform.Define(stage, path)
+        prim = xf.GetPrim()
+        prim.GetReferences().AddInternalReference(Sdf.Path(proto_path[p.asset]))
+        prim.SetInstanceable(True)
+        pos = unity_to_rh_points(np.array(p.position_m))
+        qx, qy, qz, qw = unity_to_rh_quat(np.array(p.rotation_xyzw))
+        xf.AddTranslateOp().Set(Gf.Vec3d(*map(float, pos)))
+        xf.AddOrientOp().Set(Gf.Quatf(float(qw), float(qx), float(qy), float(qz)))
+        xf.AddScaleOp().Set(Gf.Vec3f(*map(float, p.scale)))
+        counts["prefabs"] += 1
+
+
+def _write_trees(stage, shared, origin_xz: tuple[float, float], opts: UsdOptions, proto_path: dict[str, str],
+                 counts: dict) -> None:
+    """/World/Trees/cell_I_J: a PointInstancer per opts.tree_cell_m square cell,
+    cells counted from the terrain's origin."""
+    from pxr import Gf, Sdf, UsdGeom, Vt
+
+    if not shared.trees:
+        return
+    x0, z0 = origin_xz
+    UsdGeom.Scope.Define(stage, "/World/Trees")
+    proto_ids = [tp.id for tp in shared.tree_prototypes]
+    asset_of = {tp.id: tp.asset for tp in shared.tree_prototypes}
+    cells: dict[tuple[int, int], list] = {}
+    for tr in shared.trees:
+        key = (int((tr.position_m[0] - x0) // opts.tree_cell_m), int((tr.position_m[2] - z0) // opts.tree_cell_m))
+        cells.setdefault(key, []).append(tr)
+    for (ci, cj), trees in sorted(cells.items()):
+        ipath = f"/World/Trees/cell_{ci}_{cj}"
+        inst = UsdGeom.PointInstancer.Define(stage, ipath)
+        targets = []
+        UsdGeom.Scope.Define(stage, f"{ipath}/Prototypes")
+        for k, pid in enumerate(proto_ids):
+            ref = UsdGeom.Xform.Define(stage, f"{ipath}/Prototypes/{_ident(pid)}").GetPrim()
+            ref.GetReferences().AddInternalReference(Sdf.Path(proto_path[asset_of[pid]]))
+            ref.SetInstanceable(True)
+            targets.append(ref.GetPath())
+        inst.CreatePrototypesRel().SetTargets(targets)
+        pos = unity_to_rh_points(np.array([tr.position_m for tr in trees]))
+        yaw = np.array([tr.rotation_rad for tr in trees])
+        q_unity = np.stack([np.zeros_like(yaw), np.sin(yaw / 2), np.zeros_like(yaw), np.cos(yaw / 2)], axis=-1)
+        q = unity_to_rh_quat(q_unity)
+        inst.CreateProtoIndicesAttr(Vt.IntArray([proto_ids.index(tr.prototype) for tr in trees]))
+        inst.CreatePositionsAttr(_vec3f(pos))
+        inst.CreateOrientationsAttr(Vt.QuathArray([Gf.Quath(float(w), float(x), float(y), float(z)) for x, y, z, w in q]))
+        inst.CreateScalesAttr(_vec3f([[tr.width_scale, tr.height_scale, tr.width_scale] for tr in trees]))
+        counts["trees"] += len(trees)
 
 
 def _usd_problems(path: Path) -> list:

@@ -17,15 +17,15 @@ from typing import Any, Iterable
 
 import numpy as np
 
-from .. import jsonio
-from ..bundle import codecs
-from ..bundle.manifest import MANIFEST_PATH
-from ..bundle.model import BUNDLE_FORMAT, PLACEMENTS_FORMAT, WORLD_FORMAT, WORLD_PLACEMENTS_FORMAT
-from ..errors import Problem, S2SError
+from ... import jsonio
+from ...assets.gltf_read import glb_problem
+from .. import codecs
+from ..manifest import MANIFEST_PATH
+from ..model import BUNDLE_FORMAT, PLACEMENTS_FORMAT, WORLD_FORMAT, WORLD_PLACEMENTS_FORMAT
+from ...errors import Problem, S2SError
 
 # Limits checked before anything large is read or allocated.
 MAX_FILE_BYTES = 16 * 1024**3
-MAX_GLB_BYTES = 2 * 1024**3
 PLACEMENT_TOLERANCE_M = 0.5  # a placement may sit this far past the terrain edge
 
 _DRIVE = re.compile(r"^[A-Za-z]:")
@@ -61,6 +61,9 @@ class BundleContext:
         self._bytes: dict[str, bytes] = {}
         self.splat_rgba: dict[str, np.ndarray] = {}  # decoded by TerrainRule, PNG row order
         self.bad_files: set[str] = set()  # files that failed a path, size or hash check
+        # Checked files not kept in memory (a world's tile files: one tile at a time is
+        # decoded); read() reads them again and checks their hash again.
+        self.reread: set[str] = set()
         self.problems: list[Problem] = []
 
     def add(self, problem: Problem) -> None:
@@ -103,6 +106,17 @@ class BundleContext:
         """Bytes of a listed file whose path, size and hash checked out; else None."""
         if rel in self.bad_files or rel not in self.files:
             return None
+        if rel in self.reread:
+            entry = self.files[rel]
+            try:
+                data = jsonio.read_regular(self.root / rel, limit=entry["bytes"], what="bundle file")
+            except (S2SError, OSError):
+                data = None
+            if data is None or hashlib.sha256(data).hexdigest() != entry["sha256"]:
+                self.add(Problem("S2S-E014", "the file changed while the bundle was checked", file=rel))
+                self.bad_files.add(rel)
+                return None
+            return data
         return self._bytes.get(rel)
 
     def store(self, rel: str, data: bytes) -> None:
@@ -231,6 +245,7 @@ class FilesRule(Rule):
 
     def check(self, ctx: BundleContext) -> None:
         m = ctx.manifest
+        world = "tiles" in m["terrain"]
         for rel in ctx.files:
             if not ctx.check_path(rel, f"/files/{_escape(rel)}"):
                 ctx.bad_files.add(rel)
@@ -274,7 +289,11 @@ class FilesRule(Rule):
                                 pointer=f"/files/{_escape(rel)}/sha256", actual=digest, expected=entry["sha256"]))
                 ctx.bad_files.add(rel)
                 continue
-            ctx.store(rel, data)
+            if world and rel.startswith("tiles/"):
+                ctx.reread.add(rel)
+            else:
+                ctx.store(rel, data)
+            del data
         listed = set(ctx.files) | {MANIFEST_PATH}
         folders, files, links, special = walk_bundle(ctx)
         for rel, target in links:
@@ -630,24 +649,6 @@ class AssetsRule(Rule):
                                 pointer=f"/trees/prototypes/{k}/asset", actual=p["asset"]))
 
 
-def glb_problem(data: bytes, rel: str) -> Problem | None:
-    """Parse a .glb (header, strict JSON chunk, every index, range and type, node
-    graph, embedded images) and check its default scene; None when it is sound."""
-    from ..assets.gltf_read import load_pygltflib, parse_glb
-
-    if len(data) > MAX_GLB_BYTES:
-        return Problem("S2S-E050", "asset too large", file=rel, actual=len(data), expected=f"<= {MAX_GLB_BYTES}")
-    try:
-        doc, _ = parse_glb(data, rel)
-        load_pygltflib(data, rel)  # what export-usd and the previews read it with
-    except S2SError as exc:
-        return exc.problems[0]
-    scene, scenes = doc.get("scene"), doc.get("scenes") or []
-    if not (isinstance(scene, int) and not isinstance(scene, bool) and 0 <= scene < len(scenes)):
-        return Problem("S2S-E043", "glTF has no default scene (glTFast would instantiate nothing)", file=rel, actual=scene)
-    return None
-
-
 class PlacementsRule(Rule):
     """placements.json: schema, finite numbers, inside the terrain, references resolve,
     unit quaternions, positive scales, unique ids."""
@@ -746,7 +747,7 @@ class WorldGridRule(Rule):
     name = "world-grid"
 
     def check(self, ctx: BundleContext) -> None:
-        from ..bundle import tiles as T
+        from .. import tiles as T
 
         t = ctx.manifest["terrain"]
         if "tiles" not in t:
@@ -816,7 +817,7 @@ class WorldGridRule(Rule):
     def _record(ctx: BundleContext, ix: tuple[int, int], tile: dict) -> None:
         """tiles/i_j/tile.json is listed and names the same files and hashes as the
         manifest (what --resume trusts)."""
-        from ..bundle import tiles as T
+        from .. import tiles as T
 
         rel = T.tile_record_path(ix)
         if rel not in ctx.files:
@@ -853,7 +854,7 @@ class WorldTerrainRule(Rule):
     name = "world-terrain"
 
     def check(self, ctx: BundleContext) -> None:
-        from ..bundle import tiles as T
+        from .. import tiles as T
 
         t = ctx.manifest["terrain"]
         if "tiles" not in t:
