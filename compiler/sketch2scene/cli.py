@@ -34,7 +34,7 @@ def _print_problems(problems: list[Problem], as_json: bool, out=None) -> None:
 
 
 def cmd_validate(args) -> int:
-    from .validate import validate_bundle
+    from .bundle.validate import validate_bundle
 
     problems = validate_bundle(Path(args.bundle))
     errors = [p for p in problems if p.is_error]
@@ -98,7 +98,7 @@ def cmd_example(args) -> int:
 
     from .bundle.writer import check_output, serialize, write_files
     from .examples import example_bundle
-    from .validate import validate_bundle
+    from .bundle.validate import validate_bundle
 
     r, n = args.resolution, args.layers
     if not (33 <= r <= 4097 and (r - 1) & (r - 2) == 0):
@@ -547,7 +547,7 @@ def cmd_demo(args) -> int:
         from .synth.world import SynthOptions
         from .export.usd_check import usd_validation_errors
         from .export.usd import export_usd
-        from .validate import validate_bundle
+        from .bundle.validate import validate_bundle
 
     out = Path(args.output)
     out.mkdir(parents=True, exist_ok=True)
@@ -640,7 +640,8 @@ def cmd_understand(args) -> int:
 def cmd_export_usd(args) -> int:
     from .bundle.reader import read_bundle
     from .export.usd_check import usd_validation_errors
-    from .export.usd import UsdOptions, export_usd
+    from .defaults import UsdOptions
+    from .export.usd import export_usd
 
     if args.terrain_lod < 0 or args.tile_quads < 1 or args.texel_m <= 0:
         return _usage("--terrain-lod must be >= 0, --tile-quads >= 1, --texel-m > 0")
@@ -661,7 +662,8 @@ def cmd_export_usd(args) -> int:
 
 def cmd_export_unreal(args) -> int:
     from .bundle.reader import read_bundle
-    from .export.unreal import LANDSCAPE_SIZES, UnrealOptions, export_unreal
+    from .defaults import UnrealOptions
+    from .export.unreal import LANDSCAPE_SIZES, export_unreal
 
     if args.size is not None and args.size not in LANDSCAPE_SIZES:
         return _usage(f"--size must be one of Unreal's recommended Landscape sizes {sorted(LANDSCAPE_SIZES)}, got {args.size}")
@@ -674,7 +676,8 @@ def cmd_export_unreal(args) -> int:
 
 def cmd_export_gltf(args) -> int:
     from .bundle.reader import read_bundle
-    from .export.gltf_scene import GltfSceneOptions, export_gltf
+    from .defaults import GltfSceneOptions
+    from .export.gltf_scene import export_gltf
     from .export.godot import export_terrain3d
 
     if not str(args.output).lower().endswith(".glb"):

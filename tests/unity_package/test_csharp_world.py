@@ -12,9 +12,9 @@ import pytest
 from sketch2scene.bundle import tiles as T
 from sketch2scene.examples import example_bundle
 from sketch2scene.summary import world_summary
-from sketch2scene.validate import validate_bundle
+from sketch2scene.bundle.validate import validate_bundle
 from tests.unity_package.test_csharp import build, tool  # noqa: F401  (the compiled package, a fixture)
-from tests.validate.test_world_rules import CASES, _splat_jump
+from tests.bundle.validate.test_world_rules import CASES, _splat_jump
 
 
 @pytest.fixture(scope="module")

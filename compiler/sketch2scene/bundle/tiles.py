@@ -430,11 +430,15 @@ def tile_edges(heights: np.ndarray) -> dict[str, np.ndarray]:
 def splat_edges(splat: np.ndarray) -> dict[str, np.ndarray]:
     """Edge texel columns/rows of a tile's splat (A, A, L) and the largest neighbour
     difference just inside each edge: what the splat continuity check compares."""
-    s = splat.astype(np.int16)
+    # Copies of the outer two rows and columns only: a view would keep the whole
+    # splat alive for as long as the edges are kept (every tile's, in a world check).
+    cut = lambda a: np.array(a, dtype=np.int16)
+    west, west1, east, east1 = cut(splat[:, 0]), cut(splat[:, 1]), cut(splat[:, -1]), cut(splat[:, -2])
+    south, south1, north, north1 = cut(splat[0, :]), cut(splat[1, :]), cut(splat[-1, :]), cut(splat[-2, :])
     inner = lambda a, b: int(np.abs(a - b).max(initial=0))
-    return {"west": s[:, 0], "east": s[:, -1], "south": s[0, :], "north": s[-1, :],
-            "west_inner": inner(s[:, 0], s[:, 1]), "east_inner": inner(s[:, -1], s[:, -2]),
-            "south_inner": inner(s[0, :], s[1, :]), "north_inner": inner(s[-1, :], s[-2, :])}
+    return {"west": west, "east": east, "south": south, "north": north,
+            "west_inner": inner(west, west1), "east_inner": inner(east, east1),
+            "south_inner": inner(south, south1), "north_inner": inner(north, north1)}
 
 
 def neighbour_pairs(count: Index) -> Iterable[tuple[Index, Index, str]]:
@@ -638,8 +642,11 @@ def write_world(world_dir: Path, spec: WorldSpec, records, *, target: Path | Non
     if errors:
         raise S2SError([Problem("S2S-E903", "the world's tiles are incomplete or do not join; nothing was published",
                                 file=str(target or world_dir)), *errors])
-    report = {**spec.report, "world": {"tile_count": [int(v) for v in spec.tile_count], "tiles": len(records), "seams": seams,
-                                       "warnings": [p.as_dict() for p in problems if not p.is_error]}}
+    # The world's facts merged into what the builder reported (its own "world" entries kept).
+    world = dict(spec.report.get("world", {}))
+    world.update(tile_count=[int(v) for v in spec.tile_count], tiles=len(records), seams=seams,
+                 seam_warnings=[p.as_dict() for p in problems if not p.is_error])
+    report = {**spec.report, "world": world}
     files = shared_files(spec, report)
     _clear_for_publish(world_dir, spec, files)
     made: set[Path] = set()
@@ -663,7 +670,7 @@ def write_world(world_dir: Path, spec: WorldSpec, records, *, target: Path | Non
         os.unlink(world_dir / PARTIAL_MARKER)
     os.replace(tmp_manifest, world_dir / MANIFEST_PATH)
     _fsync_dir(world_dir)
-    from ..validate import check_bundle
+    from .validate import check_bundle
 
     invalid = [p for p in check_bundle(world_dir).problems if p.is_error]
     if invalid:
@@ -846,7 +853,7 @@ def is_world_folder(root: Path) -> bool:
 def read_world(root: Path) -> World:
     """Open a published world: validates it first (every problem raised as one
     S2SError), then loads the tiles on demand."""
-    from ..validate import check_bundle
+    from .validate import check_bundle
 
     root = Path(root)
     ctx = check_bundle(root)

@@ -79,7 +79,8 @@ def plan_sketch_world(sketch, opts: SketchOptions, compile_opts: CompileOptions,
     from ..bundle.model import Bundle
     from ..bundle.tiles import WorldSpec
     from ..objects.categories import load_category_map
-    from ..export.previews.maps import PREVIEW_PNG_LEVEL, PREVIEW_PX, heightmap_preview, placements_preview, splat_preview
+    from ..defaults import PREVIEW_PNG_LEVEL, PREVIEW_PX
+    from ..export.previews.maps import heightmap_preview, placements_preview, splat_preview
     from ..sketch.build import sketch_world
     from ..sketch.direct import finish_terrain, place_objects
     from ..sketch.legend import paint_masks
@@ -211,7 +212,7 @@ def tile_seed(seed: int, index: tuple[int, int]) -> int:
 def tile_details(src: TileSource, index: tuple[int, int], splat: np.ndarray) -> tuple[dict[str, np.ndarray], list[Problem]]:
     """name -> uint8 (D, D) density per world detail layer, from the tile's splat by
     the direct route's rules (objects.compile._details)."""
-    from ..objects.compile import ObjectsResult, _AssetStore, _details
+    from ..objects.compile import AssetStore, ObjectsResult, detail_layers
 
     if not src.detail_names:
         return {}, []
@@ -220,7 +221,7 @@ def tile_details(src: TileSource, index: tuple[int, int], splat: np.ndarray) -> 
     terrain = SimpleNamespace(terrain=SimpleNamespace(alphamap_resolution=plan.alphamap_resolution, splat=splat,
                                                       layers=src.layers, size_m=(tw, src.size_y_m, td)))
     result = ObjectsResult()
-    found = {d.name: d.density for d in _details(terrain, tile_seed(src.seed, index), _AssetStore(result), result)}
+    found = {d.name: d.density for d in detail_layers(terrain, tile_seed(src.seed, index), AssetStore(result), result)}
     d = plan.detail_resolution
     out = {name: np.ascontiguousarray(found.get(name, np.zeros((d, d), np.uint8)), dtype=np.uint8)
            for name in src.detail_names}
