@@ -143,7 +143,7 @@ def test_tree_foot_is_where_the_ray_through_the_masks_lower_edge_meets_the_groun
     assert np.mean(errors) < 0.5, errors
 
 
-def test_tree_whose_trunk_the_mask_missed_takes_its_foot_from_the_seen_trunks_gap():
+def test_tree_whose_trunk_the_mask_missed_takes_its_foot_from_the_seen_trunks_ratio():
     from sketch2scene.geometry.camera import OrthoCamera
     from sketch2scene.objects.footprint import estimate_tree
     from sketch2scene.terrain.compile import ground_sampler
@@ -155,13 +155,14 @@ def test_tree_whose_trunk_the_mask_missed_takes_its_foot_from_the_seen_trunks_ga
     seen, _ = _render_tree_mask(cam, (0.0, 0.0, 0.0), 0.35, 10.0, 2.7)
     base = (0.6, 0.0, -0.4)
     mask, depth = _render_tree_mask(cam, base, 0.35, 10.0, 2.7)
-    gap = estimate_tree(seen, depth, cam, ground).trunk_gap_rows
+    first = estimate_tree(seen, depth, cam, ground)
+    ratio = first.foot_below_top_rows / first.crown_rows
     # The same tree with its trunk lost (a sub-pixel trunk the segmentation dropped).
     widths = mask.sum(axis=1)
     crown_bottom = np.flatnonzero(widths >= 0.5 * widths.max()).max()
     crown_only = mask & (np.arange(mask.shape[0]) <= crown_bottom)[:, None]
     alone = estimate_tree(crown_only, depth, cam, ground)
-    helped = estimate_tree(crown_only, depth, cam, ground, trunk_gap_rows=gap)
+    helped = estimate_tree(crown_only, depth, cam, ground, foot_ratio=ratio)
     err = lambda e: float(np.hypot(e.base_m[0] - base[0], e.base_m[2] - base[2]))
     assert alone.trunk_gap_rows is None
     assert err(alone) > 2.0  # the crown's edge ray lands behind the trunk
@@ -273,3 +274,50 @@ def test_tree_whose_foot_row_meets_the_grounds_occlusion_edge_stands_on_the_far_
         errors.append(float(np.hypot(est.base_m[0] - base[0], est.base_m[2] - base[2])))
         assert est.base_m[1] == pytest.approx(-drop)
     assert max(errors) <= s / np.sin(e) + 0.35 + 0.5 * s, errors
+
+
+@pytest.mark.parametrize("elevation_deg", [25.0, 35.0])
+def test_tree_whose_trunk_the_crest_cuts_stands_behind_the_crest(elevation_deg):
+    """A tree on low ground in the strip a cliff's crest hides: its trunk is seen down
+    to the crest line, its foot is not. With the foot-to-crown ratio of a seen trunk
+    (the same tree in the open: the same crown to the pixel), the foot goes on behind
+    the crest, on the low ground's surface seen above the crest extended by its own
+    step, to where the open tree's foot is; without it, it sits at the crest line."""
+    from sketch2scene.geometry.camera import OrthoCamera
+    from sketch2scene.objects.footprint import estimate_tree
+    from sketch2scene.terrain.compile import ground_sampler
+    from sketch2scene.terrain.grid import TerrainGrid
+
+    cam = OrthoCamera(np.radians(45.0), np.radians(elevation_deg), 0.5, (0.0, 0.0, 0.0), 96, 96)
+    drop = 6.0
+    depth, height = _cliff_scene(cam, drop)
+    rows, cols = np.mgrid[0:cam.height_px, 0:cam.width_px]
+    o = cam.unproject(cols.ravel(), rows.ravel(), np.zeros(rows.size))
+    open_depth = ((-drop - o[:, 1]) / cam.forward[1]).reshape(rows.shape)  # the low ground without the plateau
+    grid = TerrainGrid(x0_m=-60.0, z0_m=-60.0, size_x_m=120.0, size_z_m=120.0, resolution=241)
+    xs, zs = np.meshgrid(np.linspace(-60, 60, 241), np.linspace(-60, 60, 241))
+    ground = ground_sampler(grid, height(xs, zs))
+    low = ground_sampler(grid, np.full((241, 241), -drop))
+    s, e = cam.pixel_size_m, cam.elevation_rad
+    h = cam.horizontal[[0, 2]] / np.linalg.norm(cam.horizontal[[0, 2]])
+    side = np.array([-h[1], h[0]])
+    rng = np.random.default_rng(12)
+    err = lambda est, base: float(np.hypot(est.base_m[0] - base[0], est.base_m[2] - base[2]))
+    for _ in range(6):
+        # The crest hides the low ground's first drop / tan e; the lowest 0.6-1.2 m of
+        # the trunk are behind it.
+        u = drop / np.tan(e) - rng.uniform(0.6, 1.2) / np.tan(e)
+        xz = u * h + (rng.integers(-8, 8) + 0.5) * s * side
+        base = (xz[0], -drop, xz[1])
+        mask = _render_tree_over(cam, depth, base, 0.35, 9.0, 2.5)
+        bottom = np.flatnonzero(mask.any(axis=1))[-1]
+        col = int(np.median(np.nonzero(mask[bottom])[0]))
+        assert depth[bottom, col] - depth[bottom + 1, col] > drop  # the trunk is cut by the crest line
+        seen = estimate_tree(_render_tree_over(cam, open_depth, base, 0.35, 9.0, 2.5), open_depth, cam, low)
+        assert seen.trunk_gap_rows is not None and err(seen, base) <= s / np.sin(e) + 0.35 + 0.5 * s
+        alone = estimate_tree(mask, depth, cam, ground)
+        helped = estimate_tree(mask, depth, cam, ground, foot_ratio=seen.foot_below_top_rows / seen.crown_rows)
+        assert alone.trunk_gap_rows is not None
+        assert np.hypot(alone.base_m[0] - seen.base_m[0], alone.base_m[2] - seen.base_m[2]) > 0.5 * s / np.sin(e)
+        assert helped.base_m[1] == pytest.approx(-drop)
+        assert np.hypot(helped.base_m[0] - seen.base_m[0], helped.base_m[2] - seen.base_m[2]) < 0.05

@@ -162,42 +162,44 @@ def _fit_boxes(windows: list[_Window | None], rules: list[dict], cam, ground, op
 class _TreeFits:
     """First-pass tree estimates {instance index: estimate or None}, whether each
     tree's foot is hidden, and what the trees whose foot is seen measured: the
-    median trunk gap and foot-below-top (image rows), None with too few of them."""
+    median ratio of foot-below-top to crown rows of those whose trunk is seen, and
+    their median foot-below-top (image rows), None with too few of them."""
 
     fits: dict[int, Any]
     foot_hidden: dict[int, bool]
-    trunk_gap_rows: float | None
+    foot_ratio: float | None
     foot_below_top_rows: float | None
 
 
 def _fit_trees(windows: list[_Window | None], rules: list[dict], cam, ground, opts: ObjectOptions) -> _TreeFits:
     """Trees in two passes, this the first: those whose foot is seen measure how far
-    below the crown (or below the top) the foot lies, for those whose trunk the mask
-    missed (or whose foot another object hides)."""
+    below the top the foot lies (in rows, and relative to the crown's rows), for
+    those whose trunk the mask missed (or whose foot another object hides)."""
     fits: dict[int, object] = {}
     foot_hidden: dict[int, bool] = {}
     for k, (rule, w) in enumerate(zip(rules, windows)):
         if w is not None and rule["kind"] == "tree":
             fits[k] = estimate_tree(w.mask, w.depth_m, cam, ground, w.origin)
             foot_hidden[k] = _foot_hidden(w.mask, w.union)
-    seen = [e for k, e in fits.items() if e is not None and not foot_hidden[k]]
-    gaps = [e.trunk_gap_rows for e in seen if e.trunk_gap_rows is not None]
-    heights_rows = [e.foot_below_top_rows for e in seen if e.trunk_gap_rows is not None]
-    return _TreeFits(fits, foot_hidden,
-                     float(np.median(gaps)) if len(gaps) >= opts.min_trunks_seen else None,
-                     float(np.median(heights_rows)) if len(heights_rows) >= opts.min_trunks_seen else None)
+    seen = [e for k, e in fits.items() if e is not None and not foot_hidden[k] and e.trunk_gap_rows is not None]
+    ratios = [e.foot_below_top_rows / e.crown_rows for e in seen]
+    heights_rows = [e.foot_below_top_rows for e in seen]
+    enough = len(seen) >= opts.min_trunks_seen
+    return _TreeFits(fits, foot_hidden, float(np.median(ratios)) if enough else None,
+                     float(np.median(heights_rows)) if enough else None)
 
 
 def _place_tree(k: int, inst: Instance, rule: dict, w: _Window, trees: _TreeFits, cam, ground, grid,
                 store: AssetStore, result: ObjectsResult, hidden_base: list[bool]) -> bool:
     """The second pass of one tree: re-estimated with what the seen trees measured
-    where its own foot or trunk was not seen, then added to result.trees (with its
-    prototype, once per species). False when there is no ground under it."""
+    (where its own foot or trunk was not seen, or its trunk meets an occlusion edge),
+    then added to result.trees (with its prototype, once per species). False when
+    there is no ground under it."""
     est = trees.fits[k]
     if est is not None and trees.foot_hidden[k] and trees.foot_below_top_rows is not None:
         est = estimate_tree(w.mask, w.depth_m, cam, ground, w.origin, foot_below_top_rows=trees.foot_below_top_rows)
-    elif est is not None and est.trunk_gap_rows is None and trees.trunk_gap_rows is not None:
-        est = estimate_tree(w.mask, w.depth_m, cam, ground, w.origin, trunk_gap_rows=trees.trunk_gap_rows)
+    elif est is not None and trees.foot_ratio is not None:
+        est = estimate_tree(w.mask, w.depth_m, cam, ground, w.origin, foot_ratio=trees.foot_ratio)
     if est is None or not _inside(grid, est.base_m[0], est.base_m[2]):
         return False
     species = rule.get("species", "broadleaf")

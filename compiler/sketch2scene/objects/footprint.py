@@ -51,6 +51,7 @@ class TreeEstimate:
     crown_width_m: float
     trunk_gap_rows: float | None = None  # image rows from the crown's lower edge to the foot, where the trunk is seen
     foot_below_top_rows: float = 0.0  # image rows from the tree's top edge to the foot used
+    crown_rows: float = 0.0  # image rows from the tree's top edge to the crown's lower edge
 
 
 def box_corners(cx: float, cz: float, yaw: float, w: float, d: float) -> list[tuple[float, float]]:
@@ -392,12 +393,21 @@ def _continuous_ground(depth_m: np.ndarray, row: int, to_row: float, col: int, c
     """Whether the basemap's ground in column col runs on without an occlusion edge
     from `row` down to `to_row` (each row nearer than the one above, by less than
     four times level ground's step)."""
+    return _ground_edge_row(depth_m, row, to_row, col, cam) is None
+
+
+def _ground_edge_row(depth_m: np.ndarray, row: int, to_row: float, col: int, cam: OrthoCamera) -> int | None:
+    """The last row of the basemap's ground in column col that runs on from `row`
+    without an occlusion edge towards `to_row` (the row above the first step that is
+    not nearer by less than four times level ground's step); None where the ground
+    runs on to `to_row`."""
     last = min(int(np.ceil(to_row)) + 1, depth_m.shape[0] - 1)
     if last <= row:
-        return True
+        return None
     steps = -np.diff(depth_m[row : last + 1, col])
     per_row = cam.pixel_size_m / math.tan(cam.elevation_rad)
-    return bool(np.all(np.isfinite(steps)) and np.all((steps > 0) & (steps < 4.0 * per_row)))
+    broken = ~(np.isfinite(steps) & (steps > 0) & (steps < 4.0 * per_row))
+    return int(row + np.flatnonzero(broken)[0]) if broken.any() else None
 
 
 def _column_depth(depth_m: np.ndarray, row: int, col: int) -> float:
@@ -412,7 +422,8 @@ def _column_depth(depth_m: np.ndarray, row: int, col: int) -> float:
     return float(np.nanmedian(near)) if np.isfinite(near).any() else float("nan")
 
 
-def _foot_depth(depth_m: np.ndarray, col: int, foot_row: float, cam: OrthoCamera) -> float | None:
+def _foot_depth(depth_m: np.ndarray, col: int, foot_row: float, cam: OrthoCamera,
+                far_row: int | None = None) -> float | None:
     """The ground's depth (m) at image row foot_row (fractional), column col: the
     basemap's ground (the objects removed) of the rows above and below the foot,
     interpolated along the column, or extrapolated by its own step (level ground's,
@@ -420,9 +431,18 @@ def _foot_depth(depth_m: np.ndarray, col: int, foot_row: float, cam: OrthoCamera
     Where an occlusion edge lies between them, the foot is taken on the far side's
     surface, the one seen just above it: both that surface's strip down to the crest
     and the ground hidden just behind the crest project there, of the near side
-    only its crest, so most trees seen so stand on the far side. None where there is
-    no ground near col."""
+    only its crest, so most trees seen so stand on the far side. With `far_row` (the
+    far side's last row above an occlusion edge) and a foot below it, the foot is
+    hidden behind the crest: that surface extrapolated by its own step. None where
+    there is no ground near col."""
     level = cam.pixel_size_m / math.tan(cam.elevation_rad)  # level ground: depth grows upwards
+    if far_row is not None and foot_row >= far_row:
+        d0 = _column_depth(depth_m, far_row, col)
+        above = _column_depth(depth_m, far_row - 1, col) - d0
+        if not np.isfinite(d0):
+            return None
+        step = above if np.isfinite(above) and 0.0 < above < 4.0 * level else level
+        return d0 - (foot_row - far_row) * step
     r0 = int(math.floor(foot_row))
     r1 = r0 + 1
     d0, d1 = _column_depth(depth_m, r0, col), _column_depth(depth_m, r1, col)
@@ -453,7 +473,7 @@ def _is_occlusion_step(jump: float, above: float, below: float, level: float) ->
 
 
 def estimate_tree(mask: np.ndarray, depth_m: np.ndarray, cam: OrthoCamera, ground: GroundSampler,
-                  origin: tuple[int, int] = (0, 0), trunk_gap_rows: float | None = None,
+                  origin: tuple[int, int] = (0, 0), foot_ratio: float | None = None,
                   foot_below_top_rows: float | None = None) -> TreeEstimate | None:
     """Trunk base, height and crown width from one tree's mask (H, W bool); mask and
     depth_m (the basemap's metric depth) may be windows of the image as for fit_box
@@ -461,9 +481,13 @@ def estimate_tree(mask: np.ndarray, depth_m: np.ndarray, cam: OrthoCamera, groun
 
     The base is where the view ray through the foot of the trunk meets the ground.
     A trunk narrower than a pixel is often missed by the mask; its foot then lies
-    `trunk_gap_rows` image rows below the crown's lower edge (measured on the trees
-    of the image whose trunk is seen, TreeEstimate.trunk_gap_rows), or, without it,
-    at the crown's edge (too far back by the trunk's height over tan(elevation)).
+    `foot_ratio` times the crown's rows below the tree's top edge (the ratio of
+    TreeEstimate.foot_below_top_rows to crown_rows on the trees of the image whose
+    trunk is seen: trunks grow with their trees), or, without it, at the crown's
+    edge (too far back by the trunk's height over tan(elevation)). A foot so placed
+    beyond an occlusion edge of the ground is put at the edge (on the far side's
+    surface, see _foot_depth); a trunk seen down to such an edge goes on behind the
+    crest to that row, on the far side's surface extrapolated.
     Where the foot is hidden behind another object, `foot_below_top_rows` (the image
     rows from the tree's top edge to its foot on the trees whose foot is seen,
     TreeEstimate.foot_below_top_rows) places it; the basemap's depth, the ground with
@@ -477,19 +501,28 @@ def estimate_tree(mask: np.ndarray, depth_m: np.ndarray, cam: OrthoCamera, groun
     # of the crown's width.
     trunk_seen = bottom > crown_bottom and int(widths[bottom - rows.min()]) <= max(1, widths.max() // 3)
     foot_row = bottom + 0.5
+    top_edge = rows.min() - 0.5
+    crown_rows = crown_bottom + 0.5 - top_edge
     low = rows >= bottom - 1
     col = int(np.median(cols[low]))
+    far_row = None
     if foot_below_top_rows is not None:
-        hidden_row = rows.min() - 0.5 + foot_below_top_rows
+        hidden_row = top_edge + foot_below_top_rows
         # Only across continuous ground: a cliff or a ridge's edge between the mask
         # and the foot row says the foot is not down there.
         if hidden_row > foot_row and _continuous_ground(depth_m, bottom + 1, hidden_row, col, cam):
             foot_row = hidden_row
-    elif not trunk_seen and trunk_gap_rows is not None:
-        missed_row = crown_bottom + 0.5 + trunk_gap_rows
-        if missed_row <= foot_row or _continuous_ground(depth_m, bottom + 1, missed_row, col, cam):
-            foot_row = missed_row
-    d = _foot_depth(depth_m, col, foot_row, cam)
+    elif foot_ratio is not None and (not trunk_seen or _ground_edge_row(depth_m, bottom, bottom + 1, col, cam) is not None):
+        missed_row = top_edge + foot_ratio * crown_rows
+        if missed_row > foot_row:
+            edge = _ground_edge_row(depth_m, bottom, missed_row, col, cam)
+            if edge is None:
+                foot_row = missed_row
+            elif trunk_seen:
+                foot_row, far_row = missed_row, edge
+            else:
+                foot_row = max(foot_row, edge + 0.5)
+    d = _foot_depth(depth_m, col, foot_row, cam, far_row)
     if d is None:
         return None
     p = cam.unproject(np.array([col + origin[1]]), np.array([foot_row + origin[0]]), np.array([d]))[0]
@@ -504,4 +537,5 @@ def estimate_tree(mask: np.ndarray, depth_m: np.ndarray, cam: OrthoCamera, groun
     half = max(apex - cols.min(), cols.max() - apex) + 0.5
     crown = 2.0 * half * cam.pixel_size_m
     return TreeEstimate((float(p[0]), y, float(p[2])), float(height), crown,
-                        float(bottom - crown_bottom) if trunk_seen else None, float(foot_row - rows.min() + 0.5))
+                        float(bottom - crown_bottom) if trunk_seen else None, float(foot_row - top_edge),
+                        float(crown_rows))
