@@ -151,6 +151,23 @@ def test_center_depth_on_an_occlusion_edge_takes_the_side_of_the_tile_middle():
     assert _center_depth(far, valid, hint=-140.0) == pytest.approx(np.mean(far[19:21, 29:31]))
 
 
+def test_center_side_is_the_side_the_tile_middle_alone_falls_near():
+    from sketch2scene.terrain.calibrate import _center_side
+
+    rows, cols = np.mgrid[0:40, 0:60].astype(float)
+    near = -150.0 + 3.0 * (20 - rows)  # a ridge's face, left of the center column
+    far = 0.5 * (20 - rows) + 0.1 * (cols - 30)  # the ground behind it, through the center ray
+    depth = np.where(cols < 30, near, far)
+    valid = np.ones_like(depth, bool)
+    exact = 0.5 * 0.5 - 0.1 * 0.5  # the far side's plane at the image center
+    # A middle 2.3 sigma off still picks the far side; the side's own value is taken.
+    assert _center_side(depth, valid, (4.5, 1.95)) == pytest.approx(exact, abs=1e-9)
+    assert _center_side(depth, valid, (-147.0, 2.0)) == pytest.approx(-150.0 + 1.5, abs=1e-9)
+    # A middle between the sides (the ray may meet the face between them), or no edge.
+    assert _center_side(depth, valid, (-75.0, 2.0)) is None
+    assert _center_side(far, valid, (0.0, 2.0)) is None
+
+
 def test_an_offset_on_an_occlusion_edge_is_reported_with_its_size():
     from sketch2scene.geometry.camera import OrthoCamera
     from sketch2scene.terrain.calibrate import center_offset_uncertainty_m
@@ -245,7 +262,9 @@ def test_an_offset_on_an_occlusion_edge_is_pinned_by_the_tiles_middle(elevation_
 
     center_spread = center_offset_uncertainty_m(cam, np.where(valid, stored, np.nan), valid)
     assert center_spread > 5.0
-    assert calib.offset_method == "tile_middle"
+    # The ray grazes the plateau's crest: the middle picks that side, whose own plane
+    # meets the ray.
+    assert calib.offset_method in ("tile_middle", "center_side")
     err = float(np.nanmedian(metric - true))
     assert abs(err) <= calib.offset_sigma_m < 0.5 * center_spread, (err, calib.offset_sigma_m, center_spread)
     # Still reported where it is above the warning level (1% of this small tile's depth range).

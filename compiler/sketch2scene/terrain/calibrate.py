@@ -70,7 +70,7 @@ class Calibration:
     rel_sigma: float = 0.0  # 1-sigma relative uncertainty of the scale
     shift: float | None = None  # disparity shift t (disparity only)
     offset_sigma_m: float = 0.0  # how far b may be off (m): half the depth jump at the image center, 0 where continuous
-    offset_method: str = "none"  # what fixed b: "center" (the image-center ray), "tile_middle", "given"; "none" for metric depth
+    offset_method: str = "none"  # what fixed b: "center" (the image-center ray), "center_side", "tile_middle", "given"; "none" for metric depth
     cues: list[CueEstimate] = field(default_factory=list)
 
     def to_metric(self, raw: np.ndarray) -> np.ndarray:
@@ -123,7 +123,12 @@ def calibrate_depth(camera: OrthoCamera, depth: np.ndarray, valid: np.ndarray, w
         # where the center's pixels allow.
         if spread_m > 0.0 and middle is not None and middle[1] < spread_m:
             around, _ = _center_block(metric, valid)
-            if around[0] - middle[1] <= middle[0] <= around[-1] + middle[1]:
+            side = _center_side(metric, valid, middle)
+            if side is not None:
+                # The middle only picks the side; the side's own plane is exact where the
+                # ray meets it. The middle's uncertainty stays what is reported.
+                offset, spread_m, offset_method = -side, middle[1], "center_side"
+            elif around[0] - middle[1] <= middle[0] <= around[-1] + middle[1]:
                 offset, spread_m, offset_method = -middle[0], middle[1], "tile_middle"
     calib = Calibration(float(scale), float(offset), method, n, float(rel_sigma), shift, cues)
     calib.offset_method = offset_method
@@ -542,6 +547,21 @@ def _center_depth(depth: np.ndarray, valid: np.ndarray, hint: float | None = Non
     rows, cols = np.nonzero(valid)
     nearest = np.argsort(np.hypot(rows + 0.5 - h / 2, cols + 0.5 - w / 2), kind="stable")[:16]
     return float(np.median(depth[rows[nearest], cols[nearest]]))
+
+
+def _center_side(depth: np.ndarray, valid: np.ndarray, middle: tuple[float, float]) -> float | None:
+    """Where the image-center pixels straddle an occlusion edge: the side the tile's
+    middle (depth, sigma in m, _tile_middle_depth) falls on, extended to the center
+    ray (_side_at_center), when it alone lies within 3 sigma of the middle; None
+    otherwise (no edge, or the middle between both sides: the ray may meet the face
+    between them)."""
+    around, k = _center_block(depth, valid)
+    if around is None or k is None:
+        return None
+    gap = float(around[k + 1] - around[k])
+    sides = [_side_at_center(depth, valid, float(np.mean(part)), 0.5 * gap) for part in (around[: k + 1], around[k + 1:])]
+    near = [v for v in sides if abs(v - middle[0]) <= 3.0 * middle[1]]
+    return near[0] if len(near) == 1 else None
 
 
 def _center_block(depth: np.ndarray, valid: np.ndarray) -> tuple[np.ndarray | None, int | None]:
