@@ -1,6 +1,7 @@
 """Terrain and object accuracy on rugged synthetic ground, for `make bench`:
 
-    .venv/bin/python bench/rugged_sweep.py [--worlds N] [--workers N] [--no-poisson]
+    .venv/bin/python bench/rugged_sweep.py [--worlds N] [--workers N] [--no-poisson] [--scenes DIR]
+        [--from-json FILE]
 
 The sweep of synth.rugged.rugged_sweep_cases (12 rugged worlds x elevations 25, 30,
 35, 45 x depth metric, affine, disparity, noisy affine; 512 px). Each case is
@@ -32,7 +33,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "bench"))
 
 
-def run_case(case: dict, tmp: str, poisson: bool) -> dict:
+def run_case(case: dict, tmp: str, poisson: bool, scenes: str | None = None) -> dict:
     from baselines import griddata_linear
     from baselines import poisson as poisson_heights
     from sketch2scene.errors import S2SError
@@ -43,8 +44,9 @@ def run_case(case: dict, tmp: str, poisson: bool) -> dict:
     from sketch2scene.synth.rugged import RuggedOptions
 
     name = "-".join(str(case[k]) for k in ("seed", "water", "elevation_deg", "depth_kind"))
-    scene_dir = Path(tmp) / name
-    synthesize(scene_dir, RuggedOptions(size_px=512, **case))
+    scene_dir = Path(scenes or tmp) / name
+    if scenes is None or not (scene_dir / "scene.json").exists():  # the generator gives the same bytes for a case
+        synthesize(scene_dir, RuggedOptions(size_px=512, **case))
     truth = load_truth(scene_dir)
     out: dict = {"case": name, **case}
     try:
@@ -95,6 +97,18 @@ def run_case(case: dict, tmp: str, poisson: bool) -> dict:
         }
     out["hidden_fraction"] = float(hidden.sum() / land.sum())
     return out
+
+
+# Each target's name in "fails" and the cases it applies to.
+TARGETS = [
+    ("rmse>baseline", lambda r: True),
+    ("rmse>1.1*metric", lambda r: r["depth_kind"] in ("affine", "disparity")),
+    ("scale", lambda r: "scale_error_rel" in r and r["depth_kind"] != "disparity"),
+    ("extent", lambda r: True),
+    ("footprint_iou", lambda r: bool(r["objects"]["buildings"])),
+    ("position", lambda r: bool(r["objects"]["buildings"])),
+    ("tree_recall", lambda r: bool(r["objects"]["trees_visible"])),
+]
 
 
 def verdicts(rows: list[dict]) -> None:
@@ -152,6 +166,11 @@ def markdown(rows: list[dict], when: str) -> str:
                      f"{', '.join(r['fails']) or 'ok'} |")
     ok = sum(not r["fails"] for r in rows)
     lines += ["", f"Cases meeting every target: {ok} of {len(rows)}."]
+    met = []
+    for target, applies in TARGETS:
+        cases = [r for r in rows if "refused" not in r and applies(r)]
+        met.append(f"{target} {sum(target not in r['fails'] for r in cases)} of {len(cases)}")
+    lines.append("Cases meeting each target (of those it applies to): " + ", ".join(met) + ".")
     by = {}
     for r in rows:
         for f in r["fails"]:
@@ -170,7 +189,21 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--no-poisson", action="store_true", help="skip the Open3D Poisson baseline")
     ap.add_argument("--out", type=Path, default=ROOT / "bench" / "results", help="results folder")
     ap.add_argument("--doc", type=Path, default=ROOT / "docs" / "benchmarks-rugged.md", help="markdown table to write")
+    ap.add_argument("--scenes", type=Path, default=None,
+                    help="folder of rendered scenes: a case's scene there is reused, else rendered into it and kept")
+    ap.add_argument("--from-json", type=Path, default=None,
+                    help="write the table from this results file (an interrupted sweep's rugged-partial.json) and stop")
     args = ap.parse_args(argv)
+    if args.from_json is not None:
+        rows = json.loads(args.from_json.read_text())
+        verdicts(rows)
+        total = len(rugged_sweep_cases()) // 12 * args.worlds
+        when = datetime.date.today().isoformat()
+        if len(rows) < total:
+            when += f", interrupted: {len(rows)} of {total} cases"
+        args.doc.write_text(markdown(rows, when))
+        print(markdown(rows, when))
+        return 0
     poisson = not args.no_poisson
     # Not imported here: its threads must not be forked into the workers.
     if poisson and importlib.util.find_spec("open3d") is None:
@@ -181,7 +214,10 @@ def main(argv: list[str] | None = None) -> int:
     cases = [c for c in cases if c["seed"] in seeds]
     spawn = multiprocessing.get_context("spawn")  # fresh workers: no forked OpenMP or numba threads
     with tempfile.TemporaryDirectory() as tmp, ProcessPoolExecutor(args.workers, mp_context=spawn) as pool:
-        futures = {pool.submit(run_case, c, tmp, poisson): k for k, c in enumerate(cases)}
+        if args.scenes is not None:
+            args.scenes.mkdir(parents=True, exist_ok=True)
+        scenes = str(args.scenes) if args.scenes is not None else None
+        futures = {pool.submit(run_case, c, tmp, poisson, scenes): k for k, c in enumerate(cases)}
         done: dict[int, dict] = {}
         args.out.mkdir(parents=True, exist_ok=True)
         for f in as_completed(futures):
