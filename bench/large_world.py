@@ -23,6 +23,7 @@ import json
 import math
 import os
 import platform
+import resource
 import shutil
 import subprocess
 import sys
@@ -37,15 +38,37 @@ ROOT = Path(__file__).resolve().parents[1]
 CLI = "import sys; from sketch2scene.cli import main; sys.exit(main(sys.argv[1:]))"
 
 
+LOAD_SAMPLE_S = 2.0  # os.getloadavg is sampled this often during each build
+
+
+def _env() -> dict:
+    return {**os.environ, "PYTHONPATH": str(ROOT / "compiler") + os.pathsep + os.environ.get("PYTHONPATH", "")}
+
+
+def load_summary(samples: list[float]) -> dict:
+    """The 1-minute load averages sampled during a build: count, min, median, max."""
+    if not samples:
+        return {"samples": 0}
+    return {"samples": len(samples), "min": round(min(samples), 2), "median": round(float(np.median(samples)), 2),
+            "max": round(max(samples), 2)}
+
+
 def measured(argv: list[str], log: Path) -> dict:
-    """Run the CLI; wall seconds and the peak of its process tree's summed RSS (MB)."""
-    env = {**os.environ, "PYTHONPATH": str(ROOT / "compiler") + os.pathsep + os.environ.get("PYTHONPATH", "")}
+    """Run the CLI; wall seconds, the peak of its process tree's summed RSS (MB) and
+    the machine's 1-minute load average sampled while it ran."""
+    env = _env()
     t0 = time.perf_counter()
+    ru0 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    loads: list[float] = []
+    last_load = -LOAD_SAMPLE_S
     with open(log, "w") as fh:
         proc = subprocess.Popen([sys.executable, "-c", CLI, *argv], stdout=fh, stderr=subprocess.STDOUT, env=env)
         top = psutil.Process(proc.pid)
         peak, peak_procs, each = 0, 0, []
         while proc.poll() is None:
+            if time.perf_counter() - last_load >= LOAD_SAMPLE_S:
+                last_load = time.perf_counter()
+                loads.append(os.getloadavg()[0])
             try:
                 procs = [top] + top.children(recursive=True)
                 sizes = []
@@ -60,10 +83,25 @@ def measured(argv: list[str], log: Path) -> dict:
                 pass
             time.sleep(0.1)
     wall = time.perf_counter() - t0
+    ru1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    # CPU of the build's processes that were reaped (the workers by their nannies,
+    # the nannies and the client by this process).
+    cpu = (ru1.ru_utime - ru0.ru_utime) + (ru1.ru_stime - ru0.ru_stime)
     if proc.returncode != 0:
         raise SystemExit(f"{' '.join(argv)} failed ({proc.returncode}); see {log}:\n{log.read_text()[-3000:]}")
-    return {"wall_s": round(wall, 2), "peak_rss_mb": round(peak / 2**20, 1), "processes_at_peak": peak_procs,
-            "rss_mb_at_peak": [round(v / 2**20) for v in each]}  # the build's process first, then its children
+    return {"wall_s": round(wall, 2), "cpu_s": round(cpu, 2), "peak_rss_mb": round(peak / 2**20, 1), "processes_at_peak": peak_procs,
+            "rss_mb_at_peak": [round(v / 2**20) for v in each],  # the build's process first, then its children
+            "load_1min": load_summary(loads), "load_1min_samples": [round(v, 2) for v in loads]}
+
+
+def warm_up() -> float:
+    """Compile (or load) the numba kernels in a process of its own before anything is
+    measured, so the baseline does not pay for the JIT that the world's later
+    processes find cached. Seconds it took."""
+    t0 = time.perf_counter()
+    subprocess.run([sys.executable, "-c", "from sketch2scene.warmup import warm_up; warm_up(True)"], env=_env(), check=True,
+                   stdout=subprocess.DEVNULL)
+    return round(time.perf_counter() - t0, 2)
 
 
 def tree_digest(root: Path) -> str:
@@ -128,7 +166,18 @@ def main(argv=None) -> int:
 
     results: dict = {"machine": {"cpus": os.cpu_count(), "affinity": len(os.sched_getaffinity(0)), "python": platform.python_version(),
                                  "load_avg_start": [round(v, 2) for v in os.getloadavg()]},
-                     "grid": [n, n], "tile_resolution": r, "size_m": args.size_m, "cell_m": cell_m}
+                     "grid": [n, n], "tile_resolution": r, "size_m": args.size_m, "cell_m": cell_m,
+                     "workers": list(args.workers), "started_utc": time.strftime("%Y-%m-%d %H:%M:%S", time.gmtime())}
+    doc = Path(args.doc) if args.doc else out.parent / "benchmarks-large-worlds.md"
+
+    def save() -> None:
+        # After every phase: a run cut short still leaves what it measured, marked so.
+        results["machine"]["load_avg_now"] = [round(v, 2) for v in os.getloadavg()]
+        (out.parent / "large-world.json").write_text(json.dumps(results, indent=2) + "\n")
+        doc.write_text(markdown(results, args))
+
+    print("warm-up (numba kernels compiled or loaded, not measured) ...", flush=True)
+    results["warm_up_s"] = warm_up()
     base_dir = out / "one-tile"
     shutil.rmtree(base_dir, ignore_errors=True)
     print(f"baseline: one tile's compile (`sketch` of {tile_m:g} m at R {r}) ...", flush=True)
@@ -136,6 +185,7 @@ def main(argv=None) -> int:
                                     "--heightmap-resolution", str(r), "--quiet"], out / "one-tile.log")
     print(f"  {results['one_tile']}", flush=True)
     shutil.rmtree(base_dir, ignore_errors=True)
+    save()
 
     worlds = {}
     for w in args.workers:
@@ -157,9 +207,10 @@ def main(argv=None) -> int:
         worlds[w] = tree_digest(world)
         results[f"world_w{w}"] = m
         print(f"  {m}", flush=True)
+        save()
         if not args.keep and w != args.workers[-1]:
             shutil.rmtree(world, ignore_errors=True)
-    results["identical_across_workers"] = len(set(worlds.values())) == 1
+    results["identical_across_workers"] = len(set(worlds.values())) == 1 if len(worlds) > 1 else None
     if 1 in args.workers and 2 in args.workers:
         a, b = results["world_w1"], results["world_w2"]
         results["speedup_1_to_2"] = {"wall": round(a["wall_s"] / b["wall_s"], 2), "tiles": round(a["tiles_s"] / b["tiles_s"], 2)}
@@ -167,9 +218,8 @@ def main(argv=None) -> int:
     results["scheduler"] = scheduler_overhead()
     results["projection_64x64_on_16"] = project(results, n)
     results["machine"]["load_avg_end"] = [round(v, 2) for v in os.getloadavg()]
-    (out.parent / "large-world.json").write_text(json.dumps(results, indent=2) + "\n")
-    doc = Path(args.doc) if args.doc else out.parent / "benchmarks-large-worlds.md"
-    doc.write_text(markdown(results, args))
+    results["complete"] = True
+    save()
     print(f"wrote {out.parent / 'large-world.json'} and {doc}")
     if not args.keep:
         for w in args.workers:
@@ -195,51 +245,103 @@ def project(res: dict, n: int) -> dict:
             "total_min": round(total / 60, 1)}
 
 
+def _load(m: dict) -> str:
+    ld = m.get("load_1min") or {}
+    if not ld.get("samples"):
+        return "not sampled"
+    return f"{ld['min']} / {ld['median']} / {ld['max']} ({ld['samples']} samples)"
+
+
 def markdown(res: dict, args) -> str:
     n = res["grid"][0]
+    r = res["tile_resolution"]
+    cores = res["machine"]["affinity"]
+    worlds = [k for k in sorted(res) if k.startswith("world_w")]
+    missing = []
+    if "one_tile" not in res:
+        missing.append("the baseline (one tile's compile)")
+    missing += [f"the world on {w} worker(s)" for w in res.get("workers", []) if f"world_w{w}" not in res]
+    if "scheduler" not in res:
+        missing.append("the scheduler's overhead and the projection")
     lines = [
         "# Benchmarks: large worlds on Dask",
         "",
-        f"Generated by `bench/large_world.py` (`make bench`): an {n} x {n} world of {res['tile_resolution']}^2 tiles "
-        f"({n * (res['tile_resolution'] - 1) + 1}^2 heights, {res['size_m']:g} x {res['size_m']:g} m at "
-        f"{res['cell_m']:.3f} m) from one {args.sketch_px} px sketch (`synth.sketches` river village, top view), "
-        f"every build a separate `sketch2scene` process. Machine: {res['machine']['affinity']} cores, load average "
-        f"{res['machine']['load_avg_start'][0]} at the start and {res['machine']['load_avg_end'][0]} at the end "
-        "(the cores are shared: absolute seconds are noisy, ratios within this run less so).",
+        f"Generated by `bench/large_world.py` (`make bench`), started {res.get('started_utc', '?')} UTC: an {n} x {n} world "
+        f"of {r}^2 tiles ({n * (r - 1) + 1}^2 heights, {res['size_m']:g} x {res['size_m']:g} m at {res['cell_m']:.3f} m) from "
+        f"one {args.sketch_px} px sketch (`synth.sketches` river village, top view), every build a separate `sketch2scene` "
+        "process (the command line, as a user runs it), after a warm-up run that compiles or loads the numba kernels "
+        f"(not measured, {res.get('warm_up_s', '?')} s).",
         "",
-        "| build | wall s | plan s | cluster start s | tiles s | publish s | s per tile (median) | peak RSS MB (all processes) | vs one tile |",
-        "|---|---|---|---|---|---|---|---|---|",
-        f"| one tile: `sketch` of {res['size_m'] / n:g} m at R {res['tile_resolution']} (baseline) | "
-        f"{res['one_tile']['wall_s']} | | | | | | {res['one_tile']['peak_rss_mb']} | 1.00 |",
     ]
-    for k in sorted(k for k in res if k.startswith("world_w")):
+    if missing:
+        lines += [f"**Incomplete run: not measured: {'; '.join(missing)}.** What is below is what the run measured "
+                  "before it was stopped.", ""]
+    lines += [
+        "## The machine and its load",
+        "",
+        f"{cores} cores, shared with other builds and test runs while this ran: the 1-minute load average was "
+        f"{res['machine']['load_avg_start'][0]} at the start and "
+        f"{res['machine'].get('load_avg_end', res['machine'].get('load_avg_now', ['?']))[0]} at the end; during each build "
+        f"it was sampled every {LOAD_SAMPLE_S:g} s (`os.getloadavg`, min / median / max in the table). A load above {cores} "
+        "means more runnable processes than cores: a build then gets only a share of the cores, so absolute seconds are "
+        "inflated and noisy, and ratios within this run are what to read.",
+        "",
+        "| build | wall s | CPU s | load (1 min) min / median / max | plan s | cluster start s | tiles s | publish s "
+        "| s per tile (median) | peak RSS MB (all processes) | vs one tile |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    if "one_tile" in res:
+        b = res["one_tile"]
+        lines.append(f"| one tile: `sketch` of {res['size_m'] / n:g} m at R {r} (baseline) | {b['wall_s']} | {b.get('cpu_s', '')} | "
+                     f"{_load(b)} | | | | | | {b['peak_rss_mb']} | 1.00 |")
+    for k in worlds:
         m = res[k]
-        lines.append(f"| world, {k.split('w')[-1]} worker(s) | {m['wall_s']} | {m['plan_s']} | {m['cluster_s']} | {m['tiles_s']} | "
-                     f"{m['publish_s']} | {m['tile_s_median']} | {m['peak_rss_mb']} (processes: {m['rss_mb_at_peak']}) | "
-                     f"{m['memory_vs_one_tile']} |")
-    lines += ["", f"Worlds byte-identical across worker counts: **{res['identical_across_workers']}**."]
+        lines.append(f"| world, {k.split('w')[-1]} worker(s) | {m['wall_s']} | {m.get('cpu_s', '')} | {_load(m)} | {m['plan_s']} | "
+                     f"{m['cluster_s']} | {m['tiles_s']} | {m['publish_s']} | {m['tile_s_median']} | "
+                     f"{m['peak_rss_mb']} (processes: {m['rss_mb_at_peak']}) | {m.get('memory_vs_one_tile', '')} |")
+    lines += ["", "CPU s: user + system seconds of the build's processes (the workers included)."]
+    if worlds and "one_tile" in res:
+        worst = max(res[k]["memory_vs_one_tile"] for k in worlds)
+        verdict = "met" if worst <= 2.0 else "NOT met"
+        lines += ["", f"**Memory**: the world's peak (the summed RSS of the client, the scheduler, the nannies and every "
+                      f"worker, sampled every 0.1 s) is at most {worst}x one tile's compile: the target (within 2x) is "
+                      f"**{verdict}**. Each worker holds one tile's arrays and the coarse layout; the client holds the "
+                      "plan and, at publish, one tile at a time."]
+    if res.get("identical_across_workers") is not None:
+        lines += ["", f"Worlds byte-identical across worker counts: **{res['identical_across_workers']}**."]
     if "speedup_1_to_2" in res:
         s = res["speedup_1_to_2"]
-        lines.append(f"Speed-up from 1 to 2 workers: **{s['tiles']}x** on the tile phase, {s['wall']}x end to end "
-                     "(the plan and the publish are serial).")
-    p = res["projection_64x64_on_16"]
-    lines += [
-        "",
-        "## Projection: a 64 x 64 world on 16 machines",
-        "",
-        f"Scheduler overhead, measured: {res['scheduler']['per_task_s'] * 1000:.2f} ms per task ({res['scheduler']['tasks']} "
-        "no-op tasks on a local 2-worker cluster).",
-        "",
-        f"{p['tiles']} tiles / 16 workers = {p['waves']} waves x {p['per_tile_s']} s per tile (median, measured on one worker) "
-        f"+ plan {p['plan_s']} s (serial; the layout grid is capped at 2049 a side, so it does not grow with the world, "
-        f"but the objects do: placements grow with the area) + scheduler {p['scheduler_s']} s + publish {p['publish_s']} s "
-        f"(hashes and seam checks, serial, scaled from this run) = **{p['total_s']} s ({p['total_min']} min)**.",
-        "",
-        "Assumptions: one worker per machine, a shared file system that writes as fast as this disk, tiles as cheap "
-        "as these (the sketch's content per tile is similar). Not measured: network transfer of the coarse layout to "
-        "each machine (tens of MB, once per worker) and a file system's latency.",
-        "",
-    ]
+        a, b2 = res["world_w1"], res["world_w2"]
+        lines += ["", f"**Speed-up from 1 to 2 workers: {s['tiles']}x on the tile phase, {s['wall']}x end to end** (the plan "
+                      "and the publish are serial). " + ("It is below 2, and " if s["tiles"] < 2 else "It ") + "is not the speed-up 2 free cores would give: the median load "
+                      f"was {a.get('load_1min', {}).get('median', '?')} during the 1-worker build and "
+                      f"{b2.get('load_1min', {}).get('median', '?')} during the 2-worker one, on {cores} cores, so the second "
+                      "worker mostly competed with the other builds for the same cores instead of adding one. The "
+                      f"median seconds per tile went from {a['tile_s_median']} on 1 worker to {b2['tile_s_median']} on 2 "
+                      f"(CPU seconds of the whole build: {a.get('cpu_s', '?')} and {b2.get('cpu_s', '?')}). The tiles are independent tasks with no data exchanged "
+                      "between them, so on idle cores or separate machines the tile phase scales with the workers "
+                      "until the serial plan and publish dominate (the projection below)."]
+    if "projection_64x64_on_16" in res:
+        p = res["projection_64x64_on_16"]
+        lines += [
+            "",
+            "## Projection: a 64 x 64 world on 16 machines",
+            "",
+            f"Scheduler overhead, measured: {res['scheduler']['per_task_s'] * 1000:.2f} ms per task ({res['scheduler']['tasks']} "
+            "no-op tasks on a local 2-worker cluster).",
+            "",
+            f"{p['tiles']} tiles / 16 workers = {p['waves']} waves x {p['per_tile_s']} s per tile (median, measured on one worker) "
+            f"+ plan {p['plan_s']} s (serial; the layout grid is capped at 2049 a side, so it does not grow with the world, "
+            f"but the objects do: placements grow with the area) + scheduler {p['scheduler_s']} s + publish {p['publish_s']} s "
+            f"(hashes and seam checks, serial, scaled from this run by the tile count) = **{p['total_s']} s ({p['total_min']} min)**.",
+            "",
+            "Assumptions: one worker per machine, each as fast as one worker here (the per-tile cost was measured on "
+            "this loaded machine, so it is if anything pessimistic for idle machines); tiles as costly as these (the "
+            "sketch's content per tile is similar); a shared file system that writes and reads as fast as this disk; "
+            "the publish stays serial in the client (it reads every tile once for the seam check and hashes). Not "
+            "measured: network transfer of the coarse layout to each machine (tens of MB, once per worker), a file "
+            "system's latency, and a plan of a 64 x 64 world's objects (the plan here is of an 8 x 8 world's sketch).",
+        ]
     return "\n".join(lines) + "\n"
 
 
