@@ -381,6 +381,12 @@ def _compile_once(args) -> int:
 
     _check_resolutions(args)
     _check_timings(args.timings)
+    from .tiles.scenes import is_scene_world
+
+    if is_scene_world(Path(args.scene)):
+        from .tiles.commands import compile_scenes_tiled
+
+        return compile_scenes_tiled(args, _compile_options(args))
     if args.tiles:
         from .tiles.commands import compile_tiled
 
@@ -729,7 +735,8 @@ def build_parser() -> argparse.ArgumentParser:
     e.set_defaults(func=cmd_example)
 
     k = sub.add_parser("compile", help="compile a scene folder into a bundle")
-    k.add_argument("scene", help="scene folder (scene.json, image, depth, labels, objects)")
+    k.add_argument("scene", help="scene folder (scene.json, image, depth, labels, objects), or a folder of scene folders "
+                                 "that tile a world (each placed by its camera; docs/large-worlds.md)")
     k.add_argument("-o", "--output", required=True, help="bundle folder to write (replaced only if it is a bundle)")
     k.add_argument("--heightmap-resolution", type=int, help="2^n+1 in 33..4097 (default: keeps the image's ground sampling)")
     k.add_argument("--alphamap-resolution", type=int, help="power of two (default: heightmap resolution - 1)")

@@ -54,6 +54,9 @@ class TerrainOptions:
     # each column has its own crest, and unblended columns show as steps.
     hidden_blend_cells: float = 2.0
     calibration: "CalibrationOptions" = field(default_factory=lambda: CalibrationOptions())
+    # (x0, z0, size_x, size_z) meters: the terrain's extent fixed from outside (a
+    # world's tile, placed by the world's grid); None: around the reprojected points.
+    extent_m: tuple[float, float, float, float] | None = None
 
 
 @dataclass
@@ -135,6 +138,14 @@ DETAIL_RULES: tuple[DetailRule, ...] = (
 # Detail layers are never placed where these categories carry weight.
 DETAIL_EXCLUDED_CATEGORIES = ("road", "riverbed")
 DETAIL_MAX_RESOLUTION = 1024
+
+# A world from scene folders (tiles/scenes.py): a scene's camera center may lie this
+# share of the tile size off its grid cell's center; neighbouring scenes' heights
+# are blended to their shared edges over this share of the tile (R - 1 vertices);
+# edges that disagree by more than SCENE_SEAM_WARN_M before blending are reported.
+SCENE_GRID_TOLERANCE = 0.1
+SCENE_SEAM_BLEND_FRACTION = 0.125
+SCENE_SEAM_WARN_M = 1.0
 DETAIL_MAX_PER_CELL = 16
 
 

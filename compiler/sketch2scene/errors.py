@@ -107,6 +107,7 @@ CODES: dict[str, tuple[str, str]] = {
     "S2S-E162": ("SchedulerUnreachable", "the Dask scheduler named by --scheduler could not be reached"),
     "S2S-E163": ("DaskMissing", "the tiled and batch builds need dask and distributed, which are not installed"),
     "S2S-E164": ("BatchItemFailed", "one or more scenes of a batch failed; the others were written"),
+    "S2S-E165": ("SceneGridInvalid", "the scene folders of a world do not tile a grid (size, placement by camera, gaps, overlaps)"),
     # --- usage / internal
     "S2S-E901": ("Usage", "command-line usage error"),
     "S2S-E902": ("OutputExists", "the output path exists and is not a bundle"),
@@ -139,6 +140,7 @@ CODES: dict[str, tuple[str, str]] = {
     "S2S-W127": ("SketchLegendBox", "a legend box drawn on the sketch was read as a key, not as scene content"),
     "S2S-W128": ("SketchNoPage", "--deskew found no page in the photo; the picture was read as it is"),
     "S2S-W160": ("TileDetailDropped", "a detail layer found in a tile but not in the world's layout was left out of that tile"),
+    "S2S-W161": ("SceneSeamMismatch", "neighbouring scenes of a world disagree along their shared edge; the heights were blended"),
     "S2S-W130": ("NoObjectModels", "no detector or segmenter was given: the scene has no object instances"),
 }
 

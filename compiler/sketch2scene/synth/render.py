@@ -111,3 +111,43 @@ def synthesize(out_dir: Path, opts) -> World:
         world = make_world(opts)
         render_scene(world, out_dir)
     return world
+
+
+def split_world(world: World, count: int) -> dict[tuple[int, int], World]:
+    """The world cut into count x count square parts, (i, j) -> World (i east, j
+    north), neighbours sharing their edge vertices; each keeps the objects whose
+    footprint lies wholly inside it."""
+    from dataclasses import replace
+
+    g = world.heights_m.shape[0]
+    if (g - 1) % count:
+        raise ValueError(f"a grid of {g} vertices does not split into {count} parts")
+    k = (g - 1) // count
+    side = world.options.terrain_size_m / count
+    parts = {}
+    for j in range(count):
+        for i in range(count):
+            x0, z0 = world.x0_m + i * side, world.z0_m + j * side
+            inside = [o for o in world.objects
+                      if all(x0 <= x <= x0 + side and z0 <= z <= z0 + side for x, z in o.footprint_m)]
+            parts[(i, j)] = World(replace(world.options, terrain_size_m=side, grid_resolution=k + 1), x0, z0,
+                                  world.heights_m[j * k: j * k + k + 1, i * k: i * k + k + 1].copy(),
+                                  world.labels[j * k: j * k + k + 1, i * k: i * k + k + 1].copy(),
+                                  world.water_level_m, inside)
+    return parts
+
+
+def synthesize_tiled(out_dir: Path, opts, count: int) -> tuple[World, dict[str, tuple[int, int]]]:
+    """One world (SynthOptions: its whole side and grid) rendered as count x count
+    scene folders, one per part, each framed on its own part (its camera places it),
+    named part_A, part_B, ... in a seeded order unrelated to their positions.
+    Returns the whole world and {folder name: (i, j)}."""
+    world = make_world(opts)
+    parts = split_world(world, count)
+    order = np.random.default_rng(opts.seed + 7).permutation(len(parts))
+    names = {}
+    for n, ix in zip(order, sorted(parts, key=lambda ix: (ix[1], ix[0]))):
+        name = f"part_{chr(ord('A') + int(n))}"
+        render_scene(parts[ix], Path(out_dir) / name)
+        names[name] = ix
+    return world, names

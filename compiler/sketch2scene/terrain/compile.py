@@ -64,7 +64,11 @@ class _Timer:
 
 def terrain_grid(scene: Scene, extent_xz: np.ndarray, opts: TerrainOptions) -> TerrainGrid:
     """The square (or given size) terrain extent around the reprojected points
-    (extent_xz: [[x_min, z_min], [x_max, z_max]])."""
+    (extent_xz: [[x_min, z_min], [x_max, z_max]]), or opts.extent_m where given."""
+    if opts.extent_m is not None:
+        x0, z0, sx, sz = (float(v) for v in opts.extent_m)
+        res = opts.heightmap_resolution or resolution_for(max(sx, sz), scene.camera.pixel_size_m)
+        return TerrainGrid(x0, z0, sx, sz, res)
     lo, hi = extent_xz[0], extent_xz[1]
     center = (lo + hi) / 2
     if scene.terrain_size_m is not None:

@@ -101,6 +101,27 @@ def compile_tiled(args, compile_opts, cluster=None) -> int:
     return 0
 
 
+def compile_scenes_tiled(args, compile_opts, cluster=None) -> int:
+    """`compile WORLD_SCENES_DIR -o WORLD`: a folder of scene folders, each compiled
+    to the tile its camera places (tiles.scenes)."""
+    from .scenes import build_scene_world
+
+    if args.tiles:
+        raise fail("S2S-E901", "a folder of scene folders tiles the world by the scenes' cameras; --tiles is for one "
+                               "scene folder", actual=args.tiles)
+    for flag, given in (("--heightmap-format", getattr(args, "heightmap_format", None)), ("--watch", getattr(args, "watch", False))):
+        if given:
+            raise fail("S2S-E901", f"{flag} is for one terrain, not a world of scene folders")
+    r = args.tile_resolution or compile_opts.terrain.heightmap_resolution
+    say = _say(args.quiet)
+    run, warnings, timings = build_scene_world(Path(args.scene), Path(args.output), compile_opts, tile_resolution=r,
+                                               workers=args.workers, scheduler=args.scheduler, resume=args.resume,
+                                               progress=say, cluster=cluster)
+    _warn(warnings)
+    _save_run(args.timings, run, timings)
+    return 0
+
+
 def _warn(warnings: list[Problem]) -> None:
     from ..summary import group_warnings
 

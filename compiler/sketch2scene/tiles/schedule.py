@@ -205,10 +205,13 @@ def tile_spec(spec):
 
 
 def run_tiles(cluster: Cluster, build: Path, spec, todo: Iterable[tuple[int, int]], task: Callable, data,
-              progress: Callable[[str], None] | None = None, per_tile: dict | None = None) -> tuple[dict, TileRun]:
+              progress: Callable[[str], None] | None = None, per_tile: dict | None = None,
+              label: str = "tile") -> tuple[dict, TileRun]:
     """Submit task(data, spec, build, index) for every index in `todo` (data: one
-    object every task reads, or with `per_tile` each tile's own) and
-    gather the records as they finish. Returns (records by index, the run)."""
+    object every task reads, or with `per_tile` each tile's own; spec: the world's,
+    or None for tasks that do not write tiles) and gather the records as they
+    finish. Returns (records by index, the run). `label` names the tasks (their
+    keys and progress lines)."""
     distributed = _dask()
     say = progress or (lambda line: None)
     client = cluster.client
@@ -216,13 +219,13 @@ def run_tiles(cluster: Cluster, build: Path, spec, todo: Iterable[tuple[int, int
     run = TileRun(workers=cluster.n_workers(), scheduler=cluster.address, dashboard=cluster.dashboard)
     # Shared inputs as tasks of their own, not scattered data: the scheduler keeps
     # their definition, so a worker that dies with the only copy costs a recompute.
-    spec_f = client.submit(_identity, tile_spec(spec), pure=False)
+    spec_f = client.submit(_identity, tile_spec(spec), pure=False) if spec is not None else None
     data_f = client.submit(_identity, data, pure=False) if per_tile is None else None
     futures = {}
     for index in todo:
         arg = data_f if per_tile is None else per_tile[index]
         fut = client.submit(task, arg, spec_f, str(build), index, retries=TASK_RETRIES, pure=False,
-                            key=f"tile-{index[0]}_{index[1]}-{os.getpid()}-{id(build)}")
+                            key=f"{label}-{index[0]}_{index[1]}-{os.getpid()}-{id(build)}")
         futures[fut] = index
     records: dict = {}
     total = len(todo)
@@ -235,13 +238,13 @@ def run_tiles(cluster: Cluster, build: Path, spec, todo: Iterable[tuple[int, int
             except S2SError:
                 raise
             except Exception as e:  # noqa: BLE001 - reported with the tile's index
-                raise fail("S2S-E161", f"tile {list(index)} failed after {TASK_RETRIES} retries: {type(e).__name__}: {e}",
+                raise fail("S2S-E161", f"{label} {list(index)} failed after {TASK_RETRIES} retries: {type(e).__name__}: {e}",
                            actual=list(index)) from e
             records[tuple(got)] = record
             run.computed.append(tuple(got))
             run.tile_s[f"{got[0]}_{got[1]}"] = round(seconds, 3)
             run.warnings += [Problem(**w) for w in warnings]
-            say(f"  tile {n}/{total} {got[0]}_{got[1]} done in {seconds:.1f} s ({time.perf_counter() - t0:.1f} s elapsed)")
+            say(f"  {label} {n}/{total} {got[0]}_{got[1]} done in {seconds:.1f} s ({time.perf_counter() - t0:.1f} s elapsed)")
     finally:
         for fut in futures:
             fut.cancel()

@@ -188,13 +188,21 @@ def _window_classes(src: TileSource, index: tuple[int, int]) -> np.ndarray:
 def tile_splat(src: TileSource, index: tuple[int, int]) -> np.ndarray:
     """uint8 (A, A, L), row 0 = south: the world's layers over the tile, compiled
     over the margin window (the blend sees across the edges) and cropped."""
-    plan = src.plan
+    return window_splat(_window_classes(src, index), CLASSES, src.layer_of_class, src.plan, src.terrain_opts)
+
+
+def window_splat(classes: np.ndarray, class_names: list[str], layer_of_class: dict[str, int], plan: TilePlan,
+                 terrain_opts: TerrainOptions) -> np.ndarray:
+    """uint8 (A, A, L), row 0 = south: the splat of a tile from the classes (uint8
+    (W, W), W = R + 2 margin, indices into class_names) at the vertices of the tile
+    grown by the plan's margin, in the layers layer_of_class gives, cropped to the
+    tile. Two tiles whose windows hold the same classes where they overlap get the
+    same weights there."""
     r, m, a = plan.tile_resolution, plan.margin, plan.alphamap_resolution
-    classes = _window_classes(src, index)
     w = r + 2 * m
     cx, cz = plan.cell_m
     grid = TerrainGrid(0.0, 0.0, (w - 1) * cx, (w - 1) * cz, w)
-    shares = layer_shares(classes, CLASSES, grid, src.terrain_opts, fixed_layers=src.layer_of_class)
+    shares = layer_shares(classes, class_names, grid, terrain_opts, fixed_layers=layer_of_class)
     blend_fields(shares.fields, shares.coarse_sigma)
     off = m * a // (r - 1)
     a_w = a + 2 * off

@@ -174,6 +174,8 @@ namespace Sketch2Scene.Core
         public const string DaskMissing = "S2S-E163";
         /// <summary>one or more scenes of a batch failed; the others were written</summary>
         public const string BatchItemFailed = "S2S-E164";
+        /// <summary>the scene folders of a world do not tile a grid (size, placement by camera, gaps, overlaps)</summary>
+        public const string SceneGridInvalid = "S2S-E165";
         /// <summary>--style names no style preset (sketch2scene styles lists them)</summary>
         public const string StyleUnknown = "S2S-E180";
         /// <summary>--relief is neither a relief level's name nor a multiplier in range</summary>
@@ -240,6 +242,8 @@ namespace Sketch2Scene.Core
         public const string NoObjectModels = "S2S-W130";
         /// <summary>a detail layer found in a tile but not in the world's layout was left out of that tile</summary>
         public const string TileDetailDropped = "S2S-W160";
+        /// <summary>neighbouring scenes of a world disagree along their shared edge; the heights were blended</summary>
+        public const string SceneSeamMismatch = "S2S-W161";
 
         public static readonly IReadOnlyDictionary<string, string> Names = new Dictionary<string, string>
         {
@@ -327,6 +331,7 @@ namespace Sketch2Scene.Core
             {"S2S-E162", "SchedulerUnreachable"},
             {"S2S-E163", "DaskMissing"},
             {"S2S-E164", "BatchItemFailed"},
+            {"S2S-E165", "SceneGridInvalid"},
             {"S2S-E180", "StyleUnknown"},
             {"S2S-E181", "ReliefInvalid"},
             {"S2S-E901", "Usage"},
@@ -360,6 +365,7 @@ namespace Sketch2Scene.Core
             {"S2S-W128", "SketchNoPage"},
             {"S2S-W130", "NoObjectModels"},
             {"S2S-W160", "TileDetailDropped"},
+            {"S2S-W161", "SceneSeamMismatch"},
         };
     }
 }
