@@ -47,13 +47,6 @@ def planned(sketch_png):
 
 
 @pytest.fixture(scope="module")
-def two_workers():
-    cluster = schedule.connect(workers=2)
-    yield cluster
-    cluster.close()
-
-
-@pytest.fixture(scope="module")
 def world2(planned, two_workers, tmp_path_factory) -> Path:
     out = tmp_path_factory.mktemp("w2") / "world"
     run = schedule.build_world(out, planned.spec, schedule.sketch_tile_task, planned.source, cluster=two_workers)
