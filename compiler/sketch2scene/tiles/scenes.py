@@ -224,9 +224,15 @@ class ScenePass:
     prefabs: list
     water: list
     assets: list
-    blobs: dict[str, bytes]  # its layers' and details' textures, its assets
+    blobs: dict[str, bytes]  # its layers' and details' textures, its assets ({} in the client's copy)
+    blob_sha: dict[str, str]  # sha256 of each of those
     report: dict[str, Any]
     warnings: list[dict]
+
+    def light(self) -> "ScenePass":
+        """The copy the client keeps: everything but the blobs' bytes (they stay in
+        the build folder until the stitch reads the ones the world uses)."""
+        return replace(self, blobs={})
 
 
 def pass_dir(build: Path, index: Index) -> Path:
@@ -280,11 +286,12 @@ def scene_pass_task(job: ScenePassJob, _spec, build_dir: str, index: Index):
         layers=list(b.terrain.layers), details=[replace(d, density=None) for d in b.details],
         tree_prototypes=list(b.tree_prototypes), trees=list(b.trees), prefabs=list(b.prefabs), water=list(b.water),
         assets=list(b.assets), blobs={p: b.blobs[p] for p in sorted(wanted)},
+        blob_sha={p: hashlib.sha256(b.blobs[p]).hexdigest() for p in sorted(wanted)},
         report={k: b.report.get(k) for k in ("scene", "calibration", "terrain", "counts")}, warnings=warnings)
     _write_pass(Path(build_dir), summary, heights, classes)
     del result, b, heights, classes
     release_memory()
-    return tuple(index), summary, [], time.perf_counter() - t0
+    return tuple(index), summary.light(), [], time.perf_counter() - t0
 
 
 def _write_pass(build: Path, summary: ScenePass, heights: np.ndarray, classes: np.ndarray) -> None:
@@ -322,7 +329,23 @@ def load_pass(build: Path, index: Index, r: int) -> ScenePass | None:
         return None
     if not isinstance(summary, ScenePass) or tuple(summary.index) != tuple(index) or shapes != [(r, r), (r, r)]:
         return None
-    return summary
+    return summary.light()
+
+
+def pass_blob_reader(build: Path) -> Callable[[Index, str], bytes]:
+    """(index, path) -> the bytes of a blob kept by that tile's pass 1 (the last
+    tile's summary is kept loaded: the stitch reads tile by tile)."""
+    cache: dict[Index, ScenePass] = {}
+
+    def read(index: Index, path: str) -> bytes:
+        index = tuple(index)
+        if index not in cache:
+            cache.clear()
+            with open(pass_dir(build, index) / PASS_SUMMARY, "rb") as fh:
+                cache[index] = pickle.load(fh)
+        return cache[index].blobs[path]
+
+    return read
 
 
 # ------------------------------------------------------------------- stitch
@@ -417,14 +440,10 @@ class SceneTileSource:
     seed: int
 
 
-def _unique_blob(blobs: dict[str, bytes], path: str, data: bytes, what: str) -> None:
-    if path in blobs and blobs[path] != data:
-        raise ValueError(f"two scenes give different files for {path} ({what})")
-    blobs[path] = data
-
-
-def stitch(wplan: SceneWorldPlan, passes: dict[Index, ScenePass], compile_opts: CompileOptions):
-    """The world's shared parts from pass 1: (SceneTileSource, bundle.tiles.WorldSpec,
+def stitch(wplan: SceneWorldPlan, passes: dict[Index, ScenePass], compile_opts: CompileOptions,
+           read_blob: Callable[[Index, str], bytes]):
+    """The world's shared parts from pass 1 (passes: the light summaries; read_blob:
+    a blob's bytes by tile and path): (SceneTileSource, bundle.tiles.WorldSpec,
     warnings)."""
     from .. import __version__
     from ..bundle.tiles import WorldSpec
@@ -464,6 +483,17 @@ def stitch(wplan: SceneWorldPlan, passes: dict[Index, ScenePass], compile_opts: 
         world_classes += [c for c in passes[ix].classes if c not in world_classes]
     luts = {ix: np.array([world_classes.index(c) for c in passes[ix].classes], dtype=np.uint8) for ix in order}
     blobs: dict[str, bytes] = {}
+    blob_sha: dict[str, str] = {}
+
+    def _unique_blob(path: str, ix: Index, src_path: str, what: str) -> None:
+        sha = passes[ix].blob_sha[src_path]
+        if path in blob_sha:
+            if blob_sha[path] != sha:
+                raise ValueError(f"two scenes give different files for {path} ({what})")
+            return
+        blob_sha[path] = sha
+        blobs[path] = read_blob(ix, src_path)
+
     layers, categories, chosen = [], [], {}
     for ix in order:
         p = passes[ix]
@@ -474,11 +504,11 @@ def stitch(wplan: SceneWorldPlan, passes: dict[Index, ScenePass], compile_opts: 
             categories.append(layer.category)
             name = f"{k}_{layer.category}"
             albedo = f"textures/{name}_albedo.png"
-            _unique_blob(blobs, albedo, p.blobs[layer.albedo], "a layer's albedo")
+            _unique_blob(albedo, ix, layer.albedo, "a layer's albedo")
             normal = None
             if layer.normal:
                 normal = f"textures/{name}_normal.png"
-                _unique_blob(blobs, normal, p.blobs[layer.normal], "a layer's normal map")
+                _unique_blob(normal, ix, layer.normal, "a layer's normal map")
             layers.append(replace(layer, name=name, albedo=albedo, normal=normal))
             chosen[name] = (p.report.get("terrain") or {}).get("layers", {}).get(layer.name)
     present = [c for c in world_classes if any(c in passes[ix].present for ix in order)]
@@ -511,7 +541,7 @@ def stitch(wplan: SceneWorldPlan, passes: dict[Index, ScenePass], compile_opts: 
             if a.id in assets and assets[a.id] != a:
                 raise ValueError(f"two scenes give different assets under the id {a.id}")
             assets[a.id] = a
-            _unique_blob(blobs, a.path, p.blobs[a.path], "an asset")
+            _unique_blob(a.path, ix, a.path, "an asset")
         spec_trees += [replace(t, prototype=rename.get(t.prototype, t.prototype), position_m=lift(t.position_m), tile=None)
                        for t in p.trees]
         spec_prefabs += [replace(q, id=f"t{ix[0]}_{ix[1]}_{q.id}", position_m=lift(q.position_m), tile=None) for q in p.prefabs]
@@ -524,7 +554,7 @@ def stitch(wplan: SceneWorldPlan, passes: dict[Index, ScenePass], compile_opts: 
             if d.name not in defs:
                 defs[d.name] = d
                 if d.texture:
-                    _unique_blob(blobs, d.texture, passes[ix].blobs[d.texture], "a detail texture")
+                    _unique_blob(d.texture, ix, d.texture, "a detail texture")
     details = [defs[rule.name] for rule in DETAIL_RULES if rule.name in defs]
 
     seed = compile_opts.seed if compile_opts.seed is not None else int((passes[order[0]].report.get("scene") or {}).get("seed", 0))
@@ -673,7 +703,7 @@ def build_scene_world(root: Path, target: Path, compile_opts: CompileOptions, *,
             passes.update(got)
             timings["pass1"] = time.perf_counter() - t1
         t1 = time.perf_counter()
-        source, spec, warnings = stitch(wplan, passes, compile_opts)
+        source, spec, warnings = stitch(wplan, passes, compile_opts, pass_blob_reader(build))
         timings["stitch"] = time.perf_counter() - t1
         digest = inputs_digest(spec, source)
         marked = build / INPUTS_MARK
