@@ -127,3 +127,43 @@ def test_scene_folders_that_do_not_tile_a_grid_are_refused(scenes, tmp_path, cap
     err = capsys.readouterr().err
     assert "S2S-E165" in err and "[[1, 1]]" in err
     assert not out.exists() and not any(tmp_path.glob(".world*"))  # nothing written
+
+
+def _failing_tile_task(src, spec, build_dir, index):
+    """Pass 2's task, failing at tile (1, 1) (every retry)."""
+    from sketch2scene.tiles import scenes
+
+    if tuple(index) == (1, 1):
+        raise RuntimeError("injected failure of tile [1, 1]")
+    return scenes.scene_tile_task(src, spec, build_dir, index)
+
+
+def test_resume_reuses_the_kept_scenes_and_tiles(scenes, world, two_workers, tmp_path, monkeypatch):
+    import sys
+
+    import cloudpickle
+
+    from sketch2scene.bundle.tiles import build_folder, completed_tiles
+    from sketch2scene.tiles import scenes as scenes_mod
+
+    cloudpickle.register_pickle_by_value(sys.modules[__name__])  # workers need not import the tests
+    root, _ = scenes
+    out = tmp_path / "world"
+    real = scenes_mod.scene_tile_task
+    monkeypatch.setattr(scenes_mod, "scene_tile_task", _failing_tile_task)
+    with pytest.raises(S2SError) as e:
+        compile_scenes_tiled(_args(scene=str(root), output=str(out)), CompileOptions(), cluster=two_workers)
+    assert e.value.problems[0].code == "S2S-E161" and not out.exists()
+    build = build_folder(out)
+    done = set(completed_tiles(build))  # the tiles that finished before the failure stopped the build
+    assert (1, 1) not in done and len(list((build / "passes").iterdir())) == 4
+    monkeypatch.setattr(scenes_mod, "scene_tile_task", real)
+    timings = tmp_path / "run.json"
+    assert compile_scenes_tiled(_args(scene=str(root), output=str(out), resume=True, timings=str(timings)),
+                                CompileOptions(), cluster=two_workers) == 0
+    run = json.loads(timings.read_text())
+    assert {tuple(ix) for ix in run["reused"]} == done and (1, 1) in {tuple(ix) for ix in run["computed"]}
+    assert len(run["computed"]) + len(run["reused"]) == 4
+    assert not [k for k in run["tile_s"] if k.startswith("scene_")]  # no scene compiled again
+    files = lambda root: {p.relative_to(root).as_posix(): p.read_bytes() for p in sorted(root.rglob("*")) if p.is_file()}
+    assert files(out) == files(world)  # interrupted and resumed: the same bytes as one build
