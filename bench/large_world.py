@@ -134,6 +134,37 @@ def scheduler_overhead(n_tasks: int = 400) -> dict:
     return {"tasks": n_tasks, "per_task_s": round(per, 5)}
 
 
+def idle_worker_rss_mb() -> float:
+    """RSS (MB) of a worker process of a 1-worker LocalCluster after the imports a
+    tile task needs (schedule.warm_worker) and before any tile: the floor every
+    worker costs, whatever the tile."""
+    sys.path.insert(0, str(ROOT / "compiler"))
+    from sketch2scene.tiles.schedule import connect, warm_worker
+
+    c = connect(1)
+    try:
+        c.client.run(warm_worker)
+        got = c.client.run(lambda: psutil.Process().memory_info().rss)
+    finally:
+        c.close()
+    return round(max(got.values()) / 2**20, 1)
+
+
+def redoc(args) -> int:
+    """Rewrite the markdown from <out>/large-world.json (measuring the idle worker's
+    RSS first if the run did not)."""
+    path = Path(args.out) / "large-world.json"
+    results = json.loads(path.read_text())
+    if "idle_worker_rss_mb" not in results:
+        results["idle_worker_rss_mb"] = idle_worker_rss_mb()
+        results["idle_worker_measured_after_the_run"] = True
+        path.write_text(json.dumps(results, indent=2) + "\n")
+    doc = Path(args.doc) if args.doc else path.parent / "benchmarks-large-worlds.md"
+    doc.write_text(markdown(results, args))
+    print(f"wrote {doc} from {path}")
+    return 0
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--out", default="build/bench", help="scratch and results folder")
@@ -144,7 +175,10 @@ def main(argv=None) -> int:
     ap.add_argument("--workers", type=int, nargs="+", default=[1, 2], help="worker counts to build with (default 1 2)")
     ap.add_argument("--doc", help="markdown to write (default <out>/benchmarks-large-worlds.md)")
     ap.add_argument("--keep", action="store_true", help="keep the worlds (they are removed after measuring)")
+    ap.add_argument("--redoc", action="store_true", help="only rewrite the markdown from <out>/large-world.json")
     args = ap.parse_args(argv)
+    if args.redoc:
+        return redoc(args)
     sys.path.insert(0, str(ROOT / "compiler"))
     from sketch2scene.synth.sketches import draw_sketch
 
@@ -214,8 +248,9 @@ def main(argv=None) -> int:
     if 1 in args.workers and 2 in args.workers:
         a, b = results["world_w1"], results["world_w2"]
         results["speedup_1_to_2"] = {"wall": round(a["wall_s"] / b["wall_s"], 2), "tiles": round(a["tiles_s"] / b["tiles_s"], 2)}
-    print("scheduler overhead ...", flush=True)
+    print("scheduler overhead, an idle worker's memory ...", flush=True)
     results["scheduler"] = scheduler_overhead()
+    results["idle_worker_rss_mb"] = idle_worker_rss_mb()
     results["projection_64x64_on_16"] = project(results, n)
     results["machine"]["load_avg_end"] = [round(v, 2) for v in os.getloadavg()]
     results["complete"] = True
@@ -301,12 +336,28 @@ def markdown(res: dict, args) -> str:
                      f"{m['peak_rss_mb']} (processes: {m['rss_mb_at_peak']}) | {m.get('memory_vs_one_tile', '')} |")
     lines += ["", "CPU s: user + system seconds of the build's processes (the workers included)."]
     if worlds and "one_tile" in res:
-        worst = max(res[k]["memory_vs_one_tile"] for k in worlds)
-        verdict = "met" if worst <= 2.0 else "NOT met"
-        lines += ["", f"**Memory**: the world's peak (the summed RSS of the client, the scheduler, the nannies and every "
-                      f"worker, sampled every 0.1 s) is at most {worst}x one tile's compile: the target (within 2x) is "
-                      f"**{verdict}**. Each worker holds one tile's arrays and the coarse layout; the client holds the "
-                      "plan and, at publish, one tile at a time."]
+        base = res["one_tile"]["peak_rss_mb"]
+        lines += ["", "**Memory** (target: the world's peak within 2x of one tile's compile; the peak is the summed RSS "
+                      "of the client, the scheduler, the nannies and every worker, sampled every 0.1 s):", ""]
+        for k in worlds:
+            m = res[k]
+            w = int(k.split("w")[-1])
+            procs = m["rss_mb_at_peak"]
+            client, workers = procs[0], sorted(procs[1:], reverse=True)[:w]
+            verdict = "met" if m["memory_vs_one_tile"] <= 2.0 else "NOT met"
+            lines.append(f"- {w} worker(s): {m['peak_rss_mb']} MB = **{m['memory_vs_one_tile']}x** one tile's {base} MB, "
+                         f"target **{verdict}**. At the peak the client held {client} MB and the largest "
+                         f"{'worker' if w == 1 else 'workers'} {', '.join(str(v) for v in workers)} MB "
+                         f"({round(max(workers) / base, 2)}x one tile's compile each).")
+        idle = res.get("idle_worker_rss_mb")
+        lines += ["", "Each process stays below one tile's compile: a worker holds one tile's arrays and the coarse "
+                      "layout, the client the plan and, at publish, one tile at a time. The sum grows with the workers "
+                      "on one machine (client + N workers), so on this machine the 2x target holds for one worker and "
+                      "not for two; on a cluster each machine runs its own worker and holds about one worker's share."
+                  + (f" An idle worker, after the imports a tile needs and before any tile, is {idle} MB"
+                     + (" (measured after the run, on the same machine)" if res.get("idle_worker_measured_after_the_run") else "")
+                     + ": most of a worker's memory is the interpreter and its libraries, not the tile."
+                     if idle else "")]
     if res.get("identical_across_workers") is not None:
         lines += ["", f"Worlds byte-identical across worker counts: **{res['identical_across_workers']}**."]
     if "speedup_1_to_2" in res:
@@ -317,8 +368,10 @@ def markdown(res: dict, args) -> str:
                       f"was {a.get('load_1min', {}).get('median', '?')} during the 1-worker build and "
                       f"{b2.get('load_1min', {}).get('median', '?')} during the 2-worker one, on {cores} cores, so the second "
                       "worker mostly competed with the other builds for the same cores instead of adding one. The "
-                      f"median seconds per tile went from {a['tile_s_median']} on 1 worker to {b2['tile_s_median']} on 2 "
-                      f"(CPU seconds of the whole build: {a.get('cpu_s', '?')} and {b2.get('cpu_s', '?')}). The tiles are independent tasks with no data exchanged "
+                      f"median seconds per tile went from {a['tile_s_median']} on 1 worker to {b2['tile_s_median']} on 2, "
+                      f"and the build's processes used {a.get('cpu_s', 0) / a['wall_s']:.2f} cores on average on 1 worker "
+                      f"and {b2.get('cpu_s', 0) / b2['wall_s']:.2f} on 2 (CPU seconds / wall seconds): the second worker "
+                      "got no more CPU for the build, only split it. The tiles are independent tasks with no data exchanged "
                       "between them, so on idle cores or separate machines the tile phase scales with the workers "
                       "until the serial plan and publish dominate (the projection below)."]
     if "projection_64x64_on_16" in res:
@@ -335,10 +388,15 @@ def markdown(res: dict, args) -> str:
             f"but the objects do: placements grow with the area) + scheduler {p['scheduler_s']} s + publish {p['publish_s']} s "
             f"(hashes and seam checks, serial, scaled from this run by the tile count) = **{p['total_s']} s ({p['total_min']} min)**.",
             "",
+            f"The serial publish is {p['publish_s'] / p['total_s']:.0%} of that: the client reads every tile for the seam "
+            "and splat checks, then validates the whole world, which reads and hashes every file again. Checking each "
+            "tile's hashes and decoding its splat in the tile's own task, with only the edges sent to the client, would "
+            "take most of it off the serial path; that is not built.",
+            "",
             "Assumptions: one worker per machine, each as fast as one worker here (the per-tile cost was measured on "
             "this loaded machine, so it is if anything pessimistic for idle machines); tiles as costly as these (the "
             "sketch's content per tile is similar); a shared file system that writes and reads as fast as this disk; "
-            "the publish stays serial in the client (it reads every tile once for the seam check and hashes). Not "
+            "the publish stays serial in the client (as measured here). Not "
             "measured: network transfer of the coarse layout to each machine (tens of MB, once per worker), a file "
             "system's latency, and a plan of a 64 x 64 world's objects (the plan here is of an 8 x 8 world's sketch).",
         ]
