@@ -10,6 +10,9 @@
   function at exactly the world-grid vertices it owns (a deterministic function of
   world coordinates: neighbours agree on their shared edge bit for bit) and compiles
   its splat and details over a margin, so no tile needs another's arrays.
+- `scenes`: a folder of scene folders as a tiled world, one scene per tile placed by
+  its camera: each scene compiled over its cell (pass 1), the shared edges set to the
+  neighbours' consensus and blended into the tiles (pass 2).
 - `schedule`: the tiles as Dask tasks (a LocalCluster by default, or a scheduler's
   address), written atomically by `bundle.tiles.write_tile`, the manifest last by
   `write_world`; `--resume` skips the complete tiles of an interrupted build.
