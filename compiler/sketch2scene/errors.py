@@ -141,6 +141,7 @@ CODES: dict[str, tuple[str, str]] = {
     "S2S-W128": ("SketchNoPage", "--deskew found no page in the photo; the picture was read as it is"),
     "S2S-W160": ("TileDetailDropped", "a detail layer found in a tile but not in the world's layout was left out of that tile"),
     "S2S-W161": ("SceneSeamMismatch", "neighbouring scenes of a world disagree along their shared edge; the heights were blended"),
+    "S2S-W162": ("SceneObjectOutsideTile", "objects a scene of a world places outside its own tile were left out (its neighbour's scene places them)"),
     "S2S-W130": ("NoObjectModels", "no detector or segmenter was given: the scene has no object instances"),
 }
 

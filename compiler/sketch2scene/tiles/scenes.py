@@ -542,9 +542,23 @@ def stitch(wplan: SceneWorldPlan, passes: dict[Index, ScenePass], compile_opts: 
                 raise ValueError(f"two scenes give different assets under the id {a.id}")
             assets[a.id] = a
             _unique_blob(a.path, ix, a.path, "an asset")
+        # A scene keeps only what stands in its own cell (closed on the world's border):
+        # beyond it, the terrain is its neighbour's, and so are the objects.
+        def inside(pos) -> bool:
+            east, north = ix[0] == n - 1, ix[1] == m - 1
+            return (x0 <= pos[0] and (pos[0] <= x0 + tw if east else pos[0] < x0 + tw)
+                    and z0 <= pos[2] and (pos[2] <= z0 + td if north else pos[2] < z0 + td))
+
+        trees = [t for t in p.trees if inside(t.position_m)]
+        prefabs = [q for q in p.prefabs if inside(q.position_m)]
+        dropped = (len(p.trees) - len(trees), len(p.prefabs) - len(prefabs))
+        if any(dropped):
+            warnings.append(Problem("S2S-W162", f"scene {Path(p.folder).name} (tile {list(ix)}) places {dropped[0]} tree(s) and "
+                                                f"{dropped[1]} prefab(s) outside its tile; left out", file=p.folder,
+                                    actual=list(dropped)))
         spec_trees += [replace(t, prototype=rename.get(t.prototype, t.prototype), position_m=lift(t.position_m), tile=None)
-                       for t in p.trees]
-        spec_prefabs += [replace(q, id=f"t{ix[0]}_{ix[1]}_{q.id}", position_m=lift(q.position_m), tile=None) for q in p.prefabs]
+                       for t in trees]
+        spec_prefabs += [replace(q, id=f"t{ix[0]}_{ix[1]}_{q.id}", position_m=lift(q.position_m), tile=None) for q in prefabs]
         spec_water += [replace(w, id=f"t{ix[0]}_{ix[1]}_{w.id}") for w in p.water]
 
     # Detail layers: those any scene found, in the rules' order, the first scene's definition.

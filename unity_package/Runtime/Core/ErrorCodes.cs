@@ -244,6 +244,8 @@ namespace Sketch2Scene.Core
         public const string TileDetailDropped = "S2S-W160";
         /// <summary>neighbouring scenes of a world disagree along their shared edge; the heights were blended</summary>
         public const string SceneSeamMismatch = "S2S-W161";
+        /// <summary>objects a scene of a world places outside its own tile were left out (its neighbour's scene places them)</summary>
+        public const string SceneObjectOutsideTile = "S2S-W162";
 
         public static readonly IReadOnlyDictionary<string, string> Names = new Dictionary<string, string>
         {
@@ -366,6 +368,7 @@ namespace Sketch2Scene.Core
             {"S2S-W130", "NoObjectModels"},
             {"S2S-W160", "TileDetailDropped"},
             {"S2S-W161", "SceneSeamMismatch"},
+            {"S2S-W162", "SceneObjectOutsideTile"},
         };
     }
 }
