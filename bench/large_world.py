@@ -134,6 +134,15 @@ def scheduler_overhead(n_tasks: int = 400) -> dict:
     return {"tasks": n_tasks, "per_task_s": round(per, 5)}
 
 
+def source_commit() -> str | None:
+    """The commit of the tree that is measured (None outside a git checkout)."""
+    try:
+        got = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--short", "HEAD"], capture_output=True, text=True)
+    except OSError:
+        return None
+    return got.stdout.strip() or None
+
+
 def idle_worker_rss_mb() -> float:
     """RSS (MB) of a worker process of a 1-worker LocalCluster after the imports a
     tile task needs (schedule.warm_worker) and before any tile: the floor every
@@ -201,7 +210,8 @@ def main(argv=None) -> int:
     results: dict = {"machine": {"cpus": os.cpu_count(), "affinity": len(os.sched_getaffinity(0)), "python": platform.python_version(),
                                  "load_avg_start": [round(v, 2) for v in os.getloadavg()]},
                      "grid": [n, n], "tile_resolution": r, "size_m": args.size_m, "cell_m": cell_m,
-                     "workers": list(args.workers), "started_utc": time.strftime("%Y-%m-%d %H:%M:%S", time.gmtime())}
+                     "workers": list(args.workers), "started_utc": time.strftime("%Y-%m-%d %H:%M:%S", time.gmtime()),
+                     "source": source_commit()}
     doc = Path(args.doc) if args.doc else out.parent / "benchmarks-large-worlds.md"
 
     def save() -> None:
@@ -305,7 +315,7 @@ def markdown(res: dict, args) -> str:
         f"of {r}^2 tiles ({n * (r - 1) + 1}^2 heights, {res['size_m']:g} x {res['size_m']:g} m at {res['cell_m']:.3f} m) from "
         f"one {args.sketch_px} px sketch (`synth.sketches` river village, top view), every build a separate `sketch2scene` "
         "process (the command line, as a user runs it), after a warm-up run that compiles or loads the numba kernels "
-        f"(not measured, {res.get('warm_up_s', '?')} s).",
+        f"(not measured, {res.get('warm_up_s', '?')} s)." + (f" Tree measured: {res['source']}." if res.get("source") else ""),
         "",
     ]
     if missing:
