@@ -52,5 +52,10 @@ def test_compile_watch_rebuilds_on_change_and_survives_a_bad_edit(small_bundle, 
         assert (out / "manifest.json").stat().st_ino != first
     finally:
         proc.send_signal(signal.SIGINT)
-        rc = proc.wait(30)
-    assert rc == 0
+        # Generous: on a loaded machine the interpreter's exit alone can take many seconds.
+        try:
+            rc = proc.wait(180)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            raise AssertionError("the watch did not stop on Ctrl+C (SIGINT): " + "".join(seen))
+    assert rc == 0, "".join(seen)

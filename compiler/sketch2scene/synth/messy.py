@@ -459,8 +459,10 @@ def _score(build, truth_sketch, truth: MessySketch, opts) -> dict:
     path = truth_sketch.path
     t = warp_to_ground(truth_sketch, opts, heights, level)
     world = built.world
-    water = world.labels == CLASSES.index("water")
-    road = world.labels == CLASSES.index("road")
+    # The truth is the drawing, which covers the seen ground only: water and roads the
+    # world runs on beyond it (to the terrain's edges) are not scored.
+    water = (world.labels == CLASSES.index("water")) & layout.seen
+    road = (world.labels == CLASSES.index("road")) & layout.seen
     t_water, t_road = t.mask("water"), t.mask("road") & ~t.mask("water") & ~t.mask("bridge")  # the deck is no road
     xx, zz = layout.cell_centers()
     foot = np.zeros(water.shape, np.int32)
