@@ -695,6 +695,11 @@ def cmd_export_gltf(args) -> int:
     world = is_world_folder(Path(args.bundle))
     if world and args.terrain3d:
         return _usage("--terrain3d takes a single-terrain bundle; a tiled world exports as one glTF scene only")
+    if args.terrain3d:  # both outputs checked before either is written
+        from .export.common import check_folder_output
+        from .export.godot import WHAT
+
+        check_folder_output(Path(args.terrain3d), WHAT)
     bundle = read_world(Path(args.bundle)) if world else read_bundle(Path(args.bundle))
     counts = export_gltf(bundle, Path(args.output), GltfSceneOptions(tile_quads=args.tile_quads, terrain_lod=args.terrain_lod,
                                                                      gpu_instancing=not args.no_gpu_instancing))

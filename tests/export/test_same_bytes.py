@@ -21,6 +21,8 @@ RECORDED = {
     "s_textures/layer3_snow_mask.png": "92884f172ccb9103", "s_textures/layer3_snow_normal.png": "09af13f779225c1c",
     "s_textures/terrain_albedo.png": "f3b0d1df05b932cf", "t3d/color.png": "518fe11dd7c56262",
     "t3d/control.exr": "b3703e6a484ebb0a", "t3d/height.exr": "60ecb3955ae8249e",
+    "s_textures/.sketch2scene-files": "79b28495712641f1", "t3d/.sketch2scene-files": "480d202e3f005926",
+    "ue/.sketch2scene-files": "8c6bf0b2ce045540",
     "t3d/height.png": "c90f4daec98ae9b5", "t3d/splat_0.png": "f5113f0d7e6cf767",
     "t3d/terrain3d.json": "83084d5504e048f7", "ue/README.md": "0020e970935b44c9",
     "ue/assets/house.glb": "c2d76c79904f7fd6", "ue/assets/tree.glb": "0032ad1912506863",

@@ -133,11 +133,73 @@ def _read_regular(path: Path, limit: int) -> bytes:
     return read_regular(path, limit=limit, what="manifest.json")
 
 
+# In every folder an export writes (and every companion folder): the relative paths of
+# the files it wrote, one per line. A folder is taken for an earlier export, safe to
+# replace, only when it holds exactly these: a file a user added keeps it.
+EXPORT_LISTING = ".sketch2scene-files"
+
+
+def export_listing(rels) -> bytes:
+    """The EXPORT_LISTING document of an export's files (relative POSIX paths)."""
+    return "".join(f"{r}\n" for r in sorted(set(rels) - {EXPORT_LISTING})).encode()
+
+
+def _regular_files(folder: Path) -> list[str] | None:
+    """Relative POSIX paths of the regular files under `folder`; None when it holds a
+    link or anything but folders and files, or too many entries."""
+    out, seen, stack = [], 0, [(folder, "", 0)]
+    while stack:
+        here, rel, depth = stack.pop()
+        if depth > MAX_BUNDLE_DEPTH:
+            return None
+        with os.scandir(here) as it:
+            for e in it:
+                seen += 1
+                if seen > MAX_BUNDLE_ENTRIES or e.is_symlink():
+                    return None
+                if e.is_dir(follow_symlinks=False):
+                    stack.append((Path(e.path), f"{rel}{e.name}/", depth + 1))
+                elif e.is_file(follow_symlinks=False):
+                    out.append(f"{rel}{e.name}")
+                else:
+                    return None
+    return sorted(out)
+
+
+def export_folder_refusal(folder: Path, what: str) -> str | None:
+    """Why the existing folder `folder` may not be replaced by an export (`what` names
+    it, e.g. "Unreal export"); None when it is empty or an earlier export holding
+    exactly the files its EXPORT_LISTING names."""
+    try:
+        files = _regular_files(Path(folder))
+    except OSError as exc:
+        raise S2SError(os_problem(exc, folder)) from None
+    if files is None:
+        return f"the folder exists and holds links or other data, so it is not an earlier {what}; nothing was touched"
+    if not files:
+        return None
+    def shown(names: list[str]) -> str:
+        return ", ".join(names[:5]) + (f" and {len(names) - 5} more" if len(names) > 5 else "")
+
+    if EXPORT_LISTING not in files:
+        return (f"the folder exists and is not an earlier {what}: it holds {shown(files)} and no {EXPORT_LISTING} "
+                f"(the list of what an export wrote); pick another output or empty it; nothing was touched")
+    try:
+        listed = set((Path(folder) / EXPORT_LISTING).read_text(encoding="utf-8").splitlines())
+    except (OSError, UnicodeDecodeError):
+        listed = set()
+    extra = sorted(set(files) - listed - {EXPORT_LISTING})
+    if extra:
+        return (f"the folder holds files the earlier {what} did not write ({shown(extra)}); move them or pick "
+                f"another output; nothing was touched")
+    return None
+
+
 def refusal(target: Path, *, replace_file: bool = False, may_replace=None) -> str | None:
     """Why `target` may not be replaced (None: it may). A bundle output may replace
-    nothing, an empty folder or a bundle (or, with `may_replace(folder) -> bool`, a
-    folder that it accepts, e.g. an earlier export); a file output (`replace_file`)
-    nothing or a regular file."""
+    nothing, an empty folder or a bundle (or, with `may_replace(folder) -> str | None`,
+    what that rule allows: it returns why not, e.g. export_folder_refusal); a file
+    output (`replace_file`) nothing or a regular file."""
     try:
         st = os.lstat(target)
     except FileNotFoundError:
@@ -155,7 +217,11 @@ def refusal(target: Path, *, replace_file: bool = False, may_replace=None) -> st
             empty = next(it, None) is None
     except OSError as exc:
         raise S2SError(os_problem(exc, target)) from None
-    if empty or (may_replace(target) if may_replace is not None else is_bundle_folder(target)):
+    if empty:
+        return None
+    if may_replace is not None:
+        return may_replace(target)
+    if is_bundle_folder(target):
         return None
     return "the output folder exists and is not a bundle (its manifest.json does not list exactly its files); nothing was touched"
 
@@ -316,7 +382,7 @@ def _staged(target: Path, rule: dict):
                                             file=str(target)), *problems])
             _fsync_dir(tmp)
             for extra_source, extra_target in stage.extra:
-                if _flat_folder_refusal(extra_target):
+                if companion_refusal(extra_target):
                     raise fail("S2S-E902", "the output's companion folder changed; nothing was touched", file=str(extra_target))
                 _swap_in(extra_source, extra_target, tmp)
             _swap_in(source, target, tmp)
@@ -334,32 +400,29 @@ class _Stage:
 
     def also_publish(self, source: Path, target: Path) -> None:
         """Publish the folder `source` as `target` too (just before the main output),
-        e.g. an exporter's texture folder; `target` must be absent or a flat folder of
-        regular files (what an earlier export wrote)."""
+        e.g. an exporter's texture folder, with its EXPORT_LISTING; `target` must be
+        absent, empty or what an earlier export wrote (export_folder_refusal)."""
         target = Path(target).absolute()
         if target.parent != self.folder.parent:
             raise ValueError("an extra output must lie beside the main one")
-        why = _flat_folder_refusal(target)
+        why = companion_refusal(target)
         if why:
             raise fail("S2S-E902", why, file=str(target))
-        self.extra.append((Path(source), target))
+        source = Path(source)
+        (source / EXPORT_LISTING).write_bytes(export_listing(_regular_files(source) or []))
+        self.extra.append((source, target))
 
 
-def _flat_folder_refusal(target: Path) -> str | None:
+def companion_refusal(target: Path) -> str | None:
+    """Why an export's companion folder (`target`, beside the main output) may not be
+    replaced; None when it may (absent, empty, or an earlier export's)."""
     try:
         st = os.lstat(target)
     except FileNotFoundError:
         return None
     if not stat.S_ISDIR(st.st_mode):
         return "the output's companion folder exists and is not a folder"
-    try:
-        with os.scandir(target) as it:
-            for n, e in enumerate(it):
-                if n > MAX_BUNDLE_ENTRIES or not e.is_file(follow_symlinks=False):
-                    return "the output's companion folder holds subfolders, links or other data; nothing was touched"
-    except OSError as exc:
-        raise S2SError(os_problem(exc, target)) from None
-    return None
+    return export_folder_refusal(target, "export's companion folder")
 
 
 def _swap_in(source: Path, target: Path, tmp: Path) -> None:

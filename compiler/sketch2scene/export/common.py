@@ -5,15 +5,26 @@ from pathlib import Path
 
 import numpy as np
 
-from ..bundle.writer import staged_output
+from ..bundle.writer import EXPORT_LISTING, check_output, export_folder_refusal, export_listing, staged_output
 
 
-def replace_folder(files: dict[str, bytes], target: Path, marker: str) -> None:
-    """Write `files` (relative path -> bytes) as the folder `target`, atomically
-    (bundle.writer.staged_output: a temporary folder in the parent, swapped in). Only
-    an empty folder or an earlier export (it holds `marker`) is replaced (S2S-E140
-    otherwise)."""
-    with staged_output(Path(target), may_replace=lambda d: (d / marker).is_file(), code="S2S-E140") as stage:
+def _folder_rule(what: str) -> dict:
+    return dict(may_replace=lambda d: export_folder_refusal(d, what), code="S2S-E140")
+
+
+def check_folder_output(target: Path, what: str) -> None:
+    """Fail (S2S-E140) before anything is built or written when the folder `target`
+    could not be replaced by the export `what` (e.g. "Unreal export")."""
+    check_output(Path(target), **_folder_rule(what))
+
+
+def replace_folder(files: dict[str, bytes], target: Path, what: str) -> None:
+    """Write `files` (relative path -> bytes) and their EXPORT_LISTING as the folder
+    `target`, atomically (bundle.writer.staged_output: a temporary folder in the
+    parent, swapped in). Only an empty folder or an earlier export holding exactly the
+    files it listed is replaced (S2S-E140 otherwise, naming the files in the way)."""
+    files = {**files, EXPORT_LISTING: export_listing(files)}
+    with staged_output(Path(target), **_folder_rule(what)) as stage:
         for rel, data in sorted(files.items()):
             path = stage.folder / rel
             path.parent.mkdir(parents=True, exist_ok=True)

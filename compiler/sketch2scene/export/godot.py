@@ -18,15 +18,17 @@ column 0 the east edge. Files:
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import numpy as np
 
 from ..bundle.codecs import encode_exr32f, png_bytes, quantize_weights
 from ..bundle.model import Bundle
-from .common import replace_folder, resample, resample_blocks
+from .common import check_folder_output, replace_folder, resample, resample_blocks
 from .usd import bake_albedo
 
 MARKER = "terrain3d.json"
+WHAT = "Terrain3D export"
 MAX_SIDE_PX = 16384  # Terrain3D's world is 16k x 16k vertices at most
 
 
@@ -48,6 +50,7 @@ def export_terrain3d(bundle: Bundle, out_dir) -> dict:
     """Write the Terrain3D maps of the module docstring into the folder `out_dir`,
     atomically; returns terrain3d.json's document (spacing, origin, size in pixels,
     layer -> texture id)."""
+    check_folder_output(Path(out_dir), WHAT)
     t = bundle.terrain
     x0, y0, z0 = t.position_m
     sx, sy, sz = t.size_m
@@ -95,6 +98,6 @@ def export_terrain3d(bundle: Bundle, out_dir) -> dict:
                  "row 0 = south edge, column 0 = east edge",
     }
     files[MARKER] = (json.dumps(doc, indent=2, sort_keys=True) + "\n").encode()
-    replace_folder(files, out_dir, MARKER)
+    replace_folder(files, out_dir, WHAT)
     return doc
 

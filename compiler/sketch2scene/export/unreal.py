@@ -24,6 +24,7 @@ from __future__ import annotations
 import json
 import math
 from importlib import resources
+from pathlib import Path
 
 import numpy as np
 
@@ -32,11 +33,12 @@ from ..bundle.model import Bundle
 from ..defaults import UnrealOptions
 from ..errors import fail
 from ..frame import unity_to_unreal_points, unity_to_unreal_quat, unity_to_unreal_scale
-from .common import replace_folder, resample_blocks
+from .common import check_folder_output, replace_folder, resample_blocks
 from .gltf_scene import water_glb
 
 EXPORT_FORMAT = "sketch2scene.unreal/1"
 MARKER = "landscape.json"
+WHAT = "Unreal export"
 
 # Unreal's recommended Landscape sizes (Landscape Technical Guide): overall size in
 # vertices -> (quads per section, sections per component (2x2), components per side).
@@ -66,6 +68,7 @@ def z_mapping(base_y_m: float, size_y_m: float) -> tuple[float, float]:
 
 def export_unreal(bundle: Bundle, out_dir, options: UnrealOptions | None = None) -> dict:
     """Write the export folder; returns landscape.json's document."""
+    check_folder_output(Path(out_dir), WHAT)
     opts = options or UnrealOptions()
     t = bundle.terrain
     n = opts.size if opts.size is not None else landscape_size_for(t.heightmap_resolution)
@@ -126,7 +129,7 @@ def export_unreal(bundle: Bundle, out_dir, options: UnrealOptions | None = None)
             files[f"water/{wb.id}.glb"] = data
     files["spawn_actors.py"] = resources.files(__package__).joinpath("unreal_spawn.py").read_bytes()
     files["README.md"] = readme(doc).encode()
-    replace_folder(files, out_dir, MARKER)
+    replace_folder(files, out_dir, WHAT)
     return doc
 
 

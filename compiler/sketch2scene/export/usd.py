@@ -31,7 +31,7 @@ from ..assets.gltf_read import read_glb
 from ..bundle.codecs import png_bytes
 from ..bundle.model import Bundle
 from ..bundle.tiles import World
-from ..bundle.writer import staged_output
+from ..bundle.writer import companion_refusal, staged_output
 from ..defaults import UsdOptions
 from ..errors import fail
 from ..frame import unity_to_rh_faces, unity_to_rh_points, unity_to_rh_quat
@@ -294,6 +294,10 @@ def export_usd(bundle: Bundle | World, out_path: Path, options: UsdOptions | Non
     suffix = out_path.suffix.lower()
     if suffix not in (".usda", ".usdc", ".usdz"):
         raise fail("S2S-E901", "output must end in .usda, .usdc or .usdz", file=str(out_path), actual=suffix)
+    if suffix != ".usdz":  # the texture folder beside the stage, checked before the long build
+        why = companion_refusal(out_path.parent / f"{out_path.stem}_textures")
+        if why:
+            raise fail("S2S-E140", why, file=str(out_path.parent / f"{out_path.stem}_textures"))
     with staged_output(out_path, replace_file=True) as publish:
         tex_dir_name = f"{out_path.stem}_textures"
         tex_dir = publish.folder / tex_dir_name
