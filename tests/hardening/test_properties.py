@@ -20,8 +20,17 @@ from sketch2scene.errors import S2SError
 from sketch2scene.examples import example_bundle
 from sketch2scene.scene.loader import load_scene
 from sketch2scene.scene.objects_loader import load_instances
-from sketch2scene.synth.render import _rle_column_major
 from sketch2scene.bundle.validate import validate_bundle
+
+
+def rle_counts_list(mask: np.ndarray) -> list[int]:
+    """COCO's uncompressed RLE counts of a bool (H, W) mask, by its definition
+    (column-major runs, starting with a run of zeros): the loader's list input."""
+    flat = mask.T.reshape(-1)
+    change = np.flatnonzero(flat[1:] != flat[:-1]) + 1
+    runs = np.diff(np.concatenate([[0], change, [flat.size]])).tolist()
+    return [0] + runs if flat.size and flat[0] else runs
+
 
 FUZZ = settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
 
@@ -30,7 +39,7 @@ FUZZ = settings(max_examples=40, deadline=None, suppress_health_check=[HealthChe
 @settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 def test_rle_round_trip(tmp_path_factory, mask):
     d = tmp_path_factory.mktemp("rle")
-    seg = {"size": list(mask.shape), "counts": _rle_column_major(mask)}
+    seg = {"size": list(mask.shape), "counts": rle_counts_list(mask)}
     (d / "objects.json").write_text(json.dumps({"instances": [{"id": 1, "category": "house", "segmentation": seg}]}))
     inst, problems = load_instances(d / "objects.json", d, mask.shape)
     if mask.any():

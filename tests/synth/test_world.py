@@ -1,6 +1,5 @@
 """The gentle generator (synth.world) and the scene folders it renders: its lake,
-road and objects keep their own rules, and fixed seeds give the bytes recorded
-before the world model and renderer moved to the world package."""
+road and objects keep their own rules, and fixed seeds give recorded bytes."""
 import hashlib
 import math
 
@@ -12,20 +11,19 @@ from sketch2scene.synth.render import synthesize
 from sketch2scene.synth.world import CLASSES, SynthOptions, make_world
 
 SMALL = dict(size_px=96, grid_resolution=65)
-# sha256[:16] of every file of two scene folders, recorded with the generator and
-# renderer as they were before the move: a structural change keeps these bytes; a
-# change meant to alter the pictures updates them deliberately.
+# sha256[:16] of every file of two scene folders: a structural change keeps these
+# bytes; a change meant to alter the folders updates them deliberately.
 GOLDEN = {
     "gentle": (dict(seed=3, n_buildings=3, n_trees=6), {
         "basemap.png": "fc6dc20bb0406382", "depth.exr": "2e031eabee3bb4d4",
         "ground_truth/heightmap.npy": "c85aa90d65869935", "ground_truth/labels.npy": "4b622043f86a2989",
         "ground_truth/truth.json": "54d8037c37f22708", "image.png": "68776087be5a939a",
-        "objects.json": "6f77acfedd6aa390", "scene.json": "b8884464ccaa9529", "terrain_labels.png": "7f4332c994525e20"}),
+        "objects.json": "1a000584e6abd514", "scene.json": "b8884464ccaa9529", "terrain_labels.png": "7f4332c994525e20"}),
     "affine-png": (dict(size_px=80, seed=5, depth_kind="affine", depth_format="png16", n_buildings=2, n_trees=4), {
         "basemap.png": "2cc950256798380b", "depth.png": "51a2099b6ce735ea",
         "ground_truth/heightmap.npy": "f5d8c2d3e2e97741", "ground_truth/labels.npy": "fb0866c04728a029",
         "ground_truth/truth.json": "dfa538243f00e7fa", "image.png": "81f37ad9f393789d",
-        "objects.json": "1fcacb900e35fa57", "scene.json": "d93e19fe5d9cf658", "terrain_labels.png": "7058b2c90b71634d"}),
+        "objects.json": "1fbd128988b80952", "scene.json": "d93e19fe5d9cf658", "terrain_labels.png": "7058b2c90b71634d"}),
 }
 
 
@@ -39,15 +37,14 @@ def test_fixed_seeds_give_the_recorded_scene_bytes(tmp_path, name):
 
 
 # sha256[:16] of every file of the bundle a fixed synthetic scene compiles to
-# through the scene-folder path. Moving the generator and renderer into the world
-# package and adding the sketch's direct route left these bytes as they were; a
-# change of the compiler meant to change bundles updates them deliberately (the
-# assertion prints the new ones).
+# through the scene-folder path: a structural change keeps these bytes; a change of
+# the compiler meant to change bundles updates them deliberately (the assertion
+# prints the new ones).
 COMPILED = (dict(size_px=224, grid_resolution=129, seed=3, n_buildings=3, n_trees=6), {
         "assets/pebble_b2ce7230.glb": "b2ce7230231e7950", "assets/tree_broadleaf_b4af3917.glb": "b4af3917c4cba408",
-        "build-report.json": "cc9dc2da5570a5f5", "details/flowers.png": "4454743b33249cb1",
+        "build-report.json": "a182ac52bf1f89b1", "details/flowers.png": "4454743b33249cb1",
         "details/grass.png": "febd355b1a25566f", "details/pebbles.png": "92eee48c71723412",
-        "manifest.json": "ec2e6091eefafc4f", "placements.json": "9b78b655c464cc49",
+        "manifest.json": "2365afb83aa8c8b7", "placements.json": "9b78b655c464cc49",
         "previews/contact-sheet.png": "175e9d6f3c94ffd3", "previews/heightmap.png": "747ee538b9d0b838",
         "previews/placements.png": "7540af042c5491ff", "previews/render.png": "eab4e423f2667dde",
         "previews/splat.png": "fe7a1e2e59a20841", "terrain/heightmap.r16": "923dcdab2342254c",

@@ -10,13 +10,11 @@ from pathlib import Path
 import numpy as np
 
 from ..world.model import CLASSES, World
-from ..world.render import (camera_vectors, hidden_ground, render, rle_column_major,  # noqa: F401  (re-exported)
-                            write_scene)
+from ..world.render import camera_vectors, hidden_ground, render, write_scene  # noqa: F401  (re-exported)
 from .monocular import MonocularOptions, to_monocular
 from .world import SynthOptions, make_world
 
 DEFAULT_PROMPT = "synthetic temperate valley with a lake, a road, houses and trees"
-_rle_column_major = rle_column_major  # the name the property tests use
 
 
 def render_scene(world: World, out_dir: Path, prompt: str | None = None) -> dict:

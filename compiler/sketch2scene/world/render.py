@@ -283,19 +283,23 @@ def render_view(world: World, azimuth_deg: float, elevation_deg: float, pixel_si
     return render_image(world, view)
 
 
-def rle_column_major(mask: np.ndarray) -> list[int]:
-    """COCO uncompressed RLE counts of a bool (H, W) mask: column-major runs,
-    starting with a run of zeros."""
-    flat = mask.T.reshape(-1)
-    change = np.flatnonzero(flat[1:] != flat[:-1]) + 1
-    runs = np.diff(np.concatenate([[0], change, [flat.size]]))
-    if flat.size and flat[0]:
-        runs = np.concatenate([[0], runs])
-    return [int(c) for c in runs]
-
-
 def instances(kinds: np.ndarray, world: World) -> list[dict]:
-    """objects.json instances (COCO RLE masks) of the objects seen in kinds (H, W)."""
+    """objects.json instances of the objects seen in a rendering.
+
+    Parameters
+    ----------
+    kinds : ndarray, int (H, W)
+        What each pixel shows (`Rendering.kinds`): an object's id where one is seen.
+    world : World
+
+    Returns
+    -------
+    list of dict
+        One instance per object seen: id, category, score 1, bbox [x, y, w, h] px
+        and the mask as compressed COCO RLE (pycocotools' encoding, column-major).
+    """
+    import pycocotools.mask as cocomask
+
     out = []
     h, w = kinds.shape
     for o in world.objects:
@@ -305,8 +309,13 @@ def instances(kinds: np.ndarray, world: World) -> list[dict]:
         ys, xs = np.nonzero(mask)
         out.append({"id": str(o.id), "category": o.category, "score": 1.0,
                     "bbox": [int(xs.min()), int(ys.min()), int(xs.max() - xs.min() + 1), int(ys.max() - ys.min() + 1)],
-                    "segmentation": {"size": [h, w], "counts": rle_column_major(mask)}})
+                    "segmentation": {"size": [h, w], "counts": _rle_counts(cocomask, mask)}})
     return out
+
+
+def _rle_counts(cocomask, mask: np.ndarray) -> str:
+    """pycocotools' compressed RLE counts of a bool (H, W) mask, as JSON text."""
+    return cocomask.encode(np.asfortranarray(mask, dtype=np.uint8))["counts"].decode("ascii")
 
 
 def write_metric_exr(out_dir: Path, depth_m: np.ndarray) -> dict:
