@@ -1,5 +1,9 @@
 """Every default of the compiler, in one place. Stages take these options objects;
-the CLI only fills them from its arguments."""
+the CLI only fills them from its arguments.
+
+The generators of ground truth keep theirs beside them (synth.world.SynthOptions,
+synth.rugged.RuggedOptions, synth.monocular.MonocularOptions): the yardstick does
+not move when the compiler's defaults do."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -159,6 +163,13 @@ class ObjectOptions:
     fit_workers: int | None = None  # box fits at once (threads); None: numba's thread count
 
 
+# A building mask's top rows are told from its walls by color (objects/footprint.
+# roof_pixels) only when the two medians differ by at least this much (Euclidean
+# distance of 0..255 sRGB triples) and the mask has this many pixels: below, the
+# shading gives no usable cue and the box is fitted from the silhouette alone.
+ROOF_MIN_CONTRAST_SRGB = 12.0
+ROOF_MIN_MASK_PX = 30
+
 TREE_BEND_FACTOR = 0.3  # Unity TreePrototype.bendFactor of every tree prototype: how far wind bends it
 
 
@@ -227,9 +238,21 @@ class SketchOptions:
     tree_height_m: tuple[float, float] = (6.0, 11.0)
     road_width_m: float = 5.0  # width of roads invented to link buildings
     bridge_clearance_m: float = 1.0
+    water_level_m: float = 2.0  # height of every water surface of a sketch's world
     water_depth_m: float = 3.0
     shore_rise_m: float = 0.6  # ground just outside water is this much above the level
     bank_width_m: float = 30.0  # distance over which the relief returns beside water
+    bank_rise_m: float = 1.5  # extra height the bank gains over bank_rise_width_m from the water's edge
+    bank_rise_width_m: float = 12.0
+    bed_shelf_m: float = 0.4  # depth of the bed at the water's edge (a shallow shelf) ...
+    bed_slope_width_m: float = 8.0  # ... from which it reaches water_depth_m over this distance
+    road_slope_cost: float = 8.0  # invented roads: route cost per unit length is 1 + this * slope^2 ...
+    road_water_cost: float = 25.0  # ... + this on water (a bridge) ...
+    road_lot_cost: float = 1e4  # ... and this on a building lot (impassable in practice)
+    road_door_m: float = 3.0  # a road starts this far outside its lot's circumscribed circle
+    road_profile_sigma_m: float = 4.0  # roads are levelled to their ground smoothed along them by this Gaussian
+    road_blend_m: float = 4.0  # levelled roads blend into the verges over this distance
+    lot_blend_m: float = 4.0  # building platforms blend into the ground over this distance
     deskew: bool = False  # a photo of paper: find the page's quadrilateral and make it a rectangle first
     iso_warp_passes: int = 2  # iso: warps over the relief the previous pass built (the second settles land strokes)
     seed: int = 0

@@ -6,8 +6,10 @@ from scipy import ndimage
 from sketch2scene.defaults import SketchOptions
 from sketch2scene.sketch.files import Sketch
 from sketch2scene.sketch.warp import warp_to_ground
-from sketch2scene.sketch.world import WATER_LEVEL_M, build_world, pick_style, relief_range_m, resolve_style
+from sketch2scene.sketch.world import build_world, pick_style, relief_range_m, resolve_style
 from sketch2scene.synth.world import CLASSES
+
+WATER_LEVEL_M = SketchOptions().water_level_m
 
 CATS = ["water", "road", "bridge", "building", "tree"]
 

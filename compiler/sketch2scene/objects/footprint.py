@@ -25,6 +25,7 @@ import numpy as np
 from numba import njit
 from scipy import optimize
 
+from ..defaults import ROOF_MIN_CONTRAST_SRGB, ROOF_MIN_MASK_PX
 from ..geometry.camera import OrthoCamera
 from ..terrain.compile import GroundSampler
 from ..terrain.kernels import ground_at
@@ -210,7 +211,7 @@ def roof_pixels(mask: np.ndarray, image: np.ndarray | None) -> np.ndarray | None
     if image is None:
         return None
     rows, cols = np.nonzero(mask)
-    if len(rows) < 30:
+    if len(rows) < ROOF_MIN_MASK_PX:
         return None
     img = image.astype(np.float64)
     top = np.full(mask.shape[1], -1)
@@ -222,7 +223,7 @@ def roof_pixels(mask: np.ndarray, image: np.ndarray | None) -> np.ndarray | None
     near_bottom = rows >= bottom[cols] - 1
     c_roof = np.median(img[rows[near_top], cols[near_top]], axis=0)
     c_wall = np.median(img[rows[near_bottom], cols[near_bottom]], axis=0)
-    if np.linalg.norm(c_roof - c_wall) < 12.0:  # no usable contrast
+    if np.linalg.norm(c_roof - c_wall) < ROOF_MIN_CONTRAST_SRGB:
         return None
     px = img[rows, cols]
     is_roof = np.linalg.norm(px - c_roof, axis=1) < np.linalg.norm(px - c_wall, axis=1)

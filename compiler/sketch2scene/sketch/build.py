@@ -28,7 +28,7 @@ from .files import Sketch
 from .fidelity import bundle_masks, drawing_fidelity, fidelity_picture, layout_fidelity
 from .legend import paint_masks
 from .warp import GroundLayout, warp_to_ground
-from .world import WATER_LEVEL_M, SketchWorld, build_relief, build_world, refine_heights, relief_pass_step
+from .world import SketchWorld, build_relief, build_world, refine_heights, relief_pass_step
 
 # The direct route renders its concept image for the previews only: the contact
 # sheet shows it 384 px high, so a side of 1024 px keeps it sharp there.
@@ -59,18 +59,18 @@ def sketch_world(sketch: Sketch, opts: SketchOptions, on_stage: Callable[[str], 
     stage("layout")
     passes = opts.iso_warp_passes if opts.view == "iso" else 0
     if not passes:
-        layout = warp_to_ground(sketch, opts, water_level_m=WATER_LEVEL_M if opts.view == "iso" else None)
+        layout = warp_to_ground(sketch, opts, water_level_m=opts.water_level_m if opts.view == "iso" else None)
     else:  # the passes before the last on every k-th vertex: the same layout there
         k = relief_pass_step(opts.grid_resolution)
         coarse = replace(opts, grid_resolution=(opts.grid_resolution - 1) // k + 1)
-        layout = warp_to_ground(sketch, coarse, water_level_m=WATER_LEVEL_M)
+        layout = warp_to_ground(sketch, coarse, water_level_m=opts.water_level_m)
         for n in range(passes):
             stage("relief")
             heights = build_relief(layout, opts, k)
             stage("layout")
             last = n == passes - 1
             layout = warp_to_ground(sketch, opts if last else coarse, refine_heights(heights, k) if last else heights,
-                                    WATER_LEVEL_M)
+                                    opts.water_level_m)
     stage("world")
     return layout, build_world(layout, opts)
 

@@ -27,7 +27,6 @@ from ..world.model import CLASSES, World, WorldObject, WorldOptions, fbm_smooth
 from .legend import ROLE_BRIDGE, ROLE_GROUND, ROLE_PREFAB, ROLE_ROAD, ROLE_TREE, ROLE_WATER, category_role
 from .warp import GroundLayout
 
-WATER_LEVEL_M = 2.0
 
 
 def prompt_words(prompt: str) -> list[str]:
@@ -247,7 +246,8 @@ def _rasterize_rects(lots: list[_Lot], xx: np.ndarray, zz: np.ndarray, grow_m: f
     return out
 
 
-def _route_roads(lots: list[_Lot], water: np.ndarray, slope: np.ndarray, blocked: np.ndarray, layout: GroundLayout) -> list[np.ndarray]:
+def _route_roads(lots: list[_Lot], water: np.ndarray, slope: np.ndarray, blocked: np.ndarray, layout: GroundLayout,
+                 opts: SketchOptions) -> list[np.ndarray]:
     """Paths (K, 2) of (row, col) that join every lot into one network (Prim's
     order: each next-nearest lot is routed to the nearest point of the network so
     far), on a cost grid where steep ground and water are dear and buildings
@@ -256,8 +256,8 @@ def _route_roads(lots: list[_Lot], water: np.ndarray, slope: np.ndarray, blocked
 
     g = water.shape[0]
     step = 2 if g > 300 else 1  # route on a coarser grid: roads are meters wide
-    cost = 1.0 + 8.0 * np.clip(slope, 0, 2) ** 2 + 25.0 * water
-    cost = np.where(blocked, 1e4, cost)[::step, ::step]
+    cost = 1.0 + opts.road_slope_cost * np.clip(slope, 0, 2) ** 2 + opts.road_water_cost * water
+    cost = np.where(blocked, opts.road_lot_cost, cost)[::step, ::step]
     gc = cost.shape[0]
 
     def to_rc(p) -> tuple[int, int]:
@@ -269,7 +269,7 @@ def _route_roads(lots: list[_Lot], water: np.ndarray, slope: np.ndarray, blocked
         c = np.array(lot.center)
         d = toward - c
         d = d / max(float(np.linalg.norm(d)), 1e-9)
-        return c + d * (0.5 * math.hypot(lot.length_m, lot.width_m) + 3.0)
+        return c + d * (0.5 * math.hypot(lot.length_m, lot.width_m) + opts.road_door_m)
 
     centers = np.array([lot.center for lot in lots])
     first = int(np.argmin(np.linalg.norm(centers - centers.mean(axis=0), axis=1)))
@@ -322,7 +322,7 @@ class _Grid:
         self.min_cells = max(1, int(round(self.opts.min_blob_m2 / (self.cell * self.cell))))
 
 
-def _beyond_view_source(layout: GroundLayout) -> tuple[np.ndarray, np.ndarray] | None:
+def _beyond_view_source(layout: GroundLayout, water_level_m: float) -> tuple[np.ndarray, np.ndarray] | None:
     """(rows, cols) int (G, G): for each grid cell, the covered cell whose value it
     takes (itself where the sketch covers it); None when it covers everything. A
     cell beyond the drawing takes the drawing's edge pixel it faces: its picture
@@ -341,7 +341,7 @@ def _beyond_view_source(layout: GroundLayout) -> tuple[np.ndarray, np.ndarray] |
         c = np.clip(np.arange(g), cols.min(), cols.max())
         rr, cc = np.repeat(r[:, None], g, axis=1), np.repeat(c[None, :], g, axis=0)
     else:
-        c, r, _ = cam.project(np.stack([xx, np.full_like(xx, WATER_LEVEL_M), zz], axis=-1))
+        c, r, _ = cam.project(np.stack([xx, np.full_like(xx, water_level_m), zz], axis=-1))
         dc = np.clip(c, 0, cam.width_px - 1) - c
         dr = np.clip(r, 0, cam.height_px - 1) - r
         # One column is s along r; one row down on level ground is s / sin(e) toward the camera.
@@ -389,7 +389,7 @@ def _continue_beyond_view(grid: _Grid, *masks: np.ndarray) -> list[np.ndarray]:
     that stops inside the drawing stays where it stops."""
     if not any(m.any() for m in masks):
         return list(masks)
-    source = _beyond_view_source(grid.layout)
+    source = _beyond_view_source(grid.layout, grid.opts.water_level_m)
     if source is None:
         return list(masks)
     rr, cc = source
@@ -447,12 +447,14 @@ def _relief(grid: _Grid, water: np.ndarray, style: StylePreset, rng: np.random.G
     # Banks widen with the size's relief: their slope stays the reference size's.
     bank_width_m = opts.bank_width_m * range_m / style.relief_m
     if not water.any():
-        return WATER_LEVEL_M + opts.shore_rise_m + relief, np.full(grid.shape, np.inf)
+        return opts.water_level_m + opts.shore_rise_m + relief, np.full(grid.shape, np.inf)
     d_out = ndimage.distance_transform_edt(~water) * grid.cell
     d_in = ndimage.distance_transform_edt(water) * grid.cell
     bank = _smoothstep(d_out / bank_width_m)
-    heights = WATER_LEVEL_M + opts.shore_rise_m + relief * bank + 1.5 * _smoothstep(d_out / 12.0)
-    bed = WATER_LEVEL_M - 0.4 - (opts.water_depth_m - 0.4) * _smoothstep(d_in / 8.0)
+    heights = (opts.water_level_m + opts.shore_rise_m + relief * bank
+               + opts.bank_rise_m * _smoothstep(d_out / opts.bank_rise_width_m))
+    bed = (opts.water_level_m - opts.bed_shelf_m
+           - (opts.water_depth_m - opts.bed_shelf_m) * _smoothstep(d_in / opts.bed_slope_width_m))
     return np.where(water, bed, heights), d_out
 
 
@@ -472,7 +474,8 @@ def _lots(roles, water: np.ndarray, grid: _Grid) -> list[_Lot]:
 def _invent_roads(lots: list[_Lot], water: np.ndarray, heights: np.ndarray, grid: _Grid) -> tuple[np.ndarray, np.ndarray]:
     """(road, bridge) masks of a network joining every lot; bridge where it crosses water."""
     gz, gx = np.gradient(heights, grid.cell)
-    paths = _route_roads(lots, water, np.hypot(gx, gz), _rasterize_rects(lots, grid.xx, grid.zz, 1.0), grid.layout)
+    paths = _route_roads(lots, water, np.hypot(gx, gz), _rasterize_rects(lots, grid.xx, grid.zz, 1.0), grid.layout,
+                         grid.opts)
     centerline = np.zeros(grid.shape, bool)
     for p in paths:
         centerline[p[:, 0], p[:, 1]] = True
@@ -482,31 +485,34 @@ def _invent_roads(lots: list[_Lot], water: np.ndarray, heights: np.ndarray, grid
 
 
 def _level_roads(heights: np.ndarray, road: np.ndarray, water: np.ndarray, grid: _Grid) -> np.ndarray:
-    """Roads level across and smooth along (Gaussian profile, 4 m), blended into the
-    verges, never below the water."""
+    """Roads level across and smooth along (a Gaussian profile of sigma
+    opts.road_profile_sigma_m), blended into the verges over opts.road_blend_m,
+    never below the water."""
     if not road.any():
         return heights
-    sigma = 4.0 / grid.cell
+    sigma = grid.opts.road_profile_sigma_m / grid.cell
     wsum = ndimage.gaussian_filter(road.astype(np.float64), sigma)
     profile = ndimage.gaussian_filter(np.where(road, heights, 0.0), sigma) / np.maximum(wsum, 1e-9)
     d_road, near = ndimage.distance_transform_edt(~road, return_indices=True)
-    blend = 1.0 - _smoothstep(d_road * grid.cell / 4.0)
-    floor = WATER_LEVEL_M + grid.opts.shore_rise_m
+    blend = 1.0 - _smoothstep(d_road * grid.cell / grid.opts.road_blend_m)
+    floor = grid.opts.water_level_m + grid.opts.shore_rise_m
     return np.where(water, heights, heights * (1 - blend) + np.maximum(profile[near[0], near[1]], floor) * blend)
 
 
 def _level_lots(heights: np.ndarray, lots: list[_Lot], water: np.ndarray, grid: _Grid) -> np.ndarray:
-    """Each lot a level platform at its median ground height, blended over 4 m."""
+    """Each lot a level platform at its median ground height, blended over
+    opts.lot_blend_m."""
     heights = heights.copy()
+    blend_m = grid.opts.lot_blend_m
     for lot in lots:
-        # The blend is exactly 0 beyond 4 m of the footprint: work on its window.
-        win = _lot_window(lot, grid.xx, grid.zz, 0.5 * math.hypot(lot.length_m + 2.0, lot.width_m + 2.0) + 4.0 + grid.cell)
+        # The blend is exactly 0 beyond blend_m of the footprint: work on its window.
+        win = _lot_window(lot, grid.xx, grid.zz, 0.5 * math.hypot(lot.length_m + 2.0, lot.width_m + 2.0) + blend_m + grid.cell)
         foot = _rasterize_rects([lot], grid.xx[win], grid.zz[win], 1.0)
         if not foot.any():
             continue
         h = heights[win]
         base = float(np.median(h[foot]))
-        blend = 1.0 - _smoothstep(ndimage.distance_transform_edt(~foot) * grid.cell / 4.0)
+        blend = 1.0 - _smoothstep(ndimage.distance_transform_edt(~foot) * grid.cell / blend_m)
         heights[win] = np.where(water[win], h, h * (1 - blend) + base * blend)
     return heights
 
@@ -545,7 +551,7 @@ def _bridges(bridge: np.ndarray, water: np.ndarray, grid: _Grid) -> list[WorldOb
             ang, length, width = ang + math.pi / 2, width, length
         length, width = max(length + 4.0, width + 1.0), max(width, 4.0)
         corners = _Lot("bridge", (cx, cz), ang, length, width).corners()
-        out.append(WorldObject(0, "bridge", (cx, WATER_LEVEL_M + grid.opts.bridge_clearance_m, cz), corners, 0.8, -ang,
+        out.append(WorldObject(0, "bridge", (cx, grid.opts.water_level_m + grid.opts.bridge_clearance_m, cz), corners, 0.8, -ang,
                                (length, width), (0.55, 0.4, 0.28), shape="deck"))
     return out
 
@@ -703,7 +709,7 @@ def build_world(layout: GroundLayout, opts: SketchOptions) -> SketchWorld:
 
     view = WorldOptions(size_px=opts.render_px, elevation_deg=opts.elevation_deg, azimuth_deg=opts.azimuth_deg,
                         terrain_size_m=layout.size_m, relief_m=float(np.ptp(heights)), seed=opts.seed)
-    world = World(view, layout.x0_m, layout.z0_m, heights, labels, WATER_LEVEL_M if water.any() else None, objects)
+    world = World(view, layout.x0_m, layout.z0_m, heights, labels, opts.water_level_m if water.any() else None, objects)
     counts = {"buildings": len(lots), "bridges": sum(o.category == "bridge" for o in objects),
               "trees": len(trees)}
     # What the sketch asks for, as read: a road drawn across water is a bridge over it.
