@@ -19,9 +19,30 @@ from pathlib import Path
 
 import numpy as np
 
-from sketch2scene.synth.messy import STYLES, TARGETS, draw_messy, meets, score_world
+from sketch2scene.synth.messy import CATEGORIES, STYLES, TARGETS, draw_messy, meets, score_world
 
 KEYS = ("water_iou", "road_iou", "building_recall", "building_precision", "extra_bridges", "forest_cover")
+
+
+def score_reading(path: str, truth, view: str, grid: int, seed: int) -> dict:
+    """Read the sketch file and build its world as `sketch2scene sketch` does (no
+    render, no compile), then score that world against the truth; `*_ceiling`: the
+    same for the world built from the truth itself (a perfect reading), what the
+    builder and the grid allow."""
+    from sketch2scene.defaults import SketchOptions
+    from sketch2scene.sketch.build import sketch_world
+    from sketch2scene.sketch.files import Sketch, load_sketch
+
+    opts = SketchOptions(view=view, grid_resolution=grid, seed=seed, deskew="page_quad" in truth.notes)
+    sketch = load_sketch(Path(path), opts)
+    _, built = sketch_world(sketch, opts)
+    out = score_world(built.world, truth, view, sketch.shape, [w.code for w in sketch.warnings + built.warnings])
+    page = truth if sketch.shape == truth.masks["water"].shape else truth.resized(sketch.shape)
+    _, perfect = sketch_world(Sketch(str(path), list(CATEGORIES), page.stacked(), ""), opts)
+    best = score_world(perfect.world, truth, view, sketch.shape)
+    for key in ("water_iou", "road_iou", "forest_cover", "tree_iou"):
+        out[f"{key}_ceiling"] = best[key]
+    return out
 
 
 def score_bundle(path: str, truth, grid: int, seed: int) -> dict:
@@ -31,12 +52,11 @@ def score_bundle(path: str, truth, grid: int, seed: int) -> dict:
     from sketch2scene.sketch.fidelity import bundle_masks
     from sketch2scene.sketch.files import Sketch, load_sketch
     from sketch2scene.sketch.warp import warp_to_ground
-    from sketch2scene.synth.messy import CATEGORIES, _resized
 
     opts = SketchOptions(view="top", grid_resolution=grid, seed=seed, deskew="page_quad" in truth.notes)
     sketch = load_sketch(Path(path), opts)
     if sketch.shape != truth.masks["water"].shape:  # a deskewed photo: the page at the size it was read
-        truth = _resized(truth, sketch.shape)
+        truth = truth.resized(sketch.shape)
     result = compile_sketch(sketch, opts)
     got = bundle_masks(result.compile.bundle, result.layout)
     names = list(CATEGORIES)
@@ -75,7 +95,7 @@ def main(argv=None) -> int:
             paths = {seed: truths[seed].save(Path(tmp) / f"{style}-{seed}") for seed in args.seeds}
             for view in args.views:
                 t0 = time.perf_counter()
-                scores = [score_world(paths[s], truths[s], view, args.grid, seed=s) for s in args.seeds]
+                scores = [score_reading(paths[s], truths[s], view, args.grid, seed=s) for s in args.seeds]
                 dt = (time.perf_counter() - t0) / len(scores)
                 ok = [meets(s) for s in scores]
                 worst = {k: (max if k == "extra_bridges" else min)(s[k] for s in scores) for k in KEYS}

@@ -1,8 +1,12 @@
 """The package's import graph, read from the source (every import, those inside
 functions too): every import names a module that exists, no cycle between the
-packages, and the export layer reads the bundle model, never the stages that
-build it."""
+packages, the export layer reads the bundle model, never the stages that build
+it, and the oracle (synth/, with the world/ it renders) shares no code with the
+stages it checks."""
 import ast
+import os
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -10,6 +14,9 @@ import pytest
 SRC = Path(__file__).parents[1] / "compiler" / "sketch2scene"
 # What the exporters may import of the package besides their own modules.
 EXPORT_READS = {"assets", "bundle", "errors", "frame", "geometry", "defaults", "jsonio", "progress"}
+# What the oracle may import of the package: the world model and renderer, the bundle
+# model it scores, the input formats' defaults (the sketch legend's colors).
+ORACLE_READS = {"world": set(), "synth": {"world", "bundle", "defaults"}}
 
 
 def _unit(module: str) -> str:
@@ -110,6 +117,27 @@ def test_no_cycle_between_packages():
 @pytest.mark.parametrize("layer", ["export"])
 def test_exporters_read_only_the_bundle_model(layer):
     assert import_graph()[layer] <= EXPORT_READS, import_graph()[layer] - EXPORT_READS
+
+
+@pytest.mark.parametrize("layer", sorted(ORACLE_READS))
+def test_the_oracle_imports_none_of_the_stages_it_checks(layer):
+    assert import_graph().get(layer, set()) <= ORACLE_READS[layer], import_graph()[layer] - ORACLE_READS[layer]
+
+
+def test_loading_the_oracle_loads_none_of_the_stages():
+    """Every module of synth/ and world/ imported in a fresh interpreter: of the
+    package only they, the bundle model and defaults are loaded (the package's
+    own __init__ loads jit)."""
+    names = [f"sketch2scene.{p.parent.name}.{p.stem}" for layer in ORACLE_READS
+             for p in sorted((SRC / layer).glob("*.py")) if p.stem != "__init__"]
+    code = ("import importlib, sys\n"
+            f"for name in {names!r}: importlib.import_module(name)\n"
+            "print(' '.join(sorted(m for m in sys.modules if m.startswith('sketch2scene'))))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
+                         env={**os.environ, "PYTHONPATH": str(SRC.parent)}).stdout.split()
+    allowed = {"sketch2scene", "sketch2scene.jit", "sketch2scene.defaults", "sketch2scene.bundle", "sketch2scene.bundle.model"}
+    assert set(names) <= set(out)
+    assert {m for m in out if m not in allowed and m.split(".")[1] not in ORACLE_READS} == set()
 
 
 def test_no_package_imports_another_packages_private_names():

@@ -2,12 +2,14 @@
 issue's targets, and the reader's single rules: paper and light, hue matching,
 unmatched colors, outlines, thin lines, rulings, legend boxes, drawing fidelity."""
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
 from PIL import Image, ImageDraw
 
-from sketch2scene.defaults import SKETCH_DEFAULT_LEGEND
+from sketch2scene.defaults import SKETCH_DEFAULT_LEGEND, SketchOptions
+from sketch2scene.sketch.build import sketch_world
 from sketch2scene.sketch.fidelity import drawing_fidelity
 from sketch2scene.sketch.files import load_sketch
 from sketch2scene.sketch.legend import default_legend
@@ -21,6 +23,15 @@ SIDE = 384
 READABLE = [s for s in STYLES if s != "purple_pond"]
 
 
+def read_and_score(path, truth, view, legend_path=None) -> dict:
+    """Read the sketch file and build its world as `sketch2scene sketch` does (193
+    grid), then score that world against the truth (synth.messy.score_world)."""
+    opts = SketchOptions(view=view, grid_resolution=193, deskew="page_quad" in truth.notes)
+    sketch = load_sketch(Path(path), opts, legend_path)
+    _, built = sketch_world(sketch, opts)
+    return score_world(built.world, truth, view, sketch.shape, [w.code for w in sketch.warnings + built.warnings])
+
+
 def _size(style):
     return (SIDE, SIDE * 3 // 4) if style == "light_marker" else (SIDE, SIDE)
 
@@ -28,7 +39,7 @@ def _size(style):
 @pytest.mark.parametrize("style", READABLE)
 def test_messy_sketch_meets_the_targets_top_view(tmp_path, style):
     truth = draw_messy(style, SEED, _size(style))
-    score = score_world(truth.save(tmp_path / style), truth, "top", grid_resolution=193, ceiling=False)
+    score = read_and_score(truth.save(tmp_path / style), truth, "top")
     assert all(meets(score).values()), (meets(score), score)
     assert "S2S-W120" not in score["warnings"], score["warnings"]
 
@@ -37,8 +48,8 @@ def test_messy_sketch_meets_the_targets_top_view(tmp_path, style):
 def test_iso_view_agrees_with_top(tmp_path, style):
     truth = draw_messy(style, SEED, _size(style))
     path = truth.save(tmp_path / style)
-    top = score_world(path, truth, "top", grid_resolution=193, ceiling=False)
-    iso = score_world(path, truth, "iso", grid_resolution=193, ceiling=False)
+    top = read_and_score(path, truth, "top")
+    iso = read_and_score(path, truth, "iso")
     assert abs(iso["water_iou"] - top["water_iou"]) <= 0.05, (top, iso)
     assert iso["water_iou"] >= 0.85 and iso["extra_bridges"] == 0
     assert iso["building_recall"] >= 0.9 and iso["building_precision"] >= 0.9, iso
@@ -69,7 +80,7 @@ def test_unknown_color_warns_with_its_share_and_a_legend_fixes_it(tmp_path):
         {"name": "water", "colors": [sketch.reading["unmatched"][0]["hex"]]},
         *({"name": n, "colors": ["#%02x%02x%02x" % c]} for n, c in SKETCH_DEFAULT_LEGEND.items() if n != "water")]}
     (tmp_path / "legend.json").write_text(json.dumps(legend))
-    score = score_world(path, truth, "top", grid_resolution=193, legend_path=tmp_path / "legend.json", ceiling=False)
+    score = read_and_score(path, truth, "top", tmp_path / "legend.json")
     assert score["water_iou"] >= 0.85 and "S2S-W120" not in score["warnings"], score
 
 

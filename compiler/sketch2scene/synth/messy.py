@@ -18,6 +18,9 @@ import numpy as np
 from PIL import Image, ImageDraw, ImageFilter, ImageFont
 from scipy import ndimage
 
+from ..world.model import CLASSES, World
+from ..world.render import camera_vectors
+
 CATEGORIES = ("water", "road", "bridge", "building", "tree")
 
 # style -> what it changes. Sizes are (width, height) px.
@@ -72,6 +75,20 @@ class MessySketch:
     bridges: int
     jpeg: bytes | None = None
     notes: dict = field(default_factory=dict)
+
+    def resized(self, shape: tuple[int, int]) -> "MessySketch":
+        """The truth of the same drawing read at (height, width) px: masks resized
+        (nearest), building rectangles scaled; no picture."""
+        h0, w0 = self.masks["water"].shape
+        h, w = shape
+        masks = {k: np.asarray(Image.fromarray(m).resize((w, h), Image.Resampling.NEAREST)) for k, m in self.masks.items()}
+        sx, sy = w / w0, h / h0
+        boxes = [(x0 * sx, y0 * sy, x1 * sx, y1 * sy) for x0, y0, x1, y1 in self.buildings]
+        return MessySketch(self.style, np.zeros((h, w, 3), np.uint8), masks, boxes, self.bridges, None, dict(self.notes))
+
+    def stacked(self, categories=CATEGORIES) -> np.ndarray:
+        """bool (C, H, W): the truth masks in the order of categories (a perfect reading)."""
+        return np.stack([self.masks[c] for c in categories])
 
     def save(self, path) -> str:
         """Write the sketch as its style stores it; returns the path written (.jpg or .png)."""
@@ -397,118 +414,140 @@ TARGETS = {"water_iou": 0.85, "road_iou": 0.7, "building_recall": 0.9, "building
            "extra_bridges": 0, "forest_cover": 0.6}
 
 
-def score_world(path, truth: MessySketch, view: str = "top", grid_resolution: int = 257, seed: int = 0,
-                legend_path=None, ceiling: bool = True, deskew: bool | None = None) -> dict:
-    """Read the sketch file, build its world (no render, no compile) and compare it with
-    the truth on the world grid: water and road IoU, building recall and precision
-    (a truth house is found when a built footprint covers half of it; a footprint is
-    right when half of it lies on a truth house), bridges built beyond the drawn
-    ones, forest cover (share of the drawn wood under tree crowns) and tree IoU.
-    With ceiling, the same for the world built from the truth itself (a perfect
-    reading): `*_ceiling`, what the builder and the grid allow."""
-    from pathlib import Path
+def score_world(world: World, truth: MessySketch, view: str, page_hw: tuple[int, int], warnings=()) -> dict:
+    """A world built from a reading of truth's sketch, against the truth laid on
+    the world's grid (the oracle's own projection, written out from docs/sketch.md).
 
-    from ..defaults import SketchOptions
-    from ..sketch.files import Sketch, load_sketch
+    Parameters
+    ----------
+    world : World
+        What the compiler built from the sketch: heights (G, G) m, labels, objects;
+        its options give the terrain's side and the iso view's azimuth and elevation.
+    truth : MessySketch
+        The drawing's truth, in page pixels.
+    view : {"top", "iso"}
+        How the sketch was read: a north-up map, or a picture taken with the
+        isometric camera whose ground footprint fills 90% of the terrain square.
+    page_hw : (int, int)
+        The page's size as it was read (a deskewed photo: after deskewing); the truth
+        is resized to it.
+    warnings : iterable of str
+        Codes the reading and the build reported, copied into the score.
 
-    if deskew is None:
-        deskew = "page_quad" in truth.notes
-    opts = SketchOptions(view=view, grid_resolution=grid_resolution, seed=seed, deskew=deskew)
-    sketch = load_sketch(Path(path), opts, legend_path)
-    names = list(CATEGORIES)
-    truth_masks = np.stack([truth.masks[c] for c in names])
-    if sketch.shape != truth_masks.shape[1:]:  # a deskewed photo: the page at the size it was read
-        truth = _resized(truth, sketch.shape)
-        truth_masks = np.stack([truth.masks[c] for c in names])
-    truth_sketch = Sketch(str(path), names, truth_masks, "")
-    out = _score(_build(sketch, opts), truth_sketch, truth, opts)
-    out["warnings"] = sorted({w.code for w in sketch.warnings} | set(out["warnings"]))
-    if ceiling:
-        perfect = _score(_build(truth_sketch, opts), truth_sketch, truth, opts)
-        for key in ("water_iou", "road_iou", "forest_cover", "tree_iou"):
-            out[f"{key}_ceiling"] = perfect[key]
-    return out
+    Returns
+    -------
+    dict
+        water_iou and road_iou (the bridge deck is no road; both on the ground the
+        page covers), building_recall (a truth
+        house is found when built footprints cover half of it) and
+        building_precision (a footprint is right when half of it lies on a truth
+        house), buildings, buildings_truth, bridges, extra_bridges (beyond the drawn
+        ones), forest_cover (share of the drawn wood under tree crowns), tree_iou (covered ground),
+        warnings (sorted codes).
+    """
+    if tuple(page_hw) != truth.masks["water"].shape:
+        truth = truth.resized(page_hw)
+    g = world.heights_m.shape[0]
+    iso = view == "iso"
+    level = world.water_level_m if iso else None
+    rows, cols, seen = _page_pixels(world, view, page_hw, world.heights_m if iso else None, level)
+    if level is not None:  # water is drawn at its level, whatever the ground under it
+        w_rows, w_cols, w_seen = _page_pixels(world, view, page_hw, np.full((g, g), level), None)
+    else:
+        w_rows, w_cols, w_seen = rows, cols, seen
 
+    def on_ground(mask, water_mask=False):
+        r, c, ok = (w_rows, w_cols, w_seen) if water_mask else (rows, cols, seen)
+        out = np.zeros((g, g), bool)
+        out[ok] = mask[r[ok], c[ok]]
+        return out
 
-def _resized(truth: MessySketch, shape: tuple[int, int]) -> MessySketch:
-    h0, w0 = truth.masks["water"].shape
-    h, w = shape
-    masks = {k: np.asarray(Image.fromarray(m).resize((w, h), Image.Resampling.NEAREST)) for k, m in truth.masks.items()}
-    sx, sy = w / w0, h / h0
-    boxes = [(x0 * sx, y0 * sy, x1 * sx, y1 * sy) for x0, y0, x1, y1 in truth.buildings]
-    rgb = np.zeros((h, w, 3), np.uint8)
-    return MessySketch(truth.style, rgb, masks, boxes, truth.bridges, None, dict(truth.notes))
-
-
-def _build(sketch, opts):
-    """(world, layout, heights, level) the way `sketch2scene sketch` builds it."""
-    from ..sketch.build import sketch_world
-
-    layout, built = sketch_world(sketch, opts)
-    iso = opts.view == "iso"
-    heights, level = (built.world.heights_m, built.world.water_level_m) if iso else (None, None)
-    return built, layout, heights, level
-
-
-def _score(build, truth_sketch, truth: MessySketch, opts) -> dict:
-    from ..sketch.files import Sketch
-    from ..sketch.warp import warp_to_ground
-    from ..sketch.world import CLASSES
-
-    built, layout, heights, level = build
-    path = truth_sketch.path
-    t = warp_to_ground(truth_sketch, opts, heights, level)
-    world = built.world
+    t = {k: on_ground(m, k == "water") for k, m in truth.masks.items()}
     water = world.labels == CLASSES.index("water")
     road = world.labels == CLASSES.index("road")
-    t_water, t_road = t.mask("water"), t.mask("road") & ~t.mask("water") & ~t.mask("bridge")  # the deck is no road
-    xx, zz = layout.cell_centers()
-    foot = np.zeros(water.shape, np.int32)
-    crowns = np.zeros(water.shape, bool)
+    t_road = t["road"] & ~t["water"] & ~t["bridge"]
+    u = np.arange(g) * (world.options.terrain_size_m / (g - 1))
+    zz, xx = np.meshgrid(world.z0_m + u, world.x0_m + u, indexing="ij")
+    foot = np.zeros((g, g), np.int32)
+    crowns = np.zeros((g, g), bool)
     k = 0
     for obj in world.objects:
         if obj.shape == "box":
             k += 1
-            foot[_inside(obj.footprint_m, layout)] = k
+            foot[_inside(obj.footprint_m, world, g)] = k
         elif obj.shape == "tree":
             x, _, z = obj.position_m
             r = obj.size_m[0] / 2
             crowns |= (xx - x) ** 2 + (zz - z) ** 2 <= r * r
-    # Each truth house warped on its own (over relief, one house can land in pieces).
+    # Each truth house laid on the ground on its own (over relief, one house can land in pieces).
     h_px, w_px = truth.masks["water"].shape
-    house_masks = []
+    found = 0
     for x0, y0, x1, y1 in truth.buildings:
         one = np.zeros((h_px, w_px), bool)
         one[int(y0):int(np.ceil(y1)) + 1, int(x0):int(np.ceil(x1)) + 1] = True
-        house_masks.append(one & truth.masks["building"])
-    n_t = len(house_masks)
-    found = 0
-    if n_t:
-        houses = warp_to_ground(Sketch(str(path), ["building"] * n_t, np.stack(house_masks), ""), opts, heights, level)
-        found = sum(1 for j in range(n_t) if houses.masks[j].any() and (foot[houses.masks[j]] > 0).mean() >= 0.5)
-    t_house = t.mask("building")
-    right = sum(1 for j in range(1, k + 1) if (foot == j).any() and t_house[foot == j].mean() >= 0.5)
+        house = on_ground(one & truth.masks["building"])
+        found += bool(house.any() and (foot[house] > 0).mean() >= 0.5)
+    n_t = len(truth.buildings)
+    right = sum(1 for j in range(1, k + 1) if (foot == j).any() and t["building"][foot == j].mean() >= 0.5)
     bridges = sum(o.shape == "deck" for o in world.objects)
-    t_tree = t.mask("tree")
 
     def _iou(a, b):
-        u = (a | b).sum()
-        return float((a & b).sum() / u) if u else 1.0
+        union = (a | b).sum()
+        return float((a & b).sum() / union) if union else 1.0
 
-    return {"water_iou": _iou(water, t_water), "road_iou": _iou(road, t_road),
+    # Water, roads and woods beyond the page run on as the builder continues them: the
+    # truth knows nothing there, so they are scored on the ground the page covers.
+    return {"water_iou": _iou(water & seen, t["water"]), "road_iou": _iou(road & seen, t_road),
             "building_recall": found / max(n_t, 1), "building_precision": right / k if k else (1.0 if n_t == 0 else 0.0),
             "buildings": k, "buildings_truth": n_t, "bridges": bridges, "extra_bridges": max(0, bridges - truth.bridges),
-            "forest_cover": float(crowns[t_tree].mean()) if t_tree.any() else 1.0, "tree_iou": _iou(crowns, t_tree),
-            "warnings": sorted({w.code for w in built.warnings})}
+            "forest_cover": float(crowns[t["tree"]].mean()) if t["tree"].any() else 1.0, "tree_iou": _iou(crowns & seen, t["tree"]),
+            "warnings": sorted(set(warnings))}
 
 
-def _inside(poly, layout) -> np.ndarray:
-    """bool (G, G): grid cells inside a world (x, z) polygon."""
+def _page_pixels(world: World, view: str, page_hw: tuple[int, int], heights_m: np.ndarray | None,
+                 level_m: float | None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(rows, cols) int64 (G, G) of the page pixel each grid vertex of the world
+    shows, and where that pixel is on the page (bool (G, G)), by docs/sketch.md.
+
+    top: the page padded to a square is the terrain, north up, each vertex the pixel
+    its cell's center falls in. iso: the orthographic camera of scene format v1 at
+    the world's azimuth and elevation, centered on the origin, whose footprint on
+    y = 0 fills 90% of the terrain square; a vertex is seen at heights_m (None: 0),
+    raised to level_m where given (the water's surface hides the ground below it)."""
+    g = world.heights_m.shape[0]
+    h, w = page_hw
+    if view == "top":
+        side = max(h, w)
+        idx = np.minimum(((np.arange(g) + 0.5) * side / g).astype(int), side - 1)
+        rows = np.broadcast_to((side - 1 - idx)[:, None] - (side - h) // 2, (g, g))
+        cols = np.broadcast_to(idx[None, :] - (side - w) // 2, (g, g))
+    else:
+        o = world.options
+        a, e = math.radians(o.azimuth_deg), math.radians(o.elevation_deg)
+        per_s = max(w * abs(math.cos(a)) + h * abs(math.sin(a)) / math.sin(e),
+                    w * abs(math.sin(a)) + h * abs(math.cos(a)) / math.sin(e))
+        s = 0.9 * o.terrain_size_m / per_s
+        _, right, up = camera_vectors(a, e)
+        u = world.x0_m + np.arange(g) * o.terrain_size_m / (g - 1)
+        zz, xx = np.meshgrid(u, u, indexing="ij")
+        yy = np.zeros_like(xx) if heights_m is None else np.asarray(heights_m, np.float64)
+        if level_m is not None:
+            yy = np.maximum(yy, level_m)
+        p = np.stack([xx, yy, zz], axis=-1)
+        cols = np.rint(p @ right / s + w / 2 - 0.5).astype(np.int64)
+        rows = np.rint(h / 2 - 0.5 - p @ up / s).astype(np.int64)
+    seen = (rows >= 0) & (rows < h) & (cols >= 0) & (cols < w)
+    return rows, cols, seen
+
+
+def _inside(poly, world: World, g: int) -> np.ndarray:
+    """bool (G, G): grid vertices of the world inside a world (x, z) polygon."""
     from skimage.draw import polygon
 
+    cell = world.options.terrain_size_m / (g - 1)
     p = np.asarray(poly, np.float64)
-    out = np.zeros((layout.resolution,) * 2, bool)
-    rr, cc = polygon((p[:, 1] - layout.z0_m) / layout.cell_m, (p[:, 0] - layout.x0_m) / layout.cell_m, out.shape)
+    out = np.zeros((g, g), bool)
+    rr, cc = polygon((p[:, 1] - world.z0_m) / cell, (p[:, 0] - world.x0_m) / cell, out.shape)
     out[rr, cc] = True
     return out
 
