@@ -47,3 +47,24 @@ def test_sketch_doc_lists_every_style_preset_and_relief_level():
         assert f"`{name}` ({mult:g}x" in doc, name
     for code in ("S2S-E180", "S2S-E181"):
         assert code in doc, code
+
+
+def _readme_layout() -> str:
+    """The README's "What is here" item on compiler/sketch2scene/."""
+    readme = (Path(__file__).parents[1] / "README.md").read_text("utf-8")
+    section = readme.split("## What is here", 1)[1].split("\n## ", 1)[0]
+    return section.split("- `schemas/`", 1)[0]
+
+
+def test_readme_layout_names_every_package_and_module():
+    """Each package folder and top-level module of compiler/sketch2scene/ is named
+    in the README's layout (`name/` or `name.py`), and each name there exists."""
+    src = Path(__file__).parents[1] / "compiler" / "sketch2scene"
+    layout = _readme_layout()
+    expected = {f"{p.name}/" for p in src.iterdir() if (p / "__init__.py").is_file()}
+    expected |= {p.name for p in src.glob("*.py") if p.name != "__init__.py"}
+    named = set(re.findall(r"`([a-z_]+/|[a-z_]+\.py)`", layout))
+    assert expected - named == set()
+    # A name the layout gives (`previews/`, `model.py`) is a folder or module somewhere in the package.
+    gone = {n for n in named if not any(p.name == n.rstrip("/") and p.is_dir() == n.endswith("/") for p in src.rglob("*"))}
+    assert gone == set()
