@@ -68,3 +68,25 @@ def test_readme_layout_names_every_package_and_module():
     # A name the layout gives (`previews/`, `model.py`) is a folder or module somewhere in the package.
     gone = {n for n in named if not any(p.name == n.rstrip("/") and p.is_dir() == n.endswith("/") for p in src.rglob("*"))}
     assert gone == set()
+
+
+# Packages whose public API is documented throughout (the others: their entry points).
+DOCUMENTED = ("geometry", "objects", "sketch", "synth", "terrain", "world")
+
+
+def test_every_public_function_and_class_of_the_documented_packages_has_a_docstring():
+    """Module-level functions and classes not named with a leading underscore, and
+    their public methods and properties (dunder methods aside)."""
+    import ast
+
+    src = Path(__file__).parents[1] / "compiler" / "sketch2scene"
+    missing = []
+    for package in DOCUMENTED:
+        for path in sorted((src / package).rglob("*.py")):
+            for node in ast.parse(path.read_text("utf-8")).body:
+                if not isinstance(node, (ast.FunctionDef, ast.ClassDef)) or node.name.startswith("_"):
+                    continue
+                members = [node] + [m for m in getattr(node, "body", []) if isinstance(node, ast.ClassDef)
+                                    and isinstance(m, ast.FunctionDef) and not m.name.startswith("_")]
+                missing += [f"{path.relative_to(src)}:{m.lineno} {m.name}" for m in members if not ast.get_docstring(m)]
+    assert missing == []

@@ -37,16 +37,19 @@ class OrthoCamera:
 
     @cached_property
     def forward(self) -> np.ndarray:
+        """f, unit (3,): the viewing direction."""
         a, e = self.azimuth_rad, self.elevation_rad
         return np.array([np.sin(a) * np.cos(e), -np.sin(e), np.cos(a) * np.cos(e)])
 
     @cached_property
     def right(self) -> np.ndarray:
+        """r, unit (3,), horizontal: the image's +column direction."""
         a = self.azimuth_rad
         return np.array([np.cos(a), 0.0, -np.sin(a)])
 
     @cached_property
     def up(self) -> np.ndarray:
+        """u, unit (3,): the image's up (-row) direction."""
         a, e = self.azimuth_rad, self.elevation_rad
         return np.array([np.sin(a) * np.sin(e), np.cos(e), np.cos(a) * np.sin(e)])
 

@@ -33,6 +33,9 @@ from ..terrain.kernels import ground_at
 
 @dataclass
 class BoxEstimate:
+    """A building's fitted box: footprint center, yaw and sides, height and base
+    height (meters, radians, Unity frame), and how well its silhouette covers the mask."""
+
     center_m: tuple[float, float]  # x, z
     yaw_rad: float  # Unity yaw about +Y: local x -> (cos, -sin) in (x, z)
     width_m: float  # along local x
@@ -42,11 +45,15 @@ class BoxEstimate:
     iou: float  # fitted silhouette vs mask (visible part)
 
     def corners(self) -> list[tuple[float, float]]:
+        """Footprint corners [x, z] in meters, counter-clockwise seen from above."""
         return box_corners(self.center_m[0], self.center_m[1], self.yaw_rad, self.width_m, self.depth_m)
 
 
 @dataclass
 class TreeEstimate:
+    """A tree read from its mask: the foot (x, y, z) on the ground, height and crown
+    width (meters), and where in the image its foot was taken from."""
+
     base_m: tuple[float, float, float]
     height_m: float
     crown_width_m: float

@@ -41,6 +41,11 @@ if TYPE_CHECKING:  # the pipeline imports the whole compiler; load it only when 
 
 @dataclass
 class SketchResult:
+    """What compile_sketch gives: the bundle model (compile.bundle), the ground
+    layout and the world it was built from, the concept image of that world, the
+    layout fidelity per role ({role: {"iou": float, ...}}), warnings and seconds per
+    stage."""
+
     compile: CompileResult
     layout: GroundLayout
     world: SketchWorld

@@ -55,6 +55,7 @@ def bundle_masks(bundle: Bundle, layout: GroundLayout) -> dict[str, np.ndarray]:
 
 
 def iou(a: np.ndarray, b: np.ndarray) -> float | None:
+    """Intersection over union of two bool masks of one shape; None when both are empty."""
     union = int((a | b).sum())
     return None if union == 0 else float((a & b).sum() / union)
 

@@ -35,9 +35,11 @@ class Sketch:
 
     @property
     def shape(self) -> tuple[int, int]:
+        """(H, W) of the picture, pixels."""
         return self.masks.shape[1], self.masks.shape[2]
 
     def mask(self, category: str) -> np.ndarray:
+        """bool (H, W) of one category (ValueError if the sketch has none)."""
         return self.masks[self.categories.index(category)]
 
 
@@ -133,6 +135,7 @@ def load_sketch(path: Path, opts: SketchOptions | None = None, legend_path: Path
 
 
 def load_legend_or_default(legend_path: Path | None) -> Legend:
+    """The user's legend file (schemas/legend.schema.json), or the paper's colors without one."""
     from .legend import load_legend
 
     return load_legend(Path(legend_path)) if legend_path else default_legend()

@@ -25,6 +25,9 @@ ROLE_WATER, ROLE_ROAD, ROLE_BRIDGE, ROLE_PREFAB, ROLE_TREE, ROLE_GROUND = "water
 
 
 def category_role(category: str) -> str | None:
+    """What the world builder does with a category's strokes: ROLE_WATER, ROLE_ROAD,
+    ROLE_BRIDGE, ROLE_TREE, ROLE_PREFAB (by the category map's kind), ROLE_GROUND
+    (a terrain material), or None (not understood)."""
     if category in ("water", "river", "lake", "sea", "ocean"):
         return ROLE_WATER
     if category in ("road", "path", "street"):
@@ -43,12 +46,15 @@ def category_role(category: str) -> str | None:
 
 @dataclass(frozen=True)
 class Legend:
+    """Which stroke colors mean which category, and the paper's blank colors."""
+
     categories: tuple[str, ...]  # channel order
     colors_srgb: tuple[tuple[tuple[int, int, int], ...], ...]  # per category, one or more 0..255 colors
     blank_srgb: tuple[tuple[int, int, int], ...]
 
 
 def default_legend() -> Legend:
+    """The paper's color code (defaults.SKETCH_DEFAULT_LEGEND), white and black blank."""
     return Legend(tuple(SKETCH_DEFAULT_LEGEND), tuple((tuple(c),) for c in SKETCH_DEFAULT_LEGEND.values()),
                   tuple(tuple(c) for c in SKETCH_BLANK_COLORS))
 

@@ -21,6 +21,10 @@ from .files import Sketch
 
 @dataclass
 class GroundLayout:
+    """A sketch laid on the world grid: per category a bool (G, G) mask of the cells
+    it covers, which cells the sketch sees at all, the grid's origin and side
+    (meters) and, for an iso sketch, the camera it was drawn with."""
+
     categories: list[str]
     masks: np.ndarray  # bool (C, G, G), row 0 = south, column 0 = west
     seen: np.ndarray  # bool (G, G): ground the sketch covers
@@ -32,13 +36,16 @@ class GroundLayout:
 
     @property
     def resolution(self) -> int:
+        """G, grid vertices a side."""
         return self.masks.shape[1]
 
     @property
     def cell_m(self) -> float:
+        """Grid spacing, meters."""
         return self.size_m / (self.resolution - 1)
 
     def mask(self, category: str) -> np.ndarray:
+        """bool (G, G) of one category; all False for a category the sketch lacks."""
         if category not in self.categories:
             return np.zeros(self.masks.shape[1:], bool)
         return self.masks[self.categories.index(category)]

@@ -102,6 +102,10 @@ def relief_range_m(style: StylePreset, size_m: float, multiplier: float = 1.0) -
 
 @dataclass
 class SketchWorld:
+    """The world built from a sketch's ground layout, with what the build knows of
+    it: the style it used, the roles it was asked to hold, what it invented in blank
+    regions, object counts and warnings."""
+
     world: World
     style: StylePreset
     intent: dict[str, np.ndarray]  # role -> bool (G, G): what the world was asked to hold (for fidelity)
@@ -166,6 +170,7 @@ class _Lot:
     width_m: float
 
     def corners(self) -> list[tuple[float, float]]:
+        """The lot's four (x, z) corners, meters, counter-clockwise from (-length, -width)."""
         ax = np.array([math.cos(self.angle_rad), math.sin(self.angle_rad)])
         pe = np.array([-ax[1], ax[0]])
         c = np.array(self.center)

@@ -48,6 +48,8 @@ def inside_outline(outline_m, xs: np.ndarray, zs: np.ndarray) -> np.ndarray:
 
 
 def load_truth(scene_dir: Path) -> dict:
+    """A scene folder's ground truth: truth.json's document with "heights" (float
+    (G, G) m, row 0 = south) and "labels" (uint8 (G, G), indices into its "classes")."""
     gt = Path(scene_dir) / "ground_truth"
     truth = json.loads((gt / "truth.json").read_text())
     truth["heights"] = np.load(gt / "heightmap.npy")

@@ -37,6 +37,7 @@ class MonocularOptions:
 
 
 def depth_range(depth_m: np.ndarray) -> tuple[float, float]:
+    """(nearest, farthest) finite depth of a depth image (H, W), meters."""
     finite = depth_m[np.isfinite(depth_m)]
     return float(finite.min()), float(finite.max())
 

@@ -505,5 +505,6 @@ def rugged_sweep_cases() -> list[dict]:
 
 
 def scene_prompt(opts: RuggedOptions) -> str:
+    """The scene.json prompt of a rugged world: its kind of water named."""
     water = {"sea": "a sea coast", "lake": "a mountain lake", "none": "no water"}[opts.water]
     return f"synthetic rugged mountain country with fault scarps, {water}, houses and trees"

@@ -93,6 +93,7 @@ def draw_sketch(kind: str = "river_village", size_px: int = 512, seed: int = 0, 
 
 
 def save_sketch(path, kind: str = "river_village", size_px: int = 512, seed: int = 0, rough: bool = False) -> None:
+    """Write draw_sketch(kind, size_px, seed, rough) as a PNG (or the format path's suffix names)."""
     Image.fromarray(draw_sketch(kind, size_px, seed, rough)).save(path)
 
 

@@ -18,23 +18,31 @@ SynthObject = WorldObject  # the name the generators use
 
 @dataclass
 class SynthOptions:
-    size_px: int = 512
-    elevation_deg: float = 35.264
-    azimuth_deg: float = 45.0
-    terrain_size_m: float = 200.0
-    relief_m: float = 30.0
-    grid_resolution: int = 513
-    depth_kind: str = "metric"  # or "affine"
+    """Options of the gentle generator (make_world) and its scene folder
+    (synth.render.synthesize): a valley with one lake, one road across, houses
+    and trees, seen by the isometric camera of scene format v1."""
+
+    size_px: int = 512  # width of the rendered image (the height follows the framed view)
+    elevation_deg: float = 35.264  # camera elevation below the horizon
+    azimuth_deg: float = 45.0  # camera heading about +Y, from +z toward +x
+    terrain_size_m: float = 200.0  # side of the square terrain
+    relief_m: float = 30.0  # height range of the hills before the lake is pressed in
+    grid_resolution: int = 513  # height samples a side
+    depth_kind: str = "metric"  # or "affine": depth stored as a * metric + b (truth keeps a, b)
     depth_format: str = "exr"  # "exr", "npy" or "png16"
-    n_buildings: int = 8
+    n_buildings: int = 8  # placed when free ground allows (fewer on a crowded map)
     n_trees: int = 40
-    rotated_buildings: bool = True
-    water: bool = True
-    road: bool = True
+    rotated_buildings: bool = True  # yaw uniform in [-45, 45) degrees; False: axis-aligned
+    water: bool = True  # a lake
+    road: bool = True  # a level road from the west border to the east one
     seed: int = 0
 
 
 def make_world(opts: SynthOptions) -> World:
+    """The gentle world of opts.seed: fBm hills (heights float64 (G, G) m, G =
+    opts.grid_resolution, row 0 = south), the largest basin below the 10% height
+    quantile as the one lake, a level road across, classes by slope, height and
+    shore, then buildings and trees on free grass or sand (no two overlap)."""
     rng = np.random.default_rng(opts.seed)
     g = opts.grid_resolution
     size = opts.terrain_size_m

@@ -54,6 +54,7 @@ class CueEstimate:
     note: str = ""  # what failed, when it did
 
     def as_dict(self) -> dict:
+        """The build report's record of the cue (JSON-ready, rounded)."""
         return {"cue": self.name, "scale": None if self.scale is None else round(float(self.scale), 9),
                 "rel_sigma": None if not np.isfinite(self.rel_sigma) else round(float(self.rel_sigma), 6),
                 "samples": int(self.samples),
@@ -63,6 +64,10 @@ class CueEstimate:
 
 @dataclass
 class Calibration:
+    """The affine map found for the scene's depth, D = scale * d + offset_m (for
+    disparity: D = scale / (p - shift) + offset_m), D in meters along the view, with
+    how it was found and its uncertainty."""
+
     scale: float  # a
     offset_m: float  # b
     method: str  # "metric", "given", or the cues used, joined by "+"
@@ -259,6 +264,10 @@ def _jackknife(estimates: np.ndarray) -> float:
 
 
 def edges_cue(camera: OrthoCamera, values: np.ndarray, valid: np.ndarray, opts: CalibrationOptions) -> CueEstimate:
+    """The `tile_edges` cue: the scale a that makes the lowest terrain pixel of each
+    column (valid: bool (H, W)) lie on the tile's two straight edges, from the depth
+    values (H, W) to calibrate, with a jackknife uncertainty; unmeasured (scale None)
+    with a note when too few columns end on an edge or the fit is not two edges."""
     cols, rows = edge_points(valid)
     if len(cols) < opts.min_edge_columns:
         return CueEstimate(CUE_EDGES, None, np.inf, len(cols), np.inf,

@@ -18,6 +18,7 @@ class TerrainGrid:
 
     @property
     def cell_m(self) -> float:
+        """Vertex spacing, meters (the larger side's when the terrain is not square)."""
         return max(self.size_x_m, self.size_z_m) / (self.resolution - 1)
 
     def vertex_xz(self) -> tuple[np.ndarray, np.ndarray]:

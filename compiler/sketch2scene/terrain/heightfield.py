@@ -43,6 +43,7 @@ class SliceSamples:
 
     @property
     def width_px(self) -> int:
+        """W, image columns."""
         return int(self.counts.shape[0])
 
 

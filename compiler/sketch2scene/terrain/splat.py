@@ -22,6 +22,8 @@ SPLAT_COARSE_SIGMA = 1.0
 
 @dataclass
 class SplatWeights:
+    """The splat of the terrain classes, before texture tiles are chosen."""
+
     splat: np.ndarray  # uint8 (A, A, L), row 0 = south, sums to 255 per texel
     categories: list[str]  # texture category of each layer
     layer_of_class: dict[str, int]
@@ -29,6 +31,9 @@ class SplatWeights:
 
 @dataclass
 class SplatResult:
+    """The finished splat: weights, the terrain layers with their chosen texture
+    tiles, and the tiles' image files by bundle path."""
+
     splat: np.ndarray  # uint8 (A, A, L), row 0 = south
     layers: list[TerrainLayer]
     blobs: dict[str, bytes]  # texture files by bundle path
@@ -53,6 +58,9 @@ def splat_weights(class_idx: np.ndarray, classes: list[str], grid: TerrainGrid, 
 
 @dataclass
 class LayerShares:
+    """Per texture layer, the share of its vertices in blocks of the vertex grid:
+    the coarse fields the splat is blended from (one pass, not per texel)."""
+
     fields: np.ndarray  # float32 (L, S, S): the share of each layer's vertices per k x k block
     block: int  # k, vertices per block side
     coarse_sigma: float  # the blend's Gaussian sigma, in blocks

@@ -45,6 +45,9 @@ class WorldOptions:
 
 @dataclass
 class WorldObject:
+    """One object of a world as an exact shape (meters, Unity frame: +Y up, yaw
+    about +Y); the renderer draws it and the truth lists it."""
+
     id: int
     category: str  # "building", "tree", "bridge", or a sketch's category name
     position_m: tuple[float, float, float]  # base center (a deck: its center at deck height)
@@ -63,6 +66,10 @@ class WorldObject:
 
 @dataclass
 class World:
+    """A square terrain of G x G height samples spanning options.terrain_size_m from
+    (x0_m, z0_m), its terrain classes, one water level (None: no water) and its
+    objects: what a generator or the sketch's builder makes and the renderer draws."""
+
     options: ViewOptions
     x0_m: float
     z0_m: float
@@ -74,6 +81,7 @@ class World:
 
     @property
     def cell_m(self) -> float:
+        """Spacing of the height samples, meters."""
         return self.options.terrain_size_m / (self.heights_m.shape[0] - 1)
 
     def height_at(self, x, z) -> np.ndarray:
@@ -92,17 +100,17 @@ class World:
         return self.labels[rows, cols]
 
 
+FBM_SIGMAS = (6.0, 14.0, 32.0, 70.0)  # octave i filters with sigma g / FBM_SIGMAS[i]
+
+
 def fbm(g: int, rng: np.random.Generator) -> np.ndarray:
-    """Fractal noise (G, G) in [0, 1]: four octaves of Gaussian-filtered white noise,
-    periodic at the borders."""
+    """Fractal noise float64 (G, G) in [0, 1]: four octaves of Gaussian-filtered
+    white noise (sigma g / FBM_SIGMAS[i] cells), periodic at the borders."""
     out = np.zeros((g, g))
-    for octave, sigma in enumerate((g / 6, g / 14, g / 32, g / 70)):
+    for sigma in (g / div for div in FBM_SIGMAS):
         out += ndimage.gaussian_filter(rng.standard_normal((g, g)), sigma, mode="wrap") * sigma ** 0.9
     out -= out.min()
     return out / max(out.max(), 1e-12)
-
-
-FBM_SIGMAS = (6.0, 14.0, 32.0, 70.0)  # octave i filters with sigma g / FBM_SIGMAS[i]
 
 
 def _periodic_gaussian_response(g: int, sigma: float) -> np.ndarray:
