@@ -70,23 +70,27 @@ def test_readme_layout_names_every_package_and_module():
     assert gone == set()
 
 
-# Packages whose public API is documented throughout (the others: their entry points).
-DOCUMENTED = ("geometry", "objects", "sketch", "synth", "terrain", "world")
-
-
-def test_every_public_function_and_class_of_the_documented_packages_has_a_docstring():
+def test_every_public_function_and_class_has_a_docstring():
     """Module-level functions and classes not named with a leading underscore, and
-    their public methods and properties (dunder methods aside)."""
+    their public methods and properties (dunder methods aside); a method that
+    overrides a documented one of a base class in its module has that one's."""
     import ast
 
     src = Path(__file__).parents[1] / "compiler" / "sketch2scene"
     missing = []
-    for package in DOCUMENTED:
-        for path in sorted((src / package).rglob("*.py")):
-            for node in ast.parse(path.read_text("utf-8")).body:
-                if not isinstance(node, (ast.FunctionDef, ast.ClassDef)) or node.name.startswith("_"):
-                    continue
-                members = [node] + [m for m in getattr(node, "body", []) if isinstance(node, ast.ClassDef)
-                                    and isinstance(m, ast.FunctionDef) and not m.name.startswith("_")]
-                missing += [f"{path.relative_to(src)}:{m.lineno} {m.name}" for m in members if not ast.get_docstring(m)]
+    for path in sorted(src.rglob("*.py")):
+        body = ast.parse(path.read_text("utf-8")).body
+        documented = {n.name: {m.name for m in n.body if isinstance(m, ast.FunctionDef) and ast.get_docstring(m)}
+                      for n in body if isinstance(n, ast.ClassDef)}
+        for node in body:
+            if not isinstance(node, (ast.FunctionDef, ast.ClassDef)) or node.name.startswith("_"):
+                continue
+            if not ast.get_docstring(node):
+                missing.append(f"{path.relative_to(src)}:{node.lineno} {node.name}")
+            if not isinstance(node, ast.ClassDef):
+                continue
+            inherited = set().union(*(documented.get(b.id, set()) for b in node.bases if isinstance(b, ast.Name)))
+            missing += [f"{path.relative_to(src)}:{m.lineno} {node.name}.{m.name}" for m in node.body
+                        if isinstance(m, ast.FunctionDef) and not m.name.startswith("_") and not ast.get_docstring(m)
+                        and m.name not in inherited]
     assert missing == []

@@ -34,6 +34,7 @@ def _print_problems(problems: list[Problem], as_json: bool, out=None) -> None:
 
 
 def cmd_validate(args) -> int:
+    """`sketch2scene validate BUNDLE`: every problem of a bundle or world; 1 when one is an error."""
     from .bundle.validate import validate_bundle
 
     problems = validate_bundle(Path(args.bundle))
@@ -45,6 +46,7 @@ def cmd_validate(args) -> int:
 
 
 def cmd_info(args) -> int:
+    """`sketch2scene info BUNDLE`: the summary of a bundle or world (--json: as JSON)."""
     from .bundle.reader import read_bundle
     from .bundle.tiles import is_world_folder, read_world
     from .summary import bundle_summary, format_summary, format_world_summary, world_summary
@@ -62,6 +64,7 @@ def cmd_info(args) -> int:
 
 
 def cmd_codes(args) -> int:
+    """`sketch2scene codes`: the error-code table; --write regenerates it and the C# table."""
     import difflib
 
     from .errors import codes_csharp, codes_document
@@ -193,6 +196,7 @@ def _add_tiles_options(parser, tiles_help: str) -> None:
 
 
 def cmd_batch(args) -> int:
+    """`sketch2scene batch`: many sketches or scene folders, each a bundle, on one Dask cluster."""
     from .defaults import CompileOptions, SketchOptions, sketch_resolutions
     from .tiles.commands import batch
 
@@ -312,14 +316,17 @@ def _sketch_inputs(args) -> list[Path]:
 
 
 def cmd_compile(args) -> int:
+    """`sketch2scene compile SCENE -o BUNDLE` (with --watch: on every change of its inputs)."""
     return _watch(args, _compile_once, _compile_inputs(args))
 
 
 def cmd_sketch(args) -> int:
+    """`sketch2scene sketch SKETCH -o BUNDLE` (with --watch: on every change of its inputs)."""
     return _watch(args, _sketch_once, _sketch_inputs(args))
 
 
 def cmd_styles(args) -> int:
+    """`sketch2scene styles`: one line per style preset."""
     from .sketch.world import style_lines
 
     print("\n".join(style_lines()))
@@ -338,6 +345,7 @@ class _StyleAction(argparse.Action):
 
 
 def cmd_view(args) -> int:
+    """`sketch2scene view BUNDLE`: serve the viewer, or --screenshot one picture."""
     from .viewer import ViewerServer, screenshot
 
     bundle = Path(args.bundle)
@@ -467,6 +475,7 @@ def _sketch_once(args) -> int:
 
 
 def cmd_sketch_encode(args) -> int:
+    """`sketch2scene sketch-encode`: a sketch read into its one-hot .npy and side file."""
     from .defaults import SketchOptions
     from .sketch.files import load_sketch, write_onehot
 
@@ -480,6 +489,7 @@ def cmd_sketch_encode(args) -> int:
 
 
 def cmd_synth(args) -> int:
+    """`sketch2scene synth -o DIR`: a synthetic scene folder with its ground truth."""
     from .synth.render import synthesize
     from .synth.world import SynthOptions
 
@@ -598,6 +608,7 @@ def cmd_demo(args) -> int:
 
 
 def cmd_understand(args) -> int:
+    """`sketch2scene understand IMAGE -o SCENE`: a concept image into a scene folder with local models."""
     from .defaults import UnderstandOptions
     from .errors import fail
     from .progress import StageProgress
@@ -638,6 +649,7 @@ def cmd_understand(args) -> int:
 
 
 def cmd_export_usd(args) -> int:
+    """`sketch2scene export-usd BUNDLE -o OUT.usd[a|c|z]`."""
     from .bundle.reader import read_bundle
     from .export.usd_check import usd_validation_errors
     from .defaults import UsdOptions
@@ -661,6 +673,7 @@ def cmd_export_usd(args) -> int:
 
 
 def cmd_export_unreal(args) -> int:
+    """`sketch2scene export-unreal BUNDLE -o DIR`: an Unreal Landscape import folder."""
     from .bundle.reader import read_bundle
     from .defaults import UnrealOptions
     from .export.unreal import LANDSCAPE_SIZES, export_unreal
@@ -675,6 +688,7 @@ def cmd_export_unreal(args) -> int:
 
 
 def cmd_export_gltf(args) -> int:
+    """`sketch2scene export-gltf BUNDLE -o OUT.glb`."""
     from .bundle.reader import read_bundle
     from .defaults import GltfSceneOptions
     from .export.gltf_scene import export_gltf
@@ -700,6 +714,7 @@ def cmd_export_gltf(args) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of every command."""
     p = _Parser(prog="sketch2scene", description="Compile sketches and scene-understanding outputs into Unity-ready bundles.")
     p.add_argument("--version", action="version", version=f"sketch2scene {__version__}")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -940,6 +955,7 @@ def _environment_problem(exc: BaseException) -> Problem | None:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    """Parse argv, run the command; the exit code (0 ok, 1 invalid input, 2 usage)."""
     args = build_parser().parse_args(argv)
     bad = _check_numbers(args)
     if bad is not None:

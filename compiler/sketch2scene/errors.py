@@ -161,9 +161,11 @@ class Problem:
 
     @property
     def is_error(self) -> bool:
+        """An error (S2S-E...), not a warning."""
         return "-E" in self.code
 
     def as_dict(self) -> dict[str, Any]:
+        """The JSON record of the problem (code, name, message and what is known of where)."""
         d = {"code": self.code, "name": CODES[self.code][0], "message": self.message}
         for key in ("file", "pointer", "actual", "expected"):
             value = getattr(self, key)
@@ -172,6 +174,7 @@ class Problem:
         return d
 
     def format(self) -> str:
+        """One line: `file#pointer: CODE Name: message`, then actual and expected when known."""
         where = self.file or ""
         if self.pointer:
             where += f"#{self.pointer}" if where else self.pointer

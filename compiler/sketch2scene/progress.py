@@ -162,6 +162,7 @@ class StageProgress:
         self._name = None
 
     def close(self) -> None:
+        """End the last stage's line and stop the heartbeat."""
         with self._lock:
             self._finish()
             if self._kernels is not None:

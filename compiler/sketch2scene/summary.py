@@ -17,6 +17,8 @@ from .errors import CODES, Problem
 
 
 def bundle_summary(bundle: Bundle) -> dict[str, Any]:
+    """Counts, ranges (meters) and checksums of a bundle model, JSON-ready; the C#
+    reader computes the same fields."""
     t = bundle.terrain
     h = t.heights_m()
     return {
@@ -45,6 +47,7 @@ def bundle_summary(bundle: Bundle) -> dict[str, Any]:
 
 
 def format_summary(s: dict[str, Any]) -> str:
+    """bundle_summary's fields as lines for a terminal."""
     x0, y0, z0 = s["terrain_position"]
     sx, sy, sz = s["terrain_size"]
     lines = [
@@ -145,6 +148,7 @@ def world_summary(world) -> dict[str, Any]:
 
 
 def format_world_summary(s: dict[str, Any]) -> str:
+    """world_summary's fields as lines for a terminal."""
     x0, y0, z0 = s["terrain_position"]
     sx, sy, sz = s["terrain_size"]
     (n, m), (tw, td) = s["tile_count"], s["tile_size"]

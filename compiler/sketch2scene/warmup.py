@@ -38,6 +38,7 @@ def warm_up(quiet: bool = False) -> float:
 
 
 def main() -> int:
+    """python -m sketch2scene.warmup: compile and cache the kernels, saying how long it took."""
     print("sketch2scene: compiling the numba kernels once (cached for every later run) ...", flush=True)
     secs = warm_up()
     print(f"sketch2scene: kernels ready ({secs:.0f} s)")

@@ -307,12 +307,16 @@ def parse_glb(data: bytes, rel: str = "asset.glb") -> tuple[dict, bytes]:
 
 @dataclass
 class GltfImage:
+    """An image a .glb embeds."""
+
     data: bytes
     mime_type: str  # "image/png" or "image/jpeg"
 
 
 @dataclass
 class GltfPrimitive:
+    """One triangle primitive of a .glb with its material's color and texture."""
+
     name: str
     points: np.ndarray  # float32 (N, 3), glTF frame, node transform applied
     normals: np.ndarray | None  # float32 (N, 3)
@@ -326,6 +330,8 @@ class GltfPrimitive:
 
 @dataclass
 class GltfAsset:
+    """A .glb read into triangle primitives and images (read_glb)."""
+
     primitives: list[GltfPrimitive]
     images: list[GltfImage]
 

@@ -197,4 +197,5 @@ def prop(archetype: str) -> bytes:
 
 
 def pebble() -> bytes:
+    """The .glb of the pebble detail mesh: a lumpy, squashed stone of radius about 0.12 m."""
     return glb_bytes([_lumpy(0.12, 0.6, (0.55, 0.53, 0.5), "pebble", seed=7)], name="pebble")

@@ -251,6 +251,7 @@ def encode_gray8(values: np.ndarray) -> bytes:
 
 
 def decode_gray8(data: bytes) -> np.ndarray:
+    """uint8 (H, W), row 0 = south, of an 8-bit gray PNG stored north up (ValueError on another mode)."""
     image = open_png(data)
     if image.mode != "L":
         raise ValueError(f"mode is {image.mode}, expected L (8-bit gray)")

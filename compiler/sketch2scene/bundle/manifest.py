@@ -45,10 +45,12 @@ def heightmap_copies_for(formats) -> tuple[str, ...]:
 
 
 def splat_path(k: int) -> str:
+    """Bundle path of the k-th splatmap (layers 4k..4k+3 in R, G, B, A)."""
     return f"terrain/splat_{k}.png"
 
 
 def detail_density_path(name: str) -> str:
+    """Bundle path of a detail layer's density map."""
     return f"details/{name}.png"
 
 
@@ -67,6 +69,7 @@ def dumps(doc: Any) -> bytes:
 
 
 def layer_to_json(layer: TerrainLayer) -> dict[str, Any]:
+    """manifest.json's record of a terrain layer (docs/bundle-format.md)."""
     d: dict[str, Any] = {
         "name": layer.name,
         "category": layer.category,
@@ -199,6 +202,7 @@ def _t(xs) -> tuple[float, ...]:
 
 
 def layers_from_json(items: list[dict[str, Any]]) -> list[TerrainLayer]:
+    """Terrain layers of manifest.json's records (already checked against the schema)."""
     return [
         TerrainLayer(
             name=d["name"],

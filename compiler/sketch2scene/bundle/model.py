@@ -44,6 +44,9 @@ class TerrainLayer:
 
 @dataclass
 class Terrain:
+    """The heightmap (uint16 codes: y = position_m[1] + code / 65535 * size_m[1]),
+    the splat and its layers of one terrain, Unity frame, meters; row 0 = south."""
+
     position_m: tuple[float, float, float]
     size_m: tuple[float, float, float]
     heights: np.ndarray  # uint16 (R, R)
@@ -55,10 +58,12 @@ class Terrain:
 
     @property
     def heightmap_resolution(self) -> int:
+        """R, heightmap samples a side."""
         return int(self.heights.shape[0])
 
     @property
     def alphamap_resolution(self) -> int:
+        """A, splat texels a side."""
         return int(self.splat.shape[0])
 
     def heights_m(self, heights: np.ndarray | None = None) -> np.ndarray:
@@ -89,11 +94,14 @@ class DetailLayer:
 
     @property
     def resolution(self) -> int:
+        """D, density texels a side."""
         return int(self.density.shape[0])
 
 
 @dataclass
 class TreePrototype:
+    """A tree species the trees name: its mesh asset and Unity's bendFactor."""
+
     id: str
     asset: str  # asset id
     bend_factor: float = 0.0
@@ -101,6 +109,9 @@ class TreePrototype:
 
 @dataclass
 class TreeInstance:
+    """One tree: its prototype, base position (meters, Unity frame), scales of the
+    prototype's width and height, yaw (radians) and tint (sRGB 0..1)."""
+
     prototype: str
     position_m: tuple[float, float, float]
     width_scale: float = 1.0
@@ -112,6 +123,10 @@ class TreeInstance:
 
 @dataclass
 class Prefab:
+    """One placed asset (building, bridge, rock, ...): position of its base (meters,
+    Unity frame), rotation quaternion, scale, footprint and the scene instance it
+    came from."""
+
     id: str
     asset: str
     category: str
@@ -125,6 +140,8 @@ class Prefab:
 
 @dataclass
 class WaterBody:
+    """A level water surface: its height and outline (meters), color and area (m^2)."""
+
     id: str
     level_m: float  # world y of the surface
     outline_m: list[tuple[float, float]]  # closed polygon [[x, z], ...], counter-clockwise seen from +Y
@@ -134,6 +151,8 @@ class WaterBody:
 
 @dataclass
 class Asset:
+    """A .glb in the bundle and its bounds in its own frame (meters)."""
+
     id: str
     path: str  # bundle-relative path of the .glb
     category: str
@@ -143,6 +162,9 @@ class Asset:
 
 @dataclass
 class Bundle:
+    """The one bundle model every writer reads: terrain, details, trees, prefabs,
+    water, assets, the files carried as they are (blobs) and the build report."""
+
     terrain: Terrain
     generator_version: str
     details: list[DetailLayer] = field(default_factory=list)

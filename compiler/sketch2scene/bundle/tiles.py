@@ -100,23 +100,28 @@ Index = tuple[int, int]
 
 
 def tile_dir(index: Index) -> str:
+    """Bundle path of tile (i, j)'s folder."""
     i, j = index
     return f"{TILES_DIR}/{int(i)}_{int(j)}"
 
 
 def tile_heightmap_path(index: Index) -> str:
+    """Bundle path of a tile's RAW16 heightmap."""
     return f"{tile_dir(index)}/heightmap.r16"
 
 
 def tile_splat_path(index: Index, k: int) -> str:
+    """Bundle path of a tile's k-th splatmap."""
     return f"{tile_dir(index)}/splat_{k}.png"
 
 
 def tile_detail_path(index: Index, name: str) -> str:
+    """Bundle path of a tile's density map of one detail layer."""
     return f"{tile_dir(index)}/details/{name}.png"
 
 
 def tile_record_path(index: Index) -> str:
+    """Bundle path of a tile's tile.json."""
     return f"{tile_dir(index)}/{TILE_RECORD}"
 
 
@@ -176,6 +181,7 @@ class WorldSpec:
 
     @property
     def n_splatmaps(self) -> int:
+        """Splatmaps per tile: four layers each."""
         return (len(self.layers) + 3) // 4
 
 
@@ -782,12 +788,15 @@ class World:
 
     @property
     def tile_count(self) -> Index:
+        """(tiles east, tiles north)."""
         return self.spec.tile_count
 
     def indices(self) -> list[Index]:
+        """Every tile of the grid, j-major."""
         return self.spec.indices()
 
     def tile_entry(self, i: int, j: int) -> dict[str, Any]:
+        """The manifest's record of tile (i, j)."""
         return self._entries[(i, j)]
 
     def _bytes(self, rel: str) -> bytes:
@@ -825,16 +834,20 @@ class World:
         return {d["name"]: codecs.decode_gray8(self._bytes(d["path"])) for d in self.tile_entry(i, j)["details"]}
 
     def tile(self, i: int, j: int) -> TileData:
+        """Tile (i, j)'s heights, splat and details, read and checked now."""
         return TileData((i, j), self.heights(i, j), self.splat(i, j), self.details(i, j))
 
     def trees_of(self, i: int, j: int) -> list[TreeInstance]:
+        """The trees tile (i, j) holds."""
         return [t for t in self.spec.trees if t.tile == (i, j)]
 
     def prefabs_of(self, i: int, j: int) -> list[Prefab]:
+        """The prefabs tile (i, j) holds."""
         return [p for p in self.spec.prefabs if p.tile == (i, j)]
 
 
 def is_world_manifest(doc: Any) -> bool:
+    """Whether a parsed manifest.json is a tiled world's (format 1.1)."""
     return isinstance(doc, dict) and doc.get("format") == WORLD_FORMAT
 
 

@@ -169,6 +169,8 @@ def _dumps(doc) -> bytes:
 
 
 def readme(doc: dict) -> str:
+    """The export folder's README.md: how to import landscape.json's heightmap,
+    weightmaps and placements into Unreal's Landscape tool, with its numbers."""
     h, lay, tr = doc["heightmap"], doc["layout"], doc["transform"]
     loc, sc = tr["location_cm"], tr["scale"]
     layers = "\n".join(f"   - `{w['path']}` -> layer `{w['layer']}` ({w['category']})" for w in doc["weightmaps"])

@@ -15,6 +15,7 @@ TAG = "sketch2scene"
 
 
 def load_placements():
+    """placements.json beside this script."""
     with open(os.path.join(HERE, "placements.json"), encoding="utf-8") as fh:
         return json.load(fh)
 
@@ -43,6 +44,8 @@ def import_assets(doc, items, folder):
 
 
 def spawn(actors, mesh, label, folder, location, quat, scale):
+    """One static-mesh actor at location (cm), rotation quat (x, y, z, w), scale,
+    labelled and tagged for the next run to replace."""
     actor = actors.spawn_actor_from_object(mesh, unreal.Vector(*location))
     actor.set_actor_rotation(unreal.Quat(*quat).rotator(), False)
     actor.set_actor_scale3d(unreal.Vector(*scale))
@@ -53,6 +56,7 @@ def spawn(actors, mesh, label, folder, location, quat, scale):
 
 
 def main():
+    """Replace the actors an earlier run spawned with the placements' prefabs and trees."""
     doc = load_placements()
     actors = unreal.get_editor_subsystem(unreal.EditorActorSubsystem)
     for old in actors.get_all_level_actors():

@@ -60,6 +60,7 @@ class Instance:
 
     @property
     def area_px(self) -> int:
+        """Pixels in the mask."""
         return int(self.crop.sum())
 
     @classmethod

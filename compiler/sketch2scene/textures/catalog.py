@@ -27,6 +27,9 @@ from .procedural import DEFAULT_STYLES, generate_tile
 
 @dataclass(frozen=True)
 class TextureTile:
+    """A texture tile of a library: its category, world size (m), smoothness, mean
+    color (sRGB 0..1), and a loader of its albedo and normal PNGs."""
+
     id: str
     category: str
     tile_size_m: float
@@ -75,6 +78,7 @@ def _default_mean(index: int) -> tuple[float, float, float]:
 
 
 def default_library() -> list[TextureTile]:
+    """The built-in procedural tiles (textures.procedural), one per style variant."""
     return [
         TextureTile(
             id=f"{s.category}_{s.variant}",
@@ -136,6 +140,7 @@ def _as_png(path: Path) -> bytes:
 
 
 def srgb_to_lab(rgb: np.ndarray) -> np.ndarray:
+    """CIELAB (N, 3) of sRGB colors (..., 3) in 0..1 (scikit-image's D65 conversion)."""
     from skimage.color import rgb2lab
 
     return rgb2lab(np.asarray(rgb, dtype=np.float64).reshape(-1, 1, 3)).reshape(-1, 3)

@@ -32,6 +32,7 @@ def _is_pow2(n: int) -> bool:
 
 
 def check_tile_resolution(r: int) -> int:
+    """r when it is 2^n + 1 within Unity's heightmap range, else S2S-E160."""
     if not (MIN_TILE_RESOLUTION <= r <= MAX_TILE_RESOLUTION and _is_pow2(r - 1)):
         raise fail("S2S-E160", f"--tile-resolution must be 2^n+1 in {MIN_TILE_RESOLUTION}..{MAX_TILE_RESOLUTION}", actual=r)
     return r
@@ -73,10 +74,12 @@ class TilePlan:
 
     @property
     def tile_size_m(self) -> tuple[float, float]:
+        """(east, north) side of one tile, meters."""
         return self.size_x_m / self.count[0], self.size_z_m / self.count[1]
 
     @property
     def cell_m(self) -> tuple[float, float]:
+        """(east, north) spacing of the world's height samples, meters."""
         cols, rows = self.world_resolution
         return self.size_x_m / (cols - 1), self.size_z_m / (rows - 1)
 

@@ -53,12 +53,15 @@ class Cluster:
 
     @property
     def address(self) -> str:
+        """The scheduler's address (tcp://host:port)."""
         return self.client.scheduler.address
 
     def n_workers(self) -> int:
+        """Workers connected to the scheduler now."""
         return len(self.client.scheduler_info(n_workers=-1).get("workers", {}))
 
     def close(self) -> None:
+        """Close the client, and the local cluster when this started one."""
         try:
             self.client.close()
         finally:

@@ -58,11 +58,15 @@ class TileSource:
 
     @property
     def coarse_resolution(self) -> int:
+        """Vertices a side of the coarse world grid the layout was built on."""
         return self.heights_m.shape[0]
 
 
 @dataclass
 class SketchWorldPlan:
+    """A sketch's world planned for tiling: what each tile samples (source), the
+    world's spec (shared files, placements, height range), warnings and timings."""
+
     source: TileSource
     spec: object  # bundle.tiles.WorldSpec (everything but the tiles' arrays)
     warnings: list[Problem] = field(default_factory=list)

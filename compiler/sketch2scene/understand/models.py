@@ -51,6 +51,7 @@ def check_model_folder(path: Path, what: str, option: str) -> Path:
 
 
 def pick_device(device: str) -> str:
+    """The torch device to run the models on; S2S-E901 for cuda without a CUDA device."""
     torch = _torch()
     if device == "cuda" and not torch.cuda.is_available():
         raise fail("S2S-E901", "--device cuda: no CUDA device is available to torch", actual=device)
@@ -90,6 +91,8 @@ class DepthModel(_LocalModel):
 
 @dataclass
 class Detection:
+    """One detected box: its category, corners (x0, y0, x1, y1) in pixels and score."""
+
     category: str
     box_xyxy: tuple[float, float, float, float]  # pixels
     score: float
@@ -103,6 +106,7 @@ class Detector(_LocalModel):
     processor_class, model_class = "AutoProcessor", "AutoModelForZeroShotObjectDetection"
 
     def detect(self, rgb: np.ndarray, categories: list[str], threshold: float) -> list[Detection]:
+        """Boxes of the named categories in an RGB uint8 (H, W, 3) image, scores above threshold."""
         torch = self._torch
         queries = [[f"a photo of a {c}" for c in categories]]
         inputs = self.processor(text=queries, images=rgb, return_tensors="pt", padding="max_length",

@@ -15,6 +15,9 @@ from .image_ops import background_mask, inpaint_basemap, nms, rle, terrain_label
 
 @dataclass
 class UnderstoodScene:
+    """What understand_image made of a concept image: scene.json's document and the
+    arrays of its files (reference, basemap, depth, labels, instances)."""
+
     scene_doc: dict
     reference: np.ndarray  # uint8 (H, W, 3)
     basemap: np.ndarray  # uint8 (H, W, 3)

@@ -76,6 +76,7 @@ def importer_kind(rel: str, is_dir: bool) -> str:
 
 
 def package_name(root: Path) -> str:
+    """The name in the package's package.json."""
     return json.loads((Path(root) / "package.json").read_text("utf-8"))["name"]
 
 
@@ -85,6 +86,7 @@ def guid_for(package: str, rel: str) -> str:
 
 
 def meta_text(rel: str, is_dir: bool, guid: str) -> str:
+    """The `.meta` file of an asset: its guid and the importer Unity uses for its kind."""
     return f"fileFormatVersion: 2\nguid: {guid}\n" + _IMPORTERS[importer_kind(rel, is_dir)]
 
 
@@ -118,11 +120,14 @@ def present(root: Path) -> list[str]:
 
 @dataclass(frozen=True)
 class MetaProblem:
+    """A `.meta` file that differs from the generated set."""
+
     path: str  # package-relative .meta path
     kind: str  # missing | stale | changed | hidden | duplicate-guid
     detail: str
 
     def format(self) -> str:
+        """One line: path: kind: detail."""
         return f"{self.path}: {self.kind}: {self.detail}"
 
 
@@ -170,6 +175,7 @@ def write(root: Path) -> list[str]:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    """python -m sketch2scene.upm.meta PACKAGE [--check]."""
     parser = argparse.ArgumentParser(prog="python -m sketch2scene.upm.meta", description=__doc__.split("\n\n")[0])
     parser.add_argument("package", type=Path, help="the Unity package folder (has package.json)")
     parser.add_argument("--check", action="store_true", help="report what is out of date, change nothing")

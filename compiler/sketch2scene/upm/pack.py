@@ -39,6 +39,7 @@ def package_files(root: Path) -> list[str]:
 
 
 def tarball_name(root: Path) -> str:
+    """<name>-<version>.tgz, as `npm pack` names it."""
     doc = json.loads((Path(root) / "package.json").read_text("utf-8"))
     return f"{doc['name']}-{doc['version']}.tgz"
 
@@ -84,6 +85,7 @@ def write_tarball(root: Path, out_dir: Path) -> Path:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    """python -m sketch2scene.upm.pack PACKAGE: the package's tarball."""
     parser = argparse.ArgumentParser(prog="python -m sketch2scene.upm.pack", description=__doc__.split("\n\n")[0])
     parser.add_argument("package", type=Path, help="the Unity package folder (has package.json)")
     parser.add_argument("-o", "--output", type=Path, default=Path("build"), help="folder for the .tgz (default build/)")

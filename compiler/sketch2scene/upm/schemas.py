@@ -20,6 +20,7 @@ EMBEDDED = {"Manifest": "bundle.schema.json", "Placements": "placements.schema.j
 
 
 def schemas_csharp() -> str:
+    """BundleSchemas.cs's text: the EMBEDDED schemas as C# verbatim string constants."""
     lines = [
         "// Generated from schemas/*.schema.json by `make unity-meta` (python -m sketch2scene.upm.schemas). Do not edit.",
         "namespace Sketch2Scene.Core",
@@ -38,6 +39,7 @@ def schemas_csharp() -> str:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    """python -m sketch2scene.upm.schemas [--check] PACKAGE: (re)write BundleSchemas.cs, or exit 1 when stale."""
     parser = argparse.ArgumentParser(prog="python -m sketch2scene.upm.schemas", description=__doc__.split("\n\n")[0])
     parser.add_argument("package", type=Path, help="the Unity package folder")
     parser.add_argument("--check", action="store_true", help="exit 1 when the file differs, change nothing")

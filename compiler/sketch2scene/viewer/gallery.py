@@ -51,6 +51,7 @@ def _save(img: Image.Image, path: Path, max_width: int | None = None) -> None:
 
 
 def main(argv=None) -> int:
+    """python -m sketch2scene.viewer.gallery [IMAGES_DIR] [--work DIR]: the pictures, rebuilt."""
     from ..bundle.writer import write_bundle
     from ..defaults import SketchOptions
     from ..jsonio import schemas_dir

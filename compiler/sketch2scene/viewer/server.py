@@ -160,10 +160,12 @@ class ViewerServer:
         self._thread = threading.Thread(target=self.httpd.serve_forever, name="s2s-viewer", daemon=True)
 
     def start(self) -> "ViewerServer":
+        """Serve in a background thread; returns self."""
         self._thread.start()
         return self
 
     def close(self) -> None:
+        """Stop serving and free the port."""
         self._stop.set()
         self.httpd.shutdown()
         self.httpd.server_close()

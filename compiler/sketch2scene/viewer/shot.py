@@ -20,6 +20,7 @@ CHROMIUM_HINT = "apt-get install -y chromium (make test installs it)"
 
 
 def find_chromium() -> str:
+    """The headless Chromium to run ($S2S_CHROMIUM first); S2S-E151 when there is none."""
     for name in (os.environ.get("S2S_CHROMIUM"), "chromium", "chromium-browser", "/usr/bin/chromium"):
         if name and (shutil.which(name) or (Path(name).is_file() and os.access(name, os.X_OK))):
             return shutil.which(name) or name

@@ -67,10 +67,12 @@ class BundleContext:
         self.problems: list[Problem] = []
 
     def add(self, problem: Problem) -> None:
+        """Record one problem; rules collect every problem, they never stop at the first."""
         self.problems.append(problem)
 
     @property
     def files(self) -> dict[str, dict[str, Any]]:
+        """manifest.json's file table: path -> {"sha256", "bytes"} ({} before it is read)."""
         return (self.manifest or {}).get("files", {})
 
     def check_path(self, rel: str, pointer: str) -> bool:
@@ -120,13 +122,17 @@ class BundleContext:
         return self._bytes.get(rel)
 
     def store(self, rel: str, data: bytes) -> None:
+        """Keep a checked file's bytes for the rules after this one."""
         self._bytes[rel] = data
 
 
 class Rule:
+    """One validation rule of the bundle format, run in DOCUMENT_RULES' order."""
+
     name = "rule"
 
     def check(self, ctx: BundleContext) -> None:
+        """Add every problem this rule finds in the bundle to ctx (ctx.add)."""
         raise NotImplementedError
 
 
@@ -457,6 +463,7 @@ def check_density(ctx: BundleContext, rel: str, resolution: int, max_per_cell: i
 
 
 def check_layer_names(ctx: BundleContext, layers: list[dict]) -> None:
+    """Problems of terrain layer names used twice, compared without case."""
     # Layer names become asset file names (<name>.terrainlayer), which Windows and
     # macOS compare without case.
     seen: set[str] = set()
@@ -599,6 +606,8 @@ def _inside(ctx: BundleContext, x: float, z: float, tol: float = PLACEMENT_TOLER
 
 
 class WaterRule(Rule):
+    """Water bodies: unique ids, finite outlines of non-zero area inside the terrain."""
+
     name = "water"
 
     def check(self, ctx: BundleContext) -> None:
@@ -891,6 +900,8 @@ class WorldTerrainRule(Rule):
 
 
 class ReportRule(Rule):
+    """The build report: strict JSON."""
+
     name = "report"
 
     def check(self, ctx: BundleContext) -> None:
