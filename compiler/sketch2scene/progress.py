@@ -3,7 +3,7 @@
 
 A stage that runs long says so at least every `heartbeat_s` seconds, naming the numba
 kernel being compiled, if any (on the first run after an install numba compiles the
-kernels, then caches them: tens of seconds). The heartbeat lines come from a small
+kernels, then caches them). The heartbeat lines come from a small
 child process, because a kernel or a numpy call can hold the GIL for seconds and a
 thread of this process could not print meanwhile."""
 from __future__ import annotations

@@ -55,7 +55,7 @@ def polygon_mask(rows: np.ndarray, cols: np.ndarray, shape: tuple[int, int]) -> 
     of the pixels OpenCV's polyline draws): farther in, OpenCV's scanline fill
     decides, which is the same there. So the cost grows with the outline's length
     and the box's area, not their product (skimage tests every point of the box
-    against every edge: minutes for a river across a 2049 grid).
+    against every edge: a river across a 2049 grid is billions of tests).
     """
     import cv2
     from skimage.measure import points_in_poly
