@@ -94,3 +94,27 @@ def test_every_public_function_and_class_has_a_docstring():
                         if isinstance(m, ast.FunctionDef) and not m.name.startswith("_") and not ast.get_docstring(m)
                         and m.name not in inherited]
     assert missing == []
+
+
+def test_every_options_field_is_documented():
+    """Each field of an options dataclass (defaults.py, the generators' and the
+    world's) has a comment on its line or the line above, or is named in the
+    class's docstring."""
+    import ast
+
+    src = Path(__file__).parents[1] / "compiler" / "sketch2scene"
+    undocumented = []
+    for rel in ("defaults.py", "synth/world.py", "synth/rugged.py", "synth/monocular.py", "world/model.py"):
+        text = (src / rel).read_text("utf-8")
+        lines = text.split("\n")
+        for node in ast.parse(text).body:
+            if not (isinstance(node, ast.ClassDef) and node.name.endswith("Options")):
+                continue
+            doc = ast.get_docstring(node) or ""
+            for item in node.body:
+                if isinstance(item, ast.AnnAssign):
+                    name = item.target.id
+                    own, above = lines[item.lineno - 1], lines[item.lineno - 2].strip()
+                    if "#" not in own and not above.startswith("#") and not re.search(rf"\b{name}\b", doc):
+                        undocumented.append(f"{rel}: {node.name}.{name}")
+    assert undocumented == [], undocumented

@@ -44,7 +44,7 @@ class TerrainOptions:
     shore_width_m: float = 6.0  # distance over which the bed reaches full depth
     min_water_area_m2: float = 4.0  # smaller water regions are treated as noise
     road_flatten_width_m: float = 3.0  # smoothing scale across a road (Gaussian sigma = half of it)
-    road_edge_blend_m: float = 1.5
+    road_edge_blend_m: float = 1.5  # feather joining a flattened road to its verges
     splat_blend_m: float = 0.5  # soft edge between terrain layers (Gaussian sigma, meters)
     height_margin_frac: float = 0.02  # headroom above/below the height range in the RAW encoding
     fill_relax_iterations: int = 40  # smoothing iterations per pyramid level in hole filling
@@ -57,7 +57,7 @@ class TerrainOptions:
     # Gaussian sigma (grid cells) blending the valley prior across image columns:
     # each column has its own crest, and unblended columns show as steps.
     hidden_blend_cells: float = 2.0
-    calibration: "CalibrationOptions" = field(default_factory=lambda: CalibrationOptions())
+    calibration: "CalibrationOptions" = field(default_factory=lambda: CalibrationOptions())  # affine depth and disparity
 
 
 @dataclass
@@ -71,10 +71,10 @@ class CalibrationOptions:
     disagree_rel: float = 0.05  # strong cues further apart than this (and 3 sigma) refuse the scene
     min_edge_columns: int = 32  # image columns whose lowest terrain pixel is a tile edge
     max_edge_spread_px: float = 3.0  # tile-edge fit residual limit, in level-ground pixel spacings
-    min_water_pixels: int = 400
+    min_water_pixels: int = 400  # a water body smaller than this (pixels) gives no water-plane sample
     prior_rel_sigma: float = 0.5  # the level-ground prior's assumed uncertainty: weak on real relief
     min_rel_sigma: float = 0.002  # floor of a cue's uncertainty (the jackknife can be overconfident)
-    jackknife_blocks: int = 8
+    jackknife_blocks: int = 8  # blocks of a cue's samples left out in turn for its uncertainty
     max_cue_samples: int = 20000  # water pixels per fit (a regular subsample beyond)
 
 
@@ -220,8 +220,8 @@ class SketchOptions:
     """Options of the sketch front (`sketch2scene sketch`)."""
 
     view: str = "iso"  # "iso": drawn in the isometric view of scene format v1; "top": a map, north up
-    azimuth_deg: float = 45.0
-    elevation_deg: float = 35.264
+    azimuth_deg: float = 45.0  # the iso view's heading about +Y, from +z toward +x
+    elevation_deg: float = 35.264  # the iso view's elevation below the horizon
     terrain_size_m: float = 200.0  # side of the square terrain
     grid_resolution: int = 513  # world grid the layout is built on
     render_px: int = 768  # width of the rendered concept image the compiler reads
@@ -232,18 +232,18 @@ class SketchOptions:
     building_lot_m: float = 14.0  # large building blobs are split into lots about this size
     building_max_side_m: float = 26.0  # a blob with a longer side is split
     building_gap_m: float = 1.0  # gap between neighbouring lots of one blob
-    building_height_m: tuple[float, float] = (4.5, 8.0)
+    building_height_m: tuple[float, float] = (4.5, 8.0)  # drawn heights uniform in this range
     tree_spacing_m: float = 4.2  # Poisson-disk spacing of drawn tree cover
     tree_crown_m: tuple[float, float] = (1.8, 2.8)  # crown radius
-    tree_height_m: tuple[float, float] = (6.0, 11.0)
+    tree_height_m: tuple[float, float] = (6.0, 11.0)  # uniform in this range
     road_width_m: float = 5.0  # width of roads invented to link buildings
-    bridge_clearance_m: float = 1.0
+    bridge_clearance_m: float = 1.0  # a bridge deck's height above the water
     water_level_m: float = 2.0  # height of every water surface of a sketch's world
-    water_depth_m: float = 3.0
+    water_depth_m: float = 3.0  # depth of a water bed away from its shores
     shore_rise_m: float = 0.6  # ground just outside water is this much above the level
     bank_width_m: float = 30.0  # distance over which the relief returns beside water
     bank_rise_m: float = 1.5  # extra height the bank gains over bank_rise_width_m from the water's edge
-    bank_rise_width_m: float = 12.0
+    bank_rise_width_m: float = 12.0  # (see bank_rise_m)
     bed_shelf_m: float = 0.4  # depth of the bed at the water's edge (a shallow shelf) ...
     bed_slope_width_m: float = 8.0  # ... from which it reaches water_depth_m over this distance
     road_slope_cost: float = 8.0  # invented roads: route cost per unit length is 1 + this * slope^2 ...
@@ -255,8 +255,8 @@ class SketchOptions:
     lot_blend_m: float = 4.0  # building platforms blend into the ground over this distance
     deskew: bool = False  # a photo of paper: find the page's quadrilateral and make it a rectangle first
     iso_warp_passes: int = 2  # iso: warps over the relief the previous pass built (the second settles land strokes)
-    seed: int = 0
-    prompt: str = ""
+    seed: int = 0  # every random choice of the world and the compile
+    prompt: str = ""  # the scene's prompt; names a style when style is empty
     style: str = ""  # a STYLE_PRESETS name; empty: the one the prompt's words name (pick_style)
     relief: float = 1.0  # multiplier of the style's size-scaled relief (RELIEF_LEVELS names some)
     via_image: bool = False  # the paper's route: render the concept image and compile what it shows
@@ -335,21 +335,23 @@ RELIEF_LEVELS: dict[str, float] = {"flat": 0.15, "gentle": 0.5, "normal": 1.0, "
 class UnderstandOptions:
     """Options of `sketch2scene understand`."""
 
+    # The camera the concept image is taken to have (scene format v1): heading about
+    # +Y from +z toward +x, and elevation below the horizon.
     azimuth_deg: float = 45.0
-    elevation_deg: float = 35.264
+    elevation_deg: float = 35.264  # true isometric: atan(1 / sqrt(2))
     pixel_size_m: float = 0.4  # ground meters per image pixel across the view (sets the scene's scale)
     categories: tuple[str, ...] = ("building", "house", "tree", "bridge", "rock", "boat")  # detector queries
-    detector_threshold: float = 0.15
+    detector_threshold: float = 0.15  # boxes scored below this are dropped
     nms_iou: float = 0.6  # boxes overlapping more than this are one object (the best-scoring query wins)
-    min_instance_px: int = 12
+    min_instance_px: int = 12  # smaller segmented masks are dropped
     inpaint_dilate_px: int = 4  # grow foreground masks before inpainting the basemap
-    inpaint_radius_px: int = 6
-    inpaint_prompt: str = "empty isometric terrain, ground only, no buildings, no trees, no objects"
-    inpaint_steps: int = 30
-    seed: int = 0
+    inpaint_radius_px: int = 6  # OpenCV's inpainting radius, without a diffusion inpainter
+    inpaint_prompt: str = "empty isometric terrain, ground only, no buildings, no trees, no objects"  # diffusion inpainter
+    inpaint_steps: int = 30  # diffusion inpainter's denoising steps
+    seed: int = 0  # the diffusion inpainter's noise
     background_min_value: int = 235  # near-white pixels connected to the border are the page, not terrain
     label_superpixel_px: int = 300  # mean SLIC superpixel area for smoothing terrain labels
-    device: str = "cpu"
+    device: str = "cpu"  # torch device of the local models ("cpu" or "cuda")
 
 
 # Terrain label classes of `understand` and their color prototypes (sRGB 0..1): a

@@ -30,22 +30,23 @@ WATER_KINDS = ("sea", "lake", "none")
 class RuggedOptions:
     """A rugged world and its camera. Heights in metres; the world depends on
     azimuth_deg (its ridges run across the view), not on elevation_deg."""
-    size_px: int = 512
+
+    size_px: int = 512  # width of the rendered image
     elevation_deg: float = 30.0  # 25-45 is the range the generator is built for
-    azimuth_deg: float = 45.0
-    terrain_size_m: float = 400.0
+    azimuth_deg: float = 45.0  # camera heading about +Y, from +z toward +x
+    terrain_size_m: float = 400.0  # side of the square terrain
     relief_m: float = 90.0  # highest minus lowest ground, sea floor included
-    grid_resolution: int = 513
+    grid_resolution: int = 513  # height samples a side
     water: str = "sea"  # "sea", "lake" or "none"
-    n_buildings: int = 10
-    n_trees: int = 60
-    rotated_buildings: bool = True
-    erosion_steps: int = 300
+    n_buildings: int = 10  # placed where level enough ground allows
+    n_trees: int = 60  # placed likewise
+    rotated_buildings: bool = True  # False: axis-aligned
+    erosion_steps: int = 300  # iterations of the stream-power erosion on the coarse grid
     n_faults: int = 2  # 0, 1 or 2 scarps
-    seed: int = 0
+    seed: int = 0  # every random draw of the world
     depth_kind: str = "metric"  # "metric", "affine", "disparity" or "noisy_affine"
     depth_format: str = "exr"  # "exr", "npy" or "png16"
-    depth: MonocularOptions = field(default_factory=MonocularOptions)
+    depth: MonocularOptions = field(default_factory=MonocularOptions)  # the noisy_affine kind's errors
 
     def __post_init__(self) -> None:
         if self.water not in WATER_KINDS:

@@ -31,11 +31,11 @@ class SynthOptions:
     depth_kind: str = "metric"  # or "affine": depth stored as a * metric + b (truth keeps a, b)
     depth_format: str = "exr"  # "exr", "npy" or "png16"
     n_buildings: int = 8  # placed when free ground allows (fewer on a crowded map)
-    n_trees: int = 40
+    n_trees: int = 40  # placed likewise
     rotated_buildings: bool = True  # yaw uniform in [-45, 45) degrees; False: axis-aligned
     water: bool = True  # a lake
     road: bool = True  # a level road from the west border to the east one
-    seed: int = 0
+    seed: int = 0  # every random draw of the world
 
 
 def make_world(opts: SynthOptions) -> World:

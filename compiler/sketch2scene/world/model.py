@@ -24,16 +24,18 @@ class ViewOptions(Protocol):
     WorldOptions all have these fields)."""
 
     size_px: int  # image width
-    elevation_deg: float
-    azimuth_deg: float
-    terrain_size_m: float
-    relief_m: float
-    seed: int
+    elevation_deg: float  # camera elevation below the horizon
+    azimuth_deg: float  # camera heading about +Y, from +z toward +x
+    terrain_size_m: float  # side of the square terrain
+    relief_m: float  # height range of the ground (the rays start beyond it)
+    seed: int  # the shading's noise
 
 
 @dataclass
 class WorldOptions:
-    """The view of a world built by other means than a generator (the sketch's)."""
+    """The view of a world built by other means than a generator (the sketch's):
+    size_px, elevation_deg, azimuth_deg, terrain_size_m, relief_m and seed, as
+    ViewOptions describes them."""
 
     size_px: int = 768
     elevation_deg: float = 35.264
