@@ -186,11 +186,11 @@ def test_hidden_ground_saved_is_what_the_ray_caster_finds(scenes):
 
 # The oracle: the world package and synth's generators, renderer and evaluation.
 ORACLE_MODULES = ["world/model.py", "world/raycast.py", "world/render.py", "synth/rugged.py", "synth/monocular.py",
-                  "synth/render.py", "synth/world.py", "synth/evaluate.py"]
+                  "synth/render.py", "synth/world.py", "synth/evaluate.py", "synth/messy.py"]
 # What the oracle may read of the rest of the package: the bundle model it scores.
 READS = {"bundle.model"}
-ALLOWED = {"numpy", "scipy", "trimesh", "embreex", "PIL", "OpenEXR", "skimage", "cv2",
-           "__future__", "dataclasses", "functools", "math", "json", "pathlib", "typing"}
+ALLOWED = {"numpy", "scipy", "trimesh", "embreex", "PIL", "OpenEXR", "skimage", "cv2", "pycocotools",
+           "__future__", "dataclasses", "functools", "io", "math", "json", "pathlib", "sys", "typing"}
 
 
 @pytest.mark.parametrize("name", ORACLE_MODULES)
