@@ -238,6 +238,14 @@ class SketchOptions:
     tree_height_m: tuple[float, float] = (6.0, 11.0)  # uniform in this range
     road_width_m: float = 5.0  # width of roads invented to link buildings
     bridge_clearance_m: float = 1.0  # a bridge deck's height above the water
+    bridge_deck_m: float = 0.8  # a deck's thickness
+    bridge_overhang_m: float = 4.0  # a deck is this much longer than the water it spans ...
+    bridge_min_width_m: float = 4.0  # ... and at least this wide
+    bridge_end_probe_m: float = 2.0  # a deck spans the axis whose ends, probed this far beyond the blob, are dry
+    water_gap_close_m: float = 8.0  # drawn water is closed over gaps this wide: a road across such a gap is a bridge
+    tree_clearance_m: float = 2.0  # trees keep this far from lots, roads and water
+    invented_tree_max_slope: float = 0.5  # trees invented on blank land only where the slope (rise over run) is below
+    invented_tree_spacing_factor: float = 1.3  # their spacing: tree_spacing_m times this
     water_level_m: float = 2.0  # height of every water surface of a sketch's world
     water_depth_m: float = 3.0  # depth of a water bed away from its shores
     shore_rise_m: float = 0.6  # ground just outside water is this much above the level

@@ -415,7 +415,7 @@ def _water_roads_bridges(roles, grid: _Grid, warnings: list[Problem]):
 
     water_drawn, road_drawn, bridge_drawn = cleaned(ROLE_WATER), cleaned(ROLE_ROAD), cleaned(ROLE_BRIDGE)
     water_drawn, road_drawn = _continue_beyond_view(grid, water_drawn, road_drawn)
-    closed = _close_disk(water_drawn, 8.0 / grid.cell) if water_drawn.any() else water_drawn
+    closed = _close_disk(water_drawn, grid.opts.water_gap_close_m / grid.cell) if water_drawn.any() else water_drawn
     bridge = bridge_drawn | (road_drawn & closed & ~water_drawn)
     water = water_drawn | (bridge & closed)
     return water_drawn, road_drawn, water, road_drawn & ~water, bridge
@@ -538,7 +538,7 @@ def _buildings(lots: list[_Lot], heights: np.ndarray, grid: _Grid, rng: np.rando
 def _bridges(bridge: np.ndarray, water: np.ndarray, grid: _Grid) -> list[WorldObject]:
     """A deck per bridge blob over water, spanning along the axis whose two ends are
     dry (the other axis is the deck width), a little longer than the gap."""
-    out = []
+    out, opts = [], grid.opts
     lab, _ = ndimage.label(bridge & water, structure=np.ones((3, 3)))
     for k, sl in enumerate(ndimage.find_objects(lab), start=1):
         rr, cc = np.nonzero(lab[sl] == k)
@@ -550,13 +550,13 @@ def _bridges(bridge: np.ndarray, water: np.ndarray, grid: _Grid) -> list[WorldOb
         pe = np.array([-ax[1], ax[0]])
 
         def wet_ends(v, half):
-            return sum(_sample(water, grid.layout, *(np.array([cx, cz]) + v * s * (half + 2.0))) for s in (-1, 1))
+            return sum(_sample(water, grid.layout, *(np.array([cx, cz]) + v * s * (half + opts.bridge_end_probe_m))) for s in (-1, 1))
 
         if wet_ends(pe, width / 2) < wet_ends(ax, length / 2):
             ang, length, width = ang + math.pi / 2, width, length
-        length, width = max(length + 4.0, width + 1.0), max(width, 4.0)
+        length, width = max(length + opts.bridge_overhang_m, width + 1.0), max(width, opts.bridge_min_width_m)
         corners = _Lot("bridge", (cx, cz), ang, length, width).corners()
-        out.append(WorldObject(0, "bridge", (cx, grid.opts.water_level_m + grid.opts.bridge_clearance_m, cz), corners, 0.8, -ang,
+        out.append(WorldObject(0, "bridge", (cx, opts.water_level_m + opts.bridge_clearance_m, cz), corners, opts.bridge_deck_m, -ang,
                                (length, width), (0.55, 0.4, 0.28), shape="deck"))
     return out
 
@@ -595,8 +595,8 @@ def _trees(roles, occupied, labels, slope, heights, style: StylePreset, grid: _G
     invented = False
     if not _union(entries, grid.shape).any() and style.open_land_trees_per_ha > 0:
         groves = fbm_smooth(grid.shape[0], rng) > 0.6  # clustered, not sprinkled
-        open_land = ~occupied & (slope < 0.5) & (labels != CLASSES.index("rock"))
-        spacing = opts.tree_spacing_m * 1.3 / cell
+        open_land = ~occupied & (slope < opts.invented_tree_max_slope) & (labels != CLASSES.index("rock"))
+        spacing = opts.tree_spacing_m * opts.invented_tree_spacing_factor / cell
         pts = _jittered_points(groves & open_land, spacing, rng)
         hectares_per_candidate = (spacing * cell) ** 2 / 1e4
         # Groves cover about a quarter of open land: x4 keeps the style's density overall.
@@ -704,7 +704,8 @@ def build_world(layout: GroundLayout, opts: SketchOptions) -> SketchWorld:
                                                              ground.road, ground.bridge, ground.lots)
     objects = _buildings(lots, heights, grid, rng) + _bridges(bridge, water, grid)
     labels, slope = _ground_labels(heights, water, road, d_out, roles, style, grid)
-    occupied = _rasterize_rects(lots, grid.xx, grid.zz, 2.0) | ndimage.binary_dilation(road | water, _disk(2.0 / grid.cell))
+    clear_m = opts.tree_clearance_m
+    occupied = _rasterize_rects(lots, grid.xx, grid.zz, clear_m) | ndimage.binary_dilation(road | water, _disk(clear_m / grid.cell))
     trees, trees_invented = _trees(roles, occupied, labels, slope, heights, style, grid, rng)
     if trees_invented:
         invented.append("trees")
