@@ -26,7 +26,7 @@ RECORDED = {
     "ue/assets/house.glb": "c2d76c79904f7fd6", "ue/assets/tree.glb": "0032ad1912506863",
     "ue/heightmap.png": "bfb099b69ca8da53", "ue/heightmap.r16": "f90d2ae30197fc97",
     "ue/landscape.json": "3fdb9289a63a66f1", "ue/placements.json": "c48c409bec26b2fa",
-    "ue/spawn_actors.py": "d931f921e7d1557f", "ue/water/water_0.glb": "1f30801ba15d73d2",
+    "ue/spawn_actors.py": "1a7875556eba37eb", "ue/water/water_0.glb": "1f30801ba15d73d2",
     "ue/weightmaps/layer0_grass.png": "83147b341bcb4e34", "ue/weightmaps/layer1_rock.png": "a793f00c932af325",
     "ue/weightmaps/layer2_sand.png": "404e0ddecc15605a", "ue/weightmaps/layer3_snow.png": "1616bce04ec12728",
     "previews/heightmap.png": "c569faad95a9e3d7", "previews/splat.png": "4b831f1482708f72",

@@ -253,3 +253,9 @@ def test_spawn_script_compiles_and_drives_the_editor_api(tmp_path, monkeypatch):
     first = spawned[0]
     assert first.loc == tuple(pl["prefabs"][0]["location_cm"]) and first.rot == tuple(pl["prefabs"][0]["rotation_quat_xyzw"])
     assert first.folder == "Sketch2Scene/Prefabs" and spawned[-1].folder == "Sketch2Scene/Water"
+
+
+def test_each_landscape_size_is_its_components_sections_and_quads():
+    """Unreal's layout: size = components x sections x quads per section + 1 vertices a side."""
+    for n, (qps, sections, comps) in LANDSCAPE_SIZES.items():
+        assert comps * sections * qps + 1 == n, n

@@ -72,7 +72,6 @@ def export_unreal(bundle: Bundle, out_dir, options: UnrealOptions | None = None)
     if n not in LANDSCAPE_SIZES:
         raise fail("S2S-E141", "not one of Unreal's recommended Landscape sizes", actual=n, expected=sorted(LANDSCAPE_SIZES))
     qps, sections, comps = LANDSCAPE_SIZES[n]
-    assert comps * qps * sections + 1 == n
     x0, y0, z0 = t.position_m
     sx, sy, sz = t.size_m
     files: dict[str, bytes] = {}
