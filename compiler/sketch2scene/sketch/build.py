@@ -82,9 +82,30 @@ def sketch_world(sketch: Sketch, opts: SketchOptions, on_stage: Callable[[str], 
 
 def compile_sketch(sketch: Sketch, opts: SketchOptions, compile_opts: CompileOptions | None = None,
                    scene_dir: Path | None = None, on_stage: Callable[[str], None] | None = None) -> SketchResult:
-    """The bundle model of a sketch. Nothing is written but, with scene_dir, the
-    world's scene folder there (via image: the intermediate folder the compiler
-    reads, else in a temporary folder removed afterwards)."""
+    """The bundle model of a sketch, by the direct route or (opts.via_image) the image route.
+
+    Parameters
+    ----------
+    sketch : Sketch
+        The decoded sketch: bool masks (C, H, W) of its categories.
+    opts : SketchOptions
+        View, terrain size (m), grid, style, relief, seed, route.
+    compile_opts : CompileOptions, optional
+        The terrain and objects stages' options; its seed is replaced by opts.seed.
+    scene_dir : path, optional
+        Where to write the world's scene folder (the image route compiles that
+        folder; the direct route writes it for inspection only). None: nowhere
+        (the image route uses a temporary folder, removed afterwards).
+    on_stage : callable, optional
+        Called with each stage's name as it starts (progress lines).
+
+    Returns
+    -------
+    SketchResult
+        The bundle model (result.compile.bundle, nothing written), the layout and
+        world, the concept image uint8 (H, W, 3), layout fidelity, warnings and
+        seconds per stage.
+    """
     stage = on_stage or (lambda name: None)
     timings: dict[str, float] = {}
     t0 = time.perf_counter()

@@ -73,10 +73,26 @@ def sketch_camera(sketch_hw: tuple[int, int], opts: SketchOptions) -> OrthoCamer
 
 def warp_to_ground(sketch: Sketch, opts: SketchOptions, heights_m: np.ndarray | None = None,
                    water_level_m: float | None = None) -> GroundLayout:
-    """Ground layout on a (G, G) grid centered on the origin. heights_m (G, G), row 0 =
-    south: the ground the iso sketch shows; None = flat at y = 0. With water_level_m
-    (iso), ground below it is seen at the water's surface (a picture shows water, not
-    its bed) and water strokes are sampled at that level, so top and iso agree."""
+    """The sketch laid on the world grid.
+
+    Parameters
+    ----------
+    sketch : Sketch
+        bool masks (C, H, W), row 0 = the picture's top.
+    opts : SketchOptions
+        view ("top": a north-up map padded to a square; "iso": the picture of
+        sketch_camera), terrain_size_m, grid_resolution G.
+    heights_m : ndarray, float (G, G), optional
+        The ground the iso sketch shows, meters, row 0 = south; None: flat at y = 0.
+    water_level_m : float, optional
+        Iso: ground below it is seen at the water's surface (a picture shows water,
+        not its bed) and water strokes are sampled at that level, so top and iso agree.
+
+    Returns
+    -------
+    GroundLayout
+        bool (C, G, G) masks and the cells seen, on a grid centered on the origin.
+    """
     g, size = opts.grid_resolution, opts.terrain_size_m
     x0 = z0 = -size / 2
     h_px, w_px = sketch.shape

@@ -696,8 +696,25 @@ def _crown(category: str) -> str:
 
 
 def build_world(layout: GroundLayout, opts: SketchOptions) -> SketchWorld:
-    """The world for a ground layout, step by step. Same layout, options and seed:
-    same world (one generator, drawn from in a fixed order)."""
+    """The world for a ground layout, step by step: water, roads and bridges, relief,
+    lots (and roads linking them when none is drawn), levelled roads and platforms,
+    buildings, bridge decks, ground classes, trees.
+
+    Parameters
+    ----------
+    layout : GroundLayout
+        The sketch on a (G, G) grid (warp_to_ground).
+    opts : SketchOptions
+        Style, relief, object sizes and every shaping constant; opts.seed draws
+        every random choice, in a fixed order: same layout, options and seed, same world.
+
+    Returns
+    -------
+    SketchWorld
+        The World (heights float64 (G, G) m, labels uint8 (G, G), water level,
+        objects) with the roles it was asked to hold, what it invented, counts and
+        warnings.
+    """
     ground = _shape_ground(layout, opts)
     grid, style, roles, rng, warnings, invented = ground.grid, ground.style, ground.roles, ground.rng, ground.warnings, ground.invented
     heights, d_out, water, road_drawn, road, bridge, lots = (ground.heights, ground.d_out, ground.water, ground.road_drawn,

@@ -232,8 +232,21 @@ def frame_view(world: World, base_meshes: list | None = None) -> View:
 
 
 def render(world: World, view: View | None = None) -> Rendering:
-    """Everything a scene folder holds of the world seen by view (default: frame_view):
-    two casts, the ground alone (depth, labels, basemap) and with the objects."""
+    """Everything a scene folder holds of the world seen by one view.
+
+    Parameters
+    ----------
+    world : World
+    view : View, optional
+        The orthographic camera; None: frame_view (the whole terrain, options.size_px wide).
+
+    Returns
+    -------
+    Rendering
+        Two ray casts of H x W pixels: the ground alone (depth_m float64 (H, W)
+        meters, labels uint8 (H, W), basemap uint8 (H, W, 3) sRGB) and with the
+        objects (kinds int64 (H, W), image uint8 (H, W, 3) sRGB).
+    """
     base_meshes, obj_meshes = scene_meshes(world)
     view = view or frame_view(world, base_meshes)
     f, r, u = camera_vectors(math.radians(view.azimuth_deg), math.radians(view.elevation_deg))
