@@ -93,7 +93,7 @@ def test_every_public_function_and_class_has_a_docstring():
             missing += [f"{path.relative_to(src)}:{m.lineno} {node.name}.{m.name}" for m in node.body
                         if isinstance(m, ast.FunctionDef) and not m.name.startswith("_") and not ast.get_docstring(m)
                         and m.name not in inherited]
-    assert missing == []
+    assert missing == [], missing
 
 
 def test_every_options_field_is_documented():

@@ -80,6 +80,8 @@ def is_scene_world(root: Path) -> bool:
 
 @dataclass(frozen=True)
 class SceneCell:
+    """One scene folder of a world of scenes and the grid cell it fills."""
+
     index: Index  # (i, j): i counts east, j north
     folder: str  # absolute path of the scene folder
     center_m: tuple[float, float]  # its camera's center (x, z)
@@ -96,6 +98,7 @@ class SceneWorldPlan:
     digest: str  # sha256 of the plan, the options and every file of every scene folder
 
     def cell(self, index: Index) -> SceneCell:
+        """The scene of tile (i, j)."""
         return next(c for c in self.cells if c.index == tuple(index))
 
     def extent_m(self, index: Index) -> tuple[float, float, float, float]:
@@ -236,6 +239,7 @@ class ScenePass:
 
 
 def pass_dir(build: Path, index: Index) -> Path:
+    """Where tile (i, j)'s first-pass result is kept in the build folder."""
     return Path(build) / PASSES_DIR / f"{int(index[0])}_{int(index[1])}"
 
 
@@ -246,6 +250,8 @@ def tile_edges_m(h: np.ndarray) -> dict[str, np.ndarray]:
 
 @dataclass(frozen=True)
 class ScenePassJob:
+    """What one first-pass task compiles: the scene folder of tile (i, j) and its options."""
+
     index: Index
     folder: str
     options: CompileOptions  # the terrain's extent, R and A fixed to the tile's
