@@ -47,3 +47,74 @@ def test_sketch_doc_lists_every_style_preset_and_relief_level():
         assert f"`{name}` ({mult:g}x" in doc, name
     for code in ("S2S-E180", "S2S-E181"):
         assert code in doc, code
+
+
+def _readme_layout() -> str:
+    """The README's "What is here" item on compiler/sketch2scene/."""
+    readme = (Path(__file__).parents[1] / "README.md").read_text("utf-8")
+    section = readme.split("## What is here", 1)[1].split("\n## ", 1)[0]
+    return section.split("- `schemas/`", 1)[0]
+
+
+def test_readme_layout_names_every_package_and_module():
+    """Each package folder and top-level module of compiler/sketch2scene/ is named
+    in the README's layout (`name/` or `name.py`), and each name there exists."""
+    src = Path(__file__).parents[1] / "compiler" / "sketch2scene"
+    layout = _readme_layout()
+    expected = {f"{p.name}/" for p in src.iterdir() if (p / "__init__.py").is_file()}
+    expected |= {p.name for p in src.glob("*.py") if p.name != "__init__.py"}
+    named = set(re.findall(r"`([a-z_]+/|[a-z_]+\.py)`", layout))
+    assert expected - named == set()
+    # A name the layout gives (`previews/`, `model.py`) is a folder or module somewhere in the package.
+    gone = {n for n in named if not any(p.name == n.rstrip("/") and p.is_dir() == n.endswith("/") for p in src.rglob("*"))}
+    assert gone == set()
+
+
+def test_every_public_function_and_class_has_a_docstring():
+    """Module-level functions and classes not named with a leading underscore, and
+    their public methods and properties (dunder methods aside); a method that
+    overrides a documented one of a base class in its module has that one's."""
+    import ast
+
+    src = Path(__file__).parents[1] / "compiler" / "sketch2scene"
+    missing = []
+    for path in sorted(src.rglob("*.py")):
+        body = ast.parse(path.read_text("utf-8")).body
+        documented = {n.name: {m.name for m in n.body if isinstance(m, ast.FunctionDef) and ast.get_docstring(m)}
+                      for n in body if isinstance(n, ast.ClassDef)}
+        for node in body:
+            if not isinstance(node, (ast.FunctionDef, ast.ClassDef)) or node.name.startswith("_"):
+                continue
+            if not ast.get_docstring(node):
+                missing.append(f"{path.relative_to(src)}:{node.lineno} {node.name}")
+            if not isinstance(node, ast.ClassDef):
+                continue
+            inherited = set().union(*(documented.get(b.id, set()) for b in node.bases if isinstance(b, ast.Name)))
+            missing += [f"{path.relative_to(src)}:{m.lineno} {node.name}.{m.name}" for m in node.body
+                        if isinstance(m, ast.FunctionDef) and not m.name.startswith("_") and not ast.get_docstring(m)
+                        and m.name not in inherited]
+    assert missing == [], missing
+
+
+def test_every_options_field_is_documented():
+    """Each field of an options dataclass (defaults.py, the generators' and the
+    world's) has a comment on its line or the line above, or is named in the
+    class's docstring."""
+    import ast
+
+    src = Path(__file__).parents[1] / "compiler" / "sketch2scene"
+    undocumented = []
+    for rel in ("defaults.py", "synth/world.py", "synth/rugged.py", "synth/monocular.py", "world/model.py"):
+        text = (src / rel).read_text("utf-8")
+        lines = text.split("\n")
+        for node in ast.parse(text).body:
+            if not (isinstance(node, ast.ClassDef) and node.name.endswith("Options")):
+                continue
+            doc = ast.get_docstring(node) or ""
+            for item in node.body:
+                if isinstance(item, ast.AnnAssign):
+                    name = item.target.id
+                    own, above = lines[item.lineno - 1], lines[item.lineno - 2].strip()
+                    if "#" not in own and not above.startswith("#") and not re.search(rf"\b{name}\b", doc):
+                        undocumented.append(f"{rel}: {node.name}.{name}")
+    assert undocumented == [], undocumented

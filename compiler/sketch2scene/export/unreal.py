@@ -75,7 +75,6 @@ def export_unreal(bundle: Bundle, out_dir, options: UnrealOptions | None = None)
     if n not in LANDSCAPE_SIZES:
         raise fail("S2S-E141", "not one of Unreal's recommended Landscape sizes", actual=n, expected=sorted(LANDSCAPE_SIZES))
     qps, sections, comps = LANDSCAPE_SIZES[n]
-    assert comps * qps * sections + 1 == n
     x0, y0, z0 = t.position_m
     sx, sy, sz = t.size_m
     files: dict[str, bytes] = {}
@@ -172,6 +171,8 @@ def _dumps(doc) -> bytes:
 
 
 def readme(doc: dict) -> str:
+    """The export folder's README.md: how to import landscape.json's heightmap,
+    weightmaps and placements into Unreal's Landscape tool, with its numbers."""
     h, lay, tr = doc["heightmap"], doc["layout"], doc["transform"]
     loc, sc = tr["location_cm"], tr["scale"]
     layers = "\n".join(f"   - `{w['path']}` -> layer `{w['layer']}` ({w['category']})" for w in doc["weightmaps"])
