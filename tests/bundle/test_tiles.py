@@ -168,3 +168,72 @@ def test_split_refuses_grids_that_do_not_divide():
         T.split_bundle(b, (3, 3))
     with pytest.raises(ValueError):
         T.split_bundle(b, (4, 4))  # tiles of 17 heights: below Unity's 33
+
+
+def test_publish_reads_no_tile_file_of_a_tile_just_written(tmp_path, source, monkeypatch):
+    from sketch2scene.bundle import codecs
+    from sketch2scene.bundle.validate import rules
+
+    spec, tiles = T.split_bundle(source, (2, 2))
+    target = tmp_path / "w"
+    build = T.open_build(target)
+    records = [T.write_tile(build, spec, t) for t in tiles]
+
+    def refuse(*args, **kwargs):
+        raise AssertionError("publish decoded a tile file")
+
+    with monkeypatch.context() as m:
+        for name in ("decode_r16", "decode_splatmap", "open_png"):
+            m.setattr(codecs, name, refuse)
+        m.setattr(rules, "check_splatmaps", refuse)
+        m.setattr(rules, "check_density", refuse)
+        T.write_world(build, spec, records, target=target)
+    # Read by the ordinary validator (every file hashed, every tile decoded): valid.
+    from sketch2scene.bundle.validate import validate_bundle
+
+    assert [p for p in validate_bundle(target) if p.is_error] == []
+
+
+def _replace_file(path, data):
+    # As an editor saves: a new file renamed over the old one (a new inode, the same size).
+    tmp = path.with_name(path.name + ".new")
+    tmp.write_bytes(data)
+    tmp.replace(path)
+
+
+@pytest.mark.parametrize("fingerprint", [True, False])
+def test_publish_refuses_a_tile_file_changed_after_its_task(tmp_path, source, fingerprint):
+    spec, tiles = T.split_bundle(source, (2, 2))
+    target = tmp_path / "w"
+    build = T.open_build(target)
+    records = [T.write_tile(build, spec, t) for t in tiles]
+    if not fingerprint:  # records read back without the in-memory fingerprint: every tile is hashed
+        records = [T.public_record(r) for r in records]
+    path = build / "tiles" / "1_1" / "heightmap.r16"
+    data = bytearray(path.read_bytes())
+    data[10] ^= 0x01
+    _replace_file(path, bytes(data))
+    with pytest.raises(S2SError) as err:
+        T.write_world(build, spec, records, target=target)
+    bad = [p for p in err.value.problems if p.code == "S2S-E074"]
+    assert [p.file for p in bad] == ["tiles/1_1/heightmap.r16"] and "sha256" in bad[0].message
+    assert not target.exists() and not (build / "manifest.json").exists()
+
+
+def test_record_edges_are_the_tile_files_edges(tmp_path, source):
+    # The edges publish checks (from tile.json) are those the files hold.
+    spec, tiles = T.split_bundle(source, (2, 2))
+    build = T.open_build(tmp_path / "w")
+    for t in tiles:
+        record = T.write_tile(build, spec, t)
+        on_disk = json.loads((build / T.tile_record_path(t.index)).read_bytes())
+        assert on_disk == T.public_record(record) and T.STAT_KEY not in on_disk
+        h, s, maxima = T.summary_edges(on_disk["edges"], spec.heightmap_resolution, spec.alphamap_resolution, len(spec.layers))
+        from sketch2scene.bundle import codecs
+
+        heights = codecs.decode_r16((build / T.tile_heightmap_path(t.index)).read_bytes(), spec.heightmap_resolution)
+        for side, edge in T.tile_edges(heights).items():
+            assert np.array_equal(h[side], edge)
+        for side in ("west", "east", "south", "north"):
+            assert np.array_equal(s[side], T.splat_edges(t.splat)[side])
+        assert maxima == {name: int(d.max()) for name, d in t.details.items()}

@@ -7,7 +7,7 @@ folder per tile::
     tiles/{i}_{j}/heightmap.r16       uint16 LE (R, R), row 0 = south (i counts east, j north)
     tiles/{i}_{j}/splat_{k}.png       RGBA8 (A, A), north up
     tiles/{i}_{j}/details/{name}.png  u8 instance counts (D, D), north up
-    tiles/{i}_{j}/tile.json           the tile's record and the sha256 of its files
+    tiles/{i}_{j}/tile.json           the tile's record: the sha256 of its files, its edges
 
 Neighbouring tiles share their edge vertices: heights[(i, j)][:, R-1] equals
 heights[(i+1, j)][:, 0] and heights[(i, j)][R-1, :] equals heights[(i, j+1)][0, :], bit
@@ -27,7 +27,10 @@ How a world is built and published
   which `write_world` removes.
 * `completed_tiles` lists the complete tiles (what --resume skips).
 * `write_world` refuses a grid with a missing or damaged tile, checks every shared edge
-  (S2S-E070) before anything is published, writes the shared files, then manifest.json
+  (S2S-E070) before anything is published (from the tiles' records: each task put
+  its file hashes and its edges into tile.json, and a tile whose files still have the
+  fingerprint (size, mtime, inode) taken when they were written or last hashed is not
+  read again; any other tile is read, hashed and decoded), writes the shared files, then manifest.json
   LAST (temporary name, flushed, renamed), validates the whole world (a failure
   removes the manifest again), and with `target` swaps the build folder into place
   (one atomic exchange on Linux). Without `target` the folder itself becomes the
@@ -38,6 +41,7 @@ continues it) and the target untouched.
 """
 from __future__ import annotations
 
+import base64
 import dataclasses
 import hashlib
 import json
@@ -252,14 +256,53 @@ def _listing(files: Mapping[str, bytes]) -> dict[str, dict[str, Any]]:
 
 
 def tile_record(spec: WorldSpec, tile: TileData, files: Mapping[str, bytes]) -> dict[str, Any]:
-    """What tile.json holds: the manifest entry, the hashes of the tile's files and
-    the height code range."""
+    """What tile.json holds: the manifest entry, the hashes of the tile's files, the
+    height code range and `edges` (what publish checks the seams with, so that it
+    reads no tile file: `tile_summary`)."""
     return {
         "format": TILE_FORMAT,
         **tile_layout(spec, tile.index),
         "files": _listing(files),
         "heights": {"min": int(tile.heights.min()), "max": int(tile.heights.max())},
+        "edges": tile_summary(spec, tile),
     }
+
+
+_SIDES = ("west", "east", "south", "north")
+
+
+def _b64(a: np.ndarray, dtype: str) -> str:
+    return base64.b64encode(np.ascontiguousarray(a, dtype=dtype).tobytes()).decode("ascii")
+
+
+def tile_summary(spec: WorldSpec, tile: TileData) -> dict[str, Any]:
+    """The tile's edges as publish needs them, from its arrays: the four height edge
+    rows (base64 of uint16 LE, R each, `tile_edges` order), the four splat edges
+    (base64 of uint8 (A, L) row-major, `splat_edges` order), the largest neighbour
+    difference just inside each splat edge, and each detail map's largest count."""
+    h = tile_edges(tile.heights)
+    s = splat_edges(tile.splat)
+    return {
+        "heights": {k: _b64(h[k], "<u2") for k in _SIDES},
+        "splat": {k: _b64(s[k], "u1") for k in _SIDES},
+        "splat_inner": {k: int(s[k + "_inner"]) for k in _SIDES},
+        "details_max": {name: int(tile.details[name].max(initial=0)) for name in sorted(tile.details)},
+    }
+
+
+def summary_edges(summary: Any, r: int, a: int, n_layers: int) -> tuple[dict, dict, dict] | None:
+    """(height edges as `tile_edges`, splat edges as `splat_edges`, detail maxima) from
+    a tile record's `edges`; None when it is absent or not of these sizes."""
+    try:
+        h = {k: np.frombuffer(base64.b64decode(summary["heights"][k], validate=True), "<u2").astype(np.uint16) for k in _SIDES}
+        s = {k: np.frombuffer(base64.b64decode(summary["splat"][k], validate=True), np.uint8).astype(np.int16) for k in _SIDES}
+        inner = {k + "_inner": int(summary["splat_inner"][k]) for k in _SIDES}
+        details = {str(k): int(v) for k, v in summary["details_max"].items()}
+    except (KeyError, TypeError, ValueError, AttributeError):
+        return None
+    if any(v.shape != (r,) for v in h.values()) or any(v.size != a * n_layers for v in s.values()):
+        return None
+    return h, {**{k: v.reshape(a, n_layers) for k, v in s.items()}, **inner}, details
 
 
 def _write_synced(path: Path, data: bytes) -> None:
@@ -318,7 +361,32 @@ def write_tile(world_dir: Path, spec: WorldSpec, tile: TileData, *, _fail_after:
     finally:
         if tmp.exists():
             shutil.rmtree(tmp, ignore_errors=True)
-    return record
+    return {**record, STAT_KEY: tile_stat(world_dir, tile.index, record)}
+
+
+STAT_KEY = "_stat"  # in a record held in memory only (never in tile.json): `tile_stat` when it was verified
+
+
+def tile_stat(world_dir: Path, index: Index, record: Mapping[str, Any]) -> dict[str, list[int]] | None:
+    """{path: [bytes, mtime ns, inode]} of the tile's files and tile.json: the cheap
+    fingerprint publish compares with the one taken when the files were written or
+    verified (a file rewritten since then changes it); None if one is missing."""
+    files = record.get("files") if isinstance(record, Mapping) else None
+    if not isinstance(files, Mapping):
+        return None
+    out = {}
+    for rel in sorted([*map(str, files), tile_record_path(index)]):
+        try:
+            st = os.lstat(Path(world_dir) / rel)
+        except (OSError, TypeError, ValueError):
+            return None
+        out[str(rel)] = [int(st.st_size), int(st.st_mtime_ns), int(st.st_ino)]
+    return out
+
+
+def public_record(record: Mapping[str, Any]) -> dict[str, Any]:
+    """The record as tile.json holds it (without the in-memory fingerprint)."""
+    return {k: v for k, v in record.items() if k != STAT_KEY}
 
 
 def _replace_folder(source: Path, target: Path) -> None:
@@ -353,9 +421,11 @@ def _read_small(path: Path, limit: int) -> bytes | None:
 MAX_TILE_RECORD_BYTES = 64 * 1024 * 1024
 
 
-def _tile_problems(world_dir: Path, index: Index, record: Any, spec: WorldSpec | None) -> list[Problem]:
+def _tile_problems(world_dir: Path, index: Index, record: Any, spec: WorldSpec | None, *,
+                   read: bool = True) -> list[Problem]:
     """Why the tile folder `index` of `world_dir` is not complete with `record` (the
-    parsed tile.json); [] when it is."""
+    parsed tile.json); [] when it is. Without `read` the files are not read (their
+    fingerprint was checked by the caller): only the record and layout are."""
     rec_path = tile_record_path(index)
     if not isinstance(record, dict) or record.get("format") != TILE_FORMAT or not isinstance(record.get("files"), dict):
         return [Problem("S2S-E074", "tile.json is not a tile record", file=rec_path)]
@@ -372,6 +442,8 @@ def _tile_problems(world_dir: Path, index: Index, record: Any, spec: WorldSpec |
     for rel, entry in sorted(record["files"].items()):
         if not isinstance(rel, str) or not rel.startswith(prefix) or ".." in rel.split("/") or not isinstance(entry, dict):
             problems.append(Problem("S2S-E074", "tile.json lists a file outside its tile", file=rec_path, actual=str(rel)))
+            continue
+        if not read:
             continue
         want_bytes = entry.get("bytes")
         data = _read_small(world_dir / rel, want_bytes if isinstance(want_bytes, int) and want_bytes >= 0 else 0)
@@ -397,7 +469,8 @@ def _load_record(world_dir: Path, index: Index) -> Any:
 def completed_tiles(world_dir: Path, spec: WorldSpec | None = None) -> dict[Index, dict[str, Any]]:
     """The complete tiles of `world_dir` by (i, j), j-major: those whose tile.json
     exists and whose files match its hashes (and, with `spec`, whose layout is the
-    spec's: a tile of another grid, resolution or layer set is not reused)."""
+    spec's: a tile of another grid, resolution or layer set is not reused). Each
+    record carries the fingerprint (STAT_KEY) its files had when they were hashed."""
     tiles = Path(world_dir) / TILES_DIR
     try:
         entries = list(os.scandir(tiles))
@@ -412,8 +485,11 @@ def completed_tiles(world_dir: Path, spec: WorldSpec | None = None) -> dict[Inde
         if spec is not None and not (index[0] < spec.tile_count[0] and index[1] < spec.tile_count[1]):
             continue
         record = _load_record(Path(world_dir), index)
-        if record is not None and not _tile_problems(Path(world_dir), index, record, spec):
-            done[index] = record
+        if not isinstance(record, dict):
+            continue
+        before = tile_stat(world_dir, index, record)
+        if not _tile_problems(Path(world_dir), index, record, spec):
+            done[index] = {**record, STAT_KEY: before}
     return dict(sorted(done.items(), key=lambda kv: (kv[0][1], kv[0][0])))
 
 
@@ -582,8 +658,21 @@ def _as_records(records) -> dict[Index, dict[str, Any]]:
 
 def check_tiles(world_dir: Path, spec: WorldSpec, records) -> tuple[list[Problem], dict[str, Any]]:
     """Every tile of the grid present and intact with its record, and every shared
-    edge equal: (problems, seam statistics). Reads one tile at a time and keeps only
-    its edges."""
+    edge equal: (problems, seam statistics). See `_check_tiles`."""
+    problems, stats, _ = _check_tiles(world_dir, spec, records)
+    return problems, stats
+
+
+def _check_tiles(world_dir: Path, spec: WorldSpec, records) -> tuple[list[Problem], dict[str, Any], dict[Index, dict]]:
+    """(problems, seam statistics, the tiles checked from their records alone).
+
+    A tile whose record carries the fingerprint of its files (STAT_KEY: taken by
+    write_tile right after writing them, or by completed_tiles right before hashing
+    them) and whose files still have it is checked from tile.json alone: its files'
+    hashes are the ones its task computed from the bytes it wrote, its edges the ones
+    it took from the arrays it encoded. Any other tile (no fingerprint, or a file
+    rewritten, moved or resized since) is read: every file hashed, the heights and
+    splats decoded for the edges, one tile at a time."""
     world_dir = Path(world_dir)
     records = _as_records(records)
     problems: list[Problem] = []
@@ -596,25 +685,33 @@ def check_tiles(world_dir: Path, spec: WorldSpec, records) -> tuple[list[Problem
         if ix not in grid:
             problems.append(Problem("S2S-E071", f"tile {list(ix)} lies outside the {spec.tile_count[0]} x {spec.tile_count[1]} grid",
                                     file=tile_record_path(ix)))
-    h_edges, s_edges = {}, {}
-    r, a = spec.heightmap_resolution, spec.alphamap_resolution
+    h_edges, s_edges, trusted = {}, {}, {}
+    r, a, n_layers = spec.heightmap_resolution, spec.alphamap_resolution, len(spec.layers)
     for ix in spec.indices():
         if ix not in records:
             continue
         on_disk = _load_record(world_dir, ix)
-        if on_disk != records[ix]:
+        if on_disk != public_record(records[ix]):
             problems.append(Problem("S2S-E074", "tile.json is missing or differs from the tile's record", file=tile_record_path(ix)))
             continue
-        bad = _tile_problems(world_dir, ix, on_disk, spec)
+        stat_then = records[ix].get(STAT_KEY)
+        summary = None
+        if stat_then is not None and tile_stat(world_dir, ix, on_disk) == stat_then:
+            summary = summary_edges(on_disk.get("edges"), r, a, n_layers)
+        bad = _tile_problems(world_dir, ix, on_disk, spec, read=summary is None)
         if bad:
             problems.extend(bad)
             continue
+        if summary is not None:
+            h_edges[ix], s_edges[ix], _ = summary
+            trusted[ix] = on_disk
+            continue
         heights = codecs.decode_r16((world_dir / tile_heightmap_path(ix)).read_bytes(), r)
         h_edges[ix] = tile_edges(heights)
-        splat = np.empty((a, a, len(spec.layers)), np.uint8)
+        splat = np.empty((a, a, n_layers), np.uint8)
         for k in range(spec.n_splatmaps):
             rgba = codecs.decode_splatmap((world_dir / tile_splat_path(ix, k)).read_bytes())
-            used = min(4, len(spec.layers) - 4 * k)
+            used = min(4, n_layers - 4 * k)
             splat[:, :, 4 * k: 4 * k + used] = rgba[:, :, :used]
         s_edges[ix] = splat_edges(splat)
     problems.extend(seam_problems(h_edges, spec.tile_count))
@@ -622,7 +719,7 @@ def check_tiles(world_dir: Path, spec: WorldSpec, records) -> tuple[list[Problem
     problems.extend(warnings)
     stats = {"edges": sum(1 for _ in neighbour_pairs(spec.tile_count)), "max_height_code_difference":
              max((p.actual for p in problems if p.code == "S2S-E070"), default=0), "max_splat_jump": worst}
-    return problems, stats
+    return problems, stats, trusted
 
 
 def write_world(world_dir: Path, spec: WorldSpec, records, *, target: Path | None = None,
@@ -637,7 +734,7 @@ def write_world(world_dir: Path, spec: WorldSpec, records, *, target: Path | Non
     `_fail_after` (tests only) raises after that many shared files."""
     world_dir = Path(world_dir).absolute()
     records = _as_records(records)
-    problems, seams = check_tiles(world_dir, spec, records)
+    problems, seams, trusted = _check_tiles(world_dir, spec, records)
     errors = [p for p in problems if p.is_error]
     if errors:
         raise S2SError([Problem("S2S-E903", "the world's tiles are incomplete or do not join; nothing was published",
@@ -672,7 +769,7 @@ def write_world(world_dir: Path, spec: WorldSpec, records, *, target: Path | Non
     _fsync_dir(world_dir)
     from .validate import check_bundle
 
-    invalid = [p for p in check_bundle(world_dir).problems if p.is_error]
+    invalid = [p for p in check_bundle(world_dir, trusted_tiles=trusted).problems if p.is_error]
     if invalid:
         os.unlink(world_dir / MANIFEST_PATH)
         raise S2SError([Problem("S2S-E903", "the world failed its own validation; nothing was published",

@@ -83,13 +83,16 @@ def connect(workers: int | None = None, scheduler: str | None = None) -> Cluster
     try:
         import bokeh  # noqa: F401
 
-        dashboard = ":0"
+        has_dashboard = True
     except ImportError:
-        dashboard = None
+        has_dashboard = False
+    # The scheduler serves HTTP (the dashboard, or its health routes without bokeh)
+    # whatever is asked; a free port chosen by the OS keeps a second build from
+    # colliding with a first on 8787 and warning about it.
     cluster = distributed.LocalCluster(n_workers=n, threads_per_worker=1, processes=True, memory_limit=0,
-                                       dashboard_address=dashboard, silence_logs=logging.ERROR)
+                                       dashboard_address=":0", silence_logs=logging.ERROR)
     client = distributed.Client(cluster)
-    return Cluster(client, cluster, _dashboard(client) if dashboard else None)
+    return Cluster(client, cluster, _dashboard(client) if has_dashboard else None)
 
 
 def _dashboard(client) -> str | None:

@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import errno
 import os
+from collections.abc import Mapping
 from pathlib import Path
 
 from ...errors import Problem
@@ -12,8 +13,14 @@ from .rules import DOCUMENT_RULES, BundleContext, ManifestRule
 MAX_RETRIES = 5
 
 
-def check_bundle(root: Path) -> BundleContext:
+def check_bundle(root: Path, *, trusted_tiles: Mapping[tuple[int, int], dict] | None = None) -> BundleContext:
     """Run every rule on the bundle folder `root`; the context holds problems and data.
+
+    `trusted_tiles` (a world's publish only): tile records whose files the builder
+    has just checked against their fingerprint (bundle.tiles._check_tiles). A tile
+    file listed with the record's size and hash is then only stat'ed, not hashed,
+    and the tile's seams and detail maxima come from the record's `edges`; every
+    other rule runs as for any reader.
 
     A writer swaps a new bundle in with one atomic exchange of the folder, so a reader
     that started on the old folder may read later files from the new one. The folder
@@ -31,7 +38,7 @@ def check_bundle(root: Path) -> BundleContext:
             return ctx
         try:
             before = os.fstat(fd)
-            ctx = _check_once(root)
+            ctx = _check_once(root, trusted_tiles)
             try:
                 after = os.stat(root)
             except OSError:
@@ -45,8 +52,9 @@ def check_bundle(root: Path) -> BundleContext:
     return ctx
 
 
-def _check_once(root: Path) -> BundleContext:
+def _check_once(root: Path, trusted_tiles=None) -> BundleContext:
     ctx = BundleContext(root)
+    ctx.trust_tiles(trusted_tiles or {})
     ManifestRule().check(ctx)
     if ctx.manifest is None:
         return ctx

@@ -12,6 +12,7 @@ import hashlib
 import math
 import os
 import re
+from collections.abc import Mapping
 from pathlib import Path, PurePosixPath
 from typing import Any, Iterable
 
@@ -65,6 +66,19 @@ class BundleContext:
         # decoded); read() reads them again and checks their hash again.
         self.reread: set[str] = set()
         self.problems: list[Problem] = []
+        # A world's publish: tiles the builder vouches for (check_bundle's trusted_tiles).
+        self.trusted_tiles: dict[tuple[int, int], dict[str, Any]] = {}
+        self.trusted_files: dict[str, dict[str, Any]] = {}
+
+    def trust_tiles(self, records: Mapping[tuple[int, int], dict[str, Any]]) -> None:
+        for ix, record in records.items():
+            self.trusted_tiles[tuple(ix)] = record
+            self.trusted_files.update(record.get("files", {}))
+
+    def trusted(self, rel: str) -> bool:
+        """True when `rel` is a trusted tile's file, listed with the hash and size its
+        builder recorded, and has failed no check."""
+        return rel not in self.bad_files and rel in self.trusted_files and self.trusted_files[rel] == self.files.get(rel)
 
     def add(self, problem: Problem) -> None:
         self.problems.append(problem)
@@ -272,6 +286,9 @@ class FilesRule(Rule):
             if size > MAX_FILE_BYTES:
                 ctx.add(Problem("S2S-E050", "file too large", file=rel, actual=size, expected=f"<= {MAX_FILE_BYTES}"))
                 ctx.bad_files.add(rel)
+                continue
+            if world and ctx.trusted(rel):
+                ctx.reread.add(rel)  # a rule that still reads it gets it hashed then
                 continue
             try:
                 data = jsonio.read_regular(path, limit=entry["bytes"], what="bundle file")
@@ -874,6 +891,8 @@ class WorldTerrainRule(Rule):
             if entry is not None and entry["bytes"] != r * r * 2:
                 ctx.add(Problem("S2S-E021", "heightmap RAW size is not resolution^2 * 2", file=hm, actual=entry["bytes"], expected=r * r * 2))
                 ctx.bad_files.add(hm)
+            if self._from_record(ctx, ix, tile, r == g["heightmap_resolution"], a, n_layers, details, h_edges, s_edges):
+                continue
             raw = ctx.read(hm)
             if raw is not None and r == g["heightmap_resolution"]:
                 h_edges[ix] = T.tile_edges(codecs.decode_r16(raw, r))
@@ -888,6 +907,29 @@ class WorldTerrainRule(Rule):
         ctx.problems.extend(T.seam_problems(h_edges, count, file_of=lambda ix: files[ix][0]))
         warnings, _ = T.splat_seam_problems(s_edges, count, file_of=lambda ix: files[ix][1])
         ctx.problems.extend(warnings)
+
+    @staticmethod
+    def _from_record(ctx: BundleContext, ix, tile: dict, same_r: bool, a: int, n_layers: int, details: dict,
+                     h_edges: dict, s_edges: dict) -> bool:
+        """A trusted tile (check_bundle's trusted_tiles) checked from its record: its
+        edges for the seams, its detail maxima against max_per_cell. False (the tile
+        is read instead) unless the tile and every file of it are trusted."""
+        from .. import tiles as T
+
+        record = ctx.trusted_tiles.get(ix)
+        paths = [tile["heightmap"]["path"], *(s["path"] for s in tile["splatmaps"]), *(d["path"] for d in tile["details"])]
+        if record is None or not same_r or not all(ctx.trusted(p) for p in paths):
+            return False
+        got = T.summary_edges(record.get("edges"), tile["heightmap"]["resolution"], a, n_layers)
+        if got is None:
+            return False
+        h_edges[ix], s_edges[ix], maxima = got
+        for d in tile["details"]:
+            dens = details.get(d["name"])
+            if dens is not None and maxima.get(d["name"], 0) > dens["max_per_cell"]:
+                ctx.add(Problem("S2S-E060", "density exceeds max_per_cell", file=d["path"],
+                                actual=maxima[d["name"]], expected=f"<= {dens['max_per_cell']}"))
+        return True
 
 
 class ReportRule(Rule):
