@@ -134,6 +134,76 @@ def scheduler_overhead(n_tasks: int = 400) -> dict:
     return {"tasks": n_tasks, "per_task_s": round(per, 5)}
 
 
+def _synthetic_tile(spec, index) -> "object":
+    """Tile `index` of a synthetic world whose every value is a function of its global
+    vertex or texel indices: neighbours share their edge vertices bit for bit, splat
+    weights sum to 255, and integer hash noise keeps the files from compressing away."""
+    from sketch2scene.bundle.tiles import TileData
+
+    i, j = index
+    r, a, d, n_layers = spec.heightmap_resolution, spec.alphamap_resolution, spec.detail_resolution, len(spec.layers)
+
+    def noise(u, v, bits):
+        return ((u * 73856093) ^ (v * 19349663)) % (1 << bits)
+
+    vj, vi = np.mgrid[0:r, 0:r].astype(np.int64)
+    gi, gj = vi + i * (r - 1), vj + j * (r - 1)
+    smooth = 0.5 + 0.3 * np.sin(gi / 700.0) * np.cos(gj / 900.0)
+    heights = (smooth * 60000).astype(np.int64) + noise(gi, gj, 8)
+    tj, ti = np.mgrid[0:a, 0:a].astype(np.int64)
+    ui, uj = ti + i * a, tj + j * a
+    raw = np.stack([np.sin(ui / (300.0 + 40 * k) + k) * np.cos(uj / (350.0 + 30 * k)) + 1.0 for k in range(n_layers)], axis=-1)
+    raw = raw + noise(ui, uj, 4)[..., None] / 64.0
+    w = np.floor(raw / raw.sum(axis=-1, keepdims=True) * 255).astype(np.int64)
+    w[..., 0] += 255 - w.sum(axis=-1)
+    dj, di = np.mgrid[0:d, 0:d].astype(np.int64)
+    details = {x.name: (noise(di + i * d, dj + j * d, 3) % (x.max_per_cell + 1)).astype(np.uint8) for x in spec.details}
+    return TileData(index, heights.astype(np.uint16), w.astype(np.uint8), details)
+
+
+def publish_scaling(r: int, grids=(2, 4), repeats: int = 2) -> dict:
+    """Seconds of the publish (bundle.tiles.write_world, in this process) of synthetic
+    worlds of N x N tiles of R^2 (8 layers, one detail layer, the example assets), for
+    each N in `grids`, two ways in the same run: `records` (what a build does: tile
+    records as the tasks returned them, so publish checks them and their files'
+    fingerprints, reading no tile file) and `reread` (records without the fingerprint:
+    every tile file hashed and decoded, at the seam check and again at the world's
+    validation, as every publish did before the records carried the edges). Fits
+    seconds = fixed + per_tile x tiles to each way (least squares over the grids)."""
+    import dataclasses
+    import tempfile
+
+    sys.path.insert(0, str(ROOT / "compiler"))
+    from sketch2scene.bundle import tiles as T
+    from sketch2scene.examples import example_bundle
+
+    base, _ = T.split_bundle(example_bundle(seed=0, n_layers=8, n_trees=0, n_prefabs=0), (2, 2))
+    out: dict = {"tile_resolution": r, "layers": 8, "grids": []}
+    for n in grids:
+        spec = dataclasses.replace(base, tile_count=(n, n), heightmap_resolution=r, alphamap_resolution=r - 1,
+                                   detail_resolution=(r - 1) // 4, size_m=(0.4 * (r - 1) * n, 100.0, 0.4 * (r - 1) * n),
+                                   trees=[], prefabs=[], water=[])
+        with tempfile.TemporaryDirectory(prefix="s2s-publish-") as tmp:
+            build = Path(tmp) / "world"
+            build.mkdir()
+            records = [T.write_tile(build, spec, _synthetic_tile(spec, ix)) for ix in spec.indices()]
+            times: dict = {"records": [], "reread": []}
+            T.write_world(build, spec, records)  # not timed: the schemas and validators load on the first call
+            for _ in range(repeats):
+                for way in ("records", "reread"):
+                    got = records if way == "records" else [T.public_record(x) for x in records]
+                    t0 = time.perf_counter()
+                    T.write_world(build, spec, got)
+                    times[way].append(round(time.perf_counter() - t0, 3))
+        out["grids"].append({"tiles": n * n, "publish_s": times, "load_1min": round(os.getloadavg()[0], 2)})
+    for way in ("records", "reread"):
+        xs = np.array([g["tiles"] for g in out["grids"]], float)
+        ys = np.array([min(g["publish_s"][way]) for g in out["grids"]], float)
+        per_tile, fixed = np.polyfit(xs, ys, 1) if len(xs) > 1 else (ys[0] / xs[0], 0.0)
+        out[way] = {"per_tile_s": round(float(per_tile), 5), "fixed_s": round(float(fixed), 3)}
+    return out
+
+
 def source_commit() -> str | None:
     """The commit of the tree that is measured (None outside a git checkout)."""
     try:
@@ -162,8 +232,16 @@ def idle_worker_rss_mb() -> float:
 def redoc(args) -> int:
     """Rewrite the markdown from <out>/large-world.json (measuring the idle worker's
     RSS first if the run did not)."""
-    path = Path(args.out) / "large-world.json"
+    path = Path(args.results) if args.results else Path(args.out) / "large-world.json"
     results = json.loads(path.read_text())
+    if args.measure_publish:
+        # Measured now, on the tree checked out now; the builds above stay as the full run measured them.
+        print(f"publish alone at R {results['tile_resolution']} ...", flush=True)
+        results["publish_scaling"] = {**publish_scaling(results["tile_resolution"]), "source": source_commit(),
+                                      "measured_utc": time.strftime("%Y-%m-%d %H:%M:%S", time.gmtime()),
+                                      "load_avg": [round(v, 2) for v in os.getloadavg()]}
+        results["projection_64x64_on_16"] = project(results, results["grid"][0])
+        path.write_text(json.dumps(results, indent=2) + "\n")
     if "idle_worker_rss_mb" not in results:
         results["idle_worker_rss_mb"] = idle_worker_rss_mb()
         results["idle_worker_measured_after_the_run"] = True
@@ -185,6 +263,9 @@ def main(argv=None) -> int:
     ap.add_argument("--doc", help="markdown to write (default <out>/benchmarks-large-worlds.md)")
     ap.add_argument("--keep", action="store_true", help="keep the worlds (they are removed after measuring)")
     ap.add_argument("--redoc", action="store_true", help="only rewrite the markdown from <out>/large-world.json")
+    ap.add_argument("--results", help="with --redoc: the results JSON to read (default <out>/large-world.json)")
+    ap.add_argument("--measure-publish", action="store_true",
+                    help="with --redoc: measure the publish alone now (publish_scaling), store it and re-project")
     args = ap.parse_args(argv)
     if args.redoc:
         return redoc(args)
@@ -261,6 +342,9 @@ def main(argv=None) -> int:
     print("scheduler overhead, an idle worker's memory ...", flush=True)
     results["scheduler"] = scheduler_overhead()
     results["idle_worker_rss_mb"] = idle_worker_rss_mb()
+    print("publish alone, from tile records and re-reading every tile ...", flush=True)
+    results["publish_scaling"] = {**publish_scaling(r), "source": source_commit(),
+                                  "measured_utc": time.strftime("%Y-%m-%d %H:%M:%S", time.gmtime())}
     results["projection_64x64_on_16"] = project(results, n)
     results["machine"]["load_avg_end"] = [round(v, 2) for v in os.getloadavg()]
     results["complete"] = True
@@ -285,9 +369,20 @@ def project(res: dict, n: int) -> dict:
     publish = w1["publish_s"] / (n * n) * tiles
     waves = math.ceil(tiles / 16)
     total = plan + waves * per_tile + tiles * overhead + publish
-    return {"tiles": tiles, "machines": 16, "per_tile_s": per_tile, "waves": waves, "plan_s": plan,
-            "scheduler_s": round(tiles * overhead, 1), "publish_s": round(publish, 1), "total_s": round(total, 1),
-            "total_min": round(total / 60, 1)}
+    out = {"tiles": tiles, "machines": 16, "per_tile_s": per_tile, "waves": waves, "plan_s": plan,
+           "scheduler_s": round(tiles * overhead, 1), "publish_s": round(publish, 1), "total_s": round(total, 1),
+           "total_min": round(total / 60, 1)}
+    ps = res.get("publish_scaling")
+    if ps:
+        # The publish from tile records: its fixed part and its per-tile slope, measured alone (publish_scaling);
+        # the re-reading publish measured in the same run gives the ratio.
+        rec, rr = ps["records"], ps["reread"]
+        pub = max(0.0, rec["fixed_s"] + rec["per_tile_s"] * tiles)
+        old = max(0.0, rr["fixed_s"] + rr["per_tile_s"] * tiles)
+        total_rec = plan + waves * per_tile + tiles * overhead + pub
+        out.update(publish_records_s=round(pub, 1), publish_reread_s=round(old, 1),
+                   total_records_s=round(total_rec, 1), total_records_min=round(total_rec / 60, 1))
+    return out
 
 
 def _load(m: dict) -> str:
@@ -399,9 +494,10 @@ def markdown(res: dict, args) -> str:
             f"(hashes and seam checks, serial, scaled from this run by the tile count) = **{p['total_s']} s ({p['total_min']} min)**.",
             "",
             f"The serial publish is {p['publish_s'] / p['total_s']:.0%} of that: the client reads every tile for the seam "
-            "and splat checks, then validates the whole world, which reads and hashes every file again. Checking each "
-            "tile's hashes and decoding its splat in the tile's own task, with only the edges sent to the client, would "
-            "take most of it off the serial path; that is not built.",
+            "and splat checks, then validates the whole world, which reads and hashes every file again"
+            + (" (the publish of the tree this run measured)." if "publish_scaling" in res else
+               ". Checking each tile's hashes and decoding its splat in the tile's own task, with only the edges sent "
+               "to the client, would take most of it off the serial path; that is not built."),
             "",
             "Assumptions: one worker per machine, each as fast as one worker here (the per-tile cost was measured on "
             "this loaded machine, so it is if anything pessimistic for idle machines); tiles as costly as these (the "
@@ -410,6 +506,33 @@ def markdown(res: dict, args) -> str:
             "measured: network transfer of the coarse layout to each machine (tens of MB, once per worker), a file "
             "system's latency, and a plan of a 64 x 64 world's objects (the plan here is of an 8 x 8 world's sketch).",
         ]
+        ps = res.get("publish_scaling")
+        if ps and "publish_records_s" in p:
+            rows = " ".join(f"{g['tiles']} tiles: {min(g['publish_s']['records'])} s from records, "
+                            f"{min(g['publish_s']['reread'])} s re-reading (load {g['load_1min']});" for g in ps["grids"])
+            lines += [
+                "",
+                "### Publish from tile records",
+                "",
+                f"Measured separately{' on ' + ps['measured_utc'] + ' UTC' if ps.get('measured_utc') else ''}"
+                f"{' from commit ' + ps['source'] if ps.get('source') else ''}, not in the builds above: since then each "
+                "tile task writes its file hashes and its edges (height rows, splat edges, detail maxima) into its tile.json, "
+                "and publish checks the seams and validates the world from those records, reading no tile file whose size, "
+                "mtime and inode are those taken when its task wrote it (`bundle.tiles._check_tiles`). "
+                f"`publish_scaling` times `write_world` alone in one process on synthetic worlds of {ps['tile_resolution']}^2 "
+                f"tiles ({ps['layers']} layers, one detail layer), both ways in the same run: {rows} fitted, "
+                f"{ps['records']['fixed_s']} s + {ps['records']['per_tile_s'] * 1000:.2f} ms per tile from records against "
+                f"{ps['reread']['fixed_s']} s + {ps['reread']['per_tile_s'] * 1000:.2f} ms per tile re-reading.",
+                "",
+                f"For 64 x 64 tiles that is a publish of **{p['publish_records_s']} s from records** against "
+                f"{p['publish_reread_s']} s re-reading (same run; the build run's own publish, scaled by the tile count, "
+                f"gave the {p['publish_s']} s above: its tiles carried more per-tile work than these synthetic ones), and "
+                f"the projection becomes plan {p['plan_s']} s + {p['waves']} waves x {p['per_tile_s']} s + scheduler "
+                f"{p['scheduler_s']} s + publish {p['publish_records_s']} s = **{p['total_records_s']} s "
+                f"({p['total_records_min']} min)**. The per-tile part that is left grows with the tile count: each tile's "
+                "record is read and parsed twice (the seam check, the validation), its files stat'ed, and the manifest, "
+                "which lists every tile file, is schema-checked; none of it decodes or hashes a tile file.",
+            ]
     return "\n".join(lines) + "\n"
 
 
