@@ -525,13 +525,18 @@ def markdown(res: dict, args) -> str:
                 f"{ps['reread']['fixed_s']} s + {ps['reread']['per_tile_s'] * 1000:.2f} ms per tile re-reading.",
                 "",
                 f"For 64 x 64 tiles that is a publish of **{p['publish_records_s']} s from records** against "
-                f"{p['publish_reread_s']} s re-reading (same run; the build run's own publish, scaled by the tile count, "
-                f"gave the {p['publish_s']} s above: its tiles carried more per-tile work than these synthetic ones), and "
-                f"the projection becomes plan {p['plan_s']} s + {p['waves']} waves x {p['per_tile_s']} s + scheduler "
+                f"{p['publish_reread_s']} s re-reading, in the same run. The re-reading figure is far below the "
+                f"{p['publish_s']} s the build run's own publish gives scaled by the tile count: these synthetic tiles are "
+                "not the sketch's (their content, files and the machine's load differ, and they carry no trees or prefabs), "
+                "so read the ratio within this run, not the absolute re-reading seconds. What a record costs depends on "
+                "R and the layer count, not on what the tile files hold, so the record figure is the one carried into "
+                f"the projection: plan {p['plan_s']} s + {p['waves']} waves x {p['per_tile_s']} s + scheduler "
                 f"{p['scheduler_s']} s + publish {p['publish_records_s']} s = **{p['total_records_s']} s "
-                f"({p['total_records_min']} min)**. The per-tile part that is left grows with the tile count: each tile's "
-                "record is read and parsed twice (the seam check, the validation), its files stat'ed, and the manifest, "
-                "which lists every tile file, is schema-checked; none of it decodes or hashes a tile file.",
+                f"({p['total_records_min']} min)**, against {p['total_min']} min above. Not in it: the validation of a "
+                "64 x 64 world's placements (it grows with the objects, so with the area, and these worlds have none). "
+                "The per-tile part that is left grows with the tile count: each tile's record is read and parsed twice "
+                "(the seam check, the validation), its files stat'ed, and the manifest, which lists every tile file, is "
+                "schema-checked; none of it decodes or hashes a tile file.",
             ]
     return "\n".join(lines) + "\n"
 
