@@ -83,3 +83,34 @@ def test_codes_write_prints_a_diff_and_writes_only_changes(tmp_path, monkeypatch
     out = capsys.readouterr().out
     assert "nothing to write" in out and "---" not in out
     assert [p.stat().st_mtime_ns for p in (json_path, tmp_path / "unity_package" / "Runtime" / "Core" / "ErrorCodes.cs")] == stamps
+
+
+def test_output_piped_into_a_reader_that_stops_ends_quietly(tmp_path):
+    """`sketch2scene info B --json | head -1`: no error report when head goes away."""
+    import os
+    import subprocess
+    import sys
+
+    assert main(["example", "-o", str(tmp_path / "b"), "--resolution", "33"]) == 0
+    root = Path(__file__).resolve().parents[1]
+    env = dict(os.environ, PYTHONPATH=str(root / "compiler") + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    proc = subprocess.Popen([sys.executable, "-c", "import sys; from sketch2scene.cli import main; sys.exit(main(sys.argv[1:]))",
+                             "info", str(tmp_path / "b"), "--json"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env)
+    proc.stdout.read(1)
+    proc.stdout.close()  # the reader goes away after one byte
+    err = proc.stderr.read().decode()
+    rc = proc.wait(120)
+    assert rc in (0, 141) and "S2S-" not in err and "Traceback" not in err, (rc, err)
+
+
+def test_exports_report_their_stages(tmp_path, capsys):
+    """export-usd, export-unreal and export-gltf run under the stage progress (a line
+    per stage, and the heartbeat while one runs long)."""
+    assert main(["example", "-o", str(tmp_path / "b"), "--resolution", "33"]) == 0
+    capsys.readouterr()
+    for argv, stage in ((["export-usd", str(tmp_path / "b"), "-o", str(tmp_path / "s.usda"), "--check"], "check"),
+                        (["export-unreal", str(tmp_path / "b"), "-o", str(tmp_path / "ue")], "unreal"),
+                        (["export-gltf", str(tmp_path / "b"), "-o", str(tmp_path / "g.glb")], "gltf")):
+        assert main(argv) == 0
+        err = capsys.readouterr().err
+        assert "done read" in err and f"done {stage}" in err, err

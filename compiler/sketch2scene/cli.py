@@ -350,8 +350,12 @@ def cmd_view(args) -> int:
 
     bundle = Path(args.bundle)
     if args.screenshot:
+        from .progress import StageProgress
+
         w, h = args.size
-        shot = screenshot(bundle, size_px=(w, h), hide=tuple(args.hide or ()))
+        with StageProgress(getattr(args, "quiet", False)) as progress:
+            progress("screenshot")  # headless Chromium starting and drawing the page
+            shot = screenshot(bundle, size_px=(w, h), hide=tuple(args.hide or ()))
         if shot.errors or not shot.pngs:
             raise S2SError([Problem("S2S-E152", f"the viewer page: {e}", file=str(bundle)) for e in shot.errors[:10]]
                            or [Problem("S2S-E152", "the viewer page sent no picture", file=str(bundle))])
@@ -510,7 +514,11 @@ def cmd_synth(args) -> int:
         opts = SynthOptions(**common)
     if not (0 < opts.elevation_deg < 90):
         return _usage(f"--elevation must be in (0, 90), got {opts.elevation_deg}")
-    synthesize(Path(args.output), opts)
+    from .progress import StageProgress
+
+    with StageProgress(getattr(args, "quiet", False)) as progress:
+        progress("synthesize")
+        synthesize(Path(args.output), opts)
     print(f"wrote synthetic scene {args.output} (ground truth in {Path(args.output) / 'ground_truth'})")
     return 0
 
@@ -665,12 +673,18 @@ def cmd_export_usd(args) -> int:
         return _usage("--terrain-lod must be >= 0, --tile-quads >= 1, --texel-m > 0")
     opts = UsdOptions(up_axis=args.up_axis, terrain_lod=args.terrain_lod, tile_quads=args.tile_quads, texel_m=args.texel_m)
     from .bundle.tiles import is_world_folder, read_world
+    from .progress import StageProgress
 
-    source = read_world(Path(args.bundle)) if is_world_folder(Path(args.bundle)) else read_bundle(Path(args.bundle))
-    counts = export_usd(source, Path(args.output), opts)
+    with StageProgress(getattr(args, "quiet", False)) as progress:
+        progress("read")
+        source = read_world(Path(args.bundle)) if is_world_folder(Path(args.bundle)) else read_bundle(Path(args.bundle))
+        progress("usd")
+        counts = export_usd(source, Path(args.output), opts)
+        if args.check:
+            progress("check")
+            errors = usd_validation_errors(Path(args.output))
     print(f"wrote {args.output}: " + ", ".join(f"{v} {k}" for k, v in counts.items()))
     if args.check:
-        errors = usd_validation_errors(Path(args.output))
         for e in errors:
             print(e, file=sys.stderr)
         print(f"usd validation: {'no errors' if not errors else f'{len(errors)} error(s)'}")
@@ -686,7 +700,13 @@ def cmd_export_unreal(args) -> int:
 
     if args.size is not None and args.size not in LANDSCAPE_SIZES:
         return _usage(f"--size must be one of Unreal's recommended Landscape sizes {sorted(LANDSCAPE_SIZES)}, got {args.size}")
-    doc = export_unreal(read_bundle(Path(args.bundle)), Path(args.output), UnrealOptions(size=args.size))
+    from .progress import StageProgress
+
+    with StageProgress(getattr(args, "quiet", False)) as progress:
+        progress("read")
+        bundle = read_bundle(Path(args.bundle))
+        progress("unreal")
+        doc = export_unreal(bundle, Path(args.output), UnrealOptions(size=args.size))
     n, tr = doc["heightmap"]["size"], doc["transform"]
     print(f"wrote {args.output}: {n}x{n} Landscape heightmap, {len(doc['weightmaps'])} weight maps; "
           f"location {tr['location_cm']} cm, scale {tr['scale']} (see README.md there)")
@@ -714,12 +734,19 @@ def cmd_export_gltf(args) -> int:
         from .export.godot import WHAT
 
         check_folder_output(Path(args.terrain3d), WHAT)
-    bundle = read_world(Path(args.bundle)) if world else read_bundle(Path(args.bundle))
-    counts = export_gltf(bundle, Path(args.output), GltfSceneOptions(tile_quads=args.tile_quads, terrain_lod=args.terrain_lod,
-                                                                     gpu_instancing=not args.no_gpu_instancing))
+    from .progress import StageProgress
+
+    with StageProgress(getattr(args, "quiet", False)) as progress:
+        progress("read")
+        bundle = read_world(Path(args.bundle)) if world else read_bundle(Path(args.bundle))
+        progress("gltf")
+        counts = export_gltf(bundle, Path(args.output), GltfSceneOptions(tile_quads=args.tile_quads, terrain_lod=args.terrain_lod,
+                                                                         gpu_instancing=not args.no_gpu_instancing))
+        if args.terrain3d:
+            progress("terrain3d")
+            doc = export_terrain3d(bundle, Path(args.terrain3d))
     print(f"wrote {args.output}: " + ", ".join(f"{v} {k}" for k, v in counts.items()))
     if args.terrain3d:
-        doc = export_terrain3d(bundle, Path(args.terrain3d))
         print(f"wrote {args.terrain3d}: Terrain3D maps {doc['size_px']} px, vertex spacing {doc['vertex_spacing_m']:.4f} m")
     return 0
 
@@ -980,6 +1007,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("interrupted; nothing was written", file=sys.stderr)
         return 130
+    except BrokenPipeError:
+        # The reader of our output went away (`... | head`): stop quietly, as Unix tools do.
+        import os
+
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141
     except (OSError, ValueError, MemoryError, RecursionError) as exc:
         problem = _environment_problem(exc)
         if problem is None:

@@ -52,7 +52,7 @@ def format_summary(s: dict[str, Any]) -> str:
     sx, sy, sz = s["terrain_size"]
     lines = [
         f"Bundle by {s['generator']}",
-        f"  terrain   {sx:g} x {sz:g} m at ({x0:g}, {y0:g}, {z0:g}), heights {s['height_min_m']:g}..{s['height_max_m']:g} m (range {sy:g} m)",
+        f"  terrain   {sx:g} x {sz:g} m at ({x0:g}, {y0:g}, {z0:g}), heights {s['height_min_m']:g}..{s['height_max_m']:g} m (terrain height {sy:g} m: the 16-bit range)",
         f"  heightmap {s['heightmap_resolution']}^2 RAW16, alphamap {s['alphamap_resolution']}^2",
         "  layers    " + ", ".join(f"{n} {c:.0%}" for n, c in zip(s["layers"], s["layer_coverage"])),
         f"  water     {s['water_bodies']} bodies",
@@ -155,7 +155,7 @@ def format_world_summary(s: dict[str, Any]) -> str:
     r = s["heightmap_resolution"]
     lines = [
         f"World by {s['generator']} ({s['format']})",
-        f"  terrain   {sx:g} x {sz:g} m at ({x0:g}, {y0:g}, {z0:g}), heights {s['height_min_m']:g}..{s['height_max_m']:g} m (range {sy:g} m)",
+        f"  terrain   {sx:g} x {sz:g} m at ({x0:g}, {y0:g}, {z0:g}), heights {s['height_min_m']:g}..{s['height_max_m']:g} m (terrain height {sy:g} m: the 16-bit range)",
         f"  grid      {n} x {m} tiles of {tw:g} x {td:g} m, {r}^2 heights each ({s['world_heights'][0]} x {s['world_heights'][1]} in all), alphamap {s['alphamap_resolution']}^2 per tile",
         "  layers    " + ", ".join(s["layers"]),
         f"  water     {s['water_bodies']} bodies",
