@@ -473,9 +473,12 @@ def _sketch_once(args) -> int:
         write_bundle(result.compile.bundle, Path(args.output))
     _print_warnings(result.warnings, scene_dir, args.verbose)
     if not args.quiet:
-        report = result.compile.bundle.report["sketch"]
-        print(f"wrote {args.output} (style {report['style']}, from {report['style_source']}; built {report['built']}; "
-              f"invented {report['invented'] or 'nothing'})")
+        bundle = result.compile.bundle
+        report = bundle.report["sketch"]
+        drawn = ", ".join(f"{v} {k}" for k, v in report["built"].items()) or "nothing"
+        print(f"wrote {args.output} (style {report['style']}, from {report['style_source']}; world: {drawn}; "
+              f"invented {report['invented'] or 'nothing'}; placed in the bundle: {len(bundle.prefabs)} prefabs, "
+              f"{len(bundle.trees)} trees)")
         for role, f in result.fidelity.items():
             print(f"  layout fidelity {role:<9} IoU {f['iou']:.3f} (drawn {f['drawn_m2']:.0f} m2, built {f['built_m2']:.0f} m2)")
         print(f"  previews: {Path(args.output) / 'previews' / 'contact-sheet.png'}")

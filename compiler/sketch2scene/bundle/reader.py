@@ -19,7 +19,7 @@ def read_bundle(root: Path) -> Bundle:
     ctx = check_bundle(Path(root))
     errors = [p for p in ctx.problems if p.is_error]
     if errors:
-        raise S2SError(errors)
+        raise S2SError([_in_bundle(p, Path(root)) for p in errors])
     m, files = ctx.manifest, ctx.read
     t = m["terrain"]
     if "tiles" in t:
@@ -52,3 +52,13 @@ def read_bundle(root: Path) -> Bundle:
     blobs = {rel: files(rel) for rel in sorted(m["files"]) if rel not in generated}
     report = json.loads(files(m["report"]))
     return model_from_documents(m, ctx.placements, terrain, densities, blobs, report)
+
+
+def _in_bundle(problem, root: Path):
+    """The problem with its file named under the bundle folder (manifest.json ->
+    BUNDLE/manifest.json): a command's user may not know which folder was read."""
+    import dataclasses
+
+    if not problem.file or Path(problem.file).is_absolute() or Path(problem.file) == root:
+        return problem
+    return dataclasses.replace(problem, file=str(root / problem.file))

@@ -79,7 +79,8 @@ class ViewerServer:
     def __init__(self, bundle: Path, port: int = 0, host: str = "127.0.0.1"):
         self.bundle = Path(bundle).absolute()
         if not (self.bundle / "manifest.json").is_file():
-            raise fail("S2S-E001", "not a bundle folder: manifest.json is missing", file=str(self.bundle))
+            raise fail("S2S-E001", "not a bundle folder: manifest.json is missing" if self.bundle.is_dir()
+                       else "the bundle folder does not exist", file=str(self.bundle))
         self.three = find_three()
         self.reports: "queue.Queue[dict]" = queue.Queue()
         self._stop = threading.Event()
