@@ -203,6 +203,32 @@ def _fast_validator(schema_name: str):
     return fastjsonschema.compile(schema)
 
 
+def unknown_keys(doc: Any, schema_name: str) -> list[tuple[str, str | None]]:
+    """Keys of `doc` its schema does not name, as (JSON pointer, the known key it most
+    likely misspells or None), in document order. Where the schema allows extensions
+    (`additionalProperties: true`) only keys close to a known one are returned: those
+    are typos, the rest may be a tool's own data."""
+    import difflib
+
+    schema = validator_for(schema_name).schema
+    out: list[tuple[str, str | None]] = []
+
+    def walk(node: Any, sch: Any, pointer: str) -> None:
+        if not isinstance(node, dict) or not isinstance(sch, dict) or "properties" not in sch:
+            return
+        known = list(sch["properties"])
+        for key, value in node.items():
+            if key in sch["properties"]:
+                walk(value, sch["properties"][key], f"{pointer}/{key}")
+                continue
+            close = difflib.get_close_matches(key, known, n=1, cutoff=0.75)
+            if close or sch.get("additionalProperties") is not True:
+                out.append((f"{pointer}/{key}", close[0] if close else None))
+
+    walk(doc, schema, "")
+    return out
+
+
 @lru_cache(maxsize=None)
 def validator_for(schema_name: str):
     """The jsonschema Draft 2020-12 validator (format checks on) of schemas/`schema_name`,

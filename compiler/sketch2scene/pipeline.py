@@ -52,7 +52,7 @@ def compile_scene(scene: Scene, options: CompileOptions | None = None,
     timings["textures"] = time.perf_counter() - t0
     terrain = compile_terrain(scene, tiles, options.terrain)
     timings.update(terrain.timings_s)
-    warnings = list(terrain.warnings)
+    warnings = list(scene.key_warnings) + list(terrain.warnings)
     weak = [w for w in warnings if w.code in WEAK_ESTIMATES]
     if weak and options.strict:
         raise S2SError([Problem("S2S-E116", f"--strict: {w.message}", file=w.file, pointer=w.pointer, actual=w.actual,

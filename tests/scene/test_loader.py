@@ -97,3 +97,18 @@ def test_depth_formats_agree_with_exr(small_scene, tmp_path, fmt):
     assert valid.sum() > 1000
     tol = 1e-4 if fmt == "npy" else 2e-3  # 16-bit quantization of the depth range
     assert np.abs(a.depth[valid] - b.depth[valid]).max() < tol * max(1.0, np.ptp(a.depth[valid]))
+
+
+def test_a_misspelled_key_is_reported_with_the_key_it_likely_means(small_scene, tmp_path):
+    scene = copy_scene(small_scene, tmp_path / "s")
+    doc = json.loads((scene / "scene.json").read_text())
+    doc["camera"]["elevaton_deg"] = 30
+    doc["depth"]["colour"] = "x"  # unknown, like no known key: still reported inside a known object
+    doc["terain"] = {"size_m": [10, 10]}
+    doc["my_tool"] = {"run": 3}  # the top level takes tools' own keys: not reported
+    (scene / "scene.json").write_text(json.dumps(doc))
+    got = {(w.pointer, w.message.endswith("?)")) for w in load_scene(scene).key_warnings}
+    assert {w.code for w in load_scene(scene).key_warnings} == {"S2S-W110"}
+    assert got == {("/camera/elevaton_deg", True), ("/depth/colour", False), ("/terain", True)}
+    assert "'elevation_deg'" in next(w.message for w in load_scene(scene).key_warnings if w.pointer == "/camera/elevaton_deg")
+    assert load_scene(small_scene).key_warnings == []

@@ -43,6 +43,7 @@ class Scene:
     doc: dict[str, Any] = field(default_factory=dict)
     instances: list = field(default_factory=list)  # objects_loader.Instance
     instance_problems: list[Problem] = field(default_factory=list)
+    key_warnings: list[Problem] = field(default_factory=list)  # S2S-W110: keys scene.json's schema does not know
     input_sha256: dict[str, str] = field(default_factory=dict)  # scene-relative path -> sha256 of every file read
 
     @property
@@ -177,6 +178,9 @@ def load_scene(root: Path) -> Scene:
     if problems:
         # Report the actual value for each offending field.
         raise S2SError([Problem(p.code, p.message, file=p.file, pointer=p.pointer, actual=_at(doc, p.pointer)) for p in problems])
+    key_warnings = [Problem("S2S-W110", f"scene.json has a key the format does not know; it is ignored"
+                            + (f" (did you mean {guess!r}?)" if guess else ""), file=SCENE_FILE, pointer=pointer)
+                    for pointer, guess in jsonio.unknown_keys(doc, "scene.schema.json")]
     cam = doc["camera"]
     for key in ("azimuth_deg", "elevation_deg", "pixel_size_m"):
         if not math.isfinite(cam[key]):
@@ -249,7 +253,7 @@ def load_scene(root: Path) -> Scene:
                  depth_kind=doc["depth"]["kind"], labels=labels, classes=classes, objects_path=objects_path,
                  terrain_size_m=tuple(float(v) for v in size) if size else None, seed=int(doc.get("seed", 0)),
                  prompt=str(doc.get("prompt", "")), doc=doc, instances=instances, instance_problems=instance_problems,
-                 input_sha256=hashes)
+                 key_warnings=key_warnings, input_sha256=hashes)
 
 
 def _at(doc: Any, pointer: str | None) -> Any:

@@ -220,6 +220,8 @@ namespace Sketch2Scene.Core
         public const string InstanceUnplaced = "S2S-W104";
         /// <summary>the depth scale's uncertainty is above the warning level</summary>
         public const string CalibrationUncertain = "S2S-W105";
+        /// <summary>scene.json has a key its format does not know (a typo?); it was ignored</summary>
+        public const string SceneKeyUnknown = "S2S-W110";
         /// <summary>inked sketch pixels matched no legend color and were read as blank</summary>
         public const string SketchColorsUnmatched = "S2S-W120";
         /// <summary>a sketch stroke was too small or off the terrain to build</summary>
@@ -356,6 +358,7 @@ namespace Sketch2Scene.Core
             {"S2S-W103", "InstanceSkipped"},
             {"S2S-W104", "InstanceUnplaced"},
             {"S2S-W105", "CalibrationUncertain"},
+            {"S2S-W110", "SceneKeyUnknown"},
             {"S2S-W120", "SketchColorsUnmatched"},
             {"S2S-W121", "SketchStrokeDropped"},
             {"S2S-W122", "SketchOutlinesFilled"},
