@@ -34,6 +34,7 @@ def _print_problems(problems: list[Problem], as_json: bool, out=None) -> None:
 
 
 def cmd_validate(args) -> int:
+    """`sketch2scene validate BUNDLE`: every problem of a bundle or world; 1 when one is an error."""
     from .bundle.validate import validate_bundle
 
     problems = validate_bundle(Path(args.bundle))
@@ -45,6 +46,7 @@ def cmd_validate(args) -> int:
 
 
 def cmd_info(args) -> int:
+    """`sketch2scene info BUNDLE`: the summary of a bundle or world (--json: as JSON)."""
     from .bundle.reader import read_bundle
     from .bundle.tiles import is_world_folder, read_world
     from .summary import bundle_summary, format_summary, format_world_summary, world_summary
@@ -62,6 +64,7 @@ def cmd_info(args) -> int:
 
 
 def cmd_codes(args) -> int:
+    """`sketch2scene codes`: the error-code table; --write regenerates it and the C# table."""
     import difflib
 
     from .errors import codes_csharp, codes_document
@@ -193,6 +196,7 @@ def _add_tiles_options(parser, tiles_help: str) -> None:
 
 
 def cmd_batch(args) -> int:
+    """`sketch2scene batch`: many sketches or scene folders, each a bundle, on one Dask cluster."""
     from .defaults import CompileOptions, SketchOptions, sketch_resolutions
     from .tiles.commands import batch
 
@@ -312,14 +316,17 @@ def _sketch_inputs(args) -> list[Path]:
 
 
 def cmd_compile(args) -> int:
+    """`sketch2scene compile SCENE -o BUNDLE` (with --watch: on every change of its inputs)."""
     return _watch(args, _compile_once, _compile_inputs(args))
 
 
 def cmd_sketch(args) -> int:
+    """`sketch2scene sketch SKETCH -o BUNDLE` (with --watch: on every change of its inputs)."""
     return _watch(args, _sketch_once, _sketch_inputs(args))
 
 
 def cmd_styles(args) -> int:
+    """`sketch2scene styles`: one line per style preset."""
     from .sketch.world import style_lines
 
     print("\n".join(style_lines()))
@@ -338,12 +345,17 @@ class _StyleAction(argparse.Action):
 
 
 def cmd_view(args) -> int:
+    """`sketch2scene view BUNDLE`: serve the viewer, or --screenshot one picture."""
     from .viewer import ViewerServer, screenshot
 
     bundle = Path(args.bundle)
     if args.screenshot:
+        from .progress import StageProgress
+
         w, h = args.size
-        shot = screenshot(bundle, size_px=(w, h), hide=tuple(args.hide or ()))
+        with StageProgress(getattr(args, "quiet", False)) as progress:
+            progress("screenshot")  # headless Chromium starting and drawing the page
+            shot = screenshot(bundle, size_px=(w, h), hide=tuple(args.hide or ()))
         if shot.errors or not shot.pngs:
             raise S2SError([Problem("S2S-E152", f"the viewer page: {e}", file=str(bundle)) for e in shot.errors[:10]]
                            or [Problem("S2S-E152", "the viewer page sent no picture", file=str(bundle))])
@@ -461,9 +473,12 @@ def _sketch_once(args) -> int:
         write_bundle(result.compile.bundle, Path(args.output))
     _print_warnings(result.warnings, scene_dir, args.verbose)
     if not args.quiet:
-        report = result.compile.bundle.report["sketch"]
-        print(f"wrote {args.output} (style {report['style']}, from {report['style_source']}; built {report['built']}; "
-              f"invented {report['invented'] or 'nothing'})")
+        bundle = result.compile.bundle
+        report = bundle.report["sketch"]
+        drawn = ", ".join(f"{v} {k}" for k, v in report["built"].items()) or "nothing"
+        print(f"wrote {args.output} (style {report['style']}, from {report['style_source']}; world: {drawn}; "
+              f"invented {report['invented'] or 'nothing'}; placed in the bundle: {len(bundle.prefabs)} prefabs, "
+              f"{len(bundle.trees)} trees)")
         for role, f in result.fidelity.items():
             print(f"  layout fidelity {role:<9} IoU {f['iou']:.3f} (drawn {f['drawn_m2']:.0f} m2, built {f['built_m2']:.0f} m2)")
         print(f"  previews: {Path(args.output) / 'previews' / 'contact-sheet.png'}")
@@ -473,6 +488,7 @@ def _sketch_once(args) -> int:
 
 
 def cmd_sketch_encode(args) -> int:
+    """`sketch2scene sketch-encode`: a sketch read into its one-hot .npy and side file."""
     from .defaults import SketchOptions
     from .sketch.files import load_sketch, write_onehot
 
@@ -486,6 +502,7 @@ def cmd_sketch_encode(args) -> int:
 
 
 def cmd_synth(args) -> int:
+    """`sketch2scene synth -o DIR`: a synthetic scene folder with its ground truth."""
     from .synth.render import synthesize
     from .synth.world import SynthOptions
 
@@ -500,7 +517,11 @@ def cmd_synth(args) -> int:
         opts = SynthOptions(**common)
     if not (0 < opts.elevation_deg < 90):
         return _usage(f"--elevation must be in (0, 90), got {opts.elevation_deg}")
-    synthesize(Path(args.output), opts)
+    from .progress import StageProgress
+
+    with StageProgress(getattr(args, "quiet", False)) as progress:
+        progress("synthesize")
+        synthesize(Path(args.output), opts)
     print(f"wrote synthetic scene {args.output} (ground truth in {Path(args.output) / 'ground_truth'})")
     return 0
 
@@ -604,6 +625,7 @@ def cmd_demo(args) -> int:
 
 
 def cmd_understand(args) -> int:
+    """`sketch2scene understand IMAGE -o SCENE`: a concept image into a scene folder with local models."""
     from .defaults import UnderstandOptions
     from .errors import fail
     from .progress import StageProgress
@@ -644,6 +666,7 @@ def cmd_understand(args) -> int:
 
 
 def cmd_export_usd(args) -> int:
+    """`sketch2scene export-usd BUNDLE -o OUT.usd[a|c|z]`."""
     from .bundle.reader import read_bundle
     from .export.usd_check import usd_validation_errors
     from .defaults import UsdOptions
@@ -653,12 +676,18 @@ def cmd_export_usd(args) -> int:
         return _usage("--terrain-lod must be >= 0, --tile-quads >= 1, --texel-m > 0")
     opts = UsdOptions(up_axis=args.up_axis, terrain_lod=args.terrain_lod, tile_quads=args.tile_quads, texel_m=args.texel_m)
     from .bundle.tiles import is_world_folder, read_world
+    from .progress import StageProgress
 
-    source = read_world(Path(args.bundle)) if is_world_folder(Path(args.bundle)) else read_bundle(Path(args.bundle))
-    counts = export_usd(source, Path(args.output), opts)
+    with StageProgress(getattr(args, "quiet", False)) as progress:
+        progress("read")
+        source = read_world(Path(args.bundle)) if is_world_folder(Path(args.bundle)) else read_bundle(Path(args.bundle))
+        progress("usd")
+        counts = export_usd(source, Path(args.output), opts)
+        if args.check:
+            progress("check")
+            errors = usd_validation_errors(Path(args.output))
     print(f"wrote {args.output}: " + ", ".join(f"{v} {k}" for k, v in counts.items()))
     if args.check:
-        errors = usd_validation_errors(Path(args.output))
         for e in errors:
             print(e, file=sys.stderr)
         print(f"usd validation: {'no errors' if not errors else f'{len(errors)} error(s)'}")
@@ -667,13 +696,20 @@ def cmd_export_usd(args) -> int:
 
 
 def cmd_export_unreal(args) -> int:
+    """`sketch2scene export-unreal BUNDLE -o DIR`: an Unreal Landscape import folder."""
     from .bundle.reader import read_bundle
     from .defaults import UnrealOptions
     from .export.unreal import LANDSCAPE_SIZES, export_unreal
 
     if args.size is not None and args.size not in LANDSCAPE_SIZES:
         return _usage(f"--size must be one of Unreal's recommended Landscape sizes {sorted(LANDSCAPE_SIZES)}, got {args.size}")
-    doc = export_unreal(read_bundle(Path(args.bundle)), Path(args.output), UnrealOptions(size=args.size))
+    from .progress import StageProgress
+
+    with StageProgress(getattr(args, "quiet", False)) as progress:
+        progress("read")
+        bundle = read_bundle(Path(args.bundle))
+        progress("unreal")
+        doc = export_unreal(bundle, Path(args.output), UnrealOptions(size=args.size))
     n, tr = doc["heightmap"]["size"], doc["transform"]
     print(f"wrote {args.output}: {n}x{n} Landscape heightmap, {len(doc['weightmaps'])} weight maps; "
           f"location {tr['location_cm']} cm, scale {tr['scale']} (see README.md there)")
@@ -681,6 +717,7 @@ def cmd_export_unreal(args) -> int:
 
 
 def cmd_export_gltf(args) -> int:
+    """`sketch2scene export-gltf BUNDLE -o OUT.glb`."""
     from .bundle.reader import read_bundle
     from .defaults import GltfSceneOptions
     from .export.gltf_scene import export_gltf
@@ -695,17 +732,30 @@ def cmd_export_gltf(args) -> int:
     world = is_world_folder(Path(args.bundle))
     if world and args.terrain3d:
         return _usage("--terrain3d takes a single-terrain bundle; a tiled world exports as one glTF scene only")
-    bundle = read_world(Path(args.bundle)) if world else read_bundle(Path(args.bundle))
-    counts = export_gltf(bundle, Path(args.output), GltfSceneOptions(tile_quads=args.tile_quads, terrain_lod=args.terrain_lod,
-                                                                     gpu_instancing=not args.no_gpu_instancing))
+    if args.terrain3d:  # both outputs checked before either is written
+        from .export.common import check_folder_output
+        from .export.godot import WHAT
+
+        check_folder_output(Path(args.terrain3d), WHAT)
+    from .progress import StageProgress
+
+    with StageProgress(getattr(args, "quiet", False)) as progress:
+        progress("read")
+        bundle = read_world(Path(args.bundle)) if world else read_bundle(Path(args.bundle))
+        progress("gltf")
+        counts = export_gltf(bundle, Path(args.output), GltfSceneOptions(tile_quads=args.tile_quads, terrain_lod=args.terrain_lod,
+                                                                         gpu_instancing=not args.no_gpu_instancing))
+        if args.terrain3d:
+            progress("terrain3d")
+            doc = export_terrain3d(bundle, Path(args.terrain3d))
     print(f"wrote {args.output}: " + ", ".join(f"{v} {k}" for k, v in counts.items()))
     if args.terrain3d:
-        doc = export_terrain3d(bundle, Path(args.terrain3d))
         print(f"wrote {args.terrain3d}: Terrain3D maps {doc['size_px']} px, vertex spacing {doc['vertex_spacing_m']:.4f} m")
     return 0
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of every command."""
     p = _Parser(prog="sketch2scene", description="Compile sketches and scene-understanding outputs into Unity-ready bundles.")
     p.add_argument("--version", action="version", version=f"sketch2scene {__version__}")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -947,6 +997,7 @@ def _environment_problem(exc: BaseException) -> Problem | None:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    """Parse argv, run the command; the exit code (0 ok, 1 invalid input, 2 usage)."""
     args = build_parser().parse_args(argv)
     bad = _check_numbers(args)
     if bad is not None:
@@ -959,6 +1010,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("interrupted; nothing was written", file=sys.stderr)
         return 130
+    except BrokenPipeError:
+        # The reader of our output went away (`... | head`): stop quietly, as Unix tools do.
+        import os
+
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141
     except (OSError, ValueError, MemoryError, RecursionError) as exc:
         problem = _environment_problem(exc)
         if problem is None:

@@ -17,6 +17,8 @@ from .errors import CODES, Problem
 
 
 def bundle_summary(bundle: Bundle) -> dict[str, Any]:
+    """Counts, ranges (meters) and checksums of a bundle model, JSON-ready; the C#
+    reader computes the same fields."""
     t = bundle.terrain
     h = t.heights_m()
     return {
@@ -45,11 +47,12 @@ def bundle_summary(bundle: Bundle) -> dict[str, Any]:
 
 
 def format_summary(s: dict[str, Any]) -> str:
+    """bundle_summary's fields as lines for a terminal."""
     x0, y0, z0 = s["terrain_position"]
     sx, sy, sz = s["terrain_size"]
     lines = [
         f"Bundle by {s['generator']}",
-        f"  terrain   {sx:g} x {sz:g} m at ({x0:g}, {y0:g}, {z0:g}), heights {s['height_min_m']:g}..{s['height_max_m']:g} m (range {sy:g} m)",
+        f"  terrain   {sx:g} x {sz:g} m at ({x0:g}, {y0:g}, {z0:g}), heights {s['height_min_m']:g}..{s['height_max_m']:g} m (terrain height {sy:g} m: the 16-bit range)",
         f"  heightmap {s['heightmap_resolution']}^2 RAW16, alphamap {s['alphamap_resolution']}^2",
         "  layers    " + ", ".join(f"{n} {c:.0%}" for n, c in zip(s["layers"], s["layer_coverage"])),
         f"  water     {s['water_bodies']} bodies",
@@ -145,13 +148,14 @@ def world_summary(world) -> dict[str, Any]:
 
 
 def format_world_summary(s: dict[str, Any]) -> str:
+    """world_summary's fields as lines for a terminal."""
     x0, y0, z0 = s["terrain_position"]
     sx, sy, sz = s["terrain_size"]
     (n, m), (tw, td) = s["tile_count"], s["tile_size"]
     r = s["heightmap_resolution"]
     lines = [
         f"World by {s['generator']} ({s['format']})",
-        f"  terrain   {sx:g} x {sz:g} m at ({x0:g}, {y0:g}, {z0:g}), heights {s['height_min_m']:g}..{s['height_max_m']:g} m (range {sy:g} m)",
+        f"  terrain   {sx:g} x {sz:g} m at ({x0:g}, {y0:g}, {z0:g}), heights {s['height_min_m']:g}..{s['height_max_m']:g} m (terrain height {sy:g} m: the 16-bit range)",
         f"  grid      {n} x {m} tiles of {tw:g} x {td:g} m, {r}^2 heights each ({s['world_heights'][0]} x {s['world_heights'][1]} in all), alphamap {s['alphamap_resolution']}^2 per tile",
         "  layers    " + ", ".join(s["layers"]),
         f"  water     {s['water_bodies']} bodies",

@@ -24,6 +24,7 @@ from __future__ import annotations
 import json
 import math
 from importlib import resources
+from pathlib import Path
 
 import numpy as np
 
@@ -32,11 +33,12 @@ from ..bundle.model import Bundle
 from ..defaults import UnrealOptions
 from ..errors import fail
 from ..frame import unity_to_unreal_points, unity_to_unreal_quat, unity_to_unreal_scale
-from .common import replace_folder, resample_blocks
+from .common import check_folder_output, replace_folder, resample_blocks
 from .gltf_scene import water_glb
 
 EXPORT_FORMAT = "sketch2scene.unreal/1"
 MARKER = "landscape.json"
+WHAT = "Unreal export"
 
 # Unreal's recommended Landscape sizes (Landscape Technical Guide): overall size in
 # vertices -> (quads per section, sections per component (2x2), components per side).
@@ -66,13 +68,13 @@ def z_mapping(base_y_m: float, size_y_m: float) -> tuple[float, float]:
 
 def export_unreal(bundle: Bundle, out_dir, options: UnrealOptions | None = None) -> dict:
     """Write the export folder; returns landscape.json's document."""
+    check_folder_output(Path(out_dir), WHAT)
     opts = options or UnrealOptions()
     t = bundle.terrain
     n = opts.size if opts.size is not None else landscape_size_for(t.heightmap_resolution)
     if n not in LANDSCAPE_SIZES:
         raise fail("S2S-E141", "not one of Unreal's recommended Landscape sizes", actual=n, expected=sorted(LANDSCAPE_SIZES))
     qps, sections, comps = LANDSCAPE_SIZES[n]
-    assert comps * qps * sections + 1 == n
     x0, y0, z0 = t.position_m
     sx, sy, sz = t.size_m
     files: dict[str, bytes] = {}
@@ -126,7 +128,7 @@ def export_unreal(bundle: Bundle, out_dir, options: UnrealOptions | None = None)
             files[f"water/{wb.id}.glb"] = data
     files["spawn_actors.py"] = resources.files(__package__).joinpath("unreal_spawn.py").read_bytes()
     files["README.md"] = readme(doc).encode()
-    replace_folder(files, out_dir, MARKER)
+    replace_folder(files, out_dir, WHAT)
     return doc
 
 
@@ -169,6 +171,8 @@ def _dumps(doc) -> bytes:
 
 
 def readme(doc: dict) -> str:
+    """The export folder's README.md: how to import landscape.json's heightmap,
+    weightmaps and placements into Unreal's Landscape tool, with its numbers."""
     h, lay, tr = doc["heightmap"], doc["layout"], doc["transform"]
     loc, sc = tr["location_cm"], tr["scale"]
     layers = "\n".join(f"   - `{w['path']}` -> layer `{w['layer']}` ({w['category']})" for w in doc["weightmaps"])

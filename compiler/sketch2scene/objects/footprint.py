@@ -25,6 +25,7 @@ import numpy as np
 from numba import njit
 from scipy import optimize
 
+from ..defaults import ROOF_MIN_CONTRAST_SRGB, ROOF_MIN_MASK_PX
 from ..geometry.camera import OrthoCamera
 from ..terrain.compile import GroundSampler
 from ..terrain.kernels import ground_at
@@ -32,6 +33,9 @@ from ..terrain.kernels import ground_at
 
 @dataclass
 class BoxEstimate:
+    """A building's fitted box: footprint center, yaw and sides, height and base
+    height (meters, radians, Unity frame), and how well its silhouette covers the mask."""
+
     center_m: tuple[float, float]  # x, z
     yaw_rad: float  # Unity yaw about +Y: local x -> (cos, -sin) in (x, z)
     width_m: float  # along local x
@@ -41,11 +45,15 @@ class BoxEstimate:
     iou: float  # fitted silhouette vs mask (visible part)
 
     def corners(self) -> list[tuple[float, float]]:
+        """Footprint corners [x, z] in meters, counter-clockwise seen from above."""
         return box_corners(self.center_m[0], self.center_m[1], self.yaw_rad, self.width_m, self.depth_m)
 
 
 @dataclass
 class TreeEstimate:
+    """A tree read from its mask: the foot (x, y, z) on the ground, height and crown
+    width (meters), and where in the image its foot was taken from."""
+
     base_m: tuple[float, float, float]
     height_m: float
     crown_width_m: float
@@ -211,7 +219,7 @@ def roof_pixels(mask: np.ndarray, image: np.ndarray | None) -> np.ndarray | None
     if image is None:
         return None
     rows, cols = np.nonzero(mask)
-    if len(rows) < 30:
+    if len(rows) < ROOF_MIN_MASK_PX:
         return None
     img = image.astype(np.float64)
     top = np.full(mask.shape[1], -1)
@@ -223,7 +231,7 @@ def roof_pixels(mask: np.ndarray, image: np.ndarray | None) -> np.ndarray | None
     near_bottom = rows >= bottom[cols] - 1
     c_roof = np.median(img[rows[near_top], cols[near_top]], axis=0)
     c_wall = np.median(img[rows[near_bottom], cols[near_bottom]], axis=0)
-    if np.linalg.norm(c_roof - c_wall) < 12.0:  # no usable contrast
+    if np.linalg.norm(c_roof - c_wall) < ROOF_MIN_CONTRAST_SRGB:
         return None
     px = img[rows, cols]
     is_roof = np.linalg.norm(px - c_roof, axis=1) < np.linalg.norm(px - c_wall, axis=1)

@@ -28,7 +28,7 @@ from .files import Sketch
 from .fidelity import bundle_masks, drawing_fidelity, fidelity_picture, layout_fidelity
 from .legend import paint_masks
 from .warp import GroundLayout, warp_to_ground
-from .world import WATER_LEVEL_M, SketchWorld, build_relief, build_world, refine_heights, relief_pass_step
+from .world import SketchWorld, build_relief, build_world, refine_heights, relief_pass_step
 
 # The direct route renders its concept image for the previews only: the contact
 # sheet shows it 384 px high, so a side of 1024 px keeps it sharp there.
@@ -41,6 +41,11 @@ if TYPE_CHECKING:  # the pipeline imports the whole compiler; load it only when 
 
 @dataclass
 class SketchResult:
+    """What compile_sketch gives: the bundle model (compile.bundle), the ground
+    layout and the world it was built from, the concept image of that world, the
+    layout fidelity per role ({role: {"iou": float, ...}}), warnings and seconds per
+    stage."""
+
     compile: CompileResult
     layout: GroundLayout
     world: SketchWorld
@@ -59,27 +64,48 @@ def sketch_world(sketch: Sketch, opts: SketchOptions, on_stage: Callable[[str], 
     stage("layout")
     passes = opts.iso_warp_passes if opts.view == "iso" else 0
     if not passes:
-        layout = warp_to_ground(sketch, opts, water_level_m=WATER_LEVEL_M if opts.view == "iso" else None)
+        layout = warp_to_ground(sketch, opts, water_level_m=opts.water_level_m if opts.view == "iso" else None)
     else:  # the passes before the last on every k-th vertex: the same layout there
         k = relief_pass_step(opts.grid_resolution)
         coarse = replace(opts, grid_resolution=(opts.grid_resolution - 1) // k + 1)
-        layout = warp_to_ground(sketch, coarse, water_level_m=WATER_LEVEL_M)
+        layout = warp_to_ground(sketch, coarse, water_level_m=opts.water_level_m)
         for n in range(passes):
             stage("relief")
             heights = build_relief(layout, opts, k)
             stage("layout")
             last = n == passes - 1
             layout = warp_to_ground(sketch, opts if last else coarse, refine_heights(heights, k) if last else heights,
-                                    WATER_LEVEL_M)
+                                    opts.water_level_m)
     stage("world")
     return layout, build_world(layout, opts)
 
 
 def compile_sketch(sketch: Sketch, opts: SketchOptions, compile_opts: CompileOptions | None = None,
                    scene_dir: Path | None = None, on_stage: Callable[[str], None] | None = None) -> SketchResult:
-    """The bundle model of a sketch. Nothing is written but, with scene_dir, the
-    world's scene folder there (via image: the intermediate folder the compiler
-    reads, else in a temporary folder removed afterwards)."""
+    """The bundle model of a sketch, by the direct route or (opts.via_image) the image route.
+
+    Parameters
+    ----------
+    sketch : Sketch
+        The decoded sketch: bool masks (C, H, W) of its categories.
+    opts : SketchOptions
+        View, terrain size (m), grid, style, relief, seed, route.
+    compile_opts : CompileOptions, optional
+        The terrain and objects stages' options; its seed is replaced by opts.seed.
+    scene_dir : path, optional
+        Where to write the world's scene folder (the image route compiles that
+        folder; the direct route writes it for inspection only). None: nowhere
+        (the image route uses a temporary folder, removed afterwards).
+    on_stage : callable, optional
+        Called with each stage's name as it starts (progress lines).
+
+    Returns
+    -------
+    SketchResult
+        The bundle model (result.compile.bundle, nothing written), the layout and
+        world, the concept image uint8 (H, W, 3), layout fidelity, warnings and
+        seconds per stage.
+    """
     stage = on_stage or (lambda name: None)
     timings: dict[str, float] = {}
     t0 = time.perf_counter()
