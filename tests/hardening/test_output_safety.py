@@ -102,7 +102,7 @@ def test_usd_export_never_removes_a_users_texture_folder(tmp_path, capsys):
     (mine / "sub").mkdir(parents=True)
     (mine / "sub" / "a.psd").write_text("mine")
     before = snapshot(tmp_path)
-    run_cli(["export-usd", b, "-o", tmp_path / "scene.usda", "--texel-m", "4"], capsys, rc=1, code="S2S-E902")
+    run_cli(["export-usd", b, "-o", tmp_path / "scene.usda", "--texel-m", "4"], capsys, rc=1, code="S2S-E140")
     assert snapshot(tmp_path) == before
 
 

@@ -19,7 +19,7 @@ def test_compile_watch_rebuilds_on_change_and_survives_a_bad_edit(small_bundle, 
     scene = tmp_path / "scene"
     shutil.copytree(small_bundle.parent / "scene", scene)
     out = tmp_path / "bundle"
-    env = dict(os.environ, PYTHONPATH=str(ROOT / "compiler") + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    env = dict(os.environ, PYTHONFAULTHANDLER="1", PYTHONPATH=str(ROOT / "compiler") + os.pathsep + os.environ.get("PYTHONPATH", ""))
     proc = subprocess.Popen([sys.executable, "-m", "sketch2scene.cli", "compile", str(scene), "-o", str(out), "--watch",
                              "--quiet"], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env)
     lines: queue.Queue[str] = queue.Queue()
@@ -56,6 +56,13 @@ def test_compile_watch_rebuilds_on_change_and_survives_a_bad_edit(small_bundle, 
         try:
             rc = proc.wait(180)
         except subprocess.TimeoutExpired:
-            proc.kill()
+            proc.send_signal(signal.SIGABRT)  # faulthandler prints every thread's stack
+            try:
+                proc.wait(20)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+            time.sleep(1)
+            while not lines.empty():
+                seen.append(lines.get())
             raise AssertionError("the watch did not stop on Ctrl+C (SIGINT): " + "".join(seen))
     assert rc == 0, "".join(seen)

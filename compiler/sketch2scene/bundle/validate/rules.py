@@ -71,6 +71,9 @@ class BundleContext:
         self.trusted_files: dict[str, dict[str, Any]] = {}
 
     def trust_tiles(self, records: Mapping[tuple[int, int], dict[str, Any]]) -> None:
+        """Take the tiles' own records ((i, j) -> tile.json document, as their tasks
+        wrote them) as vouched for: their files are checked from the records' hashes,
+        edges and stats instead of being read again."""
         for ix, record in records.items():
             self.trusted_tiles[tuple(ix)] = record
             self.trusted_files.update(record.get("files", {}))
