@@ -60,6 +60,7 @@ import numpy as np
 
 from ..errors import Problem, S2SError, fail
 from . import codecs
+from .writer import fsync_dir
 from .manifest import (
     MANIFEST_PATH,
     PLACEMENTS_PATH,
@@ -318,19 +319,6 @@ def _write_synced(path: Path, data: bytes) -> None:
         os.fsync(fh.fileno())
 
 
-def _fsync_dir(path: Path) -> None:
-    try:
-        fd = os.open(path, os.O_RDONLY | os.O_DIRECTORY)
-    except OSError:
-        return
-    try:
-        os.fsync(fd)
-    except OSError:
-        pass
-    finally:
-        os.close(fd)
-
-
 def write_tile(world_dir: Path, spec: WorldSpec, tile: TileData, *, _fail_after: int | None = None) -> dict[str, Any]:
     """Write tiles/{i}_{j}/ of `world_dir` atomically and return its record.
 
@@ -356,14 +344,14 @@ def write_tile(world_dir: Path, spec: WorldSpec, tile: TileData, *, _fail_after:
             _write_synced(path, files[rel])
             written += 1
         if (tmp / "details").is_dir():
-            _fsync_dir(tmp / "details")
+            fsync_dir(tmp / "details")
         if _fail_after is not None and written >= _fail_after:
             raise RuntimeError("injected failure while writing the tile")
         _write_synced(tmp / TILE_RECORD, dumps(record))
-        _fsync_dir(tmp)
+        fsync_dir(tmp)
         final = world_dir / tile_dir(tile.index)
         _replace_folder(tmp, final)
-        _fsync_dir(tiles)
+        fsync_dir(tiles)
     finally:
         if tmp.exists():
             shutil.rmtree(tmp, ignore_errors=True)
@@ -772,7 +760,7 @@ def write_world(world_dir: Path, spec: WorldSpec, records, *, target: Path | Non
     if (world_dir / PARTIAL_MARKER).exists():
         os.unlink(world_dir / PARTIAL_MARKER)
     os.replace(tmp_manifest, world_dir / MANIFEST_PATH)
-    _fsync_dir(world_dir)
+    fsync_dir(world_dir)
     from .validate import check_bundle
 
     invalid = [p for p in check_bundle(world_dir, trusted_tiles=trusted).problems if p.is_error]
@@ -810,7 +798,7 @@ def _clear_for_publish(world_dir: Path, spec: WorldSpec, files: Mapping[str, byt
 
 def _publish(build: Path, target: Path) -> None:
     """Swap the published build folder into `target` under the writer's lock."""
-    from .writer import _DirLock, _fsync_dir as fsync_parent, _remove_ours, _swap_in, check_output
+    from .writer import _DirLock, _remove_ours, _swap_in, check_output
 
     target.parent.mkdir(parents=True, exist_ok=True)
     with _DirLock(target.parent):
@@ -819,7 +807,7 @@ def _publish(build: Path, target: Path) -> None:
         _swap_in(build, target, build)
         if existed and build.exists():  # the exchange left the old output here
             _remove_ours(build)
-        fsync_parent(target.parent)
+        fsync_dir(target.parent)
 
 
 # ------------------------------------------------------------------- splitting a v1 bundle

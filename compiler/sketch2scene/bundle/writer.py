@@ -325,7 +325,7 @@ def _umask() -> int:
     return mask
 
 
-def _fsync_dir(path: Path) -> None:
+def fsync_dir(path: Path) -> None:
     try:
         fd = os.open(path, os.O_RDONLY | os.O_DIRECTORY)
     except OSError:
@@ -380,13 +380,13 @@ def _staged(target: Path, rule: dict):
                 if problems:
                     raise S2SError([Problem("S2S-E903", "the output failed its own validation; nothing was published",
                                             file=str(target)), *problems])
-            _fsync_dir(tmp)
+            fsync_dir(tmp)
             for extra_source, extra_target in stage.extra:
                 if companion_refusal(extra_target):
                     raise fail("S2S-E902", "the output's companion folder changed; nothing was touched", file=str(extra_target))
                 _swap_in(extra_source, extra_target, tmp)
             _swap_in(source, target, tmp)
-            _fsync_dir(target.parent)
+            fsync_dir(target.parent)
         finally:
             _remove_ours(tmp)
 
