@@ -326,6 +326,8 @@ def _umask() -> int:
 
 
 def fsync_dir(path: Path) -> None:
+    """Flush a folder's entries to disk (a rename or a new file in it survives a
+    crash); a file system that cannot is left as it is."""
     try:
         fd = os.open(path, os.O_RDONLY | os.O_DIRECTORY)
     except OSError:
