@@ -277,6 +277,7 @@ def _watch(args, build, inputs: list[Path]) -> int:
             print(f"viewer: {server.url} (reloads after each rebuild)", flush=True)
         print(f"watching {', '.join(map(str, inputs))} (Ctrl+C stops)", flush=True)
         while True:
+            _ctrl_c_stops()
             time.sleep(0.5)
             now = _snapshot(inputs, Path(args.output))
             if now == seen:
@@ -295,6 +296,16 @@ def _watch(args, build, inputs: list[Path]) -> int:
     finally:
         if server is not None:
             server.close()
+
+
+def _ctrl_c_stops() -> None:
+    """Ctrl+C is how a watch stops: whatever SIGINT's handler was left as (ignored by
+    the process that started us, or replaced by a library during a build), it raises
+    KeyboardInterrupt again."""
+    import signal
+
+    if signal.getsignal(signal.SIGINT) is not signal.default_int_handler:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
 
 
 def _build_reporting(args, build) -> int:

@@ -162,7 +162,9 @@ def test_resume_reuses_the_kept_scenes_and_tiles(scenes, world, two_workers, tmp
     assert compile_scenes_tiled(_args(scene=str(root), output=str(out), resume=True, timings=str(timings)),
                                 CompileOptions(), cluster=two_workers) == 0
     run = json.loads(timings.read_text())
-    assert {tuple(ix) for ix in run["reused"]} == done and (1, 1) in {tuple(ix) for ix in run["computed"]}
+    # A task already running when the failure stopped the build may still have finished
+    # its tile after `done` was read: reused holds at least what was done then.
+    assert done <= {tuple(ix) for ix in run["reused"]} and (1, 1) in {tuple(ix) for ix in run["computed"]}
     assert len(run["computed"]) + len(run["reused"]) == 4
     assert not [k for k in run["tile_s"] if k.startswith("scene_")]  # no scene compiled again
     files = lambda root: {p.relative_to(root).as_posix(): p.read_bytes() for p in sorted(root.rglob("*")) if p.is_file()}

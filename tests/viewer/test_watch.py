@@ -21,7 +21,10 @@ def test_compile_watch_rebuilds_on_change_and_survives_a_bad_edit(small_bundle, 
     out = tmp_path / "bundle"
     env = dict(os.environ, PYTHONFAULTHANDLER="1", PYTHONPATH=str(ROOT / "compiler") + os.pathsep + os.environ.get("PYTHONPATH", ""))
     proc = subprocess.Popen([sys.executable, "-m", "sketch2scene.cli", "compile", str(scene), "-o", str(out), "--watch",
-                             "--quiet"], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env)
+                             "--quiet"], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env,
+                            # Started with SIGINT ignored, as a background job of a script is:
+                            # the watch still stops on Ctrl+C.
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_IGN))
     lines: queue.Queue[str] = queue.Queue()
     threading.Thread(target=lambda: [lines.put(line) for line in proc.stdout], daemon=True).start()
     seen: list[str] = []
