@@ -87,6 +87,10 @@ def layer_to_json(layer: TerrainLayer) -> dict[str, Any]:
     return d
 
 
+# Unity's frame, as every manifest (one terrain or a world) states it.
+COORDINATE_SYSTEM = {"handedness": "left", "up": "+Y", "north": "+Z", "east": "+X", "units": "meters"}
+
+
 def manifest_document(bundle: Bundle, files: dict[str, dict[str, Any]]) -> dict[str, Any]:
     """The manifest of `bundle`; `files` maps every other file to {sha256, bytes}."""
     t = bundle.terrain
@@ -94,7 +98,7 @@ def manifest_document(bundle: Bundle, files: dict[str, dict[str, Any]]) -> dict[
     return {
         "format": BUNDLE_FORMAT,
         "generator": {"name": bundle.generator_name, "version": bundle.generator_version},
-        "coordinate_system": {"handedness": "left", "up": "+Y", "north": "+Z", "east": "+X", "units": "meters"},
+        "coordinate_system": dict(COORDINATE_SYSTEM),
         "terrain": {
             "position": _v(t.position_m),
             "size": _v(t.size_m),

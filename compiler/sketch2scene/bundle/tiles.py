@@ -62,6 +62,7 @@ from ..errors import Problem, S2SError, fail
 from . import codecs
 from .writer import fsync_dir
 from .manifest import (
+    COORDINATE_SYSTEM,
     MANIFEST_PATH,
     PLACEMENTS_PATH,
     REPORT_PATH,
@@ -613,7 +614,7 @@ def world_manifest(spec: WorldSpec, files: dict[str, dict[str, Any]]) -> dict[st
     return {
         "format": WORLD_FORMAT,
         "generator": {"name": spec.generator_name, "version": spec.generator_version},
-        "coordinate_system": {"handedness": "left", "up": "+Y", "north": "+Z", "east": "+X", "units": "meters"},
+        "coordinate_system": dict(COORDINATE_SYSTEM),
         "terrain": {
             "position": _v(spec.position_m),
             "size": _v(spec.size_m),
