@@ -22,7 +22,7 @@ from .heightfield import back_slope, bounded_fill, build_slices, fill_holes, sam
 from .labels import infer_hidden_labels, labels_from_sources
 from .roads import flatten_roads
 from .splat import SplatResult, choose_layers, splat_weights
-from .water import extract_water
+from .water import dry_hidden_banks, extract_water
 
 
 @dataclass
@@ -171,6 +171,8 @@ def compile_terrain(scene: Scene, tiles: list[TextureTile], opts: TerrainOptions
         del relief
         drawn = np.isin(class_idx, [k for k, c in enumerate(scene.classes) if c in ("water", "road", "path", "gravel")])
         class_idx = infer_hidden_labels(class_idx, visible, heights, grid.cell_m, len(scene.classes), keep=drawn)
+        if water_class is not None:
+            class_idx = dry_hidden_banks(class_idx, water_class, heights, visible)
     with timer("water"):
         water_v = class_idx == water_class if water_class is not None else np.zeros_like(visible)
         heights, water = extract_water(heights, water_v, grid, opts, visible)

@@ -134,7 +134,7 @@ class SightLimits:
     nothing: bound_m, the height of the ray that passed over it (the ground lies
     below, or the ray would have hit it); prior_m, a valley under the bound, whose
     sides fall away from the occluding crest at the terrain's own steep-slope
-    statistic (m_back) and run back down from the far visible ground at its slope."""
+    statistic (m_back) and run back from the far visible ground at its slope."""
 
     bound_m: np.ndarray
     prior_m: np.ndarray

@@ -110,21 +110,24 @@ def _first_at_least(ts, c, n, q, guess):
 
 @njit(inline="always")
 def _sample_column(ts, ys, srcs, counts, c, q, max_gap_m, ptr):
-    """(height or NaN, nearest source pixel or -1) at distance q in column c: linear
-    between the two samples bracketing q unless they are more than max_gap_m apart."""
+    """(height or NaN, nearest source pixel or -1, occluded) at distance q in column
+    c: linear between the two samples bracketing q unless they are more than
+    max_gap_m apart (then occluded is True: hidden ground between two samples)."""
     if c < 0 or c >= counts.shape[0]:
-        return np.nan, -1
+        return np.nan, -1, False
     n = counts[c]
     if n == 0:
-        return np.nan, -1
+        return np.nan, -1, False
     hi = _first_at_least(ts, c, n, q, ptr[c])
     ptr[c] = hi
     lo_ok, hi_ok = hi > 0, hi < n
     t_lo, t_hi = ts[c, hi], ts[c, hi + 1]  # sentinels where missing
     height = np.nan
+    occluded = False
     if lo_ok and hi_ok:
         gap = t_hi - t_lo
-        if gap <= max_gap_m:
+        occluded = gap > max_gap_m
+        if not occluded:
             frac = (q - t_lo) / gap if gap > 0 else q - t_lo
             height = ys[c, hi - 1] + (ys[c, hi] - ys[c, hi - 1]) * frac
     elif hi == 0 and t_hi - q <= 0.5 * max_gap_m:
@@ -134,10 +137,10 @@ def _sample_column(ts, ys, srcs, counts, c, q, max_gap_m, ptr):
         # through the first two: at a tile's side wall they share one t.)
         height = ys[c, 0]
     if hi_ok and (not lo_ok or t_hi - q < q - t_lo):
-        return height, srcs[c, hi]
+        return height, srcs[c, hi], occluded
     if lo_ok:
-        return height, srcs[c, hi - 1]
-    return height, -1
+        return height, srcs[c, hi - 1], occluded
+    return height, -1, occluded
 
 
 @parallel_kernel
@@ -150,7 +153,9 @@ def sample_grid(ts, ys, srcs, counts, xs_m, zs_m, center_x_m, center_z_m, cos_a,
     source pixel of a visible vertex, -1 for a hidden one), visible bool. n_threads:
     numba.get_num_threads() (an argument: the kernel could not be cached asking it).
     A vertex interpolates linearly in t within the two image columns bracketing it,
-    then across them (camera.slice_coords gives the column and t)."""
+    then across them (camera.slice_coords gives the column and t); where only one
+    column has ground there, that column's height, unless the other is occluded
+    there (then the vertex is hidden)."""
     r_rows, r_cols = zs_m.shape[0], xs_m.shape[0]
     inv_px = 1.0 / pixel_size_m  # a multiply per vertex, not a divide
     half_w = width_px / 2 - 0.5
@@ -177,9 +182,13 @@ def sample_grid(ts, ys, srcs, counts, xs_m, zs_m, center_x_m, center_z_m, cos_a,
                         t = dx * sin_a + dz * cos_a
                         c0 = int(math.floor(col_f))
                         w1 = col_f - c0
-                        h0, s0 = _sample_column(ts, ys, srcs, counts, c0, t, max_gap_m, ptr)
-                        h1, s1 = _sample_column(ts, ys, srcs, counts, c0 + 1, t, max_gap_m, ptr)
-                        f0, f1 = math.isfinite(h0), math.isfinite(h1)
+                        h0, s0, g0 = _sample_column(ts, ys, srcs, counts, c0, t, max_gap_m, ptr)
+                        h1, s1, g1 = _sample_column(ts, ys, srcs, counts, c0 + 1, t, max_gap_m, ptr)
+                        # Beside an occlusion gap of the other column, one column's
+                        # height is off by the lateral slope times up to a pixel, a
+                        # saw-tooth along the hidden ground's edge: left to the fill.
+                        f0 = math.isfinite(h0) and not g1
+                        f1 = math.isfinite(h1) and not g0
                         if f0 and f1:
                             height_m[i, j] = h0 + (h1 - h0) * w1
                         elif f0:
@@ -549,7 +558,7 @@ def _column_bound(ts, ys, counts, c, q, tan_e, lift_m, m_back, open_top):
     where the column says nothing: in a gap between samples, below the ray that lands
     on the far sample; beyond the last sample, below the ray that passed over it (when
     that ray met no terrain: open_top[c]). The prior is a valley under the bound: the
-    crest's far side falls at m_back, the far sample's slope runs back down to it."""
+    crest's far side falls at m_back, the far sample's slope runs back to it."""
     if c < 0 or c >= counts.shape[0]:
         return np.nan, np.nan
     n = counts[c]
@@ -566,10 +575,14 @@ def _column_bound(ts, ys, counts, c, q, tan_e, lift_m, m_back, open_top):
         return bound, min(bound, y_lo - (q - t_lo) * m_back)
     t_hi, y_hi = ts[c, hi + 1], ys[c, hi]
     bound = y_hi + (t_hi - q) * tan_e
-    m_front = 0.0  # the visible slope just beyond the far sample, rising away
+    # The visible slope just beyond the far sample, rising away, run back toward
+    # the crest: where that ground falls away (the foot of a back slope) it rises
+    # toward the crest, and the valley is no deeper than the ground allows. Not
+    # steeper than the ray, which passed over it.
+    m_front = 0.0
     k = hi + 2
     if k < n and ts[c, k + 1] - t_hi > 0:
-        m_front = max(0.0, (ys[c, k] - y_hi) / (ts[c, k + 1] - t_hi))
+        m_front = max(-tan_e, (ys[c, k] - y_hi) / (ts[c, k + 1] - t_hi))
     valley = max(y_lo - (q - t_lo) * m_back, y_hi - (t_hi - q) * m_front)
     return bound, min(bound, valley)
 

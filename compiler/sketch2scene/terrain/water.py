@@ -40,10 +40,7 @@ def extract_water(heights_m: np.ndarray, water: np.ndarray, grid: TerrainGrid, o
         box = (slice(max(rows_sl.start - _MARGIN, 0), rows_sl.stop + _MARGIN),
                slice(max(cols_sl.start - _MARGIN, 0), cols_sl.stop + _MARGIN))
         mask = labels[box] == comp_id
-        inner = ndimage.binary_erosion(mask, iterations=2)
-        use = inner if inner.sum() >= 8 else mask
-        if visible is not None and (use & visible[box]).sum() >= 8:
-            use = use & visible[box]
+        use = _level_cells(mask, None if visible is None else visible[box])
         level = float(np.median(heights_m[box][use]))
         dist_m = distance_cells(mask) * grid.cell_m  # to the shore
         ramp = np.clip(dist_m / max(opts.shore_width_m, 1e-6), 0.0, 1.0)
@@ -56,6 +53,61 @@ def extract_water(heights_m: np.ndarray, water: np.ndarray, grid: TerrainGrid, o
             continue
         bodies.append(WaterBody(id=f"water_{len(bodies)}", level_m=level, outline_m=outline, area_m2=area))
     return heights, bodies
+
+
+def _level_cells(mask: np.ndarray, visible: np.ndarray | None) -> np.ndarray:
+    """The vertices of a water body (bool mask) that give its level: its interior
+    (two cells in from the shore, unless that leaves fewer than 8), seen ones only
+    where at least 8 are."""
+    inner = ndimage.binary_erosion(mask, iterations=2)
+    use = inner if inner.sum() >= 8 else mask
+    if visible is not None and (use & visible).sum() >= 8:
+        use = use & visible
+    return use
+
+
+def dry_hidden_banks(class_idx: np.ndarray, water_class: int, heights_m: np.ndarray, visible: np.ndarray,
+                     tolerance_mad: float = 3.0, min_tolerance_m: float = 0.05) -> np.ndarray:
+    """class_idx (uint8 (R, R)) with the hidden vertices labelled water whose filled
+    ground lies above their body's level relabelled as the nearest visible land.
+
+    A hidden vertex takes the label of its nearest visible one, so the back slope
+    of a ridge that falls to a lake took the lake's label, and extract_water would
+    carve it under the water; but water lies only where the ground is below its
+    level. The level is extract_water's (the median of the body's seen interior);
+    "above" is by more than `tolerance_mad` robust deviations (1.4826 MAD) of those
+    heights, at least `min_tolerance_m`. heights_m: float64 (R, R), hidden ground
+    filled; visible: bool (R, R)."""
+    water = class_idx == water_class
+    hidden_water = water & ~visible
+    land = visible & ~water
+    if not hidden_water.any() or not land.any():
+        return class_idx
+    labels, n = ndimage.label(water)
+    dry = np.zeros_like(water)
+    for comp_id, (rows_sl, cols_sl) in enumerate(ndimage.find_objects(labels), start=1):
+        box = (slice(max(rows_sl.start - _MARGIN, 0), rows_sl.stop + _MARGIN),
+               slice(max(cols_sl.start - _MARGIN, 0), cols_sl.stop + _MARGIN))
+        mask = labels[box] == comp_id
+        if not (mask & hidden_water[box]).any():
+            continue
+        seen = _level_cells(mask, visible[box]) & visible[box]
+        if seen.sum() < 8:  # a body seen nowhere has no measured level
+            continue
+        h = heights_m[box][seen]
+        level = float(np.median(h))
+        tol = max(tolerance_mad * 1.4826 * float(np.median(np.abs(h - level))), min_tolerance_m)
+        dry[box] |= mask & hidden_water[box] & (heights_m[box] > level + tol)
+    if not dry.any():
+        return class_idx
+    import cv2
+
+    # The nearest visible land vertex (Voronoi labels rank the zero cells in raster order).
+    _, voronoi = cv2.distanceTransformWithLabels((~land).astype(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_5,
+                                                 labelType=cv2.DIST_LABEL_PIXEL)
+    out = class_idx.copy()
+    out[dry] = class_idx.reshape(-1)[np.flatnonzero(land)[voronoi[dry] - 1]]
+    return out
 
 
 def _outline(mask: np.ndarray, grid: TerrainGrid, row0: int = 0, col0: int = 0) -> list[tuple[float, float]]:
