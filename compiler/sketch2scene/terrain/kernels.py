@@ -193,8 +193,10 @@ def sample_grid(ts, ys, srcs, counts, xs_m, zs_m, center_x_m, center_z_m, cos_a,
                             height_m[i, j] = h0 + (h1 - h0) * w1
                         elif f0:
                             height_m[i, j] = h0
-                        else:
+                        elif f1:
                             height_m[i, j] = h1
+                        else:
+                            height_m[i, j] = np.nan
                         visible[i, j] = f0 or f1
                         if f0 or f1:
                             source_px[i, j] = s0 if (w1 < 0.5 and s0 >= 0) or s1 < 0 else s1
