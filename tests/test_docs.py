@@ -118,3 +118,83 @@ def test_every_options_field_is_documented():
                     if "#" not in own and not above.startswith("#") and not re.search(rf"\b{name}\b", doc):
                         undocumented.append(f"{rel}: {node.name}.{name}")
     assert undocumented == [], undocumented
+
+
+def _numpydoc_sections(doc: str) -> dict[str, list[str]]:
+    """The sections of a numpydoc docstring ("Parameters", "Returns", ...): each a
+    header line underlined with dashes; its lines are those up to the next header."""
+    lines = doc.split("\n")
+    heads = [i for i in range(len(lines) - 1)
+             if lines[i].strip() and re.fullmatch(r"-{3,}", lines[i + 1].strip())
+             and len(lines[i + 1].strip()) == len(lines[i].strip())]
+    return {lines[i].strip(): lines[i + 2:(heads[k + 1] if k + 1 < len(heads) else len(lines))]
+            for k, i in enumerate(heads)}
+
+
+def _documented_names(section: list[str]) -> list[str]:
+    """The names a Parameters section documents: its unindented lines, `a, b : type`
+    or `a`, with any leading `*` of *args and **kwargs dropped."""
+    names = []
+    for line in section:
+        if line.strip() and not line[0].isspace():
+            names += [n.strip().lstrip("*") for n in line.split(" : ", 1)[0].split(",")]
+    return names
+
+
+def _array_functions():
+    """(where, node, is_method) of each public function and public method of a public
+    class in compiler/sketch2scene/ whose annotations mention an ndarray."""
+    import ast
+
+    src = Path(__file__).parents[1] / "compiler" / "sketch2scene"
+    for path in sorted(src.rglob("*.py")):
+        body = ast.parse(path.read_text("utf-8")).body
+        found = [(n, False) for n in body if isinstance(n, ast.FunctionDef)]
+        found += [(m, True) for c in body if isinstance(c, ast.ClassDef) and not c.name.startswith("_")
+                  for m in c.body if isinstance(m, ast.FunctionDef)]
+        for fn, is_method in found:
+            if fn.name.startswith("_"):
+                continue
+            a = fn.args
+            args = a.posonlyargs + a.args + a.kwonlyargs + [x for x in (a.vararg, a.kwarg) if x]
+            notes = [ast.unparse(x.annotation) for x in args if x.annotation] + ([ast.unparse(fn.returns)] if fn.returns else [])
+            if any(re.search(r"\b(ndarray|NDArray)\b", t) for t in notes):
+                yield f"{path.relative_to(src)}:{fn.lineno} {fn.name}", fn, is_method
+
+
+def test_array_functions_have_numpydoc_parameters_and_returns():
+    """Each public function or method that takes or returns an ndarray has numpydoc
+    Parameters (when it takes any) and Returns (or Yields, unless it returns None)
+    sections, and the Parameters name exactly the signature's parameters (self and
+    cls aside), in any order."""
+    import ast
+
+    problems = []
+    functions = list(_array_functions())
+    assert len(functions) > 100  # the scan finds the package's functions
+    for where, fn, is_method in functions:
+        sections = _numpydoc_sections(ast.get_docstring(fn) or "")
+        a = fn.args
+        params = [x.arg for x in a.posonlyargs + a.args + a.kwonlyargs + [x for x in (a.vararg, a.kwarg) if x]]
+        if is_method and params and params[0] in ("self", "cls") and not any(
+                isinstance(d, ast.Name) and d.id == "staticmethod" for d in fn.decorator_list):
+            params = params[1:]
+        if params:
+            if "Parameters" not in sections:
+                problems.append(f"{where}: no Parameters section")
+            else:
+                named = _documented_names(sections["Parameters"])
+                if sorted(named) != sorted(params):
+                    problems.append(f"{where}: Parameters name {named}, the signature has {params}")
+        returns_none = isinstance(fn.returns, ast.Constant) and fn.returns.value is None
+        if not returns_none and "Returns" not in sections and "Yields" not in sections:
+            problems.append(f"{where}: no Returns section")
+    assert problems == [], "\n".join(problems)
+
+
+def test_numpydoc_parsing_finds_sections_and_names():
+    doc = "Summary.\n\nParameters\n----------\nxs, ys : (N,) float\n    Meters.\n*args\n    More.\n\nReturns\n-------\n(N,) bool\n"
+    sections = _numpydoc_sections(doc)
+    assert set(sections) == {"Parameters", "Returns"}
+    assert _documented_names(sections["Parameters"]) == ["xs", "ys", "args"]
+    assert _numpydoc_sections("Summary only.\n---\n") == {}

@@ -20,7 +20,24 @@ def _outline_mask(outline_m: list[tuple[float, float]], grid: TerrainGrid) -> np
 
 
 def bundle_masks(bundle: Bundle, layout: GroundLayout) -> dict[str, np.ndarray]:
-    """What the bundle holds on the layout's grid: bool (G, G) per role."""
+    """What the bundle holds on the layout's grid, per role.
+
+    Parameters
+    ----------
+    bundle : Bundle
+        Positions and outlines in meters, Unity frame (x east, z north).
+    layout : GroundLayout
+        The sketch on the ground: the G x G grid of vertices from (x0_m, z0_m),
+        cell_m apart.
+
+    Returns
+    -------
+    dict of str to (G, G) bool
+        "water" (inside a water outline), "road" (texels whose strongest splat layer
+        is a road layer), "building" (inside a prefab's footprint, bridges aside) and
+        "tree" (inside a tree's crown disc, its prototype's crown radius in meters
+        times its width scale); row 0 = south, column 0 = west.
+    """
     g = layout.resolution
     xx, zz = layout.cell_centers()
     t = bundle.terrain
@@ -55,14 +72,40 @@ def bundle_masks(bundle: Bundle, layout: GroundLayout) -> dict[str, np.ndarray]:
 
 
 def iou(a: np.ndarray, b: np.ndarray) -> float | None:
-    """Intersection over union of two bool masks of one shape; None when both are empty."""
+    """Intersection over union of two masks.
+
+    Parameters
+    ----------
+    a, b : bool ndarray
+        Masks of one shape.
+
+    Returns
+    -------
+    float or None
+        |a & b| / |a | b| in [0, 1]; None when both are empty.
+    """
     union = int((a | b).sum())
     return None if union == 0 else float((a & b).sum() / union)
 
 
 def layout_fidelity(intent: dict[str, np.ndarray], got: dict[str, np.ndarray], layout: GroundLayout) -> dict[str, dict]:
-    """{role: {iou, drawn_m2, built_m2}} for every role drawn in the sketch; got =
-    bundle_masks(bundle, layout)."""
+    """How closely each drawn role was built, with the areas.
+
+    Parameters
+    ----------
+    intent : dict of str to (G, G) bool
+        What the sketch draws per role, on the layout's grid.
+    got : dict of str to (G, G) bool
+        What the bundle holds there: bundle_masks(bundle, layout).
+    layout : GroundLayout
+        The grid; its cell_m converts cell counts to areas.
+
+    Returns
+    -------
+    dict of str to dict
+        For every role drawn at all: {"iou": float rounded to 4 places, "drawn_m2",
+        "built_m2": areas in square meters rounded to 0.1}.
+    """
     area = layout.cell_m ** 2
     out = {}
     for role, drawn in intent.items():
@@ -75,9 +118,26 @@ def layout_fidelity(intent: dict[str, np.ndarray], got: dict[str, np.ndarray], l
 
 def fidelity_picture(intent: dict[str, np.ndarray], got: dict[str, np.ndarray], layout: GroundLayout,
                      tile_px: int = 256) -> np.ndarray:
-    """One north-up tile per drawn role: drawn only (red), built only (blue), both
-    (white) on black, with the IoU in the caption. sRGB uint8 (tile + caption, W, 3);
-    got = bundle_masks(bundle, layout)."""
+    """One north-up tile per drawn role: drawn only (red), built only (blue), both (white) on black, with the IoU in the caption.
+
+    Parameters
+    ----------
+    intent : dict of str to (G, G) bool
+        What the sketch draws per role, row 0 = south.
+    got : dict of str to (G, G) bool
+        What the bundle holds there: bundle_masks(bundle, layout).
+    layout : GroundLayout
+        The grid, for its resolution and the shape of its seen mask.
+    tile_px : int
+        The side of each tile's picture, pixels; every tile is cropped to the square
+        around what was drawn or built (12 cells of margin).
+
+    Returns
+    -------
+    (tile_px + 24, n * (tile_px + 4), 3) uint8
+        sRGB, the n drawn roles' tiles side by side (a 24-pixel caption above each);
+        (24, tile_px, 3) white when no role is drawn.
+    """
     from PIL import Image, ImageDraw
 
     roles = [r for r, m in intent.items() if m.any()]
@@ -116,12 +176,37 @@ ROLE_OF_FIDELITY = {"water": "water", "road": "road", "prefab": "building", "tre
 
 def drawing_fidelity(sketch, layout: GroundLayout, got: dict[str, np.ndarray], bridges_built: int,
                      invented: list[str]) -> tuple[dict, list]:
-    """The bundle against the sketch as drawn: per category, the IoU between its read
-    pixels warped to the ground and what the bundle holds there, with the reading's
-    confidence and the share of the page whose color matched the category before any
-    shape rule (ink); the categories the reading or the build dropped, and those
-    added; and warnings where the reading looks implausible. got = bundle_masks(bundle,
-    layout); bridges_built: the bundle's bridge decks. Returns (report, problems)."""
+    """The bundle against the sketch as drawn, with warnings where the reading looks implausible.
+
+    Per category: the IoU between its read pixels warped to the ground and what the
+    bundle holds there, the reading's confidence and the share of the page whose
+    color matched the category before any shape rule (ink); the categories the
+    reading or the build dropped, and those added.
+
+    Parameters
+    ----------
+    sketch : Sketch
+        The read sketch (its categories, path and reading: ink_share, read_share,
+        confidence, custom_legend).
+    layout : GroundLayout
+        The sketch on the ground: bool (G, G) masks per category and the seen cells.
+    got : dict of str to (G, G) bool
+        What the bundle holds per role: bundle_masks(bundle, layout).
+    bridges_built : int
+        The bundle's bridge decks.
+    invented : list of str
+        Roles the build added without a drawing; reported as added.
+
+    Returns
+    -------
+    report : dict
+        {"categories": {category: {ink_share, read_share, confidence and, for a
+        category with a role, iou, drawn_share, built_share (shares of the seen
+        cells); for a bridge, bridges_built}}, "dropped": [category], "added": [role]}.
+    problems : list of Problem
+        S2S-W125 (too much read as road; ink with nothing built) and S2S-W126 (a
+        drawn category the bundle lacks).
+    """
     from ..errors import Problem
     from .legend import category_role
 

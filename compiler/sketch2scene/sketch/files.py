@@ -39,7 +39,18 @@ class Sketch:
         return self.masks.shape[1], self.masks.shape[2]
 
     def mask(self, category: str) -> np.ndarray:
-        """bool (H, W) of one category (ValueError if the sketch has none)."""
+        """One category's mask.
+
+        Parameters
+        ----------
+        category : str
+            A name in `categories` (ValueError if the sketch has none).
+
+        Returns
+        -------
+        (H, W) bool
+            The category's pixels, row 0 = top of the picture; a view into `masks`.
+        """
         return self.masks[self.categories.index(category)]
 
 

@@ -98,9 +98,30 @@ def _lab(rgb_u8: np.ndarray) -> np.ndarray:
 
 def classify_colors(rgb: np.ndarray, alpha: np.ndarray | None, legend: Legend,
                     opts: SketchOptions) -> tuple[np.ndarray, int, np.ndarray]:
-    """Per-pixel category index (H, W) int16 (BLANK = -1) of an sRGB uint8 (H, W, 3)
-    image, the number of inked pixels that matched no legend color (left blank), and
-    the dark-ink mask (H, W) bool: pencil lines, blurred ones included."""
+    """Each pixel's nearest legend color, the inked pixels that matched none, and the dark pencil lines.
+
+    Parameters
+    ----------
+    rgb : (H, W, 3) uint8
+        The picture, sRGB.
+    alpha : (H, W) uint8 or None
+        Its alpha; pixels under 128 are blank and not ink.
+    legend : Legend
+        The categories' sRGB colors and the blank (paper) colors.
+    opts : SketchOptions
+        max_color_distance (CIELAB distance, lightness scaled by lightness_weight)
+        beyond which a pixel matches nothing; ink_lightness_max (CIELAB L) below which
+        a pixel is pencil.
+
+    Returns
+    -------
+    cat : (H, W) int16
+        Index into legend.categories, BLANK (-1) for paper and unmatched pixels.
+    unmatched : int
+        Pixels farther than max_color_distance from every legend color (left blank).
+    dark : (H, W) bool
+        Pencil lines, blurred ones included.
+    """
     h, w = rgb.shape[:2]
     packed = (rgb[..., 0].astype(np.uint32) << 16) | (rgb[..., 1].astype(np.uint32) << 8) | rgb[..., 2]
     unique, inverse = np.unique(packed.reshape(-1), return_inverse=True)
@@ -130,8 +151,22 @@ def classify_colors(rgb: np.ndarray, alpha: np.ndarray | None, legend: Legend,
 
 
 def mode_filter(cat: np.ndarray, n_categories: int, size: int = 3) -> np.ndarray:
-    """Majority of each size x size window (blank included): removes anti-aliasing
-    specks and one-pixel fringes without moving stroke edges."""
+    """Majority of each size x size window (blank included): removes anti-aliasing specks and one-pixel fringes without moving stroke edges.
+
+    Parameters
+    ----------
+    cat : (H, W) int16
+        Category indices, BLANK (-1) for none.
+    n_categories : int
+        Indices run 0 .. n_categories - 1.
+    size : int
+        The window's side, pixels (edges repeat the nearest pixel).
+
+    Returns
+    -------
+    (H, W) int16
+        The most common index of each window; ties go to the lower index.
+    """
     from scipy import ndimage
 
     votes = np.stack([ndimage.uniform_filter((cat == k).astype(np.float32), size, mode="nearest")
@@ -140,8 +175,23 @@ def mode_filter(cat: np.ndarray, n_categories: int, size: int = 3) -> np.ndarray
 
 
 def paint_masks(categories: list[str], masks: np.ndarray, legend: Legend | None = None) -> np.ndarray:
-    """The sketch as it was understood: sRGB uint8 (H, W, 3) on white, each category
-    in its legend color (the default legend's, or a fixed fallback palette)."""
+    """The sketch as it was understood, each category in its legend color on white.
+
+    Parameters
+    ----------
+    categories : list of str
+        The C channel names.
+    masks : (C, H, W) bool
+        Row 0 = top; a later channel paints over an earlier one.
+    legend : Legend, optional
+        Its first color of a category; otherwise the default legend's, or a fixed
+        fallback palette.
+
+    Returns
+    -------
+    (H, W, 3) uint8
+        sRGB.
+    """
     fallback = [(200, 60, 160), (90, 200, 200), (150, 110, 60), (120, 120, 220), (220, 120, 120)]
     img = np.full(masks.shape[1:] + (3,), 255, np.uint8)
     for k, cat in enumerate(categories):
@@ -154,9 +204,25 @@ def paint_masks(categories: list[str], masks: np.ndarray, legend: Legend | None 
 
 
 def drop_outline_halos(cat: np.ndarray, dark: np.ndarray, n_categories: int) -> np.ndarray:
-    """Blank out category pixels in runs under 3 px wide (a morphological opening)
-    next to dark pencil lines: the gray halo of a blurred outline is not a road. A
-    thin stroke drawn on its own (a 2 px road) is kept."""
+    """Blank out category pixels in runs under 3 px wide (a morphological opening) next to dark pencil lines.
+
+    The gray halo of a blurred outline is not a road; a thin stroke drawn on its own
+    (a 2 px road) is kept. Then drop_rims.
+
+    Parameters
+    ----------
+    cat : (H, W) int16
+        Category indices, BLANK (-1) for none.
+    dark : (H, W) bool
+        Pencil lines (classify_colors); "next to" is within 2 pixels of them.
+    n_categories : int
+        Indices run 0 .. n_categories - 1.
+
+    Returns
+    -------
+    (H, W) int16
+        A copy with the halos and rims set to BLANK.
+    """
     from scipy import ndimage
 
     out = cat.copy()
@@ -170,11 +236,28 @@ def drop_outline_halos(cat: np.ndarray, dark: np.ndarray, n_categories: int) -> 
 
 
 def drop_rims(cat: np.ndarray, n_categories: int, rim_px: int = 2) -> np.ndarray:
-    """Blank out thin rims hugging another category's fill: a blurred outline too
-    faint to count as ink is a mix of the pencil and the fill, and reads as another
-    color (an olive-gray rim of a yellow house reads as road). A rim is a connected
-    piece no wider than 2 * rim_px whose every pixel lies within rim_px + 1 of another
-    category; a stroke drawn on its own, or wider, is kept."""
+    """Blank out thin rims hugging another category's fill.
+
+    A blurred outline too faint to count as ink is a mix of the pencil and the fill,
+    and reads as another color (an olive-gray rim of a yellow house reads as road). A
+    rim is a connected piece (8-connected) no wider than 2 * rim_px whose every pixel
+    lies within rim_px + 1 of another category; a stroke drawn on its own, or wider,
+    is kept.
+
+    Parameters
+    ----------
+    cat : (H, W) int16
+        Category indices, BLANK (-1) for none.
+    n_categories : int
+        Indices run 0 .. n_categories - 1.
+    rim_px : int
+        Half the widest rim, pixels.
+
+    Returns
+    -------
+    (H, W) int16
+        A copy with the rims set to BLANK.
+    """
     from scipy import ndimage
 
     out = cat.copy()

@@ -32,10 +32,27 @@ def _design(u: np.ndarray, v: np.ndarray) -> np.ndarray:
 
 
 def estimate_paper(rgb_u8: np.ndarray, blocks: int = 12, chroma_max: float = 22.0) -> Paper:
-    """Paper field of an sRGB uint8 (H, W, 3) picture. Each block of a blocks x blocks
-    grid votes the bright end (85th percentile of lightness) of its low-chroma
-    pixels; a quadratic surface per linear channel is fitted to the votes' bright
-    envelope."""
+    """The paper's color and lighting over a picture, as a smooth field.
+
+    Each block of a blocks x blocks grid votes the bright end (85th percentile of
+    lightness) of its low-chroma pixels; a quadratic surface per linear channel is
+    fitted to the votes' bright envelope.
+
+    Parameters
+    ----------
+    rgb_u8 : (H, W, 3) uint8
+        The picture, sRGB.
+    blocks : int
+        Blocks a side of the voting grid.
+    chroma_max : float
+        CIELAB chroma below which a pixel may be paper.
+
+    Returns
+    -------
+    Paper
+        field_lin float32 (H, W, 3) linear RGB in 0.02..1; all ones (and rgb white)
+        when fewer than 6 blocks saw paper.
+    """
     from skimage.color import rgb2lab
 
     h, w = rgb_u8.shape[:2]
@@ -95,9 +112,23 @@ def estimate_paper(rgb_u8: np.ndarray, blocks: int = 12, chroma_max: float = 22.
 
 
 def white_balance(rgb_u8: np.ndarray, paper: Paper) -> np.ndarray:
-    """sRGB float32 (H, W, 3) 0..1 of the picture on white paper under even light.
+    """The picture on white paper under even light.
+
     A picture already on white (within 3%) is left as it is, so clean digital
-    sketches keep their exact colors."""
+    sketches keep their exact colors.
+
+    Parameters
+    ----------
+    rgb_u8 : (H, W, 3) uint8
+        The picture, sRGB.
+    paper : Paper
+        Its paper field (estimate_paper), same H x W.
+
+    Returns
+    -------
+    (H, W, 3) float32
+        sRGB 0..1: the linear picture divided by the paper field, clipped to 0..1.
+    """
     srgb = rgb_u8.astype(np.float32) / 255.0
     if paper.unevenness < 0.03 and min(paper.rgb) >= 247:
         return srgb
@@ -105,9 +136,21 @@ def white_balance(rgb_u8: np.ndarray, paper: Paper) -> np.ndarray:
 
 
 def find_page(rgb_u8: np.ndarray) -> np.ndarray | None:
-    """The page's corners in a photo of paper on another ground (the color the
-    picture's border shows): float (4, 2) x, y px (top-left, top-right, bottom-right,
-    bottom-left), or None when no quadrilateral covers at least a fifth of it."""
+    """The page's corners in a photo of paper on another ground (the color the picture's border shows).
+
+    Parameters
+    ----------
+    rgb_u8 : (H, W, 3) uint8
+        The photo, sRGB.
+
+    Returns
+    -------
+    (4, 2) float64 or None
+        The corners' x (column), y (row) in pixels of the photo: top-left, top-right,
+        bottom-right, bottom-left. None when no quadrilateral covers a fifth to 98% of
+        the picture, the ground is as light as the page, or a side is under a tenth
+        of the picture's longer side.
+    """
     import cv2
 
     h, w = rgb_u8.shape[:2]
@@ -182,9 +225,22 @@ def _refine_corners(quad: np.ndarray, outline: np.ndarray) -> np.ndarray:
 
 
 def deskew(rgb_u8: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
-    """(the page as a rectangle, its corners in the photo) or (the picture, None)
-    when no page is found. The rectangle's sides are the quadrilateral's longer
-    opposite sides, so no drawn detail is lost."""
+    """The page of a photo as a rectangle, so no drawn detail is lost.
+
+    Parameters
+    ----------
+    rgb_u8 : (H, W, 3) uint8
+        The photo, sRGB.
+
+    Returns
+    -------
+    page : (H', W', 3) uint8
+        The page warped to a rectangle whose sides are the quadrilateral's longer
+        opposite sides (bilinear, border replicated); the photo itself when no page is
+        found.
+    corners : (4, 2) float64 or None
+        find_page's corners in the photo (x, y pixels), None when no page is found.
+    """
     import cv2
 
     quad = find_page(rgb_u8)

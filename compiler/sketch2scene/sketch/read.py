@@ -177,9 +177,28 @@ def _hex(rgb01) -> str:
 
 
 def read_picture(rgba: np.ndarray, legend: Legend, ro: SketchReadOptions | None = None, file: str | None = None) -> Reading:
-    """Read an sRGB(A) uint8 (H, W, 3|4) sketch picture with a legend. A picture with
-    a side over ro.max_read_px is read box-filtered down by a whole factor and its
-    categories scaled back up (the ground grid never samples it finer)."""
+    """Read a sketch picture with a legend.
+
+    A picture with a side over ro.max_read_px is read box-filtered down by a whole
+    factor and its categories scaled back up (the ground grid never samples it finer).
+
+    Parameters
+    ----------
+    rgba : (H, W, 3) or (H, W, 4) uint8
+        The picture, sRGB, row 0 = top; alpha under 128 is blank.
+    legend : Legend
+        The categories' colors and the paper's.
+    ro : SketchReadOptions, optional
+        The reader's thresholds; None: the defaults.
+    file : str, optional
+        The picture's path, named in the reading's warnings.
+
+    Returns
+    -------
+    Reading
+        cat int16 (H, W) (category index or BLANK) and confidence float32 (H, W) 0..1
+        at the picture's full size; unmatched pixel counts scaled to it.
+    """
     ro = ro or SketchReadOptions()
     h, w = rgba.shape[:2]
     f = int(np.ceil(max(h, w) / ro.max_read_px))

@@ -45,13 +45,31 @@ class GroundLayout:
         return self.size_m / (self.resolution - 1)
 
     def mask(self, category: str) -> np.ndarray:
-        """bool (G, G) of one category; all False for a category the sketch lacks."""
+        """One category's cells.
+
+        Parameters
+        ----------
+        category : str
+            A category name; one the sketch lacks gives all False.
+
+        Returns
+        -------
+        (G, G) bool
+            Row 0 = south, column 0 = west; a view into `masks` for a known category.
+        """
         if category not in self.categories:
             return np.zeros(self.masks.shape[1:], bool)
         return self.masks[self.categories.index(category)]
 
     def cell_centers(self) -> tuple[np.ndarray, np.ndarray]:
-        """World x, z (G, G) of the grid samples."""
+        """World x and z of the grid samples.
+
+        Returns
+        -------
+        xx, zz : (G, G) float64
+            Meters, Unity frame (x east, z north): xx[i, j] = x0_m + j * cell_m,
+            zz[i, j] = z0_m + i * cell_m (row 0 = south).
+        """
         u = np.arange(self.resolution) * self.cell_m
         zz, xx = np.meshgrid(self.z0_m + u, self.x0_m + u, indexing="ij")
         return xx, zz

@@ -672,16 +672,43 @@ def relief_pass_step(resolution: int) -> int:
 
 
 def build_relief(layout: GroundLayout, opts: SketchOptions, noise_step: int = 1) -> np.ndarray:
-    """The heights (float64 (G, G), m) build_world gives the layout, without its
-    labels and objects: what the iso warp's next pass needs. noise_step: the
-    layout is every noise_step-th vertex of opts' grid (whose noise it takes)."""
+    """The heights build_world gives the layout, without its labels and objects: what the iso warp's next pass needs.
+
+    Parameters
+    ----------
+    layout : GroundLayout
+        The sketch on a (G, G) grid.
+    opts : SketchOptions
+        The build's options (relief, style, seed).
+    noise_step : int
+        The layout is every noise_step-th vertex of opts' grid, whose noise it takes
+        (relief_pass_step); 1: the layout is opts' grid.
+
+    Returns
+    -------
+    (G, G) float64
+        Ground heights y in meters (Unity frame, y up), row 0 = south.
+    """
     if noise_step == 1:
         return _shape_ground(layout, opts).heights
     return _shape_ground(layout, replace(opts, grid_resolution=layout.resolution), noise_step=noise_step).heights
 
 
 def refine_heights(heights: np.ndarray, k: int) -> np.ndarray:
-    """float64 ((G - 1) k + 1, same): heights on every k-th vertex, bilinear between."""
+    """Heights on every k-th vertex of a finer grid, bilinear between.
+
+    Parameters
+    ----------
+    heights : (G, G) float64
+        Heights in meters on the coarse grid.
+    k : int
+        The fine grid's vertices per coarse cell; 1 returns `heights` itself.
+
+    Returns
+    -------
+    ((G - 1) k + 1, (G - 1) k + 1) float64
+        Heights in meters; the fine grid's vertex [i k, j k] is the coarse one [i, j].
+    """
     if k == 1:
         return heights
     u = np.arange((heights.shape[0] - 1) * k + 1) / k
