@@ -23,8 +23,18 @@ EXPECTED_CATEGORY = {"grass": "grass", "rock": "rock", "sand": "sand", "snow": "
 
 
 def vertex_xz(bundle: Bundle) -> tuple[np.ndarray, np.ndarray]:
-    """World x, z (R, R) of the bundle's heightmap vertices (row 0 = south): the
-    bundle format's definition, R samples spanning the terrain's size."""
+    """World x, z of the bundle's heightmap vertices: the bundle format's definition, R samples spanning the terrain's size.
+
+    Parameters
+    ----------
+    bundle : Bundle
+
+    Returns
+    -------
+    xs, zs : (R, R) float64
+        Meters, Unity frame (x east, z north); row 0 = south (z = position.z),
+        column 0 = west.
+    """
     t = bundle.terrain
     r = t.heightmap_resolution
     xs = t.position_m[0] + np.linspace(0.0, t.size_m[0], r)
@@ -33,9 +43,20 @@ def vertex_xz(bundle: Bundle) -> tuple[np.ndarray, np.ndarray]:
 
 
 def inside_outline(outline_m, xs: np.ndarray, zs: np.ndarray) -> np.ndarray:
-    """Bool (shape of xs) of the points (xs, zs) inside a water outline [[x, z], ...]:
-    an exact point-in-polygon test (scikit-image's), evaluated only within the
-    outline's bounding box."""
+    """The points inside a water outline: an exact point-in-polygon test (scikit-image's), evaluated only within the outline's bounding box.
+
+    Parameters
+    ----------
+    outline_m : (K, 2) array_like of float
+        The outline's [x, z] points, meters.
+    xs, zs : ndarray of float
+        The points' x and z, meters, one shape.
+
+    Returns
+    -------
+    ndarray of bool
+        The shape of xs.
+    """
     from skimage.measure import points_in_poly
 
     poly = np.asarray(outline_m, dtype=np.float64)
@@ -76,8 +97,26 @@ def _gt_sampler(truth: dict):
 
 
 def evaluate_terrain(bundle: Bundle, truth: dict, visible: np.ndarray | None = None) -> dict:
-    """Heightmap RMSE (land, overall and visible) relative to the true height range,
-    water IoU, and the share of texels whose dominant layer has the true category."""
+    """Heightmap RMSE relative to the true height range, water IoU, and the share of texels whose dominant layer has the true category.
+
+    Parameters
+    ----------
+    bundle : Bundle
+    truth : dict
+        load_truth's document: heights (G, G) meters, labels (G, G) uint8, classes,
+        extent_m [x0, z0, size].
+    visible : (R, R) bool, optional
+        The heightmap vertices a camera sees; adds the RMSE over the visible land.
+
+    Returns
+    -------
+    dict
+        height_range_m (meters); rmse_m (meters, land vertices) and rmse_rel; with
+        visible, rmse_visible_m, rmse_visible_rel and visible_fraction; water_iou over
+        the heightmap's vertices (1.0 when neither has water); splat_accuracy, the
+        share of splat texels (at their centers) whose strongest layer has
+        EXPECTED_CATEGORY of the true class.
+    """
     t = bundle.terrain
     height, label = _gt_sampler(truth)
     xs, zs = vertex_xz(bundle)

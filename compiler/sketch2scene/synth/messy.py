@@ -87,7 +87,18 @@ class MessySketch:
         return MessySketch(self.style, np.zeros((h, w, 3), np.uint8), masks, boxes, self.bridges, None, dict(self.notes))
 
     def stacked(self, categories=CATEGORIES) -> np.ndarray:
-        """bool (C, H, W): the truth masks in the order of categories (a perfect reading)."""
+        """The truth masks in the order of categories: a perfect reading.
+
+        Parameters
+        ----------
+        categories : sequence of str
+            Keys of `masks`.
+
+        Returns
+        -------
+        (C, H, W) bool
+            One channel per category, row 0 = top of the picture.
+        """
         return np.stack([self.masks[c] for c in categories])
 
     def save(self, path) -> str:

@@ -37,14 +37,37 @@ class MonocularOptions:
 
 
 def depth_range(depth_m: np.ndarray) -> tuple[float, float]:
-    """(nearest, farthest) finite depth of a depth image (H, W), meters."""
+    """The nearest and farthest finite depth of a depth image.
+
+    Parameters
+    ----------
+    depth_m : (H, W) float
+        Depth along the view, meters, NaN (or inf) where nothing is seen.
+
+    Returns
+    -------
+    nearest, farthest : float
+        Meters.
+    """
     finite = depth_m[np.isfinite(depth_m)]
     return float(finite.min()), float(finite.max())
 
 
 def occlusion_edges(depth_m: np.ndarray, jump: float) -> np.ndarray:
-    """Pixels (H, W) bool beside a depth discontinuity: a step to a 4-neighbour
-    over `jump` times the median absolute neighbour step, or next to no-hit."""
+    """Pixels beside a depth discontinuity: a step to a 4-neighbour over `jump` times the median absolute neighbour step, or next to no-hit.
+
+    Parameters
+    ----------
+    depth_m : (H, W) float
+        Depth along the view, meters, NaN where nothing is seen.
+    jump : float
+        The step, as a multiple of the median absolute neighbour step, that makes an edge.
+
+    Returns
+    -------
+    (H, W) bool
+        True on both sides of each edge, only at finite depths.
+    """
     d = np.where(np.isfinite(depth_m), depth_m, np.nan)
     dy = np.abs(np.diff(d, axis=0))
     dx = np.abs(np.diff(d, axis=1))
@@ -71,7 +94,22 @@ def _smooth_field(shape: tuple[int, int], wavelength_px: float, rng: np.random.G
 
 
 def model_errors(depth_m: np.ndarray, opts: MonocularOptions, rng: np.random.Generator) -> np.ndarray:
-    """The noisy kind's depth errors applied to metric depth (H, W), NaN kept."""
+    """The noisy kind's depth errors applied to metric depth: mixing across occlusion edges, a low-frequency warp and per-pixel noise.
+
+    Parameters
+    ----------
+    depth_m : (H, W) float
+        True depth along the view, meters, NaN where nothing is seen.
+    opts : MonocularOptions
+        The errors' strengths (fractions of the depth range).
+    rng : numpy.random.Generator
+        Draws the warp's two fields and the noise, in that order.
+
+    Returns
+    -------
+    (H, W) float64
+        Depth with the errors, meters, NaN where depth_m is.
+    """
     valid = np.isfinite(depth_m)
     lo, hi = depth_range(depth_m)
     span = hi - lo
@@ -94,8 +132,29 @@ def model_errors(depth_m: np.ndarray, opts: MonocularOptions, rng: np.random.Gen
 
 
 def to_monocular(depth_m: np.ndarray, kind: str, opts: MonocularOptions, seed: int) -> tuple[np.ndarray, dict]:
-    """The stored depth (H, W) float64 (NaN where depth_m is) of a kind and its
-    truth parameters (JSON-ready: {"kind", ...})."""
+    """The depth a monocular model of a kind stores, and that kind's truth parameters.
+
+    Parameters
+    ----------
+    depth_m : (H, W) float
+        True metric depth along the view, meters, NaN where nothing is seen.
+    kind : str
+        One of KINDS (ValueError otherwise).
+    opts : MonocularOptions
+        The noisy kind's error strengths.
+    seed : int
+        Draws the parameters (and the noisy kind's errors).
+
+    Returns
+    -------
+    stored : (H, W) float64
+        p per the module's kinds (metric: meters; the others in arbitrary units), NaN
+        where depth_m is.
+    truth : dict
+        JSON-ready: {"kind"} and the kind's parameters ("a", "b" for the affine
+        kinds, meters per unit and meters; "A", "t", "B" for disparity; the noisy
+        kind's error strengths and depth_range_m).
+    """
     if kind not in KINDS:
         raise ValueError(f"depth kind must be one of {KINDS}, got {kind!r}")
     rng = np.random.default_rng([seed, 4242])
@@ -122,8 +181,20 @@ def to_monocular(depth_m: np.ndarray, kind: str, opts: MonocularOptions, seed: i
 
 
 def to_metric(stored: np.ndarray, truth: dict) -> np.ndarray:
-    """Invert to_monocular's transform with its truth parameters (the noisy kind's
-    errors stay in)."""
+    """Invert to_monocular's transform with its truth parameters (the noisy kind's errors stay in).
+
+    Parameters
+    ----------
+    stored : (H, W) array_like of float
+        The stored depth p.
+    truth : dict
+        to_monocular's truth parameters.
+
+    Returns
+    -------
+    (H, W) float64
+        Depth along the view, meters.
+    """
     kind = truth["kind"]
     if kind == "metric":
         return np.asarray(stored, np.float64).copy()

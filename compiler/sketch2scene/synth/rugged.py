@@ -425,7 +425,24 @@ def footprint_corners(x: float, z: float, w: float, d: float, yaw: float) -> lis
 
 
 def footprint_samples(x: float, z: float, w: float, d: float, yaw: float, n: int = 6) -> np.ndarray:
-    """(n * n, 2) points [x, z] spread over a box's footprint, edges included."""
+    """Points spread over a box's footprint, edges included, with world.py's yaw convention.
+
+    Parameters
+    ----------
+    x, z : float
+        The box's center, meters, Unity frame.
+    w, d : float
+        Its width along local x and depth along local z, meters.
+    yaw : float
+        Unity yaw about +Y, radians: local x -> (cos yaw, -sin yaw) in (x, z).
+    n : int
+        Samples along each side.
+
+    Returns
+    -------
+    (n * n, 2) float64
+        [x, z] points, meters.
+    """
     c, s = math.cos(yaw), math.sin(yaw)
     dx, dz = np.meshgrid(np.linspace(-w / 2, w / 2, n), np.linspace(-d / 2, d / 2, n))
     dx, dz = dx.ravel(), dz.ravel()

@@ -26,8 +26,24 @@ def _wobble(pts, rng, amount: float):
 
 
 def draw_sketch(kind: str = "river_village", size_px: int = 512, seed: int = 0, rough: bool = False) -> np.ndarray:
-    """An RGB uint8 (size, size, 3) sketch drawn in image space (for the iso view the
-    picture is the camera's view; strokes are simply where things should appear)."""
+    """A sketch drawn in image space in the default legend's colors (for the iso view the picture is the camera's view; strokes are simply where things should appear).
+
+    Parameters
+    ----------
+    kind : str
+        One of KINDS (ValueError otherwise).
+    size_px : int
+        The picture's side S, pixels.
+    seed : int
+        Draws the layout's small shifts (and the rough style's wobble and color jitter).
+    rough : bool
+        Hand-drawn: wobbly strokes, jittered colors, pencil outlines.
+
+    Returns
+    -------
+    (S, S, 3) uint8
+        sRGB on white, row 0 = top.
+    """
     if kind not in KINDS:
         raise ValueError(f"unknown sketch kind {kind!r}; one of {KINDS}")
     rng = np.random.default_rng(seed)

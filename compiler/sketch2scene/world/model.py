@@ -87,7 +87,18 @@ class World:
         return self.options.terrain_size_m / (self.heights_m.shape[0] - 1)
 
     def height_at(self, x, z) -> np.ndarray:
-        """Bilinear terrain height (m) at world x, z (m), any shape."""
+        """Bilinear terrain height at world points; points off the terrain take its nearest edge.
+
+        Parameters
+        ----------
+        x, z : float or array of float
+            World coordinates in meters (Unity frame: x east, z north), one shape.
+
+        Returns
+        -------
+        ndarray of float64
+            Heights y in meters, the shape of x.
+        """
         g = self.heights_m.shape[0] - 1
         x, z = np.asarray(x, dtype=np.float64), np.asarray(z, dtype=np.float64)
         cols = np.clip((x.reshape(-1) - self.x0_m) / self.cell_m, 0, g)
@@ -95,7 +106,18 @@ class World:
         return ndimage.map_coordinates(self.heights_m, [rows, cols], order=1, mode="nearest").reshape(x.shape)
 
     def label_at(self, x, z) -> np.ndarray:
-        """Class index (uint8) of the nearest grid vertex at world x, z (m)."""
+        """Terrain class of the nearest grid vertex at world points (clipped to the terrain).
+
+        Parameters
+        ----------
+        x, z : float or array of float
+            World coordinates in meters (Unity frame: x east, z north), one shape.
+
+        Returns
+        -------
+        ndarray of uint8
+            Indices into CLASSES, the shape of x.
+        """
         g = self.heights_m.shape[0] - 1
         cols = np.clip(np.rint((np.asarray(x) - self.x0_m) / self.cell_m), 0, g).astype(int)
         rows = np.clip(np.rint((np.asarray(z) - self.z0_m) / self.cell_m), 0, g).astype(int)
@@ -106,8 +128,20 @@ FBM_SIGMAS = (6.0, 14.0, 32.0, 70.0)  # octave i filters with sigma g / FBM_SIGM
 
 
 def fbm(g: int, rng: np.random.Generator) -> np.ndarray:
-    """Fractal noise float64 (G, G) in [0, 1]: four octaves of Gaussian-filtered
-    white noise (sigma g / FBM_SIGMAS[i] cells), periodic at the borders."""
+    """Fractal noise: four octaves of Gaussian-filtered white noise (sigma g / FBM_SIGMAS[i] cells), periodic at the borders.
+
+    Parameters
+    ----------
+    g : int
+        Samples a side.
+    rng : numpy.random.Generator
+        Draws 4 (g, g) standard normal fields, one per octave.
+
+    Returns
+    -------
+    (g, g) float64
+        Unitless, scaled to [0, 1] (min 0, max 1).
+    """
     out = np.zeros((g, g))
     for sigma in (g / div for div in FBM_SIGMAS):
         out += ndimage.gaussian_filter(rng.standard_normal((g, g)), sigma, mode="wrap") * sigma ** 0.9
@@ -125,12 +159,27 @@ def _periodic_gaussian_response(g: int, sigma: float) -> np.ndarray:
 
 
 def fbm_smooth(g: int, rng: np.random.Generator, sigma_cells: float = 0.0) -> np.ndarray:
-    """Fractal noise like fbm's (four octaves of Gaussian-filtered white noise, the
-    same number of draws from rng), blurred by a further Gaussian of sigma_cells:
-    (G, G) in [0, 1]. Filtered as circular convolutions in the frequency domain on
-    a period of G - 1 cells (a power of two for the sketch's 2^n + 1 grids), so the
-    last row and column repeat the first and the cost does not grow with the
-    octaves' sigmas (a direct filter's grows with G^2 per sample)."""
+    """Fractal noise like fbm's (the same number of draws from rng), blurred by a further Gaussian of sigma_cells.
+
+    Filtered as circular convolutions in the frequency domain on a period of G - 1
+    cells (a power of two for the sketch's 2^n + 1 grids), so the last row and column
+    repeat the first and the cost does not grow with the octaves' sigmas (a direct
+    filter's grows with G^2 per sample).
+
+    Parameters
+    ----------
+    g : int
+        G, samples a side.
+    rng : numpy.random.Generator
+        Draws 4 (G, G) standard normal fields, one per octave.
+    sigma_cells : float
+        The further blur's sigma in cells; 0: none.
+
+    Returns
+    -------
+    (G, G) float64
+        Unitless, scaled to [0, 1]; row G - 1 repeats row 0, column G - 1 column 0.
+    """
     from scipy import fft
 
     p = g - 1

@@ -13,9 +13,22 @@ RAY_CHUNK = 1 << 20  # rays per call: bounds the temporaries' memory
 
 
 def first_faces(mesh: trimesh.Trimesh, origins: np.ndarray, direction: np.ndarray) -> np.ndarray:
-    """Index of the first face each ray hits, (N,) int64, -1 for a miss.
+    """The first face each of a set of parallel rays hits.
 
-    origins: (N, 3) metres; direction: (3,), the same for every ray."""
+    Parameters
+    ----------
+    mesh : trimesh.Trimesh
+        The triangles, meters.
+    origins : (N, 3) float64
+        The rays' starts, meters, the mesh's frame.
+    direction : (3,) float64
+        The one direction of every ray.
+
+    Returns
+    -------
+    (N,) int64
+        Index into mesh.faces, -1 for a miss.
+    """
     if trimesh.ray.has_embree:
         intersector = trimesh.ray.ray_pyembree.RayMeshIntersector(mesh)
     else:
@@ -38,10 +51,27 @@ def _concatenate(meshes: list[trimesh.Trimesh]) -> trimesh.Trimesh:
 
 def cast(meshes: list[tuple[trimesh.Trimesh, int]], origins: np.ndarray, direction: np.ndarray
          ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Rays from origins (N, 3) along one direction (3,) against (mesh, kind) pairs.
+    """Rays from origins along one direction against (mesh, kind) pairs.
 
-    Returns the distance t (N,) in units of |direction| (NaN for a miss), the kind of
-    the mesh hit (N,) int64 (0 for a miss) and the hit face's unit normal (N, 3)."""
+    Parameters
+    ----------
+    meshes : list of (trimesh.Trimesh, int)
+        Each mesh (meters) with the kind its hits report.
+    origins : (N, 3) float64
+        The rays' starts, meters.
+    direction : (3,) float64
+        The one direction of every ray; t is measured in units of its length.
+
+    Returns
+    -------
+    t : (N,) float64
+        Distance to the hit face's plane in units of |direction| (meters for a unit
+        direction), NaN for a miss.
+    kind : (N,) int64
+        The kind of the mesh hit, 0 for a miss.
+    normal : (N, 3) float64
+        The hit face's unit normal (zeros for a miss).
+    """
     mesh = _concatenate([m for m, _ in meshes])
     face_kind = np.concatenate([np.full(len(m.faces), k) for m, k in meshes])
     faces = first_faces(mesh, origins, direction)

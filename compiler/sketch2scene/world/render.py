@@ -53,7 +53,21 @@ class Rendering:
 
 
 def camera_vectors(az: float, el: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(forward, right, up), unit (3,) each, of azimuth and elevation in radians."""
+    """The orthographic camera's axes for an azimuth and an elevation.
+
+    Parameters
+    ----------
+    az : float
+        Heading about +Y in radians, from +z (north) toward +x (east).
+    el : float
+        Elevation below the horizon in radians (the camera looks down).
+
+    Returns
+    -------
+    forward, right, up : (3,) float64
+        Unit vectors in the Unity frame (x east, y up, z north): forward =
+        (sin az cos el, -sin el, cos az cos el), right horizontal.
+    """
     f = np.array([math.sin(az) * math.cos(el), -math.sin(el), math.cos(az) * math.cos(el)])
     r = np.array([math.cos(az), 0.0, -math.sin(az)])
     u = np.array([math.sin(az) * math.sin(el), math.cos(el), math.cos(az) * math.sin(el)])
@@ -274,11 +288,26 @@ def coarser(world: World, step: int) -> World:
 
 
 def render_image(world: World, view: View | None = None, grid_step: int = 1) -> np.ndarray:
-    """The shaded image alone, sRGB uint8 (H, W, 3), in one cast: where the first
-    hit is ground, the ground-only cast would hit the same face, so the image is
-    the one `render` makes. grid_step > 1 draws the terrain from every grid_step-th
-    vertex (a preview whose pixels are wider than that many cells), its classes
-    still from every vertex."""
+    """The shaded image alone, in one cast.
+
+    Where the first hit is ground, the ground-only cast would hit the same face, so
+    the image is the one `render` makes.
+
+    Parameters
+    ----------
+    world : World
+    view : View, optional
+        The orthographic camera; None: frame_view (the whole terrain).
+    grid_step : int
+        > 1 draws the terrain from every grid_step-th vertex (a preview whose pixels
+        are wider than that many cells), its classes still from every vertex; it must
+        divide G - 1.
+
+    Returns
+    -------
+    (H, W, 3) uint8
+        sRGB, H x W = view.height_px x view.width_px.
+    """
     base_meshes, obj_meshes = scene_meshes(coarser(world, grid_step))
     view = view or frame_view(world, base_meshes)
     f, r, u = camera_vectors(math.radians(view.azimuth_deg), math.radians(view.elevation_deg))
@@ -291,7 +320,27 @@ def render_image(world: World, view: View | None = None, grid_step: int = 1) -> 
 
 def render_view(world: World, azimuth_deg: float, elevation_deg: float, pixel_size_m: float,
                 center_m, width_px: int, height_px: int) -> np.ndarray:
-    """The world seen by a given orthographic camera: sRGB uint8 (H, W, 3)."""
+    """The world seen by a given orthographic camera.
+
+    Parameters
+    ----------
+    world : World
+    azimuth_deg : float
+        Heading about +Y in degrees, from +z toward +x.
+    elevation_deg : float
+        Elevation below the horizon, degrees.
+    pixel_size_m : float
+        Side of a pixel on the image plane, meters.
+    center_m : sequence of 3 float
+        The image center's world point, meters, Unity frame.
+    width_px, height_px : int
+        The image's size W, H.
+
+    Returns
+    -------
+    (H, W, 3) uint8
+        sRGB.
+    """
     view = View(azimuth_deg, elevation_deg, pixel_size_m, tuple(float(v) for v in center_m), width_px, height_px)
     return render_image(world, view)
 
@@ -332,7 +381,20 @@ def _rle_counts(cocomask, mask: np.ndarray) -> str:
 
 
 def write_metric_exr(out_dir: Path, depth_m: np.ndarray) -> dict:
-    """depth.exr (float32 Z, ZIP) of metric depth (H, W); its scene.json entry."""
+    """Write depth.exr (float32 channel Z, ZIP compression) of a metric depth.
+
+    Parameters
+    ----------
+    out_dir : Path
+        The scene folder.
+    depth_m : (H, W) float
+        Depth along the camera's forward in meters, NaN where nothing is seen.
+
+    Returns
+    -------
+    dict
+        Its scene.json entry: {"kind": "metric", "path": "depth.exr"}.
+    """
     import OpenEXR
 
     exr = OpenEXR.File({"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage}, {"Z": depth_m.astype(np.float32)})
@@ -372,9 +434,23 @@ def write_scene(world: World, out_dir: Path, prompt: str, rendering: Rendering |
 
 
 def hidden_ground(world: World, azimuth_deg: float, elevation_deg: float) -> np.ndarray:
-    """Terrain grid vertices (G, G) bool that no camera ray reaches: the ray from
-    the vertex back towards the camera meets the terrain (objects ignored). Water
-    vertices count by their bed."""
+    """Terrain grid vertices that no camera ray reaches: the ray from the vertex back towards the camera meets the terrain.
+
+    Objects are ignored; water vertices count by their bed.
+
+    Parameters
+    ----------
+    world : World
+    azimuth_deg : float
+        The camera's heading about +Y in degrees, from +z toward +x.
+    elevation_deg : float
+        The camera's elevation below the horizon, degrees.
+
+    Returns
+    -------
+    (G, G) bool
+        True where the vertex is hidden; row 0 = south, column 0 = west.
+    """
     f, _, _ = camera_vectors(math.radians(azimuth_deg), math.radians(elevation_deg))
     g = world.heights_m.shape[0]
     xs = world.x0_m + np.arange(g) * world.cell_m
