@@ -62,10 +62,31 @@ def _linear_weights(n_src: int, n_dst: int, mode: str) -> tuple[np.ndarray, np.n
 
 def resample_blocks(grid: np.ndarray, rows: int, cols: int, mode: str = "corners", block_rows: int = 256,
                     row_pos: np.ndarray | None = None):
-    """Bilinear resampling of grid (H, W[, C]) to (rows, cols[, C]), separably, yielded
-    as (first row, float64 block of up to block_rows rows): an 8129 x 8129 output with
-    8 channels never holds more than one block (~130 MB) in float64. row_pos: explicit
-    fractional source rows (rows,) instead of the mode's."""
+    """Bilinear resampling of a grid, separably, in blocks of rows: an 8129 x 8129 output with 8 channels never holds more than one block (~130 MB) in float64.
+
+    Parameters
+    ----------
+    grid : (H, W) or (H, W, C) array_like
+        The values, any numeric dtype.
+    rows, cols : int
+        The output's size.
+    mode : str
+        Where the output samples fall on the grid (the same along both axes):
+        "corners" (vertex grid -> vertex grid: first and last samples on the grid's
+        first and last), "centers" (texels -> texels) or "vertices_on_texels"
+        (vertices over the extent of a texel grid).
+    block_rows : int
+        Rows per block.
+    row_pos : (rows,) array_like of float, optional
+        Explicit fractional source rows instead of the mode's (columns keep the mode).
+
+    Yields
+    ------
+    first_row : int
+        The block's first output row.
+    block : (n, cols) or (n, cols, C) float64
+        Up to block_rows output rows.
+    """
     g = np.asarray(grid)
     if row_pos is None:
         i0, f = _linear_weights(g.shape[0], rows, mode)
@@ -86,8 +107,21 @@ def resample_blocks(grid: np.ndarray, rows: int, cols: int, mode: str = "corners
 
 
 def resample(grid: np.ndarray, rows: int, cols: int, mode: str = "corners") -> np.ndarray:
-    """Bilinear resampling of grid (H, W[, C]) to (rows, cols[, C]) float64 (mode: see
-    _linear_weights)."""
+    """Bilinear resampling of a grid, as resample_blocks does it, in one array.
+
+    Parameters
+    ----------
+    grid : (H, W) or (H, W, C) array_like
+        The values, any numeric dtype.
+    rows, cols : int
+        The output's size.
+    mode : str
+        "corners", "centers" or "vertices_on_texels" (resample_blocks).
+
+    Returns
+    -------
+    (rows, cols) or (rows, cols, C) float64
+    """
     g = np.asarray(grid)
     out = np.empty((rows, cols) + g.shape[2:], np.float64)
     for r0, blk in resample_blocks(g, rows, cols, mode):

@@ -33,9 +33,21 @@ MAX_SIDE_PX = 16384  # Terrain3D's world is 16k x 16k vertices at most
 
 
 def control_bits(weights: np.ndarray) -> np.ndarray:
-    """uint8 weights (H, W, L) -> Terrain3D control values uint32 (H, W): the two
-    strongest layers as base and overlay (ties: the lower index is the base), blend =
-    overlay / (base + overlay) * 255. Layers beyond 32 cannot be ids (<= 31)."""
+    """Terrain3D control values of splat weights: the two strongest layers as base and overlay.
+
+    Ties go to the lower index as the base; blend = overlay / (base + overlay) * 255.
+    Layers beyond 32 cannot be ids (<= 31).
+
+    Parameters
+    ----------
+    weights : (H, W, L) uint8
+        Splat weights per layer.
+
+    Returns
+    -------
+    (H, W) uint32
+        base id << 27 | overlay id << 22 | blend << 14.
+    """
     w = weights.astype(np.int64)
     order = np.argsort(-w, axis=-1, kind="stable")
     base, over = order[..., 0], order[..., 1] if w.shape[-1] > 1 else order[..., 0]

@@ -136,8 +136,20 @@ def _mesh(stage, path: str, points_rh: np.ndarray, faces_rh: np.ndarray | tuple,
 
 
 def bake_albedo(bundle: Bundle, size_px: int) -> np.ndarray:
-    """The splat-blended terrain albedo (size, size, 3) uint8, top row = north: each
-    layer's tile sampled with repeat at its tile size, weighted by the splat."""
+    """The splat-blended terrain albedo: each layer's tile sampled with repeat at its tile size and offset, weighted by the splat (nearest alphamap texel).
+
+    Parameters
+    ----------
+    bundle : Bundle
+        Its terrain's splat and layers, and the layers' albedo PNGs in bundle.blobs.
+    size_px : int
+        The texture's side S, pixels, spanning the terrain's x and z sizes.
+
+    Returns
+    -------
+    (S, S, 3) uint8
+        sRGB, top row = north, column 0 = west.
+    """
     t = bundle.terrain
     a = t.alphamap_resolution
     c = (np.arange(size_px) + 0.5) / size_px
@@ -210,10 +222,29 @@ def _terrain_part(stage, path: str, prefix: str, bundle: Bundle, opts: UsdOption
 
 
 def terrain_samples(t, lod: int, margins: dict[str, np.ndarray] | None = None):
-    """The terrain's heights at every 2^lod-th sample (and its last), with the
-    neighbours' samples around them where the ground goes on (see _terrain_part):
-    (idx (n,), xs (n,) and zs (n,) meters, grid (n + south + north, n + west + east)
-    meters, south, west) with the terrain's own n x n samples at grid[south:, west:]."""
+    """The terrain's heights at every 2^lod-th sample (and its last), with the neighbours' samples around them where the ground goes on (see _terrain_part).
+
+    Parameters
+    ----------
+    t : Terrain
+    lod : int
+        Keep every 2^lod-th heightmap sample along each axis (at most R - 1 apart).
+    margins : dict of str to (n,) float, optional
+        tile_margins' neighbour samples, meters: "west"/"east" columns and
+        "south"/"north" rows, ordered south to north / west to east.
+
+    Returns
+    -------
+    idx : (n,) int64
+        The heightmap indices kept (rows and columns alike).
+    xs, zs : (n,) float64
+        Their world x and z, meters, Unity frame.
+    grid : (n + south + north, n + west + east) float64
+        Heights in meters, row 0 = south; the terrain's own n x n samples at
+        grid[south:, west:], a margin row or column where margins has that side.
+    south, west : int
+        1 where the grid has a south row (a west column) of margin, else 0.
+    """
     r = t.heightmap_resolution
     step = min(2 ** lod, r - 1)
     idx = np.arange(0, r, step)
@@ -251,8 +282,22 @@ def tile_bundle(world: World, i: int, j: int) -> Bundle:
 
 
 def tile_margins(world: World, i: int, j: int, lod: int) -> dict[str, np.ndarray]:
-    """The neighbours' height samples one LOD step beyond each shared edge of tile
-    (i, j), in meters (see _terrain_part); one neighbour is read at a time."""
+    """The neighbours' height samples one LOD step beyond each shared edge of a world tile (see _terrain_part); one neighbour is read at a time.
+
+    Parameters
+    ----------
+    world : bundle.tiles.World
+    i, j : int
+        The tile's column (along x) and row (along z).
+    lod : int
+        The samples are 2^lod heightmap samples apart (at most R - 1).
+
+    Returns
+    -------
+    dict of str to (n,) float64
+        Heights in meters per side that has a neighbour: "west" and "east" (south to
+        north), "south" and "north" (west to east).
+    """
     n, m = world.tile_count
     r = world.spec.heightmap_resolution
     step = min(2 ** lod, r - 1)

@@ -17,9 +17,26 @@ from .sheet import contact_sheet
 
 def previews(bundle: Bundle, inputs: dict[str, np.ndarray] | None = None, size_px: int = PREVIEW_PX,
              camera: OrthoCamera | None = None) -> dict[str, bytes]:
-    """{bundle path: PNG bytes}. inputs: captioned sRGB uint8 (H, W, 3) pictures the
-    bundle was built from (sketch, concept image), shown first on the contact sheet.
-    camera: the view of the render (default: the scene camera in the build report)."""
+    """The preview pictures of a bundle, as PNG files.
+
+    Parameters
+    ----------
+    bundle : Bundle
+    inputs : dict of str to (H, W, 3) uint8, optional
+        Captioned sRGB pictures the bundle was built from (sketch, concept image),
+        shown first on the contact sheet.
+    size_px : int
+        The side of the maps and the render's width, pixels.
+    camera : OrthoCamera, optional
+        The view of the render; None: the scene camera in the build report (no render
+        without one).
+
+    Returns
+    -------
+    dict of str to bytes
+        Bundle path ("previews/heightmap.png", ..., "previews/contact-sheet.png") ->
+        PNG bytes (RGB).
+    """
     pictures = {"heightmap": heightmap_preview(bundle, size_px), "splat": splat_preview(bundle, size_px),
                 "placements": placements_preview(bundle, size_px)}
     rendered = render_bundle(bundle, size_px, camera)

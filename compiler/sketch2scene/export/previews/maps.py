@@ -20,7 +20,20 @@ def _resample(a: np.ndarray, n: int) -> np.ndarray:
 
 
 def hillshade(heights_m: np.ndarray, cell_m: float) -> np.ndarray:
-    """Lambert shading (R, R) in 0..1, light from the north-west, 45 degrees up."""
+    """Lambert shading of a height grid, light from the north-west, 45 degrees up.
+
+    Parameters
+    ----------
+    heights_m : (R, R) float
+        Heights in meters, row 0 = south, column 0 = west.
+    cell_m : float
+        Vertex spacing along both axes, meters.
+
+    Returns
+    -------
+    (R, R) float64
+        Shading in 0..1, the rows in the order of heights_m.
+    """
     n = heightfield_normals(heights_m, cell_m, cell_m)
     light = np.array([-1.0, 1.4, 1.0])
     return np.clip(n @ (light / np.linalg.norm(light)), 0.0, 1.0)
@@ -47,7 +60,19 @@ def _world_to_px(bundle: Bundle, x, z, n):
 
 
 def heightmap_preview(bundle: Bundle, n: int = PREVIEW_PX) -> np.ndarray:
-    """Hillshaded elevation ramp, water tinted: sRGB uint8 (n, n, 3)."""
+    """Hillshaded elevation ramp, water tinted.
+
+    Parameters
+    ----------
+    bundle : Bundle
+    n : int
+        The picture's side, pixels.
+
+    Returns
+    -------
+    (n, n, 3) uint8
+        sRGB, north up (row 0 = the terrain's north edge).
+    """
     shade, elev = _shade(bundle, n)
     ramp = np.stack([0.35 + 0.5 * elev, 0.45 + 0.35 * elev, 0.25 + 0.45 * elev], axis=-1)
     img = ramp * (0.35 + 0.65 * shade[..., None])
@@ -67,8 +92,20 @@ def _fill_water(bundle: Bundle, img: np.ndarray, alpha: float) -> None:
 
 
 def splat_preview(bundle: Bundle, n: int = PREVIEW_PX) -> np.ndarray:
-    """Layer colors blended by splat weight and shaded, with a legend strip below:
-    sRGB uint8 (n + legend, n, 3)."""
+    """Layer colors blended by splat weight and shaded, with a legend strip below.
+
+    Parameters
+    ----------
+    bundle : Bundle
+    n : int
+        The map's side, pixels.
+
+    Returns
+    -------
+    (n + legend, n, 3) uint8
+        sRGB, the map north up; the legend is 18 pixels a row of layers (n // 128
+        layers a row, at least 1) plus 6.
+    """
     from PIL import Image, ImageDraw
 
     t = bundle.terrain
@@ -89,8 +126,19 @@ def splat_preview(bundle: Bundle, n: int = PREVIEW_PX) -> np.ndarray:
 
 
 def placements_preview(bundle: Bundle, n: int = PREVIEW_PX) -> np.ndarray:
-    """Water, prefab footprints (bridges orange) and tree crowns over a gray
-    hillshade: sRGB uint8 (n, n, 3)."""
+    """Water, prefab footprints (bridges orange) and tree crowns over a gray hillshade.
+
+    Parameters
+    ----------
+    bundle : Bundle
+    n : int
+        The picture's side, pixels.
+
+    Returns
+    -------
+    (n, n, 3) uint8
+        sRGB, north up.
+    """
     from skimage.draw import disk, line
 
     shade, _ = _shade(bundle, n)

@@ -57,8 +57,21 @@ def _asset_parts(bundle: Bundle) -> dict[str, list[tuple[np.ndarray, np.ndarray,
 
 
 def render_bundle(bundle: Bundle, width_px: int, camera: OrthoCamera | None = None) -> np.ndarray | None:
-    """sRGB uint8 (H, W, 3) seen by `camera` (default: report["scene"]["camera"]),
-    rescaled to width_px; None when there is no camera."""
+    """The compiled scene seen by an orthographic camera, rescaled to a width.
+
+    Parameters
+    ----------
+    bundle : Bundle
+    width_px : int
+        The picture's width W, pixels; the height keeps the camera's aspect.
+    camera : OrthoCamera, optional
+        The view (Unity frame); None: the build report's scene camera.
+
+    Returns
+    -------
+    (H, W, 3) uint8 or None
+        sRGB, white where no surface is hit; None when there is no camera.
+    """
     if camera is None:
         scene = bundle.report.get("scene", {})
         cam_doc = scene.get("camera")

@@ -8,8 +8,20 @@ CAPTION_PX = 20
 
 
 def contact_sheet(pictures: dict[str, np.ndarray], row_px: int = SHEET_ROW_PX) -> np.ndarray:
-    """sRGB uint8 (row_px + caption, W, 3): each picture scaled to row_px high,
-    its caption above it, in the given order."""
+    """Captioned pictures side by side, each scaled to row_px high (Lanczos), its caption above it, in the given order.
+
+    Parameters
+    ----------
+    pictures : dict of str to (H, W, 3) or (H, W, 4) uint8
+        Caption -> sRGB picture (alpha ignored); at least one.
+    row_px : int
+        The pictures' height, pixels.
+
+    Returns
+    -------
+    (row_px + 28, W, 3) uint8
+        sRGB on white; W is the sum of the scaled widths plus 8 pixels each.
+    """
     from PIL import Image, ImageDraw
 
     tiles = []
