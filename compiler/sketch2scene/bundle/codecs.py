@@ -19,7 +19,21 @@ MAX_IMAGE_PIXELS = 4097 * 4097
 
 
 def quantize_heights(heights_m: np.ndarray, base_y_m: float, size_y_m: float) -> np.ndarray:
-    """World heights (R, R) in meters -> uint16 codes with y = base + v/65535*size."""
+    """World heights -> uint16 codes with y = base + v / 65535 * size (rounded to nearest, clipped to 0..65535).
+
+    Parameters
+    ----------
+    heights_m : (R, R) array_like of float
+        Heights y in meters.
+    base_y_m : float
+        The height of code 0, meters (the terrain's position.y).
+    size_y_m : float
+        The height of code 65535 above base, meters; <= 0 gives all zeros.
+
+    Returns
+    -------
+    (R, R) uint16
+    """
     if size_y_m <= 0:
         return np.zeros(heights_m.shape, dtype=np.uint16)
     v = np.rint((np.asarray(heights_m, dtype=np.float64) - base_y_m) / size_y_m * 65535.0)
@@ -27,12 +41,36 @@ def quantize_heights(heights_m: np.ndarray, base_y_m: float, size_y_m: float) ->
 
 
 def encode_r16(heights: np.ndarray) -> bytes:
-    """uint16 (R, R), row 0 = south -> little-endian RAW, row-major, row 0 first."""
+    """The heightmap as little-endian RAW16, row-major, row 0 first.
+
+    Parameters
+    ----------
+    heights : (R, R) uint16
+        Codes, row 0 = south.
+
+    Returns
+    -------
+    bytes
+        2 R^2 bytes.
+    """
     return np.ascontiguousarray(heights, dtype="<u2").tobytes()
 
 
 def decode_r16(data: bytes, resolution: int) -> np.ndarray:
-    """Little-endian RAW16 bytes -> uint16 (R, R); raises ValueError on a size mismatch."""
+    """Little-endian RAW16 bytes -> heightmap codes; ValueError on a size mismatch.
+
+    Parameters
+    ----------
+    data : bytes
+        2 R^2 bytes, row-major, row 0 first.
+    resolution : int
+        R.
+
+    Returns
+    -------
+    (R, R) uint16
+        Codes, row 0 = south.
+    """
     expected = resolution * resolution * 2
     if len(data) != expected:
         raise ValueError(f"RAW16 has {len(data)} bytes, expected {expected}")
@@ -40,19 +78,52 @@ def decode_r16(data: bytes, resolution: int) -> np.ndarray:
 
 
 def heights_f32(heights: np.ndarray, base_y_m: float, size_y_m: float) -> np.ndarray:
-    """uint16 codes (R, R) -> world heights y in meters, float32 (computed in float64,
-    rounded once): what the EXR copy stores."""
+    """Heightmap codes -> world heights, computed in float64 and rounded once: what the EXR copy stores.
+
+    Parameters
+    ----------
+    heights : (R, R) uint16
+        Codes.
+    base_y_m, size_y_m : float
+        The terrain's position.y and size.y, meters.
+
+    Returns
+    -------
+    (R, R) float32
+        Heights y in meters, base + code / 65535 * size.
+    """
     return (base_y_m + heights.astype(np.float64) / 65535.0 * size_y_m).astype(np.float32)
 
 
 def encode_png16(heights: np.ndarray) -> bytes:
-    """uint16 (R, R), row 0 = south -> 16-bit grayscale PNG, top row = north (what
-    image tools, Unreal and Terrain3D show as north up)."""
+    """Heightmap codes as a 16-bit grayscale PNG, top row = north (what image tools, Unreal and Terrain3D show as north up).
+
+    Parameters
+    ----------
+    heights : (R, R) array_like of uint16
+        Codes, row 0 = south.
+
+    Returns
+    -------
+    bytes
+        PNG (mode I;16).
+    """
     return png_bytes(np.ascontiguousarray(np.asarray(heights, dtype=np.uint16)[::-1]), "I;16")
 
 
 def decode_png16(data: bytes) -> np.ndarray:
-    """16-bit grayscale PNG -> uint16 (H, W), row 0 = south; ValueError if not 16-bit gray."""
+    """16-bit grayscale PNG -> heightmap codes; ValueError if it is not 16-bit gray without transparency.
+
+    Parameters
+    ----------
+    data : bytes
+        PNG, top row = north.
+
+    Returns
+    -------
+    (H, W) uint16
+        Codes, row 0 = south.
+    """
     image = open_png(data)
     if image.mode not in ("I;16", "I;16B") or image.info.get("transparency") is not None:
         raise ValueError(f"mode is {image.mode}, expected 16-bit grayscale (I;16)")
@@ -63,8 +134,18 @@ EXR_CHANNEL = "R"  # a lone R: Godot loads it as FORMAT_RF (Terrain3D's height f
 
 
 def encode_exr32f(heights_m: np.ndarray) -> bytes:
-    """float32 (R, R) world heights, row 0 = south -> single-channel (R) 32-bit float
-    scanline EXR, ZIP compressed, top row = north."""
+    """World heights as a single-channel (R) 32-bit float scanline EXR, ZIP compressed, top row = north.
+
+    Parameters
+    ----------
+    heights_m : (R, R) array_like of float
+        Heights y in meters, row 0 = south; stored as float32.
+
+    Returns
+    -------
+    bytes
+        The EXR file.
+    """
     import tempfile
 
     import OpenEXR
@@ -102,7 +183,18 @@ def exr_header_size(data: bytes) -> tuple[int, int, list[str]]:
 
 
 def decode_exr32f(data: bytes) -> np.ndarray:
-    """Single-channel (R) 32-bit float EXR -> float32 (H, W), row 0 = south."""
+    """Single-channel (R) 32-bit float EXR -> world heights; ValueError when it does not decode or is not float32.
+
+    Parameters
+    ----------
+    data : bytes
+        The EXR file, top row = north.
+
+    Returns
+    -------
+    (H, W) float32
+        Heights y in meters, row 0 = south.
+    """
     import tempfile
 
     import OpenEXR
@@ -122,11 +214,24 @@ def decode_exr32f(data: bytes) -> np.ndarray:
 
 
 def quantize_weights(weights: np.ndarray, total: int = 255) -> np.ndarray:
-    """Float weights (..., L) >= 0 -> uint8 summing to exactly `total` per texel.
+    """Float weights -> uint8 weights summing to exactly `total` per texel.
 
     Largest-remainder rounding: floor every share, then give the missing units to the
     largest remainders (ties to the lower layer index, so the result is deterministic).
-    A texel with no weight at all goes to layer 0."""
+    Negative weights count as 0; a texel with no weight at all goes to layer 0.
+
+    Parameters
+    ----------
+    weights : (..., L) array_like of float
+        Per texel, the L layers' weights (any scale).
+    total : int
+        The sum of every texel's weights, at most 255.
+
+    Returns
+    -------
+    (..., L) uint8
+        The shape of weights.
+    """
     w = np.asarray(weights)
     flat = np.ascontiguousarray(w.reshape(-1, w.shape[-1]))
     out = np.empty(flat.shape, dtype=np.uint8)
@@ -202,8 +307,21 @@ def quantize_rows(weights, total, out):
 
 
 def png_bytes(image: np.ndarray, mode: str, compress_level: int = 6) -> bytes:
-    """Deterministic PNG (no time or text chunks) of a uint8/uint16 array; zlib
-    compress_level 0-9 (6: zlib's default balance of size and time)."""
+    """Deterministic PNG (no time or text chunks) of an array.
+
+    Parameters
+    ----------
+    image : (H, W) or (H, W, C) uint8 or uint16
+        The pixels, top row first.
+    mode : str
+        The Pillow mode the PNG stores ("L", "RGB", "RGBA", "I;16").
+    compress_level : int
+        zlib level 0-9 (6: zlib's default balance of size and time).
+
+    Returns
+    -------
+    bytes
+    """
     buf = io.BytesIO()
     Image.fromarray(np.ascontiguousarray(image), mode=None).convert(mode).save(
         buf, format="PNG", optimize=False, compress_level=compress_level
@@ -212,8 +330,19 @@ def png_bytes(image: np.ndarray, mode: str, compress_level: int = 6) -> bytes:
 
 
 def encode_splatmaps(splat: np.ndarray) -> list[bytes]:
-    """uint8 (A, A, L), row 0 = south -> ceil(L/4) RGBA PNGs with the top row = north,
-    encoded in parallel (Pillow's zlib runs without the GIL)."""
+    """Splat weights as RGBA PNGs, four layers each, top row = north, encoded in parallel (Pillow's zlib runs without the GIL).
+
+    Parameters
+    ----------
+    splat : (A, A, L) uint8
+        Weights, row 0 = south.
+
+    Returns
+    -------
+    list of bytes
+        ceil(L / 4) PNGs; PNG k holds layers 4k .. 4k + 3 in R, G, B, A (zeros past
+        the last layer).
+    """
     a, _, layers = splat.shape
 
     def encode(k: int) -> bytes:
@@ -238,7 +367,18 @@ def open_png(data: bytes) -> Image.Image:
 
 
 def decode_splatmap(data: bytes) -> np.ndarray:
-    """One RGBA PNG -> uint8 (A, A, 4), row 0 = south. Raises ValueError if not RGBA8."""
+    """One RGBA splatmap PNG -> weights; ValueError if it is not RGBA8.
+
+    Parameters
+    ----------
+    data : bytes
+        PNG, top row = north.
+
+    Returns
+    -------
+    (A, A, 4) uint8
+        Weights of four layers, row 0 = south.
+    """
     image = open_png(data)
     if image.mode != "RGBA":
         raise ValueError(f"splatmap mode is {image.mode}, expected RGBA")
@@ -246,12 +386,34 @@ def decode_splatmap(data: bytes) -> np.ndarray:
 
 
 def encode_gray8(values: np.ndarray) -> bytes:
-    """uint8 (D, D), row 0 = south -> 8-bit grayscale PNG with the top row = north."""
+    """An 8-bit map as a grayscale PNG, top row = north.
+
+    Parameters
+    ----------
+    values : (D, D) array_like of uint8
+        Row 0 = south.
+
+    Returns
+    -------
+    bytes
+        PNG (mode L).
+    """
     return png_bytes(np.asarray(values, dtype=np.uint8)[::-1], "L")
 
 
 def decode_gray8(data: bytes) -> np.ndarray:
-    """uint8 (H, W), row 0 = south, of an 8-bit gray PNG stored north up (ValueError on another mode)."""
+    """An 8-bit gray PNG stored north up -> its values; ValueError on another mode.
+
+    Parameters
+    ----------
+    data : bytes
+        PNG (mode L).
+
+    Returns
+    -------
+    (H, W) uint8
+        Row 0 = south.
+    """
     image = open_png(data)
     if image.mode != "L":
         raise ValueError(f"mode is {image.mode}, expected L (8-bit gray)")

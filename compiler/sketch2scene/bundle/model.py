@@ -67,8 +67,19 @@ class Terrain:
         return int(self.splat.shape[0])
 
     def heights_m(self, heights: np.ndarray | None = None) -> np.ndarray:
-        """World heights y in meters, float64 (R, R), of the heightmap or of samples
-        of it (uint16, any shape)."""
+        """World heights of the heightmap or of samples of it.
+
+        Parameters
+        ----------
+        heights : ndarray of uint16, optional
+            Codes, any shape; None: the whole heightmap.
+
+        Returns
+        -------
+        ndarray of float64
+            Heights y in meters (position_m[1] + code / 65535 * size_m[1]), the shape of
+            heights ((R, R), row 0 = south, for the heightmap).
+        """
         heights = self.heights if heights is None else heights
         return self.position_m[1] + heights.astype(np.float64) / 65535.0 * self.size_m[1]
 

@@ -492,15 +492,38 @@ def completed_tiles(world_dir: Path, spec: WorldSpec | None = None) -> dict[Inde
 
 
 def tile_edges(heights: np.ndarray) -> dict[str, np.ndarray]:
-    """The four edge vertex rows of a tile's heights (R, R), each (R,) from south to
-    north or west to east."""
+    """The four edge vertex rows of a tile's heights.
+
+    Parameters
+    ----------
+    heights : (R, R) ndarray
+        Heightmap codes (uint16) or meters, row 0 = south.
+
+    Returns
+    -------
+    dict of str to (R,) ndarray
+        Copies, heights' dtype: "west" and "east" columns from south to north, "south"
+        and "north" rows from west to east.
+    """
     return {"west": heights[:, 0].copy(), "east": heights[:, -1].copy(),
             "south": heights[0, :].copy(), "north": heights[-1, :].copy()}
 
 
 def splat_edges(splat: np.ndarray) -> dict[str, np.ndarray]:
-    """Edge texel columns/rows of a tile's splat (A, A, L) and the largest neighbour
-    difference just inside each edge: what the splat continuity check compares."""
+    """Edge texel columns and rows of a tile's splat and the largest neighbour difference just inside each edge: what the splat continuity check compares.
+
+    Parameters
+    ----------
+    splat : (A, A, L) uint8
+        Weights, row 0 = south.
+
+    Returns
+    -------
+    dict
+        "west", "east" (south to north), "south", "north" (west to east): (A, L)
+        int16 copies of the edge texels; "west_inner", ...: int, the largest weight
+        difference between the edge and the texels next to it.
+    """
     # Copies of the outer two rows and columns only: a view would keep the whole
     # splat alive for as long as the edges are kept (every tile's, in a world check).
     cut = lambda a: np.array(a, dtype=np.int16)
@@ -528,8 +551,23 @@ _OPPOSITE = {"east": "west", "north": "south"}
 
 def seam_problems(edges: Mapping[Index, Mapping[str, np.ndarray]], count: Index,
                   file_of=tile_heightmap_path) -> list[Problem]:
-    """S2S-E070 for every shared edge whose vertices differ between the two tiles
-    (edges from `tile_edges`; tiles absent from `edges` are skipped)."""
+    """S2S-E070 for every shared edge whose vertices differ between the two tiles.
+
+    Parameters
+    ----------
+    edges : mapping of (i, j) to dict of str to (R,) ndarray
+        Each tile's tile_edges of its uint16 codes; tiles absent are skipped.
+    count : (int, int)
+        Tiles along x and along z.
+    file_of : callable
+        (i, j) -> the bundle path a problem names.
+
+    Returns
+    -------
+    list of Problem
+        One per differing edge (east and north neighbours), with the largest code
+        difference.
+    """
     problems = []
     for a, b, edge in neighbour_pairs(count):
         if a not in edges or b not in edges:
@@ -897,16 +935,49 @@ class World:
         return data
 
     def heights(self, i: int, j: int) -> np.ndarray:
-        """uint16 (R, R), row 0 = south."""
+        """One tile's heightmap, read and checked against the manifest now.
+
+        Parameters
+        ----------
+        i, j : int
+            The tile's index along x (east) and z (north).
+
+        Returns
+        -------
+        (R, R) uint16
+            Codes, row 0 = south.
+        """
         e = self.tile_entry(i, j)["heightmap"]
         return codecs.decode_r16(self._bytes(e["path"]), int(e["resolution"]))
 
     def heights_m(self, i: int, j: int) -> np.ndarray:
-        """World heights y in meters, float64 (R, R)."""
+        """One tile's world heights.
+
+        Parameters
+        ----------
+        i, j : int
+            The tile's index along x (east) and z (north).
+
+        Returns
+        -------
+        (R, R) float64
+            Heights y in meters, Unity frame, row 0 = south.
+        """
         return self.spec.position_m[1] + self.heights(i, j).astype(np.float64) / 65535.0 * self.spec.size_m[1]
 
     def splat(self, i: int, j: int) -> np.ndarray:
-        """uint8 (A, A, L), row 0 = south."""
+        """One tile's splat weights, read and checked against the manifest now.
+
+        Parameters
+        ----------
+        i, j : int
+            The tile's index along x (east) and z (north).
+
+        Returns
+        -------
+        (A, A, L) uint8
+            Weights of the spec's L layers, row 0 = south.
+        """
         n_layers = len(self.spec.layers)
         a = self.spec.alphamap_resolution
         out = np.empty((a, a, n_layers), np.uint8)
@@ -916,7 +987,18 @@ class World:
         return out
 
     def details(self, i: int, j: int) -> dict[str, np.ndarray]:
-        """name -> uint8 (D, D), row 0 = south."""
+        """One tile's detail density maps, read and checked against the manifest now.
+
+        Parameters
+        ----------
+        i, j : int
+            The tile's index along x (east) and z (north).
+
+        Returns
+        -------
+        dict of str to (D, D) uint8
+            Detail layer name -> instances per cell, row 0 = south.
+        """
         return {d["name"]: codecs.decode_gray8(self._bytes(d["path"])) for d in self.tile_entry(i, j)["details"]}
 
     def tile(self, i: int, j: int) -> TileData:

@@ -402,10 +402,30 @@ def _is_pow2(n: int) -> bool:
 
 
 def check_splatmaps(ctx: BundleContext, maps: list[dict], pointer: str, a: int, n_layers: int, *, keep: bool) -> np.ndarray | None:
-    """One terrain's splat set: count ceil(L/4), each an A x A RGBA PNG, no weight in a
-    channel without a layer, weights summing to 255. Returns the weights uint8 (A, A, L),
-    row 0 = south, when all checks pass (and with `keep` stores the decoded PNGs in
-    ctx.splat_rgba); None otherwise."""
+    """One terrain's splat set: count ceil(L/4), each an A x A RGBA PNG, no weight in a channel without a layer, weights summing to 255.
+
+    Problems go to ctx (S2S-E030 .. S2S-E035), each naming the file.
+
+    Parameters
+    ----------
+    ctx : BundleContext
+        Reads the files and collects the problems.
+    maps : list of dict
+        The manifest's splatmap entries ({"path", ...}), in layer order.
+    pointer : str
+        The entries' JSON pointer in the manifest, for the problems.
+    a : int
+        A, the alphamap resolution.
+    n_layers : int
+        L, the terrain's layers.
+    keep : bool
+        Store the decoded PNGs (A, A, 4) uint8, top row = north, in ctx.splat_rgba.
+
+    Returns
+    -------
+    (A, A, L) uint8 or None
+        The weights, row 0 = south, when every check passes; None otherwise.
+    """
     expected_maps = (n_layers + 3) // 4
     if len(maps) != expected_maps:
         ctx.add(Problem("S2S-E034", "number of splatmaps is not ceil(layers / 4)", file=MANIFEST_PATH,
