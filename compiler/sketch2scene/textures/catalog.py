@@ -140,7 +140,18 @@ def _as_png(path: Path) -> bytes:
 
 
 def srgb_to_lab(rgb: np.ndarray) -> np.ndarray:
-    """CIELAB (N, 3) of sRGB colors (..., 3) in 0..1 (scikit-image's D65 conversion)."""
+    """CIELAB of sRGB colors (scikit-image's D65 conversion).
+
+    Parameters
+    ----------
+    rgb : (..., 3) array_like of float
+        sRGB in 0..1.
+
+    Returns
+    -------
+    (N, 3) float64
+        L (0..100), a, b of the N = rgb.size / 3 colors, flattened in order.
+    """
     from skimage.color import rgb2lab
 
     return rgb2lab(np.asarray(rgb, dtype=np.float64).reshape(-1, 1, 3)).reshape(-1, 3)

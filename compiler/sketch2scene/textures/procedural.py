@@ -49,7 +49,23 @@ DEFAULT_STYLES: tuple[TileStyle, ...] = (
 
 
 def periodic_noise(size_px: int, beta: float, rng: np.random.Generator) -> np.ndarray:
-    """Tileable fractal noise (size, size) in [0, 1] with power spectrum ~ 1/f^beta."""
+    """Tileable fractal noise with power spectrum ~ 1/f^beta, synthesized in the Fourier domain.
+
+    Parameters
+    ----------
+    size_px : int
+        S, texels a side.
+    beta : float
+        The spectral slope; larger gives smoother blotches.
+    rng : numpy.random.Generator
+        Draws one (S, S) standard normal field.
+
+    Returns
+    -------
+    (S, S) float64
+        Unitless, its 1st and 99th percentiles stretched to 0 and 1, clipped to [0, 1];
+        the last row and column continue into the first.
+    """
     white = rng.standard_normal((size_px, size_px))
     fy = np.fft.fftfreq(size_px)[:, None]
     fx = np.fft.rfftfreq(size_px)[None, :]
@@ -80,7 +96,21 @@ def _pattern(style: TileStyle, size_px: int, rng: np.random.Generator) -> np.nda
 
 
 def normal_map(height: np.ndarray, strength: float) -> np.ndarray:
-    """Tangent-space normal map (OpenGL/Unity convention, +Y up in the image) as uint8 RGB."""
+    """Tangent-space normal map of a periodic height pattern (OpenGL/Unity convention, +Y up in the image), central differences with wraparound.
+
+    Parameters
+    ----------
+    height : (H, W) float
+        The pattern in 0..1, row 0 = top of the image.
+    strength : float
+        Slope scale (a tile 64 texels wide rises `strength` per unit of height).
+
+    Returns
+    -------
+    (H, W, 3) uint8
+        Unit normals (x right, y up in the image, z out) mapped from -1..1 to 0..255;
+        linear data, not sRGB.
+    """
     dx = (np.roll(height, -1, axis=1) - np.roll(height, 1, axis=1)) * 0.5 * strength * height.shape[1] / 64.0
     dy = (np.roll(height, 1, axis=0) - np.roll(height, -1, axis=0)) * 0.5 * strength * height.shape[0] / 64.0
     n = np.stack([-dx, -dy, np.ones_like(height)], axis=-1)
@@ -89,7 +119,24 @@ def normal_map(height: np.ndarray, strength: float) -> np.ndarray:
 
 
 def generate_tile(style: TileStyle, size_px: int = TEXTURE_TILE_PX, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
-    """(albedo, normal), both uint8 (size, size, 3), seamless. Deterministic in `seed`."""
+    """A seamless albedo and its normal map for a style, deterministic in `seed`.
+
+    Parameters
+    ----------
+    style : TileStyle
+        Colors (sRGB 0..1), noise slope, grain, bump and pattern.
+    size_px : int
+        S, texels a side.
+    seed : int
+        With the style's category and variant, seeds every draw.
+
+    Returns
+    -------
+    albedo : (S, S, 3) uint8
+        sRGB.
+    normal : (S, S, 3) uint8
+        normal_map of the tile's height pattern.
+    """
     key = sum(map(ord, f"{style.category}/{style.variant}"))
     rng = np.random.default_rng([seed, key])
     mix = periodic_noise(size_px, style.beta, rng)

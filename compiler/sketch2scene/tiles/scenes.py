@@ -244,7 +244,18 @@ def pass_dir(build: Path, index: Index) -> Path:
 
 
 def tile_edges_m(h: np.ndarray) -> dict[str, np.ndarray]:
-    """The four edges of heights (R, R): W, E south to north, S, N west to east."""
+    """The four edges of a tile's heights.
+
+    Parameters
+    ----------
+    h : (R, R) ndarray of float
+        Heights in meters, row 0 = south.
+
+    Returns
+    -------
+    dict of str to (R,) ndarray
+        Copies: "W", "E" columns from south to north, "S", "N" rows from west to east.
+    """
     return {"W": h[:, 0].copy(), "E": h[:, -1].copy(), "S": h[0, :].copy(), "N": h[-1, :].copy()}
 
 
@@ -370,10 +381,25 @@ def _phi(d: np.ndarray, blend: int) -> np.ndarray:
 
 
 def seam_correction(deltas: dict[str, np.ndarray], rows: np.ndarray, cols: np.ndarray, r: int, blend: int) -> np.ndarray:
-    """The height correction (m) at tile-grid coordinates (rows, cols) (any shapes
-    that broadcast; 0 .. R-1) that is deltas[e] on each edge e (W, E: (R,) south to
-    north; S, N: (R,) west to east) and fades to 0 at `blend` vertices inside: a
-    Coons patch of the four edge corrections with smoothstep weights."""
+    """The height correction that is deltas[e] on each edge e and fades to 0 at `blend` vertices inside: a Coons patch of the four edge corrections with smoothstep weights.
+
+    Parameters
+    ----------
+    deltas : dict of str to (R,) float
+        Corrections in meters on the edges "W", "E" (south to north) and "S", "N"
+        (west to east); they agree at the corners.
+    rows, cols : array_like of float
+        Tile-grid coordinates 0 .. R - 1 (row 0 = south), shapes that broadcast.
+    r : int
+        R, vertices a side.
+    blend : int
+        Vertices over which each edge's correction fades out.
+
+    Returns
+    -------
+    ndarray of float64
+        Corrections in meters, the broadcast shape of rows and cols.
+    """
     k = np.arange(r, dtype=np.float64)
     rows, cols = np.asarray(rows, dtype=np.float64), np.asarray(cols, dtype=np.float64)
     pw, pe, ps, pn = _phi(cols, blend), _phi(r - 1 - cols, blend), _phi(rows, blend), _phi(r - 1 - rows, blend)
@@ -384,10 +410,29 @@ def seam_correction(deltas: dict[str, np.ndarray], rows: np.ndarray, cols: np.nd
 
 
 def edge_targets(passes: dict[Index, ScenePass], count: Index, r: int, blend: int) -> dict[Index, dict[str, np.ndarray]]:
-    """Per tile, the heights (m) its four edges take: on an edge two tiles share,
-    the mean of their edges; at a corner, the mean of every tile there (j-major),
-    faded into the edges over `blend`; on the world's border the tile's own edge
-    (but its corners). Both tiles of an edge get the same array."""
+    """Per tile, the heights its four edges take.
+
+    On an edge two tiles share, the mean of their edges; at a corner, the mean of
+    every tile there (j-major), faded into the edges over `blend`; on the world's
+    border the tile's own edge (but its corners). Both tiles of an edge get the same
+    array.
+
+    Parameters
+    ----------
+    passes : dict of (i, j) to ScenePass
+        Every tile's first pass, with its edges (tile_edges_m, meters).
+    count : (int, int)
+        Tiles along x and along z.
+    r : int
+        R, vertices a tile side.
+    blend : int
+        Vertices over which a corner's value fades into its edges.
+
+    Returns
+    -------
+    dict of (i, j) to dict of str to (R,) float64
+        Heights in meters for "W", "E" (south to north), "S", "N" (west to east).
+    """
     n, m = count
     fade = _fade(r, blend)
 

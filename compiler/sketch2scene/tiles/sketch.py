@@ -165,7 +165,21 @@ def _coarse_coords(start: int, count: int, world_vertices: int, coarse: int) -> 
 
 
 def tile_heights_m(src: TileSource, index: tuple[int, int]) -> np.ndarray:
-    """float64 (R, R), row 0 = south: the world's heights at the tile's vertices."""
+    """The world's heights at a tile's vertices, bilinear on the coarse world grid.
+
+    Parameters
+    ----------
+    src : TileSource
+        The coarse world (heights float64 (G, G) meters) and the plan.
+    index : (int, int)
+        The tile's (i, j): along x (east) and z (north).
+
+    Returns
+    -------
+    (R, R) float64
+        Heights y in meters, row 0 = south; each vertex a function of its world index
+        only, so tiles sharing an edge agree there.
+    """
     plan = src.plan
     c0, r0 = plan.origin(index)
     cols, rows = plan.world_resolution
@@ -190,18 +204,48 @@ def _window_classes(src: TileSource, index: tuple[int, int]) -> np.ndarray:
 
 
 def tile_splat(src: TileSource, index: tuple[int, int]) -> np.ndarray:
-    """uint8 (A, A, L), row 0 = south: the world's layers over the tile, compiled
-    over the margin window (the blend sees across the edges) and cropped."""
+    """The world's layers over a tile, compiled over the margin window (the blend sees across the edges) and cropped.
+
+    Parameters
+    ----------
+    src : TileSource
+    index : (int, int)
+        The tile's (i, j): along x (east) and z (north).
+
+    Returns
+    -------
+    (A, A, L) uint8
+        Weights summing to 255 per texel, row 0 = south.
+    """
     return window_splat(_window_classes(src, index), CLASSES, src.layer_of_class, src.plan, src.terrain_opts)
 
 
 def window_splat(classes: np.ndarray, class_names: list[str], layer_of_class: dict[str, int], plan: TilePlan,
                  terrain_opts: TerrainOptions) -> np.ndarray:
-    """uint8 (A, A, L), row 0 = south: the splat of a tile from the classes (uint8
-    (W, W), W = R + 2 margin, indices into class_names) at the vertices of the tile
-    grown by the plan's margin, in the layers layer_of_class gives, cropped to the
-    tile. Two tiles whose windows hold the same classes where they overlap get the
-    same weights there."""
+    """The splat of a tile from the classes at the vertices of the tile grown by the plan's margin, cropped to the tile.
+
+    Two tiles whose windows hold the same classes where they overlap get the same
+    weights there.
+
+    Parameters
+    ----------
+    classes : (W, W) uint8
+        Indices into class_names at the window's vertices, W = R + 2 margin, row 0 =
+        south.
+    class_names : list of str
+        The class of each index.
+    layer_of_class : dict of str to int
+        Class name -> the world's layer index.
+    plan : TilePlan
+        R, margin, A and the cell size in meters.
+    terrain_opts : TerrainOptions
+        The splat rules.
+
+    Returns
+    -------
+    (A, A, L) uint8
+        Weights summing to 255 per texel, row 0 = south.
+    """
     r, m, a = plan.tile_resolution, plan.margin, plan.alphamap_resolution
     w = r + 2 * m
     cx, cz = plan.cell_m
@@ -222,8 +266,23 @@ def tile_seed(seed: int, index: tuple[int, int]) -> int:
 
 
 def tile_details(src: TileSource, index: tuple[int, int], splat: np.ndarray) -> tuple[dict[str, np.ndarray], list[Problem]]:
-    """name -> uint8 (D, D) density per world detail layer, from the tile's splat by
-    the direct route's rules (objects.compile._details)."""
+    """Detail density per world detail layer, from the tile's splat by the direct route's rules (objects.compile._details).
+
+    Parameters
+    ----------
+    src : TileSource
+    index : (int, int)
+        The tile's (i, j): along x (east) and z (north); seeds its dither.
+    splat : (A, A, L) uint8
+        The tile's weights (tile_splat), row 0 = south.
+
+    Returns
+    -------
+    densities : dict of str to (D, D) uint8
+        Instances per cell for each of src.detail_names (zeros where none), row 0 = south.
+    warnings : list of Problem
+        S2S-W160 for a detail layer found that is not one of the world's.
+    """
     from ..objects.compile import AssetStore, ObjectsResult, detail_layers
 
     if not src.detail_names:
