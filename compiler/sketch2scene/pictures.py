@@ -11,8 +11,22 @@ from .errors import fail
 
 
 def read_rgba(path: Path, *, code: str, min_side_px: int) -> np.ndarray:
-    """uint8 (H, W, 4). Unreadable, corrupt or out-of-range pictures raise `code`
-    naming the file."""
+    """A picture's pixels as RGBA; unreadable, corrupt or out-of-range pictures raise `code` naming the file.
+
+    Parameters
+    ----------
+    path : Path
+        Any format Pillow reads; at most MAX_SKETCH_PIXELS pixels, checked before decoding.
+    code : str
+        The error code (S2S-Ennn) of every failure.
+    min_side_px : int
+        The shortest side allowed, pixels.
+
+    Returns
+    -------
+    (H, W, 4) uint8
+        sRGB and alpha as stored (Pillow's RGBA conversion), row 0 = top.
+    """
     from PIL import Image
 
     file = str(path)

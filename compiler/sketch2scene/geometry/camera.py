@@ -37,42 +37,102 @@ class OrthoCamera:
 
     @cached_property
     def forward(self) -> np.ndarray:
-        """f, unit (3,): the viewing direction."""
+        """f, the viewing direction.
+
+        Returns
+        -------
+        (3,) float64
+            Unit vector, Unity frame: (sin a cos e, -sin e, cos a cos e).
+        """
         a, e = self.azimuth_rad, self.elevation_rad
         return np.array([np.sin(a) * np.cos(e), -np.sin(e), np.cos(a) * np.cos(e)])
 
     @cached_property
     def right(self) -> np.ndarray:
-        """r, unit (3,), horizontal: the image's +column direction."""
+        """r, horizontal: the image's +column direction.
+
+        Returns
+        -------
+        (3,) float64
+            Unit vector, Unity frame: (cos a, 0, -sin a).
+        """
         a = self.azimuth_rad
         return np.array([np.cos(a), 0.0, -np.sin(a)])
 
     @cached_property
     def up(self) -> np.ndarray:
-        """u, unit (3,): the image's up (-row) direction."""
+        """u: the image's up (-row) direction.
+
+        Returns
+        -------
+        (3,) float64
+            Unit vector, Unity frame: (sin a sin e, cos e, cos a sin e).
+        """
         a, e = self.azimuth_rad, self.elevation_rad
         return np.array([np.sin(a) * np.sin(e), np.cos(e), np.cos(a) * np.sin(e)])
 
     @cached_property
     def horizontal(self) -> np.ndarray:
-        """h = (sin a, 0, cos a): the horizontal viewing direction."""
+        """h: the horizontal viewing direction.
+
+        Returns
+        -------
+        (3,) float64
+            Unit vector, Unity frame: (sin a, 0, cos a).
+        """
         a = self.azimuth_rad
         return np.array([np.sin(a), 0.0, np.cos(a)])
 
     def image_offsets_m(self, cols: np.ndarray, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Offsets (X along r, Y along u) in meters of pixel centers."""
+        """Offsets of pixel centers from the image center on the image plane.
+
+        Parameters
+        ----------
+        cols, rows : array_like of float
+            Pixel indices (column, row; rows run down), shapes that broadcast.
+
+        Returns
+        -------
+        x, y : ndarray of float64
+            Meters along r and along u.
+        """
         s = self.pixel_size_m
         return ((np.asarray(cols) + 0.5) - self.width_px / 2) * s, (self.height_px / 2 - (np.asarray(rows) + 0.5)) * s
 
     def unproject(self, cols: np.ndarray, rows: np.ndarray, depth_m: np.ndarray) -> np.ndarray:
-        """World points (..., 3) of pixels at depths along f."""
+        """World points of pixels at depths along f.
+
+        Parameters
+        ----------
+        cols, rows : array_like of float
+            Pixel indices (integer values are pixel centers), one shape (...).
+        depth_m : array_like of float
+            Depth along f from the image plane through center_m, meters, the same shape.
+
+        Returns
+        -------
+        (..., 3) float64
+            Points in meters, Unity frame.
+        """
         x, y = self.image_offsets_m(cols, rows)
         d = np.asarray(depth_m, dtype=np.float64)
         return (np.asarray(self.center_m) + x[..., None] * self.right + y[..., None] * self.up + d[..., None] * self.forward)
 
     def project(self, points_m: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(cols, rows, depth) of world points (..., 3); cols/rows are continuous pixel
-        indices whose integer values are pixel centers. Inverse of `unproject`."""
+        """Image coordinates and depth of world points; the inverse of `unproject`.
+
+        Parameters
+        ----------
+        points_m : (..., 3) array_like of float
+            Points in meters, Unity frame.
+
+        Returns
+        -------
+        cols, rows : (...) float64
+            Continuous pixel indices whose integer values are pixel centers (rows run down).
+        depth : (...) float64
+            Meters along f from the image plane through center_m.
+        """
         p = np.asarray(points_m, dtype=np.float64) - np.asarray(self.center_m)
         s = self.pixel_size_m
         cols = p @ self.right / s + self.width_px / 2 - 0.5
@@ -80,7 +140,20 @@ class OrthoCamera:
         return cols, rows, p @ self.forward
 
     def slice_coords(self, x_m: np.ndarray, z_m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """For ground positions: continuous image column and the distance t along h."""
+        """For ground positions: the image column whose vertical slice holds each, and the distance along h.
+
+        Parameters
+        ----------
+        x_m, z_m : array_like of float
+            World x and z, meters, Unity frame, shapes that broadcast.
+
+        Returns
+        -------
+        cols : ndarray of float64
+            Continuous image column (integer values are pixel centers).
+        t : ndarray of float64
+            Distance along h from the camera's center, meters.
+        """
         dx, dz = np.asarray(x_m) - self.center_m[0], np.asarray(z_m) - self.center_m[2]
         a = self.azimuth_rad
         q = dx * np.cos(a) - dz * np.sin(a)

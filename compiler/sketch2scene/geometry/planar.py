@@ -8,10 +8,19 @@ import numpy as np
 
 
 def convex_hull(points: np.ndarray) -> np.ndarray:
-    """Convex hull (K, 2) float of 2-D points (N, 2), counter-clockwise, starting at
-    the lowest (x, then y) point; collinear and repeated points dropped. Andrew's
-    monotone chain: the reference objects/footprint's compiled hull follows step
-    for step (same vertices, same order)."""
+    """Convex hull of 2-D points by Andrew's monotone chain: the reference objects/footprint's compiled hull follows step for step (same vertices, same order).
+
+    Parameters
+    ----------
+    points : (N, 2) array_like of float
+        Points, e.g. (x, z) in meters.
+
+    Returns
+    -------
+    (K, 2) float64
+        Counter-clockwise (in the points' own axes), starting at the lowest (first
+        coordinate, then second) point; collinear and repeated points dropped.
+    """
     pts = sorted(map(tuple, np.asarray(points, dtype=np.float64).tolist()))
 
     def half(seq):

@@ -8,8 +8,26 @@ RAY_CHUNK = 1 << 20
 
 
 def cast(meshes: list[tuple[trimesh.Trimesh, int]], origins: np.ndarray, direction: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Rays from origins (N, 3) along one direction (3,) against (mesh, kind) pairs:
-    (t (N,), kind (N,) int64, face normal (N, 3)); t = NaN and kind = 0 for misses."""
+    """Rays from origins along one direction against (mesh, kind) pairs.
+
+    Parameters
+    ----------
+    meshes : list of (trimesh.Trimesh, int)
+        Each mesh (meters) with the kind its hits report.
+    origins : (N, 3) float64
+        The rays' starts, meters.
+    direction : (3,) float64
+        The one direction of every ray; t is measured in units of its length.
+
+    Returns
+    -------
+    t : (N,) float64
+        Distance to the hit face's plane in units of |direction|, NaN for a miss.
+    kind : (N,) int64
+        The kind of the mesh hit, 0 for a miss.
+    normal : (N, 3) float64
+        The hit face's unit normal (zeros for a miss).
+    """
     mesh = trimesh.util.concatenate([m for m, _ in meshes])
     kinds = np.concatenate([np.full(len(m.faces), k) for m, k in meshes])
     face = face_hits(mesh, origins, direction)
@@ -30,7 +48,21 @@ def cast(meshes: list[tuple[trimesh.Trimesh, int]], origins: np.ndarray, directi
 
 
 def face_hits(mesh: trimesh.Trimesh, origins: np.ndarray, direction: np.ndarray) -> np.ndarray:
-    """Index of the first face hit per ray (N,), -1 for misses."""
+    """The first face each of a set of parallel rays hits (Embree when present).
+
+    Parameters
+    ----------
+    mesh : trimesh.Trimesh
+    origins : (N, 3) float64
+        The rays' starts, in the mesh's units.
+    direction : (3,) float64
+        The one direction of every ray.
+
+    Returns
+    -------
+    (N,) int64
+        Index into mesh.faces, -1 for a miss.
+    """
     intersector = trimesh.ray.ray_pyembree.RayMeshIntersector(mesh) if trimesh.ray.has_embree else mesh.ray
     out = np.full(len(origins), -1, np.int64)
     for lo in range(0, len(origins), RAY_CHUNK):

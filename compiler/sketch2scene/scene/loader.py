@@ -48,7 +48,13 @@ class Scene:
 
     @property
     def valid(self) -> np.ndarray:
-        """Pixels that carry terrain: finite depth and a known label."""
+        """Pixels that carry terrain: finite depth and a known label.
+
+        Returns
+        -------
+        (H, W) bool
+            Row 0 = top of the image.
+        """
         return np.isfinite(self.depth) & (self.labels != 255)
 
 
@@ -103,7 +109,24 @@ def _check_size(array: np.ndarray, shape: tuple[int, int], rel: str) -> None:
 
 
 def load_depth(path: Path, rel: str, spec: dict[str, Any]) -> np.ndarray:
-    """Depth as float64 (H, W) from OpenEXR, .npy or 16-bit PNG."""
+    """A scene's depth image from OpenEXR, .npy or 16-bit PNG, its size checked before decoding.
+
+    Parameters
+    ----------
+    path : Path
+        The file (.exr: channel Z, depth, Y or R, or its only one; .npy: a 2-D
+        numeric array; .png: 16-bit gray).
+    rel : str
+        Its scene-relative path, named in the errors (S2S-E105, S2S-E110).
+    spec : dict
+        scene.json's "depth" entry; a PNG needs its scale_m and offset_m (S2S-E103).
+
+    Returns
+    -------
+    (H, W) float64
+        Depth as stored (meters along the view for a metric depth, the kind's units
+        otherwise; a PNG's codes mapped to offset_m + scale_m * code), row 0 = top.
+    """
     suffix = path.suffix.lower()
     try:
         if suffix == ".exr":

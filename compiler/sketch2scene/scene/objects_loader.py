@@ -40,16 +40,33 @@ class Instance:
 
     @property
     def mask(self) -> np.ndarray:
-        """The full-image boolean mask (H, W), row 0 = top; built on demand."""
+        """The full-image mask, built on demand.
+
+        Returns
+        -------
+        (H, W) bool
+            H x W = image_shape, row 0 = top.
+        """
         full = np.zeros(self.image_shape, bool)
         r0, c0 = self.origin
         full[r0 : r0 + self.crop.shape[0], c0 : c0 + self.crop.shape[1]] = self.crop
         return full
 
     def window(self, margin_px: int) -> tuple[np.ndarray, tuple[int, int]]:
-        """(mask, origin): the mask over its bounding box widened by margin_px on each
-        side (clipped to the image), and the image pixel (row, column) of mask[0, 0].
-        Per-instance work reads this window, not the whole image."""
+        """The mask over its bounding box widened by margin_px on each side (clipped to the image): per-instance work reads this window, not the whole image.
+
+        Parameters
+        ----------
+        margin_px : int
+            Pixels added on each side.
+
+        Returns
+        -------
+        mask : (h, w) bool
+            The window, row 0 = its top.
+        origin : (int, int)
+            The image pixel (row, column) of mask[0, 0].
+        """
         r0, c0 = self.origin
         h, w = self.crop.shape
         wr0, wc0 = max(r0 - margin_px, 0), max(c0 - margin_px, 0)
@@ -65,7 +82,24 @@ class Instance:
 
     @classmethod
     def from_mask(cls, iid: str, category: str, mask: np.ndarray, score: float, bbox) -> "Instance":
-        """From a full-image mask (H, W bool) with at least one pixel."""
+        """An instance from a full-image mask with at least one pixel, kept cropped to its bounding box.
+
+        Parameters
+        ----------
+        iid : str
+            The instance's id.
+        category : str
+        mask : (H, W) bool
+            Row 0 = top.
+        score : float
+            The detector's confidence, 0..1.
+        bbox : (x, y, w, h) of float or None
+            objects.json's box, pixels.
+
+        Returns
+        -------
+        Instance
+        """
         crop, origin = _crop(mask)
         return cls(iid, category, crop, origin, tuple(mask.shape), score, bbox)
 

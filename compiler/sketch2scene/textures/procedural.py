@@ -103,7 +103,8 @@ def normal_map(height: np.ndarray, strength: float) -> np.ndarray:
     height : (H, W) float
         The pattern in 0..1, row 0 = top of the image.
     strength : float
-        Slope scale (a tile 64 texels wide rises `strength` per unit of height).
+        Slope scale: the surface's slope is strength times the height's change per
+    1/64 of the image's width (or height), whatever its size in texels.
 
     Returns
     -------
