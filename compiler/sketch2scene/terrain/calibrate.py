@@ -79,7 +79,19 @@ class Calibration:
     cues: list[CueEstimate] = field(default_factory=list)
 
     def to_metric(self, raw: np.ndarray) -> np.ndarray:
-        """Metric depth of raw depth-file values (any shape) under this calibration."""
+        """Metric depth of raw depth-file values under this calibration.
+
+        Parameters
+        ----------
+        raw : array_like of float
+            Affine depth d, or disparity p when shift is set; any shape.
+
+        Returns
+        -------
+        ndarray of float64
+            D = scale * d + offset_m (disparity: scale / (p - shift) + offset_m), meters
+            along the view, raw's shape; inf or NaN where p equals the shift.
+        """
         raw = np.asarray(raw, dtype=np.float64)
         with np.errstate(divide="ignore", invalid="ignore"):  # a page's disparity may sit at the shift
             values = 1.0 / (raw - self.shift) if self.shift is not None else raw
@@ -89,12 +101,36 @@ class Calibration:
 def calibrate_depth(camera: OrthoCamera, depth: np.ndarray, valid: np.ndarray, water: np.ndarray | None, kind: str,
                     given: dict | None = None, opts: CalibrationOptions | None = None
                     ) -> tuple[np.ndarray, Calibration, list[Problem]]:
-    """Metric depth (H, W) with NaN where invalid, the calibration used, and warnings.
+    """Metric depth of a scene's depth file, the calibration used, and warnings.
 
-    depth: raw values (H, W) of the scene's depth file; valid: bool (H, W) terrain
-    pixels; water: bool (H, W) water pixels or None; kind: "metric", "affine" or
-    "disparity"; given: the scene's `depth` object (its `scale`, `shift` and
-    `offset` override the estimates)."""
+    Parameters
+    ----------
+    camera : OrthoCamera
+        The scene's camera (Unity frame); the offset makes its center ray meet the
+        terrain at center_m.
+    depth : (H, W) float
+        Raw values of the scene's depth file.
+    valid : (H, W) bool
+        Terrain pixels.
+    water : (H, W) bool or None
+        Water pixels.
+    kind : str
+        "metric", "affine" or "disparity".
+    given : dict, optional
+        The scene's `depth` object; its `scale`, `shift` and `offset` override the
+        estimates.
+    opts : CalibrationOptions, optional
+        The cues' thresholds; None: the defaults.
+
+    Returns
+    -------
+    metric : (H, W) float64
+        Depth along the camera's forward in meters, NaN where invalid.
+    calibration : Calibration
+    problems : list of Problem
+        S2S-W101 (what was found) and S2S-W105 (an uncertain scale or offset).
+        Refusals (S2S-E111, S2S-E116, S2S-E117) are raised.
+    """
     opts = opts or CalibrationOptions()
     given = given or {}
     if kind == "metric":
@@ -169,7 +205,24 @@ def _inverse(disparity: np.ndarray, valid: np.ndarray, shift: float) -> np.ndarr
 
 def measure_cues(camera: OrthoCamera, values: np.ndarray, valid: np.ndarray, water: np.ndarray | None,
                  opts: CalibrationOptions) -> list[CueEstimate]:
-    """Every cue's estimate of the scale a for depth that is affine in `values` (H, W)."""
+    """Every cue's estimate of the scale a for depth that is affine in `values`.
+
+    Parameters
+    ----------
+    camera : OrthoCamera
+    values : (H, W) float64
+        Affine depth (or 1 / (p - t) for disparity), NaN where invalid.
+    valid : (H, W) bool
+        Terrain pixels.
+    water : (H, W) bool or None
+        Water pixels.
+    opts : CalibrationOptions
+
+    Returns
+    -------
+    list of CueEstimate
+        tile_edges, water_plane, level_ground_prior, in that order.
+    """
     return [edges_cue(camera, values, valid, opts), water_cue(camera, values, valid, water, opts),
             prior_cue(camera, values, valid, opts)]
 
@@ -200,8 +253,18 @@ def combine_cues(cues: list[CueEstimate], opts: CalibrationOptions) -> tuple[flo
 # --- the cues ---------------------------------------------------------------------
 
 def edge_points(valid: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(cols, rows) of the lowest terrain pixel of each column where it is a tile
-    edge: not cut by the image's bottom or sides, with terrain above it."""
+    """The lowest terrain pixel of each column where it is a tile edge: not cut by the image's bottom or sides, with terrain above it.
+
+    Parameters
+    ----------
+    valid : (H, W) bool
+        Terrain pixels, row 0 = top.
+
+    Returns
+    -------
+    cols, rows : (K,) int64
+        The pixels, one per column kept, in column order.
+    """
     h, w = valid.shape
     has = valid.any(axis=0)
     bottom = h - 1 - np.argmax(valid[::-1, :], axis=0)
@@ -283,10 +346,24 @@ def _jackknife(estimates: np.ndarray) -> float:
 
 
 def edges_cue(camera: OrthoCamera, values: np.ndarray, valid: np.ndarray, opts: CalibrationOptions) -> CueEstimate:
-    """The `tile_edges` cue: the scale a that makes the lowest terrain pixel of each
-    column (valid: bool (H, W)) lie on the tile's two straight edges, from the depth
-    values (H, W) to calibrate, with a jackknife uncertainty; unmeasured (scale None)
-    with a note when too few columns end on an edge or the fit is not two edges."""
+    """The `tile_edges` cue: the scale a that makes the lowest terrain pixel of each column lie on the tile's two straight edges, with a jackknife uncertainty.
+
+    Parameters
+    ----------
+    camera : OrthoCamera
+    values : (H, W) float64
+        The depth values to calibrate.
+    valid : (H, W) bool
+        Terrain pixels.
+    opts : CalibrationOptions
+
+    Returns
+    -------
+    CueEstimate
+        Unmeasured (scale None) with a note when too few columns end on an edge or
+        the scale is not positive; rel_sigma inf when the fit is not two edges
+        (residual spread in meters over max_edge_spread_px level-ground spacings).
+    """
     cols, rows = edge_points(valid)
     if len(cols) < opts.min_edge_columns:
         return CueEstimate(CUE_EDGES, None, np.inf, len(cols), np.inf,
@@ -349,7 +426,25 @@ def _water_fit(camera: OrthoCamera, w: _WaterSamples, v: np.ndarray, sel: np.nda
 
 def water_cue(camera: OrthoCamera, values: np.ndarray, valid: np.ndarray, water: np.ndarray | None,
               opts: CalibrationOptions) -> CueEstimate:
-    """Level water: over each water body (own intercept), value = k * Y + c, a = cot(e) / k."""
+    """Level water: over each water body (own intercept), value = k * Y + c, a = cot(e) / k, with a jackknife uncertainty over blocks of image columns.
+
+    Parameters
+    ----------
+    camera : OrthoCamera
+    values : (H, W) float64
+        The depth values to calibrate.
+    valid : (H, W) bool
+        Terrain pixels.
+    water : (H, W) bool or None
+        Water pixels; None: unmeasured.
+    opts : CalibrationOptions
+
+    Returns
+    -------
+    CueEstimate
+        Unmeasured with a note when there are too few interior water pixels or the
+        scale is not positive.
+    """
     if water is None:
         return CueEstimate(CUE_WATER, None, np.inf, 0, np.inf, "the scene has no water class")
     w = _water_samples(camera, valid, water, opts)
@@ -377,7 +472,24 @@ def water_cue(camera: OrthoCamera, values: np.ndarray, valid: np.ndarray, water:
 
 
 def prior_cue(camera: OrthoCamera, values: np.ndarray, valid: np.ndarray, opts: CalibrationOptions) -> CueEstimate:
-    """The median depth step one pixel down the columns, as if the ground were level."""
+    """The median depth step one pixel down the columns, as if the ground were level: a = -s cot(e) / median step.
+
+    Parameters
+    ----------
+    camera : OrthoCamera
+    values : (H, W) float64
+        The depth values to calibrate.
+    valid : (H, W) bool
+        Terrain pixels.
+    opts : CalibrationOptions
+        Its prior_rel_sigma is the cue's uncertainty.
+
+    Returns
+    -------
+    CueEstimate
+        Unmeasured with a note for fewer than 16 vertical pixel pairs or depth that
+        does not grow up the image.
+    """
     both = valid[1:, :] & valid[:-1, :]
     step = (values[1:, :] - values[:-1, :])[both]
     if step.size < 16:
@@ -593,10 +705,24 @@ def _center_block(depth: np.ndarray, valid: np.ndarray) -> tuple[np.ndarray | No
 
 
 def center_offset_uncertainty_m(camera: OrthoCamera, depth: np.ndarray, valid: np.ndarray) -> float:
-    """How far (m, along the view) the offset b may be off because the image-center
-    ray falls on an occlusion edge or a face seen edge-on: half the depth spread of
-    the pixels around it where that spread is over four times level ground's step
-    between rows (s cot e), else 0. depth: metric up to b (H, W)."""
+    """How far the offset b may be off because the image-center ray falls on an occlusion edge or a face seen edge-on.
+
+    Half the depth spread of the pixels around it where that spread is over four
+    times level ground's step between rows (s cot e), or it has a jump; else 0.
+
+    Parameters
+    ----------
+    camera : OrthoCamera
+    depth : (H, W) float64
+        Metric depth up to b, meters along the view.
+    valid : (H, W) bool
+        Terrain pixels.
+
+    Returns
+    -------
+    float
+        Meters along the view.
+    """
     around, k = _center_block(depth, valid)
     if around is None:
         return 0.0

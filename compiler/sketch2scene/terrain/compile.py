@@ -63,8 +63,22 @@ class _Timer:
 
 
 def terrain_grid(scene: Scene, extent_xz: np.ndarray, opts: TerrainOptions) -> TerrainGrid:
-    """The square (or given size) terrain extent around the reprojected points
-    (extent_xz: [[x_min, z_min], [x_max, z_max]]), or opts.extent_m where given."""
+    """The terrain's grid: opts.extent_m where given, else the scene's terrain size (or the square around the reprojected points) centered on their extent.
+
+    Parameters
+    ----------
+    scene : Scene
+        Its terrain_size_m and camera (the resolution follows its pixel size).
+    extent_xz : (2, 2) float
+        [[x_min, z_min], [x_max, z_max]] of the reprojected points, meters, Unity frame.
+    opts : TerrainOptions
+        extent_m and heightmap_resolution, when given.
+
+    Returns
+    -------
+    TerrainGrid
+        R x R vertices, R = 2^n + 1 (resolution_for) unless given.
+    """
     if opts.extent_m is not None:
         x0, z0, sx, sz = (float(v) for v in opts.extent_m)
         res = opts.heightmap_resolution or resolution_for(max(sx, sz), scene.camera.pixel_size_m)
@@ -205,9 +219,28 @@ def compile_terrain(scene: Scene, tiles: list[TextureTile], opts: TerrainOptions
 
 def encode_terrain(grid: TerrainGrid, heights: np.ndarray, water: list[WaterBody], splat: SplatResult,
                    opts: TerrainOptions) -> tuple[Terrain, tuple[float, float]]:
-    """The bundle's terrain: heights (R, R) meters quantized to 16 bits over their
-    range and the water levels', with a margin (height_margin_frac, >= 0.5 m) above
-    and below; the splat's maps and layers as chosen. Also that range (lo, hi), m."""
+    """The bundle's terrain: heights quantized to 16 bits over their range and the water levels', with a margin (height_margin_frac, >= 0.5 m) above and below; the splat's maps and layers as chosen.
+
+    Parameters
+    ----------
+    grid : TerrainGrid
+        The position (x0_m, z0_m) and size in x and z.
+    heights : (R, R) float64
+        Heights y in meters, row 0 = south.
+    water : list of WaterBody
+        Their level_m widen the range.
+    splat : SplatResult
+        The splat (A, A, L) uint8 and its layers.
+    opts : TerrainOptions
+        height_margin_frac.
+
+    Returns
+    -------
+    terrain : Terrain
+        Unity frame, meters; heights uint16 (R, R).
+    range_m : (float, float)
+        (lo, hi): the lowest and highest of the heights and water levels, meters.
+    """
     lo = min([float(heights.min())] + [w.level_m for w in water])
     hi = max([float(heights.max())] + [w.level_m for w in water])
     margin = max((hi - lo) * opts.height_margin_frac, 0.5)
@@ -235,5 +268,18 @@ class GroundSampler:
 
 
 def ground_sampler(grid: TerrainGrid, heights_m: np.ndarray) -> GroundSampler:
-    """(x, z) -> bilinear terrain height y, meters."""
+    """A function of (x, z) giving the bilinear terrain height (the one the box fit's compiled loss samples).
+
+    Parameters
+    ----------
+    grid : TerrainGrid
+    heights_m : (R, R) array_like of float
+        Heights y in meters, row 0 = south.
+
+    Returns
+    -------
+    GroundSampler
+        Called with x, z (any shape, meters, Unity frame), returns float64 heights y in
+        meters of that shape.
+    """
     return GroundSampler(grid, np.ascontiguousarray(heights_m, dtype=np.float64))

@@ -10,12 +10,25 @@ EXACT_BELOW_SIGMA = 4.0
 
 
 def smooth(a: np.ndarray, sigma_cells: float) -> np.ndarray:
-    """Gaussian blur of a 2-D array (float32) with edge-replicating borders.
+    """Gaussian blur of a 2-D array with edge-replicating borders, its cost independent of the kernel's width.
 
-    Small sigmas use an exact Gaussian. Larger ones blur a block-averaged copy
-    (blocks of k ~ sigma/2 cells, so the coarse sigma stays >= 2 cells) and
-    interpolate it back: the result differs from the exact blur by well under a
-    percent of the signal, and the cost no longer grows with the kernel width."""
+    Small sigmas use an exact Gaussian. Larger ones blur a block-averaged copy (blocks
+    of k ~ sigma/2 cells, so the coarse sigma stays >= 2 cells) and interpolate it
+    back: the result differs from the exact blur by well under a percent of the
+    signal.
+
+    Parameters
+    ----------
+    a : (H, W) array_like of float
+        Any units (heights in meters, weights, ...).
+    sigma_cells : float
+        The Gaussian's sigma, cells; <= 0 returns a as float32, unblurred.
+
+    Returns
+    -------
+    (H, W) float32
+        a's units.
+    """
     a = np.asarray(a, dtype=np.float32)
     if sigma_cells <= 0:
         return a
@@ -28,8 +41,21 @@ def smooth(a: np.ndarray, sigma_cells: float) -> np.ndarray:
 
 
 def smooth_at(a: np.ndarray, sigma_cells: float, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
-    """smooth(a, sigma_cells)[rows, cols] (float32 (N,), same bytes) without the
-    whole-grid result where the blur runs on blocks: for the few cells that need it."""
+    """smooth(a, sigma_cells)[rows, cols], the same bytes, without the whole-grid result where the blur runs on blocks: for the few cells that need it.
+
+    Parameters
+    ----------
+    a : (H, W) array_like of float
+    sigma_cells : float
+        The Gaussian's sigma, cells.
+    rows, cols : (N,) int
+        The cells wanted.
+
+    Returns
+    -------
+    (N,) float32
+        a's units.
+    """
     a = np.asarray(a, dtype=np.float32)
     if sigma_cells <= 0:
         return a[rows, cols]
@@ -62,8 +88,19 @@ def _block_coords(i: np.ndarray, k: int) -> np.ndarray:
 
 
 def gaussian(a: np.ndarray, sigma_cells: float) -> np.ndarray:
-    """Exact Gaussian blur (float32, 2-D) with replicated edges, truncated at 4 sigma
-    like scipy.ndimage.gaussian_filter, whose result it matches to float32 rounding."""
+    """Exact Gaussian blur with replicated edges, truncated at 4 sigma like scipy.ndimage.gaussian_filter, whose result it matches to float32 rounding.
+
+    Parameters
+    ----------
+    a : (H, W) array_like of float
+    sigma_cells : float
+        The Gaussian's sigma, cells; <= 0 returns a float32 copy.
+
+    Returns
+    -------
+    (H, W) float32
+        a's units.
+    """
     a = np.ascontiguousarray(a, dtype=np.float32)
     if sigma_cells <= 0:
         return a.copy()
@@ -72,9 +109,17 @@ def gaussian(a: np.ndarray, sigma_cells: float) -> np.ndarray:
 
 
 def distance_cells(inside: np.ndarray) -> np.ndarray:
-    """float32 (H, W): exact Euclidean distance in cells from each True cell to the
-    nearest False cell (0 on False cells; inf everywhere if there is none), as
-    scipy.ndimage.distance_transform_edt."""
+    """Exact Euclidean distance from each True cell to the nearest False cell, as scipy.ndimage.distance_transform_edt.
+
+    Parameters
+    ----------
+    inside : (H, W) array_like of bool
+
+    Returns
+    -------
+    (H, W) float32
+        Cells; 0 on False cells, inf everywhere if there is none.
+    """
     inside = np.asarray(inside, dtype=bool)
     if inside.all():
         return np.full(inside.shape, np.inf, dtype=np.float32)

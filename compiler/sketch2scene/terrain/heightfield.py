@@ -59,15 +59,30 @@ class BevSample:
 
 def tile_side_tops(depth_m: np.ndarray, valid: np.ndarray, camera: OrthoCamera, max_rows: int = 3
                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(cols, rows, terrain_rows) of the top pixel of the tile's side wall under each
-    column's lowest terrain pixel (terrain_rows: that pixel's row): the first non-terrain pixel with finite depth within
-    `max_rows` below it whose depth is what a wall hanging from the tile's edge
-    gives (nearer to the camera than the terrain pixel, or farther by at most the
-    wall's own s * tan(e) per row) and that continues down as a wall: not the page
-    behind the diorama. A diorama's
-    side shows the height of the tile's edge even where a crest at the edge hides
-    the ground behind it. depth_m: metric depth (H, W) of every pixel, NaN where
-    there is none."""
+    """The top pixel of the tile's side wall under each column's lowest terrain pixel: a diorama's side shows the height of the tile's edge even where a crest at the edge hides the ground behind it.
+
+    A side pixel is the first non-terrain pixel with finite depth within `max_rows`
+    below the lowest terrain pixel whose depth is what a wall hanging from the
+    tile's edge gives (nearer to the camera than the terrain pixel, or farther by at
+    most the wall's own s * tan(e) per row) and that continues down as a wall for
+    two more rows: not the page behind the diorama.
+
+    Parameters
+    ----------
+    depth_m : (H, W) float64
+        Metric depth along the view of every pixel, meters, NaN where there is none.
+    valid : (H, W) bool
+        Terrain pixels.
+    camera : OrthoCamera
+    max_rows : int
+        How far below the terrain's lowest pixel the wall's top may be, pixels.
+
+    Returns
+    -------
+    cols, rows, terrain_rows : (K,) int64
+        Per column with a wall: its column, the wall top's row and the row of the
+        terrain pixel above it.
+    """
     h, w = valid.shape
     has = valid.any(axis=0)
     bottom = h - 1 - np.argmax(valid[::-1, :], axis=0)
@@ -91,8 +106,21 @@ def tile_side_tops(depth_m: np.ndarray, valid: np.ndarray, camera: OrthoCamera, 
 
 
 def build_slices(camera: OrthoCamera, depth_m: np.ndarray, valid: np.ndarray | None = None) -> SliceSamples:
-    """World slice samples of every valid pixel of a metric depth map (H, W): those
-    in `valid` if given, else every finite one."""
+    """World slice samples of every valid pixel of a metric depth map.
+
+    Parameters
+    ----------
+    camera : OrthoCamera
+    depth_m : (H, W) array_like of float
+        Metric depth along the camera's forward, meters.
+    valid : (H, W) bool, optional
+        The pixels to use; None: every finite one.
+
+    Returns
+    -------
+    SliceSamples
+        Per image column, the samples' t and heights y in meters (Unity frame), sorted by t.
+    """
     depth = np.asarray(depth_m, dtype=np.float64)
     if valid is not None:
         depth = np.where(valid, depth, np.nan)
@@ -111,9 +139,27 @@ def build_slices(camera: OrthoCamera, depth_m: np.ndarray, valid: np.ndarray | N
 
 
 def sample_bev(s: SliceSamples, camera: OrthoCamera, xs_m: np.ndarray, zs_m: np.ndarray, max_gap_m: float) -> BevSample:
-    """Sample the visible terrain at the grid vertices (zs_m[i], xs_m[j]).
+    """Sample the visible terrain at the grid vertices (zs_m[i], xs_m[j]) by 1-D interpolation in the two image columns that bracket each.
 
-    xs_m: (R_x,) and zs_m: (R_z,) meters; returns (R_z, R_x) arrays."""
+    Parameters
+    ----------
+    s : SliceSamples
+        build_slices of the camera's depth map (ValueError if its width differs).
+    camera : OrthoCamera
+    xs_m : (R_x,) array_like of float
+        The grid's x, meters, Unity frame.
+    zs_m : (R_z,) array_like of float
+        The grid's z, meters.
+    max_gap_m : float
+        Samples of a slice farther apart than this in t leave the ground between them
+        hidden, meters.
+
+    Returns
+    -------
+    BevSample
+        height_m float64 (R_z, R_x) meters (NaN where hidden), source_px int64
+        (R_z, R_x) (-1 where hidden), visible bool (R_z, R_x).
+    """
     if camera.width_px != s.width_px:
         raise ValueError(f"camera is {camera.width_px} px wide, the depth map {s.width_px}")
     xs = np.ascontiguousarray(xs_m, dtype=np.float64)
@@ -143,10 +189,35 @@ class SightLimits:
 
 def back_slope(heights_m: np.ndarray, visible: np.ndarray, cell_m: float, camera: OrthoCamera, quantile: float,
                min_cells: int = 64, min_share: float = 0.005) -> float:
-    """The typical slope (rise per meter) of ground that falls away from a crest
-    steeper than the view ray: a quantile of the visible ground's slopes facing the
-    camera that are steeper than the ray (terrain slopes are assumed to be alike in
-    every direction, and the image shows only those facing the camera)."""
+    """The typical slope of ground that falls away from a crest steeper than the view ray.
+
+    A quantile of the visible ground's slopes facing the camera that are steeper
+    than the ray (terrain slopes are assumed to be alike in every direction, and the
+    image shows only those facing the camera).
+
+    Parameters
+    ----------
+    heights_m : (R, R) float64
+        Heights in meters, row 0 = south.
+    visible : (R, R) bool
+        Vertices the image sees; slopes are taken where a vertex and its four
+        neighbours are visible.
+    cell_m : float
+        Vertex spacing, meters.
+    camera : OrthoCamera
+    quantile : float
+        0..1.
+    min_cells : int
+        Fewer steep cells than this (or than min_share of the inner visible ones)
+        give the ray's own slope, tan(e).
+    min_share : float
+        See min_cells.
+
+    Returns
+    -------
+    float
+        Rise per meter (unitless).
+    """
     tan_e = float(np.tan(camera.elevation_rad))
     gz, gx = np.gradient(heights_m, cell_m)
     rise = gx * np.sin(camera.azimuth_rad) + gz * np.cos(camera.azimuth_rad)
@@ -165,8 +236,28 @@ def back_slope(heights_m: np.ndarray, visible: np.ndarray, cell_m: float, camera
 
 def sight_limits(s: SliceSamples, camera: OrthoCamera, valid_px: np.ndarray, xs_m: np.ndarray, zs_m: np.ndarray,
                  visible: np.ndarray, m_back: float) -> SightLimits:
-    """Line-of-sight limits of the hidden vertices (visible False) of the grid
-    (zs_m[i], xs_m[j]); valid_px: bool (H, W) terrain pixels of the depth map."""
+    """Line-of-sight limits of the hidden vertices (visible False) of the grid (zs_m[i], xs_m[j]).
+
+    Parameters
+    ----------
+    s : SliceSamples
+    camera : OrthoCamera
+    valid_px : (H, W) bool
+        Terrain pixels of the depth map.
+    xs_m : (R_x,) array_like of float
+        The grid's x, meters.
+    zs_m : (R_z,) array_like of float
+        The grid's z, meters.
+    visible : (R_z, R_x) bool
+        The vertices the image sees.
+    m_back : float
+        back_slope's rise per meter.
+
+    Returns
+    -------
+    SightLimits
+        bound_m and prior_m float64 (R_z, R_x), meters, NaN where nothing is known.
+    """
     h, w = valid_px.shape
     last = np.maximum(s.counts - 1, 0)
     top_row = np.where(s.counts > 0, s.src[np.arange(w), last] // w, 0)
@@ -187,16 +278,35 @@ def fill_holes(values: np.ndarray, known: np.ndarray, iterations: int = 40, biha
                max_direct_unknowns: int = 65_536) -> np.ndarray:
     """Fill unknown cells of a 2-D field smoothly, watertight and without a step.
 
-    Coarse-to-fine: the known cells are averaged down a pyramid; on the first level
-    no larger than `biharmonic_side` the unknowns are solved exactly as a thin plate
-    (biharmonic, sparse direct solve, at most `max_direct_unknowns` of them: a
-    coarser level takes over beyond, so the cost is bounded by the grid and not by
-    the share of holes; where holes are that large the line of sight and its valley
-    prior shape them anyway), which carries the slopes of the visible ground into
-    the hidden ground as the far side of a hill does; each finer level starts its
-    unknowns from the upsampled coarser solution and relaxes them (Jacobi on the
-    4-neighbour Laplacian) with the known cells fixed. The result is clipped to the
-    range of the known values (a thin plate may overshoot)."""
+    Coarse-to-fine: the known cells are averaged down a pyramid; on the first level no
+    larger than `biharmonic_side` the unknowns are solved exactly as a thin plate
+    (biharmonic, sparse direct solve, at most `max_direct_unknowns` of them: a coarser
+    level takes over beyond, so the cost is bounded by the grid and not by the share
+    of holes; where holes are that large the line of sight and its valley prior shape
+    them anyway), which carries the slopes of the visible ground into the hidden
+    ground as the far side of a hill does; each finer level starts its unknowns from
+    the upsampled coarser solution and relaxes them (Jacobi on the 4-neighbour
+    Laplacian) with the known cells fixed.
+
+    Parameters
+    ----------
+    values : (H, W) array_like of float
+        The field (heights in meters, say); unknown cells are ignored.
+    known : (H, W) bool
+        The cells to keep; ValueError when there is none.
+    iterations : int
+        Jacobi sweeps per finer level.
+    biharmonic_side : int
+        The largest side the direct thin-plate solve runs on, cells.
+    max_direct_unknowns : int
+        The most unknowns the direct solve takes.
+
+    Returns
+    -------
+    (H, W) float64
+        values' units; known cells unchanged, filled ones clipped to the known values'
+        range (a thin plate may overshoot).
+    """
     known = np.ascontiguousarray(known, dtype=np.bool_)
     values = np.where(known, values, 0.0).astype(np.float64, copy=False)
     if known.all():
@@ -264,10 +374,28 @@ def _fill_level(values: np.ndarray, known: np.ndarray, iterations: int, biharmon
 
 
 def bounded_fill(filled_m: np.ndarray, visible: np.ndarray, limits: SightLimits, opts) -> np.ndarray:
-    """Hidden vertices under their line of sight: the smooth fill cut at the bound
-    ("bound"), or the fill lowered toward the valley prior ("valley": its deficit
-    below the fill blurred over `hidden_blend_cells`, zero on visible ground) and
-    cut at the bound again. Visible vertices stay as measured."""
+    """Hidden vertices under their line of sight; visible vertices stay as measured.
+
+    "bound": the smooth fill cut at the bound; "valley": the fill lowered toward the
+    valley prior (its deficit below the fill blurred over `hidden_blend_cells`, zero
+    on visible ground) and cut at the bound again.
+
+    Parameters
+    ----------
+    filled_m : (R, R) float64
+        fill_holes' heights, meters.
+    visible : (R, R) bool
+        Vertices the image sees.
+    limits : SightLimits
+        sight_limits' bound and prior, meters.
+    opts : TerrainOptions
+        hidden_prior ("bound" or "valley") and hidden_blend_cells (sigma, cells).
+
+    Returns
+    -------
+    (R, R) float64
+        Heights in meters.
+    """
     has = np.isfinite(limits.bound_m)
     out = filled_m.copy()
     if opts.hidden_prior == "bound":

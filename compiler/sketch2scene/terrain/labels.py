@@ -19,15 +19,30 @@ SAMPLE_M = 0.2  # vertex spacing of the height/slope statistics
 
 def labels_from_sources(visible: np.ndarray, source_px: np.ndarray, labels_px: np.ndarray,
                         basemap: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(class uint8 (R, R), color uint8 (R, R, 3)) per vertex: those of the source
-    pixel of its nearest visible vertex (itself where visible), so hidden ground
-    takes its neighbour's, not a sample across the occlusion gap.
+    """The class and color of each vertex: those of the source pixel of its nearest visible vertex (itself where visible), so hidden ground takes its neighbour's, not a sample across the occlusion gap.
 
-    visible: bool (R, R); source_px: int64 (R, R) flat pixel index (valid where
-    visible); labels_px: uint8 (H, W); basemap: uint8 (H, W, 3). The nearest visible
-    vertex comes from OpenCV's Voronoi labels of a 5 x 5-mask Euclidean distance
-    transform: within 3% of the exact nearest distance, at a fifteenth of the cost
-    of an exact feature transform."""
+    The nearest visible vertex comes from OpenCV's Voronoi labels of a 5 x 5-mask
+    Euclidean distance transform: within 3% of the exact nearest distance, at a
+    fifteenth of the cost of an exact feature transform.
+
+    Parameters
+    ----------
+    visible : (R, R) bool
+        Vertices the image sees; at least one.
+    source_px : (R, R) int64
+        Flat pixel index (row * W + col) of each visible vertex's source pixel.
+    labels_px : (H, W) uint8
+        The image's terrain classes.
+    basemap : (H, W, 3) uint8
+        The image's ground colors, sRGB.
+
+    Returns
+    -------
+    class_idx : (R, R) uint8
+        Class indices, row 0 = south.
+    colors : (R, R, 3) uint8
+        sRGB.
+    """
     import cv2
 
     visible = np.ascontiguousarray(visible, dtype=bool)
@@ -46,8 +61,28 @@ def labels_from_sources(visible: np.ndarray, source_px: np.ndarray, labels_px: n
 
 def infer_hidden_labels(class_idx: np.ndarray, visible: np.ndarray, heights_m: np.ndarray, cell_m: float,
                         n_classes: int, keep: np.ndarray | None = None) -> np.ndarray:
-    """class_idx (R, R) with hidden vertices possibly relabelled; `keep` marks
-    vertices never to relabel (e.g. water and roads, whose extent is drawn)."""
+    """Hidden vertices relabelled where their nearest visible label is unlikely for their height and slope (P(class | height, slope) learnt from the visible vertices).
+
+    Parameters
+    ----------
+    class_idx : (R, R) uint8
+        Class indices per vertex.
+    visible : (R, R) bool
+        Vertices the image sees (fewer than 64: nothing is relabelled).
+    heights_m : (R, R) float
+        Heights in meters.
+    cell_m : float
+        Vertex spacing, meters.
+    n_classes : int
+        Classes 0 .. n_classes - 1.
+    keep : (R, R) bool, optional
+        Vertices never to relabel (e.g. water and roads, whose extent is drawn).
+
+    Returns
+    -------
+    (R, R) uint8
+        A copy with the relabelled vertices (class_idx itself when none can change).
+    """
     hidden = ~visible if keep is None else ~visible & ~keep
     if not hidden.any() or visible.sum() < 64:
         return class_idx

@@ -9,11 +9,28 @@ from .grid import TerrainGrid
 
 
 def flatten_roads(heights_m: np.ndarray, road: np.ndarray, grid: TerrainGrid, opts: TerrainOptions) -> np.ndarray:
-    """Heights (R, R) with road vertices replaced by a road-only smoothed surface.
+    """Heights with road vertices replaced by a road-only smoothed surface.
 
     The smoothing is a normalized Gaussian over road vertices only (sigma = half the
-    flatten width), so the cross slope vanishes while the road still follows the
-    land lengthwise; a feather of road_edge_blend_m joins it to the verges."""
+    flatten width), so the cross slope vanishes while the road still follows the land
+    lengthwise; a feather of road_edge_blend_m joins it to the verges.
+
+    Parameters
+    ----------
+    heights_m : (R, R) float64
+        Heights in meters, row 0 = south.
+    road : (R, R) bool
+        Road vertices.
+    grid : TerrainGrid
+        Its cell_m converts the options' meters to cells.
+    opts : TerrainOptions
+        road_flatten_width_m and road_edge_blend_m.
+
+    Returns
+    -------
+    (R, R) float64
+        Heights in meters; heights_m itself when there is no road.
+    """
     if not road.any():
         return heights_m
     cell = grid.cell_m

@@ -43,12 +43,30 @@ class SplatResult:
 
 def splat_weights(class_idx: np.ndarray, classes: list[str], grid: TerrainGrid, a: int,
                   opts: TerrainOptions) -> SplatWeights:
-    """class_idx: uint8 (R, R) class index per vertex -> splat (A, A, L), one layer
-    per texture category present (in order of class index).
+    """The splat of the vertices' classes: one layer per texture category present (in order of class index).
 
     Each layer's weight is its one-hot coverage blurred by splat_blend_m (a Gaussian,
     on k x k block means where wide, filters.block_plan), sampled at the texel
-    centers and quantized to sum 255 (terrain.kernels)."""
+    centers and quantized to sum 255 (terrain.kernels).
+
+    Parameters
+    ----------
+    class_idx : (R, R) uint8
+        Class index per vertex, row 0 = south.
+    classes : list of str
+        The class of each index (CLASS_TO_CATEGORY maps it to a texture category).
+    grid : TerrainGrid
+        Its cell_m converts splat_blend_m to cells.
+    a : int
+        A, texels a side.
+    opts : TerrainOptions
+        splat_blend_m.
+
+    Returns
+    -------
+    SplatWeights
+        splat uint8 (A, A, L), row 0 = south, 255 per texel.
+    """
     shares = layer_shares(class_idx, classes, grid, opts)
     blend_fields(shares.fields, shares.coarse_sigma)
     splat = np.zeros((a, a, len(shares.categories)), dtype=np.uint8)
@@ -70,10 +88,29 @@ class LayerShares:
 
 def layer_shares(class_idx: np.ndarray, classes: list[str], grid: TerrainGrid, opts: TerrainOptions,
                  fixed_layers: dict[str, int] | None = None) -> LayerShares:
-    """The splat's first step: one layer per texture category present, and its share
-    of the vertices in blocks of the size the blend runs on. fixed_layers (class ->
-    layer): these layers instead (a tile of a world takes the world's, present in it or not); its
-    categories are then those of the classes mapped, in layer order."""
+    """The splat's first step: one layer per texture category present, and its share of the vertices in blocks of the size the blend runs on.
+
+    Parameters
+    ----------
+    class_idx : (R, R) uint8
+        Class index per vertex (ValueError when one is out of range).
+    classes : list of str
+        The class of each index.
+    grid : TerrainGrid
+        Its cell_m converts splat_blend_m to cells.
+    opts : TerrainOptions
+        splat_blend_m.
+    fixed_layers : dict of str to int, optional
+        Class -> layer: these layers instead (a tile of a world takes the world's,
+        present in it or not); its categories are then those of the classes mapped, in
+        layer order. ValueError when a class present has none.
+
+    Returns
+    -------
+    LayerShares
+        fields float32 (L, S, S), S = ceil(R / k): each layer's share 0..1 of the
+        vertices of each k x k block.
+    """
     class_idx = np.ascontiguousarray(class_idx, dtype=np.uint8)
     if class_idx.size and int(class_idx.max()) >= len(classes):  # the kernels index by class unchecked
         raise ValueError(f"class index {int(class_idx.max())} out of range for {len(classes)} classes")
@@ -103,8 +140,15 @@ def layer_shares(class_idx: np.ndarray, classes: list[str], grid: TerrainGrid, o
 
 
 def blend_fields(fields: np.ndarray, coarse_sigma: float) -> None:
-    """The splat's blend, in place: each layer's shares (L, S, S) blurred by the
-    Gaussian of coarse_sigma blocks."""
+    """The splat's blend, in place: each layer's shares blurred by the Gaussian of coarse_sigma blocks.
+
+    Parameters
+    ----------
+    fields : (L, S, S) float32
+        LayerShares.fields; overwritten.
+    coarse_sigma : float
+        The Gaussian's sigma, blocks; <= 0: no blur.
+    """
     if coarse_sigma > 0:
         for li in range(fields.shape[0]):
             fields[li] = gaussian(fields[li], coarse_sigma)
@@ -112,8 +156,26 @@ def blend_fields(fields: np.ndarray, coarse_sigma: float) -> None:
 
 def choose_layers(weights: SplatWeights, class_idx: np.ndarray, colors: np.ndarray, classes: list[str],
                   tiles: list[TextureTile]) -> SplatResult:
-    """Per layer, the texture tile of its category closest to the mean basemap color
-    of its vertices. colors: uint8 (R, R, 3) sRGB basemap color seen at each vertex."""
+    """Per layer, the texture tile of its category closest (CIELAB) to the mean basemap color of its vertices.
+
+    Parameters
+    ----------
+    weights : SplatWeights
+    class_idx : (R, R) uint8
+        Class index per vertex.
+    colors : (R, R, 3) uint8
+        The basemap color seen at each vertex, sRGB.
+    classes : list of str
+        The class of each index.
+    tiles : list of TextureTile
+        The texture library.
+
+    Returns
+    -------
+    SplatResult
+        The weights, a TerrainLayer per layer and the tiles' PNGs by bundle path
+        (textures/{layer}_{category}_albedo.png, _normal.png).
+    """
     class_sums, class_counts = kernels.class_color_sums(np.ascontiguousarray(class_idx, dtype=np.uint8),
                                                         np.ascontiguousarray(colors, dtype=np.uint8), len(classes))
     layers, blobs, chosen = [], {}, {}

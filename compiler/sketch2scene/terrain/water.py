@@ -16,11 +16,32 @@ _MARGIN = 3  # cells around a water body's bounding box
 
 def extract_water(heights_m: np.ndarray, water: np.ndarray, grid: TerrainGrid, opts: TerrainOptions,
                   visible: np.ndarray | None = None) -> tuple[np.ndarray, list[WaterBody]]:
-    """Water bodies of the boolean vertex mask `water` (R, R), and the heights with
-    each lake bed lowered below its level (smoothly from the shore to water_depth).
+    """Water bodies of a vertex mask, and the heights with each lake bed lowered below its level (smoothly from the shore to water_depth_m).
 
     The level is the median height of the body's visible, interior vertices (the depth
-    map sees the water surface itself, which is level)."""
+    map sees the water surface itself, which is level). Bodies under
+    min_water_area_m2 are left out, as land.
+
+    Parameters
+    ----------
+    heights_m : (R, R) float64
+        Heights in meters, row 0 = south.
+    water : (R, R) bool
+        Water vertices; each 4-connected region is a body.
+    grid : TerrainGrid
+    opts : TerrainOptions
+        min_water_area_m2, shore_width_m, water_depth_m.
+    visible : (R, R) bool, optional
+        Vertices the image sees; the level is taken from them where a body has 8.
+
+    Returns
+    -------
+    heights : (R, R) float64
+        A copy with the beds carved, meters.
+    bodies : list of WaterBody
+        Largest first: level_m, outline_m ([x, z] meters, counter-clockwise seen from
+        above), area_m2.
+    """
     heights = heights_m.copy()
     labels, n = ndimage.label(water)
     cell_area = (grid.size_x_m / (grid.resolution - 1)) * (grid.size_z_m / (grid.resolution - 1))
