@@ -17,7 +17,18 @@ SCENE_FORMAT = "sketch2scene.scene/1"
 
 
 def load_image(path: Path) -> np.ndarray:
-    """sRGB uint8 (H, W, 3); transparency composited on white."""
+    """The input image, transparency composited on white.
+
+    Parameters
+    ----------
+    path : Path
+        A picture Pillow reads, at least 32 pixels a side (S2S-E132 otherwise).
+
+    Returns
+    -------
+    (H, W, 3) uint8
+        sRGB, row 0 = top.
+    """
     if not Path(path).is_file():
         raise fail("S2S-E132", "image file does not exist", file=str(path))
     rgba = read_rgba(path, code="S2S-E132", min_side_px=32).astype(np.float64)
@@ -27,9 +38,25 @@ def load_image(path: Path) -> np.ndarray:
 
 def write_scene(out_dir: Path, scene_doc: dict, reference: np.ndarray, basemap: np.ndarray, depth: np.ndarray,
                 labels: np.ndarray, instances: list[dict]) -> None:
-    """scene.json, image.png, basemap.png, depth.npy, terrain_labels.png, objects.json.
-    Written in a temporary sibling folder and renamed into place; an existing
-    non-empty out_dir is refused and left as it was."""
+    """Write a scene folder (scene.json, image.png, basemap.png, depth.npy, terrain_labels.png, objects.json) in a temporary sibling folder and rename it into place; an existing non-empty out_dir is refused (S2S-E902) and left as it was.
+
+    Parameters
+    ----------
+    out_dir : Path
+        The scene folder to create.
+    scene_doc : dict
+        scene.json's document.
+    reference : (H, W, 3) uint8
+        The image, sRGB.
+    basemap : (H, W, 3) uint8
+        The ground without objects, sRGB.
+    depth : (H, W) float
+        The depth scene_doc names (stored as float32), NaN where no terrain.
+    labels : (H, W) uint8
+        Class index per pixel, 255 = no terrain.
+    instances : list of dict
+        objects.json's instances.
+    """
     from PIL import Image
 
     out_dir = Path(out_dir)

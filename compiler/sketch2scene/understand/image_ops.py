@@ -9,8 +9,19 @@ from ..defaults import TERRAIN_COLOR_PROTOTYPES, UnderstandOptions
 
 
 def background_mask(rgb: np.ndarray, opts: UnderstandOptions) -> np.ndarray:
-    """bool (H, W): near-white pixels connected to the image border (the page around
-    an isometric diorama): no terrain there."""
+    """Near-white pixels connected to the image border (the page around an isometric diorama): no terrain there.
+
+    Parameters
+    ----------
+    rgb : (H, W, 3) uint8
+        sRGB.
+    opts : UnderstandOptions
+        background_min_value: every channel at least this (0..255) is near-white.
+
+    Returns
+    -------
+    (H, W) bool
+    """
     light = (rgb >= opts.background_min_value).all(axis=-1)
     lab, _ = ndimage.label(light)
     border = np.unique(np.concatenate([lab[0], lab[-1], lab[:, 0], lab[:, -1]]))
@@ -18,8 +29,22 @@ def background_mask(rgb: np.ndarray, opts: UnderstandOptions) -> np.ndarray:
 
 
 def inpaint_basemap(rgb: np.ndarray, foreground: np.ndarray, opts: UnderstandOptions) -> np.ndarray:
-    """The image with the foreground objects removed: sRGB uint8 (H, W, 3), masks
-    grown a little (object edges and shadows), filled by Telea's method."""
+    """The image with the foreground objects removed: masks grown a little (object edges and shadows), filled by Telea's method.
+
+    Parameters
+    ----------
+    rgb : (H, W, 3) uint8
+        sRGB.
+    foreground : (H, W) bool
+        Object pixels.
+    opts : UnderstandOptions
+        inpaint_dilate_px and inpaint_radius_px.
+
+    Returns
+    -------
+    (H, W, 3) uint8
+        sRGB; a copy of rgb when there is no foreground.
+    """
     import cv2
 
     if not foreground.any():
@@ -31,9 +56,24 @@ def inpaint_basemap(rgb: np.ndarray, foreground: np.ndarray, opts: UnderstandOpt
 
 
 def terrain_labels(basemap: np.ndarray, background: np.ndarray, opts: UnderstandOptions) -> tuple[np.ndarray, list[str]]:
-    """uint8 (H, W) class index (255 = no terrain) and the class names: each pixel
-    takes the nearest color prototype in CIELAB (lightness weighted 0.5), then each
-    SLIC superpixel takes its majority class."""
+    """Terrain classes of a basemap: each pixel takes the nearest color prototype in CIELAB (lightness weighted 0.5), then each SLIC superpixel takes its majority class.
+
+    Parameters
+    ----------
+    basemap : (H, W, 3) uint8
+        sRGB.
+    background : (H, W) bool
+        No-terrain pixels.
+    opts : UnderstandOptions
+        label_superpixel_px: pixels per superpixel.
+
+    Returns
+    -------
+    labels : (H, W) uint8
+        Class index, 255 = no terrain.
+    classes : list of str
+        The class names (TERRAIN_COLOR_PROTOTYPES' order).
+    """
     from skimage.color import rgb2lab
     from skimage.segmentation import slic
 
@@ -61,7 +101,17 @@ def terrain_labels(basemap: np.ndarray, background: np.ndarray, opts: Understand
 
 
 def rle(mask: np.ndarray) -> dict:
-    """COCO compressed RLE {"size": [H, W], "counts": str} (pycocotools)."""
+    """A mask as COCO compressed RLE (pycocotools: column-major).
+
+    Parameters
+    ----------
+    mask : (H, W) bool
+
+    Returns
+    -------
+    dict
+        {"size": [H, W], "counts": str}.
+    """
     from pycocotools import mask as coco
 
     enc = coco.encode(np.asfortranarray(mask.astype(np.uint8)))
@@ -69,7 +119,21 @@ def rle(mask: np.ndarray) -> dict:
 
 
 def nms(boxes: np.ndarray, scores: np.ndarray, iou_max: float) -> list[int]:
-    """Indices kept by greedy non-maximum suppression, best score first."""
+    """Greedy non-maximum suppression, best score first.
+
+    Parameters
+    ----------
+    boxes : (N, 4) float
+        x0, y0, x1, y1 in pixels.
+    scores : (N,) float
+    iou_max : float
+        A box overlapping a kept one by more IoU than this is dropped.
+
+    Returns
+    -------
+    list of int
+        Indices of the kept boxes, best score first.
+    """
     order = list(np.argsort(-scores, kind="stable"))
     keep: list[int] = []
     for i in order:

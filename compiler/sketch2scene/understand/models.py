@@ -80,7 +80,18 @@ class DepthModel(_LocalModel):
     processor_class, model_class = "AutoImageProcessor", "AutoModelForDepthEstimation"
 
     def predict(self, rgb: np.ndarray) -> np.ndarray:
-        """float32 (H, W) disparity for an sRGB uint8 (H, W, 3) image."""
+        """Relative inverse depth of an image, upsampled (bicubic) to its size.
+
+        Parameters
+        ----------
+        rgb : (H, W, 3) uint8
+            sRGB.
+
+        Returns
+        -------
+        (H, W) float32
+            Disparity: larger = nearer, unknown scale and shift.
+        """
         torch = self._torch
         inputs = self.processor(images=rgb, return_tensors="pt").to(self.device)
         with torch.inference_mode():
@@ -106,7 +117,22 @@ class Detector(_LocalModel):
     processor_class, model_class = "AutoProcessor", "AutoModelForZeroShotObjectDetection"
 
     def detect(self, rgb: np.ndarray, categories: list[str], threshold: float) -> list[Detection]:
-        """Boxes of the named categories in an RGB uint8 (H, W, 3) image, scores above threshold."""
+        """Boxes of the named categories in an image, scores above threshold.
+
+        Parameters
+        ----------
+        rgb : (H, W, 3) uint8
+            sRGB.
+        categories : list of str
+            The names queried ("a photo of a {name}").
+        threshold : float
+            The lowest score kept, 0..1.
+
+        Returns
+        -------
+        list of Detection
+            Boxes clipped to the image, in pixels, at least 2 pixels a side.
+        """
         torch = self._torch
         queries = [[f"a photo of a {c}" for c in categories]]
         inputs = self.processor(text=queries, images=rgb, return_tensors="pt", padding="max_length",
@@ -133,7 +159,20 @@ class Segmenter(_LocalModel):
     processor_class, model_class = "SamProcessor", "SamModel"
 
     def masks(self, rgb: np.ndarray, boxes_xyxy: list[tuple[float, float, float, float]]) -> np.ndarray:
-        """bool (N, H, W): the best of SAM's three masks per box."""
+        """The best of SAM's three masks per box.
+
+        Parameters
+        ----------
+        rgb : (H, W, 3) uint8
+            sRGB.
+        boxes_xyxy : list of (x0, y0, x1, y1)
+            Boxes in pixels.
+
+        Returns
+        -------
+        (N, H, W) bool
+            One mask per box, row 0 = top.
+        """
         torch = self._torch
         h, w = rgb.shape[:2]
         if not boxes_xyxy:
@@ -169,7 +208,22 @@ class Inpainter:
         self._torch = torch
 
     def inpaint(self, rgb: np.ndarray, mask: np.ndarray, prompt: str) -> np.ndarray:
-        """sRGB uint8 (H, W, 3): the masked pixels repainted, the others kept exactly."""
+        """The masked pixels repainted, the others kept exactly.
+
+        Parameters
+        ----------
+        rgb : (H, W, 3) uint8
+            sRGB.
+        mask : (H, W) bool
+            The pixels to repaint.
+        prompt : str
+            What the pipeline paints.
+
+        Returns
+        -------
+        (H, W, 3) uint8
+            sRGB.
+        """
         from PIL import Image
 
         h, w = rgb.shape[:2]

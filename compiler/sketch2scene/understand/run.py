@@ -31,7 +31,30 @@ class UnderstoodScene:
 
 def understand_image(rgb: np.ndarray, opts: UnderstandOptions, depth_model, detector=None, segmenter=None,
                      inpainter=None, on_stage=None) -> UnderstoodScene:
-    """Everything a scene folder holds, from one isometric image (uint8 (H, W, 3))."""
+    """Everything a scene folder holds, from one isometric image.
+
+    Parameters
+    ----------
+    rgb : (H, W, 3) uint8
+        The image, sRGB.
+    opts : UnderstandOptions
+    depth_model : DepthModel
+        predict(rgb) -> disparity float32 (H, W).
+    detector : Detector, optional
+        With segmenter, finds the objects; without them the scene has terrain only
+        (S2S-W130).
+    segmenter : Segmenter, optional
+    inpainter : Inpainter, optional
+        Paints the basemap under the objects; None: OpenCV's inpainting.
+    on_stage : callable, optional
+        Called with each stage's name as it starts.
+
+    Returns
+    -------
+    UnderstoodScene
+        reference and basemap uint8 (H, W, 3), depth float32 (H, W) disparity (NaN =
+        no terrain), labels uint8 (H, W), the instances and the scene document.
+    """
     stage = on_stage or (lambda name: None)
     timings: dict[str, float] = {}
     warnings: list[Problem] = []
