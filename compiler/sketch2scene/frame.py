@@ -13,7 +13,8 @@ _MIRROR = np.array([-1.0, 1.0, 1.0])
 
 
 def unity_to_rh_points(points: np.ndarray, dtype=np.float64) -> np.ndarray:
-    """Points or directions from the Unity frame (left-handed, Y up) to the right-handed Y-up frame of glTF and USD, and back: x negated.
+    """Points or directions from the Unity frame (left-handed, Y up) to the right-handed Y-up frame
+    of glTF and USD, and back: x negated.
 
     Parameters
     ----------
@@ -50,7 +51,8 @@ def unity_to_rh_quat(quat_xyzw: np.ndarray) -> np.ndarray:
 
 
 def unity_to_rh_faces(faces: np.ndarray) -> np.ndarray:
-    """Triangle indices with the winding reversed, as the mirror between the Unity and right-handed frames flips orientation.
+    """Triangle indices with the winding reversed, as the mirror between the Unity and right-handed
+    frames flips orientation.
 
     Parameters
     ----------
@@ -72,7 +74,8 @@ def yaw_to_unity_quat(yaw_rad: float) -> list[float]:
 
 
 def quat_to_matrix(quat_xyzw) -> np.ndarray:
-    """The rotation matrix of a unit quaternion, acting on column vectors of the same frame (for a Unity quaternion: Unity-frame points).
+    """The rotation matrix of a unit quaternion, acting on column vectors of the same frame (for a
+    Unity quaternion: Unity-frame points).
 
     Parameters
     ----------

@@ -96,7 +96,8 @@ def heights_f32(heights: np.ndarray, base_y_m: float, size_y_m: float) -> np.nda
 
 
 def encode_png16(heights: np.ndarray) -> bytes:
-    """Heightmap codes as a 16-bit grayscale PNG, top row = north (what image tools, Unreal and Terrain3D show as north up).
+    """Heightmap codes as a 16-bit grayscale PNG, top row = north (what image tools, Unreal and
+    Terrain3D show as north up).
 
     Parameters
     ----------
@@ -330,7 +331,8 @@ def png_bytes(image: np.ndarray, mode: str, compress_level: int = 6) -> bytes:
 
 
 def encode_splatmaps(splat: np.ndarray) -> list[bytes]:
-    """Splat weights as RGBA PNGs, four layers each, top row = north, encoded in parallel (Pillow's zlib runs without the GIL).
+    """Splat weights as RGBA PNGs, four layers each, top row = north, encoded in parallel (Pillow's
+    zlib runs without the GIL).
 
     Parameters
     ----------

@@ -510,7 +510,8 @@ def tile_edges(heights: np.ndarray) -> dict[str, np.ndarray]:
 
 
 def splat_edges(splat: np.ndarray) -> dict[str, np.ndarray]:
-    """Edge texel columns and rows of a tile's splat and the largest neighbour difference just inside each edge: what the splat continuity check compares.
+    """Edge texel columns and rows of a tile's splat and the largest neighbour difference just
+    inside each edge: what the splat continuity check compares.
 
     Parameters
     ----------

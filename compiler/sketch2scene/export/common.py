@@ -62,7 +62,8 @@ def _linear_weights(n_src: int, n_dst: int, mode: str) -> tuple[np.ndarray, np.n
 
 def resample_blocks(grid: np.ndarray, rows: int, cols: int, mode: str = "corners", block_rows: int = 256,
                     row_pos: np.ndarray | None = None):
-    """Bilinear resampling of a grid, separably, in blocks of rows: an 8129 x 8129 output with 8 channels never holds more than one block (~130 MB) in float64.
+    """Bilinear resampling of a grid, separably, in blocks of rows: an 8129 x 8129 output with 8
+    channels never holds more than one block (~130 MB) in float64.
 
     Parameters
     ----------

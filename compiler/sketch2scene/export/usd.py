@@ -136,7 +136,8 @@ def _mesh(stage, path: str, points_rh: np.ndarray, faces_rh: np.ndarray | tuple,
 
 
 def bake_albedo(bundle: Bundle, size_px: int) -> np.ndarray:
-    """The splat-blended terrain albedo: each layer's tile sampled with repeat at its tile size and offset, weighted by the splat (nearest alphamap texel).
+    """The splat-blended terrain albedo: each layer's tile sampled with repeat at its tile size and
+    offset, weighted by the splat (nearest alphamap texel).
 
     Parameters
     ----------
@@ -222,7 +223,8 @@ def _terrain_part(stage, path: str, prefix: str, bundle: Bundle, opts: UsdOption
 
 
 def terrain_samples(t, lod: int, margins: dict[str, np.ndarray] | None = None):
-    """The terrain's heights at every 2^lod-th sample (and its last), with the neighbours' samples around them where the ground goes on (see _terrain_part).
+    """The terrain's heights at every 2^lod-th sample (and its last), with the neighbours' samples
+    around them where the ground goes on (see _terrain_part).
 
     Parameters
     ----------
@@ -282,7 +284,8 @@ def tile_bundle(world: World, i: int, j: int) -> Bundle:
 
 
 def tile_margins(world: World, i: int, j: int, lod: int) -> dict[str, np.ndarray]:
-    """The neighbours' height samples one LOD step beyond each shared edge of a world tile (see _terrain_part); one neighbour is read at a time.
+    """The neighbours' height samples one LOD step beyond each shared edge of a world tile (see
+    _terrain_part); one neighbour is read at a time.
 
     Parameters
     ----------

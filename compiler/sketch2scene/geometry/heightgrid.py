@@ -47,7 +47,8 @@ def heightfield_normals(heights_m: np.ndarray, dx_m: float, dz_m: float, dtype=n
 
 
 def grid_quads(n_rows: int, n_cols: int) -> np.ndarray:
-    """The cells of an (n_rows, n_cols) vertex grid as quads facing up (+Y) in the Unity frame: (a, north of a, north-east of a, east of a).
+    """The cells of an (n_rows, n_cols) vertex grid as quads facing up (+Y) in the Unity frame: (a,
+    north of a, north-east of a, east of a).
 
     Parameters
     ----------

@@ -8,7 +8,8 @@ import numpy as np
 
 
 def convex_hull(points: np.ndarray) -> np.ndarray:
-    """Convex hull of 2-D points by Andrew's monotone chain: the reference objects/footprint's compiled hull follows step for step (same vertices, same order).
+    """Convex hull of 2-D points by Andrew's monotone chain: the reference objects/footprint's
+    compiled hull follows step for step (same vertices, same order).
 
     Parameters
     ----------

@@ -214,8 +214,23 @@ def roof_pixels(mask: np.ndarray, image: np.ndarray | None) -> np.ndarray | None
 
     The silhouette alone cannot tell a deep low box from a shallow tall one when a
     face points at the camera. The roof can: it is the top of the mask, and its
-    shading (normal up) differs from the walls'. Pixels are split by color between
-    the mask's top rows (roof) and bottom rows (walls)."""
+    shading (normal up) differs from the walls'. Pixels are split by color between the
+    mask's top rows (roof) and bottom rows (walls).
+
+    Parameters
+    ----------
+    mask : (H, W) bool
+        One instance's pixels.
+    image : (H, W, 3) uint8 or None
+        The reference image, sRGB.
+
+    Returns
+    -------
+    (H, W) bool or None
+        The roof's pixels; None without an image, for a mask under ROOF_MIN_MASK_PX
+        pixels, or when the top and bottom rows' median colors differ by less than
+        ROOF_MIN_CONTRAST_SRGB (Euclidean, 0..255 sRGB).
+    """
     if image is None:
         return None
     rows, cols = np.nonzero(mask)
@@ -320,13 +335,35 @@ def window_margin_px(rows_px: int, cols_px: int) -> int:
 
 def fit_box(mask: np.ndarray, occluders: np.ndarray, depth_m: np.ndarray, cam: OrthoCamera, ground: GroundSampler,
             image: np.ndarray | None = None, origin: tuple[int, int] = (0, 0)) -> BoxEstimate | None:
-    """Fit a box to one instance mask (H, W bool). `occluders` (H, W bool) are other
-    instances' pixels, where the box may be hidden. `depth_m` is the calibrated
-    basemap depth (metric, NaN where invalid); `image` the reference RGB (H, W, 3),
-    whose roof/wall shading resolves the height-depth ambiguity. All four may be a
-    window of the image's arrays whose pixel [0, 0] is image pixel `origin` (row,
-    column), at least window_margin_px wider than the mask's bounding box on each
-    side (or reaching the image's edge): the result is the same as on the whole image."""
+    """Fit a box to one instance mask, its roof and wall shading resolving the height-depth ambiguity.
+
+    All four arrays may be a window of the image's arrays whose pixel [0, 0] is image
+    pixel `origin`, at least window_margin_px wider than the mask's bounding box on
+    each side (or reaching the image's edge): the result is the same as on the whole
+    image.
+
+    Parameters
+    ----------
+    mask : (H, W) bool
+        The instance's pixels.
+    occluders : (H, W) bool
+        Other instances' pixels, where the box may be hidden.
+    depth_m : (H, W) float64
+        The calibrated basemap depth, meters along the view, NaN where invalid.
+    cam : OrthoCamera
+    ground : GroundSampler
+        The terrain's height at (x, z), meters.
+    image : (H, W, 3) uint8, optional
+        The reference image, sRGB.
+    origin : (int, int)
+        The image (row, column) of the arrays' pixel [0, 0].
+
+    Returns
+    -------
+    BoxEstimate or None
+        Center, sides and heights in meters, yaw in radians (Unity frame); None when
+        no initial box is found.
+    """
     roof = roof_pixels(mask, image)
     init = _initial_box(mask, depth_m, cam, ground, roof, origin)
     if init is None:
@@ -483,23 +520,42 @@ def _is_occlusion_step(jump: float, above: float, below: float, level: float) ->
 def estimate_tree(mask: np.ndarray, depth_m: np.ndarray, cam: OrthoCamera, ground: GroundSampler,
                   origin: tuple[int, int] = (0, 0), foot_ratio: float | None = None,
                   foot_below_top_rows: float | None = None) -> TreeEstimate | None:
-    """Trunk base, height and crown width from one tree's mask (H, W bool); mask and
-    depth_m (the basemap's metric depth) may be windows of the image as for fit_box
-    (origin, window_margin_px).
+    """Trunk base, height and crown width from one tree's mask.
 
-    The base is where the view ray through the foot of the trunk meets the ground.
-    A trunk narrower than a pixel is often missed by the mask; its foot then lies
+    The base is where the view ray through the foot of the trunk meets the ground. A
+    trunk narrower than a pixel is often missed by the mask; its foot then lies
     `foot_ratio` times the crown's rows below the tree's top edge (the ratio of
     TreeEstimate.foot_below_top_rows to crown_rows on the trees of the image whose
-    trunk is seen: trunks grow with their trees), or, without it, at the crown's
-    edge (too far back by the trunk's height over tan(elevation)). A foot so placed
-    beyond an occlusion edge of the ground is put at the edge (on the far side's
-    surface, see _foot_depth); a trunk seen down to such an edge goes on behind the
-    crest to that row, on the far side's surface extrapolated.
-    Where the foot is hidden behind another object, `foot_below_top_rows` (the image
-    rows from the tree's top edge to its foot on the trees whose foot is seen,
-    TreeEstimate.foot_below_top_rows) places it; the basemap's depth, the ground with
-    the objects removed, is known there.
+    trunk is seen: trunks grow with their trees), or, without it, at the crown's edge
+    (too far back by the trunk's height over tan(elevation)). A foot so placed beyond
+    an occlusion edge of the ground is put at the edge (on the far side's surface, see
+    _foot_depth); a trunk seen down to such an edge goes on behind the crest to that
+    row, on the far side's surface extrapolated. Where the foot is hidden behind
+    another object, `foot_below_top_rows` places it; the basemap's depth, the ground
+    with the objects removed, is known there.
+
+    Parameters
+    ----------
+    mask : (H, W) bool
+        The tree's pixels; may be a window of the image, as for fit_box.
+    depth_m : (H, W) float64
+        The basemap's metric depth along the view, meters, NaN where invalid.
+    cam : OrthoCamera
+    ground : GroundSampler
+        The terrain's height at (x, z), meters.
+    origin : (int, int)
+        The image (row, column) of the arrays' pixel [0, 0].
+    foot_ratio : float, optional
+        Foot rows below the top edge per crown row, from the trees whose trunk is seen.
+    foot_below_top_rows : float, optional
+        Image rows from the tree's top edge to its foot, for a foot hidden behind
+        another object.
+
+    Returns
+    -------
+    TreeEstimate or None
+        base_m (x, y, z) in meters, Unity frame, height and crown width in meters, and
+        the image rows used.
     """
     rows, cols = np.nonzero(mask)
     bottom = int(rows.max())

@@ -25,14 +25,40 @@ def _tile(seed: int) -> np.ndarray:
 
 
 def blue_noise(size: int, seed: int = 0) -> np.ndarray:
-    """(size, size) thresholds in [0, 1), tiled from a periodic blue-noise tile."""
+    """Dithering thresholds tiled from a periodic 64 x 64 blue-noise tile.
+
+    Parameters
+    ----------
+    size : int
+        S, texels a side.
+    seed : int
+        The tile's seed (modulo 2^32).
+
+    Returns
+    -------
+    (S, S) float32
+        Thresholds in [0, 1), uniform over each tile.
+    """
     tile = _tile(int(seed) % (2**32))
     reps = -(-size // TILE)
     return np.tile(tile, (reps, reps))[:size, :size].astype(np.float32)
 
 
 def grass_billboard(kind: str, width_px: int = 64, height_px: int = 128) -> np.ndarray:
-    """RGBA billboard (height, width, 4) of grass blades or flowers, alpha-cut."""
+    """A billboard of grass blades or flowers, alpha-cut, deterministic per kind.
+
+    Parameters
+    ----------
+    kind : str
+        "flowers" adds flowers to the blades; any other name gives grass.
+    width_px, height_px : int
+        The picture's size W, H.
+
+    Returns
+    -------
+    (H, W, 4) uint8
+        sRGB and alpha (0 or 255), row 0 = top.
+    """
     rng = np.random.default_rng(sum(map(ord, kind)))
     img = np.zeros((height_px, width_px, 4), np.uint8)
     yy, xx = np.mgrid[0:height_px, 0:width_px]

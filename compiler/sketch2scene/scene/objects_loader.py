@@ -53,7 +53,8 @@ class Instance:
         return full
 
     def window(self, margin_px: int) -> tuple[np.ndarray, tuple[int, int]]:
-        """The mask over its bounding box widened by margin_px on each side (clipped to the image): per-instance work reads this window, not the whole image.
+        """The mask over its bounding box widened by margin_px on each side (clipped to the image):
+        per-instance work reads this window, not the whole image.
 
         Parameters
         ----------

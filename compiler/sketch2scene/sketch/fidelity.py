@@ -118,7 +118,8 @@ def layout_fidelity(intent: dict[str, np.ndarray], got: dict[str, np.ndarray], l
 
 def fidelity_picture(intent: dict[str, np.ndarray], got: dict[str, np.ndarray], layout: GroundLayout,
                      tile_px: int = 256) -> np.ndarray:
-    """One north-up tile per drawn role: drawn only (red), built only (blue), both (white) on black, with the IoU in the caption.
+    """One north-up tile per drawn role: drawn only (red), built only (blue), both (white) on black,
+    with the IoU in the caption.
 
     Parameters
     ----------

@@ -151,7 +151,8 @@ def classify_colors(rgb: np.ndarray, alpha: np.ndarray | None, legend: Legend,
 
 
 def mode_filter(cat: np.ndarray, n_categories: int, size: int = 3) -> np.ndarray:
-    """Majority of each size x size window (blank included): removes anti-aliasing specks and one-pixel fringes without moving stroke edges.
+    """Majority of each size x size window (blank included): removes anti-aliasing specks and
+    one-pixel fringes without moving stroke edges.
 
     Parameters
     ----------

@@ -672,7 +672,8 @@ def relief_pass_step(resolution: int) -> int:
 
 
 def build_relief(layout: GroundLayout, opts: SketchOptions, noise_step: int = 1) -> np.ndarray:
-    """The heights build_world gives the layout, without its labels and objects: what the iso warp's next pass needs.
+    """The heights build_world gives the layout, without its labels and objects: what the iso warp's
+    next pass needs.
 
     Parameters
     ----------

@@ -23,7 +23,8 @@ EXPECTED_CATEGORY = {"grass": "grass", "rock": "rock", "sand": "sand", "snow": "
 
 
 def vertex_xz(bundle: Bundle) -> tuple[np.ndarray, np.ndarray]:
-    """World x, z of the bundle's heightmap vertices: the bundle format's definition, R samples spanning the terrain's size.
+    """World x, z of the bundle's heightmap vertices: the bundle format's definition, R samples
+    spanning the terrain's size.
 
     Parameters
     ----------
@@ -43,7 +44,8 @@ def vertex_xz(bundle: Bundle) -> tuple[np.ndarray, np.ndarray]:
 
 
 def inside_outline(outline_m, xs: np.ndarray, zs: np.ndarray) -> np.ndarray:
-    """The points inside a water outline: an exact point-in-polygon test (scikit-image's), evaluated only within the outline's bounding box.
+    """The points inside a water outline: an exact point-in-polygon test (scikit-image's), evaluated
+    only within the outline's bounding box.
 
     Parameters
     ----------
@@ -97,7 +99,8 @@ def _gt_sampler(truth: dict):
 
 
 def evaluate_terrain(bundle: Bundle, truth: dict, visible: np.ndarray | None = None) -> dict:
-    """Heightmap RMSE relative to the true height range, water IoU, and the share of texels whose dominant layer has the true category.
+    """Heightmap RMSE relative to the true height range, water IoU, and the share of texels whose
+    dominant layer has the true category.
 
     Parameters
     ----------

@@ -54,7 +54,8 @@ def depth_range(depth_m: np.ndarray) -> tuple[float, float]:
 
 
 def occlusion_edges(depth_m: np.ndarray, jump: float) -> np.ndarray:
-    """Pixels beside a depth discontinuity: a step to a 4-neighbour over `jump` times the median absolute neighbour step, or next to no-hit.
+    """Pixels beside a depth discontinuity: a step to a 4-neighbour over `jump` times the median
+    absolute neighbour step, or next to no-hit.
 
     Parameters
     ----------
@@ -94,7 +95,8 @@ def _smooth_field(shape: tuple[int, int], wavelength_px: float, rng: np.random.G
 
 
 def model_errors(depth_m: np.ndarray, opts: MonocularOptions, rng: np.random.Generator) -> np.ndarray:
-    """The noisy kind's depth errors applied to metric depth: mixing across occlusion edges, a low-frequency warp and per-pixel noise.
+    """The noisy kind's depth errors applied to metric depth: mixing across occlusion edges, a
+    low-frequency warp and per-pixel noise.
 
     Parameters
     ----------

@@ -26,7 +26,8 @@ def _wobble(pts, rng, amount: float):
 
 
 def draw_sketch(kind: str = "river_village", size_px: int = 512, seed: int = 0, rough: bool = False) -> np.ndarray:
-    """A sketch drawn in image space in the default legend's colors (for the iso view the picture is the camera's view; strokes are simply where things should appear).
+    """A sketch drawn in image space in the default legend's colors (for the iso view the picture is
+    the camera's view; strokes are simply where things should appear).
 
     Parameters
     ----------

@@ -253,7 +253,8 @@ def combine_cues(cues: list[CueEstimate], opts: CalibrationOptions) -> tuple[flo
 # --- the cues ---------------------------------------------------------------------
 
 def edge_points(valid: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The lowest terrain pixel of each column where it is a tile edge: not cut by the image's bottom or sides, with terrain above it.
+    """The lowest terrain pixel of each column where it is a tile edge: not cut by the image's
+    bottom or sides, with terrain above it.
 
     Parameters
     ----------
@@ -346,7 +347,8 @@ def _jackknife(estimates: np.ndarray) -> float:
 
 
 def edges_cue(camera: OrthoCamera, values: np.ndarray, valid: np.ndarray, opts: CalibrationOptions) -> CueEstimate:
-    """The `tile_edges` cue: the scale a that makes the lowest terrain pixel of each column lie on the tile's two straight edges, with a jackknife uncertainty.
+    """The `tile_edges` cue: the scale a that makes the lowest terrain pixel of each column lie on
+    the tile's two straight edges, with a jackknife uncertainty.
 
     Parameters
     ----------
@@ -426,7 +428,8 @@ def _water_fit(camera: OrthoCamera, w: _WaterSamples, v: np.ndarray, sel: np.nda
 
 def water_cue(camera: OrthoCamera, values: np.ndarray, valid: np.ndarray, water: np.ndarray | None,
               opts: CalibrationOptions) -> CueEstimate:
-    """Level water: over each water body (own intercept), value = k * Y + c, a = cot(e) / k, with a jackknife uncertainty over blocks of image columns.
+    """Level water: over each water body (own intercept), value = k * Y + c, a = cot(e) / k, with a
+    jackknife uncertainty over blocks of image columns.
 
     Parameters
     ----------
@@ -705,7 +708,8 @@ def _center_block(depth: np.ndarray, valid: np.ndarray) -> tuple[np.ndarray | No
 
 
 def center_offset_uncertainty_m(camera: OrthoCamera, depth: np.ndarray, valid: np.ndarray) -> float:
-    """How far the offset b may be off because the image-center ray falls on an occlusion edge or a face seen edge-on.
+    """How far the offset b may be off because the image-center ray falls on an occlusion edge or a
+    face seen edge-on.
 
     Half the depth spread of the pixels around it where that spread is over four
     times level ground's step between rows (s cot e), or it has a jump; else 0.

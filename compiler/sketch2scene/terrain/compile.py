@@ -63,7 +63,8 @@ class _Timer:
 
 
 def terrain_grid(scene: Scene, extent_xz: np.ndarray, opts: TerrainOptions) -> TerrainGrid:
-    """The terrain's grid: opts.extent_m where given, else the scene's terrain size (or the square around the reprojected points) centered on their extent.
+    """The terrain's grid: opts.extent_m where given, else the scene's terrain size (or the square
+    around the reprojected points) centered on their extent.
 
     Parameters
     ----------
@@ -219,7 +220,9 @@ def compile_terrain(scene: Scene, tiles: list[TextureTile], opts: TerrainOptions
 
 def encode_terrain(grid: TerrainGrid, heights: np.ndarray, water: list[WaterBody], splat: SplatResult,
                    opts: TerrainOptions) -> tuple[Terrain, tuple[float, float]]:
-    """The bundle's terrain: heights quantized to 16 bits over their range and the water levels', with a margin (height_margin_frac, >= 0.5 m) above and below; the splat's maps and layers as chosen.
+    """The bundle's terrain: heights quantized to 16 bits over their range and the water levels',
+    with a margin (height_margin_frac, >= 0.5 m) above and below; the splat's maps and layers as
+    chosen.
 
     Parameters
     ----------

@@ -41,7 +41,8 @@ def smooth(a: np.ndarray, sigma_cells: float) -> np.ndarray:
 
 
 def smooth_at(a: np.ndarray, sigma_cells: float, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
-    """smooth(a, sigma_cells)[rows, cols], the same bytes, without the whole-grid result where the blur runs on blocks: for the few cells that need it.
+    """smooth(a, sigma_cells)[rows, cols], the same bytes, without the whole-grid result where the
+    blur runs on blocks: for the few cells that need it.
 
     Parameters
     ----------
@@ -88,7 +89,8 @@ def _block_coords(i: np.ndarray, k: int) -> np.ndarray:
 
 
 def gaussian(a: np.ndarray, sigma_cells: float) -> np.ndarray:
-    """Exact Gaussian blur with replicated edges, truncated at 4 sigma like scipy.ndimage.gaussian_filter, whose result it matches to float32 rounding.
+    """Exact Gaussian blur with replicated edges, truncated at 4 sigma like
+    scipy.ndimage.gaussian_filter, whose result it matches to float32 rounding.
 
     Parameters
     ----------
@@ -109,7 +111,8 @@ def gaussian(a: np.ndarray, sigma_cells: float) -> np.ndarray:
 
 
 def distance_cells(inside: np.ndarray) -> np.ndarray:
-    """Exact Euclidean distance from each True cell to the nearest False cell, as scipy.ndimage.distance_transform_edt.
+    """Exact Euclidean distance from each True cell to the nearest False cell, as
+    scipy.ndimage.distance_transform_edt.
 
     Parameters
     ----------

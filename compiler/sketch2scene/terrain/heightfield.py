@@ -59,7 +59,9 @@ class BevSample:
 
 def tile_side_tops(depth_m: np.ndarray, valid: np.ndarray, camera: OrthoCamera, max_rows: int = 3
                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The top pixel of the tile's side wall under each column's lowest terrain pixel: a diorama's side shows the height of the tile's edge even where a crest at the edge hides the ground behind it.
+    """The top pixel of the tile's side wall under each column's lowest terrain pixel: a diorama's
+    side shows the height of the tile's edge even where a crest at the edge hides the ground behind
+    it.
 
     A side pixel is the first non-terrain pixel with finite depth within `max_rows`
     below the lowest terrain pixel whose depth is what a wall hanging from the
@@ -139,7 +141,8 @@ def build_slices(camera: OrthoCamera, depth_m: np.ndarray, valid: np.ndarray | N
 
 
 def sample_bev(s: SliceSamples, camera: OrthoCamera, xs_m: np.ndarray, zs_m: np.ndarray, max_gap_m: float) -> BevSample:
-    """Sample the visible terrain at the grid vertices (zs_m[i], xs_m[j]) by 1-D interpolation in the two image columns that bracket each.
+    """Sample the visible terrain at the grid vertices (zs_m[i], xs_m[j]) by 1-D interpolation in
+    the two image columns that bracket each.
 
     Parameters
     ----------

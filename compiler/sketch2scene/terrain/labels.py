@@ -19,7 +19,9 @@ SAMPLE_M = 0.2  # vertex spacing of the height/slope statistics
 
 def labels_from_sources(visible: np.ndarray, source_px: np.ndarray, labels_px: np.ndarray,
                         basemap: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The class and color of each vertex: those of the source pixel of its nearest visible vertex (itself where visible), so hidden ground takes its neighbour's, not a sample across the occlusion gap.
+    """The class and color of each vertex: those of the source pixel of its nearest visible vertex
+    (itself where visible), so hidden ground takes its neighbour's, not a sample across the
+    occlusion gap.
 
     The nearest visible vertex comes from OpenCV's Voronoi labels of a 5 x 5-mask
     Euclidean distance transform: within 3% of the exact nearest distance, at a
@@ -61,7 +63,8 @@ def labels_from_sources(visible: np.ndarray, source_px: np.ndarray, labels_px: n
 
 def infer_hidden_labels(class_idx: np.ndarray, visible: np.ndarray, heights_m: np.ndarray, cell_m: float,
                         n_classes: int, keep: np.ndarray | None = None) -> np.ndarray:
-    """Hidden vertices relabelled where their nearest visible label is unlikely for their height and slope (P(class | height, slope) learnt from the visible vertices).
+    """Hidden vertices relabelled where their nearest visible label is unlikely for their height and
+    slope (P(class | height, slope) learnt from the visible vertices).
 
     Parameters
     ----------

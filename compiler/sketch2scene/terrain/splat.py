@@ -88,7 +88,8 @@ class LayerShares:
 
 def layer_shares(class_idx: np.ndarray, classes: list[str], grid: TerrainGrid, opts: TerrainOptions,
                  fixed_layers: dict[str, int] | None = None) -> LayerShares:
-    """The splat's first step: one layer per texture category present, and its share of the vertices in blocks of the size the blend runs on.
+    """The splat's first step: one layer per texture category present, and its share of the vertices
+    in blocks of the size the blend runs on.
 
     Parameters
     ----------

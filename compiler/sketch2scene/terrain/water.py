@@ -16,7 +16,8 @@ _MARGIN = 3  # cells around a water body's bounding box
 
 def extract_water(heights_m: np.ndarray, water: np.ndarray, grid: TerrainGrid, opts: TerrainOptions,
                   visible: np.ndarray | None = None) -> tuple[np.ndarray, list[WaterBody]]:
-    """Water bodies of a vertex mask, and the heights with each lake bed lowered below its level (smoothly from the shore to water_depth_m).
+    """Water bodies of a vertex mask, and the heights with each lake bed lowered below its level
+    (smoothly from the shore to water_depth_m).
 
     The level is the median height of the body's visible, interior vertices (the depth
     map sees the water surface itself, which is level). Bodies under

@@ -96,7 +96,8 @@ def _pattern(style: TileStyle, size_px: int, rng: np.random.Generator) -> np.nda
 
 
 def normal_map(height: np.ndarray, strength: float) -> np.ndarray:
-    """Tangent-space normal map of a periodic height pattern (OpenGL/Unity convention, +Y up in the image), central differences with wraparound.
+    """Tangent-space normal map of a periodic height pattern (OpenGL/Unity convention, +Y up in the
+    image), central differences with wraparound.
 
     Parameters
     ----------
@@ -104,7 +105,7 @@ def normal_map(height: np.ndarray, strength: float) -> np.ndarray:
         The pattern in 0..1, row 0 = top of the image.
     strength : float
         Slope scale: the surface's slope is strength times the height's change per
-    1/64 of the image's width (or height), whatever its size in texels.
+        1/64 of the image's width (or height), whatever its size in texels.
 
     Returns
     -------

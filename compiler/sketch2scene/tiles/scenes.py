@@ -381,7 +381,8 @@ def _phi(d: np.ndarray, blend: int) -> np.ndarray:
 
 
 def seam_correction(deltas: dict[str, np.ndarray], rows: np.ndarray, cols: np.ndarray, r: int, blend: int) -> np.ndarray:
-    """The height correction that is deltas[e] on each edge e and fades to 0 at `blend` vertices inside: a Coons patch of the four edge corrections with smoothstep weights.
+    """The height correction that is deltas[e] on each edge e and fades to 0 at `blend` vertices
+    inside: a Coons patch of the four edge corrections with smoothstep weights.
 
     Parameters
     ----------

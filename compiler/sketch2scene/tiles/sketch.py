@@ -204,7 +204,8 @@ def _window_classes(src: TileSource, index: tuple[int, int]) -> np.ndarray:
 
 
 def tile_splat(src: TileSource, index: tuple[int, int]) -> np.ndarray:
-    """The world's layers over a tile, compiled over the margin window (the blend sees across the edges) and cropped.
+    """The world's layers over a tile, compiled over the margin window (the blend sees across the
+    edges) and cropped.
 
     Parameters
     ----------
@@ -222,7 +223,8 @@ def tile_splat(src: TileSource, index: tuple[int, int]) -> np.ndarray:
 
 def window_splat(classes: np.ndarray, class_names: list[str], layer_of_class: dict[str, int], plan: TilePlan,
                  terrain_opts: TerrainOptions) -> np.ndarray:
-    """The splat of a tile from the classes at the vertices of the tile grown by the plan's margin, cropped to the tile.
+    """The splat of a tile from the classes at the vertices of the tile grown by the plan's margin,
+    cropped to the tile.
 
     Two tiles whose windows hold the same classes where they overlap get the same
     weights there.
@@ -266,7 +268,8 @@ def tile_seed(seed: int, index: tuple[int, int]) -> int:
 
 
 def tile_details(src: TileSource, index: tuple[int, int], splat: np.ndarray) -> tuple[dict[str, np.ndarray], list[Problem]]:
-    """Detail density per world detail layer, from the tile's splat by the direct route's rules (objects.compile._details).
+    """Detail density per world detail layer, from the tile's splat by the direct route's rules
+    (objects.compile._details).
 
     Parameters
     ----------

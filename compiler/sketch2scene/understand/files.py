@@ -38,7 +38,9 @@ def load_image(path: Path) -> np.ndarray:
 
 def write_scene(out_dir: Path, scene_doc: dict, reference: np.ndarray, basemap: np.ndarray, depth: np.ndarray,
                 labels: np.ndarray, instances: list[dict]) -> None:
-    """Write a scene folder (scene.json, image.png, basemap.png, depth.npy, terrain_labels.png, objects.json) in a temporary sibling folder and rename it into place; an existing non-empty out_dir is refused (S2S-E902) and left as it was.
+    """Write a scene folder (scene.json, image.png, basemap.png, depth.npy, terrain_labels.png,
+    objects.json) in a temporary sibling folder and rename it into place; an existing non-empty
+    out_dir is refused (S2S-E902) and left as it was.
 
     Parameters
     ----------

@@ -29,7 +29,8 @@ def background_mask(rgb: np.ndarray, opts: UnderstandOptions) -> np.ndarray:
 
 
 def inpaint_basemap(rgb: np.ndarray, foreground: np.ndarray, opts: UnderstandOptions) -> np.ndarray:
-    """The image with the foreground objects removed: masks grown a little (object edges and shadows), filled by Telea's method.
+    """The image with the foreground objects removed: masks grown a little (object edges and
+    shadows), filled by Telea's method.
 
     Parameters
     ----------
@@ -56,7 +57,8 @@ def inpaint_basemap(rgb: np.ndarray, foreground: np.ndarray, opts: UnderstandOpt
 
 
 def terrain_labels(basemap: np.ndarray, background: np.ndarray, opts: UnderstandOptions) -> tuple[np.ndarray, list[str]]:
-    """Terrain classes of a basemap: each pixel takes the nearest color prototype in CIELAB (lightness weighted 0.5), then each SLIC superpixel takes its majority class.
+    """Terrain classes of a basemap: each pixel takes the nearest color prototype in CIELAB
+    (lightness weighted 0.5), then each SLIC superpixel takes its majority class.
 
     Parameters
     ----------

@@ -128,7 +128,8 @@ FBM_SIGMAS = (6.0, 14.0, 32.0, 70.0)  # octave i filters with sigma g / FBM_SIGM
 
 
 def fbm(g: int, rng: np.random.Generator) -> np.ndarray:
-    """Fractal noise: four octaves of Gaussian-filtered white noise (sigma g / FBM_SIGMAS[i] cells), periodic at the borders.
+    """Fractal noise: four octaves of Gaussian-filtered white noise (sigma g / FBM_SIGMAS[i] cells),
+    periodic at the borders.
 
     Parameters
     ----------

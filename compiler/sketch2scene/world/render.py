@@ -434,7 +434,8 @@ def write_scene(world: World, out_dir: Path, prompt: str, rendering: Rendering |
 
 
 def hidden_ground(world: World, azimuth_deg: float, elevation_deg: float) -> np.ndarray:
-    """Terrain grid vertices that no camera ray reaches: the ray from the vertex back towards the camera meets the terrain.
+    """Terrain grid vertices that no camera ray reaches: the ray from the vertex back towards the
+    camera meets the terrain.
 
     Objects are ignored; water vertices count by their bed.
 

@@ -402,7 +402,8 @@ def _is_pow2(n: int) -> bool:
 
 
 def check_splatmaps(ctx: BundleContext, maps: list[dict], pointer: str, a: int, n_layers: int, *, keep: bool) -> np.ndarray | None:
-    """One terrain's splat set: count ceil(L/4), each an A x A RGBA PNG, no weight in a channel without a layer, weights summing to 255.
+    """One terrain's splat set: count ceil(L/4), each an A x A RGBA PNG, no weight in a channel
+    without a layer, weights summing to 255.
 
     Problems go to ctx (S2S-E030 .. S2S-E035), each naming the file.
 

@@ -8,7 +8,8 @@ CAPTION_PX = 20
 
 
 def contact_sheet(pictures: dict[str, np.ndarray], row_px: int = SHEET_ROW_PX) -> np.ndarray:
-    """Captioned pictures side by side, each scaled to row_px high (Lanczos), its caption above it, in the given order.
+    """Captioned pictures side by side, each scaled to row_px high (Lanczos), its caption above it,
+    in the given order.
 
     Parameters
     ----------
