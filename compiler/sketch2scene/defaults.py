@@ -243,6 +243,9 @@ class SketchOptions:
     building_lot_m: float = 14.0  # large building blobs are split into lots about this size
     building_max_side_m: float = 26.0  # a blob with a longer side is split
     building_gap_m: float = 1.0  # gap between neighbouring lots of one blob
+    building_lot_min_fill: float = 0.4  # a lot cut from a blob is kept where the blob's cells cover this share of it ...
+    building_lot_min_cells: int = 4  # ... and number at least this many (an L-shaped blob's empty corner is no lot)
+    building_min_side_m: float = 3.0  # a lot's sides are at least this long
     building_height_m: tuple[float, float] = (4.5, 8.0)  # drawn heights uniform in this range
     tree_spacing_m: float = 4.2  # Poisson-disk spacing of drawn tree cover
     tree_crown_m: tuple[float, float] = (1.8, 2.8)  # crown radius
@@ -257,6 +260,12 @@ class SketchOptions:
     tree_clearance_m: float = 2.0  # trees keep this far from lots, roads and water
     invented_tree_max_slope: float = 0.5  # trees invented on blank land only where the slope (rise over run) is below
     invented_tree_spacing_factor: float = 1.3  # their spacing: tree_spacing_m times this
+    invented_grove_noise_min: float = 0.6  # invented trees grow in groves: where smooth fBm in [0, 1] is above this ...
+    # ... which covers about a quarter of open land; invented_grove_density_factor
+    # is one over that share, so that open land as a whole has the style's trees per
+    # hectare (change the two together).
+    invented_grove_density_factor: float = 4.0
+    tree_jitter: float = 0.3  # trees sit on a grid of their spacing, each moved up to this share of it along each axis
     water_level_m: float = 2.0  # height of every water surface of a sketch's world
     water_depth_m: float = 3.0  # depth of a water bed away from its shores
     shore_rise_m: float = 0.6  # ground just outside water is this much above the level
@@ -269,9 +278,16 @@ class SketchOptions:
     road_water_cost: float = 25.0  # ... + this on water (a bridge) ...
     road_lot_cost: float = 1e4  # ... and this on a building lot (impassable in practice)
     road_door_m: float = 3.0  # a road starts this far outside its lot's circumscribed circle
+    road_lot_clearance_m: float = 1.0  # invented roads route around lots grown by this ...
+    road_lot_margin_m: float = 0.5  # ... and their width stops this far from a lot
+    road_route_coarse_above: int = 300  # grids with more vertices a side route invented roads on a coarser grid ...
+    road_route_step: int = 2  # ... of every this-many-th vertex (roads are meters wide)
     road_profile_sigma_m: float = 4.0  # roads are levelled to their ground smoothed along them by this Gaussian
     road_blend_m: float = 4.0  # levelled roads blend into the verges over this distance
     lot_blend_m: float = 4.0  # building platforms blend into the ground over this distance
+    lot_platform_grow_m: float = 1.0  # a building's platform is its lot grown by this on every side
+    bridge_min_excess_m: float = 1.0  # a deck is at least this much longer than it is wide
+    relief_blur_div: float = 50.0  # the broad relief's extra Gaussian blur: sigma = grid vertices a side / this
     deskew: bool = False  # a photo of paper: find the page's quadrilateral and make it a rectangle first
     iso_warp_passes: int = 2  # iso: warps over the relief the previous pass built (the second settles land strokes)
     seed: int = 0  # every random choice of the world and the compile

@@ -205,7 +205,7 @@ def _blob_lots(category: str, pts: np.ndarray, opts: SketchOptions, cell_m: floa
         for j in range(n_b):
             inside = (a >= ea[i]) & (a < ea[i + 1]) & (b >= eb[j]) & (b < eb[j + 1])
             lot_area = (length / n_a) * (width / n_b)
-            if inside.sum() * cell_m * cell_m < 0.4 * lot_area or inside.sum() < 4:
+            if inside.sum() * cell_m * cell_m < opts.building_lot_min_fill * lot_area or inside.sum() < opts.building_lot_min_cells:
                 continue  # mostly empty corner of an L- or U-shaped blob
             if n_a * n_b == 1:
                 (la, l_len), (lb, l_wid) = (ca, length), (cb, width)
@@ -218,7 +218,8 @@ def _blob_lots(category: str, pts: np.ndarray, opts: SketchOptions, cell_m: floa
                 hi_b -= gap / 2 if j < n_b - 1 else 0.0
                 la, l_len, lb, l_wid = (lo_a + hi_a) / 2, hi_a - lo_a, (lo_b + hi_b) / 2, hi_b - lo_b
             c = ax * la + pe * lb
-            lots.append(_Lot(category, (float(c[0]), float(c[1])), ang, max(l_len, 3.0), max(l_wid, 3.0)))
+            lots.append(_Lot(category, (float(c[0]), float(c[1])), ang, max(l_len, opts.building_min_side_m),
+                             max(l_wid, opts.building_min_side_m)))
     return lots
 
 
@@ -260,7 +261,7 @@ def _route_roads(lots: list[_Lot], water: np.ndarray, slope: np.ndarray, blocked
     from skimage.graph import route_through_array
 
     g = water.shape[0]
-    step = 2 if g > 300 else 1  # route on a coarser grid: roads are meters wide
+    step = opts.road_route_step if g > opts.road_route_coarse_above else 1
     cost = 1.0 + opts.road_slope_cost * np.clip(slope, 0, 2) ** 2 + opts.road_water_cost * water
     cost = np.where(blocked, opts.road_lot_cost, cost)[::step, ::step]
     gc = cost.shape[0]
@@ -299,15 +300,16 @@ def _route_roads(lots: list[_Lot], water: np.ndarray, slope: np.ndarray, blocked
     return paths
 
 
-def _jittered_points(mask: np.ndarray, spacing_cells: float, rng: np.random.Generator) -> np.ndarray:
-    """(N, 2) continuous (row, col) positions inside mask: a jittered grid, evenly
-    spread like Poisson-disk samples."""
+def _jittered_points(mask: np.ndarray, spacing_cells: float, jitter: float, rng: np.random.Generator) -> np.ndarray:
+    """(N, 2) continuous (row, col) positions inside mask: a grid of spacing_cells,
+    each point moved by up to jitter times that along each axis, evenly spread like
+    Poisson-disk samples."""
     g0, g1 = mask.shape
     rows = np.arange(spacing_cells / 2, g0, spacing_cells)
     cols = np.arange(spacing_cells / 2, g1, spacing_cells)
     rr, cc = np.meshgrid(rows, cols, indexing="ij")
     pts = np.stack([rr.ravel(), cc.ravel()], axis=-1)
-    pts = pts + rng.uniform(-0.3, 0.3, pts.shape) * spacing_cells
+    pts = pts + rng.uniform(-jitter, jitter, pts.shape) * spacing_cells
     pts = np.clip(pts, 0, np.array([g0 - 1, g1 - 1]))
     ri = np.rint(pts).astype(int)
     return pts[mask[ri[:, 0], ri[:, 1]]]
@@ -421,16 +423,17 @@ def _water_roads_bridges(roles, grid: _Grid, warnings: list[Problem]):
     return water_drawn, road_drawn, water, road_drawn & ~water, bridge
 
 
-_NOISE_CACHE: dict[tuple[int, str], tuple[np.ndarray, dict]] = {}
+_NOISE_CACHE: dict[tuple[int, float, str], tuple[np.ndarray, dict]] = {}
 
 
-def _broad_noise(g: int, rng: np.random.Generator) -> np.ndarray:
-    """Fractal noise smoothed to walkable relief, (G, G) float64. Memoised on the
-    generator's state (the iso warp's two passes and warm rebuilds draw the same
-    noise): a hit returns the same array and leaves rng where drawing it would."""
-    key = (g, repr(rng.bit_generator.state))
+def _broad_noise(g: int, rng: np.random.Generator, blur_div: float) -> np.ndarray:
+    """Fractal noise smoothed to walkable relief (a further blur of sigma g / blur_div
+    cells), (G, G) float64. Memoised on the generator's state (the iso warp's two
+    passes and warm rebuilds draw the same noise): a hit returns the same array and
+    leaves rng where drawing it would."""
+    key = (g, float(blur_div), repr(rng.bit_generator.state))
     if key not in _NOISE_CACHE:
-        noise = fbm_smooth(g, rng, g / 50.0)
+        noise = fbm_smooth(g, rng, g / blur_div)
         noise.flags.writeable = False
         if len(_NOISE_CACHE) >= 2:
             _NOISE_CACHE.pop(next(iter(_NOISE_CACHE)))
@@ -446,7 +449,7 @@ def _relief(grid: _Grid, water: np.ndarray, style: StylePreset, rng: np.random.G
     world's without its finest octaves), banks falling to the water, beds below it.
     noise_step: the grid is every noise_step-th vertex of a finer one, whose noise it takes."""
     opts, g = grid.opts, grid.shape[0]
-    relief = _broad_noise((g - 1) * noise_step + 1, rng)[::noise_step, ::noise_step]
+    relief = _broad_noise((g - 1) * noise_step + 1, rng, opts.relief_blur_div)[::noise_step, ::noise_step]
     range_m = relief_range_m(style, grid.layout.size_m)
     relief = (relief - relief.min()) / max(float(np.ptp(relief)), 1e-9) * (range_m * opts.relief)
     # Banks widen with the size's relief: their slope stays the reference size's.
@@ -479,13 +482,14 @@ def _lots(roles, water: np.ndarray, grid: _Grid) -> list[_Lot]:
 def _invent_roads(lots: list[_Lot], water: np.ndarray, heights: np.ndarray, grid: _Grid) -> tuple[np.ndarray, np.ndarray]:
     """(road, bridge) masks of a network joining every lot; bridge where it crosses water."""
     gz, gx = np.gradient(heights, grid.cell)
-    paths = _route_roads(lots, water, np.hypot(gx, gz), _rasterize_rects(lots, grid.xx, grid.zz, 1.0), grid.layout,
-                         grid.opts)
+    opts = grid.opts
+    paths = _route_roads(lots, water, np.hypot(gx, gz), _rasterize_rects(lots, grid.xx, grid.zz, opts.road_lot_clearance_m),
+                         grid.layout, opts)
     centerline = np.zeros(grid.shape, bool)
     for p in paths:
         centerline[p[:, 0], p[:, 1]] = True
     width = ndimage.distance_transform_edt(~centerline) * grid.cell <= grid.opts.road_width_m / 2
-    width &= ~_rasterize_rects(lots, grid.xx, grid.zz, 0.5)
+    width &= ~_rasterize_rects(lots, grid.xx, grid.zz, opts.road_lot_margin_m)
     return width & ~water, width & water
 
 
@@ -508,11 +512,12 @@ def _level_lots(heights: np.ndarray, lots: list[_Lot], water: np.ndarray, grid: 
     """Each lot a level platform at its median ground height, blended over
     opts.lot_blend_m."""
     heights = heights.copy()
-    blend_m = grid.opts.lot_blend_m
+    blend_m, grow_m = grid.opts.lot_blend_m, grid.opts.lot_platform_grow_m
     for lot in lots:
         # The blend is exactly 0 beyond blend_m of the footprint: work on its window.
-        win = _lot_window(lot, grid.xx, grid.zz, 0.5 * math.hypot(lot.length_m + 2.0, lot.width_m + 2.0) + blend_m + grid.cell)
-        foot = _rasterize_rects([lot], grid.xx[win], grid.zz[win], 1.0)
+        win = _lot_window(lot, grid.xx, grid.zz,
+                          0.5 * math.hypot(lot.length_m + 2 * grow_m, lot.width_m + 2 * grow_m) + blend_m + grid.cell)
+        foot = _rasterize_rects([lot], grid.xx[win], grid.zz[win], grow_m)
         if not foot.any():
             continue
         h = heights[win]
@@ -554,7 +559,7 @@ def _bridges(bridge: np.ndarray, water: np.ndarray, grid: _Grid) -> list[WorldOb
 
         if wet_ends(pe, width / 2) < wet_ends(ax, length / 2):
             ang, length, width = ang + math.pi / 2, width, length
-        length, width = max(length + opts.bridge_overhang_m, width + 1.0), max(width, opts.bridge_min_width_m)
+        length, width = max(length + opts.bridge_overhang_m, width + opts.bridge_min_excess_m), max(width, opts.bridge_min_width_m)
         corners = _Lot("bridge", (cx, cz), ang, length, width).corners()
         out.append(WorldObject(0, "bridge", (cx, opts.water_level_m + opts.bridge_clearance_m, cz), corners, opts.bridge_deck_m, -ang,
                                (length, width), (0.55, 0.4, 0.28), shape="deck"))
@@ -590,17 +595,18 @@ def _trees(roles, occupied, labels, slope, heights, style: StylePreset, grid: _G
     for cat, mask in entries:
         mask, _ = _drop_small(mask, grid.min_cells)
         inner = ndimage.binary_erosion(mask, _disk(1.0 / cell)) | (mask & (ndimage.distance_transform_edt(mask) * cell > 0.5))
-        batches.append((_jittered_points(inner & ~occupied, opts.tree_spacing_m / cell, rng),
+        batches.append((_jittered_points(inner & ~occupied, opts.tree_spacing_m / cell, opts.tree_jitter, rng),
                         style.tree_category if cat == "tree" else cat))
     invented = False
     if not _union(entries, grid.shape).any() and style.open_land_trees_per_ha > 0:
-        groves = fbm_smooth(grid.shape[0], rng) > 0.6  # clustered, not sprinkled
+        groves = fbm_smooth(grid.shape[0], rng) > opts.invented_grove_noise_min  # clustered, not sprinkled
         open_land = ~occupied & (slope < opts.invented_tree_max_slope) & (labels != CLASSES.index("rock"))
         spacing = opts.tree_spacing_m * opts.invented_tree_spacing_factor / cell
-        pts = _jittered_points(groves & open_land, spacing, rng)
+        pts = _jittered_points(groves & open_land, spacing, opts.tree_jitter, rng)
         hectares_per_candidate = (spacing * cell) ** 2 / 1e4
-        # Groves cover about a quarter of open land: x4 keeps the style's density overall.
-        keep = rng.uniform(size=len(pts)) < min(1.0, style.open_land_trees_per_ha * hectares_per_candidate * 4)
+        # Groves cover a share of open land only: the factor keeps the style's density overall.
+        keep = rng.uniform(size=len(pts)) < min(1.0, style.open_land_trees_per_ha * hectares_per_candidate
+                                                 * opts.invented_grove_density_factor)
         batches.append((pts[keep], style.tree_category))
         invented = bool(keep.any())
     out = []
