@@ -1,5 +1,6 @@
 """Speed of `sketch2scene sketch` by route and terrain size, in one process (warm:
-a first build compiles the numba kernels), and the gaps between the progress
+a first build compiles the numba kernels and reads the catalogs; each build then
+reads the sketch and writes its bundle, as `sketch --watch` does), and the gaps between the progress
 lines of a large build read from its stderr as they come.
 
     .venv/bin/python bench/sketch_speed.py [--sizes 200 400 1000] [--via-sizes 200 400]
@@ -22,6 +23,7 @@ import tempfile
 import time
 from pathlib import Path
 
+from sketch2scene.bundle.writer import write_bundle
 from sketch2scene.defaults import SketchOptions, sketch_resolutions
 from sketch2scene.sketch.build import compile_sketch
 from sketch2scene.sketch.files import load_sketch
@@ -30,13 +32,19 @@ SKETCH = Path(__file__).parents[1] / "examples" / "sketches" / "river-village.pn
 
 
 def build_s(size_m: float, via_image: bool) -> tuple[float, float, dict]:
-    """(wall s, CPU s of this process, stage timings) of one build."""
+    """(wall s, CPU s of this process, stage timings) of one build, from reading the
+    sketch to the bundle written and validated on disk (what `sketch --watch` does on
+    each change); stage "write" is the writer's share."""
     grid, render = sketch_resolutions(size_m)
     opts = SketchOptions(seed=0, prompt="a village by a river", terrain_size_m=size_m, grid_resolution=grid,
                          render_px=render, via_image=via_image)
-    t0, c0 = time.perf_counter(), time.process_time()
-    result = compile_sketch(load_sketch(SKETCH, opts), opts)
-    return time.perf_counter() - t0, time.process_time() - c0, result.timings_s
+    with tempfile.TemporaryDirectory() as tmp:
+        t0, c0 = time.perf_counter(), time.process_time()
+        result = compile_sketch(load_sketch(SKETCH, opts), opts)
+        t1 = time.perf_counter()
+        write_bundle(result.compile.bundle, Path(tmp) / "bundle")
+        t2, c2 = time.perf_counter(), time.process_time()
+    return t2 - t0, c2 - c0, {**result.timings_s, "write": t2 - t1}
 
 
 def progress_gaps(size_m: float) -> tuple[float, float, int, float, float]:

@@ -86,3 +86,26 @@ def test_identical_assets_are_stored_once(small_scene, tmp_path):
     blobs = [b.blobs[a.path] for a in b.assets]
     assert len(set(blobs)) == len(blobs)
     assert len(b.tree_prototypes) >= 1 and all(p.asset in {a.id for a in b.assets} for p in b.tree_prototypes)
+
+
+def test_parsed_documents_are_shared_by_bytes_and_failures_are_not_kept():
+    from sketch2scene.assets.gltf_read import glb_problem, load_pygltflib, read_glb
+    from sketch2scene.errors import S2SError
+
+    data = procedural.rock()
+    assert load_pygltflib(data, "a.glb") is load_pygltflib(bytes(data), "b.glb")
+    first, again = read_glb(data), read_glb(data)
+    assert [p.points.tobytes() for p in first.primitives] == [p.points.tobytes() for p in again.primitives]
+    # A document whose field conversion fails raises every time, naming the asset it was given as.
+    doc = json.loads(data[20:20 + int.from_bytes(data[12:16], "little")])
+    doc["materials"][0]["pbrMetallicRoughness"] = {"baseColorFactor": [None, 0, 0, 1]}
+    text = json.dumps(doc).encode()
+    text += b" " * (-len(text) % 4)
+    rest = data[20 + int.from_bytes(data[12:16], "little"):]
+    bad = b"glTF" + (2).to_bytes(4, "little") + (12 + 8 + len(text) + len(rest)).to_bytes(4, "little") \
+        + len(text).to_bytes(4, "little") + b"JSON" + text + rest
+    for name in ("one.glb", "two.glb"):
+        with pytest.raises(S2SError) as exc:
+            load_pygltflib(bad, name)
+        assert exc.value.problems[0].code == "S2S-E042" and exc.value.problems[0].file == name
+    assert glb_problem(bad, "three.glb").file == "three.glb"

@@ -4,8 +4,10 @@ transforms in the glTF frame, PBR factors, embedded base-color images).
 Only what exporters need; coordinates stay in glTF's right-handed Y-up frame."""
 from __future__ import annotations
 
+import hashlib
 import math
 import struct
+from collections import OrderedDict
 from dataclasses import dataclass
 
 import numpy as np
@@ -354,15 +356,37 @@ def _matrix(node) -> np.ndarray:
     return m
 
 
+# pygltflib documents already parsed, by the SHA-256 of their bytes: a build reads
+# each catalog asset for the previews and again to validate the bundle, and
+# pygltflib's dataclass decoding costs tens of milliseconds per asset. Readers only
+# read the documents. Bounded by the bytes they were parsed from.
+_PARSED: OrderedDict[bytes, tuple[int, object]] = OrderedDict()
+_PARSED_MAX_BYTES = 64 * 1024**2
+_parsed_bytes = 0
+
+
 def load_pygltflib(data: bytes, rel: str):
-    """pygltflib's document; its field conversions (a null in a color, a string for a
-    number) raise many kinds of errors, all S2S-E042 naming the asset."""
+    """pygltflib's document (shared between callers given the same bytes: read it, do
+    not change it); its field conversions (a null in a color, a string for a number)
+    raise many kinds of errors, all S2S-E042 naming the asset."""
+    global _parsed_bytes
     import pygltflib
 
+    key = hashlib.sha256(data).digest()
+    if key in _PARSED:
+        _PARSED.move_to_end(key)
+        return _PARSED[key][1]
     try:
-        return pygltflib.GLTF2.load_from_bytes(data)
+        gltf = pygltflib.GLTF2.load_from_bytes(data)
     except Exception as exc:  # dataclasses_json raises TypeError, ValueError, KeyError, ...
         raise S2SError(Problem("S2S-E042", f"glTF does not parse: {type(exc).__name__}: {str(exc)[:200]}", file=rel)) from None
+    if len(data) <= _PARSED_MAX_BYTES:
+        _PARSED[key] = (len(data), gltf)
+        _parsed_bytes += len(data)
+        while _parsed_bytes > _PARSED_MAX_BYTES:
+            size, _ = _PARSED.popitem(last=False)[1]
+            _parsed_bytes -= size
+    return gltf
 
 
 def read_glb(data: bytes, rel: str = "asset.glb") -> GltfAsset:
