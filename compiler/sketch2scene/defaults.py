@@ -224,6 +224,10 @@ class SketchReadOptions:
     unmatched_min_share: float = 0.001  # unmatched ink under this share of the page is not worth a warning
     max_read_px: int = 1024  # larger pictures are read box-filtered down by a whole factor (the grid is coarser)
 MAX_SKETCH_PIXELS = 4096 * 4096
+# The drawing-fidelity report's warnings (sketch/fidelity.py), as shares of the page:
+SKETCH_ROAD_SHARE_WARN = 1 / 3  # more of the page read as road than this: paper or shading read as gray ink (S2S-W125)
+SKETCH_INK_DROPPED_MIN = 0.002  # a category with this much ink but nothing read counts as dropped (S2S-W126)
+SKETCH_INK_UNBUILT_WARN = 0.02  # this much of a category's ink and none of it built: strokes read as lines (S2S-W125)
 
 
 @dataclass
@@ -266,6 +270,8 @@ class SketchOptions:
     # hectare (change the two together).
     invented_grove_density_factor: float = 4.0
     tree_jitter: float = 0.3  # trees sit on a grid of their spacing, each moved up to this share of it along each axis
+    tree_cover_inset_m: float = 1.0  # trees are placed on drawn tree cover shrunk by this ...
+    tree_cover_keep_m: float = 0.5  # ... and on its cells deeper inside the stroke than this (a thin stroke keeps trees)
     water_level_m: float = 2.0  # height of every water surface of a sketch's world
     water_depth_m: float = 3.0  # depth of a water bed away from its shores
     shore_rise_m: float = 0.6  # ground just outside water is this much above the level
@@ -289,6 +295,7 @@ class SketchOptions:
     bridge_min_excess_m: float = 1.0  # a deck is at least this much longer than it is wide
     relief_blur_div: float = 50.0  # the broad relief's extra Gaussian blur: sigma = grid vertices a side / this
     deskew: bool = False  # a photo of paper: find the page's quadrilateral and make it a rectangle first
+    iso_footprint_share: float = 0.9  # iso: the picture's ground footprint spans this share of the terrain's side
     iso_warp_passes: int = 2  # iso: warps over the relief the previous pass built (the second settles land strokes)
     seed: int = 0  # every random choice of the world and the compile
     prompt: str = ""  # the scene's prompt; names a style when style is empty

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..bundle.model import Bundle
+from ..defaults import SKETCH_INK_DROPPED_MIN, SKETCH_INK_UNBUILT_WARN, SKETCH_ROAD_SHARE_WARN
 from ..geometry.polygon import polygon_mask
 from ..terrain.grid import TerrainGrid
 from .warp import GroundLayout
@@ -237,7 +238,7 @@ def drawing_fidelity(sketch, layout: GroundLayout, got: dict[str, np.ndarray], b
             entry["bridges_built"] = n
             if drawn.any() and n == 0:
                 dropped.append(cat)
-        has_ink = ink.get(cat, 0.0) >= 0.002
+        has_ink = ink.get(cat, 0.0) >= SKETCH_INK_DROPPED_MIN
         if (has_ink or reading.get("custom_legend")) and not drawn.any() and cat not in dropped:
             dropped.append(cat)  # its color is on the page (or the user's legend names it), but nothing was read
         per[cat] = entry
@@ -248,12 +249,12 @@ def drawing_fidelity(sketch, layout: GroundLayout, got: dict[str, np.ndarray], b
             added.append(role)
     road_cats = [c for c in sketch.categories if category_role(c) == "road"]
     road_share = sum(read_share.get(c, 0.0) for c in road_cats)
-    if road_share > 1 / 3:
+    if road_share > SKETCH_ROAD_SHARE_WARN:
         problems.append(Problem("S2S-W125", f"{100 * road_share:.0f}% of the page was read as road: paper or shading "
                                 f"read as gray ink? Photograph in even light, or give the paper color as blank in a "
-                                f"--legend file", file=sketch.path, actual=round(road_share, 3), expected="< 0.333"))
+                                f"--legend file", file=sketch.path, actual=round(road_share, 3), expected=f"< {SKETCH_ROAD_SHARE_WARN:.3f}"))
     for cat in sketch.categories:
-        if ink.get(cat, 0.0) >= 0.02 and per[cat].get("built_share", 1.0) == 0.0:
+        if ink.get(cat, 0.0) >= SKETCH_INK_UNBUILT_WARN and per[cat].get("built_share", 1.0) == 0.0:
             problems.append(Problem("S2S-W125", f"{100 * ink[cat]:.1f}% of the page has {cat} color, but the bundle has "
                                     f"no {cat}: its strokes were read as lines or specks; fill {cat} areas solidly",
                                     file=sketch.path, actual=0.0, expected=round(ink[cat], 4)))

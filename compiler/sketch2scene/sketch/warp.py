@@ -83,9 +83,9 @@ def sketch_camera(sketch_hw: tuple[int, int], opts: SketchOptions) -> OrthoCamer
     # Footprint half-extents: w s / 2 along r, h s / (2 sin e) along the horizontal view.
     per_s = max(w * abs(math.cos(a)) + h * abs(math.sin(a)) / math.sin(e),
                 w * abs(math.sin(a)) + h * abs(math.cos(a)) / math.sin(e))
-    # The footprint fills 90% of the square: raised ground is seen nearer the camera,
-    # and the picture's corners must still show terrain.
-    s = 0.9 * opts.terrain_size_m / per_s
+    # The footprint fills less than the square: raised ground is seen nearer the
+    # camera, and the picture's corners must still show terrain.
+    s = opts.iso_footprint_share * opts.terrain_size_m / per_s
     return OrthoCamera(a, e, s, (0.0, 0.0, 0.0), w, h)
 
 

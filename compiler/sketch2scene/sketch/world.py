@@ -594,7 +594,8 @@ def _trees(roles, occupied, labels, slope, heights, style: StylePreset, grid: _G
     batches: list[tuple[np.ndarray, str]] = []
     for cat, mask in entries:
         mask, _ = _drop_small(mask, grid.min_cells)
-        inner = ndimage.binary_erosion(mask, _disk(1.0 / cell)) | (mask & (ndimage.distance_transform_edt(mask) * cell > 0.5))
+        inner = (ndimage.binary_erosion(mask, _disk(opts.tree_cover_inset_m / cell))
+                 | (mask & (ndimage.distance_transform_edt(mask) * cell > opts.tree_cover_keep_m)))
         batches.append((_jittered_points(inner & ~occupied, opts.tree_spacing_m / cell, opts.tree_jitter, rng),
                         style.tree_category if cat == "tree" else cat))
     invented = False
