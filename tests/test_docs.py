@@ -162,34 +162,89 @@ def _array_functions():
                 yield f"{path.relative_to(src)}:{fn.lineno} {fn.name}", fn, is_method
 
 
-def test_array_functions_have_numpydoc_parameters_and_returns():
-    """Each public function or method that takes or returns an ndarray has numpydoc
-    Parameters (when it takes any) and Returns (or Yields, unless it returns None)
-    sections, and the Parameters name exactly the signature's parameters (self and
-    cls aside), in any order."""
+def _numpydoc_problems(where: str, fn, is_method: bool) -> list[str]:
+    """What a function's docstring lacks: numpydoc Parameters (when it takes any)
+    and Returns (or Yields, unless it returns None) sections, Parameters naming
+    exactly the signature's parameters (self and cls aside), in any order."""
     import ast
 
     problems = []
+    sections = _numpydoc_sections(ast.get_docstring(fn) or "")
+    a = fn.args
+    params = [x.arg for x in a.posonlyargs + a.args + a.kwonlyargs + [x for x in (a.vararg, a.kwarg) if x]]
+    if is_method and params and params[0] in ("self", "cls") and not any(
+            isinstance(d, ast.Name) and d.id == "staticmethod" for d in fn.decorator_list):
+        params = params[1:]
+    if params:
+        if "Parameters" not in sections:
+            problems.append(f"{where}: no Parameters section")
+        else:
+            named = _documented_names(sections["Parameters"])
+            if sorted(named) != sorted(params):
+                problems.append(f"{where}: Parameters name {named}, the signature has {params}")
+    returns_none = isinstance(fn.returns, ast.Constant) and fn.returns.value is None
+    if not returns_none and "Returns" not in sections and "Yields" not in sections:
+        problems.append(f"{where}: no Returns section")
+    return problems
+
+
+def test_array_functions_have_numpydoc_parameters_and_returns():
+    """Each public function or method that takes or returns an ndarray has numpydoc
+    Parameters and Returns sections that match its signature (_numpydoc_problems)."""
     functions = list(_array_functions())
     assert len(functions) > 100  # the scan finds the package's functions
-    for where, fn, is_method in functions:
-        sections = _numpydoc_sections(ast.get_docstring(fn) or "")
-        a = fn.args
-        params = [x.arg for x in a.posonlyargs + a.args + a.kwonlyargs + [x for x in (a.vararg, a.kwarg) if x]]
-        if is_method and params and params[0] in ("self", "cls") and not any(
-                isinstance(d, ast.Name) and d.id == "staticmethod" for d in fn.decorator_list):
-            params = params[1:]
-        if params:
-            if "Parameters" not in sections:
-                problems.append(f"{where}: no Parameters section")
-            else:
-                named = _documented_names(sections["Parameters"])
-                if sorted(named) != sorted(params):
-                    problems.append(f"{where}: Parameters name {named}, the signature has {params}")
-        returns_none = isinstance(fn.returns, ast.Constant) and fn.returns.value is None
-        if not returns_none and "Returns" not in sections and "Yields" not in sections:
-            problems.append(f"{where}: no Returns section")
+    problems = [p for where, fn, is_method in functions for p in _numpydoc_problems(where, fn, is_method)]
     assert problems == [], "\n".join(problems)
+
+
+def test_numpydoc_check_reports_missing_sections_and_wrong_names():
+    import ast
+
+    src = '''
+class C:
+    def good(self, xs: np.ndarray, *, k: int = 1) -> np.ndarray:
+        """Good.
+
+        Parameters
+        ----------
+        xs : (N,) float
+            Meters.
+        k : int
+
+        Returns
+        -------
+        (N,) float
+        """
+
+    def renamed(self, xs: np.ndarray) -> np.ndarray:
+        """Renamed.
+
+        Parameters
+        ----------
+        x : (N,) float
+
+        Returns
+        -------
+        (N,) float
+        """
+
+    def bare(self, xs: np.ndarray) -> np.ndarray:
+        """No sections: (N,) float in, (N,) float out."""
+
+    def writes(self, xs: np.ndarray) -> None:
+        """Writes.
+
+        Parameters
+        ----------
+        xs : (N,) float
+        """
+'''
+    methods = {m.name: m for m in ast.parse(src).body[0].body}
+    assert _numpydoc_problems("good", methods["good"], True) == []
+    assert _numpydoc_problems("writes", methods["writes"], True) == []
+    assert _numpydoc_problems("renamed", methods["renamed"], True) == [
+        "renamed: Parameters name ['x'], the signature has ['xs']"]
+    assert _numpydoc_problems("bare", methods["bare"], True) == ["bare: no Parameters section", "bare: no Returns section"]
 
 
 def test_numpydoc_parsing_finds_sections_and_names():

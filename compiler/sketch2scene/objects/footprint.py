@@ -555,7 +555,8 @@ def estimate_tree(mask: np.ndarray, depth_m: np.ndarray, cam: OrthoCamera, groun
     -------
     TreeEstimate or None
         base_m (x, y, z) in meters, Unity frame, height and crown width in meters, and
-        the image rows used.
+        the image rows used; None when the basemap's depth gives no ground at the foot
+        (_foot_depth).
     """
     rows, cols = np.nonzero(mask)
     bottom = int(rows.max())

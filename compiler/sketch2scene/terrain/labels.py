@@ -30,7 +30,7 @@ def labels_from_sources(visible: np.ndarray, source_px: np.ndarray, labels_px: n
     Parameters
     ----------
     visible : (R, R) bool
-        Vertices the image sees; at least one.
+        Vertices the image sees.
     source_px : (R, R) int64
         Flat pixel index (row * W + col) of each visible vertex's source pixel.
     labels_px : (H, W) uint8
