@@ -212,7 +212,10 @@ class SketchReadOptions:
     of the picture's shorter side, so a 256 px and a 2048 px drawing read alike."""
 
     chroma_min: float = 12.0  # CIELAB chroma from which a pixel's hue is trusted (after white balance)
-    dark_chroma_gain: float = 0.5  # darker than L 35, each unit of L asks this much more chroma
+    dark_chroma_gain: float = 0.5  # darker than dark_chroma_below_l, each unit of L asks this much more chroma
+    dark_chroma_below_l: float = 35.0  # (see dark_chroma_gain)
+    hue_widen_below_chroma: float = 25.0  # below this chroma a hue is less certain: the hue tolerance grows as 1 / chroma
+    gray_lightness_tolerance: float = 25.0  # a low-chroma pixel matches a gray legend color within this CIELAB L
     hue_tolerance_deg: float = 16.0  # a hue this far from every legend hue matches none
     lightness_tolerance: float = 60.0  # lightness difference worth one hue tolerance (separates same-hue entries)
     paper_lightness: float = 80.0  # low-chroma pixels at least this light are paper
@@ -221,6 +224,22 @@ class SketchReadOptions:
     gap_frac: float = 0.007  # gaps inside a fill (hatching, crayon grain) up to this wide are closed
     fringe_frac: float = 0.008  # unsure pixels this near a region join it (anti-aliasing, JPEG ringing, outlines)
     min_region_frac: float = 0.0004  # a region smaller than this share of the page is a speck
+    outline_min_hole: float = 0.35  # a closed outline is filled when the hole it holds is at least this share of its ink ...
+    outline_max_holes: int = 2  # ... it holds at most this many holes (more: a blob with holes, or a ruling's grid) ...
+    outline_max_page: float = 0.25  # ... its hole is at most this share of the page ...
+    outline_min_blank: float = 0.8  # ... and at least this share of the hole is blank (else a ring around something)
+    gray_rim_width_mins: float = 2.0  # gray ink no deeper than this many min widths ...
+    gray_rim_near_color: float = 0.5  # ... with at least this share of it that near colored ink is an outline, not a road
+    crossing_max_page: float = 0.005  # a piece under this share of the page ...
+    crossing_min_around: float = 0.6  # ... ringed at least this much by two or more categories is an ink crossing
+    ruling_min_run: float = 0.33  # a row (column) whose thin ink runs along this share of the page may be a ruling ...
+    ruling_min_lines: int = 4  # ... when at least this many such lines repeat; its ink then goes ...
+    ruling_extend_run: float = 0.1  # ... with that of the rows beside it running along this share
+    key_min_side: float = 0.06  # a drawn legend box is at least this share of the page's side along each axis ...
+    key_max_area: float = 0.2  # ... at most this share of its area ...
+    key_min_closed: float = 0.7  # ... closed (its inside this share of its bounding box) ...
+    key_swatch_min: float = 0.005  # ... and holds swatches, each at least this share of its inside ...
+    key_min_swatches: int = 3  # ... of this many categories
     unmatched_min_share: float = 0.001  # unmatched ink under this share of the page is not worth a warning
     max_read_px: int = 1024  # larger pictures are read box-filtered down by a whole factor (the grid is coarser)
 MAX_SKETCH_PIXELS = 4096 * 4096
@@ -228,6 +247,10 @@ MAX_SKETCH_PIXELS = 4096 * 4096
 SKETCH_ROAD_SHARE_WARN = 1 / 3  # more of the page read as road than this: paper or shading read as gray ink (S2S-W125)
 SKETCH_INK_DROPPED_MIN = 0.002  # a category with this much ink but nothing read counts as dropped (S2S-W126)
 SKETCH_INK_UNBUILT_WARN = 0.02  # this much of a category's ink and none of it built: strokes read as lines (S2S-W125)
+# The picture reader's warnings (sketch/read.py), as shares of the page:
+SKETCH_LINES_WARN = 0.02  # more thin lines than this: strokes too thin to be areas (S2S-W123)
+SKETCH_FAINT_INK_MIN = 0.005  # a category with this much ink ...
+SKETCH_FAINT_READ_SHARE = 0.25  # ... of which less than this share was read warns of faint strokes (S2S-W124)
 
 
 @dataclass

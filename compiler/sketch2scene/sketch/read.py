@@ -17,7 +17,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import ndimage
 
-from ..defaults import SKETCH_DEFAULT_LEGEND, SKETCH_DEFAULT_SHADES, SketchReadOptions
+from ..defaults import (SKETCH_DEFAULT_LEGEND, SKETCH_DEFAULT_SHADES, SKETCH_FAINT_INK_MIN, SKETCH_FAINT_READ_SHARE,
+                        SKETCH_LINES_WARN, SketchReadOptions)
 from ..errors import Problem
 from .legend import BLANK, ROLE_BRIDGE, ROLE_ROAD, Legend, category_role, default_legend
 from .paper import Paper, estimate_paper, white_balance
@@ -95,12 +96,12 @@ def _classify_colors(lab: np.ndarray, refs: np.ndarray, ref_cat: np.ndarray, ro:
     chromatic_ref = r_C >= ro.chroma_min
     out = np.full(len(lab), BLANK, np.int16)
     conf = np.ones(len(lab), np.float32)
-    needed = ro.chroma_min + ro.dark_chroma_gain * np.maximum(0.0, 35.0 - L)
+    needed = ro.chroma_min + ro.dark_chroma_gain * np.maximum(0.0, ro.dark_chroma_below_l - L)
     chromatic = C >= needed
     if chromatic_ref.any() and chromatic.any():
         idx = np.nonzero(chromatic)[0]
         dh = np.abs((h[idx, None] - r_h[None, chromatic_ref] + 180.0) % 360.0 - 180.0)
-        tol = ro.hue_tolerance_deg * np.maximum(1.0, 25.0 / C[idx])[:, None]
+        tol = ro.hue_tolerance_deg * np.maximum(1.0, ro.hue_widen_below_chroma / C[idx])[:, None]
         dL = L[idx, None] - refs[None, chromatic_ref, 0]
         score = np.hypot(dh / tol, dL / ro.lightness_tolerance)
         cats = ref_cat[chromatic_ref]
@@ -120,8 +121,9 @@ def _classify_colors(lab: np.ndarray, refs: np.ndarray, ref_cat: np.ndarray, ro:
         if gray_ref.any():
             dL = np.abs(Lg[:, None] - refs[None, gray_ref, 0])
             nearest = np.argmin(dL, axis=1)
-            cls = np.where(dL[np.arange(len(idx)), nearest] <= 25.0, ref_cat[gray_ref][nearest], UNSURE).astype(np.int16)
-            conf[idx] = np.clip(1.0 - dL[np.arange(len(idx)), nearest] / 25.0, 0, 1) * 0.5 + 0.5
+            cls = np.where(dL[np.arange(len(idx)), nearest] <= ro.gray_lightness_tolerance, ref_cat[gray_ref][nearest],
+                           UNSURE).astype(np.int16)
+            conf[idx] = np.clip(1.0 - dL[np.arange(len(idx)), nearest] / ro.gray_lightness_tolerance, 0, 1) * 0.5 + 0.5
         dark = Lg < ro.dark_lightness
         light = Lg >= ro.paper_lightness
         # A gray legend color darker than pen ink (a black category) keeps its pixels.
@@ -236,8 +238,8 @@ def _read(rgba: np.ndarray, legend: Legend, ro: SketchReadOptions, file: str | N
     conf = u_conf[inverse].reshape(h, w).astype(np.float32)
     if rgba.shape[-1] == 4:
         raw = np.where(rgba[..., 3] < 128, BLANK, raw).astype(np.int16)
-    raw, ruled = _drop_rulings(raw)
-    raw, key_box = _drop_legend_box(raw, n_cat)
+    raw, ruled = _drop_rulings(raw, ro)
+    raw, key_box = _drop_legend_box(raw, n_cat, ro)
     ink_share = {c: float((raw == k).sum() / page) for k, c in enumerate(legend.categories)}
 
     side = min(h, w)
@@ -284,10 +286,11 @@ def _read(rgba: np.ndarray, legend: Legend, ro: SketchReadOptions, file: str | N
                 comp = ml[sl] == j
                 inside = ndimage.binary_fill_holes(comp) & ~comp
                 n_holes = ndimage.label(inside)[1]
-                if inside.sum() < 0.35 * comp.sum() or n_holes > 2 or inside.sum() > 0.25 * page:
+                if (inside.sum() < ro.outline_min_hole * comp.sum() or n_holes > ro.outline_max_holes
+                        or inside.sum() > ro.outline_max_page * page):
                     continue  # a blob with holes, or a ruling's grid of cells, not an outline
                 target = inside & (cat[sl] < 0)
-                if target.sum() < 0.8 * inside.sum():
+                if target.sum() < ro.outline_min_blank * inside.sum():
                     continue  # the hole holds other categories: a ring around something
                 fill[sl] |= target
                 filled_outlines[legend.categories[k]] = filled_outlines.get(legend.categories[k], 0) + 1
@@ -313,7 +316,7 @@ def _read(rgba: np.ndarray, legend: Legend, ro: SketchReadOptions, file: str | N
                  and np.all(np.hypot(refs[ref_cat == k, 1], refs[ref_cat == k, 2]) < ro.chroma_min)]
     colored = np.isin(cat, [k for k in range(n_cat) if k not in gray_cats]) | (raw == DARK)
     if gray_cats and colored.any():
-        near_color = _edt(~colored) <= 2 * w_min
+        near_color = _edt(~colored) <= ro.gray_rim_width_mins * w_min
         for k in gray_cats:
             m = cat == k
             if not m.any():
@@ -322,7 +325,8 @@ def _read(rgba: np.ndarray, legend: Legend, ro: SketchReadOptions, file: str | N
             lab_, n = ndimage.label(m, structure=_square(3))
             for j, sl in enumerate(ndimage.find_objects(lab_), start=1):
                 comp = lab_[sl] == j
-                if depth[sl][comp].max() <= 2 * w_min and near_color[sl][comp].mean() >= 0.5:
+                if (depth[sl][comp].max() <= ro.gray_rim_width_mins * w_min
+                        and near_color[sl][comp].mean() >= ro.gray_rim_near_color):
                     cat[sl][comp] = BLANK
                     lines[sl] |= comp
     unmatched_m = raw == UNMATCHED
@@ -367,7 +371,7 @@ def _read(rgba: np.ndarray, legend: Legend, ro: SketchReadOptions, file: str | N
     # 5. Where inks cross (a bridge drawn over a road over a river), the mix can look
     #    like a third category: a small piece set in two or more other categories
     #    goes to the top-most of them when that one lies above it.
-    _crossing_pieces(cat, conf, roles, n_cat, page)
+    _crossing_pieces(cat, conf, roles, n_cat, page, ro)
     # 6. A 3 x 3 majority removes the last specks without moving edges.
     cat = _mode_filter(cat, n_cat)
     conf = np.where(cat >= 0, conf, 1.0).astype(np.float32)
@@ -386,7 +390,8 @@ def _layer(role) -> int:
     return _LAYER_ORDER.index(role) if role in _LAYER_ORDER else len(_LAYER_ORDER)
 
 
-def _crossing_pieces(cat: np.ndarray, conf: np.ndarray, roles: list, n_cat: int, page: float) -> None:
+def _crossing_pieces(cat: np.ndarray, conf: np.ndarray, roles: list, n_cat: int, page: float,
+                     ro: SketchReadOptions) -> None:
     ring_se = _square(5)
     for k in range(n_cat):
         lab, n = ndimage.label(cat == k, structure=_square(3))
@@ -394,14 +399,14 @@ def _crossing_pieces(cat: np.ndarray, conf: np.ndarray, roles: list, n_cat: int,
             continue
         sizes = ndimage.sum_labels(np.ones_like(lab), lab, np.arange(1, n + 1))
         for j, sl in enumerate(ndimage.find_objects(lab), start=1):
-            if sizes[j - 1] > 0.005 * page:
+            if sizes[j - 1] > ro.crossing_max_page * page:
                 continue
             pad = (slice(max(sl[0].start - 2, 0), sl[0].stop + 2), slice(max(sl[1].start - 2, 0), sl[1].stop + 2))
             comp = lab[pad] == j
             ring = _morph(comp, ring_se, "dilate") & ~comp
             around = cat[pad][ring]
             others = [int(v) for v in np.unique(around) if v >= 0 and v != k]
-            if len(others) < 2 or (around >= 0).mean() < 0.6:
+            if len(others) < 2 or (around >= 0).mean() < ro.crossing_min_around:
                 continue
             top = min(others, key=lambda v: _layer(roles[v]))
             if _layer(roles[top]) < _layer(roles[k]):
@@ -409,9 +414,10 @@ def _crossing_pieces(cat: np.ndarray, conf: np.ndarray, roles: list, n_cat: int,
                 conf[pad][comp] = 0.5
 
 
-def _drop_rulings(raw: np.ndarray) -> tuple[np.ndarray, int]:
+def _drop_rulings(raw: np.ndarray, ro: SketchReadOptions) -> tuple[np.ndarray, int]:
     """Grid or lined paper: rows (columns) where thin ink, at most 3 px across, runs
-    along over a third of the page, four or more of them, are rulings: read as paper."""
+    along over ro.ruling_min_run of the page, ro.ruling_min_lines or more of them,
+    are rulings: read as paper."""
     ink = raw != BLANK
     out = raw.copy()
     n = 0
@@ -419,18 +425,19 @@ def _drop_rulings(raw: np.ndarray) -> tuple[np.ndarray, int]:
         se = np.ones((4, 1) if axis == 0 else (1, 4), bool)  # across the ruling
         thin = ink & ~_morph(ink, se, "open")
         frac = thin.mean(axis=1 - axis)
-        rows = frac > 0.33
-        if ndimage.label(rows)[1] >= 4:  # rulings repeat; one long line is a drawn line
-            rows = ndimage.binary_dilation(rows, iterations=1) & (frac > 0.1)
+        rows = frac > ro.ruling_min_run
+        if ndimage.label(rows)[1] >= ro.ruling_min_lines:  # rulings repeat; one long line is a drawn line
+            rows = ndimage.binary_dilation(rows, iterations=1) & (frac > ro.ruling_extend_run)
             sel = thin & (rows[:, None] if axis == 0 else rows[None, :])
             out[sel] = BLANK
             n += int(ndimage.label(rows)[1])
     return out, n
 
 
-def _drop_legend_box(raw: np.ndarray, n_cat: int) -> tuple[np.ndarray, tuple[int, int, int, int] | None]:
+def _drop_legend_box(raw: np.ndarray, n_cat: int, ro: SketchReadOptions
+                     ) -> tuple[np.ndarray, tuple[int, int, int, int] | None]:
     """A key drawn on the page: a closed rectangle of pen ink holding small swatches of
-    three or more categories. Its inside is the key, not scene content."""
+    ro.key_min_swatches or more categories. Its inside is the key, not scene content."""
     dark = raw == DARK
     if not dark.any():
         return raw, None
@@ -438,14 +445,14 @@ def _drop_legend_box(raw: np.ndarray, n_cat: int) -> tuple[np.ndarray, tuple[int
     lab, n = ndimage.label(dark, structure=_square(3))
     for j, sl in enumerate(ndimage.find_objects(lab), start=1):
         bh, bw = sl[0].stop - sl[0].start, sl[1].stop - sl[1].start
-        if bh < 0.06 * h or bw < 0.06 * w or bh * bw > 0.2 * h * w:
+        if bh < ro.key_min_side * h or bw < ro.key_min_side * w or bh * bw > ro.key_max_area * h * w:
             continue
         comp = lab[sl] == j
         inside = ndimage.binary_fill_holes(comp) & ~comp
-        if inside.sum() < 0.7 * bh * bw:
+        if inside.sum() < ro.key_min_closed * bh * bw:
             continue  # not a closed rectangle
-        cats = [k for k in range(n_cat) if (raw[sl][inside] == k).sum() > 0.005 * inside.sum()]
-        if len(cats) < 3:
+        cats = [k for k in range(n_cat) if (raw[sl][inside] == k).sum() > ro.key_swatch_min * inside.sum()]
+        if len(cats) < ro.key_min_swatches:
             continue
         out = raw.copy()
         region = out[sl]
@@ -493,13 +500,13 @@ def reading_warnings(r: Reading, file: str | None, w_min: int, min_share: float 
     for name, n in sorted(r.filled_outlines.items()):
         out.append(Problem("S2S-W122", f"{n} closed {name} outline(s) were read as filled {name} areas; fill them in, "
                            f"or draw an open line, to say otherwise", file=file, actual=n))
-    if r.lines_share > 0.02:
+    if r.lines_share > SKETCH_LINES_WARN:
         out.append(Problem("S2S-W123", f"{100 * r.lines_share:.1f}% of the page is thin lines (pencil, outlines, text, "
                            f"paper rulings) read as annotations, not areas; a road or river must be drawn at least "
                            f"{w_min} px wide to count", file=file, actual=round(r.lines_share, 4)))
     for name in r.categories:
         ink, read = r.ink_share.get(name, 0.0), r.read_share.get(name, 0.0)
-        if ink >= 0.005 and read < 0.25 * ink:
+        if ink >= SKETCH_FAINT_INK_MIN and read < SKETCH_FAINT_READ_SHARE * ink:
             out.append(Problem("S2S-W124", f"{100 * ink:.1f}% of the page has {name} color but only {100 * read:.1f}% "
                                f"was read as {name} areas (faint or thin strokes); fill {name} areas solidly "
                                f"or with stronger ink", file=file, actual=round(read, 4), expected=round(ink, 4)))
