@@ -253,6 +253,36 @@ SKETCH_FAINT_INK_MIN = 0.005  # a category with this much ink ...
 SKETCH_FAINT_READ_SHARE = 0.25  # ... of which less than this share was read warns of faint strokes (S2S-W124)
 
 
+@dataclass(frozen=True)
+class PaperOptions:
+    """How the paper under a sketch is estimated (sketch/paper.py): its color and
+    lighting as a smooth field fitted to the votes of blocks of the page."""
+
+    blocks: int = 12  # blocks a side of the voting grid
+    chroma_max: float = 22.0  # CIELAB chroma below which a pixel may be paper
+    read_px: int = 192  # the votes read every k-th pixel, k = the picture's longer side // this (at least 1)
+    min_paper_share: float = 0.15  # a block votes when at least this share of its pixels may be paper ...
+    vote_percentile: float = 85.0  # ... for the mean of those within vote_band_l of this percentile of their lightness
+    vote_band_l: float = 1.0  # (see vote_percentile), CIELAB L
+    min_votes: int = 6  # fewer votes: no paper seen, the picture is taken as white-balanced already
+    falloff_per_block: float = 0.88  # light falls off at most to this share a block ...
+    falloff_keep: float = 0.97  # ... so a vote below this share of what its neighbours allow is ink, not paper
+    above_weight: float = 0.9  # the fit's weight of votes above the surface (paper is the bright envelope) ...
+    below_weight: float = 0.1  # ... and below it
+    fit_iterations: int = 12  # reweighted least-squares rounds
+    field_min: float = 0.02  # the field's smallest linear value (the division stays bounded)
+    white_unevenness: float = 0.03  # a picture whose paper varies less than this ...
+    white_min_srgb: int = 247  # ... and is at least this light in every channel is left as it is (clean digital sketches)
+    page_read_px: int = 512  # a photo's page is found on every k-th pixel, k = its longer side // this (at least 1)
+    page_ground_spread: float = 3.0  # pixels within this many times the border's spread of its color ...
+    page_ground_slack: float = 30.0  # ... plus this (summed 0..255 channels) are the ground around the page
+    page_min_area: float = 0.2  # a page covers at least this share of the photo ...
+    page_max_area: float = 0.98  # ... and at most this (a page filling the photo needs no correction)
+    page_corner_tolerance: float = 0.02  # the page's outline simplified within this share of its perimeter: 4 corners
+    page_ground_light: float = 0.8  # ground lighter than this share of the page's upper-quartile brightness: no page
+    page_min_side: float = 0.1  # a page's sides are at least this share of the photo's longer side
+
+
 @dataclass
 class SketchOptions:
     """Options of the sketch front (`sketch2scene sketch`)."""

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..defaults import PaperOptions
 from ..geometry.srgb import linear_to_srgb, srgb_to_linear
 
 
@@ -31,32 +32,32 @@ def _design(u: np.ndarray, v: np.ndarray) -> np.ndarray:
     return np.stack([np.ones_like(u), u, v, u * u, u * v, v * v], axis=-1)
 
 
-def estimate_paper(rgb_u8: np.ndarray, blocks: int = 12, chroma_max: float = 22.0) -> Paper:
+def estimate_paper(rgb_u8: np.ndarray, opts: PaperOptions | None = None) -> Paper:
     """The paper's color and lighting over a picture, as a smooth field.
 
-    Each block of a blocks x blocks grid votes the bright end (85th percentile of
-    lightness) of its low-chroma pixels; a quadratic surface per linear channel is
+    Each block of a blocks x blocks grid votes the bright end (the vote_percentile
+    of lightness) of its low-chroma pixels; a quadratic surface per linear channel is
     fitted to the votes' bright envelope.
 
     Parameters
     ----------
     rgb_u8 : (H, W, 3) uint8
         The picture, sRGB.
-    blocks : int
-        Blocks a side of the voting grid.
-    chroma_max : float
-        CIELAB chroma below which a pixel may be paper.
+    opts : PaperOptions, optional
+        The votes' and the fit's rules; None: the defaults.
 
     Returns
     -------
     Paper
-        field_lin float32 (H, W, 3) linear RGB in 0.02..1; all ones (and rgb white)
-        when fewer than 6 blocks saw paper.
+        field_lin float32 (H, W, 3) linear RGB in field_min..1; all ones (and rgb
+        white) when fewer than min_votes blocks saw paper.
     """
     from skimage.color import rgb2lab
 
+    opts = opts or PaperOptions()
+    blocks = opts.blocks
     h, w = rgb_u8.shape[:2]
-    step = max(1, int(max(h, w) // 192))
+    step = max(1, int(max(h, w) // opts.read_px))
     small = rgb_u8[::step, ::step].astype(np.float32) / 255.0
     lab = rgb2lab(small)
     chroma = np.hypot(lab[..., 1], lab[..., 2])
@@ -72,50 +73,50 @@ def estimate_paper(rgb_u8: np.ndarray, blocks: int = 12, chroma_max: float = 22.
                 continue
             n_blocks += 1
             L = lab[r0:r1, c0:c1, 0]
-            ok = chroma[r0:r1, c0:c1] < chroma_max
-            if ok.sum() < 0.15 * ok.size:
+            ok = chroma[r0:r1, c0:c1] < opts.chroma_max
+            if ok.sum() < opts.min_paper_share * ok.size:
                 continue
-            cut = np.percentile(L[ok], 85)
-            sel = ok & (L >= cut - 1.0)
+            cut = np.percentile(L[ok], opts.vote_percentile)
+            sel = ok & (L >= cut - opts.vote_band_l)
             votes.append(lin[r0:r1, c0:c1][sel].mean(axis=0))
             us.append(((c0 + c1) / 2) / sw - 0.5)
             vs.append(((r0 + r1) / 2) / sh - 0.5)
     yy, xx = np.mgrid[0:h, 0:w].astype(np.float32)
-    if len(votes) < 6:  # no paper seen: take the picture as white-balanced already
+    if len(votes) < opts.min_votes:  # no paper seen: take the picture as white-balanced already
         field = np.ones((h, w, 3), np.float32)
         return Paper(field, (255, 255, 255), 0.0, len(votes) / max(n_blocks, 1))
     A = _design(np.array(us), np.array(vs))
     y = np.array(votes)
-    # Light falls off smoothly (at most ~12% a block): a vote far darker than a nearby
-    # block's allows is ink covering the block (a large gray area), not paper.
+    # Light falls off smoothly (by a bounded share a block): a vote far darker than a
+    # nearby block's allows is ink covering the block (a large gray area), not paper.
     lum = y @ np.array([0.2126, 0.7152, 0.0722])
     pos = np.stack([us, vs], -1) * blocks
     d = np.linalg.norm(pos[:, None] - pos[None], axis=-1)
-    allowed = (lum[None, :] * 0.88 ** d).max(axis=1)
-    valid = lum >= 0.97 * allowed
-    if valid.sum() >= 6:
+    allowed = (lum[None, :] * opts.falloff_per_block ** d).max(axis=1)
+    valid = lum >= opts.falloff_keep * allowed
+    if valid.sum() >= opts.min_votes:
         A, y = A[valid], y[valid]
     # Paper is the bright envelope: asymmetric least squares (votes above the surface
-    # weigh 0.9, below 0.1), so blocks under a gray road, a wash of ink or a page
-    # mostly shaded gray do not pull the paper down.
+    # weigh far more than those below), so blocks under a gray road, a wash of ink or
+    # a page mostly shaded gray do not pull the paper down.
     wgt = np.ones(len(y))
-    for _ in range(12):
+    for _ in range(opts.fit_iterations):
         sw_ = np.sqrt(wgt)[:, None]
         coef, *_ = np.linalg.lstsq(A * sw_, y * sw_, rcond=None)
         above = (y - A @ coef).mean(axis=1) >= 0
-        wgt = np.where(above, 0.9, 0.1)
+        wgt = np.where(above, opts.above_weight, opts.below_weight)
     field = _design(xx / w - 0.5, yy / h - 0.5) @ coef
-    field = np.clip(field.astype(np.float32), 0.02, 1.0)
+    field = np.clip(field.astype(np.float32), opts.field_min, 1.0)
     lum = field @ np.array([0.2126, 0.7152, 0.0722], np.float32)
     mean_rgb = tuple(int(round(float(v) * 255)) for v in linear_to_srgb(field.reshape(-1, 3).mean(axis=0)))
     return Paper(field, mean_rgb, float((lum.max() - lum.min()) / max(lum.max(), 1e-6)), len(votes) / max(n_blocks, 1))
 
 
-def white_balance(rgb_u8: np.ndarray, paper: Paper) -> np.ndarray:
+def white_balance(rgb_u8: np.ndarray, paper: Paper, opts: PaperOptions | None = None) -> np.ndarray:
     """The picture on white paper under even light.
 
-    A picture already on white (within 3%) is left as it is, so clean digital
-    sketches keep their exact colors.
+    A picture already on white (within opts.white_unevenness) is left as it is, so
+    clean digital sketches keep their exact colors.
 
     Parameters
     ----------
@@ -123,38 +124,44 @@ def white_balance(rgb_u8: np.ndarray, paper: Paper) -> np.ndarray:
         The picture, sRGB.
     paper : Paper
         Its paper field (estimate_paper), same H x W.
+    opts : PaperOptions, optional
+        white_unevenness and white_min_srgb; None: the defaults.
 
     Returns
     -------
     (H, W, 3) float32
         sRGB 0..1: the linear picture divided by the paper field, clipped to 0..1.
     """
+    opts = opts or PaperOptions()
     srgb = rgb_u8.astype(np.float32) / 255.0
-    if paper.unevenness < 0.03 and min(paper.rgb) >= 247:
+    if paper.unevenness < opts.white_unevenness and min(paper.rgb) >= opts.white_min_srgb:
         return srgb
     return linear_to_srgb(srgb_to_linear(srgb) / paper.field_lin).astype(np.float32)
 
 
-def find_page(rgb_u8: np.ndarray) -> np.ndarray | None:
+def find_page(rgb_u8: np.ndarray, opts: PaperOptions | None = None) -> np.ndarray | None:
     """The page's corners in a photo of paper on another ground (the color the picture's border shows).
 
     Parameters
     ----------
     rgb_u8 : (H, W, 3) uint8
         The photo, sRGB.
+    opts : PaperOptions, optional
+        The page_* rules; None: the defaults.
 
     Returns
     -------
     (4, 2) float64 or None
         The corners' x (column), y (row) in pixels of the photo: top-left, top-right,
-        bottom-right, bottom-left. None when no quadrilateral covers a fifth to 98% of
-        the picture, the ground is as light as the page, or a side is under a tenth
-        of the picture's longer side.
+        bottom-right, bottom-left. None when no quadrilateral covers page_min_area to
+        page_max_area of the picture, the ground is as light as the page, or a side
+        is under page_min_side of the picture's longer side.
     """
     import cv2
 
+    opts = opts or PaperOptions()
     h, w = rgb_u8.shape[:2]
-    step = max(1, int(max(h, w) // 512))
+    step = max(1, int(max(h, w) // opts.page_read_px))
     from scipy import ndimage
 
     small = cv2.GaussianBlur(np.ascontiguousarray(rgb_u8[::step, ::step]), (5, 5), 0).astype(np.float32)
@@ -164,7 +171,7 @@ def find_page(rgb_u8: np.ndarray) -> np.ndarray | None:
                              small[:, :4].reshape(-1, 3), small[:, -4:].reshape(-1, 3)])
     ground = np.median(border, axis=0)
     spread = np.median(np.abs(border - ground).sum(axis=1))
-    like = np.abs(small - ground).sum(axis=-1) <= 3.0 * spread + 30.0
+    like = np.abs(small - ground).sum(axis=-1) <= opts.page_ground_spread * spread + opts.page_ground_slack
     lab, _ = ndimage.label(like)
     edge_labels = np.unique(np.concatenate([lab[0], lab[-1], lab[:, 0], lab[:, -1]]))
     outside = np.isin(lab, edge_labels[edge_labels > 0])
@@ -175,20 +182,20 @@ def find_page(rgb_u8: np.ndarray) -> np.ndarray | None:
         return None
     page = max(contours, key=cv2.contourArea)
     hull = cv2.convexHull(page)
-    if cv2.contourArea(hull) < 0.2 * mask.size or cv2.contourArea(hull) > 0.98 * mask.size:
+    if cv2.contourArea(hull) < opts.page_min_area * mask.size or cv2.contourArea(hull) > opts.page_max_area * mask.size:
         return None  # no page, or the page fills the picture (nothing to correct)
-    quad = cv2.approxPolyDP(hull, 0.02 * cv2.arcLength(hull, True), True).reshape(-1, 2).astype(np.float64)
+    quad = cv2.approxPolyDP(hull, opts.page_corner_tolerance * cv2.arcLength(hull, True), True).reshape(-1, 2).astype(np.float64)
     if len(quad) != 4:
         return None
     inside = mask > 0
     lum = small.mean(axis=-1)
-    if np.median(lum[~inside]) > 0.8 * np.percentile(lum[inside], 75):
+    if np.median(lum[~inside]) > opts.page_ground_light * np.percentile(lum[inside], 75):
         return None  # the "ground" is as light as the page: a drawing on paper, not a page on a desk
     s, d = quad.sum(axis=1), quad[:, 0] - quad[:, 1]
     quad = np.array([quad[np.argmin(s)], quad[np.argmax(d)], quad[np.argmax(s)], quad[np.argmin(d)]])
     quad = _refine_corners(quad, page.reshape(-1, 2).astype(np.float64)) * step
     sides = np.linalg.norm(quad - np.roll(quad, 1, axis=0), axis=1)
-    if sides.min() < 0.1 * max(h, w):
+    if sides.min() < opts.page_min_side * max(h, w):
         return None
     return quad
 
@@ -224,13 +231,15 @@ def _refine_corners(quad: np.ndarray, outline: np.ndarray) -> np.ndarray:
     return out if np.abs(out - quad).max() < 0.15 * np.ptp(quad, axis=0).max() else quad
 
 
-def deskew(rgb_u8: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
+def deskew(rgb_u8: np.ndarray, opts: PaperOptions | None = None) -> tuple[np.ndarray, np.ndarray | None]:
     """The page of a photo as a rectangle, so no drawn detail is lost.
 
     Parameters
     ----------
     rgb_u8 : (H, W, 3) uint8
         The photo, sRGB.
+    opts : PaperOptions, optional
+        find_page's rules; None: the defaults.
 
     Returns
     -------
@@ -243,7 +252,7 @@ def deskew(rgb_u8: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
     """
     import cv2
 
-    quad = find_page(rgb_u8)
+    quad = find_page(rgb_u8, opts)
     if quad is None:
         return rgb_u8, None
     tl, tr, br, bl = quad
