@@ -396,17 +396,25 @@ def cmd_view(args) -> int:
 
 
 def _compile_once(args) -> int:
-    from .bundle.writer import write_bundle
-    from .pipeline import compile_folder
     from .progress import StageProgress
-
-    from .bundle.writer import check_output
 
     _check_resolutions(args)
     _check_timings(args.timings)
-    from .tiles.scenes import is_scene_world
+    with StageProgress(args.quiet) as progress:
+        progress("setup")  # the compiler's libraries load under the heartbeat, not in silence
+        from .tiles.scenes import is_scene_world
 
-    if is_scene_world(Path(args.scene)):
+        scene_world = is_scene_world(Path(args.scene))
+        if not (scene_world or args.tiles):
+            from .bundle.writer import check_output, write_bundle
+            from .pipeline import compile_folder
+
+            check_output(Path(args.output))
+            result = compile_folder(Path(args.scene), _compile_options(args), on_stage=progress)
+            progress("write")
+            _heightmap_copies(args, result.bundle)
+            write_bundle(result.bundle, Path(args.output))
+    if scene_world:
         from .tiles.commands import compile_scenes_tiled
 
         return compile_scenes_tiled(args, _compile_options(args))
@@ -414,12 +422,6 @@ def _compile_once(args) -> int:
         from .tiles.commands import compile_tiled
 
         return compile_tiled(args, _compile_options(args))
-    check_output(Path(args.output))
-    with StageProgress(args.quiet) as progress:
-        result = compile_folder(Path(args.scene), _compile_options(args), on_stage=progress)
-        progress("write")
-        _heightmap_copies(args, result.bundle)
-        write_bundle(result.bundle, Path(args.output))
     _print_warnings(result.warnings, Path(args.scene), args.verbose)
     if not args.quiet:
         print(f"wrote {args.output}")
@@ -455,33 +457,35 @@ def _sketch_options(args):
 
 
 def _sketch_once(args) -> int:
-    from .bundle.writer import write_bundle
     from .errors import fail
     from .progress import StageProgress
-    from .sketch.build import compile_sketch
-    from .sketch.files import load_sketch
-
-    from .bundle.writer import check_output
 
     _check_resolutions(args)
-    opts = _sketch_options(args)
     _check_timings(args.timings)
+    with StageProgress(args.quiet) as progress:
+        progress("setup")  # the compiler's libraries load under the heartbeat, not in silence
+        opts = _sketch_options(args)
+        if not args.tiles:
+            from .bundle.writer import check_output, write_bundle
+            from .sketch.build import compile_sketch
+            from .sketch.files import load_sketch
+
+            check_output(Path(args.output))
+            scene_dir = Path(args.keep_scene) if args.keep_scene else None
+            if scene_dir is not None and scene_dir.exists() and (not scene_dir.is_dir() or any(scene_dir.iterdir())):
+                raise fail("S2S-E902", "--keep-scene folder exists and is not empty; nothing was overwritten",
+                           file=str(scene_dir))
+            progress("read")
+            sketch = load_sketch(Path(args.sketch), opts, Path(args.legend) if args.legend else None,
+                                 Path(args.channels) if args.channels else None)
+            result = compile_sketch(sketch, opts, _compile_options(args), scene_dir, on_stage=progress)
+            progress("write")
+            _heightmap_copies(args, result.compile.bundle)
+            write_bundle(result.compile.bundle, Path(args.output))
     if args.tiles:
         from .tiles.commands import sketch_tiled
 
         return sketch_tiled(args, opts, _compile_options(args))
-    check_output(Path(args.output))
-    scene_dir = Path(args.keep_scene) if args.keep_scene else None
-    if scene_dir is not None and scene_dir.exists() and (not scene_dir.is_dir() or any(scene_dir.iterdir())):
-        raise fail("S2S-E902", "--keep-scene folder exists and is not empty; nothing was overwritten", file=str(scene_dir))
-    with StageProgress(args.quiet) as progress:
-        progress("read")
-        sketch = load_sketch(Path(args.sketch), opts, Path(args.legend) if args.legend else None,
-                             Path(args.channels) if args.channels else None)
-        result = compile_sketch(sketch, opts, _compile_options(args), scene_dir, on_stage=progress)
-        progress("write")
-        _heightmap_copies(args, result.compile.bundle)
-        write_bundle(result.compile.bundle, Path(args.output))
     _print_warnings(result.warnings, scene_dir, args.verbose)
     if not args.quiet:
         bundle = result.compile.bundle
