@@ -243,6 +243,14 @@ class SketchReadOptions:
     unmatched_min_share: float = 0.001  # unmatched ink under this share of the page is not worth a warning
     max_read_px: int = 1024  # larger pictures are read box-filtered down by a whole factor (the grid is coarser)
 MAX_SKETCH_PIXELS = 4096 * 4096
+# The sketch's direct route (sketch/build.py, sketch/direct.py, sketch/world.py):
+# it renders its concept image for the previews only; the contact sheet shows it
+# 384 px high, so a side of 1024 px keeps it sharp there.
+CONCEPT_PREVIEW_PX = 1024
+CONCEPT_MIN_CELLS = 256  # the concept render draws the terrain on at least this many cells a side ...
+CONCEPT_CELL_SLACK = 1.1  # ... or on cells up to this many pixels wide, whichever is finer
+DIRECT_ALPHAMAP_MAX = 2048  # the direct route's default splat: twice the cells a side, up to this
+RELIEF_PASS_CELLS = 256  # the iso warp's first passes shape the ground on at least this many cells a side
 # The drawing-fidelity report's warnings (sketch/fidelity.py), as shares of the page:
 SKETCH_ROAD_SHARE_WARN = 1 / 3  # more of the page read as road than this: paper or shading read as gray ink (S2S-W125)
 SKETCH_INK_DROPPED_MIN = 0.002  # a category with this much ink but nothing read counts as dropped (S2S-W126)

@@ -22,18 +22,14 @@ from typing import TYPE_CHECKING, Callable
 import numpy as np
 
 from ..bundle.codecs import png_bytes
-from ..defaults import PREVIEW_PNG_LEVEL, CompileOptions, SketchOptions
+from ..defaults import (CONCEPT_CELL_SLACK, CONCEPT_MIN_CELLS, CONCEPT_PREVIEW_PX, PREVIEW_PNG_LEVEL, CompileOptions,
+                        SketchOptions)
 from ..errors import Problem
 from .files import Sketch
 from .fidelity import bundle_masks, drawing_fidelity, fidelity_picture, layout_fidelity
 from .legend import paint_masks
 from .warp import GroundLayout, warp_to_ground
 from .world import SketchWorld, build_relief, build_world, refine_heights, relief_pass_step
-
-# The direct route renders its concept image for the previews only: the contact
-# sheet shows it 384 px high, so a side of 1024 px keeps it sharp there.
-CONCEPT_PREVIEW_PX = 1024
-CONCEPT_MIN_CELLS = 256
 
 if TYPE_CHECKING:  # the pipeline imports the whole compiler; load it only when building
     from ..pipeline import CompileResult
@@ -162,11 +158,11 @@ def _concept(built: SketchWorld, layout: GroundLayout, max_px: int | None = None
         k = max(view.width_px, view.height_px) / max_px
         w, h = max(1, int(round(view.width_px / k))), max(1, int(round(view.height_px / k)))
         view = View(view.azimuth_deg, view.elevation_deg, view.pixel_size_m * view.width_px / w, view.center_m, w, h)
-    # Terrain vertices about as dense as the pixels, or at least 256 cells a side (a
-    # power of two dividing the grid): the relief is smooth at that scale, and the
-    # classes still come from every vertex.
+    # Terrain vertices about as dense as the pixels, or at least CONCEPT_MIN_CELLS a
+    # side (a power of two dividing the grid): the relief is smooth at that scale, and
+    # the classes still come from every vertex.
     cells, step = world.heights_m.shape[0] - 1, 1
-    while cells % (2 * step) == 0 and (2 * step * world.cell_m <= 1.1 * view.pixel_size_m
+    while cells % (2 * step) == 0 and (2 * step * world.cell_m <= CONCEPT_CELL_SLACK * view.pixel_size_m
                                        or cells // (2 * step) >= CONCEPT_MIN_CELLS):
         step *= 2
     return render_image(world, view, step)

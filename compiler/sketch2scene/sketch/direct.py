@@ -18,7 +18,7 @@ from scipy import ndimage
 from ..assets import procedural
 from ..assets.catalog import load_asset_catalog
 from ..bundle.model import Prefab, TreeInstance
-from ..defaults import CompileOptions, TerrainOptions
+from ..defaults import DIRECT_ALPHAMAP_MAX, CompileOptions, TerrainOptions
 from ..errors import Problem
 from ..frame import yaw_to_unity_quat
 from ..geometry.camera import OrthoCamera
@@ -48,9 +48,6 @@ def _resampled(world: World, resolution: int) -> tuple[np.ndarray, np.ndarray]:
     heights = ndimage.map_coordinates(world.heights_m, [rr, cc], order=1, mode="nearest")
     labels = world.labels[np.rint(rr).astype(int), np.rint(cc).astype(int)]
     return heights, labels.astype(np.uint8)
-
-
-DIRECT_ALPHAMAP_MAX = 2048  # the direct route's default splat: twice the cells a side, up to this
 
 
 def direct_alphamap_resolution(heightmap_resolution: int) -> int:

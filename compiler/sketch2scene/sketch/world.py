@@ -19,8 +19,8 @@ import numpy as np
 from scipy import ndimage
 
 from ..defaults import (CATEGORY_MAP, DEFAULT_STYLE, RELIEF_LEVELS, RELIEF_MAX_MULTIPLIER, RELIEF_MAX_RELATIVE_GAIN,
-                        RELIEF_REFERENCE_SIZE_M, RELIEF_SIZE_EXPONENT, STYLE_NAMES, STYLE_PRESETS, SketchOptions,
-                        StylePreset)
+                        RELIEF_PASS_CELLS, RELIEF_REFERENCE_SIZE_M, RELIEF_SIZE_EXPONENT, STYLE_NAMES, STYLE_PRESETS,
+                        SketchOptions, StylePreset)
 from ..errors import Problem, fail
 from ..geometry.planar import min_area_rect
 from ..world.model import CLASSES, World, WorldObject, WorldOptions, fbm_smooth
@@ -662,9 +662,6 @@ def _shape_ground(layout: GroundLayout, opts: SketchOptions, noise_step: int = 1
     heights = _level_roads(heights, road, water, grid)
     heights = _level_lots(heights, lots, water, grid)
     return _Ground(grid, style, roles, rng, heights, d_out, water, road_drawn, road, bridge, lots, warnings, invented)
-
-
-RELIEF_PASS_CELLS = 256  # the iso warp's first passes shape the ground on at least this many cells a side
 
 
 def relief_pass_step(resolution: int) -> int:
