@@ -533,7 +533,7 @@ def _buildings(lots: list[_Lot], heights: np.ndarray, grid: _Grid, rng: np.rando
         h_m = float(rng.uniform(*grid.opts.building_height_m))
         corners = lot.corners()
         base = float(min(_height_at(heights, grid.layout, *c) for c in corners))
-        color = tuple(float(v) for v in rng.uniform(0.5, 0.92, 3))
+        color = tuple(float(v) for v in rng.uniform(*grid.opts.building_color, 3))
         yaw = -lot.angle_rad  # Unity yaw: local x -> (cos yaw, -sin yaw) in (x, z)
         out.append(WorldObject(0, lot.category, (lot.center[0], base, lot.center[1]), corners, h_m, yaw,
                                (lot.length_m, lot.width_m), color, shape="box"))
@@ -562,7 +562,7 @@ def _bridges(bridge: np.ndarray, water: np.ndarray, grid: _Grid) -> list[WorldOb
         length, width = max(length + opts.bridge_overhang_m, width + opts.bridge_min_excess_m), max(width, opts.bridge_min_width_m)
         corners = _Lot("bridge", (cx, cz), ang, length, width).corners()
         out.append(WorldObject(0, "bridge", (cx, opts.water_level_m + opts.bridge_clearance_m, cz), corners, opts.bridge_deck_m, -ang,
-                               (length, width), (0.55, 0.4, 0.28), shape="deck"))
+                               (length, width), tuple(opts.bridge_color), shape="deck"))
     return out
 
 
@@ -612,6 +612,7 @@ def _trees(roles, occupied, labels, slope, heights, style: StylePreset, grid: _G
         invented = bool(keep.any())
     out = []
     ring = np.linspace(0, 2 * np.pi, 16, endpoint=False)
+    red, blue = opts.tree_red_blue
     for pts, cat in batches:
         for r, c in pts:
             x, z = layout.x0_m + c * cell, layout.z0_m + r * cell
@@ -619,7 +620,7 @@ def _trees(roles, occupied, labels, slope, heights, style: StylePreset, grid: _G
             h_m = float(rng.uniform(*opts.tree_height_m))
             out.append(WorldObject(0, cat, (x, float(_height_at(heights, layout, x, z)), z),
                                    [(x + crown * math.cos(t), z + crown * math.sin(t)) for t in ring], h_m, 0.0,
-                                   (2 * crown, 2 * crown), (0.15, float(rng.uniform(0.35, 0.5)), 0.12), shape="tree",
+                                   (2 * crown, 2 * crown), (red, float(rng.uniform(*opts.tree_green)), blue), shape="tree",
                                    crown=_crown(cat)))
     return out, invented
 
