@@ -212,7 +212,10 @@ class SketchReadOptions:
     of the picture's shorter side, so a 256 px and a 2048 px drawing read alike."""
 
     chroma_min: float = 12.0  # CIELAB chroma from which a pixel's hue is trusted (after white balance)
-    dark_chroma_gain: float = 0.5  # darker than L 35, each unit of L asks this much more chroma
+    dark_chroma_gain: float = 0.5  # darker than dark_chroma_below_l, each unit of L asks this much more chroma
+    dark_chroma_below_l: float = 35.0  # (see dark_chroma_gain)
+    hue_widen_below_chroma: float = 25.0  # below this chroma a hue is less certain: the hue tolerance grows as 1 / chroma
+    gray_lightness_tolerance: float = 25.0  # a low-chroma pixel matches a gray legend color within this CIELAB L
     hue_tolerance_deg: float = 16.0  # a hue this far from every legend hue matches none
     lightness_tolerance: float = 60.0  # lightness difference worth one hue tolerance (separates same-hue entries)
     paper_lightness: float = 80.0  # low-chroma pixels at least this light are paper
@@ -221,9 +224,71 @@ class SketchReadOptions:
     gap_frac: float = 0.007  # gaps inside a fill (hatching, crayon grain) up to this wide are closed
     fringe_frac: float = 0.008  # unsure pixels this near a region join it (anti-aliasing, JPEG ringing, outlines)
     min_region_frac: float = 0.0004  # a region smaller than this share of the page is a speck
+    outline_min_hole: float = 0.35  # a closed outline is filled when the hole it holds is at least this share of its ink ...
+    outline_max_holes: int = 2  # ... it holds at most this many holes (more: a blob with holes, or a ruling's grid) ...
+    outline_max_page: float = 0.25  # ... its hole is at most this share of the page ...
+    outline_min_blank: float = 0.8  # ... and at least this share of the hole is blank (else a ring around something)
+    gray_rim_width_mins: float = 2.0  # gray ink no deeper than this many min widths ...
+    gray_rim_near_color: float = 0.5  # ... with at least this share of it that near colored ink is an outline, not a road
+    crossing_max_page: float = 0.005  # a piece under this share of the page ...
+    crossing_min_around: float = 0.6  # ... ringed at least this much by two or more categories is an ink crossing
+    ruling_min_run: float = 0.33  # a row (column) whose thin ink runs along this share of the page may be a ruling ...
+    ruling_min_lines: int = 4  # ... when at least this many such lines repeat; its ink then goes ...
+    ruling_extend_run: float = 0.1  # ... with that of the rows beside it running along this share
+    key_min_side: float = 0.06  # a drawn legend box is at least this share of the page's side along each axis ...
+    key_max_area: float = 0.2  # ... at most this share of its area ...
+    key_min_closed: float = 0.7  # ... closed (its inside this share of its bounding box) ...
+    key_swatch_min: float = 0.005  # ... and holds swatches, each at least this share of its inside ...
+    key_min_swatches: int = 3  # ... of this many categories
     unmatched_min_share: float = 0.001  # unmatched ink under this share of the page is not worth a warning
     max_read_px: int = 1024  # larger pictures are read box-filtered down by a whole factor (the grid is coarser)
 MAX_SKETCH_PIXELS = 4096 * 4096
+# The sketch's direct route (sketch/build.py, sketch/direct.py, sketch/world.py):
+# it renders its concept image for the previews only; the contact sheet shows it
+# 384 px high, so a side of 1024 px keeps it sharp there.
+CONCEPT_PREVIEW_PX = 1024
+CONCEPT_MIN_CELLS = 256  # the concept render draws the terrain on at least this many cells a side ...
+CONCEPT_CELL_SLACK = 1.1  # ... or on cells up to this many pixels wide, whichever is finer
+DIRECT_ALPHAMAP_MAX = 2048  # the direct route's default splat: twice the cells a side, up to this
+RELIEF_PASS_CELLS = 256  # the iso warp's first passes shape the ground on at least this many cells a side
+# The drawing-fidelity report's warnings (sketch/fidelity.py), as shares of the page:
+SKETCH_ROAD_SHARE_WARN = 1 / 3  # more of the page read as road than this: paper or shading read as gray ink (S2S-W125)
+SKETCH_INK_DROPPED_MIN = 0.002  # a category with this much ink but nothing read counts as dropped (S2S-W126)
+SKETCH_INK_UNBUILT_WARN = 0.02  # this much of a category's ink and none of it built: strokes read as lines (S2S-W125)
+# The picture reader's warnings (sketch/read.py), as shares of the page:
+SKETCH_LINES_WARN = 0.02  # more thin lines than this: strokes too thin to be areas (S2S-W123)
+SKETCH_FAINT_INK_MIN = 0.005  # a category with this much ink ...
+SKETCH_FAINT_READ_SHARE = 0.25  # ... of which less than this share was read warns of faint strokes (S2S-W124)
+
+
+@dataclass(frozen=True)
+class PaperOptions:
+    """How the paper under a sketch is estimated (sketch/paper.py): its color and
+    lighting as a smooth field fitted to the votes of blocks of the page."""
+
+    blocks: int = 12  # blocks a side of the voting grid
+    chroma_max: float = 22.0  # CIELAB chroma below which a pixel may be paper
+    read_px: int = 192  # the votes read every k-th pixel, k = the picture's longer side // this (at least 1)
+    min_paper_share: float = 0.15  # a block votes when at least this share of its pixels may be paper ...
+    vote_percentile: float = 85.0  # ... for the mean of those within vote_band_l of this percentile of their lightness
+    vote_band_l: float = 1.0  # (see vote_percentile), CIELAB L
+    min_votes: int = 6  # fewer votes: no paper seen, the picture is taken as white-balanced already
+    falloff_per_block: float = 0.88  # light falls off at most to this share a block ...
+    falloff_keep: float = 0.97  # ... so a vote below this share of what its neighbours allow is ink, not paper
+    above_weight: float = 0.9  # the fit's weight of votes above the surface (paper is the bright envelope) ...
+    below_weight: float = 0.1  # ... and below it
+    fit_iterations: int = 12  # reweighted least-squares rounds
+    field_min: float = 0.02  # the field's smallest linear value (the division stays bounded)
+    white_unevenness: float = 0.03  # a picture whose paper varies less than this ...
+    white_min_srgb: int = 247  # ... and is at least this light in every channel is left as it is (clean digital sketches)
+    page_read_px: int = 512  # a photo's page is found on every k-th pixel, k = its longer side // this (at least 1)
+    page_ground_spread: float = 3.0  # pixels within this many times the border's spread of its color ...
+    page_ground_slack: float = 30.0  # ... plus this (summed 0..255 channels) are the ground around the page
+    page_min_area: float = 0.2  # a page covers at least this share of the photo ...
+    page_max_area: float = 0.98  # ... and at most this (a page filling the photo needs no correction)
+    page_corner_tolerance: float = 0.02  # the page's outline simplified within this share of its perimeter: 4 corners
+    page_ground_light: float = 0.8  # ground lighter than this share of the page's upper-quartile brightness: no page
+    page_min_side: float = 0.1  # a page's sides are at least this share of the photo's longer side
 
 
 @dataclass
@@ -243,20 +308,35 @@ class SketchOptions:
     building_lot_m: float = 14.0  # large building blobs are split into lots about this size
     building_max_side_m: float = 26.0  # a blob with a longer side is split
     building_gap_m: float = 1.0  # gap between neighbouring lots of one blob
+    building_lot_min_fill: float = 0.4  # a lot cut from a blob is kept where the blob's cells cover this share of it ...
+    building_lot_min_cells: int = 4  # ... and number at least this many (an L-shaped blob's empty corner is no lot)
+    building_min_side_m: float = 3.0  # a lot's sides are at least this long
     building_height_m: tuple[float, float] = (4.5, 8.0)  # drawn heights uniform in this range
+    building_color: tuple[float, float] = (0.5, 0.92)  # each channel of a building's color uniform in this range (0..1)
     tree_spacing_m: float = 4.2  # Poisson-disk spacing of drawn tree cover
     tree_crown_m: tuple[float, float] = (1.8, 2.8)  # crown radius
     tree_height_m: tuple[float, float] = (6.0, 11.0)  # uniform in this range
+    tree_red_blue: tuple[float, float] = (0.15, 0.12)  # a tree's red and blue (0..1) ...
+    tree_green: tuple[float, float] = (0.35, 0.5)  # ... and its green, uniform in this range
     road_width_m: float = 5.0  # width of roads invented to link buildings
     bridge_clearance_m: float = 1.0  # a bridge deck's height above the water
     bridge_deck_m: float = 0.8  # a deck's thickness
     bridge_overhang_m: float = 4.0  # a deck is this much longer than the water it spans ...
     bridge_min_width_m: float = 4.0  # ... and at least this wide
+    bridge_color: tuple[float, float, float] = (0.55, 0.4, 0.28)  # a deck's color (0..1)
     bridge_end_probe_m: float = 2.0  # a deck spans the axis whose ends, probed this far beyond the blob, are dry
     water_gap_close_m: float = 8.0  # drawn water is closed over gaps this wide: a road across such a gap is a bridge
     tree_clearance_m: float = 2.0  # trees keep this far from lots, roads and water
     invented_tree_max_slope: float = 0.5  # trees invented on blank land only where the slope (rise over run) is below
     invented_tree_spacing_factor: float = 1.3  # their spacing: tree_spacing_m times this
+    invented_grove_noise_min: float = 0.6  # invented trees grow in groves: where smooth fBm in [0, 1] is above this ...
+    # ... which covers about a quarter of open land; invented_grove_density_factor
+    # is one over that share, so that open land as a whole has the style's trees per
+    # hectare (change the two together).
+    invented_grove_density_factor: float = 4.0
+    tree_jitter: float = 0.3  # trees sit on a grid of their spacing, each moved up to this share of it along each axis
+    tree_cover_inset_m: float = 1.0  # trees are placed on drawn tree cover shrunk by this ...
+    tree_cover_keep_m: float = 0.5  # ... and on its cells deeper inside the stroke than this (a thin stroke keeps trees)
     water_level_m: float = 2.0  # height of every water surface of a sketch's world
     water_depth_m: float = 3.0  # depth of a water bed away from its shores
     shore_rise_m: float = 0.6  # ground just outside water is this much above the level
@@ -269,10 +349,18 @@ class SketchOptions:
     road_water_cost: float = 25.0  # ... + this on water (a bridge) ...
     road_lot_cost: float = 1e4  # ... and this on a building lot (impassable in practice)
     road_door_m: float = 3.0  # a road starts this far outside its lot's circumscribed circle
+    road_lot_clearance_m: float = 1.0  # invented roads route around lots grown by this ...
+    road_lot_margin_m: float = 0.5  # ... and their width stops this far from a lot
+    road_route_coarse_above: int = 300  # grids with more vertices a side route invented roads on a coarser grid ...
+    road_route_step: int = 2  # ... of every this-many-th vertex (roads are meters wide)
     road_profile_sigma_m: float = 4.0  # roads are levelled to their ground smoothed along them by this Gaussian
     road_blend_m: float = 4.0  # levelled roads blend into the verges over this distance
     lot_blend_m: float = 4.0  # building platforms blend into the ground over this distance
+    lot_platform_grow_m: float = 1.0  # a building's platform is its lot grown by this on every side
+    bridge_min_excess_m: float = 1.0  # a deck is at least this much longer than it is wide
+    relief_blur_div: float = 50.0  # the broad relief's extra Gaussian blur: sigma = grid vertices a side / this
     deskew: bool = False  # a photo of paper: find the page's quadrilateral and make it a rectangle first
+    iso_footprint_share: float = 0.9  # iso: the picture's ground footprint spans this share of the terrain's side
     iso_warp_passes: int = 2  # iso: warps over the relief the previous pass built (the second settles land strokes)
     seed: int = 0  # every random choice of the world and the compile
     prompt: str = ""  # the scene's prompt; names a style when style is empty

@@ -45,13 +45,31 @@ class GroundLayout:
         return self.size_m / (self.resolution - 1)
 
     def mask(self, category: str) -> np.ndarray:
-        """bool (G, G) of one category; all False for a category the sketch lacks."""
+        """One category's cells.
+
+        Parameters
+        ----------
+        category : str
+            A category name; one the sketch lacks gives all False.
+
+        Returns
+        -------
+        (G, G) bool
+            Row 0 = south, column 0 = west; a view into `masks` for a known category.
+        """
         if category not in self.categories:
             return np.zeros(self.masks.shape[1:], bool)
         return self.masks[self.categories.index(category)]
 
     def cell_centers(self) -> tuple[np.ndarray, np.ndarray]:
-        """World x, z (G, G) of the grid samples."""
+        """World x and z of the grid samples.
+
+        Returns
+        -------
+        xx, zz : (G, G) float64
+            Meters, Unity frame (x east, z north): xx[i, j] = x0_m + j * cell_m,
+            zz[i, j] = z0_m + i * cell_m (row 0 = south).
+        """
         u = np.arange(self.resolution) * self.cell_m
         zz, xx = np.meshgrid(self.z0_m + u, self.x0_m + u, indexing="ij")
         return xx, zz
@@ -65,9 +83,9 @@ def sketch_camera(sketch_hw: tuple[int, int], opts: SketchOptions) -> OrthoCamer
     # Footprint half-extents: w s / 2 along r, h s / (2 sin e) along the horizontal view.
     per_s = max(w * abs(math.cos(a)) + h * abs(math.sin(a)) / math.sin(e),
                 w * abs(math.sin(a)) + h * abs(math.cos(a)) / math.sin(e))
-    # The footprint fills 90% of the square: raised ground is seen nearer the camera,
-    # and the picture's corners must still show terrain.
-    s = 0.9 * opts.terrain_size_m / per_s
+    # The footprint fills less than the square: raised ground is seen nearer the
+    # camera, and the picture's corners must still show terrain.
+    s = opts.iso_footprint_share * opts.terrain_size_m / per_s
     return OrthoCamera(a, e, s, (0.0, 0.0, 0.0), w, h)
 
 
