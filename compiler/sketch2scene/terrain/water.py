@@ -90,16 +90,35 @@ def _level_cells(mask: np.ndarray, visible: np.ndarray | None) -> np.ndarray:
 
 def dry_hidden_banks(class_idx: np.ndarray, water_class: int, heights_m: np.ndarray, visible: np.ndarray,
                      tolerance_mad: float = 3.0, min_tolerance_m: float = 0.05) -> np.ndarray:
-    """class_idx (uint8 (R, R)) with the hidden vertices labelled water whose filled
-    ground lies above their body's level relabelled as the nearest visible land.
+    """Hidden vertices labelled water whose filled ground lies above their body's
+    level, relabelled as their nearest visible land.
 
     A hidden vertex takes the label of its nearest visible one, so the back slope
     of a ridge that falls to a lake took the lake's label, and extract_water would
     carve it under the water; but water lies only where the ground is below its
-    level. The level is extract_water's (the median of the body's seen interior);
-    "above" is by more than `tolerance_mad` robust deviations (1.4826 MAD) of those
-    heights, at least `min_tolerance_m`. heights_m: float64 (R, R), hidden ground
-    filled; visible: bool (R, R)."""
+    level. The level is extract_water's (the median of the body's seen interior).
+
+    Parameters
+    ----------
+    class_idx : (R, R) uint8
+        Terrain class per vertex.
+    water_class : int
+        The water class's index.
+    heights_m : (R, R) float64
+        Heights, meters, hidden ground filled.
+    visible : (R, R) bool
+        Vertices the image sees.
+    tolerance_mad : float
+        "Above" is by more than this many robust deviations (1.4826 MAD) of the
+        body's seen heights around its level...
+    min_tolerance_m : float
+        ...and by at least this, meters.
+
+    Returns
+    -------
+    (R, R) uint8
+        class_idx, relabelled (the same array where nothing changes).
+    """
     water = class_idx == water_class
     hidden_water = water & ~visible
     land = visible & ~water
