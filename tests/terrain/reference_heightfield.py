@@ -50,11 +50,9 @@ def build_slices(camera: OrthoCamera, depth_m: np.ndarray, valid: np.ndarray) ->
     return SliceSamples(key[order], y[order], (rows * w + cols)[order].astype(np.int64), t_min, span, w)
 
 
-def _sample_column(s: SliceSamples, col: np.ndarray, t: np.ndarray, max_gap_m: float
-                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _sample_column(s: SliceSamples, col: np.ndarray, t: np.ndarray, max_gap_m: float) -> tuple[np.ndarray, np.ndarray]:
     """Heights at (integer column, t): NaN outside the column's samples or across a
-    gap; the nearest source pixel in that column (-1 where the column is empty); and
-    whether t falls in a gap (between two samples more than max_gap_m apart)."""
+    gap; and the nearest source pixel in that column (-1 where the column is empty)."""
     n = len(s.key)
     col_start = col.astype(np.float64) * s.span
     q = col_start + (t - s.t_min)
@@ -75,7 +73,7 @@ def _sample_column(s: SliceSamples, col: np.ndarray, t: np.ndarray, max_gap_m: f
     height = np.where(front, s.y_m[hi_c], height)
     use_hi = hi_ok & (~lo_ok | (k_hi - q < q - k_lo))
     src = np.where(use_hi, s.src[hi_c], np.where(lo_ok, s.src[lo_c], -1))
-    return height, src, lo_ok & hi_ok & (gap > max_gap_m)
+    return height, src
 
 
 def sample_bev(s: SliceSamples, camera: OrthoCamera, x_m: np.ndarray, z_m: np.ndarray, max_gap_m: float,
@@ -90,11 +88,10 @@ def sample_bev(s: SliceSamples, camera: OrthoCamera, x_m: np.ndarray, z_m: np.nd
         col_f, t = camera.slice_coords(x_flat[sl], z_flat[sl])
         c0 = np.floor(col_f).astype(np.int64)
         w1 = col_f - c0
-        h0, src0, gap0 = _sample_column(s, c0, t, max_gap_m)
-        h1, src1, gap1 = _sample_column(s, c0 + 1, t, max_gap_m)
-        # One column's height alone only where the other has no gap there.
-        f0, f1 = np.isfinite(h0) & ~gap1, np.isfinite(h1) & ~gap0
-        height[sl] = np.where(f0 & f1, h0 + (h1 - h0) * w1, np.where(f0, h0, np.where(f1, h1, np.nan)))
+        h0, src0 = _sample_column(s, c0, t, max_gap_m)
+        h1, src1 = _sample_column(s, c0 + 1, t, max_gap_m)
+        f0, f1 = np.isfinite(h0), np.isfinite(h1)
+        height[sl] = np.where(f0 & f1, h0 + (h1 - h0) * w1, np.where(f0, h0, h1))
         # Nearest source: the nearer column when it has one.
         source[sl] = np.where(((w1 < 0.5) & (src0 >= 0)) | (src1 < 0), src0, src1)
     shape = np.shape(x_m)

@@ -110,24 +110,21 @@ def _first_at_least(ts, c, n, q, guess):
 
 @njit(inline="always")
 def _sample_column(ts, ys, srcs, counts, c, q, max_gap_m, ptr):
-    """(height or NaN, nearest source pixel or -1, occluded) at distance q in column
-    c: linear between the two samples bracketing q unless they are more than
-    max_gap_m apart (then occluded is True: hidden ground between two samples)."""
+    """(height or NaN, nearest source pixel or -1) at distance q in column c: linear
+    between the two samples bracketing q unless they are more than max_gap_m apart."""
     if c < 0 or c >= counts.shape[0]:
-        return np.nan, -1, False
+        return np.nan, -1
     n = counts[c]
     if n == 0:
-        return np.nan, -1, False
+        return np.nan, -1
     hi = _first_at_least(ts, c, n, q, ptr[c])
     ptr[c] = hi
     lo_ok, hi_ok = hi > 0, hi < n
     t_lo, t_hi = ts[c, hi], ts[c, hi + 1]  # sentinels where missing
     height = np.nan
-    occluded = False
     if lo_ok and hi_ok:
         gap = t_hi - t_lo
-        occluded = gap > max_gap_m
-        if not occluded:
+        if gap <= max_gap_m:
             frac = (q - t_lo) / gap if gap > 0 else q - t_lo
             height = ys[c, hi - 1] + (ys[c, hi] - ys[c, hi - 1]) * frac
     elif hi == 0 and t_hi - q <= 0.5 * max_gap_m:
@@ -137,10 +134,10 @@ def _sample_column(ts, ys, srcs, counts, c, q, max_gap_m, ptr):
         # through the first two: at a tile's side wall they share one t.)
         height = ys[c, 0]
     if hi_ok and (not lo_ok or t_hi - q < q - t_lo):
-        return height, srcs[c, hi], occluded
+        return height, srcs[c, hi]
     if lo_ok:
-        return height, srcs[c, hi - 1], occluded
-    return height, -1, occluded
+        return height, srcs[c, hi - 1]
+    return height, -1
 
 
 @parallel_kernel
@@ -153,9 +150,7 @@ def sample_grid(ts, ys, srcs, counts, xs_m, zs_m, center_x_m, center_z_m, cos_a,
     source pixel of a visible vertex, -1 for a hidden one), visible bool. n_threads:
     numba.get_num_threads() (an argument: the kernel could not be cached asking it).
     A vertex interpolates linearly in t within the two image columns bracketing it,
-    then across them (camera.slice_coords gives the column and t); where only one
-    column has ground there, that column's height, unless the other is occluded
-    there (then the vertex is hidden)."""
+    then across them (camera.slice_coords gives the column and t)."""
     r_rows, r_cols = zs_m.shape[0], xs_m.shape[0]
     inv_px = 1.0 / pixel_size_m  # a multiply per vertex, not a divide
     half_w = width_px / 2 - 0.5
@@ -182,21 +177,15 @@ def sample_grid(ts, ys, srcs, counts, xs_m, zs_m, center_x_m, center_z_m, cos_a,
                         t = dx * sin_a + dz * cos_a
                         c0 = int(math.floor(col_f))
                         w1 = col_f - c0
-                        h0, s0, g0 = _sample_column(ts, ys, srcs, counts, c0, t, max_gap_m, ptr)
-                        h1, s1, g1 = _sample_column(ts, ys, srcs, counts, c0 + 1, t, max_gap_m, ptr)
-                        # Beside an occlusion gap of the other column, one column's
-                        # height is off by the lateral slope times up to a pixel, a
-                        # saw-tooth along the hidden ground's edge: left to the fill.
-                        f0 = math.isfinite(h0) and not g1
-                        f1 = math.isfinite(h1) and not g0
+                        h0, s0 = _sample_column(ts, ys, srcs, counts, c0, t, max_gap_m, ptr)
+                        h1, s1 = _sample_column(ts, ys, srcs, counts, c0 + 1, t, max_gap_m, ptr)
+                        f0, f1 = math.isfinite(h0), math.isfinite(h1)
                         if f0 and f1:
                             height_m[i, j] = h0 + (h1 - h0) * w1
                         elif f0:
                             height_m[i, j] = h0
-                        elif f1:
-                            height_m[i, j] = h1
                         else:
-                            height_m[i, j] = np.nan
+                            height_m[i, j] = h1
                         visible[i, j] = f0 or f1
                         if f0 or f1:
                             source_px[i, j] = s0 if (w1 < 0.5 and s0 >= 0) or s1 < 0 else s1
