@@ -75,7 +75,7 @@ class Calibration:
     rel_sigma: float = 0.0  # 1-sigma relative uncertainty of the scale
     shift: float | None = None  # disparity shift t (disparity only)
     offset_sigma_m: float = 0.0  # how far b may be off (m): half the depth jump at the image center, 0 where continuous
-    offset_method: str = "none"  # what fixed b: "center" (the image-center ray), "center_side", "tile_middle", "given"; "none" for metric depth
+    offset_method: str = "none"  # what fixed b: "center" (the image-center ray), "center_side", "tile_middle", "behind_crest", "given"; "none" for metric depth
     cues: list[CueEstimate] = field(default_factory=list)
 
     def to_metric(self, raw: np.ndarray) -> np.ndarray:
@@ -120,21 +120,16 @@ def calibrate_depth(camera: OrthoCamera, depth: np.ndarray, valid: np.ndarray, w
     if "offset" in given:
         offset, spread_m = float(given["offset"]), 0.0
     else:
-        middle = _tile_middle_depth(camera, metric, valid)
+        middle = _tile_middle_depth(camera, metric, valid, _every_pixel(depth, scale, shift))
         center = _center_depth(metric, valid, None if middle is None else middle[0])
         offset, spread_m, offset_method = -center, center_offset_uncertainty_m(camera, metric, valid), "center"
         # Where the center ray meets an occlusion edge or a face seen edge-on, the tile's
         # middle (the camera aims at it) pins the offset, if it is the sharper and lies
         # where the center's pixels allow.
         if spread_m > 0.0 and middle is not None and middle[1] < spread_m:
-            around, _ = _center_block(metric, valid)
-            side = _center_side(metric, valid, middle)
-            if side is not None:
-                # The middle only picks the side; the side's own plane is exact where the
-                # ray meets it. The middle's uncertainty stays what is reported.
-                offset, spread_m, offset_method = -side, middle[1], "center_side"
-            elif around[0] - middle[1] <= middle[0] <= around[-1] + middle[1]:
-                offset, spread_m, offset_method = -middle[0], middle[1], "tile_middle"
+            pinned = _middle_offset(metric, valid, middle)
+            if pinned is not None:
+                offset, spread_m, offset_method = -pinned[0], pinned[1], pinned[2]
     calib = Calibration(float(scale), float(offset), method, n, float(rel_sigma), shift, cues)
     calib.offset_method = offset_method
     warnings = [Problem("S2S-W101", f"{kind} depth calibrated by {method}: scale {scale:.6g} (+-{rel_sigma:.1%}), "
@@ -155,6 +150,17 @@ def calibrate_depth(camera: OrthoCamera, depth: np.ndarray, valid: np.ndarray, w
         warnings.append(Problem("S2S-W105", f"the depth scale is uncertain: +-{rel_sigma:.1%} (1 sigma) from {method}; {FIX_HINT}",
                                 actual=round(rel_sigma, 6), expected=f"<= {opts.warn_rel_sigma}"))
     return np.where(valid, metric + offset, np.nan), calib, warnings
+
+
+def _every_pixel(raw: np.ndarray, scale: float, shift: float | None) -> np.ndarray:
+    """Metric depth up to the offset (H, W) of every pixel with a depth value, the
+    tile's side walls and whatever else the image shows included: NaN where there is
+    none (or, for disparity, where it is not above the shift)."""
+    raw = np.asarray(raw, dtype=np.float64)
+    if shift is None:
+        return np.where(np.isfinite(raw), scale * raw, np.nan)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(np.isfinite(raw) & (raw > shift), scale / (raw - shift), np.nan)
 
 
 def _inverse(disparity: np.ndarray, valid: np.ndarray, shift: float) -> np.ndarray:
@@ -490,7 +496,65 @@ def _estimate_shift(camera: OrthoCamera, disparity: np.ndarray, valid: np.ndarra
     return t, 0.5 * abs(float(np.log(scales[2] / scales[0])))
 
 
-def _tile_middle_depth(camera: OrthoCamera, metric: np.ndarray, valid: np.ndarray) -> tuple[float, float] | None:
+def wall_pixels(camera: OrthoCamera, depth: np.ndarray, valid: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(cols, rows) of the pixels of the tile's side walls: in each column, the run
+    of non-terrain pixels with finite depth that starts right under the lowest
+    terrain pixel (at the top one in a column without terrain, as near the tile's
+    side corners) and whose depth grows down the run as a vertical face's does
+    (s tan(e) per row, within a factor of two). depth: metric depth up to its offset
+    (H, W) of every pixel, NaN where there is none; valid: bool (H, W) terrain
+    pixels. A page behind the diorama, whatever depth a model gives it, does not
+    continue as a wall."""
+    h, w = valid.shape
+    finite = np.isfinite(depth)
+    has = valid.any(axis=0)
+    start = np.where(has, h - valid[::-1, :].argmax(axis=0), np.where(finite.any(axis=0), finite.argmax(axis=0), h))
+    rows = np.arange(h)[:, None]
+    with np.errstate(invalid="ignore"):
+        step = np.diff(depth, axis=0, prepend=np.nan)
+        wall_step = camera.pixel_size_m * np.tan(camera.elevation_rad)
+        face = (step >= 0.5 * wall_step) & (step <= 2.0 * wall_step)
+    below = rows >= start[None, :]
+    first = rows == start[None, :]
+    cand = finite & ~valid & below
+    # The run's first pixel has no wall above it to compare with; the run stops at
+    # the first pixel that is not a wall.
+    run = np.logical_and.accumulate(~below | (cand & (face | first)), axis=0) & cand
+    # The first pixel counts where the one under it continues the wall.
+    run &= ~first | np.roll(run, -1, axis=0)
+    r, c = np.nonzero(run)
+    return c, r
+
+
+def _wall_middle(camera: OrthoCamera, every: np.ndarray, valid: np.ndarray, q0: float
+                 ) -> tuple[float, float, float, float, float] | None:
+    """The tile's near walls as two vertical planes: (L, R, q_lo, q_hi, spread_m) where
+    the left wall is t + q / tan b = L and the right t - q tan b = R (t: horizontal
+    distance along the view up to the offset, q: image-right offset, m), q_lo, q_hi
+    the outermost wall columns' centers and spread_m the walls' robust residual; None
+    without enough wall on each side of the near corner q0."""
+    cols, rows = wall_pixels(camera, every, valid)
+    if len(cols) < 64:
+        return None
+    e, s = camera.elevation_rad, camera.pixel_size_m
+    tan_b = float(np.tan(np.mod(camera.azimuth_rad, np.pi / 2)))
+    q, y_up = camera.image_offsets_m(cols, rows)
+    t = y_up * np.sin(e) + every[rows, cols] * np.cos(e)
+    left, right = q < q0 - 3 * s, q > q0 + 3 * s
+    if left.sum() < 32 or right.sum() < 32:
+        return None
+    lv, rv = t[left] + q[left] / tan_b, t[right] - q[right] * tan_b
+    L, R = float(np.median(lv)), float(np.median(rv))
+    spread = 1.4826 * float(np.median(np.abs(np.concatenate([lv - L, rv - R]))))
+    # Only the walls' own pixels bound the tile's width: pixels far off the planes
+    # are something else.
+    on = np.concatenate([np.abs(lv - L), np.abs(rv - R)]) <= max(3.0 * spread, 0.25 * s)
+    qs = np.concatenate([q[left], q[right]])[on]
+    return L, R, float(qs.min()), float(qs.max()), spread
+
+
+def _tile_middle_depth(camera: OrthoCamera, metric: np.ndarray, valid: np.ndarray,
+                       every: np.ndarray | None = None) -> tuple[float, float] | None:
     """The center depth that puts the tile's middle on the image-center ray at depth
     0, where the tile's two side corners (the ends of its near boundary, opposite
     corners of the rectangle, so their midpoint is the middle) straddle the center
@@ -532,6 +596,19 @@ def _tile_middle_depth(camera: OrthoCamera, metric: np.ndarray, valid: np.ndarra
     # right), plus the fit's spread.
     thin_px = 0.5 + 1.0 / (np.sin(e) * (tan_b + 1.0 / tan_b))
     sigma = 0.5 * thin_px * s * (1.0 / tan_b + tan_b) + spread / np.sqrt(len(cols))
+    walls = _wall_middle(camera, every, valid, q0) if every is not None else None
+    if walls is not None:
+        L, R, wq_lo, wq_hi, wall_spread = walls
+        # The walls are planes that reach the corners: their outermost columns end
+        # within half a pixel of them (uniform: s / sqrt(12) each), where the terrain
+        # thins out a pixel or more before.
+        q_lo, q_hi = min(q_lo, wq_lo - 0.5 * s), max(q_hi, wq_hi + 0.5 * s)
+        if abs(q_lo + q_hi) <= 0.02 * (q_hi - q_lo):
+            t_ends = (L - q_lo / tan_b, R + q_hi * tan_b)
+            corner = s / np.sqrt(12.0)
+            wall_sigma = 0.5 * float(np.hypot(corner / tan_b, corner * tan_b)) + wall_spread
+            if wall_sigma < sigma:
+                return float(0.5 * (t_ends[0] + t_ends[1]) / np.cos(e)), float(wall_sigma / np.cos(e))
     return float(0.5 * (ends[0] + ends[1]) / np.cos(e)), float(sigma / np.cos(e))
 
 
@@ -556,6 +633,47 @@ def _center_depth(depth: np.ndarray, valid: np.ndarray, hint: float | None = Non
     rows, cols = np.nonzero(valid)
     nearest = np.argsort(np.hypot(rows + 0.5 - h / 2, cols + 0.5 - w / 2), kind="stable")[:16]
     return float(np.median(depth[rows[nearest], cols[nearest]]))
+
+
+def _middle_offset(depth: np.ndarray, valid: np.ndarray, middle: tuple[float, float]) -> tuple[float, float, str] | None:
+    """The depth on the image-center ray (up to the offset, m), its uncertainty (m)
+    and how it was found, where the center's pixels are ambiguous and the tile's
+    middle (depth, sigma, _tile_middle_depth: on the center ray, as the camera aims
+    at it) is known; None where the middle lies outside what those pixels allow.
+    depth: metric depth up to the offset (H, W).
+
+    * The middle near one side of an occlusion edge: the ray meets the ground at the
+      middle, on that side. The middle is taken, or that side's own plane extended
+      to the ray where that is the sharper ("tile_middle", "center_side"; the
+      middle's uncertainty is reported either way).
+    * The middle between the sides, near neither: it lies behind the crest of the
+      near side, which the ray meets in front of it. The near side's plane extended
+      to the ray is nearer than the crest (its depth grows faster and faster up to
+      the silhouette), the middle farther: the ray's depth is the middle of that
+      bracket, uncertain by half its width ("behind_crest").
+    * Otherwise (no edge between the pixels, or both sides near the middle: steep
+      smooth ground), the middle where it lies within the pixels' range."""
+    around, _ = _center_block(depth, valid)
+    if around is None:
+        return None
+    m, sm = middle
+    if len(around) >= 2:
+        # The pixels are ambiguous (the caller's test): split them at their largest
+        # jump, whether or not it stands out from the rest (a face seen edge-on
+        # spreads one side over tens of meters).
+        k = int(np.argmax(np.diff(around)))
+        gap = float(around[k + 1] - around[k])
+        sides = [_side_plane(depth, valid, float(np.mean(part)), 0.5 * gap) for part in (around[: k + 1], around[k + 1:])]
+        near = [v for v in sides if abs(v[0] - m) <= 3.0 * sm]
+        if len(near) == 1:
+            v, sv = near[0]
+            return (m, sm, "tile_middle") if sm <= sv else (v, sm, "center_side")
+        if not near and sides[0][0] < m < sides[1][0]:
+            lo = sides[0][0]
+            return 0.5 * (lo + m), max(0.5 * (m - lo), sm), "behind_crest"
+    if around[0] - sm <= m <= around[-1] + sm:
+        return m, sm, "tile_middle"
+    return None
 
 
 def _center_side(depth: np.ndarray, valid: np.ndarray, middle: tuple[float, float]) -> float | None:
@@ -609,11 +727,19 @@ def _side_at_center(depth: np.ndarray, valid: np.ndarray, side_m: float, within_
     """One side of an occlusion edge extended to the image-center ray: a plane
     through the pixels of the 4 x 4 block around the center whose depth is within
     `within_m` of the side's, evaluated there (the side's mean if they are too few)."""
+    return _side_plane(depth, valid, side_m, within_m)[0]
+
+
+def _side_plane(depth: np.ndarray, valid: np.ndarray, side_m: float, within_m: float) -> tuple[float, float]:
+    """_side_at_center's value (m) and how far it may be off (m): half the plane's
+    depth step per row, as the center ray lies half a row from the pixels' centers
+    (inf where the pixels are too few for a plane)."""
     h, w = depth.shape
     r, c = np.mgrid[max(h // 2 - 2, 0):min(h // 2 + 2, h), max(w // 2 - 2, 0):min(w // 2 + 2, w)]
     d = depth[r, c]
     mine = valid[r, c] & (np.abs(d - side_m) < within_m)
     design = np.stack([np.ones(int(mine.sum())), c[mine] + 0.5 - w / 2, r[mine] + 0.5 - h / 2], axis=1)
     if len(design) < 4 or np.linalg.matrix_rank(design) < 3:
-        return side_m
-    return float(np.linalg.lstsq(design, d[mine], rcond=None)[0][0])
+        return side_m, np.inf
+    sol = np.linalg.lstsq(design, d[mine], rcond=None)[0]
+    return float(sol[0]), 0.5 * abs(float(sol[2]))
