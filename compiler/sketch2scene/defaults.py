@@ -79,6 +79,7 @@ class CalibrationOptions:
     min_rel_sigma: float = 0.002  # floor of a cue's uncertainty (the jackknife can be overconfident)
     jackknife_blocks: int = 8  # blocks of a cue's samples left out in turn for its uncertainty
     max_cue_samples: int = 20000  # water pixels per fit (a regular subsample beyond)
+    smooth_block_px: int = 16  # blocks (pixels a side) whose mean residual shows a smooth depth warp in a cue
 
 
 @dataclass

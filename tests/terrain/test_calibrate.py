@@ -272,3 +272,83 @@ def test_an_offset_on_an_occlusion_edge_is_pinned_by_the_tiles_middle(elevation_
     range_m = float(np.nanmax(metric) - np.nanmin(metric))
     assert bool(offset) == (calib.offset_sigma_m > 0.01 * range_m), warnings
     assert all(w.actual == pytest.approx(calib.offset_sigma_m, rel=1e-6) and "tile's middle" in w.message for w in offset)
+
+
+def test_tile_middle_from_the_side_walls_within_its_half_pixel(rugged):
+    """The tile's middle on the center ray, read from its side walls' corners, against
+    the truth's tile square (its corners' horizontal distance along the view); the
+    terrain's own near boundary thins out before the corners and is farther off."""
+    from sketch2scene.terrain.calibrate import _tile_middle_depth, wall_pixels
+
+    scene = load_scene(rugged["metric"])
+    cam = scene.camera
+    truth = json.loads((rugged["metric"] / "ground_truth" / "truth.json").read_text())
+    x0, z0, size = truth["extent_m"]
+    corners = np.array([[x0 + dx, 0.0, z0 + dz] for dx in (0, size) for dz in (0, size)]) - np.asarray(cam.center_m)
+    q, t = corners @ cam.right, corners @ cam.horizontal
+    true_middle = 0.5 * (t[np.argmin(q)] + t[np.argmax(q)]) / np.cos(cam.elevation_rad)
+    valid = scene.valid & np.isfinite(scene.depth)
+    terrain = np.where(valid, scene.depth, np.nan)
+    cols, rows = wall_pixels(cam, scene.depth, valid)
+    assert len(cols) > 1000 and not valid[rows, cols].any()
+    walls = _tile_middle_depth(cam, terrain, valid, scene.depth)
+    alone = _tile_middle_depth(cam, terrain, valid)
+    # The corners lie within half a pixel (1.5 m here) beyond the outermost wall columns.
+    assert abs(walls[0] - true_middle) <= 2.0 * walls[1] and walls[1] < 0.5, (walls, true_middle)
+    assert abs(alone[0] - true_middle) > 3.0 * abs(walls[0] - true_middle), (alone, walls, true_middle)
+    # Without walls (a page behind the tile at the depth of its nearest point) the
+    # terrain's corners are used.
+    page = np.where(valid, scene.depth, np.nanmin(terrain))
+    assert _tile_middle_depth(cam, terrain, valid, page) == pytest.approx(alone)
+
+
+def test_middle_behind_the_crest_the_ray_meets_gives_the_bracket():
+    from sketch2scene.terrain.calibrate import _middle_offset
+
+    rows, cols = np.mgrid[0:40, 0:60].astype(float)
+    near = -20.0 - 10.0 * (rows - 20)  # a face seen almost edge-on, below the center
+    far = 30.0 + 0.5 * (20 - rows)  # the ground beyond its crest
+    depth = np.where(rows >= 20, near, far)
+    valid = np.ones_like(depth, bool)
+    near_at_ray = -20.0 + 10.0 * 0.5  # the near face's plane half a row up, at the ray
+    # Hidden behind the crest: between the near plane (nearer than the crest) and
+    # the middle (farther), the middle of the bracket.
+    got = _middle_offset(depth, valid, (5.0, 0.3))
+    assert got[2] == "behind_crest"
+    assert got[0] == pytest.approx(0.5 * (near_at_ray + 5.0)) and got[1] == pytest.approx(0.5 * (5.0 - near_at_ray))
+    # On the near face: the sharp middle itself, not the face's plane (uncertain by
+    # half its 10 m step per row).
+    assert _middle_offset(depth, valid, (-15.4, 0.3)) == pytest.approx((-15.4, 0.3, "tile_middle"))
+    # An imprecise middle only picks the side, whose plane is then the sharper.
+    got = _middle_offset(depth, valid, (31.0, 2.0))
+    assert got[2] == "center_side" and got[0] == pytest.approx(30.0 + 0.5 * 0.5)
+
+
+@pytest.fixture(scope="module")
+def noisy_coast(tmp_path_factory) -> Path:
+    """A rugged coast at 30 degrees in noisy affine depth (the sweep's world 101):
+    smoothing across occlusion edges, a low-frequency warp and noise."""
+    root = tmp_path_factory.mktemp("noisy") / "coast"
+    synthesize(root, RuggedOptions(size_px=512, seed=101, elevation_deg=30.0, depth_kind="noisy_affine", water="sea"))
+    return root
+
+
+def test_noisy_depth_reports_a_scale_uncertainty_that_covers_its_error(noisy_coast):
+    scene = load_scene(noisy_coast)
+    water = scene.labels == scene.classes.index("water")
+    _, calib, warnings = calibrate_depth(scene.camera, scene.depth, scene.valid, water, scene.depth_kind)
+    err = abs(np.log(calib.scale / _true_scale(noisy_coast)))
+    # The warp biases the cues by more than their jackknife says; the report's
+    # uncertainty must cover the error (within 2 sigma) and warn above 3%.
+    assert err <= 2.0 * calib.rel_sigma, (err, calib.rel_sigma, [c.as_dict() for c in calib.cues])
+    assert calib.rel_sigma > 0.03
+    assert [w for w in warnings if w.code == "S2S-W105" and "scale" in w.message]
+    assert all("smooth_rel_sigma" in c.as_dict() for c in calib.cues if c.name != "level_ground_prior" and c.scale)
+
+
+def test_strict_refuses_noisy_depth_whose_scale_is_not_known_to_3_percent(noisy_coast):
+    from sketch2scene.defaults import CompileOptions
+
+    with pytest.raises(S2SError) as err:
+        compile_folder(noisy_coast, CompileOptions(strict=True))
+    assert any(p.code == "S2S-E116" and "depth scale is uncertain" in p.message for p in err.value.problems)

@@ -52,6 +52,7 @@ class CueEstimate:
     samples: int
     residual_m: float  # robust spread (1.4826 MAD) of the cue's fit residuals, meters
     note: str = ""  # what failed, when it did
+    rel_sys: float = 0.0  # relative scale error that the residuals' smooth part may cause (depth warp), see _smooth_rel
 
     def as_dict(self) -> dict:
         """The build report's record of the cue (JSON-ready, rounded)."""
@@ -59,6 +60,7 @@ class CueEstimate:
                 "rel_sigma": None if not np.isfinite(self.rel_sigma) else round(float(self.rel_sigma), 6),
                 "samples": int(self.samples),
                 "residual_m": None if not np.isfinite(self.residual_m) else round(float(self.residual_m), 6),
+                **({"smooth_rel_sigma": round(float(self.rel_sys), 6)} if self.scale is not None and self.name != CUE_PRIOR else {}),
                 **({"note": self.note} if self.note else {})}
 
 
@@ -130,7 +132,7 @@ def calibrate_depth(camera: OrthoCamera, depth: np.ndarray, valid: np.ndarray, w
             pinned = _middle_offset(metric, valid, middle)
             if pinned is not None:
                 offset, spread_m, offset_method = -pinned[0], pinned[1], pinned[2]
-    calib = Calibration(float(scale), float(offset), method, n, float(rel_sigma), shift, cues)
+    calib = Calibration(float(scale), float(offset), method, n, float(rel_sigma), shift, cues=cues)
     calib.offset_method = offset_method
     warnings = [Problem("S2S-W101", f"{kind} depth calibrated by {method}: scale {scale:.6g} (+-{rel_sigma:.1%}), "
                                     f"offset {offset:.6g} m (+-{spread_m:.3g} m, {offset_method})"
@@ -198,8 +200,15 @@ def combine_cues(cues: list[CueEstimate], opts: CalibrationOptions) -> tuple[flo
                                        f"(+-{c.rel_sigma:.1%}), {d.name} {d.scale:.4g} (+-{d.rel_sigma:.1%}); {FIX_HINT}",
                            file=SCENE_FILE, pointer="/depth", actual=[round(c.scale, 6), round(d.scale, 6)])
     w = np.array([1.0 / c.rel_sigma ** 2 for c in strong])
-    log_a = float(np.sum(w * np.log([c.scale for c in strong])) / w.sum())
-    rel_sigma = float(1.0 / np.sqrt(w.sum()))
+    log_cues = np.log([c.scale for c in strong])
+    log_a = float(np.sum(w * log_cues) / w.sum())
+    # Beside the statistical part: the error a smooth depth warp may cause in each
+    # cue (not averaged away: the same warp biases every pixel of a cue alike), and
+    # the cues' own scatter about their mean (independent cues that disagree
+    # measure that error directly).
+    smooth = float(np.sum(w * np.array([c.rel_sys for c in strong])) / w.sum())
+    scatter = float(np.sqrt(np.sum(w * (log_cues - log_a) ** 2) / w.sum())) if len(strong) > 1 else 0.0
+    rel_sigma = float(np.sqrt(1.0 / w.sum() + smooth ** 2 + scatter ** 2))
     return float(np.exp(log_a)), rel_sigma, "+".join(c.name for c in strong), int(sum(c.samples for c in strong))
 
 
@@ -283,6 +292,29 @@ def _subsample(rows: np.ndarray, cols: np.ndarray, limit: int) -> tuple[np.ndarr
     return rows[::step], cols[::step]
 
 
+def _smooth_rel(keys: np.ndarray, resid_m: np.ndarray, signal_m: np.ndarray, spread_m: float) -> float:
+    """How far (relative) a smooth error in the depth may bias a cue's scale: the
+    robust spread of its residuals (m) averaged over blocks of pixels (`keys`: each
+    sample's block), over the robust spread of the signal the scale multiplies (m).
+    Pixel noise averages out in the blocks; a warp of the depth does not, and its
+    part that looks like a scale change is of the same order as the part the fit
+    leaves. Residuals beyond 3 spreads (what the fit rejects) are left out."""
+    inlier = np.abs(resid_m - np.median(resid_m)) <= max(3.0 * spread_m, 1e-9)
+    if inlier.sum() < 16:
+        return 0.0
+    keys, resid_m = keys[inlier], resid_m[inlier]
+    uniq, inv = np.unique(keys, return_inverse=True)
+    counts = np.bincount(inv)
+    order = np.argsort(inv, kind="stable")
+    starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
+    medians = np.array([np.median(resid_m[order[a:a + n]]) for a, n in zip(starts, counts)])[counts >= 4]
+    if len(medians) < 4:
+        return 0.0
+    blocks = 1.4826 * float(np.median(np.abs(medians - np.median(medians))))
+    signal = 1.4826 * float(np.median(np.abs(signal_m[inlier] - np.median(signal_m[inlier]))))
+    return blocks / signal if signal > 0 else 0.0
+
+
 def _jackknife(estimates: np.ndarray) -> float:
     n = len(estimates)
     return float(np.sqrt((n - 1) / n * np.sum((estimates - estimates.mean()) ** 2)))
@@ -313,7 +345,11 @@ def edges_cue(camera: OrthoCamera, values: np.ndarray, valid: np.ndarray, opts: 
     if spread > opts.max_edge_spread_px * camera.level_ground_spacing_m:
         return CueEstimate(CUE_EDGES, a, np.inf, len(cols), spread,
                            f"the terrain's lower boundary is not two straight tile edges (residual {spread:.3g} m)")
-    return CueEstimate(CUE_EDGES, a, max(rel, opts.min_rel_sigma), len(cols), spread)
+    e = camera.elevation_rad
+    signal = a * v * np.cos(e)
+    resid = signal + y_up * np.sin(e) - _v_shape(q - q0, float(np.tan(np.mod(camera.azimuth_rad, np.pi / 2))))
+    smooth = _smooth_rel(cols // opts.smooth_block_px, resid, signal, spread)
+    return CueEstimate(CUE_EDGES, a, max(rel, opts.min_rel_sigma), len(cols), spread, rel_sys=smooth)
 
 
 @dataclass(frozen=True)
@@ -370,6 +406,13 @@ def water_cue(camera: OrthoCamera, values: np.ndarray, valid: np.ndarray, water:
     a, spread = fit(np.ones(len(v), bool))
     if not a > 0:
         return CueEstimate(CUE_WATER, None, np.inf, len(v), spread, "the water surface gives a non-positive scale")
+    # Meters off each body's own level at this scale.
+    slope = w.y_up_m / np.tan(camera.elevation_rad)
+    resid = a * v - slope
+    for b in range(w.n_bodies):
+        resid[w.body == b] -= np.median(resid[w.body == b])
+    block = opts.smooth_block_px
+    smooth = _smooth_rel((w.rows // block) * (camera.width_px // block + 1) + w.cols // block, resid, slope, spread)
     # Blocks of image columns: neighbouring pixels share their errors.
     order = np.argsort(cols, kind="stable")
     loo = []
@@ -379,7 +422,7 @@ def water_cue(camera: OrthoCamera, values: np.ndarray, valid: np.ndarray, water:
         loo.append(fit(sel)[0])
     loo = np.array(loo)
     rel = _jackknife(np.log(np.maximum(loo, 1e-300))) if (loo > 0).all() else np.inf
-    return CueEstimate(CUE_WATER, a, max(rel, opts.min_rel_sigma), len(v), spread)
+    return CueEstimate(CUE_WATER, a, max(rel, opts.min_rel_sigma), len(v), spread, rel_sys=smooth)
 
 
 def prior_cue(camera: OrthoCamera, values: np.ndarray, valid: np.ndarray, opts: CalibrationOptions) -> CueEstimate:
