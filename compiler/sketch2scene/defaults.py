@@ -80,6 +80,10 @@ class CalibrationOptions:
     jackknife_blocks: int = 8  # blocks of a cue's samples left out in turn for its uncertainty
     max_cue_samples: int = 20000  # water pixels per fit (a regular subsample beyond)
     smooth_block_px: int = 16  # blocks (pixels a side) whose mean residual shows a smooth depth warp in a cue
+    # A warp as long as a cue bends it less than it tilts it, and the tilt is what the
+    # fit takes for scale: the block residual's share times this is the scale error
+    # reported (the noisy monocular model of synth.monocular needs about 3 to be covered).
+    smooth_gain: float = 3.0
 
 
 @dataclass

@@ -348,7 +348,7 @@ def edges_cue(camera: OrthoCamera, values: np.ndarray, valid: np.ndarray, opts: 
     e = camera.elevation_rad
     signal = a * v * np.cos(e)
     resid = signal + y_up * np.sin(e) - _v_shape(q - q0, float(np.tan(np.mod(camera.azimuth_rad, np.pi / 2))))
-    smooth = _smooth_rel(cols // opts.smooth_block_px, resid, signal, spread)
+    smooth = opts.smooth_gain * _smooth_rel(cols // opts.smooth_block_px, resid, signal, spread)
     return CueEstimate(CUE_EDGES, a, max(rel, opts.min_rel_sigma), len(cols), spread, rel_sys=smooth)
 
 
@@ -412,7 +412,8 @@ def water_cue(camera: OrthoCamera, values: np.ndarray, valid: np.ndarray, water:
     for b in range(w.n_bodies):
         resid[w.body == b] -= np.median(resid[w.body == b])
     block = opts.smooth_block_px
-    smooth = _smooth_rel((w.rows // block) * (camera.width_px // block + 1) + w.cols // block, resid, slope, spread)
+    smooth = opts.smooth_gain * _smooth_rel((w.rows // block) * (camera.width_px // block + 1) + w.cols // block, resid,
+                                            slope, spread)
     # Blocks of image columns: neighbouring pixels share their errors.
     order = np.argsort(cols, kind="stable")
     loo = []
