@@ -656,14 +656,29 @@ def _estimate_shift(camera: OrthoCamera, disparity: np.ndarray, valid: np.ndarra
 
 
 def wall_pixels(camera: OrthoCamera, depth: np.ndarray, valid: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(cols, rows) of the pixels of the tile's side walls: in each column, the run
-    of non-terrain pixels with finite depth that starts right under the lowest
-    terrain pixel (at the top one in a column without terrain, as near the tile's
-    side corners) and whose depth grows down the run as a vertical face's does
-    (s tan(e) per row, within a factor of two). depth: metric depth up to its offset
-    (H, W) of every pixel, NaN where there is none; valid: bool (H, W) terrain
-    pixels. A page behind the diorama, whatever depth a model gives it, does not
-    continue as a wall."""
+    """The pixels of the tile's side walls: in each column, the run of non-terrain
+    pixels with finite depth that starts right under the lowest terrain pixel (at
+    the top one in a column without terrain, as near the tile's side corners) and
+    whose depth grows down the run as a vertical face's does (s tan(e) per row,
+    within a factor of two). A page behind the diorama, whatever depth a model
+    gives it, does not continue as a wall.
+
+    Parameters
+    ----------
+    camera : OrthoCamera
+        The scene's camera (its pixel size and elevation give a wall's step).
+    depth : (H, W) float64
+        Metric depth up to its offset of every pixel, NaN where there is none.
+    valid : (H, W) bool
+        Terrain pixels.
+
+    Returns
+    -------
+    cols : (n,) int64
+        Image columns of the wall pixels.
+    rows : (n,) int64
+        Their image rows.
+    """
     h, w = valid.shape
     finite = np.isfinite(depth)
     has = valid.any(axis=0)
