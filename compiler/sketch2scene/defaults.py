@@ -81,6 +81,29 @@ class CalibrationOptions:
     max_cue_samples: int = 20000  # water pixels per fit (a regular subsample beyond)
 
 
+# The terrain's finishing stages (terrain/water.py, roads.py, splat.py, labels.py, grid.py):
+# `compile` picks the smallest 2^n+1 heightmap in this range keeping the image's ground sampling.
+HEIGHTMAP_RESOLUTION_MIN = 33
+HEIGHTMAP_RESOLUTION_MAX = 4097
+WATER_LEVEL_ERODE_CELLS = 2  # a body's level is the median of its vertices this many cells inside the shore ...
+WATER_LEVEL_MIN_VERTICES = 8  # ... when at least this many (else of all its vertices), and of the visible ones among them when this many
+WATER_BED_BELOW_LEVEL_M = 0.05  # even at the shore the bed lies this much below the level (no ground pokes through the surface)
+WATER_OUTLINE_TOLERANCE_CELLS = 0.5  # a water outline is simplified (Douglas-Peucker) within this many cells
+ROAD_MIN_SIGMA_CELLS = 0.5  # the road smoothing's Gaussian sigma is at least this many cells (a road narrower than a cell)
+# The splat blend runs on blocks wherever its sigma spans 2 cells or more (coarse
+# sigma ~1 block): a material transition needs its width, not an exact Gaussian,
+# and the blur then costs the same at every heightmap resolution.
+SPLAT_COARSE_SIGMA = 1.0
+# Hidden ground's classes (terrain/labels.py) from a per-scene histogram P(class |
+# height, slope) of the visible vertices:
+LABEL_HIST_BINS = 16  # bins along height and along slope each
+LABEL_RELABEL_BELOW = 0.3  # a hidden vertex is relabelled when its nearest label's probability is under this
+LABEL_SAMPLE_M = 0.2  # vertex spacing of the height/slope statistics
+LABEL_SLOPE_SMOOTH_M = 0.8  # Gaussian sigma the slope is smoothed by, meters (at least 2 sample cells)
+LABEL_PRIOR_COUNT = 0.5  # pseudo-count added to every class of every bin (an empty bin is uniform)
+LABEL_MIN_VISIBLE = 64  # fewer visible vertices: hidden ones keep their nearest label
+
+
 @dataclass
 class CompileOptions:
     """Options of `sketch2scene compile` (pipeline.compile_folder).

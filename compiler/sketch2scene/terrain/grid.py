@@ -5,6 +5,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..defaults import HEIGHTMAP_RESOLUTION_MAX, HEIGHTMAP_RESOLUTION_MIN
+
 
 @dataclass(frozen=True)
 class TerrainGrid:
@@ -67,7 +69,8 @@ class TerrainGrid:
         return (np.asarray(z_m) - self.z0_m) / self.size_z_m * r, (np.asarray(x_m) - self.x0_m) / self.size_x_m * r
 
 
-def resolution_for(size_m: float, ground_sample_m: float, lo: int = 33, hi: int = 4097) -> int:
+def resolution_for(size_m: float, ground_sample_m: float, lo: int = HEIGHTMAP_RESOLUTION_MIN,
+                   hi: int = HEIGHTMAP_RESOLUTION_MAX) -> int:
     """Smallest 2^n + 1 whose spacing does not exceed the image's ground sampling."""
     r = lo
     while r < hi and size_m / (r - 1) > ground_sample_m:

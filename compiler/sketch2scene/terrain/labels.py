@@ -9,12 +9,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..defaults import (LABEL_HIST_BINS as HIST_BINS, LABEL_MIN_VISIBLE, LABEL_PRIOR_COUNT, LABEL_RELABEL_BELOW,
+                        LABEL_SAMPLE_M, LABEL_SLOPE_SMOOTH_M)
 from . import kernels
 from .filters import smooth
-
-HIST_BINS = 16
-RELABEL_BELOW = 0.3  # relabel when the nearest label's probability is under this
-SAMPLE_M = 0.2  # vertex spacing of the height/slope statistics
 
 
 def labels_from_sources(visible: np.ndarray, source_px: np.ndarray, labels_px: np.ndarray,
@@ -71,7 +69,7 @@ def infer_hidden_labels(class_idx: np.ndarray, visible: np.ndarray, heights_m: n
     class_idx : (R, R) uint8
         Class indices per vertex.
     visible : (R, R) bool
-        Vertices the image sees (fewer than 64: nothing is relabelled).
+        Vertices the image sees (fewer than LABEL_MIN_VISIBLE: nothing is relabelled).
     heights_m : (R, R) float
         Heights in meters.
     cell_m : float
@@ -87,15 +85,15 @@ def infer_hidden_labels(class_idx: np.ndarray, visible: np.ndarray, heights_m: n
         A copy with the relabelled vertices (class_idx itself when none can change).
     """
     hidden = ~visible if keep is None else ~visible & ~keep
-    if not hidden.any() or visible.sum() < 64:
+    if not hidden.any() or visible.sum() < LABEL_MIN_VISIBLE:
         return class_idx
     # Height and slope statistics are scene-wide and the slope is smoothed over
-    # ~0.8 m, so vertices every ~SAMPLE_M carry the same information as all of them.
-    k = max(1, int(SAMPLE_M / cell_m))
+    # LABEL_SLOPE_SMOOTH_M, so vertices every ~LABEL_SAMPLE_M carry the same information as all of them.
+    k = max(1, int(LABEL_SAMPLE_M / cell_m))
     h32 = heights_m.astype(np.float32)
     coarse = h32[::k, ::k]
     gz, gx = np.gradient(coarse, np.float32(cell_m * k))
-    slope = smooth(np.hypot(gx, gz), 2.0 * max(1.0, 0.4 / (cell_m * k)))  # ~0.8 m, at any resolution
+    slope = smooth(np.hypot(gx, gz), max(2.0, LABEL_SLOPE_SMOOTH_M / (cell_m * k)))  # the same meters at any resolution
     del gz, gx
     lo, span = float(h32.min()), max(float(np.ptp(h32)), 1e-9)
 
@@ -108,11 +106,11 @@ def infer_hidden_labels(class_idx: np.ndarray, visible: np.ndarray, heights_m: n
     n_bins = HIST_BINS * HIST_BINS
     hist = np.bincount(bins * n_classes + class_idx[::k, ::k][seen].astype(np.int32), minlength=n_bins * n_classes)
     hist = hist.reshape(n_bins, n_classes).astype(np.float64)
-    prob = (hist + 0.5) / (hist.sum(axis=1, keepdims=True) + 0.5 * n_classes)
+    prob = (hist + LABEL_PRIOR_COUNT) / (hist.sum(axis=1, keepdims=True) + LABEL_PRIOR_COUNT * n_classes)
     rows, cols = np.nonzero(hidden)
     b = height_bin(h32[rows, cols]) * HIST_BINS + slope_bin[rows // k, cols // k]
     c = class_idx[rows, cols]
-    likely = prob[b, c] >= RELABEL_BELOW
+    likely = prob[b, c] >= LABEL_RELABEL_BELOW
     out = class_idx.copy()
     out[rows, cols] = np.where(likely, c, np.argmax(prob[b], axis=1))
     return out

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..defaults import TerrainOptions
+from ..defaults import ROAD_MIN_SIGMA_CELLS, TerrainOptions
 from .filters import distance_cells, smooth_at
 from .grid import TerrainGrid
 
@@ -34,7 +34,7 @@ def flatten_roads(heights_m: np.ndarray, road: np.ndarray, grid: TerrainGrid, op
     if not road.any():
         return heights_m
     cell = grid.cell_m
-    sigma = max(opts.road_flatten_width_m / 2.0 / cell, 0.5)
+    sigma = max(opts.road_flatten_width_m / 2.0 / cell, ROAD_MIN_SIGMA_CELLS)
     w = road.astype(np.float32)
     inside = distance_cells(~road) * cell  # 0 on the road, grows outside
     feather_m = max(opts.road_edge_blend_m, 1e-6)

@@ -8,16 +8,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..bundle.model import TerrainLayer
-from ..defaults import CLASS_TO_CATEGORY, LAYER_METALLIC, TerrainOptions
+from ..defaults import CLASS_TO_CATEGORY, LAYER_METALLIC, SPLAT_COARSE_SIGMA, TerrainOptions
 from ..textures.catalog import TextureTile, pick_tile
 from . import kernels
 from .filters import block_plan, gaussian
 from .grid import TerrainGrid
-
-# The splat blend runs on blocks wherever its sigma spans 2 cells or more (coarse
-# sigma ~1 block): a material transition needs its width, not an exact Gaussian,
-# and the blur then costs the same at every heightmap resolution.
-SPLAT_COARSE_SIGMA = 1.0
 
 
 @dataclass

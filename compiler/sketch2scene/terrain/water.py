@@ -7,11 +7,12 @@ from scipy import ndimage
 from skimage import measure
 
 from ..bundle.model import WaterBody
-from ..defaults import TerrainOptions
+from ..defaults import (WATER_BED_BELOW_LEVEL_M, WATER_LEVEL_ERODE_CELLS, WATER_LEVEL_MIN_VERTICES,
+                        WATER_OUTLINE_TOLERANCE_CELLS, TerrainOptions)
 from .filters import distance_cells
 from .grid import TerrainGrid
 
-_MARGIN = 3  # cells around a water body's bounding box
+_MARGIN = WATER_LEVEL_ERODE_CELLS + 1  # cells around a water body's bounding box: wider than the erosion
 
 
 def extract_water(heights_m: np.ndarray, water: np.ndarray, grid: TerrainGrid, opts: TerrainOptions,
@@ -33,7 +34,8 @@ def extract_water(heights_m: np.ndarray, water: np.ndarray, grid: TerrainGrid, o
     opts : TerrainOptions
         min_water_area_m2, shore_width_m, water_depth_m.
     visible : (R, R) bool, optional
-        Vertices the image sees; the level is taken from them where a body has 8.
+        Vertices the image sees; the level is taken from them where a body has
+        WATER_LEVEL_MIN_VERTICES.
 
     Returns
     -------
@@ -62,15 +64,15 @@ def extract_water(heights_m: np.ndarray, water: np.ndarray, grid: TerrainGrid, o
         box = (slice(max(rows_sl.start - _MARGIN, 0), rows_sl.stop + _MARGIN),
                slice(max(cols_sl.start - _MARGIN, 0), cols_sl.stop + _MARGIN))
         mask = labels[box] == comp_id
-        inner = ndimage.binary_erosion(mask, iterations=2)
-        use = inner if inner.sum() >= 8 else mask
-        if visible is not None and (use & visible[box]).sum() >= 8:
+        inner = ndimage.binary_erosion(mask, iterations=WATER_LEVEL_ERODE_CELLS)
+        use = inner if inner.sum() >= WATER_LEVEL_MIN_VERTICES else mask
+        if visible is not None and (use & visible[box]).sum() >= WATER_LEVEL_MIN_VERTICES:
             use = use & visible[box]
         level = float(np.median(heights_m[box][use]))
         dist_m = distance_cells(mask) * grid.cell_m  # to the shore
         ramp = np.clip(dist_m / max(opts.shore_width_m, 1e-6), 0.0, 1.0)
         ramp = ramp * ramp * (3 - 2 * ramp)  # smoothstep: no kink at the shore
-        bed = level - 0.05 - opts.water_depth_m * ramp
+        bed = level - WATER_BED_BELOW_LEVEL_M - opts.water_depth_m * ramp
         region = heights[box]
         region[mask] = np.minimum(region[mask], bed[mask])
         outline = _outline(mask, grid, box[0].start, box[1].start)
@@ -89,11 +91,11 @@ def _outline(mask: np.ndarray, grid: TerrainGrid, row0: int = 0, col0: int = 0) 
     if not contours:
         return []
     full = max(contours, key=len)
-    # Simplify (Douglas-Peucker, half a cell), unless that collapses a small body; a
+    # Simplify (Douglas-Peucker, WATER_OUTLINE_TOLERANCE_CELLS), unless that collapses a small body; a
     # degenerate outline is dropped. OpenCV's: skimage's approximate_polygon imports
     # scipy.signal and scipy.stats on first use, which is slow.
     ring = full[:-1] if len(full) > 1 and np.array_equal(full[0], full[-1]) else full
-    simple = cv2.approxPolyDP(ring.astype(np.float32).reshape(-1, 1, 2), 0.5, True).reshape(-1, 2).astype(np.float64)
+    simple = cv2.approxPolyDP(ring.astype(np.float32).reshape(-1, 1, 2), WATER_OUTLINE_TOLERANCE_CELLS, True).reshape(-1, 2).astype(np.float64)
     for contour in (simple, full):
         rows = np.clip(contour[:, 0] - 1.0 + row0, 0, grid.resolution - 1)
         cols = np.clip(contour[:, 1] - 1.0 + col0, 0, grid.resolution - 1)

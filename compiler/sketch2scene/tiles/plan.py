@@ -4,10 +4,9 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass
 
-from ..defaults import DETAIL_MAX_RESOLUTION
+from ..defaults import DETAIL_MAX_RESOLUTION, SPLAT_COARSE_SIGMA
 from ..errors import fail
 from ..terrain.filters import block_plan
-from ..terrain.splat import SPLAT_COARSE_SIGMA
 
 DEFAULT_TILE_RESOLUTION = 1025  # sketch --tiles: heights per tile side
 MIN_TILE_RESOLUTION = 33
