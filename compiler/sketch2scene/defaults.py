@@ -481,8 +481,15 @@ class UnderstandOptions:
     seed: int = 0  # the diffusion inpainter's noise
     background_min_value: int = 235  # near-white pixels connected to the border are the page, not terrain
     label_superpixel_px: int = 300  # mean SLIC superpixel area for smoothing terrain labels
+    label_min_superpixels: int = 16  # at least this many superpixels, however small the image
+    label_slic_compactness: float = 10.0  # SLIC's color-versus-space balance (higher: squarer superpixels)
+    label_lightness_weight: float = 0.5  # CIELAB L's weight against a and b in the nearest-prototype match (shading varies L)
     device: str = "cpu"  # torch device of the local models ("cpu" or "cuda")
 
+
+UNDERSTAND_MIN_IMAGE_PX = 32  # a concept image smaller than this a side is refused (S2S-E132)
+DETECTION_MIN_BOX_PX = 2  # detected boxes narrower or lower than this (after clipping to the image) are dropped
+INPAINT_MAX_PX = 1024  # the diffusion inpainter works on the image scaled down to at most this a side
 
 # Terrain label classes of `understand` and their color prototypes (sRGB 0..1): a
 # small nearest-prototype classifier over basemap colors, smoothed by superpixels.

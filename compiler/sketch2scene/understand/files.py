@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..defaults import UNDERSTAND_MIN_IMAGE_PX
 from ..errors import fail
 from ..pictures import read_rgba
 
@@ -22,7 +23,8 @@ def load_image(path: Path) -> np.ndarray:
     Parameters
     ----------
     path : Path
-        A picture Pillow reads, at least 32 pixels a side (S2S-E132 otherwise).
+        A picture Pillow reads, at least UNDERSTAND_MIN_IMAGE_PX (32) pixels a side
+        (S2S-E132 otherwise).
 
     Returns
     -------
@@ -31,7 +33,7 @@ def load_image(path: Path) -> np.ndarray:
     """
     if not Path(path).is_file():
         raise fail("S2S-E132", "image file does not exist", file=str(path))
-    rgba = read_rgba(path, code="S2S-E132", min_side_px=32).astype(np.float64)
+    rgba = read_rgba(path, code="S2S-E132", min_side_px=UNDERSTAND_MIN_IMAGE_PX).astype(np.float64)
     a = rgba[..., 3:4] / 255.0
     return np.rint(rgba[..., :3] * a + 255.0 * (1 - a)).astype(np.uint8)
 

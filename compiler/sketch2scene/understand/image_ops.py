@@ -58,7 +58,7 @@ def inpaint_basemap(rgb: np.ndarray, foreground: np.ndarray, opts: UnderstandOpt
 
 def terrain_labels(basemap: np.ndarray, background: np.ndarray, opts: UnderstandOptions) -> tuple[np.ndarray, list[str]]:
     """Terrain classes of a basemap: each pixel takes the nearest color prototype in CIELAB
-    (lightness weighted 0.5), then each SLIC superpixel takes its majority class.
+    (lightness weighted by label_lightness_weight), then each SLIC superpixel takes its majority class.
 
     Parameters
     ----------
@@ -67,7 +67,8 @@ def terrain_labels(basemap: np.ndarray, background: np.ndarray, opts: Understand
     background : (H, W) bool
         No-terrain pixels.
     opts : UnderstandOptions
-        label_superpixel_px: pixels per superpixel.
+        label_superpixel_px: pixels per superpixel; label_min_superpixels,
+        label_slic_compactness, label_lightness_weight.
 
     Returns
     -------
@@ -86,11 +87,11 @@ def terrain_labels(basemap: np.ndarray, background: np.ndarray, opts: Understand
         proto_class += [k] * len(TERRAIN_COLOR_PROTOTYPES[name])
     lab = rgb2lab(basemap.astype(np.float64) / 255.0)
     plab = rgb2lab(np.asarray(protos, dtype=np.float64)[None])[0]
-    w = np.array([0.5, 1.0, 1.0])
+    w = np.array([opts.label_lightness_weight, 1.0, 1.0])
     d = np.linalg.norm((lab[..., None, :] - plab[None, None]) * w, axis=-1)
     pixel_class = np.asarray(proto_class, np.uint8)[np.argmin(d, axis=-1)]
-    n_segments = max(16, basemap.shape[0] * basemap.shape[1] // opts.label_superpixel_px)
-    segments = slic(basemap, n_segments=n_segments, compactness=10.0, start_label=0, mask=~background)
+    n_segments = max(opts.label_min_superpixels, basemap.shape[0] * basemap.shape[1] // opts.label_superpixel_px)
+    segments = slic(basemap, n_segments=n_segments, compactness=opts.label_slic_compactness, start_label=0, mask=~background)
     labels = np.full(basemap.shape[:2], 255, np.uint8)
     inside = segments >= 0
     if inside.any():

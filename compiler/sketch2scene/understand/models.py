@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..defaults import DETECTION_MIN_BOX_PX, INPAINT_MAX_PX
 from ..errors import Problem, S2SError, fail
 
 CONFIG_FILES = ("config.json",)
@@ -131,7 +132,7 @@ class Detector(_LocalModel):
         Returns
         -------
         list of Detection
-            Boxes clipped to the image, in pixels, at least 2 pixels a side.
+            Boxes clipped to the image, in pixels, at least DETECTION_MIN_BOX_PX a side.
         """
         torch = self._torch
         queries = [[f"a photo of a {c}" for c in categories]]
@@ -147,7 +148,7 @@ class Detector(_LocalModel):
         out = []
         for box, score, label in zip(result["boxes"].tolist(), result["scores"].tolist(), result["labels"].tolist()):
             x0, y0, x1, y1 = (float(np.clip(v, 0, lim)) for v, lim in zip(box, (w, h, w, h)))
-            if x1 - x0 >= 2 and y1 - y0 >= 2:
+            if x1 - x0 >= DETECTION_MIN_BOX_PX and y1 - y0 >= DETECTION_MIN_BOX_PX:
                 out.append(Detection(categories[int(label)], (x0, y0, x1, y1), float(score)))
         return out
 
@@ -227,7 +228,7 @@ class Inpainter:
         from PIL import Image
 
         h, w = rgb.shape[:2]
-        scale = min(1.0, 1024 / max(h, w))
+        scale = min(1.0, INPAINT_MAX_PX / max(h, w))
         ph, pw = max(8, int(h * scale) // 8 * 8), max(8, int(w * scale) // 8 * 8)  # the VAE wants multiples of 8
         image = Image.fromarray(rgb).resize((pw, ph), Image.Resampling.LANCZOS)
         mask_img = Image.fromarray(mask.astype(np.uint8) * 255).resize((pw, ph), Image.Resampling.NEAREST)
