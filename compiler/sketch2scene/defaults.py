@@ -9,6 +9,18 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 TEXTURE_TILE_PX = 512
+# The texture library (textures/): a tile's mean color, which picks the tile closest
+# to a layer's basemap color, is that of the default tile generated this many texels
+# a side (its noise is scale-free) or of a user tile resized to this many.
+TEXTURE_MEAN_DEFAULT_PX = 128
+TEXTURE_MEAN_USER_PX = 64
+TEXTURE_DEFAULT_SMOOTHNESS = 0.1  # a user tile's smoothness when the catalog gives none (schemas/texture-catalog)
+# A default tile's albedo: its two colors mixed by this share of smooth noise plus
+# the rest of the category's pattern, then shaded by (a + b * the pattern).
+TEXTURE_MIX_NOISE = 0.55
+TEXTURE_MIX_PATTERN = 0.45
+TEXTURE_PATTERN_SHADE = (0.85, 0.3)
+TEXTURE_NORMAL_SLOPE_DIV = 64.0  # normal maps' strength is per 1/this of the tile's side, whatever its texels
 
 # Terrain label class -> texture category. `water` is special: its surface becomes a
 # water body and the bed under it gets the riverbed texture.

@@ -21,6 +21,7 @@ from PIL import Image
 
 from .. import jsonio
 from ..bundle.codecs import png_bytes
+from ..defaults import TEXTURE_DEFAULT_SMOOTHNESS, TEXTURE_MEAN_DEFAULT_PX, TEXTURE_MEAN_USER_PX
 from ..errors import Problem, S2SError, fail
 from .procedural import DEFAULT_STYLES, generate_tile
 
@@ -73,7 +74,7 @@ def _default_png(index: int) -> tuple[bytes, bytes]:
 
 @lru_cache(maxsize=None)
 def _default_mean(index: int) -> tuple[float, float, float]:
-    albedo, _ = generate_tile(DEFAULT_STYLES[index], size_px=128)
+    albedo, _ = generate_tile(DEFAULT_STYLES[index], size_px=TEXTURE_MEAN_DEFAULT_PX)
     return tuple(float(v) for v in albedo.reshape(-1, 3).mean(axis=0) / 255.0)
 
 
@@ -118,11 +119,11 @@ def load_catalog(path: Path) -> list[TextureTile]:
         normal = resolve(t["normal"], "normal") if "normal" in t else None
         try:
             with Image.open(albedo) as im:
-                rgb = np.asarray(im.convert("RGB").resize((64, 64)), dtype=np.float64)
+                rgb = np.asarray(im.convert("RGB").resize((TEXTURE_MEAN_USER_PX, TEXTURE_MEAN_USER_PX)), dtype=np.float64)
         except Exception as exc:
             raise fail("S2S-E112", f"albedo is not a readable image: {exc}", file=str(albedo)) from None
         mean = tuple(float(v) for v in rgb.reshape(-1, 3).mean(axis=0) / 255.0)
-        tiles.append(TextureTile(t["id"], t["category"], float(t["tile_size_m"]), float(t.get("smoothness", 0.1)), mean,
+        tiles.append(TextureTile(t["id"], t["category"], float(t["tile_size_m"]), float(t.get("smoothness", TEXTURE_DEFAULT_SMOOTHNESS)), mean,
                                  load=lambda a=albedo, n=normal: (_as_png(a), _as_png(n) if n else None)))
     return tiles
 

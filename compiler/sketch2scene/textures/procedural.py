@@ -10,7 +10,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..defaults import TEXTURE_TILE_PX
+from ..defaults import (TEXTURE_MIX_NOISE, TEXTURE_MIX_PATTERN, TEXTURE_NORMAL_SLOPE_DIV, TEXTURE_PATTERN_SHADE,
+                        TEXTURE_TILE_PX)
 
 
 @dataclass(frozen=True)
@@ -105,7 +106,8 @@ def normal_map(height: np.ndarray, strength: float) -> np.ndarray:
         The pattern in 0..1, row 0 = top of the image.
     strength : float
         Slope scale: the surface's slope is strength times the height's change per
-        1/64 of the image's width (or height), whatever its size in texels.
+        1/TEXTURE_NORMAL_SLOPE_DIV (64) of the image's width (or height), whatever its
+        size in texels.
 
     Returns
     -------
@@ -113,8 +115,8 @@ def normal_map(height: np.ndarray, strength: float) -> np.ndarray:
         Unit normals (x right, y up in the image, z out) mapped from -1..1 to 0..255;
         linear data, not sRGB.
     """
-    dx = (np.roll(height, -1, axis=1) - np.roll(height, 1, axis=1)) * 0.5 * strength * height.shape[1] / 64.0
-    dy = (np.roll(height, 1, axis=0) - np.roll(height, -1, axis=0)) * 0.5 * strength * height.shape[0] / 64.0
+    dx = (np.roll(height, -1, axis=1) - np.roll(height, 1, axis=1)) * 0.5 * strength * height.shape[1] / TEXTURE_NORMAL_SLOPE_DIV
+    dy = (np.roll(height, 1, axis=0) - np.roll(height, -1, axis=0)) * 0.5 * strength * height.shape[0] / TEXTURE_NORMAL_SLOPE_DIV
     n = np.stack([-dx, -dy, np.ones_like(height)], axis=-1)
     n /= np.linalg.norm(n, axis=-1, keepdims=True)
     return np.rint((n * 0.5 + 0.5) * 255.0).astype(np.uint8)
@@ -145,8 +147,9 @@ def generate_tile(style: TileStyle, size_px: int = TEXTURE_TILE_PX, seed: int = 
     height = _pattern(style, size_px, rng)
     grain = rng.standard_normal((size_px, size_px)) * style.grain
     a, b = np.array(style.color_a), np.array(style.color_b)
-    t = np.clip(0.55 * mix + 0.45 * height, 0.0, 1.0)[..., None]
+    t = np.clip(TEXTURE_MIX_NOISE * mix + TEXTURE_MIX_PATTERN * height, 0.0, 1.0)[..., None]
     rgb = a * (1 - t) + b * t
-    rgb = rgb * (1.0 + grain[..., None]) * (0.85 + 0.3 * height[..., None])
+    shade_a, shade_b = TEXTURE_PATTERN_SHADE
+    rgb = rgb * (1.0 + grain[..., None]) * (shade_a + shade_b * height[..., None])
     albedo = np.rint(np.clip(rgb, 0.0, 1.0) * 255.0).astype(np.uint8)
     return albedo, normal_map(height, style.bump)
