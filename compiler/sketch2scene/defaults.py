@@ -522,6 +522,14 @@ PREVIEW_PX = 512  # side of the bundle's north-up map previews
 PREVIEW_PNG_LEVEL = 3
 
 
+# The bundle check's tolerances (bundle/validate/rules.py):
+PLACEMENT_TOLERANCE_M = 0.5  # a placement may sit this far past the terrain edge
+TILE_EDGE_TOLERANCE_M = 1e-3  # a placement on a shared edge may name either tile
+QUATERNION_NORM_TOLERANCE = 1e-3  # a rotation's norm may differ from 1 by this
+WORLD_TILE_SIZE_TOLERANCE = 1e-6  # a world's tile_size may differ from its size / grid count by this, relative and absolute
+WORLD_TILE_POSITION_TOLERANCE = 1e-5  # a tile's position may differ from its grid place by this relative to the coordinate (at least 1 m)
+
+
 @dataclass
 class UsdOptions:
     """Options of `sketch2scene export-usd` (export/usd.py).

@@ -23,11 +23,12 @@ from ...assets.gltf_read import glb_problem
 from .. import codecs
 from ..manifest import MANIFEST_PATH
 from ..model import BUNDLE_FORMAT, PLACEMENTS_FORMAT, WORLD_FORMAT, WORLD_PLACEMENTS_FORMAT
+from ...defaults import (PLACEMENT_TOLERANCE_M, QUATERNION_NORM_TOLERANCE, TILE_EDGE_TOLERANCE_M,
+                         WORLD_TILE_POSITION_TOLERANCE, WORLD_TILE_SIZE_TOLERANCE)
 from ...errors import Problem, S2SError
 
 # Limits checked before anything large is read or allocated.
 MAX_FILE_BYTES = 16 * 1024**3
-PLACEMENT_TOLERANCE_M = 0.5  # a placement may sit this far past the terrain edge
 
 _DRIVE = re.compile(r"^[A-Za-z]:")
 
@@ -756,13 +757,10 @@ class PlacementsRule(Rule):
             return
         if not _inside(ctx, position[0], position[2]):
             ctx.add(Problem("S2S-E040", "placement outside the terrain", file=rel, pointer=ptr + "/position", actual=position))
-        if rotation is not None and abs(math.sqrt(sum(q * q for q in rotation)) - 1.0) > 1e-3:
+        if rotation is not None and abs(math.sqrt(sum(q * q for q in rotation)) - 1.0) > QUATERNION_NORM_TOLERANCE:
             ctx.add(Problem("S2S-E045", "rotation is not a unit quaternion", file=rel, pointer=ptr + "/rotation", actual=rotation))
         if min(scale) <= 0:
             ctx.add(Problem("S2S-E046", "scale is not positive", file=rel, pointer=ptr + "/scale", actual=scale))
-
-
-TILE_EDGE_TOLERANCE_M = 1e-3  # a placement on a shared edge may name either tile
 
 
 def tile_assignment(ctx: BundleContext, rel: str, ptr: str, position: list[float], tile: list[int]) -> None:
@@ -814,7 +812,7 @@ class WorldGridRule(Rule):
                             pointer="/terrain/alphamap_resolution", actual=a, expected="power of two in 16..4096"))
         size, pos = t["size"], t["position"]
         want_size = [size[0] / n, size[2] / m]
-        if any(abs(got - want) > 1e-6 * max(1.0, abs(want)) + 1e-6 for got, want in zip(g["tile_size"], want_size)):
+        if any(abs(got - want) > WORLD_TILE_SIZE_TOLERANCE * max(1.0, abs(want)) + WORLD_TILE_SIZE_TOLERANCE for got, want in zip(g["tile_size"], want_size)):
             ctx.add(Problem("S2S-E071", "tile_size times the grid count is not the world's size", file=MANIFEST_PATH,
                             pointer="/terrain/tile_grid/tile_size", actual=g["tile_size"], expected=want_size))
         expected = [[i, j] for j in range(m) for i in range(n)]
@@ -837,7 +835,7 @@ class WorldGridRule(Rule):
                 ctx.add(Problem("S2S-E071", "tiles are not listed j-major (j = 0: i = 0..N-1, then j = 1, ...)", file=MANIFEST_PATH,
                                 pointer=ptr + "/index", actual=list(ix), expected=expected[k]))
             want_pos = [pos[0] + ix[0] * want_size[0], pos[1], pos[2] + ix[1] * want_size[1]]
-            if any(abs(got - want) > 1e-5 * max(1.0, abs(want)) for got, want in zip(tile["position"], want_pos)):
+            if any(abs(got - want) > WORLD_TILE_POSITION_TOLERANCE * max(1.0, abs(want)) for got, want in zip(tile["position"], want_pos)):
                 ctx.add(Problem("S2S-E071", f"tile {list(ix)} is not at its place in the grid", file=MANIFEST_PATH,
                                 pointer=ptr + "/position", actual=tile["position"], expected=[round(v, 6) for v in want_pos]))
             if tile["heightmap"]["resolution"] != r:
