@@ -178,6 +178,10 @@ DETAIL_RULES: tuple[DetailRule, ...] = (
 DETAIL_EXCLUDED_CATEGORIES = ("road", "riverbed")
 DETAIL_MAX_RESOLUTION = 1024
 
+DEFAULT_TILE_RESOLUTION = 1025  # sketch --tiles: heights per tile side
+WORLD_PREVIEW_PX = 1024  # a tiled world's map previews: up to this side, at least PREVIEW_PX
+HEIGHT_MARGIN_MIN_M = 0.5  # the RAW encoding's headroom above and below the height range is at least this
+
 # A world from scene folders (tiles/scenes.py): a scene's camera center may lie this
 # share of the tile size off its grid cell's center; neighbouring scenes' heights
 # are blended to their shared edges over this share of the tile (R - 1 vertices);

@@ -8,8 +8,9 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
+from ..defaults import DEFAULT_TILE_RESOLUTION
 from ..errors import Problem, S2SError, fail
-from .plan import DEFAULT_TILE_RESOLUTION, check_tile_resolution, parse_tiles
+from .plan import check_tile_resolution, parse_tiles
 
 
 def _say(quiet: bool):

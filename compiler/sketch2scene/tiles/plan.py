@@ -8,7 +8,6 @@ from ..defaults import DETAIL_MAX_RESOLUTION, SPLAT_COARSE_SIGMA
 from ..errors import fail
 from ..terrain.filters import block_plan
 
-DEFAULT_TILE_RESOLUTION = 1025  # sketch --tiles: heights per tile side
 MIN_TILE_RESOLUTION = 33
 MAX_TILE_RESOLUTION = 4097
 MAX_TILES_PER_SIDE = 256

@@ -44,8 +44,8 @@ from typing import Any, Callable
 
 import numpy as np
 
-from ..defaults import (CLASS_TO_CATEGORY, DETAIL_RULES, SCENE_GRID_TOLERANCE, SCENE_SEAM_BLEND_FRACTION,
-                        SCENE_SEAM_WARN_M, CompileOptions, TerrainOptions)
+from ..defaults import (CLASS_TO_CATEGORY, DETAIL_RULES, HEIGHT_MARGIN_MIN_M, SCENE_GRID_TOLERANCE,
+                        SCENE_SEAM_BLEND_FRACTION, SCENE_SEAM_WARN_M, CompileOptions, TerrainOptions)
 from ..errors import Problem, S2SError, fail
 from .plan import MAX_TILES_PER_SIDE, TilePlan, check_tile_resolution, plan_tiles
 
@@ -526,7 +526,7 @@ def stitch(wplan: SceneWorldPlan, passes: dict[Index, ScenePass], compile_opts: 
     for ix in order:
         worst = max(float(np.abs(targets[ix][e] - passes[ix].edges[e]).max()) for e in EDGES)
         lo, hi = min(lo, passes[ix].h_min - 3 * worst), max(hi, passes[ix].h_max + 3 * worst)
-    margin = max((hi - lo) * compile_opts.terrain.height_margin_frac, 0.5)
+    margin = max((hi - lo) * compile_opts.terrain.height_margin_frac, HEIGHT_MARGIN_MIN_M)
     base_y, size_y = float(lo - margin), float(hi - lo + 2 * margin)
 
     # Classes and layers: one layer per texture category, the first scene's (j-major) texture.

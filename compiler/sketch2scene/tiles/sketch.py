@@ -37,8 +37,6 @@ from ..terrain.splat import blend_fields, layer_shares
 from ..world.model import CLASSES
 from .plan import TilePlan, plan_tiles
 
-WORLD_PREVIEW_PX = 1024  # the world's map previews: up to this, at least export.previews.maps.PREVIEW_PX
-
 
 @dataclass
 class TileSource:
@@ -83,7 +81,7 @@ def plan_sketch_world(sketch, opts: SketchOptions, compile_opts: CompileOptions,
     from ..bundle.model import Bundle
     from ..bundle.tiles import WorldSpec
     from ..objects.categories import load_category_map
-    from ..defaults import PREVIEW_PNG_LEVEL, PREVIEW_PX
+    from ..defaults import PREVIEW_PNG_LEVEL, PREVIEW_PX, WORLD_PREVIEW_PX
     from ..export.previews.maps import heightmap_preview, placements_preview, splat_preview
     from ..sketch.build import sketch_world
     from ..sketch.direct import finish_terrain, place_objects
