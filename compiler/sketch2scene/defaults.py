@@ -524,6 +524,30 @@ PREVIEW_PX = 512  # side of the bundle's north-up map previews
 # Previews are pictures to look at, not data: zlib level 3 encodes them about 3x
 # faster than level 6 for ~8% more bytes.
 PREVIEW_PNG_LEVEL = 3
+# The previews' look (export/previews/): colors sRGB 0..1; a shading pair (a, b) lights
+# a pixel by a + b * the Lambert term.
+PREVIEW_WATER_SRGB = (0.15, 0.35, 0.6)
+PREVIEW_FOOTPRINT_SRGB = (0.9, 0.2, 0.1)  # prefab footprints on the placements map ...
+PREVIEW_BRIDGE_SRGB = (0.95, 0.55, 0.1)  # ... and bridges' ...
+PREVIEW_FOOTPRINT_ALPHA = 0.5  # ... filled at this opacity
+PREVIEW_TREE_SRGB = (0.1, 0.4, 0.12)  # tree crowns on the placements map ...
+PREVIEW_TREE_MIN_RADIUS_PX = 1.5  # ... drawn at least this wide ...
+PREVIEW_TREE_CROWN_M = 2.0  # ... with this crown radius where the prototype gives none
+PREVIEW_HILLSHADE_LIGHT = (-1.0, 1.4, 1.0)  # toward the maps' light (x east, y up, z north): north-west, 45 degrees up
+PREVIEW_ELEVATION_LOW_SRGB = (0.35, 0.45, 0.25)  # the heightmap's color ramp: the lowest ground's color ...
+PREVIEW_ELEVATION_GAIN_SRGB = (0.5, 0.35, 0.45)  # ... plus this times the elevation (0..1)
+PREVIEW_HEIGHTMAP_SHADING = (0.35, 0.65)
+PREVIEW_HEIGHTMAP_WATER_ALPHA = 0.5  # water's opacity over the heightmap ...
+PREVIEW_PLACEMENTS_WATER_ALPHA = 0.8  # ... and over the placements map
+PREVIEW_PLACEMENTS_SHADING = (0.55, 0.4)  # the placements map's gray ground
+PREVIEW_SPLAT_SHADING = (0.55, 0.45)
+PREVIEW_LAYER_FALLBACK_SRGB = (0.5, 0.5, 0.5)  # a layer without a mean color is drawn gray in the splat map and the iso render
+PREVIEW_RENDER_LIGHT = (-0.4, 0.8, 0.45)  # toward the iso render's light, unnormalised (Unity frame)
+PREVIEW_RENDER_SHADING = (0.45, 0.55)  # of |n . light|: faces away from the light are lit as those toward it
+PREVIEW_MAX_TERRAIN_QUADS = 256  # the iso render's terrain mesh, quads a side at most: a preview needs no more
+PREVIEW_WATER_LIFT_M = 0.02  # the iso render draws water this far above its level (no fighting with the bed)
+SHEET_ROW_PX = 384  # the contact sheet's pictures are scaled to this height ...
+SHEET_CAPTION_PX = 20  # ... under a caption this high
 
 
 # The bundle check's tolerances (bundle/validate/rules.py):
@@ -532,6 +556,16 @@ TILE_EDGE_TOLERANCE_M = 1e-3  # a placement on a shared edge may name either til
 QUATERNION_NORM_TOLERANCE = 1e-3  # a rotation's norm may differ from 1 by this
 WORLD_TILE_SIZE_TOLERANCE = 1e-6  # a world's tile_size may differ from its size / grid count by this, relative and absolute
 WORLD_TILE_POSITION_TOLERANCE = 1e-5  # a tile's position may differ from its grid place by this relative to the coordinate (at least 1 m)
+
+
+# The exporters' materials (export/usd.py, gltf_scene.py, godot.py):
+BAKE_MIN_PX = 64  # a baked terrain albedo is at least this many texels a side
+BAKED_TERRAIN_ROUGHNESS = 0.9  # the baked terrain material's roughness (USD, glTF)
+WATER_ROUGHNESS = 0.05  # water surfaces' material: nearly a mirror ...
+WATER_OPACITY = 0.75  # ... and this opaque (USD opacity, glTF base color alpha)
+USD_WATER_DIFFUSE = (0.12, 0.32, 0.45)  # USD water's diffuseColor (linear); glTF takes each body's color_srgb
+TERRAIN3D_COLOR_MAX_PX = 4096  # Terrain3D's color.png is baked at the vertex grid's side, at most this
+UNREAL_Z_MARGIN_CM = 1.0  # the Unreal heightmap keeps this free at both ends of the 16-bit range (location.z is rounded to 1 cm)
 
 
 @dataclass

@@ -27,7 +27,7 @@ from ..assets.gltf_read import read_glb
 from ..bundle.codecs import png_bytes
 from ..bundle.model import Bundle
 from ..bundle.tiles import World
-from ..defaults import GltfSceneOptions
+from ..defaults import BAKE_MIN_PX, BAKED_TERRAIN_ROUGHNESS, WATER_OPACITY, WATER_ROUGHNESS, GltfSceneOptions
 from ..frame import unity_to_rh_faces, unity_to_rh_points, unity_to_rh_quat
 from ..geometry.heightgrid import grid_triangles, heightfield_normals
 from ..geometry.polygon import triangulate
@@ -126,9 +126,9 @@ def _terrain_meshes(d: _Doc, parent: int, bundle: Bundle, opts: GltfSceneOptions
     neighbours' samples that the edge normals use)."""
     t = bundle.terrain
     x0, _, z0 = t.position_m
-    bake_px = int(min(opts.max_bake_px, max(64, math.ceil(max(t.size_m[0], t.size_m[2]) / opts.texel_m))))
+    bake_px = int(min(opts.max_bake_px, max(BAKE_MIN_PX, math.ceil(max(t.size_m[0], t.size_m[2]) / opts.texel_m))))
     tex = d.texture(d.image(png_bytes(bake_albedo(bundle, bake_px), "RGB")), repeat=False)
-    terrain_mat = d.material(f"TerrainBaked{'_' + prefix.rstrip('_') if prefix else ''}", roughness=0.9, texture=tex)
+    terrain_mat = d.material(f"TerrainBaked{'_' + prefix.rstrip('_') if prefix else ''}", roughness=BAKED_TERRAIN_ROUGHNESS, texture=tex)
     idx, xs, zs, grid, south, west = terrain_samples(t, opts.terrain_lod, margins)
     n = len(idx)
     u, v = (xs - x0) / t.size_m[0], 1.0 - (zs - z0) / t.size_m[2]  # image rows run north to south
@@ -184,8 +184,8 @@ def build_gltf(bundle: Bundle | World, options: GltfSceneOptions | None = None) 
             tris = triangulate(outline)
             if len(tris) == 0:
                 continue
-            color = [*(srgb_to_linear(c) for c in wb.color_srgb), 0.75]
-            mat = d.material(f"Water_{wb.id}", color=color, roughness=0.05, blend=True, double_sided=True)
+            color = [*(srgb_to_linear(c) for c in wb.color_srgb), WATER_OPACITY]
+            mat = d.material(f"Water_{wb.id}", color=color, roughness=WATER_ROUGHNESS, blend=True, double_sided=True)
             pts = np.column_stack([outline[:, 0], np.full(len(outline), wb.level_m), outline[:, 1]])
             up = np.tile([0.0, 1.0, 0.0], (len(pts), 1))
             mesh = d.mesh(wb.id, unity_to_rh_points(pts), unity_to_rh_faces(tris), mat, up)
@@ -258,7 +258,7 @@ def water_glb(wb) -> bytes | None:
     if len(tris) == 0:
         return None
     d = _Doc()
-    mat = d.material(f"Water_{wb.id}", color=[*(srgb_to_linear(c) for c in wb.color_srgb), 0.75], roughness=0.05,
+    mat = d.material(f"Water_{wb.id}", color=[*(srgb_to_linear(c) for c in wb.color_srgb), WATER_OPACITY], roughness=WATER_ROUGHNESS,
                      blend=True, double_sided=True)
     pts = np.column_stack([outline[:, 0], np.full(len(outline), wb.level_m), outline[:, 1]])
     mesh = d.mesh(wb.id, unity_to_rh_points(pts), unity_to_rh_faces(tris), mat, np.tile([0.0, 1.0, 0.0], (len(pts), 1)))

@@ -24,6 +24,7 @@ import numpy as np
 
 from ..bundle.codecs import encode_exr32f, png_bytes, quantize_weights
 from ..bundle.model import Bundle
+from ..defaults import BAKE_MIN_PX, TERRAIN3D_COLOR_MAX_PX
 from .common import check_folder_output, replace_folder, resample, resample_blocks
 from .usd import bake_albedo
 
@@ -95,7 +96,7 @@ def export_terrain3d(bundle: Bundle, out_dir) -> dict:
         rgba = np.zeros((nz, nx, 4), np.uint8)
         rgba[..., : min(4, len(t.layers) - k)] = weights[..., k : k + 4]
         files[f"splat_{k // 4}.png"] = png_bytes(np.ascontiguousarray(rgba), "RGBA")
-    albedo = bake_albedo(bundle, max(64, min(4096, max(nx, nz))))[::-1]  # rows south first
+    albedo = bake_albedo(bundle, max(BAKE_MIN_PX, min(TERRAIN3D_COLOR_MAX_PX, max(nx, nz))))[::-1]  # rows south first
     files["color.png"] = png_bytes(np.ascontiguousarray(resample(albedo, nz, nx, "centers")[:, ::-1].round().clip(0, 255).astype(np.uint8)), "RGB")
     doc = {
         "format": "sketch2scene.terrain3d/1",

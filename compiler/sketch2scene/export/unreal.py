@@ -30,7 +30,7 @@ import numpy as np
 
 from ..bundle.codecs import png_bytes, quantize_weights
 from ..bundle.model import Bundle
-from ..defaults import UnrealOptions
+from ..defaults import UNREAL_Z_MARGIN_CM as Z_MARGIN_CM, UnrealOptions
 from ..errors import fail
 from ..frame import unity_to_unreal_points, unity_to_unreal_quat, unity_to_unreal_scale
 from .common import check_folder_output, replace_folder, resample_blocks
@@ -49,7 +49,6 @@ LANDSCAPE_SIZES: dict[int, tuple[int, int, int]] = {
     4033: (63, 2, 32),
     8129: (127, 2, 32),
 }
-Z_MARGIN_CM = 1.0  # kept free at both ends of the 16-bit range (location.z is rounded to 1 cm)
 
 
 def landscape_size_for(resolution: int) -> int:

@@ -32,7 +32,7 @@ from ..bundle.codecs import png_bytes
 from ..bundle.model import Bundle
 from ..bundle.tiles import World
 from ..bundle.writer import companion_refusal, staged_output
-from ..defaults import UsdOptions
+from ..defaults import BAKE_MIN_PX, BAKED_TERRAIN_ROUGHNESS, USD_WATER_DIFFUSE, WATER_OPACITY, WATER_ROUGHNESS, UsdOptions
 from ..errors import fail
 from ..frame import unity_to_rh_faces, unity_to_rh_points, unity_to_rh_quat
 from ..geometry.heightgrid import grid_quads, heightfield_normals
@@ -183,9 +183,9 @@ def _terrain_part(stage, path: str, prefix: str, bundle: Bundle, opts: UsdOption
     t = bundle.terrain
     tag = prefix.rstrip("_")
     name = f"terrain_albedo_{tag}.png" if tag else "terrain_albedo.png"
-    bake_px = int(min(opts.max_bake_px, max(64, math.ceil(max(t.size_m[0], t.size_m[2]) / opts.texel_m))))
+    bake_px = int(min(opts.max_bake_px, max(BAKE_MIN_PX, math.ceil(max(t.size_m[0], t.size_m[2]) / opts.texel_m))))
     albedo_path = write_texture(name, png_bytes(bake_albedo(bundle, bake_px), "RGB"))
-    terrain_mat = _material(stage, f"{path}/Looks/TerrainBaked", texture=albedo_path, roughness=0.9)
+    terrain_mat = _material(stage, f"{path}/Looks/TerrainBaked", texture=albedo_path, roughness=BAKED_TERRAIN_ROUGHNESS)
     # Pillow encodes without holding the GIL: the layers' masks (A x A each) in parallel.
     with ThreadPoolExecutor(max_workers=os.cpu_count() or 1) as pool:
         mask_pngs = list(pool.map(lambda k: png_bytes(t.splat[::-1, :, k], "L"), range(len(t.layers))))
@@ -461,7 +461,8 @@ def _write_water(stage, shared, counts: dict) -> None:
     # Every group is typed (Xform or Scope): Blender's importer drops a typeless prim
     # with its transform, which left the water unrotated (a vertical sheet).
     UsdGeom.Xform.Define(stage, "/World/Water")
-    water_mat = _material(stage, "/World/Water/Looks/Water", color=(0.12, 0.32, 0.45), roughness=0.05, opacity=0.75)
+    water_mat = _material(stage, "/World/Water/Looks/Water", color=USD_WATER_DIFFUSE, roughness=WATER_ROUGHNESS,
+                          opacity=WATER_OPACITY)
     for wb in shared.water:
         outline = np.asarray(wb.outline_m, float)
         tris = triangulate(outline)

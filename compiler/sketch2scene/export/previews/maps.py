@@ -5,13 +5,13 @@ from __future__ import annotations
 import numpy as np
 
 from ...bundle.model import Bundle
-from ...defaults import PREVIEW_PX
+from ...defaults import (PREVIEW_BRIDGE_SRGB as BRIDGE_SRGB, PREVIEW_ELEVATION_GAIN_SRGB, PREVIEW_ELEVATION_LOW_SRGB,
+                         PREVIEW_FOOTPRINT_ALPHA, PREVIEW_FOOTPRINT_SRGB as FOOTPRINT_SRGB, PREVIEW_HEIGHTMAP_SHADING,
+                         PREVIEW_HEIGHTMAP_WATER_ALPHA, PREVIEW_HILLSHADE_LIGHT, PREVIEW_LAYER_FALLBACK_SRGB, PREVIEW_PLACEMENTS_SHADING,
+                         PREVIEW_PLACEMENTS_WATER_ALPHA, PREVIEW_PX, PREVIEW_SPLAT_SHADING, PREVIEW_TREE_CROWN_M,
+                         PREVIEW_TREE_MIN_RADIUS_PX, PREVIEW_TREE_SRGB, PREVIEW_WATER_SRGB as WATER_SRGB)
 from ...geometry.heightgrid import heightfield_normals
 from ...geometry.polygon import polygon_cover, polygon_mask
-
-WATER_SRGB = (0.15, 0.35, 0.6)
-FOOTPRINT_SRGB = (0.9, 0.2, 0.1)
-BRIDGE_SRGB = (0.95, 0.55, 0.1)
 
 
 def _resample(a: np.ndarray, n: int) -> np.ndarray:
@@ -35,7 +35,7 @@ def hillshade(heights_m: np.ndarray, cell_m: float) -> np.ndarray:
         Shading in 0..1, the rows in the order of heights_m.
     """
     n = heightfield_normals(heights_m, cell_m, cell_m)
-    light = np.array([-1.0, 1.4, 1.0])
+    light = np.array(PREVIEW_HILLSHADE_LIGHT)
     return np.clip(n @ (light / np.linalg.norm(light)), 0.0, 1.0)
 
 
@@ -74,9 +74,11 @@ def heightmap_preview(bundle: Bundle, n: int = PREVIEW_PX) -> np.ndarray:
         sRGB, north up (row 0 = the terrain's north edge).
     """
     shade, elev = _shade(bundle, n)
-    ramp = np.stack([0.35 + 0.5 * elev, 0.45 + 0.35 * elev, 0.25 + 0.45 * elev], axis=-1)
-    img = ramp * (0.35 + 0.65 * shade[..., None])
-    _fill_water(bundle, img, alpha=0.5)
+    (lo_r, lo_g, lo_b), (gain_r, gain_g, gain_b) = PREVIEW_ELEVATION_LOW_SRGB, PREVIEW_ELEVATION_GAIN_SRGB
+    ramp = np.stack([lo_r + gain_r * elev, lo_g + gain_g * elev, lo_b + gain_b * elev], axis=-1)
+    ambient, direct = PREVIEW_HEIGHTMAP_SHADING
+    img = ramp * (ambient + direct * shade[..., None])
+    _fill_water(bundle, img, alpha=PREVIEW_HEIGHTMAP_WATER_ALPHA)
     return _to_u8(img)
 
 
@@ -110,9 +112,10 @@ def splat_preview(bundle: Bundle, n: int = PREVIEW_PX) -> np.ndarray:
 
     t = bundle.terrain
     shade, _ = _shade(bundle, n)
-    colors = np.array([layer.mean_color_srgb or (0.5, 0.5, 0.5) for layer in t.layers])
+    colors = np.array([layer.mean_color_srgb or PREVIEW_LAYER_FALLBACK_SRGB for layer in t.layers])
     img = (_resample(t.splat, n)[::-1].astype(np.float64) / 255.0) @ colors
-    img = img * (0.55 + 0.45 * shade[..., None])
+    ambient, direct = PREVIEW_SPLAT_SHADING
+    img = img * (ambient + direct * shade[..., None])
     row_h = 18
     per_row = max(1, n // 128)
     rows = -(-len(t.layers) // per_row)
@@ -142,15 +145,16 @@ def placements_preview(bundle: Bundle, n: int = PREVIEW_PX) -> np.ndarray:
     from skimage.draw import disk, line
 
     shade, _ = _shade(bundle, n)
-    img = np.repeat((0.55 + 0.4 * shade)[..., None], 3, axis=-1)
-    _fill_water(bundle, img, alpha=0.8)
+    ambient, direct = PREVIEW_PLACEMENTS_SHADING
+    img = np.repeat((ambient + direct * shade)[..., None], 3, axis=-1)
+    _fill_water(bundle, img, alpha=PREVIEW_PLACEMENTS_WATER_ALPHA)
     for p in bundle.prefabs:
         if len(p.footprint_m) >= 3:
             pts = np.asarray(p.footprint_m)
             rr, cc = _world_to_px(bundle, pts[:, 0], pts[:, 1], n)
             color = BRIDGE_SRGB if p.category == "bridge" else FOOTPRINT_SRGB
             inside = polygon_mask(rr, cc, img.shape[:2])
-            img[inside] = img[inside] * 0.5 + np.array(color) * 0.5
+            img[inside] = img[inside] * (1 - PREVIEW_FOOTPRINT_ALPHA) + np.array(color) * PREVIEW_FOOTPRINT_ALPHA
             for k in range(len(rr)):  # outline (skimage's polygon_perimeter needs matplotlib)
                 lr, lc = line(int(rr[k]), int(cc[k]), int(rr[(k + 1) % len(rr)]), int(cc[(k + 1) % len(rr)]))
                 keep = (lr >= 0) & (lr < n) & (lc >= 0) & (lc < n)
@@ -159,7 +163,7 @@ def placements_preview(bundle: Bundle, n: int = PREVIEW_PX) -> np.ndarray:
     crown = {proto.id: bundle.crown_radius_m(proto.id) for proto in bundle.tree_prototypes}
     for tr in bundle.trees:
         r, c = _world_to_px(bundle, tr.position_m[0], tr.position_m[2], n)
-        radius = max(1.5, crown.get(tr.prototype, 2.0) * tr.width_scale * cell_px)
+        radius = max(PREVIEW_TREE_MIN_RADIUS_PX, crown.get(tr.prototype, PREVIEW_TREE_CROWN_M) * tr.width_scale * cell_px)
         fr, fc = disk((float(r), float(c)), radius, shape=img.shape[:2])
-        img[fr, fc] = (0.1, 0.4, 0.12)
+        img[fr, fc] = PREVIEW_TREE_SRGB
     return _to_u8(img)

@@ -10,16 +10,16 @@ import trimesh
 
 from ...assets.gltf_read import read_glb
 from ...bundle.model import Bundle
+from ...defaults import (PREVIEW_LAYER_FALLBACK_SRGB, PREVIEW_MAX_TERRAIN_QUADS as MAX_TERRAIN_QUADS, PREVIEW_RENDER_LIGHT,
+                         PREVIEW_RENDER_SHADING, PREVIEW_WATER_LIFT_M, PREVIEW_WATER_SRGB as WATER_SRGB)
 from ...frame import quat_to_matrix, unity_to_rh_points, yaw_to_unity_quat
 from ...geometry.camera import OrthoCamera
 from ...geometry.heightgrid import grid_triangles
 from ...geometry.polygon import triangulate
 from ...geometry.raycast import face_hits
 from ...geometry.srgb import linear_to_srgb
-from .maps import WATER_SRGB
 
-MAX_TERRAIN_QUADS = 256  # per side: a preview needs no more
-LIGHT = np.array([-0.4, 0.8, 0.45]) / np.linalg.norm([-0.4, 0.8, 0.45])
+LIGHT = np.array(PREVIEW_RENDER_LIGHT) / np.linalg.norm(PREVIEW_RENDER_LIGHT)
 
 
 def _terrain(bundle: Bundle) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -32,7 +32,7 @@ def _terrain(bundle: Bundle) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     zz, xx = np.meshgrid(t.position_m[2] + u * t.size_m[2], t.position_m[0] + u * t.size_m[0], indexing="ij")
     verts = np.stack([xx, h, zz], axis=-1).reshape(-1, 3)
     faces = grid_triangles(n, n, diagonal="nw-se")
-    colors = np.array([layer.mean_color_srgb or (0.5, 0.5, 0.5) for layer in t.layers])
+    colors = np.array([layer.mean_color_srgb or PREVIEW_LAYER_FALLBACK_SRGB for layer in t.layers])
     centers = verts[faces].mean(axis=1)
     A = t.alphamap_resolution
     ci = np.clip(((centers[:, 0] - t.position_m[0]) / t.size_m[0] * A).astype(int), 0, A - 1)
@@ -98,7 +98,7 @@ def render_bundle(bundle: Bundle, width_px: int, camera: OrthoCamera | None = No
         pts = np.asarray(body.outline_m, dtype=np.float64)
         tris = triangulate(pts)
         if len(tris):
-            add(np.stack([pts[:, 0], np.full(len(pts), body.level_m + 0.02), pts[:, 1]], -1), tris, np.array(WATER_SRGB))
+            add(np.stack([pts[:, 0], np.full(len(pts), body.level_m + PREVIEW_WATER_LIFT_M), pts[:, 1]], -1), tris, np.array(WATER_SRGB))
     parts = _asset_parts(bundle)
     for p in bundle.prefabs:
         rot = quat_to_matrix(p.rotation_xyzw)
@@ -118,6 +118,7 @@ def render_bundle(bundle: Bundle, width_px: int, camera: OrthoCamera | None = No
     face = face_hits(mesh, origins, cam.forward)
     img = np.ones((cols.size, 3))
     hit = face >= 0
-    lam = 0.45 + 0.55 * np.abs(mesh.face_normals[face[hit]] @ LIGHT)
+    ambient, direct = PREVIEW_RENDER_SHADING
+    lam = ambient + direct * np.abs(mesh.face_normals[face[hit]] @ LIGHT)
     img[hit] = colors[face[hit]] * lam[:, None]
     return np.rint(np.clip(img, 0, 1) * 255).astype(np.uint8).reshape(height_px, width_px, 3)

@@ -3,8 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-SHEET_ROW_PX = 384
-CAPTION_PX = 20
+from ...defaults import SHEET_CAPTION_PX as CAPTION_PX, SHEET_ROW_PX
 
 
 def contact_sheet(pictures: dict[str, np.ndarray], row_px: int = SHEET_ROW_PX) -> np.ndarray:
