@@ -9,6 +9,18 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 TEXTURE_TILE_PX = 512
+# The texture library (textures/): a tile's mean color, which picks the tile closest
+# to a layer's basemap color, is that of the default tile generated this many texels
+# a side (its noise is scale-free) or of a user tile resized to this many.
+TEXTURE_MEAN_DEFAULT_PX = 128
+TEXTURE_MEAN_USER_PX = 64
+TEXTURE_DEFAULT_SMOOTHNESS = 0.1  # a user tile's smoothness when the catalog gives none (schemas/texture-catalog)
+# A default tile's albedo: its two colors mixed by this share of smooth noise plus
+# the rest of the category's pattern, then shaded by (a + b * the pattern).
+TEXTURE_MIX_NOISE = 0.55
+TEXTURE_MIX_PATTERN = 0.45
+TEXTURE_PATTERN_SHADE = (0.85, 0.3)
+TEXTURE_NORMAL_SLOPE_DIV = 64.0  # normal maps' strength is per 1/this of the tile's side, whatever its texels
 
 # Terrain label class -> texture category. `water` is special: its surface becomes a
 # water body and the bed under it gets the riverbed texture.
@@ -86,6 +98,29 @@ class CalibrationOptions:
     smooth_gain: float = 3.0
 
 
+# The terrain's finishing stages (terrain/water.py, roads.py, splat.py, labels.py, grid.py):
+# `compile` picks the smallest 2^n+1 heightmap in this range keeping the image's ground sampling.
+HEIGHTMAP_RESOLUTION_MIN = 33
+HEIGHTMAP_RESOLUTION_MAX = 4097
+WATER_LEVEL_ERODE_CELLS = 2  # a body's level is the median of its vertices this many cells inside the shore ...
+WATER_LEVEL_MIN_VERTICES = 8  # ... when at least this many (else of all its vertices), and of the visible ones among them when this many
+WATER_BED_BELOW_LEVEL_M = 0.05  # even at the shore the bed lies this much below the level (no ground pokes through the surface)
+WATER_OUTLINE_TOLERANCE_CELLS = 0.5  # a water outline is simplified (Douglas-Peucker) within this many cells
+ROAD_MIN_SIGMA_CELLS = 0.5  # the road smoothing's Gaussian sigma is at least this many cells (a road narrower than a cell)
+# The splat blend runs on blocks wherever its sigma spans 2 cells or more (coarse
+# sigma ~1 block): a material transition needs its width, not an exact Gaussian,
+# and the blur then costs the same at every heightmap resolution.
+SPLAT_COARSE_SIGMA = 1.0
+# Hidden ground's classes (terrain/labels.py) from a per-scene histogram P(class |
+# height, slope) of the visible vertices:
+LABEL_HIST_BINS = 16  # bins along height and along slope each
+LABEL_RELABEL_BELOW = 0.3  # a hidden vertex is relabelled when its nearest label's probability is under this
+LABEL_SAMPLE_M = 0.2  # vertex spacing of the height/slope statistics
+LABEL_SLOPE_SMOOTH_M = 0.8  # Gaussian sigma the slope is smoothed by, meters (at least 2 sample cells)
+LABEL_PRIOR_COUNT = 0.5  # pseudo-count added to every class of every bin (an empty bin is uniform)
+LABEL_MIN_VISIBLE = 64  # fewer visible vertices: hidden ones keep their nearest label
+
+
 @dataclass
 class CompileOptions:
     """Options of `sketch2scene compile` (pipeline.compile_folder).
@@ -147,6 +182,10 @@ DETAIL_RULES: tuple[DetailRule, ...] = (
 # Detail layers are never placed where these categories carry weight.
 DETAIL_EXCLUDED_CATEGORIES = ("road", "riverbed")
 DETAIL_MAX_RESOLUTION = 1024
+
+DEFAULT_TILE_RESOLUTION = 1025  # sketch --tiles: heights per tile side
+WORLD_PREVIEW_PX = 1024  # a tiled world's map previews: up to this side, at least PREVIEW_PX
+HEIGHT_MARGIN_MIN_M = 0.5  # the RAW encoding's headroom above and below the height range is at least this
 
 # A world from scene folders (tiles/scenes.py): a scene's camera center may lie this
 # share of the tile size off its grid cell's center; neighbouring scenes' heights
@@ -463,8 +502,15 @@ class UnderstandOptions:
     seed: int = 0  # the diffusion inpainter's noise
     background_min_value: int = 235  # near-white pixels connected to the border are the page, not terrain
     label_superpixel_px: int = 300  # mean SLIC superpixel area for smoothing terrain labels
+    label_min_superpixels: int = 16  # at least this many superpixels, however small the image
+    label_slic_compactness: float = 10.0  # SLIC's color-versus-space balance (higher: squarer superpixels)
+    label_lightness_weight: float = 0.5  # CIELAB L's weight against a and b in the nearest-prototype match (shading varies L)
     device: str = "cpu"  # torch device of the local models ("cpu" or "cuda")
 
+
+UNDERSTAND_MIN_IMAGE_PX = 32  # a concept image smaller than this a side is refused (S2S-E132)
+DETECTION_MIN_BOX_PX = 2  # detected boxes narrower or lower than this (after clipping to the image) are dropped
+INPAINT_MAX_PX = 1024  # the diffusion inpainter works on the image scaled down to at most this a side
 
 # Terrain label classes of `understand` and their color prototypes (sRGB 0..1): a
 # small nearest-prototype classifier over basemap colors, smoothed by superpixels.
@@ -483,6 +529,48 @@ PREVIEW_PX = 512  # side of the bundle's north-up map previews
 # Previews are pictures to look at, not data: zlib level 3 encodes them about 3x
 # faster than level 6 for ~8% more bytes.
 PREVIEW_PNG_LEVEL = 3
+# The previews' look (export/previews/): colors sRGB 0..1; a shading pair (a, b) lights
+# a pixel by a + b * the Lambert term.
+PREVIEW_WATER_SRGB = (0.15, 0.35, 0.6)
+PREVIEW_FOOTPRINT_SRGB = (0.9, 0.2, 0.1)  # prefab footprints on the placements map ...
+PREVIEW_BRIDGE_SRGB = (0.95, 0.55, 0.1)  # ... and bridges' ...
+PREVIEW_FOOTPRINT_ALPHA = 0.5  # ... filled at this opacity
+PREVIEW_TREE_SRGB = (0.1, 0.4, 0.12)  # tree crowns on the placements map ...
+PREVIEW_TREE_MIN_RADIUS_PX = 1.5  # ... drawn at least this wide ...
+PREVIEW_TREE_CROWN_M = 2.0  # ... with this crown radius where the prototype gives none
+PREVIEW_HILLSHADE_LIGHT = (-1.0, 1.4, 1.0)  # toward the maps' light (x east, y up, z north): north-west, 45 degrees up
+PREVIEW_ELEVATION_LOW_SRGB = (0.35, 0.45, 0.25)  # the heightmap's color ramp: the lowest ground's color ...
+PREVIEW_ELEVATION_GAIN_SRGB = (0.5, 0.35, 0.45)  # ... plus this times the elevation (0..1)
+PREVIEW_HEIGHTMAP_SHADING = (0.35, 0.65)
+PREVIEW_HEIGHTMAP_WATER_ALPHA = 0.5  # water's opacity over the heightmap ...
+PREVIEW_PLACEMENTS_WATER_ALPHA = 0.8  # ... and over the placements map
+PREVIEW_PLACEMENTS_SHADING = (0.55, 0.4)  # the placements map's gray ground
+PREVIEW_SPLAT_SHADING = (0.55, 0.45)
+PREVIEW_LAYER_FALLBACK_SRGB = (0.5, 0.5, 0.5)  # a layer without a mean color is drawn gray in the splat map and the iso render
+PREVIEW_RENDER_LIGHT = (-0.4, 0.8, 0.45)  # toward the iso render's light, unnormalised (Unity frame)
+PREVIEW_RENDER_SHADING = (0.45, 0.55)  # of |n . light|: faces away from the light are lit as those toward it
+PREVIEW_MAX_TERRAIN_QUADS = 256  # the iso render's terrain mesh, quads a side at most: a preview needs no more
+PREVIEW_WATER_LIFT_M = 0.02  # the iso render draws water this far above its level (no fighting with the bed)
+SHEET_ROW_PX = 384  # the contact sheet's pictures are scaled to this height ...
+SHEET_CAPTION_PX = 20  # ... under a caption this high
+
+
+# The bundle check's tolerances (bundle/validate/rules.py):
+PLACEMENT_TOLERANCE_M = 0.5  # a placement may sit this far past the terrain edge
+TILE_EDGE_TOLERANCE_M = 1e-3  # a placement on a shared edge may name either tile
+QUATERNION_NORM_TOLERANCE = 1e-3  # a rotation's norm may differ from 1 by this
+WORLD_TILE_SIZE_TOLERANCE = 1e-6  # a world's tile_size may differ from its size / grid count by this, relative and absolute
+WORLD_TILE_POSITION_TOLERANCE = 1e-5  # a tile's position may differ from its grid place by this relative to the coordinate (at least 1 m)
+
+
+# The exporters' materials (export/usd.py, gltf_scene.py, godot.py):
+BAKE_MIN_PX = 64  # a baked terrain albedo is at least this many texels a side
+BAKED_TERRAIN_ROUGHNESS = 0.9  # the baked terrain material's roughness (USD, glTF)
+WATER_ROUGHNESS = 0.05  # water surfaces' material: nearly a mirror ...
+WATER_OPACITY = 0.75  # ... and this opaque (USD opacity, glTF base color alpha)
+USD_WATER_DIFFUSE = (0.12, 0.32, 0.45)  # USD water's diffuseColor (linear); glTF takes each body's color_srgb
+TERRAIN3D_COLOR_MAX_PX = 4096  # Terrain3D's color.png is baked at the vertex grid's side, at most this
+UNREAL_Z_MARGIN_CM = 1.0  # the Unreal heightmap keeps this free at both ends of the 16-bit range (location.z is rounded to 1 cm)
 
 
 @dataclass
