@@ -321,3 +321,53 @@ def test_tree_whose_trunk_the_crest_cuts_stands_behind_the_crest(elevation_deg):
         assert np.hypot(alone.base_m[0] - seen.base_m[0], alone.base_m[2] - seen.base_m[2]) > 0.5 * s / np.sin(e)
         assert helped.base_m[1] == pytest.approx(-drop)
         assert np.hypot(helped.base_m[0] - seen.base_m[0], helped.base_m[2] - seen.base_m[2]) < 0.05
+
+
+@pytest.mark.parametrize("elevation_deg", [25.0, 35.0])
+def test_tree_whose_missed_trunk_the_crest_hides_stands_behind_the_crest(elevation_deg):
+    """A tree on low ground in the strip a cliff's crest hides, its trunk too thin for
+    the mask: the crown ends above the crest line. With the foot-to-crown ratio of a
+    seen trunk (the same crown in the open), the foot goes on behind the crest, on
+    the low ground's surface seen above the crest extended by its own step, to
+    where the open tree's foot is, not onto the crest line."""
+    from sketch2scene.geometry.camera import OrthoCamera
+    from sketch2scene.objects.footprint import estimate_tree
+    from sketch2scene.terrain.compile import ground_sampler
+    from sketch2scene.terrain.grid import TerrainGrid
+
+    cam = OrthoCamera(np.radians(45.0), np.radians(elevation_deg), 0.5, (0.0, 0.0, 0.0), 96, 96)
+    drop = 6.0
+    depth, height = _cliff_scene(cam, drop)
+    rows, cols = np.mgrid[0:cam.height_px, 0:cam.width_px]
+    o = cam.unproject(cols.ravel(), rows.ravel(), np.zeros(rows.size))
+    open_depth = ((-drop - o[:, 1]) / cam.forward[1]).reshape(rows.shape)
+    grid = TerrainGrid(x0_m=-60.0, z0_m=-60.0, size_x_m=120.0, size_z_m=120.0, resolution=241)
+    xs, zs = np.meshgrid(np.linspace(-60, 60, 241), np.linspace(-60, 60, 241))
+    ground = ground_sampler(grid, height(xs, zs))
+    low = ground_sampler(grid, np.full((241, 241), -drop))
+    s, e = cam.pixel_size_m, cam.elevation_rad
+    h = cam.horizontal[[0, 2]] / np.linalg.norm(cam.horizontal[[0, 2]])
+    side = np.array([-h[1], h[0]])
+    rng = np.random.default_rng(13)
+    err = lambda est, base: float(np.hypot(est.base_m[0] - base[0], est.base_m[2] - base[2]))
+    crest_errors = []
+    for _ in range(6):
+        u = drop / np.tan(e) - rng.uniform(0.6, 1.2) / np.tan(e)
+        xz = u * h + (rng.integers(-8, 8) + 0.5) * s * side
+        base = (xz[0], -drop, xz[1])
+        cut = _render_tree_over(cam, depth, base, 0.35, 9.0, 2.5)
+        widths = cut.sum(axis=1)  # the trunk dropped, as a segmentation loses a sub-pixel one
+        mask = cut & (np.arange(cut.shape[0]) <= np.flatnonzero(widths >= 0.5 * widths.max()).max())[:, None]
+        seen = estimate_tree(_render_tree_over(cam, open_depth, base, 0.35, 9.0, 2.5), open_depth, cam, low)
+        assert seen.trunk_gap_rows is not None and err(seen, base) <= s / np.sin(e) + 0.35 + 0.5 * s
+        helped = estimate_tree(mask, depth, cam, ground, foot_ratio=seen.foot_below_top_rows / seen.crown_rows)
+        assert helped.trunk_gap_rows is None  # the mask holds the crown only
+        assert helped.base_m[1] == pytest.approx(-drop)
+        assert np.hypot(helped.base_m[0] - seen.base_m[0], helped.base_m[2] - seen.base_m[2]) < 0.05
+        # The crest line, where the foot was put before it went on behind the crest.
+        bottom = np.flatnonzero(mask.any(axis=1))[-1]
+        col = int(np.median(np.nonzero(mask[bottom])[0]))
+        edge = bottom + int(np.flatnonzero(depth[bottom:-1, col] - depth[bottom + 1:, col] > drop)[0])
+        crest = cam.unproject(np.array([col]), np.array([edge + 0.5]), np.array([depth[edge, col]]))[0]
+        crest_errors.append(float(np.hypot(crest[0] - base[0], crest[2] - base[2])))
+    assert min(crest_errors) > 0.5, crest_errors

@@ -493,9 +493,9 @@ def estimate_tree(mask: np.ndarray, depth_m: np.ndarray, cam: OrthoCamera, groun
     TreeEstimate.foot_below_top_rows to crown_rows on the trees of the image whose
     trunk is seen: trunks grow with their trees), or, without it, at the crown's
     edge (too far back by the trunk's height over tan(elevation)). A foot so placed
-    beyond an occlusion edge of the ground is put at the edge (on the far side's
-    surface, see _foot_depth); a trunk seen down to such an edge goes on behind the
-    crest to that row, on the far side's surface extrapolated.
+    beyond an occlusion edge of the ground, its trunk seen down to that edge or not
+    at all, goes on behind the crest to that row, on the far side's surface
+    extrapolated (see _foot_depth).
     Where the foot is hidden behind another object, `foot_below_top_rows` (the image
     rows from the tree's top edge to its foot on the trees whose foot is seen,
     TreeEstimate.foot_below_top_rows) places it; the basemap's depth, the ground with
@@ -526,10 +526,8 @@ def estimate_tree(mask: np.ndarray, depth_m: np.ndarray, cam: OrthoCamera, groun
             edge = _ground_edge_row(depth_m, bottom, missed_row, col, cam)
             if edge is None:
                 foot_row = missed_row
-            elif trunk_seen:
-                foot_row, far_row = missed_row, edge
             else:
-                foot_row = max(foot_row, edge + 0.5)
+                foot_row, far_row = missed_row, edge
     d = _foot_depth(depth_m, col, foot_row, cam, far_row)
     if d is None:
         return None
