@@ -371,3 +371,27 @@ def test_tree_whose_missed_trunk_the_crest_hides_stands_behind_the_crest(elevati
         crest = cam.unproject(np.array([col]), np.array([edge + 0.5]), np.array([depth[edge, col]]))[0]
         crest_errors.append(float(np.hypot(crest[0] - base[0], crest[2] - base[2])))
     assert min(crest_errors) > 0.5, crest_errors
+
+
+@pytest.mark.parametrize("elevation_deg", [25.0, 45.0])
+def test_tree_foot_lies_on_the_masks_axis_between_pixel_columns(elevation_deg):
+    """Across the view, the foot is on the crown's axis, which a symmetric mask gives to
+    a fraction of a column: a tree between two pixel columns is not moved onto one."""
+    from sketch2scene.geometry.camera import OrthoCamera
+    from sketch2scene.objects.footprint import estimate_tree
+    from sketch2scene.terrain.compile import ground_sampler
+    from sketch2scene.terrain.grid import TerrainGrid
+
+    cam = OrthoCamera(np.radians(45.0), np.radians(elevation_deg), 1.0, (0.0, 0.0, 0.0), 64, 64)
+    grid = TerrainGrid(x0_m=-60.0, z0_m=-60.0, size_x_m=120.0, size_z_m=120.0, resolution=33)
+    ground = ground_sampler(grid, np.zeros((33, 33)))
+    side = cam.right[[0, 2]]
+    across = []
+    for k in range(8):
+        offset = (k + 0.5) / 8 - 0.5  # of a column, about the image's central column boundary
+        base = (offset * side[0], 0.0, offset * side[1])
+        mask, depth = _render_tree_mask(cam, base, 0.35, 9.0, 2.6)
+        est = estimate_tree(mask, depth, cam, ground)
+        across.append(float((np.array(est.base_m) - np.array(base)) @ cam.right))
+    # A pixel column's center would leave up to half a column (0.5 m) across.
+    assert max(np.abs(across)) < 0.25 * cam.pixel_size_m, across

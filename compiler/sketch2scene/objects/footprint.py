@@ -531,7 +531,11 @@ def estimate_tree(mask: np.ndarray, depth_m: np.ndarray, cam: OrthoCamera, groun
     d = _foot_depth(depth_m, col, foot_row, cam, far_row)
     if d is None:
         return None
-    p = cam.unproject(np.array([col + origin[1]]), np.array([foot_row + origin[0]]), np.array([d]))[0]
+    # The foot's ground is read in its pixel column; the trunk's axis lies between
+    # columns, where the mask's own columns balance (in image columns: the mean
+    # rounds alike on any window).
+    axis = float((cols + origin[1]).mean())
+    p = cam.unproject(np.array([axis]), np.array([foot_row + origin[0]]), np.array([d]))[0]
     y = float(ground(np.array([p[0]]), np.array([p[2]]))[0])
     height = (foot_row - rows.min() + 0.5) * cam.pixel_size_m / math.cos(cam.elevation_rad)
     # The crown's widest extent is its true diameter (orthographic view). Measure it
