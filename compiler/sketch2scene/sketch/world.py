@@ -19,8 +19,8 @@ import numpy as np
 from scipy import ndimage
 
 from ..defaults import (CATEGORY_MAP, DEFAULT_STYLE, RELIEF_LEVELS, RELIEF_MAX_MULTIPLIER, RELIEF_MAX_RELATIVE_GAIN,
-                        RELIEF_REFERENCE_SIZE_M, RELIEF_SIZE_EXPONENT, STYLE_NAMES, STYLE_PRESETS, SketchOptions,
-                        StylePreset)
+                        RELIEF_PASS_CELLS, RELIEF_REFERENCE_SIZE_M, RELIEF_SIZE_EXPONENT, STYLE_NAMES, STYLE_PRESETS,
+                        SketchOptions, StylePreset)
 from ..errors import Problem, fail
 from ..geometry.planar import min_area_rect
 from ..world.model import CLASSES, World, WorldObject, WorldOptions, fbm_smooth
@@ -205,7 +205,7 @@ def _blob_lots(category: str, pts: np.ndarray, opts: SketchOptions, cell_m: floa
         for j in range(n_b):
             inside = (a >= ea[i]) & (a < ea[i + 1]) & (b >= eb[j]) & (b < eb[j + 1])
             lot_area = (length / n_a) * (width / n_b)
-            if inside.sum() * cell_m * cell_m < 0.4 * lot_area or inside.sum() < 4:
+            if inside.sum() * cell_m * cell_m < opts.building_lot_min_fill * lot_area or inside.sum() < opts.building_lot_min_cells:
                 continue  # mostly empty corner of an L- or U-shaped blob
             if n_a * n_b == 1:
                 (la, l_len), (lb, l_wid) = (ca, length), (cb, width)
@@ -218,7 +218,8 @@ def _blob_lots(category: str, pts: np.ndarray, opts: SketchOptions, cell_m: floa
                 hi_b -= gap / 2 if j < n_b - 1 else 0.0
                 la, l_len, lb, l_wid = (lo_a + hi_a) / 2, hi_a - lo_a, (lo_b + hi_b) / 2, hi_b - lo_b
             c = ax * la + pe * lb
-            lots.append(_Lot(category, (float(c[0]), float(c[1])), ang, max(l_len, 3.0), max(l_wid, 3.0)))
+            lots.append(_Lot(category, (float(c[0]), float(c[1])), ang, max(l_len, opts.building_min_side_m),
+                             max(l_wid, opts.building_min_side_m)))
     return lots
 
 
@@ -260,7 +261,7 @@ def _route_roads(lots: list[_Lot], water: np.ndarray, slope: np.ndarray, blocked
     from skimage.graph import route_through_array
 
     g = water.shape[0]
-    step = 2 if g > 300 else 1  # route on a coarser grid: roads are meters wide
+    step = opts.road_route_step if g > opts.road_route_coarse_above else 1
     cost = 1.0 + opts.road_slope_cost * np.clip(slope, 0, 2) ** 2 + opts.road_water_cost * water
     cost = np.where(blocked, opts.road_lot_cost, cost)[::step, ::step]
     gc = cost.shape[0]
@@ -299,15 +300,16 @@ def _route_roads(lots: list[_Lot], water: np.ndarray, slope: np.ndarray, blocked
     return paths
 
 
-def _jittered_points(mask: np.ndarray, spacing_cells: float, rng: np.random.Generator) -> np.ndarray:
-    """(N, 2) continuous (row, col) positions inside mask: a jittered grid, evenly
-    spread like Poisson-disk samples."""
+def _jittered_points(mask: np.ndarray, spacing_cells: float, jitter: float, rng: np.random.Generator) -> np.ndarray:
+    """(N, 2) continuous (row, col) positions inside mask: a grid of spacing_cells,
+    each point moved by up to jitter times that along each axis, evenly spread like
+    Poisson-disk samples."""
     g0, g1 = mask.shape
     rows = np.arange(spacing_cells / 2, g0, spacing_cells)
     cols = np.arange(spacing_cells / 2, g1, spacing_cells)
     rr, cc = np.meshgrid(rows, cols, indexing="ij")
     pts = np.stack([rr.ravel(), cc.ravel()], axis=-1)
-    pts = pts + rng.uniform(-0.3, 0.3, pts.shape) * spacing_cells
+    pts = pts + rng.uniform(-jitter, jitter, pts.shape) * spacing_cells
     pts = np.clip(pts, 0, np.array([g0 - 1, g1 - 1]))
     ri = np.rint(pts).astype(int)
     return pts[mask[ri[:, 0], ri[:, 1]]]
@@ -421,16 +423,17 @@ def _water_roads_bridges(roles, grid: _Grid, warnings: list[Problem]):
     return water_drawn, road_drawn, water, road_drawn & ~water, bridge
 
 
-_NOISE_CACHE: dict[tuple[int, str], tuple[np.ndarray, dict]] = {}
+_NOISE_CACHE: dict[tuple[int, float, str], tuple[np.ndarray, dict]] = {}
 
 
-def _broad_noise(g: int, rng: np.random.Generator) -> np.ndarray:
-    """Fractal noise smoothed to walkable relief, (G, G) float64. Memoised on the
-    generator's state (the iso warp's two passes and warm rebuilds draw the same
-    noise): a hit returns the same array and leaves rng where drawing it would."""
-    key = (g, repr(rng.bit_generator.state))
+def _broad_noise(g: int, rng: np.random.Generator, blur_div: float) -> np.ndarray:
+    """Fractal noise smoothed to walkable relief (a further blur of sigma g / blur_div
+    cells), (G, G) float64. Memoised on the generator's state (the iso warp's two
+    passes and warm rebuilds draw the same noise): a hit returns the same array and
+    leaves rng where drawing it would."""
+    key = (g, float(blur_div), repr(rng.bit_generator.state))
     if key not in _NOISE_CACHE:
-        noise = fbm_smooth(g, rng, g / 50.0)
+        noise = fbm_smooth(g, rng, g / blur_div)
         noise.flags.writeable = False
         if len(_NOISE_CACHE) >= 2:
             _NOISE_CACHE.pop(next(iter(_NOISE_CACHE)))
@@ -446,7 +449,7 @@ def _relief(grid: _Grid, water: np.ndarray, style: StylePreset, rng: np.random.G
     world's without its finest octaves), banks falling to the water, beds below it.
     noise_step: the grid is every noise_step-th vertex of a finer one, whose noise it takes."""
     opts, g = grid.opts, grid.shape[0]
-    relief = _broad_noise((g - 1) * noise_step + 1, rng)[::noise_step, ::noise_step]
+    relief = _broad_noise((g - 1) * noise_step + 1, rng, opts.relief_blur_div)[::noise_step, ::noise_step]
     range_m = relief_range_m(style, grid.layout.size_m)
     relief = (relief - relief.min()) / max(float(np.ptp(relief)), 1e-9) * (range_m * opts.relief)
     # Banks widen with the size's relief: their slope stays the reference size's.
@@ -479,13 +482,14 @@ def _lots(roles, water: np.ndarray, grid: _Grid) -> list[_Lot]:
 def _invent_roads(lots: list[_Lot], water: np.ndarray, heights: np.ndarray, grid: _Grid) -> tuple[np.ndarray, np.ndarray]:
     """(road, bridge) masks of a network joining every lot; bridge where it crosses water."""
     gz, gx = np.gradient(heights, grid.cell)
-    paths = _route_roads(lots, water, np.hypot(gx, gz), _rasterize_rects(lots, grid.xx, grid.zz, 1.0), grid.layout,
-                         grid.opts)
+    opts = grid.opts
+    paths = _route_roads(lots, water, np.hypot(gx, gz), _rasterize_rects(lots, grid.xx, grid.zz, opts.road_lot_clearance_m),
+                         grid.layout, opts)
     centerline = np.zeros(grid.shape, bool)
     for p in paths:
         centerline[p[:, 0], p[:, 1]] = True
     width = ndimage.distance_transform_edt(~centerline) * grid.cell <= grid.opts.road_width_m / 2
-    width &= ~_rasterize_rects(lots, grid.xx, grid.zz, 0.5)
+    width &= ~_rasterize_rects(lots, grid.xx, grid.zz, opts.road_lot_margin_m)
     return width & ~water, width & water
 
 
@@ -508,11 +512,12 @@ def _level_lots(heights: np.ndarray, lots: list[_Lot], water: np.ndarray, grid: 
     """Each lot a level platform at its median ground height, blended over
     opts.lot_blend_m."""
     heights = heights.copy()
-    blend_m = grid.opts.lot_blend_m
+    blend_m, grow_m = grid.opts.lot_blend_m, grid.opts.lot_platform_grow_m
     for lot in lots:
         # The blend is exactly 0 beyond blend_m of the footprint: work on its window.
-        win = _lot_window(lot, grid.xx, grid.zz, 0.5 * math.hypot(lot.length_m + 2.0, lot.width_m + 2.0) + blend_m + grid.cell)
-        foot = _rasterize_rects([lot], grid.xx[win], grid.zz[win], 1.0)
+        win = _lot_window(lot, grid.xx, grid.zz,
+                          0.5 * math.hypot(lot.length_m + 2 * grow_m, lot.width_m + 2 * grow_m) + blend_m + grid.cell)
+        foot = _rasterize_rects([lot], grid.xx[win], grid.zz[win], grow_m)
         if not foot.any():
             continue
         h = heights[win]
@@ -528,7 +533,7 @@ def _buildings(lots: list[_Lot], heights: np.ndarray, grid: _Grid, rng: np.rando
         h_m = float(rng.uniform(*grid.opts.building_height_m))
         corners = lot.corners()
         base = float(min(_height_at(heights, grid.layout, *c) for c in corners))
-        color = tuple(float(v) for v in rng.uniform(0.5, 0.92, 3))
+        color = tuple(float(v) for v in rng.uniform(*grid.opts.building_color, 3))
         yaw = -lot.angle_rad  # Unity yaw: local x -> (cos yaw, -sin yaw) in (x, z)
         out.append(WorldObject(0, lot.category, (lot.center[0], base, lot.center[1]), corners, h_m, yaw,
                                (lot.length_m, lot.width_m), color, shape="box"))
@@ -554,10 +559,10 @@ def _bridges(bridge: np.ndarray, water: np.ndarray, grid: _Grid) -> list[WorldOb
 
         if wet_ends(pe, width / 2) < wet_ends(ax, length / 2):
             ang, length, width = ang + math.pi / 2, width, length
-        length, width = max(length + opts.bridge_overhang_m, width + 1.0), max(width, opts.bridge_min_width_m)
+        length, width = max(length + opts.bridge_overhang_m, width + opts.bridge_min_excess_m), max(width, opts.bridge_min_width_m)
         corners = _Lot("bridge", (cx, cz), ang, length, width).corners()
         out.append(WorldObject(0, "bridge", (cx, opts.water_level_m + opts.bridge_clearance_m, cz), corners, opts.bridge_deck_m, -ang,
-                               (length, width), (0.55, 0.4, 0.28), shape="deck"))
+                               (length, width), tuple(opts.bridge_color), shape="deck"))
     return out
 
 
@@ -589,22 +594,25 @@ def _trees(roles, occupied, labels, slope, heights, style: StylePreset, grid: _G
     batches: list[tuple[np.ndarray, str]] = []
     for cat, mask in entries:
         mask, _ = _drop_small(mask, grid.min_cells)
-        inner = ndimage.binary_erosion(mask, _disk(1.0 / cell)) | (mask & (ndimage.distance_transform_edt(mask) * cell > 0.5))
-        batches.append((_jittered_points(inner & ~occupied, opts.tree_spacing_m / cell, rng),
+        inner = (ndimage.binary_erosion(mask, _disk(opts.tree_cover_inset_m / cell))
+                 | (mask & (ndimage.distance_transform_edt(mask) * cell > opts.tree_cover_keep_m)))
+        batches.append((_jittered_points(inner & ~occupied, opts.tree_spacing_m / cell, opts.tree_jitter, rng),
                         style.tree_category if cat == "tree" else cat))
     invented = False
     if not _union(entries, grid.shape).any() and style.open_land_trees_per_ha > 0:
-        groves = fbm_smooth(grid.shape[0], rng) > 0.6  # clustered, not sprinkled
+        groves = fbm_smooth(grid.shape[0], rng) > opts.invented_grove_noise_min  # clustered, not sprinkled
         open_land = ~occupied & (slope < opts.invented_tree_max_slope) & (labels != CLASSES.index("rock"))
         spacing = opts.tree_spacing_m * opts.invented_tree_spacing_factor / cell
-        pts = _jittered_points(groves & open_land, spacing, rng)
+        pts = _jittered_points(groves & open_land, spacing, opts.tree_jitter, rng)
         hectares_per_candidate = (spacing * cell) ** 2 / 1e4
-        # Groves cover about a quarter of open land: x4 keeps the style's density overall.
-        keep = rng.uniform(size=len(pts)) < min(1.0, style.open_land_trees_per_ha * hectares_per_candidate * 4)
+        # Groves cover a share of open land only: the factor keeps the style's density overall.
+        keep = rng.uniform(size=len(pts)) < min(1.0, style.open_land_trees_per_ha * hectares_per_candidate
+                                                 * opts.invented_grove_density_factor)
         batches.append((pts[keep], style.tree_category))
         invented = bool(keep.any())
     out = []
     ring = np.linspace(0, 2 * np.pi, 16, endpoint=False)
+    red, blue = opts.tree_red_blue
     for pts, cat in batches:
         for r, c in pts:
             x, z = layout.x0_m + c * cell, layout.z0_m + r * cell
@@ -612,7 +620,7 @@ def _trees(roles, occupied, labels, slope, heights, style: StylePreset, grid: _G
             h_m = float(rng.uniform(*opts.tree_height_m))
             out.append(WorldObject(0, cat, (x, float(_height_at(heights, layout, x, z)), z),
                                    [(x + crown * math.cos(t), z + crown * math.sin(t)) for t in ring], h_m, 0.0,
-                                   (2 * crown, 2 * crown), (0.15, float(rng.uniform(0.35, 0.5)), 0.12), shape="tree",
+                                   (2 * crown, 2 * crown), (red, float(rng.uniform(*opts.tree_green)), blue), shape="tree",
                                    crown=_crown(cat)))
     return out, invented
 
@@ -657,9 +665,6 @@ def _shape_ground(layout: GroundLayout, opts: SketchOptions, noise_step: int = 1
     return _Ground(grid, style, roles, rng, heights, d_out, water, road_drawn, road, bridge, lots, warnings, invented)
 
 
-RELIEF_PASS_CELLS = 256  # the iso warp's first passes shape the ground on at least this many cells a side
-
-
 def relief_pass_step(resolution: int) -> int:
     """k: the iso warp's first passes work on every k-th vertex of a grid of this
     many vertices a side, the largest power of two that divides its cells and
@@ -672,16 +677,44 @@ def relief_pass_step(resolution: int) -> int:
 
 
 def build_relief(layout: GroundLayout, opts: SketchOptions, noise_step: int = 1) -> np.ndarray:
-    """The heights (float64 (G, G), m) build_world gives the layout, without its
-    labels and objects: what the iso warp's next pass needs. noise_step: the
-    layout is every noise_step-th vertex of opts' grid (whose noise it takes)."""
+    """The heights build_world gives the layout, without its labels and objects: what the iso warp's
+    next pass needs.
+
+    Parameters
+    ----------
+    layout : GroundLayout
+        The sketch on a (G, G) grid.
+    opts : SketchOptions
+        The build's options (relief, style, seed).
+    noise_step : int
+        The layout is every noise_step-th vertex of opts' grid, whose noise it takes
+        (relief_pass_step); 1: the layout is opts' grid.
+
+    Returns
+    -------
+    (G, G) float64
+        Ground heights y in meters (Unity frame, y up), row 0 = south.
+    """
     if noise_step == 1:
         return _shape_ground(layout, opts).heights
     return _shape_ground(layout, replace(opts, grid_resolution=layout.resolution), noise_step=noise_step).heights
 
 
 def refine_heights(heights: np.ndarray, k: int) -> np.ndarray:
-    """float64 ((G - 1) k + 1, same): heights on every k-th vertex, bilinear between."""
+    """Heights on every k-th vertex of a finer grid, bilinear between.
+
+    Parameters
+    ----------
+    heights : (G, G) float64
+        Heights in meters on the coarse grid.
+    k : int
+        The fine grid's vertices per coarse cell; 1 returns `heights` itself.
+
+    Returns
+    -------
+    ((G - 1) k + 1, (G - 1) k + 1) float64
+        Heights in meters; the fine grid's vertex [i k, j k] is the coarse one [i, j].
+    """
     if k == 1:
         return heights
     u = np.arange((heights.shape[0] - 1) * k + 1) / k
