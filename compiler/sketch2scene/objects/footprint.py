@@ -528,9 +528,10 @@ def estimate_tree(mask: np.ndarray, depth_m: np.ndarray, cam: OrthoCamera, groun
     TreeEstimate.foot_below_top_rows to crown_rows on the trees of the image whose
     trunk is seen: trunks grow with their trees), or, without it, at the crown's edge
     (too far back by the trunk's height over tan(elevation)). A foot so placed beyond
-    an occlusion edge of the ground is put at the edge (on the far side's surface, see
-    _foot_depth); a trunk seen down to such an edge goes on behind the crest to that
-    row, on the far side's surface extrapolated. Where the foot is hidden behind
+    an occlusion edge of the ground, its trunk seen down to that edge or not at all,
+    goes on behind the crest to that row, on the far side's surface extrapolated (see
+    _foot_depth). Across the view the foot is on the mask's axis (its columns' mean),
+    between pixel columns where it falls so. Where the foot is hidden behind
     another object, `foot_below_top_rows` places it; the basemap's depth, the ground
     with the objects removed, is known there.
 
@@ -583,14 +584,16 @@ def estimate_tree(mask: np.ndarray, depth_m: np.ndarray, cam: OrthoCamera, groun
             edge = _ground_edge_row(depth_m, bottom, missed_row, col, cam)
             if edge is None:
                 foot_row = missed_row
-            elif trunk_seen:
-                foot_row, far_row = missed_row, edge
             else:
-                foot_row = max(foot_row, edge + 0.5)
+                foot_row, far_row = missed_row, edge
     d = _foot_depth(depth_m, col, foot_row, cam, far_row)
     if d is None:
         return None
-    p = cam.unproject(np.array([col + origin[1]]), np.array([foot_row + origin[0]]), np.array([d]))[0]
+    # The foot's ground is read in its pixel column; the trunk's axis lies between
+    # columns, where the mask's own columns balance (in image columns: the mean
+    # rounds alike on any window).
+    axis = float((cols + origin[1]).mean())
+    p = cam.unproject(np.array([axis]), np.array([foot_row + origin[0]]), np.array([d]))[0]
     y = float(ground(np.array([p[0]]), np.array([p[2]]))[0])
     height = (foot_row - rows.min() + 0.5) * cam.pixel_size_m / math.cos(cam.elevation_rad)
     # The crown's widest extent is its true diameter (orthographic view). Measure it
