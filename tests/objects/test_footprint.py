@@ -276,15 +276,11 @@ def test_tree_whose_foot_row_meets_the_grounds_occlusion_edge_stands_on_the_far_
     assert max(errors) <= s / np.sin(e) + 0.35 + 0.5 * s, errors
 
 
-@pytest.mark.parametrize("elevation_deg", [25.0, 35.0])
-def test_tree_whose_trunk_the_crest_cuts_stands_behind_the_crest(elevation_deg):
-    """A tree on low ground in the strip a cliff's crest hides: its trunk is seen down
-    to the crest line, its foot is not. With the foot-to-crown ratio of a seen trunk
-    (the same tree in the open: the same crown to the pixel), the foot goes on behind
-    the crest, on the low ground's surface seen above the crest extended by its own
-    step, to where the open tree's foot is; without it, it sits at the crest line."""
+def _crest_scene(elevation_deg: float):
+    """The cliff scene of the crest tests: (camera, drop m, depth (H, W), depth of the
+    low ground without the plateau (H, W), ground sampler, low ground's sampler,
+    unit horizontal view direction (2,) in x, z, its perpendicular (2,))."""
     from sketch2scene.geometry.camera import OrthoCamera
-    from sketch2scene.objects.footprint import estimate_tree
     from sketch2scene.terrain.compile import ground_sampler
     from sketch2scene.terrain.grid import TerrainGrid
 
@@ -293,16 +289,32 @@ def test_tree_whose_trunk_the_crest_cuts_stands_behind_the_crest(elevation_deg):
     depth, height = _cliff_scene(cam, drop)
     rows, cols = np.mgrid[0:cam.height_px, 0:cam.width_px]
     o = cam.unproject(cols.ravel(), rows.ravel(), np.zeros(rows.size))
-    open_depth = ((-drop - o[:, 1]) / cam.forward[1]).reshape(rows.shape)  # the low ground without the plateau
+    open_depth = ((-drop - o[:, 1]) / cam.forward[1]).reshape(rows.shape)
     grid = TerrainGrid(x0_m=-60.0, z0_m=-60.0, size_x_m=120.0, size_z_m=120.0, resolution=241)
     xs, zs = np.meshgrid(np.linspace(-60, 60, 241), np.linspace(-60, 60, 241))
     ground = ground_sampler(grid, height(xs, zs))
     low = ground_sampler(grid, np.full((241, 241), -drop))
-    s, e = cam.pixel_size_m, cam.elevation_rad
     h = cam.horizontal[[0, 2]] / np.linalg.norm(cam.horizontal[[0, 2]])
-    side = np.array([-h[1], h[0]])
+    return cam, drop, depth, open_depth, ground, low, h, np.array([-h[1], h[0]])
+
+
+def _base_error(est, base) -> float:
+    return float(np.hypot(est.base_m[0] - base[0], est.base_m[2] - base[2]))
+
+
+@pytest.mark.parametrize("elevation_deg", [25.0, 35.0])
+def test_tree_whose_trunk_the_crest_cuts_stands_behind_the_crest(elevation_deg):
+    """A tree on low ground in the strip a cliff's crest hides: its trunk is seen down
+    to the crest line, its foot is not. With the foot-to-crown ratio of a seen trunk
+    (the same tree in the open: the same crown to the pixel), the foot goes on behind
+    the crest, on the low ground's surface seen above the crest extended by its own
+    step, to where the open tree's foot is; without it, it sits at the crest line."""
+    from sketch2scene.objects.footprint import estimate_tree
+
+    cam, drop, depth, open_depth, ground, low, h, side = _crest_scene(elevation_deg)
+    s, e = cam.pixel_size_m, cam.elevation_rad
     rng = np.random.default_rng(12)
-    err = lambda est, base: float(np.hypot(est.base_m[0] - base[0], est.base_m[2] - base[2]))
+    err = _base_error
     for _ in range(6):
         # The crest hides the low ground's first drop / tan e; the lowest 0.6-1.2 m of
         # the trunk are behind it.
@@ -330,26 +342,12 @@ def test_tree_whose_missed_trunk_the_crest_hides_stands_behind_the_crest(elevati
     seen trunk (the same crown in the open), the foot goes on behind the crest, on
     the low ground's surface seen above the crest extended by its own step, to
     where the open tree's foot is, not onto the crest line."""
-    from sketch2scene.geometry.camera import OrthoCamera
     from sketch2scene.objects.footprint import estimate_tree
-    from sketch2scene.terrain.compile import ground_sampler
-    from sketch2scene.terrain.grid import TerrainGrid
 
-    cam = OrthoCamera(np.radians(45.0), np.radians(elevation_deg), 0.5, (0.0, 0.0, 0.0), 96, 96)
-    drop = 6.0
-    depth, height = _cliff_scene(cam, drop)
-    rows, cols = np.mgrid[0:cam.height_px, 0:cam.width_px]
-    o = cam.unproject(cols.ravel(), rows.ravel(), np.zeros(rows.size))
-    open_depth = ((-drop - o[:, 1]) / cam.forward[1]).reshape(rows.shape)
-    grid = TerrainGrid(x0_m=-60.0, z0_m=-60.0, size_x_m=120.0, size_z_m=120.0, resolution=241)
-    xs, zs = np.meshgrid(np.linspace(-60, 60, 241), np.linspace(-60, 60, 241))
-    ground = ground_sampler(grid, height(xs, zs))
-    low = ground_sampler(grid, np.full((241, 241), -drop))
+    cam, drop, depth, open_depth, ground, low, h, side = _crest_scene(elevation_deg)
     s, e = cam.pixel_size_m, cam.elevation_rad
-    h = cam.horizontal[[0, 2]] / np.linalg.norm(cam.horizontal[[0, 2]])
-    side = np.array([-h[1], h[0]])
     rng = np.random.default_rng(13)
-    err = lambda est, base: float(np.hypot(est.base_m[0] - base[0], est.base_m[2] - base[2]))
+    err = _base_error
     crest_errors = []
     for _ in range(6):
         u = drop / np.tan(e) - rng.uniform(0.6, 1.2) / np.tan(e)
