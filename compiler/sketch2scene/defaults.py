@@ -119,6 +119,30 @@ LABEL_SAMPLE_M = 0.2  # vertex spacing of the height/slope statistics
 LABEL_SLOPE_SMOOTH_M = 0.8  # Gaussian sigma the slope is smoothed by, meters (at least 2 sample cells)
 LABEL_PRIOR_COUNT = 0.5  # pseudo-count added to every class of every bin (an empty bin is uniform)
 LABEL_MIN_VISIBLE = 64  # fewer visible vertices: hidden ones keep their nearest label
+# The heightfield from depth (terrain/compile.py, heightfield.py, filters.py, kernels.py):
+HIDDEN_WARN_SHARE = 0.25  # more of the terrain hidden or outside the image than this share is reported (S2S-W102)
+# A tile's side wall (heightfield.tile_side_tops) tops within this many rows under a
+# column's lowest terrain pixel, at most this many times s * tan(e) per row deeper
+# than that pixel (plus one pixel size), and continues down for WALL_CONFIRM_ROWS
+# rows whose depth steps lie within these multiples of s * tan(e).
+WALL_MAX_ROWS = 3
+WALL_DEPTH_SLACK_PER_ROW = 1.5
+WALL_CONFIRM_ROWS = 2
+WALL_STEP_RANGE = (0.3, 3.0)
+# The valley prior's back slope (heightfield.back_slope) is the ray's own slope with
+# fewer steep visible cells than this count or this share of the inner visible ones.
+BACK_SLOPE_MIN_CELLS = 64
+BACK_SLOPE_MIN_SHARE = 0.005
+# Hole filling (heightfield.fill_holes): the exact thin-plate solve runs on the first
+# pyramid level at most this many cells a side with at most this many unknowns.
+FILL_BIHARMONIC_SIDE = 513
+FILL_MAX_DIRECT_UNKNOWNS = 65_536
+# A grid vertex just in front of a column's nearest sample takes that sample's height
+# within this share of the occlusion gap (kernels.sample_grid).
+NEAR_EDGE_REACH_GAPS = 0.5
+# terrain.filters.gaussian: blurs with a smaller sigma (cells) are exact; wider ones
+# run on blocks with a coarse sigma of at least half this.
+FILTER_EXACT_BELOW_SIGMA = 4.0
 
 
 @dataclass

@@ -11,7 +11,7 @@ import numpy as np
 
 from ..bundle.codecs import quantize_heights
 from ..bundle.model import Terrain, WaterBody
-from ..defaults import TerrainOptions
+from ..defaults import HEIGHT_MARGIN_MIN_M, HIDDEN_WARN_SHARE, TerrainOptions
 from ..errors import Problem, fail
 from ..scene.loader import Scene
 from ..textures.catalog import TextureTile
@@ -152,7 +152,7 @@ def reconstruct_heightfield(scene: Scene, opts: TerrainOptions, timer: _Timer | 
             heights = bounded_fill(heights, visible, limits, opts)
         del slices
         hidden = 1.0 - float(visible.mean())
-        if hidden > 0.25:
+        if hidden > HIDDEN_WARN_SHARE:
             warnings.append(Problem("S2S-W102", f"{hidden:.0%} of the terrain was hidden or outside the image and was filled",
                                     actual=round(hidden, 4)))
     return Heightfield(grid, heights, visible, bev.source_px, depth, calib, warnings)
@@ -223,7 +223,7 @@ def compile_terrain(scene: Scene, tiles: list[TextureTile], opts: TerrainOptions
 def encode_terrain(grid: TerrainGrid, heights: np.ndarray, water: list[WaterBody], splat: SplatResult,
                    opts: TerrainOptions) -> tuple[Terrain, tuple[float, float]]:
     """The bundle's terrain: heights quantized to 16 bits over their range and the water levels',
-    with a margin (height_margin_frac, >= 0.5 m) above and below; the splat's maps and layers as
+    with a margin (height_margin_frac, at least HEIGHT_MARGIN_MIN_M) above and below; the splat's maps and layers as
     chosen.
 
     Parameters
@@ -248,7 +248,7 @@ def encode_terrain(grid: TerrainGrid, heights: np.ndarray, water: list[WaterBody
     """
     lo = min([float(heights.min())] + [w.level_m for w in water])
     hi = max([float(heights.max())] + [w.level_m for w in water])
-    margin = max((hi - lo) * opts.height_margin_frac, 0.5)
+    margin = max((hi - lo) * opts.height_margin_frac, HEIGHT_MARGIN_MIN_M)
     base, size_y = lo - margin, (hi - lo) + 2 * margin
     terrain = Terrain(position_m=(grid.x0_m, base, grid.z0_m), size_m=(grid.size_x_m, size_y, grid.size_z_m),
                       heights=quantize_heights(heights, base, size_y), splat=splat.splat, layers=splat.layers)

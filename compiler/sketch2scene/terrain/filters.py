@@ -6,7 +6,7 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-EXACT_BELOW_SIGMA = 4.0
+from ..defaults import FILTER_EXACT_BELOW_SIGMA as EXACT_BELOW_SIGMA
 
 
 def smooth(a: np.ndarray, sigma_cells: float) -> np.ndarray:

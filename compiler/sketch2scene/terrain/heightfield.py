@@ -21,6 +21,9 @@ import cv2
 import numba
 import numpy as np
 
+from ..defaults import (BACK_SLOPE_MIN_CELLS, BACK_SLOPE_MIN_SHARE, FILL_BIHARMONIC_SIDE, FILL_MAX_DIRECT_UNKNOWNS,
+                        NEAR_EDGE_REACH_GAPS, TerrainOptions, WALL_CONFIRM_ROWS, WALL_DEPTH_SLACK_PER_ROW, WALL_MAX_ROWS,
+                        WALL_STEP_RANGE)
 from ..geometry.camera import OrthoCamera
 from . import kernels
 
@@ -57,7 +60,7 @@ class BevSample:
     visible: np.ndarray
 
 
-def tile_side_tops(depth_m: np.ndarray, valid: np.ndarray, camera: OrthoCamera, max_rows: int = 3
+def tile_side_tops(depth_m: np.ndarray, valid: np.ndarray, camera: OrthoCamera, max_rows: int = WALL_MAX_ROWS
                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The top pixel of the tile's side wall under each column's lowest terrain pixel: a diorama's
     side shows the height of the tile's edge even where a crest at the edge hides the ground behind
@@ -67,7 +70,7 @@ def tile_side_tops(depth_m: np.ndarray, valid: np.ndarray, camera: OrthoCamera, 
     below the lowest terrain pixel whose depth is what a wall hanging from the
     tile's edge gives (nearer to the camera than the terrain pixel, or farther by at
     most the wall's own s * tan(e) per row) and that continues down as a wall for
-    two more rows: not the page behind the diorama.
+    WALL_CONFIRM_ROWS more rows: not the page behind the diorama.
 
     Parameters
     ----------
@@ -94,15 +97,16 @@ def tile_side_tops(depth_m: np.ndarray, valid: np.ndarray, camera: OrthoCamera, 
     for k in range(1, max_rows + 1):
         r = np.minimum(bottom + k, h - 1)
         d = depth_m[r, cols]
-        near_wall = d <= depth_m[bottom, cols] + 1.5 * k * wall_step_m + camera.pixel_size_m
+        near_wall = d <= depth_m[bottom, cols] + WALL_DEPTH_SLACK_PER_ROW * k * wall_step_m + camera.pixel_size_m
         side = has & (bottom + k < h) & (found < 0) & ~valid[r, cols] & np.isfinite(d) & near_wall
         found[side] = r[side]
-    # A wall's depth grows by s * tan(e) per row down: two more rows must show it
+    # A wall's depth grows by s * tan(e) per row down: WALL_CONFIRM_ROWS more rows must show it
     # (a page behind the diorama, whatever depth a model gives it, does not).
-    for k in (1, 2):
+    lo_step, hi_step = WALL_STEP_RANGE
+    for k in range(1, WALL_CONFIRM_ROWS + 1):
         r0, r1 = np.minimum(found + k - 1, h - 1), np.minimum(found + k, h - 1)
         step = depth_m[r1, cols] - depth_m[r0, cols]
-        found[(found + k >= h) | ~(step >= 0.3 * wall_step_m) | ~(step <= 3.0 * wall_step_m) | valid[r1, cols]] = -1
+        found[(found + k >= h) | ~(step >= lo_step * wall_step_m) | ~(step <= hi_step * wall_step_m) | valid[r1, cols]] = -1
     ok = found >= 0
     return cols[ok], found[ok], bottom[ok]
 
@@ -173,7 +177,7 @@ def sample_bev(s: SliceSamples, camera: OrthoCamera, xs_m: np.ndarray, zs_m: np.
     a = camera.azimuth_rad
     kernels.sample_grid(s.t_m, s.y_m, s.src, s.counts, xs, zs, float(camera.center_m[0]), float(camera.center_m[2]),
                         np.cos(a), np.sin(a), float(camera.pixel_size_m), int(camera.width_px), float(max_gap_m),
-                        height, source, visible, numba.get_num_threads())
+                        float(NEAR_EDGE_REACH_GAPS * max_gap_m), height, source, visible, numba.get_num_threads())
     return BevSample(height, source, visible)
 
 
@@ -191,7 +195,7 @@ class SightLimits:
 
 
 def back_slope(heights_m: np.ndarray, visible: np.ndarray, cell_m: float, camera: OrthoCamera, quantile: float,
-               min_cells: int = 64, min_share: float = 0.005) -> float:
+               min_cells: int = BACK_SLOPE_MIN_CELLS, min_share: float = BACK_SLOPE_MIN_SHARE) -> float:
     """The typical slope of ground that falls away from a crest steeper than the view ray.
 
     A quantile of the visible ground's slopes facing the camera that are steeper
@@ -277,8 +281,8 @@ def sight_limits(s: SliceSamples, camera: OrthoCamera, valid_px: np.ndarray, xs_
     return SightLimits(bound, prior, float(m_back))
 
 
-def fill_holes(values: np.ndarray, known: np.ndarray, iterations: int = 40, biharmonic_side: int = 513,
-               max_direct_unknowns: int = 65_536) -> np.ndarray:
+def fill_holes(values: np.ndarray, known: np.ndarray, iterations: int = TerrainOptions.fill_relax_iterations,
+               biharmonic_side: int = FILL_BIHARMONIC_SIDE, max_direct_unknowns: int = FILL_MAX_DIRECT_UNKNOWNS) -> np.ndarray:
     """Fill unknown cells of a 2-D field smoothly, watertight and without a step.
 
     Coarse-to-fine: the known cells are averaged down a pyramid; on the first level no

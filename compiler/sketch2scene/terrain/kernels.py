@@ -109,9 +109,10 @@ def _first_at_least(ts, c, n, q, guess):
 
 
 @njit(inline="always")
-def _sample_column(ts, ys, srcs, counts, c, q, max_gap_m, ptr):
+def _sample_column(ts, ys, srcs, counts, c, q, max_gap_m, near_reach_m, ptr):
     """(height or NaN, nearest source pixel or -1) at distance q in column c: linear
-    between the two samples bracketing q unless they are more than max_gap_m apart."""
+    between the two samples bracketing q unless they are more than max_gap_m apart;
+    the nearest sample's height up to near_reach_m in front of it."""
     if c < 0 or c >= counts.shape[0]:
         return np.nan, -1
     n = counts[c]
@@ -127,7 +128,7 @@ def _sample_column(ts, ys, srcs, counts, c, q, max_gap_m, ptr):
         if gap <= max_gap_m:
             frac = (q - t_lo) / gap if gap > 0 else q - t_lo
             height = ys[c, hi - 1] + (ys[c, hi] - ys[c, hi - 1]) * frac
-    elif hi == 0 and t_hi - q <= 0.5 * max_gap_m:
+    elif hi == 0 and t_hi - q <= near_reach_m:
         # Just in front of the column's nearest sample, between it and the tile's
         # edge (the lowest pixel's center lies inside the tile): that sample's height,
         # so steep ground reaching the border is not left to the fill. (Not a line
@@ -142,13 +143,15 @@ def _sample_column(ts, ys, srcs, counts, c, q, max_gap_m, ptr):
 
 @parallel_kernel
 def sample_grid(ts, ys, srcs, counts, xs_m, zs_m, center_x_m, center_z_m, cos_a, sin_a, pixel_size_m, width_px,
-                max_gap_m, height_m, source_px, visible, n_threads):
+                max_gap_m, near_reach_m, height_m, source_px, visible, n_threads):
     """Bird's-eye samples of the visible terrain at every grid vertex (z_i, x_j).
 
     xs_m: float64 (R,) vertex x per grid column; zs_m: float64 (R,) vertex z per grid
     row. Outputs (R, R): height_m float64 (NaN = hidden), source_px int64 (nearest
     source pixel of a visible vertex, -1 for a hidden one), visible bool. n_threads:
     numba.get_num_threads() (an argument: the kernel could not be cached asking it).
+    near_reach_m: how far in front of a column's nearest sample it still gives its
+    height, meters (defaults.NEAR_EDGE_REACH_GAPS of max_gap_m).
     A vertex interpolates linearly in t within the two image columns bracketing it,
     then across them (camera.slice_coords gives the column and t)."""
     r_rows, r_cols = zs_m.shape[0], xs_m.shape[0]
@@ -177,8 +180,8 @@ def sample_grid(ts, ys, srcs, counts, xs_m, zs_m, center_x_m, center_z_m, cos_a,
                         t = dx * sin_a + dz * cos_a
                         c0 = int(math.floor(col_f))
                         w1 = col_f - c0
-                        h0, s0 = _sample_column(ts, ys, srcs, counts, c0, t, max_gap_m, ptr)
-                        h1, s1 = _sample_column(ts, ys, srcs, counts, c0 + 1, t, max_gap_m, ptr)
+                        h0, s0 = _sample_column(ts, ys, srcs, counts, c0, t, max_gap_m, near_reach_m, ptr)
+                        h1, s1 = _sample_column(ts, ys, srcs, counts, c0 + 1, t, max_gap_m, near_reach_m, ptr)
                         f0, f1 = math.isfinite(h0), math.isfinite(h1)
                         if f0 and f1:
                             height_m[i, j] = h0 + (h1 - h0) * w1
