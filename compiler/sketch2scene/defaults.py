@@ -83,10 +83,12 @@ class CalibrationOptions:
     warn_rel_sigma: float = 0.03  # above this the build report warns (S2S-W105; an error with --strict)
     warn_offset_rel: float = 0.01  # warn (S2S-W105) when the center offset may be off by more than this share of the depth range
     water_bodies_gain: float = 3.0  # the disparity shift takes each water body its own level where that fits this many times better than one level
-    disagree_rel: float = 0.05  # strong cues further apart than this (and 3 sigma) refuse the scene
+    disagree_rel: float = 0.05  # strong cues further apart than this (and disagree_sigmas) refuse the scene
+    disagree_sigmas: float = 3.0  # (see disagree_rel) their combined 1-sigma uncertainties
     min_edge_columns: int = 32  # image columns whose lowest terrain pixel is a tile edge
     max_edge_spread_px: float = 3.0  # tile-edge fit residual limit, in level-ground pixel spacings
     min_water_pixels: int = 400  # a water body smaller than this (pixels) gives no water-plane sample
+    water_erode_px: int = 2  # water masks are eroded by this many pixels first (shore pixels mix land into the water's depth)
     prior_rel_sigma: float = 0.5  # the level-ground prior's assumed uncertainty: weak on real relief
     min_rel_sigma: float = 0.002  # floor of a cue's uncertainty (the jackknife can be overconfident)
     jackknife_blocks: int = 8  # blocks of a cue's samples left out in turn for its uncertainty
@@ -97,6 +99,19 @@ class CalibrationOptions:
     # reported (the noisy monocular model of synth.monocular needs about 3 to be covered).
     smooth_gain: float = 3.0
 
+
+# The calibration's fits (terrain/calibrate.py):
+CALIB_IRLS_ITERATIONS = 12  # robust fits reweight at most this many times ...
+CALIB_TUKEY_C = 4.685  # ... with Tukey's biweight cut at this many MAD sigmas (95% efficiency on Gaussian noise)
+CALIB_BODY_MIN_DIV = 4  # a water body of at least min_water_pixels / this counts once the water as a whole has min_water_pixels
+CALIB_SMOOTH_MIN_INLIERS = 16  # fewer residuals inside 3 spreads: no smooth-warp term ...
+CALIB_SMOOTH_MIN_BLOCK_SAMPLES = 4  # ... and blocks of fewer samples than this are left out ...
+CALIB_SMOOTH_MIN_BLOCKS = 4  # ... and fewer blocks than this give none either
+CALIB_PRIOR_MIN_PAIRS = 16  # the level-ground prior needs this many vertical pixel pairs
+CALIB_SHIFT_LOG_GRID = (-6.0, 8.0, 29)  # disparity shift search: log of its distance below min p, in units of p's range (linspace arguments)
+CALIB_WALL_STEP_RANGE = (0.5, 2.0)  # a side wall's pixel-to-pixel depth step lies within these multiples of s * tan(e)
+CALIB_WALL_MIN_PIXELS = 64  # the walls give the tile's middle with this many wall pixels ...
+CALIB_WALL_MIN_SIDE_PIXELS = 32  # ... and this many on each side of the near corner
 
 # The terrain's finishing stages (terrain/water.py, roads.py, splat.py, labels.py, grid.py):
 # `compile` picks the smallest 2^n+1 heightmap in this range keeping the image's ground sampling.

@@ -33,7 +33,9 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import ndimage
 
-from ..defaults import CalibrationOptions
+from ..defaults import (CALIB_BODY_MIN_DIV, CALIB_IRLS_ITERATIONS, CALIB_PRIOR_MIN_PAIRS, CALIB_SHIFT_LOG_GRID,
+                        CALIB_SMOOTH_MIN_BLOCK_SAMPLES, CALIB_SMOOTH_MIN_BLOCKS, CALIB_SMOOTH_MIN_INLIERS, CALIB_TUKEY_C,
+                        CALIB_WALL_MIN_PIXELS, CALIB_WALL_MIN_SIDE_PIXELS, CALIB_WALL_STEP_RANGE, CalibrationOptions)
 from ..errors import Problem, fail
 from ..geometry.camera import OrthoCamera
 
@@ -248,7 +250,7 @@ def combine_cues(cues: list[CueEstimate], opts: CalibrationOptions) -> tuple[flo
     for i, c in enumerate(strong):
         for d in strong[i + 1:]:
             ratio = abs(np.log(c.scale / d.scale))
-            if ratio > opts.disagree_rel and ratio > 3.0 * np.hypot(c.rel_sigma, d.rel_sigma):
+            if ratio > opts.disagree_rel and ratio > opts.disagree_sigmas * np.hypot(c.rel_sigma, d.rel_sigma):
                 raise fail("S2S-E117", f"depth calibration cues disagree: {c.name} gives scale {c.scale:.4g} "
                                        f"(+-{c.rel_sigma:.1%}), {d.name} {d.scale:.4g} (+-{d.rel_sigma:.1%}); {FIX_HINT}",
                            file=SCENE_FILE, pointer="/depth", actual=[round(c.scale, 6), round(d.scale, 6)])
@@ -299,7 +301,7 @@ def _v_shape(u: np.ndarray, tan_b: float) -> np.ndarray:
     return np.maximum(u * tan_b, -u / tan_b)
 
 
-def _irls(design: np.ndarray, target: np.ndarray, iterations: int = 12) -> tuple[np.ndarray, np.ndarray]:
+def _irls(design: np.ndarray, target: np.ndarray, iterations: int = CALIB_IRLS_ITERATIONS) -> tuple[np.ndarray, np.ndarray]:
     """Robust least squares (Tukey's biweight on the MAD scale): (solution, residuals)."""
     weights = np.ones(len(target))
     sol = np.zeros(design.shape[1])
@@ -308,7 +310,7 @@ def _irls(design: np.ndarray, target: np.ndarray, iterations: int = 12) -> tuple
         sol = np.linalg.lstsq(design * sw[:, None], target * sw, rcond=None)[0]
         resid = target - design @ sol
         sigma = 1.4826 * float(np.median(np.abs(resid[weights > 0]))) + 1e-12
-        z = resid / (4.685 * sigma)
+        z = resid / (CALIB_TUKEY_C * sigma)
         weights = np.where(np.abs(z) < 1, (1 - z * z) ** 2, 0.0)
         if weights.sum() < design.shape[1] + 2:
             break
@@ -364,15 +366,15 @@ def _smooth_rel(keys: np.ndarray, resid_m: np.ndarray, signal_m: np.ndarray, spr
     part that looks like a scale change is of the same order as the part the fit
     leaves. Residuals beyond 3 spreads (what the fit rejects) are left out."""
     inlier = np.abs(resid_m - np.median(resid_m)) <= max(3.0 * spread_m, 1e-9)
-    if inlier.sum() < 16:
+    if inlier.sum() < CALIB_SMOOTH_MIN_INLIERS:
         return 0.0
     keys, resid_m = keys[inlier], resid_m[inlier]
     uniq, inv = np.unique(keys, return_inverse=True)
     counts = np.bincount(inv)
     order = np.argsort(inv, kind="stable")
     starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
-    medians = np.array([np.median(resid_m[order[a:a + n]]) for a, n in zip(starts, counts)])[counts >= 4]
-    if len(medians) < 4:
+    medians = np.array([np.median(resid_m[order[a:a + n]]) for a, n in zip(starts, counts)])[counts >= CALIB_SMOOTH_MIN_BLOCK_SAMPLES]
+    if len(medians) < CALIB_SMOOTH_MIN_BLOCKS:
         return 0.0
     blocks = 1.4826 * float(np.median(np.abs(medians - np.median(medians))))
     signal = 1.4826 * float(np.median(np.abs(signal_m[inlier] - np.median(signal_m[inlier]))))
@@ -446,12 +448,12 @@ def _water_samples(camera: OrthoCamera, valid: np.ndarray, water: np.ndarray, op
                    ) -> _WaterSamples | int:
     """The water cue's samples, or the count of usable water pixels when too few."""
     # Shore pixels mix land into the water's depth: use the interior of each body.
-    mask = ndimage.binary_erosion(valid & water, iterations=2)
+    mask = ndimage.binary_erosion(valid & water, iterations=opts.water_erode_px)
     lab, n = ndimage.label(mask)
     if n == 0 or mask.sum() < opts.min_water_pixels:
         return int(mask.sum())
     sizes = ndimage.sum_labels(np.ones_like(lab), lab, np.arange(1, n + 1))
-    bodies = [i + 1 for i in np.flatnonzero(sizes >= opts.min_water_pixels // 4)]
+    bodies = [i + 1 for i in np.flatnonzero(sizes >= opts.min_water_pixels // CALIB_BODY_MIN_DIV)]
     rows, cols = _subsample(*np.nonzero(np.isin(lab, bodies)), opts.max_cue_samples)
     _, y_up = camera.image_offsets_m(cols, rows)
     return _WaterSamples(rows, cols, y_up, np.searchsorted(bodies, lab[rows, cols]), len(bodies))
@@ -540,12 +542,12 @@ def prior_cue(camera: OrthoCamera, values: np.ndarray, valid: np.ndarray, opts: 
     Returns
     -------
     CueEstimate
-        Unmeasured with a note for fewer than 16 vertical pixel pairs or depth that
+        Unmeasured with a note for fewer than CALIB_PRIOR_MIN_PAIRS vertical pixel pairs or depth that
         does not grow up the image.
     """
     both = valid[1:, :] & valid[:-1, :]
     step = (values[1:, :] - values[:-1, :])[both]
-    if step.size < 16:
+    if step.size < CALIB_PRIOR_MIN_PAIRS:
         return CueEstimate(CUE_PRIOR, None, np.inf, int(step.size), np.inf, "too few vertical pixel pairs")
     med = float(np.median(step))
     a = -camera.pixel_size_m / np.tan(camera.elevation_rad) / med if med != 0 else -1.0
@@ -583,7 +585,7 @@ def _estimate_shift(camera: OrthoCamera, disparity: np.ndarray, valid: np.ndarra
         every = np.ones(len(pw), bool)
         # All water at one level, every pixel of it: far apart in the image, small
         # ponds pin the level best where the scene has one.
-        sr, sc = _subsample(*np.nonzero(ndimage.binary_erosion(valid & water, iterations=2)), opts.max_cue_samples)
+        sr, sc = _subsample(*np.nonzero(ndimage.binary_erosion(valid & water, iterations=opts.water_erode_px)), opts.max_cue_samples)
         shared_design = np.stack([camera.image_offsets_m(sc, sr)[1], np.ones(len(sr))], axis=1)
         ps = disparity[sr, sc]
         cot_e = 1.0 / np.tan(camera.elevation_rad)
@@ -634,7 +636,7 @@ def _estimate_shift(camera: OrthoCamera, disparity: np.ndarray, valid: np.ndarra
                 lo = m1
         return 0.5 * (lo + hi), 0.0
 
-    grid = np.linspace(-6.0, 8.0, 29)
+    grid = np.linspace(*CALIB_SHIFT_LOG_GRID)
     if has_water:
         # Level water is an exact constraint and fixes t alone: all water at one level
         # (far-apart ponds pin it best), or each body at its own (a sea and a lake)
@@ -687,7 +689,7 @@ def wall_pixels(camera: OrthoCamera, depth: np.ndarray, valid: np.ndarray) -> tu
     with np.errstate(invalid="ignore"):
         step = np.diff(depth, axis=0, prepend=np.nan)
         wall_step = camera.pixel_size_m * np.tan(camera.elevation_rad)
-        face = (step >= 0.5 * wall_step) & (step <= 2.0 * wall_step)
+        face = (step >= CALIB_WALL_STEP_RANGE[0] * wall_step) & (step <= CALIB_WALL_STEP_RANGE[1] * wall_step)
     below = rows >= start[None, :]
     first = rows == start[None, :]
     cand = finite & ~valid & below
@@ -708,14 +710,14 @@ def _wall_middle(camera: OrthoCamera, every: np.ndarray, valid: np.ndarray, q0: 
     the outermost wall columns' centers and spread_m the walls' robust residual; None
     without enough wall on each side of the near corner q0."""
     cols, rows = wall_pixels(camera, every, valid)
-    if len(cols) < 64:
+    if len(cols) < CALIB_WALL_MIN_PIXELS:
         return None
     e, s = camera.elevation_rad, camera.pixel_size_m
     tan_b = float(np.tan(np.mod(camera.azimuth_rad, np.pi / 2)))
     q, y_up = camera.image_offsets_m(cols, rows)
     t = y_up * np.sin(e) + every[rows, cols] * np.cos(e)
     left, right = q < q0 - 3 * s, q > q0 + 3 * s
-    if left.sum() < 32 or right.sum() < 32:
+    if left.sum() < CALIB_WALL_MIN_SIDE_PIXELS or right.sum() < CALIB_WALL_MIN_SIDE_PIXELS:
         return None
     lv, rv = t[left] + q[left] / tan_b, t[right] - q[right] * tan_b
     L, R = float(np.median(lv)), float(np.median(rv))
