@@ -112,6 +112,12 @@ CALIB_SHIFT_LOG_GRID = (-6.0, 8.0, 29)  # disparity shift search: log of its dis
 CALIB_WALL_STEP_RANGE = (0.5, 2.0)  # a side wall's pixel-to-pixel depth step lies within these multiples of s * tan(e)
 CALIB_WALL_MIN_PIXELS = 64  # the walls give the tile's middle with this many wall pixels ...
 CALIB_WALL_MIN_SIDE_PIXELS = 32  # ... and this many on each side of the near corner
+CALIB_EDGE_MIN_POINTS = 8  # the near boundary's fit of the tile's middle needs this many boundary pixels ...
+CALIB_EDGE_TAN_RANGE = (0.2, 5.0)  # ... an azimuth whose tan(b) lies inside this (else an edge faces the camera) ...
+CALIB_EDGE_SYMMETRY = 0.02  # ... and the terrain's outermost columns centred in the image within this share of their span
+CALIB_CENTER_NEAREST_PX = 16  # the center depth is the median of this many valid pixels nearest to the center when its 4 are not all terrain
+CALIB_CENTER_JUMP_GAIN = 4.0  # a gap between the center's depths this many times the rest of their spread is an occlusion edge
+CALIB_CENTER_SPREAD_STEPS = 4.0  # their spread beyond this many level-ground row steps (s cot e) makes the offset uncertain
 
 # The terrain's finishing stages (terrain/water.py, roads.py, splat.py, labels.py, grid.py):
 # `compile` picks the smallest 2^n+1 heightmap in this range keeping the image's ground sampling.

@@ -33,7 +33,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import ndimage
 
-from ..defaults import (CALIB_BODY_MIN_DIV, CALIB_IRLS_ITERATIONS, CALIB_PRIOR_MIN_PAIRS, CALIB_SHIFT_LOG_GRID,
+from ..defaults import (CALIB_BODY_MIN_DIV, CALIB_CENTER_JUMP_GAIN, CALIB_CENTER_NEAREST_PX, CALIB_CENTER_SPREAD_STEPS,
+                        CALIB_EDGE_MIN_POINTS, CALIB_EDGE_SYMMETRY, CALIB_EDGE_TAN_RANGE, CALIB_IRLS_ITERATIONS, CALIB_PRIOR_MIN_PAIRS, CALIB_SHIFT_LOG_GRID,
                         CALIB_SMOOTH_MIN_BLOCK_SAMPLES, CALIB_SMOOTH_MIN_BLOCKS, CALIB_SMOOTH_MIN_INLIERS, CALIB_TUKEY_C,
                         CALIB_WALL_MIN_PIXELS, CALIB_WALL_MIN_SIDE_PIXELS, CALIB_WALL_STEP_RANGE, CalibrationOptions)
 from ..errors import Problem, fail
@@ -744,10 +745,10 @@ def _tile_middle_depth(camera: OrthoCamera, metric: np.ndarray, valid: np.ndarra
     last pixels stop short of the corners where the tile thins out, which would put
     the middle nearer by meters."""
     cols, rows = edge_points(valid)
-    if len(cols) < 8:
+    if len(cols) < CALIB_EDGE_MIN_POINTS:
         return None
     tan_b = float(np.tan(np.mod(camera.azimuth_rad, np.pi / 2)))
-    if not 0.2 < tan_b < 5.0:  # an edge faces the camera: its ends are not the side corners
+    if not CALIB_EDGE_TAN_RANGE[0] < tan_b < CALIB_EDGE_TAN_RANGE[1]:  # an edge faces the camera: its ends are not the side corners
         return None
     seen = np.flatnonzero(valid.any(axis=0))
     if seen[0] == 0 or seen[-1] == valid.shape[1] - 1:  # the tile is cut by the image's sides
@@ -755,7 +756,7 @@ def _tile_middle_depth(camera: OrthoCamera, metric: np.ndarray, valid: np.ndarra
     s, e = camera.pixel_size_m, camera.elevation_rad
     (q_lo, q_hi), _ = camera.image_offsets_m(np.array([seen[0], seen[-1]]), np.zeros(2))
     q_lo, q_hi = q_lo - 0.5 * s, q_hi + 0.5 * s
-    if abs(q_lo + q_hi) > 0.02 * (q_hi - q_lo):
+    if abs(q_lo + q_hi) > CALIB_EDGE_SYMMETRY * (q_hi - q_lo):
         return None
     q, y_up = camera.image_offsets_m(cols, rows)
     t = y_up * np.sin(e) + metric[rows, cols] * np.cos(e)  # along the view, up to the offset
@@ -779,7 +780,7 @@ def _tile_middle_depth(camera: OrthoCamera, metric: np.ndarray, valid: np.ndarra
         # within half a pixel of them (uniform: s / sqrt(12) each), where the terrain
         # thins out a pixel or more before.
         q_lo, q_hi = min(q_lo, wq_lo - 0.5 * s), max(q_hi, wq_hi + 0.5 * s)
-        if abs(q_lo + q_hi) <= 0.02 * (q_hi - q_lo):
+        if abs(q_lo + q_hi) <= CALIB_EDGE_SYMMETRY * (q_hi - q_lo):
             t_ends = (L - q_lo / tan_b, R + q_hi * tan_b)
             corner = s / np.sqrt(12.0)
             wall_sigma = 0.5 * float(np.hypot(corner / tan_b, corner * tan_b)) + wall_spread
@@ -790,7 +791,7 @@ def _tile_middle_depth(camera: OrthoCamera, metric: np.ndarray, valid: np.ndarra
 
 def _center_depth(depth: np.ndarray, valid: np.ndarray, hint: float | None = None) -> float:
     """Depth on the image-center ray: bilinear between the (up to 4) pixels around
-    it when they are all terrain, else the median of the 16 valid pixels nearest to
+    it when they are all terrain, else the median of the CALIB_CENTER_NEAREST_PX valid pixels nearest to
     it. Steep ground changes depth by meters from pixel to pixel, so anything wider
     than the center's own pixels shifts the whole terrain. Where those pixels
     straddle an occlusion edge the ray meets one side only (or a steep face between
@@ -807,7 +808,7 @@ def _center_depth(depth: np.ndarray, valid: np.ndarray, hint: float | None = Non
         return float(np.mean(around))
     h, w = depth.shape
     rows, cols = np.nonzero(valid)
-    nearest = np.argsort(np.hypot(rows + 0.5 - h / 2, cols + 0.5 - w / 2), kind="stable")[:16]
+    nearest = np.argsort(np.hypot(rows + 0.5 - h / 2, cols + 0.5 - w / 2), kind="stable")[:CALIB_CENTER_NEAREST_PX]
     return float(np.median(depth[rows[nearest], cols[nearest]]))
 
 
@@ -883,14 +884,14 @@ def _center_block(depth: np.ndarray, valid: np.ndarray) -> tuple[np.ndarray | No
     # Neighbouring rows of level ground differ by less than a few meters per pixel; a
     # jump of many times the rest of the spread is an occlusion edge.
     rest = float(np.ptp(around[: k + 1]) + np.ptp(around[k + 1:]))
-    return around, (k if gaps[k] > 4.0 * max(rest, 1e-9) else None)
+    return around, (k if gaps[k] > CALIB_CENTER_JUMP_GAIN * max(rest, 1e-9) else None)
 
 
 def center_offset_uncertainty_m(camera: OrthoCamera, depth: np.ndarray, valid: np.ndarray) -> float:
     """How far the offset b may be off because the image-center ray falls on an occlusion edge or a
     face seen edge-on.
 
-    Half the depth spread of the pixels around it where that spread is over four
+    Half the depth spread of the pixels around it where that spread is over CALIB_CENTER_SPREAD_STEPS
     times level ground's step between rows (s cot e), or it has a jump; else 0.
 
     Parameters
@@ -911,7 +912,7 @@ def center_offset_uncertainty_m(camera: OrthoCamera, depth: np.ndarray, valid: n
         return 0.0
     spread = float(around[-1] - around[0])
     level_step = camera.pixel_size_m / np.tan(camera.elevation_rad)
-    return 0.5 * spread if k is not None or spread > 4.0 * level_step else 0.0
+    return 0.5 * spread if k is not None or spread > CALIB_CENTER_SPREAD_STEPS * level_step else 0.0
 
 
 def _side_at_center(depth: np.ndarray, valid: np.ndarray, side_m: float, within_m: float) -> float:
