@@ -118,6 +118,20 @@ CALIB_EDGE_SYMMETRY = 0.02  # ... and the terrain's outermost columns centred in
 CALIB_CENTER_NEAREST_PX = 16  # the center depth is the median of this many valid pixels nearest to the center when its 4 are not all terrain
 CALIB_CENTER_JUMP_GAIN = 4.0  # a gap between the center's depths this many times the rest of their spread is an occlusion edge
 CALIB_CENTER_SPREAD_STEPS = 4.0  # their spread beyond this many level-ground row steps (s cot e) makes the offset uncertain
+# The tile edges' corner search (_fit_edges): a scan of this many corner offsets across the
+# boundary (this many within this many scan steps of a hint), then golden-section
+# refinement for this many iterations (without, with a hint).
+CALIB_CORNER_SCAN = 49
+CALIB_CORNER_HINT_SCAN = 9
+CALIB_CORNER_HINT_STEPS = 2
+CALIB_CORNER_REFINE = (20, 10)
+# The disparity shift's refinement around the best of CALIB_SHIFT_LOG_GRID: with the
+# edges alone a dense scan of this many points, a parabola through its lowest quantile
+# (when at least this many points); with water this many golden-section iterations.
+CALIB_SHIFT_DENSE = 41
+CALIB_SHIFT_FIT_QUANTILE = 0.25
+CALIB_SHIFT_FIT_MIN_POINTS = 5
+CALIB_SHIFT_REFINE = 20
 
 # The terrain's finishing stages (terrain/water.py, roads.py, splat.py, labels.py, grid.py):
 # `compile` picks the smallest 2^n+1 heightmap in this range keeping the image's ground sampling.

@@ -34,6 +34,8 @@ import numpy as np
 from scipy import ndimage
 
 from ..defaults import (CALIB_BODY_MIN_DIV, CALIB_CENTER_JUMP_GAIN, CALIB_CENTER_NEAREST_PX, CALIB_CENTER_SPREAD_STEPS,
+                        CALIB_CORNER_HINT_SCAN, CALIB_CORNER_HINT_STEPS, CALIB_CORNER_REFINE, CALIB_CORNER_SCAN,
+                        CALIB_SHIFT_DENSE, CALIB_SHIFT_FIT_MIN_POINTS, CALIB_SHIFT_FIT_QUANTILE, CALIB_SHIFT_REFINE,
                         CALIB_EDGE_MIN_POINTS, CALIB_EDGE_SYMMETRY, CALIB_EDGE_TAN_RANGE, CALIB_IRLS_ITERATIONS, CALIB_PRIOR_MIN_PAIRS, CALIB_SHIFT_LOG_GRID,
                         CALIB_SMOOTH_MIN_BLOCK_SAMPLES, CALIB_SMOOTH_MIN_BLOCKS, CALIB_SMOOTH_MIN_INLIERS, CALIB_TUKEY_C,
                         CALIB_WALL_MIN_PIXELS, CALIB_WALL_MIN_SIDE_PIXELS, CALIB_WALL_STEP_RANGE, CalibrationOptions)
@@ -335,14 +337,15 @@ def _fit_edges(q: np.ndarray, y_up: np.ndarray, value: np.ndarray, camera: Ortho
         return (*fit(q0_hint), q0_hint)
     lo, hi = float(q.min()), float(q.max())
     if q0_hint is None:
-        grid = np.linspace(lo, hi, 49)
+        grid = np.linspace(lo, hi, CALIB_CORNER_SCAN)
     else:
-        step = (hi - lo) / 48
-        grid = np.linspace(max(lo, q0_hint - 2 * step), min(hi, q0_hint + 2 * step), 9)
+        step = (hi - lo) / (CALIB_CORNER_SCAN - 1)
+        grid = np.linspace(max(lo, q0_hint - CALIB_CORNER_HINT_STEPS * step), min(hi, q0_hint + CALIB_CORNER_HINT_STEPS * step),
+                           CALIB_CORNER_HINT_SCAN)
     spreads = [fit(g)[1] for g in grid]
     k = int(np.argmin(spreads))
     a_lo, a_hi = grid[max(k - 1, 0)], grid[min(k + 1, len(grid) - 1)]
-    for _ in range(20 if q0_hint is None else 10):  # golden-section refinement of the corner
+    for _ in range(CALIB_CORNER_REFINE[0] if q0_hint is None else CALIB_CORNER_REFINE[1]):  # golden-section refinement of the corner
         m1, m2 = a_lo + 0.382 * (a_hi - a_lo), a_lo + 0.618 * (a_hi - a_lo)
         if fit(m1)[1] < fit(m2)[1]:
             a_hi = m2
@@ -619,17 +622,17 @@ def _estimate_shift(camera: OrthoCamera, disparity: np.ndarray, valid: np.ndarra
             # scale apart, pixel noise decides): the vertex of a parabola through the
             # lowest quarter of a dense scan is steadier than any single minimum, and
             # the scan's roughness about it says how far the shift is known.
-            dense = np.linspace(lo, hi, 41)
+            dense = np.linspace(lo, hi, CALIB_SHIFT_DENSE)
             vals = np.array([score(u, model) for u in dense])
             finite = np.where(np.isfinite(vals), vals, np.nan)
-            low = np.isfinite(vals) & (vals <= np.nanquantile(finite, 0.25))
-            if low.sum() >= 5:
+            low = np.isfinite(vals) & (vals <= np.nanquantile(finite, CALIB_SHIFT_FIT_QUANTILE))
+            if low.sum() >= CALIB_SHIFT_FIT_MIN_POINTS:
                 c2, c1, c0 = np.polyfit(dense[low], vals[low], 2)
                 if c2 > 0 and lo <= -c1 / (2 * c2) <= hi:
                     rough = 1.4826 * float(np.median(np.abs(vals[low] - np.polyval([c2, c1, c0], dense[low]))))
                     return float(-c1 / (2 * c2)), float(np.sqrt(max(rough, 1e-12) / c2))
             return float(dense[int(np.nanargmin(finite))]), float(hi - lo) / 2
-        for _ in range(20):
+        for _ in range(CALIB_SHIFT_REFINE):
             m1, m2 = lo + 0.382 * (hi - lo), lo + 0.618 * (hi - lo)
             if score(m1, model) < score(m2, model):
                 hi = m2
