@@ -6,6 +6,7 @@ synth.rugged.RuggedOptions, synth.monocular.MonocularOptions): the yardstick doe
 not move when the compiler's defaults do."""
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 TEXTURE_TILE_PX = 512
@@ -195,6 +196,11 @@ SCENE_GRID_TOLERANCE = 0.1
 SCENE_SEAM_BLEND_FRACTION = 0.125
 SCENE_SEAM_WARN_M = 1.0
 DETAIL_MAX_PER_CELL = 16
+# Detail layers' dithering and billboards (objects/scatter.py):
+BLUE_NOISE_TILE_PX = 64  # the blue-noise threshold tile's side (it repeats over larger maps)
+BLUE_NOISE_CUTOFF = 0.35  # its white noise is high-passed by min(f / this, 1)^2 (f in cycles per texel)
+BILLBOARD_BLADES = 14  # grass blades drawn on a detail billboard ...
+BILLBOARD_FLOWERS = 5  # ... and flowers added on the flowers one
 
 
 @dataclass
@@ -224,6 +230,44 @@ class ObjectOptions:
 # shading gives no usable cue and the box is fitted from the silhouette alone.
 ROOF_MIN_CONTRAST_SRGB = 12.0
 ROOF_MIN_MASK_PX = 30
+
+# The box fit of a building's mask (objects/footprint.py):
+BOX_MIN_HEIGHT_M = 2.0  # a box's initial height is at least this
+BOX_MIN_SIDE_M = 1.0  # ... and its initial sides at least this
+BOX_EDGE_ON_ASPECT = 0.25  # near sides shorter than this share of the longer one: that face is seen edge-on (the roof gives the depth)
+BOX_YAW_SEARCH_DEG = (-45.0, 45.0, 1.0)  # the initial yaw's search: start, stop, step (a rectangle repeats every 90 degrees)
+BOX_YAW_SEARCH_PAD_M = 0.5  # sides grown by this in the search's bounding-rectangle area (thin outlines still rank)
+BOX_FIT_SOFTNESS_PX = 0.6  # the soft silhouette's logistic scale, pixels (times the sample stride)
+BOX_ROOF_LOSS_WEIGHT = 0.5  # the roof's coverage error counts this much against the silhouette's
+BOX_FIT_PAD_MIN_PX = 6  # the fit looks at the mask's box grown by at least this ...
+BOX_FIT_PAD_SHARE = 0.3  # ... or this share of its longer side
+BOX_YAW_PARAM_SCALE = 0.2  # the optimizer's yaw unit, radians (the sides and center are in meters)
+BOX_START_TURN_RAD = math.pi / 6  # besides the estimate and its swapped sides, starts turned by +- this
+BOX_EXPLORE_SAMPLES = 48  # the exploring runs see at most this many pixels across (a strided grid) ...
+BOX_POLISH_SAMPLES = 96  # ... the polishing run this many
+BOX_EXPLORE_TOL = 1e-2  # Nelder-Mead's xatol and fatol of the exploring runs ...
+BOX_EXPLORE_MAX_EVALS = 800  # ... and their evaluations each
+BOX_POLISH_TOL = 1e-3  # the polishing run's xatol and fatol ...
+BOX_POLISH_MAX_EVALS = 2000  # ... and its evaluations
+# Trees and the ground under their feet (objects/footprint.py):
+TREE_CROWN_ROW_SHARE = 0.5  # the crown's lowest row is the last at least this share of its widest
+TREE_TRUNK_WIDTH_DIV = 3  # a stem below the crown at most 1/this of its width is a trunk seen
+OCCLUSION_STEP_LEVELS = 4.0  # a column's depth step over this many level-ground steps may be an occlusion edge ...
+OCCLUSION_STEP_NEIGHBOURS = 3.0  # ... and is one when it is this many times the steps beside it too
+DEPTH_NEAR_COLUMNS = 3  # an invalid basemap depth is the median of its row's within this many columns
+
+# Placing objects (objects/compile.py):
+OBJECT_FALLBACK_SRGB = (0.7, 0.7, 0.7)  # an object's color (0..1) without a reference image or pixels
+TREE_YAW_STEPS = 3600  # a tree's yaw is one of this many steps of the full turn, drawn from its id
+BUILDING_FLAT_ROOF_ASPECT = 1.6  # a procedural building taller than this times its longer side has a flat roof (else gabled)
+TREE_FOOT_HIDDEN_DILATE_PX = 2  # another instance this near below a tree's lowest row (pixels) hides its foot
+HIDDEN_CROWN_MIN_SEEN = 3  # fully seen trees of a species needed to complete the hidden crowns of the others
+BRIDGE_DECK_TOP_ABOVE_M = 1.0  # a bridge mask is unprojected onto the plane this far above the highest level + clearance
+BRIDGE_WET_MARGIN_M = 0.2  # a bridge's end is on dry land where the ground is this far above the highest water level
+BRIDGE_SPAN_STEP_M = 1.0  # a bridge grows by this at each wet end ...
+BRIDGE_SPAN_MAX_STEPS = 200  # ... at most this many times
+DETAIL_EXCLUDED_MAX_SHARE = 0.05  # detail layers stay off cells where DETAIL_EXCLUDED_CATEGORIES weigh this much or more
+DETAIL_FLOWER_COLORS_SRGB = ((0.95, 0.85, 0.9), (0.95, 0.9, 0.6))  # the flowers layer's healthy and dry colors (0..1)
 
 TREE_BEND_FACTOR = 0.3  # Unity TreePrototype.bendFactor of every tree prototype: how far wind bends it
 

@@ -17,13 +17,24 @@ from ..assets.catalog import AssetEntry, pick_asset
 from ..bundle.codecs import png_bytes
 from ..bundle.model import Asset, DetailLayer, Prefab, TreeInstance, TreePrototype, WaterBody
 from ..defaults import (
+    BRIDGE_DECK_TOP_ABOVE_M,
+    BRIDGE_SPAN_MAX_STEPS,
+    BRIDGE_SPAN_STEP_M,
+    BRIDGE_WET_MARGIN_M,
+    BUILDING_FLAT_ROOF_ASPECT,
     CATEGORY_MAP,
     DEFAULT_CATEGORY,
     DETAIL_EXCLUDED_CATEGORIES,
+    DETAIL_EXCLUDED_MAX_SHARE,
+    DETAIL_FLOWER_COLORS_SRGB,
     DETAIL_MAX_PER_CELL,
     DETAIL_MAX_RESOLUTION,
     DETAIL_RULES,
+    HIDDEN_CROWN_MIN_SEEN,
+    OBJECT_FALLBACK_SRGB,
     TREE_BEND_FACTOR,
+    TREE_FOOT_HIDDEN_DILATE_PX,
+    TREE_YAW_STEPS,
     ObjectOptions,
 )
 from ..errors import Problem
@@ -89,14 +100,14 @@ class AssetStore:
 
 
 def tree_yaw_rad(key: str) -> float:
-    """A tree's rotation about +Y in radians, 0..2 pi in steps of 0.1 degree, drawn
+    """A tree's rotation about +Y in radians, 0..2 pi in TREE_YAW_STEPS steps, drawn
     from the sha256 of `key` (its instance id): stable across runs and orders."""
-    return (int(hashlib.sha256(key.encode()).hexdigest()[:8], 16) % 3600) / 3600 * 2 * math.pi
+    return (int(hashlib.sha256(key.encode()).hexdigest()[:8], 16) % TREE_YAW_STEPS) / TREE_YAW_STEPS * 2 * math.pi
 
 
 def _color(image: np.ndarray | None, mask: np.ndarray) -> tuple[float, float, float]:
     if image is None or not mask.any():
-        return (0.7, 0.7, 0.7)
+        return OBJECT_FALLBACK_SRGB
     return tuple(float(v) / 255.0 for v in np.median(image[mask], axis=0))
 
 
@@ -327,7 +338,7 @@ def prefab_asset(store: AssetStore, user_assets: list[AssetEntry], category: str
         asset_id = store.add(match.data, match.id, category, match.bounds_min_m, match.bounds_max_m)
         return asset_id, (w / size[0], h / size[1], d / size[2])
     if archetype == "building":
-        glb = procedural.building(w, d, h, wall_c, roof_c, "flat" if h > 1.6 * max(w, d) else "gabled")
+        glb = procedural.building(w, d, h, wall_c, roof_c, "flat" if h > BUILDING_FLAT_ROOF_ASPECT * max(w, d) else "gabled")
         return store.add(glb, "building", "building", (-w / 2, 0, -d / 2), (w / 2, h, d / 2)), (1.0, 1.0, 1.0)
     if archetype == "bridge":
         return None
@@ -341,7 +352,7 @@ def _foot_hidden(mask: np.ndarray, union: np.ndarray) -> bool:
     windows): the tree's foot is then behind that object."""
     rows = np.flatnonzero(mask.any(axis=1))
     below = min(int(rows[-1]) + 1, mask.shape[0] - 1)
-    return bool((union[below] & ~mask[below] & ndimage.binary_dilation(mask[rows[-1]], iterations=2)).any())
+    return bool((union[below] & ~mask[below] & ndimage.binary_dilation(mask[rows[-1]], iterations=TREE_FOOT_HIDDEN_DILATE_PX)).any())
 
 
 def _complete_hidden_crowns(trees: list[TreeInstance], hidden_base: list[bool]) -> None:
@@ -350,7 +361,7 @@ def _complete_hidden_crowns(trees: list[TreeInstance], hidden_base: list[bool]) 
     species: a grove's hidden crowns are like its visible ones."""
     for species in {t.prototype for t in trees}:
         seen = [t for t, hidden in zip(trees, hidden_base) if t.prototype == species and not hidden]
-        if len(seen) < 3:
+        if len(seen) < HIDDEN_CROWN_MIN_SEEN:
             continue
         width = float(np.median([t.width_scale for t in seen]))
         height = float(np.median([t.height_scale for t in seen]))
@@ -366,11 +377,11 @@ def _inside(grid, x: float, z: float) -> bool:
 def _deck_from_mask(mask: np.ndarray, origin: tuple[int, int], cam, water: list[WaterBody], clearance: float):
     """A bridge deck's footprint: its pixels (mask: a window of the image whose [0, 0]
     is image pixel origin) unprojected onto the plane of its top (the highest water
-    level + clearance + 1 m), fitted with the minimum-area rectangle.
+    level + clearance + BRIDGE_DECK_TOP_ABOVE_M), fitted with the minimum-area rectangle.
     ((cx, cz), yaw_rad, length along local x, width) or None."""
     if not water:
         return None
-    top_y = max(b.level_m for b in water) + clearance + 1.0
+    top_y = max(b.level_m for b in water) + clearance + BRIDGE_DECK_TOP_ABOVE_M
     rows, cols = np.nonzero(mask)
     rows, cols = rows + origin[0], cols + origin[1]
     _, y_off = cam.image_offsets_m(cols, rows)
@@ -391,16 +402,16 @@ def _span_water(center, yaw, w, d, water: list[WaterBody], ground, clearance: fl
     levels = [b.level_m for b in water]
 
     def wet(p) -> bool:
-        return bool(levels) and float(ground(np.array([p[0]]), np.array([p[1]]))[0]) < max(levels) + 0.2
+        return bool(levels) and float(ground(np.array([p[0]]), np.array([p[1]]))[0]) < max(levels) + BRIDGE_WET_MARGIN_M
 
     lo, hi = -w / 2, w / 2
-    for _ in range(200):
+    for _ in range(BRIDGE_SPAN_MAX_STEPS):
         grown = False
         if wet(c + ax * lo):
-            lo -= 1.0
+            lo -= BRIDGE_SPAN_STEP_M
             grown = True
         if wet(c + ax * hi):
-            hi += 1.0
+            hi += BRIDGE_SPAN_STEP_M
             grown = True
         if not grown:
             break
@@ -436,7 +447,7 @@ def detail_layers(terrain: TerrainResult, seed: int, store: AssetStore, result: 
         w = sum((weights[:, :, i] for i, c in enumerate(cats) if c in rule.on_categories), np.zeros(weights.shape[:2], np.float32))
         if not (w > 0).any():
             continue
-        expected = rule.per_m2 * cell_m2 * w * (excluded < 0.05)
+        expected = rule.per_m2 * cell_m2 * w * (excluded < DETAIL_EXCLUDED_MAX_SHARE)
         count = np.floor(expected + blue_noise(size_d, seed=seed * 31 + k)).astype(np.int64)
         density = np.clip(count, 0, DETAIL_MAX_PER_CELL).astype(np.uint8)
         if not density.any():
@@ -449,7 +460,7 @@ def detail_layers(terrain: TerrainResult, seed: int, store: AssetStore, result: 
             result.blobs[path] = png_bytes(grass_billboard(rule.name), "RGBA")
             layer.texture = path
             if rule.name == "flowers":
-                layer.healthy_color_srgb, layer.dry_color_srgb = (0.95, 0.85, 0.9), (0.95, 0.9, 0.6)
+                layer.healthy_color_srgb, layer.dry_color_srgb = DETAIL_FLOWER_COLORS_SRGB
         else:
             layer.asset = store.add(procedural.pebble(), "pebble", "detail", (-0.15, 0, -0.15), (0.15, 0.1, 0.15))
         out.append(layer)

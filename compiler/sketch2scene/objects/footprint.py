@@ -25,7 +25,32 @@ import numpy as np
 from numba import njit
 from scipy import optimize
 
-from ..defaults import ROOF_MIN_CONTRAST_SRGB, ROOF_MIN_MASK_PX
+from ..defaults import (
+    BOX_EDGE_ON_ASPECT,
+    BOX_EXPLORE_MAX_EVALS,
+    BOX_EXPLORE_SAMPLES,
+    BOX_EXPLORE_TOL,
+    BOX_FIT_PAD_MIN_PX,
+    BOX_FIT_PAD_SHARE,
+    BOX_FIT_SOFTNESS_PX,
+    BOX_MIN_HEIGHT_M,
+    BOX_MIN_SIDE_M,
+    BOX_POLISH_MAX_EVALS,
+    BOX_POLISH_SAMPLES,
+    BOX_POLISH_TOL,
+    BOX_ROOF_LOSS_WEIGHT,
+    BOX_START_TURN_RAD,
+    BOX_YAW_PARAM_SCALE,
+    BOX_YAW_SEARCH_DEG,
+    BOX_YAW_SEARCH_PAD_M,
+    DEPTH_NEAR_COLUMNS,
+    OCCLUSION_STEP_LEVELS,
+    OCCLUSION_STEP_NEIGHBOURS,
+    ROOF_MIN_CONTRAST_SRGB,
+    ROOF_MIN_MASK_PX,
+    TREE_CROWN_ROW_SHARE,
+    TREE_TRUNK_WIDTH_DIV,
+)
 from ..geometry.camera import OrthoCamera
 from ..terrain.compile import GroundSampler
 from ..terrain.kernels import ground_at
@@ -96,7 +121,7 @@ def _coverage_at(hull, nx, ny, x, y, softness):
 
 
 @njit(cache=True)
-def _soft_coverage(hull, px, py, softness=0.6):
+def _soft_coverage(hull, px, py, softness=BOX_FIT_SOFTNESS_PX):
     """Smooth inside-ness in 0..1 of pixel centers (N,) for a convex polygon: a
     logistic of the max-of-edges signed distance (exact inside, a lower bound
     outside). Its long tails give the optimizer a gradient from far off."""
@@ -183,14 +208,14 @@ def _silhouette_into(params, center, right, up, pixel_m, width_px, height_px, he
 def _box_loss(z, scale, center, right, up, pixel_m, width_px, height_px, heights_m, x0_m, z0_m, size_x_m, size_z_m,
               px, py, softness, weight, target, roof_px, roof_py, roof_weight, roof_target):
     """The box fit's loss at scaled parameters z: silhouette coverage error over the
-    window's pixels, plus half the roof's over the mask's pixels (roof arrays empty:
+    window's pixels, plus BOX_ROOF_LOSS_WEIGHT times the roof's over the mask's pixels (roof arrays empty:
     no roof cue). One compiled call per evaluation: the fit makes thousands."""
     hull, roof_hull = np.empty((16, 2)), np.empty((8, 2))
     n_hull, n_roof, _ = _silhouette_into(z * scale, center, right, up, pixel_m, width_px, height_px, heights_m, x0_m,
                                          z0_m, size_x_m, size_z_m, hull, roof_hull)
     total = _coverage_error(hull[:n_hull], px, py, softness, weight, target)
     if roof_px.shape[0]:
-        total += 0.5 * _coverage_error(roof_hull[:n_roof], roof_px, roof_py, softness, roof_weight, roof_target)
+        total += BOX_ROOF_LOSS_WEIGHT * _coverage_error(roof_hull[:n_roof], roof_px, roof_py, softness, roof_weight, roof_target)
     return total
 
 
@@ -281,15 +306,15 @@ def _initial_box(mask: np.ndarray, depth_m: np.ndarray, cam: OrthoCamera, ground
     if len(g) < 3:
         return None
     best = None
-    for yaw in np.radians(np.arange(-45.0, 45.0, 1.0)):
+    for yaw in np.radians(np.arange(*BOX_YAW_SEARCH_DEG)):
         ax = np.array([math.cos(yaw), -math.sin(yaw)])
         az = np.array([math.sin(yaw), math.cos(yaw)])
         u, v = g @ ax, g @ az
-        area = (np.ptp(u) + 0.5) * (np.ptp(v) + 0.5)
+        area = (np.ptp(u) + BOX_YAW_SEARCH_PAD_M) * (np.ptp(v) + BOX_YAW_SEARCH_PAD_M)
         if best is None or area < best[0]:
             best = (area, yaw, ax, az, u, v)
     _, yaw, ax, az, u, v = best
-    w, d = max(float(np.ptp(u)), 1.0), max(float(np.ptp(v)), 1.0)
+    w, d = max(float(np.ptp(u)), BOX_MIN_SIDE_M), max(float(np.ptp(v)), BOX_MIN_SIDE_M)
     center = ax * (u.min() + u.max()) / 2 + az * (v.min() + v.max()) / 2
     s, e = cam.pixel_size_m, cam.elevation_rad
     if roof is not None:
@@ -298,8 +323,8 @@ def _initial_box(mask: np.ndarray, depth_m: np.ndarray, cam: OrthoCamera, ground
         wall_px = (mask & ~roof)[:, cols].sum(axis=0)
         roof_px = roof[:, cols].sum(axis=0)
         mid = slice(len(cols) // 4, max(len(cols) * 3 // 4, len(cols) // 4 + 1))
-        height = max(float(np.median(wall_px[mid])) * s / math.cos(e), 2.0)
-        if min(w, d) < 0.25 * max(w, d):
+        height = max(float(np.median(wall_px[mid])) * s / math.cos(e), BOX_MIN_HEIGHT_M)
+        if min(w, d) < BOX_EDGE_ON_ASPECT * max(w, d):
             # One side seen edge-on: the roof's extent down the image gives the depth.
             h_dir = np.array([math.sin(cam.azimuth_rad), math.cos(cam.azimuth_rad)])
             seen = float(np.median(roof_px[mid])) * s / math.sin(e)
@@ -316,14 +341,14 @@ def _initial_box(mask: np.ndarray, depth_m: np.ndarray, cam: OrthoCamera, ground
     _, fp_rows, _ = cam.project(np.column_stack([corners[:, 0], np.full(4, base), corners[:, 1]]))
     rows = np.flatnonzero(mask.any(axis=1))
     span_px = (rows.max() - rows.min() + 1) - np.ptp(fp_rows)
-    height = max(span_px * cam.pixel_size_m / math.cos(cam.elevation_rad), 2.0)
+    height = max(span_px * cam.pixel_size_m / math.cos(cam.elevation_rad), BOX_MIN_HEIGHT_M)
     return np.array([center[0], center[1], yaw, w, d, height])
 
 
 def fit_pad_px(rows_px: int, cols_px: int) -> int:
     """Pixels around a mask of rows_px x cols_px that the box fit looks at (where
     its silhouette may reach): the window an instance needs (window_margin_px)."""
-    return int(max(6, 0.3 * max(rows_px - 1, cols_px - 1)))
+    return int(max(BOX_FIT_PAD_MIN_PX, BOX_FIT_PAD_SHARE * max(rows_px - 1, cols_px - 1)))
 
 
 def window_margin_px(rows_px: int, cols_px: int) -> int:
@@ -372,7 +397,7 @@ def fit_box(mask: np.ndarray, occluders: np.ndarray, depth_m: np.ndarray, cam: O
     pad = fit_pad_px(int(np.ptp(rows)) + 1, int(np.ptp(cols)) + 1)
     r0, r1 = max(rows.min() - pad, 0), min(rows.max() + pad + 1, mask.shape[0])
     c0, c1 = max(cols.min() - pad, 0), min(cols.max() + pad + 1, mask.shape[1])
-    scale = np.array([1.0, 1.0, 0.2, 1.0, 1.0, 1.0])
+    scale = np.array([1.0, 1.0, BOX_YAW_PARAM_SCALE, 1.0, 1.0, 1.0])
     view = _view_args(cam, ground)
 
     def samples(k: int):
@@ -390,7 +415,7 @@ def fit_box(mask: np.ndarray, occluders: np.ndarray, depth_m: np.ndarray, cam: O
             roof_px, roof_py = px[in_flat], py[in_flat]
             roof_target = np.ascontiguousarray(roof[sub].astype(np.float64).reshape(-1)[in_flat])
         roof_weight = np.ones_like(roof_target)
-        softness = 0.6 * k
+        softness = BOX_FIT_SOFTNESS_PX * k
 
         def loss(z: np.ndarray) -> float:
             return _box_loss(z, scale, *view, px, py, softness, weight, win, roof_px, roof_py, roof_weight, roof_target)
@@ -398,24 +423,28 @@ def fit_box(mask: np.ndarray, occluders: np.ndarray, depth_m: np.ndarray, cam: O
         return loss, px, py, win, unknown.reshape(-1), softness
 
     # Large objects (high-resolution images) are fitted on a strided pixel grid of
-    # at most ~96 samples across, so the cost per loss evaluation stays bounded; the
-    # exploring runs (~90% of the evaluations) on one of at most ~48 across.
+    # at most ~BOX_POLISH_SAMPLES across, so the cost per loss evaluation stays
+    # bounded; the exploring runs (most of the evaluations) on a coarser one.
     span = max(r1 - r0, c1 - c0)
-    k_explore, k_fine = max(1, int(math.ceil(span / 48))), max(1, int(math.ceil(span / 96)))
+    k_explore = max(1, int(math.ceil(span / BOX_EXPLORE_SAMPLES)))
+    k_fine = max(1, int(math.ceil(span / BOX_POLISH_SAMPLES)))
     loss, px, py, win, unknown, softness = samples(k_fine)
     explore = samples(k_explore)[0] if k_explore != k_fine else loss
 
     # The rectangle is symmetric under 90-degree turns and the loss has local minima
     # near a face-on view: start from the estimate, its swapped sides, and the
-    # estimate turned by +-30 degrees; a short run from each, then polish the best.
+    # estimate turned by +-BOX_START_TURN_RAD; a short run from each, then polish the best.
     cx, cz, yaw0, w0, d0, h0 = init
     starts = [init, np.array([cx, cz, yaw0, d0, w0, h0]),
-              np.array([cx, cz, yaw0 + math.pi / 6, w0, d0, h0]), np.array([cx, cz, yaw0 - math.pi / 6, w0, d0, h0])]
+              np.array([cx, cz, yaw0 + BOX_START_TURN_RAD, w0, d0, h0]),
+              np.array([cx, cz, yaw0 - BOX_START_TURN_RAD, w0, d0, h0])]
     runs = [optimize.minimize(explore, st / scale, method="Nelder-Mead",
-                              options={"xatol": 1e-2, "fatol": 1e-2, "maxfev": 800, "adaptive": True}) for st in starts]
+                              options={"xatol": BOX_EXPLORE_TOL, "fatol": BOX_EXPLORE_TOL, "maxfev": BOX_EXPLORE_MAX_EVALS,
+                                       "adaptive": True}) for st in starts]
     first = min(runs, key=lambda r: r.fun)
     best = optimize.minimize(loss, first.x, method="Nelder-Mead",
-                             options={"xatol": 1e-3, "fatol": 1e-3, "maxfev": 2000, "adaptive": True})
+                             options={"xatol": BOX_POLISH_TOL, "fatol": BOX_POLISH_TOL, "maxfev": BOX_POLISH_MAX_EVALS,
+                                      "adaptive": True})
     if loss(first.x) < best.fun:
         best = first
     p = best.x * scale
@@ -437,33 +466,33 @@ def fit_box(mask: np.ndarray, occluders: np.ndarray, depth_m: np.ndarray, cam: O
 def _continuous_ground(depth_m: np.ndarray, row: int, to_row: float, col: int, cam: OrthoCamera) -> bool:
     """Whether the basemap's ground in column col runs on without an occlusion edge
     from `row` down to `to_row` (each row nearer than the one above, by less than
-    four times level ground's step)."""
+    OCCLUSION_STEP_LEVELS times level ground's step)."""
     return _ground_edge_row(depth_m, row, to_row, col, cam) is None
 
 
 def _ground_edge_row(depth_m: np.ndarray, row: int, to_row: float, col: int, cam: OrthoCamera) -> int | None:
     """The last row of the basemap's ground in column col that runs on from `row`
     without an occlusion edge towards `to_row` (the row above the first step that is
-    not nearer by less than four times level ground's step); None where the ground
+    not nearer by less than OCCLUSION_STEP_LEVELS times level ground's step); None where the ground
     runs on to `to_row`."""
     last = min(int(np.ceil(to_row)) + 1, depth_m.shape[0] - 1)
     if last <= row:
         return None
     steps = -np.diff(depth_m[row : last + 1, col])
     per_row = cam.pixel_size_m / math.tan(cam.elevation_rad)
-    broken = ~(np.isfinite(steps) & (steps > 0) & (steps < 4.0 * per_row))
+    broken = ~(np.isfinite(steps) & (steps > 0) & (steps < OCCLUSION_STEP_LEVELS * per_row))
     return int(row + np.flatnonzero(broken)[0]) if broken.any() else None
 
 
 def _column_depth(depth_m: np.ndarray, row: int, col: int) -> float:
     """The basemap depth (m) at (row, col), the median of its row's neighbours within
-    3 columns where it is invalid; NaN outside the image or without any."""
+    DEPTH_NEAR_COLUMNS columns where it is invalid; NaN outside the image or without any."""
     if not 0 <= row < depth_m.shape[0]:
         return float("nan")
     d = depth_m[row, col]
     if np.isfinite(d):
         return float(d)
-    near = depth_m[row, max(col - 3, 0) : col + 4]
+    near = depth_m[row, max(col - DEPTH_NEAR_COLUMNS, 0) : col + DEPTH_NEAR_COLUMNS + 1]
     return float(np.nanmedian(near)) if np.isfinite(near).any() else float("nan")
 
 
@@ -486,7 +515,7 @@ def _foot_depth(depth_m: np.ndarray, col: int, foot_row: float, cam: OrthoCamera
         above = _column_depth(depth_m, far_row - 1, col) - d0
         if not np.isfinite(d0):
             return None
-        step = above if np.isfinite(above) and 0.0 < above < 4.0 * level else level
+        step = above if np.isfinite(above) and 0.0 < above < OCCLUSION_STEP_LEVELS * level else level
         return d0 - (foot_row - far_row) * step
     r0 = int(math.floor(foot_row))
     r1 = r0 + 1
@@ -497,13 +526,13 @@ def _foot_depth(depth_m: np.ndarray, col: int, foot_row: float, cam: OrthoCamera
     if not np.isfinite(d0) and not np.isfinite(d1):
         return None
     if not np.isfinite(d1):
-        step = above if np.isfinite(above) and 0.0 < above < 4.0 * level else level
+        step = above if np.isfinite(above) and 0.0 < above < OCCLUSION_STEP_LEVELS * level else level
         return d0 - frac * step
     if not np.isfinite(d0):
-        step = below if np.isfinite(below) and 0.0 < below < 4.0 * level else level
+        step = below if np.isfinite(below) and 0.0 < below < OCCLUSION_STEP_LEVELS * level else level
         return d1 + (1.0 - frac) * step
     if _is_occlusion_step(d0 - d1, above, below, level):
-        step = above if np.isfinite(above) and 0.0 < above < (d0 - d1) / 3.0 else level
+        step = above if np.isfinite(above) and 0.0 < above < (d0 - d1) / OCCLUSION_STEP_NEIGHBOURS else level
         return d0 - frac * step
     return d0 + frac * (d1 - d0)
 
@@ -514,7 +543,7 @@ def _is_occlusion_step(jump: float, above: float, below: float, level: float) ->
     `below`; NaN where unknown) and level ground's `level`. A grazing slope's steps
     are large too, but like their neighbours."""
     beside = max([v for v in (above, below) if np.isfinite(v) and v > 0.0], default=level)
-    return bool(jump > 4.0 * level and jump > 3.0 * beside)
+    return bool(jump > OCCLUSION_STEP_LEVELS * level and jump > OCCLUSION_STEP_NEIGHBOURS * beside)
 
 
 def estimate_tree(mask: np.ndarray, depth_m: np.ndarray, cam: OrthoCamera, ground: GroundSampler,
@@ -562,10 +591,10 @@ def estimate_tree(mask: np.ndarray, depth_m: np.ndarray, cam: OrthoCamera, groun
     rows, cols = np.nonzero(mask)
     bottom = int(rows.max())
     widths = np.bincount(rows - rows.min())
-    crown_bottom = int(rows.min() + np.flatnonzero(widths >= 0.5 * widths.max()).max())
-    # A trunk is seen when the mask goes on below the crown as a stem a third or less
+    crown_bottom = int(rows.min() + np.flatnonzero(widths >= TREE_CROWN_ROW_SHARE * widths.max()).max())
+    # A trunk is seen when the mask goes on below the crown as a stem 1 / TREE_TRUNK_WIDTH_DIV or less
     # of the crown's width.
-    trunk_seen = bottom > crown_bottom and int(widths[bottom - rows.min()]) <= max(1, widths.max() // 3)
+    trunk_seen = bottom > crown_bottom and int(widths[bottom - rows.min()]) <= max(1, widths.max() // TREE_TRUNK_WIDTH_DIV)
     foot_row = bottom + 0.5
     top_edge = rows.min() - 0.5
     crown_rows = crown_bottom + 0.5 - top_edge

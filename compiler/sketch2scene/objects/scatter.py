@@ -5,7 +5,9 @@ from functools import lru_cache
 
 import numpy as np
 
-TILE = 64
+from ..defaults import BILLBOARD_BLADES, BILLBOARD_FLOWERS, BLUE_NOISE_CUTOFF, BLUE_NOISE_TILE_PX
+
+TILE = BLUE_NOISE_TILE_PX
 
 
 @lru_cache(maxsize=16)
@@ -19,13 +21,13 @@ def _tile(seed: int) -> np.ndarray:
     fy = np.fft.fftfreq(TILE)[:, None]
     fx = np.fft.fftfreq(TILE)[None, :]
     f = np.sqrt(fx * fx + fy * fy)
-    high = np.real(np.fft.ifft2(np.fft.fft2(white) * np.clip(f / 0.35, 0, 1) ** 2))
+    high = np.real(np.fft.ifft2(np.fft.fft2(white) * np.clip(f / BLUE_NOISE_CUTOFF, 0, 1) ** 2))
     ranks = np.argsort(np.argsort(high, axis=None, kind="stable"), kind="stable").reshape(TILE, TILE)
     return (ranks + 0.5) / ranks.size
 
 
 def blue_noise(size: int, seed: int = 0) -> np.ndarray:
-    """Dithering thresholds tiled from a periodic 64 x 64 blue-noise tile.
+    """Dithering thresholds tiled from a periodic TILE x TILE blue-noise tile.
 
     Parameters
     ----------
@@ -62,7 +64,7 @@ def grass_billboard(kind: str, width_px: int = 64, height_px: int = 128) -> np.n
     rng = np.random.default_rng(sum(map(ord, kind)))
     img = np.zeros((height_px, width_px, 4), np.uint8)
     yy, xx = np.mgrid[0:height_px, 0:width_px]
-    for _ in range(14):
+    for _ in range(BILLBOARD_BLADES):
         x0 = rng.uniform(0.15, 0.85) * width_px
         lean = rng.uniform(-0.25, 0.25) * width_px
         top = rng.uniform(0.05, 0.4) * height_px
@@ -73,7 +75,7 @@ def grass_billboard(kind: str, width_px: int = 64, height_px: int = 128) -> np.n
         img[blade, :3] = (green * (0.6 + 0.4 * t[blade, None])).astype(np.uint8)
         img[blade, 3] = 255
     if kind == "flowers":
-        for _ in range(5):
+        for _ in range(BILLBOARD_FLOWERS):
             cx, cy = rng.uniform(0.2, 0.8) * width_px, rng.uniform(0.05, 0.35) * height_px
             petal = (xx - cx) ** 2 + (yy - cy) ** 2 < 16
             img[petal] = (*rng.choice([(240, 220, 60), (230, 90, 140), (250, 250, 250)]), 255)
