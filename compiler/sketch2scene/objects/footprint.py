@@ -206,16 +206,17 @@ def _silhouette_into(params, center, right, up, pixel_m, width_px, height_px, he
 
 @njit(cache=True, nogil=True)
 def _box_loss(z, scale, center, right, up, pixel_m, width_px, height_px, heights_m, x0_m, z0_m, size_x_m, size_z_m,
-              px, py, softness, weight, target, roof_px, roof_py, roof_weight, roof_target):
+              px, py, softness, weight, target, roof_px, roof_py, roof_weight, roof_target, roof_share):
     """The box fit's loss at scaled parameters z: silhouette coverage error over the
-    window's pixels, plus BOX_ROOF_LOSS_WEIGHT times the roof's over the mask's pixels (roof arrays empty:
-    no roof cue). One compiled call per evaluation: the fit makes thousands."""
+    window's pixels, plus roof_share (BOX_ROOF_LOSS_WEIGHT: an argument, not a
+    global the kernel cache would keep) times the roof's over the mask's pixels
+    (roof arrays empty: no roof cue). One compiled call per evaluation: the fit makes thousands."""
     hull, roof_hull = np.empty((16, 2)), np.empty((8, 2))
     n_hull, n_roof, _ = _silhouette_into(z * scale, center, right, up, pixel_m, width_px, height_px, heights_m, x0_m,
                                          z0_m, size_x_m, size_z_m, hull, roof_hull)
     total = _coverage_error(hull[:n_hull], px, py, softness, weight, target)
     if roof_px.shape[0]:
-        total += BOX_ROOF_LOSS_WEIGHT * _coverage_error(roof_hull[:n_roof], roof_px, roof_py, softness, roof_weight, roof_target)
+        total += roof_share * _coverage_error(roof_hull[:n_roof], roof_px, roof_py, softness, roof_weight, roof_target)
     return total
 
 
@@ -418,7 +419,8 @@ def fit_box(mask: np.ndarray, occluders: np.ndarray, depth_m: np.ndarray, cam: O
         softness = BOX_FIT_SOFTNESS_PX * k
 
         def loss(z: np.ndarray) -> float:
-            return _box_loss(z, scale, *view, px, py, softness, weight, win, roof_px, roof_py, roof_weight, roof_target)
+            return _box_loss(z, scale, *view, px, py, softness, weight, win, roof_px, roof_py, roof_weight, roof_target,
+                             BOX_ROOF_LOSS_WEIGHT)
 
         return loss, px, py, win, unknown.reshape(-1), softness
 
