@@ -5,7 +5,20 @@ from __future__ import annotations
 import numpy as np
 
 from ..bundle.model import Bundle
-from ..defaults import SKETCH_INK_DROPPED_MIN, SKETCH_INK_UNBUILT_WARN, SKETCH_ROAD_SHARE_WARN
+from ..defaults import (
+    FIDELITY_BOTH_SRGB,
+    FIDELITY_BUILT_SRGB,
+    FIDELITY_CAPTION_INSET_PX,
+    FIDELITY_CAPTION_PX,
+    FIDELITY_CROP_MARGIN_CELLS,
+    FIDELITY_DRAWN_SRGB,
+    FIDELITY_TILE_BORDER_PX,
+    FIDELITY_TILE_PX,
+    FIDELITY_TREE_CROWN_M,
+    SKETCH_INK_DROPPED_MIN,
+    SKETCH_INK_UNBUILT_WARN,
+    SKETCH_ROAD_SHARE_WARN,
+)
 from ..geometry.polygon import polygon_mask
 from ..terrain.grid import TerrainGrid
 from .warp import GroundLayout
@@ -37,7 +50,7 @@ def bundle_masks(bundle: Bundle, layout: GroundLayout) -> dict[str, np.ndarray]:
         "water" (inside a water outline), "road" (texels whose strongest splat layer
         is a road layer), "building" (inside a prefab's footprint, bridges aside) and
         "tree" (inside a tree's crown disc, its prototype's crown radius in meters
-        times its width scale); row 0 = south, column 0 = west.
+        times its width scale, FIDELITY_TREE_CROWN_M where it gives none); row 0 = south, column 0 = west.
     """
     g = layout.resolution
     xx, zz = layout.cell_centers()
@@ -61,7 +74,7 @@ def bundle_masks(bundle: Bundle, layout: GroundLayout) -> dict[str, np.ndarray]:
     radius = {proto.id: bundle.crown_radius_m(proto.id) for proto in bundle.tree_prototypes}
     trees = np.zeros((g, g), bool)
     for tr in bundle.trees:
-        r_m = radius.get(tr.prototype, 2.0) * tr.width_scale
+        r_m = radius.get(tr.prototype, FIDELITY_TREE_CROWN_M) * tr.width_scale
         c, r = (tr.position_m[0] - layout.x0_m) / layout.cell_m, (tr.position_m[2] - layout.z0_m) / layout.cell_m
         k = int(np.ceil(r_m / layout.cell_m)) + 1
         r0, r1, c0, c1 = max(int(r) - k, 0), min(int(r) + k + 1, g), max(int(c) - k, 0), min(int(c) + k + 1, g)
@@ -118,7 +131,7 @@ def layout_fidelity(intent: dict[str, np.ndarray], got: dict[str, np.ndarray], l
 
 
 def fidelity_picture(intent: dict[str, np.ndarray], got: dict[str, np.ndarray], layout: GroundLayout,
-                     tile_px: int = 256) -> np.ndarray:
+                     tile_px: int = FIDELITY_TILE_PX) -> np.ndarray:
     """One north-up tile per drawn role: drawn only (red), built only (blue), both (white) on black,
     with the IoU in the caption.
 
@@ -132,13 +145,14 @@ def fidelity_picture(intent: dict[str, np.ndarray], got: dict[str, np.ndarray], 
         The grid, for its resolution and the shape of its seen mask.
     tile_px : int
         The side of each tile's picture, pixels; every tile is cropped to the square
-        around what was drawn or built (12 cells of margin).
+        around what was drawn or built (FIDELITY_CROP_MARGIN_CELLS of margin).
 
     Returns
     -------
-    (tile_px + 24, n * (tile_px + 4), 3) uint8
-        sRGB, the n drawn roles' tiles side by side (a 24-pixel caption above each);
-        (24, tile_px, 3) white when no role is drawn.
+    (tile_px + C, n * (tile_px + 2 B), 3) uint8
+        sRGB, the n drawn roles' tiles side by side (a caption C =
+        FIDELITY_CAPTION_PX high above each, a border B = FIDELITY_TILE_BORDER_PX);
+        (C, tile_px, 3) white when no role is drawn.
     """
     from PIL import Image, ImageDraw
 
@@ -150,7 +164,7 @@ def fidelity_picture(intent: dict[str, np.ndarray], got: dict[str, np.ndarray], 
     if anything.any():
         rows, cols = np.nonzero(anything)
         c_r, c_c = (rows.min() + rows.max()) // 2, (cols.min() + cols.max()) // 2
-        half = max(rows.max() - rows.min(), cols.max() - cols.min()) // 2 + 12
+        half = max(rows.max() - rows.min(), cols.max() - cols.min()) // 2 + FIDELITY_CROP_MARGIN_CELLS
         g = layout.resolution
         r0, r1 = max(c_r - half, 0), min(c_r + half + 1, g)
         c0, c1 = max(c_c - half, 0), min(c_c + half + 1, g)
@@ -160,16 +174,17 @@ def fidelity_picture(intent: dict[str, np.ndarray], got: dict[str, np.ndarray], 
     for role in roles:
         drawn, built = intent[role][r0:r1, c0:c1], got[role][r0:r1, c0:c1]
         img = np.zeros(drawn.shape + (3,), np.uint8)
-        img[drawn & ~built] = (230, 60, 50)
-        img[built & ~drawn] = (60, 120, 240)
-        img[drawn & built] = (255, 255, 255)
+        img[drawn & ~built] = FIDELITY_DRAWN_SRGB
+        img[built & ~drawn] = FIDELITY_BUILT_SRGB
+        img[drawn & built] = FIDELITY_BOTH_SRGB
         im = Image.fromarray(img[::-1]).resize((tile_px, tile_px), Image.Resampling.NEAREST)  # north up
-        tile = Image.new("RGB", (tile_px + 4, tile_px + 24), (255, 255, 255))
-        tile.paste(im, (2, 22))
-        ImageDraw.Draw(tile).text((4, 4), f"{role}: IoU {iou(intent[role], got[role]) or 0:.2f}", fill=(0, 0, 0))
+        border, caption, inset = FIDELITY_TILE_BORDER_PX, FIDELITY_CAPTION_PX, FIDELITY_CAPTION_INSET_PX
+        tile = Image.new("RGB", (tile_px + 2 * border, tile_px + caption), (255, 255, 255))
+        tile.paste(im, (border, caption - border))
+        ImageDraw.Draw(tile).text((inset, inset), f"{role}: IoU {iou(intent[role], got[role]) or 0:.2f}", fill=(0, 0, 0))
         tiles.append(np.asarray(tile))
     if not tiles:
-        return np.full((24, tile_px, 3), 255, np.uint8)
+        return np.full((FIDELITY_CAPTION_PX, tile_px, 3), 255, np.uint8)
     return np.concatenate(tiles, axis=1)
 
 

@@ -13,7 +13,19 @@ from pathlib import Path
 import numpy as np
 
 from .. import jsonio
-from ..defaults import CATEGORY_MAP, CLASS_TO_CATEGORY, SKETCH_DEFAULT_LEGEND, SKETCH_BLANK_COLORS, SketchOptions
+from ..defaults import (
+    CATEGORY_MAP,
+    CLASS_TO_CATEGORY,
+    SKETCH_ALPHA_BLANK_BELOW,
+    SKETCH_BLANK_COLORS,
+    SKETCH_DEFAULT_LEGEND,
+    SKETCH_FALLBACK_PALETTE,
+    SKETCH_HALO_MAX_PX,
+    SKETCH_HALO_NEAR_INK_PX,
+    SKETCH_MODE_FILTER_PX,
+    SKETCH_RIM_PX,
+    SketchOptions,
+)
 from ..errors import Problem, S2SError
 
 LEGEND_FORMAT = "sketch2scene.legend/1"
@@ -105,7 +117,7 @@ def classify_colors(rgb: np.ndarray, alpha: np.ndarray | None, legend: Legend,
     rgb : (H, W, 3) uint8
         The picture, sRGB.
     alpha : (H, W) uint8 or None
-        Its alpha; pixels under 128 are blank and not ink.
+        Its alpha; pixels under SKETCH_ALPHA_BLANK_BELOW are blank and not ink.
     legend : Legend
         The categories' sRGB colors and the blank (paper) colors.
     opts : SketchOptions
@@ -143,14 +155,14 @@ def classify_colors(rgb: np.ndarray, alpha: np.ndarray | None, legend: Legend,
     unmatched = unmatched_u[inverse].reshape(h, w)
     dark = (u_lab[:, 0] < opts.ink_lightness_max)[inverse].reshape(h, w)
     if alpha is not None:
-        transparent = alpha < 128
+        transparent = alpha < SKETCH_ALPHA_BLANK_BELOW
         cat[transparent] = BLANK
         unmatched &= ~transparent
         dark &= ~transparent
     return cat, int(unmatched.sum()), dark
 
 
-def mode_filter(cat: np.ndarray, n_categories: int, size: int = 3) -> np.ndarray:
+def mode_filter(cat: np.ndarray, n_categories: int, size: int = SKETCH_MODE_FILTER_PX) -> np.ndarray:
     """Majority of each size x size window (blank included): removes anti-aliasing specks and
     one-pixel fringes without moving stroke edges.
 
@@ -193,7 +205,7 @@ def paint_masks(categories: list[str], masks: np.ndarray, legend: Legend | None 
     (H, W, 3) uint8
         sRGB.
     """
-    fallback = [(200, 60, 160), (90, 200, 200), (150, 110, 60), (120, 120, 220), (220, 120, 120)]
+    fallback = SKETCH_FALLBACK_PALETTE
     img = np.full(masks.shape[1:] + (3,), 255, np.uint8)
     for k, cat in enumerate(categories):
         if legend is not None and cat in legend.categories:
@@ -205,7 +217,7 @@ def paint_masks(categories: list[str], masks: np.ndarray, legend: Legend | None 
 
 
 def drop_outline_halos(cat: np.ndarray, dark: np.ndarray, n_categories: int) -> np.ndarray:
-    """Blank out category pixels in runs under 3 px wide (a morphological opening) next to dark pencil lines.
+    """Blank out category pixels in runs under SKETCH_HALO_MAX_PX wide (a morphological opening) next to dark pencil lines.
 
     The gray halo of a blurred outline is not a road; a thin stroke drawn on its own
     (a 2 px road) is kept. Then drop_rims.
@@ -215,7 +227,7 @@ def drop_outline_halos(cat: np.ndarray, dark: np.ndarray, n_categories: int) -> 
     cat : (H, W) int16
         Category indices, BLANK (-1) for none.
     dark : (H, W) bool
-        Pencil lines (classify_colors); "next to" is within 2 pixels of them.
+        Pencil lines (classify_colors); "next to" is within SKETCH_HALO_NEAR_INK_PX pixels of them.
     n_categories : int
         Indices run 0 .. n_categories - 1.
 
@@ -227,16 +239,16 @@ def drop_outline_halos(cat: np.ndarray, dark: np.ndarray, n_categories: int) -> 
     from scipy import ndimage
 
     out = cat.copy()
-    square = np.ones((3, 3), bool)
+    square = np.ones((SKETCH_HALO_MAX_PX, SKETCH_HALO_MAX_PX), bool)
     if dark.any():
-        near_ink = ndimage.binary_dilation(dark, iterations=2)
+        near_ink = ndimage.binary_dilation(dark, iterations=SKETCH_HALO_NEAR_INK_PX)
         for k in range(n_categories):
             mask = cat == k
             out[mask & ~ndimage.binary_opening(mask, square) & near_ink] = BLANK
     return drop_rims(out, n_categories)
 
 
-def drop_rims(cat: np.ndarray, n_categories: int, rim_px: int = 2) -> np.ndarray:
+def drop_rims(cat: np.ndarray, n_categories: int, rim_px: int = SKETCH_RIM_PX) -> np.ndarray:
     """Blank out thin rims hugging another category's fill.
 
     A blurred outline too faint to count as ink is a mix of the pencil and the fill,

@@ -17,8 +17,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import ndimage
 
-from ..defaults import (SKETCH_DEFAULT_LEGEND, SKETCH_DEFAULT_SHADES, SKETCH_FAINT_INK_MIN, SKETCH_FAINT_READ_SHARE,
-                        SKETCH_LINES_WARN, SketchReadOptions)
+from ..defaults import (SKETCH_ALPHA_BLANK_BELOW, SKETCH_DEFAULT_LEGEND, SKETCH_DEFAULT_SHADES, SKETCH_FAINT_INK_MIN,
+                        SKETCH_FAINT_READ_SHARE, SKETCH_LINES_WARN, SKETCH_MODE_FILTER_PX, SketchReadOptions)
 from ..errors import Problem
 from .legend import BLANK, ROLE_BRIDGE, ROLE_ROAD, Legend, category_role, default_legend
 from .paper import Paper, estimate_paper, white_balance
@@ -187,7 +187,7 @@ def read_picture(rgba: np.ndarray, legend: Legend, ro: SketchReadOptions | None 
     Parameters
     ----------
     rgba : (H, W, 3) or (H, W, 4) uint8
-        The picture, sRGB, row 0 = top; alpha under 128 is blank.
+        The picture, sRGB, row 0 = top; alpha under SKETCH_ALPHA_BLANK_BELOW is blank.
     legend : Legend
         The categories' colors and the paper's.
     ro : SketchReadOptions, optional
@@ -237,7 +237,7 @@ def _read(rgba: np.ndarray, legend: Legend, ro: SketchReadOptions, file: str | N
     raw = u_cls[inverse].reshape(h, w)
     conf = u_conf[inverse].reshape(h, w).astype(np.float32)
     if rgba.shape[-1] == 4:
-        raw = np.where(rgba[..., 3] < 128, BLANK, raw).astype(np.int16)
+        raw = np.where(rgba[..., 3] < SKETCH_ALPHA_BLANK_BELOW, BLANK, raw).astype(np.int16)
     raw, ruled = _drop_rulings(raw, ro)
     raw, key_box = _drop_legend_box(raw, n_cat, ro)
     ink_share = {c: float((raw == k).sum() / page) for k, c in enumerate(legend.categories)}
@@ -461,7 +461,7 @@ def _drop_legend_box(raw: np.ndarray, n_cat: int, ro: SketchReadOptions
     return raw, None
 
 
-def _mode_filter(cat: np.ndarray, n_categories: int, size: int = 3) -> np.ndarray:
+def _mode_filter(cat: np.ndarray, n_categories: int, size: int = SKETCH_MODE_FILTER_PX) -> np.ndarray:
     votes = np.stack([ndimage.uniform_filter((cat == k).astype(np.float32), size, mode="nearest")
                       for k in range(-1, n_categories)])
     return (np.argmax(votes, axis=0) - 1).astype(np.int16)
