@@ -105,7 +105,7 @@ class CalibrationOptions:
 CALIB_IRLS_ITERATIONS = 12  # robust fits reweight at most this many times ...
 CALIB_TUKEY_C = 4.685  # ... with Tukey's biweight cut at this many MAD sigmas (95% efficiency on Gaussian noise)
 CALIB_BODY_MIN_DIV = 4  # a water body of at least min_water_pixels / this counts once the water as a whole has min_water_pixels
-CALIB_SMOOTH_MIN_INLIERS = 16  # fewer residuals inside 3 spreads: no smooth-warp term ...
+CALIB_SMOOTH_MIN_INLIERS = 16  # fewer residuals inside CALIB_SMOOTH_INLIER_SPREADS: no smooth-warp term ...
 CALIB_SMOOTH_MIN_BLOCK_SAMPLES = 4  # ... and blocks of fewer samples than this are left out ...
 CALIB_SMOOTH_MIN_BLOCKS = 4  # ... and fewer blocks than this give none either
 CALIB_PRIOR_MIN_PAIRS = 16  # the level-ground prior needs this many vertical pixel pairs
@@ -133,6 +133,14 @@ CALIB_SHIFT_DENSE = 41
 CALIB_SHIFT_FIT_QUANTILE = 0.25
 CALIB_SHIFT_FIT_MIN_POINTS = 5
 CALIB_SHIFT_REFINE = 20
+# Robust cuts of the calibration's cues, in robust spreads (1.4826 MAD) or sigmas:
+CALIB_SMOOTH_INLIER_SPREADS = 3.0  # the smooth-warp term leaves out residuals beyond this many spreads (what the fit rejects)
+CALIB_SIDE_SIGMAS = 3.0  # an occlusion edge's side within this many sigmas of the tile's middle is the middle's side
+CALIB_WALL_PLANE_SPREADS = 3.0  # a wall pixel within this many spreads of its plane is the wall's own ...
+CALIB_WALL_PLANE_MIN_PX = 0.25  # ... or within this share of a pixel, whichever is wider
+CALIB_WALL_CORNER_GAP_PX = 3  # wall pixels this many pixels either side of the near corner are left out of both planes
+CALIB_EDGE_ROWS_ABOVE = 3  # a near-boundary pixel needs this many terrain rows above it (its step is read from them)
+CALIB_EDGE_STEP_MAX_ROWS = 4.0  # the boundary's own step is clipped at this many rows of level ground (s / sin e)
 
 # The terrain's finishing stages (terrain/water.py, roads.py, splat.py, labels.py, grid.py):
 # `compile` picks the smallest 2^n+1 heightmap in this range keeping the image's ground sampling.

@@ -38,7 +38,9 @@ from ..defaults import (CALIB_BODY_MIN_DIV, CALIB_CENTER_JUMP_GAIN, CALIB_CENTER
                         CALIB_SHIFT_DENSE, CALIB_SHIFT_FIT_MIN_POINTS, CALIB_SHIFT_FIT_QUANTILE, CALIB_SHIFT_REFINE,
                         CALIB_EDGE_MIN_POINTS, CALIB_EDGE_SYMMETRY, CALIB_EDGE_TAN_RANGE, CALIB_IRLS_ITERATIONS, CALIB_PRIOR_MIN_PAIRS, CALIB_SHIFT_LOG_GRID,
                         CALIB_SMOOTH_MIN_BLOCK_SAMPLES, CALIB_SMOOTH_MIN_BLOCKS, CALIB_SMOOTH_MIN_INLIERS, CALIB_TUKEY_C,
-                        CALIB_WALL_MIN_PIXELS, CALIB_WALL_MIN_SIDE_PIXELS, CALIB_WALL_STEP_RANGE, CalibrationOptions)
+                        CALIB_WALL_MIN_PIXELS, CALIB_WALL_MIN_SIDE_PIXELS, CALIB_WALL_STEP_RANGE, CALIB_SMOOTH_INLIER_SPREADS,
+                        CALIB_SIDE_SIGMAS, CALIB_WALL_PLANE_SPREADS, CALIB_WALL_PLANE_MIN_PX, CALIB_WALL_CORNER_GAP_PX,
+                        CALIB_EDGE_ROWS_ABOVE, CALIB_EDGE_STEP_MAX_ROWS, CalibrationOptions)
 from ..errors import Problem, fail
 from ..geometry.camera import OrthoCamera
 
@@ -290,8 +292,8 @@ def edge_points(valid: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     has = valid.any(axis=0)
     bottom = h - 1 - np.argmax(valid[::-1, :], axis=0)
     cols = np.arange(w)
-    ok = has & (bottom < h - 1) & (bottom >= 3) & (cols > 0) & (cols < w - 1)
-    for k in (1, 2, 3):
+    ok = has & (bottom < h - 1) & (bottom >= CALIB_EDGE_ROWS_ABOVE) & (cols > 0) & (cols < w - 1)
+    for k in range(1, CALIB_EDGE_ROWS_ABOVE + 1):
         ok &= valid[np.maximum(bottom - k, 0), cols]
     return cols[ok], bottom[ok]
 
@@ -368,8 +370,8 @@ def _smooth_rel(keys: np.ndarray, resid_m: np.ndarray, signal_m: np.ndarray, spr
     sample's block), over the robust spread of the signal the scale multiplies (m).
     Pixel noise averages out in the blocks; a warp of the depth does not, and its
     part that looks like a scale change is of the same order as the part the fit
-    leaves. Residuals beyond 3 spreads (what the fit rejects) are left out."""
-    inlier = np.abs(resid_m - np.median(resid_m)) <= max(3.0 * spread_m, 1e-9)
+    leaves. Residuals beyond CALIB_SMOOTH_INLIER_SPREADS spreads (what the fit rejects) are left out."""
+    inlier = np.abs(resid_m - np.median(resid_m)) <= max(CALIB_SMOOTH_INLIER_SPREADS * spread_m, 1e-9)
     if inlier.sum() < CALIB_SMOOTH_MIN_INLIERS:
         return 0.0
     keys, resid_m = keys[inlier], resid_m[inlier]
@@ -720,7 +722,7 @@ def _wall_middle(camera: OrthoCamera, every: np.ndarray, valid: np.ndarray, q0: 
     tan_b = float(np.tan(np.mod(camera.azimuth_rad, np.pi / 2)))
     q, y_up = camera.image_offsets_m(cols, rows)
     t = y_up * np.sin(e) + every[rows, cols] * np.cos(e)
-    left, right = q < q0 - 3 * s, q > q0 + 3 * s
+    left, right = q < q0 - CALIB_WALL_CORNER_GAP_PX * s, q > q0 + CALIB_WALL_CORNER_GAP_PX * s
     if left.sum() < CALIB_WALL_MIN_SIDE_PIXELS or right.sum() < CALIB_WALL_MIN_SIDE_PIXELS:
         return None
     lv, rv = t[left] + q[left] / tan_b, t[right] - q[right] * tan_b
@@ -728,7 +730,7 @@ def _wall_middle(camera: OrthoCamera, every: np.ndarray, valid: np.ndarray, q0: 
     spread = 1.4826 * float(np.median(np.abs(np.concatenate([lv - L, rv - R]))))
     # Only the walls' own pixels bound the tile's width: pixels far off the planes
     # are something else.
-    on = np.concatenate([np.abs(lv - L), np.abs(rv - R)]) <= max(3.0 * spread, 0.25 * s)
+    on = np.concatenate([np.abs(lv - L), np.abs(rv - R)]) <= max(CALIB_WALL_PLANE_SPREADS * spread, CALIB_WALL_PLANE_MIN_PX * s)
     qs = np.concatenate([q[left], q[right]])[on]
     return L, R, float(qs.min()), float(qs.max()), spread
 
@@ -766,7 +768,7 @@ def _tile_middle_depth(camera: OrthoCamera, metric: np.ndarray, valid: np.ndarra
     # The edge lies between the boundary pixel's center and the next one's, half a row
     # below on average: there by the terrain's own step from the row above.
     above = y_up * np.sin(e) + s * np.sin(e) + metric[rows - 1, cols] * np.cos(e)
-    step = np.clip(above - t, 0.0, 4.0 * s / np.sin(e))
+    step = np.clip(above - t, 0.0, CALIB_EDGE_STEP_MAX_ROWS * s / np.sin(e))
     _, spread, q0 = _fit_edges(q, y_up, metric[rows, cols], camera)
     t0 = float(np.median(t - 0.5 * step - _v_shape(q - q0, tan_b)))
     ends = t0 + _v_shape(np.array([q_lo, q_hi]) - q0, tan_b)
@@ -844,7 +846,7 @@ def _middle_offset(depth: np.ndarray, valid: np.ndarray, middle: tuple[float, fl
         k = int(np.argmax(np.diff(around)))
         gap = float(around[k + 1] - around[k])
         sides = [_side_plane(depth, valid, float(np.mean(part)), 0.5 * gap) for part in (around[: k + 1], around[k + 1:])]
-        near = [v for v in sides if abs(v[0] - m) <= 3.0 * sm]
+        near = [v for v in sides if abs(v[0] - m) <= CALIB_SIDE_SIGMAS * sm]
         if len(near) == 1:
             v, sv = near[0]
             return (m, sm, "tile_middle") if sm <= sv else (v, sm, "center_side")
@@ -859,7 +861,7 @@ def _middle_offset(depth: np.ndarray, valid: np.ndarray, middle: tuple[float, fl
 def _center_side(depth: np.ndarray, valid: np.ndarray, middle: tuple[float, float]) -> float | None:
     """Where the image-center pixels straddle an occlusion edge: the side the tile's
     middle (depth, sigma in m, _tile_middle_depth) falls on, extended to the center
-    ray (_side_at_center), when it alone lies within 3 sigma of the middle; None
+    ray (_side_at_center), when it alone lies within CALIB_SIDE_SIGMAS sigmas of the middle; None
     otherwise (no edge, or the middle between both sides: the ray may meet the face
     between them)."""
     around, k = _center_block(depth, valid)
@@ -867,7 +869,7 @@ def _center_side(depth: np.ndarray, valid: np.ndarray, middle: tuple[float, floa
         return None
     gap = float(around[k + 1] - around[k])
     sides = [_side_at_center(depth, valid, float(np.mean(part)), 0.5 * gap) for part in (around[: k + 1], around[k + 1:])]
-    near = [v for v in sides if abs(v - middle[0]) <= 3.0 * middle[1]]
+    near = [v for v in sides if abs(v - middle[0]) <= CALIB_SIDE_SIGMAS * middle[1]]
     return near[0] if len(near) == 1 else None
 
 
