@@ -1,13 +1,16 @@
 """Terrain and object accuracy on rugged synthetic ground, for `make bench`:
 
     .venv/bin/python bench/rugged_sweep.py [--worlds N] [--workers N] [--no-poisson] [--scenes DIR]
-        [--from-json FILE]
+        [--poisson-kinds KIND ...] [--poisson-elevations DEG ...] [--from-json FILE]
 
 The sweep of synth.rugged.rugged_sweep_cases (12 rugged worlds x elevations 25, 30,
 35, 45 x depth metric, affine, disparity, noisy affine; 512 px). Each case is
 rendered, compiled and compared with its truth; the baselines (scipy griddata and,
 with Open3D, the paper's Poisson route at depth 9) reconstruct the heightmap from the
 same calibrated points on the same grid, so only the heightfield method differs.
+Poisson costs minutes a case on two cores, so by default it runs on the metric cases at
+30 deg only (12 cases); --poisson-kinds and --poisson-elevations widen it. A case
+without it is judged against griddata alone, and the table says on which cases it ran.
 Writes bench/results/rugged-<date>.json and docs/benchmarks-rugged.md.
 
 Targets per case (issue): whole-terrain RMSE at most the best baseline's; affine and
@@ -166,6 +169,13 @@ def markdown(rows: list[dict], when: str) -> str:
                      f"{', '.join(r['fails']) or 'ok'} |")
     ok = sum(not r["fails"] for r in rows)
     lines += ["", f"Cases meeting every target: {ok} of {len(rows)}."]
+    with_poisson = [r for r in rows if "poisson9" in r.get("baselines", {})]
+    if with_poisson:
+        below = [r["case"] for r in with_poisson if r["baselines"]["poisson9"]["rmse_rel"] < r["baselines"]["griddata"]["rmse_rel"]]
+        lines.append(f"Poisson (depth 9) ran on {len(with_poisson)} cases; it beat griddata in {len(below)} of them"
+                     + (f" ({', '.join(below)})" if below else "") + ". The other cases are judged against griddata alone.")
+    else:
+        lines.append("Poisson did not run: every case is judged against griddata alone.")
     met = []
     for target, applies in TARGETS:
         cases = [r for r in rows if "refused" not in r and applies(r)]
@@ -187,6 +197,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--worlds", type=int, default=12, help="how many of the 12 worlds (first N)")
     ap.add_argument("--workers", type=int, default=2, help="processes")
     ap.add_argument("--no-poisson", action="store_true", help="skip the Open3D Poisson baseline")
+    ap.add_argument("--poisson-kinds", nargs="+", default=["metric"],
+                    choices=["metric", "affine", "disparity", "noisy_affine"], help="depth kinds that get the Poisson baseline")
+    ap.add_argument("--poisson-elevations", nargs="+", type=float, default=[30.0],
+                    help="elevations (deg) that get the Poisson baseline")
     ap.add_argument("--out", type=Path, default=ROOT / "bench" / "results", help="results folder")
     ap.add_argument("--doc", type=Path, default=ROOT / "docs" / "benchmarks-rugged.md", help="markdown table to write")
     ap.add_argument("--scenes", type=Path, default=None,
@@ -217,7 +231,12 @@ def main(argv: list[str] | None = None) -> int:
         if args.scenes is not None:
             args.scenes.mkdir(parents=True, exist_ok=True)
         scenes = str(args.scenes) if args.scenes is not None else None
-        futures = {pool.submit(run_case, c, tmp, poisson, scenes): k for k, c in enumerate(cases)}
+        def wants_poisson(c: dict) -> bool:
+            return poisson and c["depth_kind"] in args.poisson_kinds and c["elevation_deg"] in args.poisson_elevations
+
+        # Poisson cases first: they are the long ones, so the pool ends evenly.
+        order = sorted(range(len(cases)), key=lambda k: not wants_poisson(cases[k]))
+        futures = {pool.submit(run_case, cases[k], tmp, wants_poisson(cases[k]), scenes): k for k in order}
         done: dict[int, dict] = {}
         args.out.mkdir(parents=True, exist_ok=True)
         for f in as_completed(futures):
