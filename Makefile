@@ -59,9 +59,9 @@ fuzz: system-tools-test $(STAMP)
 
 bench: system-tools-bench $(STAMP)
 	$(PY) -m pip install --quiet -e '.[test,understand,bench]'
-	$(PY) bench/run.py --out $(BENCH_OUT) $(if $(PUBLISH),--publish)
 	$(PY) bench/rugged_sweep.py $(if $(PUBLISH),,--out $(BENCH_OUT) --doc $(BENCH_OUT)/benchmarks-rugged.md)
 	$(PY) bench/rugged_speed.py --doc $(if $(PUBLISH),docs/benchmarks-rugged-speed.md,$(BENCH_OUT)/benchmarks-rugged-speed.md)
+	$(PY) bench/run.py --out $(BENCH_OUT) $(if $(PUBLISH),--publish)
 	$(PY) bench/messy_sketches.py $(if $(PUBLISH),,--out $(BENCH_OUT)/messy-sketches.json)
 	$(PY) bench/large_world.py --out $(BENCH_OUT) $(if $(PUBLISH),--doc docs/benchmarks-large-worlds.md)
 

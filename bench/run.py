@@ -198,7 +198,7 @@ def _interleaved_rows(result: dict, cells) -> list[str]:
             for r in result["rows"]]
 
 
-def markdown(result: dict) -> str:
+def markdown(result: dict, rugged_docs: Path = ROOT / "docs") -> str:
     lines = [
         "# Benchmarks", "",
         f"Measured {result['date']} on {result['machine']}, Python {result['python']}, by `make bench`",
@@ -321,7 +321,26 @@ def markdown(result: dict) -> str:
     lines += ["", "## Per stage, seconds", "", "| image px | " + " | ".join(stage_names) + " |", "|---|" + "---|" * len(stage_names)]
     for r in result["rows"]:
         lines.append(f"| {r['size_px']} | " + " | ".join(f"{r['stages_s'].get(n, 0):.2f}" for n in stage_names) + " |")
+    lines += rugged_section(rugged_docs)
     return "\n".join(lines) + "\n"
+
+
+def rugged_section(docs: Path) -> list[str]:
+    """The rugged-ground section: the summary lines of the sweep and speed tables that
+    bench/rugged_sweep.py and bench/rugged_speed.py wrote into `docs` (they run on
+    their own in `make bench`: the sweep takes far longer than this file's runs)."""
+    lines = ["", "## Rugged ground and monocular depth", "",
+             "Whole per-case tables: [benchmarks-rugged.md](benchmarks-rugged.md) (`bench/rugged_sweep.py`: rugged worlds x "
+             "elevations 25-45 deg x depth metric, affine, disparity, noisy affine, against griddata and the paper's Poisson "
+             "route) and [benchmarks-rugged-speed.md](benchmarks-rugged-speed.md) (`bench/rugged_speed.py`: the heightmap "
+             "stages against Poisson and griddata at 513^2-2049^2)."]
+    sweep = docs / "benchmarks-rugged.md"
+    if sweep.exists():
+        text = sweep.read_text().splitlines()
+        title = next((t for t in text if t.startswith("# ")), "")
+        keep = [t for t in text if t.startswith(("Cases meeting", "Failed targets", "Poisson "))]
+        lines += ["", f"From {title[2:] or 'the sweep'}:", ""] + [f"- {t}" for t in keep]
+    return lines
 
 
 def _with_header(text: str, match) -> list[str]:
@@ -362,7 +381,9 @@ def main() -> int:
     result = run(args.sizes, args.repeats, work)
     result["sweep"] = {"size_px": 512, "rows": seed_sweep(work, 512, [0, 1, 2, 3, 4, 5])}
     text = json.dumps(result, indent=2, sort_keys=True) + "\n"
-    outputs = [(work / f"{result['date']}.json", text), (work / "benchmarks.md", markdown(result))]
+    # The rugged tables this `make bench` wrote beside it (they run first), else the published ones.
+    rugged_docs = work if (work / "benchmarks-rugged.md").exists() and not args.publish else ROOT / "docs"
+    outputs = [(work / f"{result['date']}.json", text), (work / "benchmarks.md", markdown(result, rugged_docs))]
     if args.publish:
         outputs += [(ROOT / "bench" / "results" / f"{result['date']}.json", text), (ROOT / "docs" / "benchmarks.md", outputs[1][1])]
     for path, body in outputs:
