@@ -149,6 +149,10 @@ def test_center_depth_on_an_occlusion_edge_takes_the_side_of_the_tile_middle():
     # Without a hint, or on smooth ground, the bilinear value.
     assert _center_depth(depth, valid) == pytest.approx(np.mean(depth[19:21, 29:31]))
     assert _center_depth(far, valid, hint=-140.0) == pytest.approx(np.mean(far[19:21, 29:31]))
+    # A middle far behind both sides (a ridge hides it from the ray) cannot pick a
+    # side: the bilinear value, not the far side nearest to it.
+    assert _center_depth(depth, valid, hint=60.0, hint_sigma=1.0) == pytest.approx(np.mean(depth[19:21, 29:31]))
+    assert _center_depth(depth, valid, hint=3.0, hint_sigma=1.0) == pytest.approx(0.5 * 0.5 - 0.1 * 0.5, abs=1e-9)
 
 
 def test_center_side_is_the_side_the_tile_middle_alone_falls_near():

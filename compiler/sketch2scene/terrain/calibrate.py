@@ -166,7 +166,7 @@ def calibrate_depth(camera: OrthoCamera, depth: np.ndarray, valid: np.ndarray, w
         offset, spread_m = float(given["offset"]), 0.0
     else:
         middle = _tile_middle_depth(camera, metric, valid, _every_pixel(depth, scale, shift))
-        center = _center_depth(metric, valid, None if middle is None else middle[0])
+        center = _center_depth(metric, valid, *(() if middle is None else middle))
         offset, spread_m, offset_method = -center, center_offset_uncertainty_m(camera, metric, valid), "center"
         # Where the center ray meets an occlusion edge or a face seen edge-on, the tile's
         # middle (the camera aims at it) pins the offset, if it is the sharper and lies
@@ -794,14 +794,17 @@ def _tile_middle_depth(camera: OrthoCamera, metric: np.ndarray, valid: np.ndarra
     return float(0.5 * (ends[0] + ends[1]) / np.cos(e)), float(sigma / np.cos(e))
 
 
-def _center_depth(depth: np.ndarray, valid: np.ndarray, hint: float | None = None) -> float:
+def _center_depth(depth: np.ndarray, valid: np.ndarray, hint: float | None = None, hint_sigma: float = np.inf) -> float:
     """Depth on the image-center ray: bilinear between the (up to 4) pixels around
     it when they are all terrain, else the median of the CALIB_CENTER_NEAREST_PX valid pixels nearest to
     it. Steep ground changes depth by meters from pixel to pixel, so anything wider
     than the center's own pixels shifts the whole terrain. Where those pixels
     straddle an occlusion edge the ray meets one side only (or a steep face between
     them), which pixels cannot tell: of the two sides and the mean, the one nearest
-    to `hint` (the tile middle's depth) is taken."""
+    to `hint` (the tile middle's depth, uncertain by `hint_sigma` m) is taken. A hint
+    beyond both sides by over CALIB_SIDE_SIGMAS sigmas says only that the ray meets
+    the ground in front of the tile's middle (a ridge hides it), not on which side:
+    the bilinear value stands then."""
     around, k = _center_block(depth, valid)
     if around is not None:
         if hint is not None and k is not None:
@@ -809,7 +812,9 @@ def _center_depth(depth: np.ndarray, valid: np.ndarray, hint: float | None = Non
             gap = float(around[k + 1] - around[k])
             sides = (float(np.mean(around[: k + 1])), float(np.mean(around[k + 1:])))
             candidates = [_side_at_center(depth, valid, side, 0.5 * gap) for side in sides]
-            return min(candidates + [float(np.mean(around))], key=lambda v: abs(v - hint))
+            reach = CALIB_SIDE_SIGMAS * hint_sigma
+            if min(candidates) - reach <= hint <= max(candidates) + reach:
+                return min(candidates + [float(np.mean(around))], key=lambda v: abs(v - hint))
         return float(np.mean(around))
     h, w = depth.shape
     rows, cols = np.nonzero(valid)
