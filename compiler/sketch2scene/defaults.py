@@ -319,6 +319,8 @@ BOX_POLISH_MAX_EVALS = 2000  # ... and its evaluations
 # Trees and the ground under their feet (objects/footprint.py):
 TREE_CROWN_ROW_SHARE = 0.5  # the crown's lowest row is the last at least this share of its widest
 TREE_TRUNK_WIDTH_DIV = 3  # a stem below the crown at most 1/this of its width is a trunk seen
+TREE_MISSED_TRUNK_ROWS = 0.5  # a trunk the mask missed reaches at most this many rows below it where every seen trunk shows one row ...
+TREE_MISSED_TRUNK_PER_LONG = 2.0  # ... and this many more rows per share of seen trunks that show two rows or more
 OCCLUSION_STEP_LEVELS = 4.0  # a column's depth step over this many level-ground steps may be an occlusion edge ...
 OCCLUSION_STEP_NEIGHBOURS = 3.0  # ... and is one when it is this many times the steps beside it too
 DEPTH_NEAR_COLUMNS = 3  # an invalid basemap depth is the median of its row's within this many columns

@@ -169,6 +169,38 @@ def test_tree_whose_trunk_the_mask_missed_takes_its_foot_from_the_seen_trunks_ra
     assert err(helped) < 0.6, (err(alone), err(helped))
 
 
+def test_missed_trunk_is_capped_where_the_seen_trunks_are_longer_than_its_own():
+    """At a steep view a wide crown hides all but a fraction of a row of a short
+    trunk; the ratio of a tree whose trunk shows puts the short one's foot too far
+    down, the cap on a missed trunk's rows keeps it within the row below the mask."""
+    from sketch2scene.geometry.camera import OrthoCamera
+    from sketch2scene.objects.footprint import estimate_tree
+    from sketch2scene.terrain.compile import ground_sampler
+    from sketch2scene.terrain.grid import TerrainGrid
+
+    cam = OrthoCamera(np.radians(45.0), np.radians(45.0), 0.5, (0.0, 0.0, 0.0), 96, 96)
+    grid = TerrainGrid(x0_m=-60.0, z0_m=-60.0, size_x_m=120.0, size_z_m=120.0, resolution=33)
+    ground = ground_sampler(grid, np.zeros((33, 33)))
+    seen, depth = _render_tree_mask(cam, (0.0, 0.0, 0.0), 0.35, 10.0, 2.0)
+    first = estimate_tree(seen, depth, cam, ground)
+    assert first.trunk_gap_rows is not None and first.trunk_gap_rows >= 2
+    ratio = first.foot_below_top_rows / first.crown_rows
+    base = (0.6, 0.0, -0.4)
+    mask, depth = _render_tree_mask(cam, base, 0.35, 10.0, 3.3)  # the crown's rim 0.1 m above the trunk's top
+    widths = mask.sum(axis=1)
+    crown_only = mask & (np.arange(mask.shape[0]) <= np.flatnonzero(widths >= 0.5 * widths.max()).max())[:, None]
+    err = lambda e: float(np.hypot(e.base_m[0] - base[0], e.base_m[2] - base[2]))
+    uncapped = estimate_tree(crown_only, depth, cam, ground, foot_ratio=ratio)
+    capped = estimate_tree(crown_only, depth, cam, ground, foot_ratio=ratio, missed_trunk_max_rows=0.5)
+    assert uncapped.trunk_gap_rows is None
+    s, e = cam.pixel_size_m, cam.elevation_rad
+    assert err(uncapped) > 0.5 * s / np.sin(e) + 0.35 + 0.5 * s, err(uncapped)
+    assert err(capped) <= 0.5 * s / np.sin(e) + 0.35 + 0.5 * s, (err(uncapped), err(capped))
+    # A trunk the mask does show is not capped.
+    assert estimate_tree(seen, depth, cam, ground, foot_ratio=ratio, missed_trunk_max_rows=0.0).base_m == \
+        estimate_tree(seen, depth, cam, ground, foot_ratio=ratio).base_m
+
+
 def test_tree_whose_foot_another_object_hides_takes_it_from_the_seen_trees_height():
     from sketch2scene.geometry.camera import OrthoCamera
     from sketch2scene.objects.footprint import estimate_tree

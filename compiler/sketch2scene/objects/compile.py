@@ -34,6 +34,8 @@ from ..defaults import (
     OBJECT_FALLBACK_SRGB,
     TREE_BEND_FACTOR,
     TREE_FOOT_HIDDEN_DILATE_PX,
+    TREE_MISSED_TRUNK_PER_LONG,
+    TREE_MISSED_TRUNK_ROWS,
     TREE_YAW_STEPS,
     ObjectOptions,
 )
@@ -174,12 +176,19 @@ class _TreeFits:
     """First-pass tree estimates {instance index: estimate or None}, whether each
     tree's foot is hidden, and what the trees whose foot is seen measured: the
     median ratio of foot-below-top to crown rows of those whose trunk is seen, and
-    their median foot-below-top (image rows), None with too few of them."""
+    their median foot-below-top (image rows), None with too few of them, and how
+    far below its mask a trunk the mask missed may reach (image rows; None with too
+    few): TREE_MISSED_TRUNK_ROWS, plus TREE_MISSED_TRUNK_PER_LONG per share of the
+    seen trunks that show two rows or more. A trunk seen as one row is about a row
+    long or less; where most are, the trunks missed are mostly those too short to
+    cover the next pixel center, and the ratio of the seen ones, the longer trunks,
+    would put their feet too far down."""
 
     fits: dict[int, Any]
     foot_hidden: dict[int, bool]
     foot_ratio: float | None
     foot_below_top_rows: float | None
+    missed_trunk_max_rows: float | None = None
 
 
 def _fit_trees(windows: list[_Window | None], rules: list[dict], cam, ground, opts: ObjectOptions) -> _TreeFits:
@@ -195,9 +204,11 @@ def _fit_trees(windows: list[_Window | None], rules: list[dict], cam, ground, op
     seen = [e for k, e in fits.items() if e is not None and not foot_hidden[k] and e.trunk_gap_rows is not None]
     ratios = [e.foot_below_top_rows / e.crown_rows for e in seen]
     heights_rows = [e.foot_below_top_rows for e in seen]
+    long_share = float(np.mean([e.trunk_gap_rows >= 2.0 for e in seen])) if seen else 0.0
     enough = len(seen) >= opts.min_trunks_seen
     return _TreeFits(fits, foot_hidden, float(np.median(ratios)) if enough else None,
-                     float(np.median(heights_rows)) if enough else None)
+                     float(np.median(heights_rows)) if enough else None,
+                     TREE_MISSED_TRUNK_ROWS + TREE_MISSED_TRUNK_PER_LONG * long_share if enough else None)
 
 
 def _place_tree(k: int, inst: Instance, rule: dict, w: _Window, trees: _TreeFits, cam, ground, grid,
@@ -210,7 +221,8 @@ def _place_tree(k: int, inst: Instance, rule: dict, w: _Window, trees: _TreeFits
     if est is not None and trees.foot_hidden[k] and trees.foot_below_top_rows is not None:
         est = estimate_tree(w.mask, w.depth_m, cam, ground, w.origin, foot_below_top_rows=trees.foot_below_top_rows)
     elif est is not None and trees.foot_ratio is not None:
-        est = estimate_tree(w.mask, w.depth_m, cam, ground, w.origin, foot_ratio=trees.foot_ratio)
+        est = estimate_tree(w.mask, w.depth_m, cam, ground, w.origin, foot_ratio=trees.foot_ratio,
+                            missed_trunk_max_rows=trees.missed_trunk_max_rows)
     if est is None or not _inside(grid, est.base_m[0], est.base_m[2]):
         return False
     species = rule.get("species", "broadleaf")

@@ -550,7 +550,8 @@ def _is_occlusion_step(jump: float, above: float, below: float, level: float) ->
 
 def estimate_tree(mask: np.ndarray, depth_m: np.ndarray, cam: OrthoCamera, ground: GroundSampler,
                   origin: tuple[int, int] = (0, 0), foot_ratio: float | None = None,
-                  foot_below_top_rows: float | None = None) -> TreeEstimate | None:
+                  foot_below_top_rows: float | None = None,
+                  missed_trunk_max_rows: float | None = None) -> TreeEstimate | None:
     """Trunk base, height and crown width from one tree's mask.
 
     The base is where the view ray through the foot of the trunk meets the ground. A
@@ -558,7 +559,10 @@ def estimate_tree(mask: np.ndarray, depth_m: np.ndarray, cam: OrthoCamera, groun
     `foot_ratio` times the crown's rows below the tree's top edge (the ratio of
     TreeEstimate.foot_below_top_rows to crown_rows on the trees of the image whose
     trunk is seen: trunks grow with their trees), or, without it, at the crown's edge
-    (too far back by the trunk's height over tan(elevation)). A foot so placed beyond
+    (too far back by the trunk's height over tan(elevation)). The trunks seen are the
+    longer ones (a trunk shorter than a row may cover no pixel center below the
+    crown), so where they are short a missed trunk reaches at most
+    `missed_trunk_max_rows` below the mask. A foot so placed beyond
     an occlusion edge of the ground, its trunk seen down to that edge or not at all,
     goes on behind the crest to that row, on the far side's surface extrapolated (see
     _foot_depth). Across the view the foot is on the mask's axis (its columns' mean),
@@ -582,6 +586,9 @@ def estimate_tree(mask: np.ndarray, depth_m: np.ndarray, cam: OrthoCamera, groun
     foot_below_top_rows : float, optional
         Image rows from the tree's top edge to its foot, for a foot hidden behind
         another object.
+    missed_trunk_max_rows : float, optional
+        With foot_ratio: the most rows below the mask's lower edge that a trunk the
+        mask missed is put at.
 
     Returns
     -------
@@ -611,6 +618,8 @@ def estimate_tree(mask: np.ndarray, depth_m: np.ndarray, cam: OrthoCamera, groun
             foot_row = hidden_row
     elif foot_ratio is not None and (not trunk_seen or _ground_edge_row(depth_m, bottom, bottom + 1, col, cam) is not None):
         missed_row = top_edge + foot_ratio * crown_rows
+        if not trunk_seen and missed_trunk_max_rows is not None:
+            missed_row = min(missed_row, foot_row + missed_trunk_max_rows)
         if missed_row > foot_row:
             edge = _ground_edge_row(depth_m, bottom, missed_row, col, cam)
             if edge is None:
