@@ -85,8 +85,8 @@ def _ray_depth(cam, ground, col: float, row: float, near_m: float, reach_m: floa
 
 
 def _ray_trees(estimate_tree):
-    def estimate(mask, depth_m, cam, ground, origin=(0, 0), foot_ratio=None, foot_below_top_rows=None):
-        e = estimate_tree(mask, depth_m, cam, ground, origin, foot_ratio, foot_below_top_rows)
+    def estimate(mask, depth_m, cam, ground, origin=(0, 0), **options):
+        e = estimate_tree(mask, depth_m, cam, ground, origin, **options)
         if e is None:
             return e
         rows, cols = np.nonzero(mask)
@@ -116,21 +116,21 @@ def _score(scene: Path, truth_scene: Path, hook=None, ray: bool = False) -> dict
     return evaluate_objects(result.bundle, load_truth(truth_scene))
 
 
-def run_case(scene: Path, tmp: Path) -> dict:
+def run_case(scene: Path, tmp: Path):
+    """(variant, evaluate_objects' figures) of each variant, in turn."""
     doc = json.loads((scene / "scene.json").read_text())
     model = json.loads((scene / "ground_truth" / "truth.json").read_text())["depth_model"]
-    rows = {"compiled": _score(scene, scene)}
+    yield "compiled", _score(scene, scene)
     if "a" in model:
         copy = tmp / scene.name
         shutil.copytree(scene, copy)
         doc["depth"].update(scale=model["a"], offset=model["b"])
         (copy / "scene.json").write_text(json.dumps(doc, indent=2))
-        rows["truth affine"] = _score(copy, scene)
-    rows["truth heights"] = _score(scene, scene, _terrain_hook(scene, False))
-    rows["truth heights + depth"] = _score(scene, scene, _terrain_hook(scene, True))
-    rows["ray on compiled"] = _score(scene, scene, ray=True)
-    rows["ray on truth heights"] = _score(scene, scene, _terrain_hook(scene, False), ray=True)
-    return rows
+        yield "truth affine", _score(copy, scene)
+    yield "truth heights", _score(scene, scene, _terrain_hook(scene, False))
+    yield "truth heights + depth", _score(scene, scene, _terrain_hook(scene, True))
+    yield "ray on compiled", _score(scene, scene, ray=True)
+    yield "ray on truth heights", _score(scene, scene, _terrain_hook(scene, False), ray=True)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -155,7 +155,7 @@ def main(argv: list[str] | None = None) -> int:
             scene = args.scenes / name
             if not (scene / "scene.json").exists():
                 synthesize(scene, RuggedOptions(size_px=512, **case))
-            for variant, r in run_case(scene, Path(tmp)).items():
+            for variant, r in run_case(scene, Path(tmp)):
                 line = (f"| {name} | {variant} | {r['footprint_iou_median']:.2f} | {r['position_error_m_median']:.2f} | "
                         f"{r['tree_recall']:.2f} ({r['trees_visible']}) |")
                 lines.append(line)
