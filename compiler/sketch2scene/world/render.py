@@ -234,7 +234,9 @@ def frame_view(world: World, base_meshes: list | None = None) -> View:
     mid = np.array([world.x0_m + size / 2, float(world.height_at(world.x0_m + size / 2, world.z0_m + size / 2)), world.z0_m + size / 2])
     far = _far_m(world)
     t_c, _, _ = cast(base_meshes, (mid - far * f)[None], f)
-    center = mid - far * f + (t_c[0] if np.isfinite(t_c[0]) else far) * f
+    # mid lies on the ground, so the first hit is at it or nearer; a ray through a
+    # mesh vertex can slip between its triangles and report a farther one.
+    center = mid - far * f + (min(float(t_c[0]), far) if np.isfinite(t_c[0]) else far) * f
     top = max(float(world.heights_m.max()) + HEADROOM_M, max((o.position_m[1] + o.height_m + 1.0 for o in world.objects), default=0.0))
     corners = np.array([[world.x0_m + dx, y, world.z0_m + dz] for dx in (0, size) for dz in (0, size)
                         for y in (float(world.heights_m.min()), top)])
