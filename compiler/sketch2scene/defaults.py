@@ -119,6 +119,10 @@ CALIB_EDGE_SYMMETRY = 0.02  # ... and the terrain's outermost columns centred in
 CALIB_CENTER_NEAREST_PX = 16  # the center depth is the median of this many valid pixels nearest to the center when its 4 are not all terrain
 CALIB_CENTER_JUMP_GAIN = 4.0  # a gap between the center's depths this many times the rest of their spread is an occlusion edge
 CALIB_CENTER_SPREAD_STEPS = 4.0  # their spread beyond this many level-ground row steps (s cot e) makes the offset uncertain
+# A monocular model smooths depth across an occlusion edge over a few pixels, which pulls
+# the center's own pixels towards each other: the depths within this many pixels of the
+# center bound where the ray may meet the ground.
+CALIB_CENTER_REACH_PX = 4
 # The tile edges' corner search (_fit_edges): a scan of this many corner offsets across the
 # boundary (this many within this many scan steps of a hint), then golden-section
 # refinement for this many iterations (without, with a hint).

@@ -274,6 +274,57 @@ def test_an_offset_on_an_occlusion_edge_is_pinned_by_the_tiles_middle(elevation_
     assert all(w.actual == pytest.approx(calib.offset_sigma_m, rel=1e-6) and "tile's middle" in w.message for w in offset)
 
 
+@pytest.mark.parametrize("elevation_deg", [25.0, 35.0, 45.0])
+def test_an_offset_on_a_smoothed_occlusion_edge_is_pinned_by_the_tiles_middle(elevation_deg):
+    """A monocular model's depth, smoothed across the cliff's occlusion edge
+    (synth.monocular, no warp, no noise): the center's four pixels are pulled
+    together, the middle lies outside their range, yet within the depths a few
+    pixels away. The middle pins the offset; the center's blended pixels would put
+    the terrain tens of meters off."""
+    from sketch2scene.geometry.camera import OrthoCamera
+    from sketch2scene.synth.monocular import MonocularOptions, model_errors
+    from sketch2scene.terrain.calibrate import _center_block, _tile_middle_depth
+
+    cam = OrthoCamera(np.radians(45.0), np.radians(elevation_deg), 1.0, (0.0, 0.0, 0.0), 190, 150)
+    true = _cliff_tile_depth(cam, 60.0, 30.0)
+    valid = np.isfinite(true)
+    smoothed = model_errors(true, MonocularOptions(warp_frac=0.0, warp_scale_frac=0.0, noise_frac=0.0),
+                            np.random.default_rng(0))
+    stored = np.where(valid, smoothed - 37.0, 0.0)  # a = 1, b = 37 m
+    around, _ = _center_block(np.where(valid, stored, np.nan), valid)
+    middle, _ = _tile_middle_depth(cam, np.where(valid, stored, np.nan), valid)
+    assert not around[0] <= middle <= around[-1], (around, middle)
+    metric, calib, _ = calibrate_depth(cam, stored, valid, None, "affine", given={"scale": 1.0})
+    err = float(np.nanmedian(metric - true))
+    assert calib.offset_method == "tile_middle"
+    assert abs(err) <= 2.0 * calib.offset_sigma_m and calib.offset_sigma_m < 0.5 * np.ptp(around), (err, calib.offset_sigma_m, around)
+    assert abs(err) < 0.2 * np.ptp(around)  # the blended pixels' mean is off by most of their spread
+
+
+def test_an_offset_the_center_and_the_middle_disagree_on_is_uncertain_by_their_gap(monkeypatch):
+    """Where the tile's middle lies beyond every depth near the center, one of the two
+    is wrong: the offset's reported uncertainty is at least their gap, and --strict
+    (S2S-W105 is a weak estimate) refuses it."""
+    from sketch2scene.geometry.camera import OrthoCamera
+    from sketch2scene.pipeline import WEAK_ESTIMATES
+    from sketch2scene.terrain import calibrate as calibrate_module
+    from sketch2scene.terrain.calibrate import _center_depth
+
+    cam = OrthoCamera(np.radians(45.0), np.radians(30.0), 1.0, (0.0, 0.0, 0.0), 60, 40)
+    rows, cols = np.mgrid[0:40, 0:60].astype(float)
+    depth = np.where(cols < 30, -150.0 + 3.0 * (20 - rows), 0.5 * (20 - rows) + 0.1 * (cols - 30))
+    valid = np.ones_like(depth, bool)
+    monkeypatch.setattr(calibrate_module, "_tile_middle_depth", lambda *args, **kwargs: (400.0, 0.5))
+    _, calib, warnings = calibrate_depth(cam, depth, valid, None, "affine", given={"scale": 1.0})
+    center = _center_depth(depth, valid, 400.0)
+    assert calib.offset_method == "center" and calib.offset_m == pytest.approx(-center)
+    assert calib.offset_sigma_m == pytest.approx(400.0 - center)
+    offset = [w for w in warnings if w.code == "S2S-W105" and "offset" in w.message]
+    assert offset and offset[0].actual == pytest.approx(calib.offset_sigma_m, rel=1e-6)
+    assert "tile's middle" in offset[0].message and "apart" in offset[0].message
+    assert "S2S-W105" in WEAK_ESTIMATES
+
+
 def test_tile_middle_from_the_side_walls_within_its_half_pixel(rugged):
     """The tile's middle on the center ray, read from its side walls' corners, against
     the truth's tile square (its corners' horizontal distance along the view); the

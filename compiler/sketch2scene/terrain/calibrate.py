@@ -40,7 +40,7 @@ from ..defaults import (CALIB_BODY_MIN_DIV, CALIB_CENTER_JUMP_GAIN, CALIB_CENTER
                         CALIB_SMOOTH_MIN_BLOCK_SAMPLES, CALIB_SMOOTH_MIN_BLOCKS, CALIB_SMOOTH_MIN_INLIERS, CALIB_TUKEY_C,
                         CALIB_WALL_MIN_PIXELS, CALIB_WALL_MIN_SIDE_PIXELS, CALIB_WALL_STEP_RANGE, CALIB_SMOOTH_INLIER_SPREADS,
                         CALIB_SIDE_SIGMAS, CALIB_WALL_PLANE_SPREADS, CALIB_WALL_PLANE_MIN_PX, CALIB_WALL_CORNER_GAP_PX,
-                        CALIB_EDGE_ROWS_ABOVE, CALIB_EDGE_STEP_MAX_ROWS, CalibrationOptions)
+                        CALIB_EDGE_ROWS_ABOVE, CALIB_EDGE_STEP_MAX_ROWS, CALIB_CENTER_REACH_PX, CalibrationOptions)
 from ..errors import Problem, fail
 from ..geometry.camera import OrthoCamera
 
@@ -161,7 +161,7 @@ def calibrate_depth(camera: OrthoCamera, depth: np.ndarray, valid: np.ndarray, w
         # uncertain (tile edges alone), so is the scale it implies.
         rel_sigma = float(np.hypot(rel_sigma, shift_rel_sigma))
     metric = scale * values
-    offset_method = "given"
+    offset_method, disagree_m = "given", 0.0
     if "offset" in given:
         offset, spread_m = float(given["offset"]), 0.0
     else:
@@ -175,6 +175,11 @@ def calibrate_depth(camera: OrthoCamera, depth: np.ndarray, valid: np.ndarray, w
             pinned = _middle_offset(metric, valid, middle)
             if pinned is not None:
                 offset, spread_m, offset_method = -pinned[0], pinned[1], pinned[2]
+            else:
+                # The middle lies outside what the center's pixels allow: one of the
+                # two is wrong, and the offset is known no better than they agree.
+                disagree_m = abs(center - middle[0])
+                spread_m = max(spread_m, disagree_m)
     calib = Calibration(float(scale), float(offset), method, n, float(rel_sigma), shift, cues=cues)
     calib.offset_method = offset_method
     warnings = [Problem("S2S-W101", f"{kind} depth calibrated by {method}: scale {scale:.6g} (+-{rel_sigma:.1%}), "
@@ -186,6 +191,8 @@ def calibrate_depth(camera: OrthoCamera, depth: np.ndarray, valid: np.ndarray, w
     if spread_m > opts.warn_offset_rel * depth_range_m:
         why = ("the image-center ray falls on an occlusion edge or a face seen edge-on" if offset_method == "center"
                else "the image-center ray falls on an occlusion edge and the tile's middle is read from its corners to this")
+        if disagree_m > 0.0:
+            why += f", and the depth there and the tile's middle (from its corners) are {disagree_m:.3g} m apart"
         warnings.append(Problem("S2S-W105", f"the depth offset is uncertain by +-{spread_m:.3g} m along the view: {why}, "
                                             "so the whole terrain may sit "
                                             'that far nearer or farther; give "depth": {"offset": ...} in scene.json, or metric depth',
@@ -834,7 +841,9 @@ def _middle_offset(depth: np.ndarray, valid: np.ndarray, middle: tuple[float, fl
       the silhouette), the middle farther: the ray's depth is the middle of that
       bracket, uncertain by half its width ("behind_crest").
     * Otherwise (no edge between the pixels, or both sides near the middle: steep
-      smooth ground), the middle where it lies within the pixels' range."""
+      smooth ground), the middle where it lies within the range of the pixels
+      near the center (_center_reach: smoothing across an edge narrows the center's
+      own four)."""
     around, _ = _center_block(depth, valid)
     if around is None:
         return None
@@ -853,9 +862,22 @@ def _middle_offset(depth: np.ndarray, valid: np.ndarray, middle: tuple[float, fl
         if not near and sides[0][0] < m < sides[1][0]:
             lo = sides[0][0]
             return 0.5 * (lo + m), max(0.5 * (m - lo), sm), "behind_crest"
-    if around[0] - sm <= m <= around[-1] + sm:
+    lo, hi = _center_reach(depth, valid)
+    if min(around[0], lo) - sm <= m <= max(around[-1], hi) + sm:
         return m, sm, "tile_middle"
     return None
+
+
+def _center_reach(depth: np.ndarray, valid: np.ndarray) -> tuple[float, float]:
+    """The least and greatest depth (m, up to the offset) of the terrain pixels within
+    CALIB_CENTER_REACH_PX pixels of the image center: where depth smoothed across an
+    occlusion edge has pulled the center's own pixels together, the edge's sides are
+    still found this far out. depth, valid: (H, W)."""
+    h, w = depth.shape
+    r = CALIB_CENTER_REACH_PX
+    block = depth[max(h // 2 - r, 0):h // 2 + r, max(w // 2 - r, 0):w // 2 + r]
+    seen = block[valid[max(h // 2 - r, 0):h // 2 + r, max(w // 2 - r, 0):w // 2 + r]]
+    return float(seen.min()), float(seen.max())
 
 
 def _center_side(depth: np.ndarray, valid: np.ndarray, middle: tuple[float, float]) -> float | None:
