@@ -403,3 +403,22 @@ def test_strict_refuses_noisy_depth_whose_scale_is_not_known_to_3_percent(noisy_
     with pytest.raises(S2SError) as err:
         compile_folder(noisy_coast, CompileOptions(strict=True))
     assert any(p.code == "S2S-E116" and "depth scale is uncertain" in p.message for p in err.value.problems)
+
+
+@pytest.mark.parametrize("seed, water", [(101, "sea"), (103, "none")])
+def test_noisy_depth_without_its_warp_calibrates_within_1_percent(tmp_path, seed, water):
+    """The same monocular errors less the low-frequency warp (smoothing across
+    occlusion edges and pixel noise stay): the cues hold the scale to 1%. What is
+    left beyond 3% on noisy depth is the warp, which these cues cannot tell from a
+    change of scale."""
+    from sketch2scene.synth.monocular import MonocularOptions
+
+    root = tmp_path / "no-warp"
+    synthesize(root, RuggedOptions(size_px=384, seed=seed, elevation_deg=30.0, depth_kind="noisy_affine", water=water,
+                                   depth=MonocularOptions(warp_frac=0.0, warp_scale_frac=0.0)))
+    scene = load_scene(root)
+    water_px = scene.labels == scene.classes.index("water")
+    _, calib, _ = calibrate_depth(scene.camera, scene.depth, scene.valid, water_px, scene.depth_kind)
+    err = abs(np.log(calib.scale / _true_scale(root)))
+    assert err <= 0.01, (err, [c.as_dict() for c in calib.cues])
+    assert err <= 2.0 * calib.rel_sigma
