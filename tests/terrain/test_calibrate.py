@@ -320,7 +320,7 @@ def test_an_offset_the_center_and_the_middle_disagree_on_is_uncertain_by_their_g
     valid = np.ones_like(depth, bool)
     monkeypatch.setattr(calibrate_module, "_tile_middle_depth", lambda *args, **kwargs: (400.0, 0.5))
     _, calib, warnings = calibrate_depth(cam, depth, valid, None, "affine", given={"scale": 1.0})
-    center = _center_depth(depth, valid, 400.0)
+    center = _center_depth(depth, valid, 400.0, 0.5)
     assert calib.offset_method == "center" and calib.offset_m == pytest.approx(-center)
     assert calib.offset_sigma_m == pytest.approx(400.0 - center)
     offset = [w for w in warnings if w.code == "S2S-W105" and "offset" in w.message]
@@ -426,3 +426,18 @@ def test_noisy_depth_without_its_warp_calibrates_within_1_percent(tmp_path, seed
     err = abs(np.log(calib.scale / _true_scale(root)))
     assert err <= 0.01, (err, [c.as_dict() for c in calib.cues])
     assert err <= 2.0 * calib.rel_sigma
+
+
+def test_middle_on_a_far_side_that_one_center_pixel_shows_takes_the_crest():
+    from sketch2scene.terrain.calibrate import _middle_offset
+
+    rows, cols = np.mgrid[0:40, 0:60].astype(float)
+    near = 0.5 * (20 - rows)  # the crest's face, in three of the four center pixels
+    far = 40.0 + 0.5 * (20 - rows)  # the ground beyond it, in the fourth
+    depth = np.where((rows >= 20) | (cols < 30), near, far)
+    valid = np.ones_like(depth, bool)
+    # The middle lies on the far ground, but the crest most likely covers the ray
+    # (the scene's center is its first hit): the near side, uncertain by half the jump.
+    got = _middle_offset(depth, valid, (40.3, 0.3))
+    assert got[2] == "crest_side"
+    assert got[0] == pytest.approx(0.5 * 0.5, abs=0.3) and got[1] >= 19.0

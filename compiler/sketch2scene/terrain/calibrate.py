@@ -84,7 +84,7 @@ class Calibration:
     rel_sigma: float = 0.0  # 1-sigma relative uncertainty of the scale
     shift: float | None = None  # disparity shift t (disparity only)
     offset_sigma_m: float = 0.0  # how far b may be off (m): half the depth jump at the image center, 0 where continuous
-    offset_method: str = "none"  # what fixed b: "center" (the image-center ray), "center_side", "tile_middle", "behind_crest", "given"; "none" for metric depth
+    offset_method: str = "none"  # what fixed b: "center" (the image-center ray), "center_side", "tile_middle", "behind_crest", "crest_side", "given"; "none" for metric depth
     cues: list[CueEstimate] = field(default_factory=list)
 
     def to_metric(self, raw: np.ndarray) -> np.ndarray:
@@ -839,7 +839,10 @@ def _middle_offset(depth: np.ndarray, valid: np.ndarray, middle: tuple[float, fl
     * The middle near one side of an occlusion edge: the ray meets the ground at the
       middle, on that side. The middle is taken, or that side's own plane extended
       to the ray where that is the sharper ("tile_middle", "center_side"; the
-      middle's uncertainty is reported either way).
+      middle's uncertainty is reported either way). Unless that is the far side and
+      fewer of the four pixels show it than the near one: then the near crest most
+      likely covers the ray (the scene's center is the ray's first hit), and its
+      plane is taken, uncertain by half the jump ("crest_side").
     * The middle between the sides, near neither: it lies behind the crest of the
       near side, which the ray meets in front of it. The near side's plane extended
       to the ray is nearer than the crest (its depth grows faster and faster up to
@@ -863,6 +866,11 @@ def _middle_offset(depth: np.ndarray, valid: np.ndarray, middle: tuple[float, fl
         near = [v for v in sides if abs(v[0] - m) <= CALIB_SIDE_SIGMAS * sm]
         if len(near) == 1:
             v, sv = near[0]
+            if near[0] is sides[1] and len(around) - (k + 1) < k + 1:
+                # The middle is on the far side, seen in fewer of the four pixels
+                # than the near one: the crest most likely covers the ray, which then
+                # meets it first. Which side the ray takes is uncertain by the gap.
+                return sides[0][0], max(0.5 * gap, sm), "crest_side"
             return (m, sm, "tile_middle") if sm <= sv else (v, sm, "center_side")
         if not near and sides[0][0] < m < sides[1][0]:
             lo = sides[0][0]
