@@ -177,6 +177,10 @@ WALL_STEP_RANGE = (0.3, 3.0)
 # fewer steep visible cells than this count or this share of the inner visible ones.
 BACK_SLOPE_MIN_CELLS = 64
 BACK_SLOPE_MIN_SHARE = 0.005
+# ... and eases toward it as the hidden share of the grid falls from the second to the
+# first of these: ground that hides little of itself has shallow pockets behind its crests
+# (the steep visible slopes are then cliffs facing the camera, not far sides).
+BACK_SLOPE_HIDDEN_RAMP = (0.05, 0.08)
 # Hole filling (heightfield.fill_holes): the exact thin-plate solve runs on the first
 # pyramid level at most this many cells a side with at most this many unknowns.
 FILL_BIHARMONIC_SIDE = 513

@@ -126,3 +126,25 @@ def test_tile_side_tops_are_walls_not_the_page(dry_valleys):
     # side walls drawn: nothing is taken for the tile's edge.
     page = np.where(scene.valid, scene.depth, -500.0)
     assert len(tile_side_tops(page, scene.valid, scene.camera)[0]) == 0
+
+
+def test_the_back_slope_eases_to_the_ray_where_little_is_hidden(dry_valleys):
+    from sketch2scene.defaults import BACK_SLOPE_HIDDEN_RAMP
+    from sketch2scene.terrain.heightfield import back_slope
+
+    cam = dry_valleys[0].camera
+    tan_e, cell = float(np.tan(cam.elevation_rad)), 0.5
+    # A plane facing the camera (rising away from it) at twice the ray's slope: every inner cell is steep.
+    zz, xx = np.mgrid[0:200, 0:200] * cell
+    heights = 2.0 * tan_e * (xx * np.sin(cam.azimuth_rad) + zz * np.cos(cam.azimuth_rad))
+    lo, hi = BACK_SLOPE_HIDDEN_RAMP
+    slopes = []
+    for hidden_share in (lo / 2, (lo + hi) / 2, 2 * hi):
+        visible = np.ones(heights.shape, dtype=bool)
+        visible.ravel()[:int(round(hidden_share * visible.size))] = False
+        slopes.append(back_slope(heights, visible, cell, cam, 0.35))
+    gz, gx = np.gradient(heights, cell)
+    rise = float(np.median(gx * np.sin(cam.azimuth_rad) + gz * np.cos(cam.azimuth_rad)))
+    assert slopes[0] == pytest.approx(tan_e)
+    assert tan_e < slopes[1] < slopes[2]
+    assert slopes[2] == pytest.approx(rise, rel=1e-6)

@@ -21,7 +21,7 @@ import cv2
 import numba
 import numpy as np
 
-from ..defaults import (BACK_SLOPE_MIN_CELLS, BACK_SLOPE_MIN_SHARE, FILL_BIHARMONIC_SIDE, FILL_MAX_DIRECT_UNKNOWNS,
+from ..defaults import (BACK_SLOPE_HIDDEN_RAMP, BACK_SLOPE_MIN_CELLS, BACK_SLOPE_MIN_SHARE, FILL_BIHARMONIC_SIDE, FILL_MAX_DIRECT_UNKNOWNS,
                         NEAR_EDGE_REACH_GAPS, TerrainOptions, WALL_CONFIRM_ROWS, WALL_DEPTH_SLACK_PER_ROW, WALL_MAX_ROWS,
                         WALL_STEP_RANGE)
 from ..geometry.camera import OrthoCamera
@@ -195,7 +195,8 @@ class SightLimits:
 
 
 def back_slope(heights_m: np.ndarray, visible: np.ndarray, cell_m: float, camera: OrthoCamera, quantile: float,
-               min_cells: int = BACK_SLOPE_MIN_CELLS, min_share: float = BACK_SLOPE_MIN_SHARE) -> float:
+               min_cells: int = BACK_SLOPE_MIN_CELLS, min_share: float = BACK_SLOPE_MIN_SHARE,
+               hidden_ramp: tuple[float, float] = BACK_SLOPE_HIDDEN_RAMP) -> float:
     """The typical slope of ground that falls away from a crest steeper than the view ray.
 
     A quantile of the visible ground's slopes facing the camera that are steeper
@@ -219,6 +220,9 @@ def back_slope(heights_m: np.ndarray, visible: np.ndarray, cell_m: float, camera
         give the ray's own slope, tan(e).
     min_share : float
         See min_cells.
+    hidden_ramp : (float, float)
+        Hidden shares of the grid (not visible): at or below the first the result is
+        tan(e), at or above the second the quantile, linear between.
 
     Returns
     -------
@@ -238,7 +242,10 @@ def back_slope(heights_m: np.ndarray, visible: np.ndarray, cell_m: float, camera
     # the ray's own slope (the valley then follows the line of sight).
     if steep.size < max(min_cells, min_share * int(inner.sum())):
         return tan_e
-    return float(np.quantile(steep, quantile))
+    m = float(np.quantile(steep, quantile))
+    lo, hi = hidden_ramp
+    w = float(np.clip((1.0 - float(visible.mean()) - lo) / max(hi - lo, 1e-12), 0.0, 1.0))
+    return tan_e + (m - tan_e) * w
 
 
 def sight_limits(s: SliceSamples, camera: OrthoCamera, valid_px: np.ndarray, xs_m: np.ndarray, zs_m: np.ndarray,
