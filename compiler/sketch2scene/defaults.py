@@ -181,6 +181,15 @@ BACK_SLOPE_MIN_SHARE = 0.005
 # first of these: ground that hides little of itself has shallow pockets behind its crests
 # (the steep visible slopes are then cliffs facing the camera, not far sides).
 BACK_SLOPE_HIDDEN_RAMP = (0.05, 0.08)
+# Per-pixel depth noise (filters.depth_noise_m) above this share of the pixel size is
+# smoothed before the slices are built (filters.denoise_depth), edge-preserving: a
+# bilateral window of DENOISE_RADIUS_PX, spatial sigma DENOISE_SPACE_SIGMA_PX and range
+# sigma DENOISE_RANGE_SIGMAS times the noise, so occlusion edges and scarps (steps of
+# many noise sigmas) stay sharp. Clean depth measures a few hundredths of a pixel.
+DEPTH_DENOISE_MIN_PX = 0.15
+DENOISE_RADIUS_PX = 2
+DENOISE_SPACE_SIGMA_PX = 1.5
+DENOISE_RANGE_SIGMAS = 3.0
 # Hole filling (heightfield.fill_holes): the exact thin-plate solve runs on the first
 # pyramid level at most this many cells a side with at most this many unknowns.
 FILL_BIHARMONIC_SIDE = 513

@@ -130,6 +130,7 @@ CODES: dict[str, tuple[str, str]] = {
     "S2S-W103": ("InstanceSkipped", "a bad object instance was skipped"),
     "S2S-W104": ("InstanceUnplaced", "an object instance could not be placed (no ground under it)"),
     "S2S-W105": ("CalibrationUncertain", "the depth scale's uncertainty is above the warning level"),
+    "S2S-W107": ("DepthNoisy", "the depth map's per-pixel noise is measurable; it was smoothed before the terrain was built"),
     "S2S-W110": ("SceneKeyUnknown", "scene.json has a key its format does not know (a typo?); it was ignored"),
     "S2S-W120": ("SketchColorsUnmatched", "inked sketch pixels matched no legend color and were read as blank"),
     "S2S-W121": ("SketchStrokeDropped", "a sketch stroke was too small or off the terrain to build"),

@@ -34,7 +34,7 @@ class CompileResult:
 
 
 # Warnings that say an estimate of the terrain is weak: errors with --strict.
-WEAK_ESTIMATES = ("S2S-W102", "S2S-W105")
+WEAK_ESTIMATES = ("S2S-W102", "S2S-W105", "S2S-W107")
 
 
 def compile_scene(scene: Scene, options: CompileOptions | None = None,

@@ -11,11 +11,12 @@ import numpy as np
 
 from ..bundle.codecs import quantize_heights
 from ..bundle.model import Terrain, WaterBody
-from ..defaults import HEIGHT_MARGIN_MIN_M, HIDDEN_WARN_SHARE, TerrainOptions
+from ..defaults import DEPTH_DENOISE_MIN_PX, HEIGHT_MARGIN_MIN_M, HIDDEN_WARN_SHARE, TerrainOptions
 from ..errors import Problem, fail
 from ..scene.loader import Scene
 from ..textures.catalog import TextureTile
 from .calibrate import Calibration, calibrate_depth
+from .filters import denoise_depth, depth_noise_m
 from . import kernels
 from .grid import TerrainGrid, resolution_for
 from .heightfield import back_slope, bounded_fill, build_slices, fill_holes, sample_bev, sight_limits, tile_side_tops
@@ -120,13 +121,24 @@ def reconstruct_heightfield(scene: Scene, opts: TerrainOptions, timer: _Timer | 
         depth, calib, calib_warnings = calibrate_depth(cam, scene.depth, scene.valid, water_px, scene.depth_kind,
                                                        scene.doc.get("depth"), opts.calibration)
         warnings += calib_warnings
+    with timer("denoise"):
+        # Per-pixel depth noise roughens the surface by steps no ground has; smoothed
+        # where it is measurable, the calibrated depth kept as it is for the objects.
+        noise_m = depth_noise_m(depth)
+        terrain_depth = depth
+        if noise_m > DEPTH_DENOISE_MIN_PX * cam.pixel_size_m:
+            terrain_depth = denoise_depth(depth, noise_m)
+            warnings.append(Problem("S2S-W107", f"the depth map is noisy: {noise_m:.3g} m per pixel "
+                                    f"({noise_m / cam.pixel_size_m:.2f} pixel sizes); it was smoothed, edge-preserving",
+                                    file=scene.doc["depth"]["path"], actual=round(float(noise_m), 4),
+                                    expected=f"<= {DEPTH_DENOISE_MIN_PX * cam.pixel_size_m:.4g}"))
     with timer("unproject"):
         # The tile's side walls, where the scene shows them, give the height of its
         # edge: one sample per column at the top of the wall.
         every_px = np.where(np.isfinite(scene.depth), calib.to_metric(scene.depth), np.nan)
         side_cols, side_rows, terrain_rows = tile_side_tops(np.where(np.isfinite(depth), depth, every_px),
                                                             np.isfinite(depth), cam)
-        with_sides = depth.copy()
+        with_sides = terrain_depth.copy()
         with_sides[side_rows, side_cols] = every_px[side_rows, side_cols]
         del every_px
         slices = build_slices(cam, with_sides)  # calibrated depth: NaN = no terrain

@@ -6,6 +6,7 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
+from ..defaults import DENOISE_RADIUS_PX, DENOISE_RANGE_SIGMAS, DENOISE_SPACE_SIGMA_PX
 from ..defaults import FILTER_EXACT_BELOW_SIGMA as EXACT_BELOW_SIGMA
 
 
@@ -160,3 +161,75 @@ def _taps(x: np.ndarray, n: int):
     i0 = np.minimum(x.astype(np.int64), max(n - 2, 0))
     i1 = np.minimum(i0 + 1, n - 1)
     return i0, i1, (x - i0).astype(np.float32)
+
+
+def depth_noise_m(depth_m: np.ndarray) -> float:
+    """The per-pixel noise of a depth map: the robust spread (1.4826 MAD) of its second
+    differences along image rows and along columns, over sqrt(6) (white noise of sigma s
+    gives second differences of variance 6 s^2), the smaller of the two directions. Smooth
+    ground and occlusion edges hardly move the median.
+
+    Parameters
+    ----------
+    depth_m : (H, W) array_like of float
+        Depth, meters, NaN where there is none.
+
+    Returns
+    -------
+    float
+        The noise's standard deviation, meters; 0.0 with fewer than 3 valid pixels in a line.
+    """
+    depth = np.asarray(depth_m, dtype=np.float64)
+    spreads = []
+    for axis in (0, 1):
+        dd = np.diff(depth, 2, axis=axis)
+        v = dd[np.isfinite(dd)]
+        if v.size:
+            spreads.append(1.4826 * float(np.median(np.abs(v - np.median(v)))) / np.sqrt(6.0))
+    return min(spreads) if spreads else 0.0
+
+
+def denoise_depth(depth_m: np.ndarray, noise_m: float, radius_px: int = DENOISE_RADIUS_PX,
+                  space_sigma_px: float = DENOISE_SPACE_SIGMA_PX, range_sigmas: float = DENOISE_RANGE_SIGMAS
+                  ) -> np.ndarray:
+    """Edge-preserving smoothing of a noisy depth map: a bilateral filter whose range
+    sigma is `range_sigmas` times the measured noise, so depth steps of many noise
+    sigmas (occlusion edges, scarps) keep their sides apart. Pixels without depth
+    neither take nor give weight; the cost is (2 radius + 1)^2 passes over the pixels.
+
+    Parameters
+    ----------
+    depth_m : (H, W) array_like of float
+        Depth, meters, NaN where there is none.
+    noise_m : float
+        depth_noise_m's estimate, meters (> 0).
+    radius_px : int
+        The window's half side, pixels.
+    space_sigma_px : float
+        The spatial Gaussian's sigma, pixels.
+    range_sigmas : float
+        The range Gaussian's sigma in units of noise_m.
+
+    Returns
+    -------
+    (H, W) float64
+        Meters, NaN where depth_m is.
+    """
+    depth = np.asarray(depth_m, dtype=np.float64)
+    h, w = depth.shape
+    r = int(radius_px)
+    ok = np.isfinite(depth)
+    pad = np.pad(np.where(ok, depth, 0.0), r)
+    pad_ok = np.pad(ok, r)
+    inv_range = 1.0 / (2.0 * (range_sigmas * noise_m) ** 2)
+    num = np.zeros((h, w))
+    den = np.zeros((h, w))
+    for di in range(-r, r + 1):
+        for dj in range(-r, r + 1):
+            nb = pad[r + di:r + di + h, r + dj:r + dj + w]
+            wt = np.exp(-(di * di + dj * dj) / (2.0 * space_sigma_px ** 2) - (nb - depth) ** 2 * inv_range)
+            wt *= pad_ok[r + di:r + di + h, r + dj:r + dj + w]
+            num += wt * nb
+            den += wt
+    with np.errstate(invalid="ignore"):
+        return np.where(ok, num / den, np.nan)

@@ -220,6 +220,8 @@ namespace Sketch2Scene.Core
         public const string InstanceUnplaced = "S2S-W104";
         /// <summary>the depth scale's uncertainty is above the warning level</summary>
         public const string CalibrationUncertain = "S2S-W105";
+        /// <summary>the depth map's per-pixel noise is measurable; it was smoothed before the terrain was built</summary>
+        public const string DepthNoisy = "S2S-W107";
         /// <summary>scene.json has a key its format does not know (a typo?); it was ignored</summary>
         public const string SceneKeyUnknown = "S2S-W110";
         /// <summary>inked sketch pixels matched no legend color and were read as blank</summary>
@@ -358,6 +360,7 @@ namespace Sketch2Scene.Core
             {"S2S-W103", "InstanceSkipped"},
             {"S2S-W104", "InstanceUnplaced"},
             {"S2S-W105", "CalibrationUncertain"},
+            {"S2S-W107", "DepthNoisy"},
             {"S2S-W110", "SceneKeyUnknown"},
             {"S2S-W120", "SketchColorsUnmatched"},
             {"S2S-W121", "SketchStrokeDropped"},
