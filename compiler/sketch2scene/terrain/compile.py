@@ -121,7 +121,7 @@ def reconstruct_heightfield(scene: Scene, opts: TerrainOptions, timer: _Timer | 
         depth, calib, calib_warnings = calibrate_depth(cam, scene.depth, scene.valid, water_px, scene.depth_kind,
                                                        scene.doc.get("depth"), opts.calibration)
         warnings += calib_warnings
-    with timer("denoise"):
+    with timer("unproject"):
         # Per-pixel depth noise roughens the surface by steps no ground has; smoothed
         # where it is measurable, the calibrated depth kept as it is for the objects.
         noise_m = depth_noise_m(depth)
@@ -132,7 +132,6 @@ def reconstruct_heightfield(scene: Scene, opts: TerrainOptions, timer: _Timer | 
                                     f"({noise_m / cam.pixel_size_m:.2f} pixel sizes); it was smoothed, edge-preserving",
                                     file=scene.doc["depth"]["path"], actual=round(float(noise_m), 4),
                                     expected=f"<= {DEPTH_DENOISE_MIN_PX * cam.pixel_size_m:.4g}"))
-    with timer("unproject"):
         # The tile's side walls, where the scene shows them, give the height of its
         # edge: one sample per column at the top of the wall.
         every_px = np.where(np.isfinite(scene.depth), calib.to_metric(scene.depth), np.nan)
