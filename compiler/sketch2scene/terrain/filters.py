@@ -192,10 +192,11 @@ def depth_noise_m(depth_m: np.ndarray) -> float:
 def denoise_depth(depth_m: np.ndarray, noise_m: float, radius_px: int = DENOISE_RADIUS_PX,
                   space_sigma_px: float = DENOISE_SPACE_SIGMA_PX, range_sigmas: float = DENOISE_RANGE_SIGMAS
                   ) -> np.ndarray:
-    """Edge-preserving smoothing of a noisy depth map: a bilateral filter whose range
-    sigma is `range_sigmas` times the measured noise, so depth steps of many noise
-    sigmas (occlusion edges, scarps) keep their sides apart. Pixels without depth
-    neither take nor give weight; the cost is (2 radius + 1)^2 passes over the pixels.
+    """Edge-preserving smoothing of a noisy depth map: OpenCV's bilateral filter (a disc
+    of `radius_px`) whose range sigma is `range_sigmas` times the measured noise, so
+    depth steps of many noise sigmas (occlusion edges, scarps) keep their sides apart.
+    Pixels without depth take a depth far beyond every other (no weight to give) and
+    stay without.
 
     Parameters
     ----------
@@ -204,7 +205,7 @@ def denoise_depth(depth_m: np.ndarray, noise_m: float, radius_px: int = DENOISE_
     noise_m : float
         depth_noise_m's estimate, meters (> 0).
     radius_px : int
-        The window's half side, pixels.
+        The window's radius, pixels.
     space_sigma_px : float
         The spatial Gaussian's sigma, pixels.
     range_sigmas : float
@@ -213,23 +214,15 @@ def denoise_depth(depth_m: np.ndarray, noise_m: float, radius_px: int = DENOISE_
     Returns
     -------
     (H, W) float64
-        Meters, NaN where depth_m is.
+        Meters (float32 precision), NaN where depth_m is.
     """
     depth = np.asarray(depth_m, dtype=np.float64)
-    h, w = depth.shape
-    r = int(radius_px)
     ok = np.isfinite(depth)
-    pad = np.pad(np.where(ok, depth, 0.0), r)
-    pad_ok = np.pad(ok, r)
-    inv_range = 1.0 / (2.0 * (range_sigmas * noise_m) ** 2)
-    num = np.zeros((h, w))
-    den = np.zeros((h, w))
-    for di in range(-r, r + 1):
-        for dj in range(-r, r + 1):
-            nb = pad[r + di:r + di + h, r + dj:r + dj + w]
-            wt = np.exp(-(di * di + dj * dj) / (2.0 * space_sigma_px ** 2) - (nb - depth) ** 2 * inv_range)
-            wt *= pad_ok[r + di:r + di + h, r + dj:r + dj + w]
-            num += wt * nb
-            den += wt
-    with np.errstate(invalid="ignore"):
-        return np.where(ok, num / den, np.nan)
+    if not ok.any():
+        return depth.copy()
+    range_sigma_m = range_sigmas * noise_m
+    # 20 range sigmas away: a weight of exp(-200), nothing.
+    far = float(depth[ok].max()) + 20.0 * range_sigma_m
+    src = np.where(ok, depth, far).astype(np.float32)
+    out = cv2.bilateralFilter(src, 2 * int(radius_px) + 1, range_sigma_m, space_sigma_px, borderType=cv2.BORDER_REPLICATE)
+    return np.where(ok, out.astype(np.float64), np.nan)
