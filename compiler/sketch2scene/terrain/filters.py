@@ -6,6 +6,7 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
+from ..defaults import DENOISE_RADIUS_PX, DENOISE_RANGE_SIGMAS, DENOISE_SPACE_SIGMA_PX
 from ..defaults import FILTER_EXACT_BELOW_SIGMA as EXACT_BELOW_SIGMA
 
 
@@ -160,3 +161,68 @@ def _taps(x: np.ndarray, n: int):
     i0 = np.minimum(x.astype(np.int64), max(n - 2, 0))
     i1 = np.minimum(i0 + 1, n - 1)
     return i0, i1, (x - i0).astype(np.float32)
+
+
+def depth_noise_m(depth_m: np.ndarray) -> float:
+    """The per-pixel noise of a depth map: the robust spread (1.4826 MAD) of its second
+    differences along image rows and along columns, over sqrt(6) (white noise of sigma s
+    gives second differences of variance 6 s^2), the smaller of the two directions. Smooth
+    ground and occlusion edges hardly move the median.
+
+    Parameters
+    ----------
+    depth_m : (H, W) array_like of float
+        Depth, meters, NaN where there is none.
+
+    Returns
+    -------
+    float
+        The noise's standard deviation, meters; 0.0 with fewer than 3 valid pixels in a line.
+    """
+    depth = np.asarray(depth_m, dtype=np.float64)
+    spreads = []
+    for axis in (0, 1):
+        dd = np.diff(depth, 2, axis=axis)
+        v = dd[np.isfinite(dd)]
+        if v.size:
+            spreads.append(1.4826 * float(np.median(np.abs(v - np.median(v)))) / np.sqrt(6.0))
+    return min(spreads) if spreads else 0.0
+
+
+def denoise_depth(depth_m: np.ndarray, noise_m: float, radius_px: int = DENOISE_RADIUS_PX,
+                  space_sigma_px: float = DENOISE_SPACE_SIGMA_PX, range_sigmas: float = DENOISE_RANGE_SIGMAS
+                  ) -> np.ndarray:
+    """Edge-preserving smoothing of a noisy depth map: OpenCV's bilateral filter (a disc
+    of `radius_px`) whose range sigma is `range_sigmas` times the measured noise, so
+    depth steps of many noise sigmas (occlusion edges, scarps) keep their sides apart.
+    Pixels without depth take a depth far beyond every other (no weight to give) and
+    stay without.
+
+    Parameters
+    ----------
+    depth_m : (H, W) array_like of float
+        Depth, meters, NaN where there is none.
+    noise_m : float
+        depth_noise_m's estimate, meters (> 0).
+    radius_px : int
+        The window's radius, pixels.
+    space_sigma_px : float
+        The spatial Gaussian's sigma, pixels.
+    range_sigmas : float
+        The range Gaussian's sigma in units of noise_m.
+
+    Returns
+    -------
+    (H, W) float64
+        Meters (float32 precision), NaN where depth_m is.
+    """
+    depth = np.asarray(depth_m, dtype=np.float64)
+    ok = np.isfinite(depth)
+    if not ok.any():
+        return depth.copy()
+    range_sigma_m = range_sigmas * noise_m
+    # 20 range sigmas away: a weight of exp(-200), nothing.
+    far = float(depth[ok].max()) + 20.0 * range_sigma_m
+    src = np.where(ok, depth, far).astype(np.float32)
+    out = cv2.bilateralFilter(src, 2 * int(radius_px) + 1, range_sigma_m, space_sigma_px, borderType=cv2.BORDER_REPLICATE)
+    return np.where(ok, out.astype(np.float64), np.nan)
