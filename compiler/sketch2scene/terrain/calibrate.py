@@ -265,7 +265,7 @@ def combine_cues(cues: list[CueEstimate], opts: CalibrationOptions) -> tuple[flo
             if ratio > opts.disagree_rel and ratio > opts.disagree_sigmas * np.hypot(c.rel_sigma, d.rel_sigma):
                 raise fail("S2S-E117", f"depth calibration cues disagree: {c.name} gives scale {c.scale:.4g} "
                                        f"(+-{c.rel_sigma:.1%}), {d.name} {d.scale:.4g} (+-{d.rel_sigma:.1%}); {FIX_HINT}",
-                           file=SCENE_FILE, pointer="/depth", actual=[round(c.scale, 6), round(d.scale, 6)])
+                           file=SCENE_FILE, pointer="/depth", actual=[round(float(c.scale), 6), round(float(d.scale), 6)])
     w = np.array([1.0 / c.rel_sigma ** 2 for c in strong])
     log_cues = np.log([c.scale for c in strong])
     log_a = float(np.sum(w * log_cues) / w.sum())
