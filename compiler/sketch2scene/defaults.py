@@ -189,8 +189,10 @@ BACK_SLOPE_HIDDEN_RAMP = (0.05, 0.08)
 # smoothed before the slices are built (filters.denoise_depth), edge-preserving: a
 # bilateral window of DENOISE_RADIUS_PX, spatial sigma DENOISE_SPACE_SIGMA_PX and range
 # sigma DENOISE_RANGE_SIGMAS times the noise, so occlusion edges and scarps (steps of
-# many noise sigmas) stay sharp. Clean depth measures a few hundredths of a pixel.
-DEPTH_DENOISE_MIN_PX = 0.15
+# many noise sigmas) stay sharp. Clean depth measures a few hundredths of a pixel at
+# 1 m pixels and up to about 0.12 at coarse ones (the ground's own curvature); the rugged
+# sweep's noisy monocular depth 0.7-0.9.
+DEPTH_DENOISE_MIN_PX = 0.25
 DENOISE_RADIUS_PX = 2
 DENOISE_SPACE_SIGMA_PX = 1.5
 DENOISE_RANGE_SIGMAS = 3.0

@@ -18,7 +18,7 @@ GOLDEN = {
         "basemap.png": "fc6dc20bb0406382", "depth.exr": "2e031eabee3bb4d4",
         "ground_truth/heightmap.npy": "c85aa90d65869935", "ground_truth/labels.npy": "4b622043f86a2989",
         "ground_truth/truth.json": "54d8037c37f22708", "image.png": "68776087be5a939a",
-        "objects.json": "1a000584e6abd514", "scene.json": "b8884464ccaa9529", "terrain_labels.png": "7f4332c994525e20"}),
+        "objects.json": "1a000584e6abd514", "scene.json": "a8ff04e6c8244d7a", "terrain_labels.png": "7f4332c994525e20"}),
     "affine-png": (dict(size_px=80, seed=5, depth_kind="affine", depth_format="png16", n_buildings=2, n_trees=4), {
         "basemap.png": "2cc950256798380b", "depth.png": "51a2099b6ce735ea",
         "ground_truth/heightmap.npy": "f5d8c2d3e2e97741", "ground_truth/labels.npy": "fb0866c04728a029",

@@ -164,10 +164,11 @@ def _taps(x: np.ndarray, n: int):
 
 
 def depth_noise_m(depth_m: np.ndarray) -> float:
-    """The per-pixel noise of a depth map: the robust spread (1.4826 MAD) of its second
-    differences along image rows and along columns, over sqrt(6) (white noise of sigma s
-    gives second differences of variance 6 s^2), the smaller of the two directions. Smooth
-    ground and occlusion edges hardly move the median.
+    """The per-pixel noise of a depth map: the robust spread (1.4826 MAD) of its third
+    differences along image rows and along columns, over sqrt(20) (white noise of sigma s
+    gives third differences of variance 20 s^2), the smaller of the two directions. Smooth
+    ground and occlusion edges hardly move the median; second differences would still
+    read the curvature of ground seen through coarse pixels as noise.
 
     Parameters
     ----------
@@ -177,15 +178,15 @@ def depth_noise_m(depth_m: np.ndarray) -> float:
     Returns
     -------
     float
-        The noise's standard deviation, meters; 0.0 with fewer than 3 valid pixels in a line.
+        The noise's standard deviation, meters; 0.0 with fewer than 4 valid pixels in a line.
     """
     depth = np.asarray(depth_m, dtype=np.float64)
     spreads = []
     for axis in (0, 1):
-        dd = np.diff(depth, 2, axis=axis)
+        dd = np.diff(depth, 3, axis=axis)
         v = dd[np.isfinite(dd)]
         if v.size:
-            spreads.append(1.4826 * float(np.median(np.abs(v - np.median(v)))) / np.sqrt(6.0))
+            spreads.append(1.4826 * float(np.median(np.abs(v - np.median(v)))) / np.sqrt(20.0))
     return min(spreads) if spreads else 0.0
 
 
