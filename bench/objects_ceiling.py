@@ -135,19 +135,15 @@ def run_case(scene: Path, tmp: Path):
 
 def main(argv: list[str] | None = None) -> int:
     from sketch2scene.synth.render import synthesize
-    from sketch2scene.synth.rugged import RuggedOptions, rugged_sweep_cases
+    from rugged_objects import add_case_filters, selected_cases
+    from sketch2scene.synth.rugged import RuggedOptions
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--seeds", type=int, nargs="+", default=[101, 102, 103, 104], help="worlds (101-112)")
-    ap.add_argument("--kinds", nargs="+", default=["noisy_affine"], help="depth kinds")
-    ap.add_argument("--elevations", type=float, nargs="+", default=[25.0, 30.0, 35.0, 45.0], help="degrees")
+    add_case_filters(ap, ["noisy_affine"])
     ap.add_argument("--scenes", type=Path, required=True, help="folder of rendered scenes (a missing one is rendered there)")
     ap.add_argument("--markdown", type=Path, default=None, help="write the table here too")
     args = ap.parse_args(argv)
-    cases = [c for c in rugged_sweep_cases()
-             if c["seed"] in args.seeds and c["depth_kind"] in args.kinds and c["elevation_deg"] in args.elevations]
-    if not cases:
-        raise SystemExit("no case matches the filters")
+    cases = selected_cases(args)
     lines = ["| case | variant | building IoU | building position m | tree recall (trees) |", "|---|---|---|---|---|"]
     with tempfile.TemporaryDirectory() as tmp:
         for case in cases:

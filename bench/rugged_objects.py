@@ -68,20 +68,32 @@ def markdown(rows: list[dict]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def main(argv: list[str] | None = None) -> int:
+def add_case_filters(ap: argparse.ArgumentParser, kinds: list[str]) -> None:
+    """The --seeds, --kinds (default `kinds`) and --elevations options that pick sweep cases."""
+    ap.add_argument("--seeds", type=int, nargs="+", default=[101, 102, 103, 104], help="worlds (101-112)")
+    ap.add_argument("--kinds", nargs="+", default=kinds, help="depth kinds")
+    ap.add_argument("--elevations", type=float, nargs="+", default=[25.0, 30.0, 35.0, 45.0], help="degrees")
+
+
+def selected_cases(args: argparse.Namespace) -> list[dict]:
+    """The sweep cases add_case_filters' options pick; exits when none does."""
     from sketch2scene.synth.rugged import rugged_sweep_cases
 
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--seeds", type=int, nargs="+", default=[101, 102, 103, 104], help="worlds (101-112)")
-    ap.add_argument("--kinds", nargs="+", default=["metric", "affine", "disparity", "noisy_affine"], help="depth kinds")
-    ap.add_argument("--elevations", type=float, nargs="+", default=[25.0, 30.0, 35.0, 45.0], help="degrees")
-    ap.add_argument("--scenes", type=Path, default=None, help="folder for the rendered scenes (kept; default a temporary one)")
-    ap.add_argument("--markdown", type=Path, default=None, help="write the table here too")
-    args = ap.parse_args(argv)
     cases = [c for c in rugged_sweep_cases()
              if c["seed"] in args.seeds and c["depth_kind"] in args.kinds and c["elevation_deg"] in args.elevations]
     if not cases:
         raise SystemExit("no case matches the filters")
+    return cases
+
+
+def main(argv: list[str] | None = None) -> int:
+
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    add_case_filters(ap, ["metric", "affine", "disparity", "noisy_affine"])
+    ap.add_argument("--scenes", type=Path, default=None, help="folder for the rendered scenes (kept; default a temporary one)")
+    ap.add_argument("--markdown", type=Path, default=None, help="write the table here too")
+    args = ap.parse_args(argv)
+    cases = selected_cases(args)
     with tempfile.TemporaryDirectory() as tmp:
         scenes = args.scenes or Path(tmp)
         scenes.mkdir(parents=True, exist_ok=True)
