@@ -888,8 +888,8 @@ def _center_reach(depth: np.ndarray, valid: np.ndarray) -> tuple[float, float]:
     still found this far out. depth, valid: (H, W)."""
     h, w = depth.shape
     r = CALIB_CENTER_REACH_PX
-    block = depth[max(h // 2 - r, 0):h // 2 + r, max(w // 2 - r, 0):w // 2 + r]
-    seen = block[valid[max(h // 2 - r, 0):h // 2 + r, max(w // 2 - r, 0):w // 2 + r]]
+    near = np.s_[max(h // 2 - r, 0):h // 2 + r, max(w // 2 - r, 0):w // 2 + r]
+    seen = depth[near][valid[near]]
     return float(seen.min()), float(seen.max())
 
 
