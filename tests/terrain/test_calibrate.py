@@ -1,6 +1,6 @@
 """Depth calibration on rugged synthetic ground (synth.rugged, an independent oracle):
-the scale from the tile edges and the water, the disparity shift, and refusals when
-the cues are too weak or disagree."""
+the scale from the tile edges, the side walls and the water, the disparity shift,
+and refusals when the cues are too weak or disagree."""
 from __future__ import annotations
 
 import json
@@ -53,7 +53,9 @@ def test_tile_edges_calibrate_a_dry_rugged_tile_where_the_level_ground_prior_fai
     scene = load_scene(scene_dir)
     _, calib, _ = calibrate_depth(scene.camera, scene.depth, scene.valid, None, "affine")
     truth = _true_scale(scene_dir)
-    assert calib.method == "tile_edges" and calib.scale == pytest.approx(truth, rel=0.03)
+    edges = next(c for c in calib.cues if c.name == "tile_edges")
+    assert edges.scale == pytest.approx(truth, rel=0.03) and calib.scale == pytest.approx(truth, rel=0.03)
+    assert calib.method == "tile_edges+tile_walls"
     # The old estimate, the median depth step, is far off on the same ground.
     prior = prior_cue(scene.camera, scene.depth, scene.valid, CalibrationOptions())
     assert abs(prior.scale / truth - 1) > 0.1, prior
@@ -132,6 +134,45 @@ def test_disparity_shift_is_recovered(rugged):
     diff = (metric - true)[both]
     assert np.abs(diff - np.median(diff)).max() < 0.01 * np.ptp(true[both])
     assert calib.shift == pytest.approx(model["t"], abs=0.05 * np.ptp(scene.depth[scene.valid]))
+
+
+def _dry_disparity(root: Path, seed: int) -> Path:
+    """A dry rugged tile seen at 25 degrees from azimuth 70 (one near edge short in
+    the image), disparity depth, no objects."""
+    scene_dir = root / f"dry-{seed}"
+    synthesize(scene_dir, RuggedOptions(size_px=384, seed=seed, elevation_deg=25.0, azimuth_deg=70.0, depth_kind="disparity",
+                                        water="none", relief_m=110.0, n_buildings=0, n_trees=0))
+    return scene_dir
+
+
+def test_disparity_shift_on_a_dry_tile_from_its_side_walls(tmp_path, monkeypatch):
+    import sketch2scene.terrain.calibrate as calibrate
+
+    scene_dir = _dry_disparity(tmp_path, 21)
+    scene = load_scene(scene_dir)
+    model = json.loads((scene_dir / "ground_truth" / "truth.json").read_text())["depth_model"]
+    _, calib, _ = calibrate_depth(scene.camera, scene.depth, scene.valid, None, "disparity")
+    assert calib.scale == pytest.approx(model["A"], rel=0.01)
+    assert calib.shift == pytest.approx(model["t"], abs=0.005 * np.ptp(scene.depth[scene.valid]))
+    # The tile's lower boundary alone leaves the shift far off on this tile.
+    monkeypatch.setattr(calibrate, "_wall_shift", lambda *args, **kwargs: None)
+    try:
+        _, edges_only, _ = calibrate_depth(scene.camera, scene.depth, scene.valid, None, "disparity")
+    except S2SError as err:
+        assert err.code in ("S2S-E116", "S2S-E117")
+    else:
+        assert abs(edges_only.scale / model["A"] - 1) > 0.1
+
+
+def test_side_walls_calibrate_where_a_short_tile_edge_leaves_the_edges_uncertain(tmp_path):
+    scene_dir = _dry_disparity(tmp_path, 23)
+    scene = load_scene(scene_dir)
+    model = json.loads((scene_dir / "ground_truth" / "truth.json").read_text())["depth_model"]
+    _, calib, _ = calibrate_depth(scene.camera, scene.depth, scene.valid, None, "disparity")
+    cues = {c.name: c for c in calib.cues}
+    assert cues["tile_edges"].rel_sigma > 0.1  # too weak to calibrate on its own
+    assert cues["tile_walls"].rel_sigma <= 0.01 and calib.method == "tile_walls"
+    assert calib.scale == pytest.approx(model["A"], rel=0.01) and calib.rel_sigma <= 0.01
 
 
 def test_center_depth_on_an_occlusion_edge_takes_the_side_of_the_tile_middle():

@@ -12,6 +12,10 @@ and the shift t come from the geometry, by cues that each measure them independe
   pixel of each image column. Unprojected with the right a, those points lie on two
   straight lines at the rectangle's known directions (a "V" in the plane of image
   column and horizontal distance along the view); a wrong a bends and tilts them.
+* `tile_walls`: the diorama's side walls, where the image shows them (non-terrain
+  pixels under the near boundary whose depth grows as a vertical face's does), lie
+  on two vertical planes at the rectangle's directions: tens of pixels per column
+  where the edge has one.
 * `water_plane`: water surfaces are level, so over each water body the depth is
   affine in the image-up offset with the slope cot(e) / a.
 * `level_ground_prior`: the median depth step down the image columns, which is
@@ -24,7 +28,8 @@ are measured combine by inverse variance; cues that disagree, or a combination t
 is too uncertain, refuse the scene with an error naming each cue and the fix (give
 `depth.scale` in scene.json, or metric depth) rather than build a terrain three
 times too big. For disparity the shift t is the one that makes the strong cues fit
-best (straight tile edges, level water).
+best: level water, else planar side walls (each wall column's depth linear down
+it), else straight tile edges.
 """
 from __future__ import annotations
 
@@ -40,11 +45,12 @@ from ..defaults import (CALIB_BODY_MIN_DIV, CALIB_CENTER_JUMP_GAIN, CALIB_CENTER
                         CALIB_SMOOTH_MIN_BLOCK_SAMPLES, CALIB_SMOOTH_MIN_BLOCKS, CALIB_SMOOTH_MIN_INLIERS, CALIB_TUKEY_C,
                         CALIB_WALL_MIN_PIXELS, CALIB_WALL_MIN_SIDE_PIXELS, CALIB_WALL_STEP_RANGE, CALIB_SMOOTH_INLIER_SPREADS,
                         CALIB_SIDE_SIGMAS, CALIB_WALL_PLANE_SPREADS, CALIB_WALL_PLANE_MIN_PX, CALIB_WALL_CORNER_GAP_PX,
-                        CALIB_EDGE_ROWS_ABOVE, CALIB_EDGE_STEP_MAX_ROWS, CALIB_CENTER_REACH_PX, CalibrationOptions)
+                        CALIB_EDGE_ROWS_ABOVE, CALIB_EDGE_STEP_MAX_ROWS, CALIB_CENTER_REACH_PX, CALIB_WALL_SHIFT_MIN_PIXELS,
+                        CALIB_WALL_SIDE_ROUNDS, CALIB_WALL_SHIFT_SAMPLES, CalibrationOptions)
 from ..errors import Problem, fail
 from ..geometry.camera import OrthoCamera
 
-CUE_EDGES, CUE_WATER, CUE_PRIOR = "tile_edges", "water_plane", "level_ground_prior"
+CUE_EDGES, CUE_WALLS, CUE_WATER, CUE_PRIOR = "tile_edges", "tile_walls", "water_plane", "level_ground_prior"
 SCENE_FILE = "scene.json"  # where the depth object and its fixes live
 FIX_HINT = 'give the scale as "depth": {"scale": ...} in scene.json, or metric depth'
 
@@ -155,7 +161,7 @@ def calibrate_depth(camera: OrthoCamera, depth: np.ndarray, valid: np.ndarray, w
     if "scale" in given:
         scale, rel_sigma, method, n, cues = float(given["scale"]), 0.0, "given", int(valid.sum()), []
     else:
-        cues = measure_cues(camera, values, valid, water, opts)
+        cues = measure_cues(camera, values, valid, water, opts, _every_pixel(depth, 1.0, shift))
         scale, rel_sigma, method, n = combine_cues(cues, opts)
         # The cues measure a at the estimated shift; where the shift itself is
         # uncertain (tile edges alone), so is the scale it implies.
@@ -226,7 +232,7 @@ def _inverse(disparity: np.ndarray, valid: np.ndarray, shift: float) -> np.ndarr
 
 
 def measure_cues(camera: OrthoCamera, values: np.ndarray, valid: np.ndarray, water: np.ndarray | None,
-                 opts: CalibrationOptions) -> list[CueEstimate]:
+                 opts: CalibrationOptions, every: np.ndarray | None = None) -> list[CueEstimate]:
     """Every cue's estimate of the scale a for depth that is affine in `values`.
 
     Parameters
@@ -239,14 +245,19 @@ def measure_cues(camera: OrthoCamera, values: np.ndarray, valid: np.ndarray, wat
     water : (H, W) bool or None
         Water pixels.
     opts : CalibrationOptions
+    every : (H, W) float64, optional
+        The same values of every pixel with depth, the tile's side walls included;
+        None: no tile_walls cue.
 
     Returns
     -------
     list of CueEstimate
-        tile_edges, water_plane, level_ground_prior, in that order.
+        tile_edges, tile_walls (with `every`), water_plane, level_ground_prior, in
+        that order.
     """
-    return [edges_cue(camera, values, valid, opts), water_cue(camera, values, valid, water, opts),
-            prior_cue(camera, values, valid, opts)]
+    edges = edges_cue(camera, values, valid, opts)
+    walls = [walls_cue(camera, values, every, valid, edges, opts)] if every is not None else []
+    return [edges, *walls, water_cue(camera, values, valid, water, opts), prior_cue(camera, values, valid, opts)]
 
 
 def combine_cues(cues: list[CueEstimate], opts: CalibrationOptions) -> tuple[float, float, str, int]:
@@ -261,8 +272,11 @@ def combine_cues(cues: list[CueEstimate], opts: CalibrationOptions) -> tuple[flo
                    file=SCENE_FILE, pointer="/depth", expected=f"a cue with uncertainty <= {opts.max_rel_sigma:.0%}")
     for i, c in enumerate(strong):
         for d in strong[i + 1:]:
+            # Each cue's uncertainty with the part a smooth depth warp may cause: two
+            # cues a warp bends differently disagree by that much and no more.
             ratio = abs(np.log(c.scale / d.scale))
-            if ratio > opts.disagree_rel and ratio > opts.disagree_sigmas * np.hypot(c.rel_sigma, d.rel_sigma):
+            if ratio > opts.disagree_rel and ratio > opts.disagree_sigmas * float(np.hypot(np.hypot(c.rel_sigma, c.rel_sys),
+                                                                                             np.hypot(d.rel_sigma, d.rel_sys))):
                 raise fail("S2S-E117", f"depth calibration cues disagree: {c.name} gives scale {c.scale:.4g} "
                                        f"(+-{c.rel_sigma:.1%}), {d.name} {d.scale:.4g} (+-{d.rel_sigma:.1%}); {FIX_HINT}",
                            file=SCENE_FILE, pointer="/depth", actual=[round(float(c.scale), 6), round(float(d.scale), 6)])
@@ -444,6 +458,65 @@ def edges_cue(camera: OrthoCamera, values: np.ndarray, valid: np.ndarray, opts: 
     resid = signal + y_up * np.sin(e) - _v_shape(q - q0, float(np.tan(np.mod(camera.azimuth_rad, np.pi / 2))))
     smooth = opts.smooth_gain * _smooth_rel(cols // opts.smooth_block_px, resid, signal, spread)
     return CueEstimate(CUE_EDGES, a, max(rel, opts.min_rel_sigma), len(cols), spread, rel_sys=smooth)
+
+
+def walls_cue(camera: OrthoCamera, values: np.ndarray, every: np.ndarray, valid: np.ndarray, edges: CueEstimate,
+              opts: CalibrationOptions) -> CueEstimate:
+    """The `tile_walls` cue: the scale a that puts the tile's side walls on two
+    vertical planes at the tile's directions (_fit_walls), with a jackknife
+    uncertainty over blocks of wall columns. Where one of the tile's edges is short
+    in the image (an azimuth near 0 or 90 degrees), its wall still has tens of
+    pixels a column, where its edge has a few.
+
+    Parameters
+    ----------
+    camera : OrthoCamera
+    values : (H, W) float64
+        The terrain's depth values to calibrate (NaN off the terrain).
+    every : (H, W) float64
+        The same values of every pixel with depth, the walls' included.
+    valid : (H, W) bool
+        Terrain pixels.
+    edges : CueEstimate
+        The tile_edges cue: its scale finds the walls (a wall's depth step down a
+        column need only be within a factor of two of s tan e).
+    opts : CalibrationOptions
+
+    Returns
+    -------
+    CueEstimate
+        Unmeasured (scale None) with a note without the edges' scale, or where the
+        image shows too little wall on either side of the near corner; rel_sigma inf
+        when the walls are not two planes (residual spread over max_edge_spread_px
+        level-ground spacings).
+    """
+    tan_b = float(np.tan(np.mod(camera.azimuth_rad, np.pi / 2)))
+    if edges.scale is None or not CALIB_EDGE_TAN_RANGE[0] < tan_b < CALIB_EDGE_TAN_RANGE[1]:
+        return CueEstimate(CUE_WALLS, None, np.inf, 0, np.inf, "no tile-edge scale to find the walls by, or a wall faces the camera")
+    cols, rows = wall_pixels(camera, edges.scale * every, valid)
+    if len(cols) < CALIB_WALL_SHIFT_MIN_PIXELS:
+        return CueEstimate(CUE_WALLS, None, np.inf, len(cols), np.inf, f"{len(cols)} side-wall pixels (need {CALIB_WALL_SHIFT_MIN_PIXELS})")
+    rows, cols = _subsample(rows, cols, CALIB_WALL_SHIFT_SAMPLES)
+    q, y_up = camera.image_offsets_m(cols, rows)
+    v = every[rows, cols]
+    ec, er = edge_points(valid)
+    eq, ey = camera.image_offsets_m(ec, er)
+    q0 = _fit_edges(eq, ey, values[er, ec], camera)[2]
+    a, spread, q0, sel, resid = _fit_walls(q, y_up, v, camera, q0)
+    if not a > 0:
+        return CueEstimate(CUE_WALLS, None, np.inf, len(cols), spread, "the side walls give no positive scale, or too few pixels on one side")
+    loo = []
+    for block in np.array_split(np.argsort(q, kind="stable"), opts.jackknife_blocks):
+        keep = np.ones(len(q), bool)
+        keep[block] = False
+        loo.append(_fit_walls(q[keep], y_up[keep], v[keep], camera, q0)[0])
+    loo = np.array(loo)
+    rel = _jackknife(np.log(loo)) if (loo > 0).all() else np.inf
+    if spread > opts.max_edge_spread_px * camera.level_ground_spacing_m:
+        return CueEstimate(CUE_WALLS, a, np.inf, len(cols), spread, f"the side walls are not two planes (residual {spread:.3g} m)")
+    signal = a * v[sel] * np.cos(camera.elevation_rad)
+    smooth = opts.smooth_gain * _smooth_rel(cols[sel] // opts.smooth_block_px, resid, signal, spread)
+    return CueEstimate(CUE_WALLS, a, max(rel, opts.min_rel_sigma), int(sel.sum()), spread, rel_sys=smooth)
 
 
 @dataclass(frozen=True)
@@ -661,6 +734,11 @@ def _estimate_shift(camera: OrthoCamera, disparity: np.ndarray, valid: np.ndarra
             u = u_body
     else:
         u, u_sigma = best_u(grid, "edges")
+        # The side walls, where the image shows them, are the sharper.
+        walls = _wall_shift(camera, disparity, valid, p_min, spread, u, opts)
+        if walls is not None:
+            u, rel = walls
+            return p_min - float(np.exp(u)) * spread, rel
     t = p_min - float(np.exp(u)) * spread
     if u_sigma == 0.0:
         return t, 0.0
@@ -713,6 +791,111 @@ def wall_pixels(camera: OrthoCamera, depth: np.ndarray, valid: np.ndarray) -> tu
     run &= ~first | np.roll(run, -1, axis=0)
     r, c = np.nonzero(run)
     return c, r
+
+
+def _fit_walls(q: np.ndarray, y_up: np.ndarray, value: np.ndarray, camera: OrthoCamera, q0: float
+               ) -> tuple[float, float, float, np.ndarray, np.ndarray]:
+    """Fit the tile's two near walls, a * value * cos(e) + y_up * sin(e) = L - q / tan b
+    on the left of the corner and R + q tan b on its right, robustly: (a, residual
+    spread in m, the corner q0 where the planes meet, the fitted pixels (bool, q's
+    shape) and their residuals in m). Linear in (a, L, R) once each pixel has its
+    side; the sides are re-split at the planes' meeting point, a few pixels either
+    side of it left out, from the corner `q0` given; a = -1 where a side has too few
+    pixels."""
+    e, gap = camera.elevation_rad, CALIB_WALL_CORNER_GAP_PX * camera.pixel_size_m
+    tan_b = float(np.tan(np.mod(camera.azimuth_rad, np.pi / 2)))
+    a, spread, sel, resid = -1.0, np.inf, np.zeros(len(q), bool), np.zeros(0)
+    for _ in range(CALIB_WALL_SIDE_ROUNDS):
+        left, right = q < q0 - gap, q > q0 + gap
+        if min(left.sum(), right.sum()) < CALIB_WALL_MIN_SIDE_PIXELS:
+            return -1.0, np.inf, q0, np.zeros(len(q), bool), np.zeros(0)
+        sel = left | right
+        design = np.stack([value[sel] * np.cos(e), -left[sel].astype(np.float64), -right[sel].astype(np.float64)], axis=1)
+        target = -y_up[sel] * np.sin(e) + np.where(left[sel], -q[sel] / tan_b, q[sel] * tan_b)
+        (a, wall_l, wall_r), resid = _irls(design, target)
+        spread = 1.4826 * float(np.median(np.abs(resid)))
+        q0 = float((wall_l - wall_r) / (tan_b + 1.0 / tan_b))
+    return float(a), spread, q0, sel, resid
+
+
+def _wall_shift(camera: OrthoCamera, disparity: np.ndarray, valid: np.ndarray, p_min: float, spread: float,
+                u_start: float, opts: CalibrationOptions) -> tuple[float, float] | None:
+    """The disparity shift from the tile's side walls: (u, the relative uncertainty of
+    the scale it implies), t = p_min - exp(u) * spread as in _estimate_shift; None
+    where the image shows too little wall (_wall_samples, found at u_start's shift).
+
+    Each wall column is a vertical segment whose depth must grow linearly down it,
+    and the columns lie on the tile's two vertical planes (_fit_walls). The fit's
+    residual against u is a V with its tip at the true shift, which a golden-section
+    search finds. The uncertainty is a jackknife over blocks of wall columns."""
+    def t_of(u: float) -> float:
+        return p_min - float(np.exp(u)) * spread
+
+    walls = _wall_samples(camera, disparity, valid, t_of(u_start))
+    if walls is None:
+        return None
+    q, y_up, p, q0 = walls
+
+    def fit(u: float, sel: np.ndarray) -> tuple[float, float]:
+        t = t_of(u)
+        if not (p[sel] > t).all():
+            return np.inf, -1.0
+        a, s = _fit_walls(q[sel], y_up[sel], 1.0 / (p[sel] - t), camera, q0)[:2]
+        return (s if a > 0 else np.inf), a
+
+    def golden(sel: np.ndarray, lo: float, hi: float) -> float:
+        for _ in range(CALIB_SHIFT_REFINE):
+            m1, m2 = lo + 0.382 * (hi - lo), lo + 0.618 * (hi - lo)
+            if fit(m1, sel)[0] < fit(m2, sel)[0]:
+                hi = m2
+            else:
+                lo = m1
+        return 0.5 * (lo + hi)
+
+    every = np.ones(len(q), bool)
+    grid = np.linspace(*CALIB_SHIFT_LOG_GRID)
+    step = float(grid[1] - grid[0])
+    scores = np.array([fit(g, every)[0] for g in grid])
+    if not np.isfinite(scores).any():
+        return None
+    k = int(np.argmin(scores))
+    u = golden(every, grid[max(k - 1, 0)], grid[min(k + 1, len(grid) - 1)])
+    order = np.argsort(q, kind="stable")
+    loo = []
+    for block in np.array_split(order, opts.jackknife_blocks):
+        keep = every.copy()
+        keep[block] = False
+        loo.append(fit(golden(keep, u - step, u + step), keep)[1])
+    loo = np.array(loo)
+    if not (loo > 0).all():
+        return u, np.inf
+    return u, max(_jackknife(np.log(loo)), opts.min_rel_sigma)
+
+
+def _wall_samples(camera: OrthoCamera, disparity: np.ndarray, valid: np.ndarray, shift: float
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray, float] | None:
+    """The side walls' pixels for the disparity shift's fit: (q, y_up, p, q0), their
+    image offsets (m), disparities and the near corner's offset q0; None where the
+    image shows too little wall on either side of the corner. The walls are found
+    in the depth that a first `shift` gives (their step down a column need only be
+    within a factor of two of a wall's), with that shift's tile-edge scale."""
+    cols, rows = edge_points(valid)
+    tan_b = float(np.tan(np.mod(camera.azimuth_rad, np.pi / 2)))
+    if len(cols) < CALIB_EDGE_MIN_POINTS or not CALIB_EDGE_TAN_RANGE[0] < tan_b < CALIB_EDGE_TAN_RANGE[1]:
+        return None  # (a wall facing the camera squarely has no corner to split the walls at)
+    q, y_up = camera.image_offsets_m(cols, rows)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        a, _, q0 = _fit_edges(q, y_up, 1.0 / (disparity[rows, cols] - shift), camera)
+    if not a > 0:
+        return None
+    wc, wr = wall_pixels(camera, _every_pixel(disparity, a, shift), valid)
+    wq, _ = camera.image_offsets_m(wc, wr)
+    gap = CALIB_WALL_CORNER_GAP_PX * camera.pixel_size_m
+    if len(wc) < CALIB_WALL_SHIFT_MIN_PIXELS or min((wq < q0 - gap).sum(), (wq > q0 + gap).sum()) < CALIB_WALL_MIN_SIDE_PIXELS:
+        return None
+    wr, wc = _subsample(wr, wc, CALIB_WALL_SHIFT_SAMPLES)
+    wq, wy = camera.image_offsets_m(wc, wr)
+    return wq, wy, disparity[wr, wc], q0
 
 
 def _wall_middle(camera: OrthoCamera, every: np.ndarray, valid: np.ndarray, q0: float
