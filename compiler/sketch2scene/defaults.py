@@ -55,6 +55,10 @@ class TerrainOptions:
     occlusion_gap_factor: float = 4.0
     water_depth_m: float = 2.0  # lake bed depth below the water level
     shore_width_m: float = 6.0  # distance over which the bed reaches full depth
+    # Land within this distance of water follows the water surface's measured
+    # departure from level (a depth warp, or a sloping river that the bed makes
+    # level), fading to none: else the bank stands as a step over the carved shore.
+    shore_blend_m: float = 24.0
     min_water_area_m2: float = 4.0  # smaller water regions are treated as noise
     road_flatten_width_m: float = 3.0  # smoothing scale across a road (Gaussian sigma = half of it)
     road_edge_blend_m: float = 1.5  # feather joining a flattened road to its verges
@@ -155,6 +159,10 @@ HEIGHTMAP_RESOLUTION_MIN = 33
 HEIGHTMAP_RESOLUTION_MAX = 4097
 WATER_LEVEL_ERODE_CELLS = 2  # a body's level is the median of its vertices this many cells inside the shore ...
 WATER_LEVEL_MIN_VERTICES = 8  # ... when at least this many (else of all its vertices), and of the visible ones among them when this many
+WATER_WARP_SMOOTH_M = 8.0  # Gaussian sigma over which a water surface's departure from level is averaged (pixel noise out)
+WATER_WARP_SUPPORT = 0.2  # ... and its average counts fully where this share of the Gaussian's weight is on seen water
+WATER_WARP_SHORE_M = 2.5  # a water surface's departure from level is read this far inside its shore and more
+WATER_WARP_COARSE_SIGMA = 4.0  # the average is fitted on a grid coarse enough that its sigma spans this many cells
 WATER_BED_BELOW_LEVEL_M = 0.05  # even at the shore the bed lies this much below the level (no ground pokes through the surface)
 WATER_OUTLINE_TOLERANCE_CELLS = 0.5  # a water outline is simplified (Douglas-Peucker) within this many cells
 ROAD_MIN_SIGMA_CELLS = 0.5  # the road smoothing's Gaussian sigma is at least this many cells (a road narrower than a cell)

@@ -42,12 +42,12 @@ def test_fixed_seeds_give_the_recorded_scene_bytes(tmp_path, name):
 # prints the new ones).
 COMPILED = (dict(size_px=224, grid_resolution=129, seed=3, n_buildings=3, n_trees=6), {
         "assets/pebble_b2ce7230.glb": "b2ce7230231e7950", "assets/tree_broadleaf_b4af3917.glb": "b4af3917c4cba408",
-        "build-report.json": "fb16adf3c250cb68", "details/flowers.png": "8d35e268723ba69f",
+        "build-report.json": "0d1f26797490405a", "details/flowers.png": "8d35e268723ba69f",
         "details/grass.png": "cd0bb5116c97a988", "details/pebbles.png": "65addc260055acf3",
-        "manifest.json": "8669503b0d11f169", "placements.json": "1d2061dbf81cc84e",
-        "previews/contact-sheet.png": "428752cc1c6c94ed", "previews/heightmap.png": "bcc34a0fde7488e8",
-        "previews/placements.png": "844092ae83f3d6f8", "previews/render.png": "b19b137714f9d6f7",
-        "previews/splat.png": "56dabf7accd4fb1d", "terrain/heightmap.r16": "f6e087ab821e0b33",
+        "manifest.json": "97b056ee50198104", "placements.json": "64eac435bce5ee21",
+        "previews/contact-sheet.png": "06958be6bc3bb7df", "previews/heightmap.png": "961e60f6fbdcc6df",
+        "previews/placements.png": "ffc3a9360eb83d92", "previews/render.png": "42ada893ef6259df",
+        "previews/splat.png": "47b1e4864251d688", "terrain/heightmap.r16": "068c437d54ed4be5",
         "terrain/splat_0.png": "d617811e5c4e5970", "terrain/splat_1.png": "8db850967162789d",
         "textures/0_grass_albedo.png": "1f775d2dca5f8131", "textures/0_grass_normal.png": "41d004d4f1073175",
         "textures/1_rock_albedo.png": "59600a5f3926cf6d", "textures/1_rock_normal.png": "ff22d42b6392bc8d",

@@ -23,7 +23,7 @@ from .heightfield import back_slope, bounded_fill, build_slices, fill_holes, sam
 from .labels import infer_hidden_labels, labels_from_sources
 from .roads import flatten_roads
 from .splat import SplatResult, choose_layers, splat_weights
-from .water import dry_hidden_banks, extract_water
+from .water import dry_hidden_banks, extract_water, level_shores
 
 
 @dataclass
@@ -201,6 +201,7 @@ def compile_terrain(scene: Scene, tiles: list[TextureTile], opts: TerrainOptions
             class_idx = dry_hidden_banks(class_idx, water_class, heights, visible)
     with timer("water"):
         water_v = class_idx == water_class if water_class is not None else np.zeros_like(visible)
+        heights = level_shores(heights, water_v, grid, opts, visible)
         heights, water = extract_water(heights, water_v, grid, opts, visible)
     with timer("roads"):
         road_classes = [k for k, c in enumerate(scene.classes) if c in ("road", "path", "gravel")]

@@ -8,7 +8,8 @@ from skimage import measure
 
 from ..bundle.model import WaterBody
 from ..defaults import (WATER_BED_BELOW_LEVEL_M, WATER_LEVEL_ERODE_CELLS, WATER_LEVEL_MIN_VERTICES,
-                        WATER_OUTLINE_TOLERANCE_CELLS, TerrainOptions)
+                        WATER_OUTLINE_TOLERANCE_CELLS, WATER_WARP_COARSE_SIGMA, WATER_WARP_SHORE_M, WATER_WARP_SMOOTH_M,
+                        WATER_WARP_SUPPORT, TerrainOptions)
 from .filters import distance_cells
 from .grid import TerrainGrid
 
@@ -77,6 +78,145 @@ def extract_water(heights_m: np.ndarray, water: np.ndarray, grid: TerrainGrid, o
             continue
         bodies.append(WaterBody(id=f"water_{len(bodies)}", level_m=level, outline_m=outline, area_m2=area))
     return heights, bodies
+
+
+def level_shores(heights_m: np.ndarray, water: np.ndarray, grid: TerrainGrid, opts: TerrainOptions,
+                 visible: np.ndarray | None = None) -> np.ndarray:
+    """Heights with the land near water moved by the water surface's departure from
+    its level, fading to nothing shore_blend_m from the shore.
+
+    A water surface is level, so where its measured heights depart from the body's
+    level (extract_water's: the median of its seen interior) the depth is warped
+    there, as a monocular model's is, and the bank beside it by as much: carving
+    the bed level then leaves the bank standing as a step over the shore. The
+    departure is read on every body's seen cells at least WATER_WARP_SHORE_M inside
+    its shore and fitted as a local plane under a Gaussian (WATER_WARP_SMOOTH_M:
+    pixel noise averages out, a warp does not, and a plane carries a sloping warp
+    out to the shore), counted fully where WATER_WARP_SUPPORT of the Gaussian's
+    weight lies on such cells and less further out, and taken off the land by a
+    smoothstep of the distance to the water. Exact depth gives a level surface, and
+    nothing moves.
+
+    Parameters
+    ----------
+    heights_m : (R, R) float64
+        Heights in meters, row 0 = south.
+    water : (R, R) bool
+        Water vertices; each 4-connected region is a body.
+    grid : TerrainGrid
+    opts : TerrainOptions
+        min_water_area_m2, shore_blend_m.
+    visible : (R, R) bool, optional
+        Vertices the image sees (as extract_water's).
+
+    Returns
+    -------
+    (R, R) float64
+        A copy, meters; the same values where no body departs from its level.
+    """
+    labels, n = ndimage.label(water)
+    if n == 0 or opts.shore_blend_m <= 0:
+        return heights_m.copy()
+    cell_area = (grid.size_x_m / (grid.resolution - 1)) * (grid.size_z_m / (grid.resolution - 1))
+    departure = np.zeros_like(heights_m)
+    seen = np.zeros(heights_m.shape, bool)
+    sizes = np.bincount(labels.reshape(-1), minlength=n + 1)[1:]
+    for k, (rows_sl, cols_sl) in enumerate(ndimage.find_objects(labels)):
+        if sizes[k] * cell_area < opts.min_water_area_m2:
+            continue
+        box = (slice(max(rows_sl.start - _MARGIN, 0), rows_sl.stop + _MARGIN),
+               slice(max(cols_sl.start - _MARGIN, 0), cols_sl.stop + _MARGIN))
+        mask = labels[box] == k + 1
+        use = _level_cells(mask, None if visible is None else visible[box])
+        level = float(np.median(heights_m[box][use]))
+        # Only well inside the shore: the cells near it mix in the bank where the
+        # mask reaches onto it, and a plane fitted to them would carry that out onto
+        # the land.
+        inner = use & (distance_cells(mask) * grid.cell_m > WATER_WARP_SHORE_M)
+        if inner.sum() < WATER_LEVEL_MIN_VERTICES:
+            continue
+        departure[box][inner] = heights_m[box][inner] - level
+        seen[box] |= inner
+    if not seen.any():
+        return heights_m.copy()
+    weight, mean = _smooth_departure(departure, seen, WATER_WARP_SMOOTH_M / grid.cell_m)
+    support = np.clip(weight / WATER_WARP_SUPPORT, 0.0, 1.0)
+    fade = np.clip(distance_cells(~water) * grid.cell_m / opts.shore_blend_m, 0.0, 1.0)
+    fade = 1.0 - fade * fade * (3 - 2 * fade)
+    return heights_m - fade * support * mean
+
+
+def _smooth_departure(values: np.ndarray, known: np.ndarray, sigma: float) -> tuple[np.ndarray, np.ndarray]:
+    """_local_plane of a field on a grid coarse enough that sigma spans
+    WATER_WARP_COARSE_SIGMA cells (block means of the known cells), interpolated
+    back (bilinear): the field is smooth on that scale, and the fit's cost stays a
+    small share of the grid's. values, known: (R, R); returns (weight, field) as
+    _local_plane's, (R, R)."""
+    k = max(1, int(sigma // WATER_WARP_COARSE_SIGMA))
+    if k == 1:
+        return _local_plane(values, known.astype(np.float64), sigma)
+    r, c = known.shape
+    pr, pc = -r % k, -c % k
+    m = np.pad(known.astype(np.float64), ((0, pr), (0, pc)))
+    v = np.pad(np.where(known, values, 0.0), ((0, pr), (0, pc)))
+    shape = (m.shape[0] // k, k, m.shape[1] // k, k)
+    share = m.reshape(shape).mean(axis=(1, 3))
+    mean = v.reshape(shape).sum(axis=(1, 3)) / np.maximum(m.reshape(shape).sum(axis=(1, 3)), 1e-12)
+    weight, field = _local_plane(mean, share, sigma / k)
+    # A coarse cell's center lies at (k - 1) / 2 fine cells into its block.
+    rows, cols = np.meshgrid((np.arange(r) - (k - 1) / 2) / k, (np.arange(c) - (k - 1) / 2) / k, indexing="ij")
+    back = [ndimage.map_coordinates(a, [rows, cols], order=1, mode="nearest") for a in (weight, field)]
+    return back[0], back[1]
+
+
+def _local_plane(values: np.ndarray, known: np.ndarray, sigma: float) -> tuple[np.ndarray, np.ndarray]:
+    """First-order normalized convolution: at every cell, the plane that fits the
+    known values best under a Gaussian weight (sigma cells) around it, evaluated
+    there; a plain weighted mean where the known cells are too few or in a line.
+    Unlike the mean, the plane carries a sloping field out to the known cells'
+    border and past it without pulling it towards their inside.
+
+    Parameters
+    ----------
+    values : (R, R) float64
+        The field, read where `known` > 0.
+    known : (R, R) float64
+        Each cell's weight in [0, 1] (the share of it that is known).
+    sigma : float
+        The Gaussian's sigma, cells.
+
+    Returns
+    -------
+    weight : (R, R) float64
+        The Gaussian's weight on known cells at each cell (1 inside a known region).
+    field : (R, R) float64
+        The plane's value, 0 where no known cell has weight.
+    """
+    m = known
+    rows, cols = np.indices(known.shape, dtype=np.float64)
+
+    def g(a: np.ndarray) -> np.ndarray:
+        return ndimage.gaussian_filter(a, sigma, mode="constant")
+
+    v = np.where(m > 0, values * m, 0.0)
+    s0, sr, sc = g(m), g(m * rows), g(m * cols)
+    srr, src, scc = g(m * rows * rows), g(m * rows * cols), g(m * cols * cols)
+    f0, fr, fc = g(v), g(v * rows), g(v * cols)
+    # Moments about each cell itself (the plane's value there is its intercept).
+    mr, mc = sr - rows * s0, sc - cols * s0
+    mrr = srr - 2 * rows * sr + rows * rows * s0
+    mrc = src - rows * sc - cols * sr + rows * cols * s0
+    mcc = scc - 2 * cols * sc + cols * cols * s0
+    gr, gc = fr - rows * f0, fc - cols * f0
+    # The plane's intercept by Cramer's rule on the symmetric 3 x 3 normal equations.
+    minor = mrr * mcc - mrc * mrc
+    det = s0 * minor - mr * (mr * mcc - mrc * mc) + mc * (mr * mrc - mrr * mc)
+    num = f0 * minor - mr * (gr * mcc - mrc * gc) + mc * (gr * mrc - mrr * gc)
+    mean = f0 / np.maximum(s0, 1e-12)
+    # Well posed where the known cells spread over more than a line in the window.
+    ok = (s0 > 1e-6) & (np.abs(det) > 1e-6 * np.maximum(s0, 1e-12) ** 3 * sigma ** 4)
+    field = np.where(ok, num / np.where(ok, det, 1.0), mean)
+    return s0, np.where(s0 > 1e-12, field, 0.0)
 
 
 def _level_cells(mask: np.ndarray, visible: np.ndarray | None) -> np.ndarray:
