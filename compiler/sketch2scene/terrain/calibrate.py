@@ -46,7 +46,7 @@ from ..defaults import (CALIB_BODY_MIN_DIV, CALIB_CENTER_JUMP_GAIN, CALIB_CENTER
                         CALIB_WALL_MIN_PIXELS, CALIB_WALL_MIN_SIDE_PIXELS, CALIB_WALL_STEP_RANGE, CALIB_SMOOTH_INLIER_SPREADS,
                         CALIB_SIDE_SIGMAS, CALIB_WALL_PLANE_SPREADS, CALIB_WALL_PLANE_MIN_PX, CALIB_WALL_CORNER_GAP_PX,
                         CALIB_EDGE_ROWS_ABOVE, CALIB_EDGE_STEP_MAX_ROWS, CALIB_CENTER_REACH_PX, CALIB_WALL_SHIFT_MIN_PIXELS,
-                        CALIB_WALL_SIDE_ROUNDS, CALIB_WALL_SHIFT_SAMPLES, CalibrationOptions)
+                        CALIB_WALL_SIDE_ROUNDS, CALIB_WALL_SHIFT_SAMPLES, CALIB_WALL_CUE_SAMPLES, CalibrationOptions)
 from ..errors import Problem, fail
 from ..geometry.camera import OrthoCamera
 
@@ -496,7 +496,7 @@ def walls_cue(camera: OrthoCamera, values: np.ndarray, every: np.ndarray, valid:
     cols, rows = wall_pixels(camera, edges.scale * every, valid)
     if len(cols) < CALIB_WALL_SHIFT_MIN_PIXELS:
         return CueEstimate(CUE_WALLS, None, np.inf, len(cols), np.inf, f"{len(cols)} side-wall pixels (need {CALIB_WALL_SHIFT_MIN_PIXELS})")
-    rows, cols = _subsample(rows, cols, CALIB_WALL_SHIFT_SAMPLES)
+    rows, cols = _subsample(rows, cols, CALIB_WALL_CUE_SAMPLES)
     q, y_up = camera.image_offsets_m(cols, rows)
     v = every[rows, cols]
     ec, er = edge_points(valid)
@@ -692,8 +692,8 @@ def _estimate_shift(camera: OrthoCamera, disparity: np.ndarray, valid: np.ndarra
             a, s, _ = _fit_edges(q, y_up, 1.0 / (pe - t), camera)
         return s if a > 0 else np.inf
 
-    def best_u(us: np.ndarray, model: str) -> tuple[float, float]:
-        scores = np.array([score(u, model) for u in us])
+    def best_u(us: np.ndarray, model: str, scores: np.ndarray | None = None) -> tuple[float, float]:
+        scores = np.array([score(u, model) for u in us]) if scores is None else scores
         if not np.isfinite(scores).any():
             raise fail("S2S-E111", "no disparity shift gives a positive depth scale: disparity must be larger nearer the camera",
                        file=SCENE_FILE, pointer="/depth")
@@ -733,12 +733,16 @@ def _estimate_shift(camera: OrthoCamera, disparity: np.ndarray, valid: np.ndarra
         if opts.water_bodies_gain * score(u_body, "bodies") < score(u, "shared"):
             u = u_body
     else:
-        u, u_sigma = best_u(grid, "edges")
-        # The side walls, where the image shows them, are the sharper.
-        walls = _wall_shift(camera, disparity, valid, p_min, spread, u, opts)
-        if walls is not None:
-            u, rel = walls
-            return p_min - float(np.exp(u)) * spread, rel
+        # The side walls, where the image shows them, are the sharper: the edges'
+        # coarse scan only finds them (their depth step need only be within a factor
+        # of two), and the edges' own refinement is needed only without them.
+        scores = np.array([score(u, "edges") for u in grid])
+        if np.isfinite(scores).any():
+            walls = _wall_shift(camera, disparity, valid, p_min, spread, float(grid[int(np.argmin(scores))]), opts)
+            if walls is not None:
+                u, rel = walls
+                return p_min - float(np.exp(u)) * spread, rel
+        u, u_sigma = best_u(grid, "edges", scores)
     t = p_min - float(np.exp(u)) * spread
     if u_sigma == 0.0:
         return t, 0.0
@@ -865,7 +869,7 @@ def _wall_shift(camera: OrthoCamera, disparity: np.ndarray, valid: np.ndarray, p
     for block in np.array_split(order, opts.jackknife_blocks):
         keep = every.copy()
         keep[block] = False
-        loo.append(fit(golden(keep, u - step, u + step), keep)[1])
+        loo.append(fit(golden(keep, u - 0.5 * step, u + 0.5 * step), keep)[1])
     loo = np.array(loo)
     if not (loo > 0).all():
         return u, np.inf
