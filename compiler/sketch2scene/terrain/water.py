@@ -47,26 +47,8 @@ def extract_water(heights_m: np.ndarray, water: np.ndarray, grid: TerrainGrid, o
         above), area_m2.
     """
     heights = heights_m.copy()
-    labels, n = ndimage.label(water)
-    cell_area = (grid.size_x_m / (grid.resolution - 1)) * (grid.size_z_m / (grid.resolution - 1))
     bodies: list[WaterBody] = []
-    if n == 0:
-        return heights, bodies
-    sizes = np.bincount(labels.reshape(-1), minlength=n + 1)[1:]  # cells per body
-    boxes = ndimage.find_objects(labels)
-    for k in np.argsort(-sizes, kind="stable"):
-        comp_id = k + 1
-        area = float(sizes[k]) * cell_area
-        if area < opts.min_water_area_m2:
-            continue
-        # Work on the body's bounding box plus a margin wider than the erosion: every
-        # step below sees the same cells it would on the whole grid.
-        rows_sl, cols_sl = boxes[k]
-        box = (slice(max(rows_sl.start - _MARGIN, 0), rows_sl.stop + _MARGIN),
-               slice(max(cols_sl.start - _MARGIN, 0), cols_sl.stop + _MARGIN))
-        mask = labels[box] == comp_id
-        use = _level_cells(mask, None if visible is None else visible[box])
-        level = float(np.median(heights_m[box][use]))
+    for box, mask, _, level, area in _leveled_bodies(heights_m, water, grid, opts, visible):
         dist_m = distance_cells(mask) * grid.cell_m  # to the shore
         ramp = np.clip(dist_m / max(opts.shore_width_m, 1e-6), 0.0, 1.0)
         ramp = ramp * ramp * (3 - 2 * ramp)  # smoothstep: no kink at the shore
@@ -114,21 +96,11 @@ def level_shores(heights_m: np.ndarray, water: np.ndarray, grid: TerrainGrid, op
     (R, R) float64
         A copy, meters; the same values where no body departs from its level.
     """
-    labels, n = ndimage.label(water)
-    if n == 0 or opts.shore_blend_m <= 0:
+    if opts.shore_blend_m <= 0:
         return heights_m.copy()
-    cell_area = (grid.size_x_m / (grid.resolution - 1)) * (grid.size_z_m / (grid.resolution - 1))
     departure = np.zeros_like(heights_m)
     seen = np.zeros(heights_m.shape, bool)
-    sizes = np.bincount(labels.reshape(-1), minlength=n + 1)[1:]
-    for k, (rows_sl, cols_sl) in enumerate(ndimage.find_objects(labels)):
-        if sizes[k] * cell_area < opts.min_water_area_m2:
-            continue
-        box = (slice(max(rows_sl.start - _MARGIN, 0), rows_sl.stop + _MARGIN),
-               slice(max(cols_sl.start - _MARGIN, 0), cols_sl.stop + _MARGIN))
-        mask = labels[box] == k + 1
-        use = _level_cells(mask, None if visible is None else visible[box])
-        level = float(np.median(heights_m[box][use]))
+    for box, mask, use, level, _ in _leveled_bodies(heights_m, water, grid, opts, visible):
         # Only well inside the shore: the cells near it mix in the bank where the
         # mask reaches onto it, and a plane fitted to them would carry that out onto
         # the land.
@@ -144,6 +116,31 @@ def level_shores(heights_m: np.ndarray, water: np.ndarray, grid: TerrainGrid, op
     fade = np.clip(distance_cells(~water) * grid.cell_m / opts.shore_blend_m, 0.0, 1.0)
     fade = 1.0 - fade * fade * (3 - 2 * fade)
     return heights_m - fade * support * mean
+
+
+def _leveled_bodies(heights_m: np.ndarray, water: np.ndarray, grid: TerrainGrid, opts: TerrainOptions,
+                    visible: np.ndarray | None):
+    """The water bodies (4-connected regions of `water`) of at least
+    min_water_area_m2, largest first, each as (box, mask, level_cells, level_m,
+    area_m2): its bounding box plus a margin wider than the erosion (every step on
+    it sees the same cells it would on the whole grid), its cells in the box, the
+    cells that give its level (_level_cells) and the level (their median height)."""
+    labels, n = ndimage.label(water)
+    if n == 0:
+        return
+    cell_area = (grid.size_x_m / (grid.resolution - 1)) * (grid.size_z_m / (grid.resolution - 1))
+    sizes = np.bincount(labels.reshape(-1), minlength=n + 1)[1:]  # cells per body
+    boxes = ndimage.find_objects(labels)
+    for k in np.argsort(-sizes, kind="stable"):
+        area = float(sizes[k]) * cell_area
+        if area < opts.min_water_area_m2:
+            continue
+        rows_sl, cols_sl = boxes[k]
+        box = (slice(max(rows_sl.start - _MARGIN, 0), rows_sl.stop + _MARGIN),
+               slice(max(cols_sl.start - _MARGIN, 0), cols_sl.stop + _MARGIN))
+        mask = labels[box] == k + 1
+        use = _level_cells(mask, None if visible is None else visible[box])
+        yield box, mask, use, float(np.median(heights_m[box][use])), area
 
 
 def _smooth_departure(values: np.ndarray, known: np.ndarray, sigma: float) -> tuple[np.ndarray, np.ndarray]:
