@@ -368,15 +368,21 @@ def _fit_edges(q: np.ndarray, y_up: np.ndarray, value: np.ndarray, camera: Ortho
     spreads = [fit(g)[1] for g in grid]
     k = int(np.argmin(spreads))
     a_lo, a_hi = grid[max(k - 1, 0)], grid[min(k + 1, len(grid) - 1)]
-    for _ in range(CALIB_CORNER_REFINE[0] if q0_hint is None else CALIB_CORNER_REFINE[1]):  # golden-section refinement of the corner
-        m1, m2 = a_lo + 0.382 * (a_hi - a_lo), a_lo + 0.618 * (a_hi - a_lo)
-        if fit(m1)[1] < fit(m2)[1]:
-            a_hi = m2
-        else:
-            a_lo = m1
-    q0 = 0.5 * (a_lo + a_hi)
+    q0 = _golden_min(lambda g: fit(g)[1], a_lo, a_hi, CALIB_CORNER_REFINE[0] if q0_hint is None else CALIB_CORNER_REFINE[1])
     a, spread = fit(q0)
     return a, spread, q0
+
+
+def _golden_min(f, lo: float, hi: float, iterations: int) -> float:
+    """The minimum of a unimodal f on [lo, hi] by golden-section search: the middle of
+    the bracket left after `iterations` steps."""
+    for _ in range(iterations):
+        m1, m2 = lo + 0.382 * (hi - lo), lo + 0.618 * (hi - lo)
+        if f(m1) < f(m2):
+            hi = m2
+        else:
+            lo = m1
+    return 0.5 * (lo + hi)
 
 
 def _subsample(rows: np.ndarray, cols: np.ndarray, limit: int) -> tuple[np.ndarray, np.ndarray]:
@@ -714,13 +720,7 @@ def _estimate_shift(camera: OrthoCamera, disparity: np.ndarray, valid: np.ndarra
                     rough = 1.4826 * float(np.median(np.abs(vals[low] - np.polyval([c2, c1, c0], dense[low]))))
                     return float(-c1 / (2 * c2)), float(np.sqrt(max(rough, 1e-12) / c2))
             return float(dense[int(np.nanargmin(finite))]), float(hi - lo) / 2
-        for _ in range(CALIB_SHIFT_REFINE):
-            m1, m2 = lo + 0.382 * (hi - lo), lo + 0.618 * (hi - lo)
-            if score(m1, model) < score(m2, model):
-                hi = m2
-            else:
-                lo = m1
-        return 0.5 * (lo + hi), 0.0
+        return _golden_min(lambda v: score(v, model), lo, hi, CALIB_SHIFT_REFINE), 0.0
 
     grid = np.linspace(*CALIB_SHIFT_LOG_GRID)
     if has_water:
@@ -848,13 +848,7 @@ def _wall_shift(camera: OrthoCamera, disparity: np.ndarray, valid: np.ndarray, p
         return (s if a > 0 else np.inf), a
 
     def golden(sel: np.ndarray, lo: float, hi: float) -> float:
-        for _ in range(CALIB_SHIFT_REFINE):
-            m1, m2 = lo + 0.382 * (hi - lo), lo + 0.618 * (hi - lo)
-            if fit(m1, sel)[0] < fit(m2, sel)[0]:
-                hi = m2
-            else:
-                lo = m1
-        return 0.5 * (lo + hi)
+        return _golden_min(lambda v: fit(v, sel)[0], lo, hi, CALIB_SHIFT_REFINE)
 
     every = np.ones(len(q), bool)
     grid = np.linspace(*CALIB_SHIFT_LOG_GRID)
