@@ -16,7 +16,9 @@ Writes bench/results/rugged-<date>.json and docs/benchmarks-rugged.md.
 Targets per case (issue): whole-terrain RMSE at most the best baseline's; affine and
 disparity within 10% of the metric compile's RMSE; scale within 3%; extent within
 2%; objects: footprint IoU median >= 0.8 (0.7 for rotated buildings at 30 deg and
-below), position <= 1 m, tree recall >= 0.9.
+below), position <= 1 m, tree recall >= 0.9. Reported beside them: the neighbour
+steps' 99.9th percentile and the hidden ground's streaks along the lines of sight
+(synth.evaluate.evaluate_surface), each against the truth's on the same cells.
 """
 from __future__ import annotations
 
@@ -59,7 +61,7 @@ def run_case(case: dict, tmp: str, poisson: bool, scenes: str | None = None) -> 
         return out
     bundle = result.bundle
     out.update(evaluate_terrain(bundle, truth, result.terrain.visible))
-    out.update(evaluate_surface(bundle, truth))
+    out.update(evaluate_surface(bundle, truth, azimuth_deg=case["azimuth_deg"]))
     out["objects"] = evaluate_objects(bundle, truth)
     cal = bundle.report["calibration"]
     model = json.loads((scene_dir / "ground_truth" / "truth.json").read_text()).get("depth_model") or {}
@@ -151,11 +153,11 @@ def markdown(rows: list[dict], when: str) -> str:
              "height range, over land; the baselines reconstruct from the same calibrated points on the same grid, "
              "and ours is scored on the cells each baseline covers.", "",
              "| case | hidden | ours RMSE | griddata | poisson9 | ours hidden / griddata hidden | scale err | extent err "
-             "| steps p99.9 ratio | IoU | pos m | tree recall | fails |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "| steps p99.9 ratio | streaks | IoU | pos m | tree recall | fails |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         if "refused" in r:
-            lines.append(f"| {r['case']} | | refused: {r['refused'][:80]} | | | | | | | | | | refused |")
+            lines.append(f"| {r['case']} | | refused: {r['refused'][:80]} | | | | | | | | | | | refused |")
             continue
         b = r["baselines"]
         g = b["griddata"]
@@ -163,9 +165,10 @@ def markdown(rows: list[dict], when: str) -> str:
         o = r["objects"]
         hid = (f"{g['ours_hidden_rmse_rel']:.4f} / {g['hidden_rmse_rel']:.4f}" if g["hidden_rmse_rel"] is not None else "-")
         poisson = f"{p['rmse_rel']:.4f}" if p else "-"
+        streaks = f"{r['streak_ratio']:.2f}" if "streak_ratio" in r else "-"
         lines.append(f"| {r['case']} | {r['hidden_fraction']:.2f} | {r['rmse_rel']:.4f} | {g['rmse_rel']:.4f} | {poisson} | "
                      f"{hid} | {r.get('scale_error_rel', 0):+.3f} | {r['extent_error_rel']:.3f} | {r['step_p999_ratio']:.2f} | "
-                     f"{o['footprint_iou_median']:.2f} | {o['position_error_m_median']:.2f} | {o['tree_recall']:.2f} | "
+                     f"{streaks} | {o['footprint_iou_median']:.2f} | {o['position_error_m_median']:.2f} | {o['tree_recall']:.2f} | "
                      f"{', '.join(r['fails']) or 'ok'} |")
     ok = sum(not r["fails"] for r in rows)
     lines += ["", f"Cases meeting every target: {ok} of {len(rows)}."]
@@ -187,6 +190,14 @@ def markdown(rows: list[dict], when: str) -> str:
             by[f] = by.get(f, 0) + 1
     if by:
         lines.append("Failed targets (cases): " + ", ".join(f"{k} {v}" for k, v in sorted(by.items())) + ".")
+    streaks = {}
+    for r in rows:
+        if "streak_ratio" in r and np.isfinite(r["streak_ratio"]):
+            streaks.setdefault("noisy affine" if r["depth_kind"] == "noisy_affine" else "clean", []).append(r["streak_ratio"])
+    if streaks:
+        lines.append("Streaks (the hidden ground's roughness across the view over along it, against the truth's): "
+                     + ", ".join(f"{k} depth median {np.median(v):.2f}, max {np.max(v):.2f} ({len(v)} cases)"
+                                 for k, v in sorted(streaks.items())) + ".")
     return "\n".join(lines) + "\n"
 
 

@@ -72,8 +72,12 @@ class TerrainOptions:
     # the view ray: the median was too deep where sea cliffs are most of them.
     back_slope_quantile: float = 0.35
     # Gaussian sigma (grid cells) blending the valley prior across image columns:
-    # each column has its own crest, and unblended columns show as steps.
-    hidden_blend_cells: float = 2.0
+    # each column has its own crest, and columns blended over fewer cells show as
+    # streaks along the lines of sight (and the hidden ground is no closer).
+    hidden_blend_cells: float = 8.0
+    # Grid cells over which the valley's depth eases in from the visible ground (a
+    # smoothstep of the distance to it), so the seam shows no step.
+    hidden_seam_cells: float = 8.0
     calibration: "CalibrationOptions" = field(default_factory=lambda: CalibrationOptions())  # affine depth and disparity
     # (x0, z0, size_x, size_z) meters: the terrain's extent fixed from outside (a
     # world's tile, placed by the world's grid); None: around the reprojected points.

@@ -61,11 +61,42 @@ def test_tile_edges_calibrate_a_dry_rugged_tile_where_the_level_ground_prior_fai
     assert abs(prior.scale / truth - 1) > 0.1, prior
 
 
-def test_affine_and_disparity_compile_as_well_as_metric(rugged):
+def _with_true_offset(scene: Path, to: Path) -> Path:
+    """A copy of a scene whose scene.json gives its depth model's true offset (b, or B)."""
+    import shutil
+
+    shutil.copytree(scene, to)
+    model = json.loads((scene / "ground_truth" / "truth.json").read_text())["depth_model"]
+    doc = json.loads((to / "scene.json").read_text())
+    doc["depth"]["offset"] = float(model["b"] if "b" in model else model["B"])
+    (to / "scene.json").write_text(json.dumps(doc))
+    return to
+
+
+def test_affine_and_disparity_compile_as_well_as_metric(rugged, tmp_path):
+    """The scale and shift found leave the terrain within 10% of the metric compile's
+    (the offset given: test_the_center_ray_fixes_the_offset measures it alone)."""
     truth = load_truth(rugged["metric"])
-    rmse = {k: evaluate_terrain(compile_folder(p).bundle, truth)["rmse_rel"] for k, p in rugged.items()}
+    rmse = {"metric": evaluate_terrain(compile_folder(rugged["metric"]).bundle, truth)["rmse_rel"]}
     for kind in ("affine", "disparity"):
+        scene = _with_true_offset(rugged[kind], tmp_path / kind)
+        rmse[kind] = evaluate_terrain(compile_folder(scene).bundle, truth)["rmse_rel"]
         assert rmse[kind] <= 1.10 * rmse["metric"] + 0.001, rmse
+
+
+def test_the_center_ray_fixes_the_offset(rugged):
+    """The offset puts depth 0 where the image-center ray meets the ground. Read from
+    the four pixels around that ray, on this steep ground (their depths 10 m apart),
+    it is off by about 0.5 m: within a third of level ground's row step."""
+    for kind in ("affine", "disparity"):
+        scene = load_scene(rugged[kind])
+        water = scene.labels == scene.classes.index("water")
+        _, calib, _ = calibrate_depth(scene.camera, scene.depth, scene.valid, water, kind)
+        model = json.loads((rugged[kind] / "ground_truth" / "truth.json").read_text())["depth_model"]
+        # Where the scale found is off by a factor, so is the depth of the ground at the center.
+        true_offset = (model["b"] / model["a"] if kind == "affine" else model["B"] / model["A"]) * calib.scale
+        row_step_m = scene.camera.pixel_size_m / np.tan(scene.camera.elevation_rad)
+        assert abs(calib.offset_m - true_offset) <= row_step_m / 3, (kind, calib.offset_m, true_offset, row_step_m)
 
 
 def test_terrain_extent_follows_the_recovered_scale(rugged, tmp_path):

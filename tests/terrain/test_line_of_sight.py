@@ -80,21 +80,23 @@ def test_strict_refuses_a_terrain_mostly_filled(dry_valleys):
     assert err.value.problems[0].code == "S2S-E116" and "--strict" in err.value.problems[0].message
 
 
-def test_no_border_spikes_walls_or_saw_teeth(dry_valleys):
+def test_no_border_spikes_walls_saw_teeth_or_streaks(dry_valleys):
     """The artefacts a hillshade shows, against the truth on the same grid: the
     neighbour height steps' 99.9th percentile against the truth's, the share of
-    steps beyond twice the truth's largest step nearby, and the terrain's border
-    band against its inside. Measured here: 1.78, 3.1% and 0.031 vs 0.028 (hidden
-    valleys' walls and their seams with visible ground are most of the excess);
-    the bounds guard against worse."""
+    steps beyond twice the truth's largest step nearby, the terrain's border band
+    against its inside, and the hidden ground's streaks along the lines of sight
+    (its roughness across the view over along it, against the truth's). With the
+    valley's depth blurred over 2 cells and cut off at the visible ground these
+    were 1.57, 3.4% and a streak ratio of 4.4; the bounds fail on that."""
     from sketch2scene.synth.evaluate import evaluate_surface
 
     scene, truth, _ = dry_valleys
     bundle = compile_scene(scene, CompileOptions()).bundle
-    m = evaluate_surface(bundle, truth)
-    assert m["step_p999_ratio"] <= 2.0, m
-    assert m["excess_step_share"] <= 0.04, m
+    m = evaluate_surface(bundle, truth, azimuth_deg=scene.camera.azimuth_rad * 180.0 / np.pi)
+    assert m["step_p999_ratio"] <= 1.5, m
+    assert m["excess_step_share"] <= 0.025, m
     assert m["edge_rmse_rel"] <= 1.25 * m["interior_rmse_rel"], m
+    assert m["streak_ratio"] <= 2.5, m
 
 
 def test_ground_at_the_near_edges_follows_the_tile_sides(dry_valleys):

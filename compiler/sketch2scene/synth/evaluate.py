@@ -72,11 +72,15 @@ def inside_outline(outline_m, xs: np.ndarray, zs: np.ndarray) -> np.ndarray:
 
 def load_truth(scene_dir: Path) -> dict:
     """A scene folder's ground truth: truth.json's document with "heights" (float
-    (G, G) m, row 0 = south) and "labels" (uint8 (G, G), indices into its "classes")."""
+    (G, G) m, row 0 = south), "labels" (uint8 (G, G), indices into its "classes")
+    and, where the generator wrote it, "hidden" (bool (G, G): ground no camera ray
+    reaches)."""
     gt = Path(scene_dir) / "ground_truth"
     truth = json.loads((gt / "truth.json").read_text())
     truth["heights"] = np.load(gt / "heightmap.npy")
     truth["labels"] = np.load(gt / "labels.npy")
+    if (gt / "hidden.npy").exists():
+        truth["hidden"] = np.load(gt / "hidden.npy")
     return truth
 
 
@@ -156,12 +160,53 @@ def evaluate_terrain(bundle: Bundle, truth: dict, visible: np.ndarray | None = N
     return out
 
 
-def evaluate_surface(bundle: Bundle, truth: dict, edge_band_m: float = 16.0) -> dict:
+def cross_view_roughness(heights_m: np.ndarray, sel: np.ndarray, azimuth_deg: float, step_cells: float = 2.0) -> float:
+    """How much rougher a surface is across the view than along it: the mean absolute
+    second difference across the camera's heading over the one along it, at the
+    selected cells. Streaks drawn along the lines of sight raise it; ground without
+    a preferred direction gives about 1.
+
+    Parameters
+    ----------
+    heights_m : (R, R) float
+        Heights, meters; row 0 = south (z), column 0 = west (x).
+    sel : (R, R) bool
+        The cells to measure.
+    azimuth_deg : float
+        The camera's heading about +Y, from +z toward +x (scene.json's azimuth_deg).
+    step_cells : float
+        The second difference's step, grid cells.
+
+    Returns
+    -------
+    float
+        Unitless; NaN where no cell is selected.
+    """
+    rows, cols = np.nonzero(sel)
+    if not len(rows):
+        return float("nan")
+    a = np.radians(azimuth_deg)
+    h = np.asarray(heights_m, np.float64)
+
+    def second_difference(d_col: float, d_row: float) -> float:
+        at = lambda sign: ndimage.map_coordinates(h, [rows + sign * d_row, cols + sign * d_col], order=1, mode="nearest")
+        return float(np.mean(np.abs(at(1.0) - 2.0 * h[rows, cols] + at(-1.0))))
+
+    along = second_difference(step_cells * np.sin(a), step_cells * np.cos(a))
+    across = second_difference(step_cells * np.cos(a), -step_cells * np.sin(a))
+    return across / max(along, 1e-12)
+
+
+def evaluate_surface(bundle: Bundle, truth: dict, edge_band_m: float = 16.0, azimuth_deg: float | None = None) -> dict:
     """Artefacts a hillshade shows: the neighbour height steps of the bundle's grid
     against the truth's on the same grid (their 99.9th percentile, ratio, and the
     share of steps more than twice the truth's largest step nearby: walls, spikes,
     saw-teeth), and the RMSE in a band along the terrain's border against inside it,
-    relative to the true height range. Land only."""
+    relative to the true height range. Land only. With the camera's azimuth_deg and
+    the truth's "hidden" mask, also "streak_ratio": cross_view_roughness of the
+    hidden ground, the bundle's over the truth's on the same cells (streaks along
+    the lines of sight, where each image column's crest shaped its own strip, give
+    well over 1)."""
     t = bundle.terrain
     r = t.heightmap_resolution
     x0, z0 = t.position_m[0], t.position_m[2]
@@ -193,6 +238,14 @@ def evaluate_surface(bundle: Bundle, truth: dict, edge_band_m: float = 16.0) -> 
     for name, sel in (("edge", band & land), ("interior", ~band & land)):
         out[f"{name}_rmse_rel"] = float(np.sqrt(np.mean(err[sel] ** 2)) / h_range) if sel.any() else float("nan")
     out["edge_min_error_m"] = float(err[band & land].min()) if (band & land).any() else float("nan")
+    if azimuth_deg is not None and "hidden" in truth:
+        x0_t, z0_t, size_t = truth["extent_m"]
+        g = truth["hidden"].shape[0] - 1
+        hr = np.clip(np.rint((zz - z0_t) / size_t * g), 0, g).astype(int)
+        hc = np.clip(np.rint((xx - x0_t) / size_t * g), 0, g).astype(int)
+        hidden = truth["hidden"][hr, hc] & land
+        out["streak_ratio"] = (cross_view_roughness(ours, hidden, azimuth_deg)
+                               / max(cross_view_roughness(gt, hidden, azimuth_deg), 1e-12))
     return out
 
 

@@ -391,8 +391,9 @@ def bounded_fill(filled_m: np.ndarray, visible: np.ndarray, limits: SightLimits,
     """Hidden vertices under their line of sight; visible vertices stay as measured.
 
     "bound": the smooth fill cut at the bound; "valley": the fill lowered toward the
-    valley prior (its deficit below the fill blurred over `hidden_blend_cells`, zero
-    on visible ground) and cut at the bound again.
+    valley prior (its deficit below the fill blurred over `hidden_blend_cells` and
+    eased in over `hidden_seam_cells` from the visible ground, where it is zero) and
+    cut at the bound again.
 
     Parameters
     ----------
@@ -403,7 +404,8 @@ def bounded_fill(filled_m: np.ndarray, visible: np.ndarray, limits: SightLimits,
     limits : SightLimits
         sight_limits' bound and prior, meters.
     opts : TerrainOptions
-        hidden_prior ("bound" or "valley") and hidden_blend_cells (sigma, cells).
+        hidden_prior ("bound" or "valley"), hidden_blend_cells (sigma, cells) and
+        hidden_seam_cells (cells).
 
     Returns
     -------
@@ -416,10 +418,15 @@ def bounded_fill(filled_m: np.ndarray, visible: np.ndarray, limits: SightLimits,
         out[has] = np.minimum(out[has], limits.bound_m[has])
         return out
     # How far the valley lies below the smooth fill, blurred across image columns
-    # (each column's crest is its own) and tapering to zero at the visible ground.
+    # (each column's crest is its own) and eased in from the visible ground: cut off
+    # there, the blurred deficit would stand as a step along the seam.
     deficit = np.zeros_like(out)
     deficit[has] = np.maximum(out[has] - limits.prior_m[has], 0.0)
     deficit = cv2.GaussianBlur(deficit, (0, 0), opts.hidden_blend_cells, borderType=cv2.BORDER_REPLICATE)
+    if opts.hidden_seam_cells > 0:
+        seam = cv2.distanceTransform((~visible).astype(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
+        x = np.clip(seam / opts.hidden_seam_cells, 0.0, 1.0)
+        deficit *= x * x * (3.0 - 2.0 * x)
     deficit[visible] = 0.0
     out -= deficit
     out[has] = np.minimum(out[has], limits.bound_m[has])
