@@ -451,6 +451,22 @@ def test_middle_behind_the_crest_the_ray_meets_gives_the_bracket():
     assert got[2] == "center_side" and got[0] == pytest.approx(30.0 + 0.5 * 0.5)
 
 
+def test_middle_beyond_blurred_center_pixels_only_on_the_side_they_lean_to():
+    """Depth smoothed across an occlusion edge at the center: the four center pixels
+    mix the near side (0 m) and the far one (40 m), which lie just outside them. The
+    tile's middle on the far side is taken only where they lean far; leaning near,
+    the ray most likely meets the crest in front of the middle, and nothing is
+    pinned (the caller then reports the two disagreeing)."""
+    from sketch2scene.terrain.calibrate import _middle_offset
+
+    rows, cols = np.mgrid[0:40, 0:60].astype(float)
+    for center, expected in ((9.5, None), (29.5, "tile_middle")):
+        depth = np.where(rows < 18, 40.0, np.where(rows > 21, 0.0, center + 0.5 * (cols - 29.5) + 0.3 * (19.5 - rows)))
+        valid = np.ones_like(depth, bool)
+        got = _middle_offset(depth, valid, (40.0, 0.3))
+        assert (got if got is None else got[2]) == expected, (center, got)
+
+
 @pytest.fixture(scope="module")
 def noisy_coast(tmp_path_factory) -> Path:
     """A rugged coast at 30 degrees in noisy affine depth (the sweep's world 101):

@@ -1030,9 +1030,10 @@ def _middle_offset(depth: np.ndarray, valid: np.ndarray, middle: tuple[float, fl
       the silhouette), the middle farther: the ray's depth is the middle of that
       bracket, uncertain by half its width ("behind_crest").
     * Otherwise (no edge between the pixels, or both sides near the middle: steep
-      smooth ground), the middle where it lies within the range of the pixels
-      near the center (_center_reach: smoothing across an edge narrows the center's
-      own four)."""
+      smooth ground), the middle where it lies within the range of the center's
+      four pixels, or beyond them but within that of the pixels near the center
+      (_center_reach: smoothing across an edge narrows the center's own four) on
+      the side the four lean to."""
     around, _ = _center_block(depth, valid)
     if around is None:
         return None
@@ -1057,8 +1058,15 @@ def _middle_offset(depth: np.ndarray, valid: np.ndarray, middle: tuple[float, fl
             lo = sides[0][0]
             return 0.5 * (lo + m), max(0.5 * (m - lo), sm), "behind_crest"
     lo, hi = _center_reach(depth, valid)
-    if min(around[0], lo) - sm <= m <= max(around[-1], hi) + sm:
+    if around[0] - sm <= m <= around[-1] + sm:
         return m, sm, "tile_middle"
+    if min(around[0], lo) - sm <= m <= max(around[-1], hi) + sm:
+        # Beyond the center's own pixels, only on the side they lean to: smoothed
+        # across an edge, they mix its two sides, more of the one the ray meets. On
+        # the other, the ray most likely meets a crest in front of the middle.
+        mean, other = float(np.mean(around)), (lo if m > around[-1] else hi)
+        if abs(m - mean) <= abs(other - mean):
+            return m, sm, "tile_middle"
     return None
 
 
