@@ -134,9 +134,7 @@ def run_case(scene: Path, tmp: Path):
 
 
 def main(argv: list[str] | None = None) -> int:
-    from sketch2scene.synth.render import synthesize
-    from rugged_objects import add_case_filters, selected_cases
-    from sketch2scene.synth.rugged import RuggedOptions
+    from rugged_objects import add_case_filters, case_scene, selected_cases
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     add_case_filters(ap, ["noisy_affine"])
@@ -147,10 +145,7 @@ def main(argv: list[str] | None = None) -> int:
     lines = ["| case | variant | building IoU | building position m | tree recall (trees) |", "|---|---|---|---|---|"]
     with tempfile.TemporaryDirectory() as tmp:
         for case in cases:
-            name = "-".join(str(case[k]) for k in ("seed", "water", "elevation_deg", "depth_kind"))
-            scene = args.scenes / name
-            if not (scene / "scene.json").exists():
-                synthesize(scene, RuggedOptions(size_px=512, **case))
+            name, scene = case_scene(case, args.scenes)
             for variant, r in run_case(scene, Path(tmp)):
                 line = (f"| {name} | {variant} | {r['footprint_iou_median']:.2f} | {r['position_error_m_median']:.2f} | "
                         f"{r['tree_recall']:.2f} ({r['trees_visible']}) |")

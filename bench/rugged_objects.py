@@ -25,9 +25,9 @@ from pathlib import Path
 import numpy as np
 
 
-def run_case(case: dict, scenes: Path) -> dict:
-    from sketch2scene.pipeline import compile_folder
-    from sketch2scene.synth.evaluate import evaluate_objects, evaluate_terrain, load_truth
+def case_scene(case: dict, scenes: Path) -> tuple[str, Path]:
+    """A sweep case's name and its scene folder under `scenes`, rendered there (512 px)
+    unless an earlier run left it (the generator gives the same bytes for a case)."""
     from sketch2scene.synth.render import synthesize
     from sketch2scene.synth.rugged import RuggedOptions
 
@@ -35,6 +35,14 @@ def run_case(case: dict, scenes: Path) -> dict:
     scene = scenes / name
     if not (scene / "scene.json").exists():
         synthesize(scene, RuggedOptions(size_px=512, **case))
+    return name, scene
+
+
+def run_case(case: dict, scenes: Path) -> dict:
+    from sketch2scene.pipeline import compile_folder
+    from sketch2scene.synth.evaluate import evaluate_objects, evaluate_terrain, load_truth
+
+    name, scene = case_scene(case, scenes)
     truth = load_truth(scene)
     result = compile_folder(scene)
     bundle = result.bundle
