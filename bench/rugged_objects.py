@@ -101,6 +101,18 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--scenes", type=Path, default=None, help="folder for the rendered scenes (kept; default a temporary one)")
     ap.add_argument("--markdown", type=Path, default=None, help="write the table here too")
     args = ap.parse_args(argv)
+
+    def progress(r: dict) -> None:
+        print(f"{r['case']}: tree recall {r['tree_recall']:.2f} ({r['trees_visible']}), within 2 m {r['trees_within_2m']:.2f}, "
+              f"IoU {r['footprint_iou_median']:.2f}, position {r['position_error_m_median']:.2f} m", flush=True)
+
+    report(markdown(run_selected(args, run_case, progress)), args.markdown)
+    return 0
+
+
+def run_selected(args: argparse.Namespace, run_case, progress=None) -> list[dict]:
+    """run_case(case, scenes) on each case add_case_filters' options pick, in
+    args.scenes (kept) or a temporary folder; progress(row) after each."""
     cases = selected_cases(args)
     with tempfile.TemporaryDirectory() as tmp:
         scenes = args.scenes or Path(tmp)
@@ -108,14 +120,16 @@ def main(argv: list[str] | None = None) -> int:
         rows = []
         for case in cases:
             rows.append(run_case(case, scenes))
-            r = rows[-1]
-            print(f"{r['case']}: tree recall {r['tree_recall']:.2f} ({r['trees_visible']}), within 2 m {r['trees_within_2m']:.2f}, "
-                  f"IoU {r['footprint_iou_median']:.2f}, position {r['position_error_m_median']:.2f} m", flush=True)
-    table = markdown(rows)
+            if progress is not None:
+                progress(rows[-1])
+    return rows
+
+
+def report(table: str, markdown_path: Path | None) -> None:
+    """Print a markdown table, and write it to markdown_path where given."""
     print(table)
-    if args.markdown:
-        args.markdown.write_text(table)
-    return 0
+    if markdown_path:
+        markdown_path.write_text(table)
 
 
 if __name__ == "__main__":

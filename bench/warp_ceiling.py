@@ -31,7 +31,6 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -106,7 +105,7 @@ def markdown(rows: list[dict]) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from rugged_objects import add_case_filters, selected_cases
+    from rugged_objects import add_case_filters, report, run_selected
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     add_case_filters(ap, ["noisy_affine"])
@@ -115,15 +114,7 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     if any(k != "noisy_affine" for k in args.kinds):
         raise SystemExit("only noisy_affine depth has a warp")
-    cases = selected_cases(args)
-    with tempfile.TemporaryDirectory() as tmp:
-        scenes = args.scenes or Path(tmp)
-        scenes.mkdir(parents=True, exist_ok=True)
-        rows = [run_case(c, scenes) for c in cases]
-    table = markdown(rows)
-    print(table)
-    if args.markdown:
-        args.markdown.write_text(table)
+    report(markdown(run_selected(args, run_case)), args.markdown)
     return 0
 
 
