@@ -73,7 +73,7 @@ class TerrainOptions:
     back_slope_quantile: float = 0.35
     # Gaussian sigma (grid cells) blending the valley prior across image columns:
     # each column has its own crest, and columns blended over fewer cells show as
-    # streaks along the lines of sight (and the hidden ground is no closer).
+    # streaks along the lines of sight (and the hidden ground is no more accurate).
     hidden_blend_cells: float = 8.0
     # Grid cells over which the valley's depth eases in from the visible ground (a
     # smoothstep of the distance to it), so the seam shows no step.

@@ -8,13 +8,13 @@ from scipy import ndimage
 from sketch2scene.synth.evaluate import cross_view_roughness
 
 
-def _streaks(n: int, azimuth_deg: float, period_m: float, rng: np.random.Generator) -> np.ndarray:
+def _streaks(n: int, azimuth_deg: float, width_cells: float, rng: np.random.Generator) -> np.ndarray:
     """Random ridges running along the horizontal view direction of a camera at azimuth_deg
     (x east = columns, z north = rows; the view runs along (sin a, cos a) in (x, z))."""
     a = np.radians(azimuth_deg)
     z, x = np.mgrid[0:n, 0:n].astype(float)
     across = x * np.cos(a) - z * np.sin(a)  # constant along the view
-    profile = ndimage.gaussian_filter1d(rng.standard_normal(4 * n), period_m / 4.0, mode="wrap")
+    profile = ndimage.gaussian_filter1d(rng.standard_normal(4 * n), width_cells / 4.0, mode="wrap")
     return np.interp(across, np.arange(-2 * n, 2 * n), profile)
 
 
