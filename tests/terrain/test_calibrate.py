@@ -497,6 +497,38 @@ def test_strict_refuses_noisy_depth_whose_scale_is_not_known_to_3_percent(noisy_
     assert any(p.code == "S2S-E116" and "depth scale is uncertain" in p.message for p in err.value.problems)
 
 
+def _bulk_offset_error_m(metric: np.ndarray, true_m: np.ndarray, ok: np.ndarray) -> float:
+    """Where the terrain sits against the truth along the view (m): the intercept at
+    true depth 0 (the image center) of a line fitted to our depth's error against
+    the true depth, trimmed to its best 80% three times (scale error is the slope)."""
+    x, y = true_m[ok], metric[ok] - true_m[ok]
+    keep = np.ones(len(y), bool)
+    for _ in range(3):
+        slope, intercept = np.polyfit(x[keep], y[keep], 1)
+        r = np.abs(y - (slope * x + intercept))
+        keep = r <= np.quantile(r, 0.8)
+    return float(intercept)
+
+
+def test_noisy_depth_reports_an_offset_uncertainty_that_covers_its_warp(tmp_path):
+    """The center ray's own depth is continuous here, so the offset puts it right;
+    the warp still moves the rest of the terrain against it by meters. The reported
+    uncertainty must cover that (within 2 sigma, as for the scale) and warn."""
+    root = tmp_path / "coast"
+    synthesize(root, RuggedOptions(size_px=384, seed=104, elevation_deg=25.0, depth_kind="noisy_affine", water="sea"))
+    scene = load_scene(root)
+    water = scene.labels == scene.classes.index("water")
+    metric, calib, warnings = calibrate_depth(scene.camera, scene.depth, scene.valid, water, scene.depth_kind)
+    true_m = np.load(root / "ground_truth" / "depth_m.npy")
+    ok = scene.valid & np.isfinite(metric) & np.isfinite(true_m)
+    err = _bulk_offset_error_m(metric, true_m, ok)
+    assert calib.offset_method == "center"
+    assert 2.0 < abs(err) <= 2.0 * calib.offset_sigma_m, (err, calib.offset_sigma_m, [c.as_dict() for c in calib.cues])
+    offset = [w for w in warnings if w.code == "S2S-W105" and "offset" in w.message]
+    assert offset and "smooth warp" in offset[0].message and offset[0].actual == pytest.approx(calib.offset_sigma_m, rel=1e-6)
+    assert all(c.as_dict()["smooth_warp_m"] > 0 for c in calib.cues if c.name != "level_ground_prior" and c.scale)
+
+
 @pytest.mark.parametrize("seed, water", [(101, "sea"), (103, "none")])
 def test_noisy_depth_without_its_warp_calibrates_within_1_percent(tmp_path, seed, water):
     """The same monocular errors less the low-frequency warp (smoothing across

@@ -66,6 +66,7 @@ class CueEstimate:
     residual_m: float  # robust spread (1.4826 MAD) of the cue's fit residuals, meters
     note: str = ""  # what failed, when it did
     rel_sys: float = 0.0  # relative scale error that the residuals' smooth part may cause (depth warp), see _smooth_rel
+    warp_m: float = 0.0  # how far that smooth part may move one point against the fit: meters along the view, see _smooth_rel
 
     def as_dict(self) -> dict:
         """The build report's record of the cue (JSON-ready, rounded)."""
@@ -73,7 +74,8 @@ class CueEstimate:
                 "rel_sigma": None if not np.isfinite(self.rel_sigma) else round(float(self.rel_sigma), 6),
                 "samples": int(self.samples),
                 "residual_m": None if not np.isfinite(self.residual_m) else round(float(self.residual_m), 6),
-                **({"smooth_rel_sigma": round(float(self.rel_sys), 6)} if self.scale is not None and self.name != CUE_PRIOR else {}),
+                **({"smooth_rel_sigma": round(float(self.rel_sys), 6), "smooth_warp_m": round(float(self.warp_m), 6)}
+                   if self.scale is not None and self.name != CUE_PRIOR else {}),
                 **({"note": self.note} if self.note else {})}
 
 
@@ -89,7 +91,7 @@ class Calibration:
     samples: int
     rel_sigma: float = 0.0  # 1-sigma relative uncertainty of the scale
     shift: float | None = None  # disparity shift t (disparity only)
-    offset_sigma_m: float = 0.0  # how far b may be off (m): half the depth jump at the image center, 0 where continuous
+    offset_sigma_m: float = 0.0  # how far b may be off (m): half the depth jump at the image center (0 where continuous), with the cues' smooth warp
     offset_method: str = "none"  # what fixed b: "center" (the image-center ray), "center_side", "tile_middle", "behind_crest", "crest_side", "given"; "none" for metric depth
     cues: list[CueEstimate] = field(default_factory=list)
 
@@ -159,17 +161,17 @@ def calibrate_depth(camera: OrthoCamera, depth: np.ndarray, valid: np.ndarray, w
     else:
         values = np.where(valid, depth, np.nan)
     if "scale" in given:
-        scale, rel_sigma, method, n, cues = float(given["scale"]), 0.0, "given", int(valid.sum()), []
+        scale, rel_sigma, method, n, cues, warp_m = float(given["scale"]), 0.0, "given", int(valid.sum()), [], 0.0
     else:
         cues = measure_cues(camera, values, valid, water, opts, _every_pixel(depth, 1.0, shift))
-        scale, rel_sigma, method, n = combine_cues(cues, opts)
+        scale, rel_sigma, method, n, warp_m = combine_cues(cues, opts)
         # The cues measure a at the estimated shift; where the shift itself is
         # uncertain (tile edges alone), so is the scale it implies.
         rel_sigma = float(np.hypot(rel_sigma, shift_rel_sigma))
     metric = scale * values
     offset_method, disagree_m = "given", 0.0
     if "offset" in given:
-        offset, spread_m = float(given["offset"]), 0.0
+        offset, spread_m, center_m = float(given["offset"]), 0.0, 0.0
     else:
         middle = _tile_middle_depth(camera, metric, valid, _every_pixel(depth, scale, shift))
         center = _center_depth(metric, valid, *(() if middle is None else middle))
@@ -186,6 +188,9 @@ def calibrate_depth(camera: OrthoCamera, depth: np.ndarray, valid: np.ndarray, w
                 # two is wrong, and the offset is known no better than they agree.
                 disagree_m = abs(center - middle[0])
                 spread_m = max(spread_m, disagree_m)
+        # The offset puts the center ray's own depth right; a smooth warp of the depth
+        # moves the rest of the terrain against it, as far as the cues' residuals show.
+        center_m, spread_m = spread_m, float(np.hypot(spread_m, warp_m))
     calib = Calibration(float(scale), float(offset), method, n, float(rel_sigma), shift, cues=cues)
     calib.offset_method = offset_method
     warnings = [Problem("S2S-W101", f"{kind} depth calibrated by {method}: scale {scale:.6g} (+-{rel_sigma:.1%}), "
@@ -195,10 +200,17 @@ def calibrate_depth(camera: OrthoCamera, depth: np.ndarray, valid: np.ndarray, w
     calib.offset_sigma_m = spread_m
     depth_range_m = float(np.nanmax(np.where(valid, metric, np.nan)) - np.nanmin(np.where(valid, metric, np.nan)))
     if spread_m > opts.warn_offset_rel * depth_range_m:
-        why = ("the image-center ray falls on an occlusion edge or a face seen edge-on" if offset_method == "center"
-               else "the image-center ray falls on an occlusion edge and the tile's middle is read from its corners to this")
-        if disagree_m > 0.0:
-            why += f", and the depth there and the tile's middle (from its corners) are {disagree_m:.3g} m apart"
+        reasons = []
+        if center_m > 0.0:
+            reasons.append("the image-center ray falls on an occlusion edge or a face seen edge-on" if offset_method == "center"
+                           else "the image-center ray falls on an occlusion edge and the tile's middle is read from its corners "
+                                f"to +-{center_m:.3g} m")
+            if disagree_m > 0.0:
+                reasons[-1] += f", and the depth there and the tile's middle (from its corners) are {disagree_m:.3g} m apart"
+        if warp_m > 0.0:
+            reasons.append(f"the depth has a smooth warp that moves the terrain against the image center by +-{warp_m:.3g} m "
+                           f"(the calibration cues' residuals, {method})")
+        why = "; ".join(reasons)
         warnings.append(Problem("S2S-W105", f"the depth offset is uncertain by +-{spread_m:.3g} m along the view: {why}, "
                                             "so the whole terrain may sit "
                                             'that far nearer or farther; give "depth": {"offset": ...} in scene.json, or metric depth',
@@ -260,10 +272,11 @@ def measure_cues(camera: OrthoCamera, values: np.ndarray, valid: np.ndarray, wat
     return [edges, *walls, water_cue(camera, values, valid, water, opts), prior_cue(camera, values, valid, opts)]
 
 
-def combine_cues(cues: list[CueEstimate], opts: CalibrationOptions) -> tuple[float, float, str, int]:
-    """Inverse-variance mean of the strong cues: (scale, rel_sigma, method, samples).
-    Refuses (S2S-E117) when strong cues disagree and (S2S-E116) when no cue is
-    strong enough; a weak cue alone never calibrates."""
+def combine_cues(cues: list[CueEstimate], opts: CalibrationOptions) -> tuple[float, float, str, int, float]:
+    """Inverse-variance mean of the strong cues: (scale, rel_sigma, method, samples,
+    warp_m: the largest of their smooth warps, meters). Refuses (S2S-E117) when
+    strong cues disagree and (S2S-E116) when no cue is strong enough; a weak cue
+    alone never calibrates."""
     measured = [c for c in cues if c.scale is not None and c.scale > 0 and np.isfinite(c.rel_sigma)]
     strong = [c for c in measured if c.rel_sigma <= opts.max_rel_sigma and c.name != CUE_PRIOR]
     if not strong:
@@ -288,9 +301,13 @@ def combine_cues(cues: list[CueEstimate], opts: CalibrationOptions) -> tuple[flo
     # the cues' own scatter about their mean (independent cues that disagree
     # measure that error directly).
     smooth = float(np.sum(w * np.array([c.rel_sys for c in strong])) / w.sum())
+    # Each cue sees the warp on its own pixels only (a lake's surface, the tile's
+    # near boundary): the one that shows the most of it speaks for the terrain. A
+    # cue's scale precision says nothing of how much of the image it spans.
+    warp_m = max(c.warp_m for c in strong)
     scatter = float(np.sqrt(np.sum(w * (log_cues - log_a) ** 2) / w.sum())) if len(strong) > 1 else 0.0
     rel_sigma = float(np.sqrt(1.0 / w.sum() + smooth ** 2 + scatter ** 2))
-    return float(np.exp(log_a)), rel_sigma, "+".join(c.name for c in strong), int(sum(c.samples for c in strong))
+    return float(np.exp(log_a)), rel_sigma, "+".join(c.name for c in strong), int(sum(c.samples for c in strong)), warp_m
 
 
 # --- the cues ---------------------------------------------------------------------
@@ -391,16 +408,19 @@ def _subsample(rows: np.ndarray, cols: np.ndarray, limit: int) -> tuple[np.ndarr
     return rows[::step], cols[::step]
 
 
-def _smooth_rel(keys: np.ndarray, resid_m: np.ndarray, signal_m: np.ndarray, spread_m: float) -> float:
-    """How far (relative) a smooth error in the depth may bias a cue's scale: the
-    robust spread of its residuals (m) averaged over blocks of pixels (`keys`: each
-    sample's block), over the robust spread of the signal the scale multiplies (m).
-    Pixel noise averages out in the blocks; a warp of the depth does not, and its
-    part that looks like a scale change is of the same order as the part the fit
-    leaves. Residuals beyond CALIB_SMOOTH_INLIER_SPREADS spreads (what the fit rejects) are left out."""
+def _smooth_rel(keys: np.ndarray, resid_m: np.ndarray, signal_m: np.ndarray, spread_m: float) -> tuple[float, float]:
+    """How far (relative) a smooth error in the depth may bias a cue's scale, and how
+    far (m) it moves one point against the cue's fit.
+
+    The second is the robust spread of the cue's residuals (m) averaged over blocks of
+    pixels (`keys`: each sample's block); the first is that over the robust spread of
+    the signal the scale multiplies (m). Pixel noise averages out in the blocks; a
+    warp of the depth does not, and its part that looks like a scale change is of the
+    same order as the part the fit leaves. Residuals beyond CALIB_SMOOTH_INLIER_SPREADS
+    spreads (what the fit rejects) are left out. (0, 0) where the blocks are too few."""
     inlier = np.abs(resid_m - np.median(resid_m)) <= max(CALIB_SMOOTH_INLIER_SPREADS * spread_m, 1e-9)
     if inlier.sum() < CALIB_SMOOTH_MIN_INLIERS:
-        return 0.0
+        return 0.0, 0.0
     keys, resid_m = keys[inlier], resid_m[inlier]
     uniq, inv = np.unique(keys, return_inverse=True)
     counts = np.bincount(inv)
@@ -408,10 +428,10 @@ def _smooth_rel(keys: np.ndarray, resid_m: np.ndarray, signal_m: np.ndarray, spr
     starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
     medians = np.array([np.median(resid_m[order[a:a + n]]) for a, n in zip(starts, counts)])[counts >= CALIB_SMOOTH_MIN_BLOCK_SAMPLES]
     if len(medians) < CALIB_SMOOTH_MIN_BLOCKS:
-        return 0.0
+        return 0.0, 0.0
     blocks = 1.4826 * float(np.median(np.abs(medians - np.median(medians))))
     signal = 1.4826 * float(np.median(np.abs(signal_m[inlier] - np.median(signal_m[inlier]))))
-    return blocks / signal if signal > 0 else 0.0
+    return (blocks / signal if signal > 0 else 0.0), blocks
 
 
 def _jackknife(estimates: np.ndarray) -> float:
@@ -462,8 +482,10 @@ def edges_cue(camera: OrthoCamera, values: np.ndarray, valid: np.ndarray, opts: 
     e = camera.elevation_rad
     signal = a * v * np.cos(e)
     resid = signal + y_up * np.sin(e) - _v_shape(q - q0, float(np.tan(np.mod(camera.azimuth_rad, np.pi / 2))))
-    smooth = opts.smooth_gain * _smooth_rel(cols // opts.smooth_block_px, resid, signal, spread)
-    return CueEstimate(CUE_EDGES, a, max(rel, opts.min_rel_sigma), len(cols), spread, rel_sys=smooth)
+    smooth, warp = _smooth_rel(cols // opts.smooth_block_px, resid, signal, spread)
+    # Residuals are horizontal distances along the view: depth times cos e.
+    return CueEstimate(CUE_EDGES, a, max(rel, opts.min_rel_sigma), len(cols), spread, rel_sys=opts.smooth_gain * smooth,
+                       warp_m=opts.smooth_gain * warp / np.cos(e))
 
 
 def walls_cue(camera: OrthoCamera, values: np.ndarray, every: np.ndarray, valid: np.ndarray, edges: CueEstimate,
@@ -521,8 +543,9 @@ def walls_cue(camera: OrthoCamera, values: np.ndarray, every: np.ndarray, valid:
     if spread > opts.max_edge_spread_px * camera.level_ground_spacing_m:
         return CueEstimate(CUE_WALLS, a, np.inf, len(cols), spread, f"the side walls are not two planes (residual {spread:.3g} m)")
     signal = a * v[sel] * np.cos(camera.elevation_rad)
-    smooth = opts.smooth_gain * _smooth_rel(cols[sel] // opts.smooth_block_px, resid, signal, spread)
-    return CueEstimate(CUE_WALLS, a, max(rel, opts.min_rel_sigma), int(sel.sum()), spread, rel_sys=smooth)
+    smooth, warp = _smooth_rel(cols[sel] // opts.smooth_block_px, resid, signal, spread)
+    return CueEstimate(CUE_WALLS, a, max(rel, opts.min_rel_sigma), int(sel.sum()), spread, rel_sys=opts.smooth_gain * smooth,
+                       warp_m=opts.smooth_gain * warp / np.cos(camera.elevation_rad))
 
 
 @dataclass(frozen=True)
@@ -604,8 +627,7 @@ def water_cue(camera: OrthoCamera, values: np.ndarray, valid: np.ndarray, water:
     for b in range(w.n_bodies):
         resid[w.body == b] -= np.median(resid[w.body == b])
     block = opts.smooth_block_px
-    smooth = opts.smooth_gain * _smooth_rel((w.rows // block) * (camera.width_px // block + 1) + w.cols // block, resid,
-                                            slope, spread)
+    smooth, warp = _smooth_rel((w.rows // block) * (camera.width_px // block + 1) + w.cols // block, resid, slope, spread)
     # Blocks of image columns: neighbouring pixels share their errors.
     order = np.argsort(cols, kind="stable")
     loo = []
@@ -615,7 +637,8 @@ def water_cue(camera: OrthoCamera, values: np.ndarray, valid: np.ndarray, water:
         loo.append(fit(sel)[0])
     loo = np.array(loo)
     rel = _jackknife(np.log(np.maximum(loo, 1e-300))) if (loo > 0).all() else np.inf
-    return CueEstimate(CUE_WATER, a, max(rel, opts.min_rel_sigma), len(v), spread, rel_sys=smooth)
+    return CueEstimate(CUE_WATER, a, max(rel, opts.min_rel_sigma), len(v), spread, rel_sys=opts.smooth_gain * smooth,
+                       warp_m=opts.smooth_gain * warp)
 
 
 def prior_cue(camera: OrthoCamera, values: np.ndarray, valid: np.ndarray, opts: CalibrationOptions) -> CueEstimate:
