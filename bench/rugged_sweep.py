@@ -4,7 +4,7 @@
         [--poisson-kinds KIND ...] [--poisson-elevations DEG ...] [--from-json FILE]
 
 The sweep of synth.rugged.rugged_sweep_cases (12 rugged worlds x elevations 25, 30,
-35, 45 x depth metric, affine, disparity, noisy affine; 512 px). Each case is
+35, 45 x depth metric, affine, disparity, noisy affine, noisy disparity; 512 px). Each case is
 rendered, compiled and compared with its truth; the baselines (scipy griddata and,
 with Open3D, the paper's Poisson route at depth 9) reconstruct the heightmap from the
 same calibrated points on the same grid, so only the heightfield method differs.
@@ -37,6 +37,8 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "bench"))
 
+from sketch2scene.synth.rugged import SWEEP_DEPTH_KINDS  # noqa: E402  (light: no pool threads)
+
 
 def run_case(case: dict, tmp: str, poisson: bool, scenes: str | None = None) -> dict:
     from baselines import griddata_linear
@@ -68,7 +70,7 @@ def run_case(case: dict, tmp: str, poisson: bool, scenes: str | None = None) -> 
     out["calibration"] = {k: cal[k] for k in ("method", "scale", "scale_rel_sigma")}
     if case["depth_kind"] in ("affine", "noisy_affine") and "a" in model:
         out["scale_error_rel"] = cal["scale"] / model["a"] - 1
-    elif case["depth_kind"] == "disparity" and "A" in model:
+    elif case["depth_kind"] in ("disparity", "noisy_disparity") and "A" in model:
         out["scale_error_rel"] = cal["scale"] / model["A"] - 1
     size = truth["extent_m"][2]
     out["extent_error_rel"] = float(max(abs(bundle.terrain.size_m[0] - size), abs(bundle.terrain.size_m[2] - size)) / size)
@@ -108,7 +110,8 @@ def run_case(case: dict, tmp: str, poisson: bool, scenes: str | None = None) -> 
 TARGETS = [
     ("rmse>baseline", lambda r: True),
     ("rmse>1.1*metric", lambda r: r["depth_kind"] in ("affine", "disparity")),
-    ("scale", lambda r: "scale_error_rel" in r and r["depth_kind"] != "disparity"),
+    # A disparity's A trades with its shift: its error is no scale error.
+    ("scale", lambda r: "scale_error_rel" in r and r["depth_kind"] not in ("disparity", "noisy_disparity")),
     ("extent", lambda r: True),
     ("footprint_iou", lambda r: bool(r["objects"]["buildings"])),
     ("position", lambda r: bool(r["objects"]["buildings"])),
@@ -131,7 +134,7 @@ def verdicts(rows: list[dict]) -> None:
         m = metric.get((r["seed"], r["elevation_deg"]))
         if r["depth_kind"] in ("affine", "disparity") and m and r["rmse_rel"] > 1.10 * m["rmse_rel"]:
             fails.append("rmse>1.1*metric")
-        if "scale_error_rel" in r and r["depth_kind"] != "disparity" and abs(r["scale_error_rel"]) > 0.03:
+        if "scale_error_rel" in r and r["depth_kind"] not in ("disparity", "noisy_disparity") and abs(r["scale_error_rel"]) > 0.03:
             fails.append("scale")
         if r["extent_error_rel"] > 0.02:
             fails.append("extent")
@@ -171,7 +174,10 @@ def markdown(rows: list[dict], when: str) -> str:
                      f"{streaks} | {o['footprint_iou_median']:.2f} | {o['position_error_m_median']:.2f} | {o['tree_recall']:.2f} | "
                      f"{', '.join(r['fails']) or 'ok'} |")
     ok = sum(not r["fails"] for r in rows)
-    lines += ["", f"Cases meeting every target: {ok} of {len(rows)}."]
+    kinds = sorted({r["depth_kind"] for r in rows}, key=SWEEP_DEPTH_KINDS.index)
+    per_kind = ", ".join(f"{k} {sum(not r['fails'] for r in rows if r['depth_kind'] == k)} of "
+                         f"{sum(r['depth_kind'] == k for r in rows)}" for k in kinds)
+    lines += ["", f"Cases meeting every target: {ok} of {len(rows)} ({per_kind})."]
     with_poisson = [r for r in rows if "poisson9" in r.get("baselines", {})]
     if with_poisson:
         below = [r["case"] for r in with_poisson if r["baselines"]["poisson9"]["rmse_rel"] < r["baselines"]["griddata"]["rmse_rel"]]
@@ -193,7 +199,7 @@ def markdown(rows: list[dict], when: str) -> str:
     streaks = {}
     for r in rows:
         if "streak_ratio" in r and np.isfinite(r["streak_ratio"]):
-            streaks.setdefault("noisy affine" if r["depth_kind"] == "noisy_affine" else "clean", []).append(r["streak_ratio"])
+            streaks.setdefault(r["depth_kind"].replace("_", " ") if r["depth_kind"].startswith("noisy") else "clean", []).append(r["streak_ratio"])
     if streaks:
         lines.append("Streaks (the hidden ground's roughness across the view over along it, against the truth's): "
                      + ", ".join(f"{k} depth median {np.median(v):.2f}, max {np.max(v):.2f} ({len(v)} cases)"
@@ -209,7 +215,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--workers", type=int, default=2, help="processes")
     ap.add_argument("--no-poisson", action="store_true", help="skip the Open3D Poisson baseline")
     ap.add_argument("--poisson-kinds", nargs="+", default=["metric"],
-                    choices=["metric", "affine", "disparity", "noisy_affine"], help="depth kinds that get the Poisson baseline")
+                    choices=list(SWEEP_DEPTH_KINDS), help="depth kinds that get the Poisson baseline")
     ap.add_argument("--poisson-elevations", nargs="+", type=float, default=[30.0],
                     help="elevations (deg) that get the Poisson baseline")
     ap.add_argument("--out", type=Path, default=ROOT / "bench" / "results", help="results folder")

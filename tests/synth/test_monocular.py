@@ -22,7 +22,7 @@ def invert(stored: np.ndarray, p: dict) -> np.ndarray:
     """True depth from a stored one, by the scene-format definitions."""
     if p["kind"] == "metric":
         return stored
-    if p["kind"] == "disparity":
+    if p["kind"] in ("disparity", "noisy_disparity"):
         return p["A"] / (stored - p["t"]) + p["B"]  # d = A / (p - t) + B
     return p["a"] * stored + p["b"]  # d = a * p + b
 
@@ -92,6 +92,31 @@ def test_noisy_affine_errors_are_bounded_and_present():
     assert np.abs(err[ok & band]).mean() > 2 * np.abs(err[away]).mean()
 
 
+def test_noisy_disparity_errors_are_made_on_the_disparity():
+    d = depth_field()
+    ok = np.isfinite(d)
+    opts = MonocularOptions()
+    stored, p = to_monocular(d, "noisy_disparity", opts, seed=4)
+    clean, q = to_monocular(d, "disparity", opts, seed=4)
+    # The same parameters as the clean kind's for a seed, the errors on top.
+    assert p["kind"] == "noisy_disparity" and all(p[k] == q[k] for k in ("A", "t", "B"))
+    err_p = stored - clean
+    p_span = clean[ok].max() - clean[ok].min()
+    edges = occlusion_edges(clean, opts.edge_jump)
+    from scipy import ndimage
+
+    away = ok & ~ndimage.binary_dilation(edges, iterations=int(3 * opts.edge_blur_px) + 2)
+    bound = (opts.warp_frac + opts.warp_scale_frac + 6 * opts.noise_frac) * p_span
+    assert np.abs(err_p[away]).max() < bound
+    assert np.sqrt(np.mean(err_p[away] ** 2)) > 0.2 * opts.warp_frac * p_span
+    # In meters, each pixel's error is its disparity error times dd/dp = -A / (p - t)^2
+    # (to first order): the far ground, where depth changes fastest, takes the larger.
+    err_m = invert(stored, p) - d
+    expected = -p["A"] / (clean - p["t"]) ** 2 * err_p
+    assert np.corrcoef(err_m[away], expected[away])[0, 1] > 0.99
+    assert np.abs(err_m[away] - expected[away]).max() < 0.1 * np.abs(expected[away]).max()
+
+
 def test_edge_blur_mixes_across_a_step_and_nowhere_else():
     d = np.zeros((40, 60))
     d[:, 30:] = 100.0
@@ -119,4 +144,4 @@ def test_noise_and_warp_strengths_follow_the_options():
 def test_unknown_kind_is_refused():
     with pytest.raises(ValueError, match="depth kind"):
         to_monocular(depth_field(), "relative", MonocularOptions(), seed=0)
-    assert KINDS == ("metric", "affine", "disparity", "noisy_affine")
+    assert KINDS == ("metric", "affine", "disparity", "noisy_affine", "noisy_disparity")

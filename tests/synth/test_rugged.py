@@ -224,7 +224,8 @@ def test_sweep_cases_cover_the_issue_grid():
     assert len(worlds) >= 12
     assert {c["water"] for c in cases} == {"sea", "lake", "none"}
     assert {c["elevation_deg"] for c in cases} == {25.0, 30.0, 35.0, 45.0}
-    assert {c["depth_kind"] for c in cases} == {"metric", "affine", "disparity", "noisy_affine"}
-    assert len(cases) == len(worlds) * 16
-    for c in cases[:16]:
+    # The issue's four kinds, and disparity with a monocular model's errors.
+    assert {c["depth_kind"] for c in cases} == {"metric", "affine", "disparity", "noisy_affine", "noisy_disparity"}
+    assert len(cases) == len(worlds) * 4 * 5
+    for c in cases[:20]:
         RuggedOptions(**c)  # every case is a valid set of options

@@ -11,6 +11,10 @@ Kinds (what the stored value p means; d is the true depth along the view in metr
   edges (near and far depth mixed over a few pixels), a low-frequency warp (a
   smooth additive and depth-proportional error of ~1-3% of the depth range) and
   per-pixel noise.
+- "noisy_disparity": disparity, after the same three errors made on the disparity
+  itself (fractions of its range), as a network that predicts disparity makes
+  them: the far ground, where depth changes fastest with disparity, takes the
+  largest errors in meters.
 
 The truth parameters are random per seed and come back with the depth.
 """
@@ -21,12 +25,13 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import ndimage
 
-KINDS = ("metric", "affine", "disparity", "noisy_affine")
+KINDS = ("metric", "affine", "disparity", "noisy_affine", "noisy_disparity")
 
 
 @dataclass
 class MonocularOptions:
-    """Strengths of the noisy kind's errors (fractions are of the depth range)."""
+    """Strengths of the noisy kinds' errors (fractions are of the range of the value
+    they are made on: depth for noisy_affine, disparity for noisy_disparity)."""
     edge_blur_px: float = 2.0  # Gaussian sigma of the mixing across occlusion edges
     edge_jump: float = 4.0  # a depth edge: a neighbour step over this many times the median step
     warp_frac: float = 0.02  # amplitude of the additive low-frequency warp
@@ -95,22 +100,23 @@ def _smooth_field(shape: tuple[int, int], wavelength_px: float, rng: np.random.G
 
 
 def model_errors(depth_m: np.ndarray, opts: MonocularOptions, rng: np.random.Generator) -> np.ndarray:
-    """The noisy kind's depth errors applied to metric depth: mixing across occlusion edges, a
+    """The noisy kinds' errors applied to a depth image: mixing across occlusion edges, a
     low-frequency warp and per-pixel noise.
 
     Parameters
     ----------
     depth_m : (H, W) float
-        True depth along the view, meters, NaN where nothing is seen.
+        True depth along the view, meters (or disparity, in its own units), NaN
+        where nothing is seen.
     opts : MonocularOptions
-        The errors' strengths (fractions of the depth range).
+        The errors' strengths (fractions of depth_m's range).
     rng : numpy.random.Generator
         Draws the warp's two fields and the noise, in that order.
 
     Returns
     -------
     (H, W) float64
-        Depth with the errors, meters, NaN where depth_m is.
+        depth_m with the errors, in its units, NaN where it is.
     """
     valid = np.isfinite(depth_m)
     lo, hi = depth_range(depth_m)
@@ -154,8 +160,9 @@ def to_monocular(depth_m: np.ndarray, kind: str, opts: MonocularOptions, seed: i
         where depth_m is.
     truth : dict
         JSON-ready: {"kind"} and the kind's parameters ("a", "b" for the affine
-        kinds, meters per unit and meters; "A", "t", "B" for disparity; the noisy
-        kind's error strengths and depth_range_m).
+        kinds, meters per unit and meters; "A", "t", "B" for the disparity kinds;
+        the noisy kinds' error strengths and depth_range_m, and noisy_disparity's
+        disparity_range).
     """
     if kind not in KINDS:
         raise ValueError(f"depth kind must be one of {KINDS}, got {kind!r}")
@@ -164,22 +171,31 @@ def to_monocular(depth_m: np.ndarray, kind: str, opts: MonocularOptions, seed: i
     span = max(hi - lo, 1e-9)
     if kind == "metric":
         return depth_m.copy(), {"kind": "metric"}
-    if kind == "disparity":
+    if kind in ("disparity", "noisy_disparity"):
         offset = lo - rng.uniform(0.5, 3.0) * span  # B
         inv_span = 1.0 / (lo - offset) - 1.0 / (hi - offset)
         scale = rng.uniform(0.5, 20.0) / inv_span  # A: the stored range is 0.5-20 units
         shift = rng.uniform(-1.0, 1.0) * scale / (hi - offset)  # t
-        return scale / (depth_m - offset) + shift, {"kind": "disparity", "A": float(scale), "t": float(shift), "B": float(offset)}
+        stored = scale / (depth_m - offset) + shift
+        truth = {"kind": kind, "A": float(scale), "t": float(shift), "B": float(offset)}
+        if kind == "noisy_disparity":
+            stored = model_errors(stored, opts, rng)
+            truth.update(_error_strengths(opts), depth_range_m=span, disparity_range=float(np.ptp(stored[np.isfinite(stored)])))
+        return stored, truth
     a = float(np.exp(rng.uniform(*opts.log_scale_range)))
     b = float(rng.uniform(-1.0, 1.0) * span)
     truth: dict = {"kind": kind, "a": a, "b": b}
     d = depth_m
     if kind == "noisy_affine":
         d = model_errors(depth_m, opts, rng)
-        truth.update(edge_blur_px=opts.edge_blur_px, edge_jump=opts.edge_jump, warp_frac=opts.warp_frac,
-                     warp_scale_frac=opts.warp_scale_frac, warp_wavelength_frac=opts.warp_wavelength_frac,
-                     noise_frac=opts.noise_frac, depth_range_m=span)
+        truth.update(_error_strengths(opts), depth_range_m=span)
     return (d - b) / a, truth
+
+
+def _error_strengths(opts: MonocularOptions) -> dict:
+    """The noisy kinds' error strengths, as truth.json records them."""
+    return dict(edge_blur_px=opts.edge_blur_px, edge_jump=opts.edge_jump, warp_frac=opts.warp_frac,
+                warp_scale_frac=opts.warp_scale_frac, warp_wavelength_frac=opts.warp_wavelength_frac, noise_frac=opts.noise_frac)
 
 
 def to_metric(stored: np.ndarray, truth: dict) -> np.ndarray:
@@ -200,6 +216,6 @@ def to_metric(stored: np.ndarray, truth: dict) -> np.ndarray:
     kind = truth["kind"]
     if kind == "metric":
         return np.asarray(stored, np.float64).copy()
-    if kind == "disparity":
+    if kind in ("disparity", "noisy_disparity"):
         return truth["A"] / (np.asarray(stored, np.float64) - truth["t"]) + truth["B"]
     return truth["a"] * np.asarray(stored, np.float64) + truth["b"]

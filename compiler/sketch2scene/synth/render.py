@@ -71,8 +71,8 @@ def _write_depth(out_dir: Path, depth: np.ndarray, opts) -> dict:
             doc["_truth"] = {"a": a, "b": b}
     else:
         d, model = to_monocular(depth, kind, getattr(opts, "depth", MonocularOptions()), opts.seed)
-        # The loader knows metric, affine and disparity; the noisy kind is affine depth.
-        doc = {"kind": "affine" if kind == "noisy_affine" else kind, "_model": model}
+        # The loader knows metric, affine and disparity; the noisy kinds are their clean ones.
+        doc = {"kind": {"noisy_affine": "affine", "noisy_disparity": "disparity"}.get(kind, kind), "_model": model}
         if kind in ("affine", "noisy_affine"):
             doc["_truth"] = {"a": model["a"], "b": model["b"]}
     depth_format = getattr(opts, "depth_format", "exr")

@@ -44,9 +44,9 @@ class RuggedOptions:
     erosion_steps: int = 300  # iterations of the stream-power erosion on the coarse grid
     n_faults: int = 2  # 0, 1 or 2 scarps
     seed: int = 0  # every random draw of the world
-    depth_kind: str = "metric"  # "metric", "affine", "disparity" or "noisy_affine"
+    depth_kind: str = "metric"  # one of synth.monocular.KINDS
     depth_format: str = "exr"  # "exr", "npy" or "png16"
-    depth: MonocularOptions = field(default_factory=MonocularOptions)  # the noisy_affine kind's errors
+    depth: MonocularOptions = field(default_factory=MonocularOptions)  # the noisy kinds' errors
 
     def __post_init__(self) -> None:
         if self.water not in WATER_KINDS:
@@ -509,17 +509,20 @@ def _place_objects(world: World, rng: np.random.Generator) -> None:
         taken.append((x, z, crown))
 
 
-def rugged_sweep_cases() -> list[dict]:
+SWEEP_DEPTH_KINDS = ("metric", "affine", "disparity", "noisy_affine", "noisy_disparity")
+
+
+def rugged_sweep_cases(kinds: tuple[str, ...] = SWEEP_DEPTH_KINDS) -> list[dict]:
     """The accuracy sweep: 12 rugged worlds (seed, water, relief) x elevations
-    {25, 30, 35, 45} x depth kinds {metric, affine, disparity, noisy_affine}, 192
-    cases, each a dict of RuggedOptions keyword arguments."""
+    {25, 30, 35, 45} x depth kinds (synth.monocular.KINDS, all five by default: 240
+    cases), each a dict of RuggedOptions keyword arguments."""
     worlds = [dict(seed=s, water=w, relief_m=r, azimuth_deg=az)
               for s, (w, r, az) in enumerate([("sea", 90.0, 45.0), ("lake", 90.0, 45.0), ("none", 110.0, 45.0),
                                               ("sea", 120.0, 30.0), ("lake", 100.0, 60.0), ("none", 80.0, 45.0),
                                               ("sea", 80.0, 225.0), ("lake", 120.0, 135.0), ("none", 90.0, 315.0),
                                               ("sea", 100.0, 45.0), ("lake", 110.0, 20.0), ("none", 120.0, 70.0)], start=101)]
     return [dict(world, elevation_deg=el, depth_kind=kind)
-            for world in worlds for el in (25.0, 30.0, 35.0, 45.0) for kind in ("metric", "affine", "disparity", "noisy_affine")]
+            for world in worlds for el in (25.0, 30.0, 35.0, 45.0) for kind in kinds]
 
 
 def scene_prompt(opts: RuggedOptions) -> str:
