@@ -90,6 +90,7 @@ class CalibrationOptions:
 
     max_rel_sigma: float = 0.10  # a cue (or their combination) more uncertain than this refuses the scene
     warn_rel_sigma: float = 0.03  # above this the build report warns (S2S-W105; an error with --strict)
+    refuse_rel_sigma: float = 0.5  # a combined scale more uncertain than this (1 sigma) refuses the scene (S2S-E116): no calibration
     warn_offset_rel: float = 0.01  # warn (S2S-W105) when the center offset may be off by more than this share of the depth range
     water_bodies_gain: float = 3.0  # the disparity shift takes each water body its own level where that fits this many times better than one level
     disagree_rel: float = 0.05  # strong cues further apart than this (and disagree_sigmas) refuse the scene

@@ -561,3 +561,75 @@ def test_middle_on_a_far_side_that_one_center_pixel_shows_takes_the_crest():
     got = _middle_offset(depth, valid, (40.3, 0.3))
     assert got[2] == "crest_side"
     assert got[0] == pytest.approx(0.5 * 0.5, abs=0.3) and got[1] >= 19.0
+
+
+def test_a_weak_cue_beyond_its_own_uncertainty_widens_the_scale():
+    """A cue too uncertain to calibrate still refutes a result it lies beyond its own
+    uncertainty from: the scale is then known no better than they agree."""
+    from sketch2scene.terrain.calibrate import CueEstimate, combine_cues
+
+    opts = CalibrationOptions()
+    water = CueEstimate("water_plane", 1000.0, 0.005, 900, 1.0, rel_sys=0.01)
+    prior = CueEstimate("level_ground_prior", 3000.0, 0.5, 9000, np.inf)
+    near = CueEstimate("tile_edges", 1100.0, 0.2, 400, 5.0, rel_sys=0.3)
+    far = CueEstimate("tile_edges", 2000.0, 0.2, 400, 5.0, rel_sys=0.3)
+    scale, rel, method, _, doubt = combine_cues([near, water, prior], opts)
+    assert scale == pytest.approx(1000.0) and (method, doubt) == ("water_plane", "") and rel < 0.02
+    scale, rel, method, _, doubt = combine_cues([far, water, prior], opts)
+    assert scale == pytest.approx(1000.0) and method == "water_plane"
+    assert rel == pytest.approx(np.log(2.0)) and "tile_edges" in doubt
+    # The level-ground prior never refutes: it is weak by design on real relief.
+    assert combine_cues([water, CueEstimate("level_ground_prior", 9000.0, 0.5, 9000, np.inf)], opts)[4] == ""
+
+
+def test_depth_warp_is_the_largest_any_measuring_cue_shows():
+    from sketch2scene.terrain.calibrate import CueEstimate, depth_warp
+
+    cues = [CueEstimate("tile_edges", 1.0, 0.3, 400, 5.0, warp_m=12.0),  # weak, still a measure of the warp
+            CueEstimate("water_plane", 1.0, 0.01, 900, 1.0, warp_m=0.5),
+            CueEstimate("tile_walls", None, np.inf, 10, np.inf, warp_m=99.0),  # unmeasured
+            CueEstimate("level_ground_prior", 1.0, 0.5, 9000, np.inf, warp_m=50.0)]
+    assert depth_warp(cues) == (12.0, "tile_edges")
+    assert depth_warp(cues[2:]) == (0.0, "")
+
+
+def test_depth_slopes_measure_the_terrain_size_not_the_disparity_scale():
+    from sketch2scene.terrain.calibrate import _depth_slopes
+
+    rows, cols = np.mgrid[0:30, 0:40].astype(float)
+    p = 2.0 + 0.05 * rows + 0.01 * cols
+    valid = np.ones_like(p, bool)
+    got = _depth_slopes(p, valid, (0.5, 100.0), [(0.5, 200.0), (0.5, 50.0), (0.5, -1.0), (2.5, 100.0)])
+    assert got[:2] == pytest.approx([np.log(2.0), np.log(0.5)])
+    assert np.isnan(got[2]) and np.isnan(got[3])  # no positive depth; a shift above some disparity
+    # A nearby shift with the scale that keeps the depth's span: nearly the same terrain.
+    d0 = 100.0 / (p - 0.5)
+    a = np.ptp(d0) / np.ptp(1.0 / (p - 0.4))
+    assert abs(_depth_slopes(p, valid, (0.5, 100.0), [(0.4, a)])[0]) < 0.01
+
+
+@pytest.mark.parametrize("seed, elevation", [(105, 25.0), (105, 30.0)])
+def test_noisy_disparity_from_one_lake_refuses_or_covers_its_error(tmp_path, seed, elevation):
+    """Disparity whose shift only a small lake's curvature fixes, with a monocular
+    model's errors made on the disparity: a warp bends that curvature, so the water
+    is precise and wrong alike. The calibration must refuse (S2S-E116) or report a
+    scale uncertainty that covers the terrain's size error within 2 sigma."""
+    from sketch2scene.synth.rugged import rugged_sweep_cases
+
+    case = next(c for c in rugged_sweep_cases(("noisy_disparity",)) if (c["seed"], c["elevation_deg"]) == (seed, elevation))
+    root = tmp_path / "lake"
+    synthesize(root, RuggedOptions(size_px=384, **case))
+    scene = load_scene(root)
+    water = scene.labels == scene.classes.index("water")
+    try:
+        metric, calib, warnings = calibrate_depth(scene.camera, scene.depth, scene.valid, water, scene.depth_kind)
+    except S2SError as err:
+        assert any(p.code == "S2S-E116" and "tile_edges" in p.message and '"shift"' in p.message for p in err.problems)
+        return
+    true_m = np.load(root / "ground_truth" / "depth_m.npy")
+    ok = scene.valid & np.isfinite(metric) & np.isfinite(true_m)
+    ours, truth = metric[ok] - metric[ok].mean(), true_m[ok] - true_m[ok].mean()
+    size_err = abs(np.log(float(ours @ truth / (ours @ ours))))
+    assert size_err > 0.05  # the case is a hard one: a 5% error at least
+    assert size_err <= 2.0 * calib.rel_sigma, (size_err, calib.rel_sigma, [c.as_dict() for c in calib.cues])
+    assert [w for w in warnings if w.code == "S2S-W105" and "scale" in w.message]

@@ -161,13 +161,23 @@ def calibrate_depth(camera: OrthoCamera, depth: np.ndarray, valid: np.ndarray, w
     else:
         values = np.where(valid, depth, np.nan)
     if "scale" in given:
-        scale, rel_sigma, method, n, cues, warp_m = float(given["scale"]), 0.0, "given", int(valid.sum()), [], 0.0
+        scale, rel_sigma, method, n, cues, doubt = float(given["scale"]), 0.0, "given", int(valid.sum()), [], ""
     else:
         cues = measure_cues(camera, values, valid, water, opts, _every_pixel(depth, 1.0, shift))
-        scale, rel_sigma, method, n, warp_m = combine_cues(cues, opts)
+        scale, rel_sigma, method, n, doubt = combine_cues(cues, opts)
         # The cues measure a at the estimated shift; where the shift itself is
         # uncertain (tile edges alone), so is the scale it implies.
         rel_sigma = float(np.hypot(rel_sigma, shift_rel_sigma))
+        if not rel_sigma <= opts.refuse_rel_sigma:
+            parts = ([doubt] if doubt else []) + ([f"the disparity shift alone +-{shift_rel_sigma:.0%}"] if shift_rel_sigma > 0 else [])
+            why = "; ".join(parts) or "the cues' own uncertainty with the depth's smooth warp"
+            raise fail("S2S-E116", f"{kind} depth cannot be calibrated reliably: the scale from {method} is known only to "
+                                   f"+-{rel_sigma:.0%} (1 sigma; {why}); "
+                                   + ('give "depth": {"shift": ..., "scale": ...} in scene.json, or metric depth' if shift is not None
+                                      else FIX_HINT), file=SCENE_FILE, pointer="/depth",
+                       actual=round(rel_sigma, 6) if np.isfinite(rel_sigma) else None,
+                       expected=f"<= {opts.refuse_rel_sigma}")
+    warp_m, warp_cue = depth_warp(cues)
     metric = scale * values
     offset_method, disagree_m = "given", 0.0
     if "offset" in given:
@@ -209,7 +219,7 @@ def calibrate_depth(camera: OrthoCamera, depth: np.ndarray, valid: np.ndarray, w
                 reasons[-1] += f", and the depth there and the tile's middle (from its corners) are {disagree_m:.3g} m apart"
         if warp_m > 0.0:
             reasons.append(f"the depth has a smooth warp that moves the terrain against the image center by +-{warp_m:.3g} m "
-                           f"(the calibration cues' residuals, {method})")
+                           f"(the {warp_cue} cue's residuals)")
         why = "; ".join(reasons)
         warnings.append(Problem("S2S-W105", f"the depth offset is uncertain by +-{spread_m:.3g} m along the view: {why}, "
                                             "so the whole terrain may sit "
@@ -217,7 +227,8 @@ def calibrate_depth(camera: OrthoCamera, depth: np.ndarray, valid: np.ndarray, w
                                 file=SCENE_FILE, pointer="/depth", actual=round(spread_m, 6),
                                 expected=f"<= {opts.warn_offset_rel * depth_range_m:.6g} m ({opts.warn_offset_rel:.0%} of the depth range)"))
     if rel_sigma > opts.warn_rel_sigma:
-        warnings.append(Problem("S2S-W105", f"the depth scale is uncertain: +-{rel_sigma:.1%} (1 sigma) from {method}; {FIX_HINT}",
+        warnings.append(Problem("S2S-W105", f"the depth scale is uncertain: +-{rel_sigma:.1%} (1 sigma) from {method}"
+                                            + (f" ({doubt})" if doubt else "") + f"; {FIX_HINT}",
                                 actual=round(rel_sigma, 6), expected=f"<= {opts.warn_rel_sigma}"))
     return np.where(valid, metric + offset, np.nan), calib, warnings
 
@@ -272,11 +283,11 @@ def measure_cues(camera: OrthoCamera, values: np.ndarray, valid: np.ndarray, wat
     return [edges, *walls, water_cue(camera, values, valid, water, opts), prior_cue(camera, values, valid, opts)]
 
 
-def combine_cues(cues: list[CueEstimate], opts: CalibrationOptions) -> tuple[float, float, str, int, float]:
+def combine_cues(cues: list[CueEstimate], opts: CalibrationOptions) -> tuple[float, float, str, int, str]:
     """Inverse-variance mean of the strong cues: (scale, rel_sigma, method, samples,
-    warp_m: the largest of their smooth warps, meters). Refuses (S2S-E117) when
-    strong cues disagree and (S2S-E116) when no cue is strong enough; a weak cue
-    alone never calibrates."""
+    doubt: what widened rel_sigma beyond the strong cues' own, "" when nothing did).
+    Refuses (S2S-E117) when strong cues disagree and (S2S-E116) when no cue is
+    strong enough; a weak cue alone never calibrates."""
     measured = [c for c in cues if c.scale is not None and c.scale > 0 and np.isfinite(c.rel_sigma)]
     strong = [c for c in measured if c.rel_sigma <= opts.max_rel_sigma and c.name != CUE_PRIOR]
     if not strong:
@@ -301,13 +312,39 @@ def combine_cues(cues: list[CueEstimate], opts: CalibrationOptions) -> tuple[flo
     # the cues' own scatter about their mean (independent cues that disagree
     # measure that error directly).
     smooth = float(np.sum(w * np.array([c.rel_sys for c in strong])) / w.sum())
-    # Each cue sees the warp on its own pixels only (a lake's surface, the tile's
-    # near boundary): the one that shows the most of it speaks for the terrain. A
-    # cue's scale precision says nothing of how much of the image it spans.
-    warp_m = max(c.warp_m for c in strong)
     scatter = float(np.sqrt(np.sum(w * (log_cues - log_a) ** 2) / w.sum())) if len(strong) > 1 else 0.0
     rel_sigma = float(np.sqrt(1.0 / w.sum() + smooth ** 2 + scatter ** 2))
-    return float(np.exp(log_a)), rel_sigma, "+".join(c.name for c in strong), int(sum(c.samples for c in strong)), warp_m
+    # A weak cue too far off to calibrate still refutes: beyond its own uncertainty
+    # from the result, one of the two is wrong (a disparity shift read from one
+    # small lake's curvature, which a warp bends, is precise and wrong alike), and
+    # the scale is known no better than they agree.
+    doubt = ""
+    for c in measured:
+        if c in strong or c.name == CUE_PRIOR:
+            continue
+        gap = abs(float(np.log(c.scale)) - log_a)
+        own = float(np.hypot(c.rel_sigma, c.rel_sys))
+        if gap > own and gap > rel_sigma:
+            rel_sigma = gap
+            doubt = f"the {c.name} cue, too uncertain to calibrate (+-{own:.0%}), gives scale {c.scale:.4g}, {gap:.0%} apart"
+    return float(np.exp(log_a)), rel_sigma, "+".join(c.name for c in strong), int(sum(c.samples for c in strong)), doubt
+
+
+def depth_warp(cues: list[CueEstimate]) -> tuple[float, str]:
+    """How far (m along the view) a smooth error of the depth may move the terrain
+    against the image center, and the cue that shows it: the largest smooth warp of
+    the cues that measured a scale, weak ones included ((0, "") without any).
+
+    Each cue sees the warp on its own pixels only (a lake's surface, the tile's near
+    boundary), so the one that shows the most of it speaks for the terrain; a cue's
+    scale precision says nothing of how much of the image it spans. A weak cue
+    counts too: where a fit elsewhere (a disparity shift from one lake) has taken
+    the warp into itself, the other cues' residuals still show it."""
+    measured = [c for c in cues if c.scale is not None and c.scale > 0 and c.name != CUE_PRIOR]
+    if not measured:
+        return 0.0, ""
+    worst = max(measured, key=lambda c: c.warp_m)
+    return float(worst.warp_m), worst.name
 
 
 # --- the cues ---------------------------------------------------------------------
@@ -437,6 +474,29 @@ def _smooth_rel(keys: np.ndarray, resid_m: np.ndarray, signal_m: np.ndarray, spr
 def _jackknife(estimates: np.ndarray) -> float:
     n = len(estimates)
     return float(np.sqrt((n - 1) / n * np.sum((estimates - estimates.mean()) ** 2)))
+
+
+def _depth_slopes(disparity: np.ndarray, valid: np.ndarray, ref: tuple[float, float],
+                  others: list[tuple[float, float]]) -> np.ndarray:
+    """How much larger the terrain is at other disparity calibrations than at `ref`:
+    the log of the slope of the depth a / (p - t) at each (t, a) of `others` against
+    ref's, over the valid pixels, both taken about their means; NaN where a depth is
+    not positive (a <= 0, or t not below every disparity). The a of D = a / (p - t) + b
+    and t trade off with little change to the depth: its slope is what a shift's
+    uncertainty does to the terrain."""
+    p = disparity[valid]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        d0 = ref[1] / (p - ref[0])
+        d0 = d0 - d0.mean()
+        out = []
+        for t, a in others:
+            if not (a > 0 and (p > t).all()):
+                out.append(np.nan)
+                continue
+            d = a / (p - t)
+            slope = float(d0 @ (d - d.mean()) / (d0 @ d0))
+            out.append(np.log(slope) if slope > 0 else np.nan)
+    return np.array(out)
 
 
 def edges_cue(camera: OrthoCamera, values: np.ndarray, valid: np.ndarray, opts: CalibrationOptions) -> CueEstimate:
@@ -681,8 +741,9 @@ def _estimate_shift(camera: OrthoCamera, disparity: np.ndarray, valid: np.ndarra
     grid then refined; u -> infinity is the first-order conversion.
 
     Returns (t, the relative uncertainty of the scale that t's own uncertainty
-    implies): 0 with water (exact); with the edges alone, the shift within which the
-    residual rises by its own roughness, carried to the edges' scale."""
+    implies, _depth_slopes): with water, a jackknife over its image columns (0 for
+    exact level water); with the walls, one over their columns; with the edges
+    alone, the shift within which the residual rises by its own roughness."""
     p = disparity[valid]
     p_min, spread = float(p.min()), float(np.ptp(p)) or 1.0
     cols, rows = edge_points(valid)
@@ -705,24 +766,32 @@ def _estimate_shift(camera: OrthoCamera, disparity: np.ndarray, valid: np.ndarra
         ps = disparity[sr, sc]
         cot_e = 1.0 / np.tan(camera.elevation_rad)
 
-    def score(u: float, model: str) -> float:
+    def water_at(u: float, model: str, keep: np.ndarray | None = None) -> tuple[float, float]:
+        """(a, residual spread in m) at shift u of a water model, on the `keep`
+        samples of it (all by default)."""
+        t = p_min - float(np.exp(u)) * spread
+        if model == "shared":
+            sel = slice(None) if keep is None else keep
+            sol, resid = _irls(shared_design[sel], 1.0 / (ps[sel] - t))
+            a = cot_e / sol[0] if sol[0] != 0 else -1.0
+            return a, 1.4826 * float(np.median(np.abs(resid))) * a
+        return _water_fit(camera, w, 1.0 / (pw - t), every if keep is None else keep)
+
+    def score(u: float, model: str, keep: np.ndarray | None = None) -> float:
         """Residual spread (m) at shift u of one model: "shared" (all water at one
         level), "bodies" (each water body its own level) or "edges"."""
         t = p_min - float(np.exp(u)) * spread
-        if model == "shared":
-            sol, resid = _irls(shared_design, 1.0 / (ps - t))
-            a = cot_e / sol[0] if sol[0] != 0 else -1.0
-            s = 1.4826 * float(np.median(np.abs(resid))) * a
-        elif model == "bodies":
-            a, s = _water_fit(camera, w, 1.0 / (pw - t), every)
+        if model in ("shared", "bodies"):
+            a, s = water_at(u, model, keep)
         else:
             # The corner is refitted at every shift: held at another shift's corner,
             # the residual's minimum moves away from the true shift.
             a, s, _ = _fit_edges(q, y_up, 1.0 / (pe - t), camera)
         return s if a > 0 else np.inf
 
-    def best_u(us: np.ndarray, model: str, scores: np.ndarray | None = None) -> tuple[float, float]:
-        scores = np.array([score(u, model) for u in us]) if scores is None else scores
+    def best_u(us: np.ndarray, model: str, scores: np.ndarray | None = None, keep: np.ndarray | None = None
+               ) -> tuple[float, float]:
+        scores = np.array([score(u, model, keep) for u in us]) if scores is None else scores
         if not np.isfinite(scores).any():
             raise fail("S2S-E111", "no disparity shift gives a positive depth scale: disparity must be larger nearer the camera",
                        file=SCENE_FILE, pointer="/depth")
@@ -743,7 +812,25 @@ def _estimate_shift(camera: OrthoCamera, disparity: np.ndarray, valid: np.ndarra
                     rough = 1.4826 * float(np.median(np.abs(vals[low] - np.polyval([c2, c1, c0], dense[low]))))
                     return float(-c1 / (2 * c2)), float(np.sqrt(max(rough, 1e-12) / c2))
             return float(dense[int(np.nanargmin(finite))]), float(hi - lo) / 2
-        return _golden_min(lambda v: score(v, model), lo, hi, CALIB_SHIFT_REFINE), 0.0
+        return _golden_min(lambda v: score(v, model, keep), lo, hi, CALIB_SHIFT_REFINE), 0.0
+
+    def water_shift_rel_sigma(u: float, model: str) -> float:
+        """How far the depth's scale is known given the water's shift: a jackknife
+        over blocks of the water's image columns, each block left out in turn and
+        the shift searched again, of the scale the depth takes at each (the slope of
+        its metric depth against the full fit's, at each shift's own water scale).
+        Exact level water gives the same shift every time: 0. A smooth warp of the
+        disparity bends the surface's curvature, which is all that fixes t, and the
+        blocks disagree by about that much (_depth_slopes)."""
+        cols = sc if model == "shared" else w.cols
+        left_out = []
+        for block in np.array_split(np.argsort(cols, kind="stable"), opts.jackknife_blocks):
+            keep = np.ones(len(cols), bool)
+            keep[block] = False
+            u_k, _ = best_u(grid, model, keep=keep)
+            left_out.append((p_min - float(np.exp(u_k)) * spread, water_at(u_k, model, keep)[0]))
+        logs = _depth_slopes(disparity, valid, (p_min - float(np.exp(u)) * spread, water_at(u, model)[0]), left_out)
+        return _jackknife(logs) if np.isfinite(logs).all() else np.inf
 
     grid = np.linspace(*CALIB_SHIFT_LOG_GRID)
     if has_water:
@@ -753,8 +840,10 @@ def _estimate_shift(camera: OrthoCamera, disparity: np.ndarray, valid: np.ndarra
         # the minimum of the two has two minima.
         u, u_sigma = best_u(grid, "shared")
         u_body, _ = best_u(grid, "bodies")
+        model = "shared"
         if opts.water_bodies_gain * score(u_body, "bodies") < score(u, "shared"):
-            u = u_body
+            u, model = u_body, "bodies"
+        return p_min - float(np.exp(u)) * spread, water_shift_rel_sigma(u, model)
     else:
         # The side walls, where the image shows them, are the sharper: the edges'
         # coarse scan only finds them (their depth step need only be within a factor
@@ -769,10 +858,10 @@ def _estimate_shift(camera: OrthoCamera, disparity: np.ndarray, valid: np.ndarra
     t = p_min - float(np.exp(u)) * spread
     if u_sigma == 0.0:
         return t, 0.0
-    scales = [_fit_edges(q, y_up, 1.0 / (pe - (p_min - float(np.exp(v)) * spread)), camera)[0] for v in (u - u_sigma, u, u + u_sigma)]
-    if min(scales) <= 0:
-        return t, np.inf
-    return t, 0.5 * abs(float(np.log(scales[2] / scales[0])))
+    at = [(p_min - float(np.exp(v)) * spread, _fit_edges(q, y_up, 1.0 / (pe - (p_min - float(np.exp(v)) * spread)), camera)[0])
+          for v in (u - u_sigma, u, u + u_sigma)]
+    logs = _depth_slopes(disparity, valid, at[1], [at[0], at[2]])
+    return t, (0.5 * abs(float(logs[1] - logs[0])) if np.isfinite(logs).all() else np.inf)
 
 
 def wall_pixels(camera: OrthoCamera, depth: np.ndarray, valid: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -854,7 +943,8 @@ def _wall_shift(camera: OrthoCamera, disparity: np.ndarray, valid: np.ndarray, p
     Each wall column is a vertical segment whose depth must grow linearly down it,
     and the columns lie on the tile's two vertical planes (_fit_walls). The fit's
     residual against u is a V with its tip at the true shift, which a golden-section
-    search finds. The uncertainty is a jackknife over blocks of wall columns."""
+    search finds. The uncertainty is a jackknife over blocks of wall columns, of the
+    terrain's size at each (_depth_slopes)."""
     def t_of(u: float) -> float:
         return p_min - float(np.exp(u)) * spread
 
@@ -882,15 +972,16 @@ def _wall_shift(camera: OrthoCamera, disparity: np.ndarray, valid: np.ndarray, p
     k = int(np.argmin(scores))
     u = golden(every, grid[max(k - 1, 0)], grid[min(k + 1, len(grid) - 1)])
     order = np.argsort(q, kind="stable")
-    loo = []
+    left_out = []
     for block in np.array_split(order, opts.jackknife_blocks):
         keep = every.copy()
         keep[block] = False
-        loo.append(fit(golden(keep, u - 0.5 * step, u + 0.5 * step), keep)[1])
-    loo = np.array(loo)
-    if not (loo > 0).all():
+        u_k = golden(keep, u - 0.5 * step, u + 0.5 * step)
+        left_out.append((t_of(u_k), fit(u_k, keep)[1]))
+    logs = _depth_slopes(disparity, valid, (t_of(u), fit(u, every)[1]), left_out)
+    if not np.isfinite(logs).all():
         return u, np.inf
-    return u, max(_jackknife(np.log(loo)), opts.min_rel_sigma)
+    return u, max(_jackknife(logs), opts.min_rel_sigma)
 
 
 def _wall_samples(camera: OrthoCamera, disparity: np.ndarray, valid: np.ndarray, shift: float
