@@ -113,7 +113,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--markdown", type=Path, default=None, help="write the table here too")
     args = ap.parse_args(argv)
     if any(k != "noisy_affine" for k in args.kinds):
-        raise SystemExit("only noisy_affine depth has a warp")
+        raise SystemExit("the warp ceiling is measured on noisy_affine depth only (its warp is in meters of depth)")
     report(markdown(run_selected(args, run_case)), args.markdown)
     return 0
 

@@ -888,10 +888,11 @@ def build_parser() -> argparse.ArgumentParser:
                    help="rugged ground (eroded ridges, fault scarps, steep slopes to the edges, 400 m, 90 m relief) "
                         "instead of the gentle 200 m valley")
     y.add_argument("--water", choices=["sea", "lake", "none"], default="sea", help="with --rugged: a sea coast, a lake or no water")
-    y.add_argument("--depth-kind", choices=["metric", "affine", "disparity", "noisy_affine"], default="metric",
+    y.add_argument("--depth-kind", choices=["metric", "affine", "disparity", "noisy_affine", "noisy_disparity"], default="metric",
                    help="metric depth; affine (true = a * stored + b); disparity (inverse depth up to scale and shift, "
                         "as Depth-Anything gives); noisy_affine (affine with edge smoothing, a low-frequency warp and "
-                        "noise, written as kind affine). Truth parameters in ground_truth/truth.json")
+                        "noise, written as kind affine); noisy_disparity (the same errors made on the disparity, written "
+                        "as kind disparity). Truth parameters in ground_truth/truth.json")
     y.add_argument("--depth-format", choices=["exr", "npy", "png16"], default="exr", help="file format of the depth map (default exr)")
     y.add_argument("--buildings", type=int, default=8, help="number of buildings (default 8)")
     y.add_argument("--trees", type=int, default=40, help="number of trees (default 40)")

@@ -84,7 +84,7 @@ CODES: dict[str, tuple[str, str]] = {
     "S2S-E113": ("InstanceInvalid", "an object instance is empty, mis-sized or has an unknown encoding"),
     "S2S-E114": ("AssetCatalog", "the asset catalog is missing, malformed, or an asset is not a valid .glb"),
     "S2S-E115": ("CategoryMap", "the category map is malformed or names an unknown kind"),
-    "S2S-E116": ("CalibrationWeak", "no depth calibration cue is strong enough, or their scale is known to no better than +-50% (with --strict: any weak estimate)"),
+    "S2S-E116": ("CalibrationWeak", "no depth calibration cue is strong enough, or the scale is too uncertain to build on (with --strict: any weak estimate)"),
     "S2S-E117": ("CalibrationCuesDisagree", "the depth calibration cues give different scales"),
     # --- sketch input
     "S2S-E120": ("SketchUnreadable", "the sketch is not a readable PNG or .npy, or is too large"),

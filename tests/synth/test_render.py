@@ -19,7 +19,7 @@ from sketch2scene.synth.world import CLASSES
 
 SCENE = dict(size_px=192, grid_resolution=257, seed=104, water="sea", relief_m=110.0, elevation_deg=30.0,
              n_buildings=4, n_trees=15)
-KINDS = ["metric", "affine", "disparity", "noisy_affine"]
+KINDS = ["metric", "affine", "disparity", "noisy_affine", "noisy_disparity"]
 
 
 @pytest.fixture(scope="module")
@@ -100,7 +100,7 @@ def test_metric_depth_lies_on_the_true_ground(scenes):
 def invert(stored: np.ndarray, p: dict) -> np.ndarray:
     if p["kind"] == "metric":
         return stored
-    if p["kind"] == "disparity":
+    if p["kind"] in ("disparity", "noisy_disparity"):
         return p["A"] / (stored - p["t"]) + p["B"]
     return p["a"] * stored + p["b"]
 
@@ -114,7 +114,7 @@ def test_each_depth_kind_maps_back_to_the_metric_depth(scenes, kind):
     model = truth["depth_model"]
     assert model["kind"] == kind
     assert doc["format"] == "sketch2scene.scene/1"
-    assert doc["depth"]["kind"] == {"noisy_affine": "affine"}.get(kind, kind)
+    assert doc["depth"]["kind"] == {"noisy_affine": "affine", "noisy_disparity": "disparity"}.get(kind, kind)
     assert doc["camera"] == json.loads((scenes["metric"] / "scene.json").read_text())["camera"]
     stored = read_depth(scene)
     assert np.array_equal(np.isnan(stored), np.isnan(metric))
@@ -125,6 +125,15 @@ def test_each_depth_kind_maps_back_to_the_metric_depth(scenes, kind):
         bound = (model["warp_frac"] + model["warp_scale_frac"] + 6 * model["noise_frac"]) * span
         assert np.median(np.abs(err)) < bound
         assert np.sqrt(np.mean(err ** 2)) > 0.2 * model["warp_frac"] * span  # the errors are there
+    elif kind == "noisy_disparity":
+        # The errors are fractions of the disparity's range: in meters, its
+        # sensitivity dd/dp = -A / (p - t)^2 over the scene.
+        clean = model["A"] / (metric[ok] - model["B"]) + model["t"]
+        assert model["disparity_range"] == pytest.approx(np.ptp(clean), rel=1e-5)
+        frac = model["warp_frac"] + model["warp_scale_frac"] + 6 * model["noise_frac"]
+        assert np.median(np.abs(err)) < frac * model["disparity_range"] * np.max(model["A"] / (clean - model["t"]) ** 2)
+        assert np.sqrt(np.mean(err ** 2)) > 0.2 * model["warp_frac"] * model["disparity_range"] * np.min(
+            model["A"] / (clean - model["t"]) ** 2)
     else:
         assert np.abs(err).max() < 2e-6 * (span + np.abs(metric[ok]).max()) * (10 if kind == "disparity" else 1)
     if kind in ("affine", "noisy_affine"):

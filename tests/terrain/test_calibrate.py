@@ -565,7 +565,7 @@ def test_middle_on_a_far_side_that_one_center_pixel_shows_takes_the_crest():
 
 def test_a_weak_cue_beyond_its_own_uncertainty_widens_the_scale():
     """A cue too uncertain to calibrate still refutes a result it lies beyond its own
-    uncertainty from: the scale is then known no better than they agree."""
+    uncertainty from: the part of the gap its uncertainty does not explain is added."""
     from sketch2scene.terrain.calibrate import CueEstimate, combine_cues
 
     opts = CalibrationOptions()
@@ -573,11 +573,12 @@ def test_a_weak_cue_beyond_its_own_uncertainty_widens_the_scale():
     prior = CueEstimate("level_ground_prior", 3000.0, 0.5, 9000, np.inf)
     near = CueEstimate("tile_edges", 1100.0, 0.2, 400, 5.0, rel_sys=0.3)
     far = CueEstimate("tile_edges", 2000.0, 0.2, 400, 5.0, rel_sys=0.3)
-    scale, rel, method, _, doubt = combine_cues([near, water, prior], opts)
-    assert scale == pytest.approx(1000.0) and (method, doubt) == ("water_plane", "") and rel < 0.02
+    scale, base, method, _, doubt = combine_cues([near, water, prior], opts)
+    assert scale == pytest.approx(1000.0) and (method, doubt) == ("water_plane", "") and base < 0.02
     scale, rel, method, _, doubt = combine_cues([far, water, prior], opts)
     assert scale == pytest.approx(1000.0) and method == "water_plane"
-    assert rel == pytest.approx(np.log(2.0)) and "tile_edges" in doubt
+    assert rel == pytest.approx(np.hypot(base, np.log(2.0) - np.hypot(0.2, 0.3)))
+    assert "tile_edges" in doubt and "2.00 times" in doubt
     # The level-ground prior never refutes: it is weak by design on real relief.
     assert combine_cues([water, CueEstimate("level_ground_prior", 9000.0, 0.5, 9000, np.inf)], opts)[4] == ""
 
@@ -633,3 +634,27 @@ def test_noisy_disparity_from_one_lake_refuses_or_covers_its_error(tmp_path, see
     assert size_err > 0.05  # the case is a hard one: a 5% error at least
     assert size_err <= 2.0 * calib.rel_sigma, (size_err, calib.rel_sigma, [c.as_dict() for c in calib.cues])
     assert [w for w in warnings if w.code == "S2S-W105" and "scale" in w.message]
+
+
+def test_a_scale_known_to_worse_than_the_refusal_limit_is_refused(monkeypatch):
+    """However the cues combine, a scale whose 1-sigma uncertainty passes
+    refuse_rel_sigma is no calibration: S2S-E116 with the figure and the limit."""
+    from sketch2scene.geometry.camera import OrthoCamera
+    from sketch2scene.terrain import calibrate as calibrate_module
+
+    cam = OrthoCamera(np.radians(45.0), np.radians(30.0), 1.0, (0.0, 0.0, 0.0), 60, 40)
+    rows, cols = np.mgrid[0:40, 0:60].astype(float)
+    depth = 0.5 * (20 - rows) + 0.1 * (cols - 30)
+    valid = np.ones_like(depth, bool)
+    doubt = "the tile_edges cue, too uncertain to calibrate (+-40%), gives scale 2, 2.00 times apart"
+    monkeypatch.setattr(calibrate_module, "measure_cues", lambda *args, **kwargs: [])
+    monkeypatch.setattr(calibrate_module, "combine_cues", lambda cues, opts: (1.0, 0.6, "water_plane", 100, doubt))
+    with pytest.raises(S2SError) as err:
+        calibrate_depth(cam, depth, valid, None, "affine")
+    (problem,) = err.value.problems
+    assert problem.code == "S2S-E116" and problem.actual == pytest.approx(0.6) and problem.expected == "<= 0.5"
+    assert "+-60%" in problem.message and doubt in problem.message and '"scale"' in problem.message
+    monkeypatch.setattr(calibrate_module, "combine_cues", lambda cues, opts: (1.0, 0.45, "water_plane", 100, doubt))
+    _, calib, warnings = calibrate_depth(cam, depth, valid, None, "affine")
+    assert calib.rel_sigma == pytest.approx(0.45)
+    assert [w for w in warnings if w.code == "S2S-W105" and doubt in w.message]

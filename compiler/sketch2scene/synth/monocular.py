@@ -149,9 +149,9 @@ def to_monocular(depth_m: np.ndarray, kind: str, opts: MonocularOptions, seed: i
     kind : str
         One of KINDS (ValueError otherwise).
     opts : MonocularOptions
-        The noisy kind's error strengths.
+        The noisy kinds' error strengths.
     seed : int
-        Draws the parameters (and the noisy kind's errors).
+        Draws the parameters (and the noisy kinds' errors).
 
     Returns
     -------
@@ -179,8 +179,8 @@ def to_monocular(depth_m: np.ndarray, kind: str, opts: MonocularOptions, seed: i
         stored = scale / (depth_m - offset) + shift
         truth = {"kind": kind, "A": float(scale), "t": float(shift), "B": float(offset)}
         if kind == "noisy_disparity":
-            stored = model_errors(stored, opts, rng)
             truth.update(_error_strengths(opts), depth_range_m=span, disparity_range=float(np.ptp(stored[np.isfinite(stored)])))
+            stored = model_errors(stored, opts, rng)
         return stored, truth
     a = float(np.exp(rng.uniform(*opts.log_scale_range)))
     b = float(rng.uniform(-1.0, 1.0) * span)
@@ -199,7 +199,7 @@ def _error_strengths(opts: MonocularOptions) -> dict:
 
 
 def to_metric(stored: np.ndarray, truth: dict) -> np.ndarray:
-    """Invert to_monocular's transform with its truth parameters (the noisy kind's errors stay in).
+    """Invert to_monocular's transform with its truth parameters (the noisy kinds' errors stay in).
 
     Parameters
     ----------

@@ -47,7 +47,7 @@ from ..defaults import (CALIB_BODY_MIN_DIV, CALIB_CENTER_JUMP_GAIN, CALIB_CENTER
                         CALIB_SIDE_SIGMAS, CALIB_WALL_PLANE_SPREADS, CALIB_WALL_PLANE_MIN_PX, CALIB_WALL_CORNER_GAP_PX,
                         CALIB_EDGE_ROWS_ABOVE, CALIB_EDGE_STEP_MAX_ROWS, CALIB_CENTER_REACH_PX, CALIB_WALL_SHIFT_MIN_PIXELS,
                         CALIB_WALL_SIDE_ROUNDS, CALIB_WALL_SHIFT_SAMPLES, CALIB_WALL_CUE_SAMPLES, CalibrationOptions)
-from ..errors import Problem, fail
+from ..errors import Problem, S2SError, fail
 from ..geometry.camera import OrthoCamera
 
 CUE_EDGES, CUE_WALLS, CUE_WATER, CUE_PRIOR = "tile_edges", "tile_walls", "water_plane", "level_ground_prior"
@@ -156,7 +156,7 @@ def calibrate_depth(camera: OrthoCamera, depth: np.ndarray, valid: np.ndarray, w
     shift, shift_rel_sigma = None, 0.0
     if kind == "disparity":
         shift, shift_rel_sigma = (float(given["shift"]), 0.0) if "shift" in given \
-            else _estimate_shift(camera, depth, valid, water, opts)
+            else _estimate_shift(camera, depth, valid, water, opts, with_sigma="scale" not in given)
         values = _inverse(depth, valid, shift)
     else:
         values = np.where(valid, depth, np.nan)
@@ -165,8 +165,8 @@ def calibrate_depth(camera: OrthoCamera, depth: np.ndarray, valid: np.ndarray, w
     else:
         cues = measure_cues(camera, values, valid, water, opts, _every_pixel(depth, 1.0, shift))
         scale, rel_sigma, method, n, doubt = combine_cues(cues, opts)
-        # The cues measure a at the estimated shift; where the shift itself is
-        # uncertain (tile edges alone), so is the scale it implies.
+        # The cues measure a at the estimated shift; as far as the shift itself is
+        # uncertain (_estimate_shift), so is the terrain's size.
         rel_sigma = float(np.hypot(rel_sigma, shift_rel_sigma))
         if not rel_sigma <= opts.refuse_rel_sigma:
             parts = ([doubt] if doubt else []) + ([f"the disparity shift alone +-{shift_rel_sigma:.0%}"] if shift_rel_sigma > 0 else [])
@@ -222,7 +222,7 @@ def calibrate_depth(camera: OrthoCamera, depth: np.ndarray, valid: np.ndarray, w
                            f"(the {warp_cue} cue's residuals)")
         why = "; ".join(reasons)
         warnings.append(Problem("S2S-W105", f"the depth offset is uncertain by +-{spread_m:.3g} m along the view: {why}, "
-                                            "so the whole terrain may sit "
+                                            "so the terrain may sit "
                                             'that far nearer or farther; give "depth": {"offset": ...} in scene.json, or metric depth',
                                 file=SCENE_FILE, pointer="/depth", actual=round(spread_m, 6),
                                 expected=f"<= {opts.warn_offset_rel * depth_range_m:.6g} m ({opts.warn_offset_rel:.0%} of the depth range)"))
@@ -285,7 +285,8 @@ def measure_cues(camera: OrthoCamera, values: np.ndarray, valid: np.ndarray, wat
 
 def combine_cues(cues: list[CueEstimate], opts: CalibrationOptions) -> tuple[float, float, str, int, str]:
     """Inverse-variance mean of the strong cues: (scale, rel_sigma, method, samples,
-    doubt: what widened rel_sigma beyond the strong cues' own, "" when nothing did).
+    doubt: the weak cue that widened rel_sigma beyond the strong cues' own, "" when
+    none did).
     Refuses (S2S-E117) when strong cues disagree and (S2S-E116) when no cue is
     strong enough; a weak cue alone never calibrates."""
     measured = [c for c in cues if c.scale is not None and c.scale > 0 and np.isfinite(c.rel_sigma)]
@@ -314,19 +315,22 @@ def combine_cues(cues: list[CueEstimate], opts: CalibrationOptions) -> tuple[flo
     smooth = float(np.sum(w * np.array([c.rel_sys for c in strong])) / w.sum())
     scatter = float(np.sqrt(np.sum(w * (log_cues - log_a) ** 2) / w.sum())) if len(strong) > 1 else 0.0
     rel_sigma = float(np.sqrt(1.0 / w.sum() + smooth ** 2 + scatter ** 2))
-    # A weak cue too far off to calibrate still refutes: beyond its own uncertainty
-    # from the result, one of the two is wrong (a disparity shift read from one
-    # small lake's curvature, which a warp bends, is precise and wrong alike), and
-    # the scale is known no better than they agree.
-    doubt = ""
+    # A weak cue too uncertain to calibrate still refutes: the part of its gap from
+    # the result that its own uncertainty does not explain says one of the two is
+    # off by that much (a disparity shift read from one small lake's curvature,
+    # which a warp bends, is precise and wrong alike). The prior never refutes: real
+    # relief biases it by design.
+    doubt, worst = "", 0.0
     for c in measured:
         if c in strong or c.name == CUE_PRIOR:
             continue
         gap = abs(float(np.log(c.scale)) - log_a)
-        own = float(np.hypot(c.rel_sigma, c.rel_sys))
-        if gap > own and gap > rel_sigma:
-            rel_sigma = gap
-            doubt = f"the {c.name} cue, too uncertain to calibrate (+-{own:.0%}), gives scale {c.scale:.4g}, {gap:.0%} apart"
+        excess = gap - float(np.hypot(c.rel_sigma, c.rel_sys))
+        if excess > worst:
+            worst = excess
+            doubt = (f"the {c.name} cue, too uncertain to calibrate (+-{gap - excess:.0%}), gives scale {c.scale:.4g}, "
+                     f"{np.exp(gap):.2f} times apart")
+    rel_sigma = float(np.hypot(rel_sigma, worst))
     return float(np.exp(log_a)), rel_sigma, "+".join(c.name for c in strong), int(sum(c.samples for c in strong)), doubt
 
 
@@ -734,7 +738,7 @@ def prior_cue(camera: OrthoCamera, values: np.ndarray, valid: np.ndarray, opts: 
 # --- disparity shift --------------------------------------------------------------
 
 def _estimate_shift(camera: OrthoCamera, disparity: np.ndarray, valid: np.ndarray, water: np.ndarray | None,
-                    opts: CalibrationOptions) -> tuple[float, float]:
+                    opts: CalibrationOptions, with_sigma: bool = True) -> tuple[float, float]:
     """The shift t of D = a / (p - t) + b that makes the strong cues fit best: the
     water level where there is water, else the tile edges straight (the residual
     spread, in meters at each candidate's own scale). t = p_min - exp(u) * spread(p), u on a
@@ -742,8 +746,9 @@ def _estimate_shift(camera: OrthoCamera, disparity: np.ndarray, valid: np.ndarra
 
     Returns (t, the relative uncertainty of the scale that t's own uncertainty
     implies, _depth_slopes): with water, a jackknife over its image columns (0 for
-    exact level water); with the walls, one over their columns; with the edges
-    alone, the shift within which the residual rises by its own roughness."""
+    exact level water; 0 without `with_sigma`, as where the scale is given); with the
+    walls, one over their columns; with the edges alone, the shift within which the
+    residual rises by its own roughness."""
     p = disparity[valid]
     p_min, spread = float(p.min()), float(np.ptp(p)) or 1.0
     cols, rows = edge_points(valid)
@@ -827,23 +832,26 @@ def _estimate_shift(camera: OrthoCamera, disparity: np.ndarray, valid: np.ndarra
         for block in np.array_split(np.argsort(cols, kind="stable"), opts.jackknife_blocks):
             keep = np.ones(len(cols), bool)
             keep[block] = False
-            u_k, _ = best_u(grid, model, keep=keep)
+            try:
+                u_k, _ = best_u(grid, model, keep=keep)
+            except S2SError:  # no shift fits the rest: the water does not fix it
+                return np.inf
             left_out.append((p_min - float(np.exp(u_k)) * spread, water_at(u_k, model, keep)[0]))
         logs = _depth_slopes(disparity, valid, (p_min - float(np.exp(u)) * spread, water_at(u, model)[0]), left_out)
         return _jackknife(logs) if np.isfinite(logs).all() else np.inf
 
     grid = np.linspace(*CALIB_SHIFT_LOG_GRID)
     if has_water:
-        # Level water is an exact constraint and fixes t alone: all water at one level
-        # (far-apart ponds pin it best), or each body at its own (a sea and a lake)
-        # where that fits several times better. Each model is searched on its own:
+        # Level water fixes t alone: all water at one level (far-apart ponds pin it
+        # best), or each body at its own (a sea and a lake) where that fits several
+        # times better. Each model is searched on its own:
         # the minimum of the two has two minima.
-        u, u_sigma = best_u(grid, "shared")
+        u, _ = best_u(grid, "shared")
         u_body, _ = best_u(grid, "bodies")
         model = "shared"
         if opts.water_bodies_gain * score(u_body, "bodies") < score(u, "shared"):
             u, model = u_body, "bodies"
-        return p_min - float(np.exp(u)) * spread, water_shift_rel_sigma(u, model)
+        return p_min - float(np.exp(u)) * spread, (water_shift_rel_sigma(u, model) if with_sigma else 0.0)
     else:
         # The side walls, where the image shows them, are the sharper: the edges'
         # coarse scan only finds them (their depth step need only be within a factor

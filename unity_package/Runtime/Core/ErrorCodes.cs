@@ -138,7 +138,7 @@ namespace Sketch2Scene.Core
         public const string AssetCatalog = "S2S-E114";
         /// <summary>the category map is malformed or names an unknown kind</summary>
         public const string CategoryMap = "S2S-E115";
-        /// <summary>no depth calibration cue is strong enough, or their scale is known to no better than +-50% (with --strict: any weak estimate)</summary>
+        /// <summary>no depth calibration cue is strong enough, or the scale is too uncertain to build on (with --strict: any weak estimate)</summary>
         public const string CalibrationWeak = "S2S-E116";
         /// <summary>the depth calibration cues give different scales</summary>
         public const string CalibrationCuesDisagree = "S2S-E117";
