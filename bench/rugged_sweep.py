@@ -37,7 +37,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "bench"))
 
-from sketch2scene.synth.rugged import SWEEP_DEPTH_KINDS  # noqa: E402  (light: no pool threads)
+from sketch2scene.synth.rugged import SWEEP_DEPTH_KINDS  # noqa: E402  (starts no threads the spawned workers could inherit)
 
 
 def run_case(case: dict, tmp: str, poisson: bool, scenes: str | None = None) -> dict:

@@ -181,7 +181,7 @@ def calibrate_depth(camera: OrthoCamera, depth: np.ndarray, valid: np.ndarray, w
     metric = scale * values
     offset_method, disagree_m = "given", 0.0
     if "offset" in given:
-        offset, spread_m, center_m = float(given["offset"]), 0.0, 0.0
+        offset, spread_m, center_spread_m = float(given["offset"]), 0.0, 0.0
     else:
         middle = _tile_middle_depth(camera, metric, valid, _every_pixel(depth, scale, shift))
         center = _center_depth(metric, valid, *(() if middle is None else middle))
@@ -200,7 +200,7 @@ def calibrate_depth(camera: OrthoCamera, depth: np.ndarray, valid: np.ndarray, w
                 spread_m = max(spread_m, disagree_m)
         # The offset puts the center ray's own depth right; a smooth warp of the depth
         # moves the rest of the terrain against it, as far as the cues' residuals show.
-        center_m, spread_m = spread_m, float(np.hypot(spread_m, warp_m))
+        center_spread_m, spread_m = spread_m, float(np.hypot(spread_m, warp_m))
     calib = Calibration(float(scale), float(offset), method, n, float(rel_sigma), shift, cues=cues)
     calib.offset_method = offset_method
     warnings = [Problem("S2S-W101", f"{kind} depth calibrated by {method}: scale {scale:.6g} (+-{rel_sigma:.1%}), "
@@ -211,10 +211,10 @@ def calibrate_depth(camera: OrthoCamera, depth: np.ndarray, valid: np.ndarray, w
     depth_range_m = float(np.nanmax(np.where(valid, metric, np.nan)) - np.nanmin(np.where(valid, metric, np.nan)))
     if spread_m > opts.warn_offset_rel * depth_range_m:
         reasons = []
-        if center_m > 0.0:
+        if center_spread_m > 0.0:
             reasons.append("the image-center ray falls on an occlusion edge or a face seen edge-on" if offset_method == "center"
                            else "the image-center ray falls on an occlusion edge and the tile's middle is read from its corners "
-                                f"to +-{center_m:.3g} m")
+                                f"to +-{center_spread_m:.3g} m")
             if disagree_m > 0.0:
                 reasons[-1] += f", and the depth there and the tile's middle (from its corners) are {disagree_m:.3g} m apart"
         if warp_m > 0.0:
