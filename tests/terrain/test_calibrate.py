@@ -486,7 +486,8 @@ def test_noisy_depth_reports_a_scale_uncertainty_that_covers_its_error(noisy_coa
     assert err <= 2.0 * calib.rel_sigma, (err, calib.rel_sigma, [c.as_dict() for c in calib.cues])
     assert calib.rel_sigma > 0.03
     assert [w for w in warnings if w.code == "S2S-W105" and "scale" in w.message]
-    assert all("smooth_rel_sigma" in c.as_dict() for c in calib.cues if c.name != "level_ground_prior" and c.scale)
+    assert all("smooth_rel_sigma" in c.as_dict() for c in calib.cues
+               if c.name != "level_ground_prior" and c.scale and np.isfinite(c.rel_sigma))
 
 
 def test_strict_refuses_noisy_depth_whose_scale_is_not_known_to_3_percent(noisy_coast):
@@ -526,7 +527,8 @@ def test_noisy_depth_reports_an_offset_uncertainty_that_covers_its_warp(tmp_path
     assert 2.0 < abs(err) <= 2.0 * calib.offset_sigma_m, (err, calib.offset_sigma_m, [c.as_dict() for c in calib.cues])
     offset = [w for w in warnings if w.code == "S2S-W105" and "offset" in w.message]
     assert offset and "smooth warp" in offset[0].message and offset[0].actual == pytest.approx(calib.offset_sigma_m, rel=1e-6)
-    assert all(c.as_dict()["smooth_warp_m"] > 0 for c in calib.cues if c.name != "level_ground_prior" and c.scale)
+    assert all(c.as_dict()["smooth_warp_m"] > 0 for c in calib.cues
+               if c.name != "level_ground_prior" and c.scale and np.isfinite(c.rel_sigma))
 
 
 @pytest.mark.parametrize("seed, water", [(101, "sea"), (103, "none")])
@@ -592,6 +594,17 @@ def test_depth_warp_is_the_largest_any_measuring_cue_shows():
             CueEstimate("level_ground_prior", 1.0, 0.5, 9000, np.inf, warp_m=50.0)]
     assert depth_warp(cues) == (12.0, "tile_edges")
     assert depth_warp(cues[2:]) == (0.0, "")
+
+
+def test_a_rejected_cue_reports_no_warp_rather_than_none():
+    """A cue whose fit it rejected (a scale, rel_sigma inf) measured no warp: its
+    report leaves the smooth figures out instead of saying 0."""
+    from sketch2scene.terrain.calibrate import CueEstimate
+
+    rejected = CueEstimate("tile_walls", 1.2, np.inf, 300, 4.0, "the side walls are not two planes")
+    kept = CueEstimate("tile_walls", 1.2, 0.02, 300, 0.4, rel_sys=0.01, warp_m=0.8)
+    assert "smooth_warp_m" not in rejected.as_dict() and "smooth_rel_sigma" not in rejected.as_dict()
+    assert kept.as_dict()["smooth_warp_m"] == 0.8 and kept.as_dict()["smooth_rel_sigma"] == 0.01
 
 
 def test_depth_slopes_measure_the_terrain_size_not_the_disparity_scale():

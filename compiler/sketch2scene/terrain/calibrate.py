@@ -74,8 +74,9 @@ class CueEstimate:
                 "rel_sigma": None if not np.isfinite(self.rel_sigma) else round(float(self.rel_sigma), 6),
                 "samples": int(self.samples),
                 "residual_m": None if not np.isfinite(self.residual_m) else round(float(self.residual_m), 6),
+                # A fit the cue rejected (rel_sigma inf) measured no warp: left out, not 0.
                 **({"smooth_rel_sigma": round(float(self.rel_sys), 6), "smooth_warp_m": round(float(self.warp_m), 6)}
-                   if self.scale is not None and self.name != CUE_PRIOR else {}),
+                   if self.scale is not None and np.isfinite(self.rel_sigma) and self.name != CUE_PRIOR else {}),
                 **({"note": self.note} if self.note else {})}
 
 
