@@ -416,7 +416,9 @@ def test_tree_whose_trunk_is_seen_down_to_continuous_ground_keeps_its_foot(eleva
     s, e = cam.pixel_size_m, cam.elevation_rad
     rng = np.random.default_rng(14)
     checked = 0
-    while checked < 6:
+    for _ in range(30):  # draws until 6 fit the scene this checks (nearly all do)
+        if checked == 6:
+            break
         # The trunk's front a row to a row and a half of low ground above the crest line.
         u = drop / np.tan(e) + 0.35 + rng.uniform(1.0, 1.5) * s / np.sin(e)
         xz = u * h + (rng.integers(-8, 8) + 0.5) * s * side
@@ -434,38 +436,7 @@ def test_tree_whose_trunk_is_seen_down_to_continuous_ground_keeps_its_foot(eleva
         assert estimate_tree(mask, depth, cam, ground, foot_ratio=longer).base_m == alone.base_m
         assert alone.base_m[1] == pytest.approx(-drop)
         assert _base_error(alone, base) <= s / np.sin(e) + 0.35 + 0.5 * s
-
-
-@pytest.mark.parametrize("elevation_deg", [25.0, 35.0])
-def test_tree_whose_hidden_foot_lies_across_an_occlusion_edge_stands_where_the_basemap_shows(elevation_deg):
-    """A tree on a plateau just in front of its cliff's crest, its lower part hidden by
-    an object in front. The mask's lowest rows show the low ground beyond the cliff
-    behind the crown; the foot, the seen trees' rows below the top, falls below the
-    crest line, on the plateau the basemap shows there (the object removed), not on
-    the low ground tens of meters behind."""
-    from sketch2scene.objects.footprint import estimate_tree
-
-    cam, drop, depth, open_depth, ground, low, h, side = _crest_scene(elevation_deg)
-    s, e = cam.pixel_size_m, cam.elevation_rad
-    rows, cols = np.mgrid[0:cam.height_px, 0:cam.width_px]
-    o = cam.unproject(cols.ravel(), rows.ravel(), np.zeros(rows.size))
-    plateau_depth = (-o[:, 1] / cam.forward[1]).reshape(rows.shape)  # the plateau without its cliff
-    rng = np.random.default_rng(15)
-    for _ in range(4):
-        u = -rng.uniform(1.0, 2.0)  # on the plateau, in front of the crest at u = 0
-        xz = u * h + (rng.integers(-8, 8) + 0.5) * s * side
-        base = (xz[0], 0.0, xz[1])
-        open_mask = _render_tree_over(cam, plateau_depth, base, 0.35, 9.0, 2.5)
-        rows_to_foot = estimate_tree(open_mask, plateau_depth, cam, ground).foot_below_top_rows
-        mask = _render_tree_over(cam, depth, base, 0.35, 9.0, 2.5)
-        col = int(np.median(np.nonzero(mask)[1]))
-        crest = int(np.flatnonzero(depth[:-1, col] - depth[1:, col] > drop)[0])  # the low ground's last row
-        cut = mask & (np.arange(mask.shape[0]) <= crest - 1)[:, None]  # the object in front hides the rest
-        alone = estimate_tree(cut, depth, cam, ground)
-        helped = estimate_tree(cut, depth, cam, ground, foot_below_top_rows=rows_to_foot)
-        assert _base_error(alone, base) > drop / np.tan(e) / 2  # on the low ground behind
-        assert helped.base_m[1] == pytest.approx(0.0)
-        assert _base_error(helped, base) < s / np.sin(e) + 0.35, (_base_error(alone, base), _base_error(helped, base))
+    assert checked == 6
 
 
 @pytest.mark.parametrize("elevation_deg", [25.0, 45.0])

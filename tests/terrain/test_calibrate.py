@@ -596,15 +596,21 @@ def test_depth_warp_is_the_largest_any_measuring_cue_shows():
     assert depth_warp(cues[2:]) == (0.0, "")
 
 
-def test_a_rejected_cue_reports_no_warp_rather_than_none():
-    """A cue whose fit it rejected (a scale, rel_sigma inf) measured no warp: its
-    report leaves the smooth figures out instead of saying 0."""
-    from sketch2scene.terrain.calibrate import CueEstimate
+def test_a_rejected_cue_reports_no_warp_rather_than_zero():
+    """A cue whose fit it rejected (a scale, rel_sigma inf, no warp measured) shows
+    no smooth figures in its report, instead of saying 0, and no warp in the
+    offset's uncertainty; a cue that measured a warp keeps it in both, also where its
+    jackknife failed (rel_sigma inf)."""
+    from sketch2scene.terrain.calibrate import CueEstimate, depth_warp
 
     rejected = CueEstimate("tile_walls", 1.2, np.inf, 300, 4.0, "the side walls are not two planes")
-    kept = CueEstimate("tile_walls", 1.2, 0.02, 300, 0.4, rel_sys=0.01, warp_m=0.8)
+    kept = CueEstimate("water_plane", 1.2, 0.02, 300, 0.4, rel_sys=0.01, warp_m=0.8)
+    unsure = CueEstimate("tile_edges", 1.2, np.inf, 300, 0.4, rel_sys=0.01, warp_m=0.5)
     assert "smooth_warp_m" not in rejected.as_dict() and "smooth_rel_sigma" not in rejected.as_dict()
     assert kept.as_dict()["smooth_warp_m"] == 0.8 and kept.as_dict()["smooth_rel_sigma"] == 0.01
+    assert unsure.as_dict()["smooth_warp_m"] == 0.5
+    assert depth_warp([rejected]) == (0.0, "")
+    assert depth_warp([rejected, unsure]) == (0.5, "tile_edges")
 
 
 def test_depth_slopes_measure_the_terrain_size_not_the_disparity_scale():

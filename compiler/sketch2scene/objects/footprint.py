@@ -467,8 +467,10 @@ def fit_box(mask: np.ndarray, occluders: np.ndarray, depth_m: np.ndarray, cam: O
 
 def _edge_right_below(depth_m: np.ndarray, row: int, col: int, cam: OrthoCamera) -> bool:
     """Whether the basemap's ground in column col breaks off between `row` and the
-    row below it (the step _ground_edge_row calls an occlusion edge): where a trunk
-    is seen down to `row`, only such an edge can hide the rest of it."""
+    row below it (the step _ground_edge_row calls an occlusion edge; False on the
+    image's last row): where a trunk is seen down to `row`, only such an edge can
+    hide the rest of it."""
+    # _ground_edge_row looks one step past to_row: to_row = row tests row -> row + 1 alone.
     return _ground_edge_row(depth_m, row, row, col, cam) is not None
 
 
@@ -566,11 +568,11 @@ def estimate_tree(mask: np.ndarray, depth_m: np.ndarray, cam: OrthoCamera, groun
     an occlusion edge of the ground, its trunk seen down to that edge or not at all,
     goes on behind the crest to that row, on the far side's surface extrapolated (see
     _foot_depth). Across the view the foot is on the mask's axis (its columns' mean),
-    between pixel columns where it falls so. A trunk seen down to continuous ground
-    ends there, whatever the ratio says. Where the foot is hidden behind another
-    object, `foot_below_top_rows` places it; the basemap's depth, the ground with
-    the objects removed, is known there, on whichever side of an occlusion edge
-    that row falls.
+    between pixel columns where it falls so. A trunk seen down to ground that runs
+    on below its last row ends there, whatever the ratio says. Where the foot is
+    hidden behind another object, `foot_below_top_rows` places it, across
+    continuous ground only; the basemap's depth, the ground with the objects
+    removed, is known there.
 
     Parameters
     ----------
@@ -613,9 +615,11 @@ def estimate_tree(mask: np.ndarray, depth_m: np.ndarray, cam: OrthoCamera, groun
     col = int(np.median(cols[low]))
     far_row = None
     if foot_below_top_rows is not None:
-        # On whatever ground the basemap shows at that row, across an occlusion edge
-        # too: the object in front hides the foot, the basemap has the ground behind it.
-        foot_row = max(foot_row, top_edge + foot_below_top_rows)
+        hidden_row = top_edge + foot_below_top_rows
+        # Only across continuous ground: a cliff or a ridge's edge between the mask
+        # and the foot row says the foot is not down there.
+        if hidden_row > foot_row and _ground_edge_row(depth_m, bottom + 1, hidden_row, col, cam) is None:
+            foot_row = hidden_row
     elif foot_ratio is not None and (not trunk_seen or _edge_right_below(depth_m, bottom, col, cam)):
         missed_row = top_edge + foot_ratio * crown_rows
         if not trunk_seen and missed_trunk_max_rows is not None:

@@ -66,7 +66,7 @@ class CueEstimate:
     residual_m: float  # robust spread (1.4826 MAD) of the cue's fit residuals, meters
     note: str = ""  # what failed, when it did
     rel_sys: float = 0.0  # relative scale error that the residuals' smooth part may cause (depth warp), see _smooth_rel
-    warp_m: float = 0.0  # how far that smooth part may move one point against the fit: meters along the view, see _smooth_rel
+    warp_m: float = float("nan")  # how far that smooth part may move one point against the fit: meters along the view, see _smooth_rel; NaN where not measured
 
     def as_dict(self) -> dict:
         """The build report's record of the cue (JSON-ready, rounded)."""
@@ -74,9 +74,9 @@ class CueEstimate:
                 "rel_sigma": None if not np.isfinite(self.rel_sigma) else round(float(self.rel_sigma), 6),
                 "samples": int(self.samples),
                 "residual_m": None if not np.isfinite(self.residual_m) else round(float(self.residual_m), 6),
-                # A fit the cue rejected (rel_sigma inf) measured no warp: left out, not 0.
+                # A fit the cue rejected measured no warp: left out, not 0.
                 **({"smooth_rel_sigma": round(float(self.rel_sys), 6), "smooth_warp_m": round(float(self.warp_m), 6)}
-                   if self.scale is not None and np.isfinite(self.rel_sigma) and self.name != CUE_PRIOR else {}),
+                   if self.scale is not None and np.isfinite(self.warp_m) and self.name != CUE_PRIOR else {}),
                 **({"note": self.note} if self.note else {})}
 
 
@@ -345,7 +345,7 @@ def depth_warp(cues: list[CueEstimate]) -> tuple[float, str]:
     scale precision says nothing of how much of the image it spans. A weak cue
     counts too: where a fit elsewhere (a disparity shift from one lake) has taken
     the warp into itself, the other cues' residuals still show it."""
-    measured = [c for c in cues if c.scale is not None and c.scale > 0 and c.name != CUE_PRIOR]
+    measured = [c for c in cues if c.scale is not None and c.scale > 0 and c.name != CUE_PRIOR and np.isfinite(c.warp_m)]
     if not measured:
         return 0.0, ""
     worst = max(measured, key=lambda c: c.warp_m)
