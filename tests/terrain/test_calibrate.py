@@ -529,6 +529,14 @@ def test_noisy_depth_reports_an_offset_uncertainty_that_covers_its_warp(tmp_path
     assert offset and "smooth warp" in offset[0].message and offset[0].actual == pytest.approx(calib.offset_sigma_m, rel=1e-6)
     assert all(c.as_dict()["smooth_warp_m"] > 0 for c in calib.cues
                if c.name != "level_ground_prior" and c.scale and np.isfinite(c.rel_sigma))
+    # The true scale given: nothing left to measure for it, but the warp still moves
+    # the terrain against the center ray, and the report still says so.
+    metric, given, warnings = calibrate_depth(scene.camera, scene.depth, scene.valid, water, scene.depth_kind,
+                                              {"scale": _true_scale(root)})
+    err = _bulk_offset_error_m(metric, true_m, ok)
+    assert given.method == "given" and given.scale == _true_scale(root)
+    assert 2.0 < abs(err) <= 2.0 * given.offset_sigma_m, (err, given.offset_sigma_m)
+    assert [w for w in warnings if w.code == "S2S-W105" and "smooth warp" in w.message]
 
 
 @pytest.mark.parametrize("seed, water", [(101, "sea"), (103, "none")])

@@ -33,7 +33,7 @@ it), else straight tile edges.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from scipy import ndimage
@@ -136,7 +136,8 @@ def calibrate_depth(camera: OrthoCamera, depth: np.ndarray, valid: np.ndarray, w
         "metric", "affine" or "disparity".
     given : dict, optional
         The scene's `depth` object; its `scale`, `shift` and `offset` override the
-        estimates.
+        estimates (with a scale and no offset, the cues are still measured, for the
+        depth's warp in the offset's uncertainty).
     opts : CalibrationOptions, optional
         The cues' thresholds; None: the defaults.
 
@@ -163,6 +164,12 @@ def calibrate_depth(camera: OrthoCamera, depth: np.ndarray, valid: np.ndarray, w
         values = np.where(valid, depth, np.nan)
     if "scale" in given:
         scale, rel_sigma, method, n, cues, doubt = float(given["scale"]), 0.0, "given", int(valid.sum()), [], ""
+        if "offset" not in given:
+            # Nothing to measure for the scale, but the offset still leaves the terrain
+            # to the depth's smooth warp: the cues show it, each at its own scale,
+            # rescaled to the given one (the report lists them, the scale is the user's).
+            cues = [replace(c, warp_m=c.warp_m * scale / c.scale) if c.scale is not None and c.scale > 0 else c
+                    for c in measure_cues(camera, values, valid, water, opts, _every_pixel(depth, 1.0, shift))]
     else:
         cues = measure_cues(camera, values, valid, water, opts, _every_pixel(depth, 1.0, shift))
         scale, rel_sigma, method, n, doubt = combine_cues(cues, opts)
