@@ -621,6 +621,33 @@ def test_a_rejected_cue_reports_no_warp_rather_than_zero():
     assert depth_warp([rejected, unsure]) == (0.5, "tile_edges")
 
 
+def test_weighted_least_squares_match_numpys_svd_solution():
+    """The cue fits' 2 x 2 normal equations give numpy's SVD least squares, also on
+    badly scaled columns (1 / (p - t) next to a column of ones); a singular design
+    (every weight of one column's rows zero) falls back to the SVD's."""
+    from sketch2scene.terrain.calibrate import _median_abs, _weighted_lstsq
+
+    rng = np.random.default_rng(21)
+    for scale in (1.0, 1e-6, 1e6):
+        design = np.stack([scale * rng.uniform(0.5, 2.0, 400), -np.ones(400)], axis=1)
+        target = design @ np.array([3.0 / scale, 0.7]) + rng.normal(0, 0.01, 400)
+        w = rng.uniform(0, 1, 400)
+        sw = np.sqrt(w)
+        want = np.linalg.lstsq(design * sw[:, None], target * sw, rcond=None)[0]
+        assert _weighted_lstsq(design, target, w) == pytest.approx(want, rel=1e-9)
+    design = np.stack([np.r_[np.zeros(200), np.ones(200)], np.ones(400)], axis=1)
+    w = np.r_[np.ones(200), np.zeros(200)]  # the first column is all zero where weighted
+    sw = np.sqrt(w)
+    want = np.linalg.lstsq(design * sw[:, None], np.ones(400) * sw, rcond=None)[0]
+    assert _weighted_lstsq(design, np.ones(400), w) == pytest.approx(want)
+    three = rng.normal(size=(50, 3))
+    assert _weighted_lstsq(three, three @ [1.0, 2.0, 3.0], np.ones(50)) == pytest.approx([1.0, 2.0, 3.0])
+    for n in (1, 2, 5, 6, 1001):
+        v = rng.normal(size=n)
+        assert _median_abs(v) == float(np.median(np.abs(v)))
+    assert np.isnan(_median_abs(np.zeros(0)))
+
+
 def test_depth_slopes_measure_the_terrain_size_not_the_disparity_scale():
     from sketch2scene.terrain.calibrate import _depth_slopes
 

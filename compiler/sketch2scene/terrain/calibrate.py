@@ -393,15 +393,49 @@ def _v_shape(u: np.ndarray, tan_b: float) -> np.ndarray:
     return np.maximum(u * tan_b, -u / tan_b)
 
 
+def _median_abs(values: np.ndarray) -> float:
+    """np.median(np.abs(values)) (NaN when empty) without its per-call overhead: the
+    robust fits take it hundreds of thousands of times per disparity scene."""
+    a = np.abs(values)
+    n = len(a)
+    if n == 0:
+        return float("nan")
+    k = n // 2
+    if n % 2:
+        return float(np.partition(a, k)[k])
+    part = np.partition(a, (k - 1, k))
+    return 0.5 * (float(part[k - 1]) + float(part[k]))
+
+
+def _weighted_lstsq(design: np.ndarray, target: np.ndarray, weights: np.ndarray) -> np.ndarray:
+    """argmin_x sum(weights * (design @ x - target)^2) for design (n, k). Two columns
+    (the edge and water fits, called thousands of times per disparity scene) solve
+    their 2 x 2 normal equations, equilibrated, where those are well conditioned; an
+    SVD least squares of the whole design each time was most of the calibration's
+    time. Other designs, and ill-conditioned ones, take the SVD."""
+    if design.shape[1] == 2:
+        wd = design * weights[:, None]
+        g = design.T @ wd
+        rhs = wd.T @ target
+        if g[0, 0] > 0.0 and g[1, 1] > 0.0:
+            n0, n1 = float(np.sqrt(g[0, 0])), float(np.sqrt(g[1, 1]))
+            b = float(g[0, 1]) / (n0 * n1)  # the equilibrated matrix is [[1, b], [b, 1]]
+            det = 1.0 - b * b
+            if det > 1e-10:  # condition number (1 + |b|) / (1 - |b|) below about 2e10
+                r0, r1 = float(rhs[0]) / n0, float(rhs[1]) / n1
+                return np.array([(r0 - b * r1) / det / n0, (r1 - b * r0) / det / n1])
+    sw = np.sqrt(weights)
+    return np.linalg.lstsq(design * sw[:, None], target * sw, rcond=None)[0]
+
+
 def _irls(design: np.ndarray, target: np.ndarray, iterations: int = CALIB_IRLS_ITERATIONS) -> tuple[np.ndarray, np.ndarray]:
     """Robust least squares (Tukey's biweight on the MAD scale): (solution, residuals)."""
     weights = np.ones(len(target))
     sol = np.zeros(design.shape[1])
     for _ in range(iterations):
-        sw = np.sqrt(weights)
-        sol = np.linalg.lstsq(design * sw[:, None], target * sw, rcond=None)[0]
+        sol = _weighted_lstsq(design, target, weights)
         resid = target - design @ sol
-        sigma = 1.4826 * float(np.median(np.abs(resid[weights > 0]))) + 1e-12
+        sigma = 1.4826 * _median_abs(resid[weights > 0]) + 1e-12
         z = resid / (CALIB_TUKEY_C * sigma)
         weights = np.where(np.abs(z) < 1, (1 - z * z) ** 2, 0.0)
         if weights.sum() < design.shape[1] + 2:
@@ -420,7 +454,7 @@ def _fit_edges(q: np.ndarray, y_up: np.ndarray, value: np.ndarray, camera: Ortho
 
     def fit(q0: float) -> tuple[float, float]:
         sol, resid = _irls(design, _v_shape(q - q0, tan_b) - y_up * np.sin(e))
-        return float(sol[0]), 1.4826 * float(np.median(np.abs(resid)))
+        return float(sol[0]), 1.4826 * _median_abs(resid)
 
     if not search and q0_hint is not None:
         return (*fit(q0_hint), q0_hint)
@@ -654,7 +688,7 @@ def _water_fit(camera: OrthoCamera, w: _WaterSamples, v: np.ndarray, sel: np.nda
     sol, resid = _irls(design, v[sel])
     k = float(sol[0])
     a = 1.0 / np.tan(camera.elevation_rad) / k if k != 0 else -1.0
-    return a, 1.4826 * float(np.median(np.abs(resid))) * abs(a)
+    return a, 1.4826 * _median_abs(resid) * abs(a)
 
 
 def water_cue(camera: OrthoCamera, values: np.ndarray, valid: np.ndarray, water: np.ndarray | None,
@@ -787,7 +821,7 @@ def _estimate_shift(camera: OrthoCamera, disparity: np.ndarray, valid: np.ndarra
             sel = slice(None) if keep is None else keep
             sol, resid = _irls(shared_design[sel], 1.0 / (ps[sel] - t))
             a = cot_e / sol[0] if sol[0] != 0 else -1.0
-            return a, 1.4826 * float(np.median(np.abs(resid))) * a
+            return a, 1.4826 * _median_abs(resid) * a
         return _water_fit(camera, w, 1.0 / (pw - t), every if keep is None else keep)
 
     def score(u: float, model: str, keep: np.ndarray | None = None) -> float:
@@ -945,7 +979,7 @@ def _fit_walls(q: np.ndarray, y_up: np.ndarray, value: np.ndarray, camera: Ortho
         design = np.stack([value[sel] * np.cos(e), -left[sel].astype(np.float64), -right[sel].astype(np.float64)], axis=1)
         target = -y_up[sel] * np.sin(e) + np.where(left[sel], -q[sel] / tan_b, q[sel] * tan_b)
         (a, wall_l, wall_r), resid = _irls(design, target)
-        spread = 1.4826 * float(np.median(np.abs(resid)))
+        spread = 1.4826 * _median_abs(resid)
         q0 = float((wall_l - wall_r) / (tan_b + 1.0 / tan_b))
     return float(a), spread, q0, sel, resid
 
