@@ -162,16 +162,16 @@ def calibrate_depth(camera: OrthoCamera, depth: np.ndarray, valid: np.ndarray, w
         values = _inverse(depth, valid, shift)
     else:
         values = np.where(valid, depth, np.nan)
+    # With a given scale and no offset the cues are still wanted: the offset leaves
+    # the terrain to the depth's smooth warp, which they show.
+    cues = (measure_cues(camera, values, valid, water, opts, _every_pixel(depth, 1.0, shift))
+            if "scale" not in given or "offset" not in given else [])
     if "scale" in given:
-        scale, rel_sigma, method, n, cues, doubt = float(given["scale"]), 0.0, "given", int(valid.sum()), [], ""
-        if "offset" not in given:
-            # Nothing to measure for the scale, but the offset still leaves the terrain
-            # to the depth's smooth warp: the cues show it, each at its own scale,
-            # rescaled to the given one (the report lists them, the scale is the user's).
-            cues = [replace(c, warp_m=c.warp_m * scale / c.scale) if c.scale is not None and c.scale > 0 else c
-                    for c in measure_cues(camera, values, valid, water, opts, _every_pixel(depth, 1.0, shift))]
+        scale, rel_sigma, method, n, doubt = float(given["scale"]), 0.0, "given", int(valid.sum()), ""
+        # Each cue's warp at its own scale, rescaled to the given one (the report lists
+        # them, the scale is the user's).
+        cues = [replace(c, warp_m=c.warp_m * scale / c.scale) if c.scale is not None and c.scale > 0 else c for c in cues]
     else:
-        cues = measure_cues(camera, values, valid, water, opts, _every_pixel(depth, 1.0, shift))
         scale, rel_sigma, method, n, doubt = combine_cues(cues, opts)
         # The cues measure a at the estimated shift; as far as the shift itself is
         # uncertain (_estimate_shift), so is the terrain's size.
