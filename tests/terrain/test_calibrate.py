@@ -440,15 +440,49 @@ def test_middle_behind_the_crest_the_ray_meets_gives_the_bracket():
     near_at_ray = -20.0 + 10.0 * 0.5  # the near face's plane half a row up, at the ray
     # Hidden behind the crest: between the near plane (nearer than the crest) and
     # the middle (farther), the middle of the bracket.
-    got = _middle_offset(depth, valid, (5.0, 0.3))
+    got = _middle_offset(depth, valid, (5.0, 0.3), 1.0)
     assert got[2] == "behind_crest"
     assert got[0] == pytest.approx(0.5 * (near_at_ray + 5.0)) and got[1] == pytest.approx(0.5 * (5.0 - near_at_ray))
     # On the near face: the sharp middle itself, not the face's plane (uncertain by
     # half its 10 m step per row).
-    assert _middle_offset(depth, valid, (-15.4, 0.3)) == pytest.approx((-15.4, 0.3, "tile_middle"))
+    assert _middle_offset(depth, valid, (-15.4, 0.3), 1.0) == pytest.approx((-15.4, 0.3, "tile_middle"))
     # An imprecise middle only picks the side, whose plane is then the sharper.
-    got = _middle_offset(depth, valid, (31.0, 2.0))
+    got = _middle_offset(depth, valid, (31.0, 2.0), 1.0)
     assert got[2] == "center_side" and got[0] == pytest.approx(30.0 + 0.5 * 0.5)
+
+
+def test_middle_on_a_steep_smooth_face_is_taken_as_it_is():
+    """A face seen almost edge-on spreads the four center pixels over tens of meters
+    with no occlusion edge between them: the ray meets the face where the tile's
+    middle is, so the middle itself pins the offset, not a bracket behind a crest
+    that is not there."""
+    from sketch2scene.terrain.calibrate import _middle_offset
+
+    rows, cols = np.mgrid[0:40, 0:60].astype(float)
+    up = 19.5 - rows  # rows above the center ray, which lies between rows 19 and 20
+    depth = 6.0 * up + 0.15 * up ** 2 + 1.5 * (cols - 29.5)  # steps of 6 m per row, steepening smoothly
+    valid = np.ones_like(depth, bool)
+    assert _middle_offset(depth, valid, (0.0, 0.3), 1.0) == pytest.approx((0.0, 0.3, "tile_middle"))
+    # The same face cut by a crest 40 m nearer, below the center: a middle between
+    # the two sides is behind the crest again.
+    crest = np.where(rows >= 20, depth - 40.0, depth)
+    assert _middle_offset(crest, valid, (-20.0, 0.3), 1.0)[2] == "behind_crest"
+
+
+def test_three_surfaces_at_the_center_split_where_the_middle_falls():
+    """A near face below the center and two surfaces beyond it above, at 20 m and 100
+    m: the ray, which meets no ground beyond the tile's middle (3 m), meets the near
+    face, so the bracket runs from that face's plane at the ray (-2 m) to the
+    middle, whatever the largest of the jumps."""
+    from sketch2scene.terrain.calibrate import _middle_offset
+
+    rows, cols = np.mgrid[0:40, 0:60].astype(float)
+    near = -7.0 - 10.0 * (rows - 20) + 2.0 * (cols - 29.5)
+    depth = np.where(rows >= 20, near, np.where(cols < 30, 100.0, 20.0) + 0.5 * (19.5 - rows))
+    valid = np.ones_like(depth, bool)
+    got = _middle_offset(depth, valid, (3.0, 0.3), 1.0)
+    assert got[2] == "behind_crest"
+    assert got[0] == pytest.approx(0.5 * (-2.0 + 3.0)) and got[1] == pytest.approx(0.5 * (3.0 + 2.0))
 
 
 def test_middle_beyond_blurred_center_pixels_only_on_the_side_they_lean_to():
@@ -463,7 +497,7 @@ def test_middle_beyond_blurred_center_pixels_only_on_the_side_they_lean_to():
     for center, expected in ((9.5, None), (29.5, "tile_middle")):
         depth = np.where(rows < 18, 40.0, np.where(rows > 21, 0.0, center + 0.5 * (cols - 29.5) + 0.3 * (19.5 - rows)))
         valid = np.ones_like(depth, bool)
-        got = _middle_offset(depth, valid, (40.0, 0.3))
+        got = _middle_offset(depth, valid, (40.0, 0.3), 1.0)
         assert (got if got is None else got[2]) == expected, (center, got)
 
 
@@ -568,7 +602,7 @@ def test_middle_on_a_far_side_that_one_center_pixel_shows_takes_the_crest():
     valid = np.ones_like(depth, bool)
     # The middle lies on the far ground, but the crest most likely covers the ray
     # (the scene's center is its first hit): the near side, uncertain by half the jump.
-    got = _middle_offset(depth, valid, (40.3, 0.3))
+    got = _middle_offset(depth, valid, (40.3, 0.3), 1.0)
     assert got[2] == "crest_side"
     assert got[0] == pytest.approx(0.5 * 0.5, abs=0.3) and got[1] >= 19.0
 

@@ -45,7 +45,7 @@ from ..defaults import (CALIB_BODY_MIN_DIV, CALIB_CENTER_JUMP_GAIN, CALIB_CENTER
                         CALIB_SMOOTH_MIN_BLOCK_SAMPLES, CALIB_SMOOTH_MIN_BLOCKS, CALIB_SMOOTH_MIN_INLIERS, CALIB_TUKEY_C,
                         CALIB_WALL_MIN_PIXELS, CALIB_WALL_MIN_SIDE_PIXELS, CALIB_WALL_STEP_RANGE, CALIB_SMOOTH_INLIER_SPREADS,
                         CALIB_SIDE_SIGMAS, CALIB_WALL_PLANE_SPREADS, CALIB_WALL_PLANE_MIN_PX, CALIB_WALL_CORNER_GAP_PX,
-                        CALIB_EDGE_ROWS_ABOVE, CALIB_EDGE_STEP_MAX_ROWS, CALIB_CENTER_REACH_PX, CALIB_WALL_SHIFT_MIN_PIXELS,
+                        CALIB_EDGE_ROWS_ABOVE, CALIB_EDGE_STEP_MAX_ROWS, CALIB_CENTER_REACH_PX, CALIB_CENTER_EDGE_STEPS, CALIB_CENTER_GAP_LEVELS, CALIB_WALL_SHIFT_MIN_PIXELS,
                         CALIB_WALL_SIDE_ROUNDS, CALIB_WALL_SHIFT_SAMPLES, CALIB_WALL_CUE_SAMPLES, CalibrationOptions)
 from ..errors import Problem, S2SError, fail
 from ..geometry.camera import OrthoCamera
@@ -198,7 +198,7 @@ def calibrate_depth(camera: OrthoCamera, depth: np.ndarray, valid: np.ndarray, w
         # middle (the camera aims at it) pins the offset, if it is the sharper and lies
         # where the center's pixels allow.
         if spread_m > 0.0 and middle is not None and middle[1] < spread_m:
-            pinned = _middle_offset(metric, valid, middle)
+            pinned = _middle_offset(metric, valid, middle, camera.pixel_size_m / np.tan(camera.elevation_rad))
             if pinned is not None:
                 offset, spread_m, offset_method = -pinned[0], pinned[1], pinned[2]
             else:
@@ -1174,12 +1174,14 @@ def _center_depth(depth: np.ndarray, valid: np.ndarray, hint: float | None = Non
     return float(np.median(depth[rows[nearest], cols[nearest]]))
 
 
-def _middle_offset(depth: np.ndarray, valid: np.ndarray, middle: tuple[float, float]) -> tuple[float, float, str] | None:
+def _middle_offset(depth: np.ndarray, valid: np.ndarray, middle: tuple[float, float], level_m: float
+                   ) -> tuple[float, float, str] | None:
     """The depth on the image-center ray (up to the offset, m), its uncertainty (m)
     and how it was found, where the center's pixels are ambiguous and the tile's
     middle (depth, sigma, _tile_middle_depth: on the center ray, as the camera aims
     at it) is known; None where the middle lies outside what those pixels allow.
-    depth: metric depth up to the offset (H, W).
+    depth: metric depth up to the offset (H, W); level_m: level ground's depth step
+    between rows (s cot e, m).
 
     * The middle near one side of an occlusion edge: the ray meets the ground at the
       middle, on that side. The middle is taken, or that side's own plane extended
@@ -1202,11 +1204,14 @@ def _middle_offset(depth: np.ndarray, valid: np.ndarray, middle: tuple[float, fl
     if around is None:
         return None
     m, sm = middle
-    if len(around) >= 2:
-        # The pixels are ambiguous (the caller's test): split them at their largest
-        # jump, whether or not it stands out from the rest (a face seen edge-on
-        # spreads one side over tens of meters).
-        k = int(np.argmax(np.diff(around)))
+    if len(around) >= 2 and _center_edge(depth, valid):
+        # An edge runs between them: split them at the jump the middle falls in,
+        # where that is an edge itself (a ray meets no ground farther than the
+        # middle; three surfaces may meet at the center), else at their largest,
+        # whether or not it stands out from the rest (a face seen edge-on spreads
+        # one side over tens of meters).
+        inside = np.flatnonzero((around[:-1] <= m) & (m < around[1:]) & (np.diff(around) > CALIB_CENTER_GAP_LEVELS * level_m))
+        k = int(inside[0]) if inside.size else int(np.argmax(np.diff(around)))
         gap = float(around[k + 1] - around[k])
         sides = [_side_plane(depth, valid, float(np.mean(part)), 0.5 * gap) for part in (around[: k + 1], around[k + 1:])]
         near = [v for v in sides if abs(v[0] - m) <= CALIB_SIDE_SIGMAS * sm]
@@ -1232,6 +1237,31 @@ def _middle_offset(depth: np.ndarray, valid: np.ndarray, middle: tuple[float, fl
         if abs(m - mean) <= abs(other - mean):
             return m, sm, "tile_middle"
     return None
+
+
+def _center_edge(depth: np.ndarray, valid: np.ndarray) -> bool:
+    """Whether an occlusion edge runs between the image-center pixels: their step, down
+    a column or along a row, over CALIB_CENTER_EDGE_STEPS times the steps
+    CALIB_CENTER_REACH_PX pixels away on that line (True where those are not known).
+    A face seen almost edge-on spreads the pixels over tens of meters too, but its
+    steps grow smoothly; the far steps lie beyond the few pixels over which a
+    monocular model smooths an edge. depth, valid: (H, W), depth in m up to the
+    offset."""
+    h, w = depth.shape
+    r0, c0, n = (h - 1) // 2, (w - 1) // 2, CALIB_CENTER_REACH_PX
+    if r0 - n < 0 or c0 - n < 0 or r0 + n + 2 > h or c0 + n + 2 > w:
+        return True
+    d = np.where(valid, depth, np.nan)
+    # Lines through the center's pairs: the two columns, the two rows.
+    lines = [d[r0 - n:r0 + n + 2, c] for c in (c0, c0 + 1)] + [d[r, c0 - n:c0 + n + 2] for r in (r0, r0 + 1)]
+    for line in lines:
+        steps = np.abs(np.diff(line))
+        beside = steps[[0, -1]]
+        beside = beside[np.isfinite(beside)]
+        if not np.isfinite(steps[n]) or not beside.size \
+                or steps[n] > CALIB_CENTER_EDGE_STEPS * max(float(beside.max()), 1e-9):
+            return True
+    return False
 
 
 def _center_reach(depth: np.ndarray, valid: np.ndarray) -> tuple[float, float]:
