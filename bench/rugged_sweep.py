@@ -156,11 +156,11 @@ def markdown(rows: list[dict], when: str) -> str:
              "height range, over land; the baselines reconstruct from the same calibrated points on the same grid, "
              "and ours is scored on the cells each baseline covers.", "",
              "| case | hidden | ours RMSE | griddata | poisson9 | ours hidden / griddata hidden | scale err | extent err "
-             "| steps p99.9 ratio | streaks | IoU | pos m | tree recall | fails |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "| steps p99.9 ratio | streaks | IoU | pos m | bldg >2 m | tree recall | fails |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         if "refused" in r:
-            lines.append(f"| {r['case']} | | refused: {r['refused'][:80]} | | | | | | | | | | | refused |")
+            lines.append(f"| {r['case']} | | refused: {r['refused'][:80]} | | | | | | | | | | | | refused |")
             continue
         b = r["baselines"]
         g = b["griddata"]
@@ -169,9 +169,10 @@ def markdown(rows: list[dict], when: str) -> str:
         hid = (f"{g['ours_hidden_rmse_rel']:.4f} / {g['hidden_rmse_rel']:.4f}" if g["hidden_rmse_rel"] is not None else "-")
         poisson = f"{p['rmse_rel']:.4f}" if p else "-"
         streaks = f"{r['streak_ratio']:.2f}" if "streak_ratio" in r else "-"
+        off = f"{o['buildings_off_2m']} of {o['buildings']}" if "buildings_off_2m" in o else "-"
         lines.append(f"| {r['case']} | {r['hidden_fraction']:.2f} | {r['rmse_rel']:.4f} | {g['rmse_rel']:.4f} | {poisson} | "
                      f"{hid} | {r.get('scale_error_rel', 0):+.3f} | {r['extent_error_rel']:.3f} | {r['step_p999_ratio']:.2f} | "
-                     f"{streaks} | {o['footprint_iou_median']:.2f} | {o['position_error_m_median']:.2f} | {o['tree_recall']:.2f} | "
+                     f"{streaks} | {o['footprint_iou_median']:.2f} | {o['position_error_m_median']:.2f} | {off} | {o['tree_recall']:.2f} | "
                      f"{', '.join(r['fails']) or 'ok'} |")
     ok = sum(not r["fails"] for r in rows)
     kinds = sorted({r["depth_kind"] for r in rows}, key=SWEEP_DEPTH_KINDS.index)
@@ -196,6 +197,18 @@ def markdown(rows: list[dict], when: str) -> str:
             by[f] = by.get(f, 0) + 1
     if by:
         lines.append("Failed targets (cases): " + ", ".join(f"{k} {v}" for k, v in sorted(by.items())) + ".")
+    off = {}
+    for r in rows:
+        o = r.get("objects") or {}
+        if "refused" not in r and "buildings_off_2m" in o:
+            n = off.setdefault(r["depth_kind"], [0, 0, 0.0])
+            n[0] += o["buildings_off_2m"]
+            n[1] += o["buildings"]
+            n[2] = max(n[2], o["position_error_m_max"] if o["buildings"] else 0.0)
+    if off:
+        lines.append("Buildings placed over 2 m off (the footprint's center; a median hides them): "
+                     + ", ".join(f"{k} {v[0]} of {v[1]} (worst {v[2]:.1f} m)" for k, v in sorted(off.items(), key=lambda kv: SWEEP_DEPTH_KINDS.index(kv[0])))
+                     + ".")
     streaks = {}
     for r in rows:
         if "streak_ratio" in r and np.isfinite(r["streak_ratio"]):

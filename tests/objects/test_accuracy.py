@@ -87,3 +87,18 @@ def test_bridge_deck_matches_the_crossing(tmp_path):
     built = [p for p in result.compile.bundle.prefabs if p.category == "bridge"]
     assert len(truth) == 1 and len(built) == 1
     assert _polygon_iou(truth[0].footprint_m, built[0].footprint_m) > 0.7
+
+
+def test_buildings_behind_crests_stand_on_their_own_ground(tmp_path):
+    """A rugged sweep world (synth.rugged) where crests in front hide the walls' foot
+    of two buildings: the ground right below their masks lies tens of meters nearer.
+    Each building still stands on the ground behind the crest, within 2 m of its
+    place (the median would hide one put on the crest, 100 m off)."""
+    from sketch2scene.synth.rugged import RuggedOptions
+
+    scene = tmp_path / "scene"
+    synthesize(scene, RuggedOptions(size_px=512, seed=103, water="none", relief_m=110.0, azimuth_deg=45.0,
+                                    elevation_deg=35.0, depth_kind="metric"))
+    m = evaluate_objects(compile_folder(scene).bundle, load_truth(scene))
+    assert m["buildings"] >= 6 and m["buildings_missing"] == 0, m
+    assert m["buildings_off_2m"] == 0, m

@@ -461,3 +461,45 @@ def test_tree_foot_lies_on_the_masks_axis_between_pixel_columns(elevation_deg):
         across.append(float((np.array(est.base_m) - np.array(base)) @ cam.right))
     # A pixel column's center would leave up to half a column (0.5 m) across.
     assert max(np.abs(across)) < 0.25 * cam.pixel_size_m, across
+
+
+def _render_box_over(cam, depth, center_xz, base_y: float, yaw_rad: float, width_m: float, depth_m: float, height_m: float):
+    """Mask (H, W) of a box building where its nearest hit along each pixel's ray
+    (trimesh) is nearer than the ground's depth: ground in front hides its lower part."""
+    import trimesh
+
+    box = trimesh.creation.box(extents=(width_m, height_m, depth_m))
+    box.apply_transform(trimesh.transformations.rotation_matrix(yaw_rad, [0, 1, 0]))
+    box.apply_translation((center_xz[0], base_y + height_m / 2, center_xz[1]))
+    rows, cols = np.mgrid[0:cam.height_px, 0:cam.width_px]
+    origins = cam.unproject(cols.ravel(), rows.ravel(), np.full(rows.size, -500.0))
+    loc, ray, _ = box.ray.intersects_location(origins, np.tile(cam.forward, (len(origins), 1)))
+    t = np.full(rows.size, np.inf)
+    np.minimum.at(t, ray, (loc - origins[ray]) @ cam.forward - 500.0)
+    return (t < depth.ravel()).reshape(rows.shape)
+
+
+@pytest.mark.parametrize("elevation_deg", [25.0, 35.0])
+def test_building_whose_lower_part_a_crest_hides_keeps_its_place_and_height(elevation_deg):
+    """A building on low ground behind a cliff's crest, its near corner in the strip
+    the crest hides: the basemap right below much of the mask is the plateau in
+    front, meters nearer, so neither the near boundary there nor the pixels below
+    the mask say where the walls end. The fit keeps the building on the low ground
+    at its place and height, rather than shrinking it onto the crest."""
+    from sketch2scene.objects.footprint import box_corners, fit_box, ground_in_front
+
+    cam, drop, depth, _, ground, _, h, side = _crest_scene(elevation_deg)
+    w, d, tall, yaw = 8.0, 6.0, 7.0, 0.3
+    # The near corner 2 m inside the hidden strip (drop / tan e beyond the cliff).
+    corners = np.array(box_corners(0.0, 0.0, yaw, w, d))
+    reach = -float((corners @ h).min())
+    center = (drop / np.tan(cam.elevation_rad) - 2.0 + reach) * h + 1.5 * side
+    mask = _render_box_over(cam, depth, center, -drop, yaw, w, d, tall)
+    hidden = ground_in_front(mask, depth, cam)
+    assert mask.sum() > 200 and hidden.any()
+    # Pixels of the plateau right below the mask: the crest hides the lower walls there.
+    assert (hidden & np.roll(mask, 1, axis=0)).sum() >= 5
+    est = fit_box(mask, np.zeros_like(mask), depth, cam, ground)
+    assert float(np.hypot(*(np.asarray(est.center_m) - center))) < 1.0, (est, center)
+    assert est.base_y_m == pytest.approx(-drop, abs=0.01)
+    assert est.height_m == pytest.approx(tall, rel=0.1)

@@ -1,7 +1,7 @@
 """Sketch bundles of a fixed sketch and seed keep their recorded bytes, by both
 routes (direct, iso and top; the image route): a change meant to be structural
-keeps them; one meant to change bundles updates them deliberately (the assertion
-prints the new ones)."""
+keeps them; one meant to change bundles updates them deliberately
+(`.venv/bin/python -m tests.sketch.test_same_bytes` rewrites them)."""
 import hashlib
 
 import pytest
@@ -59,14 +59,14 @@ RECORDED = {
     "via-image": {
         "assets/bridge_acaade1b.glb": "acaade1bfd285fe8", "assets/building_2c6b9820.glb": "2c6b9820e3cc6faa",
         "assets/building_2f4dd592.glb": "2f4dd592b6ae88f2", "assets/building_6c757ec8.glb": "6c757ec82ff26ec5",
-        "assets/building_920662ad.glb": "920662adc443460d", "assets/building_ddcac171.glb": "ddcac1715a89d825",
+        "assets/building_920662ad.glb": "920662adc443460d", "assets/building_e56c7e1b.glb": "e56c7e1bfe7cd028",
         "assets/building_facda55a.glb": "facda55ae505892c", "assets/pebble_b2ce7230.glb": "b2ce7230231e7950",
         "assets/tree_broadleaf_b4af3917.glb": "b4af3917c4cba408", "build-report.json": "88dc30b5dfe2bd92",
         "details/flowers.png": "8e5814ab9a55568b", "details/grass.png": "34512b92dc3d1431",
-        "details/pebbles.png": "9765541f774a4cff", "manifest.json": "cbfc99435f3967ae",
-        "placements.json": "a59029597aabcdfb", "previews/contact-sheet.png": "5bf52f2da377ac5d",
+        "details/pebbles.png": "9765541f774a4cff", "manifest.json": "9f544355abc38698",
+        "placements.json": "860e175f4b83687a", "previews/contact-sheet.png": "5695d3039d250861",
         "previews/heightmap.png": "0a7a0c493f21f4dc", "previews/layout-fidelity.png": "94e87cf751eabef4",
-        "previews/placements.png": "ed71d917aa3a1c55", "previews/render.png": "44f347fa4221055b",
+        "previews/placements.png": "ed71d917aa3a1c55", "previews/render.png": "0db45c8e4ce686b6",
         "previews/splat.png": "b2da331770e196c2", "terrain/heightmap.r16": "bbab0215eb854091",
         "terrain/splat_0.png": "3c4c7726f31e6e12", "terrain/splat_1.png": "9a5ef1ebfeaeb0a5",
         "textures/0_grass_albedo.png": "1f775d2dca5f8131", "textures/0_grass_normal.png": "41d004d4f1073175",
@@ -93,3 +93,31 @@ def test_a_fixed_sketch_compiles_to_the_recorded_bundle(sketch_png, tmp_path, ro
     got = {p.relative_to(tmp_path / "b").as_posix(): hashlib.sha256(p.read_bytes()).hexdigest()[:16]
            for p in sorted((tmp_path / "b").rglob("*")) if p.is_file()}
     assert got == RECORDED[route], got
+
+
+def _regenerate() -> None:
+    """Rewrite RECORDED with the bundles the current code compiles, every route:
+    `.venv/bin/python -m tests.sketch.test_same_bytes` from the repository root."""
+    import tempfile
+    from pathlib import Path
+
+    here = Path(__file__)
+    src = here.read_text()
+    with tempfile.TemporaryDirectory() as tmp:
+        sketch = Path(tmp) / "s.png"
+        save_sketch(sketch, "river_village", 256, seed=1, rough=True)
+        for route, kw in ROUTES.items():
+            opts = SketchOptions(seed=2, grid_resolution=257, render_px=384, **kw)
+            out = Path(tmp) / route
+            write_bundle(compile_sketch(load_sketch(sketch, opts), opts).compile.bundle, out)
+            got = [f'"{p.relative_to(out).as_posix()}": "{hashlib.sha256(p.read_bytes()).hexdigest()[:16]}"'
+                   for p in sorted(out.rglob("*")) if p.is_file()]
+            start = src.index(f'    "{route}": {{')
+            end = src.index("    },", start)
+            lines = [f'    "{route}": {{'] + ["        " + ", ".join(got[j:j + 2]) + "," for j in range(0, len(got), 2)]
+            src = src[:start] + "\n".join(lines) + "\n" + src[end:]
+    here.write_text(src)
+
+
+if __name__ == "__main__":
+    _regenerate()

@@ -10,7 +10,8 @@ and assumes objects sit at 45 degrees. We go further:
   terrain under the footprint. The fit starts from the paper's construction (the
   mask's lower boundary unprojected onto the ground with the basemap depth gives
   the two near sides, hence yaw and side lengths) and refines all six parameters
-  on a soft silhouette loss. Pixels covered by other instances are treated as
+  on a soft silhouette loss. Pixels covered by other instances, or by ground in
+  front of the building (below an occlusion edge under it), are treated as
   unknown, so an occluded building is not shrunk to its visible part.
 * Trees: the trunk base is the mask's lowest point unprojected with the basemap
   depth; height from the vertical extent (a vertical segment of H meters spans
@@ -283,17 +284,66 @@ def roof_pixels(mask: np.ndarray, image: np.ndarray | None) -> np.ndarray | None
 
 def _near_boundary_points(mask: np.ndarray, depth_m: np.ndarray, cam: OrthoCamera,
                           origin: tuple[int, int] = (0, 0)) -> np.ndarray:
-    """Ground (x, z) of the lowest mask pixel of every column (the near sides)."""
+    """Ground (x, z) of the lowest mask pixel of every column (the near sides).
+
+    The ground just below a wall's foot is read there, except in columns where the
+    basemap breaks off right below the mask (an occlusion edge: a crest in front
+    hides the foot, and the ground below it lies tens of meters nearer). Those
+    columns are left out while three others remain; else the ground behind their
+    lowest pixel, the surface the building stands on, is read instead."""
     rows_any = mask.any(axis=0)
     cols = np.flatnonzero(rows_any)
     bottom = mask.shape[0] - 1 - np.argmax(mask[::-1, cols], axis=0)
     rows = np.minimum(bottom + 1, mask.shape[0] - 1)  # ground just below the wall's foot
+    hidden = np.array([_edge_right_below(depth_m, int(b), int(c), cam) for b, c in zip(bottom, cols)], bool)
+    seen = ~hidden & np.isfinite(depth_m[rows, cols])
+    if seen.sum() >= 3:
+        cols, rows = cols[seen], rows[seen]
+    else:
+        rows = np.where(hidden, bottom, rows)
     d = depth_m[rows, cols]
     ok = np.isfinite(d)
     if ok.sum() < 2:
         return np.empty((0, 2))
     p = cam.unproject(cols[ok] + origin[1], rows[ok] + origin[0], d[ok])
     return p[:, [0, 2]]
+
+
+def ground_in_front(mask: np.ndarray, depth_m: np.ndarray, cam: OrthoCamera) -> np.ndarray:
+    """Pixels where the basemap's ground lies in front of the object, so it may hide
+    the object's lower part: in each column, those below the first occlusion edge
+    under the mask's lowest pixel (the nearest mask column's, in columns beside
+    the mask). The box fit cannot tell there whether the box reaches down, as
+    where another instance covers it.
+
+    Parameters
+    ----------
+    mask : (H, W) bool
+        The object's pixels.
+    depth_m : (H, W) float64
+        The basemap's metric depth along the view, meters, NaN where invalid.
+    cam : OrthoCamera
+
+    Returns
+    -------
+    (H, W) bool
+    """
+    h, w = mask.shape
+    out = np.zeros((h, w), bool)
+    cols = np.flatnonzero(mask.any(axis=0))
+    if not len(cols):
+        return out
+    bottoms = h - 1 - np.argmax(mask[::-1, cols], axis=0)
+    nearest = cols[np.clip(np.searchsorted(cols, np.arange(w)), 0, len(cols) - 1)]
+    left = cols[np.clip(np.searchsorted(cols, np.arange(w)) - 1, 0, len(cols) - 1)]
+    nearest = np.where(np.abs(left - np.arange(w)) < np.abs(nearest - np.arange(w)), left, nearest)
+    bottom_of = dict(zip(cols.tolist(), bottoms.tolist()))
+    for c in range(w):
+        b = bottom_of[int(nearest[c])]
+        edge = _ground_edge_row(depth_m, b, h - 2, c, cam)
+        if edge is not None and np.isfinite(depth_m[edge, c]) and edge + 1 < h and np.isfinite(depth_m[edge + 1, c]):
+            out[edge + 1:, c] = True
+    return out & ~mask
 
 
 def _initial_box(mask: np.ndarray, depth_m: np.ndarray, cam: OrthoCamera, ground: GroundSampler,
@@ -401,11 +451,13 @@ def fit_box(mask: np.ndarray, occluders: np.ndarray, depth_m: np.ndarray, cam: O
     scale = np.array([1.0, 1.0, BOX_YAW_PARAM_SCALE, 1.0, 1.0, 1.0])
     view = _view_args(cam, ground)
 
+    hidden = occluders | ground_in_front(mask, depth_m, cam)
+
     def samples(k: int):
         """The loss on every k-th pixel of the window, and its sample arrays."""
         sub = (slice(r0, r1, k), slice(c0, c1, k))
         win = mask[sub].astype(np.float64)
-        unknown = occluders[sub] & ~mask[sub]
+        unknown = hidden[sub] & ~mask[sub]
         weight = np.where(unknown, 0.0, 1.0)
         py, px = np.mgrid[r0:r1:k, c0:c1:k]
         px, py = (px + origin[1]).astype(np.float64), -(py + origin[0]).astype(np.float64)

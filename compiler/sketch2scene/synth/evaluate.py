@@ -270,7 +270,8 @@ def _polygon_iou(a, b, res_m: float = 0.05) -> float:
 def evaluate_objects(bundle: Bundle, truth: dict, min_building_px: int = 50, min_tree_px: int = 20,
                      tree_radius_m: float = 2.0) -> dict:
     """Footprint IoU, position, height and yaw errors of buildings (matched by the
-    prefab's `source` instance id), and tree recall (a placed tree within 2 m)."""
+    prefab's `source` instance id; medians, and the largest position error and how
+    many are over 2 m off), and tree recall (a placed tree within 2 m)."""
     assets = {a.id: a for a in bundle.assets}
     by_source = {}
     for p in bundle.prefabs:
@@ -305,5 +306,8 @@ def evaluate_objects(bundle: Bundle, truth: dict, min_building_px: int = 50, min
     med = lambda v: float(np.median(v)) if v else float("nan")
     return {"buildings": len(ious), "buildings_missing": missing, "buildings_duplicated": duplicated,
             "footprint_iou_median": med(ious), "position_error_m_median": med(pos),
+            # A median hides the few buildings put on the wrong ground, tens of meters off.
+            "position_error_m_max": float(max(pos)) if pos else float("nan"),
+            "buildings_off_2m": int(sum(v > 2.0 for v in pos)),
             "height_error_rel_median": med(height), "yaw_error_deg_median": med(yaw),
             "tree_recall": found_trees / visible_trees if visible_trees else 1.0, "trees_visible": visible_trees}
