@@ -68,6 +68,13 @@ def run_case(case: dict, tmp: str, poisson: bool, scenes: str | None = None) -> 
     cal = bundle.report["calibration"]
     model = json.loads((scene_dir / "ground_truth" / "truth.json").read_text()).get("depth_model") or {}
     out["calibration"] = {k: cal[k] for k in ("method", "scale", "scale_rel_sigma")}
+    true_depth = scene_dir / "ground_truth" / "depth_m.npy"
+    if "offset_sigma_m" in cal and true_depth.exists():
+        # The offset's error: how far the calibrated depth sits from the true one
+        # along the view (the median over terrain pixels; a scale error adds a tilt).
+        diff = result.terrain.depth_m - np.load(true_depth)
+        out["calibration"].update(offset_method=cal["offset_method"], offset_sigma_m=cal["offset_sigma_m"],
+                                  offset_error_m=float(np.nanmedian(diff)))
     if case["depth_kind"] in ("affine", "noisy_affine") and "a" in model:
         out["scale_error_rel"] = cal["scale"] / model["a"] - 1
     elif case["depth_kind"] in ("disparity", "noisy_disparity") and "A" in model:
