@@ -136,8 +136,8 @@ CALIB_CENTER_SPREAD_STEPS = 4.0  # their spread beyond this many level-ground ro
 # the center's own pixels towards each other: the depths within this many pixels of the
 # center bound where the ray may meet the ground.
 CALIB_CENTER_REACH_PX = 4
-CALIB_CENTER_GAP_LEVELS = 4.0  # a gap between two of them over this many level-ground row steps (s cot e) is an edge's
-CALIB_CENTER_EDGE_STEPS = 3.0  # a step between the center's pixels this many times the steps beside it (on its column or row) is an occlusion edge
+CALIB_CENTER_EDGE_STEPS = 3.0  # a step between two center pixels this many times the far steps on its line is an occlusion edge ...
+CALIB_CENTER_GAP_LEVELS = 4.0  # ... and over this many level-ground row steps (s cot e)
 # The tile edges' corner search (_fit_edges): a scan of this many corner offsets across the
 # boundary (this many within this many scan steps of a hint), then golden-section
 # refinement for this many iterations (without, with a hint).

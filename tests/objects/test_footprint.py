@@ -480,9 +480,10 @@ def _render_box_over(cam, depth, center_xz, base_y: float, yaw_rad: float, width
 
 
 @pytest.mark.parametrize("elevation_deg", [25.0, 35.0])
-def test_building_whose_lower_part_a_crest_hides_keeps_its_place_and_height(elevation_deg):
+@pytest.mark.parametrize("inside_m", [0.5, 2.0])
+def test_building_whose_lower_part_a_crest_hides_keeps_its_place_and_height(elevation_deg, inside_m):
     """A building on low ground behind a cliff's crest, its near corner in the strip
-    the crest hides: the basemap right below much of the mask is the plateau in
+    the crest hides: the basemap right below part of the mask is the plateau in
     front, meters nearer, so neither the near boundary there nor the pixels below
     the mask say where the walls end. The fit keeps the building on the low ground
     at its place and height, rather than shrinking it onto the crest."""
@@ -490,16 +491,86 @@ def test_building_whose_lower_part_a_crest_hides_keeps_its_place_and_height(elev
 
     cam, drop, depth, _, ground, _, h, side = _crest_scene(elevation_deg)
     w, d, tall, yaw = 8.0, 6.0, 7.0, 0.3
-    # The near corner 2 m inside the hidden strip (drop / tan e beyond the cliff).
+    # The near corner inside the hidden strip (drop / tan e beyond the cliff), while
+    # some of the near walls' foot is seen: with the whole foot hidden, a taller box
+    # further into the strip looks the same (docs/objects.md).
     corners = np.array(box_corners(0.0, 0.0, yaw, w, d))
     reach = -float((corners @ h).min())
-    center = (drop / np.tan(cam.elevation_rad) - 2.0 + reach) * h + 1.5 * side
+    center = (drop / np.tan(cam.elevation_rad) - inside_m + reach) * h + 1.5 * side
     mask = _render_box_over(cam, depth, center, -drop, yaw, w, d, tall)
     hidden = ground_in_front(mask, depth, cam)
     assert mask.sum() > 200 and hidden.any()
     # Pixels of the plateau right below the mask: the crest hides the lower walls there.
-    assert (hidden & np.roll(mask, 1, axis=0)).sum() >= 5
+    assert (hidden & np.roll(mask, 1, axis=0)).sum() >= 3
     est = fit_box(mask, np.zeros_like(mask), depth, cam, ground)
     assert float(np.hypot(*(np.asarray(est.center_m) - center))) < 1.0, (est, center)
     assert est.base_y_m == pytest.approx(-drop, abs=0.01)
     assert est.height_m == pytest.approx(tall, rel=0.1)
+
+
+def _slope_scene(elevation_deg: float, slope_deg: float):
+    """Ground sloping down away from the camera at slope_deg (a backslope; negative:
+    rising away, facing the camera): camera, depth (H, W) of each pixel's ray by its
+    own intersection with the plane, ground sampler, unit horizontal view direction."""
+    from sketch2scene.geometry.camera import OrthoCamera
+    from sketch2scene.terrain.compile import ground_sampler
+    from sketch2scene.terrain.grid import TerrainGrid
+
+    cam = OrthoCamera(np.radians(45.0), np.radians(elevation_deg), 0.5, (0.0, 0.0, 0.0), 96, 96)
+    h = cam.horizontal[[0, 2]] / np.linalg.norm(cam.horizontal[[0, 2]])
+    k = -np.tan(np.radians(slope_deg))  # y = k u, u along the view
+    rows, cols = np.mgrid[0:cam.height_px, 0:cam.width_px]
+    o = cam.unproject(cols.ravel(), rows.ravel(), np.zeros(rows.size))
+    f = cam.forward
+    depth = ((k * (o[:, [0, 2]] @ h) - o[:, 1]) / (f[1] - k * (f[[0, 2]] @ h))).reshape(rows.shape)
+    xs, zs = np.meshgrid(np.linspace(-60, 60, 241), np.linspace(-60, 60, 241))
+    grid = TerrainGrid(x0_m=-60.0, z0_m=-60.0, size_x_m=120.0, size_z_m=120.0, resolution=241)
+    return cam, depth, ground_sampler(grid, k * (np.stack([xs, zs], -1) @ h)), h
+
+
+@pytest.mark.parametrize("elevation_deg, slope_deg, noise_m", [(35.0, 28.0, 0.0), (25.0, 20.0, 0.0), (35.0, 0.0, 0.4)])
+def test_steep_or_noisy_ground_below_a_building_hides_none_of_it(elevation_deg, slope_deg, noise_m):
+    """Ground that only changes steeply below a building (a backslope a few degrees
+    shallower than the view, whose depth steps are many level-ground steps) or
+    carries noise is no crest in front: nothing below the mask counts as unknown,
+    and the fit stays where it is."""
+    from sketch2scene.objects.footprint import box_corners, fit_box, ground_in_front
+
+    cam, depth, ground, h = _slope_scene(elevation_deg, slope_deg)
+    w, d, tall, yaw = 8.0, 6.0, 7.0, 0.3
+    center = np.zeros(2)
+    corners = np.array(box_corners(0.0, 0.0, yaw, w, d))
+    base = float(np.min(ground(corners[:, 0], corners[:, 1])))
+    mask = _render_box_over(cam, depth, center, base, yaw, w, d, tall)
+    seen = depth + np.random.default_rng(3).normal(0.0, noise_m, depth.shape) if noise_m else depth
+    assert not ground_in_front(mask, seen, cam).any()
+    est = fit_box(mask, np.zeros_like(mask), seen, cam, ground)
+    assert float(np.hypot(*est.center_m)) < 0.7, est
+
+
+def test_cliff_facing_the_camera_below_a_building_hides_none_of_it():
+    """A building just behind the top of a vertical cliff that faces the camera: the
+    cliff's depth grows down the image, no crest in front of the building."""
+    from sketch2scene.objects.footprint import box_corners, fit_box, ground_in_front
+    from sketch2scene.terrain.compile import ground_sampler
+    from sketch2scene.terrain.grid import TerrainGrid
+
+    cam, drop, _, _, _, _, h, side = _crest_scene(35.0)
+    rows, cols = np.mgrid[0:cam.height_px, 0:cam.width_px]
+    o = cam.unproject(cols.ravel(), rows.ravel(), np.zeros(rows.size))
+    f = cam.forward
+    u0, fu = o[:, [0, 2]] @ h, f[[0, 2]] @ h
+    t_low, t_cliff, t_top = (-drop - o[:, 1]) / f[1], -u0 / fu, -o[:, 1] / f[1]
+    y_cliff = o[:, 1] + t_cliff * f[1]
+    # Low ground in front (u < 0), the cliff's face at u = 0, the plateau beyond.
+    depth = np.where(u0 + t_low * fu < 0, t_low, np.where((y_cliff >= -drop) & (y_cliff <= 0), t_cliff, t_top)).reshape(rows.shape)
+    xs, zs = np.meshgrid(np.linspace(-60, 60, 241), np.linspace(-60, 60, 241))
+    grid = TerrainGrid(x0_m=-60.0, z0_m=-60.0, size_x_m=120.0, size_z_m=120.0, resolution=241)
+    ground = ground_sampler(grid, np.where(np.stack([xs, zs], -1) @ h < 0, -drop, 0.0))
+    w, d, tall, yaw = 8.0, 6.0, 7.0, 0.3
+    reach = -float((np.array(box_corners(0.0, 0.0, yaw, w, d)) @ h).min())
+    center = (1.0 + reach) * h + 1.5 * side
+    mask = _render_box_over(cam, depth, center, 0.0, yaw, w, d, tall)
+    assert not ground_in_front(mask, depth, cam).any()
+    est = fit_box(mask, np.zeros_like(mask), depth, cam, ground)
+    assert float(np.hypot(*(np.asarray(est.center_m) - center))) < 0.5, est

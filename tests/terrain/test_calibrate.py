@@ -469,20 +469,55 @@ def test_middle_on_a_steep_smooth_face_is_taken_as_it_is():
     assert _middle_offset(crest, valid, (-20.0, 0.3), 1.0)[2] == "behind_crest"
 
 
-def test_three_surfaces_at_the_center_split_where_the_middle_falls():
-    """A near face below the center and two surfaces beyond it above, at 20 m and 100
-    m: the ray, which meets no ground beyond the tile's middle (3 m), meets the near
-    face, so the bracket runs from that face's plane at the ray (-2 m) to the
-    middle, whatever the largest of the jumps."""
+def test_steep_face_beside_far_ground_keeps_the_middle_on_the_face():
+    """An occlusion edge between the center columns (far level ground on the left, a
+    steep smooth face on the right, 10 m per row): the middle where the face meets
+    the ray is taken as it is, not split off at the face's own steep step between
+    the center rows, which is no edge, whatever its size."""
     from sketch2scene.terrain.calibrate import _middle_offset
 
     rows, cols = np.mgrid[0:40, 0:60].astype(float)
-    near = -7.0 - 10.0 * (rows - 20) + 2.0 * (cols - 29.5)
+    depth = np.where(cols >= 30, 10.0 * (19.5 - rows), 40.0 + 1.0 * (19.5 - rows))
+    valid = np.ones_like(depth, bool)
+    assert _middle_offset(depth, valid, (0.0, 0.3), 1.0) == pytest.approx((0.0, 0.3, "tile_middle"))
+
+
+def test_noise_along_the_rows_makes_no_edge_on_a_steep_face():
+    """On a steep smooth face level along the image rows (orthographic: depth barely
+    changes across), the steps along a row are noise alone; a step a few times
+    another is no edge there, so the middle on the face is taken in every draw."""
+    from sketch2scene.terrain.calibrate import _middle_offset
+
+    rows, cols = np.mgrid[0:40, 0:60].astype(float)
+    up = 19.5 - rows
+    face = 6.0 * up + 0.15 * up ** 2
+    valid = np.ones_like(face, bool)
+    rng = np.random.default_rng(0)
+    for sigma in (0.02, 0.3, 1.0):
+        got = [_middle_offset(face + rng.normal(0.0, sigma, face.shape), valid, (0.0, 0.3), 1.0) for _ in range(40)]
+        assert all(g is not None and g[2] == "tile_middle" for g in got), (sigma, [g for g in got if g is None or g[2] != "tile_middle"][:3])
+
+
+def test_three_surfaces_at_the_center_split_where_the_middle_falls():
+    """A near face below the center and two surfaces beyond it above, at 20 m and 100
+    m: the ray, which meets no ground beyond the tile's middle (3 m), meets the near
+    face, so the bracket runs from that face's plane at the ray (-4.5 m) to the
+    middle, whatever the largest of the jumps. A jump the middle falls in that is
+    no edge's (the steps beside it as large) splits nothing."""
+    from sketch2scene.terrain.calibrate import _middle_offset
+
+    rows, cols = np.mgrid[0:40, 0:60].astype(float)
+    near = -7.0 - 5.0 * (rows - 20) + 2.0 * (cols - 29.5)
     depth = np.where(rows >= 20, near, np.where(cols < 30, 100.0, 20.0) + 0.5 * (19.5 - rows))
     valid = np.ones_like(depth, bool)
     got = _middle_offset(depth, valid, (3.0, 0.3), 1.0)
     assert got[2] == "behind_crest"
-    assert got[0] == pytest.approx(0.5 * (-2.0 + 3.0)) and got[1] == pytest.approx(0.5 * (3.0 + 2.0))
+    assert got[0] == pytest.approx(0.5 * (-4.5 + 3.0)) and got[1] == pytest.approx(0.5 * (3.0 + 4.5))
+    # The near face as steep as its jump to the 20 m surface (10 m per row against
+    # 26 m): that jump is no edge's, so the split is at the largest, to the 100 m
+    # surface, and the middle lies on the near side's plane.
+    steep = np.where(rows >= 20, -7.0 - 10.0 * (rows - 20) + 2.0 * (cols - 29.5), depth)
+    assert _middle_offset(steep, valid, (3.0, 0.3), 1.0)[2] != "behind_crest"
 
 
 def test_middle_beyond_blurred_center_pixels_only_on_the_side_they_lean_to():

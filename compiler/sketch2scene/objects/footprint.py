@@ -287,15 +287,16 @@ def _near_boundary_points(mask: np.ndarray, depth_m: np.ndarray, cam: OrthoCamer
     """Ground (x, z) of the lowest mask pixel of every column (the near sides).
 
     The ground just below a wall's foot is read there, except in columns where the
-    basemap breaks off right below the mask (an occlusion edge: a crest in front
-    hides the foot, and the ground below it lies tens of meters nearer). Those
+    basemap breaks off right below the mask (an occlusion edge, _occlusion_step_row:
+    a crest in front hides the foot, and the ground below it lies tens of meters
+    nearer). Those
     columns are left out while three others remain; else the ground behind their
     lowest pixel, the surface the building stands on, is read instead."""
     rows_any = mask.any(axis=0)
     cols = np.flatnonzero(rows_any)
     bottom = mask.shape[0] - 1 - np.argmax(mask[::-1, cols], axis=0)
     rows = np.minimum(bottom + 1, mask.shape[0] - 1)  # ground just below the wall's foot
-    hidden = np.array([_edge_right_below(depth_m, int(b), int(c), cam) for b, c in zip(bottom, cols)], bool)
+    hidden = np.array([_occlusion_step_row(depth_m, int(b), int(c), cam, int(b)) is not None for b, c in zip(bottom, cols)], bool)
     seen = ~hidden & np.isfinite(depth_m[rows, cols])
     if seen.sum() >= 3:
         cols, rows = cols[seen], rows[seen]
@@ -312,9 +313,12 @@ def _near_boundary_points(mask: np.ndarray, depth_m: np.ndarray, cam: OrthoCamer
 def ground_in_front(mask: np.ndarray, depth_m: np.ndarray, cam: OrthoCamera) -> np.ndarray:
     """Pixels where the basemap's ground lies in front of the object, so it may hide
     the object's lower part: in each column, those below the first occlusion edge
-    under the mask's lowest pixel (the nearest mask column's, in columns beside
-    the mask). The box fit cannot tell there whether the box reaches down, as
-    where another instance covers it.
+    (_occlusion_step_row) under the mask's lowest pixel (the nearest mask column's,
+    in columns beside the mask). The box fit cannot tell there whether the box
+    reaches down, as where another instance covers it. Ground that only changes
+    steeply (a slope facing away, a cliff facing the camera, noise) is no edge: an
+    edge's step is nearer by several level-ground steps and several times the
+    steps beside it.
 
     Parameters
     ----------
@@ -339,11 +343,31 @@ def ground_in_front(mask: np.ndarray, depth_m: np.ndarray, cam: OrthoCamera) -> 
     nearest = np.where(np.abs(left - np.arange(w)) < np.abs(nearest - np.arange(w)), left, nearest)
     bottom_of = dict(zip(cols.tolist(), bottoms.tolist()))
     for c in range(w):
-        b = bottom_of[int(nearest[c])]
-        edge = _ground_edge_row(depth_m, b, h - 2, c, cam)
-        if edge is not None and np.isfinite(depth_m[edge, c]) and edge + 1 < h and np.isfinite(depth_m[edge + 1, c]):
+        edge = _occlusion_step_row(depth_m, bottom_of[int(nearest[c])], c, cam)
+        if edge is not None:
             out[edge + 1:, c] = True
     return out & ~mask
+
+
+def _occlusion_step_row(depth_m: np.ndarray, row: int, col: int, cam: OrthoCamera, last_row: int | None = None) -> int | None:
+    """The first row r >= row of column col (up to last_row) whose step down to r + 1
+    is an occlusion edge of the ground (_is_occlusion_step: nearer by over
+    OCCLUSION_STEP_LEVELS level-ground steps and OCCLUSION_STEP_NEIGHBOURS times the
+    steps beside it), the far side's last row; None without one. Steps to or from
+    an invalid pixel are passed over."""
+    level = cam.pixel_size_m / math.tan(cam.elevation_rad)
+    d = depth_m[:, col]
+    h = len(d)
+    last = h - 2 if last_row is None else min(last_row, h - 2)
+    for r in range(max(row, 0), last + 1):
+        jump = float(d[r] - d[r + 1])
+        if not np.isfinite(jump):
+            continue
+        above = float(d[r - 1] - d[r]) if r >= 1 else float("nan")
+        below = float(d[r + 1] - d[r + 2]) if r + 2 < h else float("nan")
+        if _is_occlusion_step(jump, above, below, level):
+            return r
+    return None
 
 
 def _initial_box(mask: np.ndarray, depth_m: np.ndarray, cam: OrthoCamera, ground: GroundSampler,

@@ -1204,14 +1204,19 @@ def _middle_offset(depth: np.ndarray, valid: np.ndarray, middle: tuple[float, fl
     if around is None:
         return None
     m, sm = middle
-    if len(around) >= 2 and _center_edge(depth, valid):
-        # An edge runs between them: split them at the jump the middle falls in,
-        # where that is an edge itself (a ray meets no ground farther than the
-        # middle; three surfaces may meet at the center), else at their largest,
-        # whether or not it stands out from the rest (a face seen edge-on spreads
-        # one side over tens of meters).
-        inside = np.flatnonzero((around[:-1] <= m) & (m < around[1:]) & (np.diff(around) > CALIB_CENTER_GAP_LEVELS * level_m))
-        k = int(inside[0]) if inside.size else int(np.argmax(np.diff(around)))
+    pairs = _center_edges(depth, valid, level_m)
+    if len(around) >= 2 and (pairs is None or any(edge for _, _, edge in pairs)):
+        # An edge runs between them (or that cannot be told): split them at the jump
+        # the middle falls in where that is an edge's (only pairs an edge separates
+        # span it; a ray meets no ground farther than the middle, and three surfaces
+        # may meet at the center), else at their largest, whether or not it stands
+        # out from the rest (a face seen edge-on spreads one side over tens of meters).
+        def edge_gap(j: int) -> bool:
+            spans = [edge for lo, hi, edge in pairs or [] if lo <= around[j] and hi >= around[j + 1]]
+            return bool(spans) and all(spans)
+
+        inside = [j for j in range(len(around) - 1) if around[j] <= m < around[j + 1] and edge_gap(j)]
+        k = inside[0] if inside else int(np.argmax(np.diff(around)))
         gap = float(around[k + 1] - around[k])
         sides = [_side_plane(depth, valid, float(np.mean(part)), 0.5 * gap) for part in (around[: k + 1], around[k + 1:])]
         near = [v for v in sides if abs(v[0] - m) <= CALIB_SIDE_SIGMAS * sm]
@@ -1239,29 +1244,43 @@ def _middle_offset(depth: np.ndarray, valid: np.ndarray, middle: tuple[float, fl
     return None
 
 
-def _center_edge(depth: np.ndarray, valid: np.ndarray) -> bool:
-    """Whether an occlusion edge runs between the image-center pixels: their step, down
-    a column or along a row, over CALIB_CENTER_EDGE_STEPS times the steps
-    CALIB_CENTER_REACH_PX pixels away on that line (True where those are not known).
-    A face seen almost edge-on spreads the pixels over tens of meters too, but its
-    steps grow smoothly; the far steps lie beyond the few pixels over which a
-    monocular model smooths an edge. depth, valid: (H, W), depth in m up to the
-    offset."""
+def _center_edges(depth: np.ndarray, valid: np.ndarray, level_m: float) -> list[tuple[float, float, bool]] | None:
+    """Each pair of neighbouring image-center pixels as (nearer, farther depth, m up
+    to the offset; whether an occlusion edge separates them); None where that
+    cannot be read (a line runs off the image or its steps are invalid).
+
+    Each pair's step, down its column or along its row, is an edge where it is over
+    CALIB_CENTER_EDGE_STEPS times the steps CALIB_CENTER_REACH_PX to +2 pixels away
+    on that line (the least of those on each side, then the larger side: the far
+    steps lie beyond the few pixels over which a monocular model smooths an edge)
+    and over CALIB_CENTER_GAP_LEVELS level-ground steps (level_m, s cot e): along a
+    row, where depth barely changes, noise alone would pass the first test. A face
+    seen almost edge-on spreads the pixels over tens of meters too, but its steps
+    grow smoothly. depth, valid: (H, W)."""
     h, w = depth.shape
-    r0, c0, n = (h - 1) // 2, (w - 1) // 2, CALIB_CENTER_REACH_PX
-    if r0 - n < 0 or c0 - n < 0 or r0 + n + 2 > h or c0 + n + 2 > w:
-        return True
+    rs, cs = sorted({(h - 1) // 2, h // 2}), sorted({(w - 1) // 2, w // 2})
+    n = CALIB_CENTER_REACH_PX
     d = np.where(valid, depth, np.nan)
-    # Lines through the center's pairs: the two columns, the two rows.
-    lines = [d[r0 - n:r0 + n + 2, c] for c in (c0, c0 + 1)] + [d[r, c0 - n:c0 + n + 2] for r in (r0, r0 + 1)]
+    lines = []
+    if len(rs) == 2:  # pairs down the center columns
+        if rs[0] - n - 2 < 0 or rs[1] + n + 2 > h - 1:
+            return None
+        lines += [d[rs[0] - n - 2:rs[1] + n + 3, c] for c in cs]
+    if len(cs) == 2:  # pairs along the center rows
+        if cs[0] - n - 2 < 0 or cs[1] + n + 2 > w - 1:
+            return None
+        lines += [d[r, cs[0] - n - 2:cs[1] + n + 3] for r in rs]
+    edges = []
     for line in lines:
         steps = np.abs(np.diff(line))
-        beside = steps[[0, -1]]
-        beside = beside[np.isfinite(beside)]
-        if not np.isfinite(steps[n]) or not beside.size \
-                or steps[n] > CALIB_CENTER_EDGE_STEPS * max(float(beside.max()), 1e-9):
-            return True
-    return False
+        near, far = steps[:3], steps[-3:]
+        if not np.isfinite(steps[n + 2]) or not (np.isfinite(near).any() or np.isfinite(far).any()):
+            return None
+        beside = max(float(np.nanmin(side)) for side in (near, far) if np.isfinite(side).any())
+        a, b = float(line[n + 2]), float(line[n + 3])
+        edges.append((min(a, b), max(a, b),
+                      bool(steps[n + 2] > max(CALIB_CENTER_EDGE_STEPS * beside, CALIB_CENTER_GAP_LEVELS * level_m))))
+    return edges
 
 
 def _center_reach(depth: np.ndarray, valid: np.ndarray) -> tuple[float, float]:
