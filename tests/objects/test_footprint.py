@@ -261,9 +261,15 @@ def _render_tree_over(cam, depth, base, trunk_radius_m: float, height_m: float, 
     tree.apply_translation((0, 0, trunk_h / 2))
     tree.apply_transform(trimesh.transformations.rotation_matrix(-np.pi / 2, [1, 0, 0]))
     tree.apply_translation(base)
+    return _seen_over(cam, depth, tree)
+
+
+def _seen_over(cam, depth, mesh):
+    """Mask (H, W) of a trimesh mesh's pixels where its nearest hit along each pixel's
+    ray is nearer than the ground's depth (H, W)."""
     rows, cols = np.mgrid[0:cam.height_px, 0:cam.width_px]
     origins = cam.unproject(cols.ravel(), rows.ravel(), np.full(rows.size, -500.0))
-    loc, ray, _ = tree.ray.intersects_location(origins, np.tile(cam.forward, (len(origins), 1)))
+    loc, ray, _ = mesh.ray.intersects_location(origins, np.tile(cam.forward, (len(origins), 1)))
     t = np.full(rows.size, np.inf)
     np.minimum.at(t, ray, (loc - origins[ray]) @ cam.forward - 500.0)
     return (t < depth.ravel()).reshape(rows.shape)
@@ -471,12 +477,7 @@ def _render_box_over(cam, depth, center_xz, base_y: float, yaw_rad: float, width
     box = trimesh.creation.box(extents=(width_m, height_m, depth_m))
     box.apply_transform(trimesh.transformations.rotation_matrix(yaw_rad, [0, 1, 0]))
     box.apply_translation((center_xz[0], base_y + height_m / 2, center_xz[1]))
-    rows, cols = np.mgrid[0:cam.height_px, 0:cam.width_px]
-    origins = cam.unproject(cols.ravel(), rows.ravel(), np.full(rows.size, -500.0))
-    loc, ray, _ = box.ray.intersects_location(origins, np.tile(cam.forward, (len(origins), 1)))
-    t = np.full(rows.size, np.inf)
-    np.minimum.at(t, ray, (loc - origins[ray]) @ cam.forward - 500.0)
-    return (t < depth.ravel()).reshape(rows.shape)
+    return _seen_over(cam, depth, box)
 
 
 @pytest.mark.parametrize("elevation_deg", [25.0, 35.0])
