@@ -287,7 +287,7 @@ def _near_boundary_points(mask: np.ndarray, depth_m: np.ndarray, cam: OrthoCamer
     """Ground (x, z) of the lowest mask pixel of every column (the near sides).
 
     The ground just below a wall's foot is read there, except in columns where the
-    basemap breaks off right below the mask (an occlusion edge, _occlusion_step_row:
+    basemap breaks off right below the mask (an occlusion edge, occlusion_steps:
     a crest in front hides the foot, and the ground below it lies tens of meters
     nearer). Those
     columns are left out while three others remain; else the ground behind their
@@ -296,7 +296,9 @@ def _near_boundary_points(mask: np.ndarray, depth_m: np.ndarray, cam: OrthoCamer
     cols = np.flatnonzero(rows_any)
     bottom = mask.shape[0] - 1 - np.argmax(mask[::-1, cols], axis=0)
     rows = np.minimum(bottom + 1, mask.shape[0] - 1)  # ground just below the wall's foot
-    hidden = np.array([_occlusion_step_row(depth_m, int(b), int(c), cam, int(b)) is not None for b, c in zip(bottom, cols)], bool)
+    hidden = np.zeros(len(cols), bool)
+    below = bottom < mask.shape[0] - 1
+    hidden[below] = occlusion_steps(depth_m, cam)[bottom[below], cols[below]]
     seen = ~hidden & np.isfinite(depth_m[rows, cols])
     if seen.sum() >= 3:
         cols, rows = cols[seen], rows[seen]
@@ -313,7 +315,7 @@ def _near_boundary_points(mask: np.ndarray, depth_m: np.ndarray, cam: OrthoCamer
 def ground_in_front(mask: np.ndarray, depth_m: np.ndarray, cam: OrthoCamera) -> np.ndarray:
     """Pixels where the basemap's ground lies in front of the object, so it may hide
     the object's lower part: in each column, those below the first occlusion edge
-    (_occlusion_step_row) under the mask's lowest pixel (the nearest mask column's,
+    (occlusion_steps) under the mask's lowest pixel (the nearest mask column's,
     in columns beside the mask). The box fit cannot tell there whether the box
     reaches down, as where another instance covers it. Ground that only changes
     steeply (a slope facing away, a cliff facing the camera, noise) is no edge: an
@@ -333,41 +335,46 @@ def ground_in_front(mask: np.ndarray, depth_m: np.ndarray, cam: OrthoCamera) -> 
     (H, W) bool
     """
     h, w = mask.shape
-    out = np.zeros((h, w), bool)
     cols = np.flatnonzero(mask.any(axis=0))
-    if not len(cols):
-        return out
+    if not len(cols) or h < 2:
+        return np.zeros((h, w), bool)
     bottoms = h - 1 - np.argmax(mask[::-1, cols], axis=0)
     nearest = cols[np.clip(np.searchsorted(cols, np.arange(w)), 0, len(cols) - 1)]
     left = cols[np.clip(np.searchsorted(cols, np.arange(w)) - 1, 0, len(cols) - 1)]
     nearest = np.where(np.abs(left - np.arange(w)) < np.abs(nearest - np.arange(w)), left, nearest)
-    bottom_of = dict(zip(cols.tolist(), bottoms.tolist()))
-    for c in range(w):
-        edge = _occlusion_step_row(depth_m, bottom_of[int(nearest[c])], c, cam)
-        if edge is not None:
-            out[edge + 1:, c] = True
+    start = np.zeros(w, int)
+    start[cols] = bottoms
+    start = start[nearest]  # each column's row to look down from
+    steps = occlusion_steps(depth_m, cam)  # (H - 1, W): the step from row r to r + 1
+    steps &= np.arange(h - 1)[:, None] >= start[None, :]
+    has = steps.any(axis=0)
+    first = np.argmax(steps, axis=0)  # the far side's last row above the first edge
+    out = has[None, :] & (np.arange(h)[:, None] > first[None, :])
     return out & ~mask
 
 
-def _occlusion_step_row(depth_m: np.ndarray, row: int, col: int, cam: OrthoCamera, last_row: int | None = None) -> int | None:
-    """The first row r >= row of column col (up to last_row) whose step down to r + 1
-    is an occlusion edge of the ground (_is_occlusion_step: nearer by over
-    OCCLUSION_STEP_LEVELS level-ground steps and OCCLUSION_STEP_NEIGHBOURS times the
-    steps beside it), the far side's last row; None without one. Steps to or from
-    an invalid pixel are passed over."""
+def occlusion_steps(depth_m: np.ndarray, cam: OrthoCamera) -> np.ndarray:
+    """Where the basemap's ground breaks off between a row and the next: (H - 1, W)
+    bool, True at [r, c] where the step from row r to r + 1 is an occlusion edge
+    (_is_occlusion_step: nearer by over OCCLUSION_STEP_LEVELS level-ground steps and
+    OCCLUSION_STEP_NEIGHBOURS times the steps beside it in the column; False where a
+    step is invalid).
+
+    Parameters
+    ----------
+    depth_m : (H, W) float64
+        The basemap's metric depth along the view, meters, NaN where invalid.
+    cam : OrthoCamera
+    """
     level = cam.pixel_size_m / math.tan(cam.elevation_rad)
-    d = depth_m[:, col]
-    h = len(d)
-    last = h - 2 if last_row is None else min(last_row, h - 2)
-    for r in range(max(row, 0), last + 1):
-        jump = float(d[r] - d[r + 1])
-        if not np.isfinite(jump):
-            continue
-        above = float(d[r - 1] - d[r]) if r >= 1 else float("nan")
-        below = float(d[r + 1] - d[r + 2]) if r + 2 < h else float("nan")
-        if _is_occlusion_step(jump, above, below, level):
-            return r
-    return None
+    jump = depth_m[:-1] - depth_m[1:]
+    nan_row = np.full((1, jump.shape[1]), np.nan)
+    above = np.concatenate([nan_row, jump[:-1]])  # the step into row r
+    below = np.concatenate([jump[1:], nan_row])  # the step out of row r + 1
+    with np.errstate(invalid="ignore"):
+        beside = np.fmax(np.where(above > 0.0, above, np.nan), np.where(below > 0.0, below, np.nan))
+        beside = np.where(np.isfinite(beside), beside, level)
+        return np.isfinite(jump) & (jump > OCCLUSION_STEP_LEVELS * level) & (jump > OCCLUSION_STEP_NEIGHBOURS * beside)
 
 
 def _initial_box(mask: np.ndarray, depth_m: np.ndarray, cam: OrthoCamera, ground: GroundSampler,
