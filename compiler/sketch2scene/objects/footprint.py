@@ -354,17 +354,21 @@ def ground_in_front(mask: np.ndarray, depth_m: np.ndarray, cam: OrthoCamera) -> 
 
 
 def occlusion_steps(depth_m: np.ndarray, cam: OrthoCamera) -> np.ndarray:
-    """Where the basemap's ground breaks off between a row and the next: (H - 1, W)
-    bool, True at [r, c] where the step from row r to r + 1 is an occlusion edge
-    (_is_occlusion_step: nearer by over OCCLUSION_STEP_LEVELS level-ground steps and
-    OCCLUSION_STEP_NEIGHBOURS times the steps beside it in the column; False where a
-    step is invalid).
+    """Where the basemap's ground breaks off between a row and the next: an occlusion
+    edge (_is_occlusion_step: nearer by over OCCLUSION_STEP_LEVELS level-ground steps
+    and OCCLUSION_STEP_NEIGHBOURS times the steps beside it in the column).
 
     Parameters
     ----------
     depth_m : (H, W) float64
         The basemap's metric depth along the view, meters, NaN where invalid.
     cam : OrthoCamera
+
+    Returns
+    -------
+    (H - 1, W) bool
+        True at [r, c] where the step from row r to r + 1 is an occlusion edge; False
+        where a step is invalid.
     """
     level = cam.pixel_size_m / math.tan(cam.elevation_rad)
     jump = depth_m[:-1] - depth_m[1:]
