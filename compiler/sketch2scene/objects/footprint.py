@@ -287,11 +287,10 @@ def _near_boundary_points(mask: np.ndarray, depth_m: np.ndarray, cam: OrthoCamer
     """Ground (x, z) of the lowest mask pixel of every column (the near sides).
 
     The ground just below a wall's foot is read there, except in columns where the
-    basemap breaks off right below the mask (an occlusion edge, occlusion_steps:
-    a crest in front hides the foot, and the ground below it lies tens of meters
-    nearer). Those
-    columns are left out while three others remain; else the ground behind their
-    lowest pixel, the surface the building stands on, is read instead."""
+    basemap breaks off right below the mask (an occlusion edge, occlusion_steps: a
+    crest in front hides the foot, and the ground below it lies tens of meters
+    nearer). Those columns are left out while three others remain; else the ground
+    behind their lowest pixel, the surface the building stands on, is read instead."""
     rows_any = mask.any(axis=0)
     cols = np.flatnonzero(rows_any)
     bottom = mask.shape[0] - 1 - np.argmax(mask[::-1, cols], axis=0)

@@ -1245,9 +1245,9 @@ def _middle_offset(depth: np.ndarray, valid: np.ndarray, middle: tuple[float, fl
 
 
 def _center_edges(depth: np.ndarray, valid: np.ndarray, level_m: float) -> list[tuple[float, float, bool]] | None:
-    """Each pair of neighbouring image-center pixels as (nearer, farther depth, m up
-    to the offset; whether an occlusion edge separates them); None where that
-    cannot be read (a line runs off the image or its steps are invalid).
+    """Each pair of neighbouring image-center pixels: its nearer and its farther
+    depth (m, up to the offset) and whether an occlusion edge separates them; None
+    where that cannot be read (a line runs off the image or its steps are invalid).
 
     Each pair's step, down its column or along its row, is an edge where it is over
     CALIB_CENTER_EDGE_STEPS times the steps CALIB_CENTER_REACH_PX to +2 pixels away
