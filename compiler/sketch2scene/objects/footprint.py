@@ -369,15 +369,12 @@ def occlusion_steps(depth_m: np.ndarray, cam: OrthoCamera) -> np.ndarray:
         True at [r, c] where the step from row r to r + 1 is an occlusion edge; False
         where a step is invalid.
     """
-    level = cam.pixel_size_m / math.tan(cam.elevation_rad)
     jump = depth_m[:-1] - depth_m[1:]
     nan_row = np.full((1, jump.shape[1]), np.nan)
     above = np.concatenate([nan_row, jump[:-1]])  # the step into row r
     below = np.concatenate([jump[1:], nan_row])  # the step out of row r + 1
     with np.errstate(invalid="ignore"):
-        beside = np.fmax(np.where(above > 0.0, above, np.nan), np.where(below > 0.0, below, np.nan))
-        beside = np.where(np.isfinite(beside), beside, level)
-        return np.isfinite(jump) & (jump > OCCLUSION_STEP_LEVELS * level) & (jump > OCCLUSION_STEP_NEIGHBOURS * beside)
+        return _is_occlusion_step(jump, above, below, cam.pixel_size_m / math.tan(cam.elevation_rad))
 
 
 def _initial_box(mask: np.ndarray, depth_m: np.ndarray, cam: OrthoCamera, ground: GroundSampler,
@@ -627,13 +624,16 @@ def _foot_depth(depth_m: np.ndarray, col: int, foot_row: float, cam: OrthoCamera
     return d0 + frac * (d1 - d0)
 
 
-def _is_occlusion_step(jump: float, above: float, below: float, level: float) -> bool:
+def _is_occlusion_step(jump, above, below, level: float):
     """Whether a column's depth step `jump` (m, the row above minus the row below) is
     an occlusion edge of the ground: several times the steps beside it (`above`,
-    `below`; NaN where unknown) and level ground's `level`. A grazing slope's steps
-    are large too, but like their neighbours."""
-    beside = max([v for v in (above, below) if np.isfinite(v) and v > 0.0], default=level)
-    return bool(jump > OCCLUSION_STEP_LEVELS * level and jump > OCCLUSION_STEP_NEIGHBOURS * beside)
+    `below`, the larger positive one; NaN where unknown) and level ground's `level`.
+    A grazing slope's steps are large too, but like their neighbours. Floats or
+    arrays of one shape alike (elementwise); False where jump is NaN."""
+    with np.errstate(invalid="ignore"):
+        beside = np.fmax(np.where(above > 0.0, above, np.nan), np.where(below > 0.0, below, np.nan))
+        beside = np.where(np.isfinite(beside), beside, level)
+        return (jump > OCCLUSION_STEP_LEVELS * level) & (jump > OCCLUSION_STEP_NEIGHBOURS * beside)
 
 
 def estimate_tree(mask: np.ndarray, depth_m: np.ndarray, cam: OrthoCamera, ground: GroundSampler,
