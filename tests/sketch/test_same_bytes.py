@@ -86,12 +86,17 @@ def sketch_png(tmp_path_factory):
     return path
 
 
+def _digests(sketch_png, out, route: str) -> dict[str, str]:
+    """{bundle path: sha256[:16]} of the sketch compiled by a route into folder out."""
+    opts = SketchOptions(seed=2, grid_resolution=257, render_px=384, **ROUTES[route])
+    write_bundle(compile_sketch(load_sketch(sketch_png, opts), opts).compile.bundle, out)
+    return {p.relative_to(out).as_posix(): hashlib.sha256(p.read_bytes()).hexdigest()[:16]
+            for p in sorted(out.rglob("*")) if p.is_file()}
+
+
 @pytest.mark.parametrize("route", ROUTES)
 def test_a_fixed_sketch_compiles_to_the_recorded_bundle(sketch_png, tmp_path, route):
-    opts = SketchOptions(seed=2, grid_resolution=257, render_px=384, **ROUTES[route])
-    write_bundle(compile_sketch(load_sketch(sketch_png, opts), opts).compile.bundle, tmp_path / "b")
-    got = {p.relative_to(tmp_path / "b").as_posix(): hashlib.sha256(p.read_bytes()).hexdigest()[:16]
-           for p in sorted((tmp_path / "b").rglob("*")) if p.is_file()}
+    got = _digests(sketch_png, tmp_path / "b", route)
     assert got == RECORDED[route], got
 
 
@@ -106,12 +111,8 @@ def _regenerate() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         sketch = Path(tmp) / "s.png"
         save_sketch(sketch, "river_village", 256, seed=1, rough=True)
-        for route, kw in ROUTES.items():
-            opts = SketchOptions(seed=2, grid_resolution=257, render_px=384, **kw)
-            out = Path(tmp) / route
-            write_bundle(compile_sketch(load_sketch(sketch, opts), opts).compile.bundle, out)
-            got = [f'"{p.relative_to(out).as_posix()}": "{hashlib.sha256(p.read_bytes()).hexdigest()[:16]}"'
-                   for p in sorted(out.rglob("*")) if p.is_file()]
+        for route in ROUTES:
+            got = [f'"{k}": "{v}"' for k, v in _digests(sketch, Path(tmp) / route, route).items()]
             start = src.index(f'    "{route}": {{')
             end = src.index("    },", start)
             lines = [f'    "{route}": {{'] + ["        " + ", ".join(got[j:j + 2]) + "," for j in range(0, len(got), 2)]
