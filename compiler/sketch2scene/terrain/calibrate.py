@@ -1258,7 +1258,7 @@ def _center_edges(depth: np.ndarray, valid: np.ndarray, level_m: float) -> list[
     seen almost edge-on spreads the pixels over tens of meters too, but its steps
     grow smoothly. depth, valid: (H, W)."""
     h, w = depth.shape
-    rs, cs = sorted({(h - 1) // 2, h // 2}), sorted({(w - 1) // 2, w // 2})
+    rs, cs = _center_rows_cols(h, w)
     n = CALIB_CENTER_REACH_PX
     d = np.where(valid, depth, np.nan)
     lines = []
@@ -1310,12 +1310,18 @@ def _center_side(depth: np.ndarray, valid: np.ndarray, middle: tuple[float, floa
     return near[0] if len(near) == 1 else None
 
 
+def _center_rows_cols(h: int, w: int) -> tuple[list[int], list[int]]:
+    """The rows and the columns of the (up to 4) pixels around the image-center ray
+    of an h x w image: two each where the size is even, one where it is odd."""
+    return sorted({(h - 1) // 2, h // 2}), sorted({(w - 1) // 2, w // 2})
+
+
 def _center_block(depth: np.ndarray, valid: np.ndarray) -> tuple[np.ndarray | None, int | None]:
     """The (up to 4) depths around the image-center ray, sorted, when they are all
     terrain (else None), and the index k of an occlusion edge between around[k] and
     around[k + 1] (None when there is none)."""
     h, w = depth.shape
-    rs, cs = sorted({(h - 1) // 2, h // 2}), sorted({(w - 1) // 2, w // 2})
+    rs, cs = _center_rows_cols(h, w)
     if not valid[np.ix_(rs, cs)].all():
         return None, None
     around = np.sort(depth[np.ix_(rs, cs)].ravel())
